@@ -1,0 +1,335 @@
+"""Model files: TOML -> :class:`~granosc.Model` and run settings.
+
+A model file names laws and gives numbers; that is all it can do (nothing in
+it is evaluated as code).  Layout::
+
+    [model]                 # optional
+    name = "fig6"
+    description = "..."
+
+    [grains]
+    d = "0.4 mm"            # grain diameter
+    rho_s = "2500 kg/m^3"   # material density
+    g = "9.81 m/s^2"
+
+    [flow]
+    phi = "17.5 deg"        # inclination
+    H0 = "40 d"             # steady depth
+    nu0 = 0.600             # steady volume fraction
+    e = 0.6                 # parameters of the relations that compute T0, p0
+    c_hat = 0.5
+    # T0 = "4.9e-3 g d"     # optional: overrides the Jenkins-Berzi relation
+    # p0 = "80 Pa"          # optional: overrides the hydrostatic relation
+
+    [[laws]]
+    law = "cubic"           # a registered law
+    construction = "roots"  # optional; otherwise chosen from the keys
+    nu_a = 0.566
+    ...
+
+    [initial]               # optional, for the solver
+    nu = 0.6006             # or nu1 = ..., and rate = "0 1/s"
+
+    [solve]                 # optional, for the solver
+    periods = 20            # or duration = "0.5 s"
+    rtol = 1e-10
+
+A value is a number in SI units or a string with a unit: ``"0.4 mm"``,
+``"40 d"``, ``"17.5 deg"``, ``"2e5 mg/d"``, ``"0.5 s"``.  Every error names the
+file, the table, the key, the value and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import ConfigError, GranoscError
+from .law import Parameter
+from .layer import LAYER_PARAMETERS, Layer
+from .model import Model
+from .units import ReducedUnits, parse_quantity
+
+__all__ = ["ModelFile", "InitialState", "SolveSettings", "load", "loads", "load_scenario", "SOLVER_METHODS"]
+
+_TABLES = ("model", "grains", "flow", "laws", "initial", "solve")
+_GRAIN_KEYS = ("d", "rho_s", "g")
+_FLOW_LAYER_KEYS = ("phi", "H0", "nu0", "T0", "p0")
+#: Integration methods of scipy's solve_ivp that [solve] method may name.
+SOLVER_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+
+_INITIAL = {
+    "nu": Parameter("nu", "1", "initial volume fraction", lower=0.0, upper=1.0),
+    "nu1": Parameter("nu1", "1", "initial perturbation nu - nu0", lower=-1.0, upper=1.0),
+    "rate": Parameter("rate", "1/s", "initial rate d nu1/dt"),
+}
+_SOLVE = {
+    "duration": Parameter("duration", "s", "time to integrate", lower=0.0),
+    "periods": Parameter("periods", "1", "number of periods to integrate", lower=0.0),
+    "rtol": Parameter("rtol", "1", "relative tolerance of the integrator", lower=0.0, upper=1.0),
+    "atol": Parameter("atol", "1", "absolute tolerance of the integrator", lower=0.0),
+    "max_step": Parameter("max_step", "s", "largest time step", lower=0.0),
+}
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """The ``[initial]`` table: start at ``nu`` (or ``nu0 + nu1``) with ``rate`` (1/s)."""
+
+    nu: float | None = None
+    nu1: float | None = None
+    rate: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"nu": self.nu, "nu1": self.nu1, "rate": self.rate}
+
+
+@dataclass(frozen=True)
+class SolveSettings:
+    """The ``[solve]`` table (``duration`` in s or a number of ``periods``)."""
+
+    duration: float | None = None
+    periods: float | None = None
+    rtol: float | None = None
+    atol: float | None = None
+    max_step: float | None = None
+    method: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("duration", "periods", "rtol", "atol", "max_step", "method")}
+
+
+@dataclass(frozen=True)
+class ModelFile:
+    """What a model file holds: the model and the run settings."""
+
+    model: Model
+    source: str
+    name: str = ""
+    description: str = ""
+    initial: InitialState | None = None
+    solve: SolveSettings | None = None
+    units: ReducedUnits | None = None
+    raw: dict = field(default_factory=dict, repr=False)
+
+
+def load(path: str | Path, registry=None) -> ModelFile:
+    """Read the model file at ``path``.
+
+    Raises
+    ------
+    ConfigError
+        When the file cannot be read, is not TOML, or does not describe a
+        valid model; the message names file, table, key, value and what was
+        expected.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such model file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a directory, not a model file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot be read: {exc}") from None
+    return loads(text, source=str(path), registry=registry)
+
+
+def load_scenario(name: str | None = None, registry=None) -> ModelFile:
+    """The model of the registered scenario ``name`` (the default without one)."""
+    if registry is None:
+        from .registry import get_registry
+
+        registry = get_registry()
+    sc = registry.scenario(name) if name else registry.default_scenario()
+    mf = loads(sc.text, source=f"scenario {sc.name}", registry=registry)
+    if not mf.name:
+        mf = ModelFile(**{**mf.__dict__, "name": sc.name})
+    return mf
+
+
+def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
+    """Read a model file from its TOML ``text``; ``source`` names it in errors."""
+    if registry is None:
+        from .registry import get_registry
+
+        registry = get_registry()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    return _Reader(source, registry).read(data)
+
+
+class _Reader:
+    def __init__(self, source: str, registry) -> None:
+        self.source = source
+        self.registry = registry
+
+    def fail(self, where: str, message: str) -> ConfigError:
+        return ConfigError(f"{self.source}: {where}: {message}")
+
+    def table(self, data: dict, name: str, required: bool) -> dict:
+        value = data.get(name)
+        if value is None:
+            if required:
+                raise ConfigError(f"{self.source}: the table [{name}] is missing")
+            return {}
+        if not isinstance(value, dict):
+            raise ConfigError(f"{self.source}: [{name}] must be a table, got {type(value).__name__} {value!r}")
+        return value
+
+    def quantity(self, where: str, p: Parameter, value: Any, reduced: ReducedUnits | None) -> float:
+        try:
+            number = parse_quantity(value, p.unit, name=p.name, reduced=reduced)
+        except GranoscError as exc:
+            raise self.fail(where, str(exc)) from None
+        try:
+            p.validate(number, f"{self.source}: {where}")
+        except GranoscError as exc:
+            raise ConfigError(str(exc)) from None
+        return number
+
+    def read(self, data: dict) -> ModelFile:
+        for key in data:
+            if key not in _TABLES:
+                raise ConfigError(f"{self.source}: unknown table or key {key!r} at the top level; "
+                                  f"expected tables {', '.join('[' + t + ']' for t in _TABLES)}")
+        meta = self.table(data, "model", required=False)
+        for key, value in meta.items():
+            if key not in ("name", "description"):
+                raise self.fail("[model]", f"unknown key {key!r}; expected name, description")
+            if not isinstance(value, str):
+                raise self.fail("[model]", f"{key} = {value!r}: expected a string")
+
+        grains = self.table(data, "grains", required=True)
+        layer_values: dict[str, float] = {}
+        for key, value in grains.items():
+            if key not in _GRAIN_KEYS:
+                raise self.fail("[grains]", f"unknown key {key!r}; expected {', '.join(_GRAIN_KEYS)}")
+            layer_values[key] = self.quantity("[grains]", LAYER_PARAMETERS[key], value, None)
+        for key in _GRAIN_KEYS:
+            if key not in layer_values:
+                p = LAYER_PARAMETERS[key]
+                raise self.fail("[grains]", f"key {key!r} is missing ({p.description}, {p.unit})")
+        reduced = self.reduced_units(layer_values)
+
+        flow = self.table(data, "flow", required=True)
+        relation_params = self.relation_parameters()
+        options: dict[str, float] = {}
+        for key, value in flow.items():
+            if key in _FLOW_LAYER_KEYS:
+                layer_values[key] = self.quantity("[flow]", LAYER_PARAMETERS[key], value, reduced)
+            elif key in relation_params:
+                options[key] = self.quantity("[flow]", relation_params[key], value, reduced)
+            else:
+                allowed = list(_FLOW_LAYER_KEYS) + sorted(relation_params)
+                raise self.fail("[flow]", f"unknown key {key!r}; expected {', '.join(allowed)}")
+        for key in ("H0", "nu0"):
+            if key not in layer_values:
+                p = LAYER_PARAMETERS[key]
+                raise self.fail("[flow]", f"key {key!r} is missing ({p.description}, {p.unit})")
+
+        laws = self.laws(data, reduced)
+        try:
+            layer = Layer(**layer_values, **options)
+            model = Model(laws, layer, registry=self.registry, name=meta.get("name", ""))
+        except GranoscError as exc:
+            raise ConfigError(f"{self.source}: {exc}") from None
+        return ModelFile(
+            model=model, source=self.source, name=meta.get("name", ""), description=meta.get("description", ""),
+            initial=self.initial(data, reduced), solve=self.solve(data, reduced), units=reduced, raw=data,
+        )
+
+    def reduced_units(self, grains: dict[str, float]) -> ReducedUnits:
+        mass = self.registry.relation("particle_mass").evaluate(rho_s=grains["rho_s"], d=grains["d"])
+        return ReducedUnits(d=grains["d"], g=grains["g"], m=float(mass))
+
+    def relation_parameters(self) -> dict[str, Parameter]:
+        out: dict[str, Parameter] = {}
+        for rel in self.registry.relations():
+            for p in rel.parameters:
+                if p.name not in LAYER_PARAMETERS and p.name not in out:
+                    out[p.name] = p
+        return out
+
+    def laws(self, data: dict, reduced: ReducedUnits):
+        entries = data.get("laws")
+        if entries is None:
+            raise ConfigError(f"{self.source}: no [[laws]]: a model needs at least one law")
+        if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+            raise ConfigError(f"{self.source}: 'laws' must be an array of tables, [[laws]], one per law")
+        if not entries:
+            raise ConfigError(f"{self.source}: no [[laws]]: a model needs at least one law")
+        out = []
+        for i, entry in enumerate(entries, start=1):
+            where = f"[[laws]] #{i}"
+            name = entry.get("law")
+            if name is None:
+                raise self.fail(where, "key 'law' is missing: which law is it?")
+            if not isinstance(name, str):
+                raise self.fail(where, f"law = {name!r}: expected a law name (a string)")
+            where = f"[[laws]] #{i} ({name})"
+            try:
+                spec = self.registry.law_spec(name)
+            except GranoscError as exc:
+                raise self.fail(f"[[laws]] #{i}", str(exc)) from None
+            construction = entry.get("construction")
+            label = entry.get("label")
+            for key, val in (("construction", construction), ("label", label)):
+                if val is not None and not isinstance(val, str):
+                    raise self.fail(where, f"{key} = {val!r}: expected a string")
+            if label is not None and not label.isidentifier():
+                raise self.fail(where, f"label = {label!r}: expected an identifier (letters, digits, _)")
+            given = {k: v for k, v in entry.items() if k not in ("law", "construction", "label")}
+            try:
+                c = spec.construction(construction, given)
+            except GranoscError as exc:
+                raise self.fail(where, str(exc)) from None
+            values = {}
+            for key, value in given.items():
+                values[key] = self.quantity(where, c.parameter(key), value, reduced)
+            try:
+                out.append(spec.make(c.name, label, owner=where, **values))
+            except GranoscError as exc:
+                msg = str(exc)
+                raise ConfigError(f"{self.source}: {msg}") from None
+        return out
+
+    def initial(self, data: dict, reduced: ReducedUnits) -> InitialState | None:
+        table = self.table(data, "initial", required=False)
+        if not table:
+            return None
+        values = {}
+        for key, value in table.items():
+            if key not in _INITIAL:
+                raise self.fail("[initial]", f"unknown key {key!r}; expected {', '.join(_INITIAL)}")
+            values[key] = self.quantity("[initial]", _INITIAL[key], value, reduced)
+        if "nu" in values and "nu1" in values:
+            raise self.fail("[initial]", "give nu or nu1, not both")
+        if "nu" not in values and "nu1" not in values:
+            raise self.fail("[initial]", "give the starting volume fraction as nu or nu1")
+        return InitialState(**values)
+
+    def solve(self, data: dict, reduced: ReducedUnits) -> SolveSettings | None:
+        table = self.table(data, "solve", required=False)
+        if not table:
+            return None
+        values: dict[str, Any] = {}
+        for key, value in table.items():
+            if key == "method":
+                if value not in SOLVER_METHODS:
+                    raise self.fail("[solve]", f"method = {value!r}: expected one of {', '.join(SOLVER_METHODS)}")
+                values[key] = value
+            elif key in _SOLVE:
+                values[key] = self.quantity("[solve]", _SOLVE[key], value, reduced)
+            else:
+                raise self.fail("[solve]", f"unknown key {key!r}; expected {', '.join(list(_SOLVE) + ['method'])}")
+        if "duration" in values and "periods" in values:
+            raise self.fail("[solve]", "give duration or periods, not both")
+        if "periods" in values and not math.isfinite(values["periods"]):
+            raise self.fail("[solve]", "periods must be finite")
+        return SolveSettings(**values)

@@ -1,0 +1,652 @@
+"""Pressure laws, their parameters and domains, and relations.
+
+A *law* is one symbolic contribution to the pressure of the layer, in Pa: an
+expression in the volume fraction ``nu`` (:data:`granosc.symbols.nu`), in its
+own parameters and in the layer quantities of :mod:`granosc.symbols`
+(``rho_s``, ``T0``, ``nu0``, ``d``, ...), active on an explicit domain of
+``nu``.  Plugins describe laws with :class:`LawSpec`; users make instances
+with values for the parameters (:meth:`LawSpec.make`, or
+:func:`granosc.law`), and add instances to compose a model.
+
+A law may be stated in several ways (a cubic by its three roots, or by its
+outer roots and slopes): each way is a :class:`Construction` with its own
+parameters, and all of them build the same kind of expression.
+
+A *relation* (:class:`Relation`) is a named formula for a derived quantity:
+the granular temperature ``T0``, the steady pressure ``p0``, a contact
+stiffness.  Relations that provide a layer quantity are used by the model
+when the user does not give that quantity.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import sympy as sp
+
+from . import symbols as S
+from .errors import ParameterError, unknown_name
+from .units import QUANTITY_NAMES, parse_quantity
+
+__all__ = [
+    "Parameter",
+    "Domain",
+    "Construction",
+    "LawSpec",
+    "Law",
+    "LawSum",
+    "Relation",
+    "as_value",
+]
+
+Value = float | sp.Expr
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a law or relation.
+
+    Parameters
+    ----------
+    name : str
+        Name as in the paper (``nu_a``, ``C1``, ``K``, ``nu_star``); also the
+        name of its sympy symbol and its key in a model file.
+    unit : str
+        SI unit, ``"1"`` for dimensionless (see :data:`granosc.units.QUANTITY_NAMES`).
+    description : str
+        What it is, in the field's words.
+    default : float, optional
+        Value used when none is given; ``None`` makes the parameter required.
+    lower, upper : float, optional
+        Bounds of the valid range; ``None`` for no bound.
+    lower_open, upper_open : bool
+        Whether the bounds are excluded (default) or included.
+    """
+
+    name: str
+    unit: str
+    description: str
+    default: float | None = None
+    lower: float | None = None
+    upper: float | None = None
+    lower_open: bool = True
+    upper_open: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise ParameterError(f"parameter name {self.name!r} is not an identifier")
+        if self.unit not in QUANTITY_NAMES:
+            raise ParameterError(
+                f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "
+                f"use one of {', '.join(QUANTITY_NAMES)}"
+            )
+        if self.default is not None and not self.admits(self.default):
+            raise ParameterError(
+                f"parameter {self.name}: default {self.default!r} is outside its own range {self.range_text()}"
+            )
+
+    @property
+    def symbol(self) -> sp.Symbol:
+        """The sympy symbol of this parameter (positive when its range is)."""
+        positive = self.lower is not None and self.lower >= 0
+        return S.symbol_for(self.name, positive)
+
+    def admits(self, value: float) -> bool:
+        """Whether the number ``value`` lies in the valid range."""
+        if not math.isfinite(value):
+            return False
+        if self.lower is not None and (value < self.lower or (self.lower_open and value == self.lower)):
+            return False
+        if self.upper is not None and (value > self.upper or (self.upper_open and value == self.upper)):
+            return False
+        return True
+
+    def range_text(self) -> str:
+        """The valid range as a readable inequality (``0 < nu_a < 1``)."""
+        left = right = ""
+        if self.lower is not None:
+            left = f"{_fmt(self.lower)} {'<' if self.lower_open else '<='} "
+        if self.upper is not None:
+            right = f" {'<' if self.upper_open else '<='} {_fmt(self.upper)}"
+        if not left and not right:
+            return "any finite number"
+        return f"{left}{self.name}{right}"
+
+    def unit_text(self) -> str:
+        return "" if self.unit == "1" else self.unit
+
+    def validate(self, value: Any, owner: str) -> Value:
+        """Check ``value`` for this parameter of ``owner`` and return it as sympy.
+
+        Numbers (and strings with a unit that needs no grains, ``"30 GPa"``)
+        are range-checked; sympy expressions with free symbols are kept as
+        they are, for symbolic analysis.
+        """
+        where = f"{owner}: {self.name}"
+        if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
+            raise ParameterError(f"{where} = {value!r}: expected a number or a sympy expression")
+        if isinstance(value, sp.Expr):
+            if value.free_symbols:
+                return value
+            if not value.is_real:
+                raise ParameterError(f"{where} = {value}: expected a real number")
+            value = float(value)
+        number = parse_quantity(value, self.unit, name=where)
+        if not self.admits(number):
+            unit = f" ({self.unit})" if self.unit != "1" else ""
+            raise ParameterError(
+                f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}"
+            )
+        return sp.Float(number)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        return {
+            "default": self.default,
+            "unit": self.unit,
+            "description": self.description,
+            "range": self.range_text(),
+            "lower": self.lower,
+            "upper": self.upper,
+        }
+
+
+def as_value(x: Value) -> float | None:
+    """``x`` as a float if it is a number, else ``None``."""
+    if isinstance(x, (int, float)):
+        return float(x)
+    if isinstance(x, sp.Expr) and not x.free_symbols:
+        try:
+            return float(x)
+        except TypeError:
+            return None
+    return None
+
+
+@dataclass(frozen=True)
+class Domain:
+    """Where a law acts: ``lower <= nu < upper``.
+
+    Parameters
+    ----------
+    lower, upper : sympy expression or float, optional
+        Edges in volume fraction (``None``: unbounded on that side, i.e. the
+        physical range ``0 < nu < 1`` bounds it).
+    outside : {"zero", "undefined"}
+        ``"zero"``: the law switches off outside (a force-chain law below
+        ``nu_star`` adds nothing); the model is continuous or has a kink at
+        the edge.  ``"undefined"``: the law is not defined outside (a
+        branch law that diverges at close packing); the state must stay inside.
+    """
+
+    lower: Value | None = None
+    upper: Value | None = None
+    outside: str = "zero"
+
+    def __post_init__(self) -> None:
+        if self.outside not in ("zero", "undefined"):
+            raise ParameterError(f"domain outside must be 'zero' or 'undefined', not {self.outside!r}")
+        for side in ("lower", "upper"):
+            v = getattr(self, side)
+            if v is not None and not isinstance(v, sp.Expr):
+                object.__setattr__(self, side, sp.sympify(float(v)))
+
+    @property
+    def edges(self) -> tuple[tuple[str, sp.Expr], ...]:
+        """The finite edges as ``(side, value)`` pairs."""
+        return tuple((side, getattr(self, side)) for side in ("lower", "upper") if getattr(self, side) is not None)
+
+    def condition(self, x: sp.Expr = S.nu) -> sp.Basic:
+        """The sympy condition of being inside."""
+        cond: sp.Basic = sp.true
+        if self.lower is not None:
+            cond = sp.And(cond, x >= self.lower)
+        if self.upper is not None:
+            cond = sp.And(cond, x < self.upper)
+        return cond
+
+    def text(self) -> str:
+        """``nu >= nu_star`` style description."""
+        parts = []
+        if self.lower is not None:
+            parts.append(f"nu >= {_short(self.lower)}")
+        if self.upper is not None:
+            parts.append(f"nu < {_short(self.upper)}")
+        if not parts:
+            return "everywhere (0 < nu < 1)"
+        text = " and ".join(parts)
+        if self.outside == "undefined":
+            text += " (undefined outside)"
+        else:
+            text += " (zero outside)"
+        return text
+
+    def to_dict(self) -> dict[str, Any]:
+        def conv(v):
+            if v is None:
+                return None
+            f = as_value(v)
+            return f if f is not None else str(v)
+
+        return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside,
+                "text": self.text()}
+
+
+def _short(x: sp.Expr) -> str:
+    f = as_value(x)
+    return _fmt(f) if f is not None else str(x)
+
+
+#: A builder receives the parameter values by keyword (sympy numbers or symbols).
+Builder = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class Construction:
+    """One way of stating a law.
+
+    Parameters
+    ----------
+    name : str
+        Short name (``"roots"``, ``"slopes"``); selected in a model file with
+        ``construction = "slopes"``.
+    parameters : tuple of Parameter
+        What the user gives.
+    pressure : callable
+        ``pressure(**values) -> sympy.Expr``: the pressure in Pa, in ``nu``,
+        the parameter values and layer symbols.
+    domain : callable, optional
+        ``domain(**values) -> Domain``; everywhere when omitted.
+    derived : callable, optional
+        ``derived(**values) -> {name: expr}``: quantities this construction
+        derives (``nu_b``, ``C1`` from slopes), reported to the user.
+    ordered : tuple of str
+        Parameter names whose values must strictly increase
+        (``("nu_a", "nu_b", "nu_c")``).  Checked for numbers, and used as an
+        assumption when signs are decided symbolically.
+    check : callable, optional
+        ``check(owner, **values)`` raises :class:`ParameterError` when the
+        numbers violate any other constraint between parameters.  Called
+        only when every value is a number.
+    description : str
+        One line on what this construction takes.
+    """
+
+    name: str
+    parameters: tuple[Parameter, ...]
+    pressure: Builder
+    domain: Builder | None = None
+    derived: Builder | None = None
+    ordered: tuple[str, ...] = ()
+    check: Callable[..., None] | None = None
+    description: str = ""
+
+    def check_values(self, owner: str, values: Mapping[str, float]) -> None:
+        """Raise :class:`ParameterError` if numeric ``values`` break a constraint."""
+        names = list(self.ordered)
+        for left, right in zip(names, names[1:]):
+            if not values[left] < values[right]:
+                got = ", ".join(f"{n} = {values[n]:.6g}" for n in names)
+                raise ParameterError(f"{owner}: expected {' < '.join(names)}; got {got}")
+        if self.check is not None:
+            self.check(owner, **values)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def parameter(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise unknown_name("parameter", name, self.parameter_names)
+
+    def symbols(self) -> dict[str, sp.Symbol]:
+        return {p.name: p.symbol for p in self.parameters}
+
+
+@dataclass(frozen=True)
+class LawSpec:
+    """A kind of pressure law, as a plugin registers it.
+
+    Give either ``parameters`` and ``pressure`` (and optionally ``domain``,
+    ``derived``, ``check``) for a law with one way of stating it, or a tuple
+    of :class:`Construction` for several.  The first construction is the
+    default.
+
+    Parameters
+    ----------
+    name : str
+        Registry name (``"cubic"``), an identifier.
+    summary : str
+        One line: what the law models, with its source.
+    role : str
+        ``"collisional"`` or ``"contact"`` or another word the author picks;
+        transforms that act on a class of laws (the stiffness contraction)
+        select on it.
+    reference : str
+        Where the formula comes from (paper and equation).
+    """
+
+    name: str
+    summary: str
+    parameters: tuple[Parameter, ...] = ()
+    pressure: Builder | None = None
+    domain: Builder | None = None
+    derived: Builder | None = None
+    ordered: tuple[str, ...] = ()
+    check: Callable[..., None] | None = None
+    constructions: tuple[Construction, ...] = ()
+    role: str = "collisional"
+    reference: str = ""
+
+    def __post_init__(self) -> None:
+        if self.pressure is not None:
+            if self.constructions:
+                raise ParameterError(f"law {self.name}: give pressure= or constructions=, not both")
+            single = Construction(
+                name="default",
+                parameters=tuple(self.parameters),
+                pressure=self.pressure,
+                domain=self.domain,
+                derived=self.derived,
+                ordered=tuple(self.ordered),
+                check=self.check,
+                description="",
+            )
+            object.__setattr__(self, "constructions", (single,))
+        object.__setattr__(self, "constructions", tuple(self.constructions))
+        if self.constructions and not self.parameters:
+            object.__setattr__(self, "parameters", self.constructions[0].parameters)
+
+    @property
+    def construction_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.constructions)
+
+    def construction(self, name: str | None = None, given: Iterable[str] = ()) -> Construction:
+        """The construction called ``name`` or, without a name, the first one
+        whose parameters include every name in ``given``."""
+        if name is not None:
+            for c in self.constructions:
+                if c.name == name:
+                    return c
+            raise unknown_name(f"construction of law {self.name!r}", name, self.construction_names)
+        given = set(given)
+        for c in self.constructions:
+            if given <= set(c.parameter_names):
+                return c
+        c0 = self.constructions[0]
+        stray = sorted(given - set(c0.parameter_names))
+        if len(self.constructions) == 1:
+            raise unknown_name(f"parameter of law {self.name!r}", stray[0], c0.parameter_names)
+        ways = "; ".join(f"{c.name}({', '.join(c.parameter_names)})" for c in self.constructions)
+        raise ParameterError(
+            f"law {self.name}: no construction takes all of {', '.join(sorted(given))}; "
+            f"constructions: {ways}"
+        )
+
+    def make(self, construction: str | None = None, label: str | None = None, *,
+             symbolic: bool = False, owner: str | None = None, **values: Any) -> Law:
+        """An instance of this law with the given parameter values.
+
+        Parameters left out take their defaults; with ``symbolic=True`` they
+        stay as their sympy symbols instead (for symbolic analysis).
+        Values may be numbers (SI), strings with a fixed unit (``"30 GPa"``),
+        or sympy expressions.  ``owner`` names the law in error messages
+        (default: its label and name).
+
+        Raises
+        ------
+        ParameterError, UnknownNameError
+            For a missing, unknown or out-of-range parameter, or values that
+            break a constraint between parameters.
+        """
+        c = self.construction(construction, values)
+        if owner is None:
+            owner = self.name if label is None else f"{label} ({self.name})"
+        resolved: dict[str, Value] = {}
+        for p in c.parameters:
+            if p.name in values:
+                resolved[p.name] = p.validate(values[p.name], owner)
+            elif symbolic:
+                resolved[p.name] = p.symbol
+            elif p.default is not None:
+                resolved[p.name] = sp.Float(p.default)
+            else:
+                raise ParameterError(
+                    f"{owner}: parameter {p.name} is required ({p.description}; {p.range_text()}"
+                    + (f", {p.unit}" if p.unit != "1" else "") + ")"
+                )
+        if all(as_value(v) is not None for v in resolved.values()):
+            c.check_values(owner, {k: float(v) for k, v in resolved.items()})
+        return Law(spec=self, construction=c, values=MappingProxyType(resolved), label=label or self.name)
+
+    def symbolic_pressure(self, construction: str | None = None) -> sp.Expr:
+        """The pressure with every parameter as its symbol."""
+        c = self.construction(construction)
+        return sp.sympify(c.pressure(**c.symbols()))
+
+    def latex(self, construction: str | None = None) -> str:
+        """LaTeX of ``p = ...`` with symbolic parameters."""
+        return f"p_{{{_latex_name(self.name)}}} = " + sp.latex(self.symbolic_pressure(construction))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description (parameters of the default construction)."""
+        first = self.constructions[0]
+        return {
+            "name": self.name,
+            "summary": self.summary,
+            "role": self.role,
+            "reference": self.reference,
+            "parameters": {p.name: p.to_dict() for p in first.parameters},
+            "latex": self.latex(),
+            "domain": _symbolic_domain(first).to_dict(),
+            "constructions": [
+                {
+                    "name": c.name,
+                    "description": c.description,
+                    "parameters": {p.name: p.to_dict() for p in c.parameters},
+                    "latex": self.latex(c.name),
+                }
+                for c in self.constructions
+            ],
+        }
+
+
+def _latex_name(name: str) -> str:
+    """``\\mathrm{linear\\_contact}`` for a law name used as a subscript."""
+    escaped = name.replace("_", "\\_")
+    return "\\mathrm{" + escaped + "}"
+
+
+def _symbolic_domain(c: Construction) -> Domain:
+    return c.domain(**c.symbols()) if c.domain is not None else Domain()
+
+
+@dataclass(frozen=True, eq=False)
+class Law:
+    """An instance of a law with its parameter values (numbers or symbols).
+
+    Add instances with ``+`` to compose the pressure of a model.
+    """
+
+    spec: LawSpec
+    construction: Construction
+    values: Mapping[str, Value]
+    label: str
+
+    @property
+    def name(self) -> str:
+        """The registry name of the law."""
+        return self.spec.name
+
+    @property
+    def pressure(self) -> sp.Expr:
+        """The pressure contribution in Pa, inside the domain (sympy, in ``nu``)."""
+        return sp.sympify(self.construction.pressure(**self.values))
+
+    @property
+    def domain(self) -> Domain:
+        """The domain with the parameter values put in."""
+        c = self.construction
+        return c.domain(**self.values) if c.domain is not None else Domain()
+
+    @property
+    def derived(self) -> dict[str, sp.Expr]:
+        """Quantities derived by the construction (may contain layer symbols)."""
+        c = self.construction
+        return dict(c.derived(**self.values)) if c.derived is not None else {}
+
+    @property
+    def is_numeric(self) -> bool:
+        """Whether every parameter value is a number."""
+        return all(as_value(v) is not None for v in self.values.values())
+
+    def with_label(self, label: str) -> Law:
+        return Law(self.spec, self.construction, self.values, label)
+
+    def __add__(self, other: Law | LawSum) -> LawSum:
+        return LawSum((self,)) + other
+
+    def __radd__(self, other: Any) -> LawSum:
+        if other == 0:  # lets sum() work
+            return LawSum((self,))
+        return NotImplemented
+
+    def to_dict(self) -> dict[str, Any]:
+        values = {}
+        for k, v in self.values.items():
+            f = as_value(v)
+            values[k] = f if f is not None else str(v)
+        return {
+            "label": self.label,
+            "law": self.name,
+            "construction": self.construction.name,
+            "parameters": values,
+            "units": {p.name: p.unit for p in self.construction.parameters},
+            "domain": self.domain.to_dict(),
+            "derived": {k: (as_value(v) if as_value(v) is not None else str(v)) for k, v in self.derived.items()},
+        }
+
+    def _repr_latex_(self) -> str:
+        return f"$p_{{{_latex_name(self.label)}}} = {sp.latex(self.pressure)}$"
+
+    def __repr__(self) -> str:
+        vals = ", ".join(f"{k}={_short(v)}" for k, v in self.values.items())
+        return f"Law({self.label!r}: {self.name}[{self.construction.name}]({vals}))"
+
+
+@dataclass(frozen=True)
+class LawSum:
+    """A sum of laws: the total pressure of a model, before the steady state
+    is subtracted."""
+
+    laws: tuple[Law, ...] = field(default_factory=tuple)
+
+    def __add__(self, other: Law | LawSum) -> LawSum:
+        if isinstance(other, Law):
+            return LawSum(self.laws + (other,))
+        if isinstance(other, LawSum):
+            return LawSum(self.laws + other.laws)
+        return NotImplemented
+
+    def __radd__(self, other: Any) -> LawSum:
+        if other == 0:
+            return self
+        return NotImplemented
+
+    def __iter__(self) -> Iterator[Law]:
+        return iter(self.laws)
+
+    def __len__(self) -> int:
+        return len(self.laws)
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A named formula for a derived quantity.
+
+    Parameters
+    ----------
+    name : str
+        Registry name (``"jenkins_berzi_temperature"``).
+    quantity : str
+        The symbol of what it computes (``"T0"``, ``"J"``, ``"K"``).
+    unit : str
+        SI unit of the result.
+    summary : str
+        One line with the source.
+    parameters : tuple of Parameter
+        Inputs.  Inputs named like layer quantities (``phi``, ``H0``, ``g``,
+        ``nu0``, ...) are taken from the layer when the model uses the
+        relation; the others (``e``, ``c_hat``) from the layer's relation
+        parameters or their defaults.
+    formula : callable
+        ``formula(**inputs) -> sympy.Expr``.
+    provides : bool
+        Whether this is the default way to compute the layer quantity
+        ``quantity`` when the user does not give it.
+    """
+
+    name: str
+    quantity: str
+    unit: str
+    summary: str
+    parameters: tuple[Parameter, ...]
+    formula: Builder
+    provides: bool = False
+    reference: str = ""
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def expression(self) -> sp.Expr:
+        """The formula in symbols."""
+        return sp.sympify(self.formula(**{p.name: p.symbol for p in self.parameters}))
+
+    def evaluate(self, **values: Any) -> Value:
+        """The relation at the given inputs (defaults fill the rest).
+
+        Returns a float when every input is a number, else a sympy expression.
+        """
+        args: dict[str, Value] = {}
+        names = set(self.parameter_names)
+        for key in values:
+            if key not in names:
+                raise unknown_name(f"input of relation {self.name!r}", key, names)
+        for p in self.parameters:
+            if p.name in values:
+                args[p.name] = p.validate(values[p.name], f"relation {self.name}")
+            elif p.default is not None:
+                args[p.name] = sp.Float(p.default)
+            else:
+                raise ParameterError(
+                    f"relation {self.name}: input {p.name} is required ({p.description}; {p.range_text()})"
+                )
+        result = sp.sympify(self.formula(**args))
+        f = as_value(result)
+        return f if f is not None else result
+
+    def latex(self) -> str:
+        return f"{sp.latex(S.symbol_for(self.quantity, False))} = {sp.latex(self.expression())}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "quantity": self.quantity,
+            "unit": self.unit,
+            "summary": self.summary,
+            "reference": self.reference,
+            "provides_layer_quantity": self.provides,
+            "parameters": {p.name: p.to_dict() for p in self.parameters},
+            "latex": self.latex(),
+        }

@@ -1,0 +1,121 @@
+"""The layer: the steady state and the constants of the oscillator.
+
+A :class:`Layer` holds what the paper's homogeneous oscillator needs besides
+the pressure laws: the grains (``d``, ``rho_s``, ``g``), the steady flow
+(``phi``, ``H0``, ``nu0``) and, optionally, the steady temperature ``T0`` and
+pressure ``p0``.  Quantities not given are computed, when a law needs them, by
+the relation that provides them (``T0`` by Jenkins-Berzi, ``p0`` hydrostatic);
+parameters of those relations (``e``, ``c_hat``, ...) can be given here too.
+
+Values are SI numbers, strings with a fixed unit, or sympy expressions (left
+symbolic in the analysis).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import Any
+
+import sympy as sp
+
+from . import symbols as S
+from .law import Parameter, Value, as_value
+
+__all__ = ["Layer", "LAYER_PARAMETERS"]
+
+#: The layer quantities, their units and valid ranges (no defaults: a model
+#: states its own).
+LAYER_PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        Parameter("d", "m", "grain diameter", lower=0.0),
+        Parameter("rho_s", "kg/m^3", "grain material density", lower=0.0),
+        Parameter("g", "m/s^2", "gravitational acceleration", lower=0.0),
+        Parameter("phi", "rad", "inclination of the flow", lower=0.0, upper=math.pi / 2),
+        Parameter("H0", "m", "steady depth of the layer", lower=0.0),
+        Parameter("nu0", "1", "steady-state volume fraction", lower=0.0, upper=1.0),
+        Parameter("T0", "m^2/s^2", "granular temperature of the steady state", lower=0.0),
+        Parameter("p0", "Pa", "steady pressure (for contact laws)", lower=0.0),
+    )
+}
+assert set(LAYER_PARAMETERS) == set(S.LAYER_SYMBOLS)
+
+
+class Layer:
+    """Steady state and constants of the layer.
+
+    Parameters
+    ----------
+    d : grain diameter, m
+    rho_s : grain material density, kg/m^3
+    g : gravitational acceleration, m/s^2
+    phi : inclination, rad
+    H0 : steady depth, m
+    nu0 : steady-state volume fraction
+    T0 : steady granular temperature, m^2/s^2 (default: from its relation)
+    p0 : steady pressure, Pa (default: from its relation)
+    **relation_parameters
+        Parameters of the relations that compute missing quantities
+        (``e``, ``c_hat``, ``y_over_H``).
+    """
+
+    def __init__(self, *, d: Any = None, rho_s: Any = None, g: Any = None, phi: Any = None,
+                 H0: Any = None, nu0: Any = None, T0: Any = None, p0: Any = None,
+                 **relation_parameters: Any) -> None:
+        given = {"d": d, "rho_s": rho_s, "g": g, "phi": phi, "H0": H0, "nu0": nu0, "T0": T0, "p0": p0}
+        values: dict[str, Value] = {}
+        for name, value in given.items():
+            if value is not None:
+                values[name] = LAYER_PARAMETERS[name].validate(value, "layer")
+        self._values = MappingProxyType(values)
+        self._options = MappingProxyType(dict(relation_parameters))
+
+    @classmethod
+    def symbolic(cls, **overrides: Any) -> Layer:
+        """A layer whose every quantity is its symbol, except ``overrides``."""
+        values: dict[str, Any] = dict(S.LAYER_SYMBOLS)
+        values.update(overrides)
+        return cls(**values)
+
+    @property
+    def values(self) -> Mapping[str, Value]:
+        """The quantities given (sympy numbers or expressions)."""
+        return self._values
+
+    @property
+    def relation_parameters(self) -> Mapping[str, Any]:
+        """Parameters for the relations (``e``, ``c_hat``, ...), as given."""
+        return self._options
+
+    def get(self, name: str) -> Value | None:
+        return self._values.get(name)
+
+    def number(self, name: str) -> float | None:
+        """The quantity ``name`` as a float, if given as a number."""
+        v = self._values.get(name)
+        return None if v is None else as_value(v)
+
+    def replace(self, **changes: Any) -> Layer:
+        """A copy with some quantities changed (``None`` removes one)."""
+        values: dict[str, Any] = dict(self._values)
+        values.update({k: v for k, v in changes.items() if k in LAYER_PARAMETERS})
+        options = dict(self._options)
+        options.update({k: v for k, v in changes.items() if k not in LAYER_PARAMETERS})
+        values = {k: v for k, v in values.items() if v is not None}
+        return Layer(**values, **options)
+
+    def key(self) -> tuple:
+        return (tuple(sorted((k, sp.srepr(v)) for k, v in self._values.items())),
+                tuple(sorted((k, repr(v)) for k, v in self._options.items())))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Layer) and self.key() == other.key()
+
+    def __hash__(self) -> int:
+        return hash(self.key())
+
+    def __repr__(self) -> str:
+        parts = [f"{k}={v}" for k, v in self._values.items()] + [f"{k}={v!r}" for k, v in self._options.items()]
+        return f"Layer({', '.join(parts)})"

@@ -1,0 +1,417 @@
+"""The model: a sum of pressure laws about a steady state.
+
+``Model(laws, layer)`` is the homogeneous oscillator of the paper (eq. 1)
+
+    d^2 nu1/dt^2 = -p1(nu1) / (rho_s H0^2),
+
+with ``p1(nu) = P(nu) - P(nu0)``, ``P`` the sum of the laws, each active on its
+own domain.  Everything else is derived from ``p1`` symbolically, once:
+the potential ``U``, the energy, the first-order system in ``(nu1, w)`` with
+``w = nu1'``, its Jacobian, and the smooth branches between the laws' domain
+edges on which equilibria are sought.  A model is immutable; compiled numeric
+versions hang off it (:mod:`granosc.numeric`), so they can never outlive a
+change of the model.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import sympy as sp
+
+from . import symbols as S
+from .errors import AnalysisError, ParameterError, unknown_name
+from .law import Law, LawSum, Value, as_value
+from .layer import LAYER_PARAMETERS, Layer
+
+if TYPE_CHECKING:
+    from .registry import Registry
+    from .results import EquilibriumAnalysis
+
+__all__ = ["Model", "Branch", "Term"]
+
+
+@dataclass(frozen=True)
+class Term:
+    """One law inside a model: its pressure and domain with the layer put in."""
+
+    law: Law
+    pressure: sp.Expr
+    lower: sp.Expr | None
+    upper: sp.Expr | None
+    outside: str
+
+    def condition(self, x: sp.Expr = S.nu) -> sp.Basic:
+        cond: sp.Basic = sp.true
+        if self.lower is not None:
+            cond = sp.And(cond, x >= self.lower)
+        if self.upper is not None:
+            cond = sp.And(cond, x < self.upper)
+        return cond
+
+    def piecewise(self, x: sp.Expr = S.nu) -> sp.Expr:
+        """The contribution everywhere (zero outside a switching domain)."""
+        expr = self.pressure.xreplace({S.nu: x}) if x is not S.nu else self.pressure
+        if self.outside == "undefined" or (self.lower is None and self.upper is None):
+            return expr
+        return sp.Piecewise((expr, self.condition(x)), (0, True))
+
+    def active_at(self, x: float) -> bool:
+        lo, hi = as_value(self.lower) if self.lower is not None else None, as_value(self.upper) if self.upper is not None else None
+        return (lo is None or x >= lo) and (hi is None or x < hi)
+
+
+@dataclass(frozen=True)
+class Branch:
+    """A smooth piece of ``p1``: the interval ``lower <= nu < upper`` and the
+    laws active on it."""
+
+    lower: float
+    upper: float
+    labels: tuple[str, ...]
+    p1: sp.Expr
+    lower_open: bool = False   # True where a law diverges at the edge
+    upper_open: bool = True
+
+    @property
+    def name(self) -> str:
+        return "+".join(self.labels) if self.labels else "(no law)"
+
+
+class Model:
+    """A composition of pressure laws about the steady state of a layer.
+
+    Parameters
+    ----------
+    laws : Law, LawSum or iterable of Law
+        The pressure contributions; ``cubic + linear_contact``.
+    layer : Layer
+        Steady state and constants; missing ``T0``/``p0`` are computed by the
+        relations that provide them when a law needs them.
+    registry : Registry, optional
+        Where to find those relations (default: the process-wide one).
+    name : str
+        For reports.
+
+    Raises
+    ------
+    ParameterError
+        When a quantity the laws need is neither given nor computable.
+    """
+
+    def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer, *,
+                 registry: Registry | None = None, name: str = "") -> None:
+        if isinstance(laws, Law):
+            laws = (laws,)
+        laws = tuple(laws)
+        if not laws:
+            raise ParameterError("a model needs at least one law")
+        for law in laws:
+            if not isinstance(law, Law):
+                raise ParameterError(f"a model is made of laws, got {type(law).__name__}: {law!r}")
+        self.laws: tuple[Law, ...] = _unique_labels(laws)
+        self.layer = layer
+        self.name = name
+        self._registry = registry
+        self.constants, self.provenance = self._resolve()
+
+    # -- the layer quantities ----------------------------------------------------
+
+    @property
+    def registry(self) -> Registry:
+        if self._registry is None:
+            from .registry import get_registry
+
+            self._registry = get_registry()
+        return self._registry
+
+    def _needed(self) -> set[str]:
+        need = {"rho_s", "H0", "nu0"}
+        layer_syms = set(S.LAYER_SYMBOLS.values())
+        for law in self.laws:
+            exprs = [law.pressure] + [e for _, e in law.domain.edges] + list(law.derived.values())
+            for e in exprs:
+                need |= {x.name for x in sp.sympify(e).free_symbols & layer_syms}
+        return need
+
+    def _resolve(self) -> tuple[dict[str, Value], dict[str, str]]:
+        constants: dict[str, Value] = {}
+        provenance: dict[str, str] = {}
+        options = dict(self.layer.relation_parameters)
+        used_options: set[str] = set()
+
+        def get(name: str, why: str, stack: tuple[str, ...] = ()) -> Value:
+            if name in constants:
+                return constants[name]
+            given = self.layer.get(name)
+            if given is not None:
+                constants[name], provenance[name] = given, "given"
+                return given
+            rel = self.registry.provider(name) if name not in stack else None
+            p = LAYER_PARAMETERS[name]
+            if rel is None:
+                raise ParameterError(
+                    f"the model needs {name} ({p.description}, {p.unit}) for {why}; give it"
+                )
+            inputs: dict[str, Any] = {}
+            for q in rel.parameters:
+                if q.name in LAYER_PARAMETERS:
+                    inputs[q.name] = get(q.name, f"{name} from relation {rel.name}", stack + (name,))
+                elif q.name in options:
+                    inputs[q.name] = options[q.name]
+                    used_options.add(q.name)
+            value = rel.evaluate(**inputs)
+            value = LAYER_PARAMETERS[name].validate(value, f"{name} from relation {rel.name}")
+            constants[name], provenance[name] = value, rel.name
+            return value
+
+        for name in sorted(self._needed(), key=list(LAYER_PARAMETERS).index):
+            users = [law.label for law in self.laws if _uses(law, name)]
+            get(name, "law " + ", ".join(users) if users else "the oscillator")
+        # quantities given but not needed are kept: they are still the layer
+        for name, value in self.layer.values.items():
+            if name not in constants:
+                constants[name], provenance[name] = value, "given"
+        known_options = {q.name for rel in self.registry.relations() for q in rel.parameters} - set(LAYER_PARAMETERS)
+        for key in options:
+            if key not in known_options:
+                raise unknown_name("layer or relation parameter", key, set(LAYER_PARAMETERS) | known_options)
+        return constants, provenance
+
+    def constant(self, name: str) -> Value:
+        """A layer quantity of the model (given or computed)."""
+        try:
+            return self.constants[name]
+        except KeyError:
+            p = LAYER_PARAMETERS.get(name)
+            what = f" ({p.description}, {p.unit})" if p else ""
+            raise ParameterError(f"the model has no value for {name}{what}; give it") from None
+
+    def number(self, name: str) -> float | None:
+        v = self.constants.get(name)
+        return None if v is None else as_value(v)
+
+    @functools.cached_property
+    def _substitution(self) -> dict[sp.Symbol, sp.Expr]:
+        return {S.LAYER_SYMBOLS[k]: v for k, v in self.constants.items()}
+
+    def substitute(self, expr: Any) -> sp.Expr:
+        """``expr`` with the model's layer quantities put in."""
+        return sp.sympify(expr).xreplace(self._substitution)
+
+    # -- symbolic pieces -------------------------------------------------------------
+
+    @functools.cached_property
+    def terms(self) -> tuple[Term, ...]:
+        """The laws with the layer put in."""
+        out = []
+        for law in self.laws:
+            dom = law.domain
+            out.append(Term(
+                law=law,
+                pressure=self.substitute(law.pressure),
+                lower=None if dom.lower is None else self.substitute(dom.lower),
+                upper=None if dom.upper is None else self.substitute(dom.upper),
+                outside=dom.outside,
+            ))
+        return tuple(out)
+
+    @property
+    def nu0(self) -> Value:
+        """Steady-state volume fraction."""
+        return self.constants["nu0"]
+
+    @property
+    def inertia(self) -> sp.Expr:
+        """``rho_s H0^2`` in kg/m: ``nu1'' = -p1/inertia``."""
+        return self.constants["rho_s"] * self.constants["H0"] ** 2
+
+    @functools.cached_property
+    def pressure(self) -> sp.Expr:
+        """Total pressure of the laws ``P(nu)`` in Pa (piecewise)."""
+        return sp.Add(*[t.piecewise() for t in self.terms])
+
+    @functools.cached_property
+    def steady_pressure(self) -> sp.Expr:
+        """``P(nu0)``, Pa: the level subtracted to make ``p1``."""
+        n0 = self.nu0
+        total = sp.Integer(0)
+        for t in self.terms:
+            x0 = as_value(n0)
+            if t.outside == "undefined" or (t.lower is None and t.upper is None):
+                total += t.pressure.xreplace({S.nu: n0})
+            elif x0 is not None and all(as_value(e) is not None for e in (t.lower, t.upper) if e is not None):
+                if t.active_at(x0):
+                    total += t.pressure.xreplace({S.nu: n0})
+            else:
+                total += t.piecewise(n0)
+        return total
+
+    @functools.cached_property
+    def p1(self) -> sp.Expr:
+        """Pressure perturbation ``p1 = P(nu) - P(nu0)`` in Pa, in terms of ``nu``."""
+        return self.pressure - self.steady_pressure
+
+    @property
+    def p1_of_nu1(self) -> sp.Expr:
+        """``p1`` in terms of the perturbation ``nu1 = nu - nu0`` (the paper's variable)."""
+        return self.p1.xreplace({S.nu: self.nu0 + S.nu1})
+
+    @functools.cached_property
+    def potential(self) -> sp.Expr:
+        """``U(nu) = (1/(rho_s H0^2)) int_{nu0}^{nu} p1 ds`` in 1/s^2.
+
+        Each switching law contributes ``F(clip(nu)) - F(clip(nu0))``, with
+        ``F`` its antiderivative and ``clip`` the clamp to its domain, which is
+        exact and continuous across the edges.
+        """
+        n0 = self.nu0
+        total = -self.steady_pressure * (S.nu - n0)
+        for t in self.terms:
+            F = sp.integrate(t.pressure, S.nu)
+            if t.outside == "undefined" or (t.lower is None and t.upper is None):
+                total += F - F.xreplace({S.nu: n0})
+            else:
+                def clip(x, t=t):
+                    if t.lower is not None:
+                        x = sp.Max(x, t.lower)
+                    if t.upper is not None:
+                        x = sp.Min(x, t.upper)
+                    return x
+                total += F.xreplace({S.nu: clip(S.nu)}) - F.xreplace({S.nu: clip(n0)})
+        return total / self.inertia
+
+    def energy(self) -> sp.Expr:
+        """``E = w^2/2 + U(nu0 + nu1)`` in 1/s^2, conserved along orbits."""
+        return S.w**2 / 2 + self.potential.xreplace({S.nu: self.nu0 + S.nu1})
+
+    @functools.cached_property
+    def rhs(self) -> sp.Matrix:
+        """The first-order system ``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))``."""
+        return sp.Matrix([S.w, -self.p1_of_nu1 / self.inertia])
+
+    @functools.cached_property
+    def jacobian(self) -> sp.Matrix:
+        """``[[0, 1], [-p1'(nu)/(rho_s H0^2), 0]]`` of the first-order system."""
+        return self.rhs.jacobian(sp.Matrix([S.nu1, S.w]))
+
+    # -- branches ---------------------------------------------------------------
+
+    @functools.cached_property
+    def edges(self) -> tuple[tuple[float, str, str], ...]:
+        """Numeric domain edges inside ``(0, 1)`` as ``(nu, law label, side)``."""
+        out = []
+        for t in self.terms:
+            for side, e in (("lower", t.lower), ("upper", t.upper)):
+                if e is None:
+                    continue
+                v = as_value(e)
+                if v is None:
+                    raise AnalysisError(
+                        f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
+                        f"needs it as a number"
+                    )
+                out.append((v, t.law.label, side))
+        return tuple(sorted(out))
+
+    @functools.cached_property
+    def physical_range(self) -> tuple[float, float, bool, bool]:
+        """``(lower, upper, lower_open, upper_open)`` of the volume fraction:
+        ``(0, 1)`` cut by laws that are undefined outside their domain."""
+        lo, hi, lo_open, hi_open = 0.0, 1.0, True, True
+        for t in self.terms:
+            if t.outside != "undefined":
+                continue
+            for side, e in (("lower", t.lower), ("upper", t.upper)):
+                if e is None:
+                    continue
+                v = as_value(e)
+                if v is None:
+                    raise AnalysisError(f"the {side} edge of law {t.law.label} is symbolic ({e})")
+                if side == "lower" and v >= lo:
+                    lo, lo_open = v, False
+                if side == "upper" and v <= hi:
+                    hi, hi_open = v, True
+        if not lo < hi:
+            raise AnalysisError(f"the laws leave no volume fraction where all are defined ({lo:g} to {hi:g})")
+        return lo, hi, lo_open, hi_open
+
+    @functools.cached_property
+    def branches(self) -> tuple[Branch, ...]:
+        """The smooth pieces of ``p1`` between the domain edges."""
+        lo, hi, lo_open, hi_open = self.physical_range
+        cuts = sorted({lo, hi} | {v for v, _, _ in self.edges if lo < v < hi})
+        steady = self.steady_pressure
+        out = []
+        for a, b in zip(cuts, cuts[1:]):
+            mid = 0.5 * (a + b)
+            active = [t for t in self.terms if t.outside == "undefined" or t.active_at(mid)]
+            expr = sp.Add(*[t.pressure for t in active]) - steady
+            out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
+                              lower_open=(a == lo and lo_open), upper_open=True))
+        return tuple(out)
+
+    @property
+    def is_numeric(self) -> bool:
+        """Whether ``p1`` has no symbol but ``nu`` (numeric analysis possible)."""
+        return self.p1.free_symbols <= {S.nu}
+
+    # -- analysis ----------------------------------------------------------------------
+
+    def equilibria(self, symbolic: bool | None = None) -> EquilibriumAnalysis:
+        """Every equilibrium in the physical range, classified.
+
+        Parameters
+        ----------
+        symbolic : bool, optional
+            Force symbolic (``True``) or numeric (``False``) root finding; by
+            default symbolic when parameters are left as symbols.
+        """
+        from .equilibria import analyse
+
+        return analyse(self, symbolic=symbolic)
+
+    def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
+        return Model(laws, self.layer, registry=self._registry, name=self.name)
+
+    def with_layer(self, **changes: Any) -> Model:
+        """The same laws on a layer with some quantities changed."""
+        return Model(self.laws, self.layer.replace(**changes), registry=self._registry, name=self.name)
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready summary of the laws and constants."""
+        consts = {}
+        for k, v in self.constants.items():
+            f = as_value(v)
+            consts[k] = {"value": f if f is not None else str(v), "unit": LAYER_PARAMETERS[k].unit,
+                         "source": self.provenance.get(k, "given")}
+        return {"name": self.name, "laws": [law.to_dict() for law in self.laws], "layer": consts}
+
+    def _repr_latex_(self) -> str:
+        return "$p_1(\\nu) = " + sp.latex(self.p1) + "$"
+
+    def __repr__(self) -> str:
+        return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
+
+
+def _uses(law: Law, name: str) -> bool:
+    sym = S.LAYER_SYMBOLS[name]
+    exprs = [law.pressure] + [e for _, e in law.domain.edges] + list(law.derived.values())
+    return any(sym in sp.sympify(e).free_symbols for e in exprs)
+
+
+def _unique_labels(laws: tuple[Law, ...]) -> tuple[Law, ...]:
+    seen: dict[str, int] = {}
+    out = []
+    for law in laws:
+        label = law.label
+        if label in seen:
+            seen[label] += 1
+            label = f"{label}_{seen[law.label]}"
+        else:
+            seen[label] = 1
+        out.append(law if label == law.label else law.with_label(label))
+    return tuple(out)

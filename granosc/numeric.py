@@ -1,0 +1,109 @@
+"""Compilation of a model's symbolic pieces to numpy callables.
+
+Compilation (``sympy.lambdify`` with common-subexpression elimination) is done
+once per model and kept on the model object itself, so a compiled function
+can never belong to another model (a stale cache gives silently wrong numbers).
+Solvers receive these callables and never touch sympy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from . import symbols as S
+from .errors import AnalysisError
+
+__all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled"]
+
+Function = Callable[[np.ndarray | float], np.ndarray | float]
+
+
+def compile_expression(expr: sp.Expr, variable: sp.Symbol = S.nu) -> Function:
+    """A numpy function of ``variable`` for ``expr`` (which may hold nothing else).
+
+    ``zoo`` (complex infinity, from a division by zero at a divergence) is
+    replaced by ``oo`` first, so the function returns ``inf`` there, not ``nan``.
+    """
+    expr = sp.sympify(expr).xreplace({sp.zoo: sp.oo})
+    stray = expr.free_symbols - {variable}
+    if stray:
+        raise AnalysisError(
+            "cannot compute numbers: the model still has symbolic parameters "
+            + ", ".join(sorted(map(str, stray))) + "; give them values"
+        )
+    f = sp.lambdify(variable, expr, modules="numpy", cse=True)
+    if not expr.has(variable):
+        const = float(expr)
+        return lambda x: np.full_like(np.asarray(x, dtype=float), const) if np.ndim(x) else const
+    return f
+
+
+@dataclass(frozen=True)
+class CompiledBranch:
+    """``p1`` and ``dp1/dnu`` (Pa) of one smooth branch, as numpy functions."""
+
+    lower: float
+    upper: float
+    labels: tuple[str, ...]
+    p1: Function
+    dp1: Function
+
+
+@dataclass(frozen=True)
+class CompiledModel:
+    """The numeric face of a model.
+
+    Attributes
+    ----------
+    branches : tuple of CompiledBranch
+        In order of volume fraction.
+    inertia : float
+        ``rho_s H0^2``, kg/m.
+    potential : callable
+        ``U(nu)``, 1/s^2.
+    """
+
+    branches: tuple[CompiledBranch, ...]
+    inertia: float
+    potential: Function
+
+    def branch_index(self, nu: float) -> int:
+        """Index of the branch holding ``nu`` (edges belong to the branch above)."""
+        for i, b in enumerate(self.branches):
+            if nu < b.upper:
+                return i
+        return len(self.branches) - 1
+
+    def p1(self, nu: float) -> float:
+        """Pressure perturbation at ``nu``, Pa."""
+        return float(self.branches[self.branch_index(nu)].p1(nu))
+
+    def dp1(self, nu: float) -> float:
+        """``dp1/dnu`` at ``nu`` (from the branch above at an edge), Pa."""
+        return float(self.branches[self.branch_index(nu)].dp1(nu))
+
+
+def compiled(model) -> CompiledModel:
+    """The compiled model, built on first use and kept on ``model``."""
+    cache = model.__dict__.get("_compiled")
+    if cache is None:
+        branches = tuple(
+            CompiledBranch(
+                lower=b.lower, upper=b.upper, labels=b.labels,
+                p1=compile_expression(b.p1), dp1=compile_expression(sp.diff(b.p1, S.nu)),
+            )
+            for b in model.branches
+        )
+        inertia = model.inertia
+        try:
+            inertia = float(inertia)
+        except TypeError:
+            raise AnalysisError("cannot compute numbers: rho_s or H0 is symbolic") from None
+        cache = CompiledModel(branches=branches, inertia=inertia,
+                              potential=compile_expression(model.potential))
+        model.__dict__["_compiled"] = cache
+    return cache

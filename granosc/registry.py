@@ -1,0 +1,455 @@
+"""The plugin registry: which laws, relations and scenarios exist, and who
+provided them.
+
+Built-in plugins (the modules of ``granosc_plugins``) go through the same path
+as third-party ones; third-party plugins come from the entry-point group
+``granosc``.  Nothing is discovered at import time: the first call to
+:func:`get_registry` loads the plugins, once.
+
+Each plugin is loaded and asked to register in isolation.  A plugin that
+fails to import, raises in a hook, or registers something malformed or a
+duplicate name is skipped whole, with a :class:`PluginWarning` naming it and
+its distribution; the host goes on with the rest.  With
+``GRANOSC_STRICT_PLUGINS=1`` such a failure raises :class:`PluginError`
+instead (for plugin authors).  ``GRANOSC_DISABLE_PLUGINS=name,other`` blocks
+plugins by entry-point or distribution name.
+
+The rest of granosc never calls ``pm.hook`` itself: it asks the registry.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import warnings
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any
+
+import pluggy
+import sympy as sp
+
+from . import symbols as S
+from .errors import GranoscError, PluginError, unknown_name
+from .hookspecs import PROJECT, GranoscSpec
+from .law import Domain, Law, LawSpec, Relation
+from .scenario import Scenario
+
+__all__ = [
+    "DEFAULT_PLUGINS",
+    "PluginInfo",
+    "PluginWarning",
+    "Registry",
+    "get_registry",
+    "reset_registry",
+]
+
+#: The plugins granosc ships, registered like any third-party plugin.
+DEFAULT_PLUGINS: tuple[str, ...] = (
+    "granosc_plugins.cubic",
+    "granosc_plugins.contact",
+    "granosc_plugins.kinetic",
+    "granosc_plugins.hertz",
+    "granosc_plugins.scenarios",
+)
+
+KINDS = ("law", "relation", "scenario")
+_HOOKS = {
+    "law": "granosc_register_laws",
+    "relation": "granosc_register_relations",
+    "scenario": "granosc_register_scenarios",
+}
+_TYPES = {"law": LawSpec, "relation": Relation, "scenario": Scenario}
+
+
+class PluginWarning(UserWarning):
+    """A plugin was skipped (it failed to load or registered garbage)."""
+
+
+@dataclass
+class PluginInfo:
+    """What granosc knows of one plugin."""
+
+    name: str
+    distribution: str
+    version: str
+    module: str
+    status: str = "loaded"  # loaded | skipped | disabled
+    error: str = ""
+    provides: dict[str, list[str]] = field(default_factory=lambda: {k: [] for k in KINDS})
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "distribution": self.distribution,
+            "version": self.version,
+            "module": self.module,
+            "status": self.status,
+            "error": self.error,
+            "provides": {k: list(v) for k, v in self.provides.items()},
+        }
+
+
+def _env_flag(name: str) -> bool:
+    return os.environ.get(name, "").strip().lower() in ("1", "true", "yes", "on")
+
+
+def _granosc_version() -> str:
+    try:
+        return metadata.version("granosc")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+class Registry:
+    """Laws, relations and scenarios from all plugins.
+
+    Parameters
+    ----------
+    builtins : iterable of str
+        Module names of the built-in plugins (default :data:`DEFAULT_PLUGINS`).
+    entry_points : bool
+        Whether to load third-party plugins from the entry-point group.
+    strict : bool, optional
+        Raise on a broken plugin instead of skipping it; default from
+        ``GRANOSC_STRICT_PLUGINS``.
+    disabled : iterable of str, optional
+        Plugin or distribution names not to load; default from
+        ``GRANOSC_DISABLE_PLUGINS``.
+    """
+
+    def __init__(self, builtins: Iterable[str] = DEFAULT_PLUGINS, *, entry_points: bool = True,
+                 strict: bool | None = None, disabled: Iterable[str] | None = None) -> None:
+        self._builtins = tuple(builtins)
+        self._entry_points = entry_points
+        self.strict = _env_flag("GRANOSC_STRICT_PLUGINS") if strict is None else strict
+        if disabled is None:
+            disabled = [x.strip() for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",")]
+        self.disabled = {x for x in disabled if x}
+        self._pm = pluggy.PluginManager(PROJECT)
+        self._pm.add_hookspecs(GranoscSpec)
+        self._items: dict[str, dict[str, Any]] = {k: {} for k in KINDS}
+        self._origin: dict[tuple[str, str], PluginInfo] = {}
+        self._plugins: dict[str, PluginInfo] = {}
+        self._loaded = False
+
+    # -- loading ---------------------------------------------------------------
+
+    def load(self) -> Registry:
+        """Load every plugin, once (later calls do nothing)."""
+        if self._loaded:
+            return self
+        self._loaded = True
+        version = _granosc_version()
+        for module_name in self._builtins:
+            short = module_name.rsplit(".", 1)[-1]
+            self._load_one(short, "granosc", version, module_name, lambda m=module_name: importlib.import_module(m))
+        if self._entry_points:
+            for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
+                dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
+                ver = ep.dist.version if ep.dist is not None else "unknown"
+                self._load_one(ep.name, dist, ver, ep.value, ep.load)
+        return self
+
+    def _load_one(self, name: str, dist: str, version: str, module: str, loader: Callable[[], Any]) -> PluginInfo:
+        info = PluginInfo(name=name, distribution=dist, version=version, module=module)
+        if name in self._plugins:
+            info.status, info.error = "skipped", f"a plugin called {name!r} is loaded already"
+            self._fail(info)
+            return info
+        self._plugins[name] = info
+        if name in self.disabled or dist in self.disabled:
+            info.status = "disabled"
+            return info
+        try:
+            obj = loader()
+        except Exception as exc:  # a broken plugin must not take the host down
+            info.status, info.error = "skipped", f"import failed: {type(exc).__name__}: {exc}"
+            self._fail(info)
+            return info
+        self._register_object(obj, info)
+        return info
+
+    def add_plugin(self, obj: Any, name: str | None = None, *, distribution: str = "(in process)",
+                   version: str = "") -> PluginInfo:
+        """Register a plugin object (a module, class or instance with hook
+        implementations) directly, as the test helper does.
+
+        Raises :class:`PluginError` when it is broken and the registry is strict.
+        """
+        self.load()
+        name = name or getattr(obj, "__name__", None) or type(obj).__name__
+        if name in self._plugins:
+            raise PluginError(f"plugin {name!r} is registered already (from {self._plugins[name].distribution})")
+        info = PluginInfo(name=name, distribution=distribution, version=version,
+                          module=getattr(obj, "__name__", type(obj).__name__))
+        self._plugins[name] = info
+        self._register_object(obj, info)
+        return info
+
+    def remove_plugin(self, name: str) -> None:
+        """Forget a plugin and everything it registered."""
+        info = self._plugins.pop(name, None)
+        if info is None:
+            raise unknown_name("plugin", name, self._plugins)
+        for kind in KINDS:
+            for item in info.provides[kind]:
+                self._items[kind].pop(item, None)
+                self._origin.pop((kind, item), None)
+        plugin = self._pm.get_plugin(name)
+        if plugin is not None:
+            self._pm.unregister(plugin, name=name)
+
+    def _register_object(self, obj: Any, info: PluginInfo) -> None:
+        try:
+            self._pm.register(obj, name=info.name)
+            self._pm.check_pending()
+        except Exception as exc:
+            if self._pm.get_plugin(info.name) is not None:
+                self._pm.unregister(name=info.name)
+            info.status, info.error = "skipped", f"not a valid plugin: {exc}"
+            self._fail(info)
+            return
+        staged: dict[str, dict[str, Any]] = {k: {} for k in KINDS}
+        try:
+            for kind in KINDS:
+                caller = getattr(self._pm.hook, _HOOKS[kind])
+                for impl in caller.get_hookimpls():
+                    if impl.plugin_name != info.name:
+                        continue
+                    register = self._registrar(kind, info, staged[kind])
+                    kwargs = {"register": register}
+                    impl.function(**{k: v for k, v in kwargs.items() if k in impl.argnames})
+            self._check_defaults(staged, info)
+        except Exception as exc:
+            self._pm.unregister(name=info.name)
+            why = str(exc) if isinstance(exc, GranoscError) else f"{type(exc).__name__}: {exc}"
+            info.status, info.error = "skipped", why
+            self._fail(info)
+            return
+        for kind in KINDS:
+            for item_name, item in staged[kind].items():
+                self._items[kind][item_name] = item
+                self._origin[(kind, item_name)] = info
+                info.provides[kind].append(item_name)
+
+    def _registrar(self, kind: str, info: PluginInfo, staged: dict[str, Any]) -> Callable[[Any], None]:
+        def register(item: Any) -> None:
+            expected = _TYPES[kind]
+            if not isinstance(item, expected):
+                raise PluginError(
+                    f"plugin {info.name!r} ({info.distribution}) registered {item!r} as a {kind}; "
+                    f"expected a granosc.{expected.__name__}"
+                )
+            name = item.name
+            if not isinstance(name, str) or not name.isidentifier():
+                raise PluginError(f"plugin {info.name!r} ({info.distribution}): {kind} name {name!r} is not an identifier")
+            if name in staged:
+                raise PluginError(f"plugin {info.name!r} ({info.distribution}) registered the {kind} {name!r} twice")
+            if name in self._items[kind]:
+                other = self._origin[(kind, name)]
+                raise PluginError(
+                    f"duplicate {kind} {name!r}: plugin {info.name!r} ({info.distribution}) "
+                    f"and plugin {other.name!r} ({other.distribution}) both register it"
+                )
+            _VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
+            staged[name] = item
+
+        return register
+
+    def _check_defaults(self, staged: dict[str, dict[str, Any]], info: PluginInfo) -> None:
+        # Only one provider per layer quantity and one default scenario, or
+        # which one wins would depend on load order.
+        for rel in staged["relation"].values():
+            if rel.provides:
+                other = self._provider_of(rel.quantity)
+                clash = [r for r in staged["relation"].values() if r.provides and r.quantity == rel.quantity and r is not rel]
+                if other is not None or clash:
+                    who = self._origin[("relation", other.name)] if other is not None else info
+                    name = other.name if other is not None else clash[0].name
+                    raise PluginError(
+                        f"relation {rel.name!r} of plugin {info.name!r} ({info.distribution}) provides "
+                        f"{rel.quantity}, which relation {name!r} of plugin {who.name!r} provides already"
+                    )
+        for sc in staged["scenario"].values():
+            if sc.default:
+                other = self._default_scenario()
+                clash = [s for s in staged["scenario"].values() if s.default and s is not sc]
+                if other is not None or clash:
+                    name = other.name if other is not None else clash[0].name
+                    raise PluginError(
+                        f"scenario {sc.name!r} of plugin {info.name!r} ({info.distribution}) is marked default, "
+                        f"but scenario {name!r} is the default already"
+                    )
+
+    def _fail(self, info: PluginInfo) -> None:
+        message = (f"granosc plugin {info.name!r} from distribution {info.distribution} "
+                   f"{info.version} was skipped: {info.error}")
+        if self.strict:
+            raise PluginError(message)
+        warnings.warn(message, PluginWarning, stacklevel=3)
+
+    # -- queries ---------------------------------------------------------------
+
+    def _get(self, kind: str, name: str) -> Any:
+        self.load()
+        try:
+            return self._items[kind][name]
+        except KeyError:
+            raise unknown_name(kind, name, self._items[kind]) from None
+
+    def law_spec(self, name: str) -> LawSpec:
+        """The law called ``name`` (raises :class:`UnknownNameError`)."""
+        return self._get("law", name)
+
+    def relation(self, name: str) -> Relation:
+        """The relation called ``name``."""
+        return self._get("relation", name)
+
+    def scenario(self, name: str) -> Scenario:
+        """The scenario called ``name``."""
+        return self._get("scenario", name)
+
+    def law(self, name: str, construction: str | None = None, label: str | None = None, *,
+            symbolic: bool = False, **values: Any) -> Law:
+        """An instance of the law ``name``; see :meth:`LawSpec.make`."""
+        return self.law_spec(name).make(construction, label, symbolic=symbolic, **values)
+
+    def names(self, kind: str) -> list[str]:
+        """Sorted names of every registered ``kind`` (law, relation, scenario)."""
+        self.load()
+        return sorted(self._items[kind])
+
+    def laws(self) -> list[LawSpec]:
+        return [self._items["law"][n] for n in self.names("law")]
+
+    def relations(self) -> list[Relation]:
+        return [self._items["relation"][n] for n in self.names("relation")]
+
+    def scenarios(self) -> list[Scenario]:
+        return [self._items["scenario"][n] for n in self.names("scenario")]
+
+    def origin(self, kind: str, name: str) -> PluginInfo:
+        """The plugin that registered ``name``."""
+        self._get(kind, name)
+        return self._origin[(kind, name)]
+
+    def plugins(self) -> list[PluginInfo]:
+        """Every plugin seen, with its status."""
+        self.load()
+        return list(self._plugins.values())
+
+    def _provider_of(self, quantity: str) -> Relation | None:
+        for rel in self._items["relation"].values():
+            if rel.provides and rel.quantity == quantity:
+                return rel
+        return None
+
+    def provider(self, quantity: str) -> Relation | None:
+        """The relation that computes the layer quantity ``quantity``, if any."""
+        self.load()
+        return self._provider_of(quantity)
+
+    def _default_scenario(self) -> Scenario | None:
+        for sc in self._items["scenario"].values():
+            if sc.default:
+                return sc
+        return None
+
+    def default_scenario(self) -> Scenario:
+        """The scenario ``granosc run`` uses without arguments."""
+        self.load()
+        sc = self._default_scenario()
+        if sc is None:
+            raise PluginError("no plugin provides a default scenario; give a model file")
+        return sc
+
+
+# -- validation of what plugins register ---------------------------------------
+
+_ALLOWED = {S.nu} | set(S.LAYER_SYMBOLS.values())
+
+
+def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
+    if not isinstance(expr, sp.Expr):
+        raise PluginError(f"{what} is {type(expr).__name__}, expected a sympy expression")
+    stray = expr.free_symbols - allowed
+    if stray:
+        names = ", ".join(sorted(str(x) for x in stray))
+        raise PluginError(f"{what} uses symbols that are neither nu, its parameters nor layer quantities: {names}")
+
+
+def _validate_law(spec: LawSpec, who: str) -> None:
+    if not spec.constructions:
+        raise PluginError(f"{who}: law {spec.name!r} has no pressure and no constructions")
+    for c in spec.constructions:
+        what = f"{who}: law {spec.name!r} construction {c.name!r}"
+        params = c.symbols()
+        allowed = _ALLOWED | set(params.values())
+        try:
+            expr = sp.sympify(c.pressure(**params))
+            dom = c.domain(**params) if c.domain is not None else Domain()
+            derived = c.derived(**params) if c.derived is not None else {}
+        except Exception as exc:
+            raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
+        _check_expression(expr, f"{what}: pressure", allowed)
+        if not isinstance(dom, Domain):
+            raise PluginError(f"{what}: domain is {type(dom).__name__}, expected granosc.Domain")
+        for side, edge in dom.edges:
+            _check_expression(edge, f"{what}: domain {side} edge", allowed - {S.nu})
+        for k, v in dict(derived).items():
+            _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {S.nu})
+        if all(p.default is not None for p in c.parameters):
+            try:
+                spec.make(c.name)
+            except GranoscError as exc:
+                raise PluginError(f"{what}: its defaults are not valid: {exc}") from None
+
+
+def _validate_relation(rel: Relation, who: str) -> None:
+    what = f"{who}: relation {rel.name!r}"
+    allowed = {p.symbol for p in rel.parameters}
+    try:
+        expr = rel.expression()
+    except Exception as exc:
+        raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
+    _check_expression(expr, what, allowed)
+    if rel.provides and rel.quantity not in S.LAYER_SYMBOLS:
+        raise PluginError(f"{what} provides {rel.quantity!r}, which is not a layer quantity "
+                          f"({', '.join(S.LAYER_SYMBOLS)})")
+
+
+def _validate_scenario(sc: Scenario, who: str) -> None:
+    import tomllib
+
+    if not isinstance(sc.text, str):
+        raise PluginError(f"{who}: scenario {sc.name!r} text is not a string")
+    try:
+        tomllib.loads(sc.text)
+    except tomllib.TOMLDecodeError as exc:
+        raise PluginError(f"{who}: scenario {sc.name!r} is not valid TOML: {exc}") from None
+
+
+_VALIDATORS: dict[str, Callable[[Any, str], None]] = {
+    "law": _validate_law,
+    "relation": _validate_relation,
+    "scenario": _validate_scenario,
+}
+
+_REGISTRY: Registry | None = None
+
+
+def get_registry() -> Registry:
+    """The process-wide registry, loaded on first use."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        _REGISTRY = Registry()
+    return _REGISTRY.load()
+
+
+def reset_registry() -> None:
+    """Forget the process-wide registry; the next :func:`get_registry` reloads
+    (after changing ``GRANOSC_*`` environment variables, for instance)."""
+    global _REGISTRY
+    _REGISTRY = None

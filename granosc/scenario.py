@@ -1,0 +1,50 @@
+"""Scenarios: named, shipped model files.
+
+A scenario is the text of a model file (TOML, the format of
+:mod:`granosc.config`) with a name and a summary, registered by a plugin
+through ``granosc_register_scenarios``.  ``granosc run`` analyses the default
+scenario; ``granosc run --scenario NAME`` any other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+
+__all__ = ["Scenario"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named model file.
+
+    Parameters
+    ----------
+    name : str
+        Registry name, an identifier (``"fig6"``).
+    summary : str
+        One line on what it reproduces and under which reading.
+    text : str
+        The model file's TOML text.
+    default : bool
+        Whether this is the model ``granosc run`` uses without arguments.
+    source : str
+        Where the text came from, for error messages.
+    """
+
+    name: str
+    summary: str
+    text: str
+    default: bool = False
+    source: str = ""
+
+    @classmethod
+    def from_resource(cls, package: str, filename: str, summary: str, *, name: str | None = None,
+                      default: bool = False) -> Scenario:
+        """A scenario whose text is the package data file ``filename`` of ``package``."""
+        text = resources.files(package).joinpath(filename).read_text(encoding="utf-8")
+        return cls(name=name or filename.rsplit(".", 1)[0], summary=summary, text=text,
+                   default=default, source=f"{package}/{filename}")
+
+    def to_dict(self) -> dict[str, object]:
+        return {"name": self.name, "summary": self.summary, "default": self.default, "source": self.source}

@@ -1,0 +1,227 @@
+"""SI units and the reduced units of the granular-flow field.
+
+granosc computes in SI.  Input values may carry a unit, as a string such as
+``"0.4 mm"``, ``"40 d"``, ``"17.5 deg"``, ``"2e5 mg/d"`` or ``"0.5 s"``; this
+module turns them into SI numbers after checking that the unit measures what
+the quantity is.  The field's reduced units are built on the grain diameter
+``d``, gravity ``g`` and the particle mass ``m``:
+
+=============  ============  =====================
+quantity       SI unit       reduced unit
+=============  ============  =====================
+length         m             ``d``
+time           s             ``sqrt(d/g)``
+frequency      1/s (Hz)      ``sqrt(g/d)``
+stiffness      N/m           ``mg/d``
+force          N             ``mg``
+pressure       Pa            ``mg/d^2``
+temperature    m^2/s^2       ``gd``
+=============  ============  =====================
+
+Nothing here evaluates text as code: a value string is a number and one unit
+name looked up in a fixed table.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from .errors import ParameterError
+
+__all__ = ["ReducedUnits", "parse_quantity", "QUANTITY_NAMES", "format_si"]
+
+#: What each SI unit string measures, for messages.
+QUANTITY_NAMES: dict[str, str] = {
+    "1": "a dimensionless number",
+    "m": "a length",
+    "s": "a time",
+    "1/s": "a frequency",
+    "rad": "an angle",
+    "N/m": "a stiffness",
+    "N": "a force",
+    "Pa": "a pressure",
+    "kg": "a mass",
+    "kg/m^3": "a density",
+    "m/s^2": "an acceleration",
+    "m^2/s^2": "a granular temperature",
+}
+
+# unit name -> (SI unit, factor).  A factor of None means a reduced unit whose
+# size depends on the grains (see ReducedUnits.factor).
+_FIXED: dict[str, tuple[str, float]] = {
+    "": ("1", 1.0),
+    "%": ("1", 0.01),
+    "m": ("m", 1.0),
+    "cm": ("m", 1e-2),
+    "mm": ("m", 1e-3),
+    "um": ("m", 1e-6),
+    "µm": ("m", 1e-6),
+    "s": ("s", 1.0),
+    "ms": ("s", 1e-3),
+    "Hz": ("1/s", 1.0),
+    "1/s": ("1/s", 1.0),
+    "kHz": ("1/s", 1e3),
+    "rad": ("rad", 1.0),
+    "deg": ("rad", math.pi / 180.0),
+    "°": ("rad", math.pi / 180.0),
+    "N/m": ("N/m", 1.0),
+    "kN/m": ("N/m", 1e3),
+    "MN/m": ("N/m", 1e6),
+    "N": ("N", 1.0),
+    "Pa": ("Pa", 1.0),
+    "kPa": ("Pa", 1e3),
+    "MPa": ("Pa", 1e6),
+    "GPa": ("Pa", 1e9),
+    "kg": ("kg", 1.0),
+    "kg/m^3": ("kg/m^3", 1.0),
+    "kg/m3": ("kg/m^3", 1.0),
+    "g/cm^3": ("kg/m^3", 1e3),
+    "g/cm3": ("kg/m^3", 1e3),
+    "m/s^2": ("m/s^2", 1.0),
+    "m/s2": ("m/s^2", 1.0),
+    "m^2/s^2": ("m^2/s^2", 1.0),
+    "m2/s2": ("m^2/s^2", 1.0),
+}
+
+_REDUCED: dict[str, str] = {
+    "d": "m",
+    "sqrt(d/g)": "s",
+    "sqrt(g/d)": "1/s",
+    "mg/d": "N/m",
+    "mg": "N",
+    "mg/d^2": "Pa",
+    "mg/d2": "Pa",
+    "gd": "m^2/s^2",
+    "g d": "m^2/s^2",
+}
+
+_NUMBER = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")
+
+
+@dataclass(frozen=True)
+class ReducedUnits:
+    """The reduced unit system of one kind of grain.
+
+    Parameters
+    ----------
+    d : float
+        grain diameter, m
+    g : float
+        gravitational acceleration, m/s^2
+    m : float
+        particle mass, kg
+    """
+
+    d: float
+    g: float
+    m: float
+
+    def factor(self, unit: str) -> float:
+        """SI size of one reduced ``unit`` (``"d"``, ``"mg/d"``, ...)."""
+        d, g, m = self.d, self.g, self.m
+        return {
+            "d": d,
+            "sqrt(d/g)": math.sqrt(d / g),
+            "sqrt(g/d)": math.sqrt(g / d),
+            "mg/d": m * g / d,
+            "mg": m * g,
+            "mg/d^2": m * g / d**2,
+            "mg/d2": m * g / d**2,
+            "gd": g * d,
+            "g d": g * d,
+        }[unit]
+
+    @property
+    def time(self) -> float:
+        """The reduced time ``sqrt(d/g)``, s."""
+        return math.sqrt(self.d / self.g)
+
+    @property
+    def stiffness(self) -> float:
+        """The reduced stiffness ``m g/d``, N/m."""
+        return self.m * self.g / self.d
+
+
+def units_for(si_unit: str) -> list[str]:
+    """The unit names accepted for a quantity measured in ``si_unit``."""
+    names = [u for u, (si, _) in _FIXED.items() if si == si_unit and u]
+    names += [u for u, si in _REDUCED.items() if si == si_unit]
+    return names
+
+
+def parse_quantity(
+    value: object,
+    si_unit: str,
+    *,
+    name: str,
+    reduced: ReducedUnits | None = None,
+) -> float:
+    """Turn ``value`` (a number in SI, or a string with a unit) into SI.
+
+    Parameters
+    ----------
+    value : int, float or str
+        ``2.5e5`` (taken as SI) or ``"2e5 mg/d"``.
+    si_unit : str
+        The SI unit of the quantity (a key of :data:`QUANTITY_NAMES`).
+    name : str
+        The quantity's name, for messages.
+    reduced : ReducedUnits, optional
+        Needed for reduced units (``d``, ``mg/d``, ...).
+
+    Raises
+    ------
+    ParameterError
+        When the value is not a number, the unit is unknown, or the unit
+        measures something else.
+    """
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} = {value!r}: expected a number or a string with a unit, not a boolean")
+    if isinstance(value, (int, float)):
+        number = float(value)
+        if not math.isfinite(number):
+            raise ParameterError(f"{name} = {value!r}: expected a finite number")
+        return number
+    if not isinstance(value, str):
+        raise ParameterError(
+            f"{name} = {value!r}: expected a number or a string with a unit, got {type(value).__name__}"
+        )
+    match = _NUMBER.match(value)
+    if not match:
+        raise ParameterError(
+            f"{name} = {value!r}: expected a number followed by a unit, e.g. '0.4 mm'"
+        )
+    number = float(match.group(1))
+    unit = match.group(2)
+    what = QUANTITY_NAMES.get(si_unit, si_unit)
+    allowed = ", ".join(units_for(si_unit)) or "none (a plain number)"
+    if unit in _FIXED:
+        unit_si, factor = _FIXED[unit]
+    elif unit in _REDUCED:
+        unit_si = _REDUCED[unit]
+        if reduced is None:
+            raise ParameterError(
+                f"{name} = {value!r}: the reduced unit {unit!r} needs the grains (d, rho_s, g) to be known"
+            )
+        factor = reduced.factor(unit)
+    else:
+        raise ParameterError(
+            f"{name} = {value!r}: unknown unit {unit!r}; {name} is {what} ({si_unit}), units accepted: {allowed}"
+        )
+    if unit_si != si_unit:
+        raise ParameterError(
+            f"{name} = {value!r}: {unit!r} measures {QUANTITY_NAMES.get(unit_si, unit_si)}, "
+            f"but {name} is {what} ({si_unit}); units accepted: {allowed}"
+        )
+    result = number * factor
+    if not math.isfinite(result):
+        raise ParameterError(f"{name} = {value!r}: not a finite number")
+    return result
+
+
+def format_si(value: float, unit: str) -> str:
+    """``value`` with its SI unit, compactly (``1.923e-05 m^2/s^2``)."""
+    text = f"{value:.6g}"
+    return text if unit == "1" else f"{text} {unit}"
