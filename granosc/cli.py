@@ -1,0 +1,232 @@
+"""The ``granosc`` command: a thin shell over the Python API.
+
+Bad input (an unknown law, an out-of-range value, a malformed model file, a
+broken plugin in strict mode) prints one line ``granosc: error: ...`` and
+exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import warnings
+from collections.abc import Sequence
+
+from .errors import GranoscError
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, status 2, no usage dump
+        self.exit(2, f"granosc: error: {message} (see '{self.prog} --help')\n")
+
+
+def _registry():
+    from .registry import PluginWarning, get_registry
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PluginWarning)
+        reg = get_registry()
+    for w in caught:
+        if issubclass(w.category, PluginWarning):
+            print(f"granosc: warning: {w.message}", file=sys.stderr)
+    return reg
+
+
+def _model_file(args):
+    from .config import load, load_scenario
+
+    reg = _registry()
+    if getattr(args, "model", None):
+        if getattr(args, "scenario", None):
+            raise GranoscError("give a model file or --scenario, not both")
+        return load(args.model, registry=reg)
+    return load_scenario(getattr(args, "scenario", None), registry=reg)
+
+
+def _dump(data) -> None:
+    print(json.dumps(data, indent=2, allow_nan=False))
+
+
+def cmd_run(args) -> int:
+    from .report import analysis_text, model_text
+
+    mf = _model_file(args)
+    analysis = mf.model.equilibria()
+    if args.json:
+        out = analysis.to_dict()
+        out["source"] = mf.source
+        _dump(out)
+        return 0
+    print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
+    print(analysis_text(analysis))
+    return 0
+
+
+def cmd_analyze(args) -> int:
+    from .report import analysis_text, model_text
+
+    mf = _model_file(args)
+    analysis = mf.model.equilibria()
+    if args.json:
+        out = analysis.to_dict()
+        out["source"] = mf.source
+        _dump(out)
+        return 0
+    print(model_text(mf.model, title=mf.name or mf.source, description=mf.description))
+    print(analysis_text(analysis))
+    return 0
+
+
+def cmd_laws(args) -> int:
+    reg = _registry()
+
+    def origin(kind, name):
+        info = reg.origin(kind, name)
+        return {"plugin": info.name, "distribution": info.distribution, "version": info.version}
+
+    if args.json:
+        _dump({
+            "laws": [{**spec.to_dict(), **origin("law", spec.name)} for spec in reg.laws()],
+            "relations": [{**rel.to_dict(), **origin("relation", rel.name)} for rel in reg.relations()],
+            "scenarios": [{**sc.to_dict(), **origin("scenario", sc.name)} for sc in reg.scenarios()],
+        })
+        return 0
+    for title, kind, items in (("laws", "law", reg.laws()), ("relations", "relation", reg.relations()),
+                               ("scenarios", "scenario", reg.scenarios())):
+        print(f"{title}:")
+        for item in items:
+            o = origin(kind, item.name)
+            extra = ""
+            if kind == "law":
+                extra = " (" + ", ".join(p.name for p in item.parameters) + ")"
+                if len(item.constructions) > 1:
+                    extra += f" [constructions: {', '.join(item.construction_names)}]"
+            elif kind == "scenario" and item.default:
+                extra = " [default]"
+            print(f"  {item.name}{extra}: {item.summary}")
+            print(f"      from plugin {o['plugin']} ({o['distribution']} {o['version']})")
+        print()
+    return 0
+
+
+def cmd_show(args) -> int:
+    from .errors import unknown_name
+    from .report import law_text, relation_text
+
+    reg = _registry()
+    name = args.name
+    for kind in ("law", "relation", "scenario"):
+        if name in reg.names(kind):
+            info = reg.origin(kind, name)
+            where = f"plugin {info.name} ({info.distribution} {info.version})"
+            if kind == "law":
+                spec = reg.law_spec(name)
+                if args.json:
+                    _dump({**spec.to_dict(), "plugin": info.name, "distribution": info.distribution})
+                else:
+                    print(law_text(spec, where))
+            elif kind == "relation":
+                rel = reg.relation(name)
+                if args.json:
+                    _dump({**rel.to_dict(), "plugin": info.name, "distribution": info.distribution})
+                else:
+                    print(relation_text(rel, where))
+            else:
+                sc = reg.scenario(name)
+                if args.json:
+                    _dump({**sc.to_dict(), "text": sc.text, "plugin": info.name})
+                else:
+                    print(f"scenario {sc.name}: {sc.summary}\n  provided by {where}\n")
+                    print(sc.text)
+            return 0
+    known = reg.names("law") + reg.names("relation") + reg.names("scenario")
+    raise unknown_name("law, relation or scenario", name, known)
+
+
+def cmd_plugins(args) -> int:
+    reg = _registry()
+    plugins = reg.plugins()
+    if args.json:
+        _dump([p.to_dict() for p in plugins])
+        return 0
+    for p in plugins:
+        provided = "; ".join(f"{k}s: {', '.join(v)}" for k, v in p.provides.items() if v) or "nothing"
+        status = "" if p.status == "loaded" else f" [{p.status}{': ' + p.error if p.error else ''}]"
+        print(f"{p.name}  ({p.distribution} {p.version}, {p.module}){status}")
+        print(f"    {provided}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="granosc", description="Equation-of-state models of dense granular flows: "
+                     "laws, equilibria, stability and oscillations.")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"granosc {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    p = sub.add_parser("run", help="analyse the default model (or MODEL.toml / a scenario)",
+                       description="Load a model (the default scenario without arguments) and print its laws, "
+                                   "parameters, equilibria and their stability.")
+    p.add_argument("model", nargs="?", metavar="MODEL.toml", help="model file (default: the default scenario)")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("analyze", help="equilibria and linear stability of a model file",
+                       description="Every equilibrium in the physical range with its branch, classification, "
+                                   "Jacobian eigenvalues and, for centres, the linear frequency.")
+    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
+                       description="Every registered law, relation and scenario with the plugin and "
+                                   "distribution that provided it.")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_laws)
+
+    p = sub.add_parser("show", help="formula, parameters and domain of a law (or relation, scenario)",
+                       description="Print the formula (pretty and LaTeX), parameters with units and valid "
+                                   "ranges, and the domain where the law is active.")
+    p.add_argument("name", metavar="LAW", help="registered name")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("plugins", help="list plugins with distribution and version",
+                       description="Every plugin seen (built-in and from entry points), its distribution, "
+                                   "version, status and what it registered.")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_plugins)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``granosc`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "analyze" and not args.model and not args.scenario:
+        parser.exit(2, "granosc: error: analyze needs a MODEL.toml (or --scenario NAME)\n")
+    try:
+        return args.func(args)
+    except GranoscError as exc:
+        print(f"granosc: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:  # a bug: say so in one line, traceback on request
+        if os.environ.get("GRANOSC_DEBUG"):
+            raise
+        print(f"granosc: internal error: {type(exc).__name__}: {exc} "
+              "(this is a bug; set GRANOSC_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,139 @@
+"""Plain-text reports of laws and models, for the CLI and for print()."""
+
+from __future__ import annotations
+
+import math
+
+import sympy as sp
+
+from .law import LawSpec, Relation, as_value
+from .layer import LAYER_PARAMETERS
+from .model import Model
+from .results import EquilibriumAnalysis
+from .units import ReducedUnits
+
+__all__ = ["reduced_units", "model_text", "law_text", "relation_text", "analysis_text"]
+
+
+def reduced_units(model: Model) -> ReducedUnits | None:
+    """The reduced units of the model's grains, if ``d``, ``g`` and ``rho_s`` are numbers."""
+    d, g, rho = model.number("d"), model.number("g"), model.number("rho_s")
+    if not (d and g and rho):
+        return None
+    mass = model.registry.relation("particle_mass").evaluate(rho_s=rho, d=d)
+    return ReducedUnits(d=d, g=g, m=float(mass))
+
+
+def _value(v, unit: str, units: ReducedUnits | None) -> str:
+    f = as_value(v)
+    if f is None:
+        return str(v)
+    text = f"{f:.6g}" + ("" if unit == "1" else f" {unit}")
+    if units is not None:
+        if unit == "N/m":
+            text += f"  ({f / units.stiffness:.4g} mg/d)"
+        elif unit == "m" and f > 0:
+            text += f"  ({f / units.d:.4g} d)"
+        elif unit == "m^2/s^2":
+            text += f"  ({f / (units.g * units.d):.5g} g d)"
+    if unit == "rad":
+        text += f"  ({math.degrees(f):.4g} deg)"
+    return text
+
+
+def model_text(model: Model, title: str = "", description: str = "") -> str:
+    """The laws, their parameters and the layer constants of ``model``."""
+    units = reduced_units(model)
+    lines = []
+    if title:
+        lines += [f"model: {title}"]
+    if description:
+        lines += [f"  {description}"]
+    lines += ["", "laws:"]
+    for law in model.laws:
+        c = law.construction
+        how = "" if c.name == "default" else f" [{c.name}]"
+        lines.append(f"  {law.label}: {law.name}{how} - {law.spec.summary}")
+        for p in c.parameters:
+            lines.append(f"    {p.name:<8} = {_value(law.values[p.name], p.unit, units)}")
+        for k, v in law.derived.items():
+            v = model.substitute(v)
+            unit = "N/m" if k == "K" else "1"
+            lines.append(f"    {k:<8} = {_value(v, unit, units)}   (derived)")
+        lines.append(f"    active  : {law.domain.text()}")
+    lines += ["", "layer:"]
+    for name, value in model.constants.items():
+        p = LAYER_PARAMETERS[name]
+        src = model.provenance.get(name, "given")
+        src = "" if src == "given" else f"   (from {src})"
+        lines.append(f"  {name:<6} = {_value(value, p.unit, units)}{src}")
+    return "\n".join(lines)
+
+
+def analysis_text(analysis: EquilibriumAnalysis) -> str:
+    """The equilibria table and the domain edges."""
+    lines = ["", "equilibria:", _indent(analysis.table())]
+    if analysis.edges:
+        lines += ["", "domain edges:"]
+        for e in analysis.edges:
+            jump = "continuous" if e.continuous else f"jump {e.p1_below:.4g} -> {e.p1_above:.4g} Pa"
+            lines.append(f"  nu = {e.nu:.6f}: {e.side} edge of {e.law}  (p1 = {e.p1_above:.4g} Pa, {jump})")
+    return "\n".join(lines)
+
+
+def _indent(text: str) -> str:
+    return "\n".join("  " + line for line in text.splitlines())
+
+
+def law_text(spec: LawSpec, origin: str = "") -> str:
+    """Formula (pretty and LaTeX), parameters and domain of a law."""
+    lines = [f"law {spec.name}: {spec.summary}"]
+    if origin:
+        lines.append(f"  provided by {origin}")
+    if spec.reference:
+        lines.append(f"  reference: {spec.reference}")
+    lines.append(f"  role: {spec.role}")
+    for c in spec.constructions:
+        symbols = c.symbols()
+        expr = sp.sympify(c.pressure(**symbols))
+        dom = c.domain(**symbols) if c.domain is not None else None
+        head = "" if c.name == "default" else f"construction {c.name!r}: {c.description}"
+        lines.append("")
+        if head:
+            lines.append("  " + head)
+        lines.append("    p =")
+        lines += ["      " + line for line in sp.pretty(expr, use_unicode=False).splitlines()]
+        lines.append(f"    LaTeX: {sp.latex(expr)}")
+        lines.append("    parameters:")
+        for p in c.parameters:
+            default = "required" if p.default is None else f"default {p.default:g}"
+            unit = "" if p.unit == "1" else f" [{p.unit}]"
+            lines.append(f"      {p.name}{unit}: {p.description}; {p.range_text()}; {default}")
+        if c.ordered:
+            lines.append(f"      constraint: {' < '.join(c.ordered)}")
+        if c.derived is not None:
+            for k, v in c.derived(**symbols).items():
+                lines.append(f"    derived {k} = {v}")
+        lines.append(f"    active where: {dom.text() if dom is not None else 'everywhere (0 < nu < 1)'}")
+    return "\n".join(lines)
+
+
+def relation_text(rel: Relation, origin: str = "") -> str:
+    """Formula and inputs of a relation."""
+    lines = [f"relation {rel.name}: {rel.summary}"]
+    if origin:
+        lines.append(f"  provided by {origin}")
+    if rel.reference:
+        lines.append(f"  reference: {rel.reference}")
+    unit = "" if rel.unit == "1" else f" [{rel.unit}]"
+    lines.append(f"  {rel.quantity}{unit} =")
+    lines += ["    " + line for line in sp.pretty(rel.expression(), use_unicode=False).splitlines()]
+    lines.append(f"  LaTeX: {rel.latex()}")
+    if rel.provides:
+        lines.append(f"  the default way to compute the layer quantity {rel.quantity}")
+    lines.append("  inputs:")
+    for p in rel.parameters:
+        default = "" if p.default is None else f"; default {p.default:g}"
+        u = "" if p.unit == "1" else f" [{p.unit}]"
+        lines.append(f"    {p.name}{u}: {p.description}; {p.range_text()}{default}")
+    return "\n".join(lines)
