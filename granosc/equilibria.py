@@ -89,22 +89,32 @@ def _eigs(w2: float) -> list:
 # -- numeric mode -------------------------------------------------------------------------
 
 
-def _rational(expr: sp.Expr) -> sp.Expr:
-    """``expr`` with every number made rational: floats exactly as stored,
-    constants such as ``pi`` and ``sqrt(2)`` to 30 digits."""
-    expr = expr.evalf(30)  # leaves the binary value of existing floats unchanged
-    return expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
+def _exact_poly(expr: sp.Expr) -> sp.Poly | None:
+    """``expr`` as a polynomial in ``nu`` over the rationals, or ``None``.
+
+    Rational coefficients stay exact; irrational ones (``sqrt(2)/pi`` of the
+    chain laws) are rounded to 40 digits, far below float resolution.
+    """
+    if not expr.is_polynomial(S.nu) or expr.free_symbols - {S.nu}:
+        return None
+    poly = sp.Poly(sp.expand(expr), S.nu)
+    coeffs = []
+    for c in poly.all_coeffs():
+        if not c.is_Rational:
+            if isinstance(c, sp.Float):
+                c = sp.Rational(c)
+            else:
+                c = sp.Rational(sp.Float(c.evalf(40), 40))
+        coeffs.append(c)
+    return sp.Poly(coeffs, S.nu, domain="QQ")
 
 
 def _polynomial_roots(expr: sp.Expr, lo: float, hi: float) -> list[tuple[float, int, float]] | None:
     """Exact real roots in ``[lo, hi]`` as ``(nu, multiplicity, slope)``; ``None`` if
     ``expr`` is not a polynomial in ``nu``."""
-    if not expr.is_polynomial(S.nu):
+    poly = _exact_poly(expr)
+    if poly is None:
         return None
-    exact = sp.expand(_rational(expr))
-    if exact.free_symbols - {S.nu}:
-        return None
-    poly = sp.Poly(exact, S.nu)
     if poly.is_zero:
         raise AnalysisError(f"p1 vanishes identically on {lo:g} <= nu < {hi:g}: every state there is an equilibrium")
     if poly.degree() < 1:
@@ -194,7 +204,7 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
 
     for i, b in enumerate(branches):
         f, fp = funcs[i]
-        roots = _polynomial_roots(b.p1, b.lower, b.upper)
+        roots = _polynomial_roots(b.p1_exact if b.p1_exact is not None else b.p1, b.lower, b.upper)
         if roots is None:
             roots = _scan_roots(f, fp, b.lower, b.upper, b.lower_open, b.upper_open)
         for nu, mult, slope in roots:

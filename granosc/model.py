@@ -75,6 +75,10 @@ class Branch:
     p1: sp.Expr
     lower_open: bool = False   # True where a law diverges at the edge
     upper_open: bool = True
+    #: ``p1`` rebuilt from the exact (rational) values of the floats given, so
+    #: that root finding sees the numbers the user gave, not their products
+    #: rounded by sympy's automatic distribution of float coefficients.
+    p1_exact: sp.Expr | None = None
 
     @property
     def name(self) -> str:
@@ -339,19 +343,34 @@ class Model:
             raise AnalysisError(f"the laws leave no volume fraction where all are defined ({lo:g} to {hi:g})")
         return lo, hi, lo_open, hi_open
 
+    def _exact_pressure(self, law: Law) -> sp.Expr:
+        values = {k: _exact(v) for k, v in law.values.items()}
+        sub = {S.LAYER_SYMBOLS[k]: _exact(v) for k, v in self.constants.items()}
+        return sp.sympify(law.construction.pressure(**values)).xreplace(sub)
+
     @functools.cached_property
     def branches(self) -> tuple[Branch, ...]:
         """The smooth pieces of ``p1`` between the domain edges."""
         lo, hi, lo_open, hi_open = self.physical_range
         cuts = sorted({lo, hi} | {v for v, _, _ in self.edges if lo < v < hi})
         steady = self.steady_pressure
+        x0 = as_value(self.nu0)
+        exact = {t.law.label: self._exact_pressure(t.law) for t in self.terms}
+        steady_exact = None
+        if x0 is not None:
+            n0 = _exact(self.nu0)
+            steady_exact = sp.Add(*[exact[t.law.label].xreplace({S.nu: n0}) for t in self.terms
+                                    if t.outside == "undefined" or t.active_at(x0)])
         out = []
         for a, b in zip(cuts, cuts[1:]):
             mid = 0.5 * (a + b)
             active = [t for t in self.terms if t.outside == "undefined" or t.active_at(mid)]
             expr = sp.Add(*[t.pressure for t in active]) - steady
+            p1_exact = None
+            if steady_exact is not None:
+                p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
             out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
-                              lower_open=(a == lo and lo_open), upper_open=True))
+                              lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact))
         return tuple(out)
 
     @property
@@ -395,6 +414,11 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
+
+
+def _exact(v: Value) -> sp.Expr:
+    """A float as the exact rational it stores; anything else unchanged."""
+    return sp.Rational(v) if isinstance(v, sp.Float) else v
 
 
 def _uses(law: Law, name: str) -> bool:

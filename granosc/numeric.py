@@ -70,6 +70,7 @@ class CompiledModel:
     branches: tuple[CompiledBranch, ...]
     inertia: float
     potential: Function
+    nu0: float
 
     def branch_index(self, nu: float) -> int:
         """Index of the branch holding ``nu`` (edges belong to the branch above)."""
@@ -86,6 +87,15 @@ class CompiledModel:
         """``dp1/dnu`` at ``nu`` (from the branch above at an edge), Pa."""
         return float(self.branches[self.branch_index(nu)].dp1(nu))
 
+    def rhs(self, t: float, y) -> np.ndarray:
+        """``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))`` at the state ``y = (nu1, w)``."""
+        nu1, w = y
+        return np.array([w, -self.p1(self.nu0 + nu1) / self.inertia])
+
+    def jacobian(self, t: float, y) -> np.ndarray:
+        """Jacobian of :meth:`rhs` at ``y`` (from the branch above at an edge)."""
+        return np.array([[0.0, 1.0], [-self.dp1(self.nu0 + y[0]) / self.inertia, 0.0]])
+
 
 def compiled(model) -> CompiledModel:
     """The compiled model, built on first use and kept on ``model``."""
@@ -98,12 +108,11 @@ def compiled(model) -> CompiledModel:
             )
             for b in model.branches
         )
-        inertia = model.inertia
         try:
-            inertia = float(inertia)
+            inertia, nu0 = float(model.inertia), float(model.nu0)
         except TypeError:
-            raise AnalysisError("cannot compute numbers: rho_s or H0 is symbolic") from None
+            raise AnalysisError("cannot compute numbers: rho_s, H0 or nu0 is symbolic") from None
         cache = CompiledModel(branches=branches, inertia=inertia,
-                              potential=compile_expression(model.potential))
+                              potential=compile_expression(model.potential), nu0=nu0)
         model.__dict__["_compiled"] = cache
     return cache

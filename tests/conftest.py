@@ -1,0 +1,84 @@
+"""Shared fixtures: the paper's fig. 6 layer and cubic, and a CLI runner."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import granosc
+from granosc import cli
+
+# Paper fig. 6: depth 40 d, d = 0.4 mm, phi = 17.5 deg, equilibria 0.566, 0.600, 0.667.
+D = 0.4e-3
+G = 9.81
+RHO = 2500.0
+H0 = 40 * D
+PHI = math.radians(17.5)
+ROOTS = (0.566, 0.600, 0.667)
+C1 = 1.16326e7
+
+
+@pytest.fixture(scope="session")
+def registry():
+    return granosc.get_registry()
+
+
+@pytest.fixture
+def layer():
+    return granosc.Layer(d=D, rho_s=RHO, g=G, phi=PHI, H0=H0, nu0=ROOTS[1])
+
+
+@pytest.fixture
+def fig6_cubic():
+    a, b, c = ROOTS
+    return granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=C1)
+
+
+@pytest.fixture
+def run_cli(capsys):
+    """Run the CLI in process; returns (status, stdout, stderr)."""
+
+    def run(*argv):
+        status = cli.main(list(argv))
+        out = capsys.readouterr()
+        return status, out.out, out.err
+
+    return run
+
+
+@pytest.fixture
+def write_model(tmp_path):
+    """Write a model file from TOML text; returns its path as a string."""
+
+    def write(text, name="model.toml"):
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        return str(path)
+
+    return write
+
+
+FIG6_TOML = """
+[grains]
+d = "0.4 mm"
+rho_s = "2500 kg/m^3"
+g = 9.81
+
+[flow]
+phi = "17.5 deg"
+H0 = "40 d"
+nu0 = 0.600
+
+[[laws]]
+law = "cubic"
+nu_a = 0.566
+nu_b = 0.600
+nu_c = 0.667
+C1 = 1.16326e7
+
+[[laws]]
+law = "linear_contact"
+K = "2e5 mg/d"
+nu_star = 0.6009335
+"""
