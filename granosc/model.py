@@ -268,24 +268,33 @@ class Model:
     def potential(self) -> sp.Expr:
         """``U(nu) = (1/(rho_s H0^2)) int_{nu0}^{nu} p1 ds`` in 1/s^2.
 
-        Each switching law contributes ``F(clip(nu)) - F(clip(nu0))``, with
-        ``F`` its antiderivative and ``clip`` the clamp to its domain, which is
-        exact and continuous across the edges.
+        A switching law contributes ``int_{c0}^{clip(nu)} p ds``, with ``clip``
+        the clamp to its domain and ``c0 = clip(nu0)``: exact, continuous
+        across the edges, and zero at ``nu0``.  Each integral is expanded
+        about its lower limit, so that ``U`` near ``nu0`` is not the small
+        difference of large antiderivatives.
         """
         n0 = self.nu0
+        u = S.s
         total = -self.steady_pressure * (S.nu - n0)
         for t in self.terms:
-            F = sp.integrate(t.pressure, S.nu)
-            if t.outside == "undefined" or (t.lower is None and t.upper is None):
-                total += F - F.xreplace({S.nu: n0})
-            else:
-                def clip(x, t=t):
-                    if t.lower is not None:
-                        x = sp.Max(x, t.lower)
-                    if t.upper is not None:
-                        x = sp.Min(x, t.upper)
-                    return x
-                total += F.xreplace({S.nu: clip(S.nu)}) - F.xreplace({S.nu: clip(n0)})
+            switching = not (t.outside == "undefined" or (t.lower is None and t.upper is None))
+
+            def clip(x, t=t):
+                if t.lower is not None:
+                    x = sp.Max(x, t.lower)
+                if t.upper is not None:
+                    x = sp.Min(x, t.upper)
+                return x
+
+            c0 = clip(n0) if switching else n0
+            integrand = t.pressure.xreplace({S.nu: c0 + u})
+            if integrand.is_polynomial(u):
+                integrand = sp.expand(integrand)
+            G = sp.integrate(integrand, u)
+            G = G - G.xreplace({u: 0})
+            upper = (clip(S.nu) if switching else S.nu) - c0
+            total += G.xreplace({u: upper})
         return total / self.inertia
 
     def energy(self) -> sp.Expr:

@@ -185,7 +185,11 @@ class Registry:
         info = PluginInfo(name=name, distribution=distribution, version=version,
                           module=getattr(obj, "__name__", type(obj).__name__))
         self._plugins[name] = info
-        self._register_object(obj, info)
+        try:
+            self._register_object(obj, info)
+        finally:
+            if info.status != "loaded":  # a rejected in-process plugin leaves no trace
+                del self._plugins[name]
         return info
 
     def remove_plugin(self, name: str) -> None:
