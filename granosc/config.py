@@ -251,6 +251,8 @@ class _Reader:
     def relation_parameters(self) -> dict[str, Parameter]:
         out: dict[str, Parameter] = {}
         for rel in self.registry.relations():
+            if not rel.provides:
+                continue  # only relations that compute layer quantities read [flow]
             for p in rel.parameters:
                 if p.name not in LAYER_PARAMETERS and p.name not in out:
                     out[p.name] = p

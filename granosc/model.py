@@ -179,7 +179,8 @@ class Model:
         for name, value in self.layer.values.items():
             if name not in constants:
                 constants[name], provenance[name] = value, "given"
-        known_options = {q.name for rel in self.registry.relations() for q in rel.parameters} - set(LAYER_PARAMETERS)
+        known_options = {q.name for rel in self.registry.relations() if rel.provides
+                         for q in rel.parameters} - set(LAYER_PARAMETERS)
         for key in options:
             if key not in known_options:
                 raise unknown_name("layer or relation parameter", key, set(LAYER_PARAMETERS) | known_options)
