@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+import mpmath
 import numpy as np
 import sympy as sp
 from scipy import optimize
@@ -27,7 +28,7 @@ from scipy import optimize
 from . import symbols as S
 from .errors import AnalysisError
 from .law import as_value
-from .numeric import compile_expression
+from .numeric import compiled
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 
 __all__ = ["analyse", "classify"]
@@ -119,12 +120,16 @@ def _polynomial_roots(expr: sp.Expr, lo: float, hi: float) -> list[tuple[float, 
         raise AnalysisError(f"p1 vanishes identically on {lo:g} <= nu < {hi:g}: every state there is an equilibrium")
     if poly.degree() < 1:
         return []
-    dpoly = poly.diff(S.nu)
+    # the slope at the 30-digit root, in 40-digit arithmetic (sympy's own
+    # evaluation at an algebraic root is exact but needlessly slow)
+    dcoeffs = [mpmath.mpf(c.p) / c.q for c in poly.diff(S.nu).all_coeffs()]
     out = []
     for root, mult in poly.real_roots(multiple=False):
-        value = float(sp.N(root, 30))
+        x = sp.N(root, 30)
+        value = float(x)
         if lo - ROOT_TOL <= value <= hi + ROOT_TOL:
-            slope = float(sp.N(dpoly.eval(root), 30)) if mult == 1 else 0.0
+            with mpmath.workdps(40):
+                slope = float(mpmath.polyval(dcoeffs, mpmath.mpf(str(x)))) if mult == 1 else 0.0
             out.append((value, mult, slope))
     return out
 
@@ -186,9 +191,8 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
     funcs = []
     slope_scale = []
     p_scale = 0.0
-    for b in branches:
-        f = compile_expression(b.p1)
-        fp = compile_expression(sp.diff(b.p1, S.nu))
+    for b, cb in zip(branches, compiled(model).branches):
+        f, fp = cb.p1, cb.dp1
         funcs.append((f, fp))
         xs = np.linspace(b.lower, b.upper, 257)[1:-1]
         with np.errstate(all="ignore"):
