@@ -52,31 +52,15 @@ def _dump(data) -> None:
 
 
 def cmd_run(args) -> int:
+    """``run`` and ``analyze``: the model, then its equilibria."""
     from .report import analysis_text, model_text
 
     mf = _model_file(args)
     analysis = mf.model.equilibria()
     if args.json:
-        out = analysis.to_dict()
-        out["source"] = mf.source
-        _dump(out)
+        _dump({**analysis.to_dict(), "source": mf.source})
         return 0
     print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
-    print(analysis_text(analysis))
-    return 0
-
-
-def cmd_analyze(args) -> int:
-    from .report import analysis_text, model_text
-
-    mf = _model_file(args)
-    analysis = mf.model.equilibria()
-    if args.json:
-        out = analysis.to_dict()
-        out["source"] = mf.source
-        _dump(out)
-        return 0
-    print(model_text(mf.model, title=mf.name or mf.source, description=mf.description))
     print(analysis_text(analysis))
     return 0
 
@@ -184,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.set_defaults(func=cmd_analyze)
+    p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
                        description="Every registered law, relation and scenario with the plugin and "

@@ -24,7 +24,7 @@ import sympy as sp
 
 from . import symbols as S
 from .errors import AnalysisError, ParameterError, unknown_name
-from .law import Law, LawSum, Value, as_value
+from .law import Domain, Law, LawSum, Value, as_value
 from .layer import LAYER_PARAMETERS, Layer
 
 if TYPE_CHECKING:
@@ -40,27 +40,36 @@ class Term:
 
     law: Law
     pressure: sp.Expr
-    lower: sp.Expr | None
-    upper: sp.Expr | None
-    outside: str
+    domain: Domain
 
-    def condition(self, x: sp.Expr = S.nu) -> sp.Basic:
-        cond: sp.Basic = sp.true
-        if self.lower is not None:
-            cond = sp.And(cond, x >= self.lower)
-        if self.upper is not None:
-            cond = sp.And(cond, x < self.upper)
-        return cond
+    @property
+    def lower(self) -> sp.Expr | None:
+        return self.domain.lower
+
+    @property
+    def upper(self) -> sp.Expr | None:
+        return self.domain.upper
+
+    @property
+    def outside(self) -> str:
+        return self.domain.outside
+
+    @property
+    def switching(self) -> bool:
+        """Whether the law switches off outside a finite domain (a kink or jump in ``p1``)."""
+        return self.outside == "zero" and bool(self.domain.edges)
 
     def piecewise(self, x: sp.Expr = S.nu) -> sp.Expr:
         """The contribution everywhere (zero outside a switching domain)."""
         expr = self.pressure.xreplace({S.nu: x}) if x is not S.nu else self.pressure
-        if self.outside == "undefined" or (self.lower is None and self.upper is None):
+        if not self.switching:
             return expr
-        return sp.Piecewise((expr, self.condition(x)), (0, True))
+        return sp.Piecewise((expr, self.domain.condition(x)), (0, True))
 
     def active_at(self, x: float) -> bool:
-        lo, hi = as_value(self.lower) if self.lower is not None else None, as_value(self.upper) if self.upper is not None else None
+        """Whether the law acts at the volume fraction ``x`` (numeric edges)."""
+        lo = None if self.lower is None else as_value(self.lower)
+        hi = None if self.upper is None else as_value(self.upper)
         return (lo is None or x >= lo) and (hi is None or x < hi)
 
 
@@ -218,9 +227,11 @@ class Model:
             out.append(Term(
                 law=law,
                 pressure=self.substitute(law.pressure),
-                lower=None if dom.lower is None else self.substitute(dom.lower),
-                upper=None if dom.upper is None else self.substitute(dom.upper),
-                outside=dom.outside,
+                domain=Domain(
+                    lower=None if dom.lower is None else self.substitute(dom.lower),
+                    upper=None if dom.upper is None else self.substitute(dom.upper),
+                    outside=dom.outside,
+                ),
             ))
         return tuple(out)
 
@@ -246,7 +257,7 @@ class Model:
         total = sp.Integer(0)
         for t in self.terms:
             x0 = as_value(n0)
-            if t.outside == "undefined" or (t.lower is None and t.upper is None):
+            if not t.switching:
                 total += t.pressure.xreplace({S.nu: n0})
             elif x0 is not None and all(as_value(e) is not None for e in (t.lower, t.upper) if e is not None):
                 if t.active_at(x0):
@@ -279,7 +290,7 @@ class Model:
         u = S.s
         total = -self.steady_pressure * (S.nu - n0)
         for t in self.terms:
-            switching = not (t.outside == "undefined" or (t.lower is None and t.upper is None))
+            switching = t.switching
 
             def clip(x, t=t):
                 if t.lower is not None:
@@ -370,11 +381,11 @@ class Model:
         if x0 is not None:
             n0 = _exact(self.nu0)
             steady_exact = sp.Add(*[exact[t.law.label].xreplace({S.nu: n0}) for t in self.terms
-                                    if t.outside == "undefined" or t.active_at(x0)])
+                                    if not t.switching or t.active_at(x0)])
         out = []
         for a, b in zip(cuts, cuts[1:]):
             mid = 0.5 * (a + b)
-            active = [t for t in self.terms if t.outside == "undefined" or t.active_at(mid)]
+            active = [t for t in self.terms if not t.switching or t.active_at(mid)]
             expr = sp.Add(*[t.pressure for t in active]) - steady
             p1_exact = None
             if steady_exact is not None:

@@ -24,7 +24,7 @@ import sympy as sp
 
 from . import symbols as S
 from .errors import GranoscError
-from .law import LawSpec, as_value
+from .law import Domain, LawSpec, as_value
 from .layer import Layer
 from .numeric import compile_expression
 from .registry import PluginInfo, get_registry
@@ -121,8 +121,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     if dom.outside == "zero" and (dom.lower is not None or dom.upper is not None):
         from .model import Term
 
-        term = Term(law=law, pressure=expr, lower=None if dom.lower is None else dom.lower.xreplace(layer_sub),
-                    upper=None if dom.upper is None else dom.upper.xreplace(layer_sub), outside="zero")
+        term = Term(law=law, pressure=expr, domain=Domain(
+            lower=None if dom.lower is None else dom.lower.xreplace(layer_sub),
+            upper=None if dom.upper is None else dom.upper.xreplace(layer_sub)))
         pw = term.piecewise()
         outside = [x for x in (lo - 0.01, hi + 0.01) if 0 < x < 1 and not (lo <= x < hi)]
         for x in outside:
