@@ -268,6 +268,8 @@ class Construction:
     derived : callable, optional
         ``derived(**values) -> {name: expr}``: quantities this construction
         derives (``nu_b``, ``C1`` from slopes), reported to the user.
+    derived_units : mapping, optional
+        SI unit of each derived quantity (dimensionless when not listed).
     ordered : tuple of str
         Parameter names whose values must strictly increase
         (``("nu_a", "nu_b", "nu_c")``).  Checked for numbers, and used as an
@@ -285,6 +287,7 @@ class Construction:
     pressure: Builder
     domain: Builder | None = None
     derived: Builder | None = None
+    derived_units: Mapping[str, str] = field(default_factory=dict)
     ordered: tuple[str, ...] = ()
     check: Callable[..., None] | None = None
     description: str = ""
@@ -342,6 +345,7 @@ class LawSpec:
     pressure: Builder | None = None
     domain: Builder | None = None
     derived: Builder | None = None
+    derived_units: Mapping[str, str] = field(default_factory=dict)
     ordered: tuple[str, ...] = ()
     check: Callable[..., None] | None = None
     constructions: tuple[Construction, ...] = ()
@@ -358,6 +362,7 @@ class LawSpec:
                 pressure=self.pressure,
                 domain=self.domain,
                 derived=self.derived,
+                derived_units=dict(self.derived_units),
                 ordered=tuple(self.ordered),
                 check=self.check,
                 description="",
@@ -437,6 +442,9 @@ class LawSpec:
     def latex(self, construction: str | None = None) -> str:
         """LaTeX of ``p = ...`` with symbolic parameters."""
         return f"p_{{{_latex_name(self.name)}}} = " + sp.latex(self.symbolic_pressure(construction))
+
+    def _repr_latex_(self) -> str:
+        return "$" + self.latex() + "$"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description (parameters of the default construction)."""

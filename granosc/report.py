@@ -58,7 +58,7 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
             lines.append(f"    {p.name:<8} = {_value(law.values[p.name], p.unit, units)}")
         for k, v in law.derived.items():
             v = model.substitute(v)
-            unit = "N/m" if k == "K" else "1"
+            unit = c.derived_units.get(k, "1")
             lines.append(f"    {k:<8} = {_value(v, unit, units)}   (derived)")
         lines.append(f"    active  : {law.domain.text()}")
     lines += ["", "layer:"]

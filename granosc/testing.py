@@ -63,6 +63,26 @@ def _bad_values(p) -> list[float]:
     return out
 
 
+def _check_values(expr, f, df, xs, width) -> list[str]:
+    """Compiled against symbolic values, and the derivative against finite differences."""
+    failures = []
+    for x in xs:
+        exact = complex(expr.evalf(30, subs={S.nu: sp.Float(x, 30)}))
+        if abs(exact.imag) > 1e-12 * max(1.0, abs(exact.real)) or not math.isfinite(exact.real):
+            failures.append(f"pressure at nu = {x:.6g} is not a finite real number ({exact})")
+            continue
+        got = float(f(x))
+        if not math.isclose(got, exact.real, rel_tol=1e-10, abs_tol=1e-12 * max(1.0, abs(exact.real))):
+            failures.append(f"compiled pressure {got!r} != symbolic {exact.real!r} at nu = {x:.6g}")
+        h = 1e-6 * width
+        fd = (float(f(x + h)) - float(f(x - h))) / (2 * h)
+        slope = float(df(x))
+        scale = max(abs(slope), abs(fd), abs(got) / width, 1e-300)
+        if abs(fd - slope) > 1e-5 * scale:
+            failures.append(f"dp/dnu = {slope!r} but finite differences give {fd!r} at nu = {x:.6g}")
+    return failures
+
+
 def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = TEST_LAYER,
               samples: int = 25, **values: Any) -> None:
     """Check that a law behaves as granosc expects.
@@ -104,21 +124,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     df = compile_expression(sp.diff(expr, S.nu))
     width = hi - lo
     xs = np.linspace(lo + 0.02 * width, hi - 0.02 * width, samples)
-    for x in xs:
-        exact = complex(expr.evalf(30, subs={S.nu: sp.Float(x, 30)}))
-        if abs(exact.imag) > 1e-12 * max(1.0, abs(exact.real)) or not math.isfinite(exact.real):
-            failures.append(f"pressure at nu = {x:.6g} is not a finite real number ({exact})")
-            continue
-        got = float(f(x))
-        if not math.isclose(got, exact.real, rel_tol=1e-10, abs_tol=1e-12 * max(1.0, abs(exact.real))):
-            failures.append(f"compiled pressure {got!r} != symbolic {exact.real!r} at nu = {x:.6g}")
-        h = 1e-6 * width
-        fd = (float(f(x + h)) - float(f(x - h))) / (2 * h)
-        slope = float(df(x))
-        scale = max(abs(slope), abs(fd), abs(got) / width, 1e-300)
-        if abs(fd - slope) > 1e-5 * scale:
-            failures.append(f"dp/dnu = {slope!r} but finite differences give {fd!r} at nu = {x:.6g}")
-    if dom.outside == "zero" and (dom.lower is not None or dom.upper is not None):
+    with np.errstate(all="ignore"):  # failures are reported below, not as warnings
+        failures += _check_values(expr, f, df, xs, width)
+    if dom.outside == "zero" and dom.edges:
         from .model import Term
 
         term = Term(law=law, pressure=expr, domain=Domain(

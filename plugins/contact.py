@@ -57,6 +57,7 @@ LAWS = (
         pressure=lambda G, psi, k, nu_star: chain_pressure(hertz_stiffness(G, psi, d, p0, k, nu0), nu_star),
         domain=_chain_domain,
         derived=lambda G, psi, k, nu_star: {"K": hertz_stiffness(G, psi, d, p0, k, nu0)},
+        derived_units={"K": "N/m"},
         role="contact",
         reference="Tan, Richard & Jenkins eqs. 6-11",
     ),
