@@ -56,7 +56,10 @@ def cmd_run(args) -> int:
     from .report import analysis_text, model_text
 
     mf = _model_file(args)
-    analysis = mf.model.equilibria()
+    try:
+        analysis = mf.model.equilibria()
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
     if args.json:
         _dump({**analysis.to_dict(), "source": mf.source})
         return 0

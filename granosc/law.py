@@ -156,6 +156,8 @@ class Parameter:
             "range": self.range_text(),
             "lower": self.lower,
             "upper": self.upper,
+            "lower_inclusive": self.lower is not None and not self.lower_open,
+            "upper_inclusive": self.upper is not None and not self.upper_open,
         }
 
 

@@ -412,7 +412,12 @@ class Model:
         """
         from .equilibria import analyse
 
-        return analyse(self, symbolic=symbolic)
+        if symbolic is None:
+            symbolic = not self.is_numeric
+        cache = self.__dict__.setdefault("_analyses", {})
+        if symbolic not in cache:  # a model is immutable: its analysis never changes
+            cache[symbolic] = analyse(self, symbolic=symbolic)
+        return cache[symbolic]
 
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
         return Model(laws, self.layer, registry=self._registry, name=self.name)

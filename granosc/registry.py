@@ -127,12 +127,12 @@ class Registry:
         if disabled is None:
             disabled = [x.strip() for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",")]
         self.disabled = {x for x in disabled if x}
-        self._pm = pluggy.PluginManager(PROJECT)
-        self._pm.add_hookspecs(GranoscSpec)
-        self._items: dict[str, dict[str, Any]] = {k: {} for k in KINDS}
-        self._origin: dict[tuple[str, str], PluginInfo] = {}
-        self._plugins: dict[str, PluginInfo] = {}
-        self._loaded = False
+        self._pm: pluggy.PluginManager
+        self._items: dict[str, dict[str, Any]]
+        self._origin: dict[tuple[str, str], PluginInfo]
+        self._plugins: dict[str, PluginInfo]
+        self._loaded: bool
+        self._reset()
 
     # -- loading ---------------------------------------------------------------
 
@@ -140,7 +140,24 @@ class Registry:
         """Load every plugin, once (later calls do nothing)."""
         if self._loaded:
             return self
-        self._loaded = True
+        self._loaded = True  # set first: add_plugin() calls load()
+        try:
+            self._load_all()
+        except BaseException:
+            # a strict failure must not leave a half-loaded registry behind
+            self._reset()
+            raise
+        return self
+
+    def _reset(self) -> None:
+        self._pm = pluggy.PluginManager(PROJECT)
+        self._pm.add_hookspecs(GranoscSpec)
+        self._items = {k: {} for k in KINDS}
+        self._origin = {}
+        self._plugins = {}
+        self._loaded = False
+
+    def _load_all(self) -> None:
         version = _granosc_version()
         for module_name in self._builtins:
             short = module_name.rsplit(".", 1)[-1]
@@ -150,7 +167,6 @@ class Registry:
                 dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
                 ver = ep.dist.version if ep.dist is not None else "unknown"
                 self._load_one(ep.name, dist, ver, ep.value, ep.load)
-        return self
 
     def _load_one(self, name: str, dist: str, version: str, module: str, loader: Callable[[], Any]) -> PluginInfo:
         info = PluginInfo(name=name, distribution=dist, version=version, module=module)
@@ -288,11 +304,10 @@ class Registry:
                     )
 
     def _fail(self, info: PluginInfo) -> None:
-        message = (f"granosc plugin {info.name!r} from distribution {info.distribution} "
-                   f"{info.version} was skipped: {info.error}")
+        who = f"granosc plugin {info.name!r} from distribution {' '.join(filter(None, (info.distribution, info.version)))}"
         if self.strict:
-            raise PluginError(message)
-        warnings.warn(message, PluginWarning, stacklevel=3)
+            raise PluginError(f"{who} failed (strict mode): {info.error}")
+        warnings.warn(f"{who} was skipped: {info.error}", PluginWarning, stacklevel=3)
 
     # -- queries ---------------------------------------------------------------
 
@@ -384,11 +399,24 @@ def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
         raise PluginError(f"{what} uses symbols that are neither nu, its parameters nor layer quantities: {names}")
 
 
+#: Names a law parameter must not take: they are the state and the layer.
+RESERVED = {S.nu.name, S.nu1.name, S.w.name, S.t.name, S.s.name} | set(S.LAYER_SYMBOLS)
+
+
 def _validate_law(spec: LawSpec, who: str) -> None:
+    from .units import QUANTITY_NAMES
+
     if not spec.constructions:
         raise PluginError(f"{who}: law {spec.name!r} has no pressure and no constructions")
     for c in spec.constructions:
         what = f"{who}: law {spec.name!r} construction {c.name!r}"
+        clash = sorted(set(c.parameter_names) & RESERVED)
+        if clash:
+            raise PluginError(f"{what}: parameter name {clash[0]!r} is reserved for the state or the layer "
+                              f"({', '.join(sorted(RESERVED))})")
+        for k, unit in dict(c.derived_units).items():
+            if unit not in QUANTITY_NAMES:
+                raise PluginError(f"{what}: derived {k} has unit {unit!r}; use one of {', '.join(QUANTITY_NAMES)}")
         params = c.symbols()
         allowed = _ALLOWED | set(params.values())
         try:

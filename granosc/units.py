@@ -121,17 +121,21 @@ class ReducedUnits:
     def factor(self, unit: str) -> float:
         """SI size of one reduced ``unit`` (``"d"``, ``"mg/d"``, ...)."""
         d, g, m = self.d, self.g, self.m
-        return {
-            "d": d,
-            "sqrt(d/g)": math.sqrt(d / g),
-            "sqrt(g/d)": math.sqrt(g / d),
-            "mg/d": m * g / d,
-            "mg": m * g,
-            "mg/d^2": m * g / d**2,
-            "mg/d2": m * g / d**2,
-            "gd": g * d,
-            "g d": g * d,
-        }[unit]
+        sizes = {  # only the one asked for is computed (others may overflow)
+            "d": lambda: d,
+            "sqrt(d/g)": lambda: math.sqrt(d / g),
+            "sqrt(g/d)": lambda: math.sqrt(g / d),
+            "mg/d": lambda: m * g / d,
+            "mg": lambda: m * g,
+            "mg/d^2": lambda: m * g / d**2,
+            "mg/d2": lambda: m * g / d**2,
+            "gd": lambda: g * d,
+            "g d": lambda: g * d,
+        }
+        try:
+            return sizes[unit]()
+        except (ZeroDivisionError, OverflowError):
+            raise ParameterError(f"the reduced unit {unit!r} is not finite for d = {d:g} m, g = {g:g} m/s^2") from None
 
     @property
     def time(self) -> float:

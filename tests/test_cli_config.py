@@ -292,3 +292,16 @@ def test_readme_and_ci_run_the_same_test_command():
     match = re.search(r"^\s*(pip install -e \"\.\[test\]\".*)$", readme, re.M)
     assert match, "README shows no test command"
     assert match.group(1) in ci
+
+
+def test_tiny_grain_diameter_is_a_clear_error(run_cli, write_model):
+    text = FIG6_TOML.replace('d = "0.4 mm"', 'd = "1e-200 m"')
+    status, out, err = run_cli("run", write_model(text))
+    assert status == 2 and "granosc: error:" in err and len(err.strip().splitlines()) == 1
+
+
+def test_analysis_error_names_the_file(run_cli, write_model):
+    only_chain = FIG6_TOML.split("[[laws]]")[0] + '[[laws]]\nlaw = "linear_contact"\nK = 400.0\nnu_star = 0.7\n'
+    path = write_model(only_chain)
+    status, out, err = run_cli("run", path)
+    assert status == 2 and path in err and "vanishes identically" in err

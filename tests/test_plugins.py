@@ -281,3 +281,43 @@ def test_broken_entry_point_fatal_in_strict_mode(broken_distribution):
     assert out.returncode == 2
     lines = [line for line in out.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("granosc: error:") and "brokenplug" in lines[0]
+
+
+def test_reserved_parameter_names_rejected():
+    for reserved in ("nu", "nu1", "T0", "d"):
+        mod = types.ModuleType(f"reserved_{reserved}")
+        spec = granosc.LawSpec(name=f"weird_{reserved}", summary="shadows a state or layer symbol",
+                               parameters=(granosc.Parameter(reserved, "1", "oops", lower=0.0, upper=1.0),),
+                               pressure=lambda **kw: S.nu**2)
+
+        @hookimpl
+        def granosc_register_laws(register, spec=spec):
+            register(spec)
+
+        mod.granosc_register_laws = granosc_register_laws
+        with pytest.raises(granosc.PluginError, match=f"parameter name '{reserved}' is reserved"):
+            with registered(mod):
+                pass
+
+
+def test_strict_failure_does_not_leave_a_half_loaded_registry(broken_distribution):
+    code = textwrap.dedent("""
+        import granosc
+        try:
+            granosc.get_registry()
+        except granosc.PluginError as exc:
+            print("raised")
+        try:
+            granosc.get_registry()
+        except granosc.PluginError:
+            print("raised again")
+    """)
+    out = subprocess.run([sys.executable, "-c", code], env=_env(broken_distribution, GRANOSC_STRICT_PLUGINS="1"),
+                         capture_output=True, text=True)
+    assert out.stdout.split() == ["raised", "raised", "again"], out.stderr
+
+
+def test_example_plugin_own_tests_pass(installed_example):
+    out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(EXAMPLE / "tests")],
+                         env=_env(installed_example), capture_output=True, text=True, cwd=str(EXAMPLE))
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]

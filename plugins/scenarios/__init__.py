@@ -2,7 +2,7 @@
 
 ``fig6`` (the default model of ``granosc run``): paper fig. 6, strongly bumpy
 base with force chains, ``K = 2e5 mg/d``, under the adopted reading of
-``docs/physics.md`` section 5.  Each file states the assumptions the paper
+``docs/physics-notes.md`` (adopted readings).  Each file states the assumptions the paper
 leaves open and how its numbers were obtained.
 """
 
