@@ -88,6 +88,11 @@ class Branch:
     #: that root finding sees the numbers the user gave, not their products
     #: rounded by sympy's automatic distribution of float coefficients.
     p1_exact: sp.Expr | None = None
+    #: ``p1`` continued a little past the branch's ends, for integrators whose
+    #: stages overshoot an edge before the crossing is located: the formulas
+    #: themselves where they continue as real numbers, clamped at the edge
+    #: where they do not (a 3/2 power below nu_star).
+    p1_extended: sp.Expr | None = None
 
     @property
     def name(self) -> str:
@@ -390,8 +395,10 @@ class Model:
             p1_exact = None
             if steady_exact is not None:
                 p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
+            extended = sp.Add(*[_continued(t) for t in active]) - steady
             out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
-                              lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact))
+                              lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
+                              p1_extended=extended))
         return tuple(out)
 
     @property
@@ -440,6 +447,26 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
+
+
+def _continued(t: Term) -> sp.Expr:
+    """The law's pressure continued past its switching edges (see Branch.p1_extended)."""
+    if not t.switching:
+        return t.pressure
+    x = S.nu
+    for side, edge in t.domain.edges:
+        e = as_value(edge)
+        if e is None:
+            continue
+        probe = e - 1e-6 if side == "lower" else e + 1e-6
+        try:
+            value = complex(t.pressure.xreplace({S.nu: sp.Float(probe)}).evalf())
+            real = abs(value.imag) <= 1e-12 * max(1.0, abs(value.real)) and value.real == value.real
+        except (TypeError, ValueError):
+            real = False
+        if not real:
+            x = sp.Max(x, edge) if side == "lower" else sp.Min(x, edge)
+    return t.pressure if x is S.nu else t.pressure.xreplace({S.nu: x})
 
 
 def _exact(v: Value) -> sp.Expr:

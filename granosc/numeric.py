@@ -87,6 +87,18 @@ class CompiledModel:
         """``dp1/dnu`` at ``nu`` (from the branch above at an edge), Pa."""
         return float(self.branches[self.branch_index(nu)].dp1(nu))
 
+    def p1_array(self, nu: np.ndarray) -> np.ndarray:
+        """``p1`` at an array of volume fractions, Pa."""
+        nu = np.asarray(nu, dtype=float)
+        out = np.empty_like(nu)
+        uppers = np.array([b.upper for b in self.branches[:-1]])
+        index = np.searchsorted(uppers, nu, side="right")
+        for i, b in enumerate(self.branches):
+            mask = index == i
+            if np.any(mask):
+                out[mask] = b.p1(nu[mask])
+        return out
+
     def rhs(self, t: float, y) -> np.ndarray:
         """``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))`` at the state ``y = (nu1, w)``."""
         nu1, w = y
@@ -104,7 +116,7 @@ def compiled(model) -> CompiledModel:
         branches = tuple(
             CompiledBranch(
                 lower=b.lower, upper=b.upper, labels=b.labels,
-                p1=compile_expression(b.p1), dp1=compile_expression(sp.diff(b.p1, S.nu)),
+                p1=compile_expression(b.p1_extended), dp1=compile_expression(sp.diff(b.p1_extended, S.nu)),
             )
             for b in model.branches
         )
