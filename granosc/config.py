@@ -24,6 +24,8 @@ it is evaluated as code).  Layout::
     [[laws]]
     law = "cubic"           # a registered law
     construction = "roots"  # optional; otherwise chosen from the keys
+    # label = "cubic"       # optional name in reports (default: the law's)
+    # subtract_steady = false  # optional: take the law as written, not minus its value at nu0
     nu_a = 0.566
     ...
 
@@ -281,12 +283,15 @@ class _Reader:
                 raise self.fail(f"[[laws]] #{i}", str(exc)) from None
             construction = entry.get("construction")
             label = entry.get("label")
+            subtract = entry.get("subtract_steady", True)
+            if not isinstance(subtract, bool):
+                raise self.fail(where, f"subtract_steady = {subtract!r}: expected true or false")
             for key, val in (("construction", construction), ("label", label)):
                 if val is not None and not isinstance(val, str):
                     raise self.fail(where, f"{key} = {val!r}: expected a string")
             if label is not None and not label.isidentifier():
                 raise self.fail(where, f"label = {label!r}: expected an identifier (letters, digits, _)")
-            given = {k: v for k, v in entry.items() if k not in ("law", "construction", "label")}
+            given = {k: v for k, v in entry.items() if k not in ("law", "construction", "label", "subtract_steady")}
             try:
                 c = spec.construction(construction, given)
             except GranoscError as exc:
@@ -295,7 +300,7 @@ class _Reader:
             for key, value in given.items():
                 values[key] = self.quantity(where, c.parameter(key), value, reduced)
             try:
-                out.append(spec.make(c.name, label, owner=where, **values))
+                out.append(spec.make(c.name, label, owner=where, subtract_steady=subtract, **values))
             except GranoscError as exc:
                 msg = str(exc)
                 raise ConfigError(f"{self.source}: {msg}") from None

@@ -401,14 +401,16 @@ class LawSpec:
         )
 
     def make(self, construction: str | None = None, label: str | None = None, *,
-             symbolic: bool = False, owner: str | None = None, **values: Any) -> Law:
+             symbolic: bool = False, owner: str | None = None, subtract_steady: bool = True,
+             **values: Any) -> Law:
         """An instance of this law with the given parameter values.
 
         Parameters left out take their defaults; with ``symbolic=True`` they
         stay as their sympy symbols instead (for symbolic analysis).
         Values may be numbers (SI), strings with a fixed unit (``"30 GPa"``),
         or sympy expressions.  ``owner`` names the law in error messages
-        (default: its label and name).
+        (default: its label and name).  ``subtract_steady=False`` keeps the
+        law out of the steady level ``P(nu0)`` (see :attr:`Law.subtract_steady`).
 
         Raises
         ------
@@ -434,7 +436,8 @@ class LawSpec:
                 )
         if all(as_value(v) is not None for v in resolved.values()):
             c.check_values(owner, {k: float(v) for k, v in resolved.items()})
-        return Law(spec=self, construction=c, values=MappingProxyType(resolved), label=label or self.name)
+        return Law(spec=self, construction=c, values=MappingProxyType(resolved), label=label or self.name,
+                   subtract_steady=bool(subtract_steady))
 
     def symbolic_pressure(self, construction: str | None = None) -> sp.Expr:
         """The pressure with every parameter as its symbol."""
@@ -492,6 +495,11 @@ class Law:
     construction: Construction
     values: Mapping[str, Value]
     label: str
+    #: Whether the model subtracts this law's value at the steady state
+    #: (``p1 = P(nu) - P(nu0)``, the default).  ``False`` takes the law as a
+    #: pressure perturbation as written, like the chain term of the paper's
+    #: eq. 11 read literally; ``nu0`` then need not be an equilibrium.
+    subtract_steady: bool = True
 
     @property
     def name(self) -> str:
@@ -521,7 +529,7 @@ class Law:
         return all(as_value(v) is not None for v in self.values.values())
 
     def with_label(self, label: str) -> Law:
-        return Law(self.spec, self.construction, self.values, label)
+        return Law(self.spec, self.construction, self.values, label, self.subtract_steady)
 
     def __add__(self, other: Law | LawSum) -> LawSum:
         return LawSum((self,)) + other
@@ -540,6 +548,7 @@ class Law:
             "label": self.label,
             "law": self.name,
             "construction": self.construction.name,
+            "subtract_steady": self.subtract_steady,
             "parameters": values,
             "units": {p.name: p.unit for p in self.construction.parameters},
             "domain": self.domain.to_dict(),

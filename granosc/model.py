@@ -262,6 +262,8 @@ class Model:
         total = sp.Integer(0)
         for t in self.terms:
             x0 = as_value(n0)
+            if not t.law.subtract_steady:
+                continue
             if not t.switching:
                 total += t.pressure.xreplace({S.nu: n0})
             elif x0 is not None and all(as_value(e) is not None for e in (t.lower, t.upper) if e is not None):
@@ -386,7 +388,7 @@ class Model:
         if x0 is not None:
             n0 = _exact(self.nu0)
             steady_exact = sp.Add(*[exact[t.law.label].xreplace({S.nu: n0}) for t in self.terms
-                                    if not t.switching or t.active_at(x0)])
+                                    if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
         out = []
         for a, b in zip(cuts, cuts[1:]):
             mid = 0.5 * (a + b)

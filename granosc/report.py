@@ -61,6 +61,8 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
             unit = c.derived_units.get(k, "1")
             lines.append(f"    {k:<8} = {_value(v, unit, units)}   (derived)")
         lines.append(f"    active  : {law.domain.text()}")
+        if not law.subtract_steady:
+            lines.append("    as written: not measured from its value at nu0 (nu0 need not be an equilibrium)")
     lines += ["", "layer:"]
     for name, value in model.constants.items():
         p = LAYER_PARAMETERS[name]

@@ -251,3 +251,23 @@ def test_numeric_cache_is_tied_to_the_model(fig6_cubic, layer):
     assert compiled(m1) is compiled(m1)
     assert compiled(m1) is not compiled(m2)
     assert compiled(m1).p1(0.6) == 0.0 and compiled(m2).p1(0.566) == 0.0
+
+
+def test_law_taken_as_written_is_not_subtracted(fig6_cubic, layer):
+    # paper eq. 11 read literally with chains already active at nu0: nu0 is no longer an equilibrium
+    nu_star = 0.599066
+    as_written = granosc.law("linear_contact", K=2e5 * mg_over_d(), nu_star=nu_star, subtract_steady=False)
+    measured = granosc.law("linear_contact", K=2e5 * mg_over_d(), nu_star=nu_star)
+    m_written = granosc.Model(fig6_cubic + as_written, layer)
+    m_measured = granosc.Model(fig6_cubic + measured, layer)
+    cw, cm_ = compiled(m_written), compiled(m_measured)
+    offset = chain_slope(2e5 * mg_over_d()) * (0.6 - nu_star)
+    assert cw.p1(0.6) == pytest.approx(offset, rel=1e-9)
+    assert cm_.p1(0.6) == 0.0
+    for x in (0.57, 0.5995, 0.61):
+        assert cw.p1(x) - cm_.p1(x) == pytest.approx(offset, rel=1e-9)
+    assert all(abs(e.nu - 0.6) > 1e-6 for e in m_written.equilibria().equilibria)
+    # the potential still vanishes at nu0 and has p1/(rho_s H0^2) as its slope
+    assert cw.potential(0.6) == pytest.approx(0.0, abs=1e-12)
+    h = 1e-7
+    assert (cw.potential(0.605 + h) - cw.potential(0.605 - h)) / (2 * h) == pytest.approx(cw.p1(0.605) / cw.inertia, rel=1e-6)
