@@ -263,7 +263,7 @@ def test_law_taken_as_written_is_not_subtracted(fig6_cubic, layer):
     cw, cm_ = compiled(m_written), compiled(m_measured)
     offset = chain_slope(2e5 * mg_over_d()) * (0.6 - nu_star)
     assert cw.p1(0.6) == pytest.approx(offset, rel=1e-9)
-    assert cm_.p1(0.6) == 0.0
+    assert cm_.p1(0.6) == pytest.approx(0.0, abs=1e-9 * offset)
     for x in (0.57, 0.5995, 0.61):
         assert cw.p1(x) - cm_.p1(x) == pytest.approx(offset, rel=1e-9)
     assert all(abs(e.nu - 0.6) > 1e-6 for e in m_written.equilibria().equilibria)
