@@ -6,6 +6,7 @@ it is evaluated as code).  Layout::
     [model]                 # optional
     name = "fig6"
     description = "..."
+    # extends = "fig6"      # start from a registered scenario; tables here update it
 
     [grains]
     d = "0.4 mm"            # grain diameter
@@ -55,9 +56,10 @@ from .layer import LAYER_PARAMETERS, Layer
 from .model import Model
 from .units import ReducedUnits, parse_quantity
 
-__all__ = ["ModelFile", "InitialState", "SolveSettings", "load", "loads", "load_scenario", "SOLVER_METHODS"]
+__all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
+           "SOLVER_METHODS"]
 
-_TABLES = ("model", "grains", "flow", "laws", "initial", "solve")
+_TABLES = ("model", "grains", "flow", "laws", "initial", "solve", "experiment")
 _GRAIN_KEYS = ("d", "rho_s", "g")
 _FLOW_LAYER_KEYS = ("phi", "H0", "nu0", "T0", "p0")
 #: Integration methods of scipy's solve_ivp that [solve] method may name.
@@ -105,6 +107,44 @@ class SolveSettings:
 
 
 @dataclass(frozen=True)
+class ExperimentSettings:
+    """The ``[experiment]`` table: a family of runs of one model.
+
+    Attributes
+    ----------
+    figure : str
+        Name of the figure (``fig4``): ``granosc reproduce`` writes ``<figure>.png``.
+    title : str
+        What the experiment shows.
+    vary : str
+        What changes from curve to curve: a layer quantity (``"nu0"``) or a
+        law parameter as ``"<law label>.<parameter>"`` (``"linear_contact.K"``).
+    values : tuple of float
+        Its values, SI.
+    labels : tuple of str
+        The values as written in the file (for legends).
+    perturbations : tuple of float
+        Starts ``nu1`` (about each curve's ``nu0``), one run each; empty: the
+        ``[initial]`` table.
+    assumptions : tuple of str
+        What the paper leaves open and how this file reads it.
+    """
+
+    figure: str
+    title: str
+    vary: str
+    values: tuple[float, ...]
+    labels: tuple[str, ...]
+    perturbations: tuple[float, ...] = ()
+    assumptions: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"figure": self.figure, "title": self.title, "vary": self.vary, "values": list(self.values),
+                "labels": list(self.labels), "perturbations": list(self.perturbations),
+                "assumptions": list(self.assumptions)}
+
+
+@dataclass(frozen=True)
 class ModelFile:
     """What a model file holds: the model and the run settings."""
 
@@ -114,6 +154,7 @@ class ModelFile:
     description: str = ""
     initial: InitialState | None = None
     solve: SolveSettings | None = None
+    experiment: ExperimentSettings | None = None
     units: ReducedUnits | None = None
     raw: dict = field(default_factory=dict, repr=False)
 
@@ -159,11 +200,55 @@ def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
         from .registry import get_registry
 
         registry = get_registry()
+    data = _parse(text, source, registry, ())
+    return _Reader(source, registry).read(data)
+
+
+def _parse(text: str, source: str, registry, chain: tuple[str, ...]) -> dict:
+    """TOML ``text`` with ``[model] extends = "<scenario>"`` resolved.
+
+    The extending file's tables update the base's key by key; each of its
+    ``[[laws]]`` updates the base law with the same ``label`` (or, without
+    one, the same ``law`` name), or is added.
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML: {exc}") from None
-    return _Reader(source, registry).read(data)
+    meta = data.get("model")
+    base_name = meta.get("extends") if isinstance(meta, dict) else None
+    if base_name is None:
+        return data
+    if not isinstance(base_name, str):
+        raise ConfigError(f"{source}: [model]: extends = {base_name!r}: expected a scenario name")
+    if base_name in chain:
+        raise ConfigError(f"{source}: [model]: extends = {base_name!r} makes a cycle ({' -> '.join(chain + (base_name,))})")
+    try:
+        base_sc = registry.scenario(base_name)
+    except GranoscError as exc:
+        raise ConfigError(f"{source}: [model]: extends: {exc}") from None
+    base = _parse(base_sc.text, f"scenario {base_name}", registry, chain + (base_name,))
+    merged = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    merged.pop("experiment", None)  # an experiment is not inherited: it names its own figure
+    for key, value in data.items():
+        if key == "laws" and isinstance(value, list) and isinstance(merged.get("laws"), list):
+            laws = [dict(e) for e in merged["laws"]]
+            for entry in value:
+                if not isinstance(entry, dict):
+                    raise ConfigError(f"{source}: 'laws' must be an array of tables, [[laws]], one per law")
+                key_of = (lambda e: e.get("label") or e.get("law"))
+                match = [e for e in laws if key_of(e) == key_of(entry)]
+                if match:
+                    match[0].update(entry)
+                else:
+                    laws.append(dict(entry))
+            merged["laws"] = laws
+        elif isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    merged["model"] = {k: v for k, v in merged.get("model", {}).items() if k != "extends"}
+    return merged
 
 
 class _Reader:
@@ -202,8 +287,8 @@ class _Reader:
                                   f"expected tables {', '.join('[' + t + ']' for t in _TABLES)}")
         meta = self.table(data, "model", required=False)
         for key, value in meta.items():
-            if key not in ("name", "description"):
-                raise self.fail("[model]", f"unknown key {key!r}; expected name, description")
+            if key not in ("name", "description", "extends"):
+                raise self.fail("[model]", f"unknown key {key!r}; expected name, description, extends")
             if not isinstance(value, str):
                 raise self.fail("[model]", f"{key} = {value!r}: expected a string")
 
@@ -243,7 +328,8 @@ class _Reader:
             raise ConfigError(f"{self.source}: {exc}") from None
         return ModelFile(
             model=model, source=self.source, name=meta.get("name", ""), description=meta.get("description", ""),
-            initial=self.initial(data, reduced), solve=self.solve(data, reduced), units=reduced, raw=data,
+            initial=self.initial(data, reduced), solve=self.solve(data, reduced),
+            experiment=self.experiment(data, reduced, model), units=reduced, raw=data,
         )
 
     def reduced_units(self, grains: dict[str, float]) -> ReducedUnits:
@@ -320,6 +406,55 @@ class _Reader:
         if "nu" not in values and "nu1" not in values:
             raise self.fail("[initial]", "give the starting volume fraction as nu or nu1")
         return InitialState(**values)
+
+    def experiment(self, data: dict, reduced: ReducedUnits, model: Model) -> ExperimentSettings | None:
+        table = self.table(data, "experiment", required=False)
+        if not table:
+            return None
+        where = "[experiment]"
+        allowed = ("figure", "title", "vary", "values", "perturbations", "assumptions")
+        for key in table:
+            if key not in allowed:
+                raise self.fail(where, f"unknown key {key!r}; expected {', '.join(allowed)}")
+        for key in ("figure", "vary", "values"):
+            if key not in table:
+                raise self.fail(where, f"key {key!r} is missing")
+        figure, title, vary = table["figure"], table.get("title", ""), table["vary"]
+        for key, val in (("figure", figure), ("title", title), ("vary", vary)):
+            if not isinstance(val, str):
+                raise self.fail(where, f"{key} = {val!r}: expected a string")
+        if not figure.isidentifier():
+            raise self.fail(where, f"figure = {figure!r}: expected an identifier (it names the file)")
+        param = self.varied_parameter(where, vary, model)
+        values = table["values"]
+        if not isinstance(values, list) or not values:
+            raise self.fail(where, f"values = {values!r}: expected a non-empty array")
+        numbers = tuple(self.quantity(f"{where} values", param, v, reduced) for v in values)
+        perturbations = table.get("perturbations", [])
+        if not isinstance(perturbations, list):
+            raise self.fail(where, f"perturbations = {perturbations!r}: expected an array of nu1 values")
+        starts = tuple(self.quantity(f"{where} perturbations", _INITIAL["nu1"], v, reduced) for v in perturbations)
+        if not starts and not self.table(data, "initial", required=False):
+            raise self.fail(where, "give perturbations, or an [initial] table for every run")
+        assumptions = table.get("assumptions", [])
+        if not isinstance(assumptions, list) or not all(isinstance(a, str) for a in assumptions):
+            raise self.fail(where, "assumptions must be an array of strings")
+        return ExperimentSettings(figure=figure, title=title, vary=vary, values=numbers,
+                                  labels=tuple(str(v) for v in values), perturbations=starts,
+                                  assumptions=tuple(assumptions))
+
+    def varied_parameter(self, where: str, vary: str, model: Model) -> Parameter:
+        if vary in LAYER_PARAMETERS:
+            return LAYER_PARAMETERS[vary]
+        label, _, name = vary.partition(".")
+        laws = {law.label: law for law in model.laws}
+        if label not in laws or not name:
+            raise self.fail(where, f"vary = {vary!r}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
+                                   f"or <law label>.<parameter> with a label among {', '.join(laws)}")
+        try:
+            return laws[label].construction.parameter(name)
+        except GranoscError as exc:
+            raise self.fail(where, f"vary = {vary!r}: {exc}") from None
 
     def solve(self, data: dict, reduced: ReducedUnits) -> SolveSettings | None:
         table = self.table(data, "solve", required=False)

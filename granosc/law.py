@@ -528,6 +528,12 @@ class Law:
         """Whether every parameter value is a number."""
         return all(as_value(v) is not None for v in self.values.values())
 
+    def with_values(self, **changes: Any) -> Law:
+        """The same law with some parameter values changed (validated again)."""
+        values = {k: v for k, v in self.values.items()}
+        values.update(changes)
+        return self.spec.make(self.construction.name, self.label, subtract_steady=self.subtract_steady, **values)
+
     def with_label(self, label: str) -> Law:
         return Law(self.spec, self.construction, self.values, label, self.subtract_steady)
 

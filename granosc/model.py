@@ -431,6 +431,19 @@ class Model:
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
         return Model(laws, self.layer, registry=self._registry, name=self.name)
 
+    def with_parameter(self, name: str, value: Any) -> Model:
+        """The model with one quantity changed: a layer quantity (``"nu0"``) or
+        a law parameter as ``"<law label>.<parameter>"``."""
+        if name in LAYER_PARAMETERS:
+            return self.with_layer(**{name: value})
+        label, _, param = name.partition(".")
+        laws = []
+        for law in self.laws:
+            laws.append(law.with_values(**{param: value}) if law.label == label else law)
+        if label not in {law.label for law in self.laws}:
+            raise unknown_name("law label", label, [law.label for law in self.laws])
+        return self.with_laws(laws)
+
     def with_layer(self, **changes: Any) -> Model:
         """The same laws on a layer with some quantities changed."""
         return Model(self.laws, self.layer.replace(**changes), registry=self._registry, name=self.name)

@@ -8,8 +8,10 @@ scenario; ``granosc run --scenario NAME`` any other.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
+from typing import Any
 
 __all__ = ["Scenario"]
 
@@ -30,6 +32,9 @@ class Scenario:
         Whether this is the model ``granosc run`` uses without arguments.
     source : str
         Where the text came from, for error messages.
+    claims : callable, optional
+        ``claims(result) -> list of granosc.experiment.Claim``: checks the
+        claims the scenario's experiment tests (``granosc reproduce``).
     """
 
     name: str
@@ -37,14 +42,16 @@ class Scenario:
     text: str
     default: bool = False
     source: str = ""
+    claims: Callable[[Any], list] | None = None
 
     @classmethod
     def from_resource(cls, package: str, filename: str, summary: str, *, name: str | None = None,
-                      default: bool = False) -> Scenario:
+                      default: bool = False, claims: Callable[[Any], list] | None = None) -> Scenario:
         """A scenario whose text is the package data file ``filename`` of ``package``."""
         text = resources.files(package).joinpath(filename).read_text(encoding="utf-8")
         return cls(name=name or filename.rsplit(".", 1)[0], summary=summary, text=text,
-                   default=default, source=f"{package}/{filename}")
+                   default=default, source=f"{package}/{filename}", claims=claims)
 
     def to_dict(self) -> dict[str, object]:
-        return {"name": self.name, "summary": self.summary, "default": self.default, "source": self.source}
+        return {"name": self.name, "summary": self.summary, "default": self.default, "source": self.source,
+                "checks_claims": self.claims is not None}

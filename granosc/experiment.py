@@ -1,0 +1,159 @@
+"""Experiments: a family of oscillator runs of one model, and the claims they test.
+
+A model file with an ``[experiment]`` table (see :mod:`granosc.config`) names
+what varies from curve to curve (``nu0``, or a law parameter such as
+``linear_contact.K``), its values, and the starts.  :func:`run_experiment`
+integrates every curve, analyses the same orbit exactly, and hands the
+results to the scenario's claim checker (a plugin's function), which returns
+:class:`Claim` objects: a statement, where it comes from, whether the numbers
+meet it, and the numbers that decide.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from .errors import GranoscError, ParameterError
+from .oscillator import Trajectory, solve
+from .orbits import Orbit, orbit
+from .results import jsonable
+
+__all__ = ["Claim", "Curve", "ExperimentResult", "run_experiment"]
+
+DEFAULT_RTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim and its check.
+
+    ``passed`` is ``True``/``False``, or ``None`` where the numbers cannot
+    decide it (say why in ``evidence``).
+    """
+
+    statement: str
+    source: str
+    passed: bool | None
+    evidence: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"statement": self.statement, "source": self.source, "passed": self.passed, "evidence": self.evidence}
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One run of an experiment."""
+
+    label: str
+    value: float
+    start: float
+    rate: float
+    model: Any = field(repr=False)
+    equilibria: tuple = ()
+    trajectory: Trajectory | None = None
+    orbit: Orbit | None = None
+    error: str = ""
+
+    @property
+    def nu1(self) -> float:
+        return self.start - float(self.model.nu0)
+
+    def equilibrium(self, kind: str, index: int = 0) -> float | None:
+        """Volume fraction of the ``index``-th equilibrium of ``kind`` (in order of ``nu``)."""
+        found = [nu for nu, k in self.equilibria if k == kind]
+        return found[index] if len(found) > index else None
+
+    def summary(self) -> dict[str, Any]:
+        tr, ob = self.trajectory, self.orbit
+        out: dict[str, Any] = {
+            "label": self.label, "value": self.value, "nu0": float(self.model.nu0), "start_nu": self.start,
+            "start_nu1": self.nu1, "start_rate": self.rate,
+            "equilibria": [{"nu": nu, "kind": kind} for nu, kind in self.equilibria], "error": self.error,
+        }
+        if ob is not None:
+            out.update(orbit_kind=ob.kind, frequency_hz_exact=ob.frequency_hz, period_exact=ob.period,
+                       amplitude_exact=ob.amplitude, nu_min_exact=ob.nu_min, nu_max_exact=ob.nu_max)
+        if tr is not None:
+            out.update(frequency_hz=tr.frequency_hz, frequency_reduced=tr.frequency_reduced, period=tr.period,
+                       amplitude=tr.amplitude, nu_min=tr.nu_min, nu_max=tr.nu_max, crossings=tr.crossings,
+                       energy_drift=tr.energy_drift, period_relative_difference=tr.period_relative_difference)
+        return jsonable(out)
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """All curves of an experiment and its claims."""
+
+    scenario: str
+    figure: str
+    title: str
+    vary: str
+    description: str
+    curves: tuple[Curve, ...]
+    claims: tuple[Claim, ...] = ()
+    assumptions: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario, "figure": self.figure, "title": self.title, "vary": self.vary,
+            "description": self.description, "assumptions": list(self.assumptions),
+            "curves": [c.summary() for c in self.curves], "claims": [c.to_dict() for c in self.claims],
+        }
+
+
+def _label(vary: str, text: str, perturbation: float | None) -> str:
+    name = vary.rsplit(".", 1)[-1]
+    label = f"{name} = {text}"
+    if perturbation is not None:
+        label += f", nu1(0) = {perturbation:+.3g}"
+    return label
+
+
+def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]] | None = None, *,
+                   samples: int = 1500) -> ExperimentResult:
+    """Run every curve of ``model_file``'s ``[experiment]`` and check ``claims``.
+
+    Raises
+    ------
+    ParameterError
+        When the file has no ``[experiment]`` table or no run length.
+    """
+    exp = model_file.experiment
+    if exp is None:
+        raise ParameterError(f"{model_file.source}: no [experiment] table")
+    settings = model_file.solve
+    if settings is None or (settings.duration is None and settings.periods is None):
+        raise ParameterError(f"{model_file.source}: [solve] must give duration or periods for the experiment")
+    curves = []
+    for value, text in zip(exp.values, exp.labels):
+        model = model_file.model.with_parameter(exp.vary, value)
+        eqs = tuple((float(e.nu), e.kind) for e in model.equilibria().equilibria)
+        nu0 = float(model.nu0)
+        if exp.perturbations:
+            starts = [(nu0 + p, 0.0, p) for p in exp.perturbations]
+        else:
+            init = model_file.initial
+            start = init.nu if init.nu is not None else nu0 + init.nu1
+            starts = [(start, init.rate, None)]
+        for start, rate, pert in starts:
+            label = _label(exp.vary, text, pert)
+            try:
+                ob = orbit(model, start, rate)
+                tr = solve(model, nu=start, rate=rate, duration=settings.duration, periods=settings.periods,
+                           rtol=settings.rtol or DEFAULT_RTOL, atol=settings.atol, method=settings.method or "DOP853",
+                           max_step=settings.max_step or math.inf, samples=samples)
+                curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
+                                    trajectory=tr, orbit=ob))
+            except GranoscError as exc:
+                curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
+                                    orbit=None, error=str(exc)))
+    result = ExperimentResult(
+        scenario=model_file.name, figure=exp.figure, title=exp.title, vary=exp.vary,
+        description=model_file.description, curves=tuple(curves), assumptions=exp.assumptions,
+    )
+    if claims is not None:
+        result = ExperimentResult(**{**result.__dict__, "claims": tuple(claims(result))})
+    return result

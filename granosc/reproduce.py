@@ -1,0 +1,95 @@
+"""``granosc reproduce``: the paper's numerical experiments, end to end.
+
+Runs every registered scenario that has an ``[experiment]`` (or the ones
+named), and writes into one directory:
+
+* ``<figure>.png``: volume fraction against time, like the paper's figures;
+* ``eos_<figure>.png``: the pressure law with its equilibria by stability,
+  and the orbits in the phase plane;
+* ``summary.json`` and ``summary.md``: per curve the frequency, amplitude and
+  range; every claim with its verdict and the numbers that decide it; the
+  assumptions each scenario makes where the paper is silent.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from .config import load_scenario
+from .experiment import ExperimentResult, run_experiment
+from .plot import plot_eos, plot_experiment
+
+__all__ = ["reproduce", "Reproduction"]
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What ``reproduce`` made: the experiments and the files written."""
+
+    experiments: tuple[ExperimentResult, ...]
+    files: tuple[Path, ...]
+
+    def to_dict(self) -> dict:
+        return {"experiments": [e.to_dict() for e in self.experiments], "files": [str(f) for f in self.files]}
+
+
+def _verdict(passed) -> str:
+    return {True: "PASS", False: "FAIL", None: "not checkable"}[passed]
+
+
+def summary_markdown(experiments) -> str:
+    """The summary as Markdown."""
+    lines = ["# granosc reproduce: the paper's numerical experiments", ""]
+    for exp in experiments:
+        lines += [f"## {exp.figure}: {exp.title}", "", f"Scenario `{exp.scenario}`. {exp.description}", ""]
+        if exp.assumptions:
+            lines += ["Assumptions where the paper is silent:", ""] + [f"- {a}" for a in exp.assumptions] + [""]
+        lines += ["| curve | f (Hz), integrated | f (Hz), exact | amplitude | ν range | chain crossings |",
+                  "|---|---|---|---|---|---|"]
+        for c in exp.curves:
+            if c.trajectory is None:
+                lines.append(f"| {c.label} | failed: {c.error} | | | | |")
+                continue
+            tr = c.trajectory
+            crossings = ", ".join(f"{v}" for v in tr.crossings.values()) or "-"
+            lines.append(f"| {c.label} | {tr.frequency_hz:.5g} | {c.orbit.frequency_hz:.5g} | {tr.amplitude:.4g} | "
+                         f"{tr.nu_min:.5f} to {tr.nu_max:.5f} | {crossings} |")
+        lines += ["", "Claims:", ""]
+        for cl in exp.claims:
+            lines.append(f"- **{_verdict(cl.passed)}**: {cl.statement} ({cl.source}). {cl.evidence}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500) -> Reproduction:
+    """Run the experiments and write figures and summaries into ``out_dir``."""
+    if registry is None:
+        from .registry import get_registry
+
+        registry = get_registry()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    names = scenarios or [sc.name for sc in registry.scenarios()]
+    results, files = [], []
+    for name in names:
+        sc = registry.scenario(name)
+        mf = load_scenario(name, registry=registry)
+        if mf.experiment is None:
+            if scenarios:
+                from .errors import ParameterError
+
+                raise ParameterError(f"scenario {name!r} has no [experiment] table")
+            continue
+        result = run_experiment(mf, sc.claims, samples=samples)
+        results.append(result)
+        files.append(plot_experiment(result, out / f"{result.figure}.png"))
+        files.append(plot_eos(result, out / f"eos_{result.figure}.png"))
+    order = {"fig4": 0, "fig6": 1}
+    results.sort(key=lambda r: (order.get(r.figure, 2), r.figure))
+    summary = {"experiments": [r.to_dict() for r in results]}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
+    (out / "summary.md").write_text(summary_markdown(results), encoding="utf-8")
+    files += [out / "summary.json", out / "summary.md"]
+    return Reproduction(experiments=tuple(results), files=tuple(files))
