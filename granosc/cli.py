@@ -13,6 +13,7 @@ import os
 import sys
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
 
 from .errors import GranoscError
 
@@ -51,20 +52,123 @@ def _dump(data) -> None:
     print(json.dumps(data, indent=2, allow_nan=False))
 
 
+def _analysis(mf):
+    try:
+        return mf.model.equilibria()
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
+
+
+def _solve(mf, samples: int = 0):
+    """Integrate the model file's [initial] over its [solve]; needs both."""
+    from .oscillator import solve
+
+    for table, value in (("initial", mf.initial), ("solve", mf.solve)):
+        if value is None:
+            raise GranoscError(f"{mf.source}: solving needs an [{table}] table")
+    init, settings = mf.initial, mf.solve
+    if settings.duration is None and settings.periods is None:
+        raise GranoscError(f"{mf.source}: [solve] must give duration or periods")
+    try:
+        return solve(mf.model, nu=init.nu, nu1=init.nu1 if init.nu is None else None, rate=init.rate,
+                     duration=settings.duration, periods=settings.periods, rtol=settings.rtol or 1e-10,
+                     atol=settings.atol, method=settings.method or "DOP853",
+                     max_step=settings.max_step or float("inf"), samples=samples)
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
+
+
 def cmd_run(args) -> int:
-    """``run`` and ``analyze``: the model, then its equilibria."""
+    """``run``: the model and its equilibria; then, if the file says how, the
+    orbit from [initial] over [solve], with its figure."""
+    from .report import analysis_text, model_text, trajectory_text
+
+    mf = _model_file(args)
+    analysis = _analysis(mf)
+    tr = figure = None
+    if mf.initial is not None and mf.solve is not None:
+        from .plot import plot_trajectory
+
+        tr = _solve(mf, samples=2000)
+        figure = plot_trajectory(tr, Path(args.out) / f"{mf.name or 'model'}.png",
+                                 title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
+    if args.json:
+        out = {**analysis.to_dict(), "source": mf.source}
+        if tr is not None:
+            out["trajectory"] = tr.to_dict()
+            out["figure"] = str(figure)
+        _dump(out)
+        return 0
+    print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
+    print(analysis_text(analysis))
+    if tr is not None:
+        print(trajectory_text(tr, mf.units))
+        print(f"\nfigure: {figure}")
+    return 0
+
+
+def cmd_analyze(args) -> int:
+    """``analyze``: the model and its equilibria."""
     from .report import analysis_text, model_text
 
     mf = _model_file(args)
-    try:
-        analysis = mf.model.equilibria()
-    except GranoscError as exc:
-        raise GranoscError(f"{mf.source}: {exc}") from None
+    analysis = _analysis(mf)
     if args.json:
         _dump({**analysis.to_dict(), "source": mf.source})
         return 0
     print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
     print(analysis_text(analysis))
+    return 0
+
+
+def cmd_solve(args) -> int:
+    """``solve``: integrate the oscillator and compare with the exact orbit."""
+    from .report import trajectory_text
+
+    mf = _model_file(args)
+    tr = _solve(mf, samples=args.samples if (args.csv or args.plot) else 0)
+    written = []
+    if args.csv:
+        tr.write_csv(args.csv)
+        written.append(args.csv)
+    if args.plot:
+        from .plot import plot_trajectory
+
+        written.append(str(plot_trajectory(tr, args.plot, title=f"{mf.name or mf.source}: "
+                                           f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")))
+    if args.json:
+        _dump({**tr.to_dict(), "source": mf.source, "files": written})
+        return 0
+    print(f"model: {mf.name or mf.source}  ({mf.source})")
+    print(trajectory_text(tr, mf.units))
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    """``reproduce``: the paper's figures 4 and 6 and the checks of its claims."""
+    from .reproduce import reproduce
+
+    reg = _registry()
+    result = reproduce(args.out, args.scenario or None, registry=reg)
+    if args.json:
+        _dump(result.to_dict())
+        return 0
+    verdict = {True: "PASS", False: "FAIL", None: "n/a "}
+    for exp in result.experiments:
+        print(f"{exp.figure}: {exp.title}")
+        for c in exp.curves:
+            if c.trajectory is None:
+                print(f"  {c.label}: failed: {c.error}")
+            else:
+                tr = c.trajectory
+                print(f"  {c.label}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}, "
+                      f"nu {tr.nu_min:.4f} to {tr.nu_max:.4f}")
+        for cl in exp.claims:
+            print(f"  [{verdict[cl.passed]}] {cl.statement}")
+        print()
+    print("wrote " + ", ".join(str(f) for f in result.files))
     return 0
 
 
@@ -162,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "parameters, equilibria and their stability.")
     p.add_argument("model", nargs="?", metavar="MODEL.toml", help="model file (default: the default scenario)")
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--out", metavar="DIR", default="granosc-output", help="where to write the figure "
+                   "(default: granosc-output)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_run)
 
@@ -171,7 +277,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.set_defaults(func=cmd_run)
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("solve", help="integrate the oscillator from [initial] over [solve]",
+                       description="Integrate the homogeneous oscillator of a model from its [initial] state over "
+                                   "its [solve] settings; report period, frequency, amplitude, range, law-edge "
+                                   "crossings and energy drift, beside the exact orbit by quadrature.")
+    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--csv", metavar="FILE", help="write t, nu, nu1, rate as CSV")
+    p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, PDF, SVG by extension)")
+    p.add_argument("--samples", metavar="N", type=int, default=2000, help="samples for --csv/--plot (default 2000)")
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures 4 and 6 and check its claims",
+                       description="Run every shipped scenario with an [experiment] (paper figs. 4 and 6, and the "
+                                   "literal readings of fig. 6); write <figure>.png, eos_<figure>.png, "
+                                   "summary.json and summary.md.")
+    p.add_argument("--out", metavar="DIR", default="granosc-reproduce", help="output directory "
+                   "(default: granosc-reproduce)")
+    p.add_argument("--scenario", metavar="NAME", action="append", help="only this scenario (repeatable)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
                        description="Every registered law, relation and scenario with the plugin and "
@@ -198,8 +326,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granosc`` command; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command == "analyze" and not args.model and not args.scenario:
-        parser.exit(2, "granosc: error: analyze needs a MODEL.toml (or --scenario NAME)\n")
+    if args.command in ("analyze", "solve") and not args.model and not args.scenario:
+        parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
+    if args.command == "solve" and args.samples < 2:
+        parser.exit(2, f"granosc: error: --samples {args.samples}: expected at least 2\n")
     try:
         return args.func(args)
     except GranoscError as exc:

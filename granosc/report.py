@@ -139,3 +139,21 @@ def relation_text(rel: Relation, origin: str = "") -> str:
         u = "" if p.unit == "1" else f" [{p.unit}]"
         lines.append(f"    {p.name}{u}: {p.description}; {p.range_text()}{default}")
     return "\n".join(lines)
+
+
+def trajectory_text(tr, units=None) -> str:
+    """Integrated against exact orbit figures."""
+    ex = tr.exact
+    reduced = f" ({tr.frequency_reduced:.4g} sqrt(g/d))" if tr.frequency_reduced is not None else ""
+    lines = ["", f"orbit ({tr.method}, rtol {tr.rtol:g}, {tr.steps} steps, {tr.duration:.6g} s):",
+             f"  period      integrated {tr.period:.10g} s   exact {ex.period:.10g} s   "
+             f"relative difference {tr.period_relative_difference:+.2e}",
+             f"  frequency   {tr.frequency_hz:.6g} Hz{reduced}",
+             f"  amplitude   {tr.amplitude:.6g}   (exact {ex.amplitude:.6g})" if ex.amplitude is not None
+             else f"  amplitude   {tr.amplitude:.6g}",
+             f"  nu range    {tr.nu_min:.8f} to {tr.nu_max:.8f}",
+             f"  orbit kind  {ex.kind}" + ("  (near a separatrix)" if ex.near_separatrix else "")]
+    if tr.crossings:
+        lines.append("  crossings   " + ", ".join(f"{k}: {v}" for k, v in tr.crossings.items()))
+    lines.append(f"  energy drift {tr.energy_drift:.2e} (max |E - E0| / max kinetic energy)")
+    return "\n".join(lines)

@@ -195,21 +195,25 @@ def test_bad_command_lines_one_line(argv, fragment, capsys):
 # -- happy paths --------------------------------------------------------------------------------
 
 
-def test_run_default_model(run_cli):
-    status, out, err = run_cli("run")
+def test_run_default_model(run_cli, tmp_path):
+    status, out, err = run_cli("run", "--out", str(tmp_path))
     assert status == 0, err
     for fragment in ("model: fig6", "cubic", "linear_contact", "2e+05 mg/d", "T0", "jenkins_berzi_temperature",
-                     "equilibria:", "centre", "saddle", "lower edge of linear_contact"):
+                     "equilibria:", "centre", "saddle", "lower edge of linear_contact",
+                     "orbit (DOP853", "relative difference", "26.089", "energy drift"):
         assert fragment in out
+    figure = tmp_path / "fig6.png"
+    assert f"figure: {figure}" in out and figure.stat().st_size > 10_000
 
 
-def test_run_json_and_file(run_cli, write_model):
-    status, out, _ = run_cli("run", "--json")
+def test_run_json_and_file(run_cli, write_model, tmp_path):
+    status, out, _ = run_cli("run", "--json", "--out", str(tmp_path))
     assert status == 0
     data = json.loads(out)
     assert [e["kind"] for e in data["equilibria"]] == ["centre", "saddle", "centre"]
-    status, out, _ = run_cli("run", write_model(FIG6_TOML))
-    assert status == 0 and "equilibria:" in out
+    assert data["trajectory"]["frequency_hz"] == pytest.approx(26.0894, rel=1e-4)
+    status, out, _ = run_cli("run", write_model(FIG6_TOML), "--out", str(tmp_path))
+    assert status == 0 and "equilibria:" in out and "orbit (" not in out  # no [initial]: no solve
 
 
 def test_analyze_json_keys(run_cli, write_model):
@@ -270,7 +274,7 @@ def test_plugins_listing(run_cli):
     assert {p["name"] for p in json.loads(out)} >= {"cubic", "contact", "kinetic", "hertz", "scenarios"}
 
 
-@pytest.mark.parametrize("command", ["run", "analyze", "laws", "show", "plugins"])
+@pytest.mark.parametrize("command", ["run", "analyze", "solve", "reproduce", "laws", "show", "plugins"])
 def test_help_everywhere(command, capsys):
     assert _cli(command, "--help") == 0
     assert "usage: granosc " + command in capsys.readouterr().out
@@ -282,8 +286,9 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
     out = subprocess.run([sys.executable, "-m", "granosc", "analyze", str(bad)], capture_output=True, text=True)
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert out.stderr.count("\n") == 1 and "nu0 = -1" in out.stderr
-    ok = subprocess.run([sys.executable, "-m", "granosc", "run"], capture_output=True, text=True)
+    ok = subprocess.run([sys.executable, "-m", "granosc", "run"], capture_output=True, text=True, cwd=tmp_path)
     assert ok.returncode == 0 and "equilibria:" in ok.stdout
+    assert (tmp_path / "granosc-output" / "fig6.png").exists()
 
 
 def test_readme_and_ci_run_the_same_test_command():
