@@ -78,15 +78,16 @@ def _solve(mf, samples: int = 0):
         raise GranoscError(f"{mf.source}: {exc}") from None
 
 
-def cmd_run(args) -> int:
+def cmd_run(args, solve: bool = True) -> int:
     """``run``: the model and its equilibria; then, if the file says how, the
-    orbit from [initial] over [solve], with its figure."""
+    orbit from [initial] over [solve], with its figure.  ``analyze``: the
+    first part only."""
     from .report import analysis_text, model_text, trajectory_text
 
     mf = _model_file(args)
     analysis = _analysis(mf)
     tr = figure = None
-    if mf.initial is not None and mf.solve is not None:
+    if solve and mf.initial is not None and mf.solve is not None:
         from .plot import plot_trajectory
 
         tr = _solve(mf, samples=2000)
@@ -102,23 +103,14 @@ def cmd_run(args) -> int:
     print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
     print(analysis_text(analysis))
     if tr is not None:
-        print(trajectory_text(tr, mf.units))
+        print(trajectory_text(tr))
         print(f"\nfigure: {figure}")
     return 0
 
 
 def cmd_analyze(args) -> int:
     """``analyze``: the model and its equilibria."""
-    from .report import analysis_text, model_text
-
-    mf = _model_file(args)
-    analysis = _analysis(mf)
-    if args.json:
-        _dump({**analysis.to_dict(), "source": mf.source})
-        return 0
-    print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
-    print(analysis_text(analysis))
-    return 0
+    return cmd_run(args, solve=False)
 
 
 def cmd_solve(args) -> int:
@@ -140,7 +132,7 @@ def cmd_solve(args) -> int:
         _dump({**tr.to_dict(), "source": mf.source, "files": written})
         return 0
     print(f"model: {mf.name or mf.source}  ({mf.source})")
-    print(trajectory_text(tr, mf.units))
+    print(trajectory_text(tr))
     for path in written:
         print(f"wrote {path}")
     return 0

@@ -87,13 +87,24 @@ def _indent(text: str) -> str:
     return "\n".join("  " + line for line in text.splitlines())
 
 
-def law_text(spec: LawSpec, origin: str = "") -> str:
-    """Formula (pretty and LaTeX), parameters and domain of a law."""
-    lines = [f"law {spec.name}: {spec.summary}"]
+def _heading(kind: str, item, origin: str) -> list[str]:
+    lines = [f"{kind} {item.name}: {item.summary}"]
     if origin:
         lines.append(f"  provided by {origin}")
-    if spec.reference:
-        lines.append(f"  reference: {spec.reference}")
+    if item.reference:
+        lines.append(f"  reference: {item.reference}")
+    return lines
+
+
+def _parameter_line(p) -> str:
+    unit = "" if p.unit == "1" else f" [{p.unit}]"
+    default = "required" if p.default is None else f"default {p.default:g}"
+    return f"{p.name}{unit}: {p.description}; {p.range_text()}; {default}"
+
+
+def law_text(spec: LawSpec, origin: str = "") -> str:
+    """Formula (pretty and LaTeX), parameters and domain of a law."""
+    lines = _heading("law", spec, origin)
     lines.append(f"  role: {spec.role}")
     for c in spec.constructions:
         symbols = c.symbols()
@@ -107,10 +118,7 @@ def law_text(spec: LawSpec, origin: str = "") -> str:
         lines += ["      " + line for line in sp.pretty(expr, use_unicode=False).splitlines()]
         lines.append(f"    LaTeX: {sp.latex(expr)}")
         lines.append("    parameters:")
-        for p in c.parameters:
-            default = "required" if p.default is None else f"default {p.default:g}"
-            unit = "" if p.unit == "1" else f" [{p.unit}]"
-            lines.append(f"      {p.name}{unit}: {p.description}; {p.range_text()}; {default}")
+        lines += [f"      {_parameter_line(p)}" for p in c.parameters]
         if c.ordered:
             lines.append(f"      constraint: {' < '.join(c.ordered)}")
         if c.derived is not None:
@@ -122,11 +130,7 @@ def law_text(spec: LawSpec, origin: str = "") -> str:
 
 def relation_text(rel: Relation, origin: str = "") -> str:
     """Formula and inputs of a relation."""
-    lines = [f"relation {rel.name}: {rel.summary}"]
-    if origin:
-        lines.append(f"  provided by {origin}")
-    if rel.reference:
-        lines.append(f"  reference: {rel.reference}")
+    lines = _heading("relation", rel, origin)
     unit = "" if rel.unit == "1" else f" [{rel.unit}]"
     lines.append(f"  {rel.quantity}{unit} =")
     lines += ["    " + line for line in sp.pretty(rel.expression(), use_unicode=False).splitlines()]
@@ -134,14 +138,11 @@ def relation_text(rel: Relation, origin: str = "") -> str:
     if rel.provides:
         lines.append(f"  the default way to compute the layer quantity {rel.quantity}")
     lines.append("  inputs:")
-    for p in rel.parameters:
-        default = "" if p.default is None else f"; default {p.default:g}"
-        u = "" if p.unit == "1" else f" [{p.unit}]"
-        lines.append(f"    {p.name}{u}: {p.description}; {p.range_text()}{default}")
+    lines += [f"    {_parameter_line(p)}" for p in rel.parameters]
     return "\n".join(lines)
 
 
-def trajectory_text(tr, units=None) -> str:
+def trajectory_text(tr) -> str:
     """Integrated against exact orbit figures."""
     ex = tr.exact
     reduced = f" ({tr.frequency_reduced:.4g} sqrt(g/d))" if tr.frequency_reduced is not None else ""
