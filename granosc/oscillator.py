@@ -69,6 +69,8 @@ class Trajectory:
         ``w^2/2`` reached (dimensionless).
     exact : Orbit
         The same orbit by quadrature.
+    nu0 : float
+        The model's steady state (``nu1 = nu - nu0``).
     """
 
     t: np.ndarray
@@ -93,6 +95,7 @@ class Trajectory:
     rhs_evaluations: int
     duration: float
     exact: Orbit | None = None
+    nu0: float = 0.0
     sample_t: np.ndarray = field(default_factory=lambda: np.empty(0))
     sample_nu: np.ndarray = field(default_factory=lambda: np.empty(0))
     sample_rate: np.ndarray = field(default_factory=lambda: np.empty(0))
@@ -126,16 +129,12 @@ class Trajectory:
             t, nu, rate = self.sample_t, self.sample_nu, self.sample_rate
         else:
             t, nu, rate = self.t, self.nu, self.rate
-        nu0 = self._nu0
+        nu0 = self.nu0
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(["t_s", "nu", "nu1", "rate_per_s"])
             for row in zip(t, nu, nu - nu0, rate):
                 w.writerow([f"{x:.17g}" for x in row])
-
-    @property
-    def _nu0(self) -> float:
-        return float(self.__dict__.get("_nu0_value", 0.0))
 
 
 def _branch_functions(cm, i):
@@ -215,7 +214,6 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
     solver_cls = METHODS[method]
 
-    edges = [b.lower for b in cm.branches[1:]]
     labels = {}
     for v, label, side in model.edges:
         labels.setdefault(v, []).append(f"{label} {side} edge")
@@ -223,7 +221,7 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
 
     # the starting branch; at an edge, the side the motion goes to
     i = cm.branch_index(start)
-    if start in edges:
+    if i > 0 and start == cm.branches[i].lower:
         going = rate if rate != 0 else -cm.p1(start)
         if going < 0:
             i -= 1
@@ -329,17 +327,15 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     amplitude = 0.5 * (maxima.mean() - minima.mean()) if len(maxima) and len(minima) else math.nan
     d, g = model.number("d"), model.number("g")
     freq = 1.0 / period if math.isfinite(period) else math.nan
-    traj = Trajectory(
+    return Trajectory(
         t=t_arr, nu=nu_arr, rate=rate_arr, branch=np.array(brs), turning_t=tt, turning_nu=tn, turning_kind=tk,
         period=period, frequency_hz=freq, frequency_reduced=freq * math.sqrt(d / g) if d and g else None,
         amplitude=float(amplitude), nu_min=float(min(nu_arr.min(), tn.min(initial=np.inf))),
         nu_max=float(max(nu_arr.max(), tn.max(initial=-np.inf))),
         crossings=crossings, energy_drift=drift, method=method, rtol=rtol, atol=tuple(atol_arr),
-        steps=steps, rhs_evaluations=nfev, duration=duration, exact=exact,
+        steps=steps, rhs_evaluations=nfev, duration=duration, exact=exact, nu0=nu0,
         sample_t=sample_times, sample_nu=nu0 + sample_y[0], sample_rate=sample_y[1],
     )
-    object.__setattr__(traj, "_nu0_value", nu0)
-    return traj
 
 
 def _record_turn(turn_t, turn_nu, turn_kind, t, nu, w_before) -> None:
