@@ -43,7 +43,7 @@ def main() -> None:
     cubic, chain = m.laws
     args = dict(T0=float(m.constant("T0")), rho_s=float(m.constant("rho_s")), H0=float(m.constant("H0")),
                 nu0=float(m.nu0), roots=tuple(float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c")),
-                C1=float(cubic.values["C1"]), K=float(chain.values["K"]), nu_star=float(chain.values["nu_star"]),
+                C1=float(m.substitute(cubic.derived["C1"])), K=float(chain.values["K"]), nu_star=float(chain.values["nu_star"]),
                 d=float(m.constant("d")))
 
     t = time.perf_counter()

@@ -44,7 +44,7 @@ def hand_written(model, start, duration, atol):
     a, b, c = (float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c"))
     rho, T0, H0, d = (float(model.constant(k)) for k in ("rho_s", "T0", "H0", "d"))
     nu0 = float(model.nu0)
-    k = rho * T0 * float(cubic.values["C1"])
+    k = rho * T0 * float(model.substitute(cubic.derived["C1"]))
     kc = 3 * math.sqrt(2) * nu0 * float(chain.values["K"]) / (math.pi * d)
     nu_star = float(chain.values["nu_star"])
     inertia = rho * H0**2

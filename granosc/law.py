@@ -20,6 +20,7 @@ when the user does not give that quantity.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
@@ -506,22 +507,35 @@ class Law:
         """The registry name of the law."""
         return self.spec.name
 
-    @property
+    # built once per instance: constructions can be costly (derivatives of
+    # piecewise branch laws) and an instance never changes
+    @functools.cached_property
     def pressure(self) -> sp.Expr:
         """The pressure contribution in Pa, inside the domain (sympy, in ``nu``)."""
         return sp.sympify(self.construction.pressure(**self.values))
 
-    @property
+    @functools.cached_property
+    def exact_pressure(self) -> sp.Expr:
+        """The pressure built from the exact rationals of the float values
+        (for root finding that sees the numbers as given)."""
+        values = {k: sp.Rational(v) if isinstance(v, sp.Float) else v for k, v in self.values.items()}
+        return sp.sympify(self.construction.pressure(**values))
+
+    @functools.cached_property
     def domain(self) -> Domain:
         """The domain with the parameter values put in."""
         c = self.construction
         return c.domain(**self.values) if c.domain is not None else Domain()
 
+    @functools.cached_property
+    def _derived(self) -> dict[str, sp.Expr]:
+        c = self.construction
+        return dict(c.derived(**self.values)) if c.derived is not None else {}
+
     @property
     def derived(self) -> dict[str, sp.Expr]:
         """Quantities derived by the construction (may contain layer symbols)."""
-        c = self.construction
-        return dict(c.derived(**self.values)) if c.derived is not None else {}
+        return dict(self._derived)
 
     @property
     def is_numeric(self) -> bool:

@@ -66,6 +66,33 @@ class Term:
             return expr
         return sp.Piecewise((expr, self.domain.condition(x)), (0, True))
 
+    @property
+    def kinks(self) -> tuple[float, ...]:
+        """Volume fractions where the law's own formula switches (the
+        thresholds of ``Piecewise`` conditions in ``nu``, such as Torquato's
+        0.49): the model cuts its branches there too."""
+        out = set()
+        for pw in self.pressure.atoms(sp.Piecewise):
+            for _, cond in pw.args:
+                for rel in cond.atoms(sp.core.relational.Relational):
+                    for a, b in ((rel.lhs, rel.rhs), (rel.rhs, rel.lhs)):
+                        if a == S.nu and b.is_number:
+                            out.add(float(b))
+        return tuple(sorted(out))
+
+    def piece(self, x: float) -> sp.Expr:
+        """The pressure with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``."""
+        if not self.pressure.has(sp.Piecewise):
+            return self.pressure
+
+        def choose(pw):
+            for expr, cond in pw.args:
+                if bool(cond.subs(S.nu, x)):
+                    return expr
+            raise AnalysisError(f"law {self.law.label}: no piece of its formula holds at nu = {x:g}")
+
+        return self.pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(S.nu), choose)
+
     def active_at(self, x: float) -> bool:
         """Whether the law acts at the volume fraction ``x`` (numeric edges)."""
         lo = None if self.lower is None else as_value(self.lower)
@@ -307,11 +334,7 @@ class Model:
                 return x
 
             c0 = clip(n0) if switching else n0
-            integrand = t.pressure.xreplace({S.nu: c0 + u})
-            if integrand.is_polynomial(u):
-                integrand = sp.expand(integrand)
-            G = sp.integrate(integrand, u)
-            G = G - G.xreplace({u: 0})
+            G = _antiderivative(t.pressure.xreplace({S.nu: c0 + u}), u)
             upper = (clip(S.nu) if switching else S.nu) - c0
             total += G.xreplace({u: upper})
         return total / self.inertia
@@ -334,7 +357,8 @@ class Model:
 
     @functools.cached_property
     def edges(self) -> tuple[tuple[float, str, str], ...]:
-        """Numeric domain edges inside ``(0, 1)`` as ``(nu, law label, side)``."""
+        """Numeric domain edges and formula kinks as ``(nu, law label, side)``,
+        ``side`` one of ``lower``, ``upper``, ``kink``."""
         out = []
         for t in self.terms:
             for side, e in (("lower", t.lower), ("upper", t.upper)):
@@ -347,6 +371,7 @@ class Model:
                         f"needs it as a number"
                     )
                 out.append((v, t.law.label, side))
+            out.extend((v, t.law.label, "kink") for v in t.kinks)
         return tuple(sorted(out))
 
     @functools.cached_property
@@ -372,9 +397,8 @@ class Model:
         return lo, hi, lo_open, hi_open
 
     def _exact_pressure(self, law: Law) -> sp.Expr:
-        values = {k: _exact(v) for k, v in law.values.items()}
         sub = {S.LAYER_SYMBOLS[k]: _exact(v) for k, v in self.constants.items()}
-        return sp.sympify(law.construction.pressure(**values)).xreplace(sub)
+        return law.exact_pressure.xreplace(sub)
 
     @functools.cached_property
     def branches(self) -> tuple[Branch, ...]:
@@ -384,6 +408,7 @@ class Model:
         steady = self.steady_pressure
         x0 = as_value(self.nu0)
         exact = {t.law.label: self._exact_pressure(t.law) for t in self.terms}
+        piecewise = any(t.pressure.has(sp.Piecewise) for t in self.terms)
         steady_exact = None
         if x0 is not None:
             n0 = _exact(self.nu0)
@@ -393,11 +418,11 @@ class Model:
         for a, b in zip(cuts, cuts[1:]):
             mid = 0.5 * (a + b)
             active = [t for t in self.terms if not t.switching or t.active_at(mid)]
-            expr = sp.Add(*[t.pressure for t in active]) - steady
+            expr = sp.Add(*[t.piece(mid) for t in active]) - steady
             p1_exact = None
-            if steady_exact is not None:
+            if steady_exact is not None and not piecewise:
                 p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
-            extended = sp.Add(*[_continued(t) for t in active]) - steady
+            extended = sp.Add(*[_continued(t, mid) for t in active]) - steady
             out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
                               lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
                               p1_extended=extended))
@@ -464,24 +489,52 @@ class Model:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
 
 
-def _continued(t: Term) -> sp.Expr:
-    """The law's pressure continued past its switching edges (see Branch.p1_extended)."""
+def _antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
+    """``int_0^u integrand``, exactly where sympy can.
+
+    Floats are made exact rationals first (sympy's integrator fails on
+    rational functions with float coefficients) and the result turned back
+    into floats.  Where no closed form is found the integral is left
+    unevaluated; :mod:`granosc.numeric` then integrates it by quadrature.
+    """
+    if integrand.is_polynomial(u):
+        G = sp.integrate(sp.expand(integrand), u)
+        return G - G.xreplace({u: 0})
+    floats = integrand.atoms(sp.Float)
+    exact = integrand.xreplace({f: sp.Rational(f) for f in floats})
+    try:
+        G = sp.integrate(exact, u)
+        if G.has(sp.Integral):
+            raise NotImplementedError
+        G = G - G.xreplace({u: 0})
+        return G.evalf() if floats else G
+    except Exception:  # sympy's integrator: no closed form, or it gave up
+        return sp.Integral(integrand, (u, 0, u))
+
+
+def _continued(t: Term, mid: float) -> sp.Expr:
+    """The law's pressure on the branch through ``mid``, continued past its
+    switching edges (see Branch.p1_extended)."""
+    pressure = t.piece(mid)
     if not t.switching:
-        return t.pressure
+        return pressure
     x = S.nu
     for side, edge in t.domain.edges:
         e = as_value(edge)
         if e is None:
             continue
         probe = e - 1e-6 if side == "lower" else e + 1e-6
+        value = pressure.xreplace({S.nu: sp.Float(probe)}).evalf()
+        if value.free_symbols:
+            continue  # symbolic parameters: keep the formula
         try:
-            value = complex(t.pressure.xreplace({S.nu: sp.Float(probe)}).evalf())
-            real = abs(value.imag) <= 1e-12 * max(1.0, abs(value.real)) and value.real == value.real
+            c = complex(value)
+            real = abs(c.imag) <= 1e-12 * max(1.0, abs(c.real)) and c.real == c.real
         except (TypeError, ValueError):
             real = False
         if not real:
             x = sp.Max(x, edge) if side == "lower" else sp.Min(x, edge)
-    return t.pressure if x is S.nu else t.pressure.xreplace({S.nu: x})
+    return pressure if x is S.nu else pressure.xreplace({S.nu: x})
 
 
 def _exact(v: Value) -> sp.Expr:

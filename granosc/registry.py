@@ -51,6 +51,7 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "granosc_plugins.contact",
     "granosc_plugins.kinetic",
     "granosc_plugins.hertz",
+    "granosc_plugins.branches",
     "granosc_plugins.scenarios",
 )
 

@@ -18,7 +18,17 @@ it (constructions):
     one global curve by its local maximum ``nu_max`` and local minimum
     ``nu_min`` (the spinodal points) and ``C1``; its equilibria follow from
     the level ``p(nu0)`` as ``nu0`` moves (paper fig. 3).  Its additive
-    constant is irrelevant, since the model subtracts ``p(nu0)``.
+    constant is irrelevant, since the model subtracts ``p(nu0)``;
+``calibrated``
+    the three roots, with ``C1`` from the adopted default of
+    docs/physics-notes.md: the slope at ``nu_a`` is the random
+    (kinetic-theory) branch's relative slope there, calibrated to the steady
+    level at mid-depth, ``s_a = (p0/(rho_s T0)) d ln f1/d nu (nu_a)``;
+``branches``
+    the paper's construction made predictive: ``nu_a`` on the random branch
+    (``kinetic_random``), ``nu_c`` on the ordered one
+    (``crystal_young_alder``), both slopes calibrated the same way, and
+    ``nu_b``, ``C1`` derived from them.
 """
 
 from __future__ import annotations
@@ -26,7 +36,10 @@ from __future__ import annotations
 import sympy as sp
 
 from granosc import Construction, LawSpec, Parameter, hookimpl
-from granosc.symbols import T0, nu, rho_s
+from granosc.symbols import T0, nu, p0, rho_s
+
+from .branches import NU_CP, NU_RCP, kinetic_f1, young_alder_z
+from .kinetic import RESTITUTION
 
 
 def _fraction(name, description):
@@ -68,6 +81,33 @@ def spinodal_pressure(nu_max, nu_min, C1):
     return rho_s * T0 * C1 * (nu**3 - sp.Rational(3, 2) * (nu_max + nu_min) * nu**2 + 3 * nu_max * nu_min * nu)
 
 
+def calibrated_slope(branch, at):
+    """``(p0/(rho_s T0)) d ln(branch)/d nu`` at ``nu = at``: a branch law's
+    relative slope, scaled to the steady level (``p0`` at mid-depth by default)."""
+    x = sp.Dummy("x", positive=True)
+    f = branch(x)
+    return p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at)
+
+
+def random_slope(nu_a, e, nu_rcp):
+    return calibrated_slope(lambda x: kinetic_f1(e, nu_rcp, x), nu_a)
+
+
+def ordered_slope(nu_c, nu_cp):
+    return calibrated_slope(lambda x: x * young_alder_z(nu_cp, x), nu_c)
+
+
+def _calibrated(nu_a, nu_b, nu_c, e, nu_rcp):
+    s_a = random_slope(nu_a, e, nu_rcp)
+    return {"s_a": s_a, "C1": amplitude(nu_a, nu_b, nu_c, s_a)}
+
+
+def _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp):
+    s_a, s_c = random_slope(nu_a, e, nu_rcp), ordered_slope(nu_c, nu_cp)
+    nu_b = middle_root(nu_a, nu_c, s_a, s_c)
+    return {"s_a": s_a, "s_c": s_c, "nu_b": nu_b, "C1": amplitude(nu_a, nu_b, nu_c, s_a)}
+
+
 LAW = LawSpec(
     name="cubic",
     summary="van-der-Waals-like cubic joining the random and ordered collisional branches",
@@ -94,6 +134,25 @@ LAW = LawSpec(
             pressure=spinodal_pressure,
             ordered=("nu_max", "nu_min"),
             description="one global curve by its local maximum nu_max < local minimum nu_min and C1",
+        ),
+        Construction(
+            name="calibrated",
+            parameters=(NU_A, NU_B, NU_C, RESTITUTION, NU_RCP),
+            pressure=lambda nu_a, nu_b, nu_c, e, nu_rcp: cubic_pressure(
+                nu_a, nu_b, nu_c, _calibrated(nu_a, nu_b, nu_c, e, nu_rcp)["C1"]),
+            derived=_calibrated,
+            ordered=("nu_a", "nu_b", "nu_c"),
+            description="the three roots; C1 from the kinetic-theory slope at nu_a calibrated to p0 (adopted default)",
+        ),
+        Construction(
+            name="branches",
+            parameters=(NU_A, NU_C, RESTITUTION, NU_RCP, NU_CP),
+            pressure=lambda nu_a, nu_c, e, nu_rcp, nu_cp: cubic_pressure(
+                nu_a, _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp)["nu_b"], nu_c,
+                _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp)["C1"]),
+            derived=_from_branches,
+            ordered=("nu_a", "nu_c"),
+            description="nu_a on kinetic_random, nu_c on crystal_young_alder; nu_b and C1 from their calibrated slopes",
         ),
     ),
     role="collisional",

@@ -91,7 +91,10 @@ def test_shipped_fig6_scenario_states_its_numbers():
     s_a = (H0 / 2) * 0.6 * G * math.cos(phi) / T0 * dlnf1
     C1 = s_a / ((a - b) * (a - c))
     assert C1 == pytest.approx(1.16e7, rel=5e-3)
-    assert float(cubic.values["C1"]) == pytest.approx(C1, rel=1e-5)
+    assert cubic.construction.name == "calibrated"
+    assert float(mf.model.substitute(cubic.derived["C1"])) == pytest.approx(C1, rel=1e-9)
+    # fig4 states the same number for its global cubic
+    assert float(granosc.scenario_model("fig4").model.laws[0].values["C1"]) == pytest.approx(C1, rel=1e-5)
 
 
 def test_initial_and_solve_tables():
@@ -248,7 +251,7 @@ def test_laws_listing(run_cli):
     assert lc["parameters"]["K"]["unit"] == "N/m" and "description" in lc["parameters"]["K"]
     assert "default" in lc["parameters"]["K"]
     assert "nu_{star}" in lc["latex"] or "nu_star" in lc["latex"]
-    assert [c["name"] for c in laws["cubic"]["constructions"]] == ["roots", "slopes", "spinodals"]
+    assert [c["name"] for c in laws["cubic"]["constructions"]] == ["roots", "slopes", "spinodals", "calibrated", "branches"]
     assert {r["name"] for r in data["relations"]} >= {"jenkins_berzi_temperature", "restitution_function",
                                                        "hydrostatic_pressure", "particle_mass", "hertz_stiffness"}
     assert any(s["name"] == "fig6" and s["default"] for s in data["scenarios"])

@@ -129,7 +129,7 @@ def test_solve_command(run_cli, tmp_path):
     csv, png = tmp_path / "o.csv", tmp_path / "o.png"
     status, out, err = run_cli("solve", "--scenario", "fig6", "--csv", str(csv), "--plot", str(png), "--samples", "300")
     assert status == 0, err
-    assert "integrated 0.0383297318" in out and "exact 0.0383297318" in out and "relative difference" in out
+    assert "integrated 0.03832972" in out and "exact 0.03832972" in out and "relative difference" in out
     assert "linear_contact lower edge: 10" in out
     assert len(csv.read_text().splitlines()) == 301 and png.stat().st_size > 10_000
     status, out, _ = run_cli("solve", "--scenario", "fig6", "--json")
