@@ -506,7 +506,12 @@ def _antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
         G = sp.integrate(exact, u)
         if G.has(sp.Integral):
             raise NotImplementedError
+        # log(f) of a rational integrand stands for log|f| (same derivative);
+        # sympy's choice leaves constant imaginary parts numpy cannot evaluate
+        G = G.replace(sp.log, lambda a: sp.log(sp.Abs(a)))
         G = G - G.xreplace({u: 0})
+        if G.has(sp.I):
+            G = sp.re(sp.expand_complex(G))
         return G.evalf() if floats else G
     except Exception:  # sympy's integrator: no closed form, or it gave up
         return sp.Integral(integrand, (u, 0, u))
