@@ -10,8 +10,11 @@ The turning points are bracketed on the monotone pieces of ``U`` between its
 critical points (the model's equilibria and domain edges), where each piece
 holds at most one root, so none is missed.  The period integral is taken with
 ``nu = (a+b)/2 - (b-a)/2 cos(theta)``, which removes the inverse-square-root
-singularities at simple turning points; domain edges inside the orbit are
-passed to the quadrature as break points.  An orbit whose turning point is a
+singularities at simple turning points, by Gauss-Legendre quadrature on the
+smooth pieces between the domain edges inside the orbit; ``E - U`` is
+integrated from the nearer turning point rather than taken as a difference of
+potentials, so it keeps its relative accuracy as it goes to zero.  The error
+estimate is the change from half the nodes.  An orbit whose turning point is a
 saddle is a separatrix (infinite period); one that reaches the edge of the
 physical range without turning is unbounded.
 """
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,10 +33,12 @@ from .errors import AnalysisError
 from .numeric import compiled
 from .results import jsonable
 
-__all__ = ["Orbit", "orbit"]
+__all__ = ["Orbit", "OrbitProblem", "orbit", "orbit_of"]
 
 #: Gauss-Legendre nodes per smooth piece when integrating p1 for E - U.
 GAUSS_NODES = 16
+#: Gauss-Legendre nodes in theta per smooth piece of the period integral.
+THETA_NODES = 64
 #: A turning point closer to a saddle than this fraction of the amplitude is
 #: flagged ``near_separatrix``.
 NEAR_SEPARATRIX = 1e-3
@@ -86,120 +92,120 @@ class Orbit:
         return jsonable(self.__dict__)
 
 
-def _critical_points(model) -> list[float]:
-    analysis = model.equilibria(symbolic=False)
-    pts = {float(e.nu) for e in analysis.equilibria}
-    pts |= {float(e.nu) for e in analysis.edges}
-    return sorted(pts)
+@dataclass(frozen=True)
+class OrbitProblem:
+    """The numeric facts an orbit analysis needs (no sympy).
 
+    Attributes
+    ----------
+    p1 : callable
+        ``p1(nu)`` in Pa, accepting arrays.
+    potential : callable
+        ``U(nu)`` in 1/s^2, accepting arrays.
+    inertia : float
+        ``rho_s H0^2``, kg/m.
+    lower, upper : float
+        Physical range of ``nu``.
+    critical : tuple of float
+        Where ``U`` may change monotony: equilibria and law edges, sorted.
+    saddles : tuple of float
+        Local maxima of ``U`` (saddles, folds).
+    edges : tuple of float
+        Law edges and kinks (breaks of smoothness).
+    d, g : float or None
+        For the frequency in ``sqrt(g/d)``.
+    """
 
-def _saddles(model) -> list[float]:
-    out = []
-    for e in model.equilibria(symbolic=False).equilibria:
-        if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False):
-            out.append(float(e.nu))
-    return out
+    p1: Callable
+    potential: Callable
+    inertia: float
+    lower: float
+    upper: float
+    critical: tuple[float, ...]
+    saddles: tuple[float, ...]
+    edges: tuple[float, ...]
+    d: float | None = None
+    g: float | None = None
+
+    @classmethod
+    def of_model(cls, model) -> OrbitProblem:
+        """The problem of a numeric model (its compiled functions and analysis)."""
+        cm = compiled(model)
+        analysis = model.equilibria(symbolic=False)
+        lo, hi, _, _ = model.physical_range
+        crit = sorted({float(e.nu) for e in analysis.equilibria} | {float(e.nu) for e in analysis.edges})
+        saddles = [float(e.nu) for e in analysis.equilibria
+                   if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False)]
+        return cls(p1=cm.p1_array, potential=cm.potential, inertia=cm.inertia, lower=lo, upper=hi,
+                   critical=tuple(crit), saddles=tuple(saddles), edges=tuple(float(e.nu) for e in analysis.edges),
+                   d=model.number("d"), g=model.number("g"))
 
 
 def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
-    """The exact orbit of ``model`` through volume fraction ``nu`` with ``d nu/dt = rate``.
+    """The exact orbit of ``model`` through volume fraction ``nu`` with ``d nu/dt = rate`` (1/s).
 
     Raises
     ------
     AnalysisError
         When ``nu`` is outside the physical range or the model is symbolic.
     """
-    cm = compiled(model)
-    lo, hi, _, _ = model.physical_range
+    return orbit_of(OrbitProblem.of_model(model), nu, rate)
+
+
+def _scalar(f):
+    return lambda x: float(np.asarray(f(np.asarray([x], dtype=float)), dtype=float).reshape(-1)[0])
+
+
+def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
+    """The exact orbit through ``(nu, rate)`` of a numeric :class:`OrbitProblem`."""
+    lo, hi = problem.lower, problem.upper
     if not lo < nu < hi:
         raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
-    U = cm.potential
-    E = 0.5 * rate**2 + float(U(nu))
-    d, g = model.number("d"), model.number("g")
-    crit = _critical_points(model)
-    saddles = _saddles(model)
+    p1 = _scalar(problem.p1)
+    U = _scalar(problem.potential)
+    inertia = problem.inertia
+    E = 0.5 * rate**2 + U(nu)
+    d, g = problem.d, problem.g
+    crit, saddles = list(problem.critical), problem.saddles
+    fr = (lambda f: f * math.sqrt(d / g)) if d and g else (lambda f: None)
 
     def V(x):
-        return float(U(x)) - E
+        return U(x) - E
 
-    if rate == 0.0 and abs(cm.p1(nu)) == 0.0 and any(abs(nu - c) < 1e-15 for c in crit):
+    if rate == 0.0 and p1(nu) == 0.0 and any(abs(nu - c) < 1e-15 for c in crit):
         return Orbit(kind="equilibrium", energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
-                     frequency_hz=0.0, frequency_reduced=0.0 if d and g else None)
+                     frequency_hz=0.0, frequency_reduced=fr(0.0))
 
-    scale = max(abs(E), max(abs(float(U(x))) for x in crit) if crit else 1.0, 1e-300)
+    scale = max(abs(E), max(abs(U(x)) for x in crit) if crit else 1.0, 1e-300)
     tol = 1e-14 * scale
 
     def turning(direction: int) -> float | None:
         # the nearest root of V beyond nu in ``direction``, walking the monotone pieces of U
-        if rate == 0.0:
-            force = -cm.p1(nu) / cm.inertia  # nu'' at the start
-            if direction * force < 0:
-                return nu  # at rest and pushed the other way: the start is this turning point
-        if direction > 0:
-            stops = [c for c in crit if c > nu] + [hi]
-        else:
-            stops = [c for c in reversed(crit) if c < nu] + [lo]
+        if rate == 0.0 and direction * (-p1(nu)) < 0:
+            return nu  # at rest and pushed the other way: the start is this turning point
+        stops = ([c for c in crit if c > nu] + [hi]) if direction > 0 else ([c for c in reversed(crit) if c < nu] + [lo])
         left = nu
         for stop in stops:
-            end = stop
-            if stop in (lo, hi):
-                end = stop - direction * 1e-12 * (hi - lo)
+            end = stop - direction * 1e-12 * (hi - lo) if stop in (lo, hi) else stop
             v_end = V(end)
-            if v_end > tol or (abs(v_end) <= tol and stop not in (lo, hi)):
-                if abs(v_end) <= tol:
-                    return end
-                a, b = sorted((left, end))
-                return optimize.brentq(V, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+            if abs(v_end) <= tol and stop not in (lo, hi):
+                return end
+            if v_end > tol:
+                a_, b_ = sorted((left, end))
+                return optimize.brentq(V, a_, b_, xtol=1e-15, rtol=4 * np.finfo(float).eps)
             left = end
         return None
 
     a, b = turning(-1), turning(+1)
-    fr = (lambda f: f * math.sqrt(d / g)) if d and g else (lambda f: None)
     if a is None or b is None:
         return Orbit(kind="unbounded", energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
                      frequency_hz=math.nan, frequency_reduced=None)
     amplitude = 0.5 * (b - a)
-    if any(abs(a - s) <= SEPARATRIX_TOL or abs(b - s) <= SEPARATRIX_TOL for s in saddles):
+    if any(abs(a - s_) <= SEPARATRIX_TOL or abs(b - s_) <= SEPARATRIX_TOL for s_ in saddles):
         return Orbit(kind="separatrix", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
                      frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
-
-    edges = tuple(float(e.nu) for e in model.equilibria(symbolic=False).edges if a < float(e.nu) < b)
-    m, r = 0.5 * (a + b), 0.5 * (b - a)
-
-    nodes, weights = np.polynomial.legendre.leggauss(GAUSS_NODES)
-
-    def p1_integral(u: float, width: float) -> float:
-        # Gauss-Legendre on one smooth piece [u, u + width]
-        return 0.5 * width * float(np.dot(weights, cm.p1_array(u + 0.5 * width * (1.0 + nodes))))
-
-    def gap(theta: float) -> float:
-        # E - U(x) = -(1/I) int_t^x p1 ds from the nearer turning point t (where
-        # U = E), with x - t = 2 r sin^2(theta/2) (or -2 r cos^2(theta/2)) taken
-        # as is: no cancellation between nearly equal potentials, no rounding
-        # of x near the ends
-        if theta <= 0.5 * math.pi:
-            t, delta = a, 2.0 * r * math.sin(0.5 * theta) ** 2
-        else:
-            t, delta = b, -2.0 * r * math.cos(0.5 * theta) ** 2
-        sign = 1.0 if delta > 0 else -1.0
-        inner = sorted((e for e in edges if 0 < (e - t) * sign < abs(delta)), key=lambda e: abs(e - t))
-        total, u = 0.0, t
-        for e in inner:
-            total += p1_integral(u, e - u)
-            u = e
-        total += p1_integral(u, delta - (u - t))
-        return -total / cm.inertia
-
-    def integrand(theta: float) -> float:
-        g_ = gap(theta)
-        return r * math.sin(theta) / math.sqrt(2.0 * g_) if g_ > 0.0 else 0.0
-
-    # where the gap switches from one turning point to the other, and the edges
-    breaks = sorted({math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in edges} | {0.5 * math.pi})
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", integrate.IntegrationWarning)  # the error estimate is reported
-        half, err = integrate.quad(integrand, 0.0, math.pi, points=breaks, limit=500,
-                                   epsabs=0.0, epsrel=1e-12)
+    edges = tuple(e for e in problem.edges if a < e < b)
+    half, err = _half_period(problem.p1, inertia, a, b, edges)
     period = 2.0 * half
     # a turning point close to a saddle (relative to the orbit's size): the
     # period then grows like the log of that distance and is sensitive to E
@@ -207,3 +213,66 @@ def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
     return Orbit(kind="periodic", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
                  frequency_hz=1.0 / period, frequency_reduced=fr(1.0 / period), edges_inside=edges,
                  near_separatrix=near, quadrature_error=2.0 * err)
+
+
+_GL = {n: np.polynomial.legendre.leggauss(n) for n in (GAUSS_NODES, THETA_NODES, THETA_NODES // 2)}
+
+
+def _gap(p1, inertia, t, delta, edges) -> np.ndarray:
+    """``E - U(t + delta) = -(1/I) int_t^{t+delta} p1 ds`` for an array ``delta``
+    (all of one sign), from the turning point ``t`` where ``U = E``.
+
+    The path is cut at the edges it crosses, so every Gauss-Legendre piece is
+    smooth; ``delta`` is used as given, never rebuilt from a rounded ``t + delta``.
+    """
+    nodes, weights = _GL[GAUSS_NODES]
+    sign = 1.0 if np.all(delta >= 0) else -1.0
+    anchors = [t] + sorted((e for e in edges if (e - t) * sign > 0), key=lambda e: abs(e - t))
+    # integral from t to each anchor
+    cumulative = [0.0]
+    for u, v in zip(anchors, anchors[1:]):
+        xs = u + 0.5 * (v - u) * (1.0 + nodes)
+        cumulative.append(cumulative[-1] + 0.5 * (v - u) * float(np.dot(weights, p1(xs))))
+    offsets = np.abs(np.array(anchors) - t)
+    k = np.searchsorted(offsets, np.abs(delta), side="left") - 1
+    k = np.clip(k, 0, len(anchors) - 1)
+    start = np.array(anchors)[k]
+    width = np.where(k == 0, delta, delta - (start - t))
+    xs = start[:, None] + 0.5 * width[:, None] * (1.0 + nodes[None, :])
+    pieces = 0.5 * width * (np.asarray(p1(xs.ravel()), dtype=float).reshape(xs.shape) @ weights)
+    return -(np.array(cumulative)[k] + pieces) / inertia
+
+
+def _half_period(p1, inertia, a, b, edges) -> tuple[float, float]:
+    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` and its error estimate."""
+    m, r = 0.5 * (a + b), 0.5 * (b - a)
+    breaks = sorted({0.0, math.pi, 0.5 * math.pi}
+                    | {math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in edges})
+
+    def integrand(theta):
+        values = np.empty_like(theta)
+        left = theta <= 0.5 * math.pi
+        # distance from the nearer turning point, exactly
+        if np.any(left):
+            gap = _gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
+            values[left] = r * np.sin(theta[left]) / np.sqrt(2.0 * np.maximum(gap, 1e-300))
+        if np.any(~left):
+            gap = _gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
+            values[~left] = r * np.sin(theta[~left]) / np.sqrt(2.0 * np.maximum(gap, 1e-300))
+        return values
+
+    def gauss(n):
+        nodes, weights = _GL[n]
+        return sum(0.5 * (hi_ - lo_) * float(np.dot(weights, integrand(lo_ + 0.5 * (hi_ - lo_) * (1.0 + nodes))))
+                   for lo_, hi_ in zip(breaks, breaks[1:]))
+
+    fine, coarse = gauss(THETA_NODES), gauss(THETA_NODES // 2)
+    if abs(fine - coarse) <= 1e-11 * fine:
+        return fine, abs(fine - coarse)
+    # a turning point near a saddle makes the integrand nearly singular there:
+    # adaptive quadrature instead of fixed nodes
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)  # its error estimate is reported
+        value, err = integrate.quad(lambda th: float(integrand(np.array([th]))[0]), 0.0, math.pi,
+                                    points=breaks[1:-1], limit=500, epsabs=0.0, epsrel=1e-12)
+    return value, err

@@ -162,3 +162,31 @@ def test_bad_solver_arguments(kwargs, message, layer):
     model, _ = models(layer)["linear_contact"]
     with pytest.raises(granosc.ParameterError, match=message):
         solve(model, **kwargs)
+
+
+def test_fixed_node_quadrature_against_adaptive(layer):
+    # the period integral by fixed Gauss-Legendre nodes equals scipy's adaptive quad
+    import warnings
+
+    from scipy import integrate as si
+
+    from granosc.orbits import OrbitProblem, _gap
+
+    for which in ("cubic", "linear_contact", "hertz_nonlinear"):
+        model, start = models(layer)[which]
+        ob = orbit(model, start)
+        prob = OrbitProblem.of_model(model)
+        a, b = ob.nu_min, ob.nu_max
+        m, r = 0.5 * (a + b), 0.5 * (b - a)
+
+        def f(th):
+            t, delta = (a, 2 * r * np.sin(th / 2) ** 2) if th <= np.pi / 2 else (b, -2 * r * np.cos(th / 2) ** 2)
+            gap = _gap(prob.p1, prob.inertia, t, np.array([delta]), ob.edges_inside)[0]
+            return r * np.sin(th) / np.sqrt(2 * gap) if gap > 0 else 0.0
+
+        pts = [np.pi / 2] + [float(np.arccos((m - e) / r)) for e in ob.edges_inside]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref, _ = si.quad(f, 0, np.pi, points=pts, limit=500, epsabs=0, epsrel=1e-13)
+        assert ob.period == pytest.approx(2 * ref, rel=1e-10)
+        assert ob.quadrature_error < 1e-9 * ob.period
