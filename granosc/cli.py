@@ -15,7 +15,10 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from .errors import GranoscError
+from .layer import LAYER_PARAMETERS
 
 __all__ = ["main"]
 
@@ -164,6 +167,132 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def _varied(mf, name: str, text: str, log: bool, unit: str | None):
+    """The resolved quantity name, its SI values, and its display unit and scale."""
+    from .parametric import check_name
+    from .sweep import parse_range
+
+    name = check_name(mf.model, name)
+    if name in LAYER_PARAMETERS:
+        si = LAYER_PARAMETERS[name].unit
+    else:
+        label, _, param = name.partition(".")
+        law = next(law for law in mf.model.laws if law.label == label)
+        si = law.construction.parameter(param).unit
+    values = parse_range(text, log, unit, si, mf.units)
+    shown, scale = si, 1.0
+    if unit:
+        from .units import parse_quantity
+
+        shown, scale = unit, parse_quantity(f"1 {unit}", si, name=name, reduced=mf.units)
+    return name, values, shown, scale
+
+
+def cmd_bifurcation(args) -> int:
+    """``bifurcation``: equilibria against one quantity, with the folds."""
+    from .bifurcation import bifurcation
+
+    mf = _model_file(args)
+    name, values, unit, scale = _varied(mf, args.param, args.range, args.log, args.unit)
+    try:
+        result = bifurcation(mf.model, name, values)
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
+    written = []
+    if args.plot:
+        from .plot import plot_bifurcation
+
+        written.append(str(plot_bifurcation(result, args.plot, unit=unit, scale=scale, log=args.log)))
+    if args.csv:
+        result.write_csv(args.csv)
+        written.append(args.csv)
+    if args.json:
+        _dump({**result.to_dict(), "source": mf.source, "files": written})
+        return 0
+    counts = result.count()
+    print(f"model: {mf.name or mf.source}; {name} from {values[0] / scale:.6g} to {values[-1] / scale:.6g} "
+          f"{'' if unit == '1' else unit} ({len(values)} values)")
+    print(f"equilibria per value: {counts.min()} to {counts.max()}")
+    for f in result.folds:
+        print(f"  {f.kind:<8} at {name} = {f.value / scale:.12g} {'' if unit == '1' else unit}, nu = {f.nu:.12f}")
+    if not result.folds:
+        print("  no fold in this range")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    """``sweep``: frequency, amplitude and orbit type over a grid of values."""
+    from .sweep import sweep, terminal_progress
+
+    mf = _model_file(args)
+    if len(args.param) != len(args.range):
+        raise GranoscError(f"give one --range per --param ({len(args.param)} --param, {len(args.range)} --range)")
+    params, display = {}, []
+    for name, text in zip(args.param, args.range):
+        name, values, unit, scale = _varied(mf, name, text, args.log, args.unit)
+        params[name] = values
+        display.append((unit, scale))
+    if mf.initial is None:
+        raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
+    init = mf.initial
+    executor = client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise GranoscError("--scheduler needs dask.distributed: pip install 'granosc[dask]'") from None
+        try:
+            client = Client(args.scheduler, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            raise GranoscError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
+        executor = client.get_executor()
+    elif args.workers:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=args.workers)
+    progress = terminal_progress if sys.stderr.isatty() and not args.json else None
+    try:
+        result = sweep(mf.model, params, nu=init.nu, nu1=init.nu1 if init.nu is None else None, rate=init.rate,
+                       method="integrate" if args.integrate else "exact", executor=executor, progress=progress)
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
+    finally:
+        if executor is not None and client is None:
+            executor.shutdown()
+        if client is not None:
+            client.close()
+    written = []
+    if args.csv:
+        result.write_csv(args.csv)
+        written.append(args.csv)
+    if args.plot:
+        from .plot import plot_sweep
+
+        unit, scale = display[0]
+        written.append(str(plot_sweep(result, args.plot, unit=unit, scale=scale, log=args.log)))
+    if args.json:
+        _dump({**result.to_dict(), "source": mf.source, "files": written})
+        return 0
+    freq = result.column("frequency_hz")
+    kinds = {k: int(np.sum(result.column("kind") == k)) for k in sorted(set(result.column("kind")))}
+    print(f"model: {mf.name or mf.source}; {len(result.points)} points ({result.method}); orbits: "
+          + ", ".join(f"{k} {n}" for k, n in kinds.items()))
+    unit, scale = display[0]
+    head = f"  {result.names[0]} ({unit})" if unit != "1" else f"  {result.names[0]}"
+    print(f"{head:<28} {'f (Hz)':>12} {'amplitude':>12} {'kind':>10}")
+    step = max(1, len(result.points) // 12)
+    for p in result.points[::step]:
+        print(f"  {p.values[result.names[0]] / scale:<26.6g} {p.frequency_hz:>12.6g} {p.amplitude:>12.4g} {p.kind:>10}")
+    finite = freq[np.isfinite(freq)]
+    if len(finite):
+        print(f"frequency {finite.min():.6g} to {finite.max():.6g} Hz")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
 def cmd_laws(args) -> int:
     reg = _registry()
 
@@ -293,6 +422,40 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_reproduce)
 
+    p = sub.add_parser("bifurcation", help="equilibria against one quantity, with the folds located exactly",
+                       description="The equilibria of a model as one quantity varies (a layer quantity such as nu0 "
+                                   "or phi, or a law parameter such as K or linear_contact.K), coloured by "
+                                   "stability; folds (spinodals) are located exactly.")
+    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--param", required=True, metavar="NAME", help="quantity to vary (nu0, phi, K, law.param)")
+    p.add_argument("--range", required=True, metavar="START:STOP:N",
+                   help="values; START and STOP may carry a unit ('1e4 mg/d:1e7 mg/d:200')")
+    p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
+    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+    p.add_argument("--plot", metavar="FILE", help="write the diagram")
+    p.add_argument("--csv", metavar="FILE", help="write value, nu, kind, slope rows")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_bifurcation)
+
+    p = sub.add_parser("sweep", help="frequency, amplitude and orbit type over a parameter grid",
+                       description="Frequency (Hz), amplitude and orbit type of the orbit from [initial] as "
+                                   "quantities vary; exact quadrature by default, integration with --integrate. "
+                                   "Several --param/--range pairs make a grid.")
+    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--param", required=True, action="append", metavar="NAME", help="quantity to vary (repeatable)")
+    p.add_argument("--range", required=True, action="append", metavar="START:STOP:N", help="its values (repeatable)")
+    p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
+    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+    p.add_argument("--integrate", action="store_true", help="integrate each orbit instead of quadrature (slower)")
+    p.add_argument("--workers", type=int, metavar="N", help="processes (default: every core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask])")
+    p.add_argument("--plot", metavar="FILE", help="write frequency and amplitude against the first quantity")
+    p.add_argument("--csv", metavar="FILE", help="write one row per point")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_sweep)
+
     p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
                        description="Every registered law, relation and scenario with the plugin and "
                                    "distribution that provided it.")
@@ -318,8 +481,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granosc`` command; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command in ("analyze", "solve") and not args.model and not args.scenario:
+    if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
         parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
+    if args.command == "sweep" and args.workers is not None and args.workers < 1:
+        parser.exit(2, f"granosc: error: --workers {args.workers}: expected at least 1\n")
     if args.command == "solve" and args.samples < 2:
         parser.exit(2, f"granosc: error: --samples {args.samples}: expected at least 2\n")
     try:

@@ -482,6 +482,41 @@ class Model:
                          "source": self.provenance.get(k, "given")}
         return {"name": self.name, "laws": [law.to_dict() for law in self.laws], "layer": consts}
 
+    def to_spec(self) -> dict[str, Any]:
+        """The model as plain data (law names and numbers), to rebuild it
+        elsewhere with :meth:`from_spec`: in another process, say, where
+        compiled functions cannot be sent."""
+        laws = []
+        for law in self.laws:
+            values = {}
+            for k, v in law.values.items():
+                f = as_value(v)
+                if f is None:
+                    raise ParameterError(f"law {law.label}: {k} = {v} is symbolic; only numeric models have a spec")
+                values[k] = f
+            laws.append({"law": law.name, "construction": law.construction.name, "label": law.label,
+                         "subtract_steady": law.subtract_steady, "values": values})
+        layer = {}
+        for k, v in self.layer.values.items():
+            f = as_value(v)
+            if f is None:
+                raise ParameterError(f"layer: {k} = {v} is symbolic; only numeric models have a spec")
+            layer[k] = f
+        return {"name": self.name, "laws": laws, "layer": layer,
+                "relation_parameters": dict(self.layer.relation_parameters)}
+
+    @classmethod
+    def from_spec(cls, spec: dict[str, Any], registry: Registry | None = None) -> Model:
+        """The model described by :meth:`to_spec` data."""
+        if registry is None:
+            from .registry import get_registry
+
+            registry = get_registry()
+        laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],
+                                                   **e["values"]) for e in spec["laws"]]
+        layer = Layer(**spec["layer"], **spec["relation_parameters"])
+        return cls(laws, layer, registry=registry, name=spec.get("name", ""))
+
     def _repr_latex_(self) -> str:
         return "$p_1(\\nu) = " + sp.latex(self.p1) + "$"
 

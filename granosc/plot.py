@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 
 from .numeric import compiled  # noqa: E402
 
-__all__ = ["plot_trajectory", "plot_experiment", "plot_eos"]
+__all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep"]
 
 _MARKERS = {"centre": ("o", "full"), "saddle": ("o", "none"), "degenerate": ("s", "full"), "boundary": ("X", "full")}
 
@@ -135,4 +135,65 @@ def plot_eos(result, path) -> Path:
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
     fig.suptitle(result.title or result.figure, fontsize=10)
+    return _save(fig, path)
+
+
+def _axis_label(name: str, unit: str) -> str:
+    return name if unit in ("", "1") else f"{name} ({unit})"
+
+
+def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+    """Equilibria against the varied quantity, by stability, with the folds.
+
+    ``scale`` divides the values for display (e.g. the size of ``mg/d``)."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    styles = {"centre": dict(color="tab:blue", label="centre (stable)"),
+              "saddle": dict(color="tab:red", label="saddle (unstable)"),
+              "boundary": dict(color="k", marker="x", label="on a law edge")}
+    for kind, style in styles.items():
+        xs = [v / scale for v, eqs in zip(result.values, result.equilibria) for e in eqs if e[1] == kind]
+        ys = [e[0] for eqs in result.equilibria for e in eqs if e[1] == kind]
+        if xs:
+            ax.scatter(xs, ys, s=4 if kind != "boundary" else 20, **{k: v for k, v in style.items()})
+    for f in result.folds:
+        ax.plot([f.value / scale], [f.nu], marker="*", ms=13, color="gold", mec="k", ls="none")
+        ax.annotate(f"{f.kind} ({f.value / scale:.4g}, {f.nu:.4f})", (f.value / scale, f.nu), fontsize=7,
+                    xytext=(5, 5), textcoords="offset points")
+    if log:
+        ax.set_xscale("log")
+    ax.set_xlabel(_axis_label(result.name, unit))
+    ax.set_ylabel("equilibrium volume fraction ν")
+    ax.set_title("bifurcation diagram (★ spinodals)", fontsize=10)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, markerscale=3)
+    return _save(fig, path)
+
+
+def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+    """Frequency (Hz) and amplitude against the first swept quantity (one line
+    per value of a second one, if any)."""
+    name = result.names[0]
+    x = result.column(name) / scale
+    freq, amp = result.column("frequency_hz"), result.column("amplitude")
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    if len(result.names) == 1:
+        groups = [("", np.ones(len(x), dtype=bool))]
+    else:
+        other = result.column(result.names[1])
+        groups = [(f"{result.names[1]} = {v:.4g}", other == v) for v in np.unique(other)[:12]]
+    for label, mask in groups:
+        ax1.plot(x[mask], freq[mask], lw=1.2, label=label or None)
+        ax2.plot(x[mask], amp[mask], lw=1.2, label=label or None)
+    ax1.set_ylabel("frequency (Hz)")
+    ax2.set_ylabel("amplitude (volume fraction)")
+    ax2.set_xlabel(_axis_label(name, unit))
+    for ax in (ax1, ax2):
+        if log:
+            ax.set_xscale("log")
+        ax.grid(alpha=0.3, which="both")
+    if len(groups) > 1:
+        ax1.legend(fontsize=7)
+    kinds = sorted(set(result.column("kind")))
+    ax1.set_title(f"sweep ({result.method}); orbits: {', '.join(kinds)}", fontsize=10)
     return _save(fig, path)

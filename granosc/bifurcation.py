@@ -1,0 +1,133 @@
+"""Bifurcation diagrams: the equilibria of a model against one quantity.
+
+The quantity is left free and the model compiled once
+(:class:`~granosc.parametric.ParametricModel`); at every value the equilibria
+are bracketed and polished.  Where the number of equilibria changes between
+two values, a fold (spinodal: ``p1 = 0`` and ``dp1/dnu = 0``) lies between
+them; it is located by Newton's method on both equations in ``(nu, value)``,
+to machine precision.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from .errors import GranoscError
+from .results import jsonable
+
+__all__ = ["Bifurcation", "Fold", "bifurcation"]
+
+
+@dataclass(frozen=True)
+class Fold:
+    """Where ``p1 = 0`` and ``dp1/dnu = 0``: a spinodal.
+
+    ``kind`` is ``fold`` where a centre and a saddle meet and vanish (the
+    number of equilibria changes), ``exchange`` where two equilibria cross
+    and swap stability without vanishing (the steady state ``nu0`` passing a
+    spinodal, when ``nu0`` is the quantity varied).
+    """
+
+    value: float
+    nu: float
+    kind: str = "fold"
+
+    def to_dict(self) -> dict:
+        return {"value": self.value, "nu": self.nu, "kind": self.kind}
+
+
+@dataclass(frozen=True)
+class Bifurcation:
+    """Equilibria ``(nu, kind, dp1/dnu)`` at each value of ``name``, and the folds."""
+
+    name: str
+    values: tuple[float, ...]
+    equilibria: tuple[tuple[tuple[float, str, float], ...], ...]
+    folds: tuple[Fold, ...]
+
+    def count(self) -> np.ndarray:
+        """Number of equilibria at each value."""
+        return np.array([len(e) for e in self.equilibria])
+
+    def to_dict(self) -> dict:
+        return jsonable({
+            "name": self.name,
+            "folds": [f.to_dict() for f in self.folds],
+            "points": [{"value": v, "equilibria": [{"nu": nu, "kind": k, "slope": s} for nu, k, s in eqs]}
+                       for v, eqs in zip(self.values, self.equilibria)],
+        })
+
+    def write_csv(self, path) -> None:
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])
+            for v, eqs in zip(self.values, self.equilibria):
+                for nu, k, s in eqs:
+                    w.writerow([f"{v:.17g}", f"{nu:.17g}", k, f"{s:.17g}"])
+
+
+def bifurcation(model, name: str, values) -> Bifurcation:
+    """The equilibria of ``model`` as ``name`` takes ``values`` (SI), and its folds.
+
+    ``name``: a layer quantity (``"nu0"``, ``"phi"``) or a law parameter
+    (``"linear_contact.K"``, or ``"K"`` when one law has it).
+    """
+    from .parametric import ParametricModel, check_name, concrete
+
+    name = check_name(model, name)
+    values = np.asarray(list(values), dtype=float)
+    for v in {float(values.min()), float(values.max())}:
+        concrete(model, [name], [v])  # a clear error for a value out of range
+    pm = ParametricModel(model, [name])
+    eqs = [tuple(pm.equilibria((float(v),))) for v in values]
+    folds: list[Fold] = []
+
+    def known(v_f, nu_f):
+        return any(abs(f.value - v_f) <= 1e-9 * (1 + abs(v_f)) and abs(f.nu - nu_f) <= 1e-9 for f in folds)
+
+    def refine(nu_guess, v_guess, a, b):
+        try:
+            nu_f, v_f = pm.fold(nu_guess, v_guess)
+        except GranoscError:
+            return
+        if _inside(v_f, a, b) and not known(v_f, nu_f):
+            folds.append(Fold(value=v_f, nu=nu_f))
+
+    # the steady state nu0 is an equilibrium at every value (p1 = P - P(nu0));
+    # where its slope changes sign it passes a spinodal and swaps stability
+    # with the root it meets there
+    def steady_slope(v):
+        n0 = pm.nu0((v,))
+        return float(pm.dp1(np.array([n0]), (v,))[0])
+
+    slopes = [steady_slope(float(v)) for v in values]
+    for i in range(len(values) - 1):
+        if slopes[i] * slopes[i + 1] < 0:
+            v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=1e-15,
+                                  rtol=4 * np.finfo(float).eps)
+            folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
+    for i in range(len(values) - 1):
+        here, there = eqs[i], eqs[i + 1]
+        if len(here) == len(there):
+            continue
+        more, v_more = (here, values[i]) if len(here) > len(there) else (there, values[i + 1])
+        fewer = there if more is here else here
+        # the pair that vanishes: adjacent centre and saddle, the one farthest
+        # from every root on the other side
+        pairs = [(a, b) for a, b in zip(more, more[1:]) if {a[1], b[1]} == {"centre", "saddle"}]
+        if not pairs:
+            continue
+        a, b = max(pairs, key=lambda p: min(abs(p[0][0] - f[0]) for f in fewer) if fewer else 1.0)
+        refine(0.5 * (a[0] + b[0]), float(v_more), values[i], values[i + 1])
+    folds.sort(key=lambda f: f.value)
+    return Bifurcation(name=name, values=tuple(float(v) for v in values), equilibria=tuple(eqs), folds=tuple(folds))
+
+
+def _inside(v, a, b) -> bool:
+    lo, hi = sorted((float(a), float(b)))
+    return lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)
+

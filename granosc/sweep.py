@@ -1,0 +1,269 @@
+"""Parameter sweeps: frequency, amplitude and orbit type over a grid of values.
+
+The work is a pure function of plain data, ``(model spec, names, points,
+start, method)`` -> rows, so any :class:`concurrent.futures.Executor` can run
+it: a process pool by default, a thread pool, or a Dask cluster's executor
+(``distributed.Client(address).get_executor()``).  Each worker rebuilds the
+model from its spec once and compiles it with the swept quantities left free
+(:class:`~granosc.parametric.ParametricModel`), so a point costs milliseconds.
+
+``method="exact"`` (default) analyses each orbit by quadrature;
+``method="integrate"`` integrates it (``periods`` of it) instead, at a
+rebuilt model per point: slower, for checking.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import GranoscError, ParameterError
+from .results import jsonable
+
+__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range"]
+
+METHODS = ("exact", "integrate")
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of a sweep (SI units; frequency in Hz)."""
+
+    values: dict
+    kind: str
+    frequency_hz: float
+    period: float
+    amplitude: float
+    nu_min: float
+    nu_max: float
+    near_separatrix: bool = False
+    error: str = ""
+
+    def row(self) -> dict[str, Any]:
+        return {**self.values, "kind": self.kind, "frequency_hz": self.frequency_hz, "period_s": self.period,
+                "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
+                "near_separatrix": self.near_separatrix, "error": self.error}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """All points of a sweep, in grid order."""
+
+    names: tuple[str, ...]
+    grid: tuple[tuple[float, ...], ...]
+    points: tuple[SweepPoint, ...]
+    method: str
+    start: dict = field(default_factory=dict)
+
+    def column(self, key: str) -> np.ndarray:
+        """One column (a swept name, or ``frequency_hz``, ``amplitude``, ...) as an array."""
+        return np.array([p.row()[key] for p in self.points], dtype=float if key != "kind" else object)
+
+    def to_dict(self) -> dict[str, Any]:
+        return jsonable({"names": list(self.names), "method": self.method, "start": self.start,
+                         "points": [p.row() for p in self.points]})
+
+    def write_csv(self, path) -> None:
+        rows = [p.row() for p in self.points]
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names))
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None) -> np.ndarray:
+    """``"start:stop:count"`` as an array (geometric with ``log``); ``start`` and
+    ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``."""
+    from .units import parse_quantity
+
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ParameterError(f"--range {text!r}: expected START:STOP:COUNT")
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise ParameterError(f"--range {text!r}: COUNT {parts[2]!r} is not a whole number") from None
+    if count < 1:
+        raise ParameterError(f"--range {text!r}: COUNT must be at least 1")
+
+    def value(s):
+        s = s.strip()
+        if unit and s and not any(c.isalpha() for c in s.replace("e", "").replace("E", "")):
+            s = f"{s} {unit}"
+        try:
+            return parse_quantity(float(s) if _is_number(s) else s, si_unit, name="--range", reduced=reduced)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+
+    start, stop = value(parts[0]), value(parts[1])
+    if log:
+        if start <= 0 or stop <= 0:
+            raise ParameterError(f"--range {text!r}: --log needs positive START and STOP")
+        return np.geomspace(start, stop, count)
+    return np.linspace(start, stop, count)
+
+
+def _is_number(s: str) -> bool:
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return False
+
+
+# -- the work, as plain data ----------------------------------------------------------------
+
+_WORKER_CACHE: dict[str, Any] = {}
+
+
+def _parametric(spec_json: str, names: tuple[str, ...]):
+    key = spec_json + "|" + ",".join(names)
+    pm = _WORKER_CACHE.get(key)
+    if pm is None:
+        from .model import Model
+        from .parametric import ParametricModel
+
+        base = Model.from_spec(json.loads(spec_json))
+        pm = ParametricModel(base, names)
+        _WORKER_CACHE.clear()  # one model at a time per worker
+        _WORKER_CACHE[key] = pm
+    return pm
+
+
+def run_chunk(spec_json: str, names: tuple[str, ...], points: list[tuple[float, ...]], start: dict,
+              method: str = "exact", periods: float = 20.0, rtol: float = 1e-10) -> list[dict]:
+    """Analyse ``points`` of the model ``spec_json``: the unit of work of a sweep.
+
+    Returns plain dicts (``SweepPoint`` fields), so that any executor can
+    send them back.
+    """
+    from .orbits import orbit_of
+
+    out = []
+    pm = _parametric(spec_json, names) if method == "exact" else None
+    for values in points:
+        base = dict(zip(names, values))
+        try:
+            if method == "exact":
+                nu0 = pm.nu0(values)
+                nu = start["nu"] if start.get("nu") is not None else nu0 + start["nu1"]
+                ob = orbit_of(pm.orbit_problem(values), nu, start.get("rate", 0.0))
+                out.append(dict(values=base, kind=ob.kind, frequency_hz=ob.frequency_hz, period=ob.period,
+                                amplitude=ob.amplitude if ob.amplitude is not None else math.nan,
+                                nu_min=ob.nu_min if ob.nu_min is not None else math.nan,
+                                nu_max=ob.nu_max if ob.nu_max is not None else math.nan,
+                                near_separatrix=ob.near_separatrix))
+            else:
+                from .model import Model
+                from .oscillator import solve
+                from .parametric import concrete
+
+                model = concrete(Model.from_spec(json.loads(spec_json)), names, values)
+                nu0 = float(model.nu0)
+                nu = start["nu"] if start.get("nu") is not None else nu0 + start["nu1"]
+                tr = solve(model, nu=nu, rate=start.get("rate", 0.0), periods=periods, rtol=rtol)
+                out.append(dict(values=base, kind=tr.exact.kind, frequency_hz=tr.frequency_hz, period=tr.period,
+                                amplitude=tr.amplitude, nu_min=tr.nu_min, nu_max=tr.nu_max,
+                                near_separatrix=tr.exact.near_separatrix))
+        except GranoscError as exc:
+            out.append(dict(values=base, kind="failed", frequency_hz=math.nan, period=math.nan, amplitude=math.nan,
+                            nu_min=math.nan, nu_max=math.nan, error=str(exc)))
+    return out
+
+
+def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None, nu1: float | None = None,
+          rate: float = 0.0, method: str = "exact", executor: Executor | None = None, chunks: int | None = None,
+          periods: float = 20.0, rtol: float = 1e-10,
+          progress: Callable[[int, int], None] | None = None) -> SweepResult:
+    """Frequency, amplitude and orbit type of ``model`` over the grid of ``params``.
+
+    Parameters
+    ----------
+    model : Model
+        A numeric model.
+    params : mapping
+        Quantity name (``"nu0"``, ``"phi"``, ``"linear_contact.K"``, or a law
+        parameter name owned by one law, ``"K"``) -> values (SI).  Several
+        names make a grid (their cartesian product).
+    nu, nu1, rate
+        The start of every orbit: ``nu`` (fixed), or ``nu0 + nu1`` at each point;
+        ``rate`` in 1/s.
+    method : {"exact", "integrate"}
+        Quadrature of the exact orbit, or time integration over ``periods``.
+    executor : Executor, optional
+        Default: a process pool on every core.  Any executor works (threads,
+        ``distributed.Client(...).get_executor()``).
+    chunks : int, optional
+        Number of tasks (default: two per worker, at most one per point).
+    progress : callable, optional
+        ``progress(done, total)`` after each finished task.
+    """
+    from .parametric import check_name
+
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
+    if (nu is None) == (nu1 is None):
+        raise ParameterError("give the start of the orbits as nu or as nu1 (not both)")
+    if not params:
+        raise ParameterError("a sweep needs at least one quantity to vary")
+    names = tuple(check_name(model, n) for n in params)
+    axes = []
+    for n, vals in zip(names, params.values()):
+        arr = np.asarray(list(vals), dtype=float)
+        if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
+            raise ParameterError(f"values of {n}: expected a non-empty list of finite numbers")
+        axes.append(arr)
+    grid = [tuple(float(v) for v in p) for p in itertools.product(*axes)]
+    # validate the extreme values on the concrete model, so a bad value is a
+    # clear error here and not a column of failed points
+    from .parametric import concrete
+
+    for axis, name in zip(axes, names):
+        for v in {float(axis.min()), float(axis.max())}:
+            concrete(model, [name], [v])
+    spec_json = json.dumps(model.to_spec())
+    start = {"nu": nu, "nu1": nu1, "rate": rate}
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+    workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+    n_chunks = max(1, min(len(grid), chunks or 2 * workers))
+    bounds = np.linspace(0, len(grid), n_chunks + 1).astype(int)
+    pieces = [grid[a:b] for a, b in zip(bounds, bounds[1:]) if b > a]
+    try:
+        futures = {executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol): k
+                   for k, piece in enumerate(pieces)}
+        results: dict[int, list[dict]] = {}
+        done = 0
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+            done += len(pieces[futures[fut]])
+            if progress is not None:
+                progress(done, len(grid))
+    finally:
+        if own:
+            executor.shutdown()
+    rows = [row for k in range(len(pieces)) for row in results[k]]
+    points = tuple(SweepPoint(**r) for r in rows)
+    return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+
+
+def terminal_progress(done: int, total: int) -> None:
+    """A one-line progress bar on stderr."""
+    width = 30
+    filled = int(width * done / total)
+    sys.stderr.write(f"\rsweep [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
