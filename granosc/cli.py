@@ -293,6 +293,39 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_booming(args) -> int:
+    """``booming``: Hertz stiffness of bulk grains against the booming band."""
+    from .booming import booming
+
+    mf = _model_file(args)
+    try:
+        b = booming(mf, registry=_registry())
+    except GranoscError as exc:
+        raise GranoscError(f"{mf.source}: {exc}") from None
+    if args.json:
+        _dump({**b.to_dict(), "source": mf.source})
+        return 0
+    s = mf.booming
+    lo, hi = b.band_hz
+    print(f"model: {mf.name or mf.source}  ({mf.source})")
+    print(f"grains: G = {s.G:.4g} Pa, psi = {s.psi:g}, {s.contacts:g} contacts per particle, "
+          f"d = {float(mf.model.constant('d')):g} m, rho_s = {float(mf.model.constant('rho_s')):g} kg/m^3")
+    print(f"steady pressure p0 = {b.p0:.4g} Pa")
+    print(f"Hertz contact stiffness K = {b.hertz_stiffness:.4g} N/m = {b.hertz_stiffness_mg_d:.4g} mg/d")
+    print(f"chain-regime frequency (contact-branch centre): {b.chain_frequency_hz:.4g} Hz")
+    if b.orbit_frequency_hz is not None:
+        print(f"frequency of the [initial] orbit at that stiffness: {b.orbit_frequency_hz:.4g} Hz")
+    verdict = "inside" if b.in_band else ("above" if b.chain_frequency_hz > hi else "below")
+    print(f"booming band: {lo:g} to {hi:g} Hz: the Hertz stiffness gives a frequency {verdict} it")
+    print(f"stiffness for the band: {b.needed_stiffness_mg_d[0]:.4g} to {b.needed_stiffness_mg_d[1]:.4g} mg/d "
+          f"({b.needed_stiffness[0]:.4g} to {b.needed_stiffness[1]:.4g} N/m), "
+          f"{b.hertz_stiffness_mg_d / b.needed_stiffness_mg_d[1]:.3g} to "
+          f"{b.hertz_stiffness_mg_d / b.needed_stiffness_mg_d[0]:.3g} times softer than bulk Hertz contact")
+    print(f"fed back: K = {b.target_stiffness_mg_d:.4g} mg/d gives {b.target_check_hz:.4g} Hz "
+          f"(aimed at {b.target_hz:.4g} Hz)")
+    return 0
+
+
 def cmd_laws(args) -> int:
     reg = _registry()
 
@@ -456,6 +489,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_sweep)
 
+    p = sub.add_parser("booming", help="can bulk grain stiffness boom? Hertz stiffness against the booming band",
+                       description="From the grains' material ([booming] G, psi, contacts) the Hertz contact "
+                                   "stiffness in mg/d, the chain-regime frequency it gives, the booming band, and "
+                                   "the stiffness that would land in it (default: scenario booming_quartz).")
+    p.add_argument("model", metavar="GRAINS.toml", nargs="?", help="model file with a [booming] table")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_booming)
+
     p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
                        description="Every registered law, relation and scenario with the plugin and "
                                    "distribution that provided it.")
@@ -481,6 +523,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granosc`` command; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "booming" and not args.model and not args.scenario:
+        args.scenario = "booming_quartz"
     if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
         parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
     if args.command == "sweep" and args.workers is not None and args.workers < 1:

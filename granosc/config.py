@@ -59,7 +59,7 @@ from .units import ReducedUnits, parse_quantity
 __all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
            "SOLVER_METHODS"]
 
-_TABLES = ("model", "grains", "flow", "laws", "initial", "solve", "experiment")
+_TABLES = ("model", "grains", "flow", "laws", "initial", "solve", "experiment", "booming")
 _GRAIN_KEYS = ("d", "rho_s", "g")
 _FLOW_LAYER_KEYS = ("phi", "H0", "nu0", "T0", "p0")
 #: Integration methods of scipy's solve_ivp that [solve] method may name.
@@ -145,6 +145,24 @@ class ExperimentSettings:
 
 
 @dataclass(frozen=True)
+class BoomingSettings:
+    """The ``[booming]`` table: bulk grain material and the band to aim at.
+
+    ``G`` (Pa) and ``psi`` are the grain material's shear modulus and Poisson
+    ratio, ``contacts`` the mean number of contacts per particle, ``band``
+    the frequency band (Hz) of booming sand.
+    """
+
+    G: float
+    psi: float
+    contacts: float
+    band: tuple[float, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"G": self.G, "psi": self.psi, "contacts": self.contacts, "band_hz": list(self.band)}
+
+
+@dataclass(frozen=True)
 class ModelFile:
     """What a model file holds: the model and the run settings."""
 
@@ -155,6 +173,7 @@ class ModelFile:
     initial: InitialState | None = None
     solve: SolveSettings | None = None
     experiment: ExperimentSettings | None = None
+    booming: BoomingSettings | None = None
     units: ReducedUnits | None = None
     raw: dict = field(default_factory=dict, repr=False)
 
@@ -329,7 +348,8 @@ class _Reader:
         return ModelFile(
             model=model, source=self.source, name=meta.get("name", ""), description=meta.get("description", ""),
             initial=self.initial(data, reduced), solve=self.solve(data, reduced),
-            experiment=self.experiment(data, reduced, model), units=reduced, raw=data,
+            experiment=self.experiment(data, reduced, model), booming=self.booming(data, reduced),
+            units=reduced, raw=data,
         )
 
     def reduced_units(self, grains: dict[str, float]) -> ReducedUnits:
@@ -442,6 +462,33 @@ class _Reader:
         return ExperimentSettings(figure=figure, title=title, vary=vary, values=numbers,
                                   labels=tuple(str(v) for v in values), perturbations=starts,
                                   assumptions=tuple(assumptions))
+
+    def booming(self, data: dict, reduced: ReducedUnits) -> BoomingSettings | None:
+        table = self.table(data, "booming", required=False)
+        if not table:
+            return None
+        where = "[booming]"
+        params = self.registry.relation("hertz_stiffness").parameters
+        by_name = {p.name: p for p in params}
+        spec = {"G": by_name["G"], "psi": by_name["psi"], "contacts": by_name["k"]}
+        values: dict[str, Any] = {}
+        for key, value in table.items():
+            if key in spec:
+                values[key] = self.quantity(where, spec[key], value, reduced)
+            elif key == "band":
+                if not isinstance(value, list) or len(value) != 2:
+                    raise self.fail(where, f"band = {value!r}: expected two frequencies, [low, high]")
+                hz = Parameter("band", "1/s", "booming frequency band", lower=0.0)
+                band = tuple(self.quantity(where, hz, v, reduced) for v in value)
+                if not band[0] < band[1]:
+                    raise self.fail(where, f"band = {value!r}: expected low < high")
+                values["band"] = band
+            else:
+                raise self.fail(where, f"unknown key {key!r}; expected G, psi, contacts, band")
+        for key in ("G", "psi", "contacts", "band"):
+            if key not in values:
+                raise self.fail(where, f"key {key!r} is missing")
+        return BoomingSettings(**values)
 
     def varied_parameter(self, where: str, vary: str, model: Model) -> Parameter:
         if vary in LAYER_PARAMETERS:

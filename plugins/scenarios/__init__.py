@@ -8,6 +8,8 @@
   readings of where chains form, eq. 11 taken as written.
 * ``fig4``: paper fig. 4, weakly bumpy base, one global cubic and three
   steady states.
+* ``booming_quartz``: the paper's conclusion, ``granosc booming``: fig. 6
+  with bulk quartz grains against the booming band.
 
 Each file states the assumptions the paper leaves open and how its numbers
 were obtained; :mod:`granosc_plugins.scenarios.claims` checks the paper's
@@ -32,6 +34,10 @@ SCENARIOS = (
     Scenario.from_resource(
         __name__, "fig6_literal_near.toml", claims=claims.fig6,
         summary="paper fig. 6, literal reading: chains from nu_b - 0.05 (nu_b - nu_max), eq. 11 as written",
+    ),
+    Scenario.from_resource(
+        __name__, "booming_quartz.toml",
+        summary="the paper's conclusion: fig. 6 chains with the Hertz stiffness of bulk quartz, and the booming band",
     ),
     Scenario.from_resource(
         __name__, "fig4.toml", claims=claims.fig4,

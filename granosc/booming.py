@@ -1,0 +1,129 @@
+"""The paper's conclusion as a computation: can bulk grain stiffness boom?
+
+From the grains' material (``G``, ``psi``) and the flow, the Hertz contact
+stiffness at the steady pressure (``hertz_stiffness`` relation), in ``mg/d``;
+the chain-regime frequency it gives, that of small oscillations about the
+equilibrium the chains create (the contact-branch centre of the model's
+linear chain law); and the stiffness that would put that frequency in the
+booming band, by root finding on ``K``.  The orbit frequency from
+``[initial]`` is reported beside it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from scipy import optimize
+
+from .errors import ParameterError
+from .orbits import orbit
+from .results import jsonable
+
+__all__ = ["Booming", "booming"]
+
+
+@dataclass(frozen=True)
+class Booming:
+    """Hertz stiffness, the frequencies it gives, and the stiffness the band needs.
+
+    Stiffnesses in N/m with their values in ``mg/d``; frequencies in Hz.
+    """
+
+    chain_law: str
+    p0: float
+    hertz_stiffness: float
+    hertz_stiffness_mg_d: float
+    chain_frequency_hz: float
+    orbit_frequency_hz: float | None
+    band_hz: tuple[float, float]
+    needed_stiffness: tuple[float, float]
+    needed_stiffness_mg_d: tuple[float, float]
+    target_hz: float
+    target_stiffness_mg_d: float
+    target_check_hz: float
+
+    @property
+    def in_band(self) -> bool:
+        return self.band_hz[0] <= self.chain_frequency_hz <= self.band_hz[1]
+
+    def to_dict(self) -> dict:
+        return jsonable({**self.__dict__, "in_band": self.in_band})
+
+
+def _chain_law(model):
+    for law in model.laws:
+        if law.spec.role == "contact" and "K" in law.values:
+            return law
+    raise ParameterError("booming needs a linear chain law with a stiffness K (linear_contact) in the model")
+
+
+def chain_frequency(model) -> float:
+    """Linear frequency (Hz) of the contact-branch centre: small oscillations with chains formed."""
+    label = _chain_law(model).label
+    centres = [e for e in model.equilibria().equilibria if e.kind == "centre" and label in e.branch.split("+")]
+    if not centres:
+        raise ParameterError(f"the model has no centre on the branch of {label}: chains make no equilibrium")
+    return float(centres[0].frequency_hz)
+
+
+def booming(model_file, registry=None) -> Booming:
+    """Run the booming computation for a model file with a ``[booming]`` table."""
+    if registry is None:
+        from .registry import get_registry
+
+        registry = get_registry()
+    settings = model_file.booming
+    if settings is None:
+        raise ParameterError(f"{model_file.source}: no [booming] table (G, psi, contacts, band)")
+    model = model_file.model
+    law = _chain_law(model)
+    name = f"{law.label}.K"
+    p0 = float(model.constant("p0")) if "p0" in model.constants else float(
+        registry.relation("hydrostatic_pressure").evaluate(**{k: float(model.constant(k)) for k in
+                                                             ("rho_s", "nu0", "g", "phi", "H0")}))
+    K = float(registry.relation("hertz_stiffness").evaluate(G=settings.G, psi=settings.psi, d=float(model.constant("d")),
+                                                            p0=p0, k=settings.contacts, nu0=float(model.nu0)))
+    mg_d = model_file.units.stiffness
+
+    def freq(stiffness):
+        return chain_frequency(model.with_parameter(name, stiffness))
+
+    hertz_model = model.with_parameter(name, K)
+    f_hertz = chain_frequency(hertz_model)
+    f_orbit = None
+    if model_file.initial is not None:
+        init = model_file.initial
+        start = init.nu if init.nu is not None else float(model.nu0) + init.nu1
+        ob = orbit(hertz_model, start, init.rate)
+        f_orbit = ob.frequency_hz if ob.kind == "periodic" else None
+
+    def needed(target):
+        # the frequency rises with K: walk by decades from the Hertz value to a
+        # bracket (softer chains may make no centre at all), then bisect in log K
+        x0 = math.log(K)
+        step = math.log(10.0) * (-1 if f_hertz > target else 1)
+        x1 = x0
+        for _ in range(16):
+            x1 = x0 + step
+            try:
+                if (freq(math.exp(x1)) - target) * (f_hertz - target) <= 0:
+                    break
+            except ParameterError:
+                raise ParameterError(f"no stiffness gives {target:g} Hz: below {math.exp(x0) / mg_d:.3g} mg/d "
+                                     "the chains make no equilibrium") from None
+            x0 = x1
+        else:
+            raise ParameterError(f"no stiffness within 16 decades gives {target:g} Hz")
+        a, b = sorted((x0, x1))
+        return math.exp(optimize.brentq(lambda x: freq(math.exp(x)) - target, a, b, xtol=1e-13))
+
+    low, high = (needed(f) for f in settings.band)
+    target = math.sqrt(settings.band[0] * settings.band[1])
+    K_target = needed(target)
+    return Booming(
+        chain_law=law.label, p0=p0, hertz_stiffness=K, hertz_stiffness_mg_d=K / mg_d, chain_frequency_hz=f_hertz,
+        orbit_frequency_hz=f_orbit, band_hz=settings.band, needed_stiffness=(low, high),
+        needed_stiffness_mg_d=(low / mg_d, high / mg_d), target_hz=target, target_stiffness_mg_d=K_target / mg_d,
+        target_check_hz=freq(K_target),
+    )
