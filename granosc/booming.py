@@ -93,9 +93,8 @@ def booming(model_file, registry=None) -> Booming:
     f_hertz = chain_frequency(hertz_model)
     f_orbit = None
     if model_file.initial is not None:
-        init = model_file.initial
-        start = init.nu if init.nu is not None else float(model.nu0) + init.nu1
-        ob = orbit(hertz_model, start, init.rate)
+        start, rate = model_file.start(hertz_model)
+        ob = orbit(hertz_model, start, rate)
         f_orbit = ob.frequency_hz if ob.kind == "periodic" else None
 
     def needed(target):

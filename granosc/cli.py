@@ -69,11 +69,12 @@ def _solve(mf, samples: int = 0):
     for table, value in (("initial", mf.initial), ("solve", mf.solve)):
         if value is None:
             raise GranoscError(f"{mf.source}: solving needs an [{table}] table")
-    init, settings = mf.initial, mf.solve
+    settings = mf.solve
     if settings.duration is None and settings.periods is None:
         raise GranoscError(f"{mf.source}: [solve] must give duration or periods")
     try:
-        return solve(mf.model, nu=init.nu, nu1=init.nu1 if init.nu is None else None, rate=init.rate,
+        start, rate = mf.start()
+        return solve(mf.model, nu=start, rate=rate,
                      duration=settings.duration, periods=settings.periods, rtol=settings.rtol or 1e-10,
                      atol=settings.atol, method=settings.method or "DOP853",
                      max_step=settings.max_step or float("inf"), samples=samples)

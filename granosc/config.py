@@ -59,7 +59,7 @@ from .units import ReducedUnits, parse_quantity
 __all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
            "SOLVER_METHODS"]
 
-_TABLES = ("model", "grains", "flow", "laws", "initial", "solve", "experiment", "booming")
+_TABLES = ("model", "grains", "flow", "laws", "contraction", "initial", "solve", "experiment", "booming")
 _GRAIN_KEYS = ("d", "rho_s", "g")
 _FLOW_LAYER_KEYS = ("phi", "H0", "nu0", "T0", "p0")
 #: Integration methods of scipy's solve_ivp that [solve] method may name.
@@ -176,6 +176,18 @@ class ModelFile:
     booming: BoomingSettings | None = None
     units: ReducedUnits | None = None
     raw: dict = field(default_factory=dict, repr=False)
+
+    def start(self, model=None) -> tuple[float, float]:
+        """``(nu, rate)`` of ``[initial]`` on the axis of ``model`` (default:
+        the file's model): a contracted model moves the start with its axis."""
+        model = model or self.model
+        init = self.initial
+        if init is None:
+            raise ConfigError(f"{self.source}: no [initial] table")
+        c = model.contraction
+        base = c.base if c is not None else model
+        nu = init.nu if init.nu is not None else float(base.nu0) + init.nu1
+        return (c.map(nu) if c is not None else nu), init.rate
 
 
 def load(path: str | Path, registry=None) -> ModelFile:
@@ -345,6 +357,7 @@ class _Reader:
             model = Model(laws, layer, registry=self.registry, name=meta.get("name", ""))
         except GranoscError as exc:
             raise ConfigError(f"{self.source}: {exc}") from None
+        model = self.contraction(data, reduced, model)
         return ModelFile(
             model=model, source=self.source, name=meta.get("name", ""), description=meta.get("description", ""),
             initial=self.initial(data, reduced), solve=self.solve(data, reduced),
@@ -463,6 +476,56 @@ class _Reader:
                                   labels=tuple(str(v) for v in values), perturbations=starts,
                                   assumptions=tuple(assumptions))
 
+    def contraction(self, data: dict, reduced: ReducedUnits, model: Model) -> Model:
+        table = self.table(data, "contraction", required=False)
+        if not table:
+            return model
+        from .transform import ContractionRule, contract
+
+        where = "[contraction]"
+        about = None
+        if "about" in table:
+            about = self.quantity(where, Parameter("about", "1", "origin of the map", lower=0.0, upper=1.0),
+                                  table["about"], reduced)
+        description = table.get("description", "")
+        if not isinstance(description, str):
+            raise self.fail(where, f"description = {description!r}: expected a string")
+        if ("scale" in table) == ("rule" in table):
+            raise self.fail(where, "give scale (a number) or rule (a relation name), not both or neither")
+        try:
+            if "scale" in table:
+                extra = set(table) - {"scale", "about", "description"}
+                if extra:
+                    raise self.fail(where, f"unknown key {sorted(extra)[0]!r}; with scale: about, description")
+                scale = self.quantity(where, Parameter("scale", "1", "contraction scale", lower=0.0),
+                                      table["scale"], reduced)
+                return contract(model, scale, about=about, description=description)
+            name = table["rule"]
+            if not isinstance(name, str):
+                raise self.fail(where, f"rule = {name!r}: expected a relation name")
+            rel = self.registry.relation(name)
+            inputs = []
+            for p in rel.parameters:
+                if p.name not in table:
+                    if p.default is None:
+                        raise self.fail(where, f"rule {name} needs {p.name} ({p.description}, {p.unit}): "
+                                               f"a number or the name of a model quantity")
+                    continue
+                value = table[p.name]
+                if isinstance(value, str) and (value in LAYER_PARAMETERS or "." in value and not _is_quantity(value)):
+                    inputs.append((p.name, value))
+                else:
+                    inputs.append((p.name, self.quantity(where, p, value, reduced)))
+            extra = set(table) - {"rule", "about", "description"} - set(rel.parameter_names)
+            if extra:
+                raise self.fail(where, f"unknown key {sorted(extra)[0]!r}; rule {name} takes "
+                                       f"{', '.join(rel.parameter_names)}")
+            return contract(model, rule=ContractionRule(name, tuple(inputs)), about=about, description=description)
+        except ConfigError:
+            raise
+        except GranoscError as exc:
+            raise self.fail(where, str(exc)) from None
+
     def booming(self, data: dict, reduced: ReducedUnits) -> BoomingSettings | None:
         table = self.table(data, "booming", required=False)
         if not table:
@@ -522,3 +585,10 @@ class _Reader:
         if "periods" in values and not math.isfinite(values["periods"]):
             raise self.fail("[solve]", "periods must be finite")
         return SolveSettings(**values)
+
+
+def _is_quantity(text: str) -> bool:
+    """Whether ``text`` reads as a number with a unit (``"2e5 mg/d"``)."""
+    from .units import _NUMBER
+
+    return bool(_NUMBER.match(text))

@@ -132,12 +132,13 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
         model = model_file.model.with_parameter(exp.vary, value)
         eqs = tuple((float(e.nu), e.kind) for e in model.equilibria().equilibria)
         nu0 = float(model.nu0)
+        scale = model.contraction.scale if model.contraction is not None else 1.0
         if exp.perturbations:
-            starts = [(nu0 + p, 0.0, p) for p in exp.perturbations]
+            # perturbations are on the uncontracted axis: a contraction scales them
+            starts = [(nu0 + scale * p, 0.0, p) for p in exp.perturbations]
         else:
-            init = model_file.initial
-            start = init.nu if init.nu is not None else nu0 + init.nu1
-            starts = [(start, init.rate, None)]
+            start, rate = model_file.start(model)
+            starts = [(start, rate, None)]
         for start, rate, pert in starts:
             label = _label(exp.vary, text, pert)
             try:

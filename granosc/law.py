@@ -501,6 +501,25 @@ class Law:
     #: pressure perturbation as written, like the chain term of the paper's
     #: eq. 11 read literally; ``nu0`` then need not be an equilibrium.
     subtract_steady: bool = True
+    #: Contraction of the volume-fraction axis about ``axis_origin`` by
+    #: ``axis_scale`` (1: none): the law acts as ``p(origin + (nu - origin)/scale)``
+    #: and its edges move to ``origin + scale (edge - origin)``.  Set by
+    #: :func:`granosc.transform.contract`.
+    axis_scale: float = 1.0
+    axis_origin: float = 0.0
+    #: Layer quantities fixed for this law (``(("nu0", 0.6), ...)``): a
+    #: contracted law keeps the steady state of the uncontracted model, so that
+    #: the contraction is exactly a change of the volume-fraction variable.
+    frozen: tuple[tuple[str, float], ...] = ()
+
+    def _mapped(self, expr: sp.Expr, exact: bool = False) -> sp.Expr:
+        if self.frozen:
+            num = (lambda v: sp.Rational(v)) if exact else sp.Float
+            expr = expr.xreplace({S.LAYER_SYMBOLS[k]: num(v) for k, v in self.frozen})
+        if self.axis_scale == 1.0:
+            return expr
+        o, s_ = sp.Rational(self.axis_origin), sp.Rational(self.axis_scale)
+        return expr.xreplace({S.nu: o + (S.nu - o) / s_})
 
     @property
     def name(self) -> str:
@@ -512,25 +531,33 @@ class Law:
     @functools.cached_property
     def pressure(self) -> sp.Expr:
         """The pressure contribution in Pa, inside the domain (sympy, in ``nu``)."""
-        return sp.sympify(self.construction.pressure(**self.values))
+        return self._mapped(sp.sympify(self.construction.pressure(**self.values)))
 
     @functools.cached_property
     def exact_pressure(self) -> sp.Expr:
         """The pressure built from the exact rationals of the float values
         (for root finding that sees the numbers as given)."""
         values = {k: sp.Rational(v) if isinstance(v, sp.Float) else v for k, v in self.values.items()}
-        return sp.sympify(self.construction.pressure(**values))
+        return self._mapped(sp.sympify(self.construction.pressure(**values)), exact=True)
 
     @functools.cached_property
     def domain(self) -> Domain:
         """The domain with the parameter values put in."""
         c = self.construction
-        return c.domain(**self.values) if c.domain is not None else Domain()
+        dom = c.domain(**self.values) if c.domain is not None else Domain()
+        if self.axis_scale == 1.0 and not self.frozen:
+            return dom
+        o, s_ = self.axis_origin, self.axis_scale
+        fix = {S.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
+        move = lambda e: None if e is None else o + s_ * (sp.sympify(e).xreplace(fix) - o)
+        return Domain(lower=move(dom.lower), upper=move(dom.upper), outside=dom.outside)
 
     @functools.cached_property
     def _derived(self) -> dict[str, sp.Expr]:
         c = self.construction
-        return dict(c.derived(**self.values)) if c.derived is not None else {}
+        derived = dict(c.derived(**self.values)) if c.derived is not None else {}
+        fix = {S.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
+        return {k: sp.sympify(v).xreplace(fix) for k, v in derived.items()} if fix else derived
 
     @property
     def derived(self) -> dict[str, sp.Expr]:
@@ -546,10 +573,21 @@ class Law:
         """The same law with some parameter values changed (validated again)."""
         values = {k: v for k, v in self.values.items()}
         values.update(changes)
-        return self.spec.make(self.construction.name, self.label, subtract_steady=self.subtract_steady, **values)
+        law = self.spec.make(self.construction.name, self.label, subtract_steady=self.subtract_steady, **values)
+        return Law(law.spec, law.construction, law.values, law.label, law.subtract_steady,
+                   self.axis_scale, self.axis_origin, self.frozen)
 
     def with_label(self, label: str) -> Law:
-        return Law(self.spec, self.construction, self.values, label, self.subtract_steady)
+        return Law(self.spec, self.construction, self.values, label, self.subtract_steady,
+                   self.axis_scale, self.axis_origin, self.frozen)
+
+    def with_axis(self, scale: float, origin: float, frozen: dict[str, float] | None = None) -> Law:
+        """The law on a volume-fraction axis contracted by ``scale`` about
+        ``origin``, with the layer quantities ``frozen`` fixed."""
+        if not (scale > 0 and math.isfinite(scale)):
+            raise ParameterError(f"{self.label}: contraction scale = {scale!r}: expected a finite scale > 0")
+        return Law(self.spec, self.construction, self.values, self.label, self.subtract_steady,
+                   float(scale), float(origin), tuple(sorted((frozen or {}).items())))
 
     def __add__(self, other: Law | LawSum) -> LawSum:
         return LawSum((self,)) + other
@@ -569,6 +607,7 @@ class Law:
             "law": self.name,
             "construction": self.construction.name,
             "subtract_steady": self.subtract_steady,
+            "axis": {"scale": self.axis_scale, "origin": self.axis_origin} if self.axis_scale != 1.0 else None,
             "parameters": values,
             "units": {p.name: p.unit for p in self.construction.parameters},
             "domain": self.domain.to_dict(),

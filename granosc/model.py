@@ -160,6 +160,8 @@ class Model:
         self.laws: tuple[Law, ...] = _unique_labels(laws)
         self.layer = layer
         self.name = name
+        #: The stiffness contraction applied, if any (see :mod:`granosc.transform`).
+        self.contraction = None
         self._registry = registry
         self.constants, self.provenance = self._resolve()
 
@@ -453,12 +455,25 @@ class Model:
             cache[symbolic] = analyse(self, symbolic=symbolic)
         return cache[symbolic]
 
+    def _recontract(self, base: Model) -> Model:
+        c = self.contraction
+        from .transform import contract
+
+        return contract(base, None if c.rule else c.scale, rule=c.rule, about=c.about, roles=c.roles,
+                        description=c.description)
+
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
+        if self.contraction is not None:
+            raise ParameterError("a contracted model's laws are derived; change its base model "
+                                 "(model.contraction.base) instead")
         return Model(laws, self.layer, registry=self._registry, name=self.name)
 
     def with_parameter(self, name: str, value: Any) -> Model:
         """The model with one quantity changed: a layer quantity (``"nu0"``) or
-        a law parameter as ``"<law label>.<parameter>"``."""
+        a law parameter as ``"<law label>.<parameter>"``.  A contracted model is
+        changed on its base and contracted again (the rule sees the new value)."""
+        if self.contraction is not None:
+            return self._recontract(self.contraction.base.with_parameter(name, value))
         if name in LAYER_PARAMETERS:
             return self.with_layer(**{name: value})
         label, _, param = name.partition(".")
@@ -471,6 +486,8 @@ class Model:
 
     def with_layer(self, **changes: Any) -> Model:
         """The same laws on a layer with some quantities changed."""
+        if self.contraction is not None:
+            return self._recontract(self.contraction.base.with_layer(**changes))
         return Model(self.laws, self.layer.replace(**changes), registry=self._registry, name=self.name)
 
     def describe(self) -> dict[str, Any]:
@@ -486,6 +503,8 @@ class Model:
         """The model as plain data (law names and numbers), to rebuild it
         elsewhere with :meth:`from_spec`: in another process, say, where
         compiled functions cannot be sent."""
+        if self.contraction is not None:
+            raise ParameterError("a contracted model has no spec; use its base (model.contraction.base)")
         laws = []
         for law in self.laws:
             values = {}

@@ -51,6 +51,10 @@ class ParametricModel:
     """
 
     def __init__(self, model, names: Sequence[str]) -> None:
+        if getattr(model, "contraction", None) is not None:
+            raise ParameterError("sweeps and bifurcation diagrams of a contracted model are not supported: the "
+                                 "contraction's origin is an equilibrium that moves with the swept values; "
+                                 "run an [experiment] instead")
         self.base = model
         self.names = tuple(names)
         self.symbols = tuple(sp.Symbol(f"_lambda{i}", real=True) for i in range(len(self.names)))

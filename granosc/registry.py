@@ -52,6 +52,7 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "granosc_plugins.kinetic",
     "granosc_plugins.hertz",
     "granosc_plugins.branches",
+    "granosc_plugins.contraction",
     "granosc_plugins.scenarios",
 )
 

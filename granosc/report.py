@@ -63,6 +63,13 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
         lines.append(f"    active  : {law.domain.text()}")
         if not law.subtract_steady:
             lines.append("    as written: not measured from its value at nu0 (nu0 need not be an equilibrium)")
+    c = model.contraction
+    if c is not None:
+        how = c.rule.text() if c.rule is not None else "a fixed scale"
+        lines += ["", f"contraction: nu -> {c.origin:.6g} + {c.scale:.6g} (nu - {c.origin:.6g}) "
+                      f"on the {' and '.join(c.roles)} laws, scale from {how}"]
+        if c.description:
+            lines.append(f"  {c.description}")
     lines += ["", "layer:"]
     for name, value in model.constants.items():
         p = LAYER_PARAMETERS[name]

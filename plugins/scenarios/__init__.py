@@ -6,6 +6,8 @@
   2e6 mg/d.
 * ``fig6_literal``, ``fig6_literal_near``: the same under the two literal
   readings of where chains form, eq. 11 taken as written.
+* ``fig6_contracted``, ``fig6_literal_contracted``: the adopted and the first
+  literal reading with a stated stiffness contraction of the axis.
 * ``fig4``: paper fig. 4, weakly bumpy base, one global cubic and three
   steady states.
 * ``booming_quartz``: the paper's conclusion, ``granosc booming``: fig. 6
@@ -34,6 +36,14 @@ SCENARIOS = (
     Scenario.from_resource(
         __name__, "fig6_literal_near.toml", claims=claims.fig6,
         summary="paper fig. 6, literal reading: chains from nu_b - 0.05 (nu_b - nu_max), eq. 11 as written",
+    ),
+    Scenario.from_resource(
+        __name__, "fig6_contracted.toml", claims=claims.fig6,
+        summary="paper fig. 6, adopted reading, with the stated contraction s = (K/2e5 mg/d)^(-0.3)",
+    ),
+    Scenario.from_resource(
+        __name__, "fig6_literal_contracted.toml", claims=claims.fig6,
+        summary="paper fig. 6, literal reading, with the stated contraction s = (K/2e5 mg/d)^(-0.3)",
     ),
     Scenario.from_resource(
         __name__, "booming_quartz.toml",
