@@ -15,13 +15,13 @@ exact quadrature.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 import granosc
+from hand_fig6 import fig6_rhs, rate_maximum
 from granosc.oscillator import solve
 from granosc.orbits import orbit
 
@@ -40,28 +40,8 @@ def build():
 
 
 def hand_written(model, start, duration, atol):
-    cubic, chain = model.laws
-    a, b, c = (float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c"))
-    rho, T0, H0, d = (float(model.constant(k)) for k in ("rho_s", "T0", "H0", "d"))
-    nu0 = float(model.nu0)
-    k = rho * T0 * float(model.substitute(cubic.derived["C1"]))
-    kc = 3 * math.sqrt(2) * nu0 * float(chain.values["K"]) / (math.pi * d)
-    nu_star = float(chain.values["nu_star"])
-    inertia = rho * H0**2
-
-    def rhs(t, y):
-        nu = nu0 + y[0]
-        p = k * (nu - a) * (nu - b) * (nu - c)
-        if nu >= nu_star:
-            p += kc * (nu - nu_star)
-        return [y[1], -p / inertia]
-
-    def maximum(t, y):
-        return y[1]
-
-    maximum.direction = -1
-    sol = solve_ivp(rhs, (0.0, duration), [start - nu0, 0.0], method="DOP853", rtol=RTOL, atol=atol,
-                    events=maximum)
+    sol = solve_ivp(fig6_rhs(model, float(model.laws[1].values["K"])), (0.0, duration), [start - float(model.nu0), 0.0],
+                    method="DOP853", rtol=RTOL, atol=atol, events=rate_maximum)
     tmax = sol.t_events[0]
     return (tmax[-1] - tmax[0]) / (len(tmax) - 1)
 

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import granosc
+from hand_fig6 import fig6_rhs, rate_maximum
 from granosc.sweep import sweep
 
 POINTS = 1000
@@ -31,28 +32,8 @@ RTOL = 1e-10
 
 
 def hand_period(model, start, K, guess):
-    cubic, chain = model.laws
-    a, b, c = (float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c"))
-    rho, T0, H0, d = (float(model.constant(k)) for k in ("rho_s", "T0", "H0", "d"))
-    nu0 = float(model.nu0)
-    k = rho * T0 * float(model.substitute(cubic.derived["C1"]))
-    kc = 3 * math.sqrt(2) * nu0 * K / (math.pi * d)
-    nu_star = float(chain.values["nu_star"])
-    inertia = rho * H0**2
-
-    def rhs(t, y):
-        nu = nu0 + y[0]
-        p = k * (nu - a) * (nu - b) * (nu - c)
-        if nu >= nu_star:
-            p += kc * (nu - nu_star)
-        return [y[1], -p / inertia]
-
-    def maximum(t, y):
-        return y[1]
-
-    maximum.direction = -1
-    sol = solve_ivp(rhs, (0.0, PERIODS * guess), [start - nu0, 0.0], method="DOP853", rtol=RTOL,
-                    atol=[1e-16, 1e-14], events=maximum)
+    sol = solve_ivp(fig6_rhs(model, K), (0.0, PERIODS * guess), [start - float(model.nu0), 0.0], method="DOP853",
+                    rtol=RTOL, atol=[1e-16, 1e-14], events=rate_maximum)
     tmax = sol.t_events[0]
     return (tmax[-1] - tmax[0]) / (len(tmax) - 1)
 

@@ -407,6 +407,21 @@ def cmd_plugins(args) -> int:
     return 0
 
 
+def _model_source(p, metavar: str = "MODEL.toml", help_: str = "model file") -> None:
+    p.add_argument("model", metavar=metavar, nargs="?", help=help_)
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+
+
+def _grid_args(p, many: bool) -> None:
+    more = dict(action="append") if many else {}
+    p.add_argument("--param", required=True, metavar="NAME", **more,
+                   help="quantity to vary: nu0, phi, K or <law>.<parameter>" + (" (repeatable)" if many else ""))
+    p.add_argument("--range", required=True, metavar="START:STOP:N", **more,
+                   help="its values; START and STOP may carry a unit ('1e4 mg/d:1e7 mg/d:200')")
+    p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
+    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="granosc", description="Equation-of-state models of dense granular flows: "
                      "laws, equilibria, stability and oscillations.")
@@ -429,8 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("analyze", help="equilibria and linear stability of a model file",
                        description="Every equilibrium in the physical range with its branch, classification, "
                                    "Jacobian eigenvalues and, for centres, the linear frequency.")
-    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
-    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    _model_source(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_analyze)
 
@@ -438,8 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Integrate the homogeneous oscillator of a model from its [initial] state over "
                                    "its [solve] settings; report period, frequency, amplitude, range, law-edge "
                                    "crossings and energy drift, beside the exact orbit by quadrature.")
-    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
-    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    _model_source(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--csv", metavar="FILE", help="write t, nu, nu1, rate as CSV")
     p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, PDF, SVG by extension)")
@@ -460,13 +473,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The equilibria of a model as one quantity varies (a layer quantity such as nu0 "
                                    "or phi, or a law parameter such as K or linear_contact.K), coloured by "
                                    "stability; folds (spinodals) are located exactly.")
-    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
-    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
-    p.add_argument("--param", required=True, metavar="NAME", help="quantity to vary (nu0, phi, K, law.param)")
-    p.add_argument("--range", required=True, metavar="START:STOP:N",
-                   help="values; START and STOP may carry a unit ('1e4 mg/d:1e7 mg/d:200')")
-    p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
-    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+    _model_source(p)
+    _grid_args(p, many=False)
     p.add_argument("--plot", metavar="FILE", help="write the diagram")
     p.add_argument("--csv", metavar="FILE", help="write value, nu, kind, slope rows")
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -476,12 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Frequency (Hz), amplitude and orbit type of the orbit from [initial] as "
                                    "quantities vary; exact quadrature by default, integration with --integrate. "
                                    "Several --param/--range pairs make a grid.")
-    p.add_argument("model", metavar="MODEL.toml", nargs="?", help="model file")
-    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
-    p.add_argument("--param", required=True, action="append", metavar="NAME", help="quantity to vary (repeatable)")
-    p.add_argument("--range", required=True, action="append", metavar="START:STOP:N", help="its values (repeatable)")
-    p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
-    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+    _model_source(p)
+    _grid_args(p, many=True)
     p.add_argument("--integrate", action="store_true", help="integrate each orbit instead of quadrature (slower)")
     p.add_argument("--workers", type=int, metavar="N", help="processes (default: every core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask])")
@@ -494,8 +498,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="From the grains' material ([booming] G, psi, contacts) the Hertz contact "
                                    "stiffness in mg/d, the chain-regime frequency it gives, the booming band, and "
                                    "the stiffness that would land in it (default: scenario booming_quartz).")
-    p.add_argument("model", metavar="GRAINS.toml", nargs="?", help="model file with a [booming] table")
-    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
+    _model_source(p, "GRAINS.toml", "model file with a [booming] table")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_booming)
 

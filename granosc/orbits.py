@@ -153,7 +153,11 @@ def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
 
 
 def _scalar(f):
-    return lambda x: float(np.asarray(f(np.asarray([x], dtype=float)), dtype=float).reshape(-1)[0])
+    def call(x):
+        value = f(x)
+        return float(value) if np.ndim(value) == 0 else float(np.asarray(value).reshape(-1)[0])
+
+    return call
 
 
 def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:

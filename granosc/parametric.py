@@ -86,6 +86,9 @@ class ParametricModel:
     # -- evaluation -------------------------------------------------------------------
 
     def _eval(self, funcs, nu, values):
+        if np.ndim(nu) == 0:  # the scalar calls of root finders: no masks
+            i = int(np.searchsorted(self.cuts, nu, side="right"))
+            return float(funcs[i](float(nu), *values))
         nu = np.asarray(nu, dtype=float)
         out = np.empty_like(nu)
         index = np.searchsorted(self.cuts, nu, side="right")
@@ -111,6 +114,8 @@ class ParametricModel:
     def potential(self, nu, values) -> np.ndarray:
         if self._potential is None:
             self._potential = sp.lambdify((S.nu, *self.symbols), self.model.potential, modules="numpy", cse=True)
+        if np.ndim(nu) == 0:
+            return float(self._potential(float(nu), *values))
         return np.asarray(self._potential(np.asarray(nu, dtype=float), *values), dtype=float) * np.ones_like(nu)
 
     # -- equilibria -------------------------------------------------------------------------
