@@ -63,7 +63,7 @@ class Bifurcation:
 
     def write_csv(self, path) -> None:
         with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
+            w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])
             for v, eqs in zip(self.values, self.equilibria):
                 for nu, k, s in eqs:

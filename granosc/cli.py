@@ -90,14 +90,20 @@ def cmd_run(args, solve: bool = True) -> int:
 
     mf = _model_file(args)
     analysis = _analysis(mf)
-    tr = figure = None
+    tr = figure = failure = None
     if solve and mf.initial is not None and mf.solve is not None:
         from .plot import plot_trajectory
 
-        tr = _solve(mf, samples=2000)
-        figure = plot_trajectory(tr, Path(args.out) / f"{mf.name or 'model'}.png",
-                                 title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
+        try:
+            tr = _solve(mf, samples=2000)
+        except GranoscError as exc:  # report the analysis, then the failure
+            failure = exc
+        if tr is not None:
+            figure = plot_trajectory(tr, Path(args.out) / f"{mf.name or 'model'}.png",
+                                     title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
     if args.json:
+        if failure is not None:
+            raise failure
         out = {**analysis.to_dict(), "source": mf.source}
         if tr is not None:
             out["trajectory"] = tr.to_dict()
@@ -109,6 +115,8 @@ def cmd_run(args, solve: bool = True) -> int:
     if tr is not None:
         print(trajectory_text(tr))
         print(f"\nfigure: {figure}")
+    if failure is not None:
+        raise failure
     return 0
 
 

@@ -238,9 +238,11 @@ def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
 def _parse(text: str, source: str, registry, chain: tuple[str, ...]) -> dict:
     """TOML ``text`` with ``[model] extends = "<scenario>"`` resolved.
 
-    The extending file's tables update the base's key by key; each of its
-    ``[[laws]]`` updates the base law with the same ``label`` (or, without
-    one, the same ``law`` name), or is added.
+    The extending file's tables update the base's key by key (a key replaces
+    its alternative: ``nu1`` the base's ``nu``, ``periods`` its ``duration``);
+    each of its ``[[laws]]`` updates the base law with the same ``label`` (or,
+    without one, the same ``law`` name), removes it with ``remove = true``, or
+    is added.
     """
     try:
         data = tomllib.loads(text)
@@ -261,6 +263,9 @@ def _parse(text: str, source: str, registry, chain: tuple[str, ...]) -> dict:
     base = _parse(base_sc.text, f"scenario {base_name}", registry, chain + (base_name,))
     merged = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
     merged.pop("experiment", None)  # an experiment is not inherited: it names its own figure
+    # keys that exclude each other: giving one in the extending file drops the other
+    alternatives = {"initial": ({"nu"}, {"nu1"}), "solve": ({"duration"}, {"periods"}),
+                    "contraction": ({"scale"}, {"rule", "K", "K_ref", "beta"})}
     for key, value in data.items():
         if key == "laws" and isinstance(value, list) and isinstance(merged.get("laws"), list):
             laws = [dict(e) for e in merged["laws"]]
@@ -269,13 +274,25 @@ def _parse(text: str, source: str, registry, chain: tuple[str, ...]) -> dict:
                     raise ConfigError(f"{source}: 'laws' must be an array of tables, [[laws]], one per law")
                 key_of = (lambda e: e.get("label") or e.get("law"))
                 match = [e for e in laws if key_of(e) == key_of(entry)]
-                if match:
+                if entry.get("remove") is True:
+                    if not match:
+                        raise ConfigError(f"{source}: [[laws]] {key_of(entry)!r}: remove = true, but the base "
+                                          f"scenario {base_name!r} has no such law")
+                    laws.remove(match[0])
+                elif match:
                     match[0].update(entry)
                 else:
                     laws.append(dict(entry))
             merged["laws"] = laws
         elif isinstance(value, dict) and isinstance(merged.get(key), dict):
-            merged[key] = {**merged[key], **value}
+            base_table = dict(merged[key])
+            for group in alternatives.get(key, ()):
+                if group & set(value):
+                    for other in alternatives[key]:
+                        if other is not group:
+                            for k in other:
+                                base_table.pop(k, None)
+            merged[key] = {**base_table, **value}
         else:
             merged[key] = value
     merged["model"] = {k: v for k, v in merged.get("model", {}).items() if k != "extends"}

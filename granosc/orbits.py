@@ -209,17 +209,36 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
         return Orbit(kind="separatrix", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
                      frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
     edges = tuple(e for e in problem.edges if a < e < b)
-    half, err = _half_period(problem.p1, inertia, a, b, edges)
+    over = tuple(s_ for s_ in saddles if a < s_ < b)  # saddles the orbit passes over
+    half, err = _half_period(problem.p1, inertia, a, b, edges, over)
     period = 2.0 * half
-    # a turning point close to a saddle (relative to the orbit's size): the
-    # period then grows like the log of that distance and is sensitive to E
+    # near a separatrix the period grows like the log of the distance to it and
+    # is sensitive to E: a turning point close to a saddle (relative to the
+    # orbit's size), or a saddle passed over with little kinetic energy left
     near = any(min(abs(a - s_), abs(b - s_)) < NEAR_SEPARATRIX * amplitude for s_ in saddles)
+    if over:
+        probe = a + (b - a) * _GL[THETA_NODES // 2][0]
+        kinetic = float(np.max(_gap(problem.p1, inertia, a, probe - a, edges)))
+        for s_ in over:
+            left = s_ - a <= b - s_
+            g_s = float(_gap(problem.p1, inertia, a if left else b, np.array([s_ - (a if left else b)]), edges)[0])
+            near = near or g_s < NEAR_SEPARATRIX * kinetic
     return Orbit(kind="periodic", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
                  frequency_hz=1.0 / period, frequency_reduced=fr(1.0 / period), edges_inside=edges,
                  near_separatrix=near, quadrature_error=2.0 * err)
 
 
-_GL = {n: np.polynomial.legendre.leggauss(n) for n in (GAUSS_NODES, THETA_NODES, THETA_NODES // 2)}
+def _smoothstep_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre on [0, 1] after ``x = 3 tau^2 - 2 tau^3``: nodes cluster at
+    both ends, so a piece that ends on a law edge where the integrand has a
+    half-integer power (a Hertz chain's ``(nu - nu_star)^(3/2)``) or a turning
+    point is integrated to full accuracy."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    tau, wt = 0.5 * (1.0 + x), 0.5 * w
+    return 3 * tau**2 - 2 * tau**3, wt * 6 * tau * (1 - tau)
+
+
+_GL = {n: _smoothstep_rule(n) for n in (GAUSS_NODES, THETA_NODES, THETA_NODES // 2)}
 
 
 def _gap(p1, inertia, t, delta, edges) -> np.ndarray:
@@ -230,28 +249,32 @@ def _gap(p1, inertia, t, delta, edges) -> np.ndarray:
     smooth; ``delta`` is used as given, never rebuilt from a rounded ``t + delta``.
     """
     nodes, weights = _GL[GAUSS_NODES]
+    delta = np.asarray(delta, dtype=float)
     sign = 1.0 if np.all(delta >= 0) else -1.0
     anchors = [t] + sorted((e for e in edges if (e - t) * sign > 0), key=lambda e: abs(e - t))
     # integral from t to each anchor
     cumulative = [0.0]
     for u, v in zip(anchors, anchors[1:]):
-        xs = u + 0.5 * (v - u) * (1.0 + nodes)
-        cumulative.append(cumulative[-1] + 0.5 * (v - u) * float(np.dot(weights, p1(xs))))
+        xs = u + (v - u) * nodes
+        cumulative.append(cumulative[-1] + (v - u) * float(np.dot(weights, p1(xs))))
     offsets = np.abs(np.array(anchors) - t)
     k = np.searchsorted(offsets, np.abs(delta), side="left") - 1
     k = np.clip(k, 0, len(anchors) - 1)
     start = np.array(anchors)[k]
     width = np.where(k == 0, delta, delta - (start - t))
-    xs = start[:, None] + 0.5 * width[:, None] * (1.0 + nodes[None, :])
-    pieces = 0.5 * width * (np.asarray(p1(xs.ravel()), dtype=float).reshape(xs.shape) @ weights)
+    xs = start[:, None] + width[:, None] * nodes[None, :]
+    pieces = width * (np.asarray(p1(xs.ravel()), dtype=float).reshape(xs.shape) @ weights)
     return -(np.array(cumulative)[k] + pieces) / inertia
 
 
-def _half_period(p1, inertia, a, b, edges) -> tuple[float, float]:
-    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` and its error estimate."""
+def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
+    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` and its error estimate.
+
+    ``edges`` (kinks) and ``peaks`` (saddles the orbit passes over, where the
+    integrand peaks) become break points."""
     m, r = 0.5 * (a + b), 0.5 * (b - a)
     breaks = sorted({0.0, math.pi, 0.5 * math.pi}
-                    | {math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in edges})
+                    | {math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in (*edges, *peaks)})
 
     def integrand(theta):
         values = np.empty_like(theta)
@@ -267,7 +290,7 @@ def _half_period(p1, inertia, a, b, edges) -> tuple[float, float]:
 
     def gauss(n):
         nodes, weights = _GL[n]
-        return sum(0.5 * (hi_ - lo_) * float(np.dot(weights, integrand(lo_ + 0.5 * (hi_ - lo_) * (1.0 + nodes))))
+        return sum((hi_ - lo_) * float(np.dot(weights, integrand(lo_ + (hi_ - lo_) * nodes)))
                    for lo_, hi_ in zip(breaks, breaks[1:]))
 
     fine, coarse = gauss(THETA_NODES), gauss(THETA_NODES // 2)

@@ -131,7 +131,7 @@ class Trajectory:
             t, nu, rate = self.t, self.nu, self.rate
         nu0 = self.nu0
         with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
+            w = csv.writer(fh, lineterminator="\n")
             w.writerow(["t_s", "nu", "nu1", "rate_per_s"])
             for row in zip(t, nu, nu - nu0, rate):
                 w.writerow([f"{x:.17g}" for x in row])
@@ -164,7 +164,9 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         Or a number of periods of the exact orbit (needs a bounded orbit).
     rtol, atol : float
         Tolerances; ``atol`` defaults to ``rtol`` times the orbit's scales
-        (its amplitude for ``nu1``, amplitude times angular frequency for ``w``).
+        (its amplitude for ``nu1``, amplitude times angular frequency for ``w``);
+        one number is the tolerance on ``nu1``, scaled by the angular frequency
+        for ``w`` (1/s); a pair gives both.
     method : str
         One of :data:`METHODS`; ``Radau``, ``BDF`` and ``LSODA`` get the exact Jacobian.
     max_step : float
@@ -206,11 +208,14 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     if not (duration > 0 and math.isfinite(duration)):
         raise ParameterError(f"duration = {duration!r}: expected a finite duration > 0 s")
 
+    amp = exact.amplitude if exact.amplitude else max(abs(start - nu0), 1e-6)
+    omega = 2 * math.pi / exact.period if exact.kind == "periodic" and math.isfinite(exact.period) else max(
+        math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, 1e-3)
     if atol is None:
-        amp = exact.amplitude if exact.amplitude else max(abs(start - nu0), 1e-6)
-        omega = 2 * math.pi / exact.period if exact.kind == "periodic" else max(
-            math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, 1e-3)
         atol = (rtol * amp, rtol * amp * omega)
+    elif np.ndim(atol) == 0:
+        # one number is the tolerance on nu1; the rate's is that times the frequency
+        atol = (float(atol), float(atol) * omega)
     atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
     solver_cls = METHODS[method]
 

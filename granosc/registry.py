@@ -459,6 +459,9 @@ def _validate_scenario(sc: Scenario, who: str) -> None:
 
     if not isinstance(sc.text, str):
         raise PluginError(f"{who}: scenario {sc.name!r} text is not a string")
+    if sc.claims is not None and not callable(sc.claims):
+        raise PluginError(f"{who}: scenario {sc.name!r} claims is {type(sc.claims).__name__}, expected a function "
+                          "of the experiment result")
     try:
         tomllib.loads(sc.text)
     except tomllib.TOMLDecodeError as exc:

@@ -17,7 +17,9 @@ def jsonable(x: Any) -> Any:
     if x is None or isinstance(x, (bool, str, int)):
         return x
     if isinstance(x, float):
-        return x if math.isfinite(x) else str(x)
+        if math.isnan(x):
+            return None  # JSON has no NaN: "no value"
+        return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
     if isinstance(x, complex):
         return {"re": x.real, "im": x.imag}
     if isinstance(x, dict):

@@ -76,7 +76,7 @@ class SweepResult:
     def write_csv(self, path) -> None:
         rows = [p.row() for p in self.points]
         with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names))
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names), lineterminator="\n")
             w.writeheader()
             for r in rows:
                 w.writerow({k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in r.items()})

@@ -217,3 +217,39 @@ def test_extends_cycle_is_an_error():
     with registered(mod):
         with pytest.raises(granosc.ConfigError, match="cycle"):
             granosc.scenario_model("cycle_a")
+
+
+def test_extends_swaps_alternatives_and_removes_laws():
+    text = ('[model]\nextends = "fig6"\n\n[initial]\nnu1 = 0.0005\n\n[solve]\nperiods = 3\n\n'
+            '[[laws]]\nlaw = "linear_contact"\nremove = true\n')
+    mf = loads(text, source="ext.toml")
+    assert mf.initial.nu is None and mf.initial.nu1 == 0.0005
+    assert mf.solve.periods == 3 and mf.solve.duration is None
+    assert [law.name for law in mf.model.laws] == ["cubic"]
+    with pytest.raises(granosc.ConfigError, match="no such law"):
+        loads('[model]\nextends = "fig6"\n\n[[laws]]\nlaw = "hertz_chain"\nremove = true\n', source="x.toml")
+
+
+def test_run_reports_analysis_before_a_failed_orbit(run_cli, write_model, tmp_path):
+    path = write_model('[model]\nextends = "fig6"\n\n[initial]\nrate = "-250 1/s"\n')
+    status, out, err = run_cli("run", path, "--out", str(tmp_path))
+    assert status == 2 and "equilibria:" in out
+    assert "left the physical range" in err and len(err.strip().splitlines()) == 1
+
+
+def test_scenario_claims_must_be_callable():
+    import types
+
+    from granosc import Scenario, hookimpl
+    from granosc.testing import registered
+
+    mod = types.ModuleType("bad_claims")
+
+    @hookimpl
+    def granosc_register_scenarios(register):
+        register(Scenario(name="bad_claims", summary="x", text="[model]\n", claims="fig6"))
+
+    mod.granosc_register_scenarios = granosc_register_scenarios
+    with pytest.raises(granosc.PluginError, match="claims is str"):
+        with registered(mod):
+            pass

@@ -190,3 +190,18 @@ def test_fixed_node_quadrature_against_adaptive(layer):
             ref, _ = si.quad(f, 0, np.pi, points=pts, limit=500, epsabs=0, epsrel=1e-13)
         assert ob.period == pytest.approx(2 * ref, rel=1e-10)
         assert ob.quadrature_error < 1e-9 * ob.period
+
+
+def test_hertz_orbit_quadrature_matches_tight_integration(layer):
+    model, start = models(layer)["hertz_nonlinear"]
+    ob = orbit(model, start)
+    tight = solve(model, nu=start, periods=10, rtol=1e-13)
+    assert ob.period == pytest.approx(tight.period, rel=1e-10)
+
+
+def test_passing_just_over_a_saddle_is_flagged():
+    m4 = granosc.scenario_model("fig4").model
+    far = orbit(m4, 0.605, rate=0.05)
+    near = orbit(m4, 0.605, rate=1e-5)
+    assert not far.near_separatrix and near.near_separatrix
+    assert near.period > far.period

@@ -238,7 +238,8 @@ def test_example_distribution_installs_and_is_listed(installed_example):
 
 
 def test_example_scenario_runs(installed_example):
-    out = subprocess.run([sys.executable, "-m", "granosc", "run", "--scenario", "example_power_contact", "--json"],
+    out = subprocess.run([sys.executable, "-m", "granosc", "run", "--scenario", "example_power_contact", "--json",
+                          "--out", str(installed_example / "figures")],
                          env=_env(installed_example), capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
