@@ -15,7 +15,6 @@ frequencies on the points both computed.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 

@@ -23,8 +23,7 @@ import sympy as sp
 from scipy import optimize
 
 from . import symbols as S
-from .errors import AnalysisError, GranoscError, ParameterError
-from .law import as_value
+from .errors import AnalysisError, ParameterError
 from .orbits import OrbitProblem
 
 __all__ = ["ParametricModel"]
@@ -236,10 +235,7 @@ class ParametricModel:
 def concrete(model, names, values):
     """``model`` with the quantities ``names`` set to ``values`` (numbers)."""
     for name, value in zip(names, values):
-        try:
-            model = model.with_parameter(name, float(value))
-        except GranoscError:
-            raise
+        model = model.with_parameter(name, float(value))
     return model
 
 
@@ -266,5 +262,3 @@ def check_name(model, name: str) -> str:
         raise unknown_name("quantity to vary", name, known)
     raise ParameterError(f"{name} is a parameter of several laws ({', '.join(owners)}); name it as <law>.{name}")
 
-
-_ = as_value  # re-exported helpers stay importable

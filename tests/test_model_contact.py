@@ -14,7 +14,7 @@ import granosc
 from granosc import symbols as S
 from granosc.numeric import compiled
 
-from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
+from .conftest import D, G, H0, PHI, RHO, ROOTS
 
 
 def mg_over_d():

@@ -12,7 +12,7 @@ from granosc.numeric import compiled
 from granosc.oscillator import solve
 from granosc.orbits import orbit
 
-from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
+from .conftest import C1, D, G, H0, RHO, ROOTS
 
 MG_D = RHO * math.pi * D**3 / 6 * G / D
 NU_STAR = 0.600933520587
