@@ -51,6 +51,7 @@ def plot_trajectory(tr, path, title: str = "") -> Path:
     ax2.set_ylabel("rate dν/dt (1/s)")
     ax2.set_title("phase plane")
     ax2.ticklabel_format(axis="x", useOffset=False)
+    ax2.tick_params(axis="x", labelrotation=30)  # long volume-fraction labels would overlap
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
     return _save(fig, path)
@@ -132,6 +133,7 @@ def plot_eos(result, path) -> Path:
     ax2.set_ylabel("rate dν/dt (1/s)")
     ax2.set_title("orbits in the phase plane (dots: starts)", fontsize=9)
     ax2.ticklabel_format(axis="x", useOffset=False)
+    ax2.tick_params(axis="x", labelrotation=30)
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
     fig.suptitle(result.title or result.figure, fontsize=10)
