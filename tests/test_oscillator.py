@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import granosc
 from granosc.numeric import compiled
@@ -205,3 +207,25 @@ def test_passing_just_over_a_saddle_is_flagged():
     near = orbit(m4, 0.605, rate=1e-5)
     assert not far.near_separatrix and near.near_separatrix
     assert near.period > far.period
+
+
+@settings(max_examples=12, deadline=None)
+@given(gap1=st.floats(0.01, 0.08), gap2=st.floats(0.01, 0.08), c1=st.floats(1e6, 3e7),
+       frac=st.floats(0.05, 0.95))
+def test_random_cubic_orbits_integration_equals_quadrature(gap1, gap2, c1, frac):
+    # any orbit inside the well of nu_a, from near the bottom to near the separatrix
+    a = 0.55
+    b, c = a + gap1, a + gap1 + gap2
+    cubic = granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=c1)
+    model = granosc.Model(cubic, granosc.Layer(d=D, rho_s=RHO, g=G, phi=math.radians(17.5), H0=H0, nu0=a))
+    U = compiled(model).potential
+    from scipy.optimize import brentq
+
+    # the left turning point of the separatrix (U = U(nu_b)), then a start a fraction of the way from nu_a
+    left = brentq(lambda x: float(U(x)) - float(U(b)), 0.05, a)
+    start = a - frac * (a - left)
+    ob = orbit(model, start)
+    assert ob.kind == "periodic"
+    tr = solve(model, nu=start, periods=3, rtol=1e-11)
+    assert abs(tr.period_relative_difference) < 1e-6
+    assert tr.energy_drift < 1e-8
