@@ -122,7 +122,7 @@ def law_text(spec: LawSpec, origin: str = "") -> str:
         if head:
             lines.append("  " + head)
         lines.append("    p =")
-        lines += ["      " + line for line in sp.pretty(expr, use_unicode=False).splitlines()]
+        lines += ["      " + line for line in sp.pretty(expr, use_unicode=False, wrap_line=False).splitlines()]
         lines.append(f"    LaTeX: {sp.latex(expr)}")
         lines.append("    parameters:")
         lines += [f"      {_parameter_line(p)}" for p in c.parameters]
@@ -140,7 +140,7 @@ def relation_text(rel: Relation, origin: str = "") -> str:
     lines = _heading("relation", rel, origin)
     unit = "" if rel.unit == "1" else f" [{rel.unit}]"
     lines.append(f"  {rel.quantity}{unit} =")
-    lines += ["    " + line for line in sp.pretty(rel.expression(), use_unicode=False).splitlines()]
+    lines += ["    " + line for line in sp.pretty(rel.expression(), use_unicode=False, wrap_line=False).splitlines()]
     lines.append(f"  LaTeX: {rel.latex()}")
     if rel.provides:
         lines.append(f"  the default way to compute the layer quantity {rel.quantity}")
