@@ -28,7 +28,7 @@ from scipy import optimize
 from . import symbols as S
 from .errors import AnalysisError
 from .law import as_value
-from .numeric import compiled
+from .numeric import compiled, exact_poly as _exact_poly
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 
 __all__ = ["analyse", "classify"]
@@ -88,26 +88,6 @@ def _eigs(w2: float) -> list:
 
 
 # -- numeric mode -------------------------------------------------------------------------
-
-
-def _exact_poly(expr: sp.Expr) -> sp.Poly | None:
-    """``expr`` as a polynomial in ``nu`` over the rationals, or ``None``.
-
-    Rational coefficients stay exact; irrational ones (``sqrt(2)/pi`` of the
-    chain laws) are rounded to 40 digits, far below float resolution.
-    """
-    if not expr.is_polynomial(S.nu) or expr.free_symbols - {S.nu}:
-        return None
-    poly = sp.Poly(sp.expand(expr), S.nu)
-    coeffs = []
-    for c in poly.all_coeffs():
-        if not c.is_Rational:
-            if isinstance(c, sp.Float):
-                c = sp.Rational(c)
-            else:
-                c = sp.Rational(sp.Float(c.evalf(40), 40))
-        coeffs.append(c)
-    return sp.Poly(coeffs, S.nu, domain="QQ")
 
 
 def _polynomial_roots(expr: sp.Expr, lo: float, hi: float) -> list[tuple[float, int, float]] | None:

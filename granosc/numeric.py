@@ -16,8 +16,9 @@ import sympy as sp
 
 from . import symbols as S
 from .errors import AnalysisError
+from .law import as_value
 
-__all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled"]
+__all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled", "exact_poly"]
 
 Function = Callable[[np.ndarray | float], np.ndarray | float]
 
@@ -40,6 +41,51 @@ def compile_expression(expr: sp.Expr, variable: sp.Symbol = S.nu) -> Function:
         const = float(expr)
         return lambda x: np.full_like(np.asarray(x, dtype=float), const) if np.ndim(x) else const
     return f
+
+
+def exact_poly(expr: sp.Expr) -> sp.Poly | None:
+    """``expr`` as a polynomial in ``nu`` over the rationals, or ``None``.
+
+    Rational coefficients stay exact; irrational ones (``sqrt(2)/pi`` of the
+    chain laws) are rounded to 40 digits, far below float resolution.
+    """
+    if expr is None or not expr.is_polynomial(S.nu) or expr.free_symbols - {S.nu}:
+        return None
+    poly = sp.Poly(sp.expand(expr), S.nu)
+    coeffs = []
+    for c in poly.all_coeffs():
+        if not c.is_Rational:
+            c = sp.Rational(c) if isinstance(c, sp.Float) else sp.Rational(sp.Float(c.evalf(40), 40))
+        coeffs.append(c)
+    return sp.Poly(coeffs, S.nu, domain="QQ")
+
+
+def _taylor(poly: sp.Poly, center: float) -> tuple[Function, Function]:
+    """``p`` and ``p'`` as Horner polynomials in ``nu - center``.
+
+    A cubic in monomials, ``C1 (nu^3 - ...)`` with ``C1 ~ 1e7``, loses five
+    digits to cancellation near ``nu ~ 0.6``; its Taylor coefficients at a
+    point of the branch, computed exactly, are of the size of the result.
+    """
+    shifted = poly.shift(sp.Rational(center))
+    coeffs = np.array([float(c) for c in shifted.all_coeffs()])
+    dcoeffs = np.polyder(coeffs) if len(coeffs) > 1 else np.zeros(1)
+    c0 = float(center)
+
+    def horner(cs):
+        as_list = [float(c) for c in cs]
+
+        def f(x):
+            if np.ndim(x):
+                return np.polyval(cs, np.asarray(x, dtype=float) - c0)
+            u, acc = float(x) - c0, 0.0
+            for c in as_list:  # scalar calls (the integrator's): plain floats are fastest
+                acc = acc * u + c
+            return acc
+
+        return f
+
+    return horner(coeffs), horner(dcoeffs)
 
 
 @dataclass(frozen=True)
@@ -113,13 +159,19 @@ def compiled(model) -> CompiledModel:
     """The compiled model, built on first use and kept on ``model``."""
     cache = model.__dict__.get("_compiled")
     if cache is None:
-        branches = tuple(
-            CompiledBranch(
-                lower=b.lower, upper=b.upper, labels=b.labels,
-                p1=compile_expression(b.p1_extended), dp1=compile_expression(sp.diff(b.p1_extended, S.nu)),
-            )
-            for b in model.branches
-        )
+        nu0_value = as_value(model.nu0)
+        branches = []
+        for b in model.branches:
+            poly = exact_poly(b.p1_exact)
+            if poly is not None:
+                # polynomial branches: Taylor form about nu0 (or the branch middle)
+                center = nu0_value if nu0_value is not None and b.lower <= nu0_value <= b.upper \
+                    else 0.5 * (b.lower + b.upper)
+                p, dp = _taylor(poly, center)
+            else:
+                p, dp = compile_expression(b.p1_extended), compile_expression(sp.diff(b.p1_extended, S.nu))
+            branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp))
+        branches = tuple(branches)
         try:
             inertia, nu0 = float(model.inertia), float(model.nu0)
         except TypeError:

@@ -210,22 +210,32 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
                      frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
     edges = tuple(e for e in problem.edges if a < e < b)
     over = tuple(s_ for s_ in saddles if a < s_ < b)  # saddles the orbit passes over
-    half, err = _half_period(problem.p1, inertia, a, b, edges, over)
-    period = 2.0 * half
     # near a separatrix the period grows like the log of the distance to it and
     # is sensitive to E: a turning point close to a saddle (relative to the
     # orbit's size), or a saddle passed over with little kinetic energy left
     near = any(min(abs(a - s_), abs(b - s_)) < NEAR_SEPARATRIX * amplitude for s_ in saddles)
+    noise = 0.0
     if over:
         probe = a + (b - a) * _GL[THETA_NODES // 2][0]
         kinetic = float(np.max(_gap(problem.p1, inertia, a, probe - a, edges)))
+        # E - U is known to about this much: a saddle passed over with less
+        # kinetic energy than that is on the separatrix as far as numbers tell
+        resolution = 256 * np.finfo(float).eps * kinetic
         for s_ in over:
             left = s_ - a <= b - s_
             g_s = float(_gap(problem.p1, inertia, a if left else b, np.array([s_ - (a if left else b)]), edges)[0])
-            near = near or g_s < NEAR_SEPARATRIX * kinetic
+            if g_s <= 1e3 * resolution:  # the period would be known to worse than 1e-3
+                return Orbit(kind="separatrix", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
+                             frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
+            if g_s < NEAR_SEPARATRIX * kinetic:
+                near = True
+                noise = max(noise, resolution / g_s)
+    half, err = _half_period(problem.p1, inertia, a, b, edges, over)
+    period = 2.0 * half
+    err = max(2.0 * err, noise * period)  # the period's sensitivity to E - U near a saddle
     return Orbit(kind="periodic", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
                  frequency_hz=1.0 / period, frequency_reduced=fr(1.0 / period), edges_inside=edges,
-                 near_separatrix=near, quadrature_error=2.0 * err)
+                 near_separatrix=near, quadrature_error=err)
 
 
 def _smoothstep_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -276,22 +286,42 @@ def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
     breaks = sorted({0.0, math.pi, 0.5 * math.pi}
                     | {math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in (*edges, *peaks)})
 
-    def integrand(theta):
-        values = np.empty_like(theta)
+    def gap_at(theta):
+        theta = np.atleast_1d(np.asarray(theta, dtype=float))
+        gap = np.empty_like(theta)
         left = theta <= 0.5 * math.pi
         # distance from the nearer turning point, exactly
         if np.any(left):
-            gap = _gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
-            values[left] = r * np.sin(theta[left]) / np.sqrt(2.0 * np.maximum(gap, 1e-300))
+            gap[left] = _gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
         if np.any(~left):
-            gap = _gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
-            values[~left] = r * np.sin(theta[~left]) / np.sqrt(2.0 * np.maximum(gap, 1e-300))
-        return values
+            gap[~left] = _gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
+        return gap
+
+    def integrand(theta):
+        return r * np.sin(theta) / np.sqrt(2.0 * np.maximum(gap_at(theta), 1e-300))
+
+    peak_thetas = [math.acos(max(-1.0, min(1.0, (m - p_) / r))) for p_ in peaks]
+
+    def piece(lo_, hi_, n):
+        nodes, weights = _GL[n]
+        for side, theta_p in ((1.0, lo_), (-1.0, hi_)):
+            if any(abs(theta_p - t_) < 1e-15 for t_ in peak_thetas):
+                # the integrand peaks like 1/sqrt(eps + c (theta - theta_p)^2) at
+                # a saddle passed over: theta = theta_p +- w sinh(z) makes it smooth
+                length = hi_ - lo_
+                eps = float(gap_at(theta_p)[0])
+                delta = 1e-4 * length
+                curv = 2.0 * (float(gap_at(theta_p + side * delta)[0]) - eps) / delta**2
+                if eps > 0 and curv > 0:
+                    w = math.sqrt(2.0 * eps / curv)
+                    zmax = math.asinh(length / w)
+                    z = zmax * nodes
+                    theta = theta_p + side * w * np.sinh(z)
+                    return zmax * float(np.dot(weights, integrand(theta) * w * np.cosh(z)))
+        return (hi_ - lo_) * float(np.dot(weights, integrand(lo_ + (hi_ - lo_) * nodes)))
 
     def gauss(n):
-        nodes, weights = _GL[n]
-        return sum((hi_ - lo_) * float(np.dot(weights, integrand(lo_ + (hi_ - lo_) * nodes)))
-                   for lo_, hi_ in zip(breaks, breaks[1:]))
+        return sum(piece(lo_, hi_, n) for lo_, hi_ in zip(breaks, breaks[1:]))
 
     fine, coarse = gauss(THETA_NODES), gauss(THETA_NODES // 2)
     if abs(fine - coarse) <= 1e-11 * fine:

@@ -229,3 +229,15 @@ def test_random_cubic_orbits_integration_equals_quadrature(gap1, gap2, c1, frac)
     tr = solve(model, nu=start, periods=3, rtol=1e-11)
     assert abs(tr.period_relative_difference) < 1e-6
     assert tr.energy_drift < 1e-8
+
+
+def test_orbit_over_a_saddle_is_accurate_or_called_a_separatrix():
+    m4 = granosc.scenario_model("fig4").model
+    # independent 40-digit quadrature of the same orbit (mpmath): 1.2708079 s
+    ob = orbit(m4, 0.605, rate=1e-3)
+    assert ob.period == pytest.approx(1.2708079, rel=1e-7) and ob.near_separatrix
+    assert ob.quadrature_error < 1e-6 * ob.period
+    tight = solve(m4, nu=0.605, rate=1e-3, periods=3, rtol=1e-12)
+    assert tight.period == pytest.approx(ob.period, rel=1e-6)
+    # closer than numbers can resolve: a separatrix, not a wrong period
+    assert orbit(m4, 0.605, rate=1e-7).kind == "separatrix"
