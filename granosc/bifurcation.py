@@ -11,6 +11,7 @@ to machine precision.
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +63,7 @@ class Bifurcation:
         })
 
     def write_csv(self, path) -> None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])

@@ -75,7 +75,7 @@ def booming(model_file, registry=None) -> Booming:
         registry = get_registry()
     settings = model_file.booming
     if settings is None:
-        raise ParameterError(f"{model_file.source}: no [booming] table (G, psi, contacts, band)")
+        raise ParameterError("no [booming] table (G, psi, contacts, band)")
     model = model_file.model
     law = _chain_law(model)
     name = f"{law.label}.K"

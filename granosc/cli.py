@@ -219,11 +219,12 @@ def cmd_bifurcation(args) -> int:
         _dump({**result.to_dict(), "source": mf.source, "files": written})
         return 0
     counts = result.count()
-    print(f"model: {mf.name or mf.source}; {name} from {values[0] / scale:.6g} to {values[-1] / scale:.6g} "
-          f"{'' if unit == '1' else unit} ({len(values)} values)")
+    shown = "" if unit == "1" else f" {unit}"
+    print(f"model: {mf.name or mf.source}; {name} from {values[0] / scale:.6g} to {values[-1] / scale:.6g}{shown} "
+          f"({len(values)} values)")
     print(f"equilibria per value: {counts.min()} to {counts.max()}")
     for f in result.folds:
-        print(f"  {f.kind:<8} at {name} = {f.value / scale:.12g} {'' if unit == '1' else unit}, nu = {f.nu:.12f}")
+        print(f"  {f.kind:<8} at {name} = {f.value / scale:.12g}{shown}, nu = {f.nu:.12f}")
     if not result.folds:
         print("  no fold in this range")
     for path in written:
@@ -238,15 +239,19 @@ def cmd_sweep(args) -> int:
     mf = _model_file(args)
     if len(args.param) != len(args.range):
         raise GranoscError(f"give one --range per --param ({len(args.param)} --param, {len(args.range)} --range)")
+    units = args.unit or [None]
+    if len(units) not in (1, len(args.param)):
+        raise GranoscError(f"give --unit once, or once per --param ({len(args.param)} --param, {len(units)} --unit)")
+    units = units * len(args.param) if len(units) == 1 else units
     params, display = {}, []
-    for name, text in zip(args.param, args.range):
-        name, values, unit, scale = _varied(mf, name, text, args.log, args.unit)
+    for name, text, unit_ in zip(args.param, args.range, units):
+        name, values, unit, scale = _varied(mf, name, text, args.log, unit_)
         params[name] = values
         display.append((unit, scale))
     if mf.initial is None:
         raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
-    init = mf.initial
     executor = client = None
+    threads = 1
     if args.scheduler:
         try:
             from distributed import Client
@@ -257,14 +262,16 @@ def cmd_sweep(args) -> int:
         except (OSError, TimeoutError) as exc:
             raise GranoscError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
         executor = client.get_executor()
+        threads = sum(client.nthreads().values()) or 1
     elif args.workers:
         from concurrent.futures import ProcessPoolExecutor
 
         executor = ProcessPoolExecutor(max_workers=args.workers)
     progress = terminal_progress if sys.stderr.isatty() and not args.json else None
     try:
-        result = sweep(mf.model, params, nu=init.nu, nu1=init.nu1 if init.nu is None else None, rate=init.rate,
-                       method="integrate" if args.integrate else "exact", executor=executor, progress=progress)
+        start, rate = mf.start()
+        result = sweep(mf.model, params, nu=start, rate=rate, method="integrate" if args.integrate else "exact",
+                       executor=executor, progress=progress, chunks=2 * threads if client is not None else None)
     except GranoscError as exc:
         raise GranoscError(f"{mf.source}: {exc}") from None
     finally:
@@ -427,7 +434,11 @@ def _grid_args(p, many: bool) -> None:
     p.add_argument("--range", required=True, metavar="START:STOP:N", **more,
                    help="its values; START and STOP may carry a unit ('1e4 mg/d:1e7 mg/d:200')")
     p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
-    p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
+    if many:
+        p.add_argument("--unit", metavar="UNIT", action="append",
+                       help="unit of bare numbers in --range and of the plot axis: once for all, or once per --param")
+    else:
+        p.add_argument("--unit", metavar="UNIT", help="unit of bare numbers in --range, and of the plot axis")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -550,6 +561,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # an output file that cannot be written
+        print(f"granosc: error: cannot write {exc.filename or 'a file'}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except Exception as exc:  # a bug: say so in one line, traceback on request
         if os.environ.get("GRANOSC_DEBUG"):
             raise

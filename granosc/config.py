@@ -434,7 +434,11 @@ class _Reader:
                 raise self.fail(where, str(exc)) from None
             values = {}
             for key, value in given.items():
-                values[key] = self.quantity(where, c.parameter(key), value, reduced)
+                try:
+                    param = c.parameter(key)
+                except GranoscError as exc:
+                    raise self.fail(where, f"construction {c.name!r}: {exc}") from None
+                values[key] = self.quantity(where, param, value, reduced)
             try:
                 out.append(spec.make(c.name, label, owner=where, subtract_steady=subtract, **values))
             except GranoscError as exc:

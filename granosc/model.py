@@ -68,16 +68,29 @@ class Term:
 
     @property
     def kinks(self) -> tuple[float, ...]:
-        """Volume fractions where the law's own formula switches (the
-        thresholds of ``Piecewise`` conditions in ``nu``, such as Torquato's
-        0.49): the model cuts its branches there too."""
+        """Volume fractions where the law's own formula switches: where the
+        relations in its ``Piecewise`` conditions (``nu < 0.49``,
+        ``nu/nu_f < 1``, ...) change truth.  The model cuts its branches there.
+
+        Raises :class:`AnalysisError` when a threshold cannot be found."""
         out = set()
         for pw in self.pressure.atoms(sp.Piecewise):
             for _, cond in pw.args:
                 for rel in cond.atoms(sp.core.relational.Relational):
-                    for a, b in ((rel.lhs, rel.rhs), (rel.rhs, rel.lhs)):
-                        if a == S.nu and b.is_number:
-                            out.add(float(b))
+                    diff = rel.lhs - rel.rhs
+                    if not diff.has(S.nu):
+                        continue
+                    if diff.free_symbols - {S.nu}:
+                        raise AnalysisError(f"law {self.law.label}: its formula switches where {rel} and that "
+                                            "depends on symbols; give them numbers")
+                    try:
+                        roots = sp.solve(sp.Eq(diff, 0), S.nu)
+                    except NotImplementedError:
+                        raise AnalysisError(f"law {self.law.label}: cannot find where {rel} switches") from None
+                    for r in roots:
+                        c = complex(sp.N(r))
+                        if abs(c.imag) < 1e-12 and 0.0 < c.real < 1.0:
+                            out.add(float(c.real))
         return tuple(sorted(out))
 
     def piece(self, x: float) -> sp.Expr:

@@ -17,6 +17,7 @@ The solver receives compiled callables only (:mod:`granosc.numeric`).
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 import math
 from dataclasses import dataclass, field
 
@@ -130,6 +131,7 @@ class Trajectory:
         else:
             t, nu, rate = self.t, self.nu, self.rate
         nu0 = self.nu0
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow(["t_s", "nu", "nu1", "rate_per_s"])

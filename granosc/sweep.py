@@ -15,6 +15,7 @@ rebuilt model per point: slower, for checking.
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 import itertools
 import json
 import math
@@ -75,6 +76,7 @@ class SweepResult:
 
     def write_csv(self, path) -> None:
         rows = [p.row() for p in self.points]
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names), lineterminator="\n")
             w.writeheader()
@@ -217,6 +219,9 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         raise ParameterError("give the start of the orbits as nu or as nu1 (not both)")
     if not params:
         raise ParameterError("a sweep needs at least one quantity to vary")
+    if getattr(model, "contraction", None) is not None:
+        raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
+                             "equilibrium that moves with the swept values; run an [experiment] instead")
     names = tuple(check_name(model, n) for n in params)
     axes = []
     for n, vals in zip(names, params.values()):

@@ -138,3 +138,32 @@ def test_orbit_across_torquato_kink():
     assert tr.energy_drift < 1e-8
     assert abs(tr.period_relative_difference) < 1e-6
     assert tr.exact.edges_inside == (0.49,)
+
+
+def test_kinks_found_for_any_form_of_condition(layer):
+    from granosc.testing import registered
+
+    def make(name, cond):
+        g_cs = lambda x: (2 - x) / (2 * (1 - x) ** 3)
+
+        def pressure(nu_f):
+            g0 = sp.Piecewise((g_cs(S.nu), cond(S.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - S.nu), True))
+            return S.rho_s * S.T0 * S.nu * (1 + 4 * S.nu * g0)
+
+        return granosc.LawSpec(name=name, summary="test", parameters=(
+            granosc.Parameter("nu_f", "1", "switch", default=0.49, lower=0.3, upper=0.55),), pressure=pressure,
+            domain=lambda nu_f: granosc.Domain(upper=0.636, outside="undefined"))
+
+    class Plugin:
+        @granosc.hookimpl
+        def granosc_register_laws(self, register):
+            register(make("kink_plain", lambda x, f: x < f))
+            register(make("kink_scaled", lambda x, f: x / f < 1))
+
+    with registered(Plugin(), "kinks"):
+        results = []
+        for name in ("kink_plain", "kink_scaled"):
+            m = granosc.Model(granosc.law(name), layer.replace(nu0=0.5))
+            assert [e for e in m.edges if e[2] == "kink"] == [(0.49, name, "kink")]
+            results.append((compiled(m).p1(0.6), m.equilibria().equilibria[0].frequency_hz))
+        assert results[0] == pytest.approx(results[1], rel=1e-12)

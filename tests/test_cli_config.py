@@ -313,3 +313,10 @@ def test_analysis_error_names_the_file(run_cli, write_model):
     path = write_model(only_chain)
     status, out, err = run_cli("run", path)
     assert status == 2 and path in err and "vanishes identically" in err
+
+
+def test_explicit_construction_with_a_stray_key_names_the_place(run_cli, write_model):
+    text = FIG6_TOML.replace('law = "cubic"', 'law = "cubic"\nconstruction = "branches"').replace("nu_b = 0.600\n", "nu_b = 0.600\n")
+    path = write_model(text)
+    status, _, err = run_cli("analyze", path)
+    assert status == 2 and "[[laws]] #1 (cubic)" in err and "construction 'branches'" in err and "nu_b" in err

@@ -184,3 +184,21 @@ def test_cli_sweep_bad_input(argv, fragment, capsys):
     assert status == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("granosc: error:") and fragment in lines[0], err
+
+
+def test_cli_units_per_param_and_new_output_dirs(run_cli, tmp_path):
+    csv = tmp_path / "new" / "dir" / "s.csv"
+    status, out, err = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:1e5:2", "--unit", "mg/d",
+                               "--param", "phi", "--range", "16:18:2", "--unit", "deg", "--workers", "1",
+                               "--csv", str(csv))
+    assert status == 0, err
+    assert len(csv.read_text().splitlines()) == 5
+    status, _, err = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:1e5:2", "--unit", "mg/d",
+                             "--param", "phi", "--range", "16:18:2", "--unit", "deg", "--unit", "rad")
+    assert status == 2 and "once per --param" in err
+
+
+def test_contracted_sweep_explains(run_cli):
+    status, _, err = run_cli("sweep", "--scenario", "fig6_contracted", "--param", "K", "--range",
+                             "2e4 mg/d:2e6 mg/d:3")
+    assert status == 2 and "contracted" in err and "experiment" in err
