@@ -67,6 +67,25 @@ def chain_frequency(model) -> float:
     return float(centres[0].frequency_hz)
 
 
+def _fast_chain_frequency(model, name: str, law):
+    """``chain_frequency`` as a function of the stiffness, compiled once
+    (:class:`~granosc.parametric.ParametricModel`), for root finding on ``K``."""
+    if model.contraction is not None:
+        return lambda K: chain_frequency(model.with_parameter(name, K))
+    from .parametric import ParametricModel
+
+    pm = ParametricModel(model, [name])
+    onset = float(law.domain.lower) if law.domain.lower is not None else 0.0
+
+    def freq(K):
+        centres = [(nu, slope) for nu, kind, slope in pm.equilibria((K,)) if kind == "centre" and nu >= onset]
+        if not centres:
+            raise ParameterError(f"the model has no centre on the branch of {law.label}: chains make no equilibrium")
+        return math.sqrt(centres[0][1] / pm.inertia((K,))) / (2 * math.pi)
+
+    return freq
+
+
 def booming(model_file, registry=None) -> Booming:
     """Run the booming computation for a model file with a ``[booming]`` table."""
     if registry is None:
@@ -85,9 +104,7 @@ def booming(model_file, registry=None) -> Booming:
     K = float(registry.relation("hertz_stiffness").evaluate(G=settings.G, psi=settings.psi, d=float(model.constant("d")),
                                                             p0=p0, k=settings.contacts, nu0=float(model.nu0)))
     mg_d = model_file.units.stiffness
-
-    def freq(stiffness):
-        return chain_frequency(model.with_parameter(name, stiffness))
+    freq = _fast_chain_frequency(model, name, law)
 
     hertz_model = model.with_parameter(name, K)
     f_hertz = chain_frequency(hertz_model)
@@ -120,9 +137,10 @@ def booming(model_file, registry=None) -> Booming:
     low, high = (needed(f) for f in settings.band)
     target = math.sqrt(settings.band[0] * settings.band[1])
     K_target = needed(target)
+    check = chain_frequency(model.with_parameter(name, K_target))  # fed back through the full analysis
     return Booming(
         chain_law=law.label, p0=p0, hertz_stiffness=K, hertz_stiffness_mg_d=K / mg_d, chain_frequency_hz=f_hertz,
         orbit_frequency_hz=f_orbit, band_hz=settings.band, needed_stiffness=(low, high),
         needed_stiffness_mg_d=(low / mg_d, high / mg_d), target_hz=target, target_stiffness_mg_d=K_target / mg_d,
-        target_check_hz=freq(K_target),
+        target_check_hz=check,
     )
