@@ -18,7 +18,7 @@ from typing import Any
 
 from .errors import GranoscError, ParameterError
 from .oscillator import Trajectory, solve
-from .orbits import Orbit, orbit
+from .orbits import Orbit
 from .results import jsonable
 
 __all__ = ["Claim", "Curve", "ExperimentResult", "run_experiment"]
@@ -142,12 +142,11 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
         for start, rate, pert in starts:
             label = _label(exp.vary, text, pert)
             try:
-                ob = orbit(model, start, rate)
                 tr = solve(model, nu=start, rate=rate, duration=settings.duration, periods=settings.periods,
                            rtol=settings.rtol or DEFAULT_RTOL, atol=settings.atol, method=settings.method or "DOP853",
                            max_step=settings.max_step or math.inf, samples=samples)
                 curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
-                                    trajectory=tr, orbit=ob))
+                                    trajectory=tr, orbit=tr.exact))
             except GranoscError as exc:
                 curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
                                     orbit=None, error=str(exc)))

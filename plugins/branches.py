@@ -69,6 +69,16 @@ def carnahan_starling_z(x=nu):
     return (1 + x + x**2 - x**3) / (1 - x) ** 3
 
 
+def _crystal(name, summary, z, reference):
+    """An ordered-branch law ``rho_s T0 nu Z(nu)`` diverging at close packing ``nu_cp``."""
+    return LawSpec(
+        name=name, summary=summary, parameters=(NU_CP,),
+        pressure=lambda nu_cp: rho_s * T0 * nu * z(nu_cp),
+        domain=lambda nu_cp: Domain(upper=nu_cp, outside="undefined"),
+        role="collisional", reference=reference,
+    )
+
+
 LAWS = (
     LawSpec(
         name="kinetic_random",
@@ -79,24 +89,10 @@ LAWS = (
         role="collisional",
         reference="Jenkins & Berzi; Torquato (1995)",
     ),
-    LawSpec(
-        name="crystal_young_alder",
-        summary="ordered (crystal) collisional branch of hard spheres, Young & Alder (1979)",
-        parameters=(NU_CP,),
-        pressure=lambda nu_cp: rho_s * T0 * nu * young_alder_z(nu_cp),
-        domain=lambda nu_cp: Domain(upper=nu_cp, outside="undefined"),
-        role="collisional",
-        reference="Young & Alder, J. Chem. Phys. 70 (1979)",
-    ),
-    LawSpec(
-        name="free_volume",
-        summary="free-volume limit of the hard-sphere crystal near close packing",
-        parameters=(NU_CP,),
-        pressure=lambda nu_cp: rho_s * T0 * nu * free_volume_z(nu_cp),
-        domain=lambda nu_cp: Domain(upper=nu_cp, outside="undefined"),
-        role="collisional",
-        reference="free-volume theory (e.g. Salsburg & Wood)",
-    ),
+    _crystal("crystal_young_alder", "ordered (crystal) collisional branch of hard spheres, Young & Alder (1979)",
+             young_alder_z, "Young & Alder, J. Chem. Phys. 70 (1979)"),
+    _crystal("free_volume", "free-volume limit of the hard-sphere crystal near close packing",
+             free_volume_z, "free-volume theory (e.g. Salsburg & Wood)"),
     LawSpec(
         name="carnahan_starling",
         summary="hard-sphere fluid, Carnahan-Starling equation of state",
