@@ -1,7 +1,7 @@
 """The fig. 6 orbit (K = 2e6 mg/d, 100 periods, rtol = 1e-10): granosc against a
 hand-written scipy script, in one process.
 
-granosc: ``granosc.oscillator.solve`` on the shipped fig6 scenario with the
+granosc: ``granosc.analysis.oscillator.solve`` on the shipped fig6 scenario with the
 stiffness raised to 2e6 mg/d (compiled branch functions, steps cut at the
 chain edge, turning points located on the dense output).
 Reference: ``scipy.integrate.solve_ivp`` (DOP853) on a hand-coded right-hand
@@ -22,8 +22,8 @@ from scipy.integrate import solve_ivp
 
 import granosc
 from hand_fig6 import fig6_rhs, rate_maximum
-from granosc.oscillator import solve
-from granosc.orbits import orbit
+from granosc.analysis.oscillator import solve
+from granosc.analysis.orbits import orbit
 
 REPEATS = 5
 PERIODS = 100

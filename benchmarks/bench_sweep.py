@@ -1,7 +1,7 @@
 """A 1,000-point K sweep of the fig. 6 model: granosc's default path against a
 loop of hand-written solve_ivp calls, in one process.
 
-granosc: ``granosc.sweep.sweep`` (exact orbit quadrature, process pool on
+granosc: ``granosc.analysis.sweep.sweep`` (exact orbit quadrature, process pool on
 every core), K from 1e4 to 1e7 mg/d, geometric.
 Reference: for each K, ``solve_ivp`` (DOP853, rtol 1e-10) on a hand-coded
 right-hand side over 20 periods, the period from successive maxima (an event
@@ -23,7 +23,7 @@ from scipy.integrate import solve_ivp
 
 import granosc
 from hand_fig6 import fig6_rhs, rate_maximum
-from granosc.sweep import sweep
+from granosc.analysis.sweep import sweep
 
 POINTS = 1000
 PERIODS = 20

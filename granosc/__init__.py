@@ -27,12 +27,12 @@ from .errors import (
     PluginError,
     UnknownNameError,
 )
-from .hookspecs import hookimpl
-from .law import Construction, Domain, Law, LawSpec, LawSum, Parameter, Relation
-from .layer import LAYER_PARAMETERS, Layer
-from .model import Model
-from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
-from .scenario import Scenario
+from .plugin.hookspecs import hookimpl
+from .laws.law import Construction, Domain, Law, LawSpec, LawSum, Parameter, Relation
+from .model.layer import LAYER_PARAMETERS, Layer
+from .model.model import Model
+from .analysis.results import DomainEdge, Equilibrium, EquilibriumAnalysis
+from .laws.scenario import Scenario
 
 __version__ = "0.1.0"
 
@@ -46,7 +46,7 @@ __all__ = [
 
 def get_registry():
     """The process-wide plugin registry (loaded on first call)."""
-    from .registry import get_registry as _get
+    from .plugin.registry import get_registry as _get
 
     return _get()
 
@@ -67,13 +67,13 @@ def relation(name: str) -> Relation:
 
 def load_model(path):
     """The model (and run settings) of a TOML model file; see :mod:`granosc.config`."""
-    from .config import load
+    from .io.modelfile import load
 
     return load(path)
 
 
 def scenario_model(name: str | None = None):
     """The model of a registered scenario (the default one without a name)."""
-    from .config import load_scenario
+    from .io.modelfile import load_scenario
 
     return load_scenario(name)

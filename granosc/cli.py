@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import GranoscError
-from .layer import LAYER_PARAMETERS
+from .model.layer import LAYER_PARAMETERS
 
 __all__ = ["main"]
 
@@ -29,7 +29,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _registry():
-    from .registry import PluginWarning, get_registry
+    from .plugin.registry import PluginWarning, get_registry
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PluginWarning)
@@ -41,7 +41,7 @@ def _registry():
 
 
 def _model_file(args):
-    from .config import load, load_scenario
+    from .io.modelfile import load, load_scenario
 
     reg = _registry()
     if getattr(args, "model", None):
@@ -64,7 +64,7 @@ def _analysis(mf):
 
 def _solve(mf, samples: int = 0):
     """Integrate the model file's [initial] over its [solve]; needs both."""
-    from .oscillator import solve
+    from .analysis.oscillator import solve
 
     for table, value in (("initial", mf.initial), ("solve", mf.solve)):
         if value is None:
@@ -86,13 +86,13 @@ def cmd_run(args, solve: bool = True) -> int:
     """``run``: the model and its equilibria; then, if the file says how, the
     orbit from [initial] over [solve], with its figure.  ``analyze``: the
     first part only."""
-    from .report import analysis_text, model_text, trajectory_text
+    from .output.report import analysis_text, model_text, trajectory_text
 
     mf = _model_file(args)
     analysis = _analysis(mf)
     tr = figure = failure = None
     if solve and mf.initial is not None and mf.solve is not None:
-        from .plot import plot_trajectory
+        from .output.plot import plot_trajectory
 
         try:
             tr = _solve(mf, samples=2000)
@@ -127,7 +127,7 @@ def cmd_analyze(args) -> int:
 
 def cmd_solve(args) -> int:
     """``solve``: integrate the oscillator and compare with the exact orbit."""
-    from .report import trajectory_text
+    from .output.report import trajectory_text
 
     mf = _model_file(args)
     tr = _solve(mf, samples=args.samples if (args.csv or args.plot) else 0)
@@ -136,7 +136,7 @@ def cmd_solve(args) -> int:
         tr.write_csv(args.csv)
         written.append(args.csv)
     if args.plot:
-        from .plot import plot_trajectory
+        from .output.plot import plot_trajectory
 
         written.append(str(plot_trajectory(tr, args.plot, title=f"{mf.name or mf.source}: "
                                            f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")))
@@ -152,7 +152,7 @@ def cmd_solve(args) -> int:
 
 def cmd_reproduce(args) -> int:
     """``reproduce``: the paper's figures 4 and 6 and the checks of its claims."""
-    from .reproduce import reproduce
+    from .output.reproduce import reproduce
 
     reg = _registry()
     result = reproduce(args.out, args.scenario or None, registry=reg)
@@ -178,8 +178,8 @@ def cmd_reproduce(args) -> int:
 
 def _varied(mf, name: str, text: str, log: bool, unit: str | None):
     """The resolved quantity name, its SI values, and its display unit and scale."""
-    from .parametric import check_name
-    from .sweep import parse_range
+    from .analysis.parametric import check_name
+    from .analysis.sweep import parse_range
 
     name = check_name(mf.model, name)
     if name in LAYER_PARAMETERS:
@@ -199,7 +199,7 @@ def _varied(mf, name: str, text: str, log: bool, unit: str | None):
 
 def cmd_bifurcation(args) -> int:
     """``bifurcation``: equilibria against one quantity, with the folds."""
-    from .bifurcation import bifurcation
+    from .analysis.bifurcation import bifurcation
 
     mf = _model_file(args)
     name, values, unit, scale = _varied(mf, args.param, args.range, args.log, args.unit)
@@ -209,7 +209,7 @@ def cmd_bifurcation(args) -> int:
         raise GranoscError(f"{mf.source}: {exc}") from None
     written = []
     if args.plot:
-        from .plot import plot_bifurcation
+        from .output.plot import plot_bifurcation
 
         written.append(str(plot_bifurcation(result, args.plot, unit=unit, scale=scale, log=args.log)))
     if args.csv:
@@ -234,7 +234,7 @@ def cmd_bifurcation(args) -> int:
 
 def cmd_sweep(args) -> int:
     """``sweep``: frequency, amplitude and orbit type over a grid of values."""
-    from .sweep import sweep, terminal_progress
+    from .analysis.sweep import sweep, terminal_progress
 
     mf = _model_file(args)
     if len(args.param) != len(args.range):
@@ -284,7 +284,7 @@ def cmd_sweep(args) -> int:
         result.write_csv(args.csv)
         written.append(args.csv)
     if args.plot:
-        from .plot import plot_sweep
+        from .output.plot import plot_sweep
 
         unit, scale = display[0]
         written.append(str(plot_sweep(result, args.plot, unit=unit, scale=scale, log=args.log)))
@@ -311,7 +311,7 @@ def cmd_sweep(args) -> int:
 
 def cmd_booming(args) -> int:
     """``booming``: Hertz stiffness of bulk grains against the booming band."""
-    from .booming import booming
+    from .analysis.booming import booming
 
     mf = _model_file(args)
     try:
@@ -376,7 +376,7 @@ def cmd_laws(args) -> int:
 
 def cmd_show(args) -> int:
     from .errors import unknown_name
-    from .report import law_text, relation_text
+    from .output.report import law_text, relation_text
 
     reg = _registry()
     name = args.name

@@ -24,10 +24,10 @@ import sympy as sp
 
 from . import symbols as S
 from .errors import GranoscError
-from .law import Domain, LawSpec, as_value
-from .layer import Layer
-from .numeric import compile_expression
-from .registry import PluginInfo, get_registry
+from .laws.law import Domain, LawSpec, as_value
+from .model.layer import Layer
+from .numeric.compile import compile_expression
+from .plugin.registry import PluginInfo, get_registry
 
 __all__ = ["registered", "check_law", "TEST_LAYER"]
 
@@ -127,7 +127,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     with np.errstate(all="ignore"):  # failures are reported below, not as warnings
         failures += _check_values(expr, f, df, xs, width)
     if dom.outside == "zero" and dom.edges:
-        from .model import Term
+        from .model.model import Term
 
         term = Term(law=law, pressure=expr, domain=Domain(
             lower=None if dom.lower is None else dom.lower.xreplace(layer_sub),

@@ -8,8 +8,8 @@ import math
 import pytest
 
 import granosc
-from granosc.booming import booming, chain_frequency
-from granosc.config import loads
+from granosc.analysis.booming import booming, chain_frequency
+from granosc.io.modelfile import loads
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import sympy as sp
 
 import granosc
 from granosc import symbols as S
-from granosc.numeric import compiled
+from granosc.numeric.compile import compiled
 
 from .conftest import D, G, H0, PHI, RHO
 
@@ -129,7 +129,7 @@ def test_run_reports_the_derivation(run_cli, tmp_path):
 
 
 def test_orbit_across_torquato_kink():
-    from granosc.oscillator import solve
+    from granosc.analysis.oscillator import solve
 
     layer = granosc.Layer(**LAYER, nu0=0.5)
     m = granosc.Model(granosc.law("kinetic_random"), layer)

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import granosc
-from granosc.config import loads
+from granosc.io.modelfile import loads
 from granosc.units import ReducedUnits, parse_quantity
 
 from .conftest import D, FIG6_TOML, G, RHO

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import granosc
 from granosc import symbols as S
-from granosc.numeric import compiled
+from granosc.numeric.compile import compiled
 from granosc.testing import check_law
 
 from .conftest import C1, D, G, RHO, ROOTS

@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc.config import loads
-from granosc.oscillator import solve
-from granosc.orbits import orbit
-from granosc.transform import contract
+from granosc.io.modelfile import loads
+from granosc.analysis.oscillator import solve
+from granosc.analysis.orbits import orbit
+from granosc.model.contraction import contract
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +68,7 @@ def test_rule_from_a_model_file_follows_the_stiffness():
 
 def test_literal_reading_with_contraction_meets_both_trends():
     reg = granosc.get_registry()
-    from granosc.experiment import run_experiment
+    from granosc.analysis.experiment import run_experiment
 
     res = run_experiment(granosc.scenario_model("fig6_literal_contracted"),
                          reg.scenario("fig6_literal_contracted").claims, samples=50)
@@ -99,7 +99,7 @@ def test_bad_contraction_tables(table, fragment):
 
 
 def test_contracted_models_refuse_sweeps(fig6):
-    from granosc.sweep import sweep
+    from granosc.analysis.sweep import sweep
 
     c = contract(fig6.model, 0.9)
     with pytest.raises(granosc.ParameterError, match="contracted"):

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import granosc
 from granosc import symbols as S
-from granosc.numeric import compiled
+from granosc.numeric.compile import compiled
 
 from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
 

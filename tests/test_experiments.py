@@ -9,8 +9,8 @@ import math
 import pytest
 
 import granosc
-from granosc.config import loads
-from granosc.experiment import run_experiment
+from granosc.io.modelfile import loads
+from granosc.analysis.experiment import run_experiment
 
 from .conftest import FIG6_TOML
 
@@ -63,7 +63,7 @@ def test_fig6_adopted_reading(experiments):
 
 def test_fig6_crosses_chain_edge_twice_per_period():
     mf = granosc.scenario_model("fig6")
-    from granosc.oscillator import solve
+    from granosc.analysis.oscillator import solve
 
     for factor in (0.1, 1.0, 10.0):
         model = mf.model.with_parameter("linear_contact.K", float(mf.model.laws[1].values["K"]) * factor)

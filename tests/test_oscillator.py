@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc.numeric import compiled
-from granosc.oscillator import solve
-from granosc.orbits import orbit
+from granosc.numeric.compile import compiled
+from granosc.analysis.oscillator import solve
+from granosc.analysis.orbits import orbit
 
 from .conftest import C1, D, G, H0, RHO, ROOTS
 
@@ -172,7 +172,7 @@ def test_fixed_node_quadrature_against_adaptive(layer):
 
     from scipy import integrate as si
 
-    from granosc.orbits import OrbitProblem, _gap
+    from granosc.analysis.orbits import OrbitProblem, _gap
 
     for which in ("cubic", "linear_contact", "hertz_nonlinear"):
         model, start = models(layer)[which]

@@ -16,7 +16,7 @@ import sympy as sp
 
 import granosc
 from granosc import hookimpl, symbols as S
-from granosc.registry import DEFAULT_PLUGINS, PluginWarning, Registry
+from granosc.plugin.registry import DEFAULT_PLUGINS, PluginWarning, Registry
 from granosc.testing import check_law, registered
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,7 +57,7 @@ def test_builtins_are_ordinary_plugins(registry):
 
 
 def test_no_discovery_at_import():
-    code = ("import granosc, granosc.registry as r, sys; "
+    code = ("import granosc, granosc.plugin.registry as r, sys; "
             "assert r._REGISTRY is None; assert 'granosc_plugins.cubic' not in sys.modules; print('lazy')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "lazy"
@@ -189,7 +189,7 @@ def test_two_providers_of_a_quantity_rejected(registry):
 
 
 def test_every_hook_is_documented_and_exercised():
-    from granosc.hookspecs import GranoscSpec
+    from granosc.plugin.hookspecs import GranoscSpec
 
     hooks = [n for n in dir(GranoscSpec) if n.startswith("granosc_")]
     assert set(hooks) == {"granosc_register_laws", "granosc_register_relations", "granosc_register_scenarios"}

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import granosc
-from granosc.bifurcation import bifurcation
-from granosc.orbits import orbit
-from granosc.sweep import parse_range, sweep
+from granosc.analysis.bifurcation import bifurcation
+from granosc.analysis.orbits import orbit
+from granosc.analysis.sweep import parse_range, sweep
 
 
 @pytest.fixture(scope="module")

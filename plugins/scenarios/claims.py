@@ -1,7 +1,7 @@
 """The paper's claims about its two numerical experiments, as checks.
 
-Each function takes a :class:`granosc.experiment.ExperimentResult` and returns
-:class:`granosc.experiment.Claim` objects stating the claim, its source, and
+Each function takes a :class:`granosc.analysis.experiment.ExperimentResult` and returns
+:class:`granosc.analysis.experiment.Claim` objects stating the claim, its source, and
 the numbers that decide it.  Statements are the paper's (Tan, Richard &
 Jenkins, section 3) as restated in docs/physics-notes.md.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from granosc.experiment import Claim
+from granosc.analysis.experiment import Claim
 
 PAPER_31 = "paper, section 3.1 and fig. 4"
 PAPER_32 = "paper, section 3.2 and fig. 6"

@@ -20,7 +20,7 @@ import sympy as sp
 
 import granosc
 import granosc_example
-from granosc.registry import reset_registry
+from granosc.plugin.registry import reset_registry
 from granosc.symbols import nu
 from granosc.testing import TEST_LAYER, check_law, registered
 

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import GranoscError, ParameterError
+from ..errors import GranoscError, ParameterError
 from .oscillator import Trajectory, solve
 from .orbits import Orbit
 from .results import jsonable

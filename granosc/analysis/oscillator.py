@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
-from .errors import AnalysisError, ParameterError
-from .numeric import compiled
+from ..errors import AnalysisError, ParameterError
+from ..numeric.compile import compiled
 from .orbits import Orbit, orbit
 from .results import jsonable
 

@@ -30,11 +30,11 @@ from typing import Any
 import pluggy
 import sympy as sp
 
-from . import symbols as S
-from .errors import GranoscError, PluginError, unknown_name
+from .. import symbols as S
+from ..errors import GranoscError, PluginError, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
-from .law import Domain, Law, LawSpec, Relation
-from .scenario import Scenario
+from ..laws.law import Domain, Law, LawSpec, Relation
+from ..laws.scenario import Scenario
 
 __all__ = [
     "DEFAULT_PLUGINS",
@@ -406,7 +406,7 @@ RESERVED = {S.nu.name, S.nu1.name, S.w.name, S.t.name, S.s.name} | set(S.LAYER_S
 
 
 def _validate_law(spec: LawSpec, who: str) -> None:
-    from .units import QUANTITY_NAMES
+    from ..units import QUANTITY_NAMES
 
     if not spec.constructions:
         raise PluginError(f"{who}: law {spec.name!r} has no pressure and no constructions")

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from . import symbols as S
-from .errors import AnalysisError
-from .law import as_value
+from .. import symbols as S
+from ..errors import AnalysisError
+from ..laws.law import as_value
 
 __all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled", "exact_poly"]
 

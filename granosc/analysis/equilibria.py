@@ -25,10 +25,10 @@ import numpy as np
 import sympy as sp
 from scipy import optimize
 
-from . import symbols as S
-from .errors import AnalysisError
-from .law import as_value
-from .numeric import compiled, exact_poly as _exact_poly
+from .. import symbols as S
+from ..errors import AnalysisError
+from ..laws.law import as_value
+from ..numeric.compile import compiled, exact_poly as _exact_poly
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 
 __all__ = ["analyse", "classify"]

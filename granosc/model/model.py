@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
-from . import symbols as S
-from .errors import AnalysisError, ParameterError, unknown_name
-from .law import Domain, Law, LawSum, Value, as_value
+from .. import symbols as S
+from ..errors import AnalysisError, ParameterError, unknown_name
+from ..laws.law import Domain, Law, LawSum, Value, as_value
 from .layer import LAYER_PARAMETERS, Layer
 
 if TYPE_CHECKING:
-    from .registry import Registry
-    from .results import EquilibriumAnalysis
+    from ..plugin.registry import Registry
+    from ..analysis.results import EquilibriumAnalysis
 
 __all__ = ["Model", "Branch", "Term"]
 
@@ -183,7 +183,7 @@ class Model:
     @property
     def registry(self) -> Registry:
         if self._registry is None:
-            from .registry import get_registry
+            from ..plugin.registry import get_registry
 
             self._registry = get_registry()
         return self._registry
@@ -459,7 +459,7 @@ class Model:
             Force symbolic (``True``) or numeric (``False``) root finding; by
             default symbolic when parameters are left as symbols.
         """
-        from .equilibria import analyse
+        from ..analysis.equilibria import analyse
 
         if symbolic is None:
             symbolic = not self.is_numeric
@@ -470,7 +470,7 @@ class Model:
 
     def _recontract(self, base: Model) -> Model:
         c = self.contraction
-        from .transform import contract
+        from .contraction import contract
 
         return contract(base, None if c.rule else c.scale, rule=c.rule, about=c.about, roles=c.roles,
                         description=c.description)
@@ -541,7 +541,7 @@ class Model:
     def from_spec(cls, spec: dict[str, Any], registry: Registry | None = None) -> Model:
         """The model described by :meth:`to_spec` data."""
         if registry is None:
-            from .registry import get_registry
+            from ..plugin.registry import get_registry
 
             registry = get_registry()
         laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],

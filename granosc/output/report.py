@@ -6,11 +6,11 @@ import math
 
 import sympy as sp
 
-from .law import LawSpec, Relation, as_value
-from .layer import LAYER_PARAMETERS
-from .model import Model
-from .results import EquilibriumAnalysis
-from .units import ReducedUnits
+from ..laws.law import LawSpec, Relation, as_value
+from ..model.layer import LAYER_PARAMETERS
+from ..model.model import Model
+from ..analysis.results import EquilibriumAnalysis
+from ..units import ReducedUnits
 
 __all__ = ["reduced_units", "model_text", "law_text", "relation_text", "analysis_text"]
 

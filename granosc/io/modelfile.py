@@ -50,11 +50,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError, GranoscError
-from .law import Parameter
-from .layer import LAYER_PARAMETERS, Layer
-from .model import Model
-from .units import ReducedUnits, parse_quantity
+from ..errors import ConfigError, GranoscError
+from ..laws.law import Parameter
+from ..model.layer import LAYER_PARAMETERS, Layer
+from ..model.model import Model
+from ..units import ReducedUnits, parse_quantity
 
 __all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
            "SOLVER_METHODS"]
@@ -215,7 +215,7 @@ def load(path: str | Path, registry=None) -> ModelFile:
 def load_scenario(name: str | None = None, registry=None) -> ModelFile:
     """The model of the registered scenario ``name`` (the default without one)."""
     if registry is None:
-        from .registry import get_registry
+        from ..plugin.registry import get_registry
 
         registry = get_registry()
     sc = registry.scenario(name) if name else registry.default_scenario()
@@ -228,7 +228,7 @@ def load_scenario(name: str | None = None, registry=None) -> ModelFile:
 def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
     """Read a model file from its TOML ``text``; ``source`` names it in errors."""
     if registry is None:
-        from .registry import get_registry
+        from ..plugin.registry import get_registry
 
         registry = get_registry()
     data = _parse(text, source, registry, ())
@@ -501,7 +501,7 @@ class _Reader:
         table = self.table(data, "contraction", required=False)
         if not table:
             return model
-        from .transform import ContractionRule, contract
+        from ..model.contraction import ContractionRule, contract
 
         where = "[contraction]"
         about = None
@@ -610,6 +610,6 @@ class _Reader:
 
 def _is_quantity(text: str) -> bool:
     """Whether ``text`` reads as a number with a unit (``"2e5 mg/d"``)."""
-    from .units import _NUMBER
+    from ..units import _NUMBER
 
     return bool(_NUMBER.match(text))

@@ -17,8 +17,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import load_scenario
-from .experiment import ExperimentResult, run_experiment
+from ..io.modelfile import load_scenario
+from ..analysis.experiment import ExperimentResult, run_experiment
 from .plot import plot_eos, plot_experiment
 
 __all__ = ["reproduce", "Reproduction"]
@@ -66,7 +66,7 @@ def summary_markdown(experiments) -> str:
 def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500) -> Reproduction:
     """Run the experiments and write figures and summaries into ``out_dir``."""
     if registry is None:
-        from .registry import get_registry
+        from ..plugin.registry import get_registry
 
         registry = get_registry()
     out = Path(out_dir)
@@ -78,7 +78,7 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
         mf = load_scenario(name, registry=registry)
         if mf.experiment is None:
             if scenarios:
-                from .errors import ParameterError
+                from ..errors import ParameterError
 
                 raise ParameterError(f"scenario {name!r} has no [experiment] table")
             continue

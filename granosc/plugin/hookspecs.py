@@ -20,8 +20,8 @@ from collections.abc import Callable
 
 import pluggy
 
-from .law import LawSpec, Relation
-from .scenario import Scenario
+from ..laws.law import LawSpec, Relation
+from ..laws.scenario import Scenario
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "GranoscSpec"]
 

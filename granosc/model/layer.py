@@ -20,8 +20,8 @@ from typing import Any
 
 import sympy as sp
 
-from . import symbols as S
-from .law import Parameter, Value, as_value
+from .. import symbols as S
+from ..laws.law import Parameter, Value, as_value
 
 __all__ = ["Layer", "LAYER_PARAMETERS"]
 

@@ -29,9 +29,9 @@ from typing import Any
 
 import sympy as sp
 
-from . import symbols as S
-from .errors import ParameterError, unknown_name
-from .units import QUANTITY_NAMES, parse_quantity
+from .. import symbols as S
+from ..errors import ParameterError, unknown_name
+from ..units import QUANTITY_NAMES, parse_quantity
 
 __all__ = [
     "Parameter",

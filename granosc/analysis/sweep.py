@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import GranoscError, ParameterError
+from ..errors import GranoscError, ParameterError
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range"]
@@ -87,7 +87,7 @@ class SweepResult:
 def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None) -> np.ndarray:
     """``"start:stop:count"`` as an array (geometric with ``log``); ``start`` and
     ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``."""
-    from .units import parse_quantity
+    from ..units import parse_quantity
 
     parts = text.split(":")
     if len(parts) != 3:
@@ -133,7 +133,7 @@ def _parametric(spec_json: str, names: tuple[str, ...]):
     key = spec_json + "|" + ",".join(names)
     pm = _WORKER_CACHE.get(key)
     if pm is None:
-        from .model import Model
+        from ..model.model import Model
         from .parametric import ParametricModel
 
         base = Model.from_spec(json.loads(spec_json))
@@ -167,7 +167,7 @@ def run_chunk(spec_json: str, names: tuple[str, ...], points: list[tuple[float, 
                                 nu_max=ob.nu_max if ob.nu_max is not None else math.nan,
                                 near_separatrix=ob.near_separatrix))
             else:
-                from .model import Model
+                from ..model.model import Model
                 from .oscillator import solve
                 from .parametric import concrete
 

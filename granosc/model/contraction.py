@@ -27,7 +27,7 @@ from typing import Any
 
 import sympy as sp
 
-from .errors import AnalysisError, ParameterError
+from ..errors import AnalysisError, ParameterError
 
 __all__ = ["Contraction", "ContractionRule", "contract", "ROLES"]
 
@@ -49,7 +49,7 @@ class ContractionRule:
 
     def __call__(self, model) -> float:
         from .layer import LAYER_PARAMETERS
-        from .registry import get_registry
+        from ..plugin.registry import get_registry
 
         rel = (model._registry or get_registry()).relation(self.relation)
         args = {}
@@ -120,7 +120,7 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
         origin = float(about)
     # the laws keep the layer quantities of the uncontracted model (nu0 in the
     # chain density, p0 in a calibration), so the map is a pure change of variable
-    from . import symbols as S
+    from .. import symbols as S
 
     frozen = {}
     for law in model.laws:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from scipy import optimize
 
-from .errors import ParameterError
+from ..errors import ParameterError
 from .orbits import orbit
 from .results import jsonable
 
@@ -89,7 +89,7 @@ def _fast_chain_frequency(model, name: str, law):
 def booming(model_file, registry=None) -> Booming:
     """Run the booming computation for a model file with a ``[booming]`` table."""
     if registry is None:
-        from .registry import get_registry
+        from ..plugin.registry import get_registry
 
         registry = get_registry()
     settings = model_file.booming

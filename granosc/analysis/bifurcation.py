@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from .errors import GranoscError
+from ..errors import GranoscError
 from .results import jsonable
 
 __all__ = ["Bifurcation", "Fold", "bifurcation"]

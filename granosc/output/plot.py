@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .numeric import compiled  # noqa: E402
+from ..numeric.compile import compiled  # noqa: E402
 
 __all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep"]
 

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, optimize
 
-from .errors import AnalysisError
-from .numeric import compiled
+from ..errors import AnalysisError
+from ..numeric.compile import compiled
 from .results import jsonable
 
 __all__ = ["Orbit", "OrbitProblem", "orbit", "orbit_of"]

@@ -22,8 +22,8 @@ import numpy as np
 import sympy as sp
 from scipy import optimize
 
-from . import symbols as S
-from .errors import AnalysisError, ParameterError
+from .. import symbols as S
+from ..errors import AnalysisError, ParameterError
 from .orbits import OrbitProblem
 
 __all__ = ["ParametricModel"]
@@ -242,8 +242,8 @@ def concrete(model, names, values):
 def check_name(model, name: str) -> str:
     """``name`` resolved to a quantity of ``model``: ``"K"`` becomes
     ``"linear_contact.K"`` when exactly one law has a parameter ``K``."""
-    from .errors import unknown_name
-    from .layer import LAYER_PARAMETERS
+    from ..errors import unknown_name
+    from ..model.layer import LAYER_PARAMETERS
 
     if name in LAYER_PARAMETERS or "." in name:
         if "." in name:
