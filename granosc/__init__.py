@@ -28,11 +28,11 @@ from .errors import (
     UnknownNameError,
 )
 from .plugin.hookspecs import hookimpl
-from .laws.law import Construction, Domain, Law, LawSpec, LawSum, Parameter, Relation
+from .laws import Construction, Domain, Law, LawSpec, LawSum, Parameter, Relation
 from .model.layer import LAYER_PARAMETERS, Layer
 from .model.model import Model
 from .analysis.results import DomainEdge, Equilibrium, EquilibriumAnalysis
-from .laws.scenario import Scenario
+from .laws import Scenario
 
 __version__ = "0.1.0"
 

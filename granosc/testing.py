@@ -22,9 +22,9 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from . import symbols as S
+from . import symbols
 from .errors import GranoscError
-from .laws.law import Domain, LawSpec, as_value
+from .laws import Domain, LawSpec, as_value
 from .model.layer import Layer
 from .numeric.compile import compile_expression
 from .plugin.registry import PluginInfo, get_registry
@@ -67,7 +67,7 @@ def _check_values(expr, f, df, xs, width) -> list[str]:
     """Compiled against symbolic values, and the derivative against finite differences."""
     failures = []
     for x in xs:
-        exact = complex(expr.evalf(30, subs={S.nu: sp.Float(x, 30)}))
+        exact = complex(expr.evalf(30, subs={symbols.nu: sp.Float(x, 30)}))
         if abs(exact.imag) > 1e-12 * max(1.0, abs(exact.real)) or not math.isfinite(exact.real):
             failures.append(f"pressure at nu = {x:.6g} is not a finite real number ({exact})")
             continue
@@ -108,9 +108,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     failures: list[str] = []
     law = spec.make(construction, **values)
     c = law.construction
-    layer_sub = {S.LAYER_SYMBOLS[k]: v for k, v in layer.values.items()}
+    layer_sub = {symbols.LAYER_SYMBOLS[k]: v for k, v in layer.values.items()}
     expr = law.pressure.xreplace(layer_sub)
-    stray = expr.free_symbols - {S.nu}
+    stray = expr.free_symbols - {symbols.nu}
     if stray:
         raise AssertionError(f"{spec.name}: pressure still has symbols {sorted(map(str, stray))} "
                              "after putting in the parameters and the layer")
@@ -121,7 +121,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     if not lo < hi:
         raise AssertionError(f"{spec.name}: the domain {dom.text()} is empty inside 0 < nu < 1")
     f = compile_expression(expr)
-    df = compile_expression(sp.diff(expr, S.nu))
+    df = compile_expression(sp.diff(expr, symbols.nu))
     width = hi - lo
     xs = np.linspace(lo + 0.02 * width, hi - 0.02 * width, samples)
     with np.errstate(all="ignore"):  # failures are reported below, not as warnings
@@ -135,7 +135,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
         pw = term.piecewise()
         outside = [x for x in (lo - 0.01, hi + 0.01) if 0 < x < 1 and not (lo <= x < hi)]
         for x in outside:
-            v = float(pw.xreplace({S.nu: sp.Float(x)}))
+            v = float(pw.xreplace({symbols.nu: sp.Float(x)}))
             if v != 0.0:
                 failures.append(f"law contributes {v!r} Pa at nu = {x:.6g}, outside its domain {dom.text()}")
     given = {k: v for k, v in law.values.items()}

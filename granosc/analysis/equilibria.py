@@ -25,9 +25,9 @@ import numpy as np
 import sympy as sp
 from scipy import optimize
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import AnalysisError
-from ..laws.law import as_value
+from ..laws import as_value
 from ..numeric.compile import compiled, exact_poly as _exact_poly
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 
@@ -47,7 +47,7 @@ def analyse(model, symbolic: bool | None = None) -> EquilibriumAnalysis:
     if symbolic:
         return _analyse_symbolic(model)
     if not model.is_numeric:
-        stray = ", ".join(sorted(str(x) for x in model.p1.free_symbols - {S.nu}))
+        stray = ", ".join(sorted(str(x) for x in model.p1.free_symbols - {symbols.nu}))
         raise AnalysisError(f"numeric analysis needs numbers for every parameter; symbolic: {stray}")
     return _analyse_numeric(model)
 
@@ -102,7 +102,7 @@ def _polynomial_roots(expr: sp.Expr, lo: float, hi: float) -> list[tuple[float, 
         return []
     # the slope at the 30-digit root, in 40-digit arithmetic (sympy's own
     # evaluation at an algebraic root is exact but needlessly slow)
-    dcoeffs = [mpmath.mpf(c.p) / c.q for c in poly.diff(S.nu).all_coeffs()]
+    dcoeffs = [mpmath.mpf(c.p) / c.q for c in poly.diff(symbols.nu).all_coeffs()]
     out = []
     for root, mult in poly.real_roots(multiple=False):
         x = sp.N(root, 30)
@@ -276,16 +276,16 @@ def _analyse_symbolic(model) -> EquilibriumAnalysis:
     ordering = _ordering_substitution(model)
     found = []
     for lo, hi, name, expr in pieces:
-        expr = sp.factor(expr, S.nu) if expr.is_polynomial(S.nu) else expr
-        if expr.is_polynomial(S.nu):
-            poly = sp.Poly(expr, S.nu)
+        expr = sp.factor(expr, symbols.nu) if expr.is_polynomial(symbols.nu) else expr
+        if expr.is_polynomial(symbols.nu):
+            poly = sp.Poly(expr, symbols.nu)
             roots = sp.roots(poly, multiple=False)
             if sum(roots.values()) < poly.degree():
                 raise AnalysisError(f"sympy could not find every root of p1 on branch {name} in closed form")
         else:
-            sols = sp.solve(expr, S.nu, dict=False)
+            sols = sp.solve(expr, symbols.nu, dict=False)
             roots = {r: 1 for r in sols}
-        dp = sp.diff(expr, S.nu)
+        dp = sp.diff(expr, symbols.nu)
         for r, mult in roots.items():
             r = sp.simplify(r)
             value = as_value(r)
@@ -300,7 +300,7 @@ def _analyse_symbolic(model) -> EquilibriumAnalysis:
                 if r.is_real is False:
                     continue
                 condition = f"{lo:g} <= {r} < {hi:g}" if len(pieces) > 1 or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
-            slope = sp.factor(sp.simplify(dp.xreplace({S.nu: r})))
+            slope = sp.factor(sp.simplify(dp.xreplace({symbols.nu: r})))
             w2 = sp.factor(sp.simplify(slope / inertia))
             kind = "degenerate" if mult > 1 else _sign_kind(w2, ordering)
             omega = sp.sqrt(w2) if kind in ("centre", "undetermined") else None

@@ -22,7 +22,7 @@ import numpy as np
 import sympy as sp
 from scipy import optimize
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import AnalysisError, ParameterError
 from .orbits import OrbitProblem
 
@@ -66,15 +66,15 @@ class ParametricModel:
         except AnalysisError as exc:
             raise ParameterError(f"cannot vary {', '.join(self.names)}: {exc}") from None
         self.lower, self.upper, _, _ = free.physical_range
-        args = (S.nu, *self.symbols)
+        args = (symbols.nu, *self.symbols)
         lam = lambda e: sp.lambdify(args, sp.sympify(e).xreplace({sp.zoo: sp.oo}), modules="numpy", cse=True)
         self.cuts = np.array([b.upper for b in branches[:-1]])
         self.branch_bounds = [(b.lower, b.upper) for b in branches]
         self._f = [lam(b.p1_extended) for b in branches]
-        self._fx = [lam(sp.diff(b.p1_extended, S.nu)) for b in branches]
-        self._fxx = [lam(sp.diff(b.p1_extended, S.nu, 2)) for b in branches]
+        self._fx = [lam(sp.diff(b.p1_extended, symbols.nu)) for b in branches]
+        self._fxx = [lam(sp.diff(b.p1_extended, symbols.nu, 2)) for b in branches]
         self._fl = [lam(sp.diff(b.p1_extended, self.symbols[0])) for b in branches]
-        self._fxl = [lam(sp.diff(b.p1_extended, S.nu, self.symbols[0])) for b in branches]
+        self._fxl = [lam(sp.diff(b.p1_extended, symbols.nu, self.symbols[0])) for b in branches]
         self.edges = tuple(sorted({b.lower for b in branches[1:]}))
         scalar = lambda e: sp.lambdify(self.symbols, sp.sympify(e), modules="numpy")
         self._inertia = scalar(free.inertia)
@@ -112,7 +112,7 @@ class ParametricModel:
 
     def potential(self, nu, values) -> np.ndarray:
         if self._potential is None:
-            self._potential = sp.lambdify((S.nu, *self.symbols), self.model.potential, modules="numpy", cse=True)
+            self._potential = sp.lambdify((symbols.nu, *self.symbols), self.model.potential, modules="numpy", cse=True)
         if np.ndim(nu) == 0:
             return float(self._potential(float(nu), *values))
         return np.asarray(self._potential(np.asarray(nu, dtype=float), *values), dtype=float) * np.ones_like(nu)

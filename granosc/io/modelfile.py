@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, GranoscError
-from ..laws.law import Parameter
+from ..laws import Parameter
 from ..model.layer import LAYER_PARAMETERS, Layer
 from ..model.model import Model
 from ..units import ReducedUnits, parse_quantity

@@ -1,4 +1,4 @@
-"""Pressure laws, their parameters and domains, and relations.
+"""Pressure laws: their constructions, instances and sums.
 
 A *law* is one symbolic contribution to the pressure of the layer, in Pa: an
 expression in the volume fraction ``nu`` (:data:`granosc.symbols.nu`), in its
@@ -11,11 +11,6 @@ with values for the parameters (:meth:`LawSpec.make`, or
 A law may be stated in several ways (a cubic by its three roots, or by its
 outer roots and slopes): each way is a :class:`Construction` with its own
 parameters, and all of them build the same kind of expression.
-
-A *relation* (:class:`Relation`) is a named formula for a derived quantity:
-the granular temperature ``T0``, the steady pressure ``p0``, a contact
-stiffness.  Relations that provide a layer quantity are used by the model
-when the user does not give that quantity.
 """
 
 from __future__ import annotations
@@ -29,223 +24,12 @@ from typing import Any
 
 import sympy as sp
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import ParameterError, unknown_name
-from ..units import QUANTITY_NAMES, parse_quantity
+from .domain import Domain, _short
+from .parameter import Parameter, Value, as_value
 
-__all__ = [
-    "Parameter",
-    "Domain",
-    "Construction",
-    "LawSpec",
-    "Law",
-    "LawSum",
-    "Relation",
-    "as_value",
-]
-
-Value = float | sp.Expr
-
-
-def _fmt(x: float) -> str:
-    return f"{x:.6g}"
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One parameter of a law or relation.
-
-    Parameters
-    ----------
-    name : str
-        Name as in the paper (``nu_a``, ``C1``, ``K``, ``nu_star``); also the
-        name of its sympy symbol and its key in a model file.
-    unit : str
-        SI unit, ``"1"`` for dimensionless (see :data:`granosc.units.QUANTITY_NAMES`).
-    description : str
-        What it is, in the field's words.
-    default : float, optional
-        Value used when none is given; ``None`` makes the parameter required.
-    lower, upper : float, optional
-        Bounds of the valid range; ``None`` for no bound.
-    lower_open, upper_open : bool
-        Whether the bounds are excluded (default) or included.
-    """
-
-    name: str
-    unit: str
-    description: str
-    default: float | None = None
-    lower: float | None = None
-    upper: float | None = None
-    lower_open: bool = True
-    upper_open: bool = True
-
-    def __post_init__(self) -> None:
-        if not self.name.isidentifier():
-            raise ParameterError(f"parameter name {self.name!r} is not an identifier")
-        if self.unit not in QUANTITY_NAMES:
-            raise ParameterError(
-                f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "
-                f"use one of {', '.join(QUANTITY_NAMES)}"
-            )
-        if self.default is not None and not self.admits(self.default):
-            raise ParameterError(
-                f"parameter {self.name}: default {self.default!r} is outside its own range {self.range_text()}"
-            )
-
-    @property
-    def symbol(self) -> sp.Symbol:
-        """The sympy symbol of this parameter (positive when its range is)."""
-        positive = self.lower is not None and self.lower >= 0
-        return S.symbol_for(self.name, positive)
-
-    def admits(self, value: float) -> bool:
-        """Whether the number ``value`` lies in the valid range."""
-        if not math.isfinite(value):
-            return False
-        if self.lower is not None and (value < self.lower or (self.lower_open and value == self.lower)):
-            return False
-        if self.upper is not None and (value > self.upper or (self.upper_open and value == self.upper)):
-            return False
-        return True
-
-    def range_text(self) -> str:
-        """The valid range as a readable inequality (``0 < nu_a < 1``)."""
-        left = right = ""
-        if self.lower is not None:
-            left = f"{_fmt(self.lower)} {'<' if self.lower_open else '<='} "
-        if self.upper is not None:
-            right = f" {'<' if self.upper_open else '<='} {_fmt(self.upper)}"
-        if not left and not right:
-            return "any finite number"
-        return f"{left}{self.name}{right}"
-
-    def unit_text(self) -> str:
-        return "" if self.unit == "1" else self.unit
-
-    def validate(self, value: Any, owner: str) -> Value:
-        """Check ``value`` for this parameter of ``owner`` and return it as sympy.
-
-        Numbers (and strings with a unit that needs no grains, ``"30 GPa"``)
-        are range-checked; sympy expressions with free symbols are kept as
-        they are, for symbolic analysis.
-        """
-        where = f"{owner}: {self.name}"
-        if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
-            raise ParameterError(f"{where} = {value!r}: expected a number or a sympy expression")
-        if isinstance(value, sp.Expr):
-            if value.free_symbols:
-                return value
-            if not value.is_real:
-                raise ParameterError(f"{where} = {value}: expected a real number")
-            value = float(value)
-        number = parse_quantity(value, self.unit, name=where)
-        if not self.admits(number):
-            unit = f" ({self.unit})" if self.unit != "1" else ""
-            raise ParameterError(
-                f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}"
-            )
-        return sp.Float(number)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description."""
-        return {
-            "default": self.default,
-            "unit": self.unit,
-            "description": self.description,
-            "range": self.range_text(),
-            "lower": self.lower,
-            "upper": self.upper,
-            "lower_inclusive": self.lower is not None and not self.lower_open,
-            "upper_inclusive": self.upper is not None and not self.upper_open,
-        }
-
-
-def as_value(x: Value) -> float | None:
-    """``x`` as a float if it is a number, else ``None``."""
-    if isinstance(x, (int, float)):
-        return float(x)
-    if isinstance(x, sp.Expr) and not x.free_symbols:
-        try:
-            return float(x)
-        except TypeError:
-            return None
-    return None
-
-
-@dataclass(frozen=True)
-class Domain:
-    """Where a law acts: ``lower <= nu < upper``.
-
-    Parameters
-    ----------
-    lower, upper : sympy expression or float, optional
-        Edges in volume fraction (``None``: unbounded on that side, i.e. the
-        physical range ``0 < nu < 1`` bounds it).
-    outside : {"zero", "undefined"}
-        ``"zero"``: the law switches off outside (a force-chain law below
-        ``nu_star`` adds nothing); the model is continuous or has a kink at
-        the edge.  ``"undefined"``: the law is not defined outside (a
-        branch law that diverges at close packing); the state must stay inside.
-    """
-
-    lower: Value | None = None
-    upper: Value | None = None
-    outside: str = "zero"
-
-    def __post_init__(self) -> None:
-        if self.outside not in ("zero", "undefined"):
-            raise ParameterError(f"domain outside must be 'zero' or 'undefined', not {self.outside!r}")
-        for side in ("lower", "upper"):
-            v = getattr(self, side)
-            if v is not None and not isinstance(v, sp.Expr):
-                object.__setattr__(self, side, sp.sympify(float(v)))
-
-    @property
-    def edges(self) -> tuple[tuple[str, sp.Expr], ...]:
-        """The finite edges as ``(side, value)`` pairs."""
-        return tuple((side, getattr(self, side)) for side in ("lower", "upper") if getattr(self, side) is not None)
-
-    def condition(self, x: sp.Expr = S.nu) -> sp.Basic:
-        """The sympy condition of being inside."""
-        cond: sp.Basic = sp.true
-        if self.lower is not None:
-            cond = sp.And(cond, x >= self.lower)
-        if self.upper is not None:
-            cond = sp.And(cond, x < self.upper)
-        return cond
-
-    def text(self) -> str:
-        """``nu >= nu_star`` style description."""
-        parts = []
-        if self.lower is not None:
-            parts.append(f"nu >= {_short(self.lower)}")
-        if self.upper is not None:
-            parts.append(f"nu < {_short(self.upper)}")
-        if not parts:
-            return "everywhere (0 < nu < 1)"
-        text = " and ".join(parts)
-        if self.outside == "undefined":
-            text += " (undefined outside)"
-        else:
-            text += " (zero outside)"
-        return text
-
-    def to_dict(self) -> dict[str, Any]:
-        def conv(v):
-            if v is None:
-                return None
-            f = as_value(v)
-            return f if f is not None else str(v)
-
-        return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside,
-                "text": self.text()}
-
-
-def _short(x: sp.Expr) -> str:
-    f = as_value(x)
-    return _fmt(f) if f is not None else str(x)
+__all__ = ["Builder", "Construction", "LawSpec", "Law", "LawSum"]
 
 
 #: A builder receives the parameter values by keyword (sympy numbers or symbols).
@@ -515,11 +299,11 @@ class Law:
     def _mapped(self, expr: sp.Expr, exact: bool = False) -> sp.Expr:
         if self.frozen:
             num = (lambda v: sp.Rational(v)) if exact else sp.Float
-            expr = expr.xreplace({S.LAYER_SYMBOLS[k]: num(v) for k, v in self.frozen})
+            expr = expr.xreplace({symbols.LAYER_SYMBOLS[k]: num(v) for k, v in self.frozen})
         if self.axis_scale == 1.0:
             return expr
         o, s_ = sp.Rational(self.axis_origin), sp.Rational(self.axis_scale)
-        return expr.xreplace({S.nu: o + (S.nu - o) / s_})
+        return expr.xreplace({symbols.nu: o + (symbols.nu - o) / s_})
 
     @property
     def name(self) -> str:
@@ -548,7 +332,7 @@ class Law:
         if self.axis_scale == 1.0 and not self.frozen:
             return dom
         o, s_ = self.axis_origin, self.axis_scale
-        fix = {S.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
+        fix = {symbols.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
         move = lambda e: None if e is None else o + s_ * (sp.sympify(e).xreplace(fix) - o)
         return Domain(lower=move(dom.lower), upper=move(dom.upper), outside=dom.outside)
 
@@ -556,7 +340,7 @@ class Law:
     def _derived(self) -> dict[str, sp.Expr]:
         c = self.construction
         derived = dict(c.derived(**self.values)) if c.derived is not None else {}
-        fix = {S.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
+        fix = {symbols.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
         return {k: sp.sympify(v).xreplace(fix) for k, v in derived.items()} if fix else derived
 
     @property
@@ -646,85 +430,3 @@ class LawSum:
 
     def __len__(self) -> int:
         return len(self.laws)
-
-
-@dataclass(frozen=True)
-class Relation:
-    """A named formula for a derived quantity.
-
-    Parameters
-    ----------
-    name : str
-        Registry name (``"jenkins_berzi_temperature"``).
-    quantity : str
-        The symbol of what it computes (``"T0"``, ``"J"``, ``"K"``).
-    unit : str
-        SI unit of the result.
-    summary : str
-        One line with the source.
-    parameters : tuple of Parameter
-        Inputs.  Inputs named like layer quantities (``phi``, ``H0``, ``g``,
-        ``nu0``, ...) are taken from the layer when the model uses the
-        relation; the others (``e``, ``c_hat``) from the layer's relation
-        parameters or their defaults.
-    formula : callable
-        ``formula(**inputs) -> sympy.Expr``.
-    provides : bool
-        Whether this is the default way to compute the layer quantity
-        ``quantity`` when the user does not give it.
-    """
-
-    name: str
-    quantity: str
-    unit: str
-    summary: str
-    parameters: tuple[Parameter, ...]
-    formula: Builder
-    provides: bool = False
-    reference: str = ""
-
-    @property
-    def parameter_names(self) -> tuple[str, ...]:
-        return tuple(p.name for p in self.parameters)
-
-    def expression(self) -> sp.Expr:
-        """The formula in symbols."""
-        return sp.sympify(self.formula(**{p.name: p.symbol for p in self.parameters}))
-
-    def evaluate(self, **values: Any) -> Value:
-        """The relation at the given inputs (defaults fill the rest).
-
-        Returns a float when every input is a number, else a sympy expression.
-        """
-        args: dict[str, Value] = {}
-        names = set(self.parameter_names)
-        for key in values:
-            if key not in names:
-                raise unknown_name(f"input of relation {self.name!r}", key, names)
-        for p in self.parameters:
-            if p.name in values:
-                args[p.name] = p.validate(values[p.name], f"relation {self.name}")
-            elif p.default is not None:
-                args[p.name] = sp.Float(p.default)
-            else:
-                raise ParameterError(
-                    f"relation {self.name}: input {p.name} is required ({p.description}; {p.range_text()})"
-                )
-        result = sp.sympify(self.formula(**args))
-        f = as_value(result)
-        return f if f is not None else result
-
-    def latex(self) -> str:
-        return f"{sp.latex(S.symbol_for(self.quantity, False))} = {sp.latex(self.expression())}"
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "quantity": self.quantity,
-            "unit": self.unit,
-            "summary": self.summary,
-            "reference": self.reference,
-            "provides_layer_quantity": self.provides,
-            "parameters": {p.name: p.to_dict() for p in self.parameters},
-            "latex": self.latex(),
-        }

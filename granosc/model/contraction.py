@@ -120,12 +120,12 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
         origin = float(about)
     # the laws keep the layer quantities of the uncontracted model (nu0 in the
     # chain density, p0 in a calibration), so the map is a pure change of variable
-    from .. import symbols as S
+    from .. import symbols
 
     frozen = {}
     for law in model.laws:
         used = law.pressure.free_symbols | {x for _, e in law.domain.edges for x in sp.sympify(e).free_symbols}
-        for name, sym in S.LAYER_SYMBOLS.items():
+        for name, sym in symbols.LAYER_SYMBOLS.items():
             if sym in used and name in model.constants:
                 frozen[name] = float(model.constants[name])
     laws = [law.with_axis(s, origin, frozen) if law.spec.role in roles else law for law in model.laws]

@@ -20,8 +20,8 @@ from typing import Any
 
 import sympy as sp
 
-from .. import symbols as S
-from ..laws.law import Parameter, Value, as_value
+from .. import symbols
+from ..laws import Parameter, Value, as_value
 
 __all__ = ["Layer", "LAYER_PARAMETERS"]
 
@@ -40,7 +40,7 @@ LAYER_PARAMETERS: dict[str, Parameter] = {
         Parameter("p0", "Pa", "steady pressure (for contact laws)", lower=0.0),
     )
 }
-assert set(LAYER_PARAMETERS) == set(S.LAYER_SYMBOLS)
+assert set(LAYER_PARAMETERS) == set(symbols.LAYER_SYMBOLS)
 
 
 class Layer:
@@ -75,7 +75,7 @@ class Layer:
     @classmethod
     def symbolic(cls, **overrides: Any) -> Layer:
         """A layer whose every quantity is its symbol, except ``overrides``."""
-        values: dict[str, Any] = dict(S.LAYER_SYMBOLS)
+        values: dict[str, Any] = dict(symbols.LAYER_SYMBOLS)
         values.update(overrides)
         return cls(**values)
 

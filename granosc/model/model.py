@@ -22,9 +22,9 @@ from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import AnalysisError, ParameterError, unknown_name
-from ..laws.law import Domain, Law, LawSum, Value, as_value
+from ..laws import Domain, Law, LawSum, Value, as_value
 from .layer import LAYER_PARAMETERS, Layer
 
 if TYPE_CHECKING:
@@ -59,9 +59,9 @@ class Term:
         """Whether the law switches off outside a finite domain (a kink or jump in ``p1``)."""
         return self.outside == "zero" and bool(self.domain.edges)
 
-    def piecewise(self, x: sp.Expr = S.nu) -> sp.Expr:
+    def piecewise(self, x: sp.Expr = symbols.nu) -> sp.Expr:
         """The contribution everywhere (zero outside a switching domain)."""
-        expr = self.pressure.xreplace({S.nu: x}) if x is not S.nu else self.pressure
+        expr = self.pressure.xreplace({symbols.nu: x}) if x is not symbols.nu else self.pressure
         if not self.switching:
             return expr
         return sp.Piecewise((expr, self.domain.condition(x)), (0, True))
@@ -78,13 +78,13 @@ class Term:
             for _, cond in pw.args:
                 for rel in cond.atoms(sp.core.relational.Relational):
                     diff = rel.lhs - rel.rhs
-                    if not diff.has(S.nu):
+                    if not diff.has(symbols.nu):
                         continue
-                    if diff.free_symbols - {S.nu}:
+                    if diff.free_symbols - {symbols.nu}:
                         raise AnalysisError(f"law {self.law.label}: its formula switches where {rel} and that "
                                             "depends on symbols; give them numbers")
                     try:
-                        roots = sp.solve(sp.Eq(diff, 0), S.nu)
+                        roots = sp.solve(sp.Eq(diff, 0), symbols.nu)
                     except NotImplementedError:
                         raise AnalysisError(f"law {self.law.label}: cannot find where {rel} switches") from None
                     for r in roots:
@@ -100,11 +100,11 @@ class Term:
 
         def choose(pw):
             for expr, cond in pw.args:
-                if bool(cond.subs(S.nu, x)):
+                if bool(cond.subs(symbols.nu, x)):
                     return expr
             raise AnalysisError(f"law {self.law.label}: no piece of its formula holds at nu = {x:g}")
 
-        return self.pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(S.nu), choose)
+        return self.pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(symbols.nu), choose)
 
     def active_at(self, x: float) -> bool:
         """Whether the law acts at the volume fraction ``x`` (numeric edges)."""
@@ -190,7 +190,7 @@ class Model:
 
     def _needed(self) -> set[str]:
         need = {"rho_s", "H0", "nu0"}
-        layer_syms = set(S.LAYER_SYMBOLS.values())
+        layer_syms = set(symbols.LAYER_SYMBOLS.values())
         for law in self.laws:
             exprs = [law.pressure] + [e for _, e in law.domain.edges] + list(law.derived.values())
             for e in exprs:
@@ -257,7 +257,7 @@ class Model:
 
     @functools.cached_property
     def _substitution(self) -> dict[sp.Symbol, sp.Expr]:
-        return {S.LAYER_SYMBOLS[k]: v for k, v in self.constants.items()}
+        return {symbols.LAYER_SYMBOLS[k]: v for k, v in self.constants.items()}
 
     def substitute(self, expr: Any) -> sp.Expr:
         """``expr`` with the model's layer quantities put in."""
@@ -307,10 +307,10 @@ class Model:
             if not t.law.subtract_steady:
                 continue
             if not t.switching:
-                total += t.pressure.xreplace({S.nu: n0})
+                total += t.pressure.xreplace({symbols.nu: n0})
             elif x0 is not None and all(as_value(e) is not None for e in (t.lower, t.upper) if e is not None):
                 if t.active_at(x0):
-                    total += t.pressure.xreplace({S.nu: n0})
+                    total += t.pressure.xreplace({symbols.nu: n0})
             else:
                 total += t.piecewise(n0)
         return total
@@ -323,7 +323,7 @@ class Model:
     @property
     def p1_of_nu1(self) -> sp.Expr:
         """``p1`` in terms of the perturbation ``nu1 = nu - nu0`` (the paper's variable)."""
-        return self.p1.xreplace({S.nu: self.nu0 + S.nu1})
+        return self.p1.xreplace({symbols.nu: self.nu0 + symbols.nu1})
 
     @functools.cached_property
     def potential(self) -> sp.Expr:
@@ -336,8 +336,8 @@ class Model:
         difference of large antiderivatives.
         """
         n0 = self.nu0
-        u = S.s
-        total = -self.steady_pressure * (S.nu - n0)
+        u = symbols.s
+        total = -self.steady_pressure * (symbols.nu - n0)
         for t in self.terms:
             switching = t.switching
 
@@ -349,24 +349,24 @@ class Model:
                 return x
 
             c0 = clip(n0) if switching else n0
-            G = _antiderivative(t.pressure.xreplace({S.nu: c0 + u}), u)
-            upper = (clip(S.nu) if switching else S.nu) - c0
+            G = _antiderivative(t.pressure.xreplace({symbols.nu: c0 + u}), u)
+            upper = (clip(symbols.nu) if switching else symbols.nu) - c0
             total += G.xreplace({u: upper})
         return total / self.inertia
 
     def energy(self) -> sp.Expr:
         """``E = w^2/2 + U(nu0 + nu1)`` in 1/s^2, conserved along orbits."""
-        return S.w**2 / 2 + self.potential.xreplace({S.nu: self.nu0 + S.nu1})
+        return symbols.w**2 / 2 + self.potential.xreplace({symbols.nu: self.nu0 + symbols.nu1})
 
     @functools.cached_property
     def rhs(self) -> sp.Matrix:
         """The first-order system ``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))``."""
-        return sp.Matrix([S.w, -self.p1_of_nu1 / self.inertia])
+        return sp.Matrix([symbols.w, -self.p1_of_nu1 / self.inertia])
 
     @functools.cached_property
     def jacobian(self) -> sp.Matrix:
         """``[[0, 1], [-p1'(nu)/(rho_s H0^2), 0]]`` of the first-order system."""
-        return self.rhs.jacobian(sp.Matrix([S.nu1, S.w]))
+        return self.rhs.jacobian(sp.Matrix([symbols.nu1, symbols.w]))
 
     # -- branches ---------------------------------------------------------------
 
@@ -412,7 +412,7 @@ class Model:
         return lo, hi, lo_open, hi_open
 
     def _exact_pressure(self, law: Law) -> sp.Expr:
-        sub = {S.LAYER_SYMBOLS[k]: _exact(v) for k, v in self.constants.items()}
+        sub = {symbols.LAYER_SYMBOLS[k]: _exact(v) for k, v in self.constants.items()}
         return law.exact_pressure.xreplace(sub)
 
     @functools.cached_property
@@ -427,7 +427,7 @@ class Model:
         steady_exact = None
         if x0 is not None:
             n0 = _exact(self.nu0)
-            steady_exact = sp.Add(*[exact[t.law.label].xreplace({S.nu: n0}) for t in self.terms
+            steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in self.terms
                                     if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
         out = []
         for a, b in zip(cuts, cuts[1:]):
@@ -446,7 +446,7 @@ class Model:
     @property
     def is_numeric(self) -> bool:
         """Whether ``p1`` has no symbol but ``nu`` (numeric analysis possible)."""
-        return self.p1.free_symbols <= {S.nu}
+        return self.p1.free_symbols <= {symbols.nu}
 
     # -- analysis ----------------------------------------------------------------------
 
@@ -590,13 +590,13 @@ def _continued(t: Term, mid: float) -> sp.Expr:
     pressure = t.piece(mid)
     if not t.switching:
         return pressure
-    x = S.nu
+    x = symbols.nu
     for side, edge in t.domain.edges:
         e = as_value(edge)
         if e is None:
             continue
         probe = e - 1e-6 if side == "lower" else e + 1e-6
-        value = pressure.xreplace({S.nu: sp.Float(probe)}).evalf()
+        value = pressure.xreplace({symbols.nu: sp.Float(probe)}).evalf()
         if value.free_symbols:
             continue  # symbolic parameters: keep the formula
         try:
@@ -606,7 +606,7 @@ def _continued(t: Term, mid: float) -> sp.Expr:
             real = False
         if not real:
             x = sp.Max(x, edge) if side == "lower" else sp.Min(x, edge)
-    return pressure if x is S.nu else pressure.xreplace({S.nu: x})
+    return pressure if x is symbols.nu else pressure.xreplace({symbols.nu: x})
 
 
 def _exact(v: Value) -> sp.Expr:
@@ -615,7 +615,7 @@ def _exact(v: Value) -> sp.Expr:
 
 
 def _uses(law: Law, name: str) -> bool:
-    sym = S.LAYER_SYMBOLS[name]
+    sym = symbols.LAYER_SYMBOLS[name]
     exprs = [law.pressure] + [e for _, e in law.domain.edges] + list(law.derived.values())
     return any(sym in sp.sympify(e).free_symbols for e in exprs)
 

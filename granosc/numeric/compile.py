@@ -14,16 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import AnalysisError
-from ..laws.law import as_value
+from ..laws import as_value
 
 __all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled", "exact_poly"]
 
 Function = Callable[[np.ndarray | float], np.ndarray | float]
 
 
-def compile_expression(expr: sp.Expr, variable: sp.Symbol = S.nu) -> Function:
+def compile_expression(expr: sp.Expr, variable: sp.Symbol = symbols.nu) -> Function:
     """A numpy function of ``variable`` for ``expr`` (which may hold nothing else).
 
     ``zoo`` (complex infinity, from a division by zero at a divergence) is
@@ -49,15 +49,15 @@ def exact_poly(expr: sp.Expr) -> sp.Poly | None:
     Rational coefficients stay exact; irrational ones (``sqrt(2)/pi`` of the
     chain laws) are rounded to 40 digits, far below float resolution.
     """
-    if expr is None or not expr.is_polynomial(S.nu) or expr.free_symbols - {S.nu}:
+    if expr is None or not expr.is_polynomial(symbols.nu) or expr.free_symbols - {symbols.nu}:
         return None
-    poly = sp.Poly(sp.expand(expr), S.nu)
+    poly = sp.Poly(sp.expand(expr), symbols.nu)
     coeffs = []
     for c in poly.all_coeffs():
         if not c.is_Rational:
             c = sp.Rational(c) if isinstance(c, sp.Float) else sp.Rational(sp.Float(c.evalf(40), 40))
         coeffs.append(c)
-    return sp.Poly(coeffs, S.nu, domain="QQ")
+    return sp.Poly(coeffs, symbols.nu, domain="QQ")
 
 
 def _taylor(poly: sp.Poly, center: float) -> tuple[Function, Function]:
@@ -169,7 +169,7 @@ def compiled(model) -> CompiledModel:
                     else 0.5 * (b.lower + b.upper)
                 p, dp = _taylor(poly, center)
             else:
-                p, dp = compile_expression(b.p1_extended), compile_expression(sp.diff(b.p1_extended, S.nu))
+                p, dp = compile_expression(b.p1_extended), compile_expression(sp.diff(b.p1_extended, symbols.nu))
             branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp))
         branches = tuple(branches)
         try:

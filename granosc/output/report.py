@@ -6,7 +6,7 @@ import math
 
 import sympy as sp
 
-from ..laws.law import LawSpec, Relation, as_value
+from ..laws import LawSpec, Relation, as_value
 from ..model.layer import LAYER_PARAMETERS
 from ..model.model import Model
 from ..analysis.results import EquilibriumAnalysis

@@ -20,8 +20,8 @@ from collections.abc import Callable
 
 import pluggy
 
-from ..laws.law import LawSpec, Relation
-from ..laws.scenario import Scenario
+from ..laws import LawSpec, Relation
+from ..laws import Scenario
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "GranoscSpec"]
 

@@ -30,11 +30,11 @@ from typing import Any
 import pluggy
 import sympy as sp
 
-from .. import symbols as S
+from .. import symbols
 from ..errors import GranoscError, PluginError, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
-from ..laws.law import Domain, Law, LawSpec, Relation
-from ..laws.scenario import Scenario
+from ..laws import Domain, Law, LawSpec, Relation
+from ..laws import Scenario
 
 __all__ = [
     "DEFAULT_PLUGINS",
@@ -389,7 +389,7 @@ class Registry:
 
 # -- validation of what plugins register ---------------------------------------
 
-_ALLOWED = {S.nu} | set(S.LAYER_SYMBOLS.values())
+_ALLOWED = {symbols.nu} | set(symbols.LAYER_SYMBOLS.values())
 
 
 def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
@@ -402,7 +402,7 @@ def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
 
 
 #: Names a law parameter must not take: they are the state and the layer.
-RESERVED = {S.nu.name, S.nu1.name, S.w.name, S.t.name, S.s.name} | set(S.LAYER_SYMBOLS)
+RESERVED = {symbols.nu.name, symbols.nu1.name, symbols.w.name, symbols.t.name, symbols.s.name} | set(symbols.LAYER_SYMBOLS)
 
 
 def _validate_law(spec: LawSpec, who: str) -> None:
@@ -431,9 +431,9 @@ def _validate_law(spec: LawSpec, who: str) -> None:
         if not isinstance(dom, Domain):
             raise PluginError(f"{what}: domain is {type(dom).__name__}, expected granosc.Domain")
         for side, edge in dom.edges:
-            _check_expression(edge, f"{what}: domain {side} edge", allowed - {S.nu})
+            _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
         for k, v in dict(derived).items():
-            _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {S.nu})
+            _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
         if all(p.default is not None for p in c.parameters):
             try:
                 spec.make(c.name)
@@ -449,9 +449,9 @@ def _validate_relation(rel: Relation, who: str) -> None:
     except Exception as exc:
         raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
     _check_expression(expr, what, allowed)
-    if rel.provides and rel.quantity not in S.LAYER_SYMBOLS:
+    if rel.provides and rel.quantity not in symbols.LAYER_SYMBOLS:
         raise PluginError(f"{what} provides {rel.quantity!r}, which is not a layer quantity "
-                          f"({', '.join(S.LAYER_SYMBOLS)})")
+                          f"({', '.join(symbols.LAYER_SYMBOLS)})")
 
 
 def _validate_scenario(sc: Scenario, who: str) -> None:

@@ -1,0 +1,100 @@
+"""Domains: where a law acts on the volume-fraction axis, and what it does outside."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Any
+
+import sympy as sp
+
+from .. import symbols
+from ..errors import ParameterError
+from .parameter import Value, _fmt, as_value
+
+__all__ = ["Domain", "Outside"]
+
+
+class Outside(enum.StrEnum):
+    """What a law does outside its domain."""
+
+    #: It switches off (a force-chain law below ``nu_star`` adds nothing).
+    ZERO = "zero"
+    #: It is not defined there (a branch law that diverges at close packing).
+    UNDEFINED = "undefined"
+
+
+@dataclass(frozen=True)
+class Domain:
+    """Where a law acts: ``lower <= nu < upper``.
+
+    Parameters
+    ----------
+    lower, upper : sympy expression or float, optional
+        Edges in volume fraction (``None``: unbounded on that side, i.e. the
+        physical range ``0 < nu < 1`` bounds it).
+    outside : {"zero", "undefined"}
+        ``"zero"``: the law switches off outside (a force-chain law below
+        ``nu_star`` adds nothing); the model is continuous or has a kink at
+        the edge.  ``"undefined"``: the law is not defined outside (a
+        branch law that diverges at close packing); the state must stay inside.
+    """
+
+    lower: Value | None = None
+    upper: Value | None = None
+    outside: Outside = Outside.ZERO
+
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "outside", Outside(self.outside))
+        except ValueError:
+            raise ParameterError(f"domain outside must be 'zero' or 'undefined', not {self.outside!r}") from None
+        for side in ("lower", "upper"):
+            v = getattr(self, side)
+            if v is not None and not isinstance(v, sp.Expr):
+                object.__setattr__(self, side, sp.sympify(float(v)))
+
+    @property
+    def edges(self) -> tuple[tuple[str, sp.Expr], ...]:
+        """The finite edges as ``(side, value)`` pairs."""
+        return tuple((side, getattr(self, side)) for side in ("lower", "upper") if getattr(self, side) is not None)
+
+    def condition(self, x: sp.Expr = symbols.nu) -> sp.Basic:
+        """The sympy condition of being inside."""
+        cond: sp.Basic = sp.true
+        if self.lower is not None:
+            cond = sp.And(cond, x >= self.lower)
+        if self.upper is not None:
+            cond = sp.And(cond, x < self.upper)
+        return cond
+
+    def text(self) -> str:
+        """``nu >= nu_star`` style description."""
+        parts = []
+        if self.lower is not None:
+            parts.append(f"nu >= {_short(self.lower)}")
+        if self.upper is not None:
+            parts.append(f"nu < {_short(self.upper)}")
+        if not parts:
+            return "everywhere (0 < nu < 1)"
+        text = " and ".join(parts)
+        if self.outside == "undefined":
+            text += " (undefined outside)"
+        else:
+            text += " (zero outside)"
+        return text
+
+    def to_dict(self) -> dict[str, Any]:
+        def conv(v):
+            if v is None:
+                return None
+            f = as_value(v)
+            return f if f is not None else str(v)
+
+        return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside,
+                "text": self.text()}
+
+
+def _short(x: sp.Expr) -> str:
+    f = as_value(x)
+    return _fmt(f) if f is not None else str(x)

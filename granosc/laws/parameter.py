@@ -1,0 +1,144 @@
+"""Parameters of laws and relations: name, SI unit, description, default and valid range."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import sympy as sp
+
+from .. import symbols
+from ..errors import ParameterError
+from ..units import QUANTITY_NAMES, parse_quantity
+
+__all__ = ["Parameter", "Value", "as_value"]
+
+Value = float | sp.Expr
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a law or relation.
+
+    Parameters
+    ----------
+    name : str
+        Name as in the paper (``nu_a``, ``C1``, ``K``, ``nu_star``); also the
+        name of its sympy symbol and its key in a model file.
+    unit : str
+        SI unit, ``"1"`` for dimensionless (see :data:`granosc.units.QUANTITY_NAMES`).
+    description : str
+        What it is, in the field's words.
+    default : float, optional
+        Value used when none is given; ``None`` makes the parameter required.
+    lower, upper : float, optional
+        Bounds of the valid range; ``None`` for no bound.
+    lower_open, upper_open : bool
+        Whether the bounds are excluded (default) or included.
+    """
+
+    name: str
+    unit: str
+    description: str
+    default: float | None = None
+    lower: float | None = None
+    upper: float | None = None
+    lower_open: bool = True
+    upper_open: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise ParameterError(f"parameter name {self.name!r} is not an identifier")
+        if self.unit not in QUANTITY_NAMES:
+            raise ParameterError(
+                f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "
+                f"use one of {', '.join(QUANTITY_NAMES)}"
+            )
+        if self.default is not None and not self.admits(self.default):
+            raise ParameterError(
+                f"parameter {self.name}: default {self.default!r} is outside its own range {self.range_text()}"
+            )
+
+    @property
+    def symbol(self) -> sp.Symbol:
+        """The sympy symbol of this parameter (positive when its range is)."""
+        positive = self.lower is not None and self.lower >= 0
+        return symbols.symbol_for(self.name, positive)
+
+    def admits(self, value: float) -> bool:
+        """Whether the number ``value`` lies in the valid range."""
+        if not math.isfinite(value):
+            return False
+        if self.lower is not None and (value < self.lower or (self.lower_open and value == self.lower)):
+            return False
+        if self.upper is not None and (value > self.upper or (self.upper_open and value == self.upper)):
+            return False
+        return True
+
+    def range_text(self) -> str:
+        """The valid range as a readable inequality (``0 < nu_a < 1``)."""
+        left = right = ""
+        if self.lower is not None:
+            left = f"{_fmt(self.lower)} {'<' if self.lower_open else '<='} "
+        if self.upper is not None:
+            right = f" {'<' if self.upper_open else '<='} {_fmt(self.upper)}"
+        if not left and not right:
+            return "any finite number"
+        return f"{left}{self.name}{right}"
+
+    def unit_text(self) -> str:
+        return "" if self.unit == "1" else self.unit
+
+    def validate(self, value: Any, owner: str) -> Value:
+        """Check ``value`` for this parameter of ``owner`` and return it as sympy.
+
+        Numbers (and strings with a unit that needs no grains, ``"30 GPa"``)
+        are range-checked; sympy expressions with free symbols are kept as
+        they are, for symbolic analysis.
+        """
+        where = f"{owner}: {self.name}"
+        if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
+            raise ParameterError(f"{where} = {value!r}: expected a number or a sympy expression")
+        if isinstance(value, sp.Expr):
+            if value.free_symbols:
+                return value
+            if not value.is_real:
+                raise ParameterError(f"{where} = {value}: expected a real number")
+            value = float(value)
+        number = parse_quantity(value, self.unit, name=where)
+        if not self.admits(number):
+            unit = f" ({self.unit})" if self.unit != "1" else ""
+            raise ParameterError(
+                f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}"
+            )
+        return sp.Float(number)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        return {
+            "default": self.default,
+            "unit": self.unit,
+            "description": self.description,
+            "range": self.range_text(),
+            "lower": self.lower,
+            "upper": self.upper,
+            "lower_inclusive": self.lower is not None and not self.lower_open,
+            "upper_inclusive": self.upper is not None and not self.upper_open,
+        }
+
+
+def as_value(x: Value) -> float | None:
+    """``x`` as a float if it is a number, else ``None``."""
+    if isinstance(x, (int, float)):
+        return float(x)
+    if isinstance(x, sp.Expr) and not x.free_symbols:
+        try:
+            return float(x)
+        except TypeError:
+            return None
+    return None
