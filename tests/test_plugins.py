@@ -63,6 +63,32 @@ def test_no_discovery_at_import():
     assert out.stdout.strip() == "lazy"
 
 
+# Run granosc as from a source checkout that was never installed: the shipped
+# plugins' package (plugins/, installed as granosc_plugins) cannot be imported.
+_UNINSTALLED = textwrap.dedent("""
+    import importlib.abc, sys
+    class Hide(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] == "granosc_plugins":
+                raise ModuleNotFoundError(f'No module named {name!r}', name=name)
+            return None
+    sys.meta_path.insert(0, Hide())
+    from granosc import cli
+    sys.exit(cli.main(sys.argv[1:]))
+""")
+
+
+@pytest.mark.parametrize("argv", [["run"], ["laws"], ["run", "--scenario", "fig6"]])
+def test_uninstalled_checkout_is_one_clear_error(argv, tmp_path):
+    out = subprocess.run([sys.executable, "-c", _UNINSTALLED, *argv], capture_output=True, text=True,
+                         cwd=tmp_path, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert "granosc_plugins" in lines[0] and "not installed" in lines[0] and "pip install -e ." in lines[0]
+    assert "warning" not in out.stderr and "known: none" not in out.stderr
+
+
 def test_in_process_plugin_composes_and_analyses(layer, fig6_cubic):
     with registered(wall_plugin()) as info:
         assert info.provides["law"] == ["quadratic_wall"]

@@ -19,6 +19,7 @@ from scipy import optimize
 from ..errors import ParameterError
 from .orbits import orbit
 from .results import jsonable
+from ..plugin import default_registry
 
 __all__ = ["Booming", "booming"]
 
@@ -88,10 +89,7 @@ def _fast_chain_frequency(model, name: str, law):
 
 def booming(model_file, registry=None) -> Booming:
     """Run the booming computation for a model file with a ``[booming]`` table."""
-    if registry is None:
-        from ..plugin.registry import get_registry
-
-        registry = get_registry()
+    registry = default_registry(registry)
     settings = model_file.booming
     if settings is None:
         raise ParameterError("no [booming] table (G, psi, contacts, band)")

@@ -55,6 +55,7 @@ from ..laws import Parameter
 from ..model.layer import LAYER_PARAMETERS, Layer
 from ..model.model import Model
 from ..units import ReducedUnits, parse_quantity
+from ..plugin import default_registry
 
 __all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
            "SOLVER_METHODS"]
@@ -214,10 +215,7 @@ def load(path: str | Path, registry=None) -> ModelFile:
 
 def load_scenario(name: str | None = None, registry=None) -> ModelFile:
     """The model of the registered scenario ``name`` (the default without one)."""
-    if registry is None:
-        from ..plugin.registry import get_registry
-
-        registry = get_registry()
+    registry = default_registry(registry)
     sc = registry.scenario(name) if name else registry.default_scenario()
     mf = loads(sc.text, source=f"scenario {sc.name}", registry=registry)
     if not mf.name:
@@ -227,10 +225,7 @@ def load_scenario(name: str | None = None, registry=None) -> ModelFile:
 
 def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
     """Read a model file from its TOML ``text``; ``source`` names it in errors."""
-    if registry is None:
-        from ..plugin.registry import get_registry
-
-        registry = get_registry()
+    registry = default_registry(registry)
     data = _parse(text, source, registry, ())
     return _Reader(source, registry).read(data)
 

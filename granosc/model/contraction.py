@@ -49,9 +49,8 @@ class ContractionRule:
 
     def __call__(self, model) -> float:
         from .layer import LAYER_PARAMETERS
-        from ..plugin.registry import get_registry
 
-        rel = (model._registry or get_registry()).relation(self.relation)
+        rel = model.registry.relation(self.relation)
         args = {}
         for name, source in self.inputs:
             if isinstance(source, str):

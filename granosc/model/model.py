@@ -26,6 +26,7 @@ from .. import symbols
 from ..errors import AnalysisError, ParameterError, unknown_name
 from ..laws import Domain, Law, LawSum, Value, as_value
 from .layer import LAYER_PARAMETERS, Layer
+from ..plugin import default_registry
 
 if TYPE_CHECKING:
     from ..plugin.registry import Registry
@@ -182,11 +183,8 @@ class Model:
 
     @property
     def registry(self) -> Registry:
-        if self._registry is None:
-            from ..plugin.registry import get_registry
-
-            self._registry = get_registry()
-        return self._registry
+        """Where the model finds the relations that compute missing quantities."""
+        return default_registry(self._registry)
 
     def _needed(self) -> set[str]:
         need = {"rho_s", "H0", "nu0"}
@@ -540,10 +538,7 @@ class Model:
     @classmethod
     def from_spec(cls, spec: dict[str, Any], registry: Registry | None = None) -> Model:
         """The model described by :meth:`to_spec` data."""
-        if registry is None:
-            from ..plugin.registry import get_registry
-
-            registry = get_registry()
+        registry = default_registry(registry)
         laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],
                                                    **e["values"]) for e in spec["laws"]]
         layer = Layer(**spec["layer"], **spec["relation_parameters"])

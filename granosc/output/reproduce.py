@@ -20,6 +20,7 @@ from pathlib import Path
 from ..io.modelfile import load_scenario
 from ..analysis.experiment import ExperimentResult, run_experiment
 from .plot import plot_eos, plot_experiment
+from ..plugin import default_registry
 
 __all__ = ["reproduce", "Reproduction"]
 
@@ -65,10 +66,7 @@ def summary_markdown(experiments) -> str:
 
 def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500) -> Reproduction:
     """Run the experiments and write figures and summaries into ``out_dir``."""
-    if registry is None:
-        from ..plugin.registry import get_registry
-
-        registry = get_registry()
+    registry = default_registry(registry)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = scenarios or [sc.name for sc in registry.scenarios()]

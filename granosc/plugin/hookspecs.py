@@ -17,11 +17,12 @@ accept only the ones they use (pluggy passes just those).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import pluggy
 
-from ..laws import LawSpec, Relation
-from ..laws import Scenario
+if TYPE_CHECKING:  # for the annotations only: the hooks pass these through untouched
+    from ..laws import LawSpec, Relation, Scenario
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "GranoscSpec"]
 

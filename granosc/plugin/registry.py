@@ -19,6 +19,7 @@ The rest of granosc never calls ``pm.hook`` itself: it asks the registry.
 
 from __future__ import annotations
 
+import enum
 import importlib
 import os
 import warnings
@@ -28,19 +29,19 @@ from importlib import metadata
 from typing import Any
 
 import pluggy
-import sympy as sp
 
-from .. import symbols
 from ..errors import GranoscError, PluginError, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
-from ..laws import Domain, Law, LawSpec, Relation
-from ..laws import Scenario
+from .validation import VALIDATORS
+from ..laws import Law, LawSpec, Relation, Scenario
 
 __all__ = [
     "DEFAULT_PLUGINS",
     "PluginInfo",
     "PluginWarning",
+    "PluginStatus",
     "Registry",
+    "default_registry",
     "get_registry",
     "reset_registry",
 ]
@@ -65,8 +66,22 @@ _HOOKS = {
 _TYPES = {"law": LawSpec, "relation": Relation, "scenario": Scenario}
 
 
+#: The package the shipped plugins are installed as (``plugins/`` in a checkout).
+SHIPPED_PACKAGE = "granosc_plugins"
+
+
 class PluginWarning(UserWarning):
     """A plugin was skipped (it failed to load or registered garbage)."""
+
+
+class PluginStatus(enum.StrEnum):
+    """What became of a plugin."""
+
+    LOADED = "loaded"
+    #: It failed to import, raised in a hook or registered something malformed.
+    SKIPPED = "skipped"
+    #: ``GRANOSC_DISABLE_PLUGINS`` names it or its distribution.
+    DISABLED = "disabled"
 
 
 @dataclass
@@ -77,7 +92,7 @@ class PluginInfo:
     distribution: str
     version: str
     module: str
-    status: str = "loaded"  # loaded | skipped | disabled
+    status: PluginStatus = PluginStatus.LOADED
     error: str = ""
     provides: dict[str, list[str]] = field(default_factory=lambda: {k: [] for k in KINDS})
 
@@ -95,6 +110,20 @@ class PluginInfo:
 
 def _env_flag(name: str) -> bool:
     return os.environ.get(name, "").strip().lower() in ("1", "true", "yes", "on")
+
+
+def _shipped_installed() -> bool:
+    try:
+        importlib.import_module(SHIPPED_PACKAGE)  # its __init__ is a docstring: cheap
+    except ModuleNotFoundError as exc:
+        if exc.name == SHIPPED_PACKAGE:
+            return False
+        raise
+    return True
+
+
+def _package_dir() -> str:
+    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _granosc_version() -> str:
@@ -161,6 +190,12 @@ class Registry:
 
     def _load_all(self) -> None:
         version = _granosc_version()
+        if any(m.startswith(SHIPPED_PACKAGE + ".") for m in self._builtins) and not _shipped_installed():
+            # a source checkout on sys.path that was never installed: one clear
+            # message instead of a warning per shipped plugin and "known: none" later
+            raise PluginError(f"the shipped laws and scenarios ({SHIPPED_PACKAGE}) are not installed: granosc is "
+                              f"imported from {_package_dir()}, a source checkout that was not installed; "
+                              "run 'pip install -e .' in it")
         for module_name in self._builtins:
             short = module_name.rsplit(".", 1)[-1]
             self._load_one(short, "granosc", version, module_name, lambda m=module_name: importlib.import_module(m))
@@ -173,17 +208,17 @@ class Registry:
     def _load_one(self, name: str, dist: str, version: str, module: str, loader: Callable[[], Any]) -> PluginInfo:
         info = PluginInfo(name=name, distribution=dist, version=version, module=module)
         if name in self._plugins:
-            info.status, info.error = "skipped", f"a plugin called {name!r} is loaded already"
+            info.status, info.error = PluginStatus.SKIPPED, f"a plugin called {name!r} is loaded already"
             self._fail(info)
             return info
         self._plugins[name] = info
         if name in self.disabled or dist in self.disabled:
-            info.status = "disabled"
+            info.status = PluginStatus.DISABLED
             return info
         try:
             obj = loader()
         except Exception as exc:  # a broken plugin must not take the host down
-            info.status, info.error = "skipped", f"import failed: {type(exc).__name__}: {exc}"
+            info.status, info.error = PluginStatus.SKIPPED, f"import failed: {type(exc).__name__}: {exc}"
             self._fail(info)
             return info
         self._register_object(obj, info)
@@ -206,7 +241,7 @@ class Registry:
         try:
             self._register_object(obj, info)
         finally:
-            if info.status != "loaded":  # a rejected in-process plugin leaves no trace
+            if info.status != PluginStatus.LOADED:  # a rejected in-process plugin leaves no trace
                 del self._plugins[name]
         return info
 
@@ -230,7 +265,7 @@ class Registry:
         except Exception as exc:
             if self._pm.get_plugin(info.name) is not None:
                 self._pm.unregister(name=info.name)
-            info.status, info.error = "skipped", f"not a valid plugin: {exc}"
+            info.status, info.error = PluginStatus.SKIPPED, f"not a valid plugin: {exc}"
             self._fail(info)
             return
         staged: dict[str, dict[str, Any]] = {k: {} for k in KINDS}
@@ -247,7 +282,7 @@ class Registry:
         except Exception as exc:
             self._pm.unregister(name=info.name)
             why = str(exc) if isinstance(exc, GranoscError) else f"{type(exc).__name__}: {exc}"
-            info.status, info.error = "skipped", why
+            info.status, info.error = PluginStatus.SKIPPED, why
             self._fail(info)
             return
         for kind in KINDS:
@@ -275,7 +310,7 @@ class Registry:
                     f"duplicate {kind} {name!r}: plugin {info.name!r} ({info.distribution}) "
                     f"and plugin {other.name!r} ({other.distribution}) both register it"
                 )
-            _VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
+            VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
             staged[name] = item
 
         return register
@@ -387,93 +422,6 @@ class Registry:
         return sc
 
 
-# -- validation of what plugins register ---------------------------------------
-
-_ALLOWED = {symbols.nu} | set(symbols.LAYER_SYMBOLS.values())
-
-
-def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
-    if not isinstance(expr, sp.Expr):
-        raise PluginError(f"{what} is {type(expr).__name__}, expected a sympy expression")
-    stray = expr.free_symbols - allowed
-    if stray:
-        names = ", ".join(sorted(str(x) for x in stray))
-        raise PluginError(f"{what} uses symbols that are neither nu, its parameters nor layer quantities: {names}")
-
-
-#: Names a law parameter must not take: they are the state and the layer.
-RESERVED = {symbols.nu.name, symbols.nu1.name, symbols.w.name, symbols.t.name, symbols.s.name} | set(symbols.LAYER_SYMBOLS)
-
-
-def _validate_law(spec: LawSpec, who: str) -> None:
-    from ..units import QUANTITY_NAMES
-
-    if not spec.constructions:
-        raise PluginError(f"{who}: law {spec.name!r} has no pressure and no constructions")
-    for c in spec.constructions:
-        what = f"{who}: law {spec.name!r} construction {c.name!r}"
-        clash = sorted(set(c.parameter_names) & RESERVED)
-        if clash:
-            raise PluginError(f"{what}: parameter name {clash[0]!r} is reserved for the state or the layer "
-                              f"({', '.join(sorted(RESERVED))})")
-        for k, unit in dict(c.derived_units).items():
-            if unit not in QUANTITY_NAMES:
-                raise PluginError(f"{what}: derived {k} has unit {unit!r}; use one of {', '.join(QUANTITY_NAMES)}")
-        params = c.symbols()
-        allowed = _ALLOWED | set(params.values())
-        try:
-            expr = sp.sympify(c.pressure(**params))
-            dom = c.domain(**params) if c.domain is not None else Domain()
-            derived = c.derived(**params) if c.derived is not None else {}
-        except Exception as exc:
-            raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
-        _check_expression(expr, f"{what}: pressure", allowed)
-        if not isinstance(dom, Domain):
-            raise PluginError(f"{what}: domain is {type(dom).__name__}, expected granosc.Domain")
-        for side, edge in dom.edges:
-            _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
-        for k, v in dict(derived).items():
-            _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
-        if all(p.default is not None for p in c.parameters):
-            try:
-                spec.make(c.name)
-            except GranoscError as exc:
-                raise PluginError(f"{what}: its defaults are not valid: {exc}") from None
-
-
-def _validate_relation(rel: Relation, who: str) -> None:
-    what = f"{who}: relation {rel.name!r}"
-    allowed = {p.symbol for p in rel.parameters}
-    try:
-        expr = rel.expression()
-    except Exception as exc:
-        raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
-    _check_expression(expr, what, allowed)
-    if rel.provides and rel.quantity not in symbols.LAYER_SYMBOLS:
-        raise PluginError(f"{what} provides {rel.quantity!r}, which is not a layer quantity "
-                          f"({', '.join(symbols.LAYER_SYMBOLS)})")
-
-
-def _validate_scenario(sc: Scenario, who: str) -> None:
-    import tomllib
-
-    if not isinstance(sc.text, str):
-        raise PluginError(f"{who}: scenario {sc.name!r} text is not a string")
-    if sc.claims is not None and not callable(sc.claims):
-        raise PluginError(f"{who}: scenario {sc.name!r} claims is {type(sc.claims).__name__}, expected a function "
-                          "of the experiment result")
-    try:
-        tomllib.loads(sc.text)
-    except tomllib.TOMLDecodeError as exc:
-        raise PluginError(f"{who}: scenario {sc.name!r} is not valid TOML: {exc}") from None
-
-
-_VALIDATORS: dict[str, Callable[[Any, str], None]] = {
-    "law": _validate_law,
-    "relation": _validate_relation,
-    "scenario": _validate_scenario,
-}
-
 _REGISTRY: Registry | None = None
 
 
@@ -483,6 +431,12 @@ def get_registry() -> Registry:
     if _REGISTRY is None:
         _REGISTRY = Registry()
     return _REGISTRY.load()
+
+
+def default_registry(registry: Registry | None = None) -> Registry:
+    """``registry`` if given, else the process-wide one (every API function
+    that takes an optional registry resolves it here)."""
+    return get_registry() if registry is None else registry
 
 
 def reset_registry() -> None:
