@@ -18,7 +18,6 @@ from pathlib import Path
 import numpy as np
 
 from .errors import GranoscError
-from .model.layer import LAYER_PARAMETERS
 
 __all__ = ["main"]
 
@@ -178,16 +177,10 @@ def cmd_reproduce(args) -> int:
 
 def _varied(mf, name: str, text: str, log: bool, unit: str | None):
     """The resolved quantity name, its SI values, and its display unit and scale."""
-    from .analysis.parametric import check_name
     from .analysis.sweep import parse_range
 
-    name = check_name(mf.model, name)
-    if name in LAYER_PARAMETERS:
-        si = LAYER_PARAMETERS[name].unit
-    else:
-        label, _, param = name.partition(".")
-        law = next(law for law in mf.model.laws if law.label == label)
-        si = law.construction.parameter(param).unit
+    q = mf.model.quantity(name, role="quantity to vary")
+    name, si = q.name, q.unit
     values = parse_range(text, log, unit, si, mf.units)
     shown, scale = si, 1.0
     if unit:

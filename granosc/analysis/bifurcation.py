@@ -78,9 +78,9 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     ``name``: a layer quantity (``"nu0"``, ``"phi"``) or a law parameter
     (``"linear_contact.K"``, or ``"K"`` when one law has it).
     """
-    from .parametric import ParametricModel, check_name, concrete
+    from .parametric import ParametricModel, concrete
 
-    name = check_name(model, name)
+    name = model.quantity(name, role="quantity to vary").name
     values = np.asarray(list(values), dtype=float)
     for v in {float(values.min()), float(values.max())}:
         concrete(model, [name], [v])  # a clear error for a value out of range

@@ -237,28 +237,3 @@ def concrete(model, names, values):
     for name, value in zip(names, values):
         model = model.with_parameter(name, float(value))
     return model
-
-
-def check_name(model, name: str) -> str:
-    """``name`` resolved to a quantity of ``model``: ``"K"`` becomes
-    ``"linear_contact.K"`` when exactly one law has a parameter ``K``."""
-    from ..errors import unknown_name
-    from ..model.layer import LAYER_PARAMETERS
-
-    if name in LAYER_PARAMETERS or "." in name:
-        if "." in name:
-            label, _, param = name.partition(".")
-            laws = {law.label: law for law in model.laws}
-            if label not in laws:
-                raise unknown_name("law label", label, laws)
-            if param not in laws[label].values:
-                raise unknown_name(f"parameter of law {label!r}", param, laws[label].values)
-        return name
-    owners = [law.label for law in model.laws if name in law.values]
-    if len(owners) == 1:
-        return f"{owners[0]}.{name}"
-    if not owners:
-        known = sorted(LAYER_PARAMETERS) + [f"{law.label}.{p}" for law in model.laws for p in law.values]
-        raise unknown_name("quantity to vary", name, known)
-    raise ParameterError(f"{name} is a parameter of several laws ({', '.join(owners)}); name it as <law>.{name}")
-

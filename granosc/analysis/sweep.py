@@ -211,8 +211,6 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     progress : callable, optional
         ``progress(done, total)`` after each finished task.
     """
-    from .parametric import check_name
-
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
     if (nu is None) == (nu1 is None):
@@ -222,7 +220,7 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
-    names = tuple(check_name(model, n) for n in params)
+    names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
     axes = []
     for n, vals in zip(names, params.values()):
         arr = np.asarray(list(vals), dtype=float)

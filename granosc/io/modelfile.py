@@ -570,17 +570,14 @@ class _Reader:
         return BoomingSettings(**values)
 
     def varied_parameter(self, where: str, vary: str, model: Model) -> Parameter:
-        if vary in LAYER_PARAMETERS:
-            return LAYER_PARAMETERS[vary]
-        label, _, name = vary.partition(".")
-        laws = {law.label: law for law in model.laws}
-        if label not in laws or not name:
-            raise self.fail(where, f"vary = {vary!r}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
-                                   f"or <law label>.<parameter> with a label among {', '.join(laws)}")
-        try:
-            return laws[label].construction.parameter(name)
-        except GranoscError as exc:
-            raise self.fail(where, f"vary = {vary!r}: {exc}") from None
+        if vary in LAYER_PARAMETERS or "." in vary:
+            try:
+                return model.quantity(vary, role="quantity to vary").parameter
+            except GranoscError as exc:
+                raise self.fail(where, f"vary = {vary!r}: {exc}") from None
+        laws = [law.label for law in model.laws]
+        raise self.fail(where, f"vary = {vary!r}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
+                               f"or <law label>.<parameter> with a label among {', '.join(laws)}")
 
     def solve(self, data: dict, reduced: ReducedUnits) -> SolveSettings | None:
         table = self.table(data, "solve", required=False)

@@ -27,7 +27,9 @@ from typing import Any
 
 import sympy as sp
 
-from ..errors import AnalysisError, ParameterError
+from .. import symbols
+from ..errors import AnalysisError, GranoscError, ParameterError
+from .model import Model
 
 __all__ = ["Contraction", "ContractionRule", "contract", "ROLES"]
 
@@ -47,22 +49,16 @@ class ContractionRule:
     relation: str
     inputs: tuple[tuple[str, Any], ...]
 
-    def __call__(self, model) -> float:
-        from .layer import LAYER_PARAMETERS
-
+    def __call__(self, model: Model) -> float:
         rel = model.registry.relation(self.relation)
         args = {}
         for name, source in self.inputs:
             if isinstance(source, str):
-                if source in LAYER_PARAMETERS:
-                    args[name] = model.constant(source)
-                else:
-                    label, _, param = source.partition(".")
-                    law = next((law for law in model.laws if law.label == label), None)
-                    if law is None or param not in law.values:
-                        raise ParameterError(f"contraction rule {self.relation}: {name} = {source!r} names no "
-                                             f"quantity of the model")
-                    args[name] = law.values[param]
+                try:
+                    args[name] = model.quantity(source).value(model)
+                except GranoscError:
+                    raise ParameterError(f"contraction rule {self.relation}: {name} = {source!r} names no "
+                                         f"quantity of the model") from None
             else:
                 args[name] = source
         return rel.evaluate(**args)
@@ -82,11 +78,17 @@ class Contraction:
 
     scale: float
     origin: float
-    base: Any = field(repr=False)
+    base: Model = field(repr=False)
     rule: Callable[[Any], float] | None = field(default=None, repr=False)
     about: float | None = None
     roles: tuple[str, ...] = ROLES
     description: str = ""
+
+    def reapply(self, base: Model) -> Model:
+        """The same contraction applied to another base model (its rule, if
+        any, sees the new base's values)."""
+        return contract(base, None if self.rule else self.scale, rule=self.rule, about=self.about,
+                        roles=self.roles, description=self.description)
 
     def map(self, nu: float) -> float:
         """Where a volume fraction of the uncontracted axis lands."""
@@ -119,8 +121,6 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
         origin = float(about)
     # the laws keep the layer quantities of the uncontracted model (nu0 in the
     # chain density, p0 in a calibration), so the map is a pure change of variable
-    from .. import symbols
-
     frozen = {}
     for law in model.laws:
         used = law.pressure.free_symbols | {x for _, e in law.domain.edges for x in sp.sympify(e).free_symbols}
@@ -128,10 +128,7 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
             if sym in used and name in model.constants:
                 frozen[name] = float(model.constants[name])
     laws = [law.with_axis(s, origin, frozen) if law.spec.role in roles else law for law in model.laws]
-    from .model import Model
-
-    contracted = Model(laws, model.layer.replace(nu0=origin + s * (float(model.nu0) - origin)),
-                       registry=model._registry, name=model.name)
-    contracted.contraction = Contraction(scale=s, origin=origin, base=model, rule=rule, about=about,
-                                         roles=tuple(roles), description=description)
-    return contracted
+    contraction = Contraction(scale=s, origin=origin, base=model, rule=rule, about=about, roles=tuple(roles),
+                              description=description)
+    return Model(laws, model.layer.replace(nu0=origin + s * (float(model.nu0) - origin)),
+                 registry=model.registry, name=model.name, contraction=contraction)

@@ -26,9 +26,11 @@ from .. import symbols
 from ..errors import AnalysisError, ParameterError, unknown_name
 from ..laws import Domain, Law, LawSum, Value, as_value
 from .layer import LAYER_PARAMETERS, Layer
+from .quantity import Quantity, resolve_quantity
 from ..plugin import default_registry
 
 if TYPE_CHECKING:
+    from .contraction import Contraction
     from ..plugin.registry import Registry
     from ..analysis.results import EquilibriumAnalysis
 
@@ -154,6 +156,9 @@ class Model:
         Where to find those relations (default: the process-wide one).
     name : str
         For reports.
+    contraction : Contraction, optional
+        The stiffness contraction that made this model from its base
+        (:func:`granosc.contract` passes it; see :mod:`granosc.model.contraction`).
 
     Raises
     ------
@@ -162,7 +167,7 @@ class Model:
     """
 
     def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer, *,
-                 registry: Registry | None = None, name: str = "") -> None:
+                 registry: Registry | None = None, name: str = "", contraction: Contraction | None = None) -> None:
         if isinstance(laws, Law):
             laws = (laws,)
         laws = tuple(laws)
@@ -174,8 +179,8 @@ class Model:
         self.laws: tuple[Law, ...] = _unique_labels(laws)
         self.layer = layer
         self.name = name
-        #: The stiffness contraction applied, if any (see :mod:`granosc.transform`).
-        self.contraction = None
+        #: The stiffness contraction that made this model, if any.
+        self.contraction = contraction
         self._registry = registry
         self.constants, self.provenance = self._resolve()
 
@@ -461,17 +466,19 @@ class Model:
 
         if symbolic is None:
             symbolic = not self.is_numeric
-        cache = self.__dict__.setdefault("_analyses", {})
-        if symbolic not in cache:  # a model is immutable: its analysis never changes
-            cache[symbolic] = analyse(self, symbolic=symbolic)
-        return cache[symbolic]
+        if symbolic not in self._analyses:  # a model is immutable: its analysis never changes
+            self._analyses[symbolic] = analyse(self, symbolic=symbolic)
+        return self._analyses[symbolic]
 
-    def _recontract(self, base: Model) -> Model:
-        c = self.contraction
-        from .contraction import contract
+    @functools.cached_property
+    def _analyses(self) -> dict[bool, EquilibriumAnalysis]:
+        return {}
 
-        return contract(base, None if c.rule else c.scale, rule=c.rule, about=c.about, roles=c.roles,
-                        description=c.description)
+    def quantity(self, name: str, role: str = "quantity") -> Quantity:
+        """The quantity called ``name``: a layer quantity (``"nu0"``), a law
+        parameter as ``"<law label>.<parameter>"``, or a parameter name that
+        exactly one law has (``"K"``).  ``role`` names it in errors."""
+        return resolve_quantity(self, name, role)
 
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
         if self.contraction is not None:
@@ -484,21 +491,16 @@ class Model:
         a law parameter as ``"<law label>.<parameter>"``.  A contracted model is
         changed on its base and contracted again (the rule sees the new value)."""
         if self.contraction is not None:
-            return self._recontract(self.contraction.base.with_parameter(name, value))
-        if name in LAYER_PARAMETERS:
-            return self.with_layer(**{name: value})
-        label, _, param = name.partition(".")
-        laws = []
-        for law in self.laws:
-            laws.append(law.with_values(**{param: value}) if law.label == label else law)
-        if label not in {law.label for law in self.laws}:
-            raise unknown_name("law label", label, [law.label for law in self.laws])
-        return self.with_laws(laws)
+            return self.contraction.reapply(self.contraction.base.with_parameter(name, value))
+        q = self.quantity(name)
+        if q.law is None:
+            return self.with_layer(**{q.name: value})
+        return self.with_laws([law.with_values(**{q.key: value}) if law.label == q.law else law for law in self.laws])
 
     def with_layer(self, **changes: Any) -> Model:
         """The same laws on a layer with some quantities changed."""
         if self.contraction is not None:
-            return self._recontract(self.contraction.base.with_layer(**changes))
+            return self.contraction.reapply(self.contraction.base.with_layer(**changes))
         return Model(self.laws, self.layer.replace(**changes), registry=self._registry, name=self.name)
 
     def describe(self) -> dict[str, Any]:

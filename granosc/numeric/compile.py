@@ -8,6 +8,7 @@ Solvers receive these callables and never touch sympy.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -155,9 +156,15 @@ class CompiledModel:
         return np.array([[0.0, 1.0], [-self.dp1(self.nu0 + y[0]) / self.inertia, 0.0]])
 
 
+#: Compiled models by the model object they belong to: an entry lives exactly
+#: as long as its model (models are immutable), so a compiled function can
+#: never outlive or be shared with another model.
+_COMPILED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def compiled(model) -> CompiledModel:
-    """The compiled model, built on first use and kept on ``model``."""
-    cache = model.__dict__.get("_compiled")
+    """The compiled model, built on first use and kept as long as ``model`` lives."""
+    cache = _COMPILED.get(model)
     if cache is None:
         nu0_value = as_value(model.nu0)
         branches = []
@@ -178,5 +185,5 @@ def compiled(model) -> CompiledModel:
             raise AnalysisError("cannot compute numbers: rho_s, H0 or nu0 is symbolic") from None
         cache = CompiledModel(branches=branches, inertia=inertia,
                               potential=compile_expression(model.potential), nu0=nu0)
-        model.__dict__["_compiled"] = cache
+        _COMPILED[model] = cache
     return cache
