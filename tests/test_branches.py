@@ -72,8 +72,8 @@ def test_young_alder_tends_to_free_volume_near_close_packing():
 def test_branch_laws_bound_the_physical_range():
     layer = granosc.Layer(**LAYER, nu0=0.5)
     m = granosc.Model(granosc.law("kinetic_random"), layer)
-    assert m.physical_range[1] == pytest.approx(0.636)
-    assert [e for e in m.edges if e[2] == "kink"] == [(0.49, "kinetic_random", "kink")]
+    assert m.physical_range.upper == pytest.approx(0.636)
+    assert [(e.nu, e.law, e.side) for e in m.edges if e.side == "kink"] == [(0.49, "kinetic_random", "kink")]
     analysis = m.equilibria()
     assert [e.kind for e in analysis.equilibria] == ["centre"]
     cm = compiled(m)
@@ -164,6 +164,6 @@ def test_kinks_found_for_any_form_of_condition(layer):
         results = []
         for name in ("kink_plain", "kink_scaled"):
             m = granosc.Model(granosc.law(name), layer.replace(nu0=0.5))
-            assert [e for e in m.edges if e[2] == "kink"] == [(0.49, name, "kink")]
+            assert [(e.nu, e.law, e.side) for e in m.edges if e.side == "kink"] == [(0.49, name, "kink")]
             results.append((compiled(m).p1(0.6), m.equilibria().equilibria[0].frequency_hz))
         assert results[0] == pytest.approx(results[1], rel=1e-12)

@@ -167,7 +167,7 @@ def _newton_polish(f, fp, r: float, lo: float, hi: float) -> float:
 
 def _analyse_numeric(model) -> EquilibriumAnalysis:
     branches = model.branches
-    lo_phys, hi_phys, lo_open, hi_open = model.physical_range
+    lo_phys, hi_phys = model.physical_range.lower, model.physical_range.upper
     funcs = []
     slope_scale = []
     p_scale = 0.0
@@ -203,8 +203,8 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
 
     edges = []
     edge_laws: dict[float, list[tuple[str, str]]] = {}
-    for v, label, side in model.edges:
-        edge_laws.setdefault(v, []).append((label, side))
+    for edge in model.edges:
+        edge_laws.setdefault(edge.nu, []).append((edge.law, edge.side))
     for i in range(1, len(branches)):
         e = branches[i].lower
         below, above = funcs[i - 1], funcs[i]

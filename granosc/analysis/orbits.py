@@ -21,6 +21,7 @@ physical range without turning is unbounded.
 
 from __future__ import annotations
 
+import enum
 import math
 import warnings
 from collections.abc import Callable
@@ -33,7 +34,7 @@ from ..errors import AnalysisError
 from ..numeric.compile import compiled
 from .results import jsonable
 
-__all__ = ["Orbit", "OrbitProblem", "orbit", "orbit_of"]
+__all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of"]
 
 #: Gauss-Legendre nodes per smooth piece when integrating p1 for E - U.
 GAUSS_NODES = 16
@@ -44,6 +45,19 @@ THETA_NODES = 64
 NEAR_SEPARATRIX = 1e-3
 #: A turning point within this distance (volume fraction) of a saddle makes a separatrix.
 SEPARATRIX_TOL = 1e-9
+
+
+class OrbitKind(enum.StrEnum):
+    """What an orbit of the conservative oscillator does."""
+
+    #: Bounded between two turning points.
+    PERIODIC = "periodic"
+    #: Reaches a saddle: infinite period.
+    SEPARATRIX = "separatrix"
+    #: Leaves the physical range without turning.
+    UNBOUNDED = "unbounded"
+    #: Starts at rest on an equilibrium.
+    EQUILIBRIUM = "equilibrium"
 
 
 @dataclass(frozen=True)
@@ -76,7 +90,7 @@ class Orbit:
         Estimated absolute error of the period integral, s.
     """
 
-    kind: str
+    kind: OrbitKind
     energy: float
     nu_min: float | None
     nu_max: float | None
@@ -87,6 +101,9 @@ class Orbit:
     edges_inside: tuple[float, ...] = ()
     near_separatrix: bool = False
     quadrature_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", OrbitKind(self.kind))
 
     def to_dict(self) -> dict:
         return jsonable(self.__dict__)
@@ -132,11 +149,11 @@ class OrbitProblem:
         """The problem of a numeric model (its compiled functions and analysis)."""
         cm = compiled(model)
         analysis = model.equilibria(symbolic=False)
-        lo, hi, _, _ = model.physical_range
+        rng = model.physical_range
         crit = sorted({float(e.nu) for e in analysis.equilibria} | {float(e.nu) for e in analysis.edges})
         saddles = [float(e.nu) for e in analysis.equilibria
                    if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False)]
-        return cls(p1=cm.p1_array, potential=cm.potential, inertia=cm.inertia, lower=lo, upper=hi,
+        return cls(p1=cm.p1_array, potential=cm.potential, inertia=cm.inertia, lower=rng.lower, upper=rng.upper,
                    critical=tuple(crit), saddles=tuple(saddles), edges=tuple(float(e.nu) for e in analysis.edges),
                    d=model.number("d"), g=model.number("g"))
 

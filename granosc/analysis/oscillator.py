@@ -191,7 +191,7 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     if (nu is None) == (nu1 is None):
         raise ParameterError("give the start as nu or as nu1 (not both)")
     start = float(nu) if nu is not None else nu0 + float(nu1)
-    lo, hi, _, _ = model.physical_range
+    lo, hi = model.physical_range.lower, model.physical_range.upper
     if not lo < start < hi:
         raise ParameterError(f"start nu = {start:.6g} is outside the physical range {lo:g} < nu < {hi:g}")
     if not (0 < rtol < 1):
@@ -222,8 +222,8 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     solver_cls = METHODS[method]
 
     labels = {}
-    for v, label, side in model.edges:
-        labels.setdefault(v, []).append(f"{label} {side} edge")
+    for edge in model.edges:
+        labels.setdefault(edge.nu, []).append(f"{edge.law} {edge.side} edge")
     crossings = {name: 0 for names in labels.values() for name in names}
 
     # the starting branch; at an edge, the side the motion goes to

@@ -65,7 +65,7 @@ class ParametricModel:
             branches = free.branches
         except AnalysisError as exc:
             raise ParameterError(f"cannot vary {', '.join(self.names)}: {exc}") from None
-        self.lower, self.upper, _, _ = free.physical_range
+        self.lower, self.upper = free.physical_range.lower, free.physical_range.upper
         args = (symbols.nu, *self.symbols)
         lam = lambda e: sp.lambdify(args, sp.sympify(e).xreplace({sp.zoo: sp.oo}), modules="numpy", cse=True)
         self.cuts = np.array([b.upper for b in branches[:-1]])

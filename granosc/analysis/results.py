@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import html
 import math
 from dataclasses import dataclass, field
@@ -9,7 +10,22 @@ from typing import Any
 
 import sympy as sp
 
-__all__ = ["Equilibrium", "DomainEdge", "EquilibriumAnalysis", "jsonable"]
+__all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "jsonable"]
+
+
+class EquilibriumKind(enum.StrEnum):
+    """The linear stability of an equilibrium."""
+
+    #: ``dp1/dnu > 0``: oscillations about it (Lyapunov stable).
+    CENTRE = "centre"
+    #: ``dp1/dnu < 0``: unstable.
+    SADDLE = "saddle"
+    #: ``dp1/dnu = 0``: a fold (double root).
+    DEGENERATE = "degenerate"
+    #: On a law's domain edge, where ``p1`` has a kink or a jump.
+    BOUNDARY = "boundary"
+    #: Symbolic mode: the sign of ``dp1/dnu`` is not decided.
+    UNDETERMINED = "undetermined"
 
 
 def jsonable(x: Any) -> Any:
@@ -102,7 +118,7 @@ class Equilibrium:
 
     nu: Any
     nu1: Any
-    kind: str
+    kind: EquilibriumKind
     branch: str
     slope: Any
     omega_squared: Any
@@ -115,6 +131,9 @@ class Equilibrium:
     edge: str | None = None
     one_sided: dict | None = None
     condition: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", EquilibriumKind(self.kind))
 
     @property
     def stable(self) -> bool | None:
