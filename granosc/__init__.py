@@ -9,16 +9,19 @@ linear stability.  Start with::
     layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
     model = granosc.Model(cubic, layer)
     print(model.equilibria())
+    print(granosc.orbit(model, 0.601))
 
 Nothing is discovered at import time: the plugins load on first use of the
-registry.
+registry, and the solvers (scipy) load on first use of a verb.
 """
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 from . import symbols
+from .analysis.results import DomainEdge, Equilibrium, EquilibriumAnalysis, EquilibriumKind
 from .errors import (
     AnalysisError,
     ConfigError,
@@ -27,26 +30,48 @@ from .errors import (
     PluginError,
     UnknownNameError,
 )
-from .plugin.hookspecs import hookimpl
-from .laws import Construction, Domain, Law, LawSpec, LawSum, Parameter, Relation
-from .model.layer import LAYER_PARAMETERS, Layer
-from .model.model import Model
-from .analysis.results import DomainEdge, Equilibrium, EquilibriumAnalysis
-from .laws import Scenario
+from .laws import Construction, Domain, Law, LawSpec, LawSum, Outside, Parameter, Relation, Scenario
+from .model import LAYER_PARAMETERS, Layer, Model, contract
+from .plugin import hookimpl
 
 __version__ = "0.1.0"
 
+#: The verbs and result types that live in the analysis layer, loaded on
+#: first use so that ``import granosc`` does not import scipy.
+_LAZY = {
+    "solve": "granosc.analysis.oscillator", "Trajectory": "granosc.analysis.oscillator",
+    "orbit": "granosc.analysis.orbits", "Orbit": "granosc.analysis.orbits", "OrbitKind": "granosc.analysis.orbits",
+    "sweep": "granosc.analysis.sweep", "SweepResult": "granosc.analysis.sweep",
+    "bifurcation": "granosc.analysis.bifurcation", "Bifurcation": "granosc.analysis.bifurcation",
+    "run_experiment": "granosc.analysis.experiment", "Claim": "granosc.analysis.experiment",
+    "ExperimentResult": "granosc.analysis.experiment",
+}
+
 __all__ = [
     "AnalysisError", "ConfigError", "GranoscError", "ParameterError", "PluginError", "UnknownNameError",
-    "Construction", "Domain", "Law", "LawSpec", "LawSum", "Parameter", "Relation", "Scenario",
-    "LAYER_PARAMETERS", "Layer", "Model", "DomainEdge", "Equilibrium", "EquilibriumAnalysis",
-    "hookimpl", "symbols", "law", "relation", "get_registry", "load_model", "scenario_model",
+    "Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation", "Scenario",
+    "LAYER_PARAMETERS", "Layer", "Model", "DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind",
+    "hookimpl", "symbols", "law", "relation", "get_registry", "load_model", "scenario_model", "contract",
+    *_LAZY,
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'granosc' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def get_registry():
     """The process-wide plugin registry (loaded on first call)."""
-    from .plugin.registry import get_registry as _get
+    from .plugin import get_registry as _get
 
     return _get()
 
@@ -66,7 +91,7 @@ def relation(name: str) -> Relation:
 
 
 def load_model(path):
-    """The model (and run settings) of a TOML model file; see :mod:`granosc.config`."""
+    """The model (and run settings) of a TOML model file; see :mod:`granosc.io.modelfile`."""
     from .io.modelfile import load
 
     return load(path)

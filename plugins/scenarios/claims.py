@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from granosc.analysis.experiment import Claim
+from granosc import Claim
 
 PAPER_31 = "paper, section 3.1 and fig. 4"
 PAPER_32 = "paper, section 3.2 and fig. 6"
