@@ -22,24 +22,18 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import integrate, optimize
+from scipy import optimize
 
 from ..errors import AnalysisError, ParameterError
 from ..numeric.compile import compiled
+from ..numeric.integrators import IMPLICIT_METHODS, SOLVER_METHODS, integrator
 from .orbits import Orbit, orbit
 from .results import jsonable
 
 __all__ = ["solve", "Trajectory", "METHODS"]
 
-METHODS = {
-    "DOP853": integrate.DOP853,
-    "RK45": integrate.RK45,
-    "RK23": integrate.RK23,
-    "Radau": integrate.Radau,
-    "BDF": integrate.BDF,
-    "LSODA": integrate.LSODA,
-}
-_IMPLICIT = {"Radau", "BDF", "LSODA"}
+#: The integrators ``method`` may name (:mod:`granosc.numeric.integrators`).
+METHODS = SOLVER_METHODS
 
 
 @dataclass(frozen=True)
@@ -184,8 +178,7 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         When the state leaves the physical range or turns non-finite, or the
         integrator fails.
     """
-    if method not in METHODS:
-        raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
+    solver_cls = integrator(method)
     cm = compiled(model)
     nu0 = cm.nu0
     if (nu is None) == (nu1 is None):
@@ -219,7 +212,6 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         # one number is the tolerance on nu1; the rate's is that times the frequency
         atol = (float(atol), float(atol) * omega)
     atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
-    solver_cls = METHODS[method]
 
     labels = {}
     for edge in model.edges:
@@ -251,7 +243,7 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     while t < duration:
         rhs, jac = _branch_functions(cm, i)
         kwargs = dict(rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
-        if method in _IMPLICIT:
+        if method in IMPLICIT_METHODS:
             kwargs["jac"] = jac
         solver = solver_cls(rhs, t, y, duration, **kwargs)
         b = cm.branches[i]

@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, GranoscError
+from ..numeric.integrators import check_method
 from ..laws import Parameter
 from ..model.layer import LAYER_PARAMETERS, Layer
 from ..model.model import Model
@@ -58,13 +59,11 @@ from ..units import ReducedUnits, parse_quantity
 from ..plugin import default_registry
 
 __all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
-           "SOLVER_METHODS"]
+           "BoomingSettings"]
 
 _TABLES = ("model", "grains", "flow", "laws", "contraction", "initial", "solve", "experiment", "booming")
 _GRAIN_KEYS = ("d", "rho_s", "g")
 _FLOW_LAYER_KEYS = ("phi", "H0", "nu0", "T0", "p0")
-#: Integration methods of scipy's solve_ivp that [solve] method may name.
-SOLVER_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 
 _INITIAL = {
     "nu": Parameter("nu", "1", "initial volume fraction", lower=0.0, upper=1.0),
@@ -586,9 +585,10 @@ class _Reader:
         values: dict[str, Any] = {}
         for key, value in table.items():
             if key == "method":
-                if value not in SOLVER_METHODS:
-                    raise self.fail("[solve]", f"method = {value!r}: expected one of {', '.join(SOLVER_METHODS)}")
-                values[key] = value
+                try:
+                    values[key] = check_method(value)
+                except GranoscError as exc:
+                    raise self.fail("[solve]", str(exc)) from None
             elif key in _SOLVE:
                 values[key] = self.quantity("[solve]", _SOLVE[key], value, reduced)
             else:
