@@ -8,17 +8,17 @@ import pytest
 import sympy as sp
 
 import granosc
-from granosc import symbols as S
+from granosc import symbols
 from granosc.numeric.compile import compiled
 
 from .conftest import D, G, H0, PHI, RHO
 
 LAYER = dict(d=D, rho_s=RHO, g=G, phi=PHI, H0=H0)
-RT = {S.rho_s: 1.0, S.T0: 1.0}  # p/(rho_s T0)
+RT = {symbols.rho_s: 1.0, symbols.T0: 1.0}  # p/(rho_s T0)
 
 
 def reduced(law, x):
-    return float(law.pressure.xreplace(RT).subs(S.nu, x))
+    return float(law.pressure.xreplace(RT).subs(symbols.nu, x))
 
 
 def hand_g0(x, rcp=0.636):
@@ -111,10 +111,10 @@ def test_branch_built_cubic():
     assert 0.566 < derived["nu_b"] < 0.667 and derived["C1"] > 0
     # its slopes there are the calibrated branch slopes
     p = model.substitute(law.pressure) / (RHO * float(model.constant("T0")))
-    slope = sp.lambdify(S.nu, sp.diff(p, S.nu))
+    slope = sp.lambdify(symbols.nu, sp.diff(p, symbols.nu))
     p0, T0 = float(model.constant("p0")), float(model.constant("T0"))
     ya = granosc.law("crystal_young_alder")
-    g_ord = sp.lambdify(S.nu, sp.log(ya.pressure.xreplace(RT)))
+    g_ord = sp.lambdify(symbols.nu, sp.log(ya.pressure.xreplace(RT)))
     h = 1e-7
     s_c = p0 / (RHO * T0) * (g_ord(0.667 + h) - g_ord(0.667 - h)) / (2 * h)
     assert slope(0.566) == pytest.approx(derived["s_a"], rel=1e-9)
@@ -147,8 +147,8 @@ def test_kinks_found_for_any_form_of_condition(layer):
         g_cs = lambda x: (2 - x) / (2 * (1 - x) ** 3)
 
         def pressure(nu_f):
-            g0 = sp.Piecewise((g_cs(S.nu), cond(S.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - S.nu), True))
-            return S.rho_s * S.T0 * S.nu * (1 + 4 * S.nu * g0)
+            g0 = sp.Piecewise((g_cs(symbols.nu), cond(symbols.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - symbols.nu), True))
+            return symbols.rho_s * symbols.T0 * symbols.nu * (1 + 4 * symbols.nu * g0)
 
         return granosc.LawSpec(name=name, summary="test", parameters=(
             granosc.Parameter("nu_f", "1", "switch", default=0.49, lower=0.3, upper=0.55),), pressure=pressure,

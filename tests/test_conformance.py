@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import symbols as S
+from granosc import symbols
 from granosc.numeric.compile import compiled
 from granosc.testing import check_law
 
@@ -47,7 +47,7 @@ def test_every_shipped_law_is_checked():
 
 def test_check_law_catches_a_complex_pressure():
     bad = granosc.LawSpec(name="sqrt_bad", summary="complex above 0.5",
-                          parameters=(), pressure=lambda: sp.sqrt(sp.Rational(1, 2) - S.nu))
+                          parameters=(), pressure=lambda: sp.sqrt(sp.Rational(1, 2) - symbols.nu))
     with pytest.raises(AssertionError, match="not a finite real number"):
         check_law(bad)
 
@@ -56,14 +56,14 @@ def test_check_law_catches_missing_bounds():
     loose = granosc.LawSpec(
         name="loose", summary="stiffness with no lower bound",
         parameters=(granosc.Parameter("K", "N/m", "stiffness", lower=0.0),),
-        pressure=lambda K: K * S.nu,
+        pressure=lambda K: K * symbols.nu,
         check=None,
     )
     check_law(loose, K=1.0)  # fine: K <= 0 is rejected by its range
     unbounded = granosc.LawSpec(
         name="unbounded", summary="fraction with an empty domain",
         parameters=(granosc.Parameter("nu_w", "1", "edge", lower=0.0, upper=2.0),),
-        pressure=lambda nu_w: S.nu, domain=lambda nu_w: granosc.Domain(lower=nu_w),
+        pressure=lambda nu_w: symbols.nu, domain=lambda nu_w: granosc.Domain(lower=nu_w),
     )
     with pytest.raises(AssertionError, match="empty"):
         check_law(unbounded, nu_w=1.5)

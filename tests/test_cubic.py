@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import symbols as S
+from granosc import symbols
 from granosc.numeric.compile import compiled
 
 from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
@@ -63,9 +63,9 @@ def test_slopes_construction_reproduces_the_roots(layer):
     roots = [e.nu for e in granosc.Model(law, layer).equilibria().equilibria]
     assert roots == pytest.approx([a, b, c], abs=1e-12)
     # and its slopes of p/(rho_s T0) at the outer roots are the ones given
-    p = law.pressure / (S.rho_s * S.T0)
-    assert float(sp.diff(p, S.nu).subs(S.nu, a)) == pytest.approx(s_a, rel=1e-12)
-    assert float(sp.diff(p, S.nu).subs(S.nu, c)) == pytest.approx(s_c, rel=1e-12)
+    p = law.pressure / (symbols.rho_s * symbols.T0)
+    assert float(sp.diff(p, symbols.nu).subs(symbols.nu, a)) == pytest.approx(s_a, rel=1e-12)
+    assert float(sp.diff(p, symbols.nu).subs(symbols.nu, c)) == pytest.approx(s_c, rel=1e-12)
 
 
 def test_slopes_formulas_are_the_physics_md_ones():
@@ -79,9 +79,9 @@ def test_slopes_formulas_are_the_physics_md_ones():
 def test_spinodal_construction_levels_and_folds(layer):
     nu_max, nu_min = 0.598, 0.64
     law = granosc.law("cubic", construction="spinodals", nu_max=nu_max, nu_min=nu_min, C1=C1)
-    slope = sp.diff(law.pressure, S.nu)
+    slope = sp.diff(law.pressure, symbols.nu)
     for x in (nu_max, nu_min):
-        assert abs(float(slope.subs({S.nu: x, S.rho_s: 1, S.T0: 1}))) < 1e-6 * C1
+        assert abs(float(slope.subs({symbols.nu: x, symbols.rho_s: 1, symbols.T0: 1}))) < 1e-6 * C1
     # below the local maximum: nu0 is the random-branch centre, three equilibria
     low = granosc.Model(law, layer.replace(nu0=0.580)).equilibria()
     assert [e.kind for e in low.equilibria] == ["centre", "saddle", "centre"]
@@ -116,7 +116,7 @@ def test_symbolic_cubic_stability():
     assert analysis.mode == "symbolic"
     by_root = {e.nu: e for e in analysis.equilibria}
     assert set(by_root) == {nu_a, nu_b, nu_c}
-    expected = S.T0 * c1 * (nu_a - nu_b) * (nu_a - nu_c) / S.H0**2
+    expected = symbols.T0 * c1 * (nu_a - nu_b) * (nu_a - nu_c) / symbols.H0**2
     assert sp.simplify(by_root[nu_a].omega_squared - expected) == 0
     assert by_root[nu_a].kind == "centre"
     assert by_root[nu_b].kind == "saddle"
@@ -131,8 +131,8 @@ def test_symbolic_jacobian_matches_paper_form():
     model = granosc.Model(law, granosc.Layer.symbolic())
     J = model.jacobian
     assert J[0, 0] == 0 and J[0, 1] == 1 and J[1, 1] == 0
-    p1_prime = sp.diff(model.p1, S.nu).xreplace({S.nu: S.nu0 + S.nu1})
-    assert sp.simplify(J[1, 0] + p1_prime / (S.rho_s * S.H0**2)) == 0
+    p1_prime = sp.diff(model.p1, symbols.nu).xreplace({symbols.nu: symbols.nu0 + symbols.nu1})
+    assert sp.simplify(J[1, 0] + p1_prime / (symbols.rho_s * symbols.H0**2)) == 0
 
 
 def test_cubic_parameter_errors():
@@ -184,7 +184,7 @@ def test_random_cubics_jacobian_matches_finite_differences(params, nu1, w):
     model, (a, b, c, c1) = _cubic_model(params)
     cm = compiled(model)
     y = np.array([nu1, w])
-    J_sym = np.array(model.jacobian.subs({S.nu1: nu1, S.w: w}).evalf(), dtype=float)
+    J_sym = np.array(model.jacobian.subs({symbols.nu1: nu1, symbols.w: w}).evalf(), dtype=float)
     h = 1e-7
     J_fd = np.column_stack([(cm.rhs(0, y + h * e) - cm.rhs(0, y - h * e)) / (2 * h) for e in np.eye(2)])
     scale = max(1.0, np.max(np.abs(J_sym)))
@@ -214,7 +214,7 @@ def test_random_cubics_symbolic_parameters_substituted_equal_numeric(params):
     law = granosc.law("cubic", symbolic=True)
     sym_model = granosc.Model(law, granosc.Layer.symbolic(nu0=law.values["nu_b"]))
     values = {law.values["nu_a"]: a, law.values["nu_b"]: b, law.values["nu_c"]: c, law.values["C1"]: c1,
-              S.T0: float(model.constant("T0")), S.H0: H0, S.rho_s: RHO}
+              symbols.T0: float(model.constant("T0")), symbols.H0: H0, symbols.rho_s: RHO}
     numeric = {round(e.nu, 9): e for e in model.equilibria().equilibria}
     for e in sym_model.equilibria().equilibria:
         nu = float(e.nu.subs(values))

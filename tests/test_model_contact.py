@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import symbols as S
+from granosc import symbols
 from granosc.numeric.compile import compiled
 
 from .conftest import D, G, H0, PHI, RHO, ROOTS
@@ -38,8 +38,8 @@ def test_p1_is_sum_minus_steady_value(fig6_model):
     m = fig6_model
     cm = compiled(m)
     for x in (0.55, 0.5995, 0.6005, 0.62, 0.7):
-        total = sum(float(t.piecewise().subs(S.nu, x)) for t in m.terms)
-        steady = sum(float(t.piecewise().subs(S.nu, 0.6)) for t in m.terms)
+        total = sum(float(t.piecewise().subs(symbols.nu, x)) for t in m.terms)
+        steady = sum(float(t.piecewise().subs(symbols.nu, 0.6)) for t in m.terms)
         assert cm.p1(x) == pytest.approx(total - steady, rel=1e-10, abs=1e-9)
     assert cm.p1(0.6) == 0.0
 
@@ -98,12 +98,12 @@ def test_jump_at_an_edge_is_a_boundary_equilibrium(layer):
     spec = granosc.LawSpec(
         name="step_test", summary="constant pressure past nu_s (test only)",
         parameters=(granosc.Parameter("P", "Pa", "step", lower=0.0), granosc.Parameter("nu_s", "1", "edge", lower=0, upper=1)),
-        pressure=lambda P, nu_s: P + 0 * S.nu, domain=lambda P, nu_s: granosc.Domain(lower=nu_s),
+        pressure=lambda P, nu_s: P + 0 * symbols.nu, domain=lambda P, nu_s: granosc.Domain(lower=nu_s),
     )
     slope = granosc.LawSpec(
         name="slope_test", summary="linear (test only)",
         parameters=(granosc.Parameter("k", "Pa", "slope", lower=0.0),),
-        pressure=lambda k: -k * (S.nu - 0.7),
+        pressure=lambda k: -k * (symbols.nu - 0.7),
     )
     model = granosc.Model([slope.make(k=1.0), spec.make(P=1.0, nu_s=0.65)], layer.replace(nu0=0.9))
     analysis = model.equilibria()
@@ -136,10 +136,10 @@ def test_potential_continuous_across_chain_edge(fig6_model):
 def test_energy_expression(fig6_cubic, layer):
     m = granosc.Model(fig6_cubic, layer)
     E = m.energy()
-    assert sp.simplify(sp.diff(E, S.w) - S.w) == 0
+    assert sp.simplify(sp.diff(E, symbols.w) - symbols.w) == 0
     # dE/dnu1 = -nu1'' = p1/(rho_s H0^2): energy is conserved along orbits
-    dEdnu1 = sp.lambdify(S.nu1, sp.diff(E, S.nu1))
-    force = sp.lambdify(S.nu1, -m.rhs[1])
+    dEdnu1 = sp.lambdify(symbols.nu1, sp.diff(E, symbols.nu1))
+    force = sp.lambdify(symbols.nu1, -m.rhs[1])
     for x in np.linspace(-0.05, 0.08, 14):
         assert dEdnu1(x) == pytest.approx(force(x), rel=1e-9, abs=1e-9 * abs(force(0.05)))
 
@@ -148,8 +148,8 @@ def test_symbolic_potential_of_cubic():
     law = granosc.law("cubic", symbolic=True)
     nu_a = law.values["nu_a"]
     m = granosc.Model(law, granosc.Layer.symbolic(nu0=nu_a))
-    assert sp.simplify(sp.diff(m.potential, S.nu) - m.p1 / (S.rho_s * S.H0**2)) == 0
-    assert sp.simplify(m.potential.subs(S.nu, nu_a)) == 0
+    assert sp.simplify(sp.diff(m.potential, symbols.nu) - m.p1 / (symbols.rho_s * symbols.H0**2)) == 0
+    assert sp.simplify(m.potential.subs(symbols.nu, nu_a)) == 0
 
 
 def test_hertz_chain_stiffness_from_relations(fig6_cubic, layer):
@@ -161,7 +161,7 @@ def test_hertz_chain_stiffness_from_relations(fig6_cubic, layer):
     K = granosc.relation("hertz_stiffness").evaluate(G=30e9, psi=0.2, d=D, p0=p0, k=4.0, nu0=0.6)
     assert float(m.substitute(law.derived["K"])) == pytest.approx(K, rel=1e-12)
     term = m.terms[1]
-    assert float(sp.diff(term.pressure, S.nu)) == pytest.approx(chain_slope(K), rel=1e-12)
+    assert float(sp.diff(term.pressure, symbols.nu)) == pytest.approx(chain_slope(K), rel=1e-12)
     # p0 given overrides the relation
     m2 = granosc.Model(fig6_cubic + law, layer.replace(p0=50.0))
     assert m2.provenance["p0"] == "given" and float(m2.constant("p0")) == 50.0
@@ -173,8 +173,8 @@ def test_hertz_nonlinear_tangent_is_hertz_stiffness(delta, Gm, psi):
     # d(sigma)/d(nu) of the 3/2-power chain equals the linear chain with the
     # Hertz tangent stiffness K = (9M/d)(6 delta/d)^(1/2) at the same deflection
     law = granosc.law("hertz_nonlinear", G=Gm, psi=psi, nu_star=0.6)
-    expr = law.pressure.xreplace({S.nu0: 0.6, S.d: D})
-    slope = float(sp.diff(expr, S.nu).subs(S.nu, 0.6 + delta))
+    expr = law.pressure.xreplace({symbols.nu0: 0.6, symbols.d: D})
+    slope = float(sp.diff(expr, symbols.nu).subs(symbols.nu, 0.6 + delta))
     M = 2 / (9 * math.sqrt(3)) * Gm * D**2 / (1 - psi)
     K = 9 * M / D * math.sqrt(6 * delta)
     assert slope == pytest.approx(chain_slope(K), rel=1e-10)

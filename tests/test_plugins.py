@@ -15,7 +15,7 @@ import pytest
 import sympy as sp
 
 import granosc
-from granosc import hookimpl, symbols as S
+from granosc import hookimpl, symbols
 from granosc.plugin.registry import DEFAULT_PLUGINS, PluginWarning, Registry
 from granosc.testing import check_law, registered
 
@@ -33,7 +33,7 @@ def wall_plugin(name="quadratic_wall"):
             granosc.Parameter("B", "Pa", "wall stiffness", lower=0.0),
             granosc.Parameter("nu_w", "1", "wall position", lower=0.0, upper=1.0),
         ),
-        pressure=lambda B, nu_w: B * (S.nu - nu_w) ** 2,
+        pressure=lambda B, nu_w: B * (symbols.nu - nu_w) ** 2,
         domain=lambda B, nu_w: granosc.Domain(lower=nu_w),
         role="contact",
     )
@@ -133,7 +133,7 @@ def _broken_modules():
     @hookimpl
     def granosc_register_laws(register):  # noqa: F811
         register(granosc.LawSpec(name="stray_law", summary="uses an unknown symbol",
-                                 parameters=(), pressure=lambda: x * S.nu))
+                                 parameters=(), pressure=lambda: x * symbols.nu))
 
     stray.granosc_register_laws = granosc_register_laws
 
@@ -150,9 +150,9 @@ def _broken_modules():
     @hookimpl
     def granosc_register_laws(register):  # noqa: F811
         register(wall_plugin("half_ok").__dict__["granosc_register_laws"] and granosc.LawSpec(
-            name="half_ok", summary="fine", parameters=(), pressure=lambda: S.nu))
+            name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.nu))
         register(granosc.LawSpec(name="half_bad", summary="bad default", parameters=(
-            granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),), pressure=lambda q: 1 / (q - 0.5) + S.nu,
+            granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),), pressure=lambda q: 1 / (q - 0.5) + symbols.nu,
             check=lambda owner, q: (_ for _ in ()).throw(granosc.ParameterError(f"{owner}: q must not be 0.5"))))
 
     partial.granosc_register_laws = granosc_register_laws
@@ -315,7 +315,7 @@ def test_reserved_parameter_names_rejected():
         mod = types.ModuleType(f"reserved_{reserved}")
         spec = granosc.LawSpec(name=f"weird_{reserved}", summary="shadows a state or layer symbol",
                                parameters=(granosc.Parameter(reserved, "1", "oops", lower=0.0, upper=1.0),),
-                               pressure=lambda **kw: S.nu**2)
+                               pressure=lambda **kw: symbols.nu**2)
 
         @hookimpl
         def granosc_register_laws(register, spec=spec):
