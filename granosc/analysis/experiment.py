@@ -11,6 +11,7 @@ meet it, and the numbers that decide.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -155,5 +156,5 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
         description=model_file.description, curves=tuple(curves), assumptions=exp.assumptions,
     )
     if claims is not None:
-        result = ExperimentResult(**{**result.__dict__, "claims": tuple(claims(result))})
+        result = dataclasses.replace(result, claims=tuple(claims(result)))
     return result

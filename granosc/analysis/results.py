@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 import html
 import math
 from dataclasses import dataclass, field
@@ -10,10 +9,12 @@ from typing import Any
 
 import sympy as sp
 
+from ..kinds import Kind
+
 __all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "jsonable"]
 
 
-class EquilibriumKind(enum.StrEnum):
+class EquilibriumKind(Kind):
     """The linear stability of an equilibrium."""
 
     #: ``dp1/dnu > 0``: oscillations about it (Lyapunov stable).

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 from typing import Any
 
 import sympy as sp
 
+from ..kinds import Kind
 from .. import symbols
 from ..errors import ParameterError
 from .parameter import Value, _fmt, as_value
@@ -15,7 +15,7 @@ from .parameter import Value, _fmt, as_value
 __all__ = ["Domain", "Outside"]
 
 
-class Outside(enum.StrEnum):
+class Outside(Kind):
     """What a law does outside its domain."""
 
     #: It switches off (a force-chain law below ``nu_star`` adds nothing).

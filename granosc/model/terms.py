@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import sympy as sp
 
+from ..kinds import Kind
 from .. import symbols
 from ..errors import AnalysisError
 from ..laws import Domain, Law, Outside, Value, as_value
@@ -14,7 +14,7 @@ from ..laws import Domain, Law, Outside, Value, as_value
 __all__ = ["Branch", "EdgeSide", "LawEdge", "PhysicalRange", "Term"]
 
 
-class EdgeSide(enum.StrEnum):
+class EdgeSide(Kind):
     """Which end of a law's domain an edge is, or a kink of its own formula."""
 
     LOWER = "lower"
