@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 from .errors import ParameterError
 
-__all__ = ["ReducedUnits", "parse_quantity", "QUANTITY_NAMES", "format_si"]
+__all__ = ["ReducedUnits", "parse_quantity", "is_quantity", "QUANTITY_NAMES", "format_si"]
 
 #: What each SI unit string measures, for messages.
 QUANTITY_NAMES: dict[str, str] = {
@@ -223,6 +223,16 @@ def parse_quantity(
     if not math.isfinite(result):
         raise ParameterError(f"{name} = {value!r}: not a finite number")
     return result
+
+
+def is_quantity(text: str) -> bool:
+    """Whether ``text`` reads as a number followed by a unit (``"2e5 mg/d"``, ``"0.5"``).
+
+    Only the form is checked, not the unit: a model file uses this to tell a
+    value (``"2e5 mg/d"``) from the name of a model quantity
+    (``"linear_contact.K"``) where either may stand.
+    """
+    return bool(_NUMBER.match(text))
 
 
 def format_si(value: float, unit: str) -> str:

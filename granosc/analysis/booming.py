@@ -1,12 +1,19 @@
 """The paper's conclusion as a computation: can bulk grain stiffness boom?
 
-From the grains' material (``G``, ``psi``) and the flow, the Hertz contact
-stiffness at the steady pressure (``hertz_stiffness`` relation), in ``mg/d``;
-the chain-regime frequency it gives, that of small oscillations about the
-equilibrium the chains create (the contact-branch centre of the model's
-linear chain law); and the stiffness that would put that frequency in the
-booming band, by root finding on ``K``.  The orbit frequency from
-``[initial]`` is reported beside it.
+From the grains' material (``G``, ``psi``, ``contacts``) and the flow, the
+contact stiffness at the steady pressure, in ``mg/d``; the chain-regime
+frequency it gives, that of small oscillations about the equilibrium the
+chains create (the contact-branch centre of the model's linear chain law);
+and the stiffness that would put that frequency in the booming band, by root
+finding on ``K``.  The orbit frequency from ``[initial]`` is reported beside
+it.
+
+No formula is named here (the framework holds no physics): the stiffness is
+the relation the ``[booming]`` table chose (``BoomingSettings.stiffness``: its
+``stiffness`` key, or the one relation giving a contact stiffness from the
+grain material, :data:`granosc.io.roles.CONTACT_STIFFNESS`; the shipped one
+is Hertz contact), and ``p0``, when the model does not hold it, comes from
+the relation that provides ``p0`` (``registry.provider("p0")``).
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ from dataclasses import dataclass
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..io import roles
+from ..model.layer import LAYER_PARAMETERS
 from .orbits import orbit
 from .results import jsonable
 from ..plugin import default_registry
@@ -70,7 +79,7 @@ def chain_frequency(model) -> float:
 
 def _fast_chain_frequency(model, name: str, law):
     """``chain_frequency`` as a function of the stiffness, compiled once
-    (:class:`~granosc.parametric.ParametricModel`), for root finding on ``K``."""
+    (:class:`~granosc.analysis.parametric.ParametricModel`), for root finding on ``K``."""
     if model.contraction is not None:
         return lambda K: chain_frequency(model.with_parameter(name, K))
     from .parametric import ParametricModel
@@ -79,10 +88,10 @@ def _fast_chain_frequency(model, name: str, law):
     onset = float(law.domain.lower) if law.domain.lower is not None else 0.0
 
     def freq(K):
-        centres = [(nu, slope) for nu, kind, slope in pm.equilibria((K,)) if kind == "centre" and nu >= onset]
+        centres = [e for e in pm.equilibria((K,)) if e.kind == "centre" and e.nu >= onset]
         if not centres:
             raise ParameterError(f"the model has no centre on the branch of {law.label}: chains make no equilibrium")
-        return math.sqrt(centres[0][1] / pm.inertia((K,))) / (2 * math.pi)
+        return math.sqrt(centres[0].slope / pm.inertia((K,))) / (2 * math.pi)
 
     return freq
 
@@ -96,11 +105,25 @@ def booming(model_file, registry=None) -> Booming:
     model = model_file.model
     law = _chain_law(model)
     name = f"{law.label}.K"
-    p0 = float(model.constant("p0")) if "p0" in model.constants else float(
-        registry.relation("hydrostatic_pressure").evaluate(**{k: float(model.constant(k)) for k in
-                                                             ("rho_s", "nu0", "g", "phi", "H0")}))
-    K = float(registry.relation("hertz_stiffness").evaluate(G=settings.G, psi=settings.psi, d=float(model.constant("d")),
-                                                            p0=p0, k=settings.contacts, nu0=float(model.nu0)))
+    if "p0" in model.constants:
+        p0 = float(model.constant("p0"))
+    else:  # the laws do not need p0: ask the relation that provides it, its layer inputs from the model
+        pressure = registry.provider("p0")
+        if pressure is None:
+            raise ParameterError("booming needs the steady pressure p0: give it in [flow] (no relation provides it)")
+        p0 = float(pressure.evaluate(**{p.name: float(model.constant(p.name)) for p in pressure.parameters
+                                        if p.name in LAYER_PARAMETERS}))
+    if settings.stiffness is None:
+        stiffness = roles.relation_for(registry, roles.CONTACT_STIFFNESS,
+                                       choose="name one in BoomingSettings.stiffness")
+    else:
+        stiffness = roles.check_role(registry.relation(settings.stiffness), roles.CONTACT_STIFFNESS)
+    # the material from [booming]; d, p0 and nu0 (and any other layer input) from the model
+    inputs = {"G": settings.G, "psi": settings.psi, "k": settings.contacts, "p0": p0, "nu0": float(model.nu0)}
+    for p in stiffness.parameters:
+        if p.name not in inputs and p.name in LAYER_PARAMETERS:
+            inputs[p.name] = float(model.constant(p.name))
+    K = float(stiffness.evaluate(**{k: v for k, v in inputs.items() if k in stiffness.parameter_names}))
     mg_d = model_file.units.stiffness
     freq = _fast_chain_frequency(model, name, law)
 

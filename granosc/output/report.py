@@ -10,6 +10,7 @@ from ..laws import LawSpec, Relation, as_value
 from ..model.layer import LAYER_PARAMETERS
 from ..model.model import Model
 from ..analysis.results import EquilibriumAnalysis
+from ..io import roles
 from ..units import ReducedUnits
 
 __all__ = ["reduced_units", "model_text", "law_text", "relation_text", "analysis_text"]
@@ -20,8 +21,8 @@ def reduced_units(model: Model) -> ReducedUnits | None:
     d, g, rho = model.number("d"), model.number("g"), model.number("rho_s")
     if not (d and g and rho):
         return None
-    mass = model.registry.relation("particle_mass").evaluate(rho_s=rho, d=d)
-    return ReducedUnits(d=d, g=g, m=float(mass))
+    # m from the relation that gives the mass of one grain (io.roles.GRAIN_MASS), as a model file does
+    return roles.reduced_units(model.registry, d=d, g=g, rho_s=rho)
 
 
 def _value(v, unit: str, units: ReducedUnits | None) -> str:

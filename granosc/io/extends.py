@@ -1,0 +1,114 @@
+"""``[model] extends = "<scenario>"``: a model file that starts from a registered scenario.
+
+:func:`parse` reads TOML text and, when it extends a scenario, merges it onto
+the scenario's own (recursively resolved) document, so the table readers see
+one plain document and never know it was merged.
+
+Merging rules:
+
+* a table of the extending file updates the base's key by key; a key
+  replaces its alternative (``nu1`` the base's ``nu``, ``periods`` its
+  ``duration``, ``scale`` the base's ``rule`` and its inputs);
+* each of its ``[[laws]]`` updates the base law with the same ``label`` (or,
+  without one, the same ``law`` name), removes it with ``remove = true``, or
+  is added;
+* ``[experiment]`` is not inherited: an experiment names its own figure.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ConfigError, GranoscError
+
+if TYPE_CHECKING:
+    from ..plugin import Registry
+
+__all__ = ["parse", "ALTERNATIVES"]
+
+#: Per table, groups of keys that exclude each other: giving one group in the
+#: extending file drops the base's other groups.
+ALTERNATIVES: dict[str, tuple[set[str], ...]] = {
+    "initial": ({"nu"}, {"nu1"}),
+    "solve": ({"duration"}, {"periods"}),
+    "contraction": ({"scale"}, {"rule", "K", "K_ref", "beta"}),
+}
+
+
+def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The TOML ``text`` as a document, with ``[model] extends`` resolved.
+
+    ``chain`` holds the scenarios being extended already (a cycle is an
+    error naming it).
+
+    Raises
+    ------
+    ConfigError
+        For text that is not TOML, an ``extends`` that is not a registered
+        scenario's name or makes a cycle, and a ``[[laws]]`` entry that
+        removes a law the base does not have.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    meta = data.get("model")
+    base_name = meta.get("extends") if isinstance(meta, dict) else None
+    if base_name is None:
+        return data
+    if not isinstance(base_name, str):
+        raise ConfigError(f"{source}: [model]: extends = {base_name!r}: expected a scenario name")
+    if base_name in chain:
+        raise ConfigError(f"{source}: [model]: extends = {base_name!r} makes a cycle ({' -> '.join(chain + (base_name,))})")
+    try:
+        base_scenario = registry.scenario(base_name)
+    except GranoscError as exc:
+        raise ConfigError(f"{source}: [model]: extends: {exc}") from None
+    base = parse(base_scenario.text, f"scenario {base_name}", registry, chain + (base_name,))
+    merged = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    merged.pop("experiment", None)
+    for key, value in data.items():
+        if key == "laws" and isinstance(value, list) and isinstance(merged.get("laws"), list):
+            merged["laws"] = _merge_laws(merged["laws"], value, source, base_name)
+        elif isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge_table(key, merged[key], value)
+        else:
+            merged[key] = value
+    merged["model"] = {k: v for k, v in merged.get("model", {}).items() if k != "extends"}
+    return merged
+
+
+def _merge_table(name: str, base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
+    table = dict(base)
+    groups = ALTERNATIVES.get(name, ())
+    for group in groups:
+        if group & set(update):
+            for other in groups:
+                if other is not group:
+                    for k in other:
+                        table.pop(k, None)
+    return {**table, **update}
+
+
+def _merge_laws(base: list, entries: list, source: str, base_name: str) -> list[dict[str, Any]]:
+    laws = [dict(e) for e in base]
+
+    def key_of(entry: dict) -> Any:
+        # the label names a law in the model; without one, its law name does
+        return entry.get("label") or entry.get("law")
+
+    for entry in entries:
+        if not isinstance(entry, dict):
+            raise ConfigError(f"{source}: 'laws' must be an array of tables, [[laws]], one per law")
+        match = [e for e in laws if key_of(e) == key_of(entry)]
+        if entry.get("remove") is True:
+            if not match:
+                raise ConfigError(f"{source}: [[laws]] {key_of(entry)!r}: remove = true, but the base "
+                                  f"scenario {base_name!r} has no such law")
+            laws.remove(match[0])
+        elif match:
+            match[0].update(entry)
+        else:
+            laws.append(dict(entry))
+    return laws
