@@ -306,6 +306,9 @@ def cmd_booming(args) -> int:
     """``booming``: Hertz stiffness of bulk grains against the booming band."""
     from .analysis.booming import booming
 
+    if not args.model and not args.scenario:
+        # the plugin that ships the booming scenario marks it (Scenario.default_for), not the CLI
+        args.scenario = _registry().default_scenario("booming").name
     mf = _model_file(args)
     try:
         b = booming(mf, registry=_registry())
@@ -509,7 +512,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("booming", help="can bulk grain stiffness boom? Hertz stiffness against the booming band",
                        description="From the grains' material ([booming] G, psi, contacts) the Hertz contact "
                                    "stiffness in mg/d, the chain-regime frequency it gives, the booming band, and "
-                                   "the stiffness that would land in it (default: scenario booming_quartz).")
+                                   "the stiffness that would land in it (default: the scenario a plugin marks as "
+                                   "the booming default).")
     _model_source(p, "GRAINS.toml", "model file with a [booming] table")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_booming)
@@ -539,8 +543,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granosc`` command; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command == "booming" and not args.model and not args.scenario:
-        args.scenario = "booming_quartz"
     if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
         parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
     if args.command == "sweep" and args.workers is not None and args.workers < 1:

@@ -1,9 +1,12 @@
 """Scenarios: named, shipped model files.
 
 A scenario is the text of a model file (TOML, the format of
-:mod:`granosc.config`) with a name and a summary, registered by a plugin
+:mod:`granosc.io.modelfile`) with a name and a summary, registered by a plugin
 through ``granosc_register_scenarios``.  ``granosc run`` analyses the default
-scenario; ``granosc run --scenario NAME`` any other.
+scenario; ``granosc run --scenario NAME`` any other.  A scenario may also be
+the default of other commands (``default_for=("booming",)``): which scenario
+a command starts from is a fact of the plugin that ships it, never of the
+CLI (the registry allows one default per command).
 """
 
 from __future__ import annotations
@@ -30,6 +33,9 @@ class Scenario:
         The model file's TOML text.
     default : bool
         Whether this is the model ``granosc run`` uses without arguments.
+    default_for : tuple of str
+        Other commands that use this scenario without arguments
+        (``("booming",)`` for ``granosc booming``).
     source : str
         Where the text came from, for error messages.
     claims : callable, optional
@@ -43,14 +49,16 @@ class Scenario:
     default: bool = False
     source: str = ""
     claims: Callable[[Any], list] | None = None
+    default_for: tuple[str, ...] = ()
 
     @classmethod
     def from_resource(cls, package: str, filename: str, summary: str, *, name: str | None = None,
-                      default: bool = False, claims: Callable[[Any], list] | None = None) -> Scenario:
+                      default: bool = False, claims: Callable[[Any], list] | None = None,
+                      default_for: tuple[str, ...] = ()) -> Scenario:
         """A scenario whose text is the package data file ``filename`` of ``package``."""
         text = resources.files(package).joinpath(filename).read_text(encoding="utf-8")
         return cls(name=name or filename.rsplit(".", 1)[0], summary=summary, text=text,
-                   default=default, source=f"{package}/{filename}", claims=claims)
+                   default=default, source=f"{package}/{filename}", claims=claims, default_for=default_for)
 
     def to_dict(self) -> dict[str, object]:
         return {"name": self.name, "summary": self.summary, "default": self.default, "source": self.source,

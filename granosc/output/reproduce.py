@@ -14,6 +14,7 @@ named), and writes into one directory:
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +35,13 @@ class Reproduction:
 
     def to_dict(self) -> dict:
         return {"experiments": [e.to_dict() for e in self.experiments], "files": [str(f) for f in self.files]}
+
+
+def _natural(figure: str) -> list:
+    """Sort key of a figure name, its digits compared as numbers: fig4, fig6,
+    fig6_contracted, ..., fig10 (the paper's order, with no list of names)."""
+    # re.split with a group alternates text and digits, text first, so keys compare part by part
+    return [int(part) if i % 2 else part for i, part in enumerate(re.split(r"(\d+)", figure))]
 
 
 def _verdict(passed) -> str:
@@ -84,8 +92,7 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
         results.append(result)
         files.append(plot_experiment(result, out / f"{result.figure}.png"))
         files.append(plot_eos(result, out / f"eos_{result.figure}.png"))
-    order = {"fig4": 0, "fig6": 1}
-    results.sort(key=lambda r: (order.get(r.figure, 2), r.figure))
+    results.sort(key=lambda r: _natural(r.figure))
     summary = {"experiments": [r.to_dict() for r in results]}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
     (out / "summary.md").write_text(summary_markdown(results), encoding="utf-8")

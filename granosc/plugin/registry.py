@@ -339,6 +339,24 @@ class Registry:
                         f"scenario {sc.name!r} of plugin {info.name!r} ({info.distribution}) is marked default, "
                         f"but scenario {name!r} is the default already"
                     )
+        for sc in staged["scenario"].values():  # checked before any is compared: a str would match by substring
+            commands = sc.default_for
+            if not isinstance(commands, tuple) or not all(isinstance(c, str) and c.isidentifier() for c in commands):
+                raise PluginError(f"plugin {info.name!r} ({info.distribution}): scenario {sc.name!r} has "
+                                  f"default_for = {commands!r}; expected a tuple of command names, ('booming',)")
+        # one default per command, or which one a command runs would depend on load order
+        for sc in staged["scenario"].values():
+            for command in sc.default_for:
+                other = self._default_scenario(command)
+                clash = [s for s in staged["scenario"].values() if command in s.default_for and s is not sc]
+                if other is not None or clash:
+                    who = self._origin[("scenario", other.name)] if other is not None else info
+                    name = other.name if other is not None else clash[0].name
+                    raise PluginError(
+                        f"scenario {sc.name!r} of plugin {info.name!r} ({info.distribution}) is marked the default "
+                        f"of granosc {command}, but scenario {name!r} of plugin {who.name!r} ({who.distribution}) "
+                        "is its default already"
+                    )
 
     def _fail(self, info: PluginInfo) -> None:
         who = f"granosc plugin {info.name!r} from distribution {' '.join(filter(None, (info.distribution, info.version)))}"
@@ -407,18 +425,23 @@ class Registry:
         self.load()
         return self._provider_of(quantity)
 
-    def _default_scenario(self) -> Scenario | None:
+    def _default_scenario(self, command: str | None = None) -> Scenario | None:
         for sc in self._items["scenario"].values():
-            if sc.default:
+            if (sc.default if command is None else command in sc.default_for):
                 return sc
         return None
 
-    def default_scenario(self) -> Scenario:
-        """The scenario ``granosc run`` uses without arguments."""
+    def default_scenario(self, command: str | None = None) -> Scenario:
+        """The scenario ``granosc run`` uses without arguments (``default=True``)
+        or, with ``command``, the one ``granosc <command>`` uses (marked
+        ``default_for=(command,)`` by its plugin)."""
         self.load()
-        sc = self._default_scenario()
+        sc = self._default_scenario(command)
         if sc is None:
-            raise PluginError("no plugin provides a default scenario; give a model file")
+            if command is None:
+                raise PluginError("no plugin provides a default scenario; give a model file")
+            raise PluginError(f"no plugin provides a default scenario for granosc {command}; "
+                              "give a model file or --scenario NAME")
         return sc
 
 

@@ -10,8 +10,9 @@
   literal reading with a stated stiffness contraction of the axis.
 * ``fig4``: paper fig. 4, weakly bumpy base, one global cubic and three
   steady states.
-* ``booming_quartz``: the paper's conclusion, ``granosc booming``: fig. 6
-  with bulk quartz grains against the booming band.
+* ``booming_quartz`` (the default model of ``granosc booming``): the paper's
+  conclusion, fig. 6 with bulk quartz grains and their Hertz contact
+  stiffness against the booming band.
 
 Each file states the assumptions the paper leaves open and how its numbers
 were obtained; :mod:`granosc_plugins.scenarios.claims` checks the paper's
@@ -46,7 +47,7 @@ SCENARIOS = (
         summary="paper fig. 6, literal reading, with the stated contraction s = (K/2e5 mg/d)^(-0.3)",
     ),
     Scenario.from_resource(
-        __name__, "booming_quartz.toml",
+        __name__, "booming_quartz.toml", default_for=("booming",),
         summary="the paper's conclusion: fig. 6 chains with the Hertz stiffness of bulk quartz, and the booming band",
     ),
     Scenario.from_resource(
