@@ -40,9 +40,9 @@ def test_global_cubic_folds_at_the_spinodals(fig4):
     counts = result.count()
     for v, n, eqs in zip(values, counts, result.equilibria):
         if lo + 1e-3 < v < hi - 1e-3:
-            assert n == 3 and [e[1] for e in eqs] == ["centre", "saddle", "centre"]
+            assert n == 3 and [e.kind for e in eqs] == ["centre", "saddle", "centre"]
         elif v < lo - 1e-3 or v > hi + 1e-3:
-            assert n == 1 and eqs[0][1] == "centre"
+            assert n == 1 and eqs[0].kind == "centre"
     # the outer folds are where the level p(nu0) reaches the spinodal levels
     P = lambda x: x**3 - 1.5 * (nu_max + nu_min) * x**2 + 3 * nu_max * nu_min * x
     assert P(lo) == pytest.approx(P(nu_min), rel=1e-12) and P(hi) == pytest.approx(P(nu_max), rel=1e-12)
@@ -53,8 +53,8 @@ def test_bifurcation_agrees_with_full_analysis(fig4):
     result = bifurcation(fig4, "nu0", values)
     for v, eqs in zip(values, result.equilibria):
         full = fig4.with_layer(nu0=float(v)).equilibria()
-        assert [e.nu for e in full.equilibria] == pytest.approx([e[0] for e in eqs], abs=1e-11)
-        assert [e.kind for e in full.equilibria] == [e[1] for e in eqs]
+        assert [e.nu for e in full.equilibria] == pytest.approx([e.nu for e in eqs], abs=1e-11)
+        assert [e.kind for e in full.equilibria] == [e.kind for e in eqs]
 
 
 def test_bifurcation_against_inclination(fig6):
@@ -63,7 +63,7 @@ def test_bifurcation_against_inclination(fig6):
     assert set(result.count()) == {3}
     # T0 grows like tan^9(phi): the contact centre, set by the chain against the
     # cubic, moves toward nu_star as the collisional pressure grows
-    contact = [eqs[-1][0] for eqs in result.equilibria]
+    contact = [eqs[-1].nu for eqs in result.equilibria]
     full = fig6.model.with_layer(phi=float(values[-1])).equilibria().equilibria[-1].nu
     assert contact[-1] == pytest.approx(full, abs=1e-11)
 

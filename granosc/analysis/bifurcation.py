@@ -1,8 +1,8 @@
 """Bifurcation diagrams: the equilibria of a model against one quantity.
 
 The quantity is left free and the model compiled once
-(:class:`~granosc.parametric.ParametricModel`); at every value the equilibria
-are bracketed and polished.  Where the number of equilibria changes between
+(:class:`~granosc.analysis.parametric.ParametricModel`); at every value the
+equilibria are found by the shared root finder (:mod:`granosc.numeric.roots`).  Where the number of equilibria changes between
 two values, a fold (spinodal: ``p1 = 0`` and ``dp1/dnu = 0``) lies between
 them; it is located by Newton's method on both equations in ``(nu, value)``,
 to machine precision.
@@ -13,14 +13,23 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import optimize
 
 from ..errors import GranoscError
+from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from .results import jsonable
 
+if TYPE_CHECKING:
+    from .parametric import EquilibriumPoint
+
 __all__ = ["Bifurcation", "Fold", "bifurcation"]
+
+#: Two folds this close (relative in the value, absolute in nu) are one, found twice;
+#: a refined fold this far (relative to the interval) outside its grid interval still belongs to it.
+SAME_FOLD_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -43,11 +52,12 @@ class Fold:
 
 @dataclass(frozen=True)
 class Bifurcation:
-    """Equilibria ``(nu, kind, dp1/dnu)`` at each value of ``name``, and the folds."""
+    """The equilibria (:class:`~granosc.analysis.parametric.EquilibriumPoint`: ``nu``,
+    ``kind``, ``slope = dp1/dnu`` in Pa) at each value of ``name`` (SI), and the folds."""
 
     name: str
     values: tuple[float, ...]
-    equilibria: tuple[tuple[tuple[float, str, float], ...], ...]
+    equilibria: tuple[tuple[EquilibriumPoint, ...], ...]
     folds: tuple[Fold, ...]
 
     def count(self) -> np.ndarray:
@@ -58,18 +68,19 @@ class Bifurcation:
         return jsonable({
             "name": self.name,
             "folds": [f.to_dict() for f in self.folds],
-            "points": [{"value": v, "equilibria": [{"nu": nu, "kind": k, "slope": s} for nu, k, s in eqs]}
+            "points": [{"value": v, "equilibria": [e.to_dict() for e in eqs]}
                        for v, eqs in zip(self.values, self.equilibria)],
         })
 
     def write_csv(self, path) -> None:
+        """One row per equilibrium and value: ``<name>, nu, kind, dp1_dnu_Pa`` (SI)."""
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])
             for v, eqs in zip(self.values, self.equilibria):
-                for nu, k, s in eqs:
-                    w.writerow([f"{v:.17g}", f"{nu:.17g}", k, f"{s:.17g}"])
+                for e in eqs:
+                    w.writerow([f"{v:.17g}", f"{e.nu:.17g}", e.kind, f"{e.slope:.17g}"])
 
 
 def bifurcation(model, name: str, values) -> Bifurcation:
@@ -89,15 +100,16 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     folds: list[Fold] = []
 
     def known(v_f, nu_f):
-        return any(abs(f.value - v_f) <= 1e-9 * (1 + abs(v_f)) and abs(f.nu - nu_f) <= 1e-9 for f in folds)
+        return any(abs(f.value - v_f) <= SAME_FOLD_TOL * (1 + abs(v_f)) and abs(f.nu - nu_f) <= SAME_FOLD_TOL
+                   for f in folds)
 
     def refine(nu_guess, v_guess, a, b):
         try:
-            nu_f, v_f = pm.fold(nu_guess, v_guess)
+            found = pm.fold(nu_guess, v_guess)
         except GranoscError:
             return
-        if _inside(v_f, a, b) and not known(v_f, nu_f):
-            folds.append(Fold(value=v_f, nu=nu_f))
+        if _inside(found.value, a, b) and not known(found.value, found.nu):
+            folds.append(Fold(value=found.value, nu=found.nu))
 
     # the steady state nu0 is an equilibrium at every value (p1 = P - P(nu0));
     # where its slope changes sign it passes a spinodal and swaps stability
@@ -109,8 +121,8 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     slopes = [steady_slope(float(v)) for v in values]
     for i in range(len(values) - 1):
         if slopes[i] * slopes[i + 1] < 0:
-            v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=1e-15,
-                                  rtol=4 * np.finfo(float).eps)
+            v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL,
+                                  rtol=BRENT_RTOL)
             folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
     for i in range(len(values) - 1):
         here, there = eqs[i], eqs[i + 1]
@@ -120,16 +132,16 @@ def bifurcation(model, name: str, values) -> Bifurcation:
         fewer = there if more is here else here
         # the pair that vanishes: adjacent centre and saddle, the one farthest
         # from every root on the other side
-        pairs = [(a, b) for a, b in zip(more, more[1:]) if {a[1], b[1]} == {"centre", "saddle"}]
+        pairs = [(a, b) for a, b in zip(more, more[1:]) if {a.kind, b.kind} == {"centre", "saddle"}]
         if not pairs:
             continue
-        a, b = max(pairs, key=lambda p: min(abs(p[0][0] - f[0]) for f in fewer) if fewer else 1.0)
-        refine(0.5 * (a[0] + b[0]), float(v_more), values[i], values[i + 1])
+        a, b = max(pairs, key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0)
+        refine(0.5 * (a.nu + b.nu), float(v_more), values[i], values[i + 1])
     folds.sort(key=lambda f: f.value)
     return Bifurcation(name=name, values=tuple(float(v) for v in values), equilibria=tuple(eqs), folds=tuple(folds))
 
 
 def _inside(v, a, b) -> bool:
     lo, hi = sorted((float(a), float(b)))
-    return lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)
+    return lo - SAME_FOLD_TOL * (hi - lo) <= v <= hi + SAME_FOLD_TOL * (hi - lo)
 

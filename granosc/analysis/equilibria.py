@@ -7,10 +7,14 @@ so no root is reported where the law that makes it is inactive:
   floating-point coefficients are made rational (exactly, bit for bit) and
   the real roots isolated with their multiplicities, then evaluated to 30
   digits; a double root is a fold (``degenerate``);
-* other branches are scanned for sign changes and near-zero minima of
-  ``|p1|``, bracketed with Brent's method and polished by Newton steps;
+* other branches are sampled and bracketed by the root finder every
+  analysis shares (:func:`granosc.numeric.roots.bracket_roots`: sign changes,
+  turning points that dip past or touch zero, Brent's method, Newton polish);
 * domain edges where ``p1`` vanishes or changes sign are ``boundary``
   equilibria, with the one-sided slopes.
+
+The tolerances (which root is on an edge, which slope is a fold) are the
+root finder's, :mod:`granosc.numeric.roots`.
 
 With parameters left as sympy symbols the roots, slopes and eigenvalues come
 back as expressions (``symbolic`` mode).
@@ -20,24 +24,16 @@ from __future__ import annotations
 
 import math
 
-import mpmath
-import numpy as np
 import sympy as sp
-from scipy import optimize
 
 from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
-from ..numeric.compile import compiled, exact_poly as _exact_poly
+from ..numeric.compile import compiled, exact_poly
+from ..numeric.roots import model_roots
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 
 __all__ = ["analyse", "classify"]
-
-#: Roots closer than this (in volume fraction) are one root.
-ROOT_TOL = 1e-11
-#: A slope below this fraction of the branch's typical slope is a fold.
-FOLD_RTOL = 1e-9
-_SAMPLES = 4097
 
 
 def analyse(model, symbolic: bool | None = None) -> EquilibriumAnalysis:
@@ -90,135 +86,29 @@ def _eigs(w2: float) -> list:
 # -- numeric mode -------------------------------------------------------------------------
 
 
-def _polynomial_roots(expr: sp.Expr, lo: float, hi: float) -> list[tuple[float, int, float]] | None:
-    """Exact real roots in ``[lo, hi]`` as ``(nu, multiplicity, slope)``; ``None`` if
-    ``expr`` is not a polynomial in ``nu``."""
-    poly = _exact_poly(expr)
-    if poly is None:
-        return None
-    if poly.is_zero:
-        raise AnalysisError(f"p1 vanishes identically on {lo:g} <= nu < {hi:g}: every state there is an equilibrium")
-    if poly.degree() < 1:
-        return []
-    # the slope at the 30-digit root, in 40-digit arithmetic (sympy's own
-    # evaluation at an algebraic root is exact but needlessly slow)
-    dcoeffs = [mpmath.mpf(c.p) / c.q for c in poly.diff(symbols.nu).all_coeffs()]
-    out = []
-    for root, mult in poly.real_roots(multiple=False):
-        x = sp.N(root, 30)
-        value = float(x)
-        if lo - ROOT_TOL <= value <= hi + ROOT_TOL:
-            with mpmath.workdps(40):
-                slope = float(mpmath.polyval(dcoeffs, mpmath.mpf(str(x)))) if mult == 1 else 0.0
-            out.append((value, mult, slope))
-    return out
-
-
-def _scan_roots(f, fp, lo: float, hi: float, lo_open: bool, hi_open: bool) -> list[tuple[float, int, float]]:
-    """Roots of a smooth non-polynomial branch by bracketing and polishing."""
-    width = hi - lo
-    a = lo + (1e-12 * width if lo_open else 0.0)
-    b = hi - (1e-12 * width if hi_open else 0.0)
-    x = np.linspace(a, b, _SAMPLES)
-    with np.errstate(all="ignore"):
-        y = np.asarray(f(x), dtype=float) * np.ones_like(x)
-    good = np.isfinite(y)
-    roots: list[float] = []
-    for i in range(len(x) - 1):
-        if not (good[i] and good[i + 1]):
-            continue
-        if y[i] == 0.0:
-            roots.append(float(x[i]))
-        elif y[i] * y[i + 1] < 0:
-            roots.append(optimize.brentq(f, x[i], x[i + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps))
-    if good[-1] and y[-1] == 0.0:
-        roots.append(float(x[-1]))
-    # touching roots (folds): local minima of |p1| without a sign change
-    absy = np.where(good, np.abs(y), np.inf)
-    scale = np.max(absy[np.isfinite(absy)]) if np.any(np.isfinite(absy)) else 1.0
-    for i in range(1, len(x) - 1):
-        if absy[i] <= absy[i - 1] and absy[i] <= absy[i + 1] and y[i - 1] * y[i + 1] > 0:
-            res = optimize.minimize_scalar(lambda z: abs(float(f(z))), bounds=(x[i - 1], x[i + 1]),
-                                           method="bounded", options={"xatol": 1e-14})
-            if abs(float(f(res.x))) <= 1e-10 * scale:
-                roots.append(float(res.x))
-    out = []
-    for r in sorted(roots):
-        r = _newton_polish(f, fp, r, lo, hi)
-        if out and abs(r - out[-1][0]) < 1e-9:
-            continue
-        out.append((r, 1, float(fp(r))))
-    return out
-
-
-def _newton_polish(f, fp, r: float, lo: float, hi: float) -> float:
-    for _ in range(4):
-        d = float(fp(r))
-        if d == 0 or not math.isfinite(d):
-            break
-        step = float(f(r)) / d
-        if not math.isfinite(step) or not lo <= r - step <= hi:
-            break
-        r -= step
-        if abs(step) < 1e-16:
-            break
-    return r
-
-
 def _analyse_numeric(model) -> EquilibriumAnalysis:
     branches = model.branches
-    lo_phys, hi_phys = model.physical_range.lower, model.physical_range.upper
-    funcs = []
-    slope_scale = []
-    p_scale = 0.0
-    for b, cb in zip(branches, compiled(model).branches):
-        f, fp = cb.p1, cb.dp1
-        funcs.append((f, fp))
-        xs = np.linspace(b.lower, b.upper, 257)[1:-1]
-        with np.errstate(all="ignore"):
-            ys = np.abs(np.asarray(fp(xs), dtype=float) * np.ones_like(xs))
-            ps = np.abs(np.asarray(f(xs), dtype=float) * np.ones_like(xs))
-        slope_scale.append(float(np.max(ys[np.isfinite(ys)])) if np.any(np.isfinite(ys)) else 1.0)
-        if np.any(np.isfinite(ps)):
-            p_scale = max(p_scale, float(np.max(ps[np.isfinite(ps)])))
-    p_scale = p_scale or 1.0
-
-    found: list[Equilibrium] = []
-    interior_edges = [b.lower for b in branches[1:]]
-
-    for i, b in enumerate(branches):
-        f, fp = funcs[i]
-        roots = _polynomial_roots(b.p1_exact if b.p1_exact is not None else b.p1, b.lower, b.upper)
-        if roots is None:
-            roots = _scan_roots(f, fp, b.lower, b.upper, b.lower_open, b.upper_open)
-        for nu, mult, slope in roots:
-            if not b.lower - ROOT_TOL <= nu < b.upper - ROOT_TOL and not (i == len(branches) - 1 and nu <= b.upper):
-                continue
-            if any(abs(nu - e) <= 1e-9 for e in interior_edges):
-                continue  # reported as a boundary equilibrium below
-            if nu <= lo_phys or nu >= hi_phys:
-                continue  # outside the physical range (0 < nu < 1, or a divergence)
-            fold = mult > 1 or abs(slope) <= FOLD_RTOL * slope_scale[i]
-            found.append(classify(model, nu, slope, b.name, mult, fold))
+    rng = model.physical_range
+    # exact roots where a branch is a polynomial with numeric coefficients
+    polynomials = [exact_poly(b.p1_exact if b.p1_exact is not None else b.p1) for b in branches]
+    found_roots = model_roots(compiled(model), polynomials=polynomials, physical=(rng.lower, rng.upper))
+    found = [classify(model, r.nu, r.slope, branches[r.branch].name, r.multiplicity, r.fold)
+             for r in found_roots.roots]
 
     edges = []
     edge_laws: dict[float, list[tuple[str, str]]] = {}
     for edge in model.edges:
         edge_laws.setdefault(edge.nu, []).append((edge.law, edge.side))
-    for i in range(1, len(branches)):
-        e = branches[i].lower
-        below, above = funcs[i - 1], funcs[i]
-        pb, pa = float(below[0](e)), float(above[0](e))
-        sb, sa = float(below[1](e)), float(above[1](e))
+    inertia = float(model.inertia)
+    for ev in found_roots.edges:
+        e, pb, pa, sb, sa = ev.nu, ev.p1_below, ev.p1_above, ev.slope_below, ev.slope_above
         for label, side in edge_laws.get(e, [("?", "?")]):
             edges.append(DomainEdge(nu=e, law=label, side=side, p1_below=pb, p1_above=pa))
-        tol = 1e-12 * p_scale
-        if abs(pb) <= tol or abs(pa) <= tol or pb * pa < 0:
-            inertia = float(model.inertia)
+        if ev.is_root:
             names = ", ".join(f"{lab} {sd} edge" for lab, sd in edge_laws.get(e, []))
             found.append(Equilibrium(
                 nu=e, nu1=e - float(model.nu0), kind="boundary",
-                branch=f"{branches[i - 1].name} | {branches[i].name}",
+                branch=f"{branches[ev.branch - 1].name} | {branches[ev.branch].name}",
                 slope=sa, omega_squared=sa / inertia, eigenvalues=(), edge=names,
                 one_sided={
                     "below": {"slope": sb, "p1": pb, "eigenvalues": _eigs(sb / inertia)},
@@ -267,10 +157,7 @@ def _sign_kind(w2: sp.Expr, ordering: dict[sp.Symbol, sp.Expr] | None = None) ->
 
 
 def _analyse_symbolic(model) -> EquilibriumAnalysis:
-    try:
-        pieces = [(b.lower, b.upper, b.name, b.p1) for b in model.branches]
-    except AnalysisError:
-        raise
+    pieces = [(b.lower, b.upper, b.name, b.p1) for b in model.branches]
     inertia = model.inertia
     d, g = model.constants.get("d"), model.constants.get("g")
     ordering = _ordering_substitution(model)

@@ -16,20 +16,68 @@ branches); varying ``nu_star`` is refused with a clear error.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
-from scipy import optimize
 
-from .. import symbols
 from ..errors import AnalysisError, ParameterError
+from ..numeric.compile import compile_model
+from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
+from .results import EquilibriumKind
 
-__all__ = ["ParametricModel"]
+__all__ = ["EquilibriumPoint", "FoldPoint", "ParametricModel"]
 
-#: Grid points per branch when bracketing roots.
-GRID = 600
+#: Newton steps at most when refining a fold; it converges quadratically from
+#: a grid value, in five or six.
+FOLD_STEPS = 60
+#: A fold's Newton iteration has converged when its relative step is below this
+#: (a few ulps), or stalls (stops shrinking) below FOLD_STALL_RTOL.
+FOLD_STEP_RTOL = 1e-15
+FOLD_STALL_RTOL = 1e-12
+#: A refined fold is accepted when ``|dp1/dnu|`` there is below this fraction of
+#: the slope FOLD_PROBE away from it: the double root is only found to
+#: ~sqrt(eps) in nu, so its slope is only zero to ~1e-8 of the slopes nearby.
+FOLD_RESIDUAL_RTOL = 1e-6
+FOLD_PROBE = 1e-3
+#: Floors that keep a relative size finite where the size is zero.
+TINY = 1e-300
+#: Newton steps at most for :meth:`ParametricModel.root_near`.
+ROOT_NEAR_STEPS = 30
+
+
+@dataclass(frozen=True)
+class EquilibriumPoint:
+    """One equilibrium at one set of values: ``nu``, its ``kind`` and ``slope = dp1/dnu`` (Pa).
+
+    ``kind`` is ``centre``, ``saddle``, ``degenerate`` (a double root) or
+    ``boundary`` (on a law edge where ``p1`` vanishes or changes sign; the slope
+    is the one above the edge).  Unpacks as ``nu, kind, slope``.
+    """
+
+    nu: float
+    kind: EquilibriumKind
+    slope: float
+
+    def __iter__(self) -> Iterator:
+        return iter((self.nu, self.kind, self.slope))
+
+    def to_dict(self) -> dict:
+        return {"nu": self.nu, "kind": self.kind, "slope": self.slope}
+
+
+@dataclass(frozen=True)
+class FoldPoint:
+    """Where ``p1 = 0`` and ``dp1/dnu = 0``: the volume fraction ``nu`` and the
+    ``value`` (SI) of the first quantity varied.  Unpacks as ``nu, value``."""
+
+    nu: float
+    value: float
+
+    def __iter__(self) -> Iterator[float]:
+        return iter((self.nu, self.value))
 
 
 class ParametricModel:
@@ -62,168 +110,109 @@ class ParametricModel:
             free = free.with_parameter(name, sym)
         self.model = free
         try:
-            branches = free.branches
+            free.branches
         except AnalysisError as exc:
             raise ParameterError(f"cannot vary {', '.join(self.names)}: {exc}") from None
         self.lower, self.upper = free.physical_range.lower, free.physical_range.upper
-        args = (symbols.nu, *self.symbols)
-        lam = lambda e: sp.lambdify(args, sp.sympify(e).xreplace({sp.zoo: sp.oo}), modules="numpy", cse=True)
-        self.cuts = np.array([b.upper for b in branches[:-1]])
-        self.branch_bounds = [(b.lower, b.upper) for b in branches]
-        self._f = [lam(b.p1_extended) for b in branches]
-        self._fx = [lam(sp.diff(b.p1_extended, symbols.nu)) for b in branches]
-        self._fxx = [lam(sp.diff(b.p1_extended, symbols.nu, 2)) for b in branches]
-        self._fl = [lam(sp.diff(b.p1_extended, self.symbols[0])) for b in branches]
-        self._fxl = [lam(sp.diff(b.p1_extended, symbols.nu, self.symbols[0])) for b in branches]
-        self.edges = tuple(sorted({b.lower for b in branches[1:]}))
-        scalar = lambda e: sp.lambdify(self.symbols, sp.sympify(e), modules="numpy")
-        self._inertia = scalar(free.inertia)
-        self._nu0 = scalar(free.nu0)
-        self._potential = None
+        #: the one compiled form: branch functions of (nu, *values)
+        self.compiled = compile_model(free, free=self.symbols, defer_potential=True)
+        self.edges = self.compiled.index.edges
         self.d, self.g = model.number("d"), model.number("g")
 
     # -- evaluation -------------------------------------------------------------------
 
-    def _eval(self, funcs, nu, values):
-        if np.ndim(nu) == 0:  # the scalar calls of root finders: no masks
-            i = int(np.searchsorted(self.cuts, nu, side="right"))
-            return float(funcs[i](float(nu), *values))
-        nu = np.asarray(nu, dtype=float)
-        out = np.empty_like(nu)
-        index = np.searchsorted(self.cuts, nu, side="right")
-        for i, f in enumerate(funcs):
-            mask = index == i
-            if np.any(mask):
-                out[mask] = f(nu[mask], *values)
-        return out
-
     def p1(self, nu, values) -> np.ndarray:
-        """``p1`` (Pa) at volume fractions ``nu`` for one set of ``values``."""
-        return self._eval(self._f, nu, values)
+        """``p1`` (Pa) at volume fractions ``nu`` (an array or a number) for one set of ``values``."""
+        if np.ndim(nu) == 0:
+            return self.compiled.p1(float(nu), *values)
+        return self.compiled.p1_array(nu, *values)
 
     def dp1(self, nu, values) -> np.ndarray:
-        return self._eval(self._fx, nu, values)
+        """``dp1/dnu`` (Pa) at volume fractions ``nu`` (from the branch above at an edge)."""
+        if np.ndim(nu) == 0:
+            return self.compiled.dp1(float(nu), *values)
+        return self.compiled.dp1_array(nu, *values)
 
     def inertia(self, values) -> float:
-        return float(self._inertia(*values))
+        """``rho_s H0^2`` at ``values``, kg/m."""
+        return self.compiled.inertia_of(*values)
 
     def nu0(self, values) -> float:
-        return float(self._nu0(*values))
+        """The steady state ``nu0`` at ``values``."""
+        return self.compiled.nu0_of(*values)
 
     def potential(self, nu, values) -> np.ndarray:
-        if self._potential is None:
-            self._potential = sp.lambdify((symbols.nu, *self.symbols), self.model.potential, modules="numpy", cse=True)
+        """``U(nu)`` at ``values``, 1/s^2 (compiled on first use)."""
         if np.ndim(nu) == 0:
-            return float(self._potential(float(nu), *values))
-        return np.asarray(self._potential(np.asarray(nu, dtype=float), *values), dtype=float) * np.ones_like(nu)
+            return float(self.compiled.potential(float(nu), *values))
+        return np.asarray(self.compiled.potential(np.asarray(nu, dtype=float), *values), dtype=float) \
+            * np.ones_like(nu)
 
     # -- equilibria -------------------------------------------------------------------------
 
-    def equilibria(self, values) -> list[tuple[float, str, float]]:
-        """``(nu, kind, dp1/dnu)`` of every equilibrium, by bracketing on a grid
-        per branch and polishing; edges where ``p1`` changes sign are ``boundary``."""
-        out = []
-        for i, (lo, hi) in enumerate(self.branch_bounds):
-            f, fx = self._f[i], self._fx[i]
-            width = hi - lo
-            x = lo + width * 0.5 * (1 - np.cos(np.linspace(0.0, math.pi, GRID)))  # denser near the ends
-            x = np.clip(x, lo + 1e-12 * width, hi - 1e-12 * width)
-            with np.errstate(all="ignore"):
-                y = np.asarray(f(x, *values), dtype=float) * np.ones_like(x)
-            with np.errstate(all="ignore"):
-                dy = np.asarray(fx(x, *values), dtype=float) * np.ones_like(x)
-            good = np.isfinite(y) & np.isfinite(dy)
-            fz = lambda z: float(f(z, *values))
-            brackets = [(x[k], x[k + 1]) for k in
-                        np.nonzero(good[:-1] & good[1:] & (np.sign(y[:-1]) * np.sign(y[1:]) < 0))[0]]
-            # two roots in one cell (near a fold): f keeps its sign at the cell
-            # ends but its slope changes sign inside, at an extremum past zero
-            for k in np.nonzero(good[:-1] & good[1:] & (np.sign(y[:-1]) * np.sign(y[1:]) > 0)
-                                & (np.sign(dy[:-1]) * np.sign(dy[1:]) < 0))[0]:
-                xe = optimize.brentq(lambda z: float(fx(z, *values)), x[k], x[k + 1], xtol=1e-15)
-                if fz(xe) * y[k] < 0:
-                    brackets += [(x[k], xe), (xe, x[k + 1])]
-            for a_, b_ in brackets:
-                r = optimize.brentq(fz, a_, b_, xtol=1e-15, rtol=4 * np.finfo(float).eps)
-                slope = float(fx(r, *values))
-                out.append((r, "centre" if slope > 0 else "saddle", slope))
-            for k in np.nonzero(good & (y == 0.0))[0]:
-                slope = float(fx(x[k], *values))
-                out.append((float(x[k]), "centre" if slope > 0 else "saddle", slope))
-        for e in self.edges:
-            below, above = float(self.p1(np.array([e - 1e-13]), values)[0]), float(self.p1(np.array([e]), values)[0])
-            if below * above < 0:
-                out.append((e, "boundary", float(self.dp1(np.array([e]), values)[0])))
-        out.sort()
-        # a double root (fold) shows up as two roots a rounding apart
-        merged: list[tuple[float, str, float]] = []
-        for r in out:
-            if merged and abs(r[0] - merged[-1][0]) < 1e-8 and "boundary" not in (r[1], merged[-1][1]):
-                merged[-1] = (0.5 * (r[0] + merged[-1][0]), "degenerate", 0.0)
-            else:
-                merged.append(r)
-        return merged
+    def equilibria(self, values) -> list[EquilibriumPoint]:
+        """Every equilibrium at ``values``, in order of ``nu``, from the shared root
+        finder (:func:`granosc.numeric.roots.model_roots`); edges where ``p1``
+        vanishes or changes sign are ``boundary``."""
+        found = model_roots(self.compiled, values, physical=(self.lower, self.upper))
+        out = [EquilibriumPoint(nu=r.nu, slope=r.slope, kind=EquilibriumKind.DEGENERATE if r.fold
+                                else EquilibriumKind.CENTRE if r.slope > 0 else EquilibriumKind.SADDLE)
+               for r in found.roots]
+        out += [EquilibriumPoint(nu=e.nu, kind=EquilibriumKind.BOUNDARY, slope=e.slope_above)
+                for e in found.edges if e.is_root]
+        out.sort(key=lambda e: e.nu)
+        return out
 
     def root_near(self, nu_guess: float, values) -> float:
-        """The root of ``p1`` nearest ``nu_guess`` (Newton, then bracketing)."""
-        i = int(np.searchsorted(self.cuts, nu_guess, side="right"))
-        f, fx = self._f[i], self._fx[i]
-        x = nu_guess
-        for _ in range(30):
-            d = float(fx(x, *values))
-            if d == 0 or not math.isfinite(d):
-                break
-            step = float(f(x, *values)) / d
-            x -= step
-            if abs(step) < 1e-16:
-                break
-        return x
+        """The root of ``p1`` that Newton's method reaches from ``nu_guess``."""
+        b = self.compiled.branches[self.compiled.index.of(nu_guess)]
+        return newton_polish(b.p1, b.dp1, nu_guess, tuple(values), steps=ROOT_NEAR_STEPS)
 
-    def fold(self, nu_guess: float, value_guess: float, others=()) -> tuple[float, float]:
-        """Refine a fold: ``p1 = 0`` and ``dp1/dnu = 0`` in ``(nu, first value)``."""
-        def branch_of(nu):
-            return int(np.searchsorted(self.cuts, nu, side="right"))
+    def fold(self, nu_guess: float, value_guess: float, others=()) -> FoldPoint:
+        """Refine a fold: ``p1 = 0`` and ``dp1/dnu = 0`` in ``(nu, first value)``,
+        the other values fixed at ``others``."""
+        cm = self.compiled
 
-        def system(z):
-            nu, lam = z
-            i = branch_of(nu)
-            v = (lam, *others)
-            return [float(self._f[i](nu, *v)), float(self._fx[i](nu, *v))]
+        def branch(nu):
+            return cm.branches[cm.index.of(nu)]
 
-        def jac(z):
-            nu, lam = z
-            i = branch_of(nu)
-            v = (lam, *others)
-            return [[float(self._fx[i](nu, *v)), float(self._fl[i](nu, *v))],
-                    [float(self._fxx[i](nu, *v)), float(self._fxl[i](nu, *v))]]
+        def system(nu, lam):
+            b, v = branch(nu), (lam, *others)
+            return np.array([float(b.p1(nu, *v)), float(b.dp1(nu, *v))])
+
+        def jac(nu, lam):
+            b, v = branch(nu), (lam, *others)
+            return np.array([[float(b.dp1(nu, *v)), float(b.derivative(0, 1)(nu, *v))],
+                             [float(b.derivative(2)(nu, *v)), float(b.derivative(1, 1)(nu, *v))]])
 
         # Newton on both equations; stop when the step stops shrinking
         z = np.array([nu_guess, value_guess], dtype=float)
         last = math.inf
-        for _ in range(60):
-            F = np.array(system(z))
+        for _ in range(FOLD_STEPS):
+            F = system(*z)
             try:
-                step = np.linalg.solve(np.array(jac(z)), -F)
+                step = np.linalg.solve(jac(*z), -F)
             except np.linalg.LinAlgError:
                 break
-            size = float(np.max(np.abs(step) / np.maximum(np.abs(z), 1e-300)))
+            size = float(np.max(np.abs(step) / np.maximum(np.abs(z), TINY)))
             z = z + step
-            if size < 1e-15 or size >= last and size < 1e-12:
+            if size < FOLD_STEP_RTOL or size >= last and size < FOLD_STALL_RTOL:
                 break
             last = size
-        F = np.array(system(z))
-        scale = max(abs(float(self._fx[int(np.searchsorted(self.cuts, z[0], side="right"))](z[0] + 1e-3, z[1], *others))), 1e-300)
-        if not np.all(np.isfinite(z)) or abs(F[1]) > 1e-6 * scale:
+        F = system(*z)
+        scale = max(abs(float(branch(z[0]).dp1(z[0] + FOLD_PROBE, z[1], *others))), TINY)
+        if not np.all(np.isfinite(z)) or abs(F[1]) > FOLD_RESIDUAL_RTOL * scale:
             raise AnalysisError(f"fold refinement did not converge near nu = {nu_guess:g}")
-        return float(z[0]), float(z[1])
+        return FoldPoint(nu=float(z[0]), value=float(z[1]))
 
     # -- orbits ------------------------------------------------------------------------------
 
     def orbit_problem(self, values) -> OrbitProblem:
         """The numeric orbit problem at ``values``."""
         eqs = self.equilibria(values)
-        crit = sorted({nu for nu, _, _ in eqs} | set(self.edges))
-        saddles = [nu for nu, kind, slope in eqs if kind == "saddle" or (kind == "boundary" and slope < 0)]
+        crit = sorted({e.nu for e in eqs} | set(self.edges))
+        saddles = [e.nu for e in eqs if e.kind == EquilibriumKind.SADDLE
+                   or (e.kind == EquilibriumKind.BOUNDARY and e.slope < 0)]
         v = tuple(values)
         return OrbitProblem(
             p1=lambda x, v=v: self.p1(x, v), potential=lambda x, v=v: self.potential(x, v),

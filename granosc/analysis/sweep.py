@@ -5,7 +5,7 @@ start, method)`` -> rows, so any :class:`concurrent.futures.Executor` can run
 it: a process pool by default, a thread pool, or a Dask cluster's executor
 (``distributed.Client(address).get_executor()``).  Each worker rebuilds the
 model from its spec once and compiles it with the swept quantities left free
-(:class:`~granosc.parametric.ParametricModel`), so a point costs milliseconds.
+(:class:`~granosc.analysis.parametric.ParametricModel`), so a point costs milliseconds.
 
 ``method="exact"`` (default) analyses each orbit by quadrature;
 ``method="integrate"`` integrates it (``periods`` of it) instead, at a

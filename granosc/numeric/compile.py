@@ -1,16 +1,27 @@
-"""Compilation of a model's symbolic pieces to numpy callables.
+"""The one compile layer: where sympy becomes numpy.
 
-Compilation (``sympy.lambdify`` with common-subexpression elimination) is done
-once per model and kept on the model object itself, so a compiled function
-can never belong to another model (a stale cache gives silently wrong numbers).
-Solvers receive these callables and never touch sympy.
+:func:`compile_expression` is the only caller of ``sympy.lambdify`` in
+granosc.  :func:`compile_model` turns a model into a :class:`CompiledModel`:
+``p1`` and ``dp1/dnu`` per smooth branch, the potential ``U``, ``rho_s H0^2``
+and ``nu0``, all as numpy functions of ``(nu, *values)``, where ``values``
+are numbers for the quantities the model leaves free as sympy symbols (a
+:class:`~granosc.analysis.parametric.ParametricModel`'s).  A model with every
+quantity given is the same object with no free values: the scalar path is the
+array path with one point.
+
+:func:`compiled` keeps the compiled form of a numeric model as long as the
+model lives, so a compiled function can never belong to another model (a
+stale cache gives silently wrong numbers).  Solvers receive these callables
+and never touch sympy.
 """
 
 from __future__ import annotations
 
+import bisect
 import weakref
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import sympy as sp
@@ -19,29 +30,43 @@ from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
 
-__all__ = ["compile_expression", "CompiledBranch", "CompiledModel", "compiled", "exact_poly"]
+__all__ = ["compile_expression", "compile_model", "compiled", "exact_poly", "BranchIndex", "CompiledBranch",
+           "CompiledModel"]
 
-Function = Callable[[np.ndarray | float], np.ndarray | float]
+#: ``f(nu, *values)``: a number for a number, an array for an array.
+Function = Callable[..., np.ndarray | float]
 
 
-def compile_expression(expr: sp.Expr, variable: sp.Symbol = symbols.nu) -> Function:
-    """A numpy function of ``variable`` for ``expr`` (which may hold nothing else).
+def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
+                       free: Sequence[sp.Symbol] = ()) -> Function:
+    """A numpy function of ``(variable, *free)`` for ``expr`` (which may hold nothing else).
 
-    ``zoo`` (complex infinity, from a division by zero at a divergence) is
-    replaced by ``oo`` first, so the function returns ``inf`` there, not ``nan``.
+    With ``variable=None`` the function takes the free values only.  ``zoo``
+    (complex infinity, from a division by zero at a divergence) is replaced by
+    ``oo`` first, so the function returns ``inf`` there, not ``nan``.  An
+    ``expr`` without ``variable`` still gives an array of the shape of its
+    argument.
     """
     expr = sp.sympify(expr).xreplace({sp.zoo: sp.oo})
-    stray = expr.free_symbols - {variable}
+    args = ((variable,) if variable is not None else ()) + tuple(free)
+    stray = expr.free_symbols - set(args)
     if stray:
         raise AnalysisError(
             "cannot compute numbers: the model still has symbolic parameters "
             + ", ".join(sorted(map(str, stray))) + "; give them values"
         )
-    f = sp.lambdify(variable, expr, modules="numpy", cse=True)
-    if not expr.has(variable):
+    f = sp.lambdify(args, expr, modules="numpy", cse=True)
+    if variable is None or expr.has(variable):
+        return f
+    if not free:
         const = float(expr)
         return lambda x: np.full_like(np.asarray(x, dtype=float), const) if np.ndim(x) else const
-    return f
+
+    def constant_in_nu(x, *values):
+        value = f(x, *values)
+        return np.full_like(np.asarray(x, dtype=float), value) if np.ndim(x) else value
+
+    return constant_in_nu
 
 
 def exact_poly(expr: sp.Expr) -> sp.Poly | None:
@@ -90,61 +115,133 @@ def _taylor(poly: sp.Poly, center: float) -> tuple[Function, Function]:
 
 
 @dataclass(frozen=True)
+class BranchIndex:
+    """Which smooth branch holds a volume fraction: the one branch lookup.
+
+    ``edges`` are the interior edges, increasing.  An edge belongs to the
+    branch above it (branches are ``lower <= nu < upper``); volume fractions
+    below the first edge go to the first branch and above the last to the
+    last, whose extended formulas continue there.
+    """
+
+    edges: tuple[float, ...]
+
+    @cached_property
+    def _array(self) -> np.ndarray:
+        return np.array(self.edges, dtype=float)
+
+    def of(self, nu: float) -> int:
+        """Index of the branch holding ``nu`` (a number)."""
+        # bisect on a tuple of floats: the integrator's scalar calls, faster than numpy
+        return bisect.bisect_right(self.edges, nu)
+
+    def of_array(self, nu: np.ndarray) -> np.ndarray:
+        """Indices of the branches holding each of the volume fractions ``nu``."""
+        return np.searchsorted(self._array, nu, side="right")
+
+    def evaluate(self, functions: Sequence[Function], nu: np.ndarray, values: Sequence[float] = ()) -> np.ndarray:
+        """``functions[i](nu, *values)`` at the volume fractions ``nu`` that branch ``i`` holds."""
+        nu = np.asarray(nu, dtype=float)
+        out = np.empty_like(nu)
+        index = self.of_array(nu)
+        for i, f in enumerate(functions):
+            mask = index == i
+            if np.any(mask):
+                out[mask] = f(nu[mask], *values)
+        return out
+
+
+@dataclass(frozen=True)
 class CompiledBranch:
-    """``p1`` and ``dp1/dnu`` (Pa) of one smooth branch, as numpy functions."""
+    """``p1`` and ``dp1/dnu`` (Pa) of one smooth branch, as numpy functions of ``(nu, *values)``.
+
+    ``expression`` (the branch's ``p1``, sympy) and ``free`` are kept for
+    the derivatives a fold needs, compiled on first use by :meth:`derivative`.
+    """
 
     lower: float
     upper: float
     labels: tuple[str, ...]
     p1: Function
     dp1: Function
+    expression: sp.Expr | None = field(default=None, repr=False, compare=False)
+    free: tuple[sp.Symbol, ...] = ()
+    _derived: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def derivative(self, nu_order: int, value_order: int = 0) -> Function:
+        """``d^(i+j) p1 / dnu^i dv^j`` (``v`` the first free value) as a function of
+        ``(nu, *values)``, in Pa per unit of ``nu^i v^j``; compiled once."""
+        key = (nu_order, value_order)
+        if key not in self._derived:
+            if self.expression is None:
+                raise AnalysisError("this branch was compiled without its expression; no derivatives")
+            wrt = [symbols.nu] * nu_order
+            if value_order:
+                wrt += [self.free[0]] * value_order
+            expr = sp.diff(self.expression, *wrt) if wrt else self.expression
+            self._derived[key] = compile_expression(expr, free=self.free)
+        return self._derived[key]
 
 
 @dataclass(frozen=True)
 class CompiledModel:
-    """The numeric face of a model.
+    """The numeric face of a model: its branches, potential, inertia and steady state.
+
+    Every function takes ``(nu, *values)`` with ``values`` the numbers of the
+    ``free`` quantities, none for a numeric model.
 
     Attributes
     ----------
     branches : tuple of CompiledBranch
         In order of volume fraction.
-    inertia : float
-        ``rho_s H0^2``, kg/m.
     potential : callable
-        ``U(nu)``, 1/s^2.
+        ``U(nu, *values)``, 1/s^2.
+    inertia_of, nu0_of : callable
+        ``rho_s H0^2`` (kg/m) and the steady state ``nu0`` as functions of ``*values``.
+    free : tuple of sympy.Symbol
+        The quantities left free, in the order of ``values``.
     """
 
     branches: tuple[CompiledBranch, ...]
-    inertia: float
-    potential: Function
-    nu0: float
+    potential: Function = field(repr=False)
+    inertia_of: Callable[..., float] = field(repr=False)
+    nu0_of: Callable[..., float] = field(repr=False)
+    free: tuple[sp.Symbol, ...] = ()
+
+    @cached_property
+    def index(self) -> BranchIndex:
+        """The branch lookup (edges belong to the branch above)."""
+        return BranchIndex(tuple(b.upper for b in self.branches[:-1]))
+
+    @cached_property
+    def inertia(self) -> float:
+        """``rho_s H0^2``, kg/m (a model with no free values)."""
+        return self.inertia_of()
+
+    @cached_property
+    def nu0(self) -> float:
+        """Steady-state volume fraction (a model with no free values)."""
+        return self.nu0_of()
 
     def branch_index(self, nu: float) -> int:
         """Index of the branch holding ``nu`` (edges belong to the branch above)."""
-        for i, b in enumerate(self.branches):
-            if nu < b.upper:
-                return i
-        return len(self.branches) - 1
+        return self.index.of(nu)
 
-    def p1(self, nu: float) -> float:
+    def p1(self, nu: float, *values: float) -> float:
         """Pressure perturbation at ``nu``, Pa."""
-        return float(self.branches[self.branch_index(nu)].p1(nu))
+        return float(self.branches[self.index.of(nu)].p1(nu, *values))
 
-    def dp1(self, nu: float) -> float:
+    def dp1(self, nu: float, *values: float) -> float:
         """``dp1/dnu`` at ``nu`` (from the branch above at an edge), Pa."""
-        return float(self.branches[self.branch_index(nu)].dp1(nu))
+        return float(self.branches[self.index.of(nu)].dp1(nu, *values))
 
-    def p1_array(self, nu: np.ndarray) -> np.ndarray:
+    def p1_array(self, nu: np.ndarray, *values: float) -> np.ndarray:
         """``p1`` at an array of volume fractions, Pa."""
-        nu = np.asarray(nu, dtype=float)
-        out = np.empty_like(nu)
-        uppers = np.array([b.upper for b in self.branches[:-1]])
-        index = np.searchsorted(uppers, nu, side="right")
-        for i, b in enumerate(self.branches):
-            mask = index == i
-            if np.any(mask):
-                out[mask] = b.p1(nu[mask])
-        return out
+        return self.index.evaluate([b.p1 for b in self.branches], nu, values)
+
+    def dp1_array(self, nu: np.ndarray, *values: float) -> np.ndarray:
+        """``dp1/dnu`` at an array of volume fractions, Pa."""
+        return self.index.evaluate([b.dp1 for b in self.branches], nu, values)
 
     def rhs(self, t: float, y) -> np.ndarray:
         """``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))`` at the state ``y = (nu1, w)``."""
@@ -156,34 +253,74 @@ class CompiledModel:
         return np.array([[0.0, 1.0], [-self.dp1(self.nu0 + y[0]) / self.inertia, 0.0]])
 
 
+class _Deferred:
+    """A function compiled on its first call: the potential needs the model's
+    exact integral (tens of ms), which a bifurcation diagram never uses."""
+
+    def __init__(self, make: Callable[[], Function]) -> None:
+        self._make: Callable[[], Function] | None = make
+        self._f: Function | None = None
+
+    def __call__(self, *args):
+        if self._f is None:
+            self._f, self._make = self._make(), None  # drop the model once compiled
+        return self._f(*args)
+
+
+def _scalar(expr, free: tuple[sp.Symbol, ...], what: str) -> Callable[..., float]:
+    if not free:
+        try:
+            value = float(expr)
+        except TypeError:
+            raise AnalysisError(f"cannot compute numbers: {what} is symbolic") from None
+        return lambda: value
+    f = compile_expression(expr, variable=None, free=free)
+    return lambda *values: float(f(*values))
+
+
+def compile_model(model, free: Sequence[sp.Symbol] = (), defer_potential: bool = False) -> CompiledModel:
+    """``p1`` and ``dp1/dnu`` per branch, ``U``, ``rho_s H0^2`` and ``nu0`` of
+    ``model`` as numpy functions of ``(nu, *free values)``.
+
+    With no ``free`` symbols, polynomial branches are evaluated in Taylor
+    form about ``nu0`` (or the branch's middle), which keeps the digits a
+    monomial cubic loses to cancellation (see :func:`_taylor`); the others,
+    and every branch of a model with free values, are compiled from
+    ``p1_extended``.  ``defer_potential`` compiles ``U`` on its first call.
+    """
+    free = tuple(free)
+    nu0_value = None if free else as_value(model.nu0)
+    branches = []
+    for b in model.branches:
+        poly = None if free else exact_poly(b.p1_exact)
+        if poly is not None:
+            # polynomial branches: Taylor form about nu0 (or the branch middle)
+            center = nu0_value if nu0_value is not None and b.lower <= nu0_value <= b.upper \
+                else 0.5 * (b.lower + b.upper)
+            p, dp = _taylor(poly, center)
+        else:
+            p = compile_expression(b.p1_extended, free=free)
+            dp = compile_expression(sp.diff(b.p1_extended, symbols.nu), free=free)
+        branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp,
+                                       expression=b.p1_extended, free=free))
+    inertia = _scalar(model.inertia, free, "rho_s, H0 or nu0")
+    nu0 = _scalar(model.nu0, free, "rho_s, H0 or nu0")
+    potential = _Deferred(lambda: compile_expression(model.potential, free=free)) if defer_potential \
+        else compile_expression(model.potential, free=free)
+    return CompiledModel(branches=tuple(branches), potential=potential, inertia_of=inertia, nu0_of=nu0, free=free)
+
+
 #: Compiled models by the model object they belong to: an entry lives exactly
 #: as long as its model (models are immutable), so a compiled function can
-#: never outlive or be shared with another model.
+#: never outlive or be shared with another model.  Nothing in an entry may
+#: refer to its model, or the entry would keep it alive.
 _COMPILED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def compiled(model) -> CompiledModel:
-    """The compiled model, built on first use and kept as long as ``model`` lives."""
+    """The compiled model (no free values), built on first use and kept as long as ``model`` lives."""
     cache = _COMPILED.get(model)
     if cache is None:
-        nu0_value = as_value(model.nu0)
-        branches = []
-        for b in model.branches:
-            poly = exact_poly(b.p1_exact)
-            if poly is not None:
-                # polynomial branches: Taylor form about nu0 (or the branch middle)
-                center = nu0_value if nu0_value is not None and b.lower <= nu0_value <= b.upper \
-                    else 0.5 * (b.lower + b.upper)
-                p, dp = _taylor(poly, center)
-            else:
-                p, dp = compile_expression(b.p1_extended), compile_expression(sp.diff(b.p1_extended, symbols.nu))
-            branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp))
-        branches = tuple(branches)
-        try:
-            inertia, nu0 = float(model.inertia), float(model.nu0)
-        except TypeError:
-            raise AnalysisError("cannot compute numbers: rho_s, H0 or nu0 is symbolic") from None
-        cache = CompiledModel(branches=branches, inertia=inertia,
-                              potential=compile_expression(model.potential), nu0=nu0)
+        cache = compile_model(model)
         _COMPILED[model] = cache
     return cache

@@ -153,8 +153,8 @@ def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: boo
               "saddle": dict(color="tab:red", label="saddle (unstable)"),
               "boundary": dict(color="k", marker="x", label="on a law edge")}
     for kind, style in styles.items():
-        xs = [v / scale for v, eqs in zip(result.values, result.equilibria) for e in eqs if e[1] == kind]
-        ys = [e[0] for eqs in result.equilibria for e in eqs if e[1] == kind]
+        xs = [v / scale for v, eqs in zip(result.values, result.equilibria) for e in eqs if e.kind == kind]
+        ys = [e.nu for eqs in result.equilibria for e in eqs if e.kind == kind]
         if xs:
             ax.scatter(xs, ys, s=4 if kind != "boundary" else 20, **{k: v for k, v in style.items()})
     for f in result.folds:
