@@ -9,7 +9,7 @@ so no root is reported where the law that makes it is inactive:
   digits; a double root is a fold (``degenerate``);
 * other branches are sampled and bracketed by the root finder every
   analysis shares (:func:`granosc.numeric.roots.bracket_roots`: sign changes,
-  turning points that dip past or touch zero, Brent's method, Newton polish);
+  turning points that dip past or touch zero, exact zeros, Brent's method);
 * domain edges where ``p1`` vanishes or changes sign are ``boundary``
   equilibria, with the one-sided slopes.
 

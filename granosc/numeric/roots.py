@@ -4,7 +4,7 @@ and the roots of a whole compiled model.
 Every analysis that needs the equilibria of numbers (:mod:`granosc.analysis.equilibria`
 for a model, :class:`~granosc.analysis.parametric.ParametricModel` at each value of
 a sweep or bifurcation diagram) goes through :func:`model_roots`, so they sample,
-bracket, polish, merge and classify the same way:
+bracket, merge and classify the same way:
 
 * a polynomial branch with numeric coefficients is solved exactly
   (:func:`polynomial_roots`: rational root isolation, multiplicities included);
@@ -29,6 +29,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from typing import TYPE_CHECKING
 
 import mpmath
 import numpy as np
@@ -37,6 +38,9 @@ from scipy import optimize
 
 from .. import symbols
 from ..errors import AnalysisError
+
+if TYPE_CHECKING:
+    from .compile import CompiledModel
 
 __all__ = ["Root", "BranchRoot", "EdgeValues", "ModelRoots", "BranchSamples", "sample_points", "bracket_roots",
            "newton_polish", "polynomial_roots", "model_roots",
@@ -83,8 +87,8 @@ MERGE_TOL = 1e-8
 #: followed by them: it already stops within a few ulps, where ``p1`` is
 #: rounding noise (on fig. 4's cubic in monomials, Newton steps from there
 #: moved roots up to 9e-14 *away* from the exact ones while lowering the
-#: computed ``|p1|``).  They polish a root from a guess (a turning point,
-#: ``ParametricModel.root_near``).
+#: computed ``|p1|``).  They polish a root from a guess
+#: (``ParametricModel.root_near``).
 POLISH_STEPS = 4
 #: An exact root belongs to the branch ``lower - ROOT_TOL <= nu < upper - ROOT_TOL``
 #: (the 30-digit roots of a branch that ends on its own root land a rounding past it).
@@ -124,9 +128,18 @@ def sample_points(lower: float, upper: float) -> np.ndarray:
     return x
 
 
+@lru_cache(maxsize=256)
+def _inner(lower: float, upper: float) -> slice:
+    """The samples at least SCALE_MARGIN of the width from either end (a slice: they are sorted)."""
+    x, margin = sample_points(lower, upper), SCALE_MARGIN * (upper - lower)
+    return slice(int(np.searchsorted(x, lower + margin, side="left")),
+                 int(np.searchsorted(x, upper - margin, side="right")))
+
+
 def _on(f: Function, x: np.ndarray, values: Sequence[float]) -> np.ndarray:
     with np.errstate(all="ignore"):  # infinities and nans at the samples are masked, not warned about
-        return np.broadcast_to(np.asarray(f(x, *values), dtype=float), x.shape)
+        y = np.asarray(f(x, *values), dtype=float)
+    return y if y.shape == x.shape else np.broadcast_to(y, x.shape)
 
 
 @dataclass(frozen=True)
@@ -147,9 +160,12 @@ class BranchSamples:
         return cls(lower=lower, upper=upper, x=x, p1=_on(f, x, values), dp1=_on(fp, x, values))
 
     def _scale(self, y: np.ndarray, default: float) -> float:
-        margin = SCALE_MARGIN * (self.upper - self.lower)
-        keep = (self.x >= self.lower + margin) & (self.x <= self.upper - margin) & np.isfinite(y)
-        return float(np.max(np.abs(y[keep]))) if np.any(keep) else default
+        inner = np.abs(y[_inner(float(self.lower), float(self.upper))])
+        largest = float(inner.max()) if inner.size else math.nan
+        if math.isfinite(largest):  # the usual case, without a mask
+            return largest
+        inner = inner[np.isfinite(inner)]
+        return float(inner.max()) if inner.size else default
 
     @cached_property
     def p1_scale(self) -> float:
@@ -300,7 +316,7 @@ class ModelRoots:
     edges: tuple[EdgeValues, ...]
 
 
-def model_roots(cm, values: Sequence[float] = (), polynomials: Sequence[sp.Poly | None] | None = None,
+def model_roots(cm: CompiledModel, values: Sequence[float] = (), polynomials: Sequence[sp.Poly | None] | None = None,
                 physical: tuple[float, float] | None = None) -> ModelRoots:
     """The roots of ``p1`` of the compiled model ``cm`` at ``values`` (its free quantities).
 
