@@ -79,7 +79,7 @@ def chain_frequency(model) -> float:
 
 def _fast_chain_frequency(model, name: str, law):
     """``chain_frequency`` as a function of the stiffness, compiled once
-    (:class:`~granosc.parametric.ParametricModel`), for root finding on ``K``."""
+    (:class:`~granosc.analysis.parametric.ParametricModel`), for root finding on ``K``."""
     if model.contraction is not None:
         return lambda K: chain_frequency(model.with_parameter(name, K))
     from .parametric import ParametricModel
@@ -88,10 +88,10 @@ def _fast_chain_frequency(model, name: str, law):
     onset = float(law.domain.lower) if law.domain.lower is not None else 0.0
 
     def freq(K):
-        centres = [(nu, slope) for nu, kind, slope in pm.equilibria((K,)) if kind == "centre" and nu >= onset]
+        centres = [e for e in pm.equilibria((K,)) if e.kind == "centre" and e.nu >= onset]
         if not centres:
             raise ParameterError(f"the model has no centre on the branch of {law.label}: chains make no equilibrium")
-        return math.sqrt(centres[0][1] / pm.inertia((K,))) / (2 * math.pi)
+        return math.sqrt(centres[0].slope / pm.inertia((K,))) / (2 * math.pi)
 
     return freq
 

@@ -38,8 +38,8 @@ FOLD_STEPS = 60
 FOLD_STEP_RTOL = 1e-15
 FOLD_STALL_RTOL = 1e-12
 #: A refined fold is accepted when ``|dp1/dnu|`` there is below this fraction of
-#: the slope FOLD_PROBE away from it: the double root is only found to
-#: ~sqrt(eps) in nu, so its slope is only zero to ~1e-8 of the slopes nearby.
+#: the slope FOLD_PROBE (in nu) away from it.  Loose on purpose: a converged
+#: iteration leaves ~3e-12 (fig. 4's folds); this only rejects one that wandered off.
 FOLD_RESIDUAL_RTOL = 1e-6
 FOLD_PROBE = 1e-3
 #: Floors that keep a relative size finite where the size is zero.
