@@ -175,10 +175,10 @@ def test_booming_command_without_a_default_is_one_line(monkeypatch, capsys):
 
 
 def test_figures_sort_by_name_with_numbers_as_numbers():
-    from granosc.output.reproduce import _natural
+    from granosc.output.reproduce import figure_order
 
     names = ["fig6_literal", "fig10", "fig6", "fig4", "fig6_contracted", "fig6_literal_near", "fig6_literal_contracted"]
-    assert sorted(names, key=_natural) == ["fig4", "fig6", "fig6_contracted", "fig6_literal",
+    assert sorted(names, key=figure_order) == ["fig4", "fig6", "fig6_contracted", "fig6_literal",
                                            "fig6_literal_contracted", "fig6_literal_near", "fig10"]
 
 

@@ -23,7 +23,7 @@ from ..analysis.experiment import ExperimentResult, run_experiment
 from .plot import plot_eos, plot_experiment
 from ..plugin import default_registry
 
-__all__ = ["reproduce", "Reproduction"]
+__all__ = ["reproduce", "Reproduction", "figure_order"]
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class Reproduction:
         return {"experiments": [e.to_dict() for e in self.experiments], "files": [str(f) for f in self.files]}
 
 
-def _natural(figure: str) -> list:
+def figure_order(figure: str) -> list:
     """Sort key of a figure name, its digits compared as numbers: fig4, fig6,
     fig6_contracted, ..., fig10 (the paper's order, with no list of names)."""
     # re.split with a group alternates text and digits, text first, so keys compare part by part
@@ -92,7 +92,7 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
         results.append(result)
         files.append(plot_experiment(result, out / f"{result.figure}.png"))
         files.append(plot_eos(result, out / f"eos_{result.figure}.png"))
-    results.sort(key=lambda r: _natural(r.figure))
+    results.sort(key=lambda r: figure_order(r.figure))
     summary = {"experiments": [r.to_dict() for r in results]}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
     (out / "summary.md").write_text(summary_markdown(results), encoding="utf-8")
