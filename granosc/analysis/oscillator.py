@@ -17,9 +17,10 @@ The solver receives compiled callables only (:mod:`granosc.numeric`).
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from scipy import optimize
@@ -27,7 +28,7 @@ from scipy import optimize
 from ..errors import AnalysisError, ParameterError
 from ..numeric.compile import compiled
 from ..numeric.integrators import IMPLICIT_METHODS, SOLVER_METHODS, integrator
-from .orbits import Orbit, orbit
+from .orbits import Orbit, OrbitKind, orbit
 from .results import jsonable
 
 __all__ = ["solve", "Trajectory", "METHODS"]
@@ -133,17 +134,22 @@ class Trajectory:
                 w.writerow([f"{x:.17g}" for x in row])
 
 
-def _branch_functions(cm, i):
-    b = cm.branches[i]
-    p1, dp1, nu0, inv = b.p1, b.dp1, cm.nu0, 1.0 / cm.inertia
+#: Bracketing tolerances for turning points and edge crossings on a step's
+#: dense output: time to about one rounding of ``t`` (``rtol`` just above
+#: brentq's floor of ``4 eps``), far below any step size the tolerances allow.
+ROOT_XTOL = 1e-15
+ROOT_RTOL = 8.9e-16
+#: A turning point closer than this (relative to ``max(1 s, t)``) to the last
+#: one recorded is the same one, found again in the first step after a restart.
+SAME_TURN_RTOL = 1e-14
+#: Floors of the orbit's scales for the default ``atol`` when the exact orbit
+#: gives none (a start at rest on an equilibrium, an unbounded orbit):
+#: amplitude (volume fraction) and angular frequency (1/s).
+AMPLITUDE_FLOOR = 1e-6
+ANGULAR_FREQUENCY_FLOOR = 1e-3
 
-    def rhs(t, y):
-        return np.array([y[1], -p1(nu0 + y[0]) * inv])
-
-    def jac(t, y):
-        return np.array([[0.0, 1.0], [-dp1(nu0 + y[0]) * inv, 0.0]])
-
-    return rhs, jac
+#: Which way a step left its branch: to larger or to smaller ``nu``.
+Direction = Literal["up", "down"]
 
 
 def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: float = 0.0,
@@ -180,10 +186,36 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     """
     solver_cls = integrator(method)
     cm = compiled(model)
-    nu0 = cm.nu0
+    start = _check_inputs(model, cm, nu, nu1, rtol, max_step)
+    exact = orbit(model, start, rate)
+    duration = _duration(exact, duration, periods)
+    atol_arr = _tolerances(exact, cm, start, rate, rtol, atol)
+    labels = _edge_labels(model)
+    run = _Recorder.begin(cm, start, rate, duration, samples, labels)
+
+    t, y, i = 0.0, np.array([start - cm.nu0, float(rate)]), _start_branch(cm, start, rate)
+    first_step = None
+    while t < duration:
+        solver = _branch_solver(cm, i, solver_cls, method, t, y, duration,
+                                rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
+        span = _Span.of(cm, i, model.physical_range)
+        crossing = _integrate_branch(solver, span, y, run, method)
+        if crossing is None:
+            run.rhs_evaluations += solver.nfev
+            break
+        _cross_edge(crossing, span, cm, model.physical_range, run, labels)
+        i += 1 if crossing.direction == "up" else -1
+        t, y = crossing.t, crossing.y
+        first_step = min(solver.step_size, duration - t) if solver.step_size else None
+        run.rhs_evaluations += solver.nfev
+    return _summarise(model, cm, run, exact, method=method, rtol=rtol, atol=atol_arr, duration=duration)
+
+
+def _check_inputs(model, cm, nu, nu1, rtol, max_step) -> float:
+    """The start ``nu`` (from ``nu`` or ``nu0 + nu1``) after checking it and the step controls."""
     if (nu is None) == (nu1 is None):
         raise ParameterError("give the start as nu or as nu1 (not both)")
-    start = float(nu) if nu is not None else nu0 + float(nu1)
+    start = float(nu) if nu is not None else cm.nu0 + float(nu1)
     lo, hi = model.physical_range.lower, model.physical_range.upper
     if not lo < start < hi:
         raise ParameterError(f"start nu = {start:.6g} is outside the physical range {lo:g} < nu < {hi:g}")
@@ -191,162 +223,307 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         raise ParameterError(f"rtol = {rtol!r}: expected 0 < rtol < 1")
     if not max_step > 0:
         raise ParameterError(f"max_step = {max_step!r}: expected max_step > 0 s")
-    exact = orbit(model, start, rate)
+    return start
+
+
+def _duration(exact: Orbit, duration, periods) -> float:
+    """The time to integrate, s: ``duration``, or ``periods`` periods of the exact orbit."""
     if (duration is None) == (periods is None):
         raise ParameterError("give duration (s) or periods, not both or neither")
     if periods is not None:
         if not periods > 0:
             raise ParameterError(f"periods = {periods!r}: expected periods > 0")
-        if exact.kind != "periodic":
+        if exact.kind != OrbitKind.PERIODIC:
             raise ParameterError(f"periods needs a bounded periodic orbit, but this one is {exact.kind}; give duration")
         duration = periods * exact.period
     if not (duration > 0 and math.isfinite(duration)):
         raise ParameterError(f"duration = {duration!r}: expected a finite duration > 0 s")
+    return duration
 
-    amp = exact.amplitude if exact.amplitude else max(abs(start - nu0), 1e-6)
-    omega = 2 * math.pi / exact.period if exact.kind == "periodic" and math.isfinite(exact.period) else max(
-        math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, 1e-3)
+
+def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) -> np.ndarray:
+    """``atol`` for ``(nu1, w)`` (1, 1/s), scaled by the exact orbit.
+
+    The scales are the orbit's amplitude and angular frequency; without a
+    periodic orbit, the linear frequency at the start or the rate over the
+    amplitude, whichever is larger (both floored).
+    """
+    amp = exact.amplitude if exact.amplitude else max(abs(start - cm.nu0), AMPLITUDE_FLOOR)
+    omega = 2 * math.pi / exact.period if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) else max(
+        math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, ANGULAR_FREQUENCY_FLOOR)
     if atol is None:
         atol = (rtol * amp, rtol * amp * omega)
     elif np.ndim(atol) == 0:
         # one number is the tolerance on nu1; the rate's is that times the frequency
         atol = (float(atol), float(atol) * omega)
-    atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
+    return np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
 
-    labels = {}
+
+def _edge_labels(model) -> dict[float, list[str]]:
+    """``"<law> <side> edge"`` names of the law edges at each edge's ``nu``."""
+    labels: dict[float, list[str]] = {}
     for edge in model.edges:
         labels.setdefault(edge.nu, []).append(f"{edge.law} {edge.side} edge")
-    crossings = {name: 0 for names in labels.values() for name in names}
+    return labels
 
-    # the starting branch; at an edge, the side the motion goes to
+
+def _start_branch(cm, start: float, rate: float) -> int:
+    """Index of the branch to start on; at an edge, the side the motion goes to
+    (the rate's sign, or the force's when at rest)."""
     i = cm.branch_index(start)
     if i > 0 and start == cm.branches[i].lower:
         going = rate if rate != 0 else -cm.p1(start)
         if going < 0:
             i -= 1
+    return i
 
-    ts, nus, rates, brs = [0.0], [start], [float(rate)], [-1]
-    turn_t, turn_nu, turn_kind = [], [], []
-    if rate == 0.0:
-        accel = -cm.p1(start) / cm.inertia
-        if accel != 0:
-            turn_t.append(0.0)
-            turn_nu.append(start)
-            turn_kind.append(-1 if accel > 0 else +1)
-    sample_times = np.linspace(0.0, duration, samples) if samples else np.empty(0)
-    sample_y = np.full((2, len(sample_times)), np.nan)
-    next_sample = 0
 
-    t, y = 0.0, np.array([start - nu0, float(rate)])
-    steps = nfev = 0
-    first_step = None
-    while t < duration:
-        rhs, jac = _branch_functions(cm, i)
-        kwargs = dict(rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
-        if method in IMPLICIT_METHODS:
-            kwargs["jac"] = jac
-        solver = solver_cls(rhs, t, y, duration, **kwargs)
-        b = cm.branches[i]
-        lower = b.lower - nu0 if i > 0 else lo - nu0
-        upper = b.upper - nu0 if i < len(cm.branches) - 1 else hi - nu0
-        restart = False
-        while solver.status == "running":
-            message = solver.step()
-            if solver.status == "failed":
-                raise AnalysisError(f"the integrator ({method}) failed at t = {solver.t:.6g} s: {message}")
-            steps += 1
-            t_old, t_new, y_new = solver.t_old, solver.t, solver.y
-            if not np.all(np.isfinite(y_new)):
-                raise AnalysisError(f"the state turned non-finite at t = {t_new:.6g} s (nu near {nus[-1]:.6g})")
-            dense = None
-            w_old, w_new = y[1], y_new[1]
-            # a turning point in this step?
-            t_turn = None
-            if w_old * w_new < 0:
-                dense = solver.dense_output()
-                t_turn = optimize.brentq(lambda s_: dense(s_)[1], t_old, t_new, xtol=1e-15, rtol=8.9e-16)
-            # the edge crossed, at the step's end or out and back within it
-            x_far = y_new[0] if t_turn is None else dense(t_turn)[0]
-            crossed = None
-            if y_new[0] >= upper or x_far >= upper:
-                crossed = "up"
-            elif y_new[0] < lower or x_far < lower:
-                crossed = "down"
-            if crossed is not None:
-                dense = dense or solver.dense_output()
-                level = upper if crossed == "up" else lower
-                # the first crossing: before the turn if the excursion went out and back
-                beyond = (x_far >= upper) if crossed == "up" else (x_far < lower)
-                t_hi = t_turn if t_turn is not None and beyond else t_new
-                t_c = optimize.brentq(lambda s_: dense(s_)[0] - level, t_old, t_hi, xtol=1e-15, rtol=8.9e-16)
-                y_c = np.array(dense(t_c))
-                y_c[0] = level
-                if t_turn is not None and t_turn < t_c:
-                    _record_turn(turn_t, turn_nu, turn_kind, t_turn, nu0 + dense(t_turn)[0], w_old)
-                next_sample = _fill_samples(sample_times, sample_y, next_sample, dense, t_c)
-                ts.append(t_c); nus.append(nu0 + level); rates.append(y_c[1]); brs.append(i)
-                edge = b.upper if crossed == "up" else b.lower
-                if (crossed == "up" and i == len(cm.branches) - 1) or (crossed == "down" and i == 0):
-                    raise AnalysisError(
-                        f"the state left the physical range {lo:g} < nu < {hi:g} at t = {t_c:.6g} s "
-                        f"(moving {crossed} through nu = {nu0 + level:.6g})")
-                for name in labels.get(edge, []):
-                    crossings[name] += 1
-                i += 1 if crossed == "up" else -1
-                t, y = t_c, y_c
-                first_step = min(solver.step_size, duration - t) if solver.step_size else None
-                nfev += solver.nfev
-                restart = True
-                break
-            if t_turn is not None:
-                yt = dense(t_turn)
-                _record_turn(turn_t, turn_nu, turn_kind, t_turn, nu0 + yt[0], w_old)
-            if samples:
-                dense = dense or solver.dense_output()
-                next_sample = _fill_samples(sample_times, sample_y, next_sample, dense, t_new)
-            ts.append(t_new); nus.append(nu0 + y_new[0]); rates.append(y_new[1]); brs.append(i)
-            t, y = t_new, np.array(y_new)
-        if not restart:
-            nfev += solver.nfev
-            break
+def _branch_functions(cm, i):
+    """Right-hand side and Jacobian of the oscillator on branch ``i`` (its smooth expression
+    continued past the branch's edges, so a step may overshoot them)."""
+    b = cm.branches[i]
+    p1, dp1, nu0, inv = b.p1, b.dp1, cm.nu0, 1.0 / cm.inertia
 
-    t_arr, nu_arr, rate_arr = np.array(ts), np.array(nus), np.array(rates)
-    U = cm.potential
-    energy = 0.5 * rate_arr**2 + np.asarray(U(nu_arr), dtype=float) * np.ones_like(nu_arr)
-    kinetic = float(np.max(0.5 * rate_arr**2))
-    drift = float(np.max(np.abs(energy - energy[0]))) / kinetic if kinetic > 0 else 0.0
-    tt, tn, tk = np.array(turn_t), np.array(turn_nu), np.array(turn_kind, dtype=int)
-    estimates = []
-    for kind in (+1, -1):
-        times = tt[tk == kind]
-        if len(times) >= 2:
-            estimates.append(((times[-1] - times[0]) / (len(times) - 1), len(times) - 1))
-    period = sum(p * n for p, n in estimates) / sum(n for _, n in estimates) if estimates else math.nan
-    maxima, minima = tn[tk == +1], tn[tk == -1]
-    amplitude = 0.5 * (maxima.mean() - minima.mean()) if len(maxima) and len(minima) else math.nan
+    def rhs(t, y):
+        return np.array([y[1], -p1(nu0 + y[0]) * inv])
+
+    def jac(t, y):
+        return np.array([[0.0, 1.0], [-dp1(nu0 + y[0]) * inv, 0.0]])
+
+    return rhs, jac
+
+
+def _branch_solver(cm, i, solver_cls, method, t, y, duration, **controls):
+    """A fresh scipy ``OdeSolver`` on branch ``i`` from ``(t, y)`` to ``duration`` (s);
+    ``controls`` are its tolerances and step sizes; the implicit methods get the Jacobian."""
+    rhs, jac = _branch_functions(cm, i)
+    if method in IMPLICIT_METHODS:
+        controls["jac"] = jac
+    return solver_cls(rhs, t, y, duration, **controls)
+
+
+@dataclass(frozen=True)
+class _Span:
+    """Where branch ``index`` holds, in ``nu1``: between its law edges, or up
+    to the physical range at the two ends; ``lower_edge``/``upper_edge`` are
+    the branch's own bounds in ``nu`` (the keys of the edge labels)."""
+
+    index: int
+    lower: float
+    upper: float
+    lower_edge: float
+    upper_edge: float
+    last: bool
+
+    @classmethod
+    def of(cls, cm, i: int, physical_range) -> _Span:
+        b, nu0 = cm.branches[i], cm.nu0
+        last = i == len(cm.branches) - 1
+        lower = b.lower - nu0 if i > 0 else physical_range.lower - nu0
+        upper = b.upper - nu0 if not last else physical_range.upper - nu0
+        return cls(index=i, lower=lower, upper=upper, lower_edge=b.lower, upper_edge=b.upper, last=last)
+
+    def left(self, x_end: float, x_far: float) -> Direction | None:
+        """Whether a step ending at ``x_end`` that reached ``x_far`` (its turning
+        point, else its end) left the span, and which way."""
+        if x_end >= self.upper or x_far >= self.upper:
+            return "up"
+        if x_end < self.lower or x_far < self.lower:
+            return "down"
+        return None
+
+
+@dataclass(frozen=True)
+class _Crossing:
+    """A step left its branch at time ``t`` (s) in state ``y = (nu1, w)``, with ``nu1`` on the edge."""
+
+    t: float
+    y: np.ndarray
+    direction: Direction
+
+
+@dataclass
+class _Recorder:
+    """What the run has produced so far, in time order.
+
+    Mutable on purpose: the one object the stepping loop writes into;
+    :func:`_summarise` turns it into the frozen :class:`Trajectory`.
+    """
+
+    nu0: float
+    t: list[float]
+    nu: list[float]
+    rate: list[float]
+    branch: list[int]
+    sample_t: np.ndarray
+    sample_y: np.ndarray
+    crossings: dict[str, int]
+    turning_t: list[float] = field(default_factory=list)
+    turning_nu: list[float] = field(default_factory=list)
+    turning_kind: list[int] = field(default_factory=list)
+    next_sample: int = 0
+    steps: int = 0
+    rhs_evaluations: int = 0
+
+    @classmethod
+    def begin(cls, cm, start: float, rate: float, duration: float, samples: int,
+              labels: dict[float, list[str]]) -> _Recorder:
+        """The record of a run from ``nu = start`` with ``d nu/dt = rate`` (1/s):
+        the start itself, and a turning point there if it starts at rest."""
+        sample_t = np.linspace(0.0, duration, samples) if samples else np.empty(0)
+        run = cls(nu0=cm.nu0, t=[0.0], nu=[start], rate=[float(rate)], branch=[-1], sample_t=sample_t,
+                  sample_y=np.full((2, len(sample_t)), np.nan),
+                  crossings={name: 0 for names in labels.values() for name in names})
+        if rate == 0.0:
+            accel = -cm.p1(start) / cm.inertia
+            if accel != 0:
+                run.turning_t.append(0.0)
+                run.turning_nu.append(start)
+                run.turning_kind.append(-1 if accel > 0 else +1)
+        return run
+
+    def point(self, t: float, nu: float, rate: float, branch: int) -> None:
+        """A step end or edge crossing at ``t`` (s)."""
+        self.t.append(t)
+        self.nu.append(nu)
+        self.rate.append(rate)
+        self.branch.append(branch)
+
+    def turn(self, t: float, nu: float, w_before: float) -> None:
+        """A turning point at ``t`` (s), a maximum of ``nu`` if ``w`` was positive before it."""
+        if self.turning_t and abs(t - self.turning_t[-1]) < SAME_TURN_RTOL * max(1.0, abs(t)):
+            return
+        self.turning_t.append(t)
+        self.turning_nu.append(nu)
+        self.turning_kind.append(+1 if w_before > 0 else -1)
+
+    def fill_samples(self, dense, t_end: float) -> None:
+        """The samples up to ``t_end`` (s) from a step's dense output."""
+        times, out, k = self.sample_t, self.sample_y, self.next_sample
+        while k < len(times) and times[k] <= t_end:
+            out[:, k] = dense(times[k])
+            k += 1
+        self.next_sample = k
+
+
+def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method: str) -> _Crossing | None:
+    """Step ``solver`` (started in state ``y``) until it finishes, or a step leaves
+    ``span``: that step is cut at the edge, and the crossing returned.
+
+    Every step end, turning point, crossing and sample goes into ``run``.
+    """
+    nu0 = run.nu0
+    while solver.status == "running":
+        message = solver.step()
+        if solver.status == "failed":
+            raise AnalysisError(f"the integrator ({method}) failed at t = {solver.t:.6g} s: {message}")
+        run.steps += 1
+        t_old, t_new, y_new = solver.t_old, solver.t, solver.y
+        if not np.all(np.isfinite(y_new)):
+            raise AnalysisError(f"the state turned non-finite at t = {t_new:.6g} s (nu near {run.nu[-1]:.6g})")
+        w_old = y[1]
+        t_turn, dense = _locate_turn(solver, w_old, y_new[1])
+        y_turn = dense(t_turn) if t_turn is not None else None
+        # the edge crossed, at the step's end or out and back within it
+        x_far = y_new[0] if t_turn is None else y_turn[0]
+        direction = span.left(y_new[0], x_far)
+        if direction is not None:
+            dense = dense or solver.dense_output()
+            t_c, y_c = _locate_crossing(dense, t_old, t_new, t_turn, x_far, direction, span)
+            if t_turn is not None and t_turn < t_c:
+                run.turn(t_turn, nu0 + y_turn[0], w_old)
+            run.fill_samples(dense, t_c)
+            run.point(t_c, nu0 + y_c[0], y_c[1], span.index)
+            return _Crossing(t=t_c, y=y_c, direction=direction)
+        if t_turn is not None:
+            run.turn(t_turn, nu0 + y_turn[0], w_old)
+        if len(run.sample_t):
+            dense = dense or solver.dense_output()
+            run.fill_samples(dense, t_new)
+        run.point(t_new, nu0 + y_new[0], y_new[1], span.index)
+        y = np.array(y_new)
+    return None
+
+
+def _locate_turn(solver, w_old: float, w_new: float):
+    """``(t, dense)``: the turning point (``w = 0``, s) inside the last step, located
+    on its dense output, and that output; ``(None, None)`` if ``w`` keeps its sign."""
+    if w_old * w_new < 0:
+        dense = solver.dense_output()
+        return optimize.brentq(lambda s: dense(s)[1], solver.t_old, solver.t, xtol=ROOT_XTOL, rtol=ROOT_RTOL), dense
+    return None, None
+
+
+def _locate_crossing(dense, t_old: float, t_new: float, t_turn: float | None, x_far: float,
+                     direction: Direction, span: _Span) -> tuple[float, np.ndarray]:
+    """``(t, y)`` where the step first crossed the edge ``direction`` of ``span``
+    (s; ``nu1`` set exactly on the edge).
+
+    An excursion that went out past the edge and came back within the step
+    (its turning point beyond the edge) is bracketed before the turn.
+    """
+    level = span.upper if direction == "up" else span.lower
+    beyond = (x_far >= span.upper) if direction == "up" else (x_far < span.lower)
+    t_hi = t_turn if t_turn is not None and beyond else t_new
+    t_c = optimize.brentq(lambda s: dense(s)[0] - level, t_old, t_hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
+    y_c = np.array(dense(t_c))
+    y_c[0] = level
+    return t_c, y_c
+
+
+def _cross_edge(crossing: _Crossing, span: _Span, cm, physical_range, run: _Recorder,
+                labels: dict[float, list[str]]) -> None:
+    """Count ``crossing`` on its edge's labels; an error if it leaves the physical range."""
+    up = crossing.direction == "up"
+    if (up and span.last) or (not up and span.index == 0):
+        lo, hi = physical_range.lower, physical_range.upper
+        raise AnalysisError(
+            f"the state left the physical range {lo:g} < nu < {hi:g} at t = {crossing.t:.6g} s "
+            f"(moving {crossing.direction} through nu = {cm.nu0 + crossing.y[0]:.6g})")
+    for name in labels.get(span.upper_edge if up else span.lower_edge, []):
+        run.crossings[name] += 1
+
+
+def _summarise(model, cm, run: _Recorder, exact: Orbit, *, method: str, rtol: float, atol: np.ndarray,
+               duration: float) -> Trajectory:
+    """The :class:`Trajectory` of a finished run: its arrays, and period, amplitude
+    and energy drift from them."""
+    t_arr, nu_arr, rate_arr = np.array(run.t), np.array(run.nu), np.array(run.rate)
+    tt, tn, tk = np.array(run.turning_t), np.array(run.turning_nu), np.array(run.turning_kind, dtype=int)
+    period = _period(tt, tk)
     d, g = model.number("d"), model.number("g")
     freq = 1.0 / period if math.isfinite(period) else math.nan
     return Trajectory(
-        t=t_arr, nu=nu_arr, rate=rate_arr, branch=np.array(brs), turning_t=tt, turning_nu=tn, turning_kind=tk,
-        period=period, frequency_hz=freq, frequency_reduced=freq * math.sqrt(d / g) if d and g else None,
-        amplitude=float(amplitude), nu_min=float(min(nu_arr.min(), tn.min(initial=np.inf))),
+        t=t_arr, nu=nu_arr, rate=rate_arr, branch=np.array(run.branch), turning_t=tt, turning_nu=tn,
+        turning_kind=tk, period=period, frequency_hz=freq,
+        frequency_reduced=freq * math.sqrt(d / g) if d and g else None,
+        amplitude=float(_amplitude(tn, tk)), nu_min=float(min(nu_arr.min(), tn.min(initial=np.inf))),
         nu_max=float(max(nu_arr.max(), tn.max(initial=-np.inf))),
-        crossings=crossings, energy_drift=drift, method=method, rtol=rtol, atol=tuple(atol_arr),
-        steps=steps, rhs_evaluations=nfev, duration=duration, exact=exact, nu0=nu0,
-        sample_t=sample_times, sample_nu=nu0 + sample_y[0], sample_rate=sample_y[1],
+        crossings=run.crossings, energy_drift=_energy_drift(cm, nu_arr, rate_arr), method=method, rtol=rtol,
+        atol=tuple(atol), steps=run.steps, rhs_evaluations=run.rhs_evaluations, duration=duration, exact=exact,
+        nu0=run.nu0, sample_t=run.sample_t, sample_nu=run.nu0 + run.sample_y[0], sample_rate=run.sample_y[1],
     )
 
 
-def _record_turn(turn_t, turn_nu, turn_kind, t, nu, w_before) -> None:
-    if turn_t and abs(t - turn_t[-1]) < 1e-14 * max(1.0, abs(t)):
-        return
-    turn_t.append(t)
-    turn_nu.append(nu)
-    turn_kind.append(+1 if w_before > 0 else -1)
+def _energy_drift(cm, nu: np.ndarray, rate: np.ndarray) -> float:
+    """``max |E - E0|`` over the recorded states over the largest ``w^2/2`` (dimensionless)."""
+    energy = 0.5 * rate**2 + np.asarray(cm.potential(nu), dtype=float) * np.ones_like(nu)
+    kinetic = float(np.max(0.5 * rate**2))
+    return float(np.max(np.abs(energy - energy[0]))) / kinetic if kinetic > 0 else 0.0
 
 
-def _fill_samples(times, out, k, dense, t_end) -> int:
-    while k < len(times) and times[k] <= t_end:
-        out[:, k] = dense(times[k])
-        k += 1
-    return k
+def _period(turning_t: np.ndarray, turning_kind: np.ndarray) -> float:
+    """Mean time between turning points of a kind (maxima and minima pooled,
+    weighted by their number of periods), s; ``nan`` if neither kind recurs."""
+    estimates = []
+    for kind in (+1, -1):
+        times = turning_t[turning_kind == kind]
+        if len(times) >= 2:
+            estimates.append(((times[-1] - times[0]) / (len(times) - 1), len(times) - 1))
+    return sum(p * n for p, n in estimates) / sum(n for _, n in estimates) if estimates else math.nan
+
+
+def _amplitude(turning_nu: np.ndarray, turning_kind: np.ndarray) -> float:
+    """Half the mean maximum of ``nu`` minus the mean minimum; ``nan`` without both."""
+    maxima, minima = turning_nu[turning_kind == +1], turning_nu[turning_kind == -1]
+    return 0.5 * (maxima.mean() - minima.mean()) if len(maxima) and len(minima) else math.nan
