@@ -172,7 +172,7 @@ def test_fixed_node_quadrature_against_adaptive(layer):
 
     from scipy import integrate as si
 
-    from granosc.analysis.orbits import OrbitProblem, _gap
+    from granosc.analysis.orbits import OrbitProblem, energy_gap as _gap
 
     for which in ("cubic", "linear_contact", "hertz_nonlinear"):
         model, start = models(layer)[which]

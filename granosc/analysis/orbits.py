@@ -11,7 +11,8 @@ critical points (the model's equilibria and domain edges), where each piece
 holds at most one root, so none is missed.  The period integral is taken with
 ``nu = (a+b)/2 - (b-a)/2 cos(theta)``, which removes the inverse-square-root
 singularities at simple turning points, by Gauss-Legendre quadrature on the
-smooth pieces between the domain edges inside the orbit; ``E - U`` is
+smooth pieces between the domain edges inside the orbit (the rules are in
+:mod:`granosc.numeric.quadrature`); ``E - U`` is
 integrated from the nearer turning point rather than taken as a difference of
 potentials, so it keeps its relative accuracy as it goes to zero.  The error
 estimate is the change from half the nodes.  An orbit whose turning point is a
@@ -32,19 +33,43 @@ from scipy import integrate, optimize
 
 from ..errors import AnalysisError
 from ..numeric.compile import compiled
+from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
 from .results import jsonable
 
-__all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of"]
+__all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "energy_gap"]
 
-#: Gauss-Legendre nodes per smooth piece when integrating p1 for E - U.
-GAUSS_NODES = 16
-#: Gauss-Legendre nodes in theta per smooth piece of the period integral.
-THETA_NODES = 64
-#: A turning point closer to a saddle than this fraction of the amplitude is
-#: flagged ``near_separatrix``.
+#: A turning point closer to a saddle than this fraction of the amplitude, or a
+#: saddle passed over with less than this fraction of the orbit's largest
+#: kinetic energy left, is flagged ``near_separatrix``.
 NEAR_SEPARATRIX = 1e-3
 #: A turning point within this distance (volume fraction) of a saddle makes a separatrix.
 SEPARATRIX_TOL = 1e-9
+#: A start at rest, with no force, within this distance (volume fraction) of a
+#: critical point is that equilibrium.
+EQUILIBRIUM_TOL = 1e-15
+#: ``U = E`` is decided to this fraction of the potential's scale (``|E|`` or
+#: the largest ``|U|`` at a critical point): about the rounding of ``U`` there.
+LEVEL_RTOL = 1e-14
+#: Turning points are sought no closer to the ends of the physical range than
+#: this fraction of it (``p1`` may diverge at the ends).
+RANGE_MARGIN = 1e-12
+#: Bracketing tolerances for a turning point: volume fraction to rounding.
+TURN_XTOL = 1e-15
+TURN_RTOL = 4 * np.finfo(float).eps
+#: ``E - U`` is known to about this fraction of the orbit's largest kinetic
+#: energy (the rounding of the sums that give it).
+GAP_RESOLUTION = 256 * np.finfo(float).eps
+#: A saddle passed over with less kinetic energy than this many times that
+#: resolution is on the separatrix as far as numbers tell: the period would be
+#: known to worse than ``1/SEPARATRIX_RESOLUTIONS``.
+SEPARATRIX_RESOLUTIONS = 1e3
+#: The fixed-node period is taken when halving the nodes changes it by less
+#: than this (relative); otherwise adaptive quadrature to ``ADAPTIVE_RTOL``.
+FIXED_NODES_RTOL = 1e-11
+ADAPTIVE_RTOL = 1e-12
+#: Step (fraction of the piece) of the finite difference that measures the
+#: curvature of ``E - U`` at a saddle passed over.
+CURVATURE_STEP = 1e-4
 
 
 class OrbitKind(enum.StrEnum):
@@ -182,120 +207,174 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     lo, hi = problem.lower, problem.upper
     if not lo < nu < hi:
         raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
-    p1 = _scalar(problem.p1)
-    U = _scalar(problem.potential)
-    inertia = problem.inertia
-    E = 0.5 * rate**2 + U(nu)
-    d, g = problem.d, problem.g
-    crit, saddles = list(problem.critical), problem.saddles
-    fr = (lambda f: f * math.sqrt(d / g)) if d and g else (lambda f: None)
-
-    def V(x):
-        return U(x) - E
-
-    if rate == 0.0 and p1(nu) == 0.0 and any(abs(nu - c) < 1e-15 for c in crit):
-        return Orbit(kind="equilibrium", energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
-                     frequency_hz=0.0, frequency_reduced=fr(0.0))
-
-    scale = max(abs(E), max(abs(U(x)) for x in crit) if crit else 1.0, 1e-300)
-    tol = 1e-14 * scale
-
-    def turning(direction: int) -> float | None:
-        # the nearest root of V beyond nu in ``direction``, walking the monotone pieces of U
-        if rate == 0.0 and direction * (-p1(nu)) < 0:
-            return nu  # at rest and pushed the other way: the start is this turning point
-        stops = ([c for c in crit if c > nu] + [hi]) if direction > 0 else ([c for c in reversed(crit) if c < nu] + [lo])
-        left = nu
-        for stop in stops:
-            end = stop - direction * 1e-12 * (hi - lo) if stop in (lo, hi) else stop
-            v_end = V(end)
-            if abs(v_end) <= tol and stop not in (lo, hi):
-                return end
-            if v_end > tol:
-                a_, b_ = sorted((left, end))
-                return optimize.brentq(V, a_, b_, xtol=1e-15, rtol=4 * np.finfo(float).eps)
-            left = end
-        return None
-
-    a, b = turning(-1), turning(+1)
+    level = _Level.through(problem, nu, rate)
+    E = level.energy
+    if _at_rest_on_equilibrium(problem, nu, rate):
+        return Orbit(kind=OrbitKind.EQUILIBRIUM, energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
+                     frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem))
+    a = _turning_point(problem, level, nu, rate, -1)
+    b = _turning_point(problem, level, nu, rate, +1)
     if a is None or b is None:
-        return Orbit(kind="unbounded", energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
+        return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
                      frequency_hz=math.nan, frequency_reduced=None)
     amplitude = 0.5 * (b - a)
-    if any(abs(a - s_) <= SEPARATRIX_TOL or abs(b - s_) <= SEPARATRIX_TOL for s_ in saddles):
-        return Orbit(kind="separatrix", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
-                     frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
+    if _turns_on_saddle(problem, a, b):
+        return _separatrix(problem, E, a, b, amplitude)
     edges = tuple(e for e in problem.edges if a < e < b)
-    over = tuple(s_ for s_ in saddles if a < s_ < b)  # saddles the orbit passes over
-    # near a separatrix the period grows like the log of the distance to it and
-    # is sensitive to E: a turning point close to a saddle (relative to the
-    # orbit's size), or a saddle passed over with little kinetic energy left
-    near = any(min(abs(a - s_), abs(b - s_)) < NEAR_SEPARATRIX * amplitude for s_ in saddles)
-    noise = 0.0
-    if over:
-        probe = a + (b - a) * _GL[THETA_NODES // 2][0]
-        kinetic = float(np.max(_gap(problem.p1, inertia, a, probe - a, edges)))
-        # E - U is known to about this much: a saddle passed over with less
-        # kinetic energy than that is on the separatrix as far as numbers tell
-        resolution = 256 * np.finfo(float).eps * kinetic
-        for s_ in over:
-            left = s_ - a <= b - s_
-            g_s = float(_gap(problem.p1, inertia, a if left else b, np.array([s_ - (a if left else b)]), edges)[0])
-            if g_s <= 1e3 * resolution:  # the period would be known to worse than 1e-3
-                return Orbit(kind="separatrix", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
-                             frequency_hz=0.0, frequency_reduced=fr(0.0), near_separatrix=True)
-            if g_s < NEAR_SEPARATRIX * kinetic:
-                near = True
-                noise = max(noise, resolution / g_s)
-    half, err = _half_period(problem.p1, inertia, a, b, edges, over)
+    passage = _passes_over_saddles(problem, a, b, edges)
+    if passage.on_separatrix:
+        return _separatrix(problem, E, a, b, amplitude)
+    near = _turns_near_saddle(problem, a, b, amplitude) or passage.near
+    half, err = _half_period(problem.p1, problem.inertia, a, b, edges, passage.saddles)
     period = 2.0 * half
-    err = max(2.0 * err, noise * period)  # the period's sensitivity to E - U near a saddle
-    return Orbit(kind="periodic", energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
-                 frequency_hz=1.0 / period, frequency_reduced=fr(1.0 / period), edges_inside=edges,
+    err = max(2.0 * err, passage.noise * period)  # the period's sensitivity to E - U near a saddle
+    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
+                 frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem), edges_inside=edges,
                  near_separatrix=near, quadrature_error=err)
 
 
-def _smoothstep_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre on [0, 1] after ``x = 3 tau^2 - 2 tau^3``: nodes cluster at
-    both ends, so a piece that ends on a law edge where the integrand has a
-    half-integer power (a Hertz chain's ``(nu - nu_star)^(3/2)``) or a turning
-    point is integrated to full accuracy."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    tau, wt = 0.5 * (1.0 + x), 0.5 * w
-    return 3 * tau**2 - 2 * tau**3, wt * 6 * tau * (1 - tau)
+def _reduced(frequency: float, problem: OrbitProblem) -> float | None:
+    """``frequency`` (Hz) in units of ``sqrt(g/d)``, or ``None`` without ``d`` and ``g``."""
+    d, g = problem.d, problem.g
+    return frequency * math.sqrt(d / g) if d and g else None
 
 
-_GL = {n: _smoothstep_rule(n) for n in (GAUSS_NODES, THETA_NODES, THETA_NODES // 2)}
+def _separatrix(problem: OrbitProblem, energy: float, a: float, b: float, amplitude: float) -> Orbit:
+    """The orbit between ``a`` and ``b`` that reaches a saddle: infinite period."""
+    return Orbit(kind=OrbitKind.SEPARATRIX, energy=energy, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
+                 frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem), near_separatrix=True)
 
 
-def _gap(p1, inertia, t, delta, edges) -> np.ndarray:
-    """``E - U(t + delta) = -(1/I) int_t^{t+delta} p1 ds`` for an array ``delta``
-    (all of one sign), from the turning point ``t`` where ``U = E``.
+@dataclass(frozen=True)
+class _Level:
+    """The energy level ``E = w^2/2 + U`` (1/s^2) of an orbit, and how finely
+    ``U = E`` can be decided (``tolerance``, 1/s^2)."""
 
-    The path is cut at the edges it crosses, so every Gauss-Legendre piece is
-    smooth; ``delta`` is used as given, never rebuilt from a rounded ``t + delta``.
+    potential: Callable[[float], float]
+    energy: float
+    tolerance: float
+
+    @classmethod
+    def through(cls, problem: OrbitProblem, nu: float, rate: float) -> _Level:
+        U = _scalar(problem.potential)
+        E = 0.5 * rate**2 + U(nu)
+        crit = problem.critical
+        scale = max(abs(E), max(abs(U(x)) for x in crit) if crit else 1.0, 1e-300)
+        return cls(potential=U, energy=E, tolerance=LEVEL_RTOL * scale)
+
+    def height(self, x: float) -> float:
+        """``U(x) - E``, 1/s^2: negative where the orbit can go."""
+        return self.potential(x) - self.energy
+
+
+def _at_rest_on_equilibrium(problem: OrbitProblem, nu: float, rate: float) -> bool:
+    """The state is at rest, with no force, on a critical point of ``U``."""
+    return (rate == 0.0 and _scalar(problem.p1)(nu) == 0.0
+            and any(abs(nu - c) < EQUILIBRIUM_TOL for c in problem.critical))
+
+
+def _turning_point(problem: OrbitProblem, level: _Level, nu: float, rate: float, direction: int) -> float | None:
+    """The turning point (``U = E``) nearest to ``nu`` on the side ``direction``
+    (``+1``: larger ``nu``), or ``None`` if the motion reaches the end of the
+    physical range first.
+
+    ``U`` is monotone between consecutive critical points, so walking them
+    outwards from ``nu`` the first piece whose far end is above ``E`` holds
+    the one root, and it is bracketed there: none is missed.
     """
-    nodes, weights = _GL[GAUSS_NODES]
-    delta = np.asarray(delta, dtype=float)
-    sign = 1.0 if np.all(delta >= 0) else -1.0
-    anchors = [t] + sorted((e for e in edges if (e - t) * sign > 0), key=lambda e: abs(e - t))
-    # integral from t to each anchor
-    cumulative = [0.0]
-    for u, v in zip(anchors, anchors[1:]):
-        xs = u + (v - u) * nodes
-        cumulative.append(cumulative[-1] + (v - u) * float(np.dot(weights, p1(xs))))
-    offsets = np.abs(np.array(anchors) - t)
-    k = np.searchsorted(offsets, np.abs(delta), side="left") - 1
-    k = np.clip(k, 0, len(anchors) - 1)
-    start = np.array(anchors)[k]
-    width = np.where(k == 0, delta, delta - (start - t))
-    xs = start[:, None] + width[:, None] * nodes[None, :]
-    pieces = width * (np.asarray(p1(xs.ravel()), dtype=float).reshape(xs.shape) @ weights)
-    return -(np.array(cumulative)[k] + pieces) / inertia
+    if rate == 0.0 and direction * (-_scalar(problem.p1)(nu)) < 0:
+        return nu  # at rest and pushed the other way: the start is this turning point
+    lo, hi, crit, tol = problem.lower, problem.upper, problem.critical, level.tolerance
+    stops = ([c for c in crit if c > nu] + [hi]) if direction > 0 else ([c for c in reversed(crit) if c < nu] + [lo])
+    near = nu
+    for stop in stops:
+        far = stop - direction * RANGE_MARGIN * (hi - lo) if stop in (lo, hi) else stop
+        height = level.height(far)
+        if abs(height) <= tol and stop not in (lo, hi):
+            return far
+        if height > tol:
+            left, right = sorted((near, far))
+            return optimize.brentq(level.height, left, right, xtol=TURN_XTOL, rtol=TURN_RTOL)
+        near = far
+    return None
+
+
+def _turns_on_saddle(problem: OrbitProblem, a: float, b: float) -> bool:
+    """A turning point is on a saddle (within :data:`SEPARATRIX_TOL`): a separatrix."""
+    return any(abs(a - s) <= SEPARATRIX_TOL or abs(b - s) <= SEPARATRIX_TOL for s in problem.saddles)
+
+
+def _turns_near_saddle(problem: OrbitProblem, a: float, b: float, amplitude: float) -> bool:
+    """A turning point is close to a saddle relative to the orbit's size
+    (:data:`NEAR_SEPARATRIX`): the period grows like the log of the distance
+    and is sensitive to ``E``."""
+    return any(min(abs(a - s), abs(b - s)) < NEAR_SEPARATRIX * amplitude for s in problem.saddles)
+
+
+@dataclass(frozen=True)
+class _SaddlePassage:
+    """How an orbit between two turning points passes over the saddles there.
+
+    Attributes
+    ----------
+    saddles : tuple of float
+        The saddles passed over (volume fraction), where the period integrand peaks.
+    on_separatrix : bool
+        One is passed with less kinetic energy than ``E - U`` resolves.
+    near : bool
+        One is passed with little kinetic energy left (:data:`NEAR_SEPARATRIX`).
+    noise : float
+        Relative uncertainty of the period from the resolution of ``E - U``.
+    """
+
+    saddles: tuple[float, ...]
+    on_separatrix: bool = False
+    near: bool = False
+    noise: float = 0.0
+
+
+def _passes_over_saddles(problem: OrbitProblem, a: float, b: float, edges: tuple[float, ...]) -> _SaddlePassage:
+    """The saddles the orbit between ``a`` and ``b`` passes over, and how close to the separatrix.
+
+    Near a separatrix the period grows like the log of the distance to it and
+    is sensitive to ``E``: a saddle passed over with little kinetic energy
+    left makes the period noisy, and one passed with less than ``E - U``
+    resolves is on the separatrix as far as numbers tell.
+    """
+    over = tuple(s for s in problem.saddles if a < s < b)
+    if not over:
+        return _SaddlePassage(saddles=over)
+    # the largest kinetic energy on the orbit, sampled at the period integral's nodes
+    probe = a + (b - a) * smoothstep_rule(THETA_NODES // 2)[0]
+    kinetic = float(np.max(energy_gap(problem.p1, problem.inertia, a, probe - a, edges)))
+    resolution = GAP_RESOLUTION * kinetic
+    near, noise = False, 0.0
+    for saddle in over:
+        turn = a if saddle - a <= b - saddle else b  # from the nearer turning point
+        gap = float(energy_gap(problem.p1, problem.inertia, turn, np.array([saddle - turn]), edges)[0])
+        if gap <= SEPARATRIX_RESOLUTIONS * resolution:
+            return _SaddlePassage(saddles=over, on_separatrix=True)
+        if gap < NEAR_SEPARATRIX * kinetic:
+            near = True
+            noise = max(noise, resolution / gap)
+    return _SaddlePassage(saddles=over, near=near, noise=noise)
+
+
+def energy_gap(p1, inertia: float, t: float, delta, edges) -> np.ndarray:
+    """``E - U(t + delta) = -(1/I) int_t^{t+delta} p1 ds`` (1/s^2) for an array
+    ``delta`` (all of one sign), from the turning point ``t`` where ``U = E``.
+
+    ``p1`` (Pa) takes arrays; ``inertia`` is ``rho_s H0^2`` (kg/m).  The
+    integral is taken from the turning point, not as a difference of
+    potentials, so ``E - U`` keeps its relative accuracy as it goes to zero;
+    the path is cut at the ``edges`` it crosses
+    (:func:`granosc.numeric.quadrature.integral_from`).
+    """
+    return -integral_from(p1, t, delta, edges) / inertia
 
 
 def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
-    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` and its error estimate.
+    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` (s) and its error estimate.
 
     ``edges`` (kinks) and ``peaks`` (saddles the orbit passes over, where the
     integrand peaks) become break points."""
@@ -309,44 +388,52 @@ def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
         left = theta <= 0.5 * math.pi
         # distance from the nearer turning point, exactly
         if np.any(left):
-            gap[left] = _gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
+            gap[left] = energy_gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
         if np.any(~left):
-            gap[~left] = _gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
+            gap[~left] = energy_gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
         return gap
 
     def integrand(theta):
         return r * np.sin(theta) / np.sqrt(2.0 * np.maximum(gap_at(theta), 1e-300))
 
-    peak_thetas = [math.acos(max(-1.0, min(1.0, (m - p_) / r))) for p_ in peaks]
+    peak_thetas = [math.acos(max(-1.0, min(1.0, (m - p) / r))) for p in peaks]
 
-    def piece(lo_, hi_, n):
-        nodes, weights = _GL[n]
-        for side, theta_p in ((1.0, lo_), (-1.0, hi_)):
-            if any(abs(theta_p - t_) < 1e-15 for t_ in peak_thetas):
+    def piece(lower, upper, n):
+        for side, theta_p in ((1.0, lower), (-1.0, upper)):
+            if any(abs(theta_p - t) < 1e-15 for t in peak_thetas):
                 # the integrand peaks like 1/sqrt(eps + c (theta - theta_p)^2) at
                 # a saddle passed over: theta = theta_p +- w sinh(z) makes it smooth
-                length = hi_ - lo_
-                eps = float(gap_at(theta_p)[0])
-                delta = 1e-4 * length
-                curv = 2.0 * (float(gap_at(theta_p + side * delta)[0]) - eps) / delta**2
-                if eps > 0 and curv > 0:
-                    w = math.sqrt(2.0 * eps / curv)
-                    zmax = math.asinh(length / w)
-                    z = zmax * nodes
-                    theta = theta_p + side * w * np.sinh(z)
-                    return zmax * float(np.dot(weights, integrand(theta) * w * np.cosh(z)))
-        return (hi_ - lo_) * float(np.dot(weights, integrand(lo_ + (hi_ - lo_) * nodes)))
+                width = _peak_width(gap_at, theta_p, side, upper - lower)
+                if width is not None:
+                    return peak_integral(integrand, theta_p, side, upper - lower, width, n)
+        return smoothstep_integral(integrand, lower, upper, n)
 
     def gauss(n):
-        return sum(piece(lo_, hi_, n) for lo_, hi_ in zip(breaks, breaks[1:]))
+        return sum(piece(lower, upper, n) for lower, upper in zip(breaks, breaks[1:]))
 
     fine, coarse = gauss(THETA_NODES), gauss(THETA_NODES // 2)
-    if abs(fine - coarse) <= 1e-11 * fine:
+    if abs(fine - coarse) <= FIXED_NODES_RTOL * fine:
         return fine, abs(fine - coarse)
     # a turning point near a saddle makes the integrand nearly singular there:
     # adaptive quadrature instead of fixed nodes
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", integrate.IntegrationWarning)  # its error estimate is reported
         value, err = integrate.quad(lambda th: float(integrand(np.array([th]))[0]), 0.0, math.pi,
-                                    points=breaks[1:-1], limit=500, epsabs=0.0, epsrel=1e-12)
+                                    points=breaks[1:-1], limit=500, epsabs=0.0, epsrel=ADAPTIVE_RTOL)
     return value, err
+
+
+def _peak_width(gap_at, theta: float, side: float, length: float) -> float | None:
+    """Width (rad) of the period integrand's peak at ``theta`` (a saddle passed
+    over), on ``side`` of it within ``length``.
+
+    There ``E - U ~ eps + curv (theta' - theta)^2 / 2``, so ``1/sqrt(E - U)``
+    peaks with width ``sqrt(2 eps / curv)``; ``curv`` is a one-sided finite
+    difference.  ``None`` unless both are positive.
+    """
+    eps = float(gap_at(theta)[0])
+    delta = CURVATURE_STEP * length
+    curv = 2.0 * (float(gap_at(theta + side * delta)[0]) - eps) / delta**2
+    if eps > 0 and curv > 0:
+        return math.sqrt(2.0 * eps / curv)
+    return None
