@@ -214,6 +214,48 @@ def test_two_providers_of_a_quantity_rejected(registry):
             pass
 
 
+def _plugin(name, relations=(), scenarios=()):
+    mod = types.ModuleType(name)
+
+    @hookimpl
+    def granosc_register_relations(register):
+        for rel in relations:
+            register(rel)
+
+    @hookimpl
+    def granosc_register_scenarios(register):
+        for sc in scenarios:
+            register(sc)
+
+    mod.granosc_register_relations = granosc_register_relations
+    mod.granosc_register_scenarios = granosc_register_scenarios
+    return mod
+
+
+def test_one_plugin_providing_a_quantity_twice_is_rejected_naming_both(registry):
+    rels = [granosc.Relation(name=f"pressure_{i}", quantity="p0", unit="Pa", summary="a p0",
+                             parameters=(granosc.LAYER_PARAMETERS["H0"],), formula=lambda H0: H0, provides=True)
+            for i in (1, 2)]
+    with registered(_plugin("no_p0_clash")):
+        pass  # nothing claimed: loads
+    reg = Registry(builtins=(), entry_points=False, strict=True)
+    with pytest.raises(granosc.PluginError, match=r"relation 'pressure_1' of plugin 'twice' \(\(in process\)\) provides "
+                                                  r"p0, which relation 'pressure_2' of plugin 'twice' provides already"):
+        reg.add_plugin(_plugin("twice", relations=rels), "twice")
+
+
+def test_second_default_scenario_is_rejected(registry):
+    sc = granosc.Scenario(name="my_default", summary="x", text="[model]\n", default=True)
+    with pytest.raises(granosc.PluginError, match=r"scenario 'my_default' of plugin 'defaults' \(\(test\)\) is marked "
+                                                  r"default, but scenario 'fig6' is the default already"):
+        with registered(_plugin("defaults", scenarios=[sc]), "defaults"):
+            pass
+    two = [granosc.Scenario(name=f"d{i}", summary="x", text="[model]\n", default=True) for i in (1, 2)]
+    reg = Registry(builtins=(), entry_points=False, strict=True)
+    with pytest.raises(granosc.PluginError, match="scenario 'd1' .* is marked default, but scenario 'd2' is the default"):
+        reg.add_plugin(_plugin("two_defaults", scenarios=two), "two_defaults")
+
+
 def test_every_hook_is_documented_and_exercised():
     from granosc.plugin.hookspecs import GranoscSpec
 

@@ -316,47 +316,46 @@ class Registry:
         return register
 
     def _check_defaults(self, staged: dict[str, dict[str, Any]], info: PluginInfo) -> None:
-        # Only one provider per layer quantity and one default scenario, or
-        # which one wins would depend on load order.
-        for rel in staged["relation"].values():
-            if rel.provides:
-                other = self._provider_of(rel.quantity)
-                clash = [r for r in staged["relation"].values() if r.provides and r.quantity == rel.quantity and r is not rel]
-                if other is not None or clash:
-                    who = self._origin[("relation", other.name)] if other is not None else info
-                    name = other.name if other is not None else clash[0].name
-                    raise PluginError(
-                        f"relation {rel.name!r} of plugin {info.name!r} ({info.distribution}) provides "
-                        f"{rel.quantity}, which relation {name!r} of plugin {who.name!r} provides already"
-                    )
-        for sc in staged["scenario"].values():
-            if sc.default:
-                other = self._default_scenario()
-                clash = [s for s in staged["scenario"].values() if s.default and s is not sc]
-                if other is not None or clash:
-                    name = other.name if other is not None else clash[0].name
-                    raise PluginError(
-                        f"scenario {sc.name!r} of plugin {info.name!r} ({info.distribution}) is marked default, "
-                        f"but scenario {name!r} is the default already"
-                    )
+        # Only one provider per layer quantity, one default scenario and one
+        # default per command, or which one wins would depend on load order.
+        plugin = f"plugin {info.name!r} ({info.distribution})"
+        self._claim_once("relation", staged["relation"], info,
+                         claims=lambda rel: (rel.quantity,) if rel.provides else (), holder=self._provider_of,
+                         message=lambda rel, quantity, rival, who: (
+                             f"relation {rel.name!r} of {plugin} provides {quantity}, which relation {rival.name!r} "
+                             f"of plugin {who.name!r} provides already"))
+        self._claim_once("scenario", staged["scenario"], info,
+                         claims=lambda sc: ("default",) if sc.default else (), holder=lambda _: self._default_scenario(),
+                         message=lambda sc, _, rival, who: (
+                             f"scenario {sc.name!r} of {plugin} is marked default, but scenario {rival.name!r} "
+                             "is the default already"))
         for sc in staged["scenario"].values():  # checked before any is compared: a str would match by substring
             commands = sc.default_for
             if not isinstance(commands, tuple) or not all(isinstance(c, str) and c.isidentifier() for c in commands):
-                raise PluginError(f"plugin {info.name!r} ({info.distribution}): scenario {sc.name!r} has "
-                                  f"default_for = {commands!r}; expected a tuple of command names, ('booming',)")
-        # one default per command, or which one a command runs would depend on load order
-        for sc in staged["scenario"].values():
-            for command in sc.default_for:
-                other = self._default_scenario(command)
-                clash = [s for s in staged["scenario"].values() if command in s.default_for and s is not sc]
-                if other is not None or clash:
-                    who = self._origin[("scenario", other.name)] if other is not None else info
-                    name = other.name if other is not None else clash[0].name
-                    raise PluginError(
-                        f"scenario {sc.name!r} of plugin {info.name!r} ({info.distribution}) is marked the default "
-                        f"of granosc {command}, but scenario {name!r} of plugin {who.name!r} ({who.distribution}) "
-                        "is its default already"
-                    )
+                raise PluginError(f"{plugin}: scenario {sc.name!r} has default_for = {commands!r}; expected a tuple "
+                                  "of command names, ('booming',)")
+        self._claim_once("scenario", staged["scenario"], info, claims=lambda sc: sc.default_for,
+                         holder=self._default_scenario,
+                         message=lambda sc, command, rival, who: (
+                             f"scenario {sc.name!r} of {plugin} is marked the default of granosc {command}, but "
+                             f"scenario {rival.name!r} of plugin {who.name!r} ({who.distribution}) is its default "
+                             "already"))
+
+    def _claim_once(self, kind: str, staged: dict[str, Any], info: PluginInfo, *,
+                    claims: Callable[[Any], Iterable[str]], holder: Callable[[str], Any],
+                    message: Callable[[Any, str, Any, PluginInfo], str]) -> None:
+        """Raise :class:`PluginError` where a staged ``kind`` makes a claim (a
+        quantity it provides, a default it is) that a registered item or
+        another staged one holds already; ``message(item, claim, rival,
+        rival's plugin)`` says so."""
+        for item in staged.values():
+            for claim in claims(item):
+                registered = holder(claim)
+                clash = [x for x in staged.values() if x is not item and claim in claims(x)]
+                if registered is not None or clash:
+                    rival = registered if registered is not None else clash[0]
+                    who = self._origin[(kind, rival.name)] if registered is not None else info
+                    raise PluginError(message(item, claim, rival, who))
 
     def _fail(self, info: PluginInfo) -> None:
         who = f"granosc plugin {info.name!r} from distribution {' '.join(filter(None, (info.distribution, info.version)))}"
