@@ -81,6 +81,13 @@ class Model:
         self.contraction = contraction
         self._registry = registry
         self.constants, self.provenance = resolve_constants(self.laws, layer, self.registry)
+        # Checked here, at construction, not in physical_range: a sweep or a
+        # bifurcation validates its extreme values by building the concrete
+        # models (analysis.parametric.concrete), and a steady state outside a
+        # law's domain must be refused there, before any work, not later as
+        # "no equilibrium in the physical range" or a root on the edge.  Only
+        # numbers can be checked; symbolic edges or nu0 wait for values.
+        _check_steady_state(self.laws, self.nu0, self.substitute)
 
     # -- the layer quantities ----------------------------------------------------
 
@@ -373,6 +380,46 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
+
+
+def _check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
+    """Raise :class:`ParameterError` when ``nu0`` lies outside the domain of a
+    law that is undefined there (``outside = "undefined"``): the steady state
+    itself would be a state the model cannot describe."""
+    x0 = as_value(nu0)
+    if x0 is None:
+        return
+    for law in laws:
+        dom = law.domain
+        if dom.outside != Outside.UNDEFINED:
+            continue
+        for side, edge in dom.edges:
+            v = as_value(substitute(edge))
+            if v is None:
+                continue
+            if (side == "lower" and x0 < v) or (side == "upper" and x0 >= v):
+                name = edge_name(law, side)
+                where = f"{name} = {v:.6g}" if name else f"{v:.6g}"
+                past = "below" if side == "lower" else "at or past"
+                want = f">= {v:.6g}" if side == "lower" else f"< {v:.6g}"
+                raise ParameterError(
+                    f"law {law.label} is undefined at nu0 = {x0:.6g}: nu0 is {past} its {side} edge {where} "
+                    f"(domain {dom.text()}); choose nu0 {want}, or a law defined there")
+
+
+def edge_name(law: Law, side: str) -> str | None:
+    """The symbolic form of the law's ``side`` edge (``"nu_rcp"``, ``"1/b"``) when
+    it is an expression in its parameters, else ``None``."""
+    c = law.construction
+    if c.domain is None or law.axis_scale != 1.0:
+        return None
+    try:
+        edge = getattr(c.domain(**c.symbols()), side)
+    except Exception:  # a domain builder that needs numbers: no name to show
+        return None
+    if edge is None or as_value(edge) is not None:
+        return None
+    return str(edge)
 
 
 def _unique_labels(laws: tuple[Law, ...]) -> tuple[Law, ...]:
