@@ -220,6 +220,28 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
+    names, grid = _grid(model, params)
+    spec_json = json.dumps(model.to_spec())
+    start = {"nu": nu, "nu1": nu1, "rate": rate}
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+    try:
+        rows = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
+                           periods, rtol)
+    finally:
+        if own:
+            executor.shutdown()
+    points = tuple(SweepPoint(**r) for r in rows)
+    return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+
+
+def _grid(model, params: Mapping[str, Sequence[float]]) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
+    """The resolved quantity names and the points of their cartesian product (SI),
+    with the extreme values checked on the concrete model, so that a bad value
+    is a clear error here and not a column of failed points."""
+    from .parametric import concrete
+
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
     axes = []
     for n, vals in zip(names, params.values()):
@@ -227,39 +249,37 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
             raise ParameterError(f"values of {n}: expected a non-empty list of finite numbers")
         axes.append(arr)
-    grid = [tuple(float(v) for v in p) for p in itertools.product(*axes)]
-    # validate the extreme values on the concrete model, so a bad value is a
-    # clear error here and not a column of failed points
-    from .parametric import concrete
-
     for axis, name in zip(axes, names):
         for v in {float(axis.min()), float(axis.max())}:
             concrete(model, [name], [v])
-    spec_json = json.dumps(model.to_spec())
-    start = {"nu": nu, "nu1": nu1, "rate": rate}
-    own = executor is None
-    if own:
-        executor = ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+    return names, [tuple(float(v) for v in p) for p in itertools.product(*axes)]
+
+
+def _chunks(grid: list, executor: Executor, chunks: int | None) -> list[list]:
+    """``grid`` cut into tasks: ``chunks`` of them, or two per worker of the
+    executor (per local core when it does not say, as a Dask one), at most one per point."""
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     n_chunks = max(1, min(len(grid), chunks or 2 * workers))
     bounds = np.linspace(0, len(grid), n_chunks + 1).astype(int)
-    pieces = [grid[a:b] for a, b in zip(bounds, bounds[1:]) if b > a]
-    try:
-        futures = {executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol): k
-                   for k, piece in enumerate(pieces)}
-        results: dict[int, list[dict]] = {}
-        done = 0
-        for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            done += len(pieces[futures[fut]])
-            if progress is not None:
-                progress(done, len(grid))
-    finally:
-        if own:
-            executor.shutdown()
-    rows = [row for k in range(len(pieces)) for row in results[k]]
-    points = tuple(SweepPoint(**r) for r in rows)
-    return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+    return [grid[a:b] for a, b in zip(bounds, bounds[1:]) if b > a]
+
+
+def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int, int], None] | None,
+                spec_json: str, names: tuple[str, ...], start: dict, method: str, periods: float,
+                rtol: float) -> list[dict]:
+    """Every piece through :func:`run_chunk` on ``executor``; the rows back in
+    grid order, ``progress(done, total)`` told after each finished piece."""
+    futures = {executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol): k
+               for k, piece in enumerate(pieces)}
+    total = sum(len(piece) for piece in pieces)
+    results: dict[int, list[dict]] = {}
+    done = 0
+    for fut in as_completed(futures):
+        results[futures[fut]] = fut.result()
+        done += len(pieces[futures[fut]])
+        if progress is not None:
+            progress(done, total)
+    return [row for k in range(len(pieces)) for row in results[k]]
 
 
 def terminal_progress(done: int, total: int) -> None:
