@@ -8,6 +8,7 @@ exits with status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -225,6 +226,36 @@ def cmd_bifurcation(args) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _sweep_executor(args):
+    """``(executor, chunks)`` for ``sweep``: a Dask cluster's (``--scheduler``,
+    two chunks per thread), a pool of ``--workers`` processes, or ``(None,
+    None)`` for sweep's own pool; closed afterwards."""
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise GranoscError("--scheduler needs dask.distributed: pip install 'granosc[dask]'") from None
+        try:
+            client = Client(args.scheduler, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            raise GranoscError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
+        try:
+            yield client.get_executor(), 2 * (sum(client.nthreads().values()) or 1)
+        finally:
+            client.close()
+    elif args.workers:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=args.workers)
+        try:
+            yield executor, None
+        finally:
+            executor.shutdown()
+    else:
+        yield None, None
+
+
 def cmd_sweep(args) -> int:
     """``sweep``: frequency, amplitude and orbit type over a grid of values."""
     from .analysis.sweep import sweep, terminal_progress
@@ -243,35 +274,14 @@ def cmd_sweep(args) -> int:
         display.append((unit, scale))
     if mf.initial is None:
         raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
-    executor = client = None
-    threads = 1
-    if args.scheduler:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise GranoscError("--scheduler needs dask.distributed: pip install 'granosc[dask]'") from None
-        try:
-            client = Client(args.scheduler, timeout=10)
-        except (OSError, TimeoutError) as exc:
-            raise GranoscError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
-        executor = client.get_executor()
-        threads = sum(client.nthreads().values()) or 1
-    elif args.workers:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=args.workers)
     progress = terminal_progress if sys.stderr.isatty() and not args.json else None
-    try:
-        start, rate = mf.start()
-        result = sweep(mf.model, params, nu=start, rate=rate, method="integrate" if args.integrate else "exact",
-                       executor=executor, progress=progress, chunks=2 * threads if client is not None else None)
-    except GranoscError as exc:
-        raise GranoscError(f"{mf.source}: {exc}") from None
-    finally:
-        if executor is not None and client is None:
-            executor.shutdown()
-        if client is not None:
-            client.close()
+    with _sweep_executor(args) as (executor, chunks):
+        try:
+            start, rate = mf.start()
+            result = sweep(mf.model, params, nu=start, rate=rate, method="integrate" if args.integrate else "exact",
+                           executor=executor, progress=progress, chunks=chunks)
+        except GranoscError as exc:
+            raise GranoscError(f"{mf.source}: {exc}") from None
     written = []
     if args.csv:
         result.write_csv(args.csv)

@@ -111,6 +111,19 @@ def test_sweep_same_on_every_executor(fig6, k_values):
         assert [p.row() for p in other.points] == [p.row() for p in default.points]
 
 
+def test_cli_sweep_on_a_dask_scheduler_matches_the_process_pool(run_cli):
+    distributed = pytest.importorskip("distributed")
+    argv = ["sweep", "--scenario", "fig6", "--param", "K", "--range", "2e4:2e6:4", "--unit", "mg/d", "--log", "--json"]
+    status, out, _ = run_cli(*argv, "--workers", "1")
+    assert status == 0
+    # in-process cluster: its address is inproc://, nothing listens on the network
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None) as cluster:
+        status, out_dask, err = run_cli(*argv, "--scheduler", cluster.scheduler_address)
+    assert status == 0, err
+    assert json.loads(out_dask)["points"] == json.loads(out)["points"]
+
+
 def test_sweep_grid_and_progress(fig6):
     seen = []
     res = sweep(fig6.model, {"K": [300.0, 3000.0], "phi": np.radians([17.0, 17.5, 18.0])}, nu=fig6.initial.nu,
