@@ -7,15 +7,22 @@
 ``check_law(spec, **values)``
     the conformance check every law plugin can run in its own tests: the
     compiled pressure equals the symbolic one, its derivative matches finite
-    differences, it vanishes outside a switching domain, and out-of-range
-    parameter values are rejected.  Raises ``AssertionError`` listing every
-    failure.
+    differences, it vanishes outside a switching domain, it is finite, real
+    and continuous inside its declared domain (no pole, no branch point:
+    found symbolically), and out-of-range parameter values are rejected.
+    Raises ``AssertionError`` listing every failure; warns with
+    :class:`LawWarning` about singularities inside ``0 < nu < 1`` that its
+    declared domain leaves out, or that a law declaring no domain has.
+
+``LawWarning``
+    the warning ``check_law`` gives for what is legal but worth a look.
 """
 
 from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from collections.abc import Iterator, Mapping
 from typing import Any
 
@@ -26,15 +33,25 @@ from . import symbols
 from .errors import GranoscError
 from .laws import Domain, LawSpec, as_value
 from .model.layer import Layer
+from .model.terms import continuous_set_of
 from .numeric.compile import compile_expression
 from .plugin.registry import PluginInfo, get_registry
 
-__all__ = ["registered", "check_law", "TEST_LAYER"]
+__all__ = ["registered", "check_law", "LawWarning", "TEST_LAYER"]
 
 #: A layer like the paper's fig. 6 flow, with every quantity given, so that
 #: law checks do not depend on relations.
 TEST_LAYER = Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, nu0=0.6,
                    T0=1.92308e-5, p0=112.2)
+
+
+class LawWarning(UserWarning):
+    """A law passes :func:`check_law` but has something worth a look: its
+    pressure is singular (a pole, a branch point, not real) inside
+    ``0 < nu < 1`` away from its declared domain, or singular there and no
+    domain declared (granosc then acts on the piece that holds ``nu0``, see
+    :mod:`granosc.model.singularities`), or sympy cannot tell where it is
+    singular.  Declare a domain that ends at the singularity to silence it."""
 
 
 @contextlib.contextmanager
@@ -83,6 +100,52 @@ def _check_values(expr, f, df, xs, width) -> list[str]:
     return failures
 
 
+#: A singularity this close (in nu) to a declared edge is that edge's: the
+#: author declared the domain to end there (kinetic_random at nu_rcp).
+EDGE_MATCH_TOL = 1e-12
+
+
+def _check_singularities(name: str, expr: sp.Expr, dom: Domain, lo: float, hi: float,
+                         layer: Layer) -> tuple[list[str], tuple[float, float]]:
+    """Failures for singularities inside the declared domain ``lo < nu < hi``, a
+    :class:`LawWarning` for those outside it (or for a law that declares
+    none), and the interval the value checks should sample."""
+    failures: list[str] = []
+    inside = continuous_set_of(expr, lo, hi)
+    if isinstance(inside, str):
+        warnings.warn(LawWarning(f"law {name!r}: cannot tell where its pressure is singular ({inside}); "
+                                 "the value checks below still sample it"), stacklevel=3)
+        return failures, (lo, hi)
+    points = ", ".join(x.text() for x in inside.singularities)
+    if dom.edges and not inside.regular:
+        what = f"has {points}" if points else "is nowhere finite and real"
+        failures.append(f"pressure {what} inside its declared domain {dom.text()}; declare a domain that ends there")
+        return failures, (lo, hi)
+    if not dom.edges:
+        if inside.regular:
+            return failures, (lo, hi)
+        x0 = as_value(layer.values.get("nu0")) if layer.values.get("nu0") is not None else None
+        piece = inside.piece_at(x0) if x0 is not None else None
+        if piece is None:
+            failures.append(f"pressure has {points} and is not finite and real at the layer's nu0 = {x0}; "
+                            "declare its domain")
+            return failures, (lo, hi)
+        warnings.warn(LawWarning(
+            f"law {name!r} declares no domain and its pressure has {points} inside 0 < nu < 1: a model acts on "
+            f"{piece.text()}, the piece that holds nu0 (= {x0:g} here); declare a domain that ends there"),
+            stacklevel=3)
+        return failures, (piece.lower, piece.upper)
+    whole = continuous_set_of(expr, 0.0, 1.0)
+    if not isinstance(whole, str):
+        edges = [v for v in (lo, hi) if 0.0 < v < 1.0]
+        away = [x for x in whole.singularities if all(abs(x.nu - e) > EDGE_MATCH_TOL for e in edges)]
+        if away:
+            warnings.warn(LawWarning(
+                f"law {name!r}: its pressure has {', '.join(x.text() for x in away)} inside 0 < nu < 1, "
+                f"outside its declared domain {dom.text()}"), stacklevel=3)
+    return failures, (lo, hi)
+
+
 def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = TEST_LAYER,
               samples: int = 25, **values: Any) -> None:
     """Check that a law behaves as granosc expects.
@@ -104,6 +167,12 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     ------
     AssertionError
         Listing every check that failed.
+
+    Warns
+    -----
+    LawWarning
+        For singularities of the pressure inside ``0 < nu < 1`` outside its
+        declared domain, or anywhere there when it declares none.
     """
     failures: list[str] = []
     law = spec.make(construction, **values)
@@ -120,6 +189,8 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     lo, hi = max(lo, 0.0), min(hi, 1.0)
     if not lo < hi:
         raise AssertionError(f"{spec.name}: the domain {dom.text()} is empty inside 0 < nu < 1")
+    failures_found, (lo, hi) = _check_singularities(spec.name, expr, dom, lo, hi, layer)
+    failures += failures_found
     f = compile_expression(expr)
     df = compile_expression(sp.diff(expr, symbols.nu))
     width = hi - lo

@@ -30,7 +30,7 @@ from .calculus import antiderivative
 from .constants import resolve_constants
 from .layer import LAYER_PARAMETERS, Layer
 from .quantity import Quantity, resolve_quantity
-from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value
+from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value, with_singular_edges
 
 if TYPE_CHECKING:
     from ..analysis.results import EquilibriumAnalysis
@@ -121,11 +121,20 @@ class Model:
 
     @functools.cached_property
     def terms(self) -> tuple[Term, ...]:
-        """The laws with the layer put in."""
+        """The laws with the layer put in; a law singular inside ``0 < nu < 1``
+        with no declared domain gets the edges of the regular piece that holds
+        ``nu0`` (:func:`~granosc.model.terms.with_singular_edges`).
+
+        Raises :class:`AnalysisError` naming the law and the point where that
+        cannot be decided or a singularity lies inside a declared domain."""
         out = []
         for law in self.laws:
             dom = law.domain
-            out.append(Term(
+            # the singularities are found here, lazily, and not at construction
+            # (where the declared edges are checked against nu0): they need
+            # sympy's set machinery, worth paying only when the model is
+            # analysed, and the piece chosen holds nu0 by construction
+            out.append(with_singular_edges(Term(
                 law=law,
                 pressure=self.substitute(law.pressure),
                 domain=Domain(
@@ -133,7 +142,7 @@ class Model:
                     upper=None if dom.upper is None else self.substitute(dom.upper),
                     outside=dom.outside,
                 ),
-            ))
+            ), self.nu0))
         return tuple(out)
 
     @property
@@ -238,7 +247,8 @@ class Model:
                         f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
                         f"needs it as a number"
                     )
-                out.append(LawEdge(v, t.law.label, side))
+                found = t.singularity(side)
+                out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind))
             out.extend(LawEdge(v, t.law.label, EdgeSide.KINK) for v in t.kinks)
         return tuple(sorted(out))
 
@@ -257,7 +267,7 @@ class Model:
                 if v is None:
                     raise AnalysisError(f"the {side} edge of law {t.law.label} is symbolic ({e})")
                 if side == "lower" and v >= lo:
-                    lo, lo_open = v, False
+                    lo, lo_open = v, t.lower_open  # closed, but open at a pole found by granosc
                 if side == "upper" and v <= hi:
                     hi, hi_open = v, True
         if not lo < hi:
@@ -361,7 +371,15 @@ class Model:
             f = as_value(v)
             consts[k] = {"value": f if f is not None else str(v), "unit": LAYER_PARAMETERS[k].unit,
                          "source": self.provenance.get(k, "given")}
-        return {"name": self.name, "laws": [law.to_dict() for law in self.laws], "layer": consts}
+        laws = []
+        for law, t in zip(self.laws, self.terms):  # the analyses that describe a model have its terms
+            d = law.to_dict()
+            if t.singular:  # only where granosc derived edges: other laws as before
+                d["domain_from_singularities"] = {
+                    **t.domain.to_dict(), "singularities": [{"side": side, "nu": x.nu, "kind": x.kind}
+                                                            for side, x in t.singular]}
+            laws.append(d)
+        return {"name": self.name, "laws": laws, "layer": consts}
 
     def to_spec(self) -> dict[str, Any]:
         """The model as plain data (law names and numbers), to rebuild it

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
 
 import sympy as sp
 
@@ -10,6 +11,7 @@ from ..kinds import Kind
 from .. import symbols
 from ..errors import AnalysisError
 from ..laws import Domain, Law, Outside, Value, as_value
+from .singularities import ContinuousSet, Singularity, SingularityKind, Undecidable, continuous_set
 
 __all__ = ["Branch", "EdgeSide", "LawEdge", "PhysicalRange", "Term"]
 
@@ -24,11 +26,21 @@ class EdgeSide(Kind):
 
 @dataclass(frozen=True, order=True)
 class LawEdge:
-    """Where a law's domain ends, or its formula switches: ``nu``, the law's label, the side."""
+    """Where a law's domain ends, or its formula switches: ``nu``, the law's label, the side.
+
+    ``singularity`` is set on an edge granosc derived from a singularity of
+    a law that declares no domain (a pole, a branch point: see
+    :mod:`granosc.model.singularities`), ``None`` on a declared edge or a kink.
+    """
 
     nu: float
     law: str
     side: EdgeSide
+    singularity: SingularityKind | None = field(default=None, compare=False)
+
+    def __repr__(self) -> str:  # as before for declared edges and kinks
+        extra = "" if self.singularity is None else f", singularity={self.singularity!r}"
+        return f"LawEdge(nu={self.nu!r}, law={self.law!r}, side={self.side!r}{extra})"
 
 
 @dataclass(frozen=True)
@@ -49,6 +61,16 @@ class Term:
     law: Law
     pressure: sp.Expr
     domain: Domain
+    #: The edges of ``domain`` that granosc derived from singularities of the
+    #: pressure (the law declared none), as ``(side, Singularity)`` pairs.
+    singular: tuple[tuple[str, Singularity], ...] = ()
+    #: Whether a derived lower edge is open (a pole there: ``nu > edge``);
+    #: declared lower edges are closed (``nu >= lower``).
+    lower_open: bool = False
+
+    def singularity(self, side: str) -> Singularity | None:
+        """The singularity the ``side`` edge was derived from, if it was."""
+        return next((s for sd, s in self.singular if sd == side), None)
 
     @property
     def lower(self) -> sp.Expr | None:
@@ -81,38 +103,11 @@ class Term:
         ``nu/nu_f < 1``, ...) change truth.  The model cuts its branches there.
 
         Raises :class:`AnalysisError` when a threshold cannot be found."""
-        out = set()
-        for pw in self.pressure.atoms(sp.Piecewise):
-            for _, cond in pw.args:
-                for rel in cond.atoms(sp.core.relational.Relational):
-                    diff = rel.lhs - rel.rhs
-                    if not diff.has(symbols.nu):
-                        continue
-                    if diff.free_symbols - {symbols.nu}:
-                        raise AnalysisError(f"law {self.law.label}: its formula switches where {rel} and that "
-                                            "depends on symbols; give them numbers")
-                    try:
-                        roots = sp.solve(sp.Eq(diff, 0), symbols.nu)
-                    except NotImplementedError:
-                        raise AnalysisError(f"law {self.law.label}: cannot find where {rel} switches") from None
-                    for r in roots:
-                        c = complex(sp.N(r))
-                        if abs(c.imag) < 1e-12 and 0.0 < c.real < 1.0:
-                            out.add(float(c.real))
-        return tuple(sorted(out))
+        return formula_kinks(self.pressure, f"law {self.law.label}: ")
 
     def piece(self, x: float) -> sp.Expr:
         """The pressure with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``."""
-        if not self.pressure.has(sp.Piecewise):
-            return self.pressure
-
-        def choose(pw):
-            for expr, cond in pw.args:
-                if bool(cond.subs(symbols.nu, x)):
-                    return expr
-            raise AnalysisError(f"law {self.law.label}: no piece of its formula holds at nu = {x:g}")
-
-        return self.pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(symbols.nu), choose)
+        return formula_piece(self.pressure, x, f"law {self.law.label}: ")
 
     def active_at(self, x: float) -> bool:
         """Whether the law acts at the volume fraction ``x`` (numeric edges)."""
@@ -147,6 +142,44 @@ class Branch:
         return "+".join(self.labels) if self.labels else "(no law)"
 
 
+def formula_kinks(pressure: sp.Expr, owner: str = "") -> tuple[float, ...]:
+    """Where the ``Piecewise`` conditions in ``nu`` of ``pressure`` change truth,
+    inside ``0 < nu < 1`` (see :attr:`Term.kinks`); ``owner`` starts error messages."""
+    out = set()
+    for pw in pressure.atoms(sp.Piecewise):
+        for _, cond in pw.args:
+            for rel in cond.atoms(sp.core.relational.Relational):
+                diff = rel.lhs - rel.rhs
+                if not diff.has(symbols.nu):
+                    continue
+                if diff.free_symbols - {symbols.nu}:
+                    raise AnalysisError(f"{owner}its formula switches where {rel} and that "
+                                        "depends on symbols; give them numbers")
+                try:
+                    roots = sp.solve(sp.Eq(diff, 0), symbols.nu)
+                except NotImplementedError:
+                    raise AnalysisError(f"{owner}cannot find where {rel} switches") from None
+                for r in roots:
+                    c = complex(sp.N(r))
+                    if abs(c.imag) < 1e-12 and 0.0 < c.real < 1.0:
+                        out.add(float(c.real))
+    return tuple(sorted(out))
+
+
+def formula_piece(pressure: sp.Expr, x: float, owner: str = "") -> sp.Expr:
+    """``pressure`` with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``."""
+    if not pressure.has(sp.Piecewise):
+        return pressure
+
+    def choose(pw):
+        for expr, cond in pw.args:
+            if bool(cond.subs(symbols.nu, x)):
+                return expr
+        raise AnalysisError(f"{owner}no piece of its formula holds at nu = {x:g}")
+
+    return pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(symbols.nu), choose)
+
+
 def continued(t: Term, mid: float) -> sp.Expr:
     """The law's pressure on the branch through ``mid``, continued past its
     switching edges (see Branch.p1_extended)."""
@@ -175,3 +208,96 @@ def continued(t: Term, mid: float) -> sp.Expr:
 def exact_value(v: Value) -> sp.Expr:
     """A float as the exact rational it stores; anything else unchanged."""
     return sp.Rational(v) if isinstance(v, sp.Float) else v
+
+
+def with_singular_edges(t: Term, nu0: Value) -> Term:
+    """``t`` checked for singularities of its pressure inside ``0 < nu < 1``
+    (:mod:`granosc.model.singularities`), with the layer and values put in.
+
+    * A law that declares no edge and is singular inside ``(0, 1)`` acts on
+      the connected piece of its continuous domain that holds ``nu0``, as if
+      it had declared that piece with ``outside = "undefined"``: the physical
+      range is cut at the singularity (open at a pole) and no root is sought
+      at or past it.  The term comes back with that domain and the
+      singularities it came from (:attr:`Term.singular`).
+    * A law with numeric declared edges is refused if its pressure is
+      singular strictly inside its declared domain; where sympy cannot tell,
+      the declared domain is trusted (it is the author's statement, and the
+      way out this module's errors point to).
+
+    Raises
+    ------
+    AnalysisError
+        Naming the law and the point, where the singularity lies inside a
+        declared domain, ``nu0`` is not in a regular piece, or the piece
+        cannot be chosen (``nu0`` symbolic) or sympy cannot find the
+        singularities of a law with no declared domain.
+    """
+    if not t.pressure.has(symbols.nu) or t.pressure.is_polynomial(symbols.nu):
+        return t  # regular everywhere: the usual case, decided without sympy's set machinery
+    label = t.law.label
+    declared = bool(t.domain.edges)
+    lo, hi = 0.0, 1.0
+    if declared:
+        ends = [as_value(e) for e in (t.lower, t.upper) if e is not None]
+        if any(v is None for v in ends):
+            return t  # symbolic edges: nothing to compare with
+        lo = max(lo, as_value(t.lower)) if t.lower is not None else lo
+        hi = min(hi, as_value(t.upper)) if t.upper is not None else hi
+        if not lo < hi:
+            return t
+    found = continuous_set_of(t.pressure, lo, hi)
+    if isinstance(found, str):
+        if declared:
+            return t
+        raise AnalysisError(
+            f"law {label}: cannot find where its pressure is singular or not real in 0 < nu < 1 ({found}); "
+            "give its parameters numbers, or declare a domain where it is defined (granosc.Domain)")
+    if found.regular:
+        return t
+    if declared:
+        where = f"has {', '.join(s.text() for s in found.singularities)}" if found.singularities \
+            else "is nowhere finite and real"
+        raise AnalysisError(
+            f"law {label}: its pressure {where}, strictly inside its declared domain {t.domain.text()}; "
+            "declare a domain that ends there")
+    points = ", ".join(s.text() for s in found.singularities)
+    x0 = as_value(nu0)
+    if x0 is None:
+        if len(found.pieces) != 1:
+            raise AnalysisError(
+                f"law {label}: its pressure has {points}, and with nu0 symbolic the side it acts on is not "
+                f"known; give nu0 a number, or declare a domain that ends there")
+        piece = found.pieces[0]
+    else:
+        piece = found.piece_at(x0)
+        if piece is None:
+            where = " or ".join(p.text() for p in found.pieces) or "nowhere in 0 < nu < 1"
+            raise AnalysisError(
+                f"law {label} is not defined at nu0 = {x0:.6g}: its pressure has {points} and is finite and "
+                f"real only for {where}; choose nu0 there, or declare a domain that ends there")
+    by_nu = {s.nu: s for s in found.singularities}
+    singular = []
+    lower = upper = None
+    if piece.lower > lo:
+        lower = sp.Float(piece.lower)
+        singular.append(("lower", by_nu[piece.lower]))
+    if piece.upper < hi:
+        upper = sp.Float(piece.upper)
+        singular.append(("upper", by_nu[piece.upper]))
+    return Term(law=t.law, pressure=t.pressure, domain=Domain(lower=lower, upper=upper, outside=Outside.UNDEFINED),
+                singular=tuple(singular), lower_open=piece.lower_open and lower is not None)
+
+
+@lru_cache(maxsize=1024)
+def continuous_set_of(pressure: sp.Expr, lo: float, hi: float) -> ContinuousSet | str:
+    """Where ``pressure`` is regular in ``lo < nu < hi``, or why that cannot be
+    decided: once per pressure and interval, thresholds included."""
+    try:
+        cuts = [lo, *(k for k in formula_kinks(pressure) if lo < k < hi), hi]
+        return continuous_set([(a, b, formula_piece(pressure, 0.5 * (a + b))) for a, b in zip(cuts, cuts[1:])],
+                              lo, hi)
+    except Undecidable as exc:
+        return exc.reason
+    except AnalysisError as exc:  # a threshold that cannot be found
+        return str(exc)

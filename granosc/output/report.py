@@ -51,6 +51,7 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
     if description:
         lines += [f"  {description}"]
     lines += ["", "laws:"]
+    terms = {t.law.label: t for t in model.terms}
     for law in model.laws:
         c = law.construction
         how = "" if c.name == "default" else f" [{c.name}]"
@@ -61,7 +62,13 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
             v = model.substitute(v)
             unit = c.derived_units.get(k, "1")
             lines.append(f"    {k:<8} = {_value(v, unit, units)}   (derived)")
-        lines.append(f"    active  : {law.domain.text()}")
+        term = terms[law.label]
+        if term.singular:  # edges granosc derived from singularities (the law declares no domain)
+            found = "; ".join(f"{side} edge at a {x.kind} of its pressure (nu = {x.nu:.6g})"
+                              for side, x in term.singular)
+            lines.append(f"    active  : {term.domain.text()}; no domain declared, {found}")
+        else:
+            lines.append(f"    active  : {law.domain.text()}")
         if not law.subtract_steady:
             lines.append("    as written: not measured from its value at nu0 (nu0 need not be an equilibrium)")
     c = model.contraction
