@@ -11,8 +11,10 @@ outside the declared domain).
 
 from __future__ import annotations
 
+import json
 import math
 import types
+from concurrent.futures import ThreadPoolExecutor
 import warnings
 
 import mpmath
@@ -240,6 +242,10 @@ def test_cli_analyze_with_a_pole(vdw_laws, run_cli, write_model):
     rows = [line.split() for line in table.splitlines()[3:] if line.strip()]
     assert len(rows) == 3 and all(float(r[0]) < 1 / 1.2 for r in rows)
     assert "a pole of its pressure (nu = 0.833333)" in out
+    status, out, err = run_cli("analyze", "--json", write_model(VDW_FILE.format(T0=T0_VALUE, nu0=NU0, law="vdw",
+                                                                                a=A_VALUE, b=1.2), "j.toml"))
+    derived = json.loads(out)["model"]["laws"][0]["domain_from_singularities"]
+    assert derived["upper"] == pytest.approx(1 / 1.2) and derived["singularities"][0]["kind"] == "pole"
 
 
 def test_square_root_branch_point(vdw_laws):
@@ -283,8 +289,32 @@ def test_declared_domain_ending_at_the_pole_is_accepted(vdw_laws):
 
 def test_symbolic_pole_is_refused_naming_the_law(vdw_laws):
     model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=sp.Symbol("b", positive=True)), layer(NU0))
-    with pytest.raises(granosc.AnalysisError, match="law vdw: cannot find where its pressure is singular"):
+    with pytest.raises(granosc.AnalysisError, match="law vdw: cannot find where its pressure is singular or not "
+                                                    "real in 0 < nu < 1 with b symbolic; give b a number"):
         model.branches
+    numeric = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
+    with pytest.raises(granosc.ParameterError, match="cannot vary vdw.b: .*with b symbolic"):
+        bifurcation(numeric, "b", [1.1, 1.2])
+
+
+def test_a_symbol_away_from_the_pole_is_fine(vdw_laws):
+    """The attraction -a nu^2 is regular: a may stay symbolic, and be swept."""
+    model = granosc.Model(granosc.law("vdw", a=sp.Symbol("a", positive=True), b=1.2), layer(NU0))
+    assert model.physical_range.upper == pytest.approx(1 / 1.2)
+    numeric = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
+    with ThreadPoolExecutor(1) as pool:
+        points = granosc.sweep(numeric, {"a": [4.0, 6.0]}, nu1=0.05, executor=pool).points
+    assert [p.kind for p in points] == ["periodic", "periodic"]
+
+
+def test_bifurcation_in_nu0_needs_the_side_declared(vdw_laws):
+    model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
+    with pytest.raises(granosc.ParameterError, match="pole at nu = 0.833333, and with nu0 symbolic .* declare a "
+                                                     "domain that ends there"):
+        bifurcation(model, "nu0", [0.25, 0.35])
+    capped = granosc.Model(granosc.law("vdw_capped", a=A_VALUE, b=1.2), layer(NU0))
+    diagram = bifurcation(capped, "nu0", [0.25, 0.3, 0.35])
+    assert all(e.nu < 1 / 1.2 for eqs in diagram.equilibria for e in eqs) and diagram.count().min() >= 2
 
 
 def test_check_law_fails_a_pole_inside_the_declared_domain():

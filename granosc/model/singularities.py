@@ -15,8 +15,9 @@ where an expression is finite, real and continuous.  Around it:
 * a pressure with no ``nu``, or polynomial in ``nu``, is regular everywhere
   (no sympy call: the shipped cubic and contact laws);
 * a factor that does not depend on ``nu`` (``rho_s T0``, a stiffness left
-  symbolic in a sweep) is set aside, so only the ``nu`` dependence has to be
-  numeric;
+  symbolic in a sweep) is set aside, and a sum is taken term by term, so
+  only the terms that can be singular must be numeric (``a`` may stay
+  symbolic in ``nu/(1 - b nu) - a nu^2``, ``b`` may not);
 * a ``Piecewise`` formula is taken piece by piece, each on the interval
   between its thresholds (the kinks of :class:`~granosc.model.terms.Term`),
   because sympy cannot take the domain of a ``Piecewise`` and a piece's
@@ -168,6 +169,12 @@ def _regular_set(expr: sp.Expr, interval: sp.Interval) -> sp.Set:
     if expr.is_polynomial(nu):
         return interval
     _, dependent = expr.as_independent(nu, as_Add=False)  # rho_s T0 (...): only the (...) can be singular
+    if isinstance(dependent, sp.Add):
+        # a sum is regular where each of its terms is (barring an exact
+        # cancellation of singularities, which no physical law relies on), so a
+        # symbol in a regular term (the vdW attraction -a nu^2) does not hide
+        # the others' singularities
+        return sp.Intersection(*[_regular_set(term, interval) for term in dependent.args])
     stray = dependent.free_symbols - {nu}
     if stray:
         raise Undecidable(f"its nu-dependence has symbols ({', '.join(sorted(map(str, stray)))})")

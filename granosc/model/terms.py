@@ -250,9 +250,12 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
     if isinstance(found, str):
         if declared:
             return t
+        symbolic = [k for k, v in t.law.values.items() if as_value(v) is None]
+        why = f"with {', '.join(symbolic)} symbolic" if symbolic else f"({found})"
         raise AnalysisError(
-            f"law {label}: cannot find where its pressure is singular or not real in 0 < nu < 1 ({found}); "
-            "give its parameters numbers, or declare a domain where it is defined (granosc.Domain)")
+            f"law {label}: cannot find where its pressure is singular or not real in 0 < nu < 1 {why}; "
+            + (f"give {', '.join(symbolic)} a number, or " if symbolic else "")
+            + "declare a domain where it is defined (granosc.Domain)")
     if found.regular:
         return t
     if declared:
