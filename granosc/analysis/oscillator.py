@@ -142,6 +142,12 @@ ROOT_RTOL = 8.9e-16
 #: A turning point closer than this (relative to ``max(1 s, t)``) to the last
 #: one recorded is the same one, found again in the first step after a restart.
 SAME_TURN_RTOL = 1e-14
+#: A restart on the next branch that moves time on by less than this (relative
+#: to ``max(1 s, t)``) has not advanced; so many of them in a row is a state the
+#: edge logic cannot resolve, reported instead of looping (a grazing orbit
+#: crosses twice, each crossing a step later than its restart).
+STALLED_RESTART_RTOL = 1e-14
+MAX_STALLED_RESTARTS = 16
 #: Floors of the orbit's scales for the default ``atol`` when the exact orbit
 #: gives none (a start at rest on an equilibrium, an unbounded orbit):
 #: amplitude (volume fraction) and angular frequency (1/s).
@@ -194,7 +200,7 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     run = _Recorder.begin(cm, start, rate, duration, samples, labels)
 
     t, y, i = 0.0, np.array([start - cm.nu0, float(rate)]), _start_branch(cm, start, rate)
-    first_step = None
+    first_step, stalled = None, 0
     while t < duration:
         solver = _branch_solver(cm, i, solver_cls, method, t, y, duration,
                                 rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
@@ -204,6 +210,11 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
             run.rhs_evaluations += solver.nfev
             break
         _cross_edge(crossing, span, cm, model.physical_range, run, labels)
+        stalled = stalled + 1 if crossing.t - t <= STALLED_RESTART_RTOL * max(1.0, abs(t)) else 0
+        if stalled >= MAX_STALLED_RESTARTS:
+            raise AnalysisError(
+                f"the integration ({method}) stalled at t = {crossing.t:.17g} s, nu = {cm.nu0 + crossing.y[0]:.17g}: "
+                f"{stalled} restarts across the edge without time advancing; try a smaller rtol or another method")
         i += 1 if crossing.direction == "up" else -1
         t, y = crossing.t, crossing.y
         first_step = min(solver.step_size, duration - t) if solver.step_size else None
@@ -412,7 +423,7 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
 
     Every step end, turning point, crossing and sample goes into ``run``.
     """
-    nu0 = run.nu0
+    nu0, t_start = run.nu0, solver.t
     while solver.status == "running":
         message = solver.step()
         if solver.status == "failed":
@@ -429,8 +440,8 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
         direction = span.left(y_new[0], x_far)
         if direction is not None:
             dense = dense or solver.dense_output()
-            t_c, y_c = _locate_crossing(dense, t_old, t_new, t_turn, x_far, direction, span)
-            if t_turn is not None and t_turn < t_c:
+            t_c, y_c = _locate_crossing(dense, t_start, t_old, t_new, t_turn, x_far, direction, span)
+            if t_turn is not None and (t_turn < t_c or t_turn == t_c > t_old):
                 run.turn(t_turn, nu0 + y_turn[0], w_old)
             run.fill_samples(dense, t_c)
             run.point(t_c, nu0 + y_c[0], y_c[1], span.index)
@@ -454,18 +465,37 @@ def _locate_turn(solver, w_old: float, w_new: float):
     return None, None
 
 
-def _locate_crossing(dense, t_old: float, t_new: float, t_turn: float | None, x_far: float,
+def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: float | None, x_far: float,
                      direction: Direction, span: _Span) -> tuple[float, np.ndarray]:
     """``(t, y)`` where the step first crossed the edge ``direction`` of ``span``
-    (s; ``nu1`` set exactly on the edge).
+    (s; ``nu1`` set exactly on the edge), strictly after ``t_start``, the time
+    the integration (re)started on this branch.
 
     An excursion that went out past the edge and came back within the step
-    (its turning point beyond the edge) is bracketed before the turn.
+    (its turning point beyond the edge) is bracketed before the turn.  A step
+    that starts on the edge (a restart) and moving into the branch, and dips
+    in and out again within the step (a grazing orbit), is bracketed after its
+    turn: the crossing at its own start is the one that brought it here.
     """
     level = span.upper if direction == "up" else span.lower
     beyond = (x_far >= span.upper) if direction == "up" else (x_far < span.lower)
     t_hi = t_turn if t_turn is not None and beyond else t_new
-    t_c = optimize.brentq(lambda s: dense(s)[0] - level, t_old, t_hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
+
+    def offset(s):
+        return dense(s)[0] - level
+
+    t_lo = t_old
+    if t_old == t_start and offset(t_old) * (1.0 if direction == "up" else -1.0) >= 0:
+        # on the edge at the restart: the crossing out lies after the dip's turn, or, when the
+        # dense output does not resolve the dip, at the far end of the step
+        inside = t_turn is not None and t_turn < t_hi and (offset(t_turn) < 0) == (direction == "up")
+        t_lo = t_turn if inside else None
+    if t_lo is None:
+        t_c = t_hi
+    else:
+        t_c = optimize.brentq(offset, t_lo, t_hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
+        if t_c <= t_start:  # a restart of zero length would find this crossing again: refused
+            t_c = t_hi
     y_c = np.array(dense(t_c))
     y_c[0] = level
     return t_c, y_c

@@ -1,0 +1,110 @@
+"""The solver and the exact orbit on degenerate states: grazing orbits that dip
+just past a law edge, and starts at rest within rounding of an equilibrium."""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+import granosc
+import granosc.analysis.oscillator as oscillator
+from granosc.analysis.orbits import orbit
+from granosc.analysis.oscillator import solve
+from granosc.errors import AnalysisError
+
+from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
+
+#: The fig6 orbit whose lower turning point lies 1e-8 below the chain edge.
+FIG6_GRAZING = 0.6009364301602281
+#: A grazing run must finish in far fewer steps than this (a loop at the edge
+#: used to restart 300,000 times at the same t).
+MAX_GRAZING_STEPS = 2000
+
+
+@functools.cache
+def grazing_models():
+    """fig6, and the two Hertz chain laws on the fig6 cubic and layer (one edge each)."""
+    a, b, c = ROOTS
+    layer = granosc.Layer(d=D, rho_s=RHO, g=G, phi=PHI, H0=H0, nu0=b)
+    cubic = granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=C1)
+    fig6 = granosc.scenario_model("fig6").model
+    chains = {
+        "hertz_chain": granosc.law("hertz_chain", G=30e9, psi=0.2, k=4.0, nu_star=0.6009),
+        "hertz_nonlinear": granosc.law("hertz_nonlinear", G=30e9, psi=0.2, nu_star=0.6009),
+    }
+    out = {"fig6": fig6}
+    out.update({name: granosc.Model(cubic + law, layer) for name, law in chains.items()})
+    return out
+
+
+def grazing_start(model, dip):
+    """The upper turning point of the orbit whose lower one lies ``dip`` below the
+    model's one edge, and that orbit."""
+    (edge,) = model.edges
+    ex = orbit(model, edge.nu - dip)
+    assert ex.kind == "periodic" and ex.nu_min < edge.nu < ex.nu_max
+    return ex.nu_max, ex
+
+
+def test_fig6_grazing_orbit_finishes_and_counts_both_crossings():
+    model = granosc.scenario_model("fig6").model
+    ex = orbit(model, FIG6_GRAZING)
+    (edge,) = model.edges
+    assert 0 < edge.nu - ex.nu_min < 2e-8
+    tr = solve(model, nu=FIG6_GRAZING, rtol=1e-4, duration=ex.period)
+    assert tr.steps < MAX_GRAZING_STEPS
+    assert tr.t[-1] == pytest.approx(ex.period, rel=1e-12)
+    # down through the edge, the dip, and up again: two crossings in the one period
+    assert tr.crossings == {"linear_contact lower edge": 2}
+    assert tr.nu_min < edge.nu
+
+
+#: Dips below the edge, volume fraction (hertz_chain's exact orbit at a 1e-12 dip
+#: takes a second of adaptive quadrature: 1e-11 there).
+GRAZES = [(name, dip) for name in ("fig6", "hertz_nonlinear") for dip in (1e-12, 1e-10, 1e-8)] + [
+    ("hertz_chain", dip) for dip in (1e-11, 1e-9)]
+
+
+@pytest.mark.parametrize("name, dip", GRAZES)
+@pytest.mark.parametrize("rtol", [1e-4, 1e-7, 1e-10])
+def test_grazing_orbits_finish(name, dip, rtol):
+    model = grazing_models()[name]
+    start, ex = grazing_start(model, dip)
+    tr = solve(model, nu=start, rtol=rtol, duration=2 * ex.period)
+    assert tr.steps < MAX_GRAZING_STEPS
+    assert tr.t[-1] == pytest.approx(2 * ex.period, rel=1e-12)
+    (count,) = tr.crossings.values()
+    if rtol <= 1e-10:
+        assert count == 4  # twice per period, however shallow the dip
+        assert abs(tr.period_relative_difference) < 1e-5
+    else:
+        assert count % 2 == 0  # in and out again (a loose run may miss a dip below its accuracy)
+
+
+@pytest.mark.parametrize("name", ["fig6", "hertz_nonlinear"])
+def test_grazing_orbit_started_in_the_dip(name):
+    # at rest on the lower turning point, a hair below the edge: out and back every period
+    model = grazing_models()[name]
+    _, ex = grazing_start(model, 1e-12)
+    tr = solve(model, nu=ex.nu_min, rtol=1e-10, duration=3 * ex.period)
+    assert tr.steps < MAX_GRAZING_STEPS
+    (count,) = tr.crossings.values()
+    assert count == 6
+    assert abs(tr.period_relative_difference) < 1e-5
+
+
+def test_restarts_without_time_advancing_are_an_error(monkeypatch):
+    # the last guard: a crossing logic that keeps finding the edge at the restart
+    # time is reported, naming t and nu, instead of looping
+    def at_the_start(dense, t_start, t_old, t_new, t_turn, x_far, direction, span):
+        y = dense(t_old).copy()
+        y[0] = span.upper if direction == "up" else span.lower
+        return t_old, y
+
+    monkeypatch.setattr(oscillator, "_locate_crossing", at_the_start)
+    model = granosc.scenario_model("fig6").model
+    ex = orbit(model, FIG6_GRAZING)
+    with pytest.raises(AnalysisError, match=r"stalled at t = .* s, nu = 0\.6009335"):
+        solve(model, nu=FIG6_GRAZING, rtol=1e-4, duration=ex.period)
+    assert oscillator.MAX_STALLED_RESTARTS < 100
