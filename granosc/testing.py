@@ -198,7 +198,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     with np.errstate(all="ignore"):  # failures are reported below, not as warnings
         failures += _check_values(expr, f, df, xs, width)
     if dom.outside == "zero" and dom.edges:
-        from .model.model import Term
+        from .model import Term
 
         term = Term(law=law, pressure=expr, domain=Domain(
             lower=None if dom.lower is None else dom.lower.xreplace(layer_sub),

@@ -3,8 +3,10 @@
 Owns :class:`Layer` and :data:`LAYER_PARAMETERS` (the grains and the steady
 flow), :class:`Model` (the sum of laws, ``p1``, the exact potential, the
 first-order system and its Jacobian), the pieces a model is cut into
-(:mod:`.terms`: laws with the layer put in, their edges and kinks, the
-smooth branches), the layer quantities resolved through relations
+(:mod:`.terms`: laws with the layer put in; :mod:`.domains`: their edges and
+kinks, the physical range, the steady state checked against it, the smooth
+branches; :mod:`.singularities`: poles and branch points of laws written
+without a domain), the layer quantities resolved through relations
 (:mod:`.constants`), exact antiderivatives (:mod:`.calculus`), the plain-data
 spec (:mod:`.spec`), quantities by name (:mod:`.quantity`) and the stiffness
 contraction (:mod:`.contraction`, which imports the model, never the

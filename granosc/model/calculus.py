@@ -1,10 +1,19 @@
-"""Exact calculus on a model's laws: antiderivatives for the potential."""
+"""Exact calculus on a model's laws: antiderivatives and the potential."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import sympy as sp
 
-__all__ = ["antiderivative"]
+from .. import symbols
+
+if TYPE_CHECKING:
+    from ..laws import Value
+    from .terms import Term
+
+__all__ = ["antiderivative", "potential"]
 
 
 def antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
@@ -33,3 +42,34 @@ def antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
         return G.evalf() if floats else G
     except Exception:  # sympy's integrator: no closed form, or it gave up
         return sp.Integral(integrand, (u, 0, u))
+
+
+def potential(terms: Sequence[Term], nu0: Value, steady_pressure: sp.Expr, inertia: sp.Expr) -> sp.Expr:
+    """The potential ``U(nu) = (1/inertia) int_{nu0}^{nu} p1 ds`` in 1/s^2 of
+    ``terms`` about ``nu0``, with ``steady_pressure`` = ``P(nu0)`` (Pa) and
+    ``inertia`` = ``rho_s H0^2`` (kg/m).
+
+    A switching law contributes ``int_{c0}^{clip(nu)} p ds``, with ``clip``
+    the clamp to its domain and ``c0 = clip(nu0)``: exact, continuous
+    across the edges, and zero at ``nu0``.  Each integral is expanded
+    about its lower limit, so that ``U`` near ``nu0`` is not the small
+    difference of large antiderivatives.
+    """
+    n0 = nu0
+    u = symbols.s
+    total = -steady_pressure * (symbols.nu - n0)
+    for t in terms:
+        switching = t.switching
+
+        def clip(x, t=t):
+            if t.lower is not None:
+                x = sp.Max(x, t.lower)
+            if t.upper is not None:
+                x = sp.Min(x, t.upper)
+            return x
+
+        c0 = clip(n0) if switching else n0
+        G = antiderivative(t.pressure.xreplace({symbols.nu: c0 + u}), u)
+        upper = (clip(symbols.nu) if switching else symbols.nu) - c0
+        total += G.xreplace({u: upper})
+    return total / inertia

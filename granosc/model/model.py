@@ -22,15 +22,16 @@ from typing import TYPE_CHECKING, Any
 import sympy as sp
 
 from .. import symbols
-from ..errors import AnalysisError, ParameterError
-from ..laws import Domain, Law, LawSum, Outside, Value, as_value
+from ..errors import ParameterError
+from ..laws import Domain, Law, LawSum, Value, as_value
 from ..plugin import default_registry
 from . import spec
-from .calculus import antiderivative
+from .calculus import potential
 from .constants import resolve_constants
 from .layer import LAYER_PARAMETERS, Layer
 from .quantity import Quantity, resolve_quantity
-from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value, with_singular_edges
+from .domains import check_steady_state, law_edges, physical_range, smooth_branches
+from .terms import Branch, LawEdge, PhysicalRange, Term, exact_value, with_singular_edges
 
 if TYPE_CHECKING:
     from ..analysis.results import EquilibriumAnalysis
@@ -87,7 +88,7 @@ class Model:
         # law's domain must be refused there, before any work, not later as
         # "no equilibrium in the physical range" or a root on the edge.  Only
         # numbers can be checked; symbolic edges or nu0 wait for values.
-        _check_steady_state(self.laws, self.nu0, self.substitute)
+        check_steady_state(self.laws, self.nu0, self.substitute)
 
     # -- the layer quantities ----------------------------------------------------
 
@@ -190,32 +191,9 @@ class Model:
 
     @functools.cached_property
     def potential(self) -> sp.Expr:
-        """``U(nu) = (1/(rho_s H0^2)) int_{nu0}^{nu} p1 ds`` in 1/s^2.
-
-        A switching law contributes ``int_{c0}^{clip(nu)} p ds``, with ``clip``
-        the clamp to its domain and ``c0 = clip(nu0)``: exact, continuous
-        across the edges, and zero at ``nu0``.  Each integral is expanded
-        about its lower limit, so that ``U`` near ``nu0`` is not the small
-        difference of large antiderivatives.
-        """
-        n0 = self.nu0
-        u = symbols.s
-        total = -self.steady_pressure * (symbols.nu - n0)
-        for t in self.terms:
-            switching = t.switching
-
-            def clip(x, t=t):
-                if t.lower is not None:
-                    x = sp.Max(x, t.lower)
-                if t.upper is not None:
-                    x = sp.Min(x, t.upper)
-                return x
-
-            c0 = clip(n0) if switching else n0
-            G = antiderivative(t.pressure.xreplace({symbols.nu: c0 + u}), u)
-            upper = (clip(symbols.nu) if switching else symbols.nu) - c0
-            total += G.xreplace({u: upper})
-        return total / self.inertia
+        """``U(nu) = (1/(rho_s H0^2)) int_{nu0}^{nu} p1 ds`` in 1/s^2, exact and
+        continuous across the law edges (:func:`granosc.model.calculus.potential`)."""
+        return potential(self.terms, self.nu0, self.steady_pressure, self.inertia)
 
     def energy(self) -> sp.Expr:
         """``E = w^2/2 + U(nu0 + nu1)`` in 1/s^2, conserved along orbits."""
@@ -236,76 +214,20 @@ class Model:
     @functools.cached_property
     def edges(self) -> tuple[LawEdge, ...]:
         """Numeric domain edges and formula kinks of the laws, in order of ``nu``."""
-        out = []
-        for t in self.terms:
-            for side, e in ((EdgeSide.LOWER, t.lower), (EdgeSide.UPPER, t.upper)):
-                if e is None:
-                    continue
-                v = as_value(e)
-                if v is None:
-                    raise AnalysisError(
-                        f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
-                        f"needs it as a number"
-                    )
-                found = t.singularity(side)
-                out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind))
-            out.extend(LawEdge(v, t.law.label, EdgeSide.KINK) for v in t.kinks)
-        return tuple(sorted(out))
+        return law_edges(self.terms)
 
     @functools.cached_property
     def physical_range(self) -> PhysicalRange:
         """The volume fractions where every law is defined: ``(0, 1)`` cut by
         laws that are undefined outside their domain."""
-        lo, hi, lo_open, hi_open = 0.0, 1.0, True, True
-        for t in self.terms:
-            if t.outside != Outside.UNDEFINED:
-                continue
-            for side, e in (("lower", t.lower), ("upper", t.upper)):
-                if e is None:
-                    continue
-                v = as_value(e)
-                if v is None:
-                    raise AnalysisError(f"the {side} edge of law {t.law.label} is symbolic ({e})")
-                if side == "lower" and v >= lo:
-                    lo, lo_open = v, t.lower_open  # closed, but open at a pole found by granosc
-                if side == "upper" and v <= hi:
-                    hi, hi_open = v, True
-        if not lo < hi:
-            raise AnalysisError(f"the laws leave no volume fraction where all are defined ({lo:g} to {hi:g})")
-        return PhysicalRange(lo, hi, lo_open, hi_open)
-
-    def _exact_pressure(self, law: Law) -> sp.Expr:
-        sub = {symbols.LAYER_SYMBOLS[k]: exact_value(v) for k, v in self.constants.items()}
-        return law.exact_pressure.xreplace(sub)
+        return physical_range(self.terms)
 
     @functools.cached_property
     def branches(self) -> tuple[Branch, ...]:
         """The smooth pieces of ``p1`` between the domain edges."""
-        rng = self.physical_range
-        lo, hi, lo_open = rng.lower, rng.upper, rng.lower_open
-        cuts = sorted({lo, hi} | {e.nu for e in self.edges if lo < e.nu < hi})
-        steady = self.steady_pressure
-        x0 = as_value(self.nu0)
-        exact = {t.law.label: self._exact_pressure(t.law) for t in self.terms}
-        piecewise = any(t.pressure.has(sp.Piecewise) for t in self.terms)
-        steady_exact = None
-        if x0 is not None:
-            n0 = exact_value(self.nu0)
-            steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in self.terms
-                                    if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
-        out = []
-        for a, b in zip(cuts, cuts[1:]):
-            mid = 0.5 * (a + b)
-            active = [t for t in self.terms if not t.switching or t.active_at(mid)]
-            expr = sp.Add(*[t.piece(mid) for t in active]) - steady
-            p1_exact = None
-            if steady_exact is not None and not piecewise:
-                p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
-            extended = sp.Add(*[continued(t, mid) for t in active]) - steady
-            out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
-                              lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
-                              p1_extended=extended))
-        return tuple(out)
+        sub = {symbols.LAYER_SYMBOLS[k]: exact_value(v) for k, v in self.constants.items()}
+        exact = {t.law.label: t.law.exact_pressure.xreplace(sub) for t in self.terms}
+        return smooth_branches(self.terms, self.physical_range, self.edges, self.steady_pressure, self.nu0, exact)
 
     @property
     def is_numeric(self) -> bool:
@@ -398,46 +320,6 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
-
-
-def _check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
-    """Raise :class:`ParameterError` when ``nu0`` lies outside the domain of a
-    law that is undefined there (``outside = "undefined"``): the steady state
-    itself would be a state the model cannot describe."""
-    x0 = as_value(nu0)
-    if x0 is None:
-        return
-    for law in laws:
-        dom = law.domain
-        if dom.outside != Outside.UNDEFINED:
-            continue
-        for side, edge in dom.edges:
-            v = as_value(substitute(edge))
-            if v is None:
-                continue
-            if (side == "lower" and x0 < v) or (side == "upper" and x0 >= v):
-                name = edge_name(law, side)
-                where = f"{name} = {v:.6g}" if name else f"{v:.6g}"
-                past = "below" if side == "lower" else "at or past"
-                want = f">= {v:.6g}" if side == "lower" else f"< {v:.6g}"
-                raise ParameterError(
-                    f"law {law.label} is undefined at nu0 = {x0:.6g}: nu0 is {past} its {side} edge {where} "
-                    f"(domain {dom.text()}); choose nu0 {want}, or a law defined there")
-
-
-def edge_name(law: Law, side: str) -> str | None:
-    """The symbolic form of the law's ``side`` edge (``"nu_rcp"``, ``"1/b"``) when
-    it is an expression in its parameters, else ``None``."""
-    c = law.construction
-    if c.domain is None or law.axis_scale != 1.0:
-        return None
-    try:
-        edge = getattr(c.domain(**c.symbols()), side)
-    except Exception:  # a domain builder that needs numbers: no name to show
-        return None
-    if edge is None or as_value(edge) is not None:
-        return None
-    return str(edge)
 
 
 def _unique_labels(laws: tuple[Law, ...]) -> tuple[Law, ...]:

@@ -1,0 +1,130 @@
+"""Where the laws act on the volume-fraction axis: their edges and kinks, the
+physical range they leave, the steady state checked against it, and the
+smooth branches of ``p1`` between the edges (volume fractions dimensionless,
+pressures in Pa)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import sympy as sp
+
+from .. import symbols
+from ..errors import AnalysisError, ParameterError
+from ..laws import Law, Outside, Value, as_value
+from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value
+
+__all__ = ["check_steady_state", "edge_name", "law_edges", "physical_range", "smooth_branches"]
+
+
+def law_edges(terms: Sequence[Term]) -> tuple[LawEdge, ...]:
+    """Numeric domain edges and formula kinks of the laws, in order of ``nu``."""
+    out = []
+    for t in terms:
+        for side, e in ((EdgeSide.LOWER, t.lower), (EdgeSide.UPPER, t.upper)):
+            if e is None:
+                continue
+            v = as_value(e)
+            if v is None:
+                raise AnalysisError(
+                    f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
+                    f"needs it as a number"
+                )
+            found = t.singularity(side)
+            out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind))
+        out.extend(LawEdge(v, t.law.label, EdgeSide.KINK) for v in t.kinks)
+    return tuple(sorted(out))
+
+
+def physical_range(terms: Sequence[Term]) -> PhysicalRange:
+    """The volume fractions where every law is defined: ``(0, 1)`` cut by
+    laws that are undefined outside their domain."""
+    lo, hi, lo_open, hi_open = 0.0, 1.0, True, True
+    for t in terms:
+        if t.outside != Outside.UNDEFINED:
+            continue
+        for side, e in (("lower", t.lower), ("upper", t.upper)):
+            if e is None:
+                continue
+            v = as_value(e)
+            if v is None:
+                raise AnalysisError(f"the {side} edge of law {t.law.label} is symbolic ({e})")
+            if side == "lower" and v >= lo:
+                lo, lo_open = v, t.lower_open  # closed, but open at a pole found by granosc
+            if side == "upper" and v <= hi:
+                hi, hi_open = v, True
+    if not lo < hi:
+        raise AnalysisError(f"the laws leave no volume fraction where all are defined ({lo:g} to {hi:g})")
+    return PhysicalRange(lo, hi, lo_open, hi_open)
+
+
+def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[LawEdge], steady: sp.Expr,
+                    nu0: Value, exact: dict[str, sp.Expr]) -> tuple[Branch, ...]:
+    """The smooth pieces of ``p1`` between the edges inside ``rng``.
+
+    ``steady`` is ``P(nu0)`` (Pa); ``exact`` is each law's pressure built from
+    the exact rationals of its values (for root finding that sees the numbers
+    as given), by law label.
+    """
+    lo, hi, lo_open = rng.lower, rng.upper, rng.lower_open
+    cuts = sorted({lo, hi} | {e.nu for e in edges if lo < e.nu < hi})
+    x0 = as_value(nu0)
+    piecewise = any(t.pressure.has(sp.Piecewise) for t in terms)
+    steady_exact = None
+    if x0 is not None:
+        n0 = exact_value(nu0)
+        steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in terms
+                                if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
+    out = []
+    for a, b in zip(cuts, cuts[1:]):
+        mid = 0.5 * (a + b)
+        active = [t for t in terms if not t.switching or t.active_at(mid)]
+        expr = sp.Add(*[t.piece(mid) for t in active]) - steady
+        p1_exact = None
+        if steady_exact is not None and not piecewise:
+            p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
+        extended = sp.Add(*[continued(t, mid) for t in active]) - steady
+        out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
+                          lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
+                          p1_extended=extended))
+    return tuple(out)
+
+
+def check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
+    """Raise :class:`ParameterError` when ``nu0`` lies outside the domain of a
+    law that is undefined there (``outside = "undefined"``): the steady state
+    itself would be a state the model cannot describe."""
+    x0 = as_value(nu0)
+    if x0 is None:
+        return
+    for law in laws:
+        dom = law.domain
+        if dom.outside != Outside.UNDEFINED:
+            continue
+        for side, edge in dom.edges:
+            v = as_value(substitute(edge))
+            if v is None:
+                continue
+            if (side == "lower" and x0 < v) or (side == "upper" and x0 >= v):
+                name = edge_name(law, side)
+                where = f"{name} = {v:.6g}" if name else f"{v:.6g}"
+                past = "below" if side == "lower" else "at or past"
+                want = f">= {v:.6g}" if side == "lower" else f"< {v:.6g}"
+                raise ParameterError(
+                    f"law {law.label} is undefined at nu0 = {x0:.6g}: nu0 is {past} its {side} edge {where} "
+                    f"(domain {dom.text()}); choose nu0 {want}, or a law defined there")
+
+
+def edge_name(law: Law, side: str) -> str | None:
+    """The symbolic form of the law's ``side`` edge (``"nu_rcp"``, ``"1/b"``) when
+    it is an expression in its parameters, else ``None``."""
+    c = law.construction
+    if c.domain is None or law.axis_scale != 1.0:
+        return None
+    try:
+        edge = getattr(c.domain(**c.symbols()), side)
+    except Exception:  # a domain builder that needs numbers: no name to show
+        return None
+    if edge is None or as_value(edge) is not None:
+        return None
+    return str(edge)
