@@ -4,7 +4,9 @@ just past a law edge, and starts at rest within rounding of an equilibrium."""
 from __future__ import annotations
 
 import functools
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 import granosc
@@ -108,3 +110,58 @@ def test_restarts_without_time_advancing_are_an_error(monkeypatch):
     with pytest.raises(AnalysisError, match=r"stalled at t = .* s, nu = 0\.6009335"):
         solve(model, nu=FIG6_GRAZING, rtol=1e-4, duration=ex.period)
     assert oscillator.MAX_STALLED_RESTARTS < 100
+
+
+#: Grazing runs in which scipy's brentq raised "f(a) and f(b) must have different
+#: signs" out of solve() (LSODA's dense output does not reproduce a step's
+#: ends exactly): model, dip below the edge, start at the top or in the dip, rtol.
+LSODA_GRAZES = [("fig6", 1e-10, "top", 1e-4), ("fig6", 1e-10, "dip", 1e-4), ("hertz_chain", 1e-10, "top", 1e-4),
+                ("hertz_nonlinear", 1e-9, "dip", 1e-6)]
+
+
+@pytest.mark.parametrize("name, dip, where, rtol", LSODA_GRAZES)
+def test_lsoda_grazing_orbits_locate_turns_and_crossings(name, dip, where, rtol):
+    model = grazing_models()[name]
+    top, ex = grazing_start(model, dip)
+    start = top if where == "top" else ex.nu_min
+    tr = solve(model, nu=start, rtol=rtol, duration=2 * ex.period, method="LSODA")
+    assert tr.t[-1] == pytest.approx(2 * ex.period, rel=1e-12)
+    assert abs(tr.period_relative_difference) < 1e-2  # LSODA at a loose rtol, on an orbit of 1e-6 amplitude
+    assert 2 <= sum(tr.crossings.values()) <= 6
+
+
+def _step(dense, t_old=0.0, t_new=1.0):
+    """A stand-in for a scipy OdeSolver after one step, with the given dense output."""
+    return SimpleNamespace(t_old=t_old, t=t_new, dense_output=lambda: dense)
+
+
+def test_turn_without_a_sign_change_on_the_dense_output_is_at_the_end_it_misplaces():
+    # the step's ends say w went from +1 to -1; the interpolant stays positive: the turn is at its end
+    positive = _step(lambda s: np.array([0.0, 1.0 - 0.999 * s]))
+    t_turn, _ = oscillator._locate_turn(positive, 1.0, -1.0)
+    assert t_turn == 1.0
+    # ... or negative already at the start: the turn is at the start
+    negative = _step(lambda s: np.array([0.0, -1e-3 - s]))
+    t_turn, _ = oscillator._locate_turn(negative, 1.0, -1.0)
+    assert t_turn == 0.0
+
+
+def test_crossing_without_a_bracket_on_the_dense_output_is_the_step_end():
+    span = oscillator._Span(index=0, lower=-1.0, upper=0.0, lower_edge=0.5, upper_edge=0.6, last=False)
+    short = lambda s: np.array([-1e-3 * (1.0 - s) - 1e-12, 1.0])  # noqa: E731 (never reaches the edge)
+    t_c, y_c = oscillator._locate_crossing(short, 0.0, 0.5, 1.0, None, 1e-12, "up", span)
+    assert t_c == 1.0 and y_c[0] == 0.0
+    # past the edge already where a later step began: the crossing is there, not at the step end
+    past = lambda s: np.array([1e-12 + s, 1.0])  # noqa: E731
+    t_c, _ = oscillator._locate_crossing(past, 0.0, 0.5, 1.0, None, 1.0, "up", span)
+    assert t_c == 0.5
+
+
+def test_a_root_finder_failure_is_an_analysis_error(monkeypatch):
+    def fails(*args, **kwargs):
+        raise RuntimeError("failed to converge after 100 iterations")
+
+    monkeypatch.setattr(oscillator, "optimize", SimpleNamespace(brentq=fails))  # the solver's root finder only
+    model = granosc.scenario_model("fig6").model
+    with pytest.raises(AnalysisError, match=r"could not locate .* between t = .* s on the step.s dense output"):
+        solve(model, nu=0.6007, rtol=1e-8, duration=0.05)

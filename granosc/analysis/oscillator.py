@@ -458,11 +458,34 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
 
 def _locate_turn(solver, w_old: float, w_new: float):
     """``(t, dense)``: the turning point (``w = 0``, s) inside the last step, located
-    on its dense output, and that output; ``(None, None)`` if ``w`` keeps its sign."""
+    on its dense output, and that output; ``(None, None)`` if ``w`` keeps its sign.
+
+    The bracket is the dense output's own values at the step's ends: an
+    interpolant need not reproduce an end exactly (LSODA's does not), and when
+    it shows no sign change the turn is at the end where it disagrees with the step.
+    """
     if w_old * w_new < 0:
         dense = solver.dense_output()
-        return optimize.brentq(lambda s: dense(s)[1], solver.t_old, solver.t, xtol=ROOT_XTOL, rtol=ROOT_RTOL), dense
+        t_old, t_new = solver.t_old, solver.t
+
+        def rate(s):
+            return dense(s)[1]
+
+        w_a, w_b = rate(t_old), rate(t_new)
+        if w_a * w_b <= 0:
+            return _bracketed_root(rate, t_old, t_new, "a turning point"), dense
+        return (t_old if (w_a > 0) == (w_new > 0) else t_new), dense
     return None, None
+
+
+def _bracketed_root(f, a: float, b: float, what: str) -> float:
+    """The root of ``f`` on ``[a, b]`` (s), whose ends the caller has checked to
+    bracket it; a failure is an :class:`AnalysisError` naming ``what`` was sought."""
+    try:
+        return optimize.brentq(f, a, b, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
+    except (ValueError, RuntimeError) as exc:
+        raise AnalysisError(f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s "
+                            f"on the step's dense output: {exc}") from exc
 
 
 def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: float | None, x_far: float,
@@ -475,7 +498,11 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     (its turning point beyond the edge) is bracketed before the turn.  A step
     that starts on the edge (a restart) and moving into the branch, and dips
     in and out again within the step (a grazing orbit), is bracketed after its
-    turn: the crossing at its own start is the one that brought it here.
+    turn: the crossing at its own start is the one that brought it here.  The
+    bracket's ends are checked on the dense output itself: where it does not
+    bracket the edge, the crossing is taken at the end where it is known to be
+    past it (the step's start if the dense output is past it there, else the
+    step's end or its turn beyond the edge).
     """
     level = span.upper if direction == "up" else span.lower
     beyond = (x_far >= span.upper) if direction == "up" else (x_far < span.lower)
@@ -493,7 +520,13 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     if t_lo is None:
         t_c = t_hi
     else:
-        t_c = optimize.brentq(offset, t_lo, t_hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
+        f_lo, f_hi = offset(t_lo), offset(t_hi)
+        if f_lo * f_hi <= 0:
+            t_c = _bracketed_root(offset, t_lo, t_hi, "the edge crossing")
+        elif (f_lo > 0) == (direction == "up") and t_lo > t_start:
+            t_c = t_lo  # past the edge already where the step began
+        else:
+            t_c = t_hi  # the dense output never reaches the edge: the step end that does
         if t_c <= t_start:  # a restart of zero length would find this crossing again: refused
             t_c = t_hi
     y_c = np.array(dense(t_c))
