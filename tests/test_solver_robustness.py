@@ -4,6 +4,7 @@ just past a law edge, and starts at rest within rounding of an equilibrium."""
 from __future__ import annotations
 
 import functools
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -13,7 +14,7 @@ import granosc
 import granosc.analysis.oscillator as oscillator
 from granosc.analysis.orbits import orbit
 from granosc.analysis.oscillator import solve
-from granosc.errors import AnalysisError
+from granosc.errors import AnalysisError, ParameterError
 
 from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
 
@@ -165,3 +166,37 @@ def test_a_root_finder_failure_is_an_analysis_error(monkeypatch):
     model = granosc.scenario_model("fig6").model
     with pytest.raises(AnalysisError, match=r"could not locate .* between t = .* s on the step.s dense output"):
         solve(model, nu=0.6007, rtol=1e-8, duration=0.05)
+
+
+def centres(model):
+    return [float(e.nu) for e in model.equilibria(symbolic=False).equilibria if e.kind == "centre"]
+
+
+@pytest.mark.parametrize("scenario", ["fig6", "fig4"])
+def test_rest_within_rounding_of_a_centre_is_the_equilibrium(scenario):
+    # p1 at the centres is -8e-15 Pa or so, not 0.0: both turning points used to come back
+    # as nu, and the period as 0 (ZeroDivisionError)
+    model = granosc.scenario_model(scenario).model
+    for c in centres(model):
+        for nu in (c, np.nextafter(c, 0.0), np.nextafter(c, 1.0)):
+            ex = orbit(model, nu)
+            assert ex.kind == "equilibrium" and ex.amplitude == 0.0 and math.isnan(ex.period)
+            assert ex.nu_min == ex.nu_max == nu
+        # a small real orbit about it is still one
+        assert orbit(model, c + 1e-6).kind == "periodic"
+    assert orbit(model, model.nu0).kind == "equilibrium"  # the saddle, where p1 is exactly 0
+
+
+def test_fig6_0566_is_an_equilibrium():
+    model = granosc.scenario_model("fig6").model
+    assert orbit(model, 0.566).kind == "equilibrium"
+
+
+@pytest.mark.parametrize("nu", [0.566, 0.6])
+def test_solve_from_an_equilibrium_at_rest_is_a_parameter_error(nu):
+    model = granosc.scenario_model("fig6").model
+    with pytest.raises(ParameterError, match=rf"start nu = {nu!r} at rest is an equilibrium .*nothing oscillates"):
+        solve(model, nu=nu, duration=1.0)
+    # with a rate it oscillates
+    tr = solve(model, nu=nu, rate=1e-4, duration=0.1, rtol=1e-8)
+    assert tr.exact.kind in ("periodic", "separatrix", "unbounded") and len(tr.t) > 2

@@ -44,9 +44,14 @@ __all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "energy_ga
 NEAR_SEPARATRIX = 1e-3
 #: A turning point within this distance (volume fraction) of a saddle makes a separatrix.
 SEPARATRIX_TOL = 1e-9
-#: A start at rest, with no force, within this distance (volume fraction) of a
-#: critical point is that equilibrium.
+#: A start at rest within this distance (volume fraction) of a critical point,
+#: with no force or, beside a centre, no more than a displacement of this
+#: distance gives (``p1`` at the rounding level of the branch there: 0.566 of
+#: fig6 has ``p1 = -8e-15 Pa``), is that equilibrium.
 EQUILIBRIUM_TOL = 1e-15
+#: Step (volume fraction) of the probe of ``p1`` beside a centre that gives the
+#: force a small displacement makes, and so the rounding level of ``p1``.
+FORCE_PROBE_STEP = 1e-9
 #: ``U = E`` is decided to this fraction of the potential's scale (``|E|`` or
 #: the largest ``|U|`` at a critical point): about the rounding of ``U`` there.
 LEVEL_RTOL = 1e-14
@@ -217,6 +222,11 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     if a is None or b is None:
         return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
                      frequency_hz=math.nan, frequency_reduced=None)
+    if b - a <= 2 * EQUILIBRIUM_TOL:
+        # the turning points coincide: at rest at a minimum of U (on a kink, say) that the
+        # test above did not recognise; an orbit of no size, not a period of zero
+        return Orbit(kind=OrbitKind.EQUILIBRIUM, energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
+                     frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem))
     amplitude = 0.5 * (b - a)
     if _turns_on_saddle(problem, a, b):
         return _separatrix(problem, E, a, b, amplitude)
@@ -268,9 +278,23 @@ class _Level:
 
 
 def _at_rest_on_equilibrium(problem: OrbitProblem, nu: float, rate: float) -> bool:
-    """The state is at rest, with no force, on a critical point of ``U``."""
-    return (rate == 0.0 and _scalar(problem.p1)(nu) == 0.0
-            and any(abs(nu - c) < EQUILIBRIUM_TOL for c in problem.critical))
+    """The state is at rest on a critical point of ``U`` (within :data:`EQUILIBRIUM_TOL`),
+    with no force, or beside a centre with a force at the rounding level of ``p1``."""
+    if rate != 0.0:
+        return False
+    near = [c for c in problem.critical if abs(nu - c) < EQUILIBRIUM_TOL]
+    if not near:
+        return False
+    p1 = _scalar(problem.p1)
+    force = p1(nu)
+    if force == 0.0:
+        return True
+    if all(c in problem.saddles for c in near):
+        return False  # beside a saddle, the least force pushes the state down one side: a separatrix
+    # the force a displacement of FORCE_PROBE_STEP gives (the larger side, should nu sit on a kink)
+    step = FORCE_PROBE_STEP
+    beside = max(abs(p1(min(nu + step, problem.upper))), abs(p1(max(nu - step, problem.lower)))) / step
+    return abs(force) <= beside * EQUILIBRIUM_TOL
 
 
 def _turning_point(problem: OrbitProblem, level: _Level, nu: float, rate: float, direction: int) -> float | None:

@@ -185,7 +185,8 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     Raises
     ------
     ParameterError
-        For a bad start, duration, tolerance or method.
+        For a bad start (one at rest on an equilibrium, where nothing
+        oscillates, included), duration, tolerance or method.
     AnalysisError
         When the state leaves the physical range or turns non-finite, or the
         integrator fails.
@@ -194,6 +195,11 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     cm = compiled(model)
     start = _check_inputs(model, cm, nu, nu1, rtol, max_step)
     exact = orbit(model, start, rate)
+    if exact.kind == OrbitKind.EQUILIBRIUM:
+        # nothing to integrate: the state stays put, and a run would only integrate the
+        # rounding of p1 there (a "period" of noise)
+        raise ParameterError(f"the start nu = {start!r} at rest is an equilibrium of the model (within rounding); "
+                             f"nothing oscillates: start off it or give a rate")
     duration = _duration(exact, duration, periods)
     atol_arr = _tolerances(exact, cm, start, rate, rtol, atol)
     labels = _edge_labels(model)
