@@ -9,12 +9,14 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import granosc
 import granosc.analysis.oscillator as oscillator
-from granosc.analysis.orbits import orbit
-from granosc.analysis.oscillator import solve
-from granosc.errors import AnalysisError, ParameterError
+from granosc.analysis.orbits import Orbit, orbit
+from granosc.analysis.oscillator import Trajectory, solve
+from granosc.errors import AnalysisError, GranoscError, ParameterError
 
 from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
 
@@ -195,8 +197,83 @@ def test_fig6_0566_is_an_equilibrium():
 @pytest.mark.parametrize("nu", [0.566, 0.6])
 def test_solve_from_an_equilibrium_at_rest_is_a_parameter_error(nu):
     model = granosc.scenario_model("fig6").model
-    with pytest.raises(ParameterError, match=rf"start nu = {nu!r} at rest is an equilibrium .*nothing oscillates"):
+    with pytest.raises(ParameterError, match=rf"start nu = {nu!r} with rate = 0.0 1/s is an equilibrium .*nothing oscillates"):
         solve(model, nu=nu, duration=1.0)
     # with a rate it oscillates
     tr = solve(model, nu=nu, rate=1e-4, duration=0.1, rtol=1e-8)
     assert tr.exact.kind in ("periodic", "separatrix", "unbounded") and len(tr.t) > 2
+
+
+@functools.cache
+def shipped(scenario):
+    return granosc.scenario_model(scenario).model
+
+
+#: Orbits smaller than this (volume fraction) are integrated near the rounding
+#: of nu1 (the default atol is rtol times the amplitude): their integrated
+#: period is noise-limited, not a check of the exact one.
+RESOLVED_AMPLITUDE = 1e-7
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(scenario=st.sampled_from(["fig6", "fig4"]), where=st.floats(0.0, 1.0, exclude_min=True, exclude_max=True),
+       rate=st.one_of(st.just(0.0), st.floats(-1e-2, 1e-2)))
+def test_solve_and_orbit_return_or_raise_granosc_errors(scenario, where, rate):
+    model = shipped(scenario)
+    lo, hi = model.physical_range.lower, model.physical_range.upper
+    nu = lo + where * (hi - lo)
+    assume(lo < nu < hi)
+    try:
+        ex = orbit(model, nu, rate)
+    except GranoscError:
+        return
+    assert isinstance(ex, Orbit)
+    periodic = ex.kind == "periodic" and math.isfinite(ex.period)
+    try:
+        if periodic:
+            tr = solve(model, nu=nu, rate=rate, periods=2)
+        else:
+            tr = solve(model, nu=nu, rate=rate, duration=0.05, rtol=1e-8)
+    except GranoscError:
+        return
+    assert isinstance(tr, Trajectory)
+    if periodic and not ex.near_separatrix and ex.amplitude > RESOLVED_AMPLITUDE:
+        assert abs(tr.period_relative_difference) < 1e-5
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(scenario=st.sampled_from(["fig6", "fig4"]), which=st.integers(0, 5), ulps=st.integers(-4, 4),
+       rate=st.sampled_from([0.0, 1e-12, -1e-9]))
+def test_starts_at_or_beside_the_critical_points(scenario, which, ulps, rate):
+    # the degenerate starts: on or a few roundings from an equilibrium or an edge
+    model = shipped(scenario)
+    points = sorted({float(e.nu) for e in model.equilibria(symbolic=False).equilibria} | {e.nu for e in model.edges})
+    nu = points[which % len(points)]
+    for _ in range(abs(ulps)):
+        nu = float(np.nextafter(nu, 1.0 if ulps > 0 else 0.0))
+    try:
+        ex = orbit(model, nu, rate)
+        assert isinstance(ex, Orbit)
+        # atol in volume fraction: the default (rtol times an amplitude of 1e-12 or so)
+        # would integrate at the rounding of nu1, slowly
+        tr = solve(model, nu=nu, rate=rate, duration=0.05, rtol=1e-8, atol=1e-13)
+        assert isinstance(tr, Trajectory)
+    except GranoscError:
+        pass
+
+
+@pytest.mark.parametrize("scenario", ["fig6", "fig4"])
+@pytest.mark.parametrize("offset", [1e-12, 1e-9, -1e-7])
+def test_orbits_too_small_to_resolve_take_the_harmonic_limit(scenario, offset):
+    # U = E is decided to about 1e-14 of U: an orbit of 1e-9 about 0.566 had its
+    # turning point on the centre and a period of 1e140 s
+    model = shipped(scenario)
+    for eq in model.equilibria(symbolic=False).equilibria:
+        if eq.kind != "centre":
+            continue
+        ex = orbit(model, float(eq.nu) + offset)
+        assert ex.kind == "periodic"
+        assert ex.period == pytest.approx(2 * math.pi / eq.omega, rel=1e-8)
+        assert ex.amplitude == pytest.approx(abs(offset), rel=1e-6)
+        kicked = orbit(model, float(eq.nu), rate=offset * eq.omega)
+        assert kicked.amplitude == pytest.approx(abs(offset), rel=1e-6)

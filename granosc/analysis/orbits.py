@@ -52,6 +52,13 @@ EQUILIBRIUM_TOL = 1e-15
 #: Step (volume fraction) of the probe of ``p1`` beside a centre that gives the
 #: force a small displacement makes, and so the rounding level of ``p1``.
 FORCE_PROBE_STEP = 1e-9
+#: Step (volume fraction) of the central difference for ``p1'`` at a centre:
+#: truncation and rounding both near 1e-10 (relative) for fig6's 0.566.
+SLOPE_STEP = 1e-7
+#: Orbits with ``E - U(c)`` above this many times the resolution of ``U = E``
+#: about a centre ``c`` are never small enough for the harmonic limit (a cheap
+#: test before the one of :func:`_small_oscillation`).
+HARMONIC_PREFILTER = 1e12
 #: ``U = E`` is decided to this fraction of the potential's scale (``|E|`` or
 #: the largest ``|U|`` at a critical point): about the rounding of ``U`` there.
 LEVEL_RTOL = 1e-14
@@ -222,6 +229,9 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     if a is None or b is None:
         return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
                      frequency_hz=math.nan, frequency_reduced=None)
+    small = _small_oscillation(problem, level, nu, rate, a, b)
+    if small is not None:
+        return small
     if b - a <= 2 * EQUILIBRIUM_TOL:
         # the turning points coincide: at rest at a minimum of U (on a kink, say) that the
         # test above did not recognise; an orbit of no size, not a period of zero
@@ -277,6 +287,49 @@ class _Level:
         return self.potential(x) - self.energy
 
 
+def _centres(problem: OrbitProblem) -> list[float]:
+    """The critical points that are minima of ``U`` off the edges: the smooth centres."""
+    return [c for c in problem.critical if c not in problem.saddles and c not in problem.edges]
+
+
+def _small_oscillation(problem: OrbitProblem, level: _Level, nu: float, rate: float, a: float,
+                       b: float) -> Orbit | None:
+    """The orbit about a centre ``c`` between ``a`` and ``b``, in the harmonic limit, when
+    it is too small for ``U = E`` to place its turning points; else ``None``.
+
+    With ``U = E`` decided to ``tol`` (:data:`LEVEL_RTOL`), the quadrature's
+    period is off by about ``tol / (E - U(c))`` (relative; an orbit of 1e-9 or
+    less about fig6's 0.566 gave its turning point on the centre and a period of
+    1e140 s), the harmonic period by about ``(A / s)^2``, ``A`` the amplitude
+    and ``s`` the distance to the next critical point: the harmonic limit is
+    taken while ``E - U(c) <= sqrt(tol) omega s``, where the two errors meet.
+    Its period is ``2 pi / omega``, ``omega^2 = p1'(c)/I`` (``p1'`` by a central
+    difference of :data:`SLOPE_STEP`, or a quarter of ``s``), its turning points ``c -+ A`` with
+    ``A^2 = (nu - c)^2 + (rate/omega)^2``; ``(A / s)^2`` is the error reported.
+    """
+    for centre in _centres(problem):
+        if not a <= centre <= b:
+            continue
+        excess = level.energy - level.potential(centre)
+        if excess > level.tolerance * HARMONIC_PREFILTER:
+            continue
+        scale = min(abs(x - centre) for x in (*problem.critical, problem.lower, problem.upper) if x != centre)
+        p1, step = _scalar(problem.p1), min(SLOPE_STEP, 0.25 * scale)
+        slope = (p1(centre + step) - p1(centre - step)) / (2 * step)
+        if not slope > 0:
+            continue
+        omega = math.sqrt(slope / problem.inertia)
+        if excess > math.sqrt(level.tolerance) * omega * scale:
+            continue
+        amplitude = math.hypot(nu - centre, rate / omega)
+        period = 2 * math.pi / omega
+        return Orbit(kind=OrbitKind.PERIODIC, energy=level.energy, nu_min=centre - amplitude,
+                     nu_max=centre + amplitude, amplitude=amplitude, period=period, frequency_hz=1.0 / period,
+                     frequency_reduced=_reduced(1.0 / period, problem),
+                     quadrature_error=period * (amplitude / scale) ** 2)
+    return None
+
+
 def _at_rest_on_equilibrium(problem: OrbitProblem, nu: float, rate: float) -> bool:
     """The state is at rest on a critical point of ``U`` (within :data:`EQUILIBRIUM_TOL`),
     with no force, or beside a centre with a force at the rounding level of ``p1``."""
@@ -289,7 +342,7 @@ def _at_rest_on_equilibrium(problem: OrbitProblem, nu: float, rate: float) -> bo
     force = p1(nu)
     if force == 0.0:
         return True
-    if all(c in problem.saddles for c in near):
+    if not any(c in _centres(problem) for c in near):
         return False  # beside a saddle, the least force pushes the state down one side: a separatrix
     # the force a displacement of FORCE_PROBE_STEP gives (the larger side, should nu sit on a kink)
     step = FORCE_PROBE_STEP

@@ -153,6 +153,9 @@ MAX_STALLED_RESTARTS = 16
 #: amplitude (volume fraction) and angular frequency (1/s).
 AMPLITUDE_FLOOR = 1e-6
 ANGULAR_FREQUENCY_FLOOR = 1e-3
+#: The default ``atol`` on ``nu1`` is at least this times its size (the
+#: distance of the start from ``nu0`` plus the amplitude): a few roundings.
+NU1_ROUNDING = 8 * np.finfo(float).eps
 
 #: Which way a step left its branch: to larger or to smaller ``nu``.
 Direction = Literal["up", "down"]
@@ -198,8 +201,8 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     if exact.kind == OrbitKind.EQUILIBRIUM:
         # nothing to integrate: the state stays put, and a run would only integrate the
         # rounding of p1 there (a "period" of noise)
-        raise ParameterError(f"the start nu = {start!r} at rest is an equilibrium of the model (within rounding); "
-                             f"nothing oscillates: start off it or give a rate")
+        raise ParameterError(f"the start nu = {start!r} with rate = {float(rate)!r} 1/s is an equilibrium of the "
+                             f"model (to within rounding): nothing oscillates; start off it or give a rate")
     duration = _duration(exact, duration, periods)
     atol_arr = _tolerances(exact, cm, start, rate, rtol, atol)
     labels = _edge_labels(model)
@@ -269,7 +272,10 @@ def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) 
     omega = 2 * math.pi / exact.period if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) else max(
         math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, ANGULAR_FREQUENCY_FLOOR)
     if atol is None:
-        atol = (rtol * amp, rtol * amp * omega)
+        # never below the rounding of nu1 itself: an orbit of 1e-12 about a centre away from
+        # nu0 would otherwise be integrated in its rounding noise, in 1e5 steps a period
+        atol_nu1 = max(rtol * amp, NU1_ROUNDING * (abs(start - cm.nu0) + amp))
+        atol = (atol_nu1, atol_nu1 * omega)
     elif np.ndim(atol) == 0:
         # one number is the tolerance on nu1; the rate's is that times the frequency
         atol = (float(atol), float(atol) * omega)
@@ -466,9 +472,9 @@ def _locate_turn(solver, w_old: float, w_new: float):
     """``(t, dense)``: the turning point (``w = 0``, s) inside the last step, located
     on its dense output, and that output; ``(None, None)`` if ``w`` keeps its sign.
 
-    The bracket is the dense output's own values at the step's ends: an
-    interpolant need not reproduce an end exactly (LSODA's does not), and when
-    it shows no sign change the turn is at the end where it disagrees with the step.
+    An interpolant need not reproduce a step's ends exactly (LSODA's does not):
+    when it shows no sign change between them, the turn is at the end where it
+    disagrees with the step.
     """
     if w_old * w_new < 0:
         dense = solver.dense_output()
@@ -477,19 +483,25 @@ def _locate_turn(solver, w_old: float, w_new: float):
         def rate(s):
             return dense(s)[1]
 
-        w_a, w_b = rate(t_old), rate(t_new)
-        if w_a * w_b <= 0:
-            return _bracketed_root(rate, t_old, t_new, "a turning point"), dense
-        return (t_old if (w_a > 0) == (w_new > 0) else t_new), dense
+        t_turn = _bracketed_root(rate, t_old, t_new, "a turning point")
+        if t_turn is None:
+            t_turn = t_old if (rate(t_old) > 0) == (w_new > 0) else t_new
+        return t_turn, dense
     return None, None
 
 
-def _bracketed_root(f, a: float, b: float, what: str) -> float:
-    """The root of ``f`` on ``[a, b]`` (s), whose ends the caller has checked to
-    bracket it; a failure is an :class:`AnalysisError` naming ``what`` was sought."""
+def _bracketed_root(f, a: float, b: float, what: str) -> float | None:
+    """The root of ``f`` on ``[a, b]`` (s), or ``None`` if ``f`` has one sign at both ends
+    (brentq's first two evaluations, so nothing is spent on checking them first);
+    any other failure is an :class:`AnalysisError` naming ``what`` was sought."""
     try:
         return optimize.brentq(f, a, b, xtol=ROOT_XTOL, rtol=ROOT_RTOL)
-    except (ValueError, RuntimeError) as exc:
+    except ValueError:
+        if f(a) * f(b) > 0:
+            return None
+        raise AnalysisError(f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s "
+                            f"on the step's dense output") from None
+    except RuntimeError as exc:
         raise AnalysisError(f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s "
                             f"on the step's dense output: {exc}") from exc
 
@@ -526,12 +538,10 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     if t_lo is None:
         t_c = t_hi
     else:
-        f_lo, f_hi = offset(t_lo), offset(t_hi)
-        if f_lo * f_hi <= 0:
-            t_c = _bracketed_root(offset, t_lo, t_hi, "the edge crossing")
-        elif (f_lo > 0) == (direction == "up") and t_lo > t_start:
+        t_c = _bracketed_root(offset, t_lo, t_hi, "the edge crossing")
+        if t_c is None and (offset(t_lo) > 0) == (direction == "up") and t_lo > t_start:
             t_c = t_lo  # past the edge already where the step began
-        else:
+        elif t_c is None:
             t_c = t_hi  # the dense output never reaches the edge: the step end that does
         if t_c <= t_start:  # a restart of zero length would find this crossing again: refused
             t_c = t_hi
