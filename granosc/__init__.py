@@ -39,7 +39,7 @@ __version__ = "0.1.0"
 #: The verbs and result types that live in the analysis layer, loaded on
 #: first use so that ``import granosc`` does not import scipy.
 _LAZY = {
-    "solve": "granosc.analysis.oscillator", "Trajectory": "granosc.analysis.oscillator",
+    "solve": "granosc.analysis.oscillator", "Trajectory": "granosc.analysis.trajectory",
     "orbit": "granosc.analysis.orbits", "Orbit": "granosc.analysis.orbits", "OrbitKind": "granosc.analysis.orbits",
     "sweep": "granosc.analysis.sweep", "SweepResult": "granosc.analysis.sweep",
     "bifurcation": "granosc.analysis.bifurcation", "Bifurcation": "granosc.analysis.bifurcation",

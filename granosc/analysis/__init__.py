@@ -3,7 +3,7 @@
 Owns the equilibria of a model and their linear stability, symbolic or
 numeric (:mod:`.equilibria`, with its result types in :mod:`.results`), the
 exact energy-orbit analysis (:mod:`.orbits`), time integration of the
-oscillator (:mod:`.oscillator`), a model compiled once for many parameter
+oscillator (:mod:`.oscillator`, its result in :mod:`.trajectory`), a model compiled once for many parameter
 values (:mod:`.parametric`), bifurcation diagrams (:mod:`.bifurcation`),
 parameter sweeps on any executor (:mod:`.sweep`), experiments and their
 claims (:mod:`.experiment`) and the booming computation (:mod:`.booming`).

@@ -1,0 +1,119 @@
+"""An integrated orbit of the oscillator: what :func:`granosc.solve` returns.
+
+The arrays of the run (every step end, edge crossing and turning point),
+evenly spaced samples for figures, the period, frequency and amplitude from
+the turning points, the edge crossings, the energy drift, and the same orbit
+by quadrature for comparison; JSON with :meth:`Trajectory.to_dict`, CSV with
+:meth:`Trajectory.write_csv`.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .orbits import Orbit
+from .results import jsonable
+
+__all__ = ["Trajectory"]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """An integrated orbit.
+
+    Attributes
+    ----------
+    t, nu, rate : ndarray
+        Time (s), volume fraction and ``d nu/dt`` (1/s) at every accepted
+        step end, edge crossing and turning point, in time order.
+    branch : ndarray of int
+        Index of the branch each step was integrated on (``-1`` for the start).
+    sample_t, sample_nu, sample_rate : ndarray
+        Evenly spaced samples from the steps' dense output (empty unless
+        asked for with ``samples``).
+    turning_t, turning_nu : ndarray
+        Located turning points; ``turning_kind`` is ``+1`` at maxima of ``nu``,
+        ``-1`` at minima.
+    period, frequency_hz, frequency_reduced, amplitude : float
+        From the turning points (``nan`` if fewer than two of a kind).
+    nu_min, nu_max : float
+        Range of ``nu`` over the run.
+    crossings : dict
+        ``"<law> lower edge"`` -> number of crossings.
+    energy_drift : float
+        ``max |E - E0|`` over the run divided by the largest kinetic energy
+        ``w^2/2`` reached (dimensionless).
+    exact : Orbit
+        The same orbit by quadrature.
+    nu0 : float
+        The model's steady state (``nu1 = nu - nu0``).
+    """
+
+    t: np.ndarray
+    nu: np.ndarray
+    rate: np.ndarray
+    branch: np.ndarray
+    turning_t: np.ndarray
+    turning_nu: np.ndarray
+    turning_kind: np.ndarray
+    period: float
+    frequency_hz: float
+    frequency_reduced: float | None
+    amplitude: float
+    nu_min: float
+    nu_max: float
+    crossings: dict
+    energy_drift: float
+    method: str
+    rtol: float
+    atol: tuple
+    steps: int
+    rhs_evaluations: int
+    duration: float
+    exact: Orbit | None = None
+    nu0: float = 0.0
+    sample_t: np.ndarray = field(default_factory=lambda: np.empty(0))
+    sample_nu: np.ndarray = field(default_factory=lambda: np.empty(0))
+    sample_rate: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+    @property
+    def period_relative_difference(self) -> float:
+        """``(T_integrated - T_exact)/T_exact``."""
+        if self.exact is None or not math.isfinite(self.exact.period) or not math.isfinite(self.period):
+            return math.nan
+        return (self.period - self.exact.period) / self.exact.period
+
+    def to_dict(self, arrays: bool = False) -> dict:
+        """JSON-ready summary (with the arrays if ``arrays``)."""
+        out = {
+            "period": self.period, "frequency_hz": self.frequency_hz, "frequency_reduced": self.frequency_reduced,
+            "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
+            "crossings": self.crossings, "energy_drift": self.energy_drift, "method": self.method,
+            "rtol": self.rtol, "atol": list(self.atol), "steps": self.steps,
+            "rhs_evaluations": self.rhs_evaluations, "duration": self.duration,
+            "turning_points": len(self.turning_t),
+            "exact": self.exact.to_dict() if self.exact is not None else None,
+            "period_relative_difference": self.period_relative_difference,
+        }
+        if arrays:
+            out.update(t=self.t.tolist(), nu=self.nu.tolist(), rate=self.rate.tolist())
+        return jsonable(out)
+
+    def write_csv(self, path) -> None:
+        """Write ``t, nu, nu1, rate`` rows (the samples if any, else the steps)."""
+        if len(self.sample_t):
+            t, nu, rate = self.sample_t, self.sample_nu, self.sample_rate
+        else:
+            t, nu, rate = self.t, self.nu, self.rate
+        nu0 = self.nu0
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(["t_s", "nu", "nu1", "rate_per_s"])
+            for row in zip(t, nu, nu - nu0, rate):
+                w.writerow([f"{x:.17g}" for x in row])
