@@ -33,6 +33,7 @@ from scipy import integrate, optimize
 
 from ..errors import AnalysisError
 from ..numeric.compile import compiled
+from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
 from .results import jsonable
 
@@ -65,9 +66,10 @@ LEVEL_RTOL = 1e-14
 #: Turning points are sought no closer to the ends of the physical range than
 #: this fraction of it (``p1`` may diverge at the ends).
 RANGE_MARGIN = 1e-12
-#: Bracketing tolerances for a turning point: volume fraction to rounding.
-TURN_XTOL = 1e-15
-TURN_RTOL = 4 * np.finfo(float).eps
+#: Bracketing tolerances for a turning point: volume fraction to rounding,
+#: the root finder's own (:mod:`granosc.numeric.roots`).
+TURN_XTOL = BRENT_XTOL
+TURN_RTOL = BRENT_RTOL
 #: ``E - U`` is known to about this fraction of the orbit's largest kinetic
 #: energy (the rounding of the sums that give it).
 GAP_RESOLUTION = 256 * np.finfo(float).eps
