@@ -22,7 +22,6 @@ physical range without turning is unbounded.
 
 from __future__ import annotations
 
-import enum
 import math
 import warnings
 from collections.abc import Callable
@@ -31,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, optimize
 
+from ..kinds import Kind
 from ..errors import AnalysisError
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
@@ -86,7 +86,7 @@ ADAPTIVE_RTOL = 1e-12
 CURVATURE_STEP = 1e-4
 
 
-class OrbitKind(enum.StrEnum):
+class OrbitKind(Kind):
     """What an orbit of the conservative oscillator does."""
 
     #: Bounded between two turning points.

@@ -19,7 +19,6 @@ The rest of granosc never calls ``pm.hook`` itself: it asks the registry.
 
 from __future__ import annotations
 
-import enum
 import importlib
 import os
 import warnings
@@ -30,6 +29,7 @@ from typing import Any
 
 import pluggy
 
+from ..kinds import Kind
 from ..errors import GranoscError, PluginError, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
 from .validation import VALIDATORS
@@ -74,7 +74,7 @@ class PluginWarning(UserWarning):
     """A plugin was skipped (it failed to load or registered garbage)."""
 
 
-class PluginStatus(enum.StrEnum):
+class PluginStatus(Kind):
     """What became of a plugin."""
 
     LOADED = "loaded"
