@@ -231,7 +231,9 @@ def _sweep_executor(args):
     """``(executor, chunks)`` for ``sweep``: a Dask cluster's (``--scheduler``,
     two chunks per thread), a pool of ``--workers`` processes, or ``(None,
     None)`` for sweep's own pool; closed afterwards."""
-    if args.scheduler:
+    if args.scheduler is not None:
+        if not args.scheduler.strip():  # an empty address would otherwise run locally, unasked
+            raise GranoscError("--scheduler '': expected a scheduler address (tcp://host:port)")
         try:
             from distributed import Client
         except ImportError:
@@ -269,7 +271,10 @@ def cmd_sweep(args) -> int:
     units = units * len(args.param) if len(units) == 1 else units
     params, display = {}, []
     for name, text, unit_ in zip(args.param, args.range, units):
+        given = name
         name, values, unit, scale = _varied(mf, name, text, args.log, unit_)
+        if name in params:  # a dict would keep only the last range
+            raise GranoscError(f"--param {given}: {name} is given more than once; give each quantity once")
         params[name] = values
         display.append((unit, scale))
     if mf.initial is None:

@@ -31,7 +31,7 @@ import numpy as np
 from scipy import integrate, optimize
 
 from ..kinds import Kind
-from ..errors import AnalysisError
+from ..errors import AnalysisError, ParameterError
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
@@ -219,6 +219,9 @@ def _scalar(f):
 def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     """The exact orbit through ``(nu, rate)`` of a numeric :class:`OrbitProblem`."""
     lo, hi = problem.lower, problem.upper
+    if not (math.isfinite(nu) and math.isfinite(rate)):
+        # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
+        raise ParameterError(f"the state nu = {nu!r}, d nu/dt = {rate!r} 1/s: expected finite numbers")
     if not lo < nu < hi:
         raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
     level = _Level.through(problem, nu, rate)

@@ -59,6 +59,10 @@ class Parameter:
                 f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "
                 f"use one of {', '.join(QUANTITY_NAMES)}"
             )
+        if self.lower is not None and self.upper is not None and (
+                self.lower > self.upper or (self.lower == self.upper and (self.lower_open or self.upper_open))):
+            raise ParameterError(f"parameter {self.name}: lower = {self.lower!r} and upper = {self.upper!r} leave "
+                                 "no value; expected lower < upper (or equal bounds, both included)")
         if self.default is not None and not self.admits(self.default):
             raise ParameterError(
                 f"parameter {self.name}: default {self.default!r} is outside its own range {self.range_text()}"

@@ -108,8 +108,16 @@ class PluginInfo:
         }
 
 
+_ON, _OFF = ("1", "true", "yes", "on"), ("", "0", "false", "no", "off")
+
+
 def _env_flag(name: str) -> bool:
-    return os.environ.get(name, "").strip().lower() in ("1", "true", "yes", "on")
+    """The switch ``name`` in the environment; a value that is neither on nor off is an error, not off."""
+    value = os.environ.get(name, "").strip().lower()
+    if value not in _ON + _OFF:
+        raise PluginError(f"{name} = {os.environ[name]!r}: expected one of {', '.join(_ON)} (on) "
+                          f"or {', '.join(v for v in _OFF if v)} or empty (off)")
+    return value in _ON
 
 
 def _shipped_installed() -> bool:
