@@ -27,10 +27,11 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from fractions import Fraction
 
 from .errors import ParameterError
 
-__all__ = ["ReducedUnits", "parse_quantity", "is_quantity", "QUANTITY_NAMES", "format_si"]
+__all__ = ["ReducedUnits", "parse_quantity", "parse_number", "is_quantity", "QUANTITY_NAMES", "format_si"]
 
 #: What each SI unit string measures, for messages.
 QUANTITY_NAMES: dict[str, str] = {
@@ -98,6 +99,13 @@ _REDUCED: dict[str, str] = {
 }
 
 _NUMBER = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")
+# An exact number: an integer or a ratio of integers ("6/5"), then an optional
+# unit after white space ("6/5 Pa"); the unit "/" of "mg/d" never follows digits
+# directly, so "2e5 mg/d" is not read as a ratio.
+_RATIO = re.compile(r"^\s*([+-]?\d+)(?:\s*/\s*(\d+))?(?:\s+(.*?))?\s*$")
+#: Digits at most in an exact integer or ratio given as text or number; longer
+#: ones are refused rather than carried through symbolic work at any cost.
+MAX_EXACT_DIGITS = 100
 
 
 @dataclass(frozen=True)
@@ -166,8 +174,8 @@ def parse_quantity(
 
     Parameters
     ----------
-    value : int, float or str
-        ``2.5e5`` (taken as SI) or ``"2e5 mg/d"``.
+    value : int, float, Fraction or str
+        ``2.5e5`` (taken as SI), ``"2e5 mg/d"`` or ``"6/5"``.
     si_unit : str
         The SI unit of the quantity (a key of :data:`QUANTITY_NAMES`).
     name : str
@@ -181,22 +189,56 @@ def parse_quantity(
         When the value is not a number, the unit is unknown, or the unit
         measures something else.
     """
+    return float(parse_number(value, si_unit, name=name, reduced=reduced))
+
+
+def parse_number(
+    value: object,
+    si_unit: str,
+    *,
+    name: str,
+    reduced: ReducedUnits | None = None,
+) -> int | Fraction | float:
+    """Like :func:`parse_quantity`, but exact where the input is.
+
+    An ``int`` or a ``Fraction`` stays what it is; a string that is an
+    integer or a ratio of integers (``"6/5"``, ``"3 Pa"``) in the SI unit
+    itself becomes an ``int`` or a ``Fraction``; everything else (a float,
+    a decimal string, a unit with a scale factor) is a ``float``.  This is
+    how a model file keeps ``b = "6/5"`` exact for symbolic work.
+    """
     if isinstance(value, bool):
         raise ParameterError(f"{name} = {value!r}: expected a number or a string with a unit, not a boolean")
-    if isinstance(value, (int, float)):
-        number = float(value)
-        if not math.isfinite(number):
+    if isinstance(value, (int, Fraction)):
+        # from the bit length: str() of a huge int is itself refused by Python
+        digits = math.ceil(max(abs(value.numerator).bit_length(), value.denominator.bit_length()) * math.log10(2))
+        if digits > MAX_EXACT_DIGITS:
+            raise ParameterError(f"{name}: an exact number of about {digits} digits; expected at most "
+                                 f"{MAX_EXACT_DIGITS} digits (give a float such as 1.5e300 for a huge value)")
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
             raise ParameterError(f"{name} = {value!r}: expected a finite number")
-        return number
+        return value
     if not isinstance(value, str):
         raise ParameterError(
-            f"{name} = {value!r}: expected a number or a string with a unit, got {type(value).__name__}"
+            f"{name} = {_clip(repr(value))}: expected a number or a string with a unit, got {type(value).__name__}"
         )
+    ratio = _RATIO.match(value)
+    if ratio and ratio.group(2) is not None and _FIXED.get(ratio.group(3) or "") != (si_unit, 1.0):
+        exact = f"{ratio.group(1)}/{ratio.group(2)}" + ("" if si_unit == "1" else f" {si_unit}")
+        raise ParameterError(f"{name} = {_clip(repr(value))}: a ratio is read in the SI unit of {name} only, "
+                             f"as {exact!r}; for another unit give a decimal number with it")
+    if ratio and _FIXED.get(ratio.group(3) or "") == (si_unit, 1.0):
+        num, den = ratio.group(1), ratio.group(2)
+        if den is not None and int(den) == 0:
+            raise ParameterError(f"{name} = {value!r}: a ratio with denominator zero")
+        exact = Fraction(int(num), int(den)) if den is not None else int(num)
+        return parse_number(exact, si_unit, name=name)
     match = _NUMBER.match(value)
     if not match:
-        raise ParameterError(
-            f"{name} = {value!r}: expected a number followed by a unit, e.g. '0.4 mm'"
-        )
+        hint = "a number followed by a unit, e.g. '0.4 mm', or a ratio such as '6/5'"
+        raise ParameterError(f"{name} = {_clip(repr(value))}: expected {hint}")
     number = float(match.group(1))
     unit = match.group(2)
     what = QUANTITY_NAMES.get(si_unit, si_unit)
@@ -212,7 +254,8 @@ def parse_quantity(
         factor = reduced.factor(unit)
     else:
         raise ParameterError(
-            f"{name} = {value!r}: unknown unit {unit!r}; {name} is {what} ({si_unit}), units accepted: {allowed}"
+            f"{name} = {_clip(repr(value))}: unknown unit {_clip(repr(unit))}; {name} is {what} ({si_unit}), "
+            f"units accepted: {allowed}"
         )
     if unit_si != si_unit:
         raise ParameterError(
@@ -223,6 +266,15 @@ def parse_quantity(
     if not math.isfinite(result):
         raise ParameterError(f"{name} = {value!r}: not a finite number")
     return result
+
+
+#: Characters of a user's value echoed back in a message at most.
+ECHO_LIMIT = 60
+
+
+def _clip(text: str) -> str:
+    """``text`` cut to :data:`ECHO_LIMIT` characters for a message."""
+    return text if len(text) <= ECHO_LIMIT else text[:ECHO_LIMIT - 3] + "..."
 
 
 def is_quantity(text: str) -> bool:

@@ -128,7 +128,7 @@ def read_flow(table: Table, units: ReducedUnits, registry: Registry) -> tuple[di
     inputs: dict[str, float] = {}
     for key, _ in table.items(allowed):
         if key in FLOW_LAYER_KEYS:
-            layer[key] = table.quantity(key, LAYER_PARAMETERS[key], units)
+            layer[key] = table.quantity(key, LAYER_PARAMETERS[key], units, exact=True)
         else:
             inputs[key] = table.quantity(key, options[key], units)
     table.require("H0", "nu0", detail=_detail(("H0", "nu0")))
@@ -173,7 +173,7 @@ def _read_law(table: Table, units: ReducedUnits, registry: Registry) -> Law:
             param = c.parameter(key)
         except GranoscError as exc:
             raise table.fail(f"construction {c.name!r}: {exc}") from None
-        values[key] = table.number(value, param, units)
+        values[key] = table.number(value, param, units, exact=True)
     try:
         return spec.make(c.name, label, owner=table.where, subtract_steady=subtract, **values)
     except GranoscError as exc:

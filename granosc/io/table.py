@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterator, Mapping, Sequence
+from fractions import Fraction
 from typing import Any
 
 from ..errors import ConfigError, GranoscError
 from ..laws import Parameter
-from ..units import ReducedUnits, parse_quantity
+from ..units import ReducedUnits, parse_number
 
 __all__ = ["Table", "suggestion"]
 
@@ -139,11 +140,17 @@ class Table:
 
     # -- values -----------------------------------------------------------------------
 
-    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None) -> float:
+    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
+               exact: bool = False) -> float | int | Fraction:
         """``value`` (a number in SI or a string with a unit) as ``parameter``
-        in SI, range-checked; reduced units (``"40 d"``) need ``units``."""
+        in SI, range-checked; reduced units (``"40 d"``) need ``units``.
+        With ``exact``, an integer or a ratio (``"6/5"``) is returned as an
+        ``int`` or a ``Fraction`` (law parameters and layer quantities keep
+        exactness for symbolic work; settings are floats)."""
         try:
-            number = parse_quantity(value, parameter.unit, name=parameter.name, reduced=units)
+            number = parse_number(value, parameter.unit, name=parameter.name, reduced=units)
+            if not exact:
+                number = float(number)
         except GranoscError as exc:
             raise self.fail(str(exc)) from None
         try:
@@ -152,9 +159,10 @@ class Table:
             raise ConfigError(str(exc)) from None
         return number
 
-    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None) -> float:
+    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
+                 exact: bool = False) -> float | int | Fraction:
         """The value of ``key`` as ``parameter``, SI (see :meth:`number`)."""
-        return self.number(self.data[key], parameter, units)
+        return self.number(self.data[key], parameter, units, exact)
 
     def string(self, key: str, default: str | None = None) -> str | None:
         """The value of ``key``, which must be a string (``default`` when absent)."""

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import sympy as sp
@@ -10,7 +12,7 @@ import sympy as sp
 from ..kinds import Kind
 from .. import symbols
 from ..errors import ParameterError
-from .parameter import Value, _fmt, as_value
+from .parameter import Value, _fmt, as_value, exact_number
 
 __all__ = ["Domain", "Outside"]
 
@@ -52,7 +54,7 @@ class Domain:
         for side in ("lower", "upper"):
             v = getattr(self, side)
             if v is not None and not isinstance(v, sp.Expr):
-                object.__setattr__(self, side, sp.sympify(float(v)))
+                object.__setattr__(self, side, _edge_value(v, side))
 
     @property
     def edges(self) -> tuple[tuple[str, sp.Expr], ...]:
@@ -93,6 +95,16 @@ class Domain:
 
         return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside,
                 "text": self.text()}
+
+
+def _edge_value(v: Any, side: str) -> sp.Expr:
+    """A domain edge given as a number: exact for an ``int`` or ``Fraction``."""
+    if isinstance(v, (int, float, Fraction)) and not isinstance(v, bool):
+        if not math.isfinite(v):
+            raise ParameterError(f"domain {side} edge = {v!r}: expected a finite volume fraction")
+        return exact_number(v)
+    raise ParameterError(f"domain {side} edge = {v!r}: expected a number or a sympy expression in the "
+                         f"parameters, got {type(v).__name__}")
 
 
 def _short(x: sp.Expr) -> str:

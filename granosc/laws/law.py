@@ -27,7 +27,7 @@ import sympy as sp
 from .. import symbols
 from ..errors import ParameterError, unknown_name
 from .domain import Domain, _short
-from .parameter import Parameter, Value, as_value
+from .parameter import Parameter, Value, as_value, exact_number
 
 __all__ = ["Builder", "Construction", "LawSpec", "Law", "LawSum"]
 
@@ -213,7 +213,7 @@ class LawSpec:
             elif symbolic:
                 resolved[p.name] = p.symbol
             elif p.default is not None:
-                resolved[p.name] = sp.Float(p.default)
+                resolved[p.name] = exact_number(p.default)
             else:
                 raise ParameterError(
                     f"{owner}: parameter {p.name} is required ({p.description}; {p.range_text()}"

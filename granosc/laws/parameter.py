@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import sympy as sp
 
 from .. import symbols
 from ..errors import ParameterError
-from ..units import QUANTITY_NAMES, parse_quantity
+from ..units import QUANTITY_NAMES, parse_number
 
-__all__ = ["Parameter", "Value", "as_value"]
+__all__ = ["Parameter", "Value", "as_value", "exact_number"]
 
 Value = float | sp.Expr
 
@@ -103,7 +104,9 @@ class Parameter:
 
         Numbers (and strings with a unit that needs no grains, ``"30 GPa"``)
         are range-checked; sympy expressions with free symbols are kept as
-        they are, for symbolic analysis.
+        they are, for symbolic analysis.  Exactness is kept: an integer, a
+        ``Fraction``, a sympy ``Rational`` or a ratio string ``"6/5"``
+        becomes a sympy ``Integer``/``Rational``, a float stays a ``Float``.
         """
         where = f"{owner}: {self.name}"
         if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
@@ -113,14 +116,25 @@ class Parameter:
                 return value
             if not value.is_real:
                 raise ParameterError(f"{where} = {value}: expected a real number")
-            value = float(value)
-        number = parse_quantity(value, self.unit, name=where)
+            if isinstance(value, sp.Rational):
+                value = Fraction(int(value.p), int(value.q))
+            elif value.is_rational is not True or not value.is_number:
+                # an exact irrational (pi/4, sqrt(2)) stays exact once range-checked
+                number = float(value)
+                self._check_range(number, where)
+                return value
+            else:
+                value = float(value)
+        number = parse_number(value, self.unit, name=where)
+        self._check_range(float(number), where)
+        return exact_number(number)
+
+    def _check_range(self, number: float, where: str) -> None:
         if not self.admits(number):
             unit = f" ({self.unit})" if self.unit != "1" else ""
             raise ParameterError(
                 f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}"
             )
-        return sp.Float(number)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description."""
@@ -134,6 +148,16 @@ class Parameter:
             "lower_inclusive": self.lower is not None and not self.lower_open,
             "upper_inclusive": self.upper is not None and not self.upper_open,
         }
+
+
+def exact_number(x: int | Fraction | float) -> sp.Expr:
+    """``x`` as a sympy number of the same exactness: ``Integer``,
+    ``Rational`` or ``Float``."""
+    if isinstance(x, int):
+        return sp.Integer(x)
+    if isinstance(x, Fraction):
+        return sp.Rational(x.numerator, x.denominator)
+    return sp.Float(x)
 
 
 def as_value(x: Value) -> float | None:
