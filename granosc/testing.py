@@ -1,9 +1,5 @@
 """Helpers for testing granosc plugins.
 
-``registered(plugin)``
-    registers a plugin object in the process-wide registry for the length of
-    a ``with`` block (strictly: a broken plugin raises), then removes it.
-
 ``check_law(spec, **values)``
     the conformance check every law plugin can run in its own tests: the
     compiled pressure equals the symbolic one, its derivative matches finite
@@ -14,16 +10,38 @@
     :class:`LawWarning` about singularities inside ``0 < nu < 1`` that its
     declared domain leaves out, or that a law declaring no domain has.
 
+``registered(plugin)``
+    registers a plugin object in the process-wide registry for the length of
+    a ``with`` block (strictly: a broken plugin raises), then removes it.
+
+``isolated_registry(plugin)``
+    a fresh process-wide registry for the length of a ``with`` block, without
+    the installed copy of ``plugin`` (its distribution's entry point), so that
+    a test means the same whether the plugin's distribution is installed or
+    only importable.
+
+``plugin_fixture(plugin)``
+    the pytest fixture a plugin's test module needs, in one line: every test
+    runs in :func:`isolated_registry` with ``plugin`` :func:`registered`.
+    pytest is imported only when this is called: granosc does not need it.
+
 ``LawWarning``
     the warning ``check_law`` gives for what is legal but worth a look.
+
+``TEST_LAYER``, ``EDGE_MATCH_TOL``
+    the layer ``check_law`` puts into a law, and how close (in ``nu``) a
+    singularity must be to a declared domain edge to count as that edge.
 """
 
 from __future__ import annotations
 
 import contextlib
 import math
+import os
+import types
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from importlib import metadata
 from typing import Any
 
 import numpy as np
@@ -35,28 +53,113 @@ from .laws import Domain, LawSpec, as_value
 from .model.layer import Layer
 from .model.terms import continuous_set_of
 from .numeric.compile import compile_expression
-from .plugin.registry import PluginInfo, get_registry
+from .plugin.hookspecs import PROJECT
+from .plugin.registry import PluginInfo, PluginStatus, Registry, get_registry, reset_registry
 
-__all__ = ["registered", "check_law", "LawWarning", "TEST_LAYER"]
+__all__ = ["registered", "isolated_registry", "plugin_fixture", "installed_copies", "check_law", "LawWarning",
+           "TEST_LAYER", "EDGE_MATCH_TOL"]
 
-#: A layer like the paper's fig. 6 flow, with every quantity given, so that
-#: law checks do not depend on relations.
 TEST_LAYER = Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, nu0=0.6,
                    T0=1.92308e-5, p0=112.2)
+"""The layer :func:`check_law` puts into a law: the paper's fig. 6 flow with
+every quantity given, so that law checks do not depend on relations.
+
+Grain diameter ``d = 0.4e-3`` m, grain density ``rho_s = 2500`` kg/m^3,
+gravity ``g = 9.81`` m/s^2, inclination ``phi = 17.5`` deg (in rad), depth
+``H0 = 0.016`` m (40 d), steady volume fraction ``nu0 = 0.6``, granular
+temperature ``T0 = 1.92308e-5`` m^2/s^2 (Jenkins-Berzi for fig. 6) and
+steady pressure ``p0 = 112.2`` Pa.
+
+Examples
+--------
+>>> from granosc.testing import TEST_LAYER
+>>> float(TEST_LAYER.values["d"]), float(TEST_LAYER.values["nu0"])
+(0.0004, 0.6)
+"""
 
 
 class LawWarning(UserWarning):
-    """A law passes :func:`check_law` but has something worth a look: its
-    pressure is singular (a pole, a branch point, not real) inside
+    """A law passes :func:`check_law` but has something worth a look.
+
+    Its pressure is singular (a pole, a branch point, not real) inside
     ``0 < nu < 1`` away from its declared domain, or singular there and no
     domain declared (granosc then acts on the piece that holds ``nu0``, see
     :mod:`granosc.model.singularities`), or sympy cannot tell where it is
-    singular.  Declare a domain that ends at the singularity to silence it."""
+    singular.  Declare a domain that ends at the singularity to silence it.
+
+    Parameters
+    ----------
+    message : str
+        What is singular and where, naming the law (``nu`` is
+        dimensionless).
+
+    Examples
+    --------
+    Turn it into an error for a whole test run with ``python -m pytest -W
+    error::granosc.testing.LawWarning``, or expect it in one test:
+
+    >>> import warnings
+    >>> from granosc.testing import LawWarning
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     warnings.warn(LawWarning("law 'x': pole at nu = 0.7"))
+    >>> caught[0].category.__name__
+    'LawWarning'
+    """
 
 
 @contextlib.contextmanager
 def registered(plugin: Any, name: str | None = None, *, distribution: str = "(test)") -> Iterator[PluginInfo]:
-    """Register ``plugin`` for the length of the block; raise if it is broken."""
+    """Register ``plugin`` in the process-wide registry for the length of a
+    ``with`` block, strictly, then remove everything it registered.
+
+    Parameters
+    ----------
+    plugin : module or object
+        A module, class or instance whose functions are marked with
+        :data:`granosc.hookimpl` (the object your entry point names).
+    name : str, optional
+        The plugin's name in the registry (``granosc plugins``); default the
+        module's ``__name__`` (or the class name).
+    distribution : str
+        The distribution recorded as its origin (``Registry.origin``);
+        default ``"(test)"``.
+
+    Yields
+    ------
+    PluginInfo
+        ``name``, ``distribution``, ``status`` and ``provides`` (the names it
+        registered, by kind).
+
+    Raises
+    ------
+    granosc.PluginError
+        When the plugin is broken (it raises in a hook, registers something
+        malformed or a taken name) or ``name`` is registered already: the
+        registry is strict inside this helper whatever
+        ``GRANOSC_STRICT_PLUGINS`` says.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.symbols import nu
+    >>> from granosc.testing import registered
+    >>> WALL = granosc.LawSpec(name="doc_wall", summary="a quadratic wall past nu_w, p = k_w (nu - nu_w)^2",
+    ...                        parameters=(granosc.Parameter("k_w", "Pa", "stiffness", default=1e5, lower=0.0),
+    ...                                    granosc.Parameter("nu_w", "1", "onset", default=0.62,
+    ...                                                      lower=0.0, upper=1.0)),
+    ...                        pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2,
+    ...                        domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w))
+    >>> class WallPlugin:
+    ...     @granosc.hookimpl
+    ...     def granosc_register_laws(self, register):
+    ...         register(WALL)
+    >>> with registered(WallPlugin(), "doc_wall_plugin") as info:
+    ...     print(info.provides["law"], granosc.law("doc_wall").values["nu_w"])
+    ['doc_wall'] 0.620000000000000
+    >>> "doc_wall" in granosc.get_registry().names("law")
+    False
+    """
     reg = get_registry()
     strict = reg.strict
     reg.strict = True
@@ -68,6 +171,179 @@ def registered(plugin: Any, name: str | None = None, *, distribution: str = "(te
         yield info
     finally:
         reg.remove_plugin(info.name)
+
+
+def _module_of(plugin: Any) -> str:
+    """The module an entry point would name to load ``plugin``."""
+    if isinstance(plugin, str):
+        return plugin
+    if isinstance(plugin, types.ModuleType):
+        return plugin.__name__
+    return (plugin if isinstance(plugin, type) else type(plugin)).__module__
+
+
+def installed_copies(plugin: Any) -> list[str]:
+    """Names of the installed entry points (group ``granosc``) that load
+    ``plugin``: the copy the registry would load once its distribution is
+    installed.
+
+    Parameters
+    ----------
+    plugin : module, object or str
+        A plugin module, a plugin class or instance (matched by the module
+        that defines it), or a module name.
+
+    Returns
+    -------
+    list of str
+        Entry-point (plugin) names, sorted; empty when the distribution is
+        not installed (its module only importable, from ``PYTHONPATH`` or the
+        test's folder).
+
+    Examples
+    --------
+    >>> from granosc.testing import installed_copies
+    >>> installed_copies("a_module_no_distribution_installs")
+    []
+    """
+    module = _module_of(plugin)
+    return sorted({ep.name for ep in metadata.entry_points(group=PROJECT) if ep.module == module})
+
+
+#: The environment variable the registry reads the plugins not to load from.
+_DISABLE = "GRANOSC_DISABLE_PLUGINS"
+
+
+@contextlib.contextmanager
+def isolated_registry(*plugins: Any, block: Iterable[str] = ()) -> Iterator[Registry]:
+    """A fresh process-wide registry for the length of a ``with`` block,
+    without the installed copies of ``plugins``.
+
+    Once a plugin's distribution is installed, its entry point registers the
+    plugin's laws when the registry loads, and :func:`registered` of the same
+    module would then be a duplicate.  Inside this block the installed copy
+    is never imported (it is added to ``GRANOSC_DISABLE_PLUGINS``, which
+    subprocesses started in the block inherit too) and leaves no trace in the
+    registry, so a test means the same installed or not.  Afterwards the
+    environment is restored and the registry reset (the next
+    :func:`granosc.get_registry` reloads).
+
+    Parameters
+    ----------
+    *plugins : module, object or str
+        Plugins whose installed entry points to block (see
+        :func:`installed_copies`).
+    block : iterable of str
+        Further plugin (entry-point) or distribution names not to load.
+
+    Yields
+    ------
+    Registry
+        The process-wide registry, loaded.
+
+    Raises
+    ------
+    granosc.PluginError
+        When loading the other plugins fails and the registry is strict
+        (``GRANOSC_STRICT_PLUGINS=1``).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.testing import isolated_registry
+    >>> with isolated_registry(block=["granosc-example-plugin"]) as reg:
+    ...     reg is granosc.get_registry(), "cubic" in reg.names("law")
+    (True, True)
+    """
+    names = [n for p in plugins for n in installed_copies(p)] + list(block)
+    before = os.environ.get(_DISABLE)
+    kept = [x.strip() for x in (before or "").split(",") if x.strip()]
+    if names:
+        os.environ[_DISABLE] = ",".join(kept + names)
+    reset_registry()
+    try:
+        reg = get_registry()
+        for info in reg.plugins():
+            # a disabled entry point keeps its name taken: free it for registered()
+            if info.status == PluginStatus.DISABLED and (info.name in names or info.distribution in names):
+                reg.remove_plugin(info.name)
+        yield reg
+    finally:
+        if before is None:
+            os.environ.pop(_DISABLE, None)
+        else:
+            os.environ[_DISABLE] = before
+        reset_registry()
+
+
+def plugin_fixture(plugin: Any = None, name: str | None = None, *, distribution: str = "(test)",
+                   block: Iterable[str] = (), autouse: bool = True) -> Callable[..., Any]:
+    """The pytest fixture of a plugin's tests, in one line.
+
+    Each test that uses it (every test of the module, with ``autouse``) runs
+    in an :func:`isolated_registry` without the installed copy of ``plugin``,
+    with ``plugin`` :func:`registered` (strictly) for the length of the test;
+    the fixture's value is its :class:`PluginInfo`.  pytest is imported when
+    this is called, not when :mod:`granosc.testing` is: granosc does not
+    depend on it.
+
+    Parameters
+    ----------
+    plugin : module or object, optional
+        The plugin to register (the module your entry point names).  Without
+        it, each test only gets a fresh registry (without ``block``) and the
+        fixture's value is ``None``.
+    name : str, optional
+        Its name in the registry; default the module's ``__name__``.
+    distribution : str
+        The distribution recorded as its origin; default ``"(test)"``.
+    block : iterable of str
+        Further plugin or distribution names not to load.
+    autouse : bool
+        Use it in every test of the module that assigns it (default), or only
+        in tests that name it as an argument.
+
+    Returns
+    -------
+    function
+        A pytest fixture; its name is the name you assign it to.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        When pytest is not installed.
+
+    Examples
+    --------
+    In a test module (or ``conftest.py``) of a plugin whose entry point
+    names ``my_laws``::
+
+        import my_laws
+        from granosc.testing import plugin_fixture
+
+        plugin = plugin_fixture(my_laws)
+
+        def test_registered(plugin):
+            assert plugin.provides["law"] == ["my_law"]
+
+    >>> import types
+    >>> from granosc.testing import plugin_fixture
+    >>> callable(plugin_fixture(types.ModuleType("my_laws")))
+    True
+    """
+    import pytest  # a test dependency of the plugin, not of granosc
+
+    blocked = tuple(block)
+
+    def fixture() -> Iterator[PluginInfo | None]:
+        with isolated_registry(*(() if plugin is None else (plugin,)), block=blocked):
+            if plugin is None:
+                yield None
+                return
+            with registered(plugin, name, distribution=distribution) as info:
+                yield info
+
+    return pytest.fixture(autouse=autouse)(fixture)
 
 
 def _bad_values(p) -> list[float]:
@@ -100,9 +376,18 @@ def _check_values(expr, f, df, xs, width) -> list[str]:
     return failures
 
 
-#: A singularity this close (in nu) to a declared edge is that edge's: the
-#: author declared the domain to end there (kinetic_random at nu_rcp).
 EDGE_MATCH_TOL = 1e-12
+"""How close (in ``nu``, dimensionless) a singularity of the pressure must be
+to a declared domain edge for :func:`check_law` to take it as that edge's:
+the author declared the domain to end there (``kinetic_random``'s pole at
+``nu_rcp``), so it is neither a failure nor a :class:`LawWarning`.
+
+Examples
+--------
+>>> from granosc.testing import EDGE_MATCH_TOL
+>>> EDGE_MATCH_TOL
+1e-12
+"""
 
 
 def _check_singularities(name: str, expr: sp.Expr, dom: Domain, lo: float, hi: float,
@@ -148,31 +433,61 @@ def _check_singularities(name: str, expr: sp.Expr, dom: Domain, lo: float, hi: f
 
 def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = TEST_LAYER,
               samples: int = 25, **values: Any) -> None:
-    """Check that a law behaves as granosc expects.
+    """Check that a law behaves as granosc expects: the conformance check
+    every law plugin runs in its own tests.
+
+    The law is made with ``values``, the ``layer`` is put in, and then: the
+    compiled pressure equals the symbolic one (relative 1e-10) at ``samples``
+    volume fractions inside the domain; ``dp/dnu`` matches centred finite
+    differences (relative 1e-5); the law adds nothing just outside an
+    ``outside="zero"`` domain; the pressure has no pole or branch point and
+    is real inside its declared domain (found symbolically, as the model
+    does); and values just outside every parameter's range, and NaN, are
+    rejected with :class:`granosc.ParameterError`.
 
     Parameters
     ----------
     spec : LawSpec
         The law to check.
     construction : str, optional
-        Which construction (default: chosen from ``values``).
+        Which construction (default: chosen from ``values``, as
+        :meth:`LawSpec.make` does).
     layer : Layer
-        Layer quantities to put in (default :data:`TEST_LAYER`).
+        Layer quantities to put in (default :data:`TEST_LAYER`; SI units).
     samples : int
-        Volume fractions tried inside the domain.
+        Volume fractions tried inside the domain (default 25).
     **values
-        Parameter values (SI) for those without defaults.
+        Parameter values in SI units (Pa for a pressure scale, N/m for a
+        stiffness, 1 for a volume fraction) for those without defaults.
 
     Raises
     ------
     AssertionError
-        Listing every check that failed.
+        Listing every check that failed, one per line.
+    granosc.ParameterError
+        When ``values`` themselves are out of range or one is missing.
 
     Warns
     -----
     LawWarning
         For singularities of the pressure inside ``0 < nu < 1`` outside its
         declared domain, or anywhere there when it declares none.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.testing import check_law
+    >>> chain = granosc.get_registry().law_spec("linear_contact")
+    >>> check_law(chain, K=410.92, nu_star=0.6009)          # K in N/m: passes silently
+    >>> import sympy as sp
+    >>> root = granosc.LawSpec(name="root_wall", summary="not real below nu = 0.7, yet declared from 0.5",
+    ...                        pressure=lambda: 1e3 * sp.sqrt(granosc.symbols.nu - sp.Rational(7, 10)),
+    ...                        domain=lambda: granosc.Domain(lower=0.5))
+    >>> try:
+    ...     check_law(root)
+    ... except AssertionError as exc:
+    ...     print(str(exc).splitlines()[0])
+    law 'root_wall' (default) fails conformance:
     """
     failures: list[str] = []
     law = spec.make(construction, **values)

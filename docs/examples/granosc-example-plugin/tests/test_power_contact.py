@@ -2,9 +2,12 @@
 
 ``granosc.testing.check_law`` is the conformance check (compiled and symbolic
 pressure agree, dp/dnu matches finite differences, zero outside the domain,
-out-of-range parameters rejected); ``granosc.testing.registered`` registers
-the plugin for the length of a ``with`` block, strictly, so a broken plugin
-fails the test instead of being skipped with a warning.
+out-of-range parameters rejected).  ``granosc.testing.plugin_fixture`` is the
+one line that registers the plugin for every test, strictly (a broken plugin
+fails the test instead of being skipped with a warning), in a fresh registry
+without the installed copy of this distribution, so the tests mean the same
+installed or not; ``granosc.testing.registered`` registers any other plugin
+object for the length of a ``with`` block.
 
 Run from this folder with ``python -m pytest`` once ``granosc_example`` is
 importable (installed, or on ``PYTHONPATH``).
@@ -13,16 +16,14 @@ importable (installed, or on ``PYTHONPATH``).
 from __future__ import annotations
 
 import math
-import os
 
 import pytest
 import sympy as sp
 
 import granosc
 import granosc_example
-from granosc.plugin.registry import reset_registry
 from granosc.symbols import nu
-from granosc.testing import TEST_LAYER, check_law, registered
+from granosc.testing import TEST_LAYER, check_law, plugin_fixture, registered
 
 # fig6's adopted chain onset and the A that matches its linear chain at nu = 1.
 NU_STAR = 0.600933520587
@@ -30,20 +31,8 @@ A = 3.32185e5  # Pa
 K = 410.920319089545  # N/m, 2e5 mg/d for d = 0.4 mm, rho_s = 2500 kg/m^3
 
 
-@pytest.fixture(autouse=True)
-def fresh_registry(monkeypatch):
-    """A process-wide registry without the installed copy of this plugin.
-
-    Once the distribution is installed, its entry point registers
-    ``power_contact`` when the registry loads, and ``registered()`` of the
-    same module would then be a duplicate name.  Blocking the distribution
-    makes these tests mean the same installed or not.
-    """
-    blocked = [x for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",") if x]
-    monkeypatch.setenv("GRANOSC_DISABLE_PLUGINS", ",".join(blocked + ["granosc-example-plugin"]))
-    reset_registry()
-    yield
-    reset_registry()
+# Every test runs with this module registered (the value is its PluginInfo).
+plugin = plugin_fixture(granosc_example)
 
 
 @pytest.mark.parametrize("n", [1.0, 1.5, 2.0, 3.0])
@@ -69,32 +58,30 @@ def test_required_parameters():
         granosc_example.LAW.make(nu_star=NU_STAR)
 
 
-def test_registration_records_the_plugin():
-    with registered(granosc_example) as info:
-        reg = granosc.get_registry()
-        assert reg.law_spec("power_contact") is granosc_example.LAW
-        assert info.provides["law"] == ["power_contact"]
-        assert info.provides["scenario"] == ["example_power_contact"]
-        assert reg.origin("law", "power_contact").distribution == "(test)"
-    assert "power_contact" not in granosc.get_registry().names("law")
+def test_registration_records_the_plugin(plugin):
+    reg = granosc.get_registry()
+    assert reg.law_spec("power_contact") is granosc_example.LAW
+    assert plugin.provides["law"] == ["power_contact"]
+    assert plugin.provides["scenario"] == ["example_power_contact"]
+    assert reg.origin("law", "power_contact").distribution == "(test)"
+    # the installed copy, if any, is not loaded beside it
+    assert [p.name for p in reg.plugins() if p.distribution == "granosc-example-plugin"] == []
 
 
 def test_n_equal_1_is_the_linear_chain():
     # With A = 3 sqrt(2) nu0 K (1 - nu_star)/(pi d) the law is paper eq. 11.
-    with registered(granosc_example):
-        layer = {granosc.symbols.LAYER_SYMBOLS[k]: v for k, v in TEST_LAYER.values.items()}
-        nu0, d = float(TEST_LAYER.values["nu0"]), float(TEST_LAYER.values["d"])
-        a = 3 * math.sqrt(2) * nu0 * K * (1 - NU_STAR) / (math.pi * d)
-        power = granosc.law("power_contact", A=a, n=1, nu_star=NU_STAR).pressure.xreplace(layer)
-        linear = granosc.law("linear_contact", K=K, nu_star=NU_STAR).pressure.xreplace(layer)
-        for x in (NU_STAR, 0.62, 0.7):
-            assert float(power.subs(nu, x)) == pytest.approx(float(linear.subs(nu, x)), rel=1e-12, abs=1e-9)
+    layer = {granosc.symbols.LAYER_SYMBOLS[k]: v for k, v in TEST_LAYER.values.items()}
+    nu0, d = float(TEST_LAYER.values["nu0"]), float(TEST_LAYER.values["d"])
+    a = 3 * math.sqrt(2) * nu0 * K * (1 - NU_STAR) / (math.pi * d)
+    power = granosc.law("power_contact", A=a, n=1, nu_star=NU_STAR).pressure.xreplace(layer)
+    linear = granosc.law("linear_contact", K=K, nu_star=NU_STAR).pressure.xreplace(layer)
+    for x in (NU_STAR, 0.62, 0.7):
+        assert float(power.subs(nu, x)) == pytest.approx(float(linear.subs(nu, x)), rel=1e-12, abs=1e-9)
 
 
 def test_scenario_has_a_contact_centre_just_above_the_onset():
-    with registered(granosc_example):
-        mf = granosc.scenario_model("example_power_contact")
-        analysis = mf.model.equilibria()
+    mf = granosc.scenario_model("example_power_contact")
+    analysis = mf.model.equilibria()
     kinds = [(e.kind, e.branch) for e in analysis.equilibria]
     assert kinds == [("centre", "cubic"), ("saddle", "cubic"), ("centre", "cubic+power_contact")]
     contact = analysis.equilibria[-1]
