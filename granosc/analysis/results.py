@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import html
 import math
+import re
+import textwrap
 from dataclasses import dataclass, field
 from typing import Any
 
 import sympy as sp
 
+from ..display import WRAP_WIDTH, Form, as_form, as_width, html_math, number_latex, quantity_latex, rewrite, \
+    unit_latex, value_latex
 from ..kinds import Kind
 
-__all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "jsonable"]
+__all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "EquilibriumDisplay", "UNITS",
+           "jsonable"]
 
 
 class EquilibriumKind(Kind):
@@ -68,12 +73,67 @@ def _num(x: Any, fmt: str = ".6g") -> str:
     return str(x)
 
 
-def _tex(x: Any) -> str:
+#: The SI unit of each quantity of an :class:`Equilibrium`, for every face
+#: that shows one with its unit.
+UNITS: dict[str, str] = {
+    "nu": "1", "nu1": "1", "slope": "Pa", "omega_squared": "1/s^2", "eigenvalues": "1/s",
+    "omega": "rad/s", "frequency_hz": "Hz", "growth_rate": "1/s",
+}
+
+#: Characters per line of the plain-text face of a symbolic analysis (a
+#: terminal's width, with room for the indent).
+TEXT_WIDTH = 100
+
+
+def _pm(values: tuple | list) -> Any | None:
+    """The ``a`` of a pair ``(a, -a)`` of eigenvalues (written ``±a``), else None."""
+    if len(values) == 2 and values[1] == -values[0] and values[0] != 0:
+        return values[0]
+    return None
+
+
+def _eigen_latex(values: tuple | list, form: Form, width: int) -> str:
+    if not values:
+        return value_latex(None)
+    a = _pm(values)
+    if a is not None:
+        return "\\pm " + value_latex(a, form, width=width)
+    return ",\\ ".join(value_latex(v, form, width=width) for v in values)
+
+
+def _eigen_text(values: tuple | list, form: Form) -> str:
+    a = _pm(values)
+    if a is not None:
+        return "±" + _expr_text(a, form)
+    return ", ".join(_expr_text(v, form) for v in values)
+
+
+def _expr_text(x: Any, form: Form) -> str:
+    """A value as plain text: a number to 6 digits, an expression in ``form``
+    as sympy writes it (Python syntax, to paste back into sympy)."""
+    if isinstance(x, sp.Basic) and x.free_symbols:
+        return sp.sstr(rewrite(x, form))
     if isinstance(x, sp.Basic):
-        return sp.latex(x)
-    if isinstance(x, complex):
-        return _num(x).replace("i", r"\,i")
+        c = complex(x)
+        x = c.real if c.imag == 0 else c
     return _num(x)
+
+
+def _branch_condition_latex(e: Equilibrium) -> str:
+    """Where a symbolic root holds, ``lo \\le \\nu < hi``: the analysis states
+    it as text about the root (``"0 < nu_a < 1"``); in the table's row the
+    root is that row's ``\\nu``."""
+    if e.condition is None:
+        return value_latex(None)
+    m = re.fullmatch(r"(\S+) (<=|<) (.+) < (\S+)", e.condition)
+    if m is None or m.group(3) != str(e.nu):
+        return value_latex(e.condition)
+    try:
+        lo, hi = float(m.group(1)), float(m.group(4))
+    except ValueError:
+        return value_latex(e.condition)
+    op = "\\le" if m.group(2) == "<=" else "<"
+    return f"{number_latex(lo)} {op} \\nu < {number_latex(hi)}"
 
 
 @dataclass(frozen=True)
@@ -160,9 +220,17 @@ class Equilibrium:
             "condition": self.condition,
         })
 
+    def latex(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> str:
+        """``\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}``:
+        LaTeX (no ``$``) with symbolic values in ``form`` (``"factor"``,
+        ``"expand"``, ``"simplify"``), wrapped past ``width`` characters."""
+        form, width = as_form(form), as_width(width)
+        nu = quantity_latex("\\nu", self.nu, UNITS["nu"], form, width=width)
+        w2 = quantity_latex("\\omega^2", self.omega_squared, UNITS["omega_squared"], form, width=width)
+        return f"{nu}\\ (\\text{{{self.kind}}}),\\quad {w2}"
+
     def _repr_latex_(self) -> str:
-        return (f"$\\nu = {_tex(self.nu)}$ ({self.kind}), "
-                f"$\\omega^2 = {_tex(self.omega_squared)}$")
+        return "$" + self.latex() + "$"
 
 
 @dataclass(frozen=True)
@@ -237,40 +305,190 @@ class EquilibriumAnalysis:
             "branches": jsonable(list(self.branches)),
         }
 
-    def table(self) -> str:
-        """A plain-text table of the equilibria."""
-        head = ["nu", "nu1", "kind", "branch", "eigenvalues (1/s)", "omega (rad/s)", "f (Hz)", "f (sqrt(g/d))"]
-        rows = []
-        for e in self.equilibria:
-            if e.kind == "boundary" and e.one_sided:
-                eig = "below " + ", ".join(_num(x, ".4g") for x in e.one_sided["below"]["eigenvalues"]) \
-                      + "; above " + ", ".join(_num(x, ".4g") for x in e.one_sided["above"]["eigenvalues"])
-            else:
-                eig = ", ".join(_num(x, ".4g") for x in e.eigenvalues)
-            rows.append([_num(e.nu, ".6f"), _num(e.nu1, "+.3e"), e.kind + (f" ({e.edge})" if e.edge else ""),
-                         e.branch, eig, _num(e.omega, ".5g"), _num(e.frequency_hz, ".5g"),
-                         _num(e.frequency_reduced, ".4g")])
-        if not rows:
-            return "no equilibrium in the physical range"
-        widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
-        line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
-        return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
+    def display(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> EquilibriumDisplay:
+        """The analysis as a notebook shows it, with its symbolic values
+        written in ``form``: ``"factor"`` (the default, products of factors),
+        ``"expand"`` (sums of monomials) or ``"simplify"`` (sympy's shortest);
+        an expression longer than ``width`` characters of LaTeX is broken
+        over lines.  The notebook shows the result; ``str()`` of it is the
+        plain-text table in the same form.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown form or a width below the narrowest accepted.
+        """
+        return EquilibriumDisplay(self, as_form(form), as_width(width))
+
+    def table(self, form: Form | str = Form.FACTOR) -> str:
+        """The equilibria as plain text: in numeric mode a table, one row each;
+        in symbolic mode one block each, its values in ``form`` and wrapped at
+        :data:`TEXT_WIDTH` characters."""
+        return self.display(form).text()
 
     def __str__(self) -> str:
         return self.table()
 
     def _repr_html_(self) -> str:
-        head = "".join(f"<th>{h}</th>" for h in ("&nu;", "kind", "branch", "&omega;<sup>2</sup> (1/s<sup>2</sup>)",
-                                                  "eigenvalues (1/s)", "f (Hz)"))
-        body = ""
-        for e in self.equilibria:
-            cells = (_num(e.nu), e.kind, e.branch, _num(e.omega_squared), ", ".join(_num(x, ".4g") for x in e.eigenvalues),
-                     _num(e.frequency_hz))
-            body += "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>"
-        return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        return self.display()._repr_html_()
 
     def _repr_latex_(self) -> str:
-        rows = " \\\\ ".join(
-            f"{_tex(e.nu)} & \\text{{{e.kind}}} & {_tex(e.omega_squared)}" for e in self.equilibria
-        )
-        return "$\\begin{array}{lll} \\nu & \\text{kind} & \\omega^2 \\\\ \\hline " + rows + " \\end{array}$"
+        return self.display()._repr_latex_()
+
+
+@dataclass(frozen=True)
+class EquilibriumDisplay:
+    """An :class:`EquilibriumAnalysis` as a notebook shows it: an HTML table
+    whose mathematics MathJax typesets (``$...$``), LaTeX, or plain text
+    (``str()``); made by :meth:`EquilibriumAnalysis.display`.
+
+    Attributes
+    ----------
+    analysis : EquilibriumAnalysis
+    form : Form
+        How symbolic values are written (``factor``, ``expand``, ``simplify``).
+    width : int
+        Characters of LaTeX per line before an expression is broken.
+    """
+
+    analysis: EquilibriumAnalysis
+    form: Form = Form.FACTOR
+    width: int = WRAP_WIDTH
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "form", as_form(self.form))
+        object.__setattr__(self, "width", as_width(self.width))
+
+    @property
+    def symbolic(self) -> bool:
+        return self.analysis.mode == "symbolic"
+
+    def _value(self, x: Any) -> str:
+        return value_latex(x, self.form, width=self.width)
+
+    def _eigenvalues(self, e: Equilibrium) -> str:
+        if e.kind == "boundary" and e.one_sided:
+            below, above = (_eigen_latex(e.one_sided[side]["eigenvalues"], self.form, self.width)
+                            for side in ("below", "above"))
+            return f"\text{{below }} {below};\ \text{{above }} {above}"
+        return _eigen_latex(e.eigenvalues, self.form, self.width)
+
+    def columns(self) -> list[tuple[str, str, str]]:
+        """``(html header, LaTeX header, field)`` of each column; ``field`` is
+        an :class:`Equilibrium` attribute, or ``"eigenvalues"``/``"condition"``."""
+        s2, s1, hz = (unit_latex(UNITS[k]) for k in ("omega_squared", "eigenvalues", "frequency_hz"))
+        cols = [
+            (html_math("\\nu"), "\\nu", "nu"),
+            (html_math("\\nu_1"), "\\nu_1", "nu1"),
+            ("kind", "\\text{kind}", "kind"),
+            ("branch", "\\text{branch}", "branch"),
+            (html_math("\\omega^2") + " (" + html_math(s2) + ")", "\\omega^2\\ [" + s2 + "]", "omega_squared"),
+            ("eigenvalues (" + html_math(s1) + ")", "\\lambda\\ [" + s1 + "]", "eigenvalues"),
+            (html_math("f") + " (" + html_math(hz) + ")", "f\\ [" + hz + "]", "frequency_hz"),
+        ]
+        if any(e.condition for e in self.analysis.equilibria):
+            cols.append(("holds for", "\\text{holds for}", "condition"))
+        return cols
+
+    def _cell(self, e: Equilibrium, name: str) -> tuple[bool, str]:
+        """``(is_math, content)`` of one cell: LaTeX, or text for kind and branch."""
+        if name == "kind":
+            return False, e.kind + (f" ({e.edge})" if e.edge else "")
+        if name == "branch":
+            return False, e.branch
+        if name == "eigenvalues":
+            return True, self._eigenvalues(e)
+        if name == "condition":
+            return True, _branch_condition_latex(e)
+        return True, self._value(getattr(e, name))
+
+    def _caption(self) -> str:
+        n = len(self.analysis.equilibria)
+        what = f"{n} equilibri{'um' if n == 1 else 'a'}"
+        return f"{what}, symbolic, in {self.form} form" if self.symbolic else f"{what}, numeric"
+
+    def _repr_html_(self) -> str:
+        eqs = self.analysis.equilibria
+        if not eqs:
+            return "<p>no equilibrium in the physical range</p>"
+        cols = self.columns()
+        # one cell to a line of the source, one line of an expression to a
+        # line of the source: nothing is wider than the wrap width by much
+        lines = ["<table>", f"<caption>{html.escape(self._caption())}</caption>",
+                 "<thead><tr>", *(f"<th>{h}</th>" for h, _, _ in cols), "</tr></thead>", "<tbody>"]
+        for e in eqs:
+            lines.append("<tr>")
+            for _, _, name in cols:
+                is_math, content = self._cell(e, name)
+                lines.append('<td style="text-align:left">'
+                             + (html_math(content) if is_math else html.escape(content)) + "</td>")
+            lines.append("</tr>")
+        lines += ["</tbody>", "</table>"]
+        return "\n".join(lines)
+
+    def _repr_latex_(self) -> str:
+        eqs = self.analysis.equilibria
+        if not eqs:
+            return "$\\text{no equilibrium in the physical range}$"
+        cols = self.columns()
+        rows = [" & ".join(tex for _, tex, _ in cols) + " \\\\ \\hline"]
+        for e in eqs:
+            cells = []
+            for _, _, name in cols:
+                is_math, content = self._cell(e, name)
+                cells.append(content if is_math else "\\text{" + content.replace("_", "\\_") + "}")
+            rows.append(" &\n".join(cells) + " \\\\")
+        return "$$\n\\begin{array}{" + "l" * len(cols) + "}\n" + "\n".join(rows) + "\n\\end{array}\n$$"
+
+    def text(self) -> str:
+        """The plain-text face: ``EquilibriumAnalysis.table()``."""
+        if not self.analysis.equilibria:
+            return "no equilibrium in the physical range"
+        return _symbolic_text(self.analysis, self.form) if self.symbolic else _numeric_table(self.analysis)
+
+    def __str__(self) -> str:
+        return self.text()
+
+
+def _numeric_table(analysis: EquilibriumAnalysis) -> str:
+    """One row to an equilibrium: what ``granosc analyze`` prints."""
+    head = ["nu", "nu1", "kind", "branch", "eigenvalues (1/s)", "omega (rad/s)", "f (Hz)", "f (sqrt(g/d))"]
+    rows = []
+    for e in analysis.equilibria:
+        if e.kind == "boundary" and e.one_sided:
+            eig = "below " + ", ".join(_num(x, ".4g") for x in e.one_sided["below"]["eigenvalues"]) \
+                  + "; above " + ", ".join(_num(x, ".4g") for x in e.one_sided["above"]["eigenvalues"])
+        else:
+            eig = ", ".join(_num(x, ".4g") for x in e.eigenvalues)
+        rows.append([_num(e.nu, ".6f"), _num(e.nu1, "+.3e"), e.kind + (f" ({e.edge})" if e.edge else ""),
+                     e.branch, eig, _num(e.omega, ".5g"), _num(e.frequency_hz, ".5g"),
+                     _num(e.frequency_reduced, ".4g")])
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
+    line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
+    return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
+
+
+def _symbolic_text(analysis: EquilibriumAnalysis, form: Form) -> str:
+    """One block to an equilibrium, a quantity to a line, each wrapped at
+    :data:`TEXT_WIDTH`: symbolic values are too long for the columns of a table."""
+    label = 13  # "eigenvalues" and two spaces
+    indent = " " * (2 + label)
+
+    def field_line(name: str, value: str, unit: str = "") -> str:
+        text = value + (f"  [{unit}]" if unit and unit != "1" else "")
+        return textwrap.fill(text, width=TEXT_WIDTH, initial_indent="  " + name.ljust(label),
+                             subsequent_indent=indent, break_long_words=False, break_on_hyphens=False)
+
+    n = len(analysis.equilibria)
+    out = [f"{n} equilibri{'um' if n == 1 else 'a'}, symbolic, in {form} form"]
+    for e in analysis.equilibria:
+        out += ["", textwrap.fill("nu = " + _expr_text(e.nu, form), width=TEXT_WIDTH, subsequent_indent=indent,
+                                  break_long_words=False, break_on_hyphens=False)]
+        where = f"{e.kind}, branch {e.branch}" + (f", holds for {e.condition}" if e.condition else "")
+        out.append(field_line("kind", where))
+        out.append(field_line("nu1", _expr_text(e.nu1, form)))
+        out.append(field_line("omega^2", _expr_text(e.omega_squared, form), UNITS["omega_squared"]))
+        out.append(field_line("eigenvalues", _eigen_text(e.eigenvalues, form), UNITS["eigenvalues"]))
+        if e.frequency_hz is not None:
+            out.append(field_line("f", _expr_text(e.frequency_hz, form), UNITS["frequency_hz"]))
+    return "\n".join(out)

@@ -1,0 +1,329 @@
+"""LaTeX for notebooks: expressions in the form a reader chooses, wrapped; numbers with units.
+
+The faces that Jupyter shows (``_repr_latex_`` and ``_repr_html_`` of laws,
+models and equilibrium analyses) write their mathematics through this module,
+so that a symbolic result reads as mathematics and not as Python:
+
+* :func:`latex` writes a sympy expression in a chosen :class:`Form`
+  (``factor``, ``expand`` or ``simplify``) and, past :data:`WRAP_WIDTH`
+  characters of LaTeX, breaks it over the lines of an ``aligned`` block at
+  its top-level sums (a long factor or power is opened up with ``\\Bigl(``
+  ... ``\\Bigr)``, which, unlike ``\\left(``, may span lines);
+* :func:`number_latex`, :func:`unit_latex` and :func:`quantity_latex` write a
+  number with its SI unit (``\\omega^2 = 260127\\ \\mathrm{s^{-2}}``);
+* :func:`condition_latex` writes where a law acts (``\\nu \\ge 0.65``);
+* :func:`html_math` puts LaTeX between MathJax's ``$`` delimiters, escaped
+  for an HTML page.
+
+Floating-point numbers inside expressions are shown to :data:`DIGITS`
+significant digits: the analysis keeps its own precision, only the display
+is rounded.
+"""
+
+from __future__ import annotations
+
+import functools
+import html
+import math
+import re
+from typing import Any
+
+import sympy as sp
+from sympy.printing.latex import LatexPrinter
+from sympy.printing.precedence import PRECEDENCE
+
+from .errors import ParameterError
+from .kinds import Kind
+
+__all__ = [
+    "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
+    "unit_latex", "quantity_latex", "condition_latex", "html_math",
+]
+
+#: Characters of LaTeX source on one displayed line before an expression is
+#: broken over several.  80 characters of LaTeX are some 30 to 50 rendered
+#: symbols: a line of one table cell that leaves room for its neighbours on a
+#: laptop screen, and an HTML source line no wider than an editor's.
+WRAP_WIDTH = 80
+
+#: Significant digits of a floating-point number on display (the ``.6g`` of
+#: the text reports).
+DIGITS = 6
+
+#: The narrowest wrap width accepted: below it every symbol gets a line.
+MIN_WIDTH = 20
+
+
+class Form(Kind):
+    """How a symbolic expression is written for the reader."""
+
+    #: ``sympy.factor``: products of factors, as the analyses state their
+    #: results (``C1 T0 (nu_a - nu_b)(nu_a - nu_c)/H0^2``).  The default.
+    FACTOR = "factor"
+    #: ``sympy.expand``: a sum of monomials.
+    EXPAND = "expand"
+    #: ``sympy.simplify``: sympy's shortest form.
+    SIMPLIFY = "simplify"
+
+
+def as_form(form: Form | str) -> Form:
+    """``form`` as a :class:`Form`; :class:`ParameterError` naming the choices otherwise."""
+    try:
+        return Form(form)
+    except ValueError:
+        choices = ", ".join(f.value for f in Form)
+        raise ParameterError(f"display form {form!r}: expected one of {choices}") from None
+
+
+def as_width(width: int) -> int:
+    """``width`` checked: a whole number of characters, at least :data:`MIN_WIDTH`."""
+    if isinstance(width, bool) or not isinstance(width, int) or width < MIN_WIDTH:
+        raise ParameterError(f"display width = {width!r}: expected a whole number of characters >= {MIN_WIDTH}")
+    return width
+
+
+_REWRITE = {Form.FACTOR: sp.factor, Form.EXPAND: sp.expand, Form.SIMPLIFY: sp.simplify}
+
+
+# a notebook asks for every face of a result at once (HTML, LaTeX, text), and
+# each face rewrites the same expressions: do each rewriting once
+@functools.lru_cache(maxsize=1024)
+def _rewritten(expr: sp.Basic, form: Form) -> sp.Basic:
+    return _REWRITE[form](expr)
+
+
+def rewrite(expr: Any, form: Form | str | None = Form.FACTOR) -> sp.Basic:
+    """``expr`` in ``form``; ``form=None`` keeps it as written.  Expressions
+    that sympy cannot rewrite so (a ``Piecewise`` that ``factor`` refuses) are
+    returned as they are."""
+    expr = sp.sympify(expr)
+    if form is None:
+        return expr
+    form = as_form(form)
+    if not expr.free_symbols:
+        return expr
+    try:
+        return _rewritten(expr, form)
+    except (sp.PolynomialError, NotImplementedError, TypeError):
+        return expr
+
+
+def _rounded(expr: sp.Basic) -> sp.Basic:
+    floats = expr.atoms(sp.Float)
+    return expr.xreplace({f: sp.Float(f, DIGITS) for f in floats}) if floats else expr
+
+
+_PRINTER = LatexPrinter()
+
+
+def _tex(expr: sp.Basic) -> str:
+    return _PRINTER.doprint(expr)
+
+
+def _tokens(expr: sp.Basic, width: int) -> list[str]:
+    """LaTeX pieces of ``expr`` that read as it when joined by spaces, each
+    at most ``width`` characters where the expression allows; a line may be
+    broken between any two."""
+    tex = _tex(expr)
+    if len(tex) <= width:
+        return [tex]
+    if expr.is_Add:
+        out: list[str] = []
+        for i, term in enumerate(expr.as_ordered_terms()):
+            negative = term.could_extract_minus_sign()
+            sub = _tokens(-term if negative else term, width)
+            sign = "- " if negative else ("+ " if i else "")
+            out += [sign + sub[0]] + sub[1:]
+        return out
+    if expr.is_Mul:
+        # the longest factor is opened up; the rest stays one LaTeX product in front
+        big = max(expr.args, key=lambda f: len(_tex(f)))
+        inner = _opened(big, width)
+        if inner is not None:
+            rest = expr / big
+            prefix = "" if rest == 1 else "-" if rest == -1 else _tex(rest)
+            return [(prefix + " " + inner[0]).strip()] + inner[1:]
+        # a long product of short factors, with no fraction bar to keep whole:
+        # a line may end between two factors
+        if sp.fraction(expr)[1] == 1:
+            coeff, factors = expr.as_coeff_mul()
+            head = [] if coeff == 1 else ["-"] if coeff == -1 else [_tex(coeff)]
+            return head + [_PRINTER.parenthesize(f, PRECEDENCE["Mul"]) for f in factors]
+        return [tex]
+    opened = _opened(expr, width) if expr.is_Pow else None
+    return opened if opened is not None else [tex]
+
+
+def _opened(expr: sp.Basic, width: int) -> list[str] | None:
+    """``expr`` as pieces between ``\\Bigl(`` and ``\\Bigr)``, or None when it
+    has no sum to break (a symbol, a function, a ``Piecewise``)."""
+    if expr.is_Add:
+        sub = _tokens(expr, width)
+        return None if len(sub) == 1 else _parenthesised(sub, "")
+    if expr.is_Pow:
+        base, exp = expr.as_base_exp()
+        sub = _tokens(base, width)
+        return None if len(sub) == 1 else _parenthesised(sub, "^{" + sp.latex(exp, fold_short_frac=True) + "}")
+    if expr.is_Mul:
+        sub = _tokens(expr, width)
+        return sub if len(sub) > 1 else None
+    return None
+
+
+def _parenthesised(tokens: list[str], power: str) -> list[str]:
+    out = list(tokens)
+    out[0] = "\\Bigl(" + out[0]
+    out[-1] = out[-1] + "\\Bigr)" + power
+    return out
+
+
+def _lines(tokens: list[str], width: int) -> list[str]:
+    lines: list[str] = []
+    for tok in tokens:
+        if lines and len(lines[-1]) + 1 + len(tok) <= width:
+            lines[-1] += " " + tok
+        else:
+            lines.append(tok)
+    return lines
+
+
+def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None = None,
+          width: int = WRAP_WIDTH, suffix: str = "") -> str:
+    """LaTeX of ``expr`` in ``form`` (no ``$`` delimiters).
+
+    Parameters
+    ----------
+    expr : sympy expression or number
+    form : Form or str or None
+        ``"factor"`` (default), ``"expand"`` or ``"simplify"``; ``None``
+        writes the expression as it is (a law as its plugin states it).
+    lhs : str, optional
+        LaTeX of a left-hand side: ``lhs = expr``.
+    width : int
+        Characters of LaTeX per line; a longer expression becomes an
+        ``aligned`` block with one line of the source per line shown.
+    suffix : str
+        LaTeX after the expression, on its last line (a unit).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown form or a width below :data:`MIN_WIDTH`.
+    """
+    width = as_width(width)
+    expr = _rounded(rewrite(expr, form))
+    lines = _lines(_tokens(expr, width), width)
+    lines[-1] += suffix
+    if len(lines) == 1:
+        return lines[0] if lhs is None else f"{lhs} = {lines[0]}"
+    # {} before a leading + or -: a binary operator, spaced as one, after the break
+    cont = ["{}" + ln if ln[:2] in ("+ ", "- ") else ln for ln in lines[1:]]
+    first = f"{lhs} &= {lines[0]}" if lhs is not None else f"& {lines[0]}"
+    body = " \\\\\n".join([first] + [f"&\\quad {ln}" for ln in cont])
+    return "\\begin{aligned}\n" + body + "\n\\end{aligned}"
+
+
+def number_latex(x: float | complex | int, digits: int = DIGITS) -> str:
+    """A number in LaTeX to ``digits`` significant digits: ``1.29859 \\cdot 10^{6}``,
+    ``54.78\\,i``, ``\\infty``."""
+    if isinstance(x, complex):
+        if x.imag == 0:
+            return number_latex(x.real, digits)
+        im = number_latex(abs(x.imag), digits) + "\\,i"
+        if x.real == 0:
+            return ("-" if x.imag < 0 else "") + im
+        return number_latex(x.real, digits) + (" - " if x.imag < 0 else " + ") + im
+    x = float(x)
+    if math.isnan(x):
+        return "\\mathrm{NaN}"
+    if math.isinf(x):
+        return "\\infty" if x > 0 else "-\\infty"
+    text = format(x, f".{digits}g")
+    mantissa, _, exponent = text.partition("e")
+    if not exponent:
+        return text
+    power = f"10^{{{int(exponent)}}}"
+    # sympy's own "\\cdot 10^{n}", so that numbers read alike inside expressions and out
+    return power if mantissa == "1" else ("-" + power if mantissa == "-1" else f"{mantissa} \\cdot {power}")
+
+
+def value_latex(x: Any, form: Form | str | None = Form.FACTOR, *, width: int = WRAP_WIDTH) -> str:
+    """A result's value in LaTeX: a number (float, complex, sympy number) by
+    :func:`number_latex`, an expression with symbols by :func:`latex`,
+    ``None`` as a dash."""
+    if x is None:
+        return "\\text{--}"
+    if isinstance(x, sp.Basic):
+        if x.free_symbols:
+            return latex(x, form, width=width)
+        try:
+            c = complex(x)
+        except TypeError:  # zoo, nan and such: sympy writes them
+            return latex(x, form, width=width)
+        return number_latex(c.real if c.imag == 0 else c)
+    if isinstance(x, (int, float, complex)) and not isinstance(x, bool):
+        return number_latex(x)
+    return "\\text{" + _text_escape(str(x)) + "}"
+
+
+_UNIT_FACTOR = re.compile(r"^([A-Za-z]+)(?:\^(-?\d+))?$")
+
+
+@functools.lru_cache(maxsize=128)
+def unit_latex(unit: str) -> str:
+    """An SI unit as written in granosc (``"1/s^2"``, ``"m^2/s^2"``, ``"N/m"``,
+    ``"rad/s"``, ``"Pa"``) in upright LaTeX: ``\\mathrm{s^{-2}}``,
+    ``\\mathrm{m^{2}\\,s^{-2}}``; ``""`` for ``"1"`` (dimensionless)."""
+    numerator, slash, denominator = unit.partition("/")
+    if "/" in denominator or not unit.strip():
+        raise ParameterError(f"unit {unit!r}: expected factors like 'm^2', at most one '/', e.g. 'm^2/s^2'")
+    parts = []
+    for text, sign in ((numerator, 1), (denominator, -1)):
+        for factor in text.replace("*", " ").split():
+            if factor == "1":
+                continue
+            m = _UNIT_FACTOR.match(factor)
+            if m is None:
+                raise ParameterError(f"unit {unit!r}: {factor!r} is not a unit name with an optional power "
+                                     "(e.g. 's^2')")
+            power = sign * int(m.group(2) or 1)
+            parts.append(m.group(1) + ("" if power == 1 else f"^{{{power}}}"))
+    return "\\mathrm{" + "\\,".join(parts) + "}" if parts else ""
+
+
+def quantity_latex(lhs: str, value: Any, unit: str, form: Form | str | None = Form.FACTOR, *,
+                   width: int = WRAP_WIDTH) -> str:
+    """``lhs = value unit`` in LaTeX: a number followed by its unit
+    (``\\omega^2 = 260127\\ \\mathrm{s^{-2}}``), an expression followed by its
+    unit in brackets, so that the unit does not read as a factor."""
+    u = unit_latex(unit)
+    if isinstance(value, sp.Basic) and value.free_symbols:
+        return latex(value, form, lhs=lhs, width=width, suffix=f" \\quad [{u}]" if u else "")
+    return f"{lhs} = {value_latex(value)}" + (f"\\ {u}" if u else "")
+
+
+def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu") -> str:
+    """``lower \\le variable < upper`` in LaTeX (either edge may be None; ``""``
+    when both are)."""
+    def edge(x: Any) -> str:
+        return value_latex(x, width=10**6)  # an edge is short: never wrapped
+
+    if lower is not None and upper is not None:
+        return f"{edge(lower)} \\le {variable} < {edge(upper)}"
+    if lower is not None:
+        return f"{variable} \\ge {edge(lower)}"
+    if upper is not None:
+        return f"{variable} < {edge(upper)}"
+    return ""
+
+
+def _text_escape(text: str) -> str:
+    """``text`` safe inside ``\\text{...}`` (its braces, dollars and
+    alignment marks escaped)."""
+    return re.sub(r"([{}$&#%_])", r"\\\1", text)
+
+
+def html_math(tex: str) -> str:
+    """LaTeX between MathJax's inline ``$`` delimiters, escaped for HTML
+    (``<`` as ``&lt;``, ``&`` as ``&amp;``: MathJax reads the page's text)."""
+    return html.escape(f"${tex}$", quote=False)
