@@ -433,6 +433,18 @@ def cmd_plugins(args) -> int:
     return 0
 
 
+def cmd_new_plugin(args) -> int:
+    """``new-plugin``: write a plugin distribution (granosc.scaffold) and say what next."""
+    from .scaffold import new_plugin
+
+    out = new_plugin(args.name, args.dir, registry=_registry())
+    print(f"wrote {out.directory}: distribution {out.distribution}, package {out.package}, law {out.law}")
+    for f in out.files:
+        print(f"  {f}")
+    print(f"next: cd {out.directory} && pip install -e \".[test]\" && python -m pytest")
+    return 0
+
+
 def _model_source(p, metavar: str = "MODEL.toml", help_: str = "model file") -> None:
     p.add_argument("model", metavar=metavar, nargs="?", help=help_)
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
@@ -551,6 +563,14 @@ def build_parser() -> argparse.ArgumentParser:
                                    "version, status and what it registered.")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_plugins)
+
+    p = sub.add_parser("new-plugin", help="write a new plugin distribution: one law, its tests, a README",
+                       description="Write an installable plugin distribution NAME (pyproject with the entry "
+                                   "point, one contact law with a domain, tests with granosc.testing, a README) "
+                                   "that passes its own tests; never overwrites a file.")
+    p.add_argument("name", metavar="NAME", help="distribution name (granosc-wall); package and law follow from it")
+    p.add_argument("--dir", metavar="DIR", help="folder to write, new or empty (default: ./NAME)")
+    p.set_defaults(func=cmd_new_plugin)
     return parser
 
 
