@@ -18,7 +18,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any
 
@@ -222,7 +222,7 @@ class LawSpec:
         if all(as_value(v) is not None for v in resolved.values()):
             c.check_values(owner, {k: float(v) for k, v in resolved.items()})
         return Law(spec=self, construction=c, values=MappingProxyType(resolved), label=label or self.name,
-                   subtract_steady=bool(subtract_steady))
+                   subtract_steady=bool(subtract_steady), label_given=label is not None)
 
     def symbolic_pressure(self, construction: str | None = None) -> sp.Expr:
         """The pressure with every parameter as its symbol."""
@@ -295,6 +295,9 @@ class Law:
     #: contracted law keeps the steady state of the uncontracted model, so that
     #: the contraction is exactly a change of the volume-fraction variable.
     frozen: tuple[tuple[str, float], ...] = ()
+    #: Whether the label was given (a model refuses two laws given the same
+    #: label; a default label, the law's name, is numbered instead: ``cubic_2``).
+    label_given: bool = False
 
     def _mapped(self, expr: sp.Expr, exact: bool = False) -> sp.Expr:
         if self.frozen:
@@ -358,20 +361,19 @@ class Law:
         values = {k: v for k, v in self.values.items()}
         values.update(changes)
         law = self.spec.make(self.construction.name, self.label, subtract_steady=self.subtract_steady, **values)
-        return Law(law.spec, law.construction, law.values, law.label, law.subtract_steady,
-                   self.axis_scale, self.axis_origin, self.frozen)
+        return replace(self, values=law.values)
 
     def with_label(self, label: str) -> Law:
-        return Law(self.spec, self.construction, self.values, label, self.subtract_steady,
-                   self.axis_scale, self.axis_origin, self.frozen)
+        """The same law under another label (a model numbers duplicate default labels)."""
+        return replace(self, label=label)
 
     def with_axis(self, scale: float, origin: float, frozen: dict[str, float] | None = None) -> Law:
         """The law on a volume-fraction axis contracted by ``scale`` about
         ``origin``, with the layer quantities ``frozen`` fixed."""
         if not (scale > 0 and math.isfinite(scale)):
             raise ParameterError(f"{self.label}: contraction scale = {scale!r}: expected a finite scale > 0")
-        return Law(self.spec, self.construction, self.values, self.label, self.subtract_steady,
-                   float(scale), float(origin), tuple(sorted((frozen or {}).items())))
+        return replace(self, axis_scale=float(scale), axis_origin=float(origin),
+                       frozen=tuple(sorted((frozen or {}).items())))
 
     def __add__(self, other: Law | LawSum) -> LawSum:
         return LawSum((self,)) + other

@@ -41,6 +41,19 @@ class Parameter:
         Bounds of the valid range; ``None`` for no bound.
     lower_open, upper_open : bool
         Whether the bounds are excluded (default) or included.
+    shared : bool
+        Whether the parameter is one physical quantity wherever a law
+        declares it shared (the chain onset ``nu_star`` of the force-chain
+        laws): in a model, the laws that leave it symbolic share one sympy
+        symbol, and their units must agree.  A parameter that is not shared
+        belongs to its law: two laws with a ``K`` left symbolic get distinct
+        symbols (``K_chains``, ``K_wall``).
+
+    Examples
+    --------
+    >>> K = Parameter("K", "N/m", "chain stiffness", default=2e5 * 1e-3 * 9.81 / 4e-4, lower=0.0)
+    >>> K.range_text()
+    '0 < K'
     """
 
     name: str
@@ -51,6 +64,7 @@ class Parameter:
     upper: float | None = None
     lower_open: bool = True
     upper_open: bool = True
+    shared: bool = False
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -72,8 +86,12 @@ class Parameter:
     @property
     def symbol(self) -> sp.Symbol:
         """The sympy symbol of this parameter (positive when its range is)."""
-        positive = self.lower is not None and self.lower >= 0
-        return symbols.symbol_for(self.name, positive)
+        return self.symbol_named(self.name)
+
+    def symbol_named(self, name: str) -> sp.Symbol:
+        """A symbol with this parameter's assumptions under another ``name``
+        (``K_chains``: a model gives clashing parameters of two laws their own)."""
+        return symbols.symbol_for(name, self.lower is not None and self.lower >= 0)
 
     def admits(self, value: float) -> bool:
         """Whether the number ``value`` lies in the valid range."""
@@ -147,6 +165,7 @@ class Parameter:
             "upper": self.upper,
             "lower_inclusive": self.lower is not None and not self.lower_open,
             "upper_inclusive": self.upper is not None and not self.upper_open,
+            "shared": self.shared,
         }
 
 

@@ -27,6 +27,7 @@ from ..laws import Domain, Law, LawSum, Value, as_value
 from ..plugin import default_registry
 from . import spec
 from .calculus import potential
+from .composition import compose_laws
 from .constants import resolve_constants
 from .layer import LAYER_PARAMETERS, Layer
 from .quantity import Quantity, resolve_quantity
@@ -75,7 +76,7 @@ class Model:
         for law in laws:
             if not isinstance(law, Law):
                 raise ParameterError(f"a model is made of laws, got {type(law).__name__}: {law!r}")
-        self.laws: tuple[Law, ...] = _unique_labels(laws)
+        self.laws: tuple[Law, ...] = compose_laws(laws)
         self.layer = layer
         self.name = name
         #: The stiffness contraction that made this model, if any.
@@ -263,6 +264,24 @@ class Model:
         exactly one law has (``"K"``).  ``role`` names it in errors."""
         return resolve_quantity(self, name, role)
 
+    def symbol(self, name: str) -> sp.Symbol:
+        """The sympy symbol of a quantity left symbolic, named as for
+        :meth:`quantity` (``model.symbol("chains.K")``): where two laws leave a
+        parameter of the same name symbolic, each has its own (``K_chains``,
+        see :mod:`granosc.model.composition`), and this is how to find it for
+        ``subs`` on a symbolic result.
+
+        Raises
+        ------
+        ParameterError
+            When the quantity has a value (a number or an expression) instead.
+        """
+        q = self.quantity(name)
+        value = q.value(self)
+        if not isinstance(value, sp.Symbol):
+            raise ParameterError(f"{q.name} is not left symbolic in this model: its value is {value}")
+        return value
+
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
         if self.contraction is not None:
             raise ParameterError("a contracted model's laws are derived; change its base model "
@@ -320,17 +339,3 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
-
-
-def _unique_labels(laws: tuple[Law, ...]) -> tuple[Law, ...]:
-    seen: dict[str, int] = {}
-    out = []
-    for law in laws:
-        label = law.label
-        if label in seen:
-            seen[label] += 1
-            label = f"{label}_{seen[law.label]}"
-        else:
-            seen[label] = 1
-        out.append(law if label == law.label else law.with_label(label))
-    return tuple(out)
