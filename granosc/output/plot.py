@@ -1,13 +1,37 @@
 """Figures (matplotlib, headless): time series, phase portraits, pressure laws.
 
-Every function writes a PNG (or any format matplotlib knows from the file
-name) and returns the path.  The Agg backend is used, so no display is
-needed.
+Each figure has two faces: ``figure_<name>`` builds and returns the
+matplotlib :class:`~matplotlib.figure.Figure` (to inspect, test, or show in a
+notebook), and ``plot_<name>`` writes it to a file (PNG, or any format
+matplotlib knows from the file name) and returns the path.  The Agg backend
+is used, so no display is needed.
+
+What the figures show, beyond the curves:
+
+* on every volume-fraction axis, the model's equilibria by stability (filled:
+  centre, open: saddle, square: fold, cross: on a law edge) and the law edges
+  (dotted: the onset of a law, e.g. the force chains' ``nu*``) that lie in
+  view; those off the axis are named at its edge, so that a small orbit keeps
+  an axis that shows it;
+* orbits much smaller than the range all orbits of a figure cover get a panel
+  of their own (a contracted axis moves each orbit elsewhere);
+* the pressure-law figure zooms on the law edge the orbits cross (the chain
+  region, against ``nu - nu*``), where the laws of the curves differ;
+* an orbit that goes where the model no longer describes a granular layer
+  (:func:`range_warnings`) is drawn with a red warning under the figure and
+  the region shaded.
+
+Volume fractions are dimensionless, pressures in Pa, rates in 1/s.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
+import textwrap
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -15,12 +39,350 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import sympy as sp  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
+from ..analysis.results import jsonable  # noqa: E402
+from ..errors import GranoscError  # noqa: E402
+from ..kinds import Kind  # noqa: E402
+from ..model.domains import edge_name  # noqa: E402
 from ..numeric.compile import compiled  # noqa: E402
+from ..numeric.roots import bracket_roots  # noqa: E402
 
-__all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep"]
+__all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
+           "figure_trajectory", "figure_experiment", "figure_eos", "figure_bifurcation", "figure_sweep",
+           "RangeIssue", "RangeWarning", "range_warnings", "experiment_warnings", "tex_label", "tex_name",
+           "TINY_FRACTION", "NEAR_SPANS", "TENSION_SAMPLES"]
 
 _MARKERS = {"centre": ("o", "full"), "saddle": ("o", "none"), "degenerate": ("s", "full"), "boundary": ("X", "full")}
+
+#: An orbit whose range of ``nu`` is below this fraction of the range that all
+#: orbits of a figure cover together gets a panel of its own: drawn on the
+#: common axis it would be a line (fig6_contracted: orbits of 1e-4 placed
+#: 0.05 apart by the contraction).
+TINY_FRACTION = 1 / 20
+#: Equilibria and law edges within this many orbit widths of a panel's orbits
+#: are drawn in the panel (its axis widened to hold them); farther ones are
+#: named at the axis edge.  Half a width keeps the orbit over at least half the
+#: axis, so its shape stays readable.
+NEAR_SPANS = 0.5
+#: Points of ``nu`` per orbit on which the lowest pressure ``p0 + p1`` is
+#: searched (its sign changes are then located by the root finder).
+TENSION_SAMPLES = 1001
+#: Margin around the data on a volume-fraction axis, as a fraction of its span.
+_PAD = 0.08
+_WARN_COLOUR = "darkred"
+_STATE = {"nu": r"volume fraction $\nu$", "rate": r"rate $\mathrm{d}\nu/\mathrm{d}t$ (1/s)",
+          "t": r"time $t$ (s)", "p1": r"pressure perturbation $p_1$ (Pa)"}
+
+
+# -- names and labels in mathtext ------------------------------------------------------------
+
+
+def tex_name(name: str) -> str:
+    """Mathtext (without ``$``) of a quantity name: ``nu0`` -> ``\\nu_0``,
+    ``nu_star`` -> ``\\nu^*``, ``nu1(0)`` -> ``\\nu_1(0)``, ``rho_s`` -> ``\\rho_s``,
+    ``linear_contact.K`` -> ``K`` (the law's parameter)."""
+    m = re.fullmatch(r"([A-Za-z][A-Za-z0-9_]*)(\(.*\))?", name.rsplit(".", 1)[-1])
+    if m is None:
+        return name
+    base, call = m.group(1), m.group(2) or ""
+    star = base.endswith("_star")
+    tex = sp.latex(sp.Symbol(base[:-len("_star")] if star else base)) + ("^*" if star else "")
+    return re.sub(r"_\{(\w)\}", r"_\1", tex) + call
+
+
+def _tex_value(text: str) -> str:
+    m = re.fullmatch(r"([+-]?[0-9.]+)(?:[eE]([+-]?\d+))?\s*(.*)", text.strip())
+    if m is None:
+        return text
+    mantissa, exponent, unit = m.groups()
+    number = mantissa.replace("-", "{-}")
+    if exponent is not None:
+        power = f"10^{{{int(exponent)}}}"
+        number = power if mantissa == "1" else rf"{number}\times{power}"
+    if unit:
+        # a unit written in the model's own symbols (m g/d, sqrt(g/d)) is italic, SI upright
+        unit = unit if re.fullmatch(r"[mgd/^0-9()sqrt ]+", unit) else rf"\mathrm{{{unit}}}"
+        number += rf"\,{unit}"
+    return number
+
+
+def tex_label(label: str) -> str:
+    """A curve label ``"name = value, ..."`` (as experiments write them) in
+    mathtext: ``"nu0 = 0.58, nu1(0) = -0.001"`` -> ``"$\\nu_0 = 0.58$, $\\nu_1(0) = {-}0.001$"``;
+    ``"K = 2e4 mg/d"`` -> ``"$K = 2\\times10^{4}\\,mg/d$"``.  Any other text is
+    returned with its ``$`` escaped."""
+    parts = []
+    for part in label.split(", "):
+        name, sep, value = part.partition(" = ")
+        if not sep or not re.fullmatch(r"[A-Za-z][\w.]*(\(.*\))?", name):
+            return label.replace("$", r"\$")
+        parts.append(f"${tex_name(name)} = {_tex_value(value)}$")
+    return ", ".join(parts)
+
+
+# -- orbits outside the range where the model describes a granular layer ------------------
+
+
+class RangeIssue(Kind):
+    """Why a curve's orbit is not one of a granular layer described by its laws."""
+
+    #: No orbit: the run stopped (it left the physical range ``0 < nu < 1``, or
+    #: the domain of a law undefined outside it, or could not be integrated).
+    NO_ORBIT = "no orbit"
+    #: The orbit reaches volume fractions where the laws give a tensile
+    #: pressure, ``p0 + p1 < 0``, which a cohesionless granular layer cannot bear.
+    TENSION = "tension"
+
+
+@dataclass(frozen=True)
+class RangeWarning:
+    """A curve whose orbit leaves the range where the model describes a granular layer.
+
+    Attributes
+    ----------
+    label : str
+        The curve (or ``""`` for a single orbit).
+    issue : RangeIssue
+        ``no orbit`` or ``tension``.
+    lower, upper : float or None
+        The volume fractions of the orbit where it happens (tension).
+    pressure : float or None
+        The lowest ``p0 + p1`` there, Pa (tension).
+    steady_pressure : float or None
+        ``p0``, the layer's steady pressure at the height the model takes it (Pa).
+    lowest_at : float or None
+        Where on the orbit ``p0 + p1`` is lowest (tension).
+    error : str
+        Why the run stopped (no orbit).
+    """
+
+    label: str
+    issue: RangeIssue
+    lower: float | None = None
+    upper: float | None = None
+    pressure: float | None = None
+    steady_pressure: float | None = None
+    lowest_at: float | None = None
+    error: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "issue", RangeIssue(self.issue))
+
+    @property
+    def brief(self) -> str:
+        """The message shortened for a figure (the reason is in its heading)."""
+        who = f"{self.label}: " if self.label else ""
+        if self.issue == RangeIssue.NO_ORBIT:
+            return self.message
+        return (f"{who}p0 + p1 < 0 for nu from {self.lower:.4f} to {self.upper:.4f} "
+                f"(down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; p0 = {self.steady_pressure:.4g} Pa)")
+
+    @property
+    def message(self) -> str:
+        """One sentence: the curve, where, and why it is outside the model's range."""
+        who = f"{self.label}: " if self.label else ""
+        if self.issue == RangeIssue.NO_ORBIT:
+            return f"{who}no orbit: {self.error}"
+        return (f"{who}from nu = {self.lower:.4f} to {self.upper:.4f} the orbit is where the laws give a "
+                f"tensile pressure, p0 + p1 < 0 (down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; "
+                f"p0 = {self.steady_pressure:.4g} Pa), which a cohesionless granular layer cannot bear: "
+                f"there the laws are used outside the range where they describe one")
+
+    def to_dict(self) -> dict:
+        return jsonable({"label": self.label, "issue": self.issue, "lower": self.lower, "upper": self.upper,
+                         "pressure": self.pressure, "steady_pressure": self.steady_pressure,
+                         "lowest_at": self.lowest_at, "error": self.error, "message": self.message})
+
+
+def _steady_level(model) -> float | None:
+    """``p0`` in Pa: the model's constant, else the relation that provides it
+    evaluated on the model's layer; ``None`` if neither can say.
+
+    A contracted model's laws keep the steady state of the uncontracted one
+    (``Law.frozen``: the contraction only changes the volume-fraction
+    variable, not the pressures), so ``p0`` is taken there too."""
+    frozen = {k: v for law in model.laws for k, v in law.frozen}
+    if "p0" in frozen:
+        return float(frozen["p0"])
+    p0 = model.number("p0")
+    if p0 is not None and not frozen:
+        return p0
+    rel = model.registry.provider("p0")
+    if rel is None:
+        return p0
+    options = model.layer.relation_parameters
+    inputs = {}
+    for q in rel.parameters:
+        v = frozen.get(q.name, model.number(q.name))
+        if v is None:
+            v = options.get(q.name)
+        if v is not None:
+            inputs[q.name] = v
+    try:
+        value = rel.evaluate(**inputs)
+    except GranoscError:  # the relation needs what the layer does not give: no level to compare with
+        return p0
+    try:
+        return float(value)
+    except TypeError:  # symbolic
+        return None
+
+
+def range_warnings(model, trajectory, label: str = "") -> tuple[RangeWarning, ...]:
+    """Where the orbit of ``trajectory`` (of ``model``) leaves the range where
+    the model describes a granular layer.
+
+    The oscillator never integrates past the physical range (``0 < nu < 1``,
+    or the domains of laws undefined outside them): a run that would is an
+    error, reported as :data:`RangeIssue.NO_ORBIT` by
+    :func:`experiment_warnings`.  Inside it, the laws may still give a
+    total pressure ``p0 + p1`` below zero (``p0`` the steady pressure, from
+    the model or the relation that provides it): a tension, where the laws
+    are extrapolated beyond the granular states they describe (fig. 6's
+    literal reading swings down to ``nu = 0.196``, where the cubic gives
+    p0 + p1 = -39 kPa).  Each such stretch of the orbit is one warning.
+    """
+    p0 = _steady_level(model)
+    lo, hi = trajectory.nu_min, trajectory.nu_max
+    if p0 is None or not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
+        return ()
+    cm = compiled(model)
+    cuts = [lo, hi]
+    for b in cm.branches:
+        a, c = max(b.lower, lo), min(b.upper, hi)
+        if c > a:
+            cuts += [a, c] + [r.nu for r in bracket_roots(lambda x, f=b.p1: f(x) + p0, b.dp1, a, c)]
+    cuts = sorted(set(cuts))
+    # the pieces between the cuts keep the sign of p0 + p1; tense neighbours make one stretch
+    stretches: list[list[float]] = []
+    for a, b in zip(cuts, cuts[1:]):
+        if cm.p1(0.5 * (a + b)) + p0 < 0:
+            if stretches and stretches[-1][1] == a:
+                stretches[-1][1] = b
+            else:
+                stretches.append([a, b])
+    out = []
+    for a, b in stretches:
+        grid = np.linspace(a, b, TENSION_SAMPLES)
+        pressure = p0 + cm.p1_array(grid)
+        k = int(np.argmin(pressure))
+        out.append(RangeWarning(label=label, issue=RangeIssue.TENSION, lower=float(a), upper=float(b),
+                                pressure=float(pressure[k]), steady_pressure=p0, lowest_at=float(grid[k])))
+    return tuple(out)
+
+
+def experiment_warnings(result) -> tuple[RangeWarning, ...]:
+    """:func:`range_warnings` of every curve of an experiment, and a
+    :data:`RangeIssue.NO_ORBIT` warning for each curve whose run failed."""
+    out: list[RangeWarning] = []
+    for c in result.curves:
+        if c.trajectory is None:
+            out.append(RangeWarning(label=c.label, issue=RangeIssue.NO_ORBIT, error=c.error))
+        else:
+            out.extend(range_warnings(c.model, c.trajectory, c.label))
+    return tuple(out)
+
+
+def _show_warnings(fig, warnings: Sequence[RangeWarning]) -> None:
+    if not warnings:
+        return
+    head = "Warning: outside the range where the model describes a granular layer (shaded)"
+    if any(w.issue == RangeIssue.TENSION for w in warnings):
+        head += (":\nthere the laws give a tensile pressure p0 + p1 < 0, which a cohesionless granular layer "
+                 "cannot bear")
+    body = "\n".join(textwrap.fill("- " + w.brief, 140, subsequent_indent="    ") for w in warnings)
+    fig.text(0.08, -0.01, f"{head}\n{body}", ha="left", va="top", fontsize=8, color=_WARN_COLOUR,
+             gid="range warning", bbox=dict(boxstyle="round", facecolor="mistyrose", edgecolor=_WARN_COLOUR))
+
+
+def _shade_tension(ax, warnings: Sequence[RangeWarning], vertical: bool = True) -> None:
+    """Shade the tension stretches on a volume-fraction axis (x if ``vertical``, else y)."""
+    for w in warnings:
+        if w.issue == RangeIssue.TENSION:
+            span = ax.axvspan if vertical else ax.axhspan
+            span(w.lower, w.upper, color="red", alpha=0.07, lw=0, gid="tension")
+
+
+# -- what is where on a volume-fraction axis -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Mark:
+    """An equilibrium or a law edge of a curve's model, to draw at ``nu``."""
+
+    nu: float
+    kind: str  # an equilibrium kind, or "edge"
+    colour: str
+    text: str
+
+
+def _edge_text(model, edge) -> str:
+    """``onset of linear_contact ($\\nu^*$)`` for a law's lower edge, by its symbol if it has one."""
+    law = next((x for x in model.laws if x.label == edge.law), None)
+    name = None
+    if law is not None and edge.side in ("lower", "upper"):
+        # a contracted law's edge is its own edge moved with the axis: the same symbol
+        name = edge_name(dataclasses.replace(law, axis_scale=1.0), str(edge.side))
+    what = {"lower": "onset", "upper": "end"}.get(str(edge.side), str(edge.side))
+    return f"{what} of {edge.law}" + (f" (${tex_name(name)}$)" if name else "")
+
+
+def _marks(model, colour: str) -> list[_Mark]:
+    analysis = model.equilibria()
+    out = [_Mark(float(e.nu), str(e.kind), colour, f"{e.kind} {float(e.nu):.4f}") for e in analysis.equilibria]
+    return out + [_Mark(float(e.nu), "edge", colour, _edge_text(model, e)) for e in analysis.edges]
+
+
+def _view(lo: float, hi: float, marks: Sequence[_Mark]) -> tuple[float, float, list[_Mark], list[_Mark]]:
+    """Axis limits for orbits over ``[lo, hi]``: widened to the marks within
+    :data:`NEAR_SPANS` widths, padded; the marks inside and those left out."""
+    width = hi - lo if hi > lo else max(abs(hi), 1.0) * 1e-6
+    near = [m for m in marks if lo - NEAR_SPANS * width <= m.nu <= hi + NEAR_SPANS * width]
+    a, b = min([lo] + [m.nu for m in near]), max([hi] + [m.nu for m in near])
+    pad = _PAD * (b - a)
+    return a - pad, b + pad, near, [m for m in marks if m not in near]
+
+
+def _draw_marks(ax, inside: Sequence[_Mark], outside: Sequence[_Mark], lo: float, hi: float,
+                vertical: bool = True, equilibria: bool = True) -> None:
+    """Equilibria (on ``rate = 0``) and edges inside the view; the rest named at its edges."""
+    seen = set()
+    for m in inside:
+        key = (round(m.nu, 12), m.kind, m.colour)
+        if key in seen:
+            continue
+        seen.add(key)
+        if m.kind == "edge":
+            line = ax.axvline if vertical else ax.axhline
+            line(m.nu, color=m.colour, ls=":", lw=1.0, gid="edge")
+        elif equilibria:
+            marker, fill = _MARKERS.get(m.kind, ("d", "full"))
+            ax.plot([m.nu], [0.0], marker=marker, fillstyle=fill, color=m.colour, ms=7, mew=1.5, ls="none",
+                    zorder=5, gid=f"equilibrium {m.kind}")
+    if not vertical:
+        return
+    for side, names in (("left", [m for m in outside if m.nu < lo]), ("right", [m for m in outside if m.nu > hi])):
+        texts = list(dict.fromkeys(m.text for m in sorted(names, key=lambda m: m.nu)
+                                   if m.kind != "edge" or equilibria))
+        if texts:
+            texts = texts[:3] + (["..."] if len(texts) > 3 else [])
+            text = "\n".join(f"\u2190 {t}" if side == "left" else f"{t} \u2192" for t in texts)
+            ax.text(0.01 if side == "left" else 0.99, 0.02, text, transform=ax.transAxes, ha=side, va="bottom",
+                    fontsize=7, color="0.25", gid="off-axis marks",
+                    bbox=dict(boxstyle="round,pad=0.2", facecolor="white", edgecolor="none", alpha=0.8))
+
+
+def _legend_handles(kinds: set[str], edges: set[str]) -> list[Line2D]:
+    handles = []
+    for kind in ("centre", "saddle", "degenerate", "boundary"):
+        if kind in kinds:
+            marker, fill = _MARKERS[kind]
+            handles.append(Line2D([], [], marker=marker, fillstyle=fill, color="0.3", ls="none", ms=6,
+                                  label={"degenerate": "fold", "boundary": "equilibrium on an edge"}.get(kind, kind)))
+    handles += [Line2D([], [], color="0.3", ls=":", lw=1.0, label=text) for text in sorted(edges)]
+    return handles
 
 
 def _series(tr):
@@ -37,114 +399,292 @@ def _save(fig, path) -> Path:
     return path
 
 
-def plot_trajectory(tr, path, title: str = "") -> Path:
-    """Volume fraction against time, and the orbit in the phase plane."""
+def _phase_panel(ax, runs, marks: Sequence[_Mark], warnings: Sequence[RangeWarning] = ()) -> None:
+    """Orbits ``(trajectory, colour, style, start, rate)`` in the phase plane,
+    with the marks in view and the tension stretches shaded."""
+    lo = min(r[0].nu_min for r in runs)
+    hi = max(r[0].nu_max for r in runs)
+    a, b, inside, outside = _view(lo, hi, marks)
+    for tr, colour, style, start, rate in runs:
+        _, nu, w = _series(tr)
+        ax.plot(nu, w, color=colour, ls=style, lw=1.0)
+        ax.plot([start], [rate], "k.", ms=5, zorder=6)
+    ax.set_xlim(a, b)
+    _draw_marks(ax, inside, outside, a, b)
+    _shade_tension(ax, warnings)
+    ax.axhline(0.0, color="k", lw=0.4)
+    ax.set_xlabel(_STATE["nu"])
+    ax.set_ylabel(_STATE["rate"])
+    ax.ticklabel_format(axis="x", useOffset=False)
+    ax.tick_params(axis="x", labelrotation=30)  # long volume-fraction labels would overlap
+    ax.grid(alpha=0.3)
+    handles = _legend_handles({m.kind for m in inside}, {m.text for m in inside if m.kind == "edge"})
+    if handles:
+        ax.legend(handles=handles, fontsize=7, loc="upper right")
+
+
+# -- the run figure -----------------------------------------------------------------------
+
+
+def figure_trajectory(tr, title: str = "", model=None):
+    """Volume fraction against time, and the orbit in the phase plane; with
+    ``model``, its equilibria and law edges on both and a warning where the
+    orbit leaves the range where the model describes a granular layer."""
     t, nu, rate = _series(tr)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
+    marks = _marks(model, "k") if model is not None else []
+    warnings = range_warnings(model, tr) if model is not None else ()
     ax1.plot(t, nu, lw=1.2)
-    ax1.set_xlabel("time t (s)")
-    ax1.set_ylabel("volume fraction ν")
-    ax1.set_title(title or f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
+    a, b, inside, _ = _view(tr.nu_min, tr.nu_max, marks)
+    ax1.set_ylim(a, b)
+    _draw_marks(ax1, inside, [], a, b, vertical=False, equilibria=False)
+    _shade_tension(ax1, warnings, vertical=False)
+    ax1.set_xlabel(_STATE["t"])
+    ax1.set_ylabel(_STATE["nu"])
+    ax1.set_title(title or f"$f$ = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
     ax1.ticklabel_format(axis="y", useOffset=False)
-    ax2.plot(nu, rate, lw=1.0)
-    ax2.set_xlabel("volume fraction ν")
-    ax2.set_ylabel("rate dν/dt (1/s)")
+    ax1.grid(alpha=0.3)
+    start = (tr.nu[0], tr.rate[0]) if len(tr.nu) else (math.nan, math.nan)
+    _phase_panel(ax2, [(tr, "tab:blue", "-", *start)], marks, warnings)
     ax2.set_title("phase plane")
-    ax2.ticklabel_format(axis="x", useOffset=False)
-    ax2.tick_params(axis="x", labelrotation=30)  # long volume-fraction labels would overlap
-    for ax in (ax1, ax2):
+    _show_warnings(fig, warnings)
+    return fig
+
+
+def plot_trajectory(tr, path, title: str = "", model=None) -> Path:
+    """Write :func:`figure_trajectory` to ``path``."""
+    return _save(figure_trajectory(tr, title, model), path)
+
+
+# -- experiments ---------------------------------------------------------------------------
+
+
+def _colours() -> list[str]:
+    return plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def _groups(curves) -> list[list]:
+    """The curves with an orbit, by value (one group per model of the experiment)."""
+    groups: dict[float, list] = {}
+    for c in curves:
+        if c.trajectory is not None:
+            groups.setdefault(c.value, []).append(c)
+    return list(groups.values())
+
+
+def _split(groups) -> bool:
+    """One panel per group when some orbit is tiny beside what all orbits cover."""
+    runs = [c.trajectory for g in groups for c in g]
+    if len(groups) < 2:
+        return False
+    union = max(tr.nu_max for tr in runs) - min(tr.nu_min for tr in runs)
+    return any(tr.nu_max - tr.nu_min < TINY_FRACTION * union for tr in runs)
+
+
+def _style(curves, c, k: int) -> str:
+    both_signs = len({cc.nu1 > 0 for cc in curves}) > 1
+    return ("--" if c.nu1 > 0 else "-") if both_signs else ["-", "--", ":", "-."][k % 4]
+
+
+def figure_experiment(result):
+    """Every curve of an experiment: volume fraction against time (the paper's
+    figures), with the law edges in view; one panel per value when an orbit
+    would be too small to see on a common axis."""
+    colours, groups = _colours(), _groups(result.curves)
+    values = sorted({c.value for c in result.curves})
+    split = _split(groups)
+    panels = groups if split else [[c for g in groups for c in g]]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 4.8 if not split else 2.3 * len(panels) + 0.8),
+                             sharex=True, squeeze=False)
+    warnings = experiment_warnings(result)
+    for ax, panel in zip(axes[:, 0], panels):
+        marks, seen = [], set()
+        for c in panel:
+            k = values.index(c.value)
+            t, nu, _ = _series(c.trajectory)
+            ax.plot(t, nu, _style(result.curves, c, k), color=colours[k % len(colours)], lw=1.3,
+                    label=f"{tex_label(c.label)}: {c.trajectory.frequency_hz:.3g} Hz")
+            if id(c.model) not in seen:
+                seen.add(id(c.model))
+                marks += [m for m in _marks(c.model, colours[k % len(colours)]) if m.kind == "edge"]
+        a, b, inside, _ = _view(min(c.trajectory.nu_min for c in panel), max(c.trajectory.nu_max for c in panel),
+                                marks)
+        ax.set_ylim(a, b)
+        _draw_marks(ax, inside, [], a, b, vertical=False)
+        _shade_tension(ax, [w for w in warnings if w.label in {c.label for c in panel}], vertical=False)
+        ax.set_ylabel(_STATE["nu"])
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(alpha=0.3)
-    return _save(fig, path)
+        handles, _ = ax.get_legend_handles_labels()
+        handles += _legend_handles(set(), {m.text for m in inside})
+        ax.legend(handles=handles, fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel(_STATE["t"])
+    axes[0, 0].set_title(result.title or result.figure, fontsize=10)
+    _show_warnings(fig, warnings)
+    return fig
 
 
 def plot_experiment(result, path) -> Path:
-    """Every curve of an experiment: volume fraction against time (the paper's figures)."""
-    fig, ax = plt.subplots(figsize=(9, 4.8))
-    styles = ["-", "--", ":", "-."]
-    values = sorted({c.value for c in result.curves})
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for c in result.curves:
-        if c.trajectory is None:
-            continue
-        t, nu, _ = _series(c.trajectory)
-        k = values.index(c.value)
-        both_signs = len({cc.nu1 > 0 for cc in result.curves}) > 1
-        style = ("--" if c.nu1 > 0 else "-") if both_signs else styles[k % len(styles)]
-        ax.plot(t, nu, style, color=colours[k % len(colours)], lw=1.3,
-                label=f"{c.label}: {c.trajectory.frequency_hz:.3g} Hz")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("volume fraction ν")
-    ax.set_title(result.title or result.figure, fontsize=10)
-    ax.ticklabel_format(axis="y", useOffset=False)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    return _save(fig, path)
+    """Write :func:`figure_experiment` to ``path``."""
+    return _save(figure_experiment(result), path)
 
 
-def plot_eos(result, path) -> Path:
-    """The pressure law ``p1(nu)`` of each curve with its equilibria marked by
-    stability (filled: centre, open: saddle, square: fold, cross: on an edge)
-    and the law edges, beside the orbits in the phase plane."""
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    models, seen = [], set()
-    for c in result.curves:
+def _models(curves) -> list:
+    """One curve per distinct model, in order."""
+    out, seen = [], set()
+    for c in curves:
         if id(c.model) not in seen:
             seen.add(id(c.model))
-            models.append(c)
+            out.append(c)
+    return out
+
+
+def _crossed_edge(c):
+    """The first law edge inside the curve's orbit (the chain onset of fig. 6), or ``None``."""
+    tr = c.trajectory
+    if tr is None:
+        return None
+    inside = [e for e in c.model.equilibria().edges if tr.nu_min < e.nu < tr.nu_max]
+    return min(inside, key=lambda e: e.nu) if inside else None
+
+
+def _eos_main(ax, result, models, colours, warnings) -> None:
     lo = min([nu for c in result.curves for nu, _ in c.equilibria]
              + [c.trajectory.nu_min for c in result.curves if c.trajectory is not None])
     hi = max([nu for c in result.curves for nu, _ in c.equilibria]
              + [c.trajectory.nu_max for c in result.curves if c.trajectory is not None])
-    pad = 0.08 * (hi - lo) if hi > lo else 0.01
+    pad = _PAD * (hi - lo) if hi > lo else 0.01
     grid = np.linspace(lo - pad, hi + pad, 1500)
+    kinds, edges = set(), set()
     for k, c in enumerate(models):
         cm = compiled(c.model)
         colour = colours[k % len(colours)]
-        name = c.label.split(",")[0]
-        ax1.plot(grid, cm.p1_array(grid), color=colour, lw=1.2, label=name)
-        for e in c.model.equilibria().equilibria:
-            marker, fill = _MARKERS.get(e.kind, ("d", "full"))
-            ax1.plot([e.nu], [0.0], marker=marker, fillstyle=fill, color=colour, ms=7, mew=1.5, ls="none")
-        for e in c.model.equilibria().edges:
-            ax1.axvline(e.nu, color=colour, ls=":", lw=0.8)
+        ax.plot(grid, cm.p1_array(grid), color=colour, lw=1.2, label=tex_label(c.label.split(",")[0]))
+        for tr in (cc.trajectory for cc in result.curves if cc.model is c.model and cc.trajectory is not None):
+            # the stretch of the law each orbit visits, bold
+            part = np.linspace(tr.nu_min, tr.nu_max, 400)
+            ax.plot(part, cm.p1_array(part), color=colour, lw=3.2, alpha=0.45, solid_capstyle="butt")
+        marks = _marks(c.model, colour)
+        _draw_marks(ax, marks, [], grid[0], grid[-1])
+        kinds |= {m.kind for m in marks}
+        edges |= {m.text for m in marks if m.kind == "edge"}
     # scale the axis to the collisional part: a stiff chain would flatten it
     first_edge = min((float(e.nu) for c in models for e in c.model.equilibria().edges), default=math.inf)
     soft = grid < first_edge
     if np.count_nonzero(soft) > 10:
         span = 1.5 * max(float(np.max(np.abs(compiled(c.model).p1_array(grid[soft])))) for c in models)
         if span > 0:
-            ax1.set_ylim(-span, span)
-    ax1.axhline(0.0, color="k", lw=0.6)
-    ax1.set_xlabel("volume fraction ν")
-    ax1.set_ylabel("pressure perturbation p₁ (Pa)")
-    ax1.set_title("pressure law; ● centre  ○ saddle  ■ fold  ✕ edge; dotted: law edges", fontsize=9)
-    ax1.ticklabel_format(axis="x", useOffset=False)
-    ax1.legend(fontsize=8)
-    both_signs = len({c.nu1 > 0 for c in result.curves}) > 1
-    for c in result.curves:
-        if c.trajectory is None:
+            ax.set_ylim(-span, span)
+    tension = [w for w in warnings if w.issue == RangeIssue.TENSION]
+    if tension:
+        ax.axhline(-tension[0].steady_pressure, color=_WARN_COLOUR, ls="--", lw=0.9, gid="tension level",
+                   label=r"$p_1 = -p_0$: tension below")
+    _shade_tension(ax, warnings)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel(_STATE["nu"])
+    ax.set_ylabel(_STATE["p1"])
+    ax.set_title(r"pressure law $p_1(\nu)$; bold: the stretch each orbit visits", fontsize=9)
+    ax.ticklabel_format(axis="x", useOffset=False)
+    ax.grid(alpha=0.3)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + _legend_handles(kinds, edges), fontsize=7.5, loc="upper left")
+
+
+def _eos_zoom(ax, result, models, colours) -> bool:
+    """``p1`` against ``nu - nu*`` about the edge the orbits cross (each
+    curve's own, which a contraction moves); ``False`` if none is crossed."""
+    crossed = [(c, _crossed_edge(c)) for c in result.curves]
+    crossed = [(c, e) for c, e in crossed if e is not None]
+    if not crossed:
+        return False
+    reach = max(c.trajectory.nu_max - e.nu for c, e in crossed)
+    below = 0.5 * reach
+    ymin, ymax = math.inf, -math.inf
+    for k, c in enumerate(models):
+        edge = next((e for cc, e in crossed if cc.model is c.model), None)
+        if edge is None:
             continue
-        k = [m.value for m in models].index(c.value)
-        t, nu, rate = _series(c.trajectory)
-        ax2.plot(nu, rate, color=colours[k % len(colours)], lw=1.0, ls="--" if both_signs and c.nu1 > 0 else "-")
-        ax2.plot([c.start], [c.rate], "k.", ms=5)
-    ax2.set_xlabel("volume fraction ν")
-    ax2.set_ylabel("rate dν/dt (1/s)")
-    ax2.set_title("orbits in the phase plane (dots: starts)", fontsize=9)
-    ax2.ticklabel_format(axis="x", useOffset=False)
-    ax2.tick_params(axis="x", labelrotation=30)
-    for ax in (ax1, ax2):
-        ax.grid(alpha=0.3)
+        cm = compiled(c.model)
+        colour = colours[k % len(colours)]
+        x = np.linspace(-below, 1.3 * reach, 800)
+        ax.plot(x, cm.p1_array(edge.nu + x), color=colour, lw=1.2, label=tex_label(c.label.split(",")[0]))
+        ymin = min(ymin, float(np.min(cm.p1_array(edge.nu + x[x <= 0]))))
+        for cc, e in crossed:
+            if cc.model is c.model:
+                top = cc.trajectory.nu_max - e.nu
+                p_top = float(cm.p1(e.nu + top))
+                ax.plot([top], [p_top], marker="^", color=colour, ms=7, ls="none", zorder=5, gid="turning point")
+                ymax = max(ymax, p_top)
+    edge_text = _edge_text(crossed[0][0].model, crossed[0][1])
+    ax.axvline(0.0, color="0.3", ls=":", lw=1.0, gid="edge")
+    ax.axhline(0.0, color="k", lw=0.6)
+    lo, hi = min(ymin, 0.0), max(ymax, 0.0)
+    ax.set_ylim(lo - 0.1 * (hi - lo), hi + 0.15 * (hi - lo))
+    ax.set_xlim(-below, 1.3 * reach)
+    name = re.search(r"\$(.*)\$", edge_text)
+    ax.set_xlabel(rf"$\nu - {name.group(1)}$" if name else r"$\nu - \nu_{\mathrm{edge}}$")
+    ax.set_ylabel(_STATE["p1"])
+    ax.set_title(f"zoom on the {edge_text.split(' (')[0]}; \u25b2: turning points", fontsize=9)
+    ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 3))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5, loc="center right")
+    ax.set_gid("edge zoom")
+    return True
+
+
+def figure_eos(result):
+    """The pressure law ``p1(nu)`` of each curve with its equilibria by
+    stability and the law edges; beside it, a zoom on the edge the orbits
+    cross (the chain region); below, the orbits in the phase plane (one panel
+    per value when an orbit would be too small on a common axis)."""
+    colours, models = _colours(), _models(result.curves)
+    values = [m.value for m in models]
+    groups = _groups(result.curves)
+    split = _split(groups)
+    panels = groups if split else [[c for g in groups for c in g]]
+    zoom = any(_crossed_edge(c) is not None for c in result.curves)
+    warnings = experiment_warnings(result)
+    fig = plt.figure(figsize=(12, 8.6))
+    rows = fig.add_gridspec(2, 1, height_ratios=[1.15, 1], hspace=0.42, top=0.91)
+    top = rows[0].subgridspec(1, 2 if zoom else 1, width_ratios=[3, 2] if zoom else [1], wspace=0.28)
+    _eos_main(fig.add_subplot(top[0, 0]), result, models, colours, warnings)
+    if zoom:
+        _eos_zoom(fig.add_subplot(top[0, 1]), result, models, colours)
+    bottom = rows[1].subgridspec(1, max(len(panels), 1), wspace=0.35)
+    both_signs = len({c.nu1 > 0 for c in result.curves}) > 1
+    for j, panel in enumerate(panels):
+        ax = fig.add_subplot(bottom[0, j])
+        runs, marks, seen = [], [], set()
+        for c in panel:
+            colour = colours[values.index(c.value) % len(colours)]
+            runs.append((c.trajectory, colour, "--" if both_signs and c.nu1 > 0 else "-", c.start, c.rate))
+            if id(c.model) not in seen:
+                seen.add(id(c.model))
+                marks += _marks(c.model, colour)
+        _phase_panel(ax, runs, marks, [w for w in warnings if w.label in {c.label for c in panel}])
+        ax.set_title(tex_label(panel[0].label.split(",")[0]) if split
+                     else "orbits in the phase plane (dots: starts)", fontsize=9)
+        ax.set_gid("phase")
+        if j:
+            ax.set_ylabel("")
     fig.suptitle(result.title or result.figure, fontsize=10)
-    return _save(fig, path)
+    _show_warnings(fig, warnings)
+    return fig
+
+
+def plot_eos(result, path) -> Path:
+    """Write :func:`figure_eos` to ``path``."""
+    return _save(figure_eos(result), path)
+
+
+# -- bifurcations and sweeps -----------------------------------------------------------------
 
 
 def _axis_label(name: str, unit: str) -> str:
     return name if unit in ("", "1") else f"{name} ({unit})"
 
 
-def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = False):
     """Equilibria against the varied quantity, by stability, with the folds.
 
     ``scale`` divides the values for display (e.g. the size of ``mg/d``)."""
@@ -169,10 +709,15 @@ def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: boo
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, markerscale=3)
-    return _save(fig, path)
+    return fig
 
 
-def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+    """Write :func:`figure_bifurcation` to ``path``."""
+    return _save(figure_bifurcation(result, unit, scale, log), path)
+
+
+def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False):
     """Frequency (Hz) and amplitude against the first swept quantity (one line
     per value of a second one, if any)."""
     name = result.names[0]
@@ -198,4 +743,9 @@ def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = Fa
         ax1.legend(fontsize=7)
     kinds = sorted(set(result.column("kind")))
     ax1.set_title(f"sweep ({result.method}); orbits: {', '.join(kinds)}", fontsize=10)
-    return _save(fig, path)
+    return fig
+
+
+def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+    """Write :func:`figure_sweep` to ``path``."""
+    return _save(figure_sweep(result, unit, scale, log), path)
