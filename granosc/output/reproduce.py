@@ -4,11 +4,16 @@ Runs every registered scenario that has an ``[experiment]`` (or the ones
 named), and writes into one directory:
 
 * ``<figure>.png``: volume fraction against time, like the paper's figures;
-* ``eos_<figure>.png``: the pressure law with its equilibria by stability,
-  and the orbits in the phase plane;
+* ``eos_<figure>.png``: the pressure law with its equilibria by stability and
+  its law edges, a zoom on the edge the orbits cross (the chain onset), and
+  the orbits in the phase plane;
 * ``summary.json`` and ``summary.md``: per curve the frequency, amplitude and
   range; every claim with its verdict and the numbers that decide it; the
-  assumptions each scenario makes where the paper is silent.
+  assumptions each scenario makes where the paper is silent; and, for an
+  experiment with an orbit outside the range where the model describes a
+  granular layer (:func:`granosc.output.plot.range_warnings`), a warning per
+  such curve (in ``summary.json`` a ``warnings`` list, present only then, so
+  that the summary of an experiment without one is as before).
 """
 
 from __future__ import annotations
@@ -20,10 +25,10 @@ from pathlib import Path
 
 from ..io.modelfile import load_scenario
 from ..analysis.experiment import ExperimentResult, run_experiment
-from .plot import plot_eos, plot_experiment
+from .plot import experiment_warnings, plot_eos, plot_experiment
 from ..plugin import default_registry
 
-__all__ = ["reproduce", "Reproduction", "figure_order"]
+__all__ = ["reproduce", "Reproduction", "figure_order", "experiment_summary", "summary_markdown"]
 
 
 @dataclass(frozen=True)
@@ -34,7 +39,18 @@ class Reproduction:
     files: tuple[Path, ...]
 
     def to_dict(self) -> dict:
-        return {"experiments": [e.to_dict() for e in self.experiments], "files": [str(f) for f in self.files]}
+        return {"experiments": [experiment_summary(e) for e in self.experiments],
+                "files": [str(f) for f in self.files]}
+
+
+def experiment_summary(result: ExperimentResult) -> dict:
+    """``result.to_dict()``, with its ``warnings`` (:class:`~granosc.output.plot.RangeWarning`
+    as dicts) when an orbit leaves the range where the model describes a granular layer."""
+    out = result.to_dict()
+    warnings = experiment_warnings(result)
+    if warnings:
+        out["warnings"] = [w.to_dict() for w in warnings]
+    return out
 
 
 def figure_order(figure: str) -> list:
@@ -65,6 +81,11 @@ def summary_markdown(experiments) -> str:
             crossings = ", ".join(f"{v}" for v in tr.crossings.values()) or "-"
             lines.append(f"| {c.label} | {tr.frequency_hz:.5g} | {c.orbit.frequency_hz:.5g} | {tr.amplitude:.4g} | "
                          f"{tr.nu_min:.5f} to {tr.nu_max:.5f} | {crossings} |")
+        warnings = experiment_warnings(exp)
+        if warnings:
+            lines += ["", "Warnings: orbits outside the range where the model describes a granular layer "
+                      "(the figures shade it):", ""]
+            lines += [f"- **WARNING**: {w.message}." for w in warnings]
         lines += ["", "Claims:", ""]
         for cl in exp.claims:
             lines.append(f"- **{_verdict(cl.passed)}**: {cl.statement} ({cl.source}). {cl.evidence}")
@@ -93,7 +114,7 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
         files.append(plot_experiment(result, out / f"{result.figure}.png"))
         files.append(plot_eos(result, out / f"eos_{result.figure}.png"))
     results.sort(key=lambda r: figure_order(r.figure))
-    summary = {"experiments": [r.to_dict() for r in results]}
+    summary = {"experiments": [experiment_summary(r) for r in results]}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
     (out / "summary.md").write_text(summary_markdown(results), encoding="utf-8")
     files += [out / "summary.json", out / "summary.md"]
