@@ -399,6 +399,13 @@ def _save(fig, path) -> Path:
     return path
 
 
+def _no_orbit(ax) -> None:
+    """An empty panel: no curve of the experiment gave an orbit (the warning says why)."""
+    ax.text(0.5, 0.5, "no orbit", transform=ax.transAxes, ha="center", va="center", color=_WARN_COLOUR)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
 def _phase_panel(ax, runs, marks: Sequence[_Mark], warnings: Sequence[RangeWarning] = ()) -> None:
     """Orbits ``(trajectory, colour, style, start, rate)`` in the phase plane,
     with the marks in view and the tension stretches shaded."""
@@ -498,6 +505,9 @@ def figure_experiment(result):
                              sharex=True, squeeze=False)
     warnings = experiment_warnings(result)
     for ax, panel in zip(axes[:, 0], panels):
+        if not panel:
+            _no_orbit(ax)
+            continue
         marks, seen = [], set()
         for c in panel:
             k = values.index(c.value)
@@ -549,9 +559,10 @@ def _crossed_edge(c):
 
 
 def _eos_main(ax, result, models, colours, warnings) -> None:
-    lo = min([nu for c in result.curves for nu, _ in c.equilibria]
+    # the equilibria, the orbits and the starts (all a run that failed still has)
+    lo = min([nu for c in result.curves for nu, _ in c.equilibria] + [c.start for c in result.curves]
              + [c.trajectory.nu_min for c in result.curves if c.trajectory is not None])
-    hi = max([nu for c in result.curves for nu, _ in c.equilibria]
+    hi = max([nu for c in result.curves for nu, _ in c.equilibria] + [c.start for c in result.curves]
              + [c.trajectory.nu_max for c in result.curves if c.trajectory is not None])
     pad = _PAD * (hi - lo) if hi > lo else 0.01
     grid = np.linspace(lo - pad, hi + pad, 1500)
@@ -654,6 +665,9 @@ def figure_eos(result):
     both_signs = len({c.nu1 > 0 for c in result.curves}) > 1
     for j, panel in enumerate(panels):
         ax = fig.add_subplot(bottom[0, j])
+        if not panel:
+            _no_orbit(ax)
+            continue
         runs, marks, seen = [], [], set()
         for c in panel:
             colour = colours[values.index(c.value) % len(colours)]
