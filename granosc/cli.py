@@ -11,10 +11,10 @@ import argparse
 import contextlib
 import json
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -49,6 +49,40 @@ def _model_file(args):
             raise GranoscError("give a model file or --scenario, not both")
         return load(args.model, registry=reg)
     return load_scenario(getattr(args, "scenario", None), registry=reg)
+
+
+def _inputs(args) -> list[str]:
+    """The files a command reads, which it never writes over."""
+    return [args.model] if getattr(args, "model", None) else []
+
+
+def _targets(args, **named) -> dict:
+    """The output files given on the command line (``csv=args.csv, plot=...``),
+    checked before any work: not an input, not a directory or device, a
+    figure's extension a format, no two the same file (the second would
+    replace the first).  Returns name -> Path (None where not given)."""
+    from .output.files import check_target, same_file
+
+    out: dict = {}
+    for name, path in named.items():
+        if path is None:
+            out[name] = None
+            continue
+        target = check_target(path, _inputs(args), figure=name == "plot")
+        for other, seen in out.items():
+            if seen is not None and same_file(seen, target):
+                raise GranoscError(f"--{name} {path}: the same file as --{other}; give each output its own name")
+        out[name] = target
+    return out
+
+
+def _write_csv(result, path) -> str:
+    """``result.write_csv`` into ``path`` under a temporary name, renamed when complete."""
+    from .output.files import atomic_path
+
+    with atomic_path(path) as tmp:
+        result.write_csv(tmp)
+    return str(path)
 
 
 def _dump(data) -> None:
@@ -99,8 +133,13 @@ def cmd_run(args, solve: bool = True) -> int:
         except GranoscError as exc:  # report the analysis, then the failure
             failure = exc
         if tr is not None:
-            figure = plot_trajectory(tr, Path(args.out) / f"{mf.name or 'model'}.png",
+            from .output.files import OutputDir, slug
+
+            out = OutputDir(args.out, force=args.force, inputs=_inputs(args))
+            # the name comes from the file: a slug, so that it cannot choose where the figure goes
+            figure = plot_trajectory(tr, out.file(f"{slug(mf.name or 'model')}.png"),
                                      title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
+            out.finish()
     if args.json:
         if failure is not None:
             raise failure
@@ -130,15 +169,15 @@ def cmd_solve(args) -> int:
     from .output.report import trajectory_text
 
     mf = _model_file(args)
+    target = _targets(args, csv=args.csv, plot=args.plot)
     tr = _solve(mf, samples=args.samples if (args.csv or args.plot) else 0)
     written = []
     if args.csv:
-        tr.write_csv(args.csv)
-        written.append(args.csv)
+        written.append(_write_csv(tr, target["csv"]))
     if args.plot:
         from .output.plot import plot_trajectory
 
-        written.append(str(plot_trajectory(tr, args.plot, title=f"{mf.name or mf.source}: "
+        written.append(str(plot_trajectory(tr, target["plot"], title=f"{mf.name or mf.source}: "
                                            f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")))
     if args.json:
         _dump({**tr.to_dict(), "source": mf.source, "files": written})
@@ -155,7 +194,7 @@ def cmd_reproduce(args) -> int:
     from .output.reproduce import reproduce
 
     reg = _registry()
-    result = reproduce(args.out, args.scenario or None, registry=reg)
+    result = reproduce(args.out, args.scenario or None, registry=reg, force=args.force)
     if args.json:
         _dump(result.to_dict())
         return 0
@@ -197,6 +236,7 @@ def cmd_bifurcation(args) -> int:
 
     mf = _model_file(args)
     name, values, unit, scale = _varied(mf, args.param, args.range, args.log, args.unit)
+    target = _targets(args, plot=args.plot, csv=args.csv)
     try:
         result = bifurcation(mf.model, name, values)
     except GranoscError as exc:
@@ -205,10 +245,9 @@ def cmd_bifurcation(args) -> int:
     if args.plot:
         from .output.plot import plot_bifurcation
 
-        written.append(str(plot_bifurcation(result, args.plot, unit=unit, scale=scale, log=args.log)))
+        written.append(str(plot_bifurcation(result, target["plot"], unit=unit, scale=scale, log=args.log)))
     if args.csv:
-        result.write_csv(args.csv)
-        written.append(args.csv)
+        written.append(_write_csv(result, target["csv"]))
     if args.json:
         _dump({**result.to_dict(), "source": mf.source, "files": written})
         return 0
@@ -247,13 +286,11 @@ def _sweep_executor(args):
         finally:
             client.close()
     elif args.workers:
-        from concurrent.futures import ProcessPoolExecutor
+        from .analysis.sweep import process_pool
 
-        executor = ProcessPoolExecutor(max_workers=args.workers)
-        try:
+        # on an interrupt the pool cancels what is pending and ends its workers at once
+        with process_pool(args.workers) as executor:
             yield executor, None
-        finally:
-            executor.shutdown()
     else:
         yield None, None
 
@@ -279,6 +316,7 @@ def cmd_sweep(args) -> int:
         display.append((unit, scale))
     if mf.initial is None:
         raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
+    target = _targets(args, csv=args.csv, plot=args.plot)
     progress = terminal_progress if sys.stderr.isatty() and not args.json else None
     with _sweep_executor(args) as (executor, chunks):
         try:
@@ -289,13 +327,12 @@ def cmd_sweep(args) -> int:
             raise GranoscError(f"{mf.source}: {exc}") from None
     written = []
     if args.csv:
-        result.write_csv(args.csv)
-        written.append(args.csv)
+        written.append(_write_csv(result, target["csv"]))
     if args.plot:
         from .output.plot import plot_sweep
 
         unit, scale = display[0]
-        written.append(str(plot_sweep(result, args.plot, unit=unit, scale=scale, log=args.log)))
+        written.append(str(plot_sweep(result, target["plot"], unit=unit, scale=scale, log=args.log)))
     if args.json:
         _dump({**result.to_dict(), "source": mf.source, "files": written})
         return 0
@@ -480,6 +517,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
     p.add_argument("--out", metavar="DIR", default="granosc-output", help="where to write the figure "
                    "(default: granosc-output)")
+    p.add_argument("--force", action="store_true", help="write into DIR even if it holds files granosc did not "
+                   "write there (a file of the same name is replaced)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_run)
 
@@ -507,6 +546,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "summary.json and summary.md.")
     p.add_argument("--out", metavar="DIR", default="granosc-reproduce", help="output directory "
                    "(default: granosc-reproduce)")
+    p.add_argument("--force", action="store_true", help="write into DIR even if it holds files granosc did not "
+                   "write there (files of the same names are replaced)")
     p.add_argument("--scenario", metavar="NAME", action="append", help="only this scenario (repeatable)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_reproduce)
@@ -529,7 +570,8 @@ def build_parser() -> argparse.ArgumentParser:
     _model_source(p)
     _grid_args(p, many=True)
     p.add_argument("--integrate", action="store_true", help="integrate each orbit instead of quadrature (slower)")
-    p.add_argument("--workers", type=int, metavar="N", help="processes (default: every core)")
+    p.add_argument("--workers", type=int, metavar="N", help="processes (default: one per core; at most "
+                   "4 per core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask])")
     p.add_argument("--plot", metavar="FILE", help="write frequency and amplitude against the first quantity")
     p.add_argument("--csv", metavar="FILE", help="write one row per point")
@@ -580,8 +622,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
         parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
-    if args.command == "sweep" and args.workers is not None and args.workers < 1:
-        parser.exit(2, f"granosc: error: --workers {args.workers}: expected at least 1\n")
+    if args.command == "sweep" and args.workers is not None:
+        from .analysis.sweep import WORKERS_PER_CORE, max_workers
+
+        if not 1 <= args.workers <= max_workers():
+            parser.exit(2, f"granosc: error: --workers {args.workers}: expected 1 to {max_workers()} "
+                        f"({WORKERS_PER_CORE} per core on {os.cpu_count() or 1} cores)\n")
     if args.command == "solve" and args.samples < 2:
         parser.exit(2, f"granosc: error: --samples {args.samples}: expected at least 2\n")
     try:
@@ -589,6 +635,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except GranoscError as exc:
         print(f"granosc: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: what was pending is cancelled, no file is left half-written
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not turn this into a traceback
+        print(("\r\x1b[K" if sys.stderr.isatty() else "") + "granosc: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:
         return 0
     except OSError as exc:  # an output file that cannot be written

@@ -14,14 +14,16 @@ rebuilt model per point: slower, for checking.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 from pathlib import Path
 import itertools
 import json
 import math
 import os
+import signal
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any
@@ -31,7 +33,7 @@ import numpy as np
 from ..errors import GranoscError, ParameterError
 from .results import jsonable
 
-__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range"]
+__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE"]
 
 METHODS = ("exact", "integrate")
 
@@ -223,15 +225,9 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     names, grid = _grid(model, params)
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
-    own = executor is None
-    if own:
-        executor = ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
-    try:
+    with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         rows = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
                            periods, rtol)
-    finally:
-        if own:
-            executor.shutdown()
     points = tuple(SweepPoint(**r) for r in rows)
     return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
 
@@ -269,17 +265,104 @@ def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int,
                 rtol: float) -> list[dict]:
     """Every piece through :func:`run_chunk` on ``executor``; the rows back in
     grid order, ``progress(done, total)`` told after each finished piece."""
-    futures = {executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol): k
-               for k, piece in enumerate(pieces)}
-    total = sum(len(piece) for piece in pieces)
-    results: dict[int, list[dict]] = {}
-    done = 0
-    for fut in as_completed(futures):
-        results[futures[fut]] = fut.result()
-        done += len(pieces[futures[fut]])
-        if progress is not None:
-            progress(done, total)
+    futures = {}
+    try:
+        for k, piece in enumerate(pieces):
+            futures[executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol)] = k
+        total = sum(len(piece) for piece in pieces)
+        results: dict[int, list[dict]] = {}
+        done = 0
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+            done += len(pieces[futures[fut]])
+            if progress is not None:
+                progress(done, total)
+    except BaseException:  # an interrupt or a failed piece: nothing pending is worth running
+        for fut in futures:
+            fut.cancel()
+        raise
     return [row for k in range(len(pieces)) for row in results[k]]
+
+
+# -- the process pool -----------------------------------------------------------------------
+
+#: At most this many pool processes per core (:func:`max_workers`): more only
+#: add memory and forks (with the fork start method a pool starts all of them
+#: at once), never speed, for work that is all CPU.
+WORKERS_PER_CORE = 4
+#: prctl(2) option: the signal a process gets when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+#: Seconds to wait for a terminated worker to be gone (SIGTERM ends one at once:
+#: the workers set no handler for it).
+_JOIN_TIMEOUT = 1.0
+
+
+def max_workers() -> int:
+    """The most processes :func:`process_pool` starts: :data:`WORKERS_PER_CORE` per core."""
+    return WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def _worker_start(parent: int | None) -> None:
+    """Initializer of a pool process: it ignores SIGINT (Ctrl-C reaches the
+    whole process group; the parent alone handles it, by ending the pool) and,
+    on Linux, is killed when its parent dies, however the parent dies
+    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere a killed parent's workers
+    finish their current piece and then find the pool gone)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        if parent is not None and os.getppid() != parent:  # it died before the prctl: no signal will come
+            os._exit(1)
+
+
+@contextlib.contextmanager
+def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
+    """A process pool of ``workers`` processes (default: one per core) for a sweep.
+
+    ``workers`` beyond :func:`max_workers` is a :class:`ParameterError`.  The
+    processes ignore SIGINT and die with their parent (:func:`_worker_start`).
+    On leaving normally the pool is shut down after its work; on an exception
+    (an interrupt included) pending work is cancelled and the processes are
+    ended at once, so that Ctrl-C does not wait for the running pieces.
+    """
+    cap = max_workers()
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if not 1 <= workers <= cap:
+        raise ParameterError(f"workers = {workers}: expected 1 to {cap} ({WORKERS_PER_CORE} per core, "
+                             f"{os.cpu_count() or 1} cores)")
+    # under fork the workers' parent is this process, which _worker_start checks is still there
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
+                               initargs=(os.getpid() if _forks() else None,))
+    try:
+        yield pool
+    except BaseException:
+        _end_pool(pool)
+        raise
+    pool.shutdown()
+
+
+def _forks() -> bool:
+    import multiprocessing
+
+    return multiprocessing.get_start_method() == "fork"
+
+
+def _end_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel what ``pool`` has not started and end its processes now."""
+    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if terminate is not None:
+        terminate()
+        return
+    # before 3.14 the executor's process table is the only handle on its workers; shutdown()
+    # drops it, so it is read first
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        p.terminate()
+    for p in processes:
+        p.join(timeout=_JOIN_TIMEOUT)
 
 
 def terminal_progress(done: int, total: int) -> None:

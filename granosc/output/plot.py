@@ -47,6 +47,7 @@ from ..errors import GranoscError  # noqa: E402
 from ..kinds import Kind  # noqa: E402
 from ..model.domains import edge_name  # noqa: E402
 from ..numeric.compile import compiled  # noqa: E402
+from .files import save_figure  # noqa: E402
 from ..numeric.roots import bracket_roots  # noqa: E402
 
 __all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
@@ -392,11 +393,10 @@ def _series(tr):
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    try:  # under a temporary name, renamed when complete (granosc.output.files)
+        return save_figure(fig, path, dpi=130, bbox_inches="tight")
+    finally:
+        plt.close(fig)
 
 
 def _no_orbit(ax) -> None:

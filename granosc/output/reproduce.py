@@ -25,6 +25,7 @@ from pathlib import Path
 
 from ..io.modelfile import load_scenario
 from ..analysis.experiment import ExperimentResult, run_experiment
+from .files import OutputDir, slug, write_text
 from .plot import experiment_warnings, plot_eos, plot_experiment
 from ..plugin import default_registry
 
@@ -93,11 +94,16 @@ def summary_markdown(experiments) -> str:
     return "\n".join(lines)
 
 
-def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500) -> Reproduction:
-    """Run the experiments and write figures and summaries into ``out_dir``."""
+def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500,
+              force: bool = False) -> Reproduction:
+    """Run the experiments and write figures and summaries into ``out_dir``.
+
+    ``out_dir`` is a :class:`~granosc.output.files.OutputDir`: one holding files
+    granosc did not write there is refused unless ``force``, and the files an
+    earlier run wrote there that this one does not (fewer scenarios) are removed."""
     registry = default_registry(registry)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = OutputDir(out_dir, force=force)
+    out.check()  # before the experiments run: a refusal should not cost their time
     names = scenarios or [sc.name for sc in registry.scenarios()]
     results, files = [], []
     for name in names:
@@ -111,11 +117,13 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
             continue
         result = run_experiment(mf, sc.claims, samples=samples)
         results.append(result)
-        files.append(plot_experiment(result, out / f"{result.figure}.png"))
-        files.append(plot_eos(result, out / f"eos_{result.figure}.png"))
+    for result in results:  # after every experiment ran: an interrupt before leaves the directory as it was
+        figure = slug(result.figure, "figure")
+        files.append(plot_experiment(result, out.file(f"{figure}.png")))
+        files.append(plot_eos(result, out.file(f"eos_{figure}.png")))
     results.sort(key=lambda r: figure_order(r.figure))
     summary = {"experiments": [experiment_summary(r) for r in results]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
-    (out / "summary.md").write_text(summary_markdown(results), encoding="utf-8")
-    files += [out / "summary.json", out / "summary.md"]
+    files.append(write_text(out.file("summary.json"), json.dumps(summary, indent=2, allow_nan=False)))
+    files.append(write_text(out.file("summary.md"), summary_markdown(results)))
+    out.finish(prune=True)
     return Reproduction(experiments=tuple(results), files=tuple(files))
