@@ -46,7 +46,6 @@ __all__ = [
     "reset_registry",
 ]
 
-#: The plugins granosc ships, registered like any third-party plugin.
 DEFAULT_PLUGINS: tuple[str, ...] = (
     "granosc_plugins.cubic",
     "granosc_plugins.contact",
@@ -56,8 +55,25 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "granosc_plugins.contraction",
     "granosc_plugins.scenarios",
 )
+"""The plugins granosc ships (module names), registered like any third-party
+plugin, as distribution ``granosc``; the plugin's name is the last part.
+
+Examples
+--------
+>>> from granosc.plugin.registry import DEFAULT_PLUGINS
+>>> DEFAULT_PLUGINS[0]
+'granosc_plugins.cubic'
+"""
 
 KINDS = ("law", "relation", "scenario")
+"""The kinds of item a plugin registers, one hook each.
+
+Examples
+--------
+>>> from granosc.plugin.registry import KINDS
+>>> KINDS
+('law', 'relation', 'scenario')
+"""
 _HOOKS = {
     "law": "granosc_register_laws",
     "relation": "granosc_register_relations",
@@ -66,17 +82,58 @@ _HOOKS = {
 _TYPES = {"law": LawSpec, "relation": Relation, "scenario": Scenario}
 
 
-#: The package the shipped plugins are installed as (``plugins/`` in a checkout).
 SHIPPED_PACKAGE = "granosc_plugins"
+"""The package the shipped plugins are installed as (``plugins/`` in a checkout).
+
+Examples
+--------
+>>> from granosc.plugin.registry import DEFAULT_PLUGINS, SHIPPED_PACKAGE
+>>> all(m.startswith(SHIPPED_PACKAGE + ".") for m in DEFAULT_PLUGINS)
+True
+"""
 
 
 class PluginWarning(UserWarning):
-    """A plugin was skipped (it failed to load or registered garbage)."""
+    """A plugin was skipped: it failed to load or registered garbage.
+
+    The host goes on without it (the CLI prints ``granosc: warning: ...``);
+    with ``GRANOSC_STRICT_PLUGINS=1`` the failure is a
+    :class:`granosc.PluginError` instead.
+
+    Parameters
+    ----------
+    message : str
+        Names the plugin, its distribution and version, and the reason.
+
+    Examples
+    --------
+    >>> import types, warnings
+    >>> import granosc
+    >>> from granosc.plugin.registry import PluginWarning, Registry
+    >>> broken = types.ModuleType("broken_hooks")
+    >>> @granosc.hookimpl
+    ... def granosc_register_laws(register):
+    ...     register("not a LawSpec")
+    >>> broken.granosc_register_laws = granosc_register_laws
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     info = Registry(builtins=(), entry_points=False, strict=False).add_plugin(broken, "broken")
+    >>> caught[0].category is PluginWarning, info.status
+    (True, 'skipped')
+    """
 
 
 class PluginStatus(Kind):
-    """What became of a plugin."""
+    """What became of a plugin (``PluginInfo.status``; a ``str``).
 
+    Examples
+    --------
+    >>> from granosc.plugin.registry import PluginStatus
+    >>> [str(s) for s in PluginStatus]
+    ['loaded', 'skipped', 'disabled']
+    """
+
+    #: It registered everything it gave.
     LOADED = "loaded"
     #: It failed to import, raised in a hook or registered something malformed.
     SKIPPED = "skipped"
@@ -86,7 +143,34 @@ class PluginStatus(Kind):
 
 @dataclass
 class PluginInfo:
-    """What granosc knows of one plugin."""
+    """What granosc knows of one plugin (``granosc plugins`` prints these).
+
+    Parameters
+    ----------
+    name : str
+        The plugin's name: its entry-point name, the last part of a shipped
+        module's name, or the name given to :meth:`Registry.add_plugin`.
+    distribution : str
+        The distribution it came from (``granosc`` for the shipped ones).
+    version : str
+        That distribution's version.
+    module : str
+        The module (entry-point value) holding its hooks.
+    status : PluginStatus
+        Loaded, skipped or disabled.
+    error : str
+        Why it was skipped (empty otherwise).
+    provides : dict of str to list of str
+        The names it registered, by kind (``"law"``, ``"relation"``,
+        ``"scenario"``).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> info = granosc.get_registry().origin("law", "cubic")
+    >>> info.name, info.distribution, info.status, "cubic" in info.provides["law"]
+    ('cubic', 'granosc', 'loaded', True)
+    """
 
     name: str
     distribution: str
@@ -97,6 +181,19 @@ class PluginInfo:
     provides: dict[str, list[str]] = field(default_factory=lambda: {k: [] for k in KINDS})
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON (``granosc plugins --json``).
+
+        Returns
+        -------
+        dict
+            Every field; ``provides`` copied.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> sorted(granosc.get_registry().origin("law", "cubic").to_dict())
+        ['distribution', 'error', 'module', 'name', 'provides', 'status', 'version']
+        """
         return {
             "name": self.name,
             "distribution": self.distribution,
@@ -156,6 +253,21 @@ class Registry:
     disabled : iterable of str, optional
         Plugin or distribution names not to load; default from
         ``GRANOSC_DISABLE_PLUGINS``.
+
+    Raises
+    ------
+    granosc.PluginError
+        When ``GRANOSC_STRICT_PLUGINS`` is neither on nor off.
+
+    Examples
+    --------
+    Most code asks for the process-wide registry (:func:`get_registry`); a
+    registry of one's own is for tests and tools:
+
+    >>> from granosc.plugin.registry import Registry
+    >>> reg = Registry(entry_points=False)        # the shipped plugins only
+    >>> "cubic" in reg.names("law"), reg.origin("law", "cubic").distribution
+    (True, 'granosc')
     """
 
     def __init__(self, builtins: Iterable[str] = DEFAULT_PLUGINS, *, entry_points: bool = True,
@@ -176,7 +288,31 @@ class Registry:
     # -- loading ---------------------------------------------------------------
 
     def load(self) -> Registry:
-        """Load every plugin, once (later calls do nothing)."""
+        """Load every plugin, once (later calls do nothing).
+
+        The built-ins first, then the entry points of the group ``granosc``
+        in name order; each in isolation (a broken one is skipped with a
+        :class:`PluginWarning`).  The queries below call it.
+
+        Returns
+        -------
+        Registry
+            This registry.
+
+        Raises
+        ------
+        granosc.PluginError
+            When a plugin is broken and the registry is strict (nothing is
+            kept: the next call tries again), or granosc runs from a checkout
+            that was never installed.
+
+        Examples
+        --------
+        >>> from granosc.plugin.registry import Registry
+        >>> reg = Registry(entry_points=False)
+        >>> reg.load() is reg
+        True
+        """
         if self._loaded:
             return self
         self._loaded = True  # set first: add_plugin() calls load()
@@ -234,10 +370,48 @@ class Registry:
 
     def add_plugin(self, obj: Any, name: str | None = None, *, distribution: str = "(in process)",
                    version: str = "") -> PluginInfo:
-        """Register a plugin object (a module, class or instance with hook
-        implementations) directly, as the test helper does.
+        """Register a plugin object directly, as the test helpers do.
 
-        Raises :class:`PluginError` when it is broken and the registry is strict.
+        Parameters
+        ----------
+        obj : module or object
+            A module, class or instance with hook implementations.
+        name : str, optional
+            Its plugin name; default the module's ``__name__`` (or the class
+            name).
+        distribution : str
+            The origin recorded for what it registers (default ``"(in
+            process)"``).
+        version : str
+            That distribution's version (default empty).
+
+        Returns
+        -------
+        PluginInfo
+            Its status and what it registered; a rejected plugin leaves no
+            trace in the registry.
+
+        Raises
+        ------
+        granosc.PluginError
+            When ``name`` is taken, or the plugin is broken and the registry
+            is strict (otherwise a :class:`PluginWarning`).
+
+        Examples
+        --------
+        >>> import types
+        >>> import granosc
+        >>> from granosc.plugin.registry import Registry
+        >>> plugin = types.ModuleType("deeper")
+        >>> @granosc.hookimpl
+        ... def granosc_register_scenarios(register):
+        ...     register(granosc.Scenario(name="deeper", summary="fig6, 50 d deep", text='extends = "fig6"'))
+        >>> plugin.granosc_register_scenarios = granosc_register_scenarios
+        >>> reg = Registry(entry_points=False)
+        >>> reg.add_plugin(plugin, distribution="mine").provides["scenario"]
+        ['deeper']
+        >>> reg.origin("scenario", "deeper").distribution
+        'mine'
         """
         self.load()
         name = name or getattr(obj, "__name__", None) or type(obj).__name__
@@ -254,7 +428,26 @@ class Registry:
         return info
 
     def remove_plugin(self, name: str) -> None:
-        """Forget a plugin and everything it registered."""
+        """Forget a plugin and everything it registered.
+
+        Parameters
+        ----------
+        name : str
+            The plugin's name (:attr:`PluginInfo.name`).
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            When no plugin has that name (the message lists those known).
+
+        Examples
+        --------
+        >>> from granosc.plugin.registry import Registry
+        >>> reg = Registry(entry_points=False).load()     # it does not load by itself
+        >>> reg.remove_plugin("contact")
+        >>> "linear_contact" in reg.names("law")
+        False
+        """
         info = self._plugins.pop(name, None)
         if info is None:
             raise unknown_name("plugin", name, self._plugins)
@@ -381,43 +574,226 @@ class Registry:
             raise unknown_name(kind, name, self._items[kind]) from None
 
     def law_spec(self, name: str) -> LawSpec:
-        """The law called ``name`` (raises :class:`UnknownNameError`)."""
+        """The law called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Its registered name (the ``law =`` key of model files).
+
+        Returns
+        -------
+        LawSpec
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            Listing the known laws and, where one is close, suggesting it.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.get_registry().law_spec("linear_contact").role
+        'contact'
+        """
         return self._get("law", name)
 
     def relation(self, name: str) -> Relation:
-        """The relation called ``name``."""
+        """The relation called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Its registered name.
+
+        Returns
+        -------
+        Relation
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            Listing the known relations.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> reg = granosc.get_registry()
+        >>> reg.relation(reg.provider("T0").name).unit
+        'm^2/s^2'
+        """
         return self._get("relation", name)
 
     def scenario(self, name: str) -> Scenario:
-        """The scenario called ``name``."""
+        """The scenario called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Its registered name (``granosc run --scenario NAME``).
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            Listing the known scenarios.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.get_registry().scenario("fig6").name
+        'fig6'
+        """
         return self._get("scenario", name)
 
     def law(self, name: str, construction: str | None = None, label: str | None = None, *,
             symbolic: bool = False, **values: Any) -> Law:
-        """An instance of the law ``name``; see :meth:`LawSpec.make`."""
+        """An instance of the law ``name``; see :meth:`LawSpec.make`.
+
+        Parameters
+        ----------
+        name : str
+            The law's registered name.
+        construction : str, optional
+            Which way of stating it (default: chosen from ``values``).
+        label : str, optional
+            Its label in a model (default ``name``).
+        symbolic : bool
+            Leave parameters without a value as sympy symbols.
+        **values
+            Parameter values: SI numbers (Pa, N/m, 1, ...) or strings with a
+            unit (``"2e5 mg/d"``).
+
+        Returns
+        -------
+        Law
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            For an unknown law or construction.
+        granosc.ParameterError
+            For a missing or out-of-range value.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> chain = granosc.get_registry().law("linear_contact", K=410.92, nu_star=0.6009)   # K in N/m
+        >>> float(chain.values["K"])
+        410.92
+        """
         return self.law_spec(name).make(construction, label, symbolic=symbolic, **values)
 
     def names(self, kind: str) -> list[str]:
-        """Sorted names of every registered ``kind`` (law, relation, scenario)."""
+        """Sorted names of every registered ``kind``.
+
+        Parameters
+        ----------
+        kind : {"law", "relation", "scenario"}
+            Which kind (:data:`KINDS`).
+
+        Returns
+        -------
+        list of str
+
+        Examples
+        --------
+        >>> import granosc
+        >>> "cubic" in granosc.get_registry().names("law")
+        True
+        """
         self.load()
         return sorted(self._items[kind])
 
     def laws(self) -> list[LawSpec]:
+        """Every registered law, in name order.
+
+        Returns
+        -------
+        list of LawSpec
+
+        Examples
+        --------
+        >>> import granosc
+        >>> "cubic" in [spec.name for spec in granosc.get_registry().laws()]
+        True
+        """
         return [self._items["law"][n] for n in self.names("law")]
 
     def relations(self) -> list[Relation]:
+        """Every registered relation, in name order.
+
+        Returns
+        -------
+        list of Relation
+
+        Examples
+        --------
+        >>> import granosc
+        >>> any(rel.quantity == "T0" for rel in granosc.get_registry().relations())
+        True
+        """
         return [self._items["relation"][n] for n in self.names("relation")]
 
     def scenarios(self) -> list[Scenario]:
+        """Every registered scenario, in name order.
+
+        Returns
+        -------
+        list of Scenario
+
+        Examples
+        --------
+        >>> import granosc
+        >>> "fig6" in [sc.name for sc in granosc.get_registry().scenarios()]
+        True
+        """
         return [self._items["scenario"][n] for n in self.names("scenario")]
 
     def origin(self, kind: str, name: str) -> PluginInfo:
-        """The plugin that registered ``name``."""
+        """The plugin that registered ``name``.
+
+        Parameters
+        ----------
+        kind : {"law", "relation", "scenario"}
+            The kind of ``name``.
+        name : str
+            A registered name.
+
+        Returns
+        -------
+        PluginInfo
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            When nothing of that kind has that name.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.get_registry().origin("law", "linear_contact").name
+        'contact'
+        """
         self._get(kind, name)
         return self._origin[(kind, name)]
 
     def plugins(self) -> list[PluginInfo]:
-        """Every plugin seen, with its status."""
+        """Every plugin seen (loaded, skipped or disabled), in load order.
+
+        Returns
+        -------
+        list of PluginInfo
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [p.name for p in granosc.get_registry().plugins()][:2]
+        ['cubic', 'contact']
+        """
         self.load()
         return list(self._plugins.values())
 
@@ -428,7 +804,26 @@ class Registry:
         return None
 
     def provider(self, quantity: str) -> Relation | None:
-        """The relation that computes the layer quantity ``quantity``, if any."""
+        """The relation that computes the layer quantity ``quantity``, if any.
+
+        Parameters
+        ----------
+        quantity : str
+            A layer quantity (``"T0"``, ``"p0"``).
+
+        Returns
+        -------
+        Relation or None
+            The one relation registered with ``provides=True`` for it.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.get_registry().provider("T0").quantity
+        'T0'
+        >>> granosc.get_registry().provider("nu0") is None
+        True
+        """
         self.load()
         return self._provider_of(quantity)
 
@@ -439,9 +834,31 @@ class Registry:
         return None
 
     def default_scenario(self, command: str | None = None) -> Scenario:
-        """The scenario ``granosc run`` uses without arguments (``default=True``)
-        or, with ``command``, the one ``granosc <command>`` uses (marked
-        ``default_for=(command,)`` by its plugin)."""
+        """The scenario ``granosc run`` uses without arguments, or the one of
+        another command.
+
+        Parameters
+        ----------
+        command : str, optional
+            A command name (``"booming"``); default ``granosc run``'s
+            scenario (marked ``default=True``), else the one its plugin marks
+            ``default_for=(command,)``.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        granosc.PluginError
+            When no plugin provides one.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.get_registry().default_scenario().name
+        'fig6'
+        """
         self.load()
         sc = self._default_scenario(command)
         if sc is None:
@@ -456,7 +873,24 @@ _REGISTRY: Registry | None = None
 
 
 def get_registry() -> Registry:
-    """The process-wide registry, loaded on first use."""
+    """The process-wide registry, loaded on first use (also ``granosc.get_registry``).
+
+    Returns
+    -------
+    Registry
+        The same object until :func:`reset_registry`.
+
+    Raises
+    ------
+    granosc.PluginError
+        When a plugin is broken under ``GRANOSC_STRICT_PLUGINS=1``.
+
+    Examples
+    --------
+    >>> from granosc.plugin.registry import get_registry
+    >>> get_registry() is get_registry()
+    True
+    """
     global _REGISTRY
     if _REGISTRY is None:
         _REGISTRY = Registry()
@@ -464,13 +898,48 @@ def get_registry() -> Registry:
 
 
 def default_registry(registry: Registry | None = None) -> Registry:
-    """``registry`` if given, else the process-wide one (every API function
-    that takes an optional registry resolves it here)."""
+    """``registry`` if given, else the process-wide one: every API function
+    that takes an optional registry resolves it here.
+
+    Parameters
+    ----------
+    registry : Registry, optional
+        A registry of the caller's own.
+
+    Returns
+    -------
+    Registry
+
+    Examples
+    --------
+    >>> from granosc.plugin.registry import Registry, default_registry, get_registry
+    >>> default_registry() is get_registry()
+    True
+    >>> mine = Registry(entry_points=False)
+    >>> default_registry(mine) is mine
+    True
+    """
     return get_registry() if registry is None else registry
 
 
 def reset_registry() -> None:
     """Forget the process-wide registry; the next :func:`get_registry` reloads
-    (after changing ``GRANOSC_*`` environment variables, for instance)."""
+    (after changing ``GRANOSC_*`` environment variables, for instance).
+
+    Tests use :func:`granosc.testing.isolated_registry`, which resets around
+    a block and restores the environment.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from granosc.plugin.registry import get_registry, reset_registry
+    >>> before = get_registry()
+    >>> reset_registry()
+    >>> get_registry() is before
+    False
+    """
     global _REGISTRY
     _REGISTRY = None
