@@ -138,7 +138,8 @@ def cmd_run(args, solve: bool = True) -> int:
             out = OutputDir(args.out, force=args.force, inputs=_inputs(args))
             # the name comes from the file: a slug, so that it cannot choose where the figure goes
             figure = plot_trajectory(tr, out.file(f"{slug(mf.name or 'model')}.png"),
-                                     title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")
+                                     title=f"{mf.name}: f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}",
+                                     model=mf.model)
             out.finish()
     if args.json:
         if failure is not None:
@@ -178,7 +179,8 @@ def cmd_solve(args) -> int:
         from .output.plot import plot_trajectory
 
         written.append(str(plot_trajectory(tr, target["plot"], title=f"{mf.name or mf.source}: "
-                                           f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}")))
+                                           f"f = {tr.frequency_hz:.4g} Hz, amplitude {tr.amplitude:.3g}",
+                                           model=mf.model)))
     if args.json:
         _dump({**tr.to_dict(), "source": mf.source, "files": written})
         return 0

@@ -288,3 +288,17 @@ def test_tension_needs_a_steady_pressure(layer):
     # a shallow swing stays in compression
     model, tr = _well(layer, 0.56)
     assert range_warnings(model, tr) == ()
+
+
+@pytest.mark.parametrize("argv", [("run",), ("solve", "--scenario", "fig6", "--samples", "200")])
+def test_cli_figures_carry_the_model(argv, run_cli, tmp_path, monkeypatch):
+    from granosc.output import plot
+
+    built = []
+    original = plot.figure_trajectory
+    monkeypatch.setattr(plot, "figure_trajectory", lambda *a, **k: built.append(original(*a, **k)) or built[-1])
+    extra = ("--out", str(tmp_path)) if argv[0] == "run" else ("--plot", str(tmp_path / "o.png"))
+    status, _, err = run_cli(*argv, *extra)
+    assert status == 0, err
+    (fig,) = built
+    assert _tagged(fig.axes[1], "equilibrium centre") and _tagged(fig.axes[1], "edge")
