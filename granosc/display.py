@@ -6,7 +6,7 @@ so that a symbolic result reads as mathematics and not as Python:
 
 * :func:`latex` writes a sympy expression in a chosen :class:`Form`
   (``factor``, ``expand`` or ``simplify``) and, past :data:`WRAP_WIDTH`
-  characters of LaTeX, breaks it over the lines of an ``aligned`` block at
+  symbols shown, breaks it over the lines of an ``aligned`` block at
   its top-level sums (a long factor or power is opened up with ``\\Bigl(``
   ... ``\\Bigr)``, which, unlike ``\\left(``, may span lines);
 * :func:`number_latex`, :func:`unit_latex` and :func:`quantity_latex` write a
@@ -37,21 +37,21 @@ from .kinds import Kind
 
 __all__ = [
     "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
-    "unit_latex", "quantity_latex", "condition_latex", "html_math",
+    "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "html_math",
 ]
 
-#: Characters of LaTeX source on one displayed line before an expression is
-#: broken over several.  80 characters of LaTeX are some 30 to 50 rendered
-#: symbols: a line of one table cell that leaves room for its neighbours on a
-#: laptop screen, and an HTML source line no wider than an editor's.
-WRAP_WIDTH = 80
+#: Symbols shown on one line before an expression is broken over several
+#: (estimated from its LaTeX: ``\\nu_{a}`` is two, ``\\left(`` one).  40 is
+#: a line of one table cell that leaves room for its neighbours on a laptop
+#: screen; its LaTeX source is some 80 to 150 characters.
+WRAP_WIDTH = 40
 
 #: Significant digits of a floating-point number on display (the ``.6g`` of
 #: the text reports).
 DIGITS = 6
 
 #: The narrowest wrap width accepted: below it every symbol gets a line.
-MIN_WIDTH = 20
+MIN_WIDTH = 10
 
 
 class Form(Kind):
@@ -76,9 +76,9 @@ def as_form(form: Form | str) -> Form:
 
 
 def as_width(width: int) -> int:
-    """``width`` checked: a whole number of characters, at least :data:`MIN_WIDTH`."""
+    """``width`` checked: a whole number of symbols per line, at least :data:`MIN_WIDTH`."""
     if isinstance(width, bool) or not isinstance(width, int) or width < MIN_WIDTH:
-        raise ParameterError(f"display width = {width!r}: expected a whole number of characters >= {MIN_WIDTH}")
+        raise ParameterError(f"display width = {width!r}: expected a whole number of symbols per line >= {MIN_WIDTH}")
     return width
 
 
@@ -115,6 +115,18 @@ def _rounded(expr: sp.Basic) -> sp.Basic:
 
 _PRINTER = LatexPrinter()
 
+# what takes no room of its own on the page: sizing of brackets, the markup
+# of sub- and superscripts, spacing commands, the source's spaces
+_UNSHOWN = re.compile(r"\\(?:left|right|Bigl|Bigr|mathrm|text|frac|begin\{\w+\}|end\{\w+\})|[{}^_\s&]|\\[,;:! ]")
+_COMMAND = re.compile(r"\\[A-Za-z]+")
+
+
+def _shown(tex: str) -> int:
+    """About how many symbols ``tex`` shows on one line: a command such as
+    ``\\nu`` or ``\\sqrt`` is one, markup and spaces none.  The numerator and
+    denominator of a fraction are both counted (an overestimate)."""
+    return len(_COMMAND.sub("x", _UNSHOWN.sub("", tex)))
+
 
 def _tex(expr: sp.Basic) -> str:
     return _PRINTER.doprint(expr)
@@ -122,10 +134,10 @@ def _tex(expr: sp.Basic) -> str:
 
 def _tokens(expr: sp.Basic, width: int) -> list[str]:
     """LaTeX pieces of ``expr`` that read as it when joined by spaces, each
-    at most ``width`` characters where the expression allows; a line may be
+    showing at most ``width`` symbols where the expression allows; a line may be
     broken between any two."""
     tex = _tex(expr)
-    if len(tex) <= width:
+    if _shown(tex) <= width:
         return [tex]
     if expr.is_Add:
         out: list[str] = []
@@ -137,7 +149,7 @@ def _tokens(expr: sp.Basic, width: int) -> list[str]:
         return out
     if expr.is_Mul:
         # the longest factor is opened up; the rest stays one LaTeX product in front
-        big = max(expr.args, key=lambda f: len(_tex(f)))
+        big = max(expr.args, key=lambda f: _shown(_tex(f)))
         inner = _opened(big, width)
         if inner is not None:
             rest = expr / big
@@ -177,18 +189,33 @@ def _parenthesised(tokens: list[str], power: str) -> list[str]:
     return out
 
 
-def _lines(tokens: list[str], width: int) -> list[str]:
+def _greedy(tokens: list[str], width: int) -> list[str]:
     lines: list[str] = []
     for tok in tokens:
-        if lines and len(lines[-1]) + 1 + len(tok) <= width:
+        if lines and _shown(lines[-1]) + 1 + _shown(tok) <= width:
             lines[-1] += " " + tok
         else:
             lines.append(tok)
     return lines
 
 
+def _lines(tokens: list[str], width: int) -> list[str]:
+    """The tokens on as few lines of at most ``width`` as greedy filling
+    needs, made as even as that number of lines allows (no short last line
+    left hanging)."""
+    lines = _greedy(tokens, width)
+    lo, hi = min(max(_shown(t) for t in tokens), width), width
+    while lo < hi:  # the narrowest width that keeps the same number of lines
+        mid = (lo + hi) // 2
+        if len(_greedy(tokens, mid)) <= len(lines):
+            hi = mid
+        else:
+            lo = mid + 1
+    return _greedy(tokens, hi) if hi < width else lines
+
+
 def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None = None,
-          width: int = WRAP_WIDTH, suffix: str = "") -> str:
+          width: int | None = WRAP_WIDTH, suffix: str = "") -> str:
     """LaTeX of ``expr`` in ``form`` (no ``$`` delimiters).
 
     Parameters
@@ -199,9 +226,10 @@ def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None =
         writes the expression as it is (a law as its plugin states it).
     lhs : str, optional
         LaTeX of a left-hand side: ``lhs = expr``.
-    width : int
-        Characters of LaTeX per line; a longer expression becomes an
+    width : int or None
+        Symbols shown per line; a longer expression becomes an
         ``aligned`` block with one line of the source per line shown.
+        ``None``: one line, however long (for JSON).
     suffix : str
         LaTeX after the expression, on its last line (a unit).
 
@@ -210,9 +238,12 @@ def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None =
     ParameterError
         For an unknown form or a width below :data:`MIN_WIDTH`.
     """
-    width = as_width(width)
     expr = _rounded(rewrite(expr, form))
-    lines = _lines(_tokens(expr, width), width)
+    if width is None:
+        lines = [_tex(expr)]
+    else:
+        width = as_width(width)
+        lines = _lines(_tokens(expr, width), width)
     lines[-1] += suffix
     if len(lines) == 1:
         return lines[0] if lhs is None else f"{lhs} = {lines[0]}"
@@ -315,6 +346,17 @@ def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu"
     if upper is not None:
         return f"{variable} < {edge(upper)}"
     return ""
+
+
+def conditional_latex(lhs: str, expr: Any, condition: str, outside: str = "", *,
+                      form: Form | str | None = None, width: int | None = WRAP_WIDTH) -> str:
+    """``lhs = expr \\quad \\text{for } condition`` and what holds outside,
+    as LaTeX: ``p = 1000 (\\nu - 0.65)^{2} \\quad \\text{for } \\nu \\ge 0.65,\\ 0
+    \\text{ otherwise}``.  ``condition`` is LaTeX (:func:`condition_latex`;
+    ``""``: everywhere, no condition written), ``outside`` LaTeX after it."""
+    if not condition:
+        return latex(expr, form, lhs=lhs, width=width)
+    return latex(expr, form, lhs=lhs, width=width, suffix=f" \\quad \\text{{for }} {condition}{outside}")
 
 
 def _text_escape(text: str) -> str:

@@ -223,7 +223,7 @@ class Equilibrium:
     def latex(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> str:
         """``\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}``:
         LaTeX (no ``$``) with symbolic values in ``form`` (``"factor"``,
-        ``"expand"``, ``"simplify"``), wrapped past ``width`` characters."""
+        ``"expand"``, ``"simplify"``), wrapped past ``width`` symbols a line."""
         form, width = as_form(form), as_width(width)
         nu = quantity_latex("\\nu", self.nu, UNITS["nu"], form, width=width)
         w2 = quantity_latex("\\omega^2", self.omega_squared, UNITS["omega_squared"], form, width=width)
@@ -309,7 +309,7 @@ class EquilibriumAnalysis:
         """The analysis as a notebook shows it, with its symbolic values
         written in ``form``: ``"factor"`` (the default, products of factors),
         ``"expand"`` (sums of monomials) or ``"simplify"`` (sympy's shortest);
-        an expression longer than ``width`` characters of LaTeX is broken
+        an expression that shows more than ``width`` symbols is broken
         over lines.  The notebook shows the result; ``str()`` of it is the
         plain-text table in the same form.
 
@@ -348,7 +348,7 @@ class EquilibriumDisplay:
     form : Form
         How symbolic values are written (``factor``, ``expand``, ``simplify``).
     width : int
-        Characters of LaTeX per line before an expression is broken.
+        Symbols shown per line before an expression is broken.
     """
 
     analysis: EquilibriumAnalysis
@@ -370,7 +370,7 @@ class EquilibriumDisplay:
         if e.kind == "boundary" and e.one_sided:
             below, above = (_eigen_latex(e.one_sided[side]["eigenvalues"], self.form, self.width)
                             for side in ("below", "above"))
-            return f"\text{{below }} {below};\ \text{{above }} {above}"
+            return f"\\text{{below }} {below};\\ \\text{{above }} {above}"
         return _eigen_latex(e.eigenvalues, self.form, self.width)
 
     def columns(self) -> list[tuple[str, str, str]]:

@@ -25,6 +25,7 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
+from ..display import WRAP_WIDTH, condition_latex, conditional_latex
 from ..errors import ParameterError, unknown_name
 from .domain import Domain, _short
 from .parameter import Parameter, Value, as_value, exact_number
@@ -229,12 +230,16 @@ class LawSpec:
         c = self.construction(construction)
         return sp.sympify(c.pressure(**c.symbols()))
 
-    def latex(self, construction: str | None = None) -> str:
-        """LaTeX of ``p = ...`` with symbolic parameters."""
-        return f"p_{{{_latex_name(self.name)}}} = " + sp.latex(self.symbolic_pressure(construction))
+    def latex(self, construction: str | None = None, width: int | None = None) -> str:
+        """LaTeX of ``p = ...`` with symbolic parameters, and where it acts:
+        ``p_{\\mathrm{linear\\_contact}} = ... \\quad \\text{for } \\nu \\ge \\nu_{star},\\ 0
+        \\text{ otherwise}``.  One line unless a ``width`` (symbols shown
+        per line) is given."""
+        c = self.construction(construction)
+        return _law_latex(self.name, self.symbolic_pressure(c.name), _symbolic_domain(c), width)
 
     def _repr_latex_(self) -> str:
-        return "$" + self.latex() + "$"
+        return "$" + self.latex(width=WRAP_WIDTH) + "$"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description (parameters of the default construction)."""
@@ -263,6 +268,14 @@ def _latex_name(name: str) -> str:
     """``\\mathrm{linear\\_contact}`` for a law name used as a subscript."""
     escaped = name.replace("_", "\\_")
     return "\\mathrm{" + escaped + "}"
+
+
+def _law_latex(label: str, pressure: sp.Expr, domain: Domain, width: int | None) -> str:
+    """``p_{label} = pressure`` as its plugin writes it, with the domain as a
+    condition and what the law does outside it (zero, or undefined)."""
+    outside = ",\\ 0 \\text{ otherwise}" if domain.outside == "zero" else "\\text{ (undefined outside)}"
+    return conditional_latex(f"p_{{{_latex_name(label)}}}", pressure, condition_latex(domain.lower, domain.upper),
+                             outside, width=width)
 
 
 def _symbolic_domain(c: Construction) -> Domain:
@@ -400,8 +413,15 @@ class Law:
             "derived": {k: (as_value(v) if as_value(v) is not None else str(v)) for k, v in self.derived.items()},
         }
 
+    def latex(self, width: int | None = WRAP_WIDTH) -> str:
+        """LaTeX of ``p = ...`` with the values put in (floats to 6 digits)
+        and the domain: ``p_{\\mathrm{chain}} = 1000 \\left(\\nu - 0.65\\right)^{2}
+        \\quad \\text{for } \\nu \\ge 0.65,\\ 0 \\text{ otherwise}``; broken over
+        lines past ``width`` symbols (``None``: one line)."""
+        return _law_latex(self.label, self.pressure, self.domain, width)
+
     def _repr_latex_(self) -> str:
-        return f"$p_{{{_latex_name(self.label)}}} = {sp.latex(self.pressure)}$"
+        return "$" + self.latex() + "$"
 
     def __repr__(self) -> str:
         vals = ", ".join(f"{k}={_short(v)}" for k, v in self.values.items())

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
-from .. import symbols
+from .. import display, symbols
 from ..errors import ParameterError
 from ..laws import Domain, Law, LawSum, Value, as_value
 from ..plugin import default_registry
@@ -335,7 +335,12 @@ class Model:
         return cls(laws, layer, registry=registry, name=name)
 
     def _repr_latex_(self) -> str:
-        return "$p_1(\\nu) = " + sp.latex(self.p1) + "$"
+        """``p_1(\\nu) = ...`` as the laws write it (floats to 6 digits,
+        broken over lines when long) and the steady state ``\\nu_0``."""
+        p1 = display.latex(self.p1, None, lhs="p_1(\\nu)")
+        if self.nu0 == symbols.nu0:  # a symbolic steady state: nothing to add
+            return f"${p1}$"
+        return f"${p1},\\quad \\nu_0 = {display.value_latex(self.nu0)}$"
 
     def __repr__(self) -> str:
         return f"Model({' + '.join(law.label for law in self.laws)}, nu0={self.nu0})"
