@@ -350,14 +350,20 @@ def _draw_marks(ax, inside: Sequence[_Mark], outside: Sequence[_Mark], lo: float
                 vertical: bool = True, equilibria: bool = True) -> None:
     """Equilibria (on ``rate = 0``) and edges inside the view; the rest named at its edges."""
     seen = set()
+    # an edge the curves share (the uncontracted nu_star) is drawn once, in grey, not in the last curve's colour
+    edge_colours: dict[float, set[str]] = {}
     for m in inside:
-        key = (round(m.nu, 12), m.kind, m.colour)
+        if m.kind == "edge":
+            edge_colours.setdefault(round(m.nu, 12), set()).add(m.colour)
+    for m in inside:
+        shared = m.kind == "edge" and len(edge_colours[round(m.nu, 12)]) > 1
+        key = (round(m.nu, 12), m.kind, "shared" if shared else m.colour)
         if key in seen:
             continue
         seen.add(key)
         if m.kind == "edge":
             line = ax.axvline if vertical else ax.axhline
-            line(m.nu, color=m.colour, ls=":", lw=1.0, gid="edge")
+            line(m.nu, color="0.3" if shared else m.colour, ls=":", lw=1.0, gid="edge")
         elif equilibria:
             marker, fill = _MARKERS.get(m.kind, ("d", "full"))
             ax.plot([m.nu], [0.0], marker=marker, fillstyle=fill, color=m.colour, ms=7, mew=1.5, ls="none",
@@ -527,7 +533,8 @@ def figure_experiment(result):
         ax.grid(alpha=0.3)
         handles, _ = ax.get_legend_handles_labels()
         handles += _legend_handles(set(), {m.text for m in inside})
-        ax.legend(handles=handles, fontsize=8, loc="best")
+        # beside the axes: inside, it would hide the peaks a time series is read for
+        ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     axes[-1, 0].set_xlabel(_STATE["t"])
     axes[0, 0].set_title(result.title or result.figure, fontsize=10)
     _show_warnings(fig, warnings)
