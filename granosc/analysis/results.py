@@ -329,6 +329,11 @@ class EquilibriumAnalysis:
     def __str__(self) -> str:
         return self.table()
 
+    def _repr_pretty_(self, p: Any, cycle: bool) -> None:
+        # IPython's text/plain (a front end without HTML, a terminal): the
+        # table, not the dataclass's repr of every field
+        p.text(self.table())
+
     def _repr_html_(self) -> str:
         return self.display()._repr_html_()
 
@@ -448,6 +453,9 @@ class EquilibriumDisplay:
 
     def __str__(self) -> str:
         return self.text()
+
+    def _repr_pretty_(self, p: Any, cycle: bool) -> None:
+        p.text(self.text())
 
 
 def _numeric_table(analysis: EquilibriumAnalysis) -> str:
