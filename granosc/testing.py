@@ -481,8 +481,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     >>> check_law(chain, K=410.92, nu_star=0.6009)          # K in N/m: passes silently
     >>> import sympy as sp
     >>> root = granosc.LawSpec(name="root_wall", summary="not real below nu = 0.7, yet declared from 0.5",
-    ...                        pressure=lambda: 1e3 * sp.sqrt(granosc.symbols.nu - sp.Rational(7, 10)),
-    ...                        domain=lambda: granosc.Domain(lower=0.5))
+    ...                        parameters=(granosc.Parameter("A", "Pa", "pressure scale", default=1e3, lower=0.0),),
+    ...                        pressure=lambda A: A * sp.sqrt(granosc.symbols.nu - sp.Rational(7, 10)),
+    ...                        domain=lambda A: granosc.Domain(lower=0.5))
     >>> try:
     ...     check_law(root)
     ... except AssertionError as exc:

@@ -208,8 +208,9 @@ def _wall_module(module_name: str, law_name: str) -> types.ModuleType:
     mod = types.ModuleType(module_name)
     mod.LAW = granosc.LawSpec(
         name=law_name, summary="a quadratic wall past nu_w",
-        parameters=(granosc.Parameter("nu_w", "1", "onset", default=0.62, lower=0.0, upper=1.0),),
-        pressure=lambda nu_w: 1e5 * (nu - nu_w) ** 2, domain=lambda nu_w: granosc.Domain(lower=nu_w))
+        parameters=(granosc.Parameter("k_w", "Pa", "wall stiffness", default=1e5, lower=0.0),
+                    granosc.Parameter("nu_w", "1", "onset", default=0.62, lower=0.0, upper=1.0)),
+        pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2, domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w))
 
     @granosc.hookimpl
     def granosc_register_laws(register):
@@ -233,10 +234,12 @@ def installed_wall(tmp_path, monkeypatch):
         from granosc.symbols import nu
 
         LAW = granosc.LawSpec(name="helper_wall", summary="a quadratic wall past nu_w",
-                              parameters=(granosc.Parameter("nu_w", "1", "onset", default=0.62,
-                                                            lower=0.0, upper=1.0),),
-                              pressure=lambda nu_w: 1e5 * (nu - nu_w) ** 2,
-                              domain=lambda nu_w: granosc.Domain(lower=nu_w))
+                              parameters=(granosc.Parameter("k_w", "Pa", "wall stiffness", default=1e5,
+                                                            lower=0.0),
+                                          granosc.Parameter("nu_w", "1", "onset", default=0.62,
+                                                            lower=0.0, upper=1.0)),
+                              pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2,
+                              domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w))
 
         @granosc.hookimpl
         def granosc_register_laws(register):
@@ -317,10 +320,12 @@ def test_plugin_fixture_in_a_test_module(tmp_path):
         from granosc.symbols import nu
 
         LAW = granosc.LawSpec(name="fixture_wall", summary="a wall",
-                              parameters=(granosc.Parameter("nu_w", "1", "onset", default=0.62,
-                                                            lower=0.0, upper=1.0),),
-                              pressure=lambda nu_w: 1e5 * (nu - nu_w) ** 2,
-                              domain=lambda nu_w: granosc.Domain(lower=nu_w))
+                              parameters=(granosc.Parameter("k_w", "Pa", "wall stiffness", default=1e5,
+                                                            lower=0.0),
+                                          granosc.Parameter("nu_w", "1", "onset", default=0.62,
+                                                            lower=0.0, upper=1.0)),
+                              pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2,
+                              domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w))
 
         @granosc.hookimpl
         def granosc_register_laws(register):
