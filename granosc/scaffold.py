@@ -450,17 +450,18 @@ its repository, then this folder; pip finds the requirement `$granosc_requiremen
 satisfied:
 
 ```console
-$$ pip install /path/to/granosc                      # a checkout
-$$ pip install "granosc @ git+https://HOST/OWNER/granosc.git@v$granosc_version"   # or its repository
-$$ pip install -e ".[test]"
+$$ pip install /path/to/granosc             # from a checkout, or
+$$ pip install "granosc @ git+https://HOST/OWNER/granosc.git@v$granosc_version"   # from its repository
+$$ pip install -e ".[test]"                 # then this plugin and pytest
 $$ granosc laws | grep -A1 "$law"
 ```
 
-In CI, the same two lines; or, for a distribution you will not upload to an
-index, name granosc directly in `pyproject.toml` (`dependencies = ["granosc @
+In CI, the same; or, for a distribution you will not upload to an index, name
+granosc directly in `pyproject.toml` (`dependencies = ["granosc @
 git+https://HOST/OWNER/granosc.git@v$granosc_version"]`, or `"granosc @
 file:///absolute/path/to/granosc"`), and one `pip install -e ".[test]"` does
-both.
+both. granosc's plugin guide (`docs/plugin-guide.md`, sections 7 and 11) has
+the rest: the test helpers, and a CI workflow.
 
 ## Test
 
