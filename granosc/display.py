@@ -117,15 +117,16 @@ _PRINTER = LatexPrinter()
 
 # what takes no room of its own on the page: sizing of brackets, the markup
 # of sub- and superscripts, spacing commands, the source's spaces
-_UNSHOWN = re.compile(r"\\(?:left|right|Bigl|Bigr|mathrm|text|frac|begin\{\w+\}|end\{\w+\})|[{}^_\s&]|\\[,;:! ]")
+_MARKUP = re.compile(r"\\(?:left|right|Bigl|Bigr|mathrm|text|frac|begin\{\w+\}|end\{\w+\})(?![A-Za-z])|\\[,;:! ]")
 _COMMAND = re.compile(r"\\[A-Za-z]+")
+_UNSHOWN = re.compile(r"[{}^_\s&]")
 
 
 def _shown(tex: str) -> int:
     """About how many symbols ``tex`` shows on one line: a command such as
     ``\\nu`` or ``\\sqrt`` is one, markup and spaces none.  The numerator and
     denominator of a fraction are both counted (an overestimate)."""
-    return len(_COMMAND.sub("x", _UNSHOWN.sub("", tex)))
+    return len(_UNSHOWN.sub("", _COMMAND.sub("x", _MARKUP.sub("", tex))))
 
 
 def _tex(expr: sp.Basic) -> str:

@@ -334,7 +334,10 @@ def test_the_user_chooses_the_form(symbolic_cubic):
     html_expand = expanded._repr_html_()
     assert monomial in html_expand and "in expand form" in html_expand
     assert monomial not in analysis._repr_html_()  # the default is factor
-    assert sp.latex(sp.expand(w2)) in expanded._repr_latex_()
+    tex = expanded._repr_latex_()
+    for term in sp.expand(w2).as_ordered_terms():  # the sum may be broken over lines: each term is there
+        assert sp.latex(-term if term.could_extract_minus_sign() else term) in tex
+    assert analysis.display(form="expand", width=1000)._repr_latex_().count(sp.latex(sp.expand(w2))) == 1
     assert "C1*T0*nu_a**2/H0**2" in str(expanded) and "C1*T0*nu_a**2/H0**2" in analysis.table(form="expand")
     assert sp.latex(sp.simplify(w2)) in analysis.display(form="simplify")._repr_latex_()
 
