@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import matplotlib.figure
 import numpy as np
 import pytest
 
@@ -184,10 +185,16 @@ def test_fig4_small_oscillation_gets_its_own_panel(experiments):
     ("K = 1e6 mg/d", r"$K = 10^{6}\,mg/d$"),
     ("nu0 = 0.58, nu1(0) = -0.001", r"$\nu_0 = 0.58$, $\nu_1(0) = {-}0.001$"),
     ("phi = 17.5 deg", r"$\phi = 17.5\,\mathrm{deg}$"),
+    ("H0 = 40 d", r"$H_0 = 40\,d$"),  # reduced units are the grain's symbols, italic
+    ("f = 3 sqrt(g/d)", r"$f = 3\,\sqrt{g/d}$"),
+    ("d = 0.4 mm", r"$d = 0.4\,\mathrm{mm}$"),
     ("a plain $ title", r"a plain \$ title"),
 ])
 def test_tex_label(label, tex):
     assert tex_label(label) == tex
+    fig = matplotlib.figure.Figure()
+    fig.text(0.5, 0.5, tex)
+    fig.canvas.draw()  # mathtext that matplotlib parses
 
 
 @pytest.mark.parametrize("name, tex", [("nu_star", r"\nu^*"), ("rho_s", r"\rho_s"), ("linear_contact.K", "K"),

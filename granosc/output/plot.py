@@ -49,6 +49,7 @@ from ..model.domains import edge_name  # noqa: E402
 from ..numeric.compile import compiled  # noqa: E402
 from .files import save_figure  # noqa: E402
 from ..numeric.roots import bracket_roots  # noqa: E402
+from ..units import ReducedUnits  # noqa: E402
 
 __all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
            "figure_trajectory", "figure_experiment", "figure_eos", "figure_bifurcation", "figure_sweep",
@@ -103,10 +104,18 @@ def _tex_value(text: str) -> str:
         power = f"10^{{{int(exponent)}}}"
         number = power if mantissa == "1" else rf"{number}\times{power}"
     if unit:
-        # a unit written in the model's own symbols (m g/d, sqrt(g/d)) is italic, SI upright
-        unit = unit if re.fullmatch(r"[mgd/^0-9()sqrt ]+", unit) else rf"\mathrm{{{unit}}}"
-        number += rf"\,{unit}"
+        number += rf"\,{_tex_unit(unit)}"
     return number
+
+
+def _tex_unit(unit: str) -> str:
+    """A reduced unit is a product of the grain's symbols (``mg/d``: mass times
+    gravity over diameter), italic; an SI unit upright."""
+    try:
+        ReducedUnits(d=1.0, g=1.0, m=1.0).factor(unit)  # the one list of reduced units
+    except KeyError:
+        return rf"\mathrm{{{unit}}}"
+    return re.sub(r"sqrt\((.*?)\)", r"\\sqrt{\1}", unit)
 
 
 def tex_label(label: str) -> str:
