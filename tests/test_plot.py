@@ -309,3 +309,22 @@ def test_cli_figures_carry_the_model(argv, run_cli, tmp_path, monkeypatch):
     assert status == 0, err
     (fig,) = built
     assert _tagged(fig.axes[1], "equilibrium centre") and _tagged(fig.axes[1], "edge")
+
+
+def test_bifurcation_and_sweep_axes_name_the_quantity_in_mathtext():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from granosc.analysis.bifurcation import bifurcation
+    from granosc.analysis.sweep import sweep
+    from granosc.output.plot import figure_bifurcation, figure_sweep
+
+    fig4 = granosc.scenario_model("fig4").model
+    fig = figure_bifurcation(bifurcation(fig4, "nu0", np.linspace(0.57, 0.63, 25)))
+    assert fig.axes[0].get_xlabel() == r"$\nu_0$" and fig.axes[0].get_ylabel() == r"equilibrium volume fraction $\nu$"
+    fig6 = granosc.scenario_model("fig6")
+    k = np.array([200.0, 400.0])
+    result = sweep(fig6.model, {"K": k, "phi": [0.30, 0.31]}, nu=fig6.initial.nu, executor=ThreadPoolExecutor(1))
+    fig = figure_sweep(result, unit="N/m")
+    assert fig.axes[1].get_xlabel() == "$K$ (N/m)"
+    assert _legend_texts(fig.axes[0]) == [r"$\phi = 0.3$", r"$\phi = 0.31$"]
+    fig.canvas.draw()

@@ -711,7 +711,8 @@ def plot_eos(result, path) -> Path:
 
 
 def _axis_label(name: str, unit: str) -> str:
-    return name if unit in ("", "1") else f"{name} ({unit})"
+    symbol = f"${tex_name(name)}$"
+    return symbol if unit in ("", "1") else f"{symbol} ({unit})"
 
 
 def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = False):
@@ -734,7 +735,7 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
     if log:
         ax.set_xscale("log")
     ax.set_xlabel(_axis_label(result.name, unit))
-    ax.set_ylabel("equilibrium volume fraction ν")
+    ax.set_ylabel(r"equilibrium volume fraction $\nu$")
     ax.set_title("bifurcation diagram (★ spinodals)", fontsize=10)
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.grid(alpha=0.3)
@@ -758,7 +759,7 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False)
         groups = [("", np.ones(len(x), dtype=bool))]
     else:
         other = result.column(result.names[1])
-        groups = [(f"{result.names[1]} = {v:.4g}", other == v) for v in np.unique(other)[:12]]
+        groups = [(f"${tex_name(result.names[1])} = {v:.4g}$", other == v) for v in np.unique(other)[:12]]
     for label, mask in groups:
         ax1.plot(x[mask], freq[mask], lw=1.2, label=label or None)
         ax2.plot(x[mask], amp[mask], lw=1.2, label=label or None)
