@@ -26,6 +26,7 @@ import functools
 import html
 import math
 import re
+from collections.abc import Iterable
 from typing import Any
 
 import sympy as sp
@@ -37,7 +38,8 @@ from .kinds import Kind
 
 __all__ = [
     "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
-    "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "html_math",
+    "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "with_unit", "html_math",
+    "html_quantities",
 ]
 
 #: Symbols shown on one line before an expression is broken over several
@@ -331,7 +333,25 @@ def quantity_latex(lhs: str, value: Any, unit: str, form: Form | str | None = Fo
     u = unit_latex(unit)
     if isinstance(value, sp.Basic) and value.free_symbols:
         return latex(value, form, lhs=lhs, width=width, suffix=f" \\quad [{u}]" if u else "")
-    return f"{lhs} = {value_latex(value)}" + (f"\\ {u}" if u else "")
+    return f"{lhs} = {with_unit(value, unit)}"
+
+
+def with_unit(value: Any, unit: str) -> str:
+    """A number and its SI unit in LaTeX: ``260127\\ \\mathrm{s^{-2}}``."""
+    u = unit_latex(unit)
+    return value_latex(value) + (f"\\ {u}" if u and value is not None else "")
+
+
+def html_quantities(caption: str, rows: Iterable[tuple[str, Any, str]]) -> str:
+    """An HTML table of named quantities, one to a row and one row to a line
+    of the source: ``(name as LaTeX, value, SI unit)``; a value that is a
+    string is shown as text, a number with its unit through MathJax."""
+    lines = ["<table>", f"<caption>{html.escape(caption)}</caption>", "<tbody>"]
+    for name, value, unit in rows:
+        shown = html.escape(value) if isinstance(value, str) else html_math(with_unit(value, unit))
+        lines.append(f'<tr><td style="text-align:left">{html_math(name)}</td>'
+                     f'<td style="text-align:left">{shown}</td></tr>')
+    return "\n".join(lines + ["</tbody>", "</table>"])
 
 
 def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu") -> str:

@@ -402,3 +402,37 @@ def test_half_symbolic_frequencies_are_numbers_times_symbols():
     rows = parse_table(page).rows
     assert rows[0][0] == "$0.566$"  # a sympy Float is a number, to six digits
     assert "\\sqrt{C_{1}}" in rows[0][6] and "**" not in page
+
+
+# -- orbits and trajectories: a summary with units, not every array -------------------------
+
+
+def test_orbit_and_trajectory_show_their_quantities_with_units():
+    from IPython.lib.pretty import pretty
+
+    model = granosc.scenario_model("fig6").model
+    orbit = granosc.orbit(model, 0.6012)
+    table = parse_table(orbit._repr_html_())
+    assert table.caption == "periodic orbit"
+    rows = dict(table.rows)
+    assert rows["$T$"] == "$" + display.number_latex(orbit.period) + "\\ \\mathrm{s}$"
+    assert rows["$f$"] == "$" + display.number_latex(orbit.frequency_hz) + "\\ \\mathrm{Hz}$"
+    assert rows["$E$"].endswith("\\ \\mathrm{s^{-2}}$")
+    trajectory = granosc.solve(model, nu=0.6012, periods=2)
+    page = trajectory._repr_html_()
+    assert "[" not in page and max(len(line) for line in page.splitlines()) <= HTML_LINE_LIMIT  # no arrays
+    rows = dict(parse_table(page).rows)
+    assert rows["$T_{\\mathrm{exact}}$"] == "$" + display.number_latex(orbit.period) + "\\ \\mathrm{s}$"
+    assert rows["$\\text{edge crossings}$"] == f"linear_contact lower edge: {trajectory.crossings['linear_contact lower edge']}"
+    text = pretty(trajectory)
+    assert text.startswith("Trajectory(DOP853, ") and f"period {trajectory.period:.10g} s" in text
+    assert "\n" not in text and "array" not in text
+
+
+def test_an_unbounded_orbit_shows_dashes_without_units():
+    from granosc.analysis.orbits import Orbit
+
+    orbit = Orbit(kind="unbounded", energy=1.0, nu_min=None, nu_max=0.7, amplitude=None, period=float("nan"),
+                  frequency_hz=float("nan"), frequency_reduced=None)
+    rows = dict(parse_table(orbit._repr_html_()).rows)
+    assert rows["$\\nu_{\\min}$"] == "$\\text{--}$" and rows["$T$"] == "$\\mathrm{NaN}\\ \\mathrm{s}$"

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, optimize
 
+from ..display import html_quantities
 from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError
 from ..numeric.compile import compiled
@@ -146,6 +147,19 @@ class Orbit:
 
     def to_dict(self) -> dict:
         return jsonable(self.__dict__)
+
+    def _repr_html_(self) -> str:
+        """The orbit as a notebook shows it: its quantities with their units."""
+        return html_quantities(f"{self.kind} orbit", [
+            ("E", self.energy, "1/s^2"),
+            ("\\nu_{\\min}", self.nu_min, "1"),
+            ("\\nu_{\\max}", self.nu_max, "1"),
+            ("\\text{amplitude of } \\nu", self.amplitude, "1"),
+            ("T", self.period, "s"),
+            ("f", self.frequency_hz, "Hz"),
+            ("f/\\sqrt{g/d}", self.frequency_reduced, "1"),
+            ("\\text{quadrature error of } T", self.quadrature_error, "s"),
+        ])
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .orbits import Orbit
+from ..display import html_quantities
 from .results import jsonable
 
 __all__ = ["Trajectory"]
@@ -103,6 +104,28 @@ class Trajectory:
         if arrays:
             out.update(t=self.t.tolist(), nu=self.nu.tolist(), rate=self.rate.tolist())
         return jsonable(out)
+
+    def _repr_html_(self) -> str:
+        """The summary a notebook shows (not every array): period, frequency
+        and amplitude against the exact orbit, with units."""
+        rows = [
+            ("T", self.period, "s"),
+            ("T_{\\mathrm{exact}}", self.exact.period if self.exact is not None else None, "s"),
+            ("(T - T_{\\mathrm{exact}})/T_{\\mathrm{exact}}", self.period_relative_difference, "1"),
+            ("f", self.frequency_hz, "Hz"),
+            ("f/\\sqrt{g/d}", self.frequency_reduced, "1"),
+            ("\\text{amplitude of } \\nu", self.amplitude, "1"),
+            ("\\nu_{\\min},\\ \\nu_{\\max}", f"{self.nu_min:.6g}, {self.nu_max:.6g}", "1"),
+            ("\\text{energy drift}", self.energy_drift, "1"),
+        ]
+        # the edge's name is text (law labels hold underscores), beside a LaTeX label
+        rows += [("\\text{edge crossings}", f"{name}: {n}", "1") for name, n in self.crossings.items()]
+        return html_quantities(f"orbit by {self.method}, rtol {self.rtol:g}, {self.steps} steps", rows)
+
+    def _repr_pretty_(self, p, cycle: bool) -> None:
+        # IPython's text/plain: one line, not the repr of every array
+        p.text(f"Trajectory({self.method}, {self.steps} steps: period {self.period:.10g} s, "
+               f"frequency {self.frequency_hz:.6g} Hz, amplitude {self.amplitude:.6g})")
 
     def write_csv(self, path) -> None:
         """Write ``t, nu, nu1, rate`` rows (the samples if any, else the steps)."""
