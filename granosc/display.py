@@ -11,9 +11,11 @@ so that a symbolic result reads as mathematics and not as Python:
   ... ``\\Bigr)``, which, unlike ``\\left(``, may span lines);
 * :func:`number_latex`, :func:`unit_latex` and :func:`quantity_latex` write a
   number with its SI unit (``\\omega^2 = 260127\\ \\mathrm{s^{-2}}``);
-* :func:`condition_latex` writes where a law acts (``\\nu \\ge 0.65``);
+* :func:`condition_latex` and :func:`conditional_latex` write where a law
+  acts (``p = ... \\quad \\text{for } \\nu \\ge 0.65``);
 * :func:`html_math` puts LaTeX between MathJax's ``$`` delimiters, escaped
-  for an HTML page.
+  for an HTML page; :func:`html_quantities` is a table of named quantities
+  with their units (an orbit's period, frequency, ...).
 
 Floating-point numbers inside expressions are shown to :data:`DIGITS`
 significant digits: the analysis keeps its own precision, only the display
@@ -39,7 +41,7 @@ from .kinds import Kind
 __all__ = [
     "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
     "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "with_unit", "html_math",
-    "html_quantities",
+    "html_quantities", "shown_width",
 ]
 
 #: Symbols shown on one line before an expression is broken over several
@@ -124,7 +126,7 @@ _COMMAND = re.compile(r"\\[A-Za-z]+")
 _UNSHOWN = re.compile(r"[{}^_\s&]")
 
 
-def _shown(tex: str) -> int:
+def shown_width(tex: str) -> int:
     """About how many symbols ``tex`` shows on one line: a command such as
     ``\\nu`` or ``\\sqrt`` is one, markup and spaces none.  The numerator and
     denominator of a fraction are both counted (an overestimate)."""
@@ -140,7 +142,7 @@ def _tokens(expr: sp.Basic, width: int) -> list[str]:
     showing at most ``width`` symbols where the expression allows; a line may be
     broken between any two."""
     tex = _tex(expr)
-    if _shown(tex) <= width:
+    if shown_width(tex) <= width:
         return [tex]
     if expr.is_Add:
         out: list[str] = []
@@ -152,7 +154,7 @@ def _tokens(expr: sp.Basic, width: int) -> list[str]:
         return out
     if expr.is_Mul:
         # the longest factor is opened up; the rest stays one LaTeX product in front
-        big = max(expr.args, key=lambda f: _shown(_tex(f)))
+        big = max(expr.args, key=lambda f: shown_width(_tex(f)))
         inner = _opened(big, width)
         if inner is not None:
             rest = expr / big
@@ -195,7 +197,7 @@ def _parenthesised(tokens: list[str], power: str) -> list[str]:
 def _greedy(tokens: list[str], width: int) -> list[str]:
     lines: list[str] = []
     for tok in tokens:
-        if lines and _shown(lines[-1]) + 1 + _shown(tok) <= width:
+        if lines and shown_width(lines[-1]) + 1 + shown_width(tok) <= width:
             lines[-1] += " " + tok
         else:
             lines.append(tok)
@@ -207,7 +209,7 @@ def _lines(tokens: list[str], width: int) -> list[str]:
     needs, made as even as that number of lines allows (no short last line
     left hanging)."""
     lines = _greedy(tokens, width)
-    lo, hi = min(max(_shown(t) for t in tokens), width), width
+    lo, hi = min(max(shown_width(t) for t in tokens), width), width
     while lo < hi:  # the narrowest width that keeps the same number of lines
         mid = (lo + hi) // 2
         if len(_greedy(tokens, mid)) <= len(lines):

@@ -208,7 +208,7 @@ def test_a_long_expression_is_broken_at_its_sums(symbolic_steady_state):
     assert len(lines) > 3
     for line in lines:
         assert balanced(line), line
-        assert display._shown(line) <= display.WRAP_WIDTH + 8, line  # + the "&\quad {}" markup
+        assert display.shown_width(line) <= display.WRAP_WIDTH + 8, line  # + the "&\quad {}" markup
     # the opened brackets close, across lines
     assert tex.count("\\Bigl(") == tex.count("\\Bigr)") > 0
     # narrower: more lines
@@ -226,7 +226,7 @@ def test_wrapping_keeps_every_term_and_the_width(terms, width):
     lines = lines_of(tex)
     for line in lines:
         assert balanced(line)
-        assert display._shown(line) <= width + 3  # "{}" before a leading sign, "&" of the line
+        assert display.shown_width(line) <= width + 3  # "{}" before a leading sign, "&" of the line
     # every term of the sum is written, with its sign, in order
     flat = " ".join(re.sub(r"^&(\\quad )?(\{\})?", "", ln).strip() for ln in lines)
     assert flat == sp.latex(expr)
