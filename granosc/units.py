@@ -31,7 +31,8 @@ from fractions import Fraction
 
 from .errors import ParameterError
 
-__all__ = ["ReducedUnits", "parse_quantity", "parse_number", "is_quantity", "QUANTITY_NAMES", "format_si"]
+__all__ = ["ReducedUnits", "parse_quantity", "parse_number", "is_quantity", "QUANTITY_NAMES", "SI_DIMENSIONS",
+           "format_si"]
 
 #: What each SI unit string measures, for messages.
 QUANTITY_NAMES: dict[str, str] = {
@@ -48,6 +49,24 @@ QUANTITY_NAMES: dict[str, str] = {
     "m/s^2": "an acceleration",
     "m^2/s^2": "a granular temperature",
 }
+
+#: The dimension of each SI unit string as exponents of (mass kg, length m,
+#: time s).  An angle is dimensionless, as in SI.
+SI_DIMENSIONS: dict[str, tuple[int, int, int]] = {
+    "1": (0, 0, 0),
+    "m": (0, 1, 0),
+    "s": (0, 0, 1),
+    "1/s": (0, 0, -1),
+    "rad": (0, 0, 0),
+    "N/m": (1, 0, -2),
+    "N": (1, 1, -2),
+    "Pa": (1, -1, -2),
+    "kg": (1, 0, 0),
+    "kg/m^3": (1, -3, 0),
+    "m/s^2": (0, 1, -2),
+    "m^2/s^2": (0, 2, -2),
+}
+assert set(SI_DIMENSIONS) == set(QUANTITY_NAMES)
 
 # unit name -> (SI unit, factor).  A factor of None means a reduced unit whose
 # size depends on the grains (see ReducedUnits.factor).

@@ -150,9 +150,9 @@ def _broken_modules():
     @hookimpl
     def granosc_register_laws(register):  # noqa: F811
         register(wall_plugin("half_ok").__dict__["granosc_register_laws"] and granosc.LawSpec(
-            name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.nu))
+            name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.p0 * symbols.nu))
         register(granosc.LawSpec(name="half_bad", summary="bad default", parameters=(
-            granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),), pressure=lambda q: 1 / (q - 0.5) + symbols.nu,
+            granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),), pressure=lambda q: symbols.p0 * (1 / (q - 0.5) + symbols.nu),
             check=lambda owner, q: (_ for _ in ()).throw(granosc.ParameterError(f"{owner}: q must not be 0.5"))))
 
     partial.granosc_register_laws = granosc_register_laws

@@ -13,7 +13,6 @@ symbolic in the analysis).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
@@ -21,26 +20,10 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
-from ..laws import Parameter, Value, as_value
+from ..laws import LAYER_PARAMETERS, Value, as_value
 
 __all__ = ["Layer", "LAYER_PARAMETERS"]
 
-#: The layer quantities, their units and valid ranges (no defaults: a model
-#: states its own).
-LAYER_PARAMETERS: dict[str, Parameter] = {
-    p.name: p
-    for p in (
-        Parameter("d", "m", "grain diameter", lower=0.0),
-        Parameter("rho_s", "kg/m^3", "grain material density", lower=0.0),
-        Parameter("g", "m/s^2", "gravitational acceleration", lower=0.0),
-        Parameter("phi", "rad", "inclination of the flow", lower=0.0, upper=math.pi / 2),
-        Parameter("H0", "m", "steady depth of the layer", lower=0.0),
-        Parameter("nu0", "1", "steady-state volume fraction", lower=0.0, upper=1.0),
-        Parameter("T0", "m^2/s^2", "granular temperature of the steady state", lower=0.0),
-        Parameter("p0", "Pa", "steady pressure (for contact laws)", lower=0.0),
-    )
-}
-assert set(LAYER_PARAMETERS) == set(symbols.LAYER_SYMBOLS)
 
 
 class Layer:

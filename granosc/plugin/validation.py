@@ -16,8 +16,9 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
+from ..dimensions import DimensionError, dimension_of, unit_dimension
 from ..errors import GranoscError, PluginError
-from ..laws import Domain, LawSpec, Relation, Scenario
+from ..laws import LAYER_PARAMETERS, Construction, Domain, LawSpec, Relation, Scenario
 from ..units import QUANTITY_NAMES
 
 __all__ = ["RESERVED", "VALIDATORS"]
@@ -65,11 +66,34 @@ def _validate_law(spec: LawSpec, who: str) -> None:
             _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
         for k, v in dict(derived).items():
             _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
+        _check_dimensions(c, expr, dom, derived, what)
         if all(p.default is not None for p in c.parameters):
             try:
                 spec.make(c.name)
             except GranoscError as exc:
                 raise PluginError(f"{what}: its defaults are not valid: {exc}") from None
+
+
+#: The SI unit of each symbol a law may use besides its own parameters.
+_LAYER_UNITS = {symbols.nu: "1", **{symbols.LAYER_SYMBOLS[k]: p.unit for k, p in LAYER_PARAMETERS.items()}}
+
+
+def _check_dimensions(c: Construction, pressure: sp.Expr, dom: Domain, derived: dict, what: str) -> None:
+    """The pressure is a pressure, the edges volume fractions, each derived
+    quantity of its declared unit: else one line with the dimension found."""
+    units = {**_LAYER_UNITS, **{p.symbol: p.unit for p in c.parameters}}
+    checks = [(pressure, "Pa", "pressure")]
+    checks += [(edge, "1", f"domain {side} edge") for side, edge in dom.edges]
+    checks += [(sp.sympify(v), dict(c.derived_units).get(k, "1"), f"derived {k}") for k, v in dict(derived).items()]
+    for expr, unit, name in checks:
+        try:
+            found = dimension_of(expr, units, f"{what}: {name}")
+        except DimensionError as exc:
+            raise PluginError(f"{exc}; units: " + ", ".join(f"{p.name} {p.unit}" for p in c.parameters)) from None
+        if found != unit_dimension(unit):
+            raise PluginError(f"{what}: {name} {expr} has the dimension of {found.text()}, expected "
+                              f"{QUANTITY_NAMES[unit]} ({unit}); parameter units: "
+                              + (", ".join(f"{p.name} {p.unit}" for p in c.parameters) or "none"))
 
 
 def _validate_relation(rel: Relation, who: str) -> None:
