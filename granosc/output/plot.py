@@ -359,23 +359,23 @@ def _draw_marks(ax, inside: Sequence[_Mark], outside: Sequence[_Mark], lo: float
                 vertical: bool = True, equilibria: bool = True) -> None:
     """Equilibria (on ``rate = 0``) and edges inside the view; the rest named at its edges."""
     seen = set()
-    # an edge the curves share (the uncontracted nu_star) is drawn once, in grey, not in the last curve's colour
-    edge_colours: dict[float, set[str]] = {}
+    # a mark the curves share (nu_a, the uncontracted nu_star) is drawn once, in grey, not in the last curve's colour
+    colours: dict[tuple[float, str], set[str]] = {}
     for m in inside:
-        if m.kind == "edge":
-            edge_colours.setdefault(round(m.nu, 12), set()).add(m.colour)
+        colours.setdefault((round(m.nu, 12), m.kind), set()).add(m.colour)
     for m in inside:
-        shared = m.kind == "edge" and len(edge_colours[round(m.nu, 12)]) > 1
+        shared = len(colours[(round(m.nu, 12), m.kind)]) > 1
         key = (round(m.nu, 12), m.kind, "shared" if shared else m.colour)
         if key in seen:
             continue
         seen.add(key)
+        colour = "0.3" if shared else m.colour
         if m.kind == "edge":
             line = ax.axvline if vertical else ax.axhline
-            line(m.nu, color="0.3" if shared else m.colour, ls=":", lw=1.0, gid="edge")
+            line(m.nu, color=colour, ls=":", lw=1.0, gid="edge")
         elif equilibria:
             marker, fill = _MARKERS.get(m.kind, ("d", "full"))
-            ax.plot([m.nu], [0.0], marker=marker, fillstyle=fill, color=m.colour, ms=7, mew=1.5, ls="none",
+            ax.plot([m.nu], [0.0], marker=marker, fillstyle=fill, color=colour, ms=7, mew=1.5, ls="none",
                     zorder=5, gid=f"equilibrium {m.kind}")
     if not vertical:
         return
@@ -582,7 +582,7 @@ def _eos_main(ax, result, models, colours, warnings) -> None:
              + [c.trajectory.nu_max for c in result.curves if c.trajectory is not None])
     pad = _PAD * (hi - lo) if hi > lo else 0.01
     grid = np.linspace(lo - pad, hi + pad, 1500)
-    kinds, edges = set(), set()
+    kinds, edges, marks = set(), set(), []
     for k, c in enumerate(models):
         cm = compiled(c.model)
         colour = colours[k % len(colours)]
@@ -591,10 +591,10 @@ def _eos_main(ax, result, models, colours, warnings) -> None:
             # the stretch of the law each orbit visits, bold
             part = np.linspace(tr.nu_min, tr.nu_max, 400)
             ax.plot(part, cm.p1_array(part), color=colour, lw=3.2, alpha=0.45, solid_capstyle="butt")
-        marks = _marks(c.model, colour)
-        _draw_marks(ax, marks, [], grid[0], grid[-1])
-        kinds |= {m.kind for m in marks}
-        edges |= {m.text for m in marks if m.kind == "edge"}
+        marks += _marks(c.model, colour)
+    _draw_marks(ax, marks, [], grid[0], grid[-1])
+    kinds |= {m.kind for m in marks}
+    edges |= {m.text for m in marks if m.kind == "edge"}
     # scale the axis to the collisional part: a stiff chain would flatten it
     first_edge = min((float(e.nu) for c in models for e in c.model.equilibria().edges), default=math.inf)
     soft = grid < first_edge
