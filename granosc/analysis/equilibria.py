@@ -17,18 +17,26 @@ The tolerances (which root is on an edge, which slope is a fold) are the
 root finder's, :mod:`granosc.numeric.roots`.
 
 With parameters left as sympy symbols the roots, slopes and eigenvalues come
-back as expressions (``symbolic`` mode).
+back as expressions (``symbolic`` mode), branch by branch: polynomial and
+rational branches are solved as polynomials (the numerator of the branch in
+lowest terms, factored, each factor by :func:`sympy.roots`), a steady
+pressure that depends on where a symbolic ``nu0`` lies is taken case by
+case, and the work runs under a time budget with progress reports
+(:mod:`granosc.model.budget`).
 """
 
 from __future__ import annotations
 
 import math
+import warnings
+from collections.abc import Callable
 
 import sympy as sp
 
 from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
+from ..model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep, SymbolicTimeoutWarning
 from ..numeric.compile import compiled, exact_poly
 from ..numeric.roots import model_roots
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
@@ -36,12 +44,44 @@ from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
 __all__ = ["analyse", "classify"]
 
 
-def analyse(model, symbolic: bool | None = None) -> EquilibriumAnalysis:
-    """All equilibria of ``model`` in its physical range; see :meth:`Model.equilibria`."""
+def analyse(model, symbolic: bool | None = None, *, timeout: float | None = SYMBOLIC_TIMEOUT,
+            progress: Callable[[ProgressStep], None] | bool | None = None) -> EquilibriumAnalysis:
+    """All equilibria of ``model`` in its physical range; see :meth:`Model.equilibria`.
+
+    Parameters
+    ----------
+    model : Model
+    symbolic : bool, optional
+        Symbolic (closed forms in the parameters left as symbols) or numeric
+        root finding; by default symbolic when parameters are symbols.
+    timeout : float or None
+        The symbolic analysis's time budget, s (``symbolic_timeout``;
+        :data:`~granosc.model.budget.SYMBOLIC_TIMEOUT` = 30 s by default,
+        ``None`` for no limit).  Past it the analysis stops: with numbers for
+        every parameter the numeric analysis is returned, else the equilibria
+        derived so far, with the branches not solved in
+        :attr:`EquilibriumAnalysis.incomplete`; a
+        :class:`~granosc.model.budget.SymbolicTimeoutWarning` says which.
+        See :mod:`granosc.model.budget` for how a sympy call is interrupted.
+    progress : callable, bool or None
+        Where the symbolic analysis reports each step (a branch's roots, the
+        classification of a root) as a :class:`~granosc.model.budget.ProgressStep`:
+        a callable; ``False`` for silence; by default a line rewritten in
+        place in a notebook, or on stderr when it is a terminal.
+
+    Raises
+    ------
+    ParameterError
+        When ``timeout`` is not a positive number of seconds or ``None``.
+    AnalysisError
+        Numeric analysis asked for with symbols left; a polynomial branch
+        whose roots sympy cannot write in closed form.
+    """
     if symbolic is None:
         symbolic = not model.is_numeric
     if symbolic:
-        return _analyse_symbolic(model)
+        budget = Budget(timeout, progress=progress, task="symbolic equilibria")
+        return _analyse_symbolic(model, budget)
     if not model.is_numeric:
         stray = ", ".join(sorted(str(x) for x in model.p1.free_symbols - {symbols.nu}))
         raise AnalysisError(f"numeric analysis needs numbers for every parameter; symbolic: {stray}")
@@ -156,56 +196,243 @@ def _sign_kind(w2: sp.Expr, ordering: dict[sp.Symbol, sp.Expr] | None = None) ->
     return "undetermined"
 
 
-def _analyse_symbolic(model) -> EquilibriumAnalysis:
-    pieces = [(b.lower, b.upper, b.name, b.p1) for b in model.branches]
+#: Symbolic expressions with more operations than this (sympy's ``count_ops``)
+#: are left as derived, not passed to ``simplify``/``factor``: the closed
+#: forms that grow that large (Cardano roots of a cubic in half a dozen
+#: symbols, a few thousand operations) take ``simplify`` minutes without
+#: getting shorter, while every smaller one (a double root, a quadratic
+#: branch: at most a few hundred) is simplified as before.
+SIMPLIFY_MAX_OPS = 500
+
+
+def _affordable(expr: sp.Expr) -> bool:
+    """Whether ``simplify`` of ``expr`` is worth its time: at most
+    :data:`SIMPLIFY_MAX_OPS` operations, and no cube (or higher) root of an
+    expression in the parameters.  Cardano's formula with one symbol in it
+    is short (a hundred operations) but the slope there made ``simplify``
+    run ``cancel`` over the radicals for minutes; square roots (a quadratic
+    branch) are simplified as before."""
+    if sp.count_ops(expr) > SIMPLIFY_MAX_OPS:
+        return False
+    return not any(p.exp.is_Rational and p.exp.q > 2 and p.base.free_symbols for p in expr.atoms(sp.Pow))
+
+
+def _tidy(expr: sp.Expr) -> sp.Expr:
+    """``expr`` simplified, where that is affordable (:func:`_affordable`)."""
+    return sp.simplify(expr) if _affordable(expr) else expr
+
+
+def _tidy_factor(expr: sp.Expr) -> sp.Expr:
+    """``factor(simplify(expr))``, where that is affordable (:func:`_affordable`)."""
+    return sp.factor(sp.simplify(expr)) if _affordable(expr) else expr
+
+
+def _cases(expr: sp.Expr) -> list[tuple[sp.Expr, sp.Basic]]:
+    """``expr`` with each ``Piecewise`` that does not depend on ``nu`` replaced
+    by each of its pieces in turn, with the condition on the parameters under
+    which that piece holds: ``[(expr_1, nu0 >= 3/5), (expr_2, nu0 < 3/5)]``.
+
+    With ``nu0`` symbolic, the steady pressure of a switching law is such a
+    ``Piecewise`` (the law acts at ``nu0`` or not); taken case by case, each
+    branch is a rational function that sympy can factor, and the root
+    ``nu = nu0`` of the branch that holds ``nu0`` appears as a factor instead
+    of being buried in a cubic's Cardano formula."""
+    pieces = sorted((p for p in expr.atoms(sp.Piecewise) if not p.has(symbols.nu)), key=sp.default_sort_key)
+    if not pieces:
+        return [(expr, sp.true)]
+    first = pieces[0]
+    out = []
+    earlier: list[sp.Basic] = []
+    for value, cond in first.args:
+        here = sp.And(cond, *[sp.Not(c) for c in earlier])
+        earlier.append(cond)
+        if here == sp.false:
+            continue
+        for sub, sub_cond in _cases(expr.xreplace({first: value})):
+            both = sp.And(here, sub_cond)
+            if both != sp.false:
+                out.append((sub, both))
+    return out
+
+
+def _exact(expr: sp.Expr) -> sp.Expr:
+    """``expr`` with each float as the decimal it prints as (``0.9`` -> ``9/10``),
+    so that ``cancel`` and ``factor`` work over the rationals: over floats their
+    gcds are unreliable and common factors of a rational branch stay."""
+    return expr.xreplace({f: sp.Rational(repr(float(f))) for f in expr.atoms(sp.Float)})
+
+
+class _Roots:
+    """The roots of one branch (one case of it) in ``nu``, with their
+    multiplicities, and the slope ``dp1/dnu`` at a root (Pa)."""
+
+    def __init__(self, roots: dict[sp.Expr, int], slope_at, denominator: sp.Expr | None = None) -> None:
+        self.roots = roots
+        self.slope_at = slope_at
+        #: the denominator of a rational branch: a numeric root where it vanishes is a pole, not a root
+        self.denominator = denominator
+
+
+def _branch_roots(expr: sp.Expr, name: str) -> _Roots:
+    """The roots in ``nu`` of one branch's ``p1`` (a case of it, see :func:`_cases`).
+
+    * A polynomial in ``nu`` is factored and solved by :func:`sympy.roots`, as always.
+    * A rational function of ``nu`` is solved as its numerator: ``together``
+      and ``cancel`` (over the rationals, floats made exact) give
+      ``N(nu)/D(nu)`` in lowest terms, the numerator is factored
+      (``factor_list``) and each factor solved by :func:`sympy.roots`; the slope
+      at a root is ``N'(r)/D(r)`` (``N(r) = 0``), small where the quotient
+      rule on the full expression is not.  No ``solve`` is called: its check
+      of each root (``checksol``: ``simplify`` of Cardano's formulas) is what
+      took minutes, and a root of a factor of ``N`` coprime to ``D`` needs no check.
+    * Anything else goes to :func:`sympy.solve`.
+
+    Raises :class:`AnalysisError` when a polynomial's roots are not all found
+    in closed form (degree 5 and up, say).
+    """
+    nu = symbols.nu
+    if expr.is_polynomial(nu):
+        expr = sp.factor(expr, nu)
+        poly = sp.Poly(expr, nu)
+        roots = sp.roots(poly, multiple=False)
+        if sum(roots.values()) < poly.degree():
+            raise AnalysisError(f"sympy could not find every root of p1 on branch {name} in closed form")
+        dp = sp.diff(expr, nu)
+        return _Roots(roots, lambda r: dp.xreplace({nu: r}))
+    exact = _exact(expr)
+    if exact.is_rational_function(nu):
+        num, den = sp.fraction(sp.cancel(sp.together(exact), nu))
+        try:
+            _, factors = sp.factor_list(num)
+        except sp.PolynomialError:  # generators sympy will not factor over: the numerator whole
+            factors = [(num, 1)]
+        roots: dict[sp.Expr, int] = {}
+        degree = 0
+        for factor, times in factors:
+            if not factor.has(nu):
+                continue
+            poly = sp.Poly(factor, nu)
+            degree += poly.degree() * times
+            for r, k in sp.roots(poly, multiple=False).items():
+                roots[r] = roots.get(r, 0) + k * times
+        if sum(roots.values()) < degree:
+            raise AnalysisError(f"sympy could not find every root of p1 on branch {name} in closed form")
+        dnum = sp.diff(num, nu)
+        return _Roots(roots, lambda r: dnum.xreplace({nu: r}) / den.xreplace({nu: r}), den)
+    dp = sp.diff(expr, nu)
+    return _Roots({r: 1 for r in sp.solve(expr, nu, dict=False)}, lambda r: dp.xreplace({nu: r}))
+
+
+def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, where: sp.Basic, last: float,
+                          several: bool, ordering) -> Equilibrium | None:
+    """The equilibrium at the root ``r`` of ``branch`` (in the case ``where``),
+    or ``None`` when the root is not real or not on the branch."""
+    lo, hi, name = branch.lower, branch.upper, branch.name
     inertia = model.inertia
     d, g = model.constants.get("d"), model.constants.get("g")
+    case = None if where == sp.true else str(where)
+    if not r.free_symbols:
+        # a number, though perhaps written with I (Cardano's formula for three
+        # real roots): its value decides, before any simplification is paid for
+        value = complex(sp.N(r))
+        if abs(value.imag) > 1e-12:
+            return None
+        value = value.real
+        if not (lo <= value < hi or (hi == last and value <= hi)):
+            return None
+        r = _tidy(r)
+        if found.denominator is not None and found.denominator.xreplace({symbols.nu: r}).is_zero:
+            return None
+        condition = case
+    else:
+        r = _tidy(r)
+        if r.is_real is False:
+            return None
+        condition = f"{lo:g} <= {r} < {hi:g}" if several or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
+        if case is not None:
+            condition += f" and {case}"
+    slope = _tidy_factor(found.slope_at(r))
+    w2 = _tidy_factor(slope / inertia)
+    if mult > 1:
+        kind = "degenerate"
+    elif _affordable(w2):
+        kind = _sign_kind(w2, ordering)
+    else:
+        kind = "undetermined"  # signs of closed forms that large are not decided (values decide them)
+    omega = sp.sqrt(w2) if kind in ("centre", "undetermined") else None
+    if kind == "centre":
+        eig = (sp.I * omega, -sp.I * omega)
+    else:
+        eig = (sp.sqrt(-w2), -sp.sqrt(-w2))
+    f = omega / (2 * sp.pi) if omega is not None else None
+    fr = f * sp.sqrt(d / g) if f is not None and d is not None and g is not None else None
+    return Equilibrium(
+        nu=r, nu1=_tidy(r - model.nu0), kind=kind, branch=name, slope=slope,
+        omega_squared=w2, eigenvalues=eig, omega=omega, frequency_hz=f, frequency_reduced=fr,
+        growth_rate=sp.sqrt(-w2) if kind == "saddle" else None, multiplicity=mult, condition=condition,
+    )
+
+
+def _analyse_symbolic(model, budget: Budget) -> EquilibriumAnalysis:
+    """The equilibria with parameters left symbolic, step by step under
+    ``budget``: each branch (and each case of the steady state, see
+    :func:`_cases`) is one step of root finding, each root one step of
+    classification.  When the budget runs out, what was derived is returned
+    with the steps not done listed (:attr:`EquilibriumAnalysis.incomplete`)
+    and a :class:`SymbolicTimeoutWarning`, or, when every parameter has a
+    number, the numeric analysis."""
+    found: list[Equilibrium] = []
+    try:
+        with budget.step("branches of p1"):
+            branches = model.branches
+    except BudgetExceeded as exc:
+        return _out_of_time(model, budget, exc, found, (), ["the branches of p1 (every equilibrium)"])
     ordering = _ordering_substitution(model)
-    found = []
-    for lo, hi, name, expr in pieces:
-        expr = sp.factor(expr, symbols.nu) if expr.is_polynomial(symbols.nu) else expr
-        if expr.is_polynomial(symbols.nu):
-            poly = sp.Poly(expr, symbols.nu)
-            roots = sp.roots(poly, multiple=False)
-            if sum(roots.values()) < poly.degree():
-                raise AnalysisError(f"sympy could not find every root of p1 on branch {name} in closed form")
-        else:
-            sols = sp.solve(expr, symbols.nu, dict=False)
-            roots = {r: 1 for r in sols}
-        dp = sp.diff(expr, symbols.nu)
-        for r, mult in roots.items():
-            r = sp.simplify(r)
-            value = as_value(r)
-            if value is not None:
-                if abs(complex(sp.N(r)).imag) > 1e-12:
-                    continue
-                value = float(sp.re(sp.N(r)))
-                if not (lo <= value < hi or (hi == pieces[-1][1] and value <= hi)):
-                    continue
-                condition = None
-            else:
-                if r.is_real is False:
-                    continue
-                condition = f"{lo:g} <= {r} < {hi:g}" if len(pieces) > 1 or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
-            slope = sp.factor(sp.simplify(dp.xreplace({symbols.nu: r})))
-            w2 = sp.factor(sp.simplify(slope / inertia))
-            kind = "degenerate" if mult > 1 else _sign_kind(w2, ordering)
-            omega = sp.sqrt(w2) if kind in ("centre", "undetermined") else None
-            if kind == "centre":
-                eig = (sp.I * omega, -sp.I * omega)
-            else:
-                eig = (sp.sqrt(-w2), -sp.sqrt(-w2))
-            f = omega / (2 * sp.pi) if omega is not None else None
-            fr = f * sp.sqrt(d / g) if f is not None and d is not None and g is not None else None
-            found.append(Equilibrium(
-                nu=r, nu1=sp.simplify(r - model.nu0), kind=kind, branch=name, slope=slope,
-                omega_squared=w2, eigenvalues=eig, omega=omega, frequency_hz=f, frequency_reduced=fr,
-                growth_rate=sp.sqrt(-w2) if kind == "saddle" else None, multiplicity=mult, condition=condition,
-            ))
+    last = branches[-1].upper if branches else 1.0
+    several = len(branches) > 1
+    for k, branch in enumerate(branches):
+        step = f"branch {branch.name}"
+        try:
+            for expr, where in _cases(branch.p1):
+                step = f"branch {branch.name}" + ("" if where == sp.true else f" where {where}")
+                with budget.step(f"{step}: roots"):
+                    roots = _branch_roots(expr, branch.name)
+                for i, (r, mult) in enumerate(roots.roots.items(), start=1):
+                    with budget.step(f"{step}: root {i}/{len(roots.roots)}"):
+                        eq = _symbolic_equilibrium(model, r, mult, roots, branch, where, last, several, ordering)
+                    if eq is not None:
+                        found.append(eq)
+        except BudgetExceeded as exc:
+            pending = [f"{step} (cut short)"] + [f"branch {b.name} (not reached)" for b in branches[k + 1:]]
+            return _out_of_time(model, budget, exc, found, branches, pending)
+    budget.done()
+    return _symbolic_result(model, found, branches)
+
+
+def _symbolic_result(model, found: list[Equilibrium], branches, incomplete: tuple[str, ...] = ()) -> EquilibriumAnalysis:
     return EquilibriumAnalysis(
         equilibria=tuple(found),
         edges=(),
-        branches=tuple({"lower": lo, "upper": hi, "laws": name.split("+")} for lo, hi, name, _ in pieces),
+        branches=tuple({"lower": b.lower, "upper": b.upper, "laws": b.name.split("+")} for b in branches),
         mode="symbolic",
         model=model.describe(),
+        incomplete=incomplete,
     )
+
+
+def _out_of_time(model, budget: Budget, exc: BudgetExceeded, found: list[Equilibrium], branches,
+                 pending: list[str]) -> EquilibriumAnalysis:
+    """What the user gets when the symbolic analysis runs out of time: the
+    numeric analysis when every parameter has a number, else the equilibria
+    derived so far with the steps not done; a warning says which."""
+    budget.done()
+    head = f"symbolic equilibria of {model!r}: out of time ({exc})"
+    if model.is_numeric:
+        warnings.warn(SymbolicTimeoutWarning(f"{head}; every parameter has a number, so the equilibria are "
+                                             "the numeric analysis's"), stacklevel=3)
+        return _analyse_numeric(model)
+    message = (f"{head}; {len(found)} equilibria derived, not solved: {'; '.join(pending)}; give a larger "
+               "timeout (analyse(model, symbolic=True, timeout=...), None for no limit) or numbers for "
+               "some parameters")
+    warnings.warn(SymbolicTimeoutWarning(message), stacklevel=3)
+    return _symbolic_result(model, found, branches, incomplete=tuple(pending))

@@ -273,6 +273,9 @@ class EquilibriumAnalysis:
         ``numeric`` or ``symbolic``.
     model : dict
         The model's description (laws, constants).
+    incomplete : tuple of str
+        What a symbolic analysis cut short by its time budget did not solve
+        (a branch, a case of it); empty when the analysis is complete.
     """
 
     equilibria: tuple[Equilibrium, ...]
@@ -280,6 +283,7 @@ class EquilibriumAnalysis:
     branches: tuple[dict, ...] = ()
     mode: str = "numeric"
     model: dict = field(default_factory=dict)
+    incomplete: tuple[str, ...] = ()
 
     def of_kind(self, kind: str) -> tuple[Equilibrium, ...]:
         return tuple(e for e in self.equilibria if e.kind == kind)
@@ -303,6 +307,7 @@ class EquilibriumAnalysis:
             "equilibria": [e.to_dict() for e in self.equilibria],
             "edges": [e.to_dict() for e in self.edges],
             "branches": jsonable(list(self.branches)),
+            **({"incomplete": list(self.incomplete)} if self.incomplete else {}),
         }
 
     def display(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> EquilibriumDisplay:
