@@ -304,10 +304,11 @@ __version__ = "0.1.0"
 PRESSURE_SCALE = granosc.Parameter(
     "A", "Pa", "pressure scale of the contacts: their pressure at nu = 1", lower=0.0,
 )
-# The same name (hence the same sympy symbol) as the shipped chain laws use
-# for their onset, so that models mixing them share one onset symbol.
+# The onset of the shipped chain laws: the same name, declared shared as they
+# declare it, so that symbolic models mixing them share one onset symbol.  A
+# parameter not shared (A here) gets a symbol of its law's own in a model.
 ONSET = granosc.Parameter(
-    "nu_star", "1", "volume fraction at which the contacts start", lower=0.0, upper=1.0,
+    "nu_star", "1", "volume fraction at which the contacts start", lower=0.0, upper=1.0, shared=True,
 )
 
 

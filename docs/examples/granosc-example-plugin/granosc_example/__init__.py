@@ -45,10 +45,11 @@ EXPONENT = granosc.Parameter(
     "n", "1", "exponent of the contact pressure in the compression past nu_star",
     default=1.5, lower=1.0, upper=3.0, lower_open=False, upper_open=False,
 )
-# The same name (hence the same sympy symbol) as the shipped chain laws use,
-# so that models mixing them share one onset symbol.
+# The chain onset of the shipped chain laws: the same name, declared shared
+# as they declare it, so that symbolic models mixing them share one onset
+# symbol (a parameter not shared gets a symbol of its law's own).
 CHAIN_ONSET = granosc.Parameter(
-    "nu_star", "1", "volume fraction at which chains reach the base", lower=0.0, upper=1.0,
+    "nu_star", "1", "volume fraction at which chains reach the base", lower=0.0, upper=1.0, shared=True,
 )
 
 
