@@ -68,9 +68,8 @@ def test_bifurcation_against_inclination(fig6):
     assert contact[-1] == pytest.approx(full, abs=1e-11)
 
 
-def test_bifurcation_refuses_an_edge(fig6):
-    with pytest.raises(granosc.ParameterError, match="nu_star"):
-        bifurcation(fig6.model, "nu_star", np.linspace(0.6005, 0.602, 5))
+def test_bifurcation_refuses_unknown_or_out_of_range_quantities(fig6):
+    # (varying an edge such as nu_star is supported: tests/test_moving_edges.py)
     with pytest.raises(granosc.UnknownNameError, match="quantity to vary"):
         bifurcation(fig6.model, "stiffness", [1.0, 2.0])
     with pytest.raises(granosc.ParameterError, match="nu0"):
@@ -182,7 +181,7 @@ def test_cli_bifurcation_and_sweep(run_cli, tmp_path):
     (["sweep", "--scenario", "fig6", "--param", "K", "--range", "1:2:3", "--unit", "furlong"], "furlong"),
     (["sweep", "--scenario", "fig6", "--param", "Q", "--range", "1:2:3"], "quantity to vary"),
     (["sweep", "--scenario", "fig6", "--param", "K", "--range", "1:2:3", "--workers", "0"], "--workers"),
-    (["bifurcation", "--scenario", "fig6", "--param", "nu_star", "--range", "0.6005:0.602:3"], "nu_star"),
+    (["bifurcation", "--scenario", "fig6", "--param", "nu_star", "--range", "0.6005:1.2:3"], "nu_star"),
     (["bifurcation", "--scenario", "fig6", "--param", "K", "--range", "0:1:3", "--log"], "positive"),
     (["sweep", "--scenario", "fig6", "--param", "K", "--range", "1:2:3", "--scheduler", "tcp://127.0.0.1:1"], "cannot connect"),
 ])

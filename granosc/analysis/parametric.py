@@ -9,21 +9,29 @@ derivatives and potential are compiled once to numpy functions of
 symbols (``T0`` as a function of ``phi``), so a quantity upstream of a
 relation can be varied too.
 
-The law edges must not depend on the varied quantities (they fix the
-branches); varying ``nu_star`` is refused with a clear error.
+Law edges may move with the varied quantities (the chain onset
+``nu_star``, an excluded-volume edge ``1/b``).  The edges are then compiled
+too, evaluated from the values at each point, and the branches between them
+are laid out once for each order of the edges met (a *layout*: which laws act
+between which edges); the branch formulas of a layout are compiled once and
+shared by every point with that order.  A point costs a few edge evaluations
+more than with fixed edges.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
 
-from ..errors import AnalysisError, ParameterError
-from ..numeric.compile import compile_model
+from .. import symbols
+from ..errors import AnalysisError, GranoscError, ParameterError
+from ..model.domains import law_edges, physical_range, smooth_branches
+from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
 from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
 from .results import EquilibriumKind
@@ -109,44 +117,73 @@ class ParametricModel:
         for name, sym in zip(self.names, self.symbols):
             free = free.with_parameter(name, sym)
         self.model = free
+        self.d, self.g = model.number("d"), model.number("g")
         try:
+            terms = free.terms
+            moving = any(set(self.symbols) & sp.sympify(e).free_symbols for t in terms for _, e in t.domain.edges)
+            if moving:
+                self._layouts = _Layouts(free, terms, self.symbols, self.names)
+                return
             free.branches
         except AnalysisError as exc:
-            raise ParameterError(f"cannot vary {', '.join(self.names)}: {exc}") from None
-        self.lower, self.upper = free.physical_range.lower, free.physical_range.upper
+            raise ParameterError(f"cannot vary {', '.join(self.names)}: {self._named(str(exc))}") from None
+        self._layouts = None
+        rng = free.physical_range
         #: the one compiled form: branch functions of (nu, *values)
-        self.compiled = compile_model(free, free=self.symbols, defer_potential=True)
-        self.edges = self.compiled.index.edges
-        self.d, self.g = model.number("d"), model.number("g")
+        self._fixed = _Point(compile_model(free, free=self.symbols, defer_potential=True), rng.lower, rng.upper)
+
+    def _named(self, text: str) -> str:
+        """``text`` with the internal symbols of the varied quantities replaced by their names."""
+        return re.sub(r"_lambda(\d+)", lambda m: self.names[int(m.group(1))], text)
+
+    def at(self, values) -> _Point:
+        """The compiled model, physical range and edges at ``values``: the same
+        for every point where no edge moves, else those of the point's layout.
+
+        Raises
+        ------
+        AnalysisError
+            Where the laws leave no physical range at these values.
+        """
+        if self._layouts is None:
+            return self._fixed
+        return self._layouts.at(tuple(float(v) for v in values))
+
+    @property
+    def moving_edges(self) -> bool:
+        """Whether some law edge moves with the varied quantities."""
+        return self._layouts is not None
 
     # -- evaluation -------------------------------------------------------------------
 
     def p1(self, nu, values) -> np.ndarray:
         """``p1`` (Pa) at volume fractions ``nu`` (an array or a number) for one set of ``values``."""
+        cm = self.at(values).compiled
         if np.ndim(nu) == 0:
-            return self.compiled.p1(float(nu), *values)
-        return self.compiled.p1_array(nu, *values)
+            return cm.p1(float(nu), *values)
+        return cm.p1_array(nu, *values)
 
     def dp1(self, nu, values) -> np.ndarray:
         """``dp1/dnu`` (Pa) at volume fractions ``nu`` (from the branch above at an edge)."""
+        cm = self.at(values).compiled
         if np.ndim(nu) == 0:
-            return self.compiled.dp1(float(nu), *values)
-        return self.compiled.dp1_array(nu, *values)
+            return cm.dp1(float(nu), *values)
+        return cm.dp1_array(nu, *values)
 
     def inertia(self, values) -> float:
         """``rho_s H0^2`` at ``values``, kg/m."""
-        return self.compiled.inertia_of(*values)
+        return self.at(values).compiled.inertia_of(*values)
 
     def nu0(self, values) -> float:
         """The steady state ``nu0`` at ``values``."""
-        return self.compiled.nu0_of(*values)
+        return self.at(values).compiled.nu0_of(*values)
 
     def potential(self, nu, values) -> np.ndarray:
         """``U(nu)`` at ``values``, 1/s^2 (compiled on first use)."""
+        U = self.at(values).compiled.potential
         if np.ndim(nu) == 0:
-            return float(self.compiled.potential(float(nu), *values))
-        return np.asarray(self.compiled.potential(np.asarray(nu, dtype=float), *values), dtype=float) \
-            * np.ones_like(nu)
+            return float(U(float(nu), *values))
+        return np.asarray(U(np.asarray(nu, dtype=float), *values), dtype=float) * np.ones_like(nu)
 
     # -- equilibria -------------------------------------------------------------------------
 
@@ -154,7 +191,8 @@ class ParametricModel:
         """Every equilibrium at ``values``, in order of ``nu``, from the shared root
         finder (:func:`granosc.numeric.roots.model_roots`); edges where ``p1``
         vanishes or changes sign are ``boundary``."""
-        found = model_roots(self.compiled, values, physical=(self.lower, self.upper))
+        point = self.at(values)
+        found = model_roots(point.compiled, values, physical=(point.lower, point.upper))
         out = [EquilibriumPoint(nu=r.nu, slope=r.slope, kind=EquilibriumKind.DEGENERATE if r.fold
                                 else EquilibriumKind.CENTRE if r.slope > 0 else EquilibriumKind.SADDLE)
                for r in found.roots]
@@ -165,23 +203,23 @@ class ParametricModel:
 
     def root_near(self, nu_guess: float, values) -> float:
         """The root of ``p1`` that Newton's method reaches from ``nu_guess``."""
-        b = self.compiled.branches[self.compiled.index.of(nu_guess)]
+        cm = self.at(values).compiled
+        b = cm.branches[cm.index.of(nu_guess)]
         return newton_polish(b.p1, b.dp1, nu_guess, tuple(values), steps=ROOT_NEAR_STEPS)
 
     def fold(self, nu_guess: float, value_guess: float, others=()) -> FoldPoint:
         """Refine a fold: ``p1 = 0`` and ``dp1/dnu = 0`` in ``(nu, first value)``,
         the other values fixed at ``others``."""
-        cm = self.compiled
-
-        def branch(nu):
+        def branch(nu, lam):
+            cm = self.at((lam, *others)).compiled  # an edge may move with lam
             return cm.branches[cm.index.of(nu)]
 
         def system(nu, lam):
-            b, v = branch(nu), (lam, *others)
+            b, v = branch(nu, lam), (lam, *others)
             return np.array([float(b.p1(nu, *v)), float(b.dp1(nu, *v))])
 
         def jac(nu, lam):
-            b, v = branch(nu), (lam, *others)
+            b, v = branch(nu, lam), (lam, *others)
             return np.array([[float(b.dp1(nu, *v)), float(b.derivative(0, 1)(nu, *v))],
                              [float(b.derivative(2)(nu, *v)), float(b.derivative(1, 1)(nu, *v))]])
 
@@ -200,7 +238,7 @@ class ParametricModel:
                 break
             last = size
         F = system(*z)
-        scale = max(abs(float(branch(z[0]).dp1(z[0] + FOLD_PROBE, z[1], *others))), TINY)
+        scale = max(abs(float(branch(z[0], z[1]).dp1(z[0] + FOLD_PROBE, z[1], *others))), TINY)
         if not np.all(np.isfinite(z)) or abs(F[1]) > FOLD_RESIDUAL_RTOL * scale:
             raise AnalysisError(f"fold refinement did not converge near nu = {nu_guess:g}")
         return FoldPoint(nu=float(z[0]), value=float(z[1]))
@@ -210,15 +248,104 @@ class ParametricModel:
     def orbit_problem(self, values) -> OrbitProblem:
         """The numeric orbit problem at ``values``."""
         eqs = self.equilibria(values)
-        crit = sorted({e.nu for e in eqs} | set(self.edges))
+        point = self.at(values)
+        crit = sorted({e.nu for e in eqs} | set(point.edges))
         saddles = [e.nu for e in eqs if e.kind == EquilibriumKind.SADDLE
                    or (e.kind == EquilibriumKind.BOUNDARY and e.slope < 0)]
         v = tuple(values)
         return OrbitProblem(
             p1=lambda x, v=v: self.p1(x, v), potential=lambda x, v=v: self.potential(x, v),
-            inertia=self.inertia(v), lower=self.lower, upper=self.upper, critical=tuple(crit),
-            saddles=tuple(saddles), edges=self.edges, d=self.d, g=self.g,
+            inertia=self.inertia(v), lower=point.lower, upper=point.upper, critical=tuple(crit),
+            saddles=tuple(saddles), edges=point.edges, d=self.d, g=self.g,
         )
+
+
+@dataclass(frozen=True)
+class _Point:
+    """What the analysis of one point needs: the compiled model and the physical range."""
+
+    compiled: CompiledModel
+    lower: float
+    upper: float
+
+    @property
+    def edges(self) -> tuple[float, ...]:
+        """The interior edges of the branches, increasing."""
+        return self.compiled.index.edges
+
+
+@dataclass
+class _Layout:
+    """The branches of one order of the edges: formulas compiled once, bounds as functions of the values."""
+
+    labels: tuple[tuple[str, ...], ...]
+    functions: tuple[tuple, ...]           # (p1, dp1, expression) per branch
+    bounds: tuple                          # lower bound of each branch, then the last upper: f(*values)
+    range_bounds: tuple                    # physical lower, upper: f(*values)
+
+
+@dataclass
+class _Layouts:
+    """The layouts of a parametric model whose edges move with the values (see the module)."""
+
+    model: object
+    terms: tuple
+    free: tuple[sp.Symbol, ...]
+    names: tuple[str, ...]
+    _edges: list = field(default_factory=list)
+    _cache: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # every edge as a function of the values, with its identity (law, side);
+        # the ends of 0 < nu < 1 too, since an edge may cross them
+        self._edges = [(("", "0"), lambda *v: 0.0), (("", "1"), lambda *v: 1.0)]
+        for t in self.terms:
+            for side, e in t.domain.edges:
+                self._edges.append(((t.law.label, str(side)), _function_of(e, self.free)))
+        self._potential, self._inertia, self._nu0 = compile_layer(self.model, self.free, defer_potential=True)
+
+    def key(self, values: tuple[float, ...]) -> tuple:
+        """The order of the edges at ``values`` (ties kept as ties): points with
+        one key have the same laws acting between the same edges."""
+        placed = sorted((float(f(*values)), ident) for ident, f in self._edges)
+        return tuple((ident, i > 0 and x == placed[i - 1][0]) for i, (x, ident) in enumerate(placed))
+
+    def at(self, values: tuple[float, ...]) -> _Point:
+        key = self.key(values)
+        layout = self._cache.get(key)
+        if layout is None:
+            layout = self._cache[key] = self._lay_out(values)
+        lo, hi = (float(f(*values)) for f in layout.range_bounds)
+        bounds = [float(f(*values)) for f in layout.bounds]
+        branches = tuple(CompiledBranch(lower=a, upper=b, labels=labels, p1=p, dp1=dp, expression=expr, free=self.free)
+                         for a, b, labels, (p, dp, expr) in zip(bounds, bounds[1:], layout.labels, layout.functions))
+        return _Point(CompiledModel(branches=branches, potential=self._potential, inertia_of=self._inertia,
+                                    nu0_of=self._nu0, free=self.free), lo, hi)
+
+    def _lay_out(self, values: tuple[float, ...]) -> _Layout:
+        at = {sym: sp.Float(v) for sym, v in zip(self.free, values)}
+        try:
+            rng = physical_range(self.terms, at)
+            edges = law_edges(self.terms, at)
+            branches = smooth_branches(self.terms, rng, edges, self.model.steady_pressure, self.model.nu0, {}, at)
+        except GranoscError as exc:
+            raise AnalysisError(f"at {_values_text(self.names, values)}: {exc}") from None
+        functions = tuple((compile_expression(b.p1_extended, free=self.free),
+                           compile_expression(sp.diff(b.p1_extended, symbols.nu), free=self.free),
+                           b.p1_extended) for b in branches)
+        bounds = tuple(_function_of(b.lower_expr, self.free) for b in branches) \
+            + (_function_of(branches[-1].upper_expr, self.free),)
+        return _Layout(labels=tuple(b.labels for b in branches), functions=functions, bounds=bounds,
+                       range_bounds=(_function_of(rng.lower_expr, self.free), _function_of(rng.upper_expr, self.free)))
+
+
+def _function_of(expr: sp.Expr, free: tuple[sp.Symbol, ...]):
+    """``expr`` (in the free quantities only) as a function of the values."""
+    return compile_expression(sp.sympify(expr), variable=None, free=free)
+
+
+def _values_text(names, values) -> str:
+    return ", ".join(f"{name} = {v:.6g}" for name, v in zip(names, values))
 
 
 def concrete(model, names, values):

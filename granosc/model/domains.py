@@ -5,7 +5,7 @@ pressures in Pa)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import sympy as sp
 
@@ -17,76 +17,97 @@ from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, ex
 __all__ = ["check_steady_state", "edge_name", "law_edges", "physical_range", "smooth_branches"]
 
 
-def law_edges(terms: Sequence[Term]) -> tuple[LawEdge, ...]:
-    """Numeric domain edges and formula kinks of the laws, in order of ``nu``."""
+#: Values for the quantities a parametric model leaves free (sympy symbols to numbers).
+At = Mapping[sp.Symbol, sp.Expr] | None
+
+
+def law_edges(terms: Sequence[Term], at: At = None) -> tuple[LawEdge, ...]:
+    """Numeric domain edges and formula kinks of the laws, in order of ``nu``.
+
+    ``at`` gives values to the free quantities of a parametric model, for
+    edges that move with them (``nu_star`` varied); each edge keeps its
+    expression in :attr:`LawEdge.expr`.
+    """
     out = []
     for t in terms:
         for side, e in ((EdgeSide.LOWER, t.lower), (EdgeSide.UPPER, t.upper)):
             if e is None:
                 continue
-            v = as_value(e)
+            v = t.edge_value(side, at)
             if v is None:
                 raise AnalysisError(
                     f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
                     f"needs it as a number"
                 )
             found = t.singularity(side)
-            out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind))
+            out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind, expr=sp.sympify(e)))
         out.extend(LawEdge(v, t.law.label, EdgeSide.KINK) for v in t.kinks)
     return tuple(sorted(out))
 
 
-def physical_range(terms: Sequence[Term]) -> PhysicalRange:
+def physical_range(terms: Sequence[Term], at: At = None) -> PhysicalRange:
     """The volume fractions where every law is defined: ``(0, 1)`` cut by
-    laws that are undefined outside their domain."""
+    laws that are undefined outside their domain (edges made numbers by the
+    values ``at``, if given: see :func:`law_edges`)."""
     lo, hi, lo_open, hi_open = 0.0, 1.0, True, True
+    lo_expr, hi_expr = sp.Integer(0), sp.Integer(1)
     for t in terms:
         if t.outside != Outside.UNDEFINED:
             continue
         for side, e in (("lower", t.lower), ("upper", t.upper)):
             if e is None:
                 continue
-            v = as_value(e)
+            v = t.edge_value(side, at)
             if v is None:
                 raise AnalysisError(f"the {side} edge of law {t.law.label} is symbolic ({e})")
             if side == "lower" and v >= lo:
-                lo, lo_open = v, t.lower_open  # closed, but open at a pole found by granosc
+                lo, lo_open, lo_expr = v, t.lower_open, e  # closed, but open at a pole found by granosc
             if side == "upper" and v <= hi:
-                hi, hi_open = v, True
+                hi, hi_open, hi_expr = v, True, e
     if not lo < hi:
         raise AnalysisError(f"the laws leave no volume fraction where all are defined ({lo:g} to {hi:g})")
-    return PhysicalRange(lo, hi, lo_open, hi_open)
+    return PhysicalRange(lo, hi, lo_open, hi_open, lower_expr=sp.sympify(lo_expr), upper_expr=sp.sympify(hi_expr))
 
 
 def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[LawEdge], steady: sp.Expr,
-                    nu0: Value, exact: dict[str, sp.Expr]) -> tuple[Branch, ...]:
+                    nu0: Value, exact: dict[str, sp.Expr], at: At = None) -> tuple[Branch, ...]:
     """The smooth pieces of ``p1`` between the edges inside ``rng``.
 
     ``steady`` is ``P(nu0)`` (Pa); ``exact`` is each law's pressure built from
     the exact rationals of its values (for root finding that sees the numbers
-    as given), by law label.
+    as given), by law label.  With ``at`` (values of a parametric model's
+    free quantities, which move some edges), which laws act on each branch is
+    decided at those values, the formulas stay in the free quantities, the
+    bounds' expressions are kept (:attr:`Branch.lower_expr`) and no exact
+    form is made.
     """
     lo, hi, lo_open = rng.lower, rng.upper, rng.lower_open
-    cuts = sorted({lo, hi} | {e.nu for e in edges if lo < e.nu < hi})
+    inside = [e for e in edges if lo < e.nu < hi]
+    cuts = sorted({lo, hi} | {e.nu for e in inside})
+    # the expression of each cut: the range's ends, then the edges (the first at a value)
+    bound = {lo: rng.lower_expr, hi: rng.upper_expr}
+    for e in inside:
+        bound.setdefault(e.nu, e.expr if e.expr is not None else sp.Float(e.nu))
     x0 = as_value(nu0)
     piecewise = any(t.pressure.has(sp.Piecewise) for t in terms)
     steady_exact = None
-    if x0 is not None:
+    if x0 is not None and at is None:
         n0 = exact_value(nu0)
         steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in terms
                                 if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
     out = []
     for a, b in zip(cuts, cuts[1:]):
         mid = 0.5 * (a + b)
-        active = [t for t in terms if not t.switching or t.active_at(mid)]
+        active = [t for t in terms if not t.switching or t.active_at(mid, at)]
         expr = sp.Add(*[t.piece(mid) for t in active]) - steady
         p1_exact = None
         if steady_exact is not None and not piecewise:
             p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
-        extended = sp.Add(*[continued(t, mid) for t in active]) - steady
+        extended = sp.Add(*[continued(t, mid, at) for t in active]) - steady
         out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
                           lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
-                          p1_extended=extended))
+                          p1_extended=extended, lower_expr=bound[a] if at is not None else None,
+                          upper_expr=bound[b] if at is not None else None))
     return tuple(out)
 
 

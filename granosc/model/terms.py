@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -37,6 +38,10 @@ class LawEdge:
     law: str
     side: EdgeSide
     singularity: SingularityKind | None = field(default=None, compare=False)
+    #: The edge as an expression in the quantities a parametric model leaves
+    #: free (``1/b``, ``nu_star``): its value ``nu`` is at the values the
+    #: edges were evaluated at.  ``None`` for a kink (kinks never move).
+    expr: sp.Expr | None = field(default=None, compare=False, repr=False)
 
     def __repr__(self) -> str:  # as before for declared edges and kinks
         extra = "" if self.singularity is None else f", singularity={self.singularity!r}"
@@ -52,6 +57,10 @@ class PhysicalRange:
     upper: float
     lower_open: bool
     upper_open: bool
+    #: The bounds as expressions in the free quantities of a parametric
+    #: model (``1/b`` of an undefined-outside law), or the numbers themselves.
+    lower_expr: sp.Expr | None = field(default=None, compare=False)
+    upper_expr: sp.Expr | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -109,10 +118,19 @@ class Term:
         """The pressure with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``."""
         return formula_piece(self.pressure, x, f"law {self.law.label}: ")
 
-    def active_at(self, x: float) -> bool:
-        """Whether the law acts at the volume fraction ``x`` (numeric edges)."""
-        lo = None if self.lower is None else as_value(self.lower)
-        hi = None if self.upper is None else as_value(self.upper)
+    def edge_value(self, side: str, at: Mapping[sp.Symbol, sp.Expr] | None = None) -> float | None:
+        """The ``side`` edge as a number, with the values ``at`` put in for
+        the quantities a parametric model leaves free; ``None`` where there
+        is no edge on that side or it stays symbolic."""
+        e = self.lower if side == "lower" else self.upper
+        if e is None:
+            return None
+        return as_value(sp.sympify(e).xreplace(at) if at else e)
+
+    def active_at(self, x: float, at: Mapping[sp.Symbol, sp.Expr] | None = None) -> bool:
+        """Whether the law acts at the volume fraction ``x`` (numeric edges, or
+        edges made numbers by the values ``at``)."""
+        lo, hi = self.edge_value("lower", at), self.edge_value("upper", at)
         return (lo is None or x >= lo) and (hi is None or x < hi)
 
 
@@ -136,6 +154,10 @@ class Branch:
     #: themselves where they continue as real numbers, clamped at the edge
     #: where they do not (a 3/2 power below nu_star).
     p1_extended: sp.Expr | None = None
+    #: The bounds as expressions in the free quantities of a parametric model
+    #: (the branch above ``nu_star`` starts at ``nu_star``), where they move.
+    lower_expr: sp.Expr | None = None
+    upper_expr: sp.Expr | None = None
 
     @property
     def name(self) -> str:
@@ -180,19 +202,21 @@ def formula_piece(pressure: sp.Expr, x: float, owner: str = "") -> sp.Expr:
     return pressure.replace(lambda e: isinstance(e, sp.Piecewise) and e.has(symbols.nu), choose)
 
 
-def continued(t: Term, mid: float) -> sp.Expr:
+def continued(t: Term, mid: float, at: Mapping[sp.Symbol, sp.Expr] | None = None) -> sp.Expr:
     """The law's pressure on the branch through ``mid``, continued past its
-    switching edges (see Branch.p1_extended)."""
+    switching edges (see Branch.p1_extended).  Where an edge moves with the
+    free quantities of a parametric model, whether to clamp is decided at the
+    values ``at`` and the clamp is to the edge's expression."""
     pressure = t.piece(mid)
     if not t.switching:
         return pressure
     x = symbols.nu
     for side, edge in t.domain.edges:
-        e = as_value(edge)
+        e = t.edge_value(side, at)
         if e is None:
             continue
         probe = e - 1e-6 if side == "lower" else e + 1e-6
-        value = pressure.xreplace({symbols.nu: sp.Float(probe)}).evalf()
+        value = pressure.xreplace({symbols.nu: sp.Float(probe), **(at or {})}).evalf()
         if value.free_symbols:
             continue  # symbolic parameters: keep the formula
         try:

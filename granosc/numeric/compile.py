@@ -30,8 +30,8 @@ from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
 
-__all__ = ["compile_expression", "compile_model", "compiled", "exact_poly", "BranchIndex", "CompiledBranch",
-           "CompiledModel"]
+__all__ = ["compile_expression", "compile_layer", "compile_model", "compiled", "exact_poly", "BranchIndex",
+           "CompiledBranch", "CompiledModel"]
 
 #: ``f(nu, *values)``: a number for a number, an array for an array.
 Function = Callable[..., np.ndarray | float]
@@ -303,11 +303,22 @@ def compile_model(model, free: Sequence[sp.Symbol] = (), defer_potential: bool =
             dp = compile_expression(sp.diff(b.p1_extended, symbols.nu), free=free)
         branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp,
                                        expression=b.p1_extended, free=free))
+    potential, inertia, nu0 = compile_layer(model, free, defer_potential)
+    return CompiledModel(branches=tuple(branches), potential=potential, inertia_of=inertia, nu0_of=nu0, free=free)
+
+
+def compile_layer(model, free: Sequence[sp.Symbol] = (),
+                  defer_potential: bool = False) -> tuple[Function, Callable[..., float], Callable[..., float]]:
+    """``U(nu, *values)`` (1/s^2), ``rho_s H0^2(*values)`` (kg/m) and
+    ``nu0(*values)`` of ``model``: the parts of a :class:`CompiledModel` that
+    do not depend on the branch layout (a parametric model whose edges move
+    lays out its branches per point and shares these)."""
+    free = tuple(free)
     inertia = _scalar(model.inertia, free, "rho_s, H0 or nu0")
     nu0 = _scalar(model.nu0, free, "rho_s, H0 or nu0")
     potential = _Deferred(lambda: compile_expression(model.potential, free=free)) if defer_potential \
         else compile_expression(model.potential, free=free)
-    return CompiledModel(branches=tuple(branches), potential=potential, inertia_of=inertia, nu0_of=nu0, free=free)
+    return potential, inertia, nu0
 
 
 #: Compiled models by the model object they belong to: an entry lives exactly

@@ -1,0 +1,150 @@
+"""Domains that depend on parameters, swept and bifurcated (issue 8, item 3).
+
+A law whose edge moves with a quantity (the chain onset ``nu_star`` of
+``linear_contact``, the excluded-volume edge ``1/b`` of a van der Waals law
+undefined past it) can be varied in sweeps and bifurcation diagrams: the
+compiled model evaluates the edges from the values at each point.  Every
+result must equal the analysis of the concrete model at the same values.
+"""
+
+from __future__ import annotations
+
+import math
+import types
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import granosc
+from granosc import hookimpl
+from granosc.analysis.bifurcation import bifurcation
+from granosc.analysis.orbits import orbit
+from granosc.analysis.parametric import ParametricModel
+from granosc.analysis.sweep import sweep
+from granosc.symbols import T0, nu, rho_s
+from granosc.testing import registered
+
+D, RHO, G, H0, T0_VALUE = 0.4e-3, 2500.0, 9.81, 0.016, 1.92308e-5
+A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
+B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
+VDW_CAPPED = granosc.LawSpec(
+    name="vdw_moving", summary="van der Waals in volume fraction, undefined past 1/b (test plugin)",
+    parameters=(A, B), pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2),
+    domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"))
+
+
+def _plugin():
+    mod = types.ModuleType("test_plugin_moving_edges")
+
+    @hookimpl
+    def granosc_register_laws(register):
+        register(VDW_CAPPED)
+
+    mod.granosc_register_laws = granosc_register_laws
+    return mod
+
+
+@pytest.fixture(scope="module")
+def vdw():
+    with registered(_plugin(), "moving_edges"):
+        yield granosc.Model(granosc.law("vdw_moving", a=5.0, b=1.2),
+                            granosc.Layer(d=D, rho_s=RHO, g=G, phi=math.radians(17.5), H0=H0, nu0=0.6, T0=T0_VALUE))
+
+
+@pytest.fixture(scope="module")
+def fig6():
+    return granosc.scenario_model("fig6").model
+
+
+def concrete_equilibria(model, name, value):
+    return [(float(e.nu), str(e.kind)) for e in model.with_parameter(name, value).equilibria(symbolic=False).equilibria]
+
+
+def test_the_compiled_model_knows_the_edge_moves(fig6, vdw):
+    assert ParametricModel(fig6, ["linear_contact.nu_star"]).moving_edges
+    assert ParametricModel(vdw, ["vdw_moving.b"]).moving_edges
+    assert not ParametricModel(fig6, ["linear_contact.K"]).moving_edges
+
+
+def test_bifurcation_in_the_chain_onset_equals_the_concrete_models(fig6):
+    values = np.linspace(0.5990, 0.6030, 41)
+    result = bifurcation(fig6, "nu_star", values)
+    for v, eqs in list(zip(values, result.equilibria))[::4]:
+        want = concrete_equilibria(fig6, "linear_contact.nu_star", float(v))
+        got = [(e.nu, str(e.kind)) for e in eqs]
+        assert [k for _, k in got] == [k for _, k in want], v
+        assert [x for x, _ in got] == pytest.approx([x for x, _ in want], abs=1e-10), v
+    # the chain-supported centre sits just past nu_star and follows it
+    above = [eqs[-1].nu - v for v, eqs in zip(values, result.equilibria) if v > 0.6005]
+    assert all(0 < gap < 5e-6 for gap in above)
+
+
+def test_bifurcation_in_the_edge_of_an_undefined_outside_law(vdw):
+    values = np.linspace(1.0, 1.6, 61)  # the edge 1/b from 1.0 down to 0.625
+    result = bifurcation(vdw, "b", values)
+    for v, eqs in zip(values[::6], result.equilibria[::6]):
+        want = concrete_equilibria(vdw, "vdw_moving.b", float(v))
+        assert [str(e.kind) for e in eqs] == [k for _, k in want]
+        assert [e.nu for e in eqs] == pytest.approx([x for x, _ in want], abs=1e-10)
+        assert all(e.nu < 1 / v for e in eqs)  # nothing at or past the moving edge
+    # at b = 1 the attraction makes a saddle below nu0; it is gone by b = 1.15
+    assert [str(e.kind) for e in result.equilibria[0]] == ["saddle", "centre"]
+    assert [str(e.kind) for e in result.equilibria[-1]] == ["centre"]
+
+
+@settings(max_examples=12, deadline=None)
+@given(b=st.floats(1.0, 1.6))
+def test_any_edge_value_gives_the_concrete_equilibria(vdw, b):
+    pm = ParametricModel(vdw, ["vdw_moving.b"])
+    got = [(e.nu, str(e.kind)) for e in pm.equilibria((b,))]
+    want = concrete_equilibria(vdw, "vdw_moving.b", b)
+    assert [k for _, k in got] == [k for _, k in want]
+    assert [x for x, _ in got] == pytest.approx([x for x, _ in want], abs=1e-10)
+    assert pm.at((b,)).upper == pytest.approx(1 / b, rel=1e-15)
+
+
+def test_sweep_in_the_chain_onset_equals_the_concrete_orbits(fig6):
+    values = np.linspace(0.6002, 0.6015, 6)
+    result = sweep(fig6, {"linear_contact.nu_star": values}, nu=0.6007)
+    assert len(result.points) == 6
+    for p in result.points:
+        v = p.values["linear_contact.nu_star"]
+        exact = orbit(fig6.with_parameter("linear_contact.nu_star", v), 0.6007, 0.0)
+        assert p.kind == "periodic"
+        assert p.frequency_hz == pytest.approx(exact.frequency_hz, rel=1e-9)
+        assert p.amplitude == pytest.approx(exact.amplitude, rel=1e-9)
+    # a start past nu_star has the chain's energy: it goes over the saddle nu_b = 0.6
+    # into the cubic's well (slow, wide); a start short of nu_star stays above nu_b
+    for p in result.points:
+        if p.values["linear_contact.nu_star"] < 0.6007:
+            assert p.nu_min < 0.6 and p.amplitude > 0.02 and p.frequency_hz < 10
+        else:
+            assert 0.6 < p.nu_min and p.amplitude < 1e-3 and p.frequency_hz > 10
+
+
+def test_layouts_are_compiled_once_per_order_of_the_edges(fig6):
+    pm = ParametricModel(fig6, ["linear_contact.nu_star"])
+    for v in np.linspace(0.6005, 0.602, 30):
+        pm.equilibria((float(v),))
+    assert len(pm._layouts._cache) == 1  # nu_star stays between nu_b = 0.6 and 1
+    pm.equilibria((0.595,))              # below nu_b = nu0: the chain acts at the steady state
+    assert len(pm._layouts._cache) == 1  # the order of the edges is the same: nu0 is not an edge
+
+
+def test_a_moving_pole_of_an_undeclared_law_is_refused_naming_the_quantity():
+    # the pole 1/b of a law with no declared domain cannot follow b: one line,
+    # naming b and the way out, with no internal symbol in it
+    spec = granosc.LawSpec(name="vdw_free", summary="van der Waals, no domain (test plugin)", parameters=(A, B),
+                           pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2))
+    mod = types.ModuleType("test_plugin_moving_pole")
+    mod.granosc_register_laws = hookimpl(lambda register: register(spec))
+    with registered(mod, "moving_pole"):
+        model = granosc.Model(granosc.law("vdw_free", a=5.0, b=1.2),
+                              granosc.Layer(d=D, rho_s=RHO, g=G, phi=0.3, H0=H0, nu0=0.6, T0=T0_VALUE))
+        with pytest.raises(granosc.ParameterError) as exc:
+            bifurcation(model, "b", np.linspace(1.0, 1.3, 5))
+    msg = str(exc.value)
+    assert "cannot vary vdw_free.b" in msg and "declare a domain" in msg
+    assert "_lambda" not in msg and "\n" not in msg
