@@ -436,3 +436,18 @@ def test_an_unbounded_orbit_shows_dashes_without_units():
                   frequency_hz=float("nan"), frequency_reduced=None)
     rows = dict(parse_table(orbit._repr_html_()).rows)
     assert rows["$\\nu_{\\min}$"] == "$\\text{--}$" and rows["$T$"] == "$\\mathrm{NaN}\\ \\mathrm{s}$"
+
+
+def test_an_incomplete_analysis_says_so_wherever_it_is_shown(symbolic_cubic):
+    import dataclasses
+
+    _, analysis = symbolic_cubic
+    cut = dataclasses.replace(analysis, incomplete=("branch cubic: roots",))
+    note = "(incomplete: not solved within the time budget: branch cubic: roots)"
+    assert parse_table(cut._repr_html_()).caption == "3 equilibria, symbolic, in factor form " + note
+    head = str(cut).split("\n\n")[0]  # wrapped at TEXT_WIDTH like the rest
+    assert " ".join(head.splitlines()) == "3 equilibria, symbolic, in factor form " + note
+    assert max(len(line) for line in head.splitlines()) <= TEXT_WIDTH
+    empty = dataclasses.replace(cut, equilibria=())
+    assert note in empty._repr_html_() and note in str(empty) and "incomplete" in empty._repr_latex_()
+    assert "incomplete" not in analysis._repr_html_() + str(analysis)

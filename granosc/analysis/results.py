@@ -415,12 +415,17 @@ class EquilibriumDisplay:
     def _caption(self) -> str:
         n = len(self.analysis.equilibria)
         what = f"{n} equilibri{'um' if n == 1 else 'a'}"
-        return f"{what}, symbolic, in {self.form} form" if self.symbolic else f"{what}, numeric"
+        return (f"{what}, symbolic, in {self.form} form" if self.symbolic else f"{what}, numeric") + self._unsolved()
+
+    def _unsolved(self) -> str:
+        """What a symbolic analysis cut short did not solve, said wherever it is shown."""
+        done = self.analysis.incomplete
+        return f" (incomplete: not solved within the time budget: {'; '.join(done)})" if done else ""
 
     def _repr_html_(self) -> str:
         eqs = self.analysis.equilibria
         if not eqs:
-            return "<p>no equilibrium in the physical range</p>"
+            return f"<p>{html.escape('no equilibrium in the physical range' + self._unsolved())}</p>"
         cols = self.columns()
         # one cell to a line of the source, one line of an expression to a
         # line of the source: nothing is wider than the wrap width by much
@@ -439,7 +444,7 @@ class EquilibriumDisplay:
     def _repr_latex_(self) -> str:
         eqs = self.analysis.equilibria
         if not eqs:
-            return "$\\text{no equilibrium in the physical range}$"
+            return "$\\text{no equilibrium in the physical range" + self._unsolved().replace("_", "\\_") + "}$"
         cols = self.columns()
         rows = [" & ".join(tex for _, tex, _ in cols) + " \\\\ \\hline"]
         for e in eqs:
@@ -453,8 +458,10 @@ class EquilibriumDisplay:
     def text(self) -> str:
         """The plain-text face: ``EquilibriumAnalysis.table()``."""
         if not self.analysis.equilibria:
-            return "no equilibrium in the physical range"
-        return _symbolic_text(self.analysis, self.form) if self.symbolic else _numeric_table(self.analysis)
+            return "no equilibrium in the physical range" + self._unsolved()
+        if self.symbolic:
+            return _symbolic_text(self.analysis, self.form, self._unsolved())
+        return _numeric_table(self.analysis) + ("\n" + self._unsolved().strip() if self.analysis.incomplete else "")
 
     def __str__(self) -> str:
         return self.text()
@@ -481,7 +488,7 @@ def _numeric_table(analysis: EquilibriumAnalysis) -> str:
     return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 
-def _symbolic_text(analysis: EquilibriumAnalysis, form: Form) -> str:
+def _symbolic_text(analysis: EquilibriumAnalysis, form: Form, unsolved: str = "") -> str:
     """One block to an equilibrium, a quantity to a line, each wrapped at
     :data:`TEXT_WIDTH`: symbolic values are too long for the columns of a table."""
     label = 13  # "eigenvalues" and two spaces
@@ -493,7 +500,8 @@ def _symbolic_text(analysis: EquilibriumAnalysis, form: Form) -> str:
                              subsequent_indent=indent, break_long_words=False, break_on_hyphens=False)
 
     n = len(analysis.equilibria)
-    out = [f"{n} equilibri{'um' if n == 1 else 'a'}, symbolic, in {form} form"]
+    out = [textwrap.fill(f"{n} equilibri{'um' if n == 1 else 'a'}, symbolic, in {form} form{unsolved}",
+                         width=TEXT_WIDTH, break_long_words=False, break_on_hyphens=False)]
     for e in analysis.equilibria:
         out += ["", textwrap.fill("nu = " + _expr_text(e.nu, form), width=TEXT_WIDTH, subsequent_indent=indent,
                                   break_long_words=False, break_on_hyphens=False)]
