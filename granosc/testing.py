@@ -55,6 +55,7 @@ from .model.terms import continuous_set_of
 from .numeric.compile import compile_expression
 from .plugin.hookspecs import PROJECT
 from .plugin.registry import PluginInfo, PluginStatus, Registry, get_registry, reset_registry
+from .plugin.validation import dimension_errors
 
 __all__ = ["registered", "isolated_registry", "plugin_fixture", "installed_copies", "check_law", "LawWarning",
            "TEST_LAYER", "EDGE_MATCH_TOL"]
@@ -442,7 +443,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     differences (relative 1e-5); the law adds nothing just outside an
     ``outside="zero"`` domain; the pressure has no pole or branch point and
     is real inside its declared domain (found symbolically, as the model
-    does); and values just outside every parameter's range, and NaN, are
+    does); every construction's pressure has the dimension of a pressure,
+    from the units of its parameters and the layer, as registration
+    requires (:func:`granosc.plugin.validation.dimension_errors`); and values just outside every parameter's range, and NaN, are
     rejected with :class:`granosc.ParameterError`.
 
     Parameters
@@ -490,7 +493,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     ...     print(str(exc).splitlines()[0])
     law 'root_wall' (default) fails conformance:
     """
-    failures: list[str] = []
+    failures: list[str] = list(dimension_errors(spec))
     law = spec.make(construction, **values)
     c = law.construction
     layer_sub = {symbols.LAYER_SYMBOLS[k]: v for k, v in layer.values.items()}

@@ -145,3 +145,22 @@ def test_products_and_powers_of_units(u, v, k):
             dimension_of(a + b, units)
     else:
         assert dimension_of(a + b, units) == unit_dimension(u)
+
+
+def test_check_law_fails_a_dimensionally_wrong_law():
+    from granosc.testing import check_law
+
+    spec, message = WRONG["temperature"]
+    with pytest.raises(AssertionError) as exc:
+        check_law(spec, a=1.0)
+    assert message in str(exc.value)
+    # and a right law passes (the shipped chain law, K in N/m)
+    check_law(granosc.get_registry().law_spec("linear_contact"), K=410.92, nu_star=0.6009)
+
+
+def test_dimension_errors_lists_each_wrong_construction():
+    from granosc.plugin.validation import dimension_errors
+
+    assert dimension_errors(granosc.get_registry().law_spec("cubic")) == []
+    errors = dimension_errors(WRONG["stiffness"][0])
+    assert len(errors) == 1 and "stiffness (N/m), expected a pressure (Pa)" in errors[0]

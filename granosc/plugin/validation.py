@@ -21,7 +21,7 @@ from ..errors import GranoscError, PluginError
 from ..laws import LAYER_PARAMETERS, Construction, Domain, LawSpec, Relation, Scenario
 from ..units import QUANTITY_NAMES
 
-__all__ = ["RESERVED", "VALIDATORS"]
+__all__ = ["RESERVED", "VALIDATORS", "dimension_errors"]
 
 _ALLOWED = {symbols.nu} | set(symbols.LAYER_SYMBOLS.values())
 
@@ -66,7 +66,9 @@ def _validate_law(spec: LawSpec, who: str) -> None:
             _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
         for k, v in dict(derived).items():
             _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
-        _check_dimensions(c, expr, dom, derived, what)
+        problem = _dimension_error(c, expr, dom, derived, what)
+        if problem is not None:
+            raise PluginError(problem)
         if all(p.default is not None for p in c.parameters):
             try:
                 spec.make(c.name)
@@ -78,10 +80,12 @@ def _validate_law(spec: LawSpec, who: str) -> None:
 _LAYER_UNITS = {symbols.nu: "1", **{symbols.LAYER_SYMBOLS[k]: p.unit for k, p in LAYER_PARAMETERS.items()}}
 
 
-def _check_dimensions(c: Construction, pressure: sp.Expr, dom: Domain, derived: dict, what: str) -> None:
-    """The pressure is a pressure, the edges volume fractions, each derived
-    quantity of its declared unit: else one line with the dimension found."""
+def _dimension_error(c: Construction, pressure: sp.Expr, dom: Domain, derived: dict, what: str) -> str | None:
+    """What is dimensionally wrong with one construction, in one line, or
+    ``None``: the pressure must be a pressure, the edges volume fractions,
+    each derived quantity of its declared unit."""
     units = {**_LAYER_UNITS, **{p.symbol: p.unit for p in c.parameters}}
+    given = ", ".join(f"{p.name} {p.unit}" for p in c.parameters) or "none"
     checks = [(pressure, "Pa", "pressure")]
     checks += [(edge, "1", f"domain {side} edge") for side, edge in dom.edges]
     checks += [(sp.sympify(v), dict(c.derived_units).get(k, "1"), f"derived {k}") for k, v in dict(derived).items()]
@@ -89,11 +93,51 @@ def _check_dimensions(c: Construction, pressure: sp.Expr, dom: Domain, derived: 
         try:
             found = dimension_of(expr, units, f"{what}: {name}")
         except DimensionError as exc:
-            raise PluginError(f"{exc}; units: " + ", ".join(f"{p.name} {p.unit}" for p in c.parameters)) from None
+            return f"{exc}; parameter units: {given}"
         if found != unit_dimension(unit):
-            raise PluginError(f"{what}: {name} {expr} has the dimension of {found.text()}, expected "
-                              f"{QUANTITY_NAMES[unit]} ({unit}); parameter units: "
-                              + (", ".join(f"{p.name} {p.unit}" for p in c.parameters) or "none"))
+            return (f"{what}: {name} {expr} has the dimension of {found.text()}, expected "
+                    f"{QUANTITY_NAMES[unit]} ({unit}); parameter units: {given}")
+    return None
+
+
+def dimension_errors(spec: LawSpec) -> list[str]:
+    """Each construction of ``spec`` whose pressure is not a pressure (or
+    whose edges are not volume fractions, or derived quantities not of
+    their declared units), one line each: what registration refuses.
+
+    Parameters
+    ----------
+    spec : LawSpec
+        The law, as a plugin registers it.
+
+    Returns
+    -------
+    list of str
+        Empty when every construction is dimensionally right.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.symbols import T0, nu
+    >>> wrong = granosc.LawSpec(name="t_nu", summary="T0 nu", pressure=lambda: T0 * nu)
+    >>> print(dimension_errors(wrong)[0])  # doctest: +ELLIPSIS
+    law 't_nu' construction 'default': pressure T0*nu has the dimension of a granular temperature (m^2/s^2), ...
+    """
+    out = []
+    for c in spec.constructions:
+        params = c.symbols()
+        what = f"law {spec.name!r} construction {c.name!r}"
+        try:
+            expr = sp.sympify(c.pressure(**params))
+            dom = c.domain(**params) if c.domain is not None else Domain()
+            derived = c.derived(**params) if c.derived is not None else {}
+        except Exception as exc:
+            out.append(f"{what} failed to build: {type(exc).__name__}: {exc}")
+            continue
+        problem = _dimension_error(c, expr, dom, derived, what)
+        if problem is not None:
+            out.append(problem)
+    return out
 
 
 def _validate_relation(rel: Relation, who: str) -> None:
