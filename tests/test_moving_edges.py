@@ -13,6 +13,7 @@ import math
 import types
 
 import numpy as np
+import sympy as sp
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -148,3 +149,35 @@ def test_a_moving_pole_of_an_undeclared_law_is_refused_naming_the_quantity():
     msg = str(exc.value)
     assert "cannot vary vdw_free.b" in msg and "declare a domain" in msg
     assert "_lambda" not in msg and "\n" not in msg
+
+
+# -- symbolic edges ------------------------------------------------------------------------
+
+
+def test_conditional_branches_of_a_symbolic_chain_onset(fig6):
+    model = granosc.Model((fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)),
+                          fig6.layer)
+    assert model.has_symbolic_edges and not fig6.has_symbolic_edges
+    nu_star = model.symbol("linear_contact.nu_star")
+    pieces = {b.name: b for b in model.conditional_branches}
+    assert set(pieces) == {"cubic", "cubic+linear_contact"}
+    chain = pieces["cubic+linear_contact"]
+    for onset, below in ((0.65, False), (0.75, True)):  # at nu = 0.7
+        assert chain.holds_at(sp.Float(0.7)).subs(nu_star, onset) is sp.sympify(not below)
+        assert pieces["cubic"].holds_at(sp.Float(0.7)).subs(nu_star, onset) is sp.sympify(below)
+    assert chain.holds_at(sp.Float(1.2)) is sp.false  # outside 0 < nu < 1
+    # each piece's formula, with nu_star put in, is the concrete model's branch
+    concrete = fig6.with_parameter("linear_contact.nu_star", 0.6012)
+    for b in concrete.branches:
+        piece = pieces[b.name].p1.subs(nu_star, 0.6012)
+        for x in (b.lower + 1e-4, 0.5 * (b.lower + b.upper)):
+            assert float(piece.subs(nu, x)) == pytest.approx(float(b.p1.subs(nu, x)), rel=1e-12, abs=1e-9)
+
+
+def test_conditional_branches_of_an_undefined_outside_law(vdw):
+    model = granosc.Model(granosc.law("vdw_moving", a=5.0, symbolic=True), vdw.layer)
+    (piece,) = model.conditional_branches
+    b = model.symbol("vdw_moving.b")
+    # nu = 1/2 is in the domain nu < 1/b for b < 2 only
+    assert piece.holds_at(sp.Rational(1, 2)).subs(b, sp.Rational(6, 5)) is sp.true
+    assert piece.holds_at(sp.Rational(1, 2)).subs(b, sp.Rational(5, 2)) is sp.false

@@ -5,7 +5,9 @@ pressures in Pa)."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import sympy as sp
 
@@ -14,7 +16,12 @@ from ..errors import AnalysisError, ParameterError
 from ..laws import Law, Outside, Value, as_value
 from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value
 
-__all__ = ["check_steady_state", "edge_name", "law_edges", "physical_range", "smooth_branches"]
+__all__ = ["ConditionalBranch", "check_steady_state", "conditional_branches", "edge_name", "law_edges",
+           "physical_range", "smooth_branches"]
+
+#: Laws with a switching domain at most in :func:`conditional_branches`: it
+#: takes each law on or off, 2**n cases.
+MAX_SWITCHING_LAWS = 8
 
 
 #: Values for the quantities a parametric model leaves free (sympy symbols to numbers).
@@ -108,6 +115,68 @@ def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[L
                           lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
                           p1_extended=extended, lower_expr=bound[a] if at is not None else None,
                           upper_expr=bound[b] if at is not None else None))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ConditionalBranch:
+    """A piece of ``p1`` where a given set of laws acts, for edges that are
+    symbolic: the laws ``labels``, the formula ``p1`` (Pa, in ``nu``) and the
+    ``condition`` on ``nu`` (a sympy boolean in the parameters) under which
+    those laws, and only those, act and every law is defined.
+
+    ``lower`` and ``upper`` are the ends of ``0 < nu < 1``: the condition,
+    not an interval, says where the branch is.
+    """
+
+    labels: tuple[str, ...]
+    p1: sp.Expr
+    condition: sp.Basic
+    lower: float = 0.0
+    upper: float = 1.0
+
+    @property
+    def name(self) -> str:
+        return "+".join(self.labels) if self.labels else "(no law)"
+
+    def holds_at(self, x: sp.Expr) -> sp.Basic:
+        """The condition at ``nu = x``: ``true``, ``false`` or what must hold of the parameters."""
+        return sp.simplify_logic(self.condition.xreplace({symbols.nu: x})) if self.condition.has(symbols.nu) \
+            else self.condition
+
+
+def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[ConditionalBranch, ...]:
+    """The pieces of ``p1`` of laws whose edges are symbolic (``nu_star`` or
+    ``1/b`` left as symbols): one for each set of the switching laws that act
+    together, with the condition of acting (``nu >= nu_star``) and of every
+    law being defined (``nu < 1/b`` for a law undefined past it).
+
+    The order of symbolic edges is not known, so no interval can be given;
+    the root finder solves each piece's formula and keeps the roots where the
+    condition can hold (see :meth:`ConditionalBranch.holds_at`).  ``steady``
+    is ``P(nu0)``, Pa.
+
+    Raises
+    ------
+    AnalysisError
+        With more than :data:`MAX_SWITCHING_LAWS` switching laws.
+    """
+    x = symbols.nu
+    switching = [t for t in terms if t.switching]
+    if len(switching) > MAX_SWITCHING_LAWS:
+        raise AnalysisError(f"{len(switching)} laws switch at symbolic edges; the symbolic analysis takes at most "
+                            f"{MAX_SWITCHING_LAWS} (give their edges numbers)")
+    defined = [x > 0, x < 1] + [t.domain.condition(x) for t in terms if t.outside == Outside.UNDEFINED]
+    out = []
+    for mask in itertools.product((True, False), repeat=len(switching)):
+        on = {t.law.label for t, m in zip(switching, mask) if m}
+        cond = sp.And(*defined, *[t.domain.condition(x) if t.law.label in on else sp.Not(t.domain.condition(x))
+                                  for t in switching])
+        if cond is sp.false:
+            continue
+        active = [t for t in terms if not t.switching or t.law.label in on]
+        out.append(ConditionalBranch(labels=tuple(t.law.label for t in active),
+                                     p1=sp.Add(*[t.pressure for t in active]) - steady, condition=cond))
     return tuple(out)
 
 

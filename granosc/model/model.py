@@ -31,7 +31,8 @@ from .composition import compose_laws
 from .constants import resolve_constants
 from .layer import LAYER_PARAMETERS, Layer
 from .quantity import Quantity, resolve_quantity
-from .domains import check_steady_state, law_edges, physical_range, smooth_branches
+from .domains import (ConditionalBranch, check_steady_state, conditional_branches, law_edges, physical_range,
+                      smooth_branches)
 from .terms import Branch, LawEdge, PhysicalRange, Term, exact_value, with_singular_edges
 
 if TYPE_CHECKING:
@@ -229,6 +230,19 @@ class Model:
         sub = {symbols.LAYER_SYMBOLS[k]: exact_value(v) for k, v in self.constants.items()}
         exact = {t.law.label: t.law.exact_pressure.xreplace(sub) for t in self.terms}
         return smooth_branches(self.terms, self.physical_range, self.edges, self.steady_pressure, self.nu0, exact)
+
+    @property
+    def has_symbolic_edges(self) -> bool:
+        """Whether a law's domain edge is a symbol or an expression in symbols
+        (``nu_star`` left symbolic): then :attr:`branches` cannot order the
+        edges and :attr:`conditional_branches` gives the pieces of ``p1``."""
+        return any(as_value(e) is None for t in self.terms for _, e in t.domain.edges)
+
+    @functools.cached_property
+    def conditional_branches(self) -> tuple[ConditionalBranch, ...]:
+        """The pieces of ``p1`` with symbolic edges, each with the condition on
+        ``nu`` under which it holds (:func:`granosc.model.domains.conditional_branches`)."""
+        return conditional_branches(self.terms, self.steady_pressure)
 
     @property
     def is_numeric(self) -> bool:
