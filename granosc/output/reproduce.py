@@ -11,7 +11,7 @@ named), and writes into one directory:
   range; every claim with its verdict and the numbers that decide it; the
   assumptions each scenario makes where the paper is silent; and, for an
   experiment with an orbit outside the range where the model describes a
-  granular layer (:func:`granosc.output.plot.range_warnings`), a warning per
+  granular layer (:func:`granosc.analysis.validity.range_warnings`), a warning per
   such curve (in ``summary.json`` a ``warnings`` list, present only then, so
   that the summary of an experiment without one is as before).
 """
@@ -26,7 +26,8 @@ from pathlib import Path
 from ..io.modelfile import load_scenario
 from ..analysis.experiment import ExperimentResult, run_experiment
 from .files import OutputDir, slug, write_text
-from .plot import experiment_warnings, plot_eos, plot_experiment
+from ..analysis.validity import experiment_warnings
+from .plot import plot_eos, plot_experiment
 from ..plugin import default_registry
 
 __all__ = ["reproduce", "Reproduction", "figure_order", "experiment_summary", "summary_markdown"]
