@@ -102,7 +102,9 @@ class ParametricModel:
     Raises
     ------
     ParameterError
-        For an unknown name, or one that moves a law edge.
+        For an unknown name, a contracted model, or a quantity the model
+        cannot follow symbolically (the pole of a law that declares no
+        domain, moving with it: declare the domain).
     """
 
     def __init__(self, model, names: Sequence[str]) -> None:
