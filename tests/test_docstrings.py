@@ -1,6 +1,11 @@
-"""Every hook and every public name of the plugin-author modules has a
-complete docstring: each argument documented, an Examples section, and the
-examples run.  Removing one makes these tests fail (shown below)."""
+"""Every hook and every public name of the API reference has a complete
+docstring: each argument documented, an Examples section, and the examples
+run.  Removing one makes these tests fail (shown below).
+
+Two groups of modules are checked: those a plugin author reads
+(:data:`AUTHOR_MODULES`) and the public API of the framework
+(:data:`API_MODULES`: everything ``granosc`` exports, lazy names included, and
+the public names of the modules the API reference documents)."""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ import importlib
 import inspect
 import re
 import subprocess
+import functools
 import sys
 import textwrap
 from pathlib import Path
@@ -23,6 +29,46 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The modules a plugin author reads (the API reference of the plugin
 #: ecosystem); every name in their ``__all__`` is checked.
 AUTHOR_MODULES = ("granosc.testing", "granosc.scaffold", "granosc.plugin.hookspecs", "granosc.plugin.registry")
+
+#: The modules of the framework's API reference, each with the names checked
+#: (``None``: every name in its ``__all__``).  Of the oscillator only ``solve``
+#: (``Trajectory`` is checked where it is defined); of the model-file reader
+#: the entry points (the settings classes are read through ``ModelFile``).
+API_MODULES: dict[str, tuple[str, ...] | None] = {
+    "granosc": None,
+    "granosc.laws": None,
+    "granosc.model.model": None,
+    "granosc.model.layer": None,
+    "granosc.model.contraction": None,
+    "granosc.model.quantity": None,
+    "granosc.model.composition": None,
+    "granosc.analysis.results": None,
+    "granosc.analysis.orbits": None,
+    "granosc.analysis.oscillator": ("solve",),
+    "granosc.analysis.trajectory": None,
+    "granosc.analysis.sweep": None,
+    "granosc.analysis.bifurcation": None,
+    "granosc.analysis.experiment": None,
+    "granosc.analysis.parametric": None,
+    "granosc.analysis.booming": None,
+    "granosc.errors": None,
+    "granosc.units": None,
+    "granosc.dimensions": None,
+    "granosc.display": None,
+    "granosc.io.modelfile": ("load", "loads", "load_scenario", "ModelFile"),
+    "granosc.output.report": None,
+    "granosc.output.plot": None,
+    "granosc.output.reproduce": None,
+}
+
+#: Modules of :data:`API_MODULES` whose docstrings are not complete yet
+#: (issue 8, item 9, under way).  Their check is expected to fail, strictly:
+#: once a module is complete its check passes, the test fails, and the module
+#: must leave this set.  Their existing examples run all the same.
+PENDING = set(API_MODULES)
+
+#: Every module checked, with the names checked.
+CHECKED: dict[str, tuple[str, ...] | None] = {**dict.fromkeys(AUTHOR_MODULES), **API_MODULES}
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-+\n", re.M)
 
@@ -94,23 +140,59 @@ def attribute_docstrings(source: str) -> dict[str, str]:
     return out
 
 
-def module_problems(module: ModuleType, source: str | None = None) -> list[str]:
-    """Every missing piece in ``module``'s public names, their methods, and
-    its constants' attribute docstrings."""
-    attributes = attribute_docstrings(source if source is not None else inspect.getsource(module))
+def defining_source(module: ModuleType, name: str) -> str:
+    """The source of the module where ``name`` of ``module`` is assigned,
+    following ``from .x import name`` re-exports (a constant's attribute
+    docstring sits where it is assigned, not where it is re-exported)."""
+    source = inspect.getsource(module)
+    for node in ast.parse(source).body:
+        if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name for a in node.names):
+            base = module.__name__ if module.__name__ == module.__package__ else module.__package__
+            origin = importlib.import_module("." * node.level + (node.module or ""), base) if node.level \
+                else importlib.import_module(node.module)
+            original = next(a.name for a in node.names if (a.asname or a.name) == name)
+            return defining_source(origin, original) if original == name else source
+    return source
+
+
+def members(cls: type) -> list[tuple[str, Any]]:
+    """The public methods and properties of ``cls`` defined on it, each as
+    the function whose docstring documents it (classmethods, staticmethods,
+    properties and cached properties unwrapped)."""
     out = []
-    for name in module.__all__:
+    for attr, member in vars(cls).items():
+        if attr.startswith("_"):
+            continue
+        if isinstance(member, (classmethod, staticmethod)):
+            member = member.__func__
+        elif isinstance(member, property):
+            member = member.fget
+        elif isinstance(member, functools.cached_property):
+            member = member.func
+        if inspect.isfunction(member):
+            out.append((attr, member))
+    return out
+
+
+def module_problems(module: ModuleType, source: str | None = None, names: tuple[str, ...] | None = None) -> list[str]:
+    """Every missing piece in ``module``'s public names (``names``, or its
+    ``__all__``), their methods, and its constants' attribute docstrings."""
+    out = []
+    for name in names if names is not None else module.__all__:
         obj = getattr(module, name)
         qual = f"{module.__name__}.{name}"
         if inspect.isfunction(obj) or inspect.isclass(obj):
             out += problems(obj, qual)
             if inspect.isclass(obj) and not issubclass(obj, enum.Enum):
-                for attr, member in vars(obj).items():
-                    if attr.startswith("_") or not (inspect.isfunction(member) or isinstance(member, property)):
-                        continue
-                    target = member.fget if isinstance(member, property) else member
+                for attr, target in members(obj):
                     out += problems(target, f"{qual}.{attr}")
+        elif inspect.ismodule(obj):
+            if not obj.__doc__:
+                out.append(f"{qual}: no module docstring")
+            elif "Examples" not in sections(inspect.cleandoc(obj.__doc__)):
+                out.append(f"{qual}: no Examples section")
         else:
+            attributes = attribute_docstrings(source if source is not None else defining_source(module, name))
             doc = attributes.get(name)
             if not doc:
                 out.append(f"{qual}: no attribute docstring after its assignment")
@@ -119,10 +201,34 @@ def module_problems(module: ModuleType, source: str | None = None) -> list[str]:
     return out
 
 
-@pytest.mark.parametrize("module_name", AUTHOR_MODULES)
+def examples(module_name: str, names: tuple[str, ...] | None) -> list[tuple[str, str, str]]:
+    """Every docstring :func:`module_problems` checks in ``module_name``, as
+    ``(name, docstring, the module whose globals the example runs in)``."""
+    module = importlib.import_module(module_name)
+    out = []
+    if module.__doc__:
+        out.append((module_name, module.__doc__, module_name))
+    for name in names if names is not None else module.__all__:
+        obj = getattr(module, name)
+        qual = f"{module_name}.{name}"
+        if inspect.isfunction(obj) or inspect.isclass(obj):
+            home = obj.__module__
+            out.append((qual, obj.__doc__ or "", home))
+            if inspect.isclass(obj) and not issubclass(obj, enum.Enum):
+                out += [(f"{qual}.{attr}", target.__doc__ or "", home) for attr, target in members(obj)]
+        elif inspect.ismodule(obj):
+            out.append((qual, obj.__doc__ or "", obj.__name__))
+        else:
+            out.append((qual, attribute_docstrings(defining_source(module, name)).get(name, ""), module_name))
+    return out
+
+
+@pytest.mark.parametrize("module_name", [
+    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason="docstrings under way")) if m in PENDING else m
+    for m in CHECKED])
 def test_every_public_name_is_documented(module_name):
     module = importlib.import_module(module_name)
-    assert module_problems(module) == []
+    assert module_problems(module, names=CHECKED[module_name]) == []
 
 
 def test_every_hook_documents_its_arguments_with_an_example():
@@ -138,20 +244,33 @@ def test_every_hook_documents_its_arguments_with_an_example():
 
 
 def test_the_examples_run():
-    # in a subprocess: some examples reset the process-wide registry
+    # In a subprocess: some examples reset the process-wide registry.  Each
+    # docstring checked runs once (a name re-exported by several modules runs
+    # where it is first met), in a copy of its defining module's globals, as
+    # doctest.testmod would; attribute docstrings run too.
     code = textwrap.dedent(f"""
         import doctest, importlib, sys
-        failed = 0
-        for name in {AUTHOR_MODULES!r}:
-            result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
-            failed += result.failed
-            print(name, result.attempted, result.failed)
+        sys.path.insert(0, "tests")
+        from test_docstrings import examples
+        parser, seen, failed = doctest.DocTestParser(), set(), 0
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+        for module_name, names in {CHECKED!r}.items():
+            attempted = 0
+            for name, doc, home in examples(module_name, names):
+                if id(doc) in seen or not doc:
+                    continue
+                seen.add(id(doc))
+                test = parser.get_doctest(doc, dict(vars(importlib.import_module(home))), name, home, 0)
+                result = runner.run(test)
+                attempted += result.attempted
+                failed += result.failed
+            print(module_name, attempted)
         sys.exit(1 if failed else 0)
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stdout[-4000:] + out.stderr[-2000:]
-    attempted = {line.split()[0]: int(line.split()[1]) for line in out.stdout.splitlines()}
-    assert all(attempted[m] > 0 for m in AUTHOR_MODULES), attempted
+    assert out.returncode == 0, out.stdout[-8000:] + out.stderr[-2000:]
+    attempted = {line.split()[0]: int(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("granosc")}
+    assert all(attempted[m] > 0 for m in CHECKED if m not in PENDING), attempted
 
 
 # -- the checks can fail ---------------------------------------------------------------------
@@ -194,3 +313,41 @@ def test_a_removed_attribute_docstring_is_caught():
     end = source.index('"""', start + 3) + 3
     assert module_problems(granosc.testing, source[:start] + source[end:]) == [
         "granosc.testing.EDGE_MATCH_TOL: no attribute docstring after its assignment"]
+
+
+def test_properties_classmethods_modules_and_reexports_are_checked(monkeypatch):
+    import functools as ft
+
+    class Thing:
+        """A thing.
+
+        Examples
+        --------
+        >>> Thing()  # doctest: +ELLIPSIS
+        <...>
+        """
+
+        @ft.cached_property
+        def size(self):
+            return 1
+
+        @classmethod
+        def make(cls, n):
+            """Makes one.
+
+            Examples
+            --------
+            >>> Thing.make(1)  # doctest: +ELLIPSIS
+            <...>
+            """
+
+    module = ModuleType("fake")
+    module.__all__ = ["Thing", "textwrap"]
+    module.Thing, module.textwrap = Thing, textwrap
+    assert module_problems(module, source="") == [
+        "fake.Thing.size: no docstring", "fake.Thing.make: no Parameters section for n",
+        "fake.textwrap: no Examples section"]
+    # a constant re-exported by granosc is looked up where it is assigned
+    import granosc
+    assert "\nLAYER_PARAMETERS: dict" in defining_source(granosc, "LAYER_PARAMETERS")
+    assert "\nhookimpl = " in defining_source(granosc, "hookimpl")
