@@ -32,7 +32,8 @@ from scipy import integrate, optimize
 
 from ..display import html_quantities
 from ..kinds import Kind
-from ..errors import AnalysisError, ParameterError
+from ..errors import AnalysisError, ParameterError, clip, expect_real
+from ..model.model import Model
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
@@ -219,6 +220,9 @@ def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
     AnalysisError
         When ``nu`` is outside the physical range or the model is symbolic.
     """
+    nu, rate = expect_real("nu", nu), expect_real("rate", rate)
+    if not isinstance(model, Model):
+        raise ParameterError(f"orbit: model = {clip(repr(model))}: expected a Model, got {type(model).__name__}")
     return orbit_of(OrbitProblem.of_model(model), nu, rate)
 
 

@@ -23,7 +23,8 @@ from typing import Literal
 import numpy as np
 from scipy import optimize
 
-from ..errors import AnalysisError, ParameterError
+from ..errors import AnalysisError, ParameterError, clip, expect_count, expect_real
+from ..model.model import Model
 from ..numeric.compile import compiled
 from ..numeric.integrators import IMPLICIT_METHODS, SOLVER_METHODS, integrator
 from .orbits import Orbit, OrbitKind, orbit
@@ -95,6 +96,14 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         When the state leaves the physical range or turns non-finite, or the
         integrator fails.
     """
+    nu, nu1, duration, periods = (None if v is None else expect_real(k, v) for k, v in (
+        ("nu", nu), ("nu1", nu1), ("duration", duration), ("periods", periods)))
+    rate, rtol, max_step = expect_real("rate", rate), expect_real("rtol", rtol), expect_real("max_step", max_step)
+    samples = expect_count("samples", samples)
+    if not isinstance(method, str):
+        raise ParameterError(f"method = {clip(repr(method))}: expected an integrator name, one of {', '.join(METHODS)}")
+    if not isinstance(model, Model):
+        raise ParameterError(f"solve: model = {clip(repr(model))}: expected a Model, got {type(model).__name__}")
     solver_cls = integrator(method)
     cm = compiled(model)
     start = _check_inputs(model, cm, nu, nu1, rtol, max_step)

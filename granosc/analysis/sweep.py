@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import GranoscError, ParameterError
+from ..errors import GranoscError, ParameterError, clip, expect_real
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE"]
@@ -238,10 +238,16 @@ def _grid(model, params: Mapping[str, Sequence[float]]) -> tuple[tuple[str, ...]
     is a clear error here and not a column of failed points."""
     from .parametric import concrete
 
+    if not isinstance(params, Mapping):
+        raise ParameterError(f"sweep: params = {clip(repr(params))}: expected a mapping of quantity name to values "
+                             f"({{'K': [...]}}), got {type(params).__name__}")
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
     axes = []
     for n, vals in zip(names, params.values()):
-        arr = np.asarray(list(vals), dtype=float)
+        try:
+            arr = np.asarray([expect_real(f"values of {n}", v) for v in vals], dtype=float)
+        except TypeError:  # not iterable
+            raise ParameterError(f"values of {n} = {clip(repr(vals))}: expected a list of numbers") from None
         if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
             raise ParameterError(f"values of {n}: expected a non-empty list of finite numbers")
         axes.append(arr)

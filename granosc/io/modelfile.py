@@ -50,9 +50,10 @@ settings dataclasses live in :mod:`.settings` (re-exported here).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 
-from ..errors import ConfigError, GranoscError
+from ..errors import ConfigError, GranoscError, clip
 from ..model.layer import Layer
 from ..model.model import Model
 from ..plugin import default_registry
@@ -109,6 +110,9 @@ def load(path: str | Path, registry=None) -> ModelFile:
         valid model; the message names file, table, key, value and what was
         expected.
     """
+    if not isinstance(path, (str, PathLike)):
+        raise ConfigError(f"load: path = {clip(repr(path))}: expected a file name (a str or a Path), "
+                          f"got {type(path).__name__}")
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -133,6 +137,12 @@ def load_scenario(name: str | None = None, registry=None) -> ModelFile:
 
 def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
     """Read a model file from its TOML ``text``; ``source`` names it in errors."""
+    if not isinstance(text, str):
+        hint = " (decode it first: data.decode('utf-8'))" if isinstance(text, (bytes, bytearray)) else ""
+        raise ConfigError(f"loads: text = {clip(repr(text))}: expected the TOML text as a str{hint}, "
+                          f"got {type(text).__name__}")
+    if not isinstance(source, str):
+        raise ConfigError(f"loads: source = {clip(repr(source))}: expected a str naming the text in messages")
     registry = default_registry(registry)
     data = parse(text, source, registry)
     top = Table(source, "", data)

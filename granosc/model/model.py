@@ -16,13 +16,13 @@ change of the model.
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
 from .. import display, symbols
-from ..errors import ParameterError
+from ..errors import ParameterError, clip
 from ..laws import Domain, Law, LawSum, Value, as_value
 from ..plugin import default_registry
 from . import spec
@@ -51,7 +51,8 @@ class Model:
     laws : Law, LawSum or iterable of Law
         The pressure contributions; ``cubic + linear_contact``.
     layer : Layer
-        Steady state and constants; missing ``T0``/``p0`` are computed by the
+        Steady state and constants (required; ``None`` is refused with a
+        ParameterError, as is anything else that is not a Layer); missing ``T0``/``p0`` are computed by the
         relations that provide them when a law needs them.
     registry : Registry, optional
         Where to find those relations (default: the process-wide one).
@@ -67,16 +68,25 @@ class Model:
         When a quantity the laws need is neither given nor computable.
     """
 
-    def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer, *,
+    def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer | None = None, *,
                  registry: Registry | None = None, name: str = "", contraction: Contraction | None = None) -> None:
         if isinstance(laws, Law):
             laws = (laws,)
+        if isinstance(laws, (str, bytes, dict)) or not isinstance(laws, Iterable):
+            raise ParameterError(f"Model: laws = {clip(repr(laws))}: expected a Law, a sum of laws (cubic + chains) "
+                                 f"or a list of laws, got {type(laws).__name__}")
         laws = tuple(laws)
+        if not isinstance(layer, Layer):
+            hint = " (a dict of values: Layer(**values))" if isinstance(layer, Mapping) else ""
+            raise ParameterError(f"Model: layer = {clip(repr(layer))}: expected a Layer{hint}, "
+                                 f"got {type(layer).__name__}")
+        if not isinstance(name, str):
+            raise ParameterError(f"Model: name = {clip(repr(name))}: expected a string")
         if not laws:
             raise ParameterError("a model needs at least one law")
         for law in laws:
             if not isinstance(law, Law):
-                raise ParameterError(f"a model is made of laws, got {type(law).__name__}: {law!r}")
+                raise ParameterError(f"a model is made of laws, got {type(law).__name__}: {clip(repr(law))}")
         self.laws: tuple[Law, ...] = compose_laws(laws)
         self.layer = layer
         self.name = name
@@ -306,6 +316,9 @@ class Model:
         """The model with one quantity changed: a layer quantity (``"nu0"``) or
         a law parameter as ``"<law label>.<parameter>"``.  A contracted model is
         changed on its base and contracted again (the rule sees the new value)."""
+        if not isinstance(name, str):
+            raise ParameterError(f"with_parameter: name = {clip(repr(name))}: expected a quantity name (a string "
+                                 f"such as 'nu0' or 'linear_contact.K')")
         if self.contraction is not None:
             return self.contraction.reapply(self.contraction.base.with_parameter(name, value))
         q = self.quantity(name)

@@ -1,0 +1,129 @@
+"""Bad arguments to the Python API are granosc's documented errors naming the
+argument, never a bare TypeError or a numpy error (issue 9, item 10)."""
+
+from __future__ import annotations
+
+import pytest
+
+import granosc
+from granosc.errors import ECHO_LIMIT, clip, expect_count, expect_real
+from granosc.io import modelfile
+
+
+@pytest.fixture(scope="module")
+def fig6():
+    return granosc.scenario_model("fig6")
+
+
+def test_model_of_none_names_the_laws():
+    with pytest.raises(granosc.ParameterError, match=r"Model: laws = None: expected a Law"):
+        granosc.Model(None)
+
+
+def test_model_without_a_layer_names_the_layer(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"Model: layer = None: expected a Layer"):
+        granosc.Model(fig6.model.laws)
+
+
+def test_model_with_a_dict_for_a_layer_says_how_to_make_one(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"layer = \{'d': 1\}: expected a Layer \(a dict of values: "
+                                                     r"Layer\(\*\*values\)\), got dict"):
+        granosc.Model(fig6.model.laws[0], {"d": 1})
+
+
+@pytest.mark.parametrize("laws", ["cubic", 3, {"law": "cubic"}])
+def test_model_of_something_that_is_not_laws(fig6, laws):
+    with pytest.raises(granosc.ParameterError, match=r"Model: laws = .*: expected a Law"):
+        granosc.Model(laws, fig6.model.layer)
+
+
+def test_model_name_must_be_a_string(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"Model: name = 5: expected a string"):
+        granosc.Model(fig6.model.laws, fig6.model.layer, name=5)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(samples=-5), r"samples = -5: expected a whole number >= 0"),
+    (dict(samples=2.5), r"samples = 2.5: expected a whole number, got float"),
+    (dict(samples=True), r"samples = True: expected a whole number, got bool"),
+    (dict(rtol="x"), r"rtol = 'x': expected a number, got str"),
+    (dict(duration=[1]), r"duration = \[1\]: expected a number, got list"),
+    (dict(rate=None), r"rate = None: expected a number, got NoneType"),
+    (dict(method=3), r"method = 3: expected an integrator name"),
+])
+def test_solve_arguments_are_checked(fig6, kwargs, message):
+    args = {"nu": 0.6007, "duration": 0.01, **kwargs}
+    with pytest.raises(granosc.ParameterError, match=message):
+        granosc.solve(fig6.model, **args)
+
+
+def test_solve_of_something_that_is_not_a_model():
+    with pytest.raises(granosc.ParameterError, match=r"solve: model = 'fig6': expected a Model"):
+        granosc.solve("fig6", nu=0.6, duration=1.0)
+
+
+@pytest.mark.parametrize("nu, rate, message", [("abc", 0.0, r"nu = 'abc': expected a number"),
+                                               (0.6007, "0", r"rate = '0': expected a number"),
+                                               (10**400, 0.0, r"nu = 1000.*: not representable as a float")])
+def test_orbit_arguments_are_checked(fig6, nu, rate, message):
+    with pytest.raises(granosc.ParameterError, match=message):
+        granosc.orbit(fig6.model, nu, rate)
+
+
+def test_orbit_of_something_that_is_not_a_model():
+    with pytest.raises(granosc.ParameterError, match=r"orbit: model = None: expected a Model"):
+        granosc.orbit(None, 0.6)
+
+
+def test_sweep_values_that_are_not_numbers(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"values of linear_contact.K = 'abc': expected a number"):
+        granosc.sweep(fig6.model, {"K": ["abc"]}, nu=0.6007)
+    with pytest.raises(granosc.ParameterError, match=r"values of linear_contact.K = 5: expected a list of numbers"):
+        granosc.sweep(fig6.model, {"K": 5}, nu=0.6007)
+
+
+def test_sweep_params_must_be_a_mapping(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"sweep: params = \['K'\]: expected a mapping"):
+        granosc.sweep(fig6.model, ["K"], nu=0.6007)
+
+
+def test_loads_of_bytes_says_to_decode():
+    with pytest.raises(granosc.ConfigError, match=r"loads: text = b'\[model\]': expected the TOML text as a str "
+                                                  r"\(decode it first"):
+        modelfile.loads(b"[model]")
+    with pytest.raises(granosc.ConfigError, match=r"loads: source = 3: expected a str"):
+        modelfile.loads("", source=3)
+
+
+@pytest.mark.parametrize("path", [None, 3, b"x.toml"])
+def test_load_model_of_something_that_is_not_a_path(path):
+    with pytest.raises(granosc.ConfigError, match=r"load: path = .*: expected a file name"):
+        granosc.load_model(path)
+
+
+def test_domain_of_a_string_that_is_not_an_edge():
+    with pytest.raises(granosc.ParameterError, match=r"domain lower edge = 'abc'"):
+        granosc.Domain(lower="abc")
+
+
+def test_with_parameter_of_a_name_that_is_not_a_string(fig6):
+    with pytest.raises(granosc.ParameterError, match=r"with_parameter: name = None: expected a quantity name"):
+        fig6.model.with_parameter(None, 1.0)
+
+
+def test_clip_cuts_long_values_and_says_how_long():
+    assert clip("short") == "short"
+    long = "x" * 10**6
+    assert clip(long) == "x" * (ECHO_LIMIT - 3) + "... (1000000 characters)"
+    assert len(clip(repr(long))) < 2 * ECHO_LIMIT
+
+
+def test_expect_real_and_count():
+    import numpy as np
+
+    assert expect_real("x", np.float32(0.5)) == 0.5 and expect_real("x", 3) == 3.0
+    assert expect_count("n", np.int64(4)) == 4
+    with pytest.raises(granosc.ParameterError, match="n = 1: expected a whole number >= 2"):
+        expect_count("n", 1, lower=2)
+    with pytest.raises(granosc.ParameterError, match="x = True: expected a number, got bool"):
+        expect_real("x", True)
