@@ -18,7 +18,15 @@ __all__ = ["Domain", "Outside"]
 
 
 class Outside(Kind):
-    """What a law does outside its domain."""
+    """What a law does outside its domain.
+
+    Examples
+    --------
+    >>> Outside("zero") is Outside.ZERO
+    True
+    >>> str(Outside.UNDEFINED)
+    'undefined'
+    """
 
     #: It switches off (a force-chain law below ``nu_star`` adds nothing).
     ZERO = "zero"
@@ -40,6 +48,19 @@ class Domain:
         ``nu_star`` adds nothing); the model is continuous or has a kink at
         the edge.  ``"undefined"``: the law is not defined outside (a
         branch law that diverges at close packing); the state must stay inside.
+
+    Raises
+    ------
+    granosc.ParameterError
+        ``outside`` is neither, or an edge is not a finite number or a sympy
+        expression.
+
+    Examples
+    --------
+    >>> Domain(lower=0.6).text()
+    'nu >= 0.6 (zero outside)'
+    >>> Domain(upper=0.64, outside="undefined").text()
+    'nu < 0.64 (undefined outside)'
     """
 
     lower: Value | None = None
@@ -58,11 +79,33 @@ class Domain:
 
     @property
     def edges(self) -> tuple[tuple[str, sp.Expr], ...]:
-        """The finite edges as ``(side, value)`` pairs."""
+        """The finite edges as ``(side, value)`` pairs, volume fractions.
+
+        Examples
+        --------
+        >>> Domain(lower=0.6).edges
+        (('lower', 0.600000000000000),)
+        """
         return tuple((side, getattr(self, side)) for side in ("lower", "upper") if getattr(self, side) is not None)
 
     def condition(self, x: sp.Expr = symbols.nu) -> sp.Basic:
-        """The sympy condition of being inside."""
+        """The sympy condition of being inside.
+
+        Parameters
+        ----------
+        x : sympy expression, optional
+            The volume fraction tested (default ``nu``), dimensionless.
+
+        Returns
+        -------
+        sympy boolean
+            ``lower <= x < upper`` (``True`` without edges).
+
+        Examples
+        --------
+        >>> Domain(lower=0.6, upper=0.7).condition()
+        (nu >= 0.6) & (nu < 0.7)
+        """
         cond: sp.Basic = sp.true
         if self.lower is not None:
             cond = sp.And(cond, x >= self.lower)
@@ -71,7 +114,15 @@ class Domain:
         return cond
 
     def text(self) -> str:
-        """``nu >= nu_star`` style description."""
+        """``nu >= nu_star`` style description, with what the law does outside.
+
+        Examples
+        --------
+        >>> Domain().text()
+        'everywhere (0 < nu < 1)'
+        >>> Domain(lower=0.6, upper=0.7).text()
+        'nu >= 0.6 and nu < 0.7 (zero outside)'
+        """
         parts = []
         if self.lower is not None:
             parts.append(f"nu >= {_short(self.lower)}")
@@ -87,6 +138,15 @@ class Domain:
         return text
 
     def to_dict(self) -> dict[str, Any]:
+        """The domain as plain data for JSON: edges as floats (or their
+        expressions as text, ``None`` when unbounded), ``outside`` and the text.
+
+        Examples
+        --------
+        >>> Domain(lower=0.6).to_dict()
+        {'lower': 0.6, 'upper': None, 'outside': 'zero', 'text': 'nu >= 0.6 (zero outside)'}
+        """
+
         def conv(v):
             if v is None:
                 return None
