@@ -288,7 +288,7 @@ def value_latex(x: Any, form: Form | str | None = Form.FACTOR, *, width: int = W
     :func:`number_latex`, an expression with symbols by :func:`latex`,
     ``None`` as a dash."""
     if x is None:
-        return "\\text{--}"
+        return "\\text{\u2013}"  # an en dash: MathJax does not join "--" into one
     if isinstance(x, sp.Basic):
         if x.free_symbols:
             return latex(x, form, width=width)

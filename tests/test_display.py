@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import granosc
 from granosc import display, symbols
-from granosc.analysis.results import TEXT_WIDTH
+from granosc.analysis.results import DISPLAY_STYLE, TEXT_WIDTH
 
 from .conftest import D, G, H0, RHO
 
@@ -68,6 +68,11 @@ def parse_table(text: str) -> _Table:
     t.feed(text)
     t.rows = [r for r in t.rows if r]  # the header's row has no td
     return t
+
+
+def math_cell(tex: str) -> str:
+    """A mathematical cell of the equilibria table, as html.parser reads it."""
+    return "$" + DISPLAY_STYLE + tex + "$"
 
 
 def is_math(cell: str) -> bool:
@@ -302,15 +307,15 @@ def test_symbolic_html_is_mathjax(symbolic_cubic):
     first = table.rows[0]
     for h, cell in zip(table.head, first):
         assert is_math(cell) or h in ("kind", "branch"), (h, cell)
-    assert first[col["$\\nu$"]] == "$" + sp.latex(nu_a) + "$"
+    assert first[col["$\\nu$"]] == math_cell(sp.latex(nu_a))
     assert first[col["kind"]] == "centre"
     # omega^2 at nu_a is T0 C1 (nu_a - nu_b)(nu_a - nu_c)/H0^2, as sympy writes it
     w2 = symbols.T0 * c1 * (nu_a - nu_b) * (nu_a - nu_c) / symbols.H0**2
-    assert first[col["$\\omega^2$ ($\\mathrm{s^{-2}}$)"]] == "$" + sp.latex(sp.factor(w2)) + "$"
-    assert first[col["holds for"]] == "$0 < \\nu < 1$"  # html.parser undoes the &lt;
+    assert first[col["$\\omega^2$ ($\\mathrm{s^{-2}}$)"]] == math_cell(sp.latex(sp.factor(w2)))
+    assert first[col["holds for"]] == math_cell("0 < \\nu < 1")  # html.parser undoes the &lt;
     assert "&lt;" in page and " < " not in page.replace("<td", "").replace("<th", "").replace("</", "")
     eig = table.rows[1][table.head.index("eigenvalues ($\\mathrm{s^{-1}}$)")]
-    assert eig.startswith("$\\pm ") and "\\sqrt{" in eig  # a saddle: +-sqrt(-omega^2), real
+    assert eig.startswith(math_cell("\\pm ")[:-1]) and "\\sqrt{" in eig  # a saddle: +-sqrt(-omega^2), real
 
 
 def test_symbolic_html_of_long_expressions(symbolic_steady_state):
@@ -319,7 +324,7 @@ def test_symbolic_html_of_long_expressions(symbolic_steady_state):
     assert max(len(line) for line in page.splitlines()) <= HTML_LINE_LIMIT
     table = parse_table(page)
     w2 = table.rows[1][4]
-    assert is_math(w2) and w2.startswith("$\\begin{aligned}") and w2.count("\\\\\n") >= 3
+    assert is_math(w2) and w2.startswith(math_cell("\\begin{aligned}")[:-1]) and w2.count("\\\\\n") >= 3
     assert all(balanced(line) for line in lines_of(w2.strip("$")))
 
 
@@ -366,9 +371,9 @@ def test_numeric_html_and_text(fig6):
     table = parse_table(page)
     assert table.caption == "3 equilibria, numeric" and "holds for" not in table.head
     eig = table.head.index("eigenvalues ($\\mathrm{s^{-1}}$)")
-    assert [r[eig] for r in table.rows] == ["$\\pm 54.7794\\,i$", "$\\pm 44.6164$", "$\\pm 1139.56\\,i$"]
-    assert [r[4] for r in table.rows] == ["$3000.79$", "$-1990.62$", "$1.29859 \\cdot 10^{6}$"]
-    assert table.rows[1][-1] == "$\\text{--}$"  # a saddle has no frequency
+    assert [r[eig] for r in table.rows] == [math_cell("\\pm 54.7794\\,i"), math_cell("\\pm 44.6164"), math_cell("\\pm 1139.56\\,i")]
+    assert [r[4] for r in table.rows] == [math_cell("3000.79"), math_cell("-1990.62"), math_cell("1.29859 \\cdot 10^{6}")]
+    assert table.rows[1][-1] == math_cell("\\text{\u2013}")  # a saddle has no frequency
     # the text table of the CLI is unchanged
     assert str(fig6).splitlines()[0].split() == ["nu", "nu1", "kind", "branch", "eigenvalues", "(1/s)", "omega",
                                                   "(rad/s)", "f", "(Hz)", "f", "(sqrt(g/d))"]
@@ -381,7 +386,7 @@ def test_boundary_equilibrium_shows_both_sides(fig6_cubic, layer):
     analysis = granosc.Model(fig6_cubic + chain, layer).equilibria()
     row = parse_table(analysis._repr_html_()).rows[1]
     assert row[2] == "boundary (linear_contact lower edge)"
-    assert re.fullmatch(r"\$\\text\{below \} \\pm 44\.616\d;\\ \\text\{above \} \\pm 1139\.\d+\\,i\$", row[5]), row[5]
+    assert re.fullmatch(r"\$\\displaystyle \\text\{below \} \\pm 44\.616\d;\\ \\text\{above \} \\pm 1139\.\d+\\,i\$", row[5]), row[5]
 
 
 def test_no_equilibrium():
@@ -400,7 +405,7 @@ def test_half_symbolic_frequencies_are_numbers_times_symbols():
     layer = granosc.Layer(d=D, rho_s=RHO, g=G, phi="17.5 deg", H0=H0, nu0=0.600)
     page = granosc.Model(half, layer).equilibria()._repr_html_()
     rows = parse_table(page).rows
-    assert rows[0][0] == "$0.566$"  # a sympy Float is a number, to six digits
+    assert rows[0][0] == math_cell("0.566")  # a sympy Float is a number, to six digits
     assert "\\sqrt{C_{1}}" in rows[0][6] and "**" not in page
 
 
@@ -435,7 +440,7 @@ def test_an_unbounded_orbit_shows_dashes_without_units():
     orbit = Orbit(kind="unbounded", energy=1.0, nu_min=None, nu_max=0.7, amplitude=None, period=float("nan"),
                   frequency_hz=float("nan"), frequency_reduced=None)
     rows = dict(parse_table(orbit._repr_html_()).rows)
-    assert rows["$\\nu_{\\min}$"] == "$\\text{--}$" and rows["$T$"] == "$\\mathrm{NaN}\\ \\mathrm{s}$"
+    assert rows["$\\nu_{\\min}$"] == "$\\text{\u2013}$" and rows["$T$"] == "$\\mathrm{NaN}\\ \\mathrm{s}$"
 
 
 def test_an_incomplete_analysis_says_so_wherever_it_is_shown(symbolic_cubic):

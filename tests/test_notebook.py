@@ -22,7 +22,7 @@ from nbclient import NotebookClient
 import granosc
 from granosc import symbols
 
-from .test_display import HTML_LINE_LIMIT, is_math, parse_table
+from .test_display import HTML_LINE_LIMIT, is_math, math_cell, parse_table
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "docs" / "examples" / "notebooks" / "symbolic_stability.ipynb"
 KERNEL = "granosc-test-python"
@@ -88,7 +88,7 @@ def test_symbolic_omega_squared_is_mathjax(executed):
     nu_a, nu_b, nu_c, c1 = (law.values[k] for k in ("nu_a", "nu_b", "nu_c", "C1"))
     # the paper's result, omega^2 = T0 C1 (nu_a - nu_b)(nu_a - nu_c)/H0^2, as MathJax
     expected = symbols.T0 * c1 * (nu_a - nu_b) * (nu_a - nu_c) / symbols.H0**2
-    assert table.rows[0][w2_col] == "$" + sp.latex(sp.factor(expected)) + "$"
+    assert table.rows[0][w2_col] == math_cell(sp.latex(sp.factor(expected)))
     assert all(is_math(r[w2_col]) for r in table.rows)
     # the plain-text fallback a front end without HTML shows is the block layout
     assert _data(out["symbolic-analysis"], "text/plain").startswith("3 equilibria, symbolic, in factor form")
@@ -124,7 +124,7 @@ def test_text_law_model_and_units(executed):
     model = _data(out["model"], "text/latex")
     assert model.startswith("$\\begin{aligned}\np_1(\\nu) &=") and "0.600934" in model
     numeric = parse_table(_data(out["numeric-analysis"], "text/html"))
-    assert [r[0] for r in numeric.rows] == ["$0.566$", "$0.6$", "$0.600935$"]
+    assert [r[0] for r in numeric.rows] == [math_cell("0.566"), math_cell("0.6"), math_cell("0.600935")]
     # nothing anywhere in the notebook's rich outputs is Python syntax
     for cell in nb.cells:
         for o in cell.get("outputs", []):

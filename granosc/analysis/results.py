@@ -16,7 +16,7 @@ from ..display import WRAP_WIDTH, Form, as_form, as_width, html_math, number_lat
 from ..kinds import Kind
 
 __all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "EquilibriumDisplay", "UNITS",
-           "jsonable"]
+           "DISPLAY_STYLE", "TEXT_WIDTH", "jsonable"]
 
 
 class EquilibriumKind(Kind):
@@ -79,6 +79,10 @@ UNITS: dict[str, str] = {
     "nu": "1", "nu1": "1", "slope": "Pa", "omega_squared": "1/s^2", "eigenvalues": "1/s",
     "omega": "rad/s", "frequency_hz": "Hz", "growth_rate": "1/s",
 }
+
+#: What each mathematical cell of the HTML table starts with: MathJax sets
+#: inline mathematics in text style, where a fraction is too small to read.
+DISPLAY_STYLE = "\\displaystyle "
 
 #: Characters per line of the plain-text face of a symbolic analysis (a
 #: terminal's width, with room for the indent).
@@ -435,8 +439,9 @@ class EquilibriumDisplay:
             lines.append("<tr>")
             for _, _, name in cols:
                 is_math, content = self._cell(e, name)
+                # display style: a fraction in a cell as large as in a formula of its own
                 lines.append('<td style="text-align:left">'
-                             + (html_math(content) if is_math else html.escape(content)) + "</td>")
+                             + (html_math(DISPLAY_STYLE + content) if is_math else html.escape(content)) + "</td>")
             lines.append("</tr>")
         lines += ["</tbody>", "</table>"]
         return "\n".join(lines)
