@@ -247,7 +247,8 @@ def test_the_examples_run():
     # In a subprocess: some examples reset the process-wide registry.  Each
     # docstring checked runs once (a name re-exported by several modules runs
     # where it is first met), in a copy of its defining module's globals, as
-    # doctest.testmod would; attribute docstrings run too.
+    # doctest.testmod would; attribute docstrings run too, in the globals of
+    # the module that lists them (so their examples import what they use).
     code = textwrap.dedent(f"""
         import doctest, importlib, sys
         sys.path.insert(0, "tests")
@@ -257,9 +258,9 @@ def test_the_examples_run():
         for module_name, names in {CHECKED!r}.items():
             attempted = 0
             for name, doc, home in examples(module_name, names):
-                if id(doc) in seen or not doc:
+                if doc in seen or not doc:
                     continue
-                seen.add(id(doc))
+                seen.add(doc)
                 test = parser.get_doctest(doc, dict(vars(importlib.import_module(home))), name, home, 0)
                 result = runner.run(test)
                 attempted += result.attempted

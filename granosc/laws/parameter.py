@@ -16,6 +16,14 @@ from ..units import QUANTITY_NAMES, parse_number
 __all__ = ["Parameter", "Value", "as_value", "exact_number"]
 
 Value = float | sp.Expr
+"""A parameter's value: a number (SI) or a sympy expression, symbolic or exact.
+
+Examples
+--------
+>>> import sympy as sp
+>>> isinstance(0.6, Value), isinstance(sp.Rational(3, 5), Value)
+(True, True)
+"""
 
 
 def _fmt(x: float) -> str:
@@ -85,16 +93,47 @@ class Parameter:
 
     @property
     def symbol(self) -> sp.Symbol:
-        """The sympy symbol of this parameter (positive when its range is)."""
+        """The sympy symbol of this parameter (positive when its range is).
+
+        Examples
+        --------
+        >>> K = Parameter("K", "N/m", "chain stiffness", lower=0.0)
+        >>> K.symbol, K.symbol.is_positive
+        (K, True)
+        """
         return self.symbol_named(self.name)
 
     def symbol_named(self, name: str) -> sp.Symbol:
         """A symbol with this parameter's assumptions under another ``name``
-        (``K_chains``: a model gives clashing parameters of two laws their own)."""
+        (``K_chains``: a model gives clashing parameters of two laws their own).
+
+        Parameters
+        ----------
+        name : str
+            The symbol's name.
+
+        Examples
+        --------
+        >>> K = Parameter("K", "N/m", "chain stiffness", lower=0.0)
+        >>> K.symbol_named("K_chains"), K.symbol_named("K_chains").is_positive
+        (K_chains, True)
+        """
         return symbols.symbol_for(name, self.lower is not None and self.lower >= 0)
 
     def admits(self, value: float) -> bool:
-        """Whether the number ``value`` lies in the valid range."""
+        """Whether the number ``value`` lies in the valid range.
+
+        Parameters
+        ----------
+        value : float
+            In the parameter's SI unit; not finite is never admitted.
+
+        Examples
+        --------
+        >>> K = Parameter("K", "N/m", "chain stiffness", lower=0.0)
+        >>> K.admits(410.9), K.admits(0.0), K.admits(float("inf"))
+        (True, False, False)
+        """
         if not math.isfinite(value):
             return False
         if self.lower is not None and (value < self.lower or (self.lower_open and value == self.lower)):
@@ -104,7 +143,15 @@ class Parameter:
         return True
 
     def range_text(self) -> str:
-        """The valid range as a readable inequality (``0 < nu_a < 1``)."""
+        """The valid range as a readable inequality (``0 < nu_a < 1``).
+
+        Examples
+        --------
+        >>> Parameter("nu_a", "1", "lowest root", lower=0.0, upper=1.0).range_text()
+        '0 < nu_a < 1'
+        >>> Parameter("c", "Pa", "offset").range_text()
+        'any finite number'
+        """
         left = right = ""
         if self.lower is not None:
             left = f"{_fmt(self.lower)} {'<' if self.lower_open else '<='} "
@@ -115,6 +162,15 @@ class Parameter:
         return f"{left}{self.name}{right}"
 
     def unit_text(self) -> str:
+        """The SI unit for a table, empty for a dimensionless parameter.
+
+        Examples
+        --------
+        >>> Parameter("K", "N/m", "chain stiffness").unit_text()
+        'N/m'
+        >>> Parameter("nu_a", "1", "lowest root").unit_text()
+        ''
+        """
         return "" if self.unit == "1" else self.unit
 
     def validate(self, value: Any, owner: str) -> Value:
@@ -125,6 +181,36 @@ class Parameter:
         they are, for symbolic analysis.  Exactness is kept: an integer, a
         ``Fraction``, a sympy ``Rational`` or a ratio string ``"6/5"``
         becomes a sympy ``Integer``/``Rational``, a float stays a ``Float``.
+
+        Parameters
+        ----------
+        value : float, int, Fraction, str or sympy expression
+            The value, in the parameter's SI unit unless a string names one.
+        owner : str
+            The law or relation it belongs to, named in the message.
+
+        Returns
+        -------
+        sympy expression
+            The value, exact when given exactly.
+
+        Raises
+        ------
+        granosc.ParameterError
+            Not a real number or expression, a unit of the wrong dimension,
+            or out of range.
+
+        Examples
+        --------
+        >>> K = Parameter("K", "N/m", "chain stiffness", lower=0.0)
+        >>> K.validate(410.92, "linear_contact")
+        410.920000000000
+        >>> Parameter("nu_star", "1", "chain onset", lower=0.0, upper=1.0).validate("3/5", "linear_contact")
+        3/5
+        >>> K.validate(-1, "linear_contact")
+        Traceback (most recent call last):
+        ...
+        granosc.errors.ParameterError: linear_contact: K = -1 (N/m) is out of range; expected 0 < K
         """
         where = f"{owner}: {self.name}"
         if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
@@ -155,7 +241,14 @@ class Parameter:
             )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description."""
+        """JSON-ready description: default (SI), unit, description, range.
+
+        Examples
+        --------
+        >>> Parameter("K", "N/m", "chain stiffness", lower=0.0).to_dict()  # doctest: +NORMALIZE_WHITESPACE
+        {'default': None, 'unit': 'N/m', 'description': 'chain stiffness', 'range': '0 < K', 'lower': 0.0,
+         'upper': None, 'lower_inclusive': False, 'upper_inclusive': False, 'shared': False}
+        """
         return {
             "default": self.default,
             "unit": self.unit,
@@ -180,7 +273,18 @@ def exact_number(x: int | Fraction | float) -> sp.Expr:
 
 
 def as_value(x: Value) -> float | None:
-    """``x`` as a float if it is a number, else ``None``."""
+    """``x`` as a float if it is a number, else ``None``.
+
+    Parameters
+    ----------
+    x : float or sympy expression
+        A value of a parameter (its unit unchanged).
+
+    Examples
+    --------
+    >>> as_value(sp.Rational(3, 5)), as_value(sp.Symbol("K")), as_value(2)
+    (0.6, None, 2.0)
+    """
     if isinstance(x, (int, float)):
         return float(x)
     if isinstance(x, sp.Expr) and not x.free_symbols:

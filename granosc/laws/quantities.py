@@ -30,4 +30,14 @@ LAYER_PARAMETERS: dict[str, Parameter] = {
         Parameter("p0", "Pa", "steady pressure (for contact laws)", lower=0.0),
     )
 }
+"""The layer quantities by name: each a :class:`Parameter` with its SI unit
+and valid range (``d`` in m, ``rho_s`` in kg/m^3, ``phi`` in rad, ...).
+
+Examples
+--------
+>>> sorted(LAYER_PARAMETERS)
+['H0', 'T0', 'd', 'g', 'nu0', 'p0', 'phi', 'rho_s']
+>>> LAYER_PARAMETERS["phi"].unit, LAYER_PARAMETERS["phi"].range_text()
+('rad', '0 < phi < 1.5708')
+"""
 assert set(LAYER_PARAMETERS) == set(symbols.LAYER_SYMBOLS)

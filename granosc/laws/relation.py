@@ -45,6 +45,20 @@ class Relation:
     provides : bool
         Whether this is the default way to compute the layer quantity
         ``quantity`` when the user does not give it.
+    reference : str
+        Where the formula comes from (a paper and equation), for listings.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> mass = Relation("grain_mass", "m", "kg", "mass of one sphere",
+    ...                 (Parameter("rho_s", "kg/m^3", "grain density", lower=0.0),
+    ...                  Parameter("d", "m", "grain diameter", lower=0.0)),
+    ...                 lambda rho_s, d: sp.pi * rho_s * d**3 / 6)
+    >>> mass.expression()
+    pi*d**3*rho_s/6
+    >>> mass.evaluate(rho_s=2500, d=4e-4)  # kg
+    8.377580409572784e-08
     """
 
     name: str
@@ -58,16 +72,60 @@ class Relation:
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
+        """The names of the inputs, in order.
+
+        Examples
+        --------
+        >>> Relation("m", "m", "kg", "mass", (Parameter("d", "m", "diameter", lower=0.0),),
+        ...          lambda d: 2500 * d**3).parameter_names
+        ('d',)
+        """
         return tuple(p.name for p in self.parameters)
 
     def expression(self) -> sp.Expr:
-        """The formula in symbols."""
+        """The formula in symbols (each input its parameter's symbol).
+
+        Examples
+        --------
+        >>> Relation("m", "m", "kg", "mass", (Parameter("d", "m", "diameter", lower=0.0),),
+        ...          lambda d: 2500 * d**3).expression()
+        2500*d**3
+        """
         return sp.sympify(self.formula(**{p.name: p.symbol for p in self.parameters}))
 
     def evaluate(self, **values: Any) -> Value:
         """The relation at the given inputs (defaults fill the rest).
 
         Returns a float when every input is a number, else a sympy expression.
+
+        Parameters
+        ----------
+        **values : float, str or sympy expression
+            Inputs by name, each in its parameter's SI unit (or a string
+            with a unit), range-checked.
+
+        Returns
+        -------
+        float or sympy expression
+            In the relation's ``unit``.
+
+        Raises
+        ------
+        granosc.UnknownNameError
+            An input the relation does not have.
+        granosc.ParameterError
+            A required input missing, or a value out of range.
+
+        Examples
+        --------
+        >>> m = Relation("m", "m", "kg", "mass", (Parameter("d", "m", "diameter", lower=0.0),),
+        ...              lambda d: 2500 * d**3)
+        >>> m.evaluate(d=0.001)
+        2.5e-06
+        >>> m.evaluate()
+        Traceback (most recent call last):
+        ...
+        granosc.errors.ParameterError: relation m: input d is required (diameter; 0 < d)
         """
         args: dict[str, Value] = {}
         names = set(self.parameter_names)
@@ -88,9 +146,26 @@ class Relation:
         return f if f is not None else result
 
     def latex(self) -> str:
+        """The relation as a LaTeX equation, ``quantity = formula``.
+
+        Examples
+        --------
+        >>> Relation("m", "m", "kg", "mass", (Parameter("d", "m", "diameter", lower=0.0),),
+        ...          lambda d: 2500 * d**3).latex()
+        'm = 2500 d^{3}'
+        """
         return f"{sp.latex(symbols.symbol_for(self.quantity, False))} = {sp.latex(self.expression())}"
 
     def to_dict(self) -> dict[str, Any]:
+        """The relation as plain data for JSON (``granosc laws --json``).
+
+        Examples
+        --------
+        >>> d = Relation("m", "m", "kg", "mass", (Parameter("d", "m", "diameter", lower=0.0),),
+        ...              lambda d: 2500 * d**3).to_dict()
+        >>> d["quantity"], d["unit"], d["latex"], list(d["parameters"])
+        ('m', 'kg', 'm = 2500 d^{3}', ['d'])
+        """
         return {
             "name": self.name,
             "quantity": self.quantity,
