@@ -56,14 +56,14 @@ def test_check_law_catches_missing_bounds():
     loose = granosc.LawSpec(
         name="loose", summary="stiffness with no lower bound",
         parameters=(granosc.Parameter("K", "N/m", "stiffness", lower=0.0),),
-        pressure=lambda K: K * symbols.nu,
+        pressure=lambda K: K / symbols.d * symbols.nu,
         check=None,
     )
     check_law(loose, K=1.0)  # fine: K <= 0 is rejected by its range
     unbounded = granosc.LawSpec(
         name="unbounded", summary="fraction with an empty domain",
         parameters=(granosc.Parameter("nu_w", "1", "edge", lower=0.0, upper=2.0),),
-        pressure=lambda nu_w: symbols.nu, domain=lambda nu_w: granosc.Domain(lower=nu_w),
+        pressure=lambda nu_w: symbols.p0 * symbols.nu, domain=lambda nu_w: granosc.Domain(lower=nu_w),
     )
     with pytest.raises(AssertionError, match="empty"):
         check_law(unbounded, nu_w=1.5)
