@@ -127,3 +127,77 @@ def test_expect_real_and_count():
         expect_count("n", 1, lower=2)
     with pytest.raises(granosc.ParameterError, match="x = True: expected a number, got bool"):
         expect_real("x", True)
+
+
+# -- silently wrong or ignored (issue 9, item 7) -------------------------------------------------
+
+def test_with_parameter_of_a_parameter_the_law_lacks_names_those_it_has(fig6):
+    with pytest.raises(granosc.UnknownNameError) as info:
+        fig6.model.with_parameter("cubic.K", 1)
+    message = str(info.value)
+    assert "'K'" in message and "known: " in message
+    for name in ("nu_a", "nu_b", "nu_c"):
+        assert name in message.split("known: ")[1]
+
+
+@pytest.mark.parametrize("keyword, close", [("nu_0", "nu0"), ("c_hatt", "c_hat"), ("H_0", "H0")])
+def test_a_layer_keyword_no_relation_takes_is_an_error_with_the_close_match(fig6, keyword, close):
+    layer = fig6.model.layer.replace(**{keyword: 0.5})
+    with pytest.raises(granosc.UnknownNameError, match=rf"unknown layer or relation parameter '{keyword}' "
+                                                      rf"\(did you mean '{close}'\?\)"):
+        granosc.Model(fig6.model.laws, layer)
+
+
+def _complex_law(name, pressure):
+    import types
+
+    P = granosc.Parameter("A", "Pa", "pressure scale", lower=0.0)
+    spec = granosc.LawSpec(name=name, summary="complex-valued test law", parameters=(P,), pressure=pressure)
+    mod = types.ModuleType(f"test_plugin_{name}")
+
+    @granosc.hookimpl
+    def granosc_register_laws(register):
+        register(spec)
+
+    mod.granosc_register_laws = granosc_register_laws
+    return mod
+
+
+COMPLEX_FILE = """
+[grains]
+d = "0.4 mm"
+rho_s = "2500 kg/m^3"
+g = "9.81 m/s^2"
+[flow]
+phi = "17.5 deg"
+H0 = "40 d"
+T0 = 1e-5
+nu0 = 0.6
+[[laws]]
+law = "{law}"
+A = 100
+"""
+
+
+@pytest.mark.parametrize("pressure, value", [
+    (lambda A: A * (granosc.symbols.nu**2 - 4) ** __import__("sympy").Rational(1, 3), "76.9137 \\+ 133.218i Pa"),
+    (lambda A: A * (granosc.symbols.nu + __import__("sympy").I), "60 \\+ 100i Pa"),
+])
+def test_a_law_complex_at_nu0_is_an_error_naming_law_nu0_and_value(run_cli, write_model, pressure, value):
+    from granosc.testing import registered
+
+    with registered(_complex_law("cplx", pressure), "cplx"):
+        status, out, err = run_cli("analyze", write_model(COMPLEX_FILE.format(law="cplx")))
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "law cplx is complex at nu0 = 0.6: its pressure there is" in err
+    assert __import__("re").search(value, err)
+
+
+def test_a_real_cube_root_passes_the_check(run_cli, write_model):
+    import sympy as sp
+
+    from granosc.testing import registered
+
+    with registered(_complex_law("real_cbrt", lambda A: A * sp.real_root(granosc.symbols.nu**2 - 4, 3)), "cbrt"):
+        status, out, err = run_cli("analyze", write_model(COMPLEX_FILE.format(law="real_cbrt")))
+    assert "complex" not in err

@@ -43,6 +43,40 @@ if TYPE_CHECKING:
 __all__ = ["Model"]
 
 
+#: A law's pressure at ``nu0`` whose imaginary part exceeds this fraction of
+#: its size (and of 1 Pa) is complex, not real up to the rounding of evalf.
+IMAGINARY_RTOL = 1e-12
+
+
+def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> str | None:
+    """The message naming the law, ``nu0`` and the value when a law with
+    numbers for all its quantities is complex at ``nu0`` inside its domain (a principal cube root of a negative number, a plugin's ``I``),
+    else ``None``: a complex pressure would otherwise lose its imaginary part
+    in the compiled functions and give a wrong analysis, or none."""
+    x0 = as_value(nu0)
+    if x0 is None:
+        return None
+    for law in laws:
+        dom = law.domain
+        edges = [(side, as_value(substitute(e))) for side, e in dom.edges]
+        if any((side == "lower" and v is not None and x0 < v) or (side == "upper" and v is not None and x0 >= v)
+               for side, v in edges):
+            continue  # not active at nu0 (an undefined-outside law there was refused already)
+        value = substitute(law.pressure).xreplace({symbols.nu: nu0})
+        if value.free_symbols:
+            continue
+        try:
+            z = complex(sp.N(value, 17))
+        except (TypeError, ValueError):  # zoo, nan: a singularity, reported where the terms are derived
+            continue
+        if abs(z.imag) > IMAGINARY_RTOL * max(abs(z), 1.0):
+            return (f"law {law.label} is complex at nu0 = {x0:.6g}: its pressure there is "
+                    f"{z.real:.6g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6g}i Pa; a pressure must be real "
+                    f"(a root of a negative number is complex in sympy: use sympy.real_root, or a domain where "
+                    f"it is real)")
+    return None
+
+
 class Model:
     """A composition of pressure laws about the steady state of a layer.
 
@@ -101,6 +135,12 @@ class Model:
         # "no equilibrium in the physical range" or a root on the edge.  Only
         # numbers can be checked; symbolic edges or nu0 wait for values.
         check_steady_state(self.laws, self.nu0, self.substitute)
+        complex_law = _complex_at_steady_state(self.laws, self.nu0, self.substitute)
+        if complex_law is not None:
+            # a branch point that sympy sees explains it better ("not defined at nu0: a branch point at
+            # nu = 0.4"): the terms raise that; only a complex value they miss (a principal cube root) is ours
+            self.terms  # noqa: B018
+            raise ParameterError(complex_law)
 
     # -- the layer quantities ----------------------------------------------------
 
