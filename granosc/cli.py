@@ -11,6 +11,7 @@ import argparse
 import contextlib
 import json
 import os
+import re
 import signal
 import sys
 import warnings
@@ -18,7 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import GranoscError
+from .errors import GranoscError, clip
 
 __all__ = ["main"]
 
@@ -267,6 +268,25 @@ def cmd_bifurcation(args) -> int:
     return 0
 
 
+#: The address schemes of a Dask scheduler (``distributed.comm``'s backends).
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "inproc", "ucx")
+_SCHEDULER = re.compile(r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>[A-Za-z0-9._-]+|\[[0-9A-Fa-f:.]+\])"
+                        r"(?::(?P<port>\d{1,5}))?/?$")
+
+
+def _check_scheduler(address: str) -> None:
+    """``address`` has the form of a scheduler address (``tcp://host:8786``,
+    ``host:8786``), with a known scheme; checked before dask is asked."""
+    match = _SCHEDULER.match(address.strip())
+    if match is None:
+        raise GranoscError(f"--scheduler {clip(repr(address))}: expected a scheduler address such as "
+                           f"tcp://host:8786 or host:8786")
+    scheme = match.group("scheme")
+    if scheme is not None and scheme.lower() not in SCHEDULER_SCHEMES:
+        raise GranoscError(f"--scheduler {clip(repr(address))}: unknown address scheme {clip(repr(scheme))}; "
+                           f"expected one of {', '.join(SCHEDULER_SCHEMES)}")
+
+
 @contextlib.contextmanager
 def _sweep_executor(args):
     """``(executor, chunks)`` for ``sweep``: a Dask cluster's (``--scheduler``,
@@ -275,14 +295,15 @@ def _sweep_executor(args):
     if args.scheduler is not None:
         if not args.scheduler.strip():  # an empty address would otherwise run locally, unasked
             raise GranoscError("--scheduler '': expected a scheduler address (tcp://host:port)")
+        _check_scheduler(args.scheduler)
         try:
             from distributed import Client
         except ImportError:
             raise GranoscError("--scheduler needs dask.distributed: pip install 'granosc[dask]'") from None
         try:
             client = Client(args.scheduler, timeout=10)
-        except (OSError, TimeoutError) as exc:
-            raise GranoscError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an address dask cannot parse
+            raise GranoscError(f"--scheduler {clip(args.scheduler)}: cannot connect: {clip(exc, 200)}") from None
         try:
             yield client.get_executor(), 2 * (sum(client.nthreads().values()) or 1)
         finally:

@@ -25,7 +25,7 @@ from ..errors import ConfigError, GranoscError
 if TYPE_CHECKING:
     from ..plugin import Registry
 
-__all__ = ["parse", "ALTERNATIVES"]
+__all__ = ["parse", "ALTERNATIVES", "MAX_NESTING", "nesting_depth"]
 
 #: Per table, groups of keys that exclude each other: giving one group in the
 #: extending file drops the base's other groups.
@@ -34,6 +34,33 @@ ALTERNATIVES: dict[str, tuple[set[str], ...]] = {
     "solve": ({"duration"}, {"periods"}),
     "contraction": ({"scale"}, {"rule", "K", "K_ref", "beta"}),
 }
+
+
+#: Arrays and tables nested deeper than this are refused: a model file needs
+#: four levels (the document, [[laws]], a table, an array of values); thousands would
+#: exhaust the recursion of the TOML parser and of everything after it.
+MAX_NESTING = 32
+
+
+def _too_deep(source: str) -> ConfigError:
+    return ConfigError(f"{source}: not a model file: arrays or tables nested more than {MAX_NESTING} deep "
+                       f"(a model file needs four: the document, [[laws]], a table, an array of values)")
+
+
+def nesting_depth(value: Any) -> int:
+    """How deep arrays and tables nest in ``value`` (a scalar is 0), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, dict):
+            item = list(item.values())
+        if isinstance(item, list):
+            if level + 1 > deepest:
+                deepest = level + 1
+                if deepest > MAX_NESTING:
+                    return deepest
+            stack.extend((x, level + 1) for x in item)
+    return deepest
 
 
 def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -53,6 +80,10 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:  # arrays or inline tables nested thousands deep
+        raise _too_deep(source) from None
+    if nesting_depth(data) > MAX_NESTING:
+        raise _too_deep(source)
     meta = data.get("model")
     base_name = meta.get("extends") if isinstance(meta, dict) else None
     if base_name is None:
