@@ -212,6 +212,8 @@ class Budget:
         self.index = 0
         self._report = resolve_progress(progress)
         self._armed = False
+        #: the innermost step running, named when the deadline interrupts it
+        self.current = ""
 
     @property
     def elapsed(self) -> float:
@@ -270,17 +272,19 @@ class _Step:
         self.previous: Any = None
         self.owner = False  # whether this step armed the timer
         self.live = False   # whether an alarm now interrupts the step
+        self.outer = ""     # the step this one is nested in
 
     def _on_alarm(self, signum: int, frame: Any) -> None:
         if self.live:
             b = self.budget
-            raise BudgetExceeded(self.name, b.elapsed, b.timeout)
+            raise BudgetExceeded(b.current, b.elapsed, b.timeout)
 
     def __enter__(self) -> _Step:
         b = self.budget
         b.report(self.name)
         if b.expired:
             raise BudgetExceeded(self.name, b.elapsed, b.timeout)
+        self.outer, b.current = b.current, self.name
         if b.timeout is None or b._armed or not _can_signal():
             return self
         self.previous = signal.signal(signal.SIGALRM, self._on_alarm)
@@ -289,6 +293,7 @@ class _Step:
         return self
 
     def __exit__(self, *exc: Any) -> None:
+        self.budget.current = self.outer
         if not self.owner:
             return
         while True:  # an alarm raised inside this block is retried past, not let out
