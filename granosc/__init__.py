@@ -70,7 +70,20 @@ def __dir__() -> list[str]:
 
 
 def get_registry():
-    """The process-wide plugin registry (loaded on first call)."""
+    """The process-wide plugin registry (loaded on first call).
+
+    Returns
+    -------
+    granosc.plugin.Registry
+        Every registered law, relation and scenario, with its plugin.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> registry = granosc.get_registry()
+    >>> "cubic" in registry.names("law")
+    True
+    """
     from .plugin import get_registry as _get
 
     return _get()
@@ -80,25 +93,124 @@ def law(name: str, construction: str | None = None, label: str | None = None, *,
         symbolic: bool = False, **values: Any) -> Law:
     """An instance of the registered law ``name`` with parameter values (SI).
 
-    ``granosc.law("cubic", construction="slopes", nu_a=0.566, nu_c=0.667, s_a=4e4, s_c=6e4)``
+    Parameters
+    ----------
+    name : str
+        A registered law (``"cubic"``, ``"linear_contact"``; ``granosc laws`` lists them).
+    construction : str, optional
+        How the law is stated (``"roots"``, ``"slopes"``); by default the
+        first construction that takes every parameter given.
+    label : str, optional
+        Its name in a model (default: ``name``), for two laws of one kind.
+    symbolic : bool
+        Leave the parameters not given as sympy symbols (for symbolic analysis).
+    **values : float, str or sympy expression
+        Parameter values in SI units, or strings with a unit that needs no
+        grains (``"30 GPa"``).
+
+    Returns
+    -------
+    Law
+
+    Raises
+    ------
+    granosc.UnknownNameError
+        An unknown law, construction or parameter.
+    granosc.ParameterError
+        A missing or out-of-range value, or values that break a constraint
+        (``nu_a < nu_b < nu_c``).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> granosc.law("cubic", construction="slopes", nu_a=0.566, nu_c=0.667, s_a=4e4, s_c=6e4)
+    Law('cubic': cubic[slopes](nu_a=0.566, nu_c=0.667, s_a=40000, s_c=60000))
+    >>> granosc.law("cubic", symbolic=True).pressure
+    C1*T0*rho_s*(nu - nu_a)*(nu - nu_b)*(nu - nu_c)
     """
     return get_registry().law(name, construction, label, symbolic=symbolic, **values)
 
 
 def relation(name: str) -> Relation:
-    """The registered relation ``name``."""
+    """The registered relation ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A registered relation (``"jenkins_berzi_temperature"``).
+
+    Raises
+    ------
+    granosc.UnknownNameError
+        No relation has that name.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> T0 = granosc.relation("jenkins_berzi_temperature")
+    >>> T0.quantity, T0.unit
+    ('T0', 'm^2/s^2')
+    """
     return get_registry().relation(name)
 
 
 def load_model(path):
-    """The model (and run settings) of a TOML model file; see :mod:`granosc.io.modelfile`."""
+    """The model (and run settings) of a TOML model file; see :mod:`granosc.io.modelfile`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The model file.
+
+    Returns
+    -------
+    granosc.io.modelfile.ModelFile
+        ``.model`` and the run settings (``.initial``, ``.solve``, ...).
+
+    Raises
+    ------
+    granosc.ConfigError
+        The file cannot be read or does not describe a valid model (the
+        message names the file, table, key, value and allowed range).
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "steeper.toml"
+    >>> _ = path.write_text('[model]\\nextends = "fig6"\\n[flow]\\nphi = "18 deg"\\n')
+    >>> granosc.load_model(path).model.layer.number("phi")  # rad
+    0.3141592653589793
+    """
     from .io.modelfile import load
 
     return load(path)
 
 
 def scenario_model(name: str | None = None):
-    """The model of a registered scenario (the default one without a name)."""
+    """The model of a registered scenario (the default one without a name).
+
+    Parameters
+    ----------
+    name : str, optional
+        A registered scenario (``"fig6"``, ``"fig4"``); ``granosc laws`` lists them.
+
+    Returns
+    -------
+    granosc.io.modelfile.ModelFile
+        ``.model`` and the run settings of the scenario's file.
+
+    Raises
+    ------
+    granosc.UnknownNameError
+        No scenario has that name.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> fig6 = granosc.scenario_model("fig6")
+    >>> fig6.model.layer.number("nu0"), [law.name for law in fig6.model.laws]
+    (0.6, ['cubic', 'linear_contact'])
+    """
     from .io.modelfile import load_scenario
 
     return load_scenario(name)

@@ -5,6 +5,16 @@ same quantity is the same symbol everywhere.  Quantities that are positive by
 nature carry ``positive=True``: sympy then simplifies ``sqrt(H0**2)`` and the
 signs of eigenvalues.  Parameter symbols of laws are made by
 :attr:`granosc.law.Parameter.symbol` with the same rule.
+
+Examples
+--------
+>>> from granosc import symbols
+>>> symbols.nu.is_positive, symbols.nu1.is_positive
+(True, None)
+>>> sorted(symbols.LAYER_SYMBOLS)
+['H0', 'T0', 'd', 'g', 'nu0', 'p0', 'phi', 'rho_s']
+>>> symbols.symbol_for("nu0", True) is symbols.nu0
+True
 """
 
 from __future__ import annotations

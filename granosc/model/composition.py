@@ -33,11 +33,33 @@ __all__ = ["compose_laws"]
 def compose_laws(laws: tuple[Law, ...]) -> tuple[Law, ...]:
     """``laws`` with unique labels and distinct parameter symbols (see the module).
 
+    Parameters
+    ----------
+    laws : tuple of Law
+        The laws of a model, in order.
+
+    Returns
+    -------
+    tuple of Law
+        The same laws, relabelled (``cubic_2``) or with renamed symbols
+        (``K_chains``) where they clash.
+
     Raises
     ------
     ParameterError
         For two laws given the same label, or a shared parameter whose
         laws give it different units.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> chain = granosc.law("linear_contact", K=400.0, nu_star=0.6)
+    >>> [law.label for law in compose_laws((chain, chain))]
+    ['linear_contact', 'linear_contact_2']
+    >>> chains = granosc.law("linear_contact", symbolic=True, label="chains")
+    >>> wall = granosc.law("linear_contact", symbolic=True, label="wall")
+    >>> [law.values["K"] for law in compose_laws((chains, wall))]
+    [K_chains, K_wall]
     """
     return _distinct_symbols(_unique_labels(laws))
 

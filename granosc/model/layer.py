@@ -42,6 +42,25 @@ class Layer:
     **relation_parameters
         Parameters of the relations that compute missing quantities
         (``e``, ``c_hat``, ``y_over_H``).
+
+    Each value is an SI number, a string with a fixed unit (``"17.5 deg"``,
+    ``"0.4 mm"``) or a sympy expression.
+
+    Raises
+    ------
+    granosc.ParameterError
+        A value out of its range (``0 < phi < pi/2``, ``0 < nu0 < 1``, ...) or
+        in a unit of the wrong dimension.
+
+    Examples
+    --------
+    >>> layer = Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+    >>> layer.number("phi")  # rad
+    0.30543261909900765
+    >>> Layer(nu0=1.2)
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: layer: nu0 = 1.2 is out of range; expected 0 < nu0 < 1
     """
 
     def __init__(self, *, d: Any = None, rho_s: Any = None, g: Any = None, phi: Any = None,
@@ -57,31 +76,88 @@ class Layer:
 
     @classmethod
     def symbolic(cls, **overrides: Any) -> Layer:
-        """A layer whose every quantity is its symbol, except ``overrides``."""
+        """A layer whose every quantity is its symbol, except ``overrides``.
+
+        Parameters
+        ----------
+        **overrides : float, str or sympy expression
+            Quantities given a value (SI), as in :class:`Layer`.
+
+        Examples
+        --------
+        >>> Layer.symbolic(nu0=0.6)
+        Layer(d=d, rho_s=rho_s, g=g, phi=phi, H0=H0, nu0=0.600000000000000, T0=T0, p0=p0)
+        """
         values: dict[str, Any] = dict(symbols.LAYER_SYMBOLS)
         values.update(overrides)
         return cls(**values)
 
     @property
     def values(self) -> Mapping[str, Value]:
-        """The quantities given (sympy numbers or expressions)."""
+        """The quantities given (sympy numbers or expressions, SI), by name.
+
+        Examples
+        --------
+        >>> dict(Layer(d="0.4 mm", nu0=0.6).values)
+        {'d': 0.000400000000000000, 'nu0': 0.600000000000000}
+        """
         return self._values
 
     @property
     def relation_parameters(self) -> Mapping[str, Any]:
-        """Parameters for the relations (``e``, ``c_hat``, ...), as given."""
+        """Parameters for the relations (``e``, ``c_hat``, ...), as given.
+
+        Examples
+        --------
+        >>> dict(Layer(nu0=0.6, e=0.6, c_hat=0.5).relation_parameters)
+        {'e': 0.6, 'c_hat': 0.5}
+        """
         return self._options
 
     def get(self, name: str) -> Value | None:
+        """The quantity ``name`` as given (sympy, SI), or ``None``.
+
+        Parameters
+        ----------
+        name : str
+            A layer quantity (``"H0"``, ``"nu0"``, ...).
+
+        Examples
+        --------
+        >>> Layer(H0=0.016).get("H0"), Layer(H0=0.016).get("T0")
+        (0.0160000000000000, None)
+        """
         return self._values.get(name)
 
     def number(self, name: str) -> float | None:
-        """The quantity ``name`` as a float, if given as a number."""
+        """The quantity ``name`` as a float, if given as a number.
+
+        Parameters
+        ----------
+        name : str
+            A layer quantity; the float is in its SI unit.
+
+        Examples
+        --------
+        >>> Layer(phi="17.5 deg").number("phi"), Layer.symbolic().number("phi")
+        (0.30543261909900765, None)
+        """
         v = self._values.get(name)
         return None if v is None else as_value(v)
 
     def replace(self, **changes: Any) -> Layer:
-        """A copy with some quantities changed (``None`` removes one)."""
+        """A copy with some quantities changed (``None`` removes one).
+
+        Parameters
+        ----------
+        **changes : float, str, sympy expression or None
+            Layer quantities or relation parameters by name, SI.
+
+        Examples
+        --------
+        >>> Layer(nu0=0.6, H0=0.016).replace(nu0=0.61, H0=None, e=0.7)
+        Layer(nu0=0.610000000000000, e=0.7)
+        """
         values: dict[str, Any] = dict(self._values)
         values.update({k: v for k, v in changes.items() if k in LAYER_PARAMETERS})
         options = dict(self._options)
@@ -90,6 +166,14 @@ class Layer:
         return Layer(**values, **options)
 
     def key(self) -> tuple:
+        """A hashable key of the values and relation parameters (equal layers
+        have equal keys; exact and float values differ).
+
+        Examples
+        --------
+        >>> Layer(nu0=0.6).key() == Layer(nu0="0.6").key(), Layer(nu0=0.6).key() == Layer(nu0="3/5").key()
+        (True, False)
+        """
         return (tuple(sorted((k, sp.srepr(v)) for k, v in self._values.items())),
                 tuple(sorted((k, repr(v)) for k, v in self._options.items())))
 

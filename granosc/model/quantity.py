@@ -21,9 +21,9 @@ __all__ = ["Quantity", "resolve_quantity"]
 
 @dataclass(frozen=True)
 class Quantity:
-    """A named quantity of a model.
+    """A named quantity of a model (made by :func:`resolve_quantity`).
 
-    Attributes
+    Parameters
     ----------
     name : str
         Its full name: ``"nu0"`` or ``"<law label>.<parameter>"``.
@@ -31,6 +31,14 @@ class Quantity:
         Its SI unit, description and valid range.
     law : str or None
         The label of the law it belongs to (``None`` for a layer quantity).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> model = granosc.scenario_model("fig6").model
+    >>> K = resolve_quantity(model, "K")
+    >>> K.name, K.law, K.unit
+    ('linear_contact.K', 'linear_contact', 'N/m')
     """
 
     name: str
@@ -39,16 +47,42 @@ class Quantity:
 
     @property
     def key(self) -> str:
-        """The bare name: ``"nu0"``, or the law parameter's own name (``"K"``)."""
+        """The bare name: ``"nu0"``, or the law parameter's own name (``"K"``).
+
+        Examples
+        --------
+        >>> from granosc.laws import LAYER_PARAMETERS, Parameter
+        >>> Quantity("chains.K", Parameter("K", "N/m", "stiffness"), "chains").key
+        'K'
+        """
         return self.parameter.name
 
     @property
     def unit(self) -> str:
-        """SI unit (``"1"`` for dimensionless)."""
+        """SI unit (``"1"`` for dimensionless).
+
+        Examples
+        --------
+        >>> Quantity("nu0", LAYER_PARAMETERS["nu0"]).unit, Quantity("H0", LAYER_PARAMETERS["H0"]).unit
+        ('1', 'm')
+        """
         return self.parameter.unit
 
     def value(self, model: Any) -> Value:
-        """Its value in ``model`` (SI; a sympy expression where symbolic)."""
+        """Its value in ``model`` (SI; a sympy expression where symbolic).
+
+        Parameters
+        ----------
+        model : granosc.Model
+            A model that has this quantity.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> model = granosc.scenario_model("fig6").model
+        >>> resolve_quantity(model, "linear_contact.K").value(model)  # N/m
+        410.920319089545
+        """
         if self.law is None:
             return model.constant(self.name)
         return next(law for law in model.laws if law.label == self.law).values[self.key]
@@ -61,12 +95,36 @@ def resolve_quantity(model: Any, name: str, role: str = "quantity") -> Quantity:
     name owned by exactly one law.  ``role`` names the quantity in the error
     (``"quantity to vary"``).
 
+    Parameters
+    ----------
+    model : granosc.Model
+        The model whose laws and layer are looked in.
+    name : str
+        ``"nu0"``, ``"linear_contact.K"`` or ``"K"``.
+    role : str
+        What the quantity is for, in messages.
+
+    Returns
+    -------
+    Quantity
+
     Raises
     ------
     UnknownNameError
         For an unknown label, parameter or name, suggesting close matches.
     ParameterError
         For a bare name that several laws have.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> model = granosc.scenario_model("fig6").model
+    >>> resolve_quantity(model, "nu0").parameter.range_text()
+    '0 < nu0 < 1'
+    >>> resolve_quantity(model, "nu_0", "quantity to vary")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.UnknownNameError: unknown quantity to vary 'nu_0' (did you mean 'nu0'?); known: ...
     """
     if not isinstance(name, str) or not name:
         raise ParameterError(f"{role} {name!r}: expected a name such as nu0 or <law>.<parameter>")
