@@ -65,7 +65,10 @@ API_MODULES: dict[str, tuple[str, ...] | None] = {
 #: (issue 8, item 9, under way).  Their check is expected to fail, strictly:
 #: once a module is complete its check passes, the test fails, and the module
 #: must leave this set.  Their existing examples run all the same.
-PENDING = set(API_MODULES)
+PENDING = set(API_MODULES) - {
+    "granosc.laws", "granosc.errors", "granosc.model.layer", "granosc.model.quantity", "granosc.model.composition",
+    "granosc.model.contraction",
+}
 
 #: Every module checked, with the names checked.
 CHECKED: dict[str, tuple[str, ...] | None] = {**dict.fromkeys(AUTHOR_MODULES), **API_MODULES}
