@@ -256,18 +256,17 @@ def test_the_examples_run():
         import doctest, importlib, sys
         sys.path.insert(0, "tests")
         from test_docstrings import examples
-        parser, seen, failed = doctest.DocTestParser(), set(), 0
+        parser, seen, failed = doctest.DocTestParser(), {{}}, 0
         runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
         for module_name, names in {CHECKED!r}.items():
             attempted = 0
             for name, doc, home in examples(module_name, names):
-                if doc in seen or not doc:
-                    continue
-                seen.add(doc)
-                test = parser.get_doctest(doc, dict(vars(importlib.import_module(home))), name, home, 0)
-                result = runner.run(test)
-                attempted += result.attempted
-                failed += result.failed
+                if doc and doc not in seen:
+                    test = parser.get_doctest(doc, dict(vars(importlib.import_module(home))), name, home, 0)
+                    result = runner.run(test)
+                    seen[doc] = result.attempted
+                    failed += result.failed
+                attempted += seen.get(doc, 0)
             print(module_name, attempted)
         sys.exit(1 if failed else 0)
     """)
