@@ -31,6 +31,7 @@ import granosc
 from granosc import hookimpl, symbols
 from granosc.analysis.equilibria import analyse
 from granosc.model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep, SymbolicTimeoutWarning
+from granosc.model.calculus import antiderivative
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import registered
 
@@ -426,3 +427,26 @@ def test_fig6_symbolic_mode_gives_the_real_equilibria_only():
     for s_eq, n_eq in zip(sorted(symbolic, key=lambda e: float(sp.re(sp.N(e.nu)))), numeric):
         assert complex(sp.N(s_eq.nu)).real == pytest.approx(n_eq.nu, abs=NU_TOL)
         assert s_eq.kind == n_eq.kind
+
+
+# -- the other slow symbolic step: antiderivatives of the potential ---------------------------------
+
+
+def test_an_antiderivative_out_of_time_is_left_to_quadrature(monkeypatch):
+    s = symbols.s
+    integrand = 1 / (1 - sp.Rational(9, 10) * (sp.Rational(1, 2) + s)) - 5 * (sp.Rational(1, 2) + s) ** 2
+    exact = antiderivative(integrand, s)
+    assert not exact.has(sp.Integral)
+    real_integrate = sp.integrate
+
+    def integrate(*args, **kwargs):
+        _busy(SLOW_STEP)
+        return real_integrate(*args, **kwargs)
+
+    monkeypatch.setattr(sp, "integrate", integrate)
+    with pytest.warns(SymbolicTimeoutWarning, match=r"law vdw: no antiderivative found in time .*symbolic_timeout "
+                                                    r"= 0\.2 s.*integrates it numerically"):
+        left = antiderivative(integrand, s, timeout=0.2, owner="law vdw")
+    assert isinstance(left, sp.Integral)
+    at = {s: sp.Rational(1, 10)}
+    assert float(left.subs(at).evalf()) == pytest.approx(float(exact.subs(at)), rel=1e-12)

@@ -1,13 +1,22 @@
-"""Exact calculus on a model's laws: antiderivatives and the potential."""
+"""Exact calculus on a model's laws: antiderivatives and the potential.
+
+sympy's integrator can take minutes on a law it cannot integrate; each
+antiderivative runs under a time budget (:mod:`granosc.model.budget`,
+``symbolic_timeout``), past which the integral is left unevaluated and
+integrated numerically, with a :class:`SymbolicTimeoutWarning`.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import warnings
+
 import sympy as sp
 
 from .. import symbols
+from .budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, SymbolicTimeoutWarning
 
 if TYPE_CHECKING:
     from ..laws import Value
@@ -16,13 +25,17 @@ if TYPE_CHECKING:
 __all__ = ["antiderivative", "potential"]
 
 
-def antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
+def antiderivative(integrand: sp.Expr, u: sp.Symbol, timeout: float | None = SYMBOLIC_TIMEOUT,
+                   owner: str = "") -> sp.Expr:
     """``int_0^u integrand``, exactly where sympy can.
 
     Floats are made exact rationals first (sympy's integrator fails on
     rational functions with float coefficients) and the result turned back
-    into floats.  Where no closed form is found the integral is left
-    unevaluated; :mod:`granosc.numeric.compile` then integrates it by quadrature.
+    into floats.  Where no closed form is found, or sympy's integrator has
+    not found one after ``timeout`` seconds (``None``: no limit; a
+    :class:`SymbolicTimeoutWarning` naming ``owner`` then says so), the
+    integral is left unevaluated; :mod:`granosc.numeric.compile` then
+    integrates it by quadrature.
     """
     if integrand.is_polynomial(u):
         G = sp.integrate(sp.expand(integrand), u)
@@ -30,7 +43,14 @@ def antiderivative(integrand: sp.Expr, u: sp.Symbol) -> sp.Expr:
     floats = integrand.atoms(sp.Float)
     exact = integrand.xreplace({f: sp.Rational(f) for f in floats})
     try:
-        G = sp.integrate(exact, u)
+        try:
+            with Budget(timeout, progress=False, task="antiderivative").step(f"integrate {owner or integrand}"):
+                G = sp.integrate(exact, u)
+        except BudgetExceeded as exc:
+            warnings.warn(SymbolicTimeoutWarning(
+                f"{owner or integrand}: no antiderivative found in time ({exc}); the potential integrates it "
+                "numerically"), stacklevel=2)
+            return sp.Integral(integrand, (u, 0, u))
         if G.has(sp.Integral):
             raise NotImplementedError
         # log(f) of a rational integrand stands for log|f| (same derivative);
@@ -69,7 +89,7 @@ def potential(terms: Sequence[Term], nu0: Value, steady_pressure: sp.Expr, inert
             return x
 
         c0 = clip(n0) if switching else n0
-        G = antiderivative(t.pressure.xreplace({symbols.nu: c0 + u}), u)
+        G = antiderivative(t.pressure.xreplace({symbols.nu: c0 + u}), u, owner=f"law {t.law.label}")
         upper = (clip(symbols.nu) if switching else symbols.nu) - c0
         total += G.xreplace({u: upper})
     return total / inertia
