@@ -226,6 +226,18 @@ def test_slow_step_hits_the_timeout_with_a_partial_result(vdw_registered, monkey
     assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None)
 
 
+def test_a_partial_result_is_not_kept_as_the_model_s_analysis(vdw_registered, monkeypatch):
+    model, K = _partly_symbolic_model()
+    with monkeypatch.context() as patch:
+        _slow_roots(patch, lambda poly: K in poly.free_symbols)
+        with pytest.warns(SymbolicTimeoutWarning):
+            partial = model.equilibria(symbolic=True, timeout=SMALL_TIMEOUT, progress=False)
+    assert partial.incomplete
+    complete = model.equilibria(symbolic=True, progress=False)
+    assert complete.incomplete == () and len(complete.equilibria) > len(partial.equilibria)
+    assert model.equilibria(symbolic=True) is complete  # a complete analysis is kept
+
+
 def test_numeric_fallback_when_every_parameter_has_a_number(vdw_registered, monkeypatch):
     model = _numeric_model(5.0, 1.0, 0.55)
     _slow_roots(monkeypatch, lambda poly: True)

@@ -100,6 +100,17 @@ class Model:
     ------
     ParameterError
         When a quantity the laws need is neither given nor computable.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
+    >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+    >>> model = granosc.Model(cubic, layer)
+    >>> model
+    Model(cubic, nu0=0.600000000000000)
+    >>> model.p1  # Pa
+    559260.733952213*(nu - 0.667)*(nu - 0.6)*(nu - 0.566)
     """
 
     def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer | None = None, *,
@@ -146,11 +157,40 @@ class Model:
 
     @property
     def registry(self) -> Registry:
-        """Where the model finds the relations that compute missing quantities."""
+        """Where the model finds the relations that compute missing quantities.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.registry is granosc.get_registry()
+        True
+        """
         return default_registry(self._registry)
 
     def constant(self, name: str) -> Value:
-        """A layer quantity of the model (given or computed)."""
+        """A layer quantity of the model (given or computed).
+
+        Parameters
+        ----------
+        name : str
+            A layer quantity (``"T0"``, ``"H0"``, ...); the value is SI.
+
+        Raises
+        ------
+        ParameterError
+            The model has no value for it.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> fig6.constant("T0")  # m^2/s^2, from the Jenkins-Berzi relation
+        1.92308076939708e-5
+        >>> fig6.constant("p9")
+        Traceback (most recent call last):
+        ...
+        granosc.errors.ParameterError: the model has no value for p9; give it
+        """
         try:
             return self.constants[name]
         except KeyError:
@@ -159,6 +199,19 @@ class Model:
             raise ParameterError(f"the model has no value for {name}{what}; give it") from None
 
     def number(self, name: str) -> float | None:
+        """A layer quantity as a float (SI), or ``None`` when missing or symbolic.
+
+        Parameters
+        ----------
+        name : str
+            A layer quantity (``"T0"``, ``"H0"``, ...).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.number("H0")  # m
+        0.016
+        """
         v = self.constants.get(name)
         return None if v is None else as_value(v)
 
@@ -167,7 +220,20 @@ class Model:
         return {symbols.LAYER_SYMBOLS[k]: v for k, v in self.constants.items()}
 
     def substitute(self, expr: Any) -> sp.Expr:
-        """``expr`` with the model's layer quantities put in."""
+        """``expr`` with the model's layer quantities put in.
+
+        Parameters
+        ----------
+        expr : sympy expression (or anything sympify takes)
+            An expression in the layer symbols of :mod:`granosc.symbols`.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> from granosc import symbols
+        >>> granosc.scenario_model("fig6").model.substitute(symbols.rho_s * symbols.H0**2)  # kg/m
+        0.640000000000000
+        """
         return sp.sympify(expr).xreplace(self._substitution)
 
     # -- symbolic pieces -------------------------------------------------------------
@@ -179,7 +245,14 @@ class Model:
         ``nu0`` (:func:`~granosc.model.terms.with_singular_edges`).
 
         Raises :class:`AnalysisError` naming the law and the point where that
-        cannot be decided or a singularity lies inside a declared domain."""
+        cannot be decided or a singularity lies inside a declared domain.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [term.law.label for term in granosc.scenario_model("fig6").model.terms]
+        ['cubic', 'linear_contact']
+        """
         out = []
         for law in self.laws:
             dom = law.domain
@@ -200,22 +273,51 @@ class Model:
 
     @property
     def nu0(self) -> Value:
-        """Steady-state volume fraction."""
+        """Steady-state volume fraction (dimensionless; a symbol when left symbolic).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.nu0
+        0.600000000000000
+        """
         return self.constants["nu0"]
 
     @property
     def inertia(self) -> sp.Expr:
-        """``rho_s H0^2`` in kg/m: ``nu1'' = -p1/inertia``."""
+        """``rho_s H0^2`` in kg/m: ``nu1'' = -p1/inertia``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.inertia  # 2500 kg/m^3 * (0.016 m)^2
+        0.640000000000000
+        """
         return self.constants["rho_s"] * self.constants["H0"] ** 2
 
     @functools.cached_property
     def pressure(self) -> sp.Expr:
-        """Total pressure of the laws ``P(nu)`` in Pa (piecewise)."""
+        """Total pressure of the laws ``P(nu)`` in Pa (piecewise).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.pressure  # doctest: +NORMALIZE_WHITESPACE
+        559261.088988044*(nu - 0.667)*(nu - 0.6)*(nu - 0.566)
+        + Piecewise((1849141.43590295*sqrt(2)*(nu - 0.600933520587)/pi, nu >= 0.600933520587), (0, True))
+        """
         return sp.Add(*[t.piecewise() for t in self.terms])
 
     @functools.cached_property
     def steady_pressure(self) -> sp.Expr:
-        """``P(nu0)``, Pa: the level subtracted to make ``p1``."""
+        """``P(nu0)``, Pa: the level subtracted to make ``p1``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.steady_pressure  # nu0 = nu_b, a root of the cubic
+        0
+        """
         n0 = self.nu0
         total = sp.Integer(0)
         for t in self.terms:
@@ -233,32 +335,86 @@ class Model:
 
     @functools.cached_property
     def p1(self) -> sp.Expr:
-        """Pressure perturbation ``p1 = P(nu) - P(nu0)`` in Pa, in terms of ``nu``."""
+        """Pressure perturbation ``p1 = P(nu) - P(nu0)`` in Pa, in terms of ``nu``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> model = granosc.Model(granosc.law("cubic", symbolic=True), granosc.Layer.symbolic())
+        >>> model.p1
+        C1*T0*rho_s*(nu - nu_a)*(nu - nu_b)*(nu - nu_c) - C1*T0*rho_s*(nu0 - nu_a)*(nu0 - nu_b)*(nu0 - nu_c)
+        """
         return self.pressure - self.steady_pressure
 
     @property
     def p1_of_nu1(self) -> sp.Expr:
-        """``p1`` in terms of the perturbation ``nu1 = nu - nu0`` (the paper's variable)."""
+        """``p1`` in terms of the perturbation ``nu1 = nu - nu0`` (the paper's variable), Pa.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
+        >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+        >>> granosc.Model(cubic, layer).p1_of_nu1
+        559260.733952213*nu1*(nu1 - 0.0670000000000001)*(nu1 + 0.034)
+        """
         return self.p1.xreplace({symbols.nu: self.nu0 + symbols.nu1})
 
     @functools.cached_property
     def potential(self) -> sp.Expr:
         """``U(nu) = (1/(rho_s H0^2)) int_{nu0}^{nu} p1 ds`` in 1/s^2, exact and
-        continuous across the law edges (:func:`granosc.model.calculus.potential`)."""
+        continuous across the law edges (:func:`granosc.model.calculus.potential`).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
+        >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+        >>> granosc.Model(cubic, layer).potential
+        218461.224200083*(nu - 0.6)**4 - 9612.29386480366*(nu - 0.6)**3 - 995.30933745558*(nu - 0.6)**2
+        """
         return potential(self.terms, self.nu0, self.steady_pressure, self.inertia)
 
     def energy(self) -> sp.Expr:
-        """``E = w^2/2 + U(nu0 + nu1)`` in 1/s^2, conserved along orbits."""
+        """``E = w^2/2 + U(nu0 + nu1)`` in 1/s^2, conserved along orbits.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
+        >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+        >>> granosc.Model(cubic, layer).energy()
+        218461.224200083*nu1**4 - 9612.29386480366*nu1**3 - 995.30933745558*nu1**2 + w**2/2
+        """
         return symbols.w**2 / 2 + self.potential.xreplace({symbols.nu: self.nu0 + symbols.nu1})
 
     @functools.cached_property
     def rhs(self) -> sp.Matrix:
-        """The first-order system ``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))``."""
+        """The first-order system ``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))``, in 1/s and 1/s^2.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
+        >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
+        >>> granosc.Model(cubic, layer).rhs
+        Matrix([
+        [                                                      w],
+        [-873844.896800332*nu1*(nu1 - 0.0670000000000001)*(nu1 + 0.034)]])
+        """
         return sp.Matrix([symbols.w, -self.p1_of_nu1 / self.inertia])
 
     @functools.cached_property
     def jacobian(self) -> sp.Matrix:
-        """``[[0, 1], [-p1'(nu)/(rho_s H0^2), 0]]`` of the first-order system."""
+        """``[[0, 1], [-p1'(nu)/(rho_s H0^2), 0]]`` of the first-order system, 1/s^2.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> model = granosc.Model(granosc.law("cubic", symbolic=True), granosc.Layer.symbolic())
+        >>> model.jacobian[1, 0].subs(granosc.symbols.nu1, 0).factor()
+        -C1*T0*(nu0**2 - nu0*nu_a - nu0*nu_b + nu0*nu_c ... )/H0**2
+        """
         return self.rhs.jacobian(sp.Matrix([symbols.nu1, symbols.w]))
 
     # -- branches ---------------------------------------------------------------
@@ -301,7 +457,7 @@ class Model:
 
     # -- analysis ----------------------------------------------------------------------
 
-    def equilibria(self, symbolic: bool | None = None) -> EquilibriumAnalysis:
+    def equilibria(self, symbolic: bool | None = None, **budget: Any) -> EquilibriumAnalysis:
         """Every equilibrium in the physical range, classified.
 
         Parameters
@@ -309,13 +465,19 @@ class Model:
         symbolic : bool, optional
             Force symbolic (``True``) or numeric (``False``) root finding; by
             default symbolic when parameters are left as symbols.
+        **budget
+            ``timeout`` and ``progress`` of the symbolic analysis
+            (:func:`granosc.analysis.equilibria.analyse`).
         """
         from ..analysis.equilibria import analyse
 
         if symbolic is None:
             symbolic = not self.is_numeric
         if symbolic not in self._analyses:  # a model is immutable: its analysis never changes
-            self._analyses[symbolic] = analyse(self, symbolic=symbolic)
+            result = analyse(self, symbolic=symbolic, **budget)
+            if result.incomplete:  # cut short by its time budget: not the model's analysis
+                return result
+            self._analyses[symbolic] = result
         return self._analyses[symbolic]
 
     @functools.cached_property
