@@ -397,7 +397,7 @@ class Model:
         >>> import granosc
         >>> cubic = granosc.law("cubic", nu_a=0.566, nu_b=0.600, nu_c=0.667, C1=1.16326e7)
         >>> layer = granosc.Layer(d=0.4e-3, rho_s=2500, g=9.81, phi="17.5 deg", H0=0.016, nu0=0.600)
-        >>> granosc.Model(cubic, layer).rhs
+        >>> granosc.Model(cubic, layer).rhs  # doctest: +NORMALIZE_WHITESPACE
         Matrix([
         [                                                      w],
         [-873844.896800332*nu1*(nu1 - 0.0670000000000001)*(nu1 + 0.034)]])
@@ -412,8 +412,9 @@ class Model:
         --------
         >>> import granosc
         >>> model = granosc.Model(granosc.law("cubic", symbolic=True), granosc.Layer.symbolic())
-        >>> model.jacobian[1, 0].subs(granosc.symbols.nu1, 0).factor()
-        -C1*T0*(nu0**2 - nu0*nu_a - nu0*nu_b + nu0*nu_c ... )/H0**2
+        >>> nu_a = model.symbol("nu_a")
+        >>> (-model.jacobian[1, 0]).subs({granosc.symbols.nu1: 0, granosc.symbols.nu0: nu_a}).factor()  # omega^2
+        C1*T0*(nu_a - nu_b)*(nu_a - nu_c)/H0**2
         """
         return self.rhs.jacobian(sp.Matrix([symbols.nu1, symbols.w]))
 
@@ -421,18 +422,40 @@ class Model:
 
     @functools.cached_property
     def edges(self) -> tuple[LawEdge, ...]:
-        """Numeric domain edges and formula kinks of the laws, in order of ``nu``."""
+        """Numeric domain edges and formula kinks of the laws, in order of ``nu``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.edges
+        (LawEdge(nu=0.600933520587, law='linear_contact', side='lower'),)
+        """
         return law_edges(self.terms)
 
     @functools.cached_property
     def physical_range(self) -> PhysicalRange:
         """The volume fractions where every law is defined: ``(0, 1)`` cut by
-        laws that are undefined outside their domain."""
+        laws that are undefined outside their domain.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> r = granosc.scenario_model("fig6").model.physical_range
+        >>> r.lower, r.upper, r.lower_open, r.upper_open
+        (0.0, 1.0, True, True)
+        """
         return physical_range(self.terms)
 
     @functools.cached_property
     def branches(self) -> tuple[Branch, ...]:
-        """The smooth pieces of ``p1`` between the domain edges."""
+        """The smooth pieces of ``p1`` between the domain edges.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [(b.lower, b.upper, b.labels) for b in granosc.scenario_model("fig6").model.branches]
+        [(0.0, 0.600933520587, ('cubic',)), (0.600933520587, 1.0, ('cubic', 'linear_contact'))]
+        """
         sub = {symbols.LAYER_SYMBOLS[k]: exact_value(v) for k, v in self.constants.items()}
         exact = {t.law.label: t.law.exact_pressure.xreplace(sub) for t in self.terms}
         return smooth_branches(self.terms, self.physical_range, self.edges, self.steady_pressure, self.nu0, exact)
@@ -441,18 +464,47 @@ class Model:
     def has_symbolic_edges(self) -> bool:
         """Whether a law's domain edge is a symbol or an expression in symbols
         (``nu_star`` left symbolic): then :attr:`branches` cannot order the
-        edges and :attr:`conditional_branches` gives the pieces of ``p1``."""
+        edges and :attr:`conditional_branches` gives the pieces of ``p1``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> fig6.has_symbolic_edges
+        False
+        >>> chains = granosc.law("linear_contact", symbolic=True)
+        >>> granosc.Model(fig6.laws[0] + chains, fig6.layer).has_symbolic_edges
+        True
+        """
         return any(as_value(e) is None for t in self.terms for _, e in t.domain.edges)
 
     @functools.cached_property
     def conditional_branches(self) -> tuple[ConditionalBranch, ...]:
         """The pieces of ``p1`` with symbolic edges, each with the condition on
-        ``nu`` under which it holds (:func:`granosc.model.domains.conditional_branches`)."""
+        ``nu`` under which it holds (:func:`granosc.model.domains.conditional_branches`).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> model = granosc.Model(fig6.laws[0] + granosc.law("linear_contact", symbolic=True), fig6.layer)
+        >>> [b.condition for b in model.conditional_branches]
+        [(nu >= nu_star) & (nu < 1), (nu < 1) & (nu < nu_star)]
+        """
         return conditional_branches(self.terms, self.steady_pressure)
 
     @property
     def is_numeric(self) -> bool:
-        """Whether ``p1`` has no symbol but ``nu`` (numeric analysis possible)."""
+        """Whether ``p1`` has no symbol but ``nu`` (numeric analysis possible).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.is_numeric
+        True
+        >>> granosc.Model(granosc.law("cubic", symbolic=True), granosc.Layer.symbolic()).is_numeric
+        False
+        """
         return self.p1.free_symbols <= {symbols.nu}
 
     # -- analysis ----------------------------------------------------------------------
@@ -468,6 +520,18 @@ class Model:
         **budget
             ``timeout`` and ``progress`` of the symbolic analysis
             (:func:`granosc.analysis.equilibria.analyse`).
+
+        Returns
+        -------
+        granosc.EquilibriumAnalysis
+            Computed once per model and kind (a model is immutable).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> analysis = granosc.scenario_model("fig6").model.equilibria()
+        >>> [(round(float(e.nu), 6), str(e.kind)) for e in analysis.equilibria]
+        [(0.566, 'centre'), (0.6, 'saddle'), (0.600935, 'centre')]
         """
         from ..analysis.equilibria import analyse
 
@@ -487,7 +551,32 @@ class Model:
     def quantity(self, name: str, role: str = "quantity") -> Quantity:
         """The quantity called ``name``: a layer quantity (``"nu0"``), a law
         parameter as ``"<law label>.<parameter>"``, or a parameter name that
-        exactly one law has (``"K"``).  ``role`` names it in errors."""
+        exactly one law has (``"K"``).  ``role`` names it in errors.
+
+        Parameters
+        ----------
+        name : str
+            ``"nu0"``, ``"linear_contact.K"`` or ``"K"``.
+        role : str
+            What the quantity is for, in messages (``"quantity to vary"``).
+
+        Returns
+        -------
+        granosc.model.Quantity
+            Its full name, law label and :class:`~granosc.Parameter` (SI unit, range).
+
+        Raises
+        ------
+        UnknownNameError, ParameterError
+            As :func:`granosc.model.quantity.resolve_quantity`.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> K = granosc.scenario_model("fig6").model.quantity("K")
+        >>> K.name, K.unit
+        ('linear_contact.K', 'N/m')
+        """
         return resolve_quantity(self, name, role)
 
     def symbol(self, name: str) -> sp.Symbol:
@@ -497,10 +586,23 @@ class Model:
         see :mod:`granosc.model.composition`), and this is how to find it for
         ``subs`` on a symbolic result.
 
+        Parameters
+        ----------
+        name : str
+            A quantity name, as for :meth:`quantity`.
+
         Raises
         ------
         ParameterError
             When the quantity has a value (a number or an expression) instead.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> chains = granosc.law("linear_contact", symbolic=True, label="chains")
+        >>> wall = granosc.law("linear_contact", symbolic=True, label="wall")
+        >>> granosc.Model(chains + wall, granosc.Layer.symbolic()).symbol("chains.K")
+        K_chains
         """
         q = self.quantity(name)
         value = q.value(self)
@@ -509,6 +611,25 @@ class Model:
         return value
 
     def with_laws(self, laws: Law | LawSum | Iterable[Law]) -> Model:
+        """Other laws on the same layer.
+
+        Parameters
+        ----------
+        laws : Law, LawSum or iterable of Law
+            The new laws, as for :class:`Model`.
+
+        Raises
+        ------
+        ParameterError
+            On a contracted model (change its base instead), or bad laws.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> fig6.with_laws(fig6.laws[:1])
+        Model(cubic, nu0=0.600000000000000)
+        """
         if self.contraction is not None:
             raise ParameterError("a contracted model's laws are derived; change its base model "
                                  "(model.contraction.base) instead")
@@ -517,7 +638,27 @@ class Model:
     def with_parameter(self, name: str, value: Any) -> Model:
         """The model with one quantity changed: a layer quantity (``"nu0"``) or
         a law parameter as ``"<law label>.<parameter>"``.  A contracted model is
-        changed on its base and contracted again (the rule sees the new value)."""
+        changed on its base and contracted again (the rule sees the new value).
+
+        Parameters
+        ----------
+        name : str
+            A quantity name, as for :meth:`quantity`.
+        value : float, str or sympy expression
+            The new value, SI (or a string with a unit).
+
+        Raises
+        ------
+        UnknownNameError, ParameterError
+            An unknown name, or a value out of range.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> stiffer = granosc.scenario_model("fig6").model.with_parameter("linear_contact.K", 821.84)
+        >>> stiffer.laws[1].values["K"]  # N/m
+        821.840000000000
+        """
         if not isinstance(name, str):
             raise ParameterError(f"with_parameter: name = {clip(repr(name))}: expected a quantity name (a string "
                                  f"such as 'nu0' or 'linear_contact.K')")
@@ -529,13 +670,34 @@ class Model:
         return self.with_laws([law.with_values(**{q.key: value}) if law.label == q.law else law for law in self.laws])
 
     def with_layer(self, **changes: Any) -> Model:
-        """The same laws on a layer with some quantities changed."""
+        """The same laws on a layer with some quantities changed.
+
+        Parameters
+        ----------
+        **changes : float, str, sympy expression or None
+            As :meth:`Layer.replace`: layer quantities (SI) or relation
+            parameters by name.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.with_layer(nu0=0.61).nu0
+        0.610000000000000
+        """
         if self.contraction is not None:
             return self.contraction.reapply(self.contraction.base.with_layer(**changes))
         return Model(self.laws, self.layer.replace(**changes), registry=self._registry, name=self.name)
 
     def describe(self) -> dict[str, Any]:
-        """JSON-ready summary of the laws and constants."""
+        """JSON-ready summary of the laws and constants (each with its SI
+        unit and where it came from: given, or the relation that computed it).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.describe()["layer"]["T0"]
+        {'value': 1.923080769397083e-05, 'unit': 'm^2/s^2', 'source': 'jenkins_berzi_temperature'}
+        """
         consts = {}
         for k, v in self.constants.items():
             f = as_value(v)
@@ -554,12 +716,34 @@ class Model:
     def to_spec(self) -> dict[str, Any]:
         """The model as plain data (law names and numbers), to rebuild it
         elsewhere with :meth:`from_spec`: in another process, say, where
-        compiled functions cannot be sent."""
+        compiled functions cannot be sent.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> list(granosc.scenario_model("fig6").model.to_spec())
+        ['name', 'laws', 'layer', 'relation_parameters']
+        """
         return spec.to_spec(self)
 
     @classmethod
     def from_spec(cls, data: dict[str, Any], registry: Registry | None = None) -> Model:
-        """The model described by :meth:`to_spec` data."""
+        """The model described by :meth:`to_spec` data.
+
+        Parameters
+        ----------
+        data : dict
+            What :meth:`to_spec` gave (plain data, JSON-safe).
+        registry : Registry, optional
+            Where the laws are looked up (default: the process-wide one).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> spec = granosc.scenario_model("fig6").model.to_spec()
+        >>> granosc.Model.from_spec(spec)
+        Model(cubic + linear_contact, nu0=0.600000000000000)
+        """
         laws, layer, name = spec.parts_from_spec(data, default_registry(registry))
         return cls(laws, layer, registry=registry, name=name)
 
