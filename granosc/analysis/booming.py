@@ -38,6 +38,36 @@ class Booming:
     """Hertz stiffness, the frequencies it gives, and the stiffness the band needs.
 
     Stiffnesses in N/m with their values in ``mg/d``; frequencies in Hz.
+    Made by :func:`booming`.
+
+    Parameters
+    ----------
+    chain_law : str
+        The label of the chain law whose ``K`` is varied.
+    p0 : float
+        The steady pressure the Hertz stiffness is taken at, Pa.
+    hertz_stiffness, hertz_stiffness_mg_d : float
+        The contact stiffness of the grain material (Hertz), N/m and mg/d.
+    chain_frequency_hz : float
+        The linear frequency of the chain-branch centre with that stiffness, Hz.
+    orbit_frequency_hz : float or None
+        The frequency of the orbit from ``[initial]`` with it, Hz (``None``
+        without ``[initial]`` or for an orbit that is not periodic).
+    band_hz : (float, float)
+        The booming band, Hz.
+    needed_stiffness, needed_stiffness_mg_d : (float, float)
+        The stiffnesses whose chain frequency is each end of the band, N/m and mg/d.
+    target_hz, target_stiffness_mg_d : float
+        The band's geometric mean (Hz) and the stiffness that gives it (mg/d).
+    target_check_hz : float
+        That stiffness's frequency by the full analysis, Hz (equals ``target_hz``).
+
+    Examples
+    --------
+    >>> b = Booming("linear_contact", 119.0, 6.49e4, 2.98e7, 2216.0, 28.0, (70.0, 110.0), (65.5, 160.7),
+    ...             (3.01e4, 7.38e4), 87.7, 4.71e4, 87.7)
+    >>> b.in_band, b.needed_stiffness_mg_d
+    (False, (30100.0, 73800.0))
     """
 
     chain_law: str
@@ -55,9 +85,24 @@ class Booming:
 
     @property
     def in_band(self) -> bool:
+        """Whether the Hertz stiffness's chain frequency lies in the band.
+
+        Examples
+        --------
+        >>> Booming("c", 119.0, 1.0, 1.0, 90.0, None, (70.0, 110.0), (1.0, 2.0), (1.0, 2.0), 88.0, 1.5, 88.0).in_band
+        True
+        """
         return self.band_hz[0] <= self.chain_frequency_hz <= self.band_hz[1]
 
     def to_dict(self) -> dict:
+        """Every field as plain data for JSON, with ``in_band``.
+
+        Examples
+        --------
+        >>> b = Booming("c", 119.0, 1.0, 1.0, 90.0, None, (70.0, 110.0), (1.0, 2.0), (1.0, 2.0), 88.0, 1.5, 88.0)
+        >>> b.to_dict()["band_hz"], b.to_dict()["in_band"]
+        ([70.0, 110.0], True)
+        """
         return jsonable({**self.__dict__, "in_band": self.in_band})
 
 
@@ -97,7 +142,38 @@ def _fast_chain_frequency(model, name: str, law):
 
 
 def booming(model_file, registry=None) -> Booming:
-    """Run the booming computation for a model file with a ``[booming]`` table."""
+    """Run the booming computation for a model file with a ``[booming]`` table.
+
+    The Hertz stiffness of the grains (``[booming]``: shear modulus ``G``,
+    Poisson ratio ``psi``, contacts ``k``) at the model's steady pressure, the
+    chain-regime frequency it gives, and the stiffnesses whose frequency is
+    each end of the booming band.
+
+    Parameters
+    ----------
+    model_file : granosc.io.modelfile.ModelFile
+        A model with a chain law (``linear_contact``) and a ``[booming]`` table.
+    registry : Registry, optional
+        Where the stiffness and pressure relations are found (default: the
+        process-wide one).
+
+    Returns
+    -------
+    Booming
+
+    Raises
+    ------
+    granosc.ParameterError
+        No ``[booming]`` table, no chain law with a ``K``, no ``p0``, or no
+        stiffness gives a frequency of the band.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> result = booming(granosc.scenario_model("booming_quartz"))
+    >>> round(result.chain_frequency_hz), result.band_hz, [round(k) for k in result.needed_stiffness]  # Hz, Hz, N/m
+    (2216, (70.0, 110.0), [65, 161])
+    """
     registry = default_registry(registry)
     settings = model_file.booming
     if settings is None:

@@ -25,9 +25,9 @@ __all__ = ["Trajectory"]
 
 @dataclass(frozen=True)
 class Trajectory:
-    """An integrated orbit.
+    """An integrated orbit, made by :func:`granosc.solve`.
 
-    Attributes
+    Parameters
     ----------
     t, nu, rate : ndarray
         Time (s), volume fraction and ``d nu/dt`` (1/s) at every accepted
@@ -37,11 +37,13 @@ class Trajectory:
     sample_t, sample_nu, sample_rate : ndarray
         Evenly spaced samples from the steps' dense output (empty unless
         asked for with ``samples``).
-    turning_t, turning_nu : ndarray
-        Located turning points; ``turning_kind`` is ``+1`` at maxima of ``nu``,
-        ``-1`` at minima.
+    turning_t, turning_nu, turning_kind : ndarray
+        Located turning points (s, volume fraction); ``turning_kind`` is
+        ``+1`` at maxima of ``nu``, ``-1`` at minima.
     period, frequency_hz, frequency_reduced, amplitude : float
-        From the turning points (``nan`` if fewer than two of a kind).
+        From the turning points (``nan`` if fewer than two of a kind): s,
+        Hz, units of ``sqrt(g/d)`` (``None`` without ``g`` and ``d``), and
+        half the range of ``nu``.
     nu_min, nu_max : float
         Range of ``nu`` over the run.
     crossings : dict
@@ -49,10 +51,23 @@ class Trajectory:
     energy_drift : float
         ``max |E - E0|`` over the run divided by the largest kinetic energy
         ``w^2/2`` reached (dimensionless).
+    method, rtol, atol : str, float, tuple
+        The integrator and its tolerances (``atol`` on ``nu1`` and on ``w``, 1/s).
+    steps, rhs_evaluations : int
+        Accepted steps and right-hand-side evaluations.
+    duration : float
+        Time integrated, s.
     exact : Orbit
         The same orbit by quadrature.
     nu0 : float
         The model's steady state (``nu1 = nu - nu0``).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.1)
+    >>> round(float(run.period), 6), round(run.exact.period, 6), run.crossings  # s, s
+    (0.038343, 0.038343, {'linear_contact lower edge': 6})
     """
 
     t: np.ndarray
@@ -84,13 +99,35 @@ class Trajectory:
 
     @property
     def period_relative_difference(self) -> float:
-        """``(T_integrated - T_exact)/T_exact``."""
+        """``(T_integrated - T_exact)/T_exact`` (dimensionless; ``nan`` without both).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.1)
+        >>> print(f"{run.period_relative_difference:.0e}")
+        -3e-10
+        """
         if self.exact is None or not math.isfinite(self.exact.period) or not math.isfinite(self.period):
             return math.nan
         return (self.period - self.exact.period) / self.exact.period
 
     def to_dict(self, arrays: bool = False) -> dict:
-        """JSON-ready summary (with the arrays if ``arrays``)."""
+        """JSON-ready summary (with the arrays if ``arrays``).
+
+        Parameters
+        ----------
+        arrays : bool
+            Add ``t`` (s), ``nu`` and ``rate`` (1/s) at every step.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.1)
+        >>> summary = run.to_dict()
+        >>> summary["method"], summary["turning_points"] > 4, "t" in summary, "t" in run.to_dict(arrays=True)
+        ('DOP853', True, False, True)
+        """
         out = {
             "period": self.period, "frequency_hz": self.frequency_hz, "frequency_reduced": self.frequency_reduced,
             "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
@@ -128,7 +165,26 @@ class Trajectory:
                f"frequency {self.frequency_hz:.6g} Hz, amplitude {self.amplitude:.6g})")
 
     def write_csv(self, path) -> None:
-        """Write ``t, nu, nu1, rate`` rows (the samples if any, else the steps)."""
+        """Write ``t, nu, nu1, rate`` rows (the samples if any, else the steps).
+
+        Columns ``t_s`` (s), ``nu``, ``nu1`` and ``rate_per_s`` (1/s), 17
+        significant digits; missing parent folders are made.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file to write (replaced if it exists).
+
+        Examples
+        --------
+        >>> import granosc, pathlib, tempfile
+        >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.05, samples=50)
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "run.csv"
+        >>> run.write_csv(path)
+        >>> lines = path.read_text().splitlines()
+        >>> lines[0], len(lines)
+        ('t_s,nu,nu1,rate_per_s', 51)
+        """
         if len(self.sample_t):
             t, nu, rate = self.sample_t, self.sample_nu, self.sample_rate
         else:
