@@ -40,6 +40,20 @@ class Fold:
     number of equilibria changes), ``exchange`` where two equilibria cross
     and swap stability without vanishing (the steady state ``nu0`` passing a
     spinodal, when ``nu0`` is the quantity varied).
+
+    Parameters
+    ----------
+    value : float
+        The value of the quantity varied at the fold, SI.
+    nu : float
+        The volume fraction of the fold.
+    kind : {"fold", "exchange"}
+        As above.
+
+    Examples
+    --------
+    >>> Fold(value=0.5516591765, nu=0.6406704117)
+    Fold(value=0.5516591765, nu=0.6406704117, kind='fold')
     """
 
     value: float
@@ -47,13 +61,42 @@ class Fold:
     kind: str = "fold"
 
     def to_dict(self) -> dict:
+        """The fold as plain data for JSON.
+
+        Examples
+        --------
+        >>> Fold(value=0.58, nu=0.58, kind="exchange").to_dict()
+        {'value': 0.58, 'nu': 0.58, 'kind': 'exchange'}
+        """
         return {"value": self.value, "nu": self.nu, "kind": self.kind}
 
 
 @dataclass(frozen=True)
 class Bifurcation:
     """The equilibria (:class:`~granosc.analysis.parametric.EquilibriumPoint`: ``nu``,
-    ``kind``, ``slope = dp1/dnu`` in Pa) at each value of ``name`` (SI), and the folds."""
+    ``kind``, ``slope = dp1/dnu`` in Pa) at each value of ``name`` (SI), and the folds.
+
+    Made by :func:`bifurcation`.
+
+    Parameters
+    ----------
+    name : str
+        The full name of the quantity varied (``"nu0"``, ``"linear_contact.K"``).
+    values : tuple of float
+        Its values, SI.
+    equilibria : tuple of tuple of EquilibriumPoint
+        The equilibria at each value, in order of ``nu``.
+    folds : tuple of Fold
+        In order of value.
+
+    Examples
+    --------
+    >>> import granosc, numpy as np
+    >>> cubic = granosc.scenario_model("fig6").model.with_laws(granosc.scenario_model("fig6").model.laws[:1])
+    >>> diagram = granosc.bifurcation(cubic, "nu0", np.linspace(0.55, 0.66, 12))
+    >>> [(round(f.value, 4), f.kind) for f in diagram.folds]
+    [(0.5517, 'fold'), (0.5813, 'exchange'), (0.6407, 'exchange')]
+    """
 
     name: str
     values: tuple[float, ...]
@@ -61,10 +104,28 @@ class Bifurcation:
     folds: tuple[Fold, ...]
 
     def count(self) -> np.ndarray:
-        """Number of equilibria at each value."""
+        """Number of equilibria at each value.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> granosc.bifurcation(fig6, "K", [41.0, 410.9, 4109.0]).count().tolist()  # K in N/m
+        [3, 3, 3]
+        """
         return np.array([len(e) for e in self.equilibria])
 
     def to_dict(self) -> dict:
+        """The diagram as plain data for JSON: the name, the folds, and each
+        value with its equilibria (``nu``, ``kind``, ``slope`` in Pa).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> d = granosc.bifurcation(granosc.scenario_model("fig6").model, "K", [41.0, 410.9]).to_dict()
+        >>> d["name"], d["folds"], d["points"][0]["value"], len(d["points"][0]["equilibria"])
+        ('linear_contact.K', [], 41.0, 3)
+        """
         return jsonable({
             "name": self.name,
             "folds": [f.to_dict() for f in self.folds],
@@ -73,7 +134,22 @@ class Bifurcation:
         })
 
     def write_csv(self, path) -> None:
-        """One row per equilibrium and value: ``<name>, nu, kind, dp1_dnu_Pa`` (SI)."""
+        """One row per equilibrium and value: ``<name>, nu, kind, dp1_dnu_Pa`` (SI).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file to write (parent folders made).
+
+        Examples
+        --------
+        >>> import granosc, pathlib, tempfile
+        >>> diagram = granosc.bifurcation(granosc.scenario_model("fig6").model, "K", [41.0, 410.9])
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "K.csv"
+        >>> diagram.write_csv(path)
+        >>> path.read_text().splitlines()[0]
+        'linear_contact.K,nu,kind,dp1_dnu_Pa'
+        """
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
@@ -88,6 +164,34 @@ def bifurcation(model, name: str, values) -> Bifurcation:
 
     ``name``: a layer quantity (``"nu0"``, ``"phi"``) or a law parameter
     (``"linear_contact.K"``, or ``"K"`` when one law has it).
+
+    Parameters
+    ----------
+    model : granosc.Model
+        The model; it is compiled once with ``name`` left free.
+    name : str
+        The quantity to vary.
+    values : iterable of float
+        Its values, SI (N/m for ``K``, rad for ``phi``).
+
+    Returns
+    -------
+    Bifurcation
+
+    Raises
+    ------
+    granosc.UnknownNameError
+        An unknown quantity.
+    granosc.ParameterError
+        The smallest or largest value is out of range for the model.
+
+    Examples
+    --------
+    >>> import granosc, numpy as np
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> diagram = granosc.bifurcation(fig6, "nu0", np.linspace(0.58, 0.62, 5))
+    >>> diagram.name, diagram.count().tolist()
+    ('nu0', [3, 3, 3, 1, 1])
     """
     from .parametric import ParametricModel, concrete
 
