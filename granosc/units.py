@@ -29,7 +29,7 @@ import re
 from dataclasses import dataclass
 from fractions import Fraction
 
-from .errors import ParameterError
+from .errors import ParameterError, clip
 
 __all__ = ["ReducedUnits", "parse_quantity", "parse_number", "is_quantity", "QUANTITY_NAMES", "SI_DIMENSIONS",
            "format_si"]
@@ -227,7 +227,7 @@ def parse_number(
     how a model file keeps ``b = "6/5"`` exact for symbolic work.
     """
     if isinstance(value, bool):
-        raise ParameterError(f"{name} = {value!r}: expected a number or a string with a unit, not a boolean")
+        raise ParameterError(f"{name} = {clip(repr(value))}: expected a number or a string with a unit, not a boolean")
     if isinstance(value, (int, Fraction)):
         # from the bit length: str() of a huge int is itself refused by Python
         digits = math.ceil(max(abs(value.numerator).bit_length(), value.denominator.bit_length()) * math.log10(2))
@@ -237,27 +237,27 @@ def parse_number(
         return value
     if isinstance(value, float):
         if not math.isfinite(value):
-            raise ParameterError(f"{name} = {value!r}: expected a finite number")
+            raise ParameterError(f"{name} = {clip(repr(value))}: expected a finite number")
         return value
     if not isinstance(value, str):
         raise ParameterError(
-            f"{name} = {_clip(repr(value))}: expected a number or a string with a unit, got {type(value).__name__}"
+            f"{name} = {clip(repr(value))}: expected a number or a string with a unit, got {type(value).__name__}"
         )
     ratio = _RATIO.match(value)
     if ratio and ratio.group(2) is not None and _FIXED.get(ratio.group(3) or "") != (si_unit, 1.0):
         exact = f"{ratio.group(1)}/{ratio.group(2)}" + ("" if si_unit == "1" else f" {si_unit}")
-        raise ParameterError(f"{name} = {_clip(repr(value))}: a ratio is read in the SI unit of {name} only, "
+        raise ParameterError(f"{name} = {clip(repr(value))}: a ratio is read in the SI unit of {name} only, "
                              f"as {exact!r}; for another unit give a decimal number with it")
     if ratio and _FIXED.get(ratio.group(3) or "") == (si_unit, 1.0):
         num, den = ratio.group(1), ratio.group(2)
         if den is not None and int(den) == 0:
-            raise ParameterError(f"{name} = {value!r}: a ratio with denominator zero")
+            raise ParameterError(f"{name} = {clip(repr(value))}: a ratio with denominator zero")
         exact = Fraction(int(num), int(den)) if den is not None else int(num)
         return parse_number(exact, si_unit, name=name)
     match = _NUMBER.match(value)
     if not match:
         hint = "a number followed by a unit, e.g. '0.4 mm', or a ratio such as '6/5'"
-        raise ParameterError(f"{name} = {_clip(repr(value))}: expected {hint}")
+        raise ParameterError(f"{name} = {clip(repr(value))}: expected {hint}")
     number = float(match.group(1))
     unit = match.group(2)
     what = QUANTITY_NAMES.get(si_unit, si_unit)
@@ -268,32 +268,23 @@ def parse_number(
         unit_si = _REDUCED[unit]
         if reduced is None:
             raise ParameterError(
-                f"{name} = {value!r}: the reduced unit {unit!r} needs the grains (d, rho_s, g) to be known"
+                f"{name} = {clip(repr(value))}: the reduced unit {unit!r} needs the grains (d, rho_s, g) to be known"
             )
         factor = reduced.factor(unit)
     else:
         raise ParameterError(
-            f"{name} = {_clip(repr(value))}: unknown unit {_clip(repr(unit))}; {name} is {what} ({si_unit}), "
+            f"{name} = {clip(repr(value))}: unknown unit {clip(repr(unit))}; {name} is {what} ({si_unit}), "
             f"units accepted: {allowed}"
         )
     if unit_si != si_unit:
         raise ParameterError(
-            f"{name} = {value!r}: {unit!r} measures {QUANTITY_NAMES.get(unit_si, unit_si)}, "
+            f"{name} = {clip(repr(value))}: {clip(repr(unit))} measures {QUANTITY_NAMES.get(unit_si, unit_si)}, "
             f"but {name} is {what} ({si_unit}); units accepted: {allowed}"
         )
     result = number * factor
     if not math.isfinite(result):
-        raise ParameterError(f"{name} = {value!r}: not a finite number")
+        raise ParameterError(f"{name} = {clip(repr(value))}: not a finite number")
     return result
-
-
-#: Characters of a user's value echoed back in a message at most.
-ECHO_LIMIT = 60
-
-
-def _clip(text: str) -> str:
-    """``text`` cut to :data:`ECHO_LIMIT` characters for a message."""
-    return text if len(text) <= ECHO_LIMIT else text[:ECHO_LIMIT - 3] + "..."
 
 
 def is_quantity(text: str) -> bool:

@@ -234,12 +234,20 @@ def _scalar(f):
     return call
 
 
+#: The largest rate d nu/dt (1/s) of a state: its kinetic energy rate^2/2,
+#: and the turning points far off, stay well inside the float range.
+MAX_RATE = 1e100
+
+
 def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     """The exact orbit through ``(nu, rate)`` of a numeric :class:`OrbitProblem`."""
     lo, hi = problem.lower, problem.upper
     if not (math.isfinite(nu) and math.isfinite(rate)):
         # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
         raise ParameterError(f"the state nu = {nu!r}, d nu/dt = {rate!r} 1/s: expected finite numbers")
+    if abs(rate) > MAX_RATE:
+        raise ParameterError(f"the state d nu/dt = {rate:.6g} 1/s: expected |rate| <= {MAX_RATE:g} 1/s (its "
+                             f"energy rate^2/2 must fit in a float)")
     if not lo < nu < hi:
         raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
     level = _Level.through(problem, nu, rate)

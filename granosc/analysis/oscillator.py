@@ -26,7 +26,8 @@ from scipy import optimize
 from ..errors import AnalysisError, ParameterError, clip, expect_count, expect_real
 from ..model.model import Model
 from ..numeric.compile import compiled
-from ..numeric.integrators import IMPLICIT_METHODS, SOLVER_METHODS, integrator
+from ..numeric.integrators import (ATOL_MAX, ATOL_MIN, IMPLICIT_METHODS, RTOL_MAX, RTOL_MIN, SOLVER_METHODS,
+                                   check_tolerance, integrator)
 from .orbits import Orbit, OrbitKind, orbit
 from .trajectory import Trajectory
 
@@ -118,26 +119,30 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     labels = _edge_labels(model)
     run = _Recorder.begin(cm, start, rate, duration, samples, labels)
 
-    t, y, i = 0.0, np.array([start - cm.nu0, float(rate)]), _start_branch(cm, start, rate)
-    first_step, stalled = None, 0
-    while t < duration:
-        solver = _branch_solver(cm, i, solver_cls, method, t, y, duration,
-                                rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
-        span = _Span.of(cm, i, model.physical_range)
-        crossing = _integrate_branch(solver, span, y, run, method)
-        if crossing is None:
+    # overflow and NaN inside a step are caught as a state turned non-finite (an AnalysisError),
+    # not printed as numpy's RuntimeWarnings
+    with np.errstate(all="ignore"):
+        t, y, i = 0.0, np.array([start - cm.nu0, float(rate)]), _start_branch(cm, start, rate)
+        first_step, stalled = None, 0
+        while t < duration:
+            solver = _branch_solver(cm, i, solver_cls, method, t, y, duration,
+                                    rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
+            span = _Span.of(cm, i, model.physical_range)
+            crossing = _integrate_branch(solver, span, y, run, method)
+            if crossing is None:
+                run.rhs_evaluations += solver.nfev
+                break
+            _cross_edge(crossing, span, cm, model.physical_range, run, labels)
+            stalled = stalled + 1 if crossing.t - t <= STALLED_RESTART_RTOL * max(1.0, abs(t)) else 0
+            if stalled >= MAX_STALLED_RESTARTS:
+                raise AnalysisError(
+                    f"the integration ({method}) stalled at t = {crossing.t:.17g} s, "
+                    f"nu = {cm.nu0 + crossing.y[0]:.17g}: "
+                    f"{stalled} restarts across the edge without time advancing; try a smaller rtol or another method")
+            i += 1 if crossing.direction == "up" else -1
+            t, y = crossing.t, crossing.y
+            first_step = min(solver.step_size, duration - t) if solver.step_size else None
             run.rhs_evaluations += solver.nfev
-            break
-        _cross_edge(crossing, span, cm, model.physical_range, run, labels)
-        stalled = stalled + 1 if crossing.t - t <= STALLED_RESTART_RTOL * max(1.0, abs(t)) else 0
-        if stalled >= MAX_STALLED_RESTARTS:
-            raise AnalysisError(
-                f"the integration ({method}) stalled at t = {crossing.t:.17g} s, nu = {cm.nu0 + crossing.y[0]:.17g}: "
-                f"{stalled} restarts across the edge without time advancing; try a smaller rtol or another method")
-        i += 1 if crossing.direction == "up" else -1
-        t, y = crossing.t, crossing.y
-        first_step = min(solver.step_size, duration - t) if solver.step_size else None
-        run.rhs_evaluations += solver.nfev
     return _summarise(model, cm, run, exact, method=method, rtol=rtol, atol=atol_arr, duration=duration)
 
 
@@ -149,8 +154,7 @@ def _check_inputs(model, cm, nu, nu1, rtol, max_step) -> float:
     lo, hi = model.physical_range.lower, model.physical_range.upper
     if not lo < start < hi:
         raise ParameterError(f"start nu = {start:.6g} is outside the physical range {lo:g} < nu < {hi:g}")
-    if not (0 < rtol < 1):
-        raise ParameterError(f"rtol = {rtol!r}: expected 0 < rtol < 1")
+    check_tolerance("rtol", rtol, RTOL_MIN, RTOL_MAX)
     if not max_step > 0:
         raise ParameterError(f"max_step = {max_step!r}: expected max_step > 0 s")
     return start
@@ -188,7 +192,14 @@ def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) 
         atol = (atol_nu1, atol_nu1 * omega)
     elif np.ndim(atol) == 0:
         # one number is the tolerance on nu1; the rate's is that times the frequency
-        atol = (float(atol), float(atol) * omega)
+        atol = (check_tolerance("atol", expect_real("atol", atol), ATOL_MIN, ATOL_MAX),
+                float(atol) * omega)
+    else:
+        pair = [expect_real("atol", a) for a in np.asarray(atol, dtype=object).reshape(-1)]
+        if len(pair) != 2:
+            raise ParameterError(f"atol = {clip(repr(atol))}: expected one number or a pair (nu1, w)")
+        atol = tuple(check_tolerance("atol", a, ATOL_MIN, ATOL_MAX * max(1.0, omega) if k else ATOL_MAX)
+                     for k, a in enumerate(pair))
     return np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import tomllib
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ConfigError, GranoscError
+from ..errors import ConfigError, GranoscError, clip
 
 if TYPE_CHECKING:
     from ..plugin import Registry
@@ -36,6 +36,8 @@ ALTERNATIVES: dict[str, tuple[set[str], ...]] = {
 }
 
 
+#: The UTF-8 byte-order mark, as decoded text: accepted (and dropped) at the start of a file.
+BOM = "\ufeff"
 #: Arrays and tables nested deeper than this are refused: a model file needs
 #: four levels (the document, [[laws]], a table, an array of values); thousands would
 #: exhaust the recursion of the TOML parser and of everything after it.
@@ -76,6 +78,8 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
         scenario's name or makes a cycle, and a ``[[laws]]`` entry that
         removes a law the base does not have.
     """
+    if text.startswith(BOM):  # Windows editors write one; TOML has no place for it
+        text = text[len(BOM):]
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -89,9 +93,10 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
     if base_name is None:
         return data
     if not isinstance(base_name, str):
-        raise ConfigError(f"{source}: [model]: extends = {base_name!r}: expected a scenario name")
+        raise ConfigError(f"{source}: [model]: extends = {clip(repr(base_name))}: expected a scenario name")
     if base_name in chain:
-        raise ConfigError(f"{source}: [model]: extends = {base_name!r} makes a cycle ({' -> '.join(chain + (base_name,))})")
+        raise ConfigError(f"{source}: [model]: extends = {clip(repr(base_name))} makes a cycle "
+                          f"({' -> '.join(chain + (base_name,))})")
     try:
         base_scenario = registry.scenario(base_name)
     except GranoscError as exc:
@@ -136,7 +141,7 @@ def _merge_laws(base: list, entries: list, source: str, base_name: str) -> list[
         if entry.get("remove") is True:
             if not match:
                 raise ConfigError(f"{source}: [[laws]] {key_of(entry)!r}: remove = true, but the base "
-                                  f"scenario {base_name!r} has no such law")
+                                  f"scenario {clip(repr(base_name))} has no such law")
             laws.remove(match[0])
         elif match:
             match[0].update(entry)

@@ -20,12 +20,12 @@ import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ConfigError, GranoscError
+from ..errors import ConfigError, GranoscError, clip
 from ..laws import Law, Parameter, Relation
 from ..model.contraction import ContractionRule, contract
 from ..model.layer import LAYER_PARAMETERS
 from ..model.model import Model
-from ..numeric.integrators import check_method
+from ..numeric.integrators import ATOL_MAX, ATOL_MIN, RTOL_MAX, RTOL_MIN, check_method
 from ..units import ReducedUnits, is_quantity
 from . import roles
 from .settings import BoomingSettings, ExperimentSettings, InitialState, SolveSettings
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 __all__ = [
     "TABLES", "GRAIN_KEYS", "FLOW_LAYER_KEYS", "INITIAL", "SOLVE", "MODEL_KEYS", "EXPERIMENT_KEYS", "BOOMING_KEYS",
     "check_top_level", "read_model", "read_grains", "grain_units", "read_flow", "read_laws", "read_contraction",
-    "read_initial", "read_solve", "read_experiment", "read_booming",
+    "read_initial", "read_solve", "read_experiment", "read_booming", "plugins_off",
 ]
 
 #: The tables of a model file, in the order the reference lists them.
@@ -56,8 +56,10 @@ INITIAL: dict[str, Parameter] = {
 SOLVE: dict[str, Parameter] = {
     "duration": Parameter("duration", "s", "time to integrate", lower=0.0),
     "periods": Parameter("periods", "1", "number of periods to integrate", lower=0.0),
-    "rtol": Parameter("rtol", "1", "relative tolerance of the integrator", lower=0.0, upper=1.0),
-    "atol": Parameter("atol", "1", "absolute tolerance of the integrator", lower=0.0),
+    "rtol": Parameter("rtol", "1", "relative tolerance of the integrator", lower=RTOL_MIN, upper=RTOL_MAX,
+                      lower_open=False, upper_open=False),
+    "atol": Parameter("atol", "1", "absolute tolerance of the integrator", lower=ATOL_MIN, upper=ATOL_MAX,
+                      lower_open=False, upper_open=False),
     "max_step": Parameter("max_step", "s", "largest time step", lower=0.0),
 }
 EXPERIMENT_KEYS = ("figure", "title", "vary", "values", "perturbations", "assumptions")
@@ -78,7 +80,7 @@ def check_top_level(top: Table) -> None:
     """Every key of the document names one of :data:`TABLES`."""
     for key in top:
         if key not in TABLES:
-            raise top.fail(f"unknown table or key {key!r} at the top level{suggestion(key, TABLES)}; "
+            raise top.fail(f"unknown table or key {clip(repr(key))} at the top level{suggestion(key, TABLES)}; "
                            f"expected tables {', '.join('[' + t + ']' for t in TABLES)}")
 
 
@@ -104,6 +106,19 @@ def grain_units(table: Table, grains: Mapping[str, float], registry: Registry) -
         raise table.fail(str(exc)) from None
 
 
+def plugins_off(registry: Registry) -> str:
+    """``"; plugin kinetic (granosc) is disabled (GRANOSC_DISABLE_PLUGINS): ..."``
+    naming the plugins that are not loaded, for a message about an unknown
+    key or law that one of them may provide; ``""`` when every plugin is loaded."""
+    off = [p for p in registry.plugins() if p.status != "loaded"]
+    if not off:
+        return ""
+    why = {"disabled": "disabled by GRANOSC_DISABLE_PLUGINS", "skipped": "skipped (it failed to load)"}
+    listed = ", ".join(f"{p.name} ({p.distribution}, {why.get(str(p.status), str(p.status))})" for p in off)
+    return (f"; not loaded: plugin{'s' if len(off) > 1 else ''} {listed}: the laws, relations and keys "
+            f"{'they' if len(off) > 1 else 'it'} would provide are unknown while off (see 'granosc plugins')")
+
+
 def _relation_parameters(registry: Registry) -> dict[str, Parameter]:
     # only relations that compute layer quantities read [flow] (e, c_hat, y_over_H)
     out: dict[str, Parameter] = {}
@@ -126,6 +141,9 @@ def read_flow(table: Table, units: ReducedUnits, registry: Registry) -> tuple[di
     allowed = list(FLOW_LAYER_KEYS) + sorted(options)
     layer: dict[str, float] = {}
     inputs: dict[str, float] = {}
+    for key in table:
+        if key not in allowed:
+            raise table.unknown(key, allowed, "expected " + ", ".join(allowed) + plugins_off(registry))
     for key, _ in table.items(allowed):
         if key in FLOW_LAYER_KEYS:
             layer[key] = table.quantity(key, LAYER_PARAMETERS[key], units, exact=True)
@@ -153,11 +171,11 @@ def _read_law(table: Table, units: ReducedUnits, registry: Registry) -> Law:
     if name is None:
         raise table.fail("key 'law' is missing: which law is it?")
     if not isinstance(name, str):
-        raise table.fail(f"law = {name!r}: expected a law name (a string)")
+        raise table.fail(f"law = {clip(repr(name))}: expected a law name (a string)")
     try:
         spec = registry.law_spec(name)
     except GranoscError as exc:
-        raise table.fail(str(exc)) from None
+        raise table.fail(str(exc) + plugins_off(registry)) from None
     table = table.at(f"{table.where} ({name})")
     subtract = table.boolean("subtract_steady", True)
     construction = table.string("construction")
@@ -210,7 +228,7 @@ _SCALE_OR_RULE = "give scale (a number) or rule (a relation name), not both or n
 def _contraction_rule(table: Table, units: ReducedUnits, registry: Registry) -> ContractionRule:
     name = table["rule"]
     if not isinstance(name, str):
-        raise table.fail(f"rule = {name!r}: expected a relation name")
+        raise table.fail(f"rule = {clip(repr(name))}: expected a relation name")
     rel = registry.relation(name)
     inputs: list[tuple[str, Any]] = []
     for p in rel.parameters:
@@ -273,12 +291,12 @@ def read_experiment(table: Table, units: ReducedUnits, model: Model, initial: Ta
     param = _varied_parameter(table, vary, model)
     values = table["values"]
     if not isinstance(values, list) or not values:
-        raise table.fail(f"values = {values!r}: expected a non-empty array")
+        raise table.fail(f"values = {clip(repr(values))}: expected a non-empty array")
     at = table.at(f"{table.where} values")
     numbers = tuple(at.number(v, param, units) for v in values)
     perturbations = table.get("perturbations", [])
     if not isinstance(perturbations, list):
-        raise table.fail(f"perturbations = {perturbations!r}: expected an array of nu1 values")
+        raise table.fail(f"perturbations = {clip(repr(perturbations))}: expected an array of nu1 values")
     at = table.at(f"{table.where} perturbations")
     starts = tuple(at.number(v, INITIAL["nu1"], units) for v in perturbations)
     if not starts and not initial:
@@ -296,9 +314,9 @@ def _varied_parameter(table: Table, vary: str, model: Model) -> Parameter:
         try:
             return model.quantity(vary, role="quantity to vary").parameter
         except GranoscError as exc:
-            raise table.fail(f"vary = {vary!r}: {exc}") from None
+            raise table.fail(f"vary = {clip(repr(vary))}: {exc}") from None
     laws = [law.label for law in model.laws]
-    raise table.fail(f"vary = {vary!r}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
+    raise table.fail(f"vary = {clip(repr(vary))}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
                      f"or <law label>.<parameter> with a label among {', '.join(laws)}")
 
 
@@ -321,10 +339,10 @@ def read_booming(table: Table, units: ReducedUnits, registry: Registry) -> Boomi
             values[key] = table.quantity(key, params[_BOOMING_INPUTS[key]], units)
         elif key == "band":
             if not isinstance(value, list) or len(value) != 2:
-                raise table.fail(f"band = {value!r}: expected two frequencies, [low, high]")
+                raise table.fail(f"band = {clip(repr(value))}: expected two frequencies, [low, high]")
             band = tuple(table.number(v, _BAND, units) for v in value)
             if not band[0] < band[1]:
-                raise table.fail(f"band = {value!r}: expected low < high")
+                raise table.fail(f"band = {clip(repr(value))}: expected low < high")
             values["band"] = band
     table.require("G", "psi", "contacts", "band")
     return BoomingSettings(**values)
@@ -338,7 +356,7 @@ def _stiffness_relation(table: Table, registry: Registry) -> Relation:
         except GranoscError as exc:
             raise table.fail(str(exc)) from None
     if not isinstance(name, str):
-        raise table.fail(f"stiffness = {name!r}: expected a relation name")
+        raise table.fail(f"stiffness = {clip(repr(name))}: expected a relation name")
     try:
         rel = registry.relation(name)
     except GranoscError as exc:
@@ -346,4 +364,4 @@ def _stiffness_relation(table: Table, registry: Registry) -> Relation:
     try:
         return roles.check_role(rel, roles.CONTACT_STIFFNESS)
     except GranoscError as exc:
-        raise table.fail(f"stiffness = {name!r}: {exc}") from None
+        raise table.fail(f"stiffness = {clip(repr(name))}: {exc}") from None

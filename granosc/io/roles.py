@@ -23,10 +23,12 @@ Roles used by granosc:
 
 from __future__ import annotations
 
+import math
+import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..errors import UnknownNameError
+from ..errors import ParameterError, UnknownNameError
 from ..laws import Relation
 from ..units import ReducedUnits
 
@@ -109,5 +111,18 @@ def reduced_units(registry: Registry, *, d: float, g: float, rho_s: float) -> Re
     """The reduced units of grains of diameter ``d`` (m) and density ``rho_s``
     (kg/m^3) under gravity ``g`` (m/s^2), the mass ``m`` (kg) from the
     :data:`GRAIN_MASS` relation."""
-    mass = relation_for(registry, GRAIN_MASS).evaluate(rho_s=rho_s, d=d)
-    return ReducedUnits(d=d, g=g, m=float(mass))
+    mass = float(relation_for(registry, GRAIN_MASS).evaluate(rho_s=rho_s, d=d))
+    units = ReducedUnits(d=d, g=g, m=mass)
+    # grains so small (or light, or heavy) that a reduced unit underflows to 0 or overflows would turn
+    # "2e5 mg/d" into K = 0 and blame K; the grains are named instead
+    for unit in ("d", "mg", "mg/d", "mg/d^2", "sqrt(d/g)", "sqrt(g/d)", "gd"):  # one of each size
+        try:
+            size = units.factor(unit)
+        except ParameterError:
+            size = math.inf
+        if not (math.isfinite(size) and size >= sys.float_info.min):
+            raise ParameterError(
+                f"d = {d:.6g} m, rho_s = {rho_s:.6g} kg/m^3, g = {g:.6g} m/s^2 give a grain mass m = {mass:.6g} kg "
+                f"and a reduced unit {unit} = {size:.6g} (SI) that a float cannot hold; expected grains of a "
+                f"physical size")
+    return units

@@ -16,7 +16,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from fractions import Fraction
 from typing import Any
 
-from ..errors import ConfigError, GranoscError
+from ..errors import ConfigError, GranoscError, clip
 from ..laws import Parameter
 from ..units import ReducedUnits, parse_number
 
@@ -63,7 +63,7 @@ class Table:
                 raise ConfigError(f"{source}: the table [{name}] is missing")
             return cls(source, f"[{name}]", {})
         if not isinstance(value, dict):
-            raise ConfigError(f"{source}: [{name}] must be a table, got {type(value).__name__} {value!r}")
+            raise ConfigError(f"{source}: [{name}] must be a table, got {type(value).__name__} {clip(repr(value))}")
         return cls(source, f"[{name}]", value)
 
     def at(self, where: str) -> Table:
@@ -109,7 +109,7 @@ class Table:
         and ``allowed`` in their order); the suggestion is drawn from ``allowed``.
         """
         tail = expected if expected is not None else "expected " + ", ".join(allowed)
-        return self.fail(f"unknown key {key!r}{suggestion(key, allowed)}; {tail}")
+        return self.fail(f"unknown key {clip(repr(key))}{suggestion(key, allowed)}; {tail}")
 
     def allow(self, *keys: str, expected: str | None = None) -> None:
         """Every key is one of ``keys``; else :meth:`unknown` for the first that is not."""
@@ -122,7 +122,7 @@ class Table:
         ``detail[x]`` (``" (grain diameter, m)"``) for the first missing one."""
         for key in keys:
             if key not in self.data:
-                raise self.fail(f"key {key!r} is missing{(detail or {}).get(key, '')}")
+                raise self.fail(f"key {clip(repr(key))} is missing{(detail or {}).get(key, '')}")
 
     def one_of(self, a: str, b: str, *, required: bool = True, both: str | None = None,
                neither: str | None = None) -> str | None:
@@ -168,14 +168,14 @@ class Table:
         """The value of ``key``, which must be a string (``default`` when absent)."""
         value = self.data.get(key, default)
         if value is not None and not isinstance(value, str):
-            raise self.fail(f"{key} = {value!r}: expected a string")
+            raise self.fail(f"{key} = {clip(repr(value))}: expected a string")
         return value
 
     def boolean(self, key: str, default: bool) -> bool:
         """The value of ``key``, which must be ``true`` or ``false`` (``default`` when absent)."""
         value = self.data.get(key, default)
         if not isinstance(value, bool):
-            raise self.fail(f"{key} = {value!r}: expected true or false")
+            raise self.fail(f"{key} = {clip(repr(value))}: expected true or false")
         return value
 
     def identifier(self, key: str, why: str, default: str | None = None) -> str | None:
@@ -183,5 +183,5 @@ class Table:
         what for (``"letters, digits, _"``, ``"it names the file"``)."""
         value = self.string(key, default)
         if value is not None and not value.isidentifier():
-            raise self.fail(f"{key} = {value!r}: expected an identifier ({why})")
+            raise self.fail(f"{key} = {clip(repr(value))}: expected an identifier ({why})")
         return value

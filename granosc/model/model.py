@@ -50,8 +50,8 @@ IMAGINARY_RTOL = 1e-12
 
 def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> str | None:
     """The message naming the law, ``nu0`` and the value when a law with
-    numbers for all its quantities is complex at ``nu0`` inside its domain (a principal cube root of a negative number, a plugin's ``I``),
-    else ``None``: a complex pressure would otherwise lose its imaginary part
+    numbers for all its quantities is complex at ``nu0`` inside its domain
+    (a principal cube root of a negative number, a plugin's ``I``), else ``None``: a complex pressure would otherwise lose its imaginary part
     in the compiled functions and give a wrong analysis, or none."""
     x0 = as_value(nu0)
     if x0 is None:

@@ -138,7 +138,10 @@ def _inner(lower: float, upper: float) -> slice:
 
 def _on(f: Function, x: np.ndarray, values: Sequence[float]) -> np.ndarray:
     with np.errstate(all="ignore"):  # infinities and nans at the samples are masked, not warned about
-        y = np.asarray(f(x, *values), dtype=float)
+        y = np.asarray(f(x, *values))
+    if np.iscomplexobj(y):  # a law complex away from nu0 (a root of a negative number): no real pressure there
+        y = np.where(y.imag == 0, y.real, np.nan)
+    y = y.astype(float, copy=False)
     return y if y.shape == x.shape else np.broadcast_to(y, x.shape)
 
 

@@ -30,7 +30,7 @@ from typing import Any
 import pluggy
 
 from ..kinds import Kind
-from ..errors import GranoscError, PluginError, unknown_name
+from ..errors import GranoscError, PluginError, clip, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
 from .validation import VALIDATORS
 from ..laws import Law, LawSpec, Relation, Scenario
@@ -212,7 +212,7 @@ def _env_flag(name: str) -> bool:
     """The switch ``name`` in the environment; a value that is neither on nor off is an error, not off."""
     value = os.environ.get(name, "").strip().lower()
     if value not in _ON + _OFF:
-        raise PluginError(f"{name} = {os.environ[name]!r}: expected one of {', '.join(_ON)} (on) "
+        raise PluginError(f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "
                           f"or {', '.join(v for v in _OFF if v)} or empty (off)")
     return value in _ON
 
