@@ -23,6 +23,7 @@ import math
 import os
 import signal
 import sys
+import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -284,8 +285,9 @@ def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int,
             if progress is not None:
                 progress(done, total)
     except BaseException:  # an interrupt or a failed piece: nothing pending is worth running
-        for fut in futures:
-            fut.cancel()
+        if executor not in _ENDED_ON_ERROR:  # such a pool fails its pending pieces itself as it ends
+            for fut in futures:
+                fut.cancel()
         raise
     return [row for k in range(len(pieces)) for row in results[k]]
 
@@ -301,6 +303,10 @@ _PR_SET_PDEATHSIG = 1
 #: Seconds to wait for a terminated worker to be gone (SIGTERM ends one at once:
 #: the workers set no handler for it).
 _JOIN_TIMEOUT = 1.0
+#: The pools of :func:`process_pool`, which end their workers on an exception and
+#: so fail their pending pieces; cancelling those first would race the pool's own
+#: manager thread (CPython 3.11 raises InvalidStateError there, printed at exit).
+_ENDED_ON_ERROR: weakref.WeakSet = weakref.WeakSet()
 
 
 def max_workers() -> int:
@@ -341,6 +347,7 @@ def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
     # under fork the workers' parent is this process, which _worker_start checks is still there
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
                                initargs=(os.getpid() if _forks() else None,))
+    _ENDED_ON_ERROR.add(pool)
     try:
         yield pool
     except BaseException:
@@ -356,19 +363,25 @@ def _forks() -> bool:
 
 
 def _end_pool(pool: ProcessPoolExecutor) -> None:
-    """Cancel what ``pool`` has not started and end its processes now."""
-    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
-    if terminate is not None:
-        terminate()
-        return
-    # before 3.14 the executor's process table is the only handle on its workers; shutdown()
-    # drops it, so it is read first
+    """End ``pool``'s processes now, then shut it down, its queued work cancelled.
+
+    The workers go first (SIGTERM; they set no handler), so that the shutdown,
+    which waits for the pool's manager thread, does not wait for their pieces;
+    waiting for that thread keeps it from closing its pipes while the
+    interpreter's exit hook still writes to them (a traceback at exit).
+    ``terminate_workers()`` (Python 3.14) would shut down without waiting, so
+    the process table is read directly: the only handle on the workers before
+    it.  The queue of pieces is not flushed: its feeder thread may be stuck
+    writing a piece no worker will read, and would hold up the exit."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
+    pieces = getattr(pool, "_call_queue", None)
+    if pieces is not None:
+        pieces.cancel_join_thread()
     for p in processes:
         p.terminate()
     for p in processes:
         p.join(timeout=_JOIN_TIMEOUT)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def terminal_progress(done: int, total: int) -> None:

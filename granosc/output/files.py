@@ -47,7 +47,6 @@ TEMP_SUFFIX = ".granosc-tmp"
 SLUG_MAX = 100
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
-_UMASK: int | None = None
 
 
 def slug(text: str, default: str = "model") -> str:
@@ -57,8 +56,9 @@ def slug(text: str, default: str = "model") -> str:
     ``"fig 6\\n"`` -> ``"fig_6"``: no separator, no leading dot (neither hidden
     nor ``..``), no control character, at most :data:`SLUG_MAX` characters.
     """
-    ascii_ = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode("ascii")
-    s = _UNSAFE.sub("_", ascii_).strip("._-")
+    # accents dropped (é -> e); any other character outside [A-Za-z0-9._-] becomes "_"
+    bare = "".join(c for c in unicodedata.normalize("NFKD", str(text)) if not unicodedata.combining(c))
+    s = _UNSAFE.sub("_", bare).strip("._-")
     return s[:SLUG_MAX].rstrip("._-") or default
 
 
@@ -131,12 +131,17 @@ def check_target(path, inputs: Iterable = (), figure: bool = False) -> Path:
 
 
 def _umask() -> int:
-    """The process's umask, read once (os.umask can only read it by setting it)."""
-    global _UMASK
-    if _UMASK is None:
-        _UMASK = os.umask(0o022)
-        os.umask(_UMASK)
-    return _UMASK
+    """The process's umask: from /proc where there is one (os.umask can only
+    read it by setting it, which races with other threads)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _naming(exc: OSError, path: Path) -> OSError:
