@@ -63,6 +63,21 @@ class EquilibriumPoint:
     ``kind`` is ``centre``, ``saddle``, ``degenerate`` (a double root) or
     ``boundary`` (on a law edge where ``p1`` vanishes or changes sign; the slope
     is the one above the edge).  Unpacks as ``nu, kind, slope``.
+
+    Parameters
+    ----------
+    nu : float
+        The volume fraction.
+    kind : EquilibriumKind
+        As above.
+    slope : float
+        ``dp1/dnu``, Pa.
+
+    Examples
+    --------
+    >>> nu, kind, slope = EquilibriumPoint(0.566, "centre", 1920.5)
+    >>> nu, kind, slope
+    (0.566, 'centre', 1920.5)
     """
 
     nu: float
@@ -73,13 +88,34 @@ class EquilibriumPoint:
         return iter((self.nu, self.kind, self.slope))
 
     def to_dict(self) -> dict:
+        """The point as plain data for JSON.
+
+        Examples
+        --------
+        >>> EquilibriumPoint(0.566, "centre", 1920.5).to_dict()
+        {'nu': 0.566, 'kind': 'centre', 'slope': 1920.5}
+        """
         return {"nu": self.nu, "kind": self.kind, "slope": self.slope}
 
 
 @dataclass(frozen=True)
 class FoldPoint:
     """Where ``p1 = 0`` and ``dp1/dnu = 0``: the volume fraction ``nu`` and the
-    ``value`` (SI) of the first quantity varied.  Unpacks as ``nu, value``."""
+    ``value`` (SI) of the first quantity varied.  Unpacks as ``nu, value``.
+
+    Parameters
+    ----------
+    nu : float
+        The volume fraction of the fold.
+    value : float
+        The first varied quantity's value there, SI.
+
+    Examples
+    --------
+    >>> nu, value = FoldPoint(0.6407, 0.5517)
+    >>> nu, value
+    (0.6407, 0.5517)
+    """
 
     nu: float
     value: float
@@ -105,6 +141,13 @@ class ParametricModel:
         For an unknown name, a contracted model, or a quantity the model
         cannot follow symbolically (the pole of a law that declares no
         domain, moving with it: declare the domain).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+    >>> [(round(e.nu, 6), str(e.kind)) for e in pm.equilibria((410.92,))]  # K in N/m
+    [(0.566, 'centre'), (0.6, 'saddle'), (0.600935, 'centre')]
     """
 
     def __init__(self, model, names: Sequence[str]) -> None:
@@ -142,10 +185,22 @@ class ParametricModel:
         """The compiled model, physical range and edges at ``values``: the same
         for every point where no edge moves, else those of the point's layout.
 
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI, in the order of ``names``.
+
         Raises
         ------
         AnalysisError
             Where the laws leave no physical range at these values.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.nu_star"])
+        >>> pm.at((0.605,)).edges
+        (0.605,)
         """
         if self._layouts is None:
             return self._fixed
@@ -153,35 +208,115 @@ class ParametricModel:
 
     @property
     def moving_edges(self) -> bool:
-        """Whether some law edge moves with the varied quantities."""
+        """Whether some law edge moves with the varied quantities.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> ParametricModel(fig6, ["linear_contact.K"]).moving_edges
+        False
+        >>> ParametricModel(fig6, ["linear_contact.nu_star"]).moving_edges
+        True
+        """
         return self._layouts is not None
 
     # -- evaluation -------------------------------------------------------------------
 
     def p1(self, nu, values) -> np.ndarray:
-        """``p1`` (Pa) at volume fractions ``nu`` (an array or a number) for one set of ``values``."""
+        """``p1`` (Pa) at volume fractions ``nu`` (an array or a number) for one set of ``values``.
+
+        Parameters
+        ----------
+        nu : float or ndarray
+            Volume fractions.
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> pm.p1([0.59, 0.61], (410.92,)).round(2)  # Pa
+        array([  10.34, 7532.96])
+        """
         cm = self.at(values).compiled
         if np.ndim(nu) == 0:
             return cm.p1(float(nu), *values)
         return cm.p1_array(nu, *values)
 
     def dp1(self, nu, values) -> np.ndarray:
-        """``dp1/dnu`` (Pa) at volume fractions ``nu`` (from the branch above at an edge)."""
+        """``dp1/dnu`` (Pa) at volume fractions ``nu`` (from the branch above at an edge).
+
+        Parameters
+        ----------
+        nu : float or ndarray
+            Volume fractions.
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> float(pm.dp1(0.566, (410.92,)))  # Pa
+        1920.5025795849351
+        """
         cm = self.at(values).compiled
         if np.ndim(nu) == 0:
             return cm.dp1(float(nu), *values)
         return cm.dp1_array(nu, *values)
 
     def inertia(self, values) -> float:
-        """``rho_s H0^2`` at ``values``, kg/m."""
+        """``rho_s H0^2`` at ``values``, kg/m.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["H0"])
+        >>> pm.inertia((0.032,))  # 2500 kg/m^3 * (0.032 m)^2
+        2.56
+        """
         return self.at(values).compiled.inertia_of(*values)
 
     def nu0(self, values) -> float:
-        """The steady state ``nu0`` at ``values``."""
+        """The steady state ``nu0`` at ``values``.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> ParametricModel(granosc.scenario_model("fig6").model, ["nu0"]).nu0((0.59,))
+        0.59
+        """
         return self.at(values).compiled.nu0_of(*values)
 
     def potential(self, nu, values) -> np.ndarray:
-        """``U(nu)`` at ``values``, 1/s^2 (compiled on first use)."""
+        """``U(nu)`` at ``values``, 1/s^2 (compiled on first use).
+
+        Parameters
+        ----------
+        nu : float or ndarray
+            Volume fractions.
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> pm.potential([0.59], (410.92,)).round(5)  # 1/s^2
+        array([-0.08773])
+        """
         U = self.at(values).compiled.potential
         if np.ndim(nu) == 0:
             return float(U(float(nu), *values))
@@ -192,7 +327,20 @@ class ParametricModel:
     def equilibria(self, values) -> list[EquilibriumPoint]:
         """Every equilibrium at ``values``, in order of ``nu``, from the shared root
         finder (:func:`granosc.numeric.roots.model_roots`); edges where ``p1``
-        vanishes or changes sign are ``boundary``."""
+        vanishes or changes sign are ``boundary``.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> [str(e.kind) for e in pm.equilibria((4109.2,))]
+        ['centre', 'saddle', 'centre']
+        """
         point = self.at(values)
         found = model_roots(point.compiled, values, physical=(point.lower, point.upper))
         out = [EquilibriumPoint(nu=r.nu, slope=r.slope, kind=EquilibriumKind.DEGENERATE if r.fold
@@ -204,14 +352,51 @@ class ParametricModel:
         return out
 
     def root_near(self, nu_guess: float, values) -> float:
-        """The root of ``p1`` that Newton's method reaches from ``nu_guess``."""
+        """The root of ``p1`` that Newton's method reaches from ``nu_guess``.
+
+        Parameters
+        ----------
+        nu_guess : float
+            Where to start, a volume fraction.
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> round(pm.root_near(0.57, (410.92,)), 9)
+        0.566
+        """
         cm = self.at(values).compiled
         b = cm.branches[cm.index.of(nu_guess)]
         return newton_polish(b.p1, b.dp1, nu_guess, tuple(values), steps=ROOT_NEAR_STEPS)
 
     def fold(self, nu_guess: float, value_guess: float, others=()) -> FoldPoint:
         """Refine a fold: ``p1 = 0`` and ``dp1/dnu = 0`` in ``(nu, first value)``,
-        the other values fixed at ``others``."""
+        the other values fixed at ``others``.
+
+        Parameters
+        ----------
+        nu_guess : float
+            A volume fraction near the fold.
+        value_guess : float
+            A value of the first varied quantity near the fold, SI.
+        others : sequence of float
+            The values of the other varied quantities, SI.
+
+        Returns
+        -------
+        FoldPoint
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> nu, value = ParametricModel(fig6.with_laws(fig6.laws[:1]), ["nu0"]).fold(0.64, 0.55)
+        >>> round(nu, 6), round(value, 6)  # the cubic's upper spinodal, reached at nu0 = 0.551659
+        (0.64067, 0.551659)
+        """
         def branch(nu, lam):
             cm = self.at((lam, *others)).compiled  # an edge may move with lam
             return cm.branches[cm.index.of(nu)]
@@ -248,7 +433,26 @@ class ParametricModel:
     # -- orbits ------------------------------------------------------------------------------
 
     def orbit_problem(self, values) -> OrbitProblem:
-        """The numeric orbit problem at ``values``."""
+        """The numeric orbit problem at ``values``.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI.
+
+        Returns
+        -------
+        granosc.analysis.orbits.OrbitProblem
+            What :func:`granosc.analysis.orbits.orbit_of` needs.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> problem = pm.orbit_problem((410.92,))
+        >>> problem.inertia, problem.saddles, problem.edges
+        (0.64, (0.6,), (0.600933520587,))
+        """
         eqs = self.equilibria(values)
         point = self.at(values)
         crit = sorted({e.nu for e in eqs} | set(point.edges))
