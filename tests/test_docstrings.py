@@ -67,7 +67,8 @@ API_MODULES: dict[str, tuple[str, ...] | None] = {
 #: must leave this set.  Their existing examples run all the same.
 PENDING = set(API_MODULES) - {
     "granosc.laws", "granosc.errors", "granosc.model.layer", "granosc.model.quantity", "granosc.model.composition",
-    "granosc.model.contraction",
+    "granosc.model.contraction", "granosc.model.model", "granosc.analysis.trajectory", "granosc.analysis.booming",
+    "granosc.analysis.bifurcation", "granosc.analysis.experiment", "granosc.analysis.parametric",
 }
 
 #: Every module checked, with the names checked.
