@@ -102,7 +102,6 @@ def item4(vdw_registered):
 def test_item4_composition_completes_with_closed_forms(item4):
     analysis = item4.analysis
     assert analysis.mode == "symbolic" and analysis.incomplete == ()
-    assert "incomplete" not in analysis.to_dict()
     # both branches, each in both cases of where nu0 lies (the chains act at nu0 or not)
     assert {b["lower"] for b in analysis.branches} == {0.0, NU_STAR}
     conditions = [e.condition or "" for e in analysis.equilibria]
@@ -238,6 +237,27 @@ def test_a_partial_result_is_not_kept_as_the_model_s_analysis(vdw_registered, mo
     assert model.equilibria(symbolic=True) is complete  # a complete analysis is kept
 
 
+def test_out_of_time_while_finding_the_branches(vdw_registered, monkeypatch):
+    """The first step, the laws' singularities (sympy's continuous_domain), cut short:
+    nothing derived, said so."""
+    import granosc.model.singularities as singularities
+
+    real = singularities.continuous_domain
+
+    def slow(*args, **kwargs):
+        _busy(SLOW_STEP)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(singularities, "continuous_domain", slow)
+    vdw = granosc.law("vdw", b=0.85, symbolic=True)  # a b of its own: no cached singularities
+    model = granosc.Model(vdw, granosc.Layer.symbolic())
+    with pytest.warns(SymbolicTimeoutWarning, match=r"branches of p1: not done .*0 equilibria derived, not solved: "
+                                                    r"the branches of p1 \(every equilibrium\)"):
+        result = analyse(model, symbolic=True, timeout=SMALL_TIMEOUT, progress=False)
+    assert result.equilibria == () and result.incomplete == ("the branches of p1 (every equilibrium)",)
+    assert result.model == {}  # describing the model needs the singularities that ran out of time
+
+
 def test_numeric_fallback_when_every_parameter_has_a_number(vdw_registered, monkeypatch):
     model = _numeric_model(5.0, 1.0, 0.55)
     _slow_roots(monkeypatch, lambda poly: True)
@@ -281,6 +301,7 @@ def test_no_timeout_means_no_limit(vdw_registered):
     model, _ = _partly_symbolic_model()
     result = analyse(model, symbolic=True, timeout=None, progress=False)
     assert result.incomplete == () and result.equilibria
+    assert "incomplete" not in result.to_dict()  # a complete analysis's data as before
     assert SYMBOLIC_TIMEOUT == 30.0  # the documented default
 
 

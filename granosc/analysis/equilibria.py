@@ -409,13 +409,17 @@ def _analyse_symbolic(model, budget: Budget) -> EquilibriumAnalysis:
     return _symbolic_result(model, found, branches)
 
 
-def _symbolic_result(model, found: list[Equilibrium], branches, incomplete: tuple[str, ...] = ()) -> EquilibriumAnalysis:
+def _symbolic_result(model, found: list[Equilibrium], branches, incomplete: tuple[str, ...] = (),
+                     described: bool = True) -> EquilibriumAnalysis:
+    """The symbolic analysis; without ``described``, no model description
+    (describing a model needs its terms, whose singularities may be the
+    step that ran out of time)."""
     return EquilibriumAnalysis(
         equilibria=tuple(found),
         edges=(),
         branches=tuple({"lower": b.lower, "upper": b.upper, "laws": b.name.split("+")} for b in branches),
         mode="symbolic",
-        model=model.describe(),
+        model=model.describe() if described else {},
         incomplete=incomplete,
     )
 
@@ -427,12 +431,15 @@ def _out_of_time(model, budget: Budget, exc: BudgetExceeded, found: list[Equilib
     derived so far with the steps not done; a warning says which."""
     budget.done()
     head = f"symbolic equilibria of {model!r}: out of time ({exc})"
-    if model.is_numeric:
+    # asked of the laws with the layer put in, not of model.p1: the step cut
+    # short may be the one that builds p1 (the laws' singularities), and
+    # p1 would build it again, with no budget
+    if all(model.substitute(law.pressure).free_symbols <= {symbols.nu} for law in model.laws):
         warnings.warn(SymbolicTimeoutWarning(f"{head}; every parameter has a number, so the equilibria are "
-                                             "the numeric analysis's"), stacklevel=3)
+                                             "the numeric analysis's"), stacklevel=4)
         return _analyse_numeric(model)
     message = (f"{head}; {len(found)} equilibria derived, not solved: {'; '.join(pending)}; give a larger "
                "timeout (analyse(model, symbolic=True, timeout=...), None for no limit) or numbers for "
                "some parameters")
-    warnings.warn(SymbolicTimeoutWarning(message), stacklevel=3)
-    return _symbolic_result(model, found, branches, incomplete=tuple(pending))
+    warnings.warn(SymbolicTimeoutWarning(message), stacklevel=4)
+    return _symbolic_result(model, found, branches, incomplete=tuple(pending), described=bool(branches))
