@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import sympy as sp
 
@@ -262,15 +263,15 @@ def _exact(expr: sp.Expr) -> sp.Expr:
     return expr.xreplace({f: sp.Rational(repr(float(f))) for f in expr.atoms(sp.Float)})
 
 
+@dataclass(frozen=True)
 class _Roots:
     """The roots of one branch (one case of it) in ``nu``, with their
     multiplicities, and the slope ``dp1/dnu`` at a root (Pa)."""
 
-    def __init__(self, roots: dict[sp.Expr, int], slope_at, denominator: sp.Expr | None = None) -> None:
-        self.roots = roots
-        self.slope_at = slope_at
-        #: the denominator of a rational branch: a numeric root where it vanishes is a pole, not a root
-        self.denominator = denominator
+    roots: dict[sp.Expr, int]
+    slope_at: Callable[[sp.Expr], sp.Expr]
+    #: the denominator of a rational branch: a numeric root where it vanishes is a pole, not a root
+    denominator: sp.Expr | None = None
 
 
 def _branch_roots(expr: sp.Expr, name: str) -> _Roots:
