@@ -20,7 +20,13 @@ __all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis"
 
 
 class EquilibriumKind(Kind):
-    """The linear stability of an equilibrium."""
+    """The linear stability of an equilibrium.
+
+    Examples
+    --------
+    >>> EquilibriumKind("centre") is EquilibriumKind.CENTRE, str(EquilibriumKind.SADDLE)
+    (True, 'saddle')
+    """
 
     #: ``dp1/dnu > 0``: oscillations about it (Lyapunov stable).
     CENTRE = "centre"
@@ -35,7 +41,22 @@ class EquilibriumKind(Kind):
 
 
 def jsonable(x: Any) -> Any:
-    """``x`` as plain JSON data (sympy numbers to floats, symbols to strings)."""
+    """``x`` as plain JSON data (sympy numbers to floats, symbols to strings).
+
+    NaN becomes ``None`` (no value), infinities ``"inf"``/``"-inf"``, complex
+    numbers ``{"re", "im"}``; containers are converted throughout.
+
+    Parameters
+    ----------
+    x : object
+        A number, sympy expression, string, list, tuple or dict of those.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> jsonable({"T": float("nan"), "lambda": 1j, "K": sp.Symbol("K"), "nu": sp.Rational(3, 5)})
+    {'T': None, 'lambda': {'re': 0.0, 'im': 1.0}, 'K': 'K', 'nu': 0.6}
+    """
     if x is None or isinstance(x, (bool, str, int)):
         return x
     if isinstance(x, float):
@@ -79,14 +100,35 @@ UNITS: dict[str, str] = {
     "nu": "1", "nu1": "1", "slope": "Pa", "omega_squared": "1/s^2", "eigenvalues": "1/s",
     "omega": "rad/s", "frequency_hz": "Hz", "growth_rate": "1/s",
 }
+"""The SI unit of each quantity of an :class:`Equilibrium` (``"1"``: dimensionless).
+
+Examples
+--------
+>>> UNITS["omega_squared"], UNITS["frequency_hz"]
+('1/s^2', 'Hz')
+"""
 
 #: What each mathematical cell of the HTML table starts with: MathJax sets
 #: inline mathematics in text style, where a fraction is too small to read.
 DISPLAY_STYLE = "\\displaystyle "
+"""The prefix of every mathematical cell of the HTML table (display style).
+
+Examples
+--------
+>>> DISPLAY_STYLE
+'\\\\displaystyle '
+"""
 
 #: Characters per line of the plain-text face of a symbolic analysis (a
 #: terminal's width, with room for the indent).
 TEXT_WIDTH = 100
+"""Characters per line of a symbolic analysis as text.
+
+Examples
+--------
+>>> TEXT_WIDTH
+100
+"""
 
 
 def _pm(values: tuple | list) -> Any | None:
@@ -144,7 +186,7 @@ def _branch_condition_latex(e: Equilibrium) -> str:
 class Equilibrium:
     """An equilibrium of the oscillator, ``p1(nu) = 0``, and its linear stability.
 
-    Attributes
+    Parameters
     ----------
     nu : float or sympy expression
         Volume fraction.
@@ -179,6 +221,13 @@ class Equilibrium:
         For a boundary: slope and eigenvalues below and above the edge.
     condition : str or None
         Symbolic mode: what must hold for the root to lie on its branch.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> centre = granosc.scenario_model("fig6").model.equilibria().equilibria[0]
+    >>> centre.nu, str(centre.kind), centre.branch, round(centre.frequency_hz, 4)  # Hz
+    (0.566, 'centre', 'cubic', 8.7184)
     """
 
     nu: Any
@@ -202,7 +251,17 @@ class Equilibrium:
 
     @property
     def stable(self) -> bool | None:
-        """Linear (Lyapunov) stability: centres yes, saddles no."""
+        """Linear (Lyapunov) stability: centres yes, saddles no.
+
+        A boundary equilibrium is stable when ``p1`` rises on both sides;
+        ``None`` where it cannot be decided (degenerate, symbolic).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [e.stable for e in granosc.scenario_model("fig6").model.equilibria().equilibria]
+        [True, False, True]
+        """
         if self.kind == "centre":
             return True
         if self.kind == "saddle":
@@ -214,6 +273,17 @@ class Equilibrium:
         return None
 
     def to_dict(self) -> dict[str, Any]:
+        """The equilibrium as plain data for JSON (SI, symbolic values as
+        text), with ``stable``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> saddle = granosc.scenario_model("fig6").model.equilibria().saddles[0]
+        >>> d = saddle.to_dict()
+        >>> d["kind"], d["stable"], round(d["growth_rate"], 2)  # 1/s
+        ('saddle', False, 44.62)
+        """
         return jsonable({
             "nu": self.nu, "nu1": self.nu1, "kind": self.kind, "branch": self.branch,
             "slope": self.slope, "omega_squared": self.omega_squared,
@@ -227,7 +297,26 @@ class Equilibrium:
     def latex(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> str:
         """``\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}``:
         LaTeX (no ``$``) with symbolic values in ``form`` (``"factor"``,
-        ``"expand"``, ``"simplify"``), wrapped past ``width`` symbols a line."""
+        ``"expand"``, ``"simplify"``), wrapped past ``width`` symbols a line.
+
+        Parameters
+        ----------
+        form : Form or str
+            How symbolic values are written.
+        width : int
+            Symbols shown per line (:data:`granosc.display.WRAP_WIDTH` by default).
+
+        Raises
+        ------
+        granosc.ParameterError
+            An unknown form or a width too small.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> print(granosc.scenario_model("fig6").model.equilibria().equilibria[0].latex())
+        \\nu = 0.566\\ (\\text{centre}),\\quad \\omega^2 = 3000.79\\ \\mathrm{s^{-2}}
+        """
         form, width = as_form(form), as_width(width)
         nu = quantity_latex("\\nu", self.nu, UNITS["nu"], form, width=width)
         w2 = quantity_latex("\\omega^2", self.omega_squared, UNITS["omega_squared"], form, width=width)
@@ -243,6 +332,24 @@ class DomainEdge:
 
     ``p1_below`` and ``p1_above`` are the limits of ``p1`` (Pa) from either
     side; they differ where a law switches on with a jump.
+
+    Parameters
+    ----------
+    nu : float
+        Where the edge is, a volume fraction.
+    law : str
+        The label of the law whose edge it is.
+    side : str
+        ``"lower"`` or ``"upper"``: which edge of that law's domain.
+    p1_below, p1_above : float
+        The limits of ``p1`` from below and above, Pa.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> edge = granosc.scenario_model("fig6").model.equilibria().edges[0]
+    >>> edge.nu, edge.law, edge.side, round(edge.p1_below, 3)  # Pa
+    (0.600933520587, 'linear_contact', 'lower', -1.205)
     """
 
     nu: float
@@ -253,10 +360,24 @@ class DomainEdge:
 
     @property
     def continuous(self) -> bool:
+        """Whether ``p1`` has no jump at the edge (the limits agree to 1e-9 relative).
+
+        Examples
+        --------
+        >>> DomainEdge(0.6, "chains", "lower", -1.2, -1.2).continuous, DomainEdge(0.6, "wall", "lower", 0.0, 5.0).continuous
+        (True, False)
+        """
         scale = max(abs(self.p1_below), abs(self.p1_above), 1e-300)
         return abs(self.p1_below - self.p1_above) <= 1e-9 * scale
 
     def to_dict(self) -> dict[str, Any]:
+        """The edge as plain data for JSON, with ``continuous``.
+
+        Examples
+        --------
+        >>> DomainEdge(0.6, "chains", "lower", -1.2, -1.2).to_dict()
+        {'nu': 0.6, 'law': 'chains', 'side': 'lower', 'p1_below': -1.2, 'p1_above': -1.2, 'continuous': True}
+        """
         return jsonable({"nu": self.nu, "law": self.law, "side": self.side, "p1_below": self.p1_below,
                          "p1_above": self.p1_above, "continuous": self.continuous})
 
@@ -265,7 +386,10 @@ class DomainEdge:
 class EquilibriumAnalysis:
     """All equilibria of a model in its physical range, with their stability.
 
-    Attributes
+    Made by :meth:`granosc.Model.equilibria`; ``str()`` is the text table,
+    a notebook shows an HTML table.
+
+    Parameters
     ----------
     equilibria : tuple of Equilibrium
         In order of volume fraction (numeric mode).
@@ -280,6 +404,16 @@ class EquilibriumAnalysis:
     incomplete : tuple of str
         What a symbolic analysis cut short by its time budget did not solve
         (a branch, a case of it); empty when the analysis is complete.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> print(granosc.scenario_model("fig6").model.equilibria())  # doctest: +NORMALIZE_WHITESPACE
+    nu        nu1         kind    branch                eigenvalues (1/s)  omega (rad/s)  f (Hz)  f (sqrt(g/d))
+    --------  ----------  ------  --------------------  -----------------  -------------  ------  -------------
+    0.566000  -3.400e-02  centre  cubic                 +54.78i, -54.78i   54.779         8.7184  0.05567
+    0.600000  +0.000e+00  saddle  cubic                 44.62, -44.62      -              -       -
+    0.600935  +9.350e-04  centre  cubic+linear_contact  +1140i, -1140i     1139.6         181.37  1.158
     """
 
     equilibria: tuple[Equilibrium, ...]
@@ -290,21 +424,72 @@ class EquilibriumAnalysis:
     incomplete: tuple[str, ...] = ()
 
     def of_kind(self, kind: str) -> tuple[Equilibrium, ...]:
+        """The equilibria of one kind, in order of ``nu``.
+
+        Parameters
+        ----------
+        kind : EquilibriumKind or str
+            ``"centre"``, ``"saddle"``, ``"degenerate"``, ``"boundary"`` or
+            ``"undetermined"``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [e.nu for e in granosc.scenario_model("fig6").model.equilibria().of_kind("saddle")]
+        [0.6]
+        """
         return tuple(e for e in self.equilibria if e.kind == kind)
 
     @property
     def centres(self) -> tuple[Equilibrium, ...]:
+        """The centres (``dp1/dnu > 0``), in order of ``nu``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [round(e.nu, 6) for e in granosc.scenario_model("fig6").model.equilibria().centres]
+        [0.566, 0.600935]
+        """
         return self.of_kind("centre")
 
     @property
     def saddles(self) -> tuple[Equilibrium, ...]:
+        """The saddles (``dp1/dnu < 0``), in order of ``nu``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [e.nu for e in granosc.scenario_model("fig6").model.equilibria().saddles]
+        [0.6]
+        """
         return self.of_kind("saddle")
 
     def nearest(self, nu: float) -> Equilibrium:
-        """The equilibrium closest to ``nu`` (numeric mode)."""
+        """The equilibrium closest to ``nu`` (numeric mode).
+
+        Parameters
+        ----------
+        nu : float
+            A volume fraction.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> str(granosc.scenario_model("fig6").model.equilibria().nearest(0.59).kind)
+        'saddle'
+        """
         return min(self.equilibria, key=lambda e: abs(float(e.nu) - nu))
 
     def to_dict(self) -> dict[str, Any]:
+        """The analysis as plain data for JSON (``granosc analyze --json``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> d = granosc.scenario_model("fig6").model.equilibria().to_dict()
+        >>> list(d), d["mode"], len(d["equilibria"])
+        (['mode', 'model', 'equilibria', 'edges', 'branches'], 'numeric', 3)
+        """
         return {
             "mode": self.mode,
             "model": jsonable(self.model),
@@ -322,17 +507,45 @@ class EquilibriumAnalysis:
         over lines.  The notebook shows the result; ``str()`` of it is the
         plain-text table in the same form.
 
+        Parameters
+        ----------
+        form : Form or str
+            ``"factor"``, ``"expand"`` or ``"simplify"``.
+        width : int
+            Symbols shown per line before an expression is broken.
+
         Raises
         ------
         ParameterError
             For an unknown form or a width below the narrowest accepted.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> c1 = fig6.with_laws(granosc.law("cubic", nu_a=0.566, nu_b=0.6, nu_c=0.667, symbolic=True))  # C1 left symbolic
+        >>> shown = c1.equilibria().display("expand")
+        >>> shown.form, shown.symbolic
+        ('expand', True)
         """
         return EquilibriumDisplay(self, as_form(form), as_width(width))
 
     def table(self, form: Form | str = Form.FACTOR) -> str:
         """The equilibria as plain text: in numeric mode a table, one row each;
         in symbolic mode one block each, its values in ``form`` and wrapped at
-        :data:`TEXT_WIDTH` characters."""
+        :data:`TEXT_WIDTH` characters.
+
+        Parameters
+        ----------
+        form : Form or str
+            ``"factor"``, ``"expand"`` or ``"simplify"`` (symbolic mode).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> print(granosc.scenario_model("fig6").model.equilibria().table().splitlines()[2])
+        0.566000  -3.400e-02  centre  cubic                 +54.78i, -54.78i   54.779         8.7184  0.05567
+        """
         return self.display(form).text()
 
     def __str__(self) -> str:
@@ -356,13 +569,21 @@ class EquilibriumDisplay:
     whose mathematics MathJax typesets (``$...$``), LaTeX, or plain text
     (``str()``); made by :meth:`EquilibriumAnalysis.display`.
 
-    Attributes
+    Parameters
     ----------
     analysis : EquilibriumAnalysis
+        What is shown.
     form : Form
         How symbolic values are written (``factor``, ``expand``, ``simplify``).
     width : int
         Symbols shown per line before an expression is broken.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> shown = granosc.scenario_model("fig6").model.equilibria().display()
+    >>> shown._repr_html_().splitlines()[:2]
+    ['<table>', '<caption>3 equilibria, numeric</caption>']
     """
 
     analysis: EquilibriumAnalysis
@@ -375,6 +596,14 @@ class EquilibriumDisplay:
 
     @property
     def symbolic(self) -> bool:
+        """Whether the analysis shown is symbolic.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.equilibria().display().symbolic
+        False
+        """
         return self.analysis.mode == "symbolic"
 
     def _value(self, x: Any) -> str:
@@ -389,7 +618,14 @@ class EquilibriumDisplay:
 
     def columns(self) -> list[tuple[str, str, str]]:
         """``(html header, LaTeX header, field)`` of each column; ``field`` is
-        an :class:`Equilibrium` attribute, or ``"eigenvalues"``/``"condition"``."""
+        an :class:`Equilibrium` attribute, or ``"eigenvalues"``/``"condition"``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [field for _, _, field in granosc.scenario_model("fig6").model.equilibria().display().columns()]
+        ['nu', 'nu1', 'kind', 'branch', 'omega_squared', 'eigenvalues', 'frequency_hz']
+        """
         s2, s1, hz = (unit_latex(UNITS[k]) for k in ("omega_squared", "eigenvalues", "frequency_hz"))
         cols = [
             (html_math("\\nu"), "\\nu", "nu"),
@@ -461,7 +697,16 @@ class EquilibriumDisplay:
         return "$$\n\\begin{array}{" + "l" * len(cols) + "}\n" + "\n".join(rows) + "\n\\end{array}\n$$"
 
     def text(self) -> str:
-        """The plain-text face: ``EquilibriumAnalysis.table()``."""
+        """The plain-text face: ``EquilibriumAnalysis.table()``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> model = fig6.with_laws(granosc.law("cubic", nu_a=0.566, nu_b=0.6, nu_c=0.667, symbolic=True))
+        >>> print(model.equilibria().display().text().splitlines()[0])
+        3 equilibria, symbolic, in factor form
+        """
         if not self.analysis.equilibria:
             return "no equilibrium in the physical range" + self._unsolved()
         if self.symbolic:
