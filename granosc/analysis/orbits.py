@@ -89,7 +89,13 @@ CURVATURE_STEP = 1e-4
 
 
 class OrbitKind(Kind):
-    """What an orbit of the conservative oscillator does."""
+    """What an orbit of the conservative oscillator does.
+
+    Examples
+    --------
+    >>> OrbitKind("periodic") is OrbitKind.PERIODIC, str(OrbitKind.SEPARATRIX)
+    (True, 'separatrix')
+    """
 
     #: Bounded between two turning points.
     PERIODIC = "periodic"
@@ -103,9 +109,9 @@ class OrbitKind(Kind):
 
 @dataclass(frozen=True)
 class Orbit:
-    """The exact orbit through a state.
+    """The exact orbit through a state, made by :func:`orbit`.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         ``periodic``, ``separatrix`` (reaches a saddle: infinite period),
@@ -129,6 +135,13 @@ class Orbit:
         A turning point is close to a saddle (period very sensitive to ``E``).
     quadrature_error : float
         Estimated absolute error of the period integral, s.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> o = granosc.orbit(granosc.scenario_model("fig6").model, 0.6007)
+    >>> str(o.kind), round(o.period, 9), round(o.frequency_hz, 4), o.edges_inside  # s, Hz
+    ('periodic', 0.038343245, 26.0802, (0.600933520587,))
     """
 
     kind: OrbitKind
@@ -147,6 +160,13 @@ class Orbit:
         object.__setattr__(self, "kind", OrbitKind(self.kind))
 
     def to_dict(self) -> dict:
+        """Every field as plain data for JSON (NaN as ``None``, infinity as ``"inf"``).
+
+        Examples
+        --------
+        >>> Orbit("separatrix", 0.0, 0.59, 0.6, 0.005, float("inf"), 0.0, 0.0).to_dict()["period"]
+        'inf'
+        """
         return jsonable(self.__dict__)
 
     def _repr_html_(self) -> str:
@@ -167,7 +187,7 @@ class Orbit:
 class OrbitProblem:
     """The numeric facts an orbit analysis needs (no sympy).
 
-    Attributes
+    Parameters
     ----------
     p1 : callable
         ``p1(nu)`` in Pa, accepting arrays.
@@ -184,7 +204,14 @@ class OrbitProblem:
     edges : tuple of float
         Law edges and kinks (breaks of smoothness).
     d, g : float or None
-        For the frequency in ``sqrt(g/d)``.
+        For the frequency in ``sqrt(g/d)``: m and m/s^2.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> problem = OrbitProblem.of_model(granosc.scenario_model("fig6").model)
+    >>> problem.saddles, problem.edges, problem.inertia  # -, -, kg/m
+    ((0.6,), (0.600933520587,), 0.64)
     """
 
     p1: Callable
@@ -200,7 +227,20 @@ class OrbitProblem:
 
     @classmethod
     def of_model(cls, model) -> OrbitProblem:
-        """The problem of a numeric model (its compiled functions and analysis)."""
+        """The problem of a numeric model (its compiled functions and analysis).
+
+        Parameters
+        ----------
+        model : granosc.Model
+            A model with numbers for every quantity.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> problem = OrbitProblem.of_model(granosc.scenario_model("fig6").model)
+        >>> [round(x, 6) for x in problem.critical]
+        [0.566, 0.6, 0.600934, 0.600935]
+        """
         cm = compiled(model)
         analysis = model.equilibria(symbolic=False)
         rng = model.physical_range
@@ -215,10 +255,41 @@ class OrbitProblem:
 def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
     """The exact orbit of ``model`` through volume fraction ``nu`` with ``d nu/dt = rate`` (1/s).
 
+    The turning points solve ``U = E``; the period is the quadrature of
+    ``dt = dnu/w`` between them, cut at the law edges: no time stepping.
+
+    Parameters
+    ----------
+    model : granosc.Model
+        A model with numbers for every quantity.
+    nu : float
+        The state's volume fraction.
+    rate : float
+        Its ``d nu/dt``, 1/s.
+
+    Returns
+    -------
+    Orbit
+
     Raises
     ------
     AnalysisError
         When ``nu`` is outside the physical range or the model is symbolic.
+    ParameterError
+        A number that is not finite, or a ``model`` that is not a Model.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> round(granosc.orbit(fig6, 0.6007).period, 9)  # s
+    0.038343245
+    >>> str(granosc.orbit(fig6, 0.6).kind)  # at rest on the saddle nu_b
+    'equilibrium'
+    >>> granosc.orbit(fig6, 1.5)
+    Traceback (most recent call last):
+    ...
+    granosc.errors.AnalysisError: the state nu = 1.5 is outside the physical range 0 < nu < 1
     """
     nu, rate = expect_real("nu", nu), expect_real("rate", rate)
     if not isinstance(model, Model):
@@ -240,7 +311,33 @@ MAX_RATE = 1e100
 
 
 def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
-    """The exact orbit through ``(nu, rate)`` of a numeric :class:`OrbitProblem`."""
+    """The exact orbit through ``(nu, rate)`` of a numeric :class:`OrbitProblem`.
+
+    What sweeps call per point (no sympy, no model).
+
+    Parameters
+    ----------
+    problem : OrbitProblem
+        The compiled model's facts.
+    nu : float
+        The state's volume fraction.
+    rate : float
+        Its ``d nu/dt``, 1/s.
+
+    Raises
+    ------
+    AnalysisError
+        ``nu`` outside the physical range.
+    ParameterError
+        ``nu`` or ``rate`` not finite, or ``|rate|`` too large for its energy.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> problem = OrbitProblem.of_model(granosc.scenario_model("fig6").model)
+    >>> round(orbit_of(problem, 0.6007).amplitude, 9)
+    0.000129668
+    """
     lo, hi = problem.lower, problem.upper
     if not (math.isfinite(nu) and math.isfinite(rate)):
         # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
@@ -477,6 +574,26 @@ def energy_gap(p1, inertia: float, t: float, delta, edges) -> np.ndarray:
     potentials, so ``E - U`` keeps its relative accuracy as it goes to zero;
     the path is cut at the ``edges`` it crosses
     (:func:`granosc.numeric.quadrature.integral_from`).
+
+    Parameters
+    ----------
+    p1 : callable
+        ``p1(nu)`` in Pa, on arrays.
+    inertia : float
+        ``rho_s H0^2``, kg/m.
+    t : float
+        A turning point (volume fraction).
+    delta : ndarray
+        Offsets from ``t``, all of one sign.
+    edges : sequence of float
+        Law edges (breaks of smoothness of ``p1``).
+
+    Examples
+    --------
+    >>> import granosc, numpy as np
+    >>> problem = OrbitProblem.of_model(granosc.scenario_model("fig6").model)
+    >>> energy_gap(problem.p1, problem.inertia, 0.6007, np.array([1e-5, 2e-4]), problem.edges)  # 1/s^2
+    array([1.41741374e-05, 3.22118658e-04])
     """
     return -integral_from(p1, t, delta, edges) / inertia
 
