@@ -72,6 +72,13 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
 
     Parameters
     ----------
+    model : granosc.Model
+        A model with numbers for every quantity.
+    nu, nu1 : float, optional
+        The start: its volume fraction, or its perturbation ``nu - nu0``
+        (give one).
+    rate : float
+        The start's ``d nu/dt``, 1/s.
     duration : float, optional
         Time to integrate, s.
     periods : float, optional
@@ -96,6 +103,13 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     AnalysisError
         When the state leaves the physical range or turns non-finite, or the
         integrator fails.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.1)
+    >>> run.method, round(float(run.frequency_hz), 4), round(run.exact.frequency_hz, 4)  # Hz
+    ('DOP853', 26.0802, 26.0802)
     """
     nu, nu1, duration, periods = (None if v is None else expect_real(k, v) for k, v in (
         ("nu", nu), ("nu1", nu1), ("duration", duration), ("periods", periods)))
