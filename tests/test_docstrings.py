@@ -69,6 +69,7 @@ PENDING = set(API_MODULES) - {
     "granosc.laws", "granosc.errors", "granosc.model.layer", "granosc.model.quantity", "granosc.model.composition",
     "granosc.model.contraction", "granosc.model.model", "granosc.analysis.trajectory", "granosc.analysis.booming",
     "granosc.analysis.bifurcation", "granosc.analysis.experiment", "granosc.analysis.parametric",
+    "granosc.analysis.results", "granosc.analysis.orbits", "granosc.analysis.oscillator", "granosc.errors",
 }
 
 #: Every module checked, with the names checked.
