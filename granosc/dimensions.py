@@ -32,12 +32,43 @@ EXPONENT_DENOMINATOR = 1000
 
 
 class DimensionError(ParameterError):
-    """An expression whose dimension is inconsistent or not the one expected."""
+    """An expression whose dimension is inconsistent or not the one expected.
+
+    A :class:`granosc.ParameterError`; the registry turns it into a
+    :class:`granosc.PluginError` naming the plugin.
+
+    Parameters
+    ----------
+    message : str
+        Names the expression and the two unlike dimensions.
+
+    Examples
+    --------
+    >>> from granosc.symbols import nu, rho_s
+    >>> dimension_of(rho_s + nu, {nu: "1", rho_s: "kg/m^3"}, "law 'x': pressure")
+    Traceback (most recent call last):
+    ...
+    granosc.dimensions.DimensionError: law 'x': pressure: adds ... and ...
+    """
 
 
 @dataclass(frozen=True)
 class Dimension:
-    """Exponents of mass (kg), length (m) and time (s)."""
+    """Exponents of mass (kg), length (m) and time (s).
+
+    Multiply two with ``*``, raise one to a rational power with ``**``.
+
+    Parameters
+    ----------
+    mass, length, time : Fraction
+        The exponents of kg, m and s.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> (unit_dimension("N/m") * unit_dimension("m") ** Fraction(-1)).text()  # a stiffness per length
+    'a pressure (Pa)'
+    """
 
     mass: Fraction = Fraction(0)
     length: Fraction = Fraction(0)
@@ -51,11 +82,25 @@ class Dimension:
 
     @property
     def is_dimensionless(self) -> bool:
+        """Whether every exponent is zero (a pure number; an angle too).
+
+        Examples
+        --------
+        >>> unit_dimension("rad").is_dimensionless, unit_dimension("Pa").is_dimensionless
+        (True, False)
+        """
         return self == DIMENSIONLESS
 
     def text(self) -> str:
         """``"Pa"`` where an SI unit of granosc has this dimension, else
-        ``"kg m^-1 s^-2"`` style; with what it measures (``"a pressure (Pa)"``)."""
+        ``"kg m^-1 s^-2"`` style; with what it measures (``"a pressure (Pa)"``).
+
+        Examples
+        --------
+        >>> from fractions import Fraction
+        >>> unit_dimension("Pa").text(), Dimension(Fraction(1), Fraction(1, 2)).text()
+        ('a pressure (Pa)', 'kg m^1/2')
+        """
         for unit in SI_DIMENSIONS:  # "1" comes before "rad": a pure number is not called an angle
             if unit_dimension(unit) == self:
                 return f"{QUANTITY_NAMES[unit]} ({unit})"
@@ -67,10 +112,28 @@ class Dimension:
 
 
 DIMENSIONLESS = Dimension()
+"""The dimension of a pure number (and of a volume fraction, an angle).
+
+Examples
+--------
+>>> DIMENSIONLESS == unit_dimension("1"), DIMENSIONLESS.text()
+(True, 'a dimensionless number (1)')
+"""
 
 
 def unit_dimension(unit: str) -> Dimension:
-    """The dimension of an SI unit string of :data:`~granosc.units.QUANTITY_NAMES`."""
+    """The dimension of an SI unit string of :data:`~granosc.units.QUANTITY_NAMES`.
+
+    Parameters
+    ----------
+    unit : str
+        ``"Pa"``, ``"N/m"``, ``"m^2/s^2"``, ...
+
+    Examples
+    --------
+    >>> unit_dimension("N/m")
+    Dimension(mass=Fraction(1, 1), length=Fraction(0, 1), time=Fraction(-2, 1))
+    """
     m, l_, t = SI_DIMENSIONS[unit]
     return Dimension(Fraction(m), Fraction(l_), Fraction(t))
 

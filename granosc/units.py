@@ -49,6 +49,14 @@ QUANTITY_NAMES: dict[str, str] = {
     "m/s^2": "an acceleration",
     "m^2/s^2": "a granular temperature",
 }
+"""The SI unit strings granosc knows (the allowed :attr:`granosc.Parameter.unit`
+values), each with what it measures, for messages.
+
+Examples
+--------
+>>> QUANTITY_NAMES["N/m"], "Pa" in QUANTITY_NAMES, "psi" in QUANTITY_NAMES
+('a stiffness', True, False)
+"""
 
 #: The dimension of each SI unit string as exponents of (mass kg, length m,
 #: time s).  An angle is dimensionless, as in SI.
@@ -66,6 +74,13 @@ SI_DIMENSIONS: dict[str, tuple[int, int, int]] = {
     "m/s^2": (0, 1, -2),
     "m^2/s^2": (0, 2, -2),
 }
+"""Each SI unit string as exponents of (kg, m, s); an angle is dimensionless.
+
+Examples
+--------
+>>> SI_DIMENSIONS["Pa"], SI_DIMENSIONS["rad"]
+((1, -1, -2), (0, 0, 0))
+"""
 assert set(SI_DIMENSIONS) == set(QUANTITY_NAMES)
 
 # unit name -> (SI unit, factor).  A factor of None means a reduced unit whose
@@ -139,6 +154,13 @@ class ReducedUnits:
         gravitational acceleration, m/s^2
     m : float
         particle mass, kg
+
+    Examples
+    --------
+    >>> import math
+    >>> grains = ReducedUnits(d=4e-4, g=9.81, m=2500 * math.pi * 4e-4**3 / 6)
+    >>> round(2e5 * grains.stiffness, 3)  # 2e5 mg/d in N/m
+    410.92
     """
 
     d: float
@@ -146,7 +168,24 @@ class ReducedUnits:
     m: float
 
     def factor(self, unit: str) -> float:
-        """SI size of one reduced ``unit`` (``"d"``, ``"mg/d"``, ...)."""
+        """SI size of one reduced ``unit`` (``"d"``, ``"mg/d"``, ...).
+
+        Parameters
+        ----------
+        unit : str
+            ``"d"``, ``"sqrt(d/g)"``, ``"sqrt(g/d)"``, ``"mg/d"``, ``"mg"``,
+            ``"mg/d^2"`` or ``"gd"``.
+
+        Raises
+        ------
+        ParameterError
+            The unit is not finite for these grains (``d = 0``).
+
+        Examples
+        --------
+        >>> ReducedUnits(d=4e-4, g=9.81, m=8.4e-8).factor("d")  # m
+        0.0004
+        """
         d, g, m = self.d, self.g, self.m
         sizes = {  # only the one asked for is computed (others may overflow)
             "d": lambda: d,
@@ -166,12 +205,24 @@ class ReducedUnits:
 
     @property
     def time(self) -> float:
-        """The reduced time ``sqrt(d/g)``, s."""
+        """The reduced time ``sqrt(d/g)``, s.
+
+        Examples
+        --------
+        >>> round(ReducedUnits(d=4e-4, g=9.81, m=8.4e-8).time, 6)
+        0.006386
+        """
         return math.sqrt(self.d / self.g)
 
     @property
     def stiffness(self) -> float:
-        """The reduced stiffness ``m g/d``, N/m."""
+        """The reduced stiffness ``m g/d``, N/m.
+
+        Examples
+        --------
+        >>> ReducedUnits(d=1e-3, g=10.0, m=1e-6).stiffness
+        0.009999999999999998
+        """
         return self.m * self.g / self.d
 
 
@@ -207,6 +258,15 @@ def parse_quantity(
     ParameterError
         When the value is not a number, the unit is unknown, or the unit
         measures something else.
+
+    Examples
+    --------
+    >>> parse_quantity("17.5 deg", "rad", name="phi")
+    0.30543261909900765
+    >>> parse_quantity("0.4 mm", "Pa", name="p0")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: p0 = '0.4 mm': 'mm' measures a length, but p0 is a pressure (Pa); units accepted: ...
     """
     return float(parse_number(value, si_unit, name=name, reduced=reduced))
 
@@ -225,6 +285,28 @@ def parse_number(
     itself becomes an ``int`` or a ``Fraction``; everything else (a float,
     a decimal string, a unit with a scale factor) is a ``float``.  This is
     how a model file keeps ``b = "6/5"`` exact for symbolic work.
+
+    Parameters
+    ----------
+    value : int, float, Fraction or str
+        ``2.5e5`` (taken as SI), ``"2e5 mg/d"`` or ``"6/5"``.
+    si_unit : str
+        The SI unit of the quantity (a key of :data:`QUANTITY_NAMES`).
+    name : str
+        The quantity's name, for messages.
+    reduced : ReducedUnits, optional
+        Needed for reduced units (``d``, ``mg/d``, ...).
+
+    Raises
+    ------
+    ParameterError
+        As :func:`parse_quantity`; also an exact number of more than
+        :data:`MAX_EXACT_DIGITS` digits, or a ratio in another unit.
+
+    Examples
+    --------
+    >>> parse_number("6/5", "1", name="b"), parse_number("3 Pa", "Pa", name="c"), parse_number("0.4 mm", "m", name="d")
+    (Fraction(6, 5), 3, 0.0004)
     """
     if isinstance(value, bool):
         raise ParameterError(f"{name} = {clip(repr(value))}: expected a number or a string with a unit, not a boolean")
@@ -293,11 +375,34 @@ def is_quantity(text: str) -> bool:
     Only the form is checked, not the unit: a model file uses this to tell a
     value (``"2e5 mg/d"``) from the name of a model quantity
     (``"linear_contact.K"``) where either may stand.
+
+    Parameters
+    ----------
+    text : str
+        What a model file says.
+
+    Examples
+    --------
+    >>> is_quantity("2e5 mg/d"), is_quantity("0.5"), is_quantity("linear_contact.K")
+    (True, True, False)
     """
     return bool(_NUMBER.match(text))
 
 
 def format_si(value: float, unit: str) -> str:
-    """``value`` with its SI unit, compactly (``1.923e-05 m^2/s^2``)."""
+    """``value`` with its SI unit, compactly (``1.923e-05 m^2/s^2``).
+
+    Parameters
+    ----------
+    value : float
+        In ``unit``.
+    unit : str
+        An SI unit string; ``"1"`` (dimensionless) is not written.
+
+    Examples
+    --------
+    >>> format_si(1.923080769397083e-05, "m^2/s^2"), format_si(0.6, "1")
+    ('1.92308e-05 m^2/s^2', '0.6')
+    """
     text = f"{value:.6g}"
     return text if unit == "1" else f"{text} {unit}"
