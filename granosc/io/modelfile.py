@@ -73,6 +73,33 @@ class ModelFile:
 
     ``source`` names the file in messages; ``units`` are the reduced units
     of its grains; ``raw`` is the document as read (``extends`` resolved).
+
+    Parameters
+    ----------
+    model : granosc.Model
+        The model the file describes (contracted if it has ``[contraction]``).
+    source : str
+        The file's name (or ``"scenario fig6"``), for messages.
+    name, description : str
+        From ``[model]``.
+    initial : InitialState, optional
+        ``[initial]``: the start of a run.
+    solve : SolveSettings, optional
+        ``[solve]``: duration or periods, tolerances, method.
+    experiment : ExperimentSettings, optional
+        ``[experiment]``: the quantity varied, its values, the figure.
+    booming : BoomingSettings, optional
+        ``[booming]``: grain material and band (Hz).
+    units : ReducedUnits, optional
+        The reduced units of the grains (``d`` in m, ``mg/d`` in N/m, ...).
+    raw : dict
+        The document as read.
+
+    Examples
+    --------
+    >>> fig6 = load_scenario("fig6")
+    >>> fig6.name, fig6.initial.nu, fig6.solve.duration  # -, -, s
+    ('fig6', 0.600700140441, 0.2)
     """
 
     model: Model
@@ -89,7 +116,28 @@ class ModelFile:
     def start(self, model=None) -> tuple[float, float]:
         """``(nu, rate)`` of ``[initial]`` (volume fraction, 1/s) on the axis of
         ``model`` (default: the file's model): a contracted model moves the
-        start with its axis."""
+        start with its axis.
+
+        Parameters
+        ----------
+        model : granosc.Model, optional
+            The model the start is for (the file's model with a value
+            changed, or contracted).
+
+        Raises
+        ------
+        granosc.ConfigError
+            The file has no ``[initial]`` table.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = load_scenario("fig6")
+        >>> fig6.start()
+        (0.600700140441, 0.0)
+        >>> fig6.start(granosc.contract(fig6.model, 0.5))  # 0.566 + 0.5 (0.6007 - 0.566)
+        (0.5833500702204999, 0.0)
+        """
         model = model or self.model
         init = self.initial
         if init is None:
@@ -103,12 +151,36 @@ class ModelFile:
 def load(path: str | Path, registry=None) -> ModelFile:
     """Read the model file at ``path``.
 
+    Parameters
+    ----------
+    path : str or path-like
+        The TOML model file (UTF-8).
+    registry : Registry, optional
+        Where laws, relations and scenarios are found (default: the
+        process-wide one).
+
+    Returns
+    -------
+    ModelFile
+
     Raises
     ------
     ConfigError
         When the file cannot be read, is not TOML, or does not describe a
         valid model; the message names file, table, key, value and what was
         expected.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "deeper.toml"
+    >>> _ = path.write_text('[model]\\nextends = "fig6"\\n[flow]\\nH0 = "80 d"\\n')
+    >>> load(path).model.number("H0")  # m
+    0.032
+    >>> load(path.parent / "missing.toml")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ConfigError: .../missing.toml: no such model file
     """
     if not isinstance(path, (str, PathLike)):
         raise ConfigError(f"load: path = {clip(repr(path))}: expected a file name (a str or a Path), "
@@ -126,7 +198,26 @@ def load(path: str | Path, registry=None) -> ModelFile:
 
 
 def load_scenario(name: str | None = None, registry=None) -> ModelFile:
-    """The model of the registered scenario ``name`` (the default without one)."""
+    """The model of the registered scenario ``name`` (the default without one).
+
+    Parameters
+    ----------
+    name : str, optional
+        A registered scenario (``"fig6"``); the default scenario without one.
+    registry : Registry, optional
+        Where scenarios, laws and relations are found (default: the
+        process-wide one).
+
+    Raises
+    ------
+    granosc.UnknownNameError
+        No scenario has that name.
+
+    Examples
+    --------
+    >>> load_scenario("fig4").name, load_scenario().name
+    ('fig4', 'fig6')
+    """
     registry = default_registry(registry)
     sc = registry.scenario(name) if name else registry.default_scenario()
     mf = loads(sc.text, source=f"scenario {sc.name}", registry=registry)
@@ -136,7 +227,37 @@ def load_scenario(name: str | None = None, registry=None) -> ModelFile:
 
 
 def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
-    """Read a model file from its TOML ``text``; ``source`` names it in errors."""
+    """Read a model file from its TOML ``text``; ``source`` names it in errors.
+
+    Parameters
+    ----------
+    text : str
+        The TOML text (decoded).
+    source : str
+        What messages call it.
+    registry : Registry, optional
+        Where laws, relations and scenarios are found (default: the
+        process-wide one).
+
+    Returns
+    -------
+    ModelFile
+
+    Raises
+    ------
+    ConfigError
+        Not TOML, or not a valid model (file, table, key, value and what
+        was expected, in one line).
+
+    Examples
+    --------
+    >>> loads('[model]\\nextends = "fig6"\\n[flow]\\nnu0 = 0.61\\n', source="mine.toml").model.nu0
+    0.610000000000000
+    >>> loads('[grains]\\nd = "0.4 mm"\\n', source="bad.toml")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ConfigError: bad.toml: [grains]: key 'rho_s' is missing (grain material density, kg/m^3)
+    """
     if not isinstance(text, str):
         hint = " (decode it first: data.decode('utf-8'))" if isinstance(text, (bytes, bytearray)) else ""
         raise ConfigError(f"loads: text = {clip(repr(text))}: expected the TOML text as a str{hint}, "
