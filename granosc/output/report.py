@@ -17,7 +17,26 @@ __all__ = ["reduced_units", "model_text", "law_text", "relation_text", "analysis
 
 
 def reduced_units(model: Model) -> ReducedUnits | None:
-    """The reduced units of the model's grains, if ``d``, ``g`` and ``rho_s`` are numbers."""
+    """The reduced units of the model's grains, if ``d``, ``g`` and ``rho_s`` are numbers.
+
+    Parameters
+    ----------
+    model : granosc.Model
+        Its ``d`` (m), ``g`` (m/s^2) and ``rho_s`` (kg/m^3) give the units.
+
+    Returns
+    -------
+    granosc.units.ReducedUnits or None
+        ``None`` when one of them is missing or symbolic.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> reduced_units(granosc.scenario_model("fig6").model)
+    ReducedUnits(d=0.0004, g=9.81, m=8.377580409572784e-08)
+    >>> reduced_units(granosc.Model(granosc.law("cubic", symbolic=True), granosc.Layer.symbolic())) is None
+    True
+    """
     d, g, rho = model.number("d"), model.number("g"), model.number("rho_s")
     if not (d and g and rho):
         return None
@@ -43,7 +62,38 @@ def _value(v, unit: str, units: ReducedUnits | None) -> str:
 
 
 def model_text(model: Model, title: str = "", description: str = "") -> str:
-    """The laws, their parameters and the layer constants of ``model``."""
+    """The laws, their parameters and the layer constants of ``model``.
+
+    Values in SI with their units, and in reduced units where the grains
+    give them (``mg/d``, ``d``, ``g d``); where each computed constant came from.
+
+    Parameters
+    ----------
+    model : granosc.Model
+        The model to describe.
+    title : str
+        A heading (``model: <title>``), if given.
+    description : str
+        A line under the heading, if given.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> print(model_text(granosc.scenario_model("fig6").model, "fig6"))  # doctest: +ELLIPSIS
+    model: fig6
+    <BLANKLINE>
+    laws:
+      cubic: cubic [calibrated] - van-der-Waals-like cubic ...
+      linear_contact: linear_contact - force chains ...
+        K        = 410.92 N/m  (2e+05 mg/d)
+        nu_star  = 0.600934
+        active  : nu >= 0.600934 (zero outside)
+    <BLANKLINE>
+    layer:
+    ...
+      T0     = 1.92308e-05 m^2/s^2  (0.0049008 g d)   (from jenkins_berzi_temperature)
+      p0     = 112.272 Pa   (from hydrostatic_pressure)
+    """
     units = reduced_units(model)
     lines = []
     if title:
@@ -88,7 +138,24 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
 
 
 def analysis_text(analysis: EquilibriumAnalysis) -> str:
-    """The equilibria table and the domain edges."""
+    """The equilibria table and the domain edges (``p1`` there in Pa, and any jump).
+
+    Parameters
+    ----------
+    analysis : granosc.EquilibriumAnalysis
+        What :meth:`granosc.Model.equilibria` gave.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> print(analysis_text(granosc.scenario_model("fig6").model.equilibria()))  # doctest: +ELLIPSIS
+    <BLANKLINE>
+    equilibria:
+      nu        nu1 ...
+    ...
+    domain edges:
+      nu = 0.600934: lower edge of linear_contact  (p1 = -1.205 Pa, continuous)
+    """
     lines = ["", "equilibria:", _indent(analysis.table())]
     if analysis.edges:
         lines += ["", "domain edges:"]
@@ -118,7 +185,31 @@ def _parameter_line(p) -> str:
 
 
 def law_text(spec: LawSpec, origin: str = "") -> str:
-    """Formula (pretty and LaTeX), parameters and domain of a law."""
+    """Formula (pretty and LaTeX), parameters and domain of a law.
+
+    What ``granosc show LAW`` prints: each construction's pressure (Pa),
+    its parameters with units, ranges and defaults, and where it acts.
+
+    Parameters
+    ----------
+    spec : granosc.LawSpec
+        The registered law.
+    origin : str
+        The plugin that provides it, if known.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> print(law_text(granosc.get_registry().law_spec("linear_contact"), "contact"))  # doctest: +ELLIPSIS
+    law linear_contact: force chains spanning the flow, linear in nu - nu_star with stiffness K
+      provided by contact
+    ...
+        LaTeX: \\frac{3 \\sqrt{2} K \\nu_{0} \\left(\\nu - \\nu_{star}\\right)}{\\pi d}
+        parameters:
+          K [N/m]: contact stiffness of a grain pair (paper eq. 8); 0 < K; required
+          nu_star: volume fraction at which chains reach the base; 0 < nu_star < 1; required
+        active where: nu >= nu_star (zero outside)
+    """
     lines = _heading("law", spec, origin)
     lines.append(f"  role: {spec.role}")
     for c in spec.constructions:
@@ -144,7 +235,27 @@ def law_text(spec: LawSpec, origin: str = "") -> str:
 
 
 def relation_text(rel: Relation, origin: str = "") -> str:
-    """Formula and inputs of a relation."""
+    """Formula and inputs of a relation.
+
+    Parameters
+    ----------
+    rel : granosc.Relation
+        The registered relation.
+    origin : str
+        The plugin that provides it, if known.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> print(relation_text(granosc.relation("particle_mass")))  # doctest: +ELLIPSIS
+    relation particle_mass: mass of one spherical grain, rho_s pi d^3/6 ...
+      m [kg] =
+    ...
+      LaTeX: m = \\frac{\\pi d^{3} \\rho_{s}}{6}
+      inputs:
+        rho_s [kg/m^3]: grain material density; 0 < rho_s; required
+        d [m]: grain diameter; 0 < d; required
+    """
     lines = _heading("relation", rel, origin)
     unit = "" if rel.unit == "1" else f" [{rel.unit}]"
     lines.append(f"  {rel.quantity}{unit} =")
