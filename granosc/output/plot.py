@@ -59,11 +59,25 @@ _MARKERS = {"centre": ("o", "full"), "saddle": ("o", "none"), "degenerate": ("s"
 #: common axis it would be a line (fig6_contracted: orbits of 1e-4 placed
 #: 0.05 apart by the contraction).
 TINY_FRACTION = 1 / 20
+"""Below this fraction of the range all orbits cover, an orbit gets its own panel.
+
+Examples
+--------
+>>> 1e-4 / 0.05 < TINY_FRACTION  # fig6_contracted: orbits of 1e-4, 0.05 apart
+True
+"""
 #: Equilibria and law edges within this many orbit widths of a panel's orbits
 #: are drawn in the panel (its axis widened to hold them); farther ones are
 #: named at the axis edge.  Half a width keeps the orbit over at least half the
 #: axis, so its shape stays readable.
 NEAR_SPANS = 0.5
+"""Orbit widths within which equilibria and law edges are drawn in a panel.
+
+Examples
+--------
+>>> NEAR_SPANS
+0.5
+"""
 #: Margin around the data on a volume-fraction axis, as a fraction of its span.
 _PAD = 0.08
 _WARN_COLOUR = "darkred"
@@ -77,7 +91,18 @@ _STATE = {"nu": r"volume fraction $\nu$", "rate": r"rate $\mathrm{d}\nu/\mathrm{
 def tex_name(name: str) -> str:
     """Mathtext (without ``$``) of a quantity name: ``nu0`` -> ``\\nu_0``,
     ``nu_star`` -> ``\\nu^*``, ``nu1(0)`` -> ``\\nu_1(0)``, ``rho_s`` -> ``\\rho_s``,
-    ``linear_contact.K`` -> ``K`` (the law's parameter)."""
+    ``linear_contact.K`` -> ``K`` (the law's parameter).
+
+    Parameters
+    ----------
+    name : str
+        A quantity name as granosc writes it.
+
+    Examples
+    --------
+    >>> print(tex_name("nu0"), tex_name("nu_star"), tex_name("linear_contact.K"), tex_name("rho_s"))
+    \\nu_0 \\nu^* K \\rho_s
+    """
     m = re.fullmatch(r"([A-Za-z][A-Za-z0-9_]*)(\(.*\))?", name.rsplit(".", 1)[-1])
     if m is None:
         return name
@@ -115,7 +140,20 @@ def tex_label(label: str) -> str:
     """A curve label ``"name = value, ..."`` (as experiments write them) in
     mathtext: ``"nu0 = 0.58, nu1(0) = -0.001"`` -> ``"$\\nu_0 = 0.58$, $\\nu_1(0) = {-}0.001$"``;
     ``"K = 2e4 mg/d"`` -> ``"$K = 2\\times10^{4}\\,mg/d$"``.  Any other text is
-    returned with its ``$`` escaped."""
+    returned with its ``$`` escaped.
+
+    Parameters
+    ----------
+    label : str
+        A curve's label.
+
+    Examples
+    --------
+    >>> print(tex_label("K = 2e4 mg/d"))
+    $K = 2\\times10^{4}\\,mg/d$
+    >>> print(tex_label("nu0 = 0.58, nu1(0) = -0.001"))
+    $\\nu_0 = 0.58$, $\\nu_1(0) = {-}0.001$
+    """
     parts = []
     for part in label.split(", "):
         name, sep, value = part.partition(" = ")
@@ -281,7 +319,30 @@ def _phase_panel(ax, runs, marks: Sequence[_Mark], warnings: Sequence[RangeWarni
 def figure_trajectory(tr, title: str = "", model=None):
     """Volume fraction against time, and the orbit in the phase plane; with
     ``model``, its equilibria and law edges on both and a warning where the
-    orbit leaves the range where the model describes a granular layer."""
+    orbit leaves the range where the model describes a granular layer.
+
+    Parameters
+    ----------
+    tr : granosc.Trajectory
+        The run (its samples if any, else its steps).
+    title : str
+        Above the time series (default: frequency in Hz and amplitude).
+    model : granosc.Model, optional
+        The model run, for its equilibria, law edges and warnings.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Time series (s) and phase plane (1/s).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> run = granosc.solve(fig6, nu=0.6007, duration=0.05, samples=200)
+    >>> [ax.get_title() for ax in figure_trajectory(run, model=fig6).axes]
+    ['$f$ = 26.08 Hz, amplitude 0.00013', 'phase plane']
+    """
     t, nu, rate = _series(tr)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
     marks = _marks(model, "k") if model is not None else []
@@ -304,7 +365,27 @@ def figure_trajectory(tr, title: str = "", model=None):
 
 
 def plot_trajectory(tr, path, title: str = "", model=None) -> Path:
-    """Write :func:`figure_trajectory` to ``path``."""
+    """Write :func:`figure_trajectory` to ``path``.
+
+    Parameters
+    ----------
+    tr, title, model
+        As :func:`figure_trajectory`.
+    path : str or path-like
+        The file; its suffix picks the format (``.png``, ``.svg``, ``.pdf``).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.05, samples=200)
+    >>> plot_trajectory(run, pathlib.Path(tempfile.mkdtemp()) / "run.png").name
+    'run.png'
+    """
     return _save(figure_trajectory(tr, title, model), path)
 
 
@@ -341,7 +422,27 @@ def _style(curves, c, k: int) -> str:
 def figure_experiment(result):
     """Every curve of an experiment: volume fraction against time (the paper's
     figures), with the law edges in view; one panel per value when an orbit
-    would be too small to see on a common axis."""
+    would be too small to see on a common axis.
+
+    Parameters
+    ----------
+    result : granosc.ExperimentResult
+        What :func:`granosc.run_experiment` gave.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d", "2e6 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> fig = figure_experiment(granosc.run_experiment(short, samples=100))
+    >>> fig.axes[0].get_xlabel()
+    'time $t$ (s)'
+    """
     colours, groups = _colours(), _groups(result.curves)
     values = sorted({c.value for c in result.curves})
     split = _split(groups)
@@ -381,7 +482,28 @@ def figure_experiment(result):
 
 
 def plot_experiment(result, path) -> Path:
-    """Write :func:`figure_experiment` to ``path``."""
+    """Write :func:`figure_experiment` to ``path``.
+
+    Parameters
+    ----------
+    result : granosc.ExperimentResult
+        As :func:`figure_experiment`.
+    path : str or path-like
+        The file; its suffix picks the format.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> plot_experiment(granosc.run_experiment(short, samples=100), pathlib.Path(tempfile.mkdtemp()) / "k.png").name
+    'k.png'
+    """
     return _save(figure_experiment(result), path)
 
 
@@ -493,7 +615,28 @@ def figure_eos(result):
     """The pressure law ``p1(nu)`` of each curve with its equilibria by
     stability and the law edges; beside it, a zoom on the edge the orbits
     cross (the chain region); below, the orbits in the phase plane (one panel
-    per value when an orbit would be too small on a common axis)."""
+    per value when an orbit would be too small on a common axis).
+
+    Parameters
+    ----------
+    result : granosc.ExperimentResult
+        What :func:`granosc.run_experiment` gave.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``p1`` in Pa against ``nu``; rates in 1/s.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d", "2e6 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> fig = figure_eos(granosc.run_experiment(short, samples=100))
+    >>> fig.axes[0].get_ylabel()
+    'pressure perturbation $p_1$ (Pa)'
+    """
     colours, models = _colours(), _models(result.curves)
     values = [m.value for m in models]
     groups = _groups(result.curves)
@@ -533,7 +676,28 @@ def figure_eos(result):
 
 
 def plot_eos(result, path) -> Path:
-    """Write :func:`figure_eos` to ``path``."""
+    """Write :func:`figure_eos` to ``path``.
+
+    Parameters
+    ----------
+    result : granosc.ExperimentResult
+        As :func:`figure_eos`.
+    path : str or path-like
+        The file; its suffix picks the format.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> plot_eos(granosc.run_experiment(short, samples=100), pathlib.Path(tempfile.mkdtemp()) / "eos.svg").name
+    'eos.svg'
+    """
     return _save(figure_eos(result), path)
 
 
@@ -548,7 +712,30 @@ def _axis_label(name: str, unit: str) -> str:
 def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = False):
     """Equilibria against the varied quantity, by stability, with the folds.
 
-    ``scale`` divides the values for display (e.g. the size of ``mg/d``)."""
+    ``scale`` divides the values for display (e.g. the size of ``mg/d``).
+
+    Parameters
+    ----------
+    result : granosc.Bifurcation
+        What :func:`granosc.bifurcation` gave.
+    unit : str
+        The unit of the values shown, for the axis label.
+    scale : float
+        The SI size of that unit (the values are divided by it).
+    log : bool
+        A logarithmic axis for the values.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import granosc
+    >>> diagram = granosc.bifurcation(granosc.scenario_model("fig6").model, "K", [41.0, 410.9, 4109.0])
+    >>> figure_bifurcation(diagram, "N/m", log=True).axes[0].get_xlabel()
+    '$K$ (N/m)'
+    """
     fig, ax = plt.subplots(figsize=(8, 5))
     styles = {"centre": dict(color="tab:blue", label="centre (stable)"),
               "saddle": dict(color="tab:red", label="saddle (unstable)"),
@@ -574,13 +761,57 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
 
 
 def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
-    """Write :func:`figure_bifurcation` to ``path``."""
+    """Write :func:`figure_bifurcation` to ``path``.
+
+    Parameters
+    ----------
+    result, unit, scale, log
+        As :func:`figure_bifurcation`.
+    path : str or path-like
+        The file; its suffix picks the format.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> diagram = granosc.bifurcation(granosc.scenario_model("fig6").model, "K", [41.0, 410.9, 4109.0])
+    >>> plot_bifurcation(diagram, pathlib.Path(tempfile.mkdtemp()) / "K.png", "N/m").name
+    'K.png'
+    """
     return _save(figure_bifurcation(result, unit, scale, log), path)
 
 
 def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False):
     """Frequency (Hz) and amplitude against the first swept quantity (one line
-    per value of a second one, if any)."""
+    per value of a second one, if any).
+
+    Parameters
+    ----------
+    result : granosc.SweepResult
+        What :func:`granosc.sweep` gave.
+    unit : str
+        The unit of the first swept quantity as shown, for the axis label.
+    scale : float
+        The SI size of that unit (the values are divided by it).
+    log : bool
+        A logarithmic axis for the values.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007,
+    ...                       executor=ThreadPoolExecutor(1))
+    >>> [ax.get_ylabel() for ax in figure_sweep(swept, "N/m", log=True).axes]
+    ['frequency (Hz)', 'amplitude (volume fraction)']
+    """
     name = result.names[0]
     x = result.column(name) / scale
     freq, amp = result.column("frequency_hz"), result.column("amplitude")
@@ -608,5 +839,26 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False)
 
 
 def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
-    """Write :func:`figure_sweep` to ``path``."""
+    """Write :func:`figure_sweep` to ``path``.
+
+    Parameters
+    ----------
+    result, unit, scale, log
+        As :func:`figure_sweep`.
+    path : str or path-like
+        The file; its suffix picks the format.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9]}, nu=0.6007,
+    ...                       executor=ThreadPoolExecutor(1))
+    >>> plot_sweep(swept, pathlib.Path(tempfile.mkdtemp()) / "sweep.png").name
+    'sweep.png'
+    """
     return _save(figure_sweep(result, unit, scale, log), path)
