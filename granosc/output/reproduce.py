@@ -35,19 +35,57 @@ __all__ = ["reproduce", "Reproduction", "figure_order", "experiment_summary", "s
 
 @dataclass(frozen=True)
 class Reproduction:
-    """What ``reproduce`` made: the experiments and the files written."""
+    """What ``reproduce`` made: the experiments and the files written.
+
+    Parameters
+    ----------
+    experiments : tuple of ExperimentResult
+        In the paper's order of figures (:func:`figure_order`).
+    files : tuple of Path
+        Every file written.
+
+    Examples
+    --------
+    >>> Reproduction(experiments=(), files=()).to_dict()
+    {'experiments': [], 'files': []}
+    """
 
     experiments: tuple[ExperimentResult, ...]
     files: tuple[Path, ...]
 
     def to_dict(self) -> dict:
+        """Each experiment's summary (:func:`experiment_summary`) and the
+        files' paths, as plain data for JSON.
+
+        Examples
+        --------
+        >>> from pathlib import Path
+        >>> Reproduction(experiments=(), files=(Path("out/summary.md"),)).to_dict()
+        {'experiments': [], 'files': ['out/summary.md']}
+        """
         return {"experiments": [experiment_summary(e) for e in self.experiments],
                 "files": [str(f) for f in self.files]}
 
 
 def experiment_summary(result: ExperimentResult) -> dict:
     """``result.to_dict()``, with its ``warnings`` (:class:`~granosc.output.plot.RangeWarning`
-    as dicts) when an orbit leaves the range where the model describes a granular layer."""
+    as dicts) when an orbit leaves the range where the model describes a granular layer.
+
+    Parameters
+    ----------
+    result : granosc.ExperimentResult
+        What :func:`granosc.run_experiment` gave.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> summary = experiment_summary(granosc.run_experiment(short, samples=100))
+    >>> summary["vary"], round(float(summary["curves"][0]["frequency_hz"]), 2), "warnings" in summary  # Hz
+    ('linear_contact.K', 22.08, False)
+    """
     out = result.to_dict()
     warnings = experiment_warnings(result)
     if warnings:
@@ -57,7 +95,18 @@ def experiment_summary(result: ExperimentResult) -> dict:
 
 def figure_order(figure: str) -> list:
     """Sort key of a figure name, its digits compared as numbers: fig4, fig6,
-    fig6_contracted, ..., fig10 (the paper's order, with no list of names)."""
+    fig6_contracted, ..., fig10 (the paper's order, with no list of names).
+
+    Parameters
+    ----------
+    figure : str
+        A figure's name (``[experiment] figure``).
+
+    Examples
+    --------
+    >>> sorted(["fig10", "fig6_contracted", "fig4", "fig6"], key=figure_order)
+    ['fig4', 'fig6', 'fig6_contracted', 'fig10']
+    """
     # re.split with a group alternates text and digits, text first, so keys compare part by part
     return [int(part) if i % 2 else part for i, part in enumerate(re.split(r"(\d+)", figure))]
 
@@ -67,7 +116,29 @@ def _verdict(passed) -> str:
 
 
 def summary_markdown(experiments) -> str:
-    """The summary as Markdown."""
+    """The summary as Markdown (``summary.md``): per experiment its
+    assumptions, a table of the curves (frequency in Hz, integrated and
+    exact, amplitude, range of ``nu``, chain crossings), warnings and claims.
+
+    Parameters
+    ----------
+    experiments : iterable of ExperimentResult
+        In the order to write them.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.io.modelfile import loads
+    >>> short = loads('[model]\\nextends = "fig6"\\n[experiment]\\nfigure = "k"\\nvary = "linear_contact.K"\\n'
+    ...               'values = ["2e4 mg/d"]\\n[solve]\\nduration = "0.05 s"\\n')
+    >>> print(summary_markdown([granosc.run_experiment(short, samples=100)]))  # doctest: +ELLIPSIS
+    # granosc reproduce: the paper's numerical experiments
+    ...
+    | curve | f (Hz), integrated | f (Hz), exact | amplitude | ν range | chain crossings |
+    |---|---|---|---|---|---|
+    | K = 2e4 mg/d | 22.076 | 22.076 | 0.0001635 | 0.60070 to 0.60103 | 2 |
+    ...
+    """
     lines = ["# granosc reproduce: the paper's numerical experiments", ""]
     for exp in experiments:
         lines += [f"## {exp.figure}: {exp.title}", "", f"Scenario `{exp.scenario}`. {exp.description}", ""]
@@ -101,7 +172,43 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
 
     ``out_dir`` is a :class:`~granosc.output.files.OutputDir`: one holding files
     granosc did not write there is refused unless ``force``, and the files an
-    earlier run wrote there that this one does not (fewer scenarios) are removed."""
+    earlier run wrote there that this one does not (fewer scenarios) are removed.
+
+    Parameters
+    ----------
+    out_dir : str or path-like
+        The directory to write (made if missing).
+    scenarios : list of str, optional
+        The scenarios to run (default: every registered one with an
+        ``[experiment]``).
+    registry : Registry, optional
+        Where the scenarios are found (default: the process-wide one).
+    samples : int
+        Samples per curve for the figures.
+    force : bool
+        Write into a directory that holds files granosc did not write.
+
+    Returns
+    -------
+    Reproduction
+
+    Raises
+    ------
+    granosc.ParameterError
+        A scenario named has no ``[experiment]``.
+    granosc.UnknownNameError
+        No scenario has a name given.
+    granosc.ParameterError
+        ``out_dir`` holds files granosc did not write and ``force`` is not
+        given, or is not a directory.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> made = reproduce(pathlib.Path(tempfile.mkdtemp()) / "out", ["fig4"], samples=100)
+    >>> [f.name for f in made.files]
+    ['fig4.png', 'eos_fig4.png', 'summary.json', 'summary.md']
+    """
     registry = default_registry(registry)
     out = OutputDir(out_dir, force=force)
     out.check()  # before the experiments run: a refusal should not cost their time
