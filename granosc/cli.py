@@ -97,9 +97,10 @@ def _analysis(mf):
         raise GranoscError(f"{mf.source}: {exc}") from None
 
 
-def _solve(mf, samples: int = 0):
-    """Integrate the model file's [initial] over its [solve]; needs both."""
-    from .analysis.oscillator import solve
+def _solve(mf, samples: int = 0, max_samples: int | None = None):
+    """Integrate the model file's [initial] over its [solve]; needs both.
+    ``[solve] max_steps`` and ``max_samples`` (``--max-samples``) raise the solver's limits."""
+    from .analysis.oscillator import MAX_SAMPLES, MAX_STEPS, solve
 
     for table, value in (("initial", mf.initial), ("solve", mf.solve)):
         if value is None:
@@ -112,7 +113,8 @@ def _solve(mf, samples: int = 0):
         return solve(mf.model, nu=start, rate=rate,
                      duration=settings.duration, periods=settings.periods, rtol=settings.rtol or 1e-10,
                      atol=settings.atol, method=settings.method or "DOP853",
-                     max_step=settings.max_step or float("inf"), samples=samples)
+                     max_step=settings.max_step or float("inf"), samples=samples,
+                     max_steps=settings.max_steps or MAX_STEPS, max_samples=max_samples or MAX_SAMPLES)
     except GranoscError as exc:
         raise GranoscError(f"{mf.source}: {exc}") from None
 
@@ -172,7 +174,7 @@ def cmd_solve(args) -> int:
 
     mf = _model_file(args)
     target = _targets(args, csv=args.csv, plot=args.plot)
-    tr = _solve(mf, samples=args.samples if (args.csv or args.plot) else 0)
+    tr = _solve(mf, samples=args.samples if (args.csv or args.plot) else 0, max_samples=args.max_samples)
     written = []
     if args.csv:
         written.append(_write_csv(tr, target["csv"]))
@@ -218,13 +220,13 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
-def _varied(mf, name: str, text: str, log: bool, unit: str | None):
+def _varied(mf, name: str, text: str, log: bool, unit: str | None, max_points: int | None = None):
     """The resolved quantity name, its SI values, and its display unit and scale."""
-    from .analysis.sweep import parse_range
+    from .analysis.sweep import MAX_POINTS, parse_range
 
     q = mf.model.quantity(name, role="quantity to vary")
     name, si = q.name, q.unit
-    values = parse_range(text, log, unit, si, mf.units)
+    values = parse_range(text, log, unit, si, mf.units, max_points=max_points or MAX_POINTS)
     shown, scale = si, 1.0
     if unit:
         from .units import parse_quantity
@@ -238,7 +240,7 @@ def cmd_bifurcation(args) -> int:
     from .analysis.bifurcation import bifurcation
 
     mf = _model_file(args)
-    name, values, unit, scale = _varied(mf, args.param, args.range, args.log, args.unit)
+    name, values, unit, scale = _varied(mf, args.param, args.range, args.log, args.unit, args.max_points)
     target = _targets(args, plot=args.plot, csv=args.csv)
     try:
         result = bifurcation(mf.model, name, values)
@@ -268,10 +270,14 @@ def cmd_bifurcation(args) -> int:
     return 0
 
 
+#: The largest value ``--max-points`` and ``--max-samples`` take: a bound on
+#: the bound, so that a typo of digits is not a job of terabytes.
+LIMIT_CEILING = 10**9
+
 #: The address schemes of a Dask scheduler (``distributed.comm``'s backends).
 SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "inproc", "ucx")
 _SCHEDULER = re.compile(r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>[A-Za-z0-9._-]+|\[[0-9A-Fa-f:.]+\])"
-                        r"(?::(?P<port>\d{1,5}))?/?$")
+                        r"(?::(?P<port>\d{1,5}))?(?:/[A-Za-z0-9._/-]*)?$")  # inproc://host/pid/n has a path
 
 
 def _check_scheduler(address: str) -> None:
@@ -332,7 +338,7 @@ def cmd_sweep(args) -> int:
     params, display = {}, []
     for name, text, unit_ in zip(args.param, args.range, units):
         given = name
-        name, values, unit, scale = _varied(mf, name, text, args.log, unit_)
+        name, values, unit, scale = _varied(mf, name, text, args.log, unit_, args.max_points)
         if name in params:  # a dict would keep only the last range
             raise GranoscError(f"--param {given}: {name} is given more than once; give each quantity once")
         params[name] = values
@@ -345,7 +351,8 @@ def cmd_sweep(args) -> int:
         try:
             start, rate = mf.start()
             result = sweep(mf.model, params, nu=start, rate=rate, method="integrate" if args.integrate else "exact",
-                           executor=executor, progress=progress, chunks=chunks)
+                           executor=executor, progress=progress, chunks=chunks,
+                           **({"max_points": args.max_points} if args.max_points else {}))
         except GranoscError as exc:
             raise GranoscError(f"{mf.source}: {exc}") from None
     written = []
@@ -517,6 +524,8 @@ def _grid_args(p, many: bool) -> None:
     p.add_argument("--range", required=True, metavar="START:STOP:N", **more,
                    help="its values; START and STOP may carry a unit ('1e4 mg/d:1e7 mg/d:200')")
     p.add_argument("--log", action="store_true", help="geometric spacing, log axis")
+    p.add_argument("--max-points", metavar="N", type=int, help="allow more than 1000000 points (about 1 kB of "
+                   "memory each)")
     if many:
         p.add_argument("--unit", metavar="UNIT", action="append",
                        help="unit of bare numbers in --range and of the plot axis: once for all, or once per --param")
@@ -561,6 +570,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="FILE", help="write t, nu, nu1, rate as CSV")
     p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, PDF, SVG by extension)")
     p.add_argument("--samples", metavar="N", type=int, default=2000, help="samples for --csv/--plot (default 2000)")
+    p.add_argument("--max-samples", metavar="N", type=int, help="allow more than 1000000 samples (32 bytes each)")
     p.set_defaults(func=cmd_solve)
 
     p = sub.add_parser("reproduce", help="regenerate the paper's figures 4 and 6 and check its claims",
@@ -653,6 +663,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                         f"({WORKERS_PER_CORE} per core on {os.cpu_count() or 1} cores)\n")
     if args.command == "solve" and args.samples < 2:
         parser.exit(2, f"granosc: error: --samples {args.samples}: expected at least 2\n")
+    for option in ("max_points", "max_samples"):  # a limit raised (or lowered) must leave room for one
+        if getattr(args, option, None) is not None and not 1 <= getattr(args, option) <= LIMIT_CEILING:
+            parser.exit(2, f"granosc: error: --{option.replace('_', '-')} {clip(getattr(args, option))}: "
+                        f"expected 1 to {LIMIT_CEILING:.0e}\n")
     try:
         return args.func(args)
     except GranoscError as exc:

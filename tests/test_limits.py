@@ -155,3 +155,104 @@ def test_a_key_of_a_disabled_plugin_names_the_plugin(run_cli, write_model, fig6_
         monkeypatch.setattr(reg, "_REGISTRY", None)
     assert "[flow]: unknown key 'e'" in err
     assert "not loaded: plugin kinetic (granosc, disabled by GRANOSC_DISABLE_PLUGINS)" in err
+
+
+# -- item 3: unbounded work, refused before it starts -------------------------------------------------
+
+@pytest.mark.parametrize("old, new", [("periods = 2", "periods = 1e9"), ("periods = 2", 'duration = "1e9 s"'),
+                                      ("periods = 2", "periods = 2\nmax_step = 1e-12"),
+                                      ("periods = 2", "periods = 1e6")])
+def test_a_run_of_too_many_steps_is_refused_naming_max_steps(run_cli, write_model, fig6_text, old, new):
+    err = one_line(*run_cli("solve", write_model(fig6_text.replace(old, new))))
+    assert "steps" in err and "more than max_steps = 1000000; raise the limit with max_steps = N in [solve]" in err
+
+
+def test_raising_max_steps_lets_the_run_start(run_cli, write_model, fig6_text, monkeypatch):
+    from granosc.analysis import oscillator
+
+    monkeypatch.setattr(oscillator, "MAX_STEPS", 10)  # the default, small enough for a tiny job to pass it
+    err = one_line(*run_cli("solve", write_model(fig6_text)))
+    assert "more than max_steps = 10" in err
+    status, out, err = run_cli("solve", write_model(fig6_text.replace("periods = 2", "periods = 2\nmax_steps = 1000")))
+    assert status == 0 and err == "" and "periodic" in out
+
+
+def test_a_run_that_outgrows_its_estimate_is_stopped_at_max_steps(fig6_text):
+    from granosc.io.modelfile import loads
+
+    mf = loads(fig6_text)
+    tr = granosc.solve(mf.model, nu=mf.initial.nu, periods=3)
+    assert tr.steps > 40  # the estimate (at least 4 a period, 9 at rtol 1e-10) is below what it takes
+    with pytest.raises(granosc.ParameterError, match=r"the integration took more than max_steps = 40 steps by t = "):
+        granosc.solve(mf.model, nu=mf.initial.nu, periods=3, max_steps=40)
+
+
+def test_the_step_estimate_is_below_what_each_method_takes(fig6_text):
+    from granosc.analysis.oscillator import MIN_STEPS_PER_PERIOD, STEP_ESTIMATE_FACTOR
+    from granosc.io.modelfile import loads
+    from granosc.numeric.integrators import METHOD_ORDER
+
+    mf = loads(fig6_text)
+    for method, order in METHOD_ORDER.items():
+        for rtol in (1e-6, 1e-10):
+            tr = granosc.solve(mf.model, nu=mf.initial.nu, periods=3, method=method, rtol=rtol)
+            assert 3 * max(MIN_STEPS_PER_PERIOD, STEP_ESTIMATE_FACTOR * rtol ** (-1 / order)) < tr.steps, method
+
+
+@pytest.mark.parametrize("value", ["1.5", "0", "true", "10000000000"])
+def test_max_steps_must_be_a_whole_number_in_range(run_cli, write_model, fig6_text, value):
+    err = one_line(*run_cli("solve", write_model(fig6_text + f"max_steps = {value}\n")))
+    assert "[solve]: max_steps = " in err and "expected a whole number from 1 to 1e+09" in err
+
+
+def test_too_many_samples_are_refused_naming_max_samples(run_cli, write_model, fig6_text, tmp_path, monkeypatch):
+    model = write_model(fig6_text)
+    err = one_line(*run_cli("solve", model, "--samples", "100000000", "--csv", str(tmp_path / "a.csv")))
+    assert "samples = 100000000: more than max_samples = 1000000 (32 bytes each, 3.2 GB" in err
+    assert "--max-samples N" in err and not (tmp_path / "a.csv").exists()
+    from granosc.analysis import oscillator
+
+    monkeypatch.setattr(oscillator, "MAX_SAMPLES", 10)
+    assert "more than max_samples = 10 " in one_line(*run_cli("solve", model, "--samples", "20", "--csv",
+                                                              str(tmp_path / "b.csv")))
+    status, out, err = run_cli("solve", model, "--samples", "20", "--max-samples", "20", "--csv",
+                               str(tmp_path / "c.csv"))
+    assert status == 0 and err == "" and len((tmp_path / "c.csv").read_text().splitlines()) == 21
+
+
+@pytest.mark.parametrize("command", ["sweep", "bifurcation"])
+def test_a_range_of_too_many_points_is_refused_naming_max_points(run_cli, command):
+    err = one_line(*run_cli(command, "--scenario", "fig6", "--param", "K", "--range", "1:2:1000000000"))
+    assert "1e+09 points, more than max_points = 1000000" in err and "--max-points N" in err
+
+
+def test_a_grid_of_too_many_points_is_refused_before_it_is_built(run_cli):
+    err = one_line(*run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:2e4 mg/d:100000",
+                            "--param", "nu0", "--range", "0.59:0.61:100000"))
+    assert "linear_contact.K (100000) x nu0 (100000): 1e+10 points, more than max_points = 1000000" in err
+    fig6 = granosc.scenario_model("fig6")
+    with pytest.raises(granosc.ParameterError, match=r"1e\+10 points, more than max_points = 1000000"):
+        granosc.sweep(fig6.model, {"K": [1e4] * 10**5, "nu0": [0.6] * 10**5}, nu=0.6007)
+
+
+def test_raising_max_points_lets_the_sweep_start(run_cli, monkeypatch):
+    from granosc.analysis import sweep
+
+    monkeypatch.setattr(sweep, "MAX_POINTS", 2)
+    args = ("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:2e4:3", "--unit", "mg/d", "--workers", "1")
+    assert "3 points, more than max_points = 2" in one_line(*run_cli(*args))
+    status, out, err = run_cli(*args, "--max-points", "3", "--json")
+    assert status == 0 and err == "" and len(__import__("json").loads(out)["points"]) == 3
+
+
+@pytest.mark.parametrize("option", ["--max-points", "--max-samples"])
+@pytest.mark.parametrize("value", ["0", "10000000000"])
+def test_a_limit_option_out_of_range_is_one_line(capsys, option, value):
+    from granosc import cli
+
+    command = ("solve", "--scenario", "fig6") if option == "--max-samples" else SWEEP
+    with pytest.raises(SystemExit) as info:  # refused while the arguments are parsed
+        cli.main([*command, option, value])
+    captured = capsys.readouterr()
+    err = one_line(info.value.code, captured.out, captured.err)
+    assert f"{option} {value}: expected 1 to 1e+09" in err

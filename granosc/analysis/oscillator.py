@@ -26,12 +26,12 @@ from scipy import optimize
 from ..errors import AnalysisError, ParameterError, clip, expect_count, expect_real
 from ..model.model import Model
 from ..numeric.compile import compiled
-from ..numeric.integrators import (ATOL_MAX, ATOL_MIN, IMPLICIT_METHODS, RTOL_MAX, RTOL_MIN, SOLVER_METHODS,
-                                   check_tolerance, integrator)
+from ..numeric.integrators import (ATOL_MAX, ATOL_MIN, IMPLICIT_METHODS, METHOD_ORDER, RTOL_MAX, RTOL_MIN,
+                                   SOLVER_METHODS, check_tolerance, integrator)
 from .orbits import Orbit, OrbitKind, orbit
 from .trajectory import Trajectory
 
-__all__ = ["solve", "Trajectory", "METHODS"]
+__all__ = ["solve", "Trajectory", "METHODS", "MAX_STEPS", "MAX_SAMPLES"]
 
 #: The integrators ``method`` may name (:mod:`granosc.numeric.integrators`).
 METHODS = SOLVER_METHODS
@@ -60,6 +60,25 @@ ANGULAR_FREQUENCY_FLOOR = 1e-3
 #: distance of the start from ``nu0`` plus the amplitude): a few roundings.
 NU1_ROUNDING = 8 * np.finfo(float).eps
 
+#: The most integration steps of one run by default (``max_steps``, ``[solve]
+#: max_steps``): each step end is recorded (:data:`STEP_BYTES`), and a step
+#: costs tens of microseconds, so a million is about 130 MB and a minute.
+MAX_STEPS = 1_000_000
+#: Bytes of record per step (time, nu, rate, branch in Python lists), for the estimate in messages.
+STEP_BYTES = 130
+#: The fewest steps a period can take (one per quarter: the turning points
+#: and the crossings cut them), for the estimate of a run before it starts.
+MIN_STEPS_PER_PERIOD = 4
+#: The estimate of steps a period, ``rtol ** (-1/order)``, times this is
+#: below what every method takes on fig. 6 at rtol 1e-6 and 1e-10 (DOP853
+#: takes 1.8 times the bare estimate, RK23 2.2, BDF 2.9 ...).
+STEP_ESTIMATE_FACTOR = 0.5
+#: The most samples of the dense output by default (``max_samples``,
+#: ``granosc solve --max-samples``): :data:`SAMPLE_BYTES` each.
+MAX_SAMPLES = 1_000_000
+#: Bytes per sample (t, nu1, w and the CSV row being written).
+SAMPLE_BYTES = 32
+
 #: Which way a step left its branch: to larger or to smaller ``nu``.
 Direction = Literal["up", "down"]
 
@@ -67,7 +86,7 @@ Direction = Literal["up", "down"]
 def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: float = 0.0,
           duration: float | None = None, periods: float | None = None, rtol: float = 1e-10,
           atol: float | tuple | None = None, method: str = "DOP853", max_step: float = math.inf,
-          samples: int = 0) -> Trajectory:
+          samples: int = 0, max_steps: int = MAX_STEPS, max_samples: int = MAX_SAMPLES) -> Trajectory:
     """Integrate ``model`` from ``nu`` (or ``nu0 + nu1``) with ``d nu/dt = rate`` (1/s).
 
     Parameters
@@ -94,12 +113,20 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         Largest step, s.
     samples : int
         Number of evenly spaced samples to take from the dense output (for plots).
+    max_steps : int
+        At most this many integration steps (:data:`MAX_STEPS`): a run whose
+        estimate (``duration / max_step``, :data:`MIN_STEPS_PER_PERIOD` a
+        period) is larger is refused before it starts, and one that takes
+        more is stopped.
+    max_samples : int
+        At most this many ``samples`` (:data:`MAX_SAMPLES`).
 
     Raises
     ------
     ParameterError
         For a bad start (one at rest on an equilibrium, where nothing
-        oscillates, included), duration, tolerance or method.
+        oscillates, included), duration, tolerance or method, and for a run
+        beyond ``max_steps`` or ``max_samples``, naming the limit.
     AnalysisError
         When the state leaves the physical range or turns non-finite, or the
         integrator fails.
@@ -115,6 +142,11 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         ("nu", nu), ("nu1", nu1), ("duration", duration), ("periods", periods)))
     rate, rtol, max_step = expect_real("rate", rate), expect_real("rtol", rtol), expect_real("max_step", max_step)
     samples = expect_count("samples", samples)
+    max_steps, max_samples = expect_count("max_steps", max_steps, 1), expect_count("max_samples", max_samples)
+    if samples > max_samples:
+        raise ParameterError(f"samples = {samples}: more than max_samples = {max_samples} ({SAMPLE_BYTES} bytes "
+                             f"each, {_size(samples * SAMPLE_BYTES)} for these); raise the limit with "
+                             f"--max-samples N (granosc solve) or solve(max_samples=N)")
     if not isinstance(method, str):
         raise ParameterError(f"method = {clip(repr(method))}: expected an integrator name, one of {', '.join(METHODS)}")
     if not isinstance(model, Model):
@@ -129,9 +161,12 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         raise ParameterError(f"the start nu = {start!r} with rate = {float(rate)!r} 1/s is an equilibrium of the "
                              f"model (to within rounding): nothing oscillates; start off it or give a rate")
     duration = _duration(exact, duration, periods)
+    per_period = max(MIN_STEPS_PER_PERIOD, STEP_ESTIMATE_FACTOR * rtol ** (-1 / METHOD_ORDER[method]))
+    _check_work(exact, duration, max_step, max_steps, per_period)
     atol_arr = _tolerances(exact, cm, start, rate, rtol, atol)
     labels = _edge_labels(model)
     run = _Recorder.begin(cm, start, rate, duration, samples, labels)
+    run.max_steps = max_steps
 
     # overflow and NaN inside a step are caught as a state turned non-finite (an AnalysisError),
     # not printed as numpy's RuntimeWarnings
@@ -187,6 +222,34 @@ def _duration(exact: Orbit, duration, periods) -> float:
     if not (duration > 0 and math.isfinite(duration)):
         raise ParameterError(f"duration = {duration!r}: expected a finite duration > 0 s")
     return duration
+
+
+def _size(n_bytes: float) -> str:
+    """``n_bytes`` as ``"3.2 GB"``."""
+    for unit, size in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n_bytes >= size:
+            return f"{n_bytes / size:.3g} {unit}"
+    return f"{n_bytes:.0f} bytes"
+
+
+def _check_work(exact: Orbit, duration: float, max_step: float, max_steps: int, per_period: float) -> None:
+    """Refuse a run that needs more than ``max_steps`` steps, before any step:
+    at least ``duration / max_step`` of them, and ``per_period`` a period of
+    a periodic orbit (:data:`STEP_ESTIMATE_FACTOR` ``rtol ** (-1/order)`` of
+    the method, at least :data:`MIN_STEPS_PER_PERIOD`).  A lower bound, so
+    that a run refused would not have fitted: fig. 6 at rtol 1e-10 takes 16
+    steps a period with DOP853 (estimate 9), 110 with RK45 (50), 2400 with
+    RK23 (1077), 242 with BDF (50)."""
+    estimate = duration / max_step if math.isfinite(max_step) else 0.0
+    if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) and exact.period > 0:
+        estimate = max(estimate, per_period * duration / exact.period)
+    if estimate > max_steps:
+        why = (f"{duration / exact.period:.3g} periods of {exact.period:.4g} s"
+               if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) else f"{duration:.6g} s")
+        raise ParameterError(
+            f"integrating {why} needs at least about {estimate:.3g} steps ({_size(estimate * STEP_BYTES)} of record), "
+            f"more than max_steps = {max_steps}; raise the limit with max_steps = N in [solve] "
+            f"(or solve(max_steps=N)), or integrate for less time")
 
 
 def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) -> np.ndarray:
@@ -321,6 +384,7 @@ class _Recorder:
     turning_kind: list[int] = field(default_factory=list)
     next_sample: int = 0
     steps: int = 0
+    max_steps: int = 0
     rhs_evaluations: int = 0
 
     @classmethod
@@ -376,6 +440,10 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
         if solver.status == "failed":
             raise AnalysisError(f"the integrator ({method}) failed at t = {solver.t:.6g} s: {message}")
         run.steps += 1
+        if run.steps > run.max_steps:  # the estimate was low (steps shrank at an edge, a stiff stretch)
+            raise ParameterError(f"the integration took more than max_steps = {run.max_steps} steps by t = "
+                                 f"{solver.t:.6g} s; raise the limit with max_steps = N in [solve] (or "
+                                 f"solve(max_steps=N)), or integrate for less time")
         t_old, t_new, y_new = solver.t_old, solver.t, solver.y
         if not np.all(np.isfinite(y_new)):
             raise AnalysisError(f"the state turned non-finite at t = {t_new:.6g} s (nu near {run.nu[-1]:.6g})")

@@ -31,10 +31,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import GranoscError, ParameterError, clip, expect_real
+from ..errors import GranoscError, ParameterError, clip, expect_count, expect_real
 from .results import jsonable
 
-__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE"]
+__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE",
+           "MAX_POINTS"]
 
 METHODS = ("exact", "integrate")
 
@@ -87,20 +88,44 @@ class SweepResult:
                 w.writerow({k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None) -> np.ndarray:
+#: The most points of a sweep (or values of a range) by default
+#: (``max_points``, ``--max-points``): each point is held in memory as a
+#: :class:`SweepPoint` (:data:`POINT_BYTES`) and takes about a millisecond of
+#: quadrature, so a million is about 1 GB and 20 core-minutes.
+MAX_POINTS = 1_000_000
+#: Bytes of memory per point of a sweep (its grid tuple, its SweepPoint and values dict), for messages.
+POINT_BYTES = 1000
+
+
+def _too_many(what: str, count: int, max_points: int) -> ParameterError:
+    size = count * POINT_BYTES
+    shown = f"{size / 1e9:.3g} GB" if size >= 1e9 else f"{size / 1e6:.3g} MB"
+    return ParameterError(f"{what}: {count:.6g} points, more than max_points = {max_points} (about {POINT_BYTES} "
+                          f"bytes each in memory: {shown}); raise the limit with --max-points N "
+                          f"(or max_points=N), or take fewer points")
+
+
+def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None,
+                max_points: int = MAX_POINTS) -> np.ndarray:
     """``"start:stop:count"`` as an array (geometric with ``log``); ``start`` and
-    ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``."""
+    ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``;
+    ``count`` at most ``max_points`` (:data:`MAX_POINTS`)."""
     from ..units import parse_quantity
 
+    if not isinstance(text, str):
+        raise ParameterError(f"--range {clip(repr(text))}: expected START:STOP:COUNT as a string")
     parts = text.split(":")
     if len(parts) != 3:
-        raise ParameterError(f"--range {text!r}: expected START:STOP:COUNT")
-    try:
-        count = int(parts[2])
-    except ValueError:
-        raise ParameterError(f"--range {text!r}: COUNT {parts[2]!r} is not a whole number") from None
+        raise ParameterError(f"--range {clip(repr(text))}: expected START:STOP:COUNT")
+    count_text = parts[2].strip()
+    if not count_text.isdigit() or len(count_text) > 18:  # 18 digits: an int64, far past any limit
+        raise ParameterError(f"--range {clip(repr(text))}: COUNT {clip(repr(parts[2]))} is not a whole number "
+                             f"of at most 18 digits")
+    count = int(count_text)
     if count < 1:
-        raise ParameterError(f"--range {text!r}: COUNT must be at least 1")
+        raise ParameterError(f"--range {clip(repr(text))}: COUNT must be at least 1")
+    if count > max_points:
+        raise _too_many(f"--range {clip(repr(text))}", count, max_points)
 
     def value(s):
         s = s.strip()
@@ -190,7 +215,7 @@ def run_chunk(spec_json: str, names: tuple[str, ...], points: list[tuple[float, 
 def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None, nu1: float | None = None,
           rate: float = 0.0, method: str = "exact", executor: Executor | None = None, chunks: int | None = None,
           periods: float = 20.0, rtol: float = 1e-10,
-          progress: Callable[[int, int], None] | None = None) -> SweepResult:
+          progress: Callable[[int, int], None] | None = None, max_points: int = MAX_POINTS) -> SweepResult:
     """Frequency, amplitude and orbit type of ``model`` over the grid of ``params``.
 
     Parameters
@@ -213,6 +238,9 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         Number of tasks (default: two per worker, at most one per point).
     progress : callable, optional
         ``progress(done, total)`` after each finished task.
+    max_points : int
+        At most this many points in the grid (:data:`MAX_POINTS`); a larger
+        one is refused before any work, naming the limit.
     """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
@@ -223,7 +251,7 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
-    names, grid = _grid(model, params)
+    names, grid = _grid(model, params, expect_count("max_points", max_points, 1))
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
@@ -233,7 +261,8 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
 
 
-def _grid(model, params: Mapping[str, Sequence[float]]) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
+def _grid(model, params: Mapping[str, Sequence[float]],
+          max_points: int = MAX_POINTS) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
     """The resolved quantity names and the points of their cartesian product (SI),
     with the extreme values checked on the concrete model, so that a bad value
     is a clear error here and not a column of failed points."""
@@ -252,6 +281,9 @@ def _grid(model, params: Mapping[str, Sequence[float]]) -> tuple[tuple[str, ...]
         if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
             raise ParameterError(f"values of {n}: expected a non-empty list of finite numbers")
         axes.append(arr)
+    total = math.prod(len(axis) for axis in axes)
+    if total > max_points:  # before the product is built: 1e5 x 1e5 points would not fit in memory
+        raise _too_many(" x ".join(f"{n} ({len(a)})" for n, a in zip(names, axes)), total, max_points)
     for axis, name in zip(axes, names):
         for v in {float(axis.min()), float(axis.max())}:
             concrete(model, [name], [v])

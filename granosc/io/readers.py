@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 __all__ = [
     "TABLES", "GRAIN_KEYS", "FLOW_LAYER_KEYS", "INITIAL", "SOLVE", "MODEL_KEYS", "EXPERIMENT_KEYS", "BOOMING_KEYS",
     "check_top_level", "read_model", "read_grains", "grain_units", "read_flow", "read_laws", "read_contraction",
-    "read_initial", "read_solve", "read_experiment", "read_booming", "plugins_off",
+    "read_initial", "read_solve", "read_experiment", "read_booming", "plugins_off", "MAX_STEPS_CEILING",
 ]
 
 #: The tables of a model file, in the order the reference lists them.
@@ -62,6 +62,9 @@ SOLVE: dict[str, Parameter] = {
                       lower_open=False, upper_open=False),
     "max_step": Parameter("max_step", "s", "largest time step", lower=0.0),
 }
+#: The largest ``[solve] max_steps`` a file may ask for: a bound on the bound,
+#: so that a typo of digits is not a run of days (1e9 steps is about 130 GB).
+MAX_STEPS_CEILING = 10**9
 EXPERIMENT_KEYS = ("figure", "title", "vary", "values", "perturbations", "assumptions")
 #: ``[booming]`` keys; ``G``, ``psi`` and ``contacts`` are the inputs ``G``, ``psi``, ``k`` of the stiffness relation.
 BOOMING_KEYS = ("G", "psi", "contacts", "band", "stiffness")
@@ -264,8 +267,13 @@ def read_solve(table: Table, units: ReducedUnits) -> SolveSettings | None:
     if not table:
         return None
     values: dict[str, Any] = {}
-    for key, value in table.items(tuple(SOLVE) + ("method",)):
-        if key == "method":
+    for key, value in table.items(tuple(SOLVE) + ("method", "max_steps")):
+        if key == "max_steps":
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_STEPS_CEILING:
+                raise table.fail(f"max_steps = {clip(repr(value))}: expected a whole number from 1 to "
+                                 f"{MAX_STEPS_CEILING:.0e}")
+            values[key] = value
+        elif key == "method":
             try:
                 values[key] = check_method(value)
             except GranoscError as exc:

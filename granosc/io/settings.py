@@ -33,7 +33,9 @@ class InitialState:
 class SolveSettings:
     """The ``[solve]`` table: ``duration`` (s) or a number of ``periods``;
     ``rtol``, ``atol`` (dimensionless), ``max_step`` (s) and the integrator
-    ``method`` (``None``: the solver's default)."""
+    ``method`` (``None``: the solver's default); ``max_steps`` raises or
+    lowers the solver's limit on integration steps (``None``: its default,
+    :data:`granosc.analysis.oscillator.MAX_STEPS`)."""
 
     duration: float | None = None
     periods: float | None = None
@@ -41,9 +43,11 @@ class SolveSettings:
     atol: float | None = None
     max_step: float | None = None
     method: str | None = None
+    max_steps: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: getattr(self, k) for k in ("duration", "periods", "rtol", "atol", "max_step", "method")}
+        return {k: getattr(self, k) for k in ("duration", "periods", "rtol", "atol", "max_step", "method",
+                                              "max_steps")}
 
 
 @dataclass(frozen=True)

@@ -13,8 +13,12 @@ from typing import Any
 from ..errors import ParameterError, clip
 
 __all__ = ["SOLVER_METHODS", "IMPLICIT_METHODS", "check_method", "integrator", "RTOL_MIN", "RTOL_MAX", "ATOL_MIN",
-           "ATOL_MAX", "check_tolerance"]
+           "ATOL_MAX", "check_tolerance", "METHOD_ORDER"]
 
+#: The order of accuracy of each method (BDF and LSODA vary theirs, up to
+#: 5), for estimates of the steps a run needs: ``rtol ** (-1 / order)`` a
+#: period, times a factor that keeps it below what they take.
+METHOD_ORDER: dict[str, int] = {"DOP853": 8, "RK45": 5, "RK23": 3, "Radau": 5, "BDF": 5, "LSODA": 5}
 #: The smallest relative tolerance the integrators honour: scipy raises a
 #: smaller one to 100 machine epsilons, with a UserWarning on stderr.
 RTOL_MIN = 100 * sys.float_info.epsilon
