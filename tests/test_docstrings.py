@@ -70,6 +70,8 @@ PENDING = set(API_MODULES) - {
     "granosc.model.contraction", "granosc.model.model", "granosc.analysis.trajectory", "granosc.analysis.booming",
     "granosc.analysis.bifurcation", "granosc.analysis.experiment", "granosc.analysis.parametric",
     "granosc.analysis.results", "granosc.analysis.orbits", "granosc.analysis.oscillator", "granosc.errors",
+    "granosc.units", "granosc.dimensions", "granosc.io.modelfile", "granosc.output.report", "granosc.output.plot",
+    "granosc.output.reproduce",
 }
 
 #: Every module checked, with the names checked.
