@@ -42,7 +42,31 @@ METHODS = ("exact", "integrate")
 
 @dataclass(frozen=True)
 class SweepPoint:
-    """One point of a sweep (SI units; frequency in Hz)."""
+    """One point of a sweep (SI units; frequency in Hz).
+
+    Parameters
+    ----------
+    values : dict
+        The swept quantities' values at the point, SI.
+    kind : str
+        The orbit's kind (``periodic``, ``separatrix``, ...), or ``failed``.
+    frequency_hz : float
+        Hz (``nan`` when failed).
+    period : float
+        s.
+    amplitude, nu_min, nu_max : float
+        Half the range of ``nu``, and its ends.
+    near_separatrix : bool
+        A turning point close to a saddle (the period sensitive to the start).
+    error : str
+        Why the point failed, if it did.
+
+    Examples
+    --------
+    >>> point = SweepPoint({"linear_contact.K": 41.0}, "periodic", 22.06, 0.0453, 1.6e-4, 0.6007, 0.60103)
+    >>> point.kind, point.frequency_hz
+    ('periodic', 22.06)
+    """
 
     values: dict
     kind: str
@@ -55,6 +79,15 @@ class SweepPoint:
     error: str = ""
 
     def row(self) -> dict[str, Any]:
+        """The point as one row: the swept values, then ``kind``,
+        ``frequency_hz`` (Hz), ``period_s`` (s), amplitude and range, flags.
+
+        Examples
+        --------
+        >>> SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4, 0.6007, 0.60096).row()  # doctest: +NORMALIZE_WHITESPACE
+        {'nu0': 0.6, 'kind': 'periodic', 'frequency_hz': 26.08, 'period_s': 0.0383, 'amplitude': 0.00013,
+         'nu_min': 0.6007, 'nu_max': 0.60096, 'near_separatrix': False, 'error': ''}
+        """
         return {**self.values, "kind": self.kind, "frequency_hz": self.frequency_hz, "period_s": self.period,
                 "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
                 "near_separatrix": self.near_separatrix, "error": self.error}
@@ -62,7 +95,30 @@ class SweepPoint:
 
 @dataclass(frozen=True)
 class SweepResult:
-    """All points of a sweep, in grid order."""
+    """All points of a sweep, in grid order.
+
+    Parameters
+    ----------
+    names : tuple of str
+        The full names of the swept quantities.
+    grid : tuple of tuple of float
+        The values of each point, SI, in the order of ``names``.
+    points : tuple of SweepPoint
+        The results, in grid order.
+    method : str
+        ``"exact"`` or ``"integrate"``.
+    start : dict
+        The start of every orbit: ``nu`` or ``nu1``, and ``rate`` (1/s).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007,
+    ...                       executor=ThreadPoolExecutor(1))
+    >>> swept.names, swept.column("frequency_hz").round(2).tolist()  # K in N/m, f in Hz
+    (('linear_contact.K',), [22.06, 26.08, 27.5])
+    """
 
     names: tuple[str, ...]
     grid: tuple[tuple[float, ...], ...]
@@ -71,14 +127,55 @@ class SweepResult:
     start: dict = field(default_factory=dict)
 
     def column(self, key: str) -> np.ndarray:
-        """One column (a swept name, or ``frequency_hz``, ``amplitude``, ...) as an array."""
+        """One column (a swept name, or ``frequency_hz``, ``amplitude``, ...) as an array.
+
+        Parameters
+        ----------
+        key : str
+            A key of :meth:`SweepPoint.row` (``"kind"`` gives an object array).
+
+        Examples
+        --------
+        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                        0.6007, 0.60096),), "exact")
+        >>> result.column("nu0"), result.column("kind")
+        (array([0.6]), array(['periodic'], dtype=object))
+        """
         return np.array([p.row()[key] for p in self.points], dtype=float if key != "kind" else object)
 
     def to_dict(self) -> dict[str, Any]:
+        """The sweep as plain data for JSON: names, method, start, and each
+        point's row (NaN as ``None``).
+
+        Examples
+        --------
+        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "failed", float("nan"),
+        ...                      float("nan"), float("nan"), float("nan"), float("nan"), error="left the range"),),
+        ...                      "exact", {"nu": 0.6007, "nu1": None, "rate": 0.0})
+        >>> result.to_dict()["points"][0]["frequency_hz"], result.to_dict()["points"][0]["error"]
+        (None, 'left the range')
+        """
         return jsonable({"names": list(self.names), "method": self.method, "start": self.start,
                          "points": [p.row() for p in self.points]})
 
     def write_csv(self, path) -> None:
+        """One row per point (:meth:`SweepPoint.row`, SI, floats to 17 digits).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file to write (parent folders made).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                        0.6007, 0.60096),), "exact")
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "sweep.csv"
+        >>> result.write_csv(path)
+        >>> path.read_text().splitlines()[0]
+        'nu0,kind,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,error'
+        """
         rows = [p.row() for p in self.points]
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="", encoding="utf-8") as fh:
@@ -93,6 +190,13 @@ class SweepResult:
 #: :class:`SweepPoint` (:data:`POINT_BYTES`) and takes about a millisecond of
 #: quadrature, so a million is about 1 GB and 20 core-minutes.
 MAX_POINTS = 1_000_000
+"""The most points of a sweep or a range by default (``max_points``).
+
+Examples
+--------
+>>> MAX_POINTS
+1000000
+"""
 #: Bytes of memory per point of a sweep (its grid tuple, its SweepPoint and values dict), for messages.
 POINT_BYTES = 1000
 
@@ -109,7 +213,42 @@ def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1
                 max_points: int = MAX_POINTS) -> np.ndarray:
     """``"start:stop:count"`` as an array (geometric with ``log``); ``start`` and
     ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``;
-    ``count`` at most ``max_points`` (:data:`MAX_POINTS`)."""
+    ``count`` at most ``max_points`` (:data:`MAX_POINTS`).
+
+    Parameters
+    ----------
+    text : str
+        ``"START:STOP:COUNT"`` (the CLI's ``--range``).
+    log : bool
+        Geometric spacing (START and STOP positive) instead of linear.
+    unit : str, optional
+        The unit of START and STOP given without one (``"mg/d"``).
+    si_unit : str
+        The SI unit of the quantity (``"N/m"``); the values come back in it.
+    reduced : ReducedUnits, optional
+        The grains' reduced units, for ``d``, ``mg/d``, ...
+    max_points : int
+        The largest COUNT accepted.
+
+    Raises
+    ------
+    ParameterError
+        Not three parts, a COUNT that is not a whole number from 1 to
+        ``max_points``, a bad value or unit, or ``log`` with a value <= 0.
+
+    Examples
+    --------
+    >>> parse_range("0.55:0.66:3", log=False)
+    array([0.55 , 0.605, 0.66 ])
+    >>> import granosc
+    >>> grains = granosc.scenario_model("fig6").units
+    >>> parse_range("1e4 mg/d:1e7 mg/d:4", log=True, si_unit="N/m", reduced=grains).round(1).tolist()  # N/m
+    [20.5, 205.5, 2054.6, 20546.0]
+    >>> parse_range("1:2", log=False)
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: --range '1:2': expected START:STOP:COUNT
+    """
     from ..units import parse_quantity
 
     if not isinstance(text, str):
@@ -238,9 +377,35 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         Number of tasks (default: two per worker, at most one per point).
     progress : callable, optional
         ``progress(done, total)`` after each finished task.
+    periods : float
+        Periods integrated per point with ``method="integrate"``.
+    rtol : float
+        The integrator's relative tolerance with ``method="integrate"``.
     max_points : int
         At most this many points in the grid (:data:`MAX_POINTS`); a larger
         one is refused before any work, naming the limit.
+
+    Returns
+    -------
+    SweepResult
+        A point whose orbit cannot be computed is ``failed`` with its error,
+        not an exception.
+
+    Raises
+    ------
+    ParameterError, UnknownNameError
+        A bad method, start, quantity or value (the extreme values are
+        checked on the model before any work), a contracted model, or too
+        many points.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0]}, nu=0.6007,
+    ...                       executor=ThreadPoolExecutor(1))  # K in N/m; by default a process pool
+    >>> [(p.kind, round(p.frequency_hz, 2)) for p in swept.points]  # Hz
+    [('periodic', 22.06), ('periodic', 27.5)]
     """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
@@ -330,6 +495,13 @@ def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int,
 #: add memory and forks (with the fork start method a pool starts all of them
 #: at once), never speed, for work that is all CPU.
 WORKERS_PER_CORE = 4
+"""Pool processes per core at most (:func:`max_workers`).
+
+Examples
+--------
+>>> max_workers() == WORKERS_PER_CORE * (os.cpu_count() or 1)
+True
+"""
 #: prctl(2) option: the signal a process gets when its parent dies (Linux).
 _PR_SET_PDEATHSIG = 1
 #: Seconds to wait for a terminated worker to be gone (SIGTERM ends one at once:
@@ -342,7 +514,14 @@ _ENDED_ON_ERROR: weakref.WeakSet = weakref.WeakSet()
 
 
 def max_workers() -> int:
-    """The most processes :func:`process_pool` starts: :data:`WORKERS_PER_CORE` per core."""
+    """The most processes :func:`process_pool` starts: :data:`WORKERS_PER_CORE` per core.
+
+    Examples
+    --------
+    >>> import os
+    >>> max_workers() // (os.cpu_count() or 1)
+    4
+    """
     return WORKERS_PER_CORE * (os.cpu_count() or 1)
 
 
@@ -370,6 +549,27 @@ def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
     On leaving normally the pool is shut down after its work; on an exception
     (an interrupt included) pending work is cancelled and the processes are
     ended at once, so that Ctrl-C does not wait for the running pieces.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Processes, 1 to :func:`max_workers` (default: one per core).
+
+    Raises
+    ------
+    ParameterError
+        ``workers`` out of that range.
+
+    Examples
+    --------
+    >>> with process_pool(1) as pool:
+    ...     pool.submit(abs, -2).result()
+    2
+    >>> with process_pool(0) as pool:
+    ...     pass
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: workers = 0: expected 1 to ...
     """
     cap = max_workers()
     workers = (os.cpu_count() or 1) if workers is None else workers
