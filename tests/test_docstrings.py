@@ -162,6 +162,12 @@ def defining_source(module: ModuleType, name: str) -> str:
     return source
 
 
+def unwrapped(obj: Any) -> Any:
+    """The function a decorator wraps (``functools.lru_cache``), whose
+    docstring the wrapper carries; anything else as it is."""
+    return inspect.unwrap(obj) if callable(obj) and not inspect.isclass(obj) else obj
+
+
 def members(cls: type) -> list[tuple[str, Any]]:
     """The public methods and properties of ``cls`` defined on it, each as
     the function whose docstring documents it (classmethods, staticmethods,
@@ -186,7 +192,7 @@ def module_problems(module: ModuleType, source: str | None = None, names: tuple[
     ``__all__``), their methods, and its constants' attribute docstrings."""
     out = []
     for name in names if names is not None else module.__all__:
-        obj = getattr(module, name)
+        obj = unwrapped(getattr(module, name))
         qual = f"{module.__name__}.{name}"
         if inspect.isfunction(obj) or inspect.isclass(obj):
             out += problems(obj, qual)
@@ -216,7 +222,7 @@ def examples(module_name: str, names: tuple[str, ...] | None) -> list[tuple[str,
     if module.__doc__:
         out.append((module_name, module.__doc__, module_name))
     for name in names if names is not None else module.__all__:
-        obj = getattr(module, name)
+        obj = unwrapped(getattr(module, name))
         qual = f"{module_name}.{name}"
         if inspect.isfunction(obj) or inspect.isclass(obj):
             home = obj.__module__
@@ -358,3 +364,19 @@ def test_properties_classmethods_modules_and_reexports_are_checked(monkeypatch):
     import granosc
     assert "\nLAYER_PARAMETERS: dict" in defining_source(granosc, "LAYER_PARAMETERS")
     assert "\nhookimpl = " in defining_source(granosc, "hookimpl")
+
+
+def test_a_cached_function_is_checked_as_the_function_it_wraps():
+    @functools.lru_cache
+    def cached(unit):
+        """Cached.
+
+        Examples
+        --------
+        >>> cached("m")
+        """
+
+    module = ModuleType("fake")
+    module.__all__ = ["cached"]
+    module.cached = cached
+    assert module_problems(module, source="") == ["fake.cached: no Parameters section for unit"]
