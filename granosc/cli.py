@@ -495,7 +495,8 @@ def cmd_plugins(args) -> int:
     for p in plugins:
         provided = "; ".join(f"{k}s: {', '.join(v)}" for k, v in p.provides.items() if v) or "nothing"
         status = "" if p.status == "loaded" else f" [{p.status}{': ' + p.error if p.error else ''}]"
-        print(f"{p.name}  ({p.distribution} {p.version}, {p.module}){status}")
+        took = "" if p.status == "disabled" else f", {p.load_seconds * 1e3:.0f} ms to load"
+        print(f"{p.name}  ({p.distribution} {p.version}, {p.module}){status}{took}")
         print(f"    {provided}")
     return 0
 

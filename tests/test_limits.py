@@ -256,3 +256,75 @@ def test_a_limit_option_out_of_range_is_one_line(capsys, option, value):
     captured = capsys.readouterr()
     err = one_line(info.value.code, captured.out, captured.err)
     assert f"{option} {value}: expected 1 to 1e+09" in err
+
+
+# -- item 9: slow plugins ------------------------------------------------------------------------------
+
+def _hooks_module(name):
+    import sys
+    import types
+
+    mod = types.ModuleType(name)
+    mod.granosc_register_laws = granosc.hookimpl(lambda register: None)
+    sys.modules[name] = mod
+    return mod
+
+
+def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(monkeypatch):
+    import sys
+
+    from granosc.plugin.registry import PluginWarning, Registry
+
+    _hooks_module("test_plugin_slowish")
+    try:
+        with pytest.warns(PluginWarning, match=r"granosc plugin 'test_plugin_slowish' from distribution granosc took "
+                                               r".* s to load \(more than 0 s\); every command that reads laws "
+                                               r"waits for it: GRANOSC_DISABLE_PLUGINS=test_plugin_slowish"):
+            reg = Registry(builtins=("test_plugin_slowish",), entry_points=False, slow_seconds=0.0).load()
+        info, = reg.plugins()
+        assert info.load_seconds > 0 and info.to_dict()["load_seconds"] == info.load_seconds
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", PluginWarning)  # the default threshold: a fast plugin is not named
+            Registry(builtins=("test_plugin_slowish",), entry_points=False).load()
+    finally:
+        del sys.modules["test_plugin_slowish"]
+
+
+def test_granosc_plugins_shows_each_load_time(run_cli):
+    status, out, err = run_cli("plugins")
+    assert status == 0
+    lines = [line for line in out.splitlines() if not line.startswith(" ")]
+    assert lines and all(line.endswith(" ms to load") for line in lines if "[disabled" not in line)
+
+
+def _slow_distribution(tmp_path):
+    """An installed-looking distribution whose plugin writes a marker when imported (and would sleep)."""
+    (tmp_path / "slow_plugin_mod.py").write_text(
+        "import pathlib\n"
+        "pathlib.Path(__file__).with_name('imported').write_text('yes')\n"
+        "import granosc\n"
+        "@granosc.hookimpl\n"
+        "def granosc_register_laws(register):\n"
+        "    pass\n", encoding="utf-8")
+    info = tmp_path / "slow_plugin-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: slow-plugin\nVersion: 0.1\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text("[granosc]\nslow = slow_plugin_mod\n", encoding="utf-8")
+    return tmp_path / "imported"
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["sweep", "--help"], ["show", "--help"], ["--version"]])
+def test_help_does_not_load_plugins(tmp_path, argv):
+    import os
+    import subprocess
+    import sys
+
+    marker = _slow_distribution(tmp_path)
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-m", "granosc", *argv], env=env, capture_output=True, text=True)
+    assert done.returncode == 0 and done.stderr == "" and not marker.exists()
+    done = subprocess.run([sys.executable, "-m", "granosc", "plugins"], env=env, capture_output=True, text=True)
+    assert done.returncode == 0 and marker.exists()
+    assert "slow  (slow-plugin 0.1, slow_plugin_mod)" in done.stdout and "ms to load" in done.stdout

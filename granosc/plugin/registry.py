@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import time
 import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ from ..laws import Law, LawSpec, Relation, Scenario
 
 __all__ = [
     "DEFAULT_PLUGINS",
+    "SLOW_PLUGIN_SECONDS",
     "PluginInfo",
     "PluginWarning",
     "PluginStatus",
@@ -89,6 +91,20 @@ Examples
 --------
 >>> from granosc.plugin.registry import DEFAULT_PLUGINS, SHIPPED_PACKAGE
 >>> all(m.startswith(SHIPPED_PACKAGE + ".") for m in DEFAULT_PLUGINS)
+True
+"""
+
+
+SLOW_PLUGIN_SECONDS = 1.0
+"""A plugin whose import and registration take longer than this (s) is
+named in a :class:`PluginWarning`: every command that reads laws waits for
+it (``granosc plugins`` shows each plugin's time; ``Registry(slow_seconds=)``
+changes the threshold).
+
+Examples
+--------
+>>> from granosc.plugin.registry import SLOW_PLUGIN_SECONDS, Registry
+>>> Registry(entry_points=False).slow_seconds == SLOW_PLUGIN_SECONDS
 True
 """
 
@@ -163,6 +179,9 @@ class PluginInfo:
     provides : dict of str to list of str
         The names it registered, by kind (``"law"``, ``"relation"``,
         ``"scenario"``).
+    load_seconds : float
+        How long its import and registration took, s (0 for a disabled
+        one); past :data:`SLOW_PLUGIN_SECONDS` it is warned about.
 
     Examples
     --------
@@ -179,6 +198,7 @@ class PluginInfo:
     status: PluginStatus = PluginStatus.LOADED
     error: str = ""
     provides: dict[str, list[str]] = field(default_factory=lambda: {k: [] for k in KINDS})
+    load_seconds: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for JSON (``granosc plugins --json``).
@@ -192,7 +212,7 @@ class PluginInfo:
         --------
         >>> import granosc
         >>> sorted(granosc.get_registry().origin("law", "cubic").to_dict())
-        ['distribution', 'error', 'module', 'name', 'provides', 'status', 'version']
+        ['distribution', 'error', 'load_seconds', 'module', 'name', 'provides', 'status', 'version']
         """
         return {
             "name": self.name,
@@ -202,6 +222,7 @@ class PluginInfo:
             "status": self.status,
             "error": self.error,
             "provides": {k: list(v) for k, v in self.provides.items()},
+            "load_seconds": self.load_seconds,
         }
 
 
@@ -253,6 +274,9 @@ class Registry:
     disabled : iterable of str, optional
         Plugin or distribution names not to load; default from
         ``GRANOSC_DISABLE_PLUGINS``.
+    slow_seconds : float
+        A plugin that takes longer than this to load (s) is named in a
+        :class:`PluginWarning` (default :data:`SLOW_PLUGIN_SECONDS`).
 
     Raises
     ------
@@ -271,8 +295,11 @@ class Registry:
     """
 
     def __init__(self, builtins: Iterable[str] = DEFAULT_PLUGINS, *, entry_points: bool = True,
-                 strict: bool | None = None, disabled: Iterable[str] | None = None) -> None:
+                 strict: bool | None = None, disabled: Iterable[str] | None = None,
+                 slow_seconds: float = SLOW_PLUGIN_SECONDS) -> None:
         self._builtins = tuple(builtins)
+        #: A plugin that takes longer than this to import and register (s) gets a PluginWarning.
+        self.slow_seconds = slow_seconds
         self._entry_points = entry_points
         self.strict = _env_flag("GRANOSC_STRICT_PLUGINS") if strict is None else strict
         if disabled is None:
@@ -359,13 +386,22 @@ class Registry:
         if name in self.disabled or dist in self.disabled:
             info.status = PluginStatus.DISABLED
             return info
+        began = time.perf_counter()
         try:
             obj = loader()
         except Exception as exc:  # a broken plugin must not take the host down
+            info.load_seconds = time.perf_counter() - began
             info.status, info.error = PluginStatus.SKIPPED, f"import failed: {type(exc).__name__}: {exc}"
             self._fail(info)
             return info
         self._register_object(obj, info)
+        info.load_seconds = time.perf_counter() - began
+        if info.load_seconds > self.slow_seconds:
+            # every command that needs the registry waits for it: name it, and say how to go without it
+            warnings.warn(f"granosc plugin {info.name!r} from distribution {info.distribution} took "
+                          f"{info.load_seconds:.2g} s to load (more than {self.slow_seconds:g} s); every command "
+                          f"that reads laws waits for it: GRANOSC_DISABLE_PLUGINS={info.name} turns it off",
+                          PluginWarning, stacklevel=3)
         return info
 
     def add_plugin(self, obj: Any, name: str | None = None, *, distribution: str = "(in process)",
