@@ -339,15 +339,17 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
         if abs(value.imag) > 1e-12:
             return None
         value = value.real
-        if not (lo <= value < hi or (hi == last and value <= hi)):
-            return None
+        if not (lo <= value and (value < hi or (hi == last and value <= hi))):
+            return None  # off the branch (the last one holds its upper end)
         r = _tidy(r)
         if found.denominator is not None and found.denominator.xreplace({symbols.nu: r}).is_zero:
             return None
         condition = case
     else:
         r = _tidy(r)
-        if r.is_real is False:
+        if r.is_real is False or (_affordable(r) and r.is_nonpositive):
+            # no volume fraction (solve, before, dropped these by nu's
+            # positive=True); the sign of a Cardano root is not asked for
             return None
         condition = f"{lo:g} <= {r} < {hi:g}" if several or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
         if case is not None:
