@@ -14,7 +14,15 @@ __all__ = ["Kind"]
 
 
 class Kind(enum.StrEnum):
-    """A string enum whose repr is its value's."""
+    """A string enum whose repr is its value's.
+
+    Examples
+    --------
+    >>> class Colour(Kind):
+    ...     RED = "red"
+    >>> Colour.RED, Colour.RED == "red", Colour("red") is Colour.RED
+    ('red', True, True)
+    """
 
     def __repr__(self) -> str:
         return repr(self.value)

@@ -27,42 +27,141 @@ __all__ = [
     "LAYER_SYMBOLS", "symbol_for",
 ]
 
-#: volume fraction (absolute), dimensionless
 nu = sp.Symbol("nu", positive=True)
-#: volume-fraction perturbation ``nu - nu0``, dimensionless
+"""Volume fraction (absolute), dimensionless: the variable of every pressure law.
+
+Examples
+--------
+>>> nu.is_positive
+True
+"""
 nu1 = sp.Symbol("nu1", real=True)
-#: rate of the perturbation ``d nu1/dt``, 1/s
+"""Volume-fraction perturbation ``nu - nu0``, dimensionless (of either sign).
+
+Examples
+--------
+>>> (nu - nu0).subs(nu, nu0 + nu1)
+nu1
+"""
 w = sp.Symbol("w", real=True)
-#: time, s
+"""Rate of the perturbation ``d nu1/dt``, 1/s.
+
+Examples
+--------
+>>> w.is_real, w.is_positive
+(True, None)
+"""
 t = sp.Symbol("t", real=True)
-#: integration variable for potentials
+"""Time, s.
+
+Examples
+--------
+>>> t.is_real
+True
+"""
 s = sp.Symbol("s", real=True)
+"""Integration variable for potentials (a volume fraction).
 
-#: grain material density, kg/m^3
+Examples
+--------
+>>> sp.integrate(s, (s, 0, nu))
+nu**2/2
+"""
+
 rho_s = sp.Symbol("rho_s", positive=True)
-#: grain diameter, m
-d = sp.Symbol("d", positive=True)
-#: gravitational acceleration, m/s^2
-g = sp.Symbol("g", positive=True)
-#: inclination of the flow, rad
-phi = sp.Symbol("phi", positive=True)
-#: steady depth of the layer, m
-H0 = sp.Symbol("H0", positive=True)
-#: steady-state volume fraction, dimensionless
-nu0 = sp.Symbol("nu0", positive=True)
-#: granular temperature of the steady state, m^2/s^2
-T0 = sp.Symbol("T0", positive=True)
-#: steady pressure, Pa
-p0 = sp.Symbol("p0", positive=True)
+"""Grain material density, kg/m^3.
 
-#: Symbols a law may use besides ``nu`` and its own parameters: the layer.
+Examples
+--------
+>>> (rho_s * T0).is_positive  # the scale of a collisional pressure, Pa
+True
+"""
+d = sp.Symbol("d", positive=True)
+"""Grain diameter, m.
+
+Examples
+--------
+>>> sp.sqrt(d**2)
+d
+"""
+g = sp.Symbol("g", positive=True)
+"""Gravitational acceleration, m/s^2.
+
+Examples
+--------
+>>> sp.sqrt(g / d)  # the reduced frequency, 1/s
+sqrt(g)/sqrt(d)
+"""
+phi = sp.Symbol("phi", positive=True)
+"""Inclination of the flow, rad.
+
+Examples
+--------
+>>> phi.is_positive
+True
+"""
+H0 = sp.Symbol("H0", positive=True)
+"""Steady depth of the layer, m.
+
+Examples
+--------
+>>> sp.sqrt(H0**2)
+H0
+"""
+nu0 = sp.Symbol("nu0", positive=True)
+"""Steady-state volume fraction, dimensionless.
+
+Examples
+--------
+>>> (nu0 + nu1).subs(nu1, 0)
+nu0
+"""
+T0 = sp.Symbol("T0", positive=True)
+"""Granular temperature of the steady state, m^2/s^2.
+
+Examples
+--------
+>>> T0.is_positive
+True
+"""
+p0 = sp.Symbol("p0", positive=True)
+"""Steady pressure, Pa.
+
+Examples
+--------
+>>> p0.is_positive
+True
+"""
+
 LAYER_SYMBOLS: dict[str, sp.Symbol] = {
     sym.name: sym for sym in (rho_s, d, g, phi, H0, nu0, T0, p0)
 }
+"""Symbols a law may use besides ``nu`` and its own parameters: the layer, by name.
+
+Examples
+--------
+>>> LAYER_SYMBOLS["H0"] is H0, sorted(LAYER_SYMBOLS)
+(True, ['H0', 'T0', 'd', 'g', 'nu0', 'p0', 'phi', 'rho_s'])
+"""
 
 
 def symbol_for(name: str, positive: bool) -> sp.Symbol:
-    """The symbol granosc uses for a quantity called ``name``."""
+    """The symbol granosc uses for a quantity called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A layer quantity (its symbol above) or a parameter's name.
+    positive : bool
+        For a name not of the layer: a positive symbol, else a real one.
+
+    Examples
+    --------
+    >>> symbol_for("H0", False) is H0
+    True
+    >>> symbol_for("K", True).is_positive, symbol_for("c", False).is_positive
+    (True, None)
+    """
     if name in LAYER_SYMBOLS:
         return LAYER_SYMBOLS[name]
     return sp.Symbol(name, positive=True) if positive else sp.Symbol(name, real=True)

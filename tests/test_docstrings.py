@@ -28,7 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The modules a plugin author reads (the API reference of the plugin
 #: ecosystem); every name in their ``__all__`` is checked.
-AUTHOR_MODULES = ("granosc.testing", "granosc.scaffold", "granosc.plugin.hookspecs", "granosc.plugin.registry")
+AUTHOR_MODULES = ("granosc.testing", "granosc.scaffold", "granosc.plugin.hookspecs", "granosc.plugin.registry",
+                  "granosc.symbols", "granosc.kinds")
 
 #: The modules of the framework's API reference, each with the names checked
 #: (``None``: every name in its ``__all__``).  Of the oscillator only ``solve``
