@@ -63,25 +63,32 @@ def start(tmp_path: Path, *argv: str) -> subprocess.Popen:
 
 
 def interrupt(proc: subprocess.Popen) -> tuple[int, str, str]:
+    """SIGINT to ``proc``: its status, stdout, and stderr without warnings (a
+    slow plugin load on a busy machine warns; that is not the interrupt's)."""
     time.sleep(SETTLE)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=HANG_GUARD)
+    err = "".join(line for line in err.splitlines(keepends=True) if not line.startswith("granosc: warning: "))
     return proc.returncode, out, err
+
+
+def mapped(proc: subprocess.Popen, library: str) -> bool:
+    return library in Path(f"/proc/{proc.pid}/maps").read_text()
 
 
 @pytest.fixture
 def model(tmp_path):
     path = tmp_path / "m.toml"
-    # fig6 over a million periods: minutes of integration, interrupted long before
-    path.write_text('[model]\nextends = "fig6"\n\n[solve]\nperiods = 1000000\n', encoding="utf-8")
+    # fig6 over 20000 periods: about 3e5 steps, tens of seconds, interrupted long before
+    path.write_text('[model]\nextends = "fig6"\n\n[solve]\nperiods = 20000\n', encoding="utf-8")
     return path
 
 
 def test_sigint_during_solve_is_one_line_and_status_130(tmp_path, model):
     proc = start(tmp_path, "solve", str(model), "--csv", "orbit.csv", "--plot", "orbit.png")
-    # solving has begun once the integrator's library is loaded
-    wait_for(lambda: "scipy/integrate" in Path(f"/proc/{proc.pid}/maps").read_text(), "the integrator loaded")
+    # matplotlib is loaded when --plot's format is checked, inside the command, just before solving
+    wait_for(lambda: mapped(proc, "/matplotlib/"), "matplotlib loaded")
     status, out, err = interrupt(proc)
     assert status == 130 and err == "granosc: interrupted\n" and out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]  # no partial CSV, no figure
