@@ -30,7 +30,8 @@ import sympy as sp
 import granosc
 from granosc import hookimpl, symbols
 from granosc.analysis.equilibria import analyse
-from granosc.model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep, SymbolicTimeoutWarning
+from granosc.model.budget import (KEEP_LINE_AFTER, SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep,
+                                  SymbolicTimeoutWarning)
 from granosc.model.calculus import antiderivative
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import registered
@@ -400,9 +401,13 @@ def test_progress_on_a_terminal_is_one_line_rewritten(monkeypatch):
         pass
     budget.done()
     text = stream.getvalue()
-    assert text.count("\r") == 3 and text.endswith("\n") and text.count("\n") == 1
-    assert "symbolic equilibria [1/2, 0.0 s]: branch vdw: roots" in text
-    assert "symbolic equilibria [2/2" in text and "done" in text
+    assert "\n" not in text and "done" not in text  # a quick task wipes its line
+    assert "\rsymbolic equilibria [1/2, 0.0 s]: branch vdw: roots\rsymbolic equilibria [2/2" in text
+    assert text.endswith("\r" + " " * len("symbolic equilibria [2/2, 0.0 s]: branch vdw: root 1/1") + "\r")
+    slow = Budget(None, task="symbolic equilibria")
+    slow.start -= 2 * KEEP_LINE_AFTER  # as if it had taken that long
+    slow.done()
+    assert stream.getvalue()[len(text):] == f"\rsymbolic equilibria [0, {2 * KEEP_LINE_AFTER:.1f} s]: done\n"
 
 
 def test_no_progress_where_stderr_is_not_a_terminal(monkeypatch):
@@ -414,6 +419,7 @@ def test_no_progress_where_stderr_is_not_a_terminal(monkeypatch):
     budget.done()
     assert stream.getvalue() == ""
     loud = Budget(None, progress=True)  # asked for: written even to a pipe
+    loud.start -= 2 * KEEP_LINE_AFTER
     loud.done()
     assert "done" in stream.getvalue()
 

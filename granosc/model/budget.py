@@ -42,6 +42,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from ..errors import ParameterError
+
 __all__ = ["SYMBOLIC_TIMEOUT", "REPEAT_ALARM", "Budget", "BudgetExceeded", "ProgressStep",
            "SymbolicTimeoutWarning", "resolve_progress"]
 
@@ -55,6 +57,13 @@ SYMBOLIC_TIMEOUT = 30.0
 #: seconds until the step ends (s): a step that swallowed the first one is
 #: interrupted at the next.
 REPEAT_ALARM = 0.05
+
+#: A task that took this long or more leaves its last progress line
+#: (``... done``) on the terminal, s; a quicker one wipes it.
+KEEP_LINE_AFTER = 1.0
+
+#: Progress lines are cut to this many characters (one terminal line).
+TERMINAL_WIDTH = 119
 
 #: The shortest timer armed, s: ``setitimer`` with 0 would disarm it.
 _MIN_ALARM = 1e-4
@@ -115,17 +124,21 @@ def _in_notebook() -> bool:
 
 
 class _TerminalProgress:
-    """One line on stderr, rewritten in place, cleared when the task is done."""
+    """One line on stderr, rewritten in place; at the end, kept as the task's
+    time when it took :data:`KEEP_LINE_AFTER` or more, else wiped."""
 
     def __init__(self, stream: Any) -> None:
         self.stream = stream
         self.width = 0
 
     def __call__(self, step: ProgressStep) -> None:
-        line = step.text()[:119]
+        line = step.text()[:TERMINAL_WIDTH]
+        if step.done and step.elapsed < KEEP_LINE_AFTER:
+            line, end = "", "\r"
+        else:
+            end = "\n" if step.done else ""
         pad = " " * max(0, self.width - len(line))
         self.width = len(line)
-        end = "\n" if step.done else ""
         self.stream.write("\r" + line + pad + end)
         self.stream.flush()
 
@@ -194,8 +207,6 @@ class Budget:
 
     def __init__(self, timeout: float | None = SYMBOLIC_TIMEOUT, *, progress: Any = None,
                  task: str = "symbolic computation", total: int | None = None) -> None:
-        from ..errors import ParameterError
-
         if timeout is not None:
             try:
                 timeout = float(timeout)
