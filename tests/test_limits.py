@@ -260,36 +260,22 @@ def test_a_limit_option_out_of_range_is_one_line(capsys, option, value):
 
 # -- item 9: slow plugins ------------------------------------------------------------------------------
 
-def _hooks_module(name):
-    import sys
-    import types
-
-    mod = types.ModuleType(name)
-    mod.granosc_register_laws = granosc.hookimpl(lambda register: None)
-    sys.modules[name] = mod
-    return mod
-
-
-def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(monkeypatch):
-    import sys
+def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(tmp_path, monkeypatch):
+    import warnings
 
     from granosc.plugin.registry import PluginWarning, Registry
 
-    _hooks_module("test_plugin_slowish")
-    try:
-        with pytest.warns(PluginWarning, match=r"granosc plugin 'test_plugin_slowish' from distribution granosc took "
-                                               r".* s to load \(more than 0 s\); every command that reads laws "
-                                               r"waits for it: GRANOSC_DISABLE_PLUGINS=test_plugin_slowish"):
-            reg = Registry(builtins=("test_plugin_slowish",), entry_points=False, slow_seconds=0.0).load()
-        info, = reg.plugins()
-        assert info.load_seconds > 0 and info.to_dict()["load_seconds"] == info.load_seconds
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", PluginWarning)  # the default threshold: a fast plugin is not named
-            Registry(builtins=("test_plugin_slowish",), entry_points=False).load()
-    finally:
-        del sys.modules["test_plugin_slowish"]
+    _slow_distribution(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.warns(PluginWarning, match=r"granosc plugin 'slow' from distribution slow-plugin took .* s to load "
+                                           r"\(more than 0 s\); every command that reads laws waits for it: "
+                                           r"GRANOSC_DISABLE_PLUGINS=slow turns it off"):
+        reg = Registry(builtins=(), slow_seconds=0.0).load()
+    info = next(p for p in reg.plugins() if p.name == "slow")
+    assert info.load_seconds > 0 and info.to_dict()["load_seconds"] == info.load_seconds
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PluginWarning)  # the default threshold: a fast plugin is not named
+        Registry(builtins=()).load()
 
 
 def test_granosc_plugins_shows_each_load_time(run_cli):

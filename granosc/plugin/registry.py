@@ -82,6 +82,8 @@ _HOOKS = {
     "scenario": "granosc_register_scenarios",
 }
 _TYPES = {"law": LawSpec, "relation": Relation, "scenario": Scenario}
+#: The distribution of the shipped plugins, as PluginInfo names it.
+SHIPPED_DISTRIBUTION = "granosc"
 
 
 SHIPPED_PACKAGE = "granosc_plugins"
@@ -96,8 +98,8 @@ True
 
 
 SLOW_PLUGIN_SECONDS = 1.0
-"""A plugin whose import and registration take longer than this (s) is
-named in a :class:`PluginWarning`: every command that reads laws waits for
+"""A plugin from another distribution than granosc whose import and hooks
+take longer than this (s) is named in a :class:`PluginWarning`: every command that reads laws waits for
 it (``granosc plugins`` shows each plugin's time; ``Registry(slow_seconds=)``
 changes the threshold).
 
@@ -180,8 +182,9 @@ class PluginInfo:
         The names it registered, by kind (``"law"``, ``"relation"``,
         ``"scenario"``).
     load_seconds : float
-        How long its import and registration took, s (0 for a disabled
-        one); past :data:`SLOW_PLUGIN_SECONDS` it is warned about.
+        How long its import and its hooks took, s, without granosc's own
+        checks of what it registered (0 for a disabled one); past
+        :data:`SLOW_PLUGIN_SECONDS` it is warned about.
 
     Examples
     --------
@@ -358,6 +361,7 @@ class Registry:
         self._origin = {}
         self._plugins = {}
         self._loaded = False
+        self._validation_seconds = 0.0  # time spent in granosc's checks of what plugins register (s)
 
     def _load_all(self) -> None:
         version = _granosc_version()
@@ -386,7 +390,7 @@ class Registry:
         if name in self.disabled or dist in self.disabled:
             info.status = PluginStatus.DISABLED
             return info
-        began = time.perf_counter()
+        began, checked_before = time.perf_counter(), self._validation_seconds
         try:
             obj = loader()
         except Exception as exc:  # a broken plugin must not take the host down
@@ -395,8 +399,9 @@ class Registry:
             self._fail(info)
             return info
         self._register_object(obj, info)
-        info.load_seconds = time.perf_counter() - began
-        if info.load_seconds > self.slow_seconds:
+        info.load_seconds = time.perf_counter() - began - (self._validation_seconds - checked_before)
+        if info.distribution != SHIPPED_DISTRIBUTION and info.load_seconds > self.slow_seconds:
+            # (the shipped plugins' time is granosc's own start-up: the scenarios import the analysis layer)
             # every command that needs the registry waits for it: name it, and say how to go without it
             warnings.warn(f"granosc plugin {info.name!r} from distribution {info.distribution} took "
                           f"{info.load_seconds:.2g} s to load (more than {self.slow_seconds:g} s); every command "
@@ -547,7 +552,11 @@ class Registry:
                     f"duplicate {kind} {name!r}: plugin {info.name!r} ({info.distribution}) "
                     f"and plugin {other.name!r} ({other.distribution}) both register it"
                 )
-            VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
+            checking = time.perf_counter()
+            try:
+                VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
+            finally:  # granosc's own checks are not the plugin's load time
+                self._validation_seconds += time.perf_counter() - checking
             staged[name] = item
 
         return register
