@@ -38,6 +38,7 @@ AUTHOR_MODULES = ("granosc.testing", "granosc.scaffold", "granosc.plugin.hookspe
 API_MODULES: dict[str, tuple[str, ...] | None] = {
     "granosc": None,
     "granosc.laws": None,
+    "granosc.model": None,
     "granosc.model.model": None,
     "granosc.model.layer": None,
     "granosc.model.contraction": None,

@@ -18,7 +18,14 @@ __all__ = ["Branch", "EdgeSide", "LawEdge", "PhysicalRange", "Term"]
 
 
 class EdgeSide(Kind):
-    """Which end of a law's domain an edge is, or a kink of its own formula."""
+    """Which end of a law's domain an edge is, or a kink of its own formula.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> granosc.scenario_model("fig6").model.edges[0].side == EdgeSide.LOWER
+    True
+    """
 
     LOWER = "lower"
     UPPER = "upper"
@@ -32,6 +39,27 @@ class LawEdge:
     ``singularity`` is set on an edge granosc derived from a singularity of
     a law that declares no domain (a pole, a branch point: see
     :mod:`granosc.model.singularities`), ``None`` on a declared edge or a kink.
+
+    Edges sort by ``nu``.
+
+    Parameters
+    ----------
+    nu : float
+        Where the edge is, a volume fraction.
+    law : str
+        The label of the law.
+    side : EdgeSide
+        ``lower``, ``upper`` or ``kink``.
+    singularity : SingularityKind, optional
+        As above.
+    expr : sympy expression, optional
+        The edge in the free quantities of a parametric model (below).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> granosc.scenario_model("fig6").model.edges
+    (LawEdge(nu=0.600933520587, law='linear_contact', side='lower'),)
     """
 
     nu: float
@@ -51,7 +79,27 @@ class LawEdge:
 @dataclass(frozen=True)
 class PhysicalRange:
     """The volume fractions where every law is defined: ``(0, 1)`` cut by
-    laws that are undefined outside their domain."""
+    laws that are undefined outside their domain.
+
+    Parameters
+    ----------
+    lower, upper : float
+        The ends, volume fractions.
+    lower_open, upper_open : bool
+        Whether each end is excluded (a pole there, or 0 and 1).
+    lower_expr, upper_expr : sympy expression, optional
+        The ends in the free quantities of a parametric model (below).
+
+    Examples
+    --------
+    >>> import granosc, sympy as sp
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> pole = granosc.LawSpec("pole", "diverges at 0.64", parameters=(granosc.Parameter("A", "Pa", "scale"),),
+    ...                        pressure=lambda A: A / (sp.Rational(64, 100) - granosc.symbols.nu))
+    >>> r = granosc.Model(pole.make(A=1.0), fig6.layer).physical_range
+    >>> r.lower, r.upper, r.upper_open
+    (0.0, 0.64, True)
+    """
 
     lower: float
     upper: float
@@ -65,7 +113,30 @@ class PhysicalRange:
 
 @dataclass(frozen=True)
 class Term:
-    """One law inside a model: its pressure and domain with the layer put in."""
+    """One law inside a model: its pressure and domain with the layer put in.
+
+    Made by the model (:attr:`granosc.Model.terms`).
+
+    Parameters
+    ----------
+    law : Law
+        The law.
+    pressure : sympy expression
+        Its pressure in Pa, in ``nu``, with the layer's values put in.
+    domain : Domain
+        Its domain with the layer put in (or derived, below).
+    singular : tuple of (str, Singularity)
+        Edges derived from singularities (below).
+    lower_open : bool
+        Whether a derived lower edge is open (below).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> chains = granosc.scenario_model("fig6").model.terms[1]
+    >>> chains.law.label, chains.lower, chains.switching
+    ('linear_contact', 0.600933520587000, True)
+    """
 
     law: Law
     pressure: sp.Expr
@@ -78,28 +149,86 @@ class Term:
     lower_open: bool = False
 
     def singularity(self, side: str) -> Singularity | None:
-        """The singularity the ``side`` edge was derived from, if it was."""
+        """The singularity the ``side`` edge was derived from, if it was.
+
+        Parameters
+        ----------
+        side : str
+            ``"lower"`` or ``"upper"``.
+
+        Examples
+        --------
+        >>> import granosc, sympy as sp
+        >>> pole = granosc.LawSpec("pole", "diverges at 0.64", parameters=(granosc.Parameter("A", "Pa", "scale"),),
+        ...                        pressure=lambda A: A / (sp.Rational(64, 100) - granosc.symbols.nu))
+        >>> term = granosc.Model(pole.make(A=1.0), granosc.scenario_model("fig6").model.layer).terms[0]
+        >>> term.singularity("upper"), term.singularity("lower"), term.domain.text()
+        (Singularity(nu=0.64, kind='pole'), None, 'nu < 0.64 (undefined outside)')
+        """
         return next((s for sd, s in self.singular if sd == side), None)
 
     @property
     def lower(self) -> sp.Expr | None:
+        """The lower edge of the domain (a volume fraction), or ``None``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.terms[1].lower
+        0.600933520587000
+        """
         return self.domain.lower
 
     @property
     def upper(self) -> sp.Expr | None:
+        """The upper edge of the domain (a volume fraction), or ``None``.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.terms[1].upper is None
+        True
+        """
         return self.domain.upper
 
     @property
     def outside(self) -> Outside:
+        """What the law does outside its domain.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.terms[1].outside
+        'zero'
+        """
         return self.domain.outside
 
     @property
     def switching(self) -> bool:
-        """Whether the law switches off outside a finite domain (a kink or jump in ``p1``)."""
+        """Whether the law switches off outside a finite domain (a kink or jump in ``p1``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [t.switching for t in granosc.scenario_model("fig6").model.terms]
+        [False, True]
+        """
         return self.outside == Outside.ZERO and bool(self.domain.edges)
 
     def piecewise(self, x: sp.Expr = symbols.nu) -> sp.Expr:
-        """The contribution everywhere (zero outside a switching domain)."""
+        """The contribution everywhere (zero outside a switching domain), Pa.
+
+        Parameters
+        ----------
+        x : sympy expression
+            Where (default ``nu``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.scenario_model("fig6").model.terms[1].piecewise()
+        Piecewise((1849141.43590295*sqrt(2)*(nu - 0.600933520587)/pi, nu >= 0.600933520587), (0, True))
+        """
         expr = self.pressure.xreplace({symbols.nu: x}) if x is not symbols.nu else self.pressure
         if not self.switching:
             return expr
@@ -111,17 +240,65 @@ class Term:
         relations in its ``Piecewise`` conditions (``nu < 0.49``,
         ``nu/nu_f < 1``, ...) change truth.  The model cuts its branches there.
 
-        Raises :class:`AnalysisError` when a threshold cannot be found."""
+        Raises :class:`AnalysisError` when a threshold cannot be found.
+
+        Examples
+        --------
+        >>> import granosc, sympy as sp
+        >>> nu = granosc.symbols.nu
+        >>> kink = granosc.LawSpec("kink", "a kink at 0.62", parameters=(granosc.Parameter("A", "Pa", "scale"),),
+        ...                        pressure=lambda A: sp.Piecewise((A * (nu - 0.6), nu < 0.62), (A * 0.02, True)))
+        >>> granosc.Model(kink.make(A=100.0), granosc.scenario_model("fig6").model.layer).terms[0].kinks
+        (0.62,)
+        """
         return formula_kinks(self.pressure, f"law {self.law.label}: ")
 
     def piece(self, x: float) -> sp.Expr:
-        """The pressure with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``."""
+        """The pressure with every ``Piecewise`` in ``nu`` replaced by its piece at ``x``.
+
+        Parameters
+        ----------
+        x : float
+            A volume fraction.
+
+        Raises
+        ------
+        AnalysisError
+            No piece holds at ``x``.
+
+        Examples
+        --------
+        >>> import granosc, sympy as sp
+        >>> nu = granosc.symbols.nu
+        >>> kink = granosc.LawSpec("kink", "a kink at 0.62", parameters=(granosc.Parameter("A", "Pa", "scale"),),
+        ...                        pressure=lambda A: sp.Piecewise((A * (nu - 0.6), nu < 0.62), (A * 0.02, True)))
+        >>> term = granosc.Model(kink.make(A=100.0), granosc.scenario_model("fig6").model.layer).terms[0]
+        >>> term.piece(0.61), term.piece(0.63)
+        (100.0*nu - 60.0, 2.00000000000000)
+        """
         return formula_piece(self.pressure, x, f"law {self.law.label}: ")
 
     def edge_value(self, side: str, at: Mapping[sp.Symbol, sp.Expr] | None = None) -> float | None:
         """The ``side`` edge as a number, with the values ``at`` put in for
         the quantities a parametric model leaves free; ``None`` where there
-        is no edge on that side or it stays symbolic."""
+        is no edge on that side or it stays symbolic.
+
+        Parameters
+        ----------
+        side : str
+            ``"lower"`` or ``"upper"``.
+        at : mapping of Symbol to expression, optional
+            Values of the free quantities.
+
+        Examples
+        --------
+        >>> import granosc, sympy as sp
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> chains = granosc.Model(fig6.laws[0] + granosc.law("linear_contact", symbolic=True), fig6.layer).terms[1]
+        >>> nu_star = chains.lower
+        >>> chains.edge_value("lower"), chains.edge_value("lower", {nu_star: sp.Float(0.61)})
+        (None, 0.61)
+        """
         e = self.lower if side == "lower" else self.upper
         if e is None:
             return None
@@ -129,7 +306,22 @@ class Term:
 
     def active_at(self, x: float, at: Mapping[sp.Symbol, sp.Expr] | None = None) -> bool:
         """Whether the law acts at the volume fraction ``x`` (numeric edges, or
-        edges made numbers by the values ``at``)."""
+        edges made numbers by the values ``at``).
+
+        Parameters
+        ----------
+        x : float
+            A volume fraction.
+        at : mapping of Symbol to expression, optional
+            Values of the free quantities.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> chains = granosc.scenario_model("fig6").model.terms[1]
+        >>> chains.active_at(0.6), chains.active_at(0.61)
+        (False, True)
+        """
         lo, hi = self.edge_value("lower", at), self.edge_value("upper", at)
         return (lo is None or x >= lo) and (hi is None or x < hi)
 
@@ -137,7 +329,30 @@ class Term:
 @dataclass(frozen=True)
 class Branch:
     """A smooth piece of ``p1``: the interval ``lower <= nu < upper`` and the
-    laws active on it."""
+    laws active on it.
+
+    Parameters
+    ----------
+    lower, upper : float
+        The ends, volume fractions.
+    labels : tuple of str
+        The laws active on it.
+    p1 : sympy expression
+        ``p1`` on it, Pa, in ``nu``.
+    lower_open, upper_open : bool
+        Whether each end is excluded.
+    p1_exact, p1_extended : sympy expression, optional
+        ``p1`` from the exact values, and continued past the ends (below).
+    lower_expr, upper_expr : sympy expression, optional
+        The ends in the free quantities of a parametric model (below).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> above = granosc.scenario_model("fig6").model.branches[1]
+    >>> above.lower, above.upper, above.labels
+    (0.600933520587, 1.0, ('cubic', 'linear_contact'))
+    """
 
     lower: float
     upper: float
@@ -161,6 +376,14 @@ class Branch:
 
     @property
     def name(self) -> str:
+        """The labels joined by ``+`` (``"(no law)"`` where none acts).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> [b.name for b in granosc.scenario_model("fig6").model.branches]
+        ['cubic', 'cubic+linear_contact']
+        """
         return "+".join(self.labels) if self.labels else "(no law)"
 
 
