@@ -73,7 +73,7 @@ PENDING = set(API_MODULES) - {
     "granosc.analysis.bifurcation", "granosc.analysis.experiment", "granosc.analysis.parametric",
     "granosc.analysis.results", "granosc.analysis.orbits", "granosc.analysis.oscillator", "granosc.errors",
     "granosc.units", "granosc.dimensions", "granosc.io.modelfile", "granosc.output.report", "granosc.output.plot",
-    "granosc.output.reproduce", "granosc", "granosc.analysis.sweep",
+    "granosc.output.reproduce", "granosc", "granosc.analysis.sweep", "granosc.model",
 }
 
 #: Every module checked, with the names checked.
