@@ -264,7 +264,19 @@ class Parameter:
 
 def exact_number(x: int | Fraction | float) -> sp.Expr:
     """``x`` as a sympy number of the same exactness: ``Integer``,
-    ``Rational`` or ``Float``."""
+    ``Rational`` or ``Float``.
+
+    Parameters
+    ----------
+    x : int, Fraction or float
+        A parameter's value (its unit unchanged).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> exact_number(3), exact_number(Fraction(6, 5)), exact_number(0.6)
+    (3, 6/5, 0.600000000000000)
+    """
     if isinstance(x, int):
         return sp.Integer(x)
     if isinstance(x, Fraction):
