@@ -201,3 +201,19 @@ def test_a_real_cube_root_passes_the_check(run_cli, write_model):
     with registered(_complex_law("real_cbrt", lambda A: A * sp.real_root(granosc.symbols.nu**2 - 4, 3)), "cbrt"):
         status, out, err = run_cli("analyze", write_model(COMPLEX_FILE.format(law="real_cbrt")))
     assert "complex" not in err
+
+
+def test_layer_with_positional_values_says_to_name_them():
+    with pytest.raises(granosc.ParameterError, match=r"Layer takes its quantities by name .* got 2 positional "
+                                                     r"values: \(0.0004, 2500\)"):
+        granosc.Layer(0.4e-3, 2500)
+
+
+@pytest.mark.parametrize("kwargs, message", [(dict(chunks="a"), r"chunks = 'a': expected a whole number"),
+                                             (dict(chunks=0), r"chunks = 0: expected a whole number >= 1"),
+                                             (dict(rate="a"), r"rate = 'a': expected a number"),
+                                             (dict(nu="a"), r"nu = 'a': expected a number"),
+                                             (dict(max_points="a"), r"max_points = 'a': expected a whole number")])
+def test_sweep_arguments_are_checked(fig6, kwargs, message):
+    with pytest.raises(granosc.ParameterError, match=message):
+        granosc.sweep(fig6.model, {"K": [2e5]}, **{"nu": 0.6007, **kwargs})

@@ -411,6 +411,10 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         raise ParameterError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
     if (nu is None) == (nu1 is None):
         raise ParameterError("give the start of the orbits as nu or as nu1 (not both)")
+    nu, nu1 = (None if v is None else expect_real(k, v) for k, v in (("nu", nu), ("nu1", nu1)))
+    rate, periods, rtol = expect_real("rate", rate), expect_real("periods", periods), expect_real("rtol", rtol)
+    if chunks is not None:
+        chunks = expect_count("chunks", chunks, 1)
     if not params:
         raise ParameterError("a sweep needs at least one quantity to vary")
     if getattr(model, "contraction", None) is not None:

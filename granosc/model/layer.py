@@ -20,6 +20,7 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
+from ..errors import ParameterError, clip
 from ..laws import LAYER_PARAMETERS, Value, as_value
 
 __all__ = ["Layer", "LAYER_PARAMETERS"]
@@ -31,6 +32,9 @@ class Layer:
 
     Parameters
     ----------
+    *positional
+        Refused: the quantities are given by name (``Layer(0.4e-3)`` is a
+        ParameterError saying so).
     d : grain diameter, m
     rho_s : grain material density, kg/m^3
     g : gravitational acceleration, m/s^2
@@ -50,7 +54,7 @@ class Layer:
     ------
     granosc.ParameterError
         A value out of its range (``0 < phi < pi/2``, ``0 < nu0 < 1``, ...) or
-        in a unit of the wrong dimension.
+        in a unit of the wrong dimension; a value given by position.
 
     Examples
     --------
@@ -63,9 +67,16 @@ class Layer:
     granosc.errors.ParameterError: layer: nu0 = 1.2 is out of range; expected 0 < nu0 < 1
     """
 
-    def __init__(self, *, d: Any = None, rho_s: Any = None, g: Any = None, phi: Any = None,
+    def __init__(self, *positional: Any, d: Any = None, rho_s: Any = None, g: Any = None, phi: Any = None,
                  H0: Any = None, nu0: Any = None, T0: Any = None, p0: Any = None,
                  **relation_parameters: Any) -> None:
+        if positional:  # Layer(0.4e-3, ...) would otherwise be Python's TypeError, naming no quantity
+            raise ParameterError(f"Layer takes its quantities by name (Layer(d=..., rho_s=..., nu0=...)), got "
+                                 f"{len(positional)} positional value{'s' if len(positional) > 1 else ''}: "
+                                 f"{clip(repr(positional))}")
+        for key in relation_parameters:
+            if not isinstance(key, str) or not key.isidentifier():
+                raise ParameterError(f"Layer: {clip(repr(key))} is not a quantity name")
         given = {"d": d, "rho_s": rho_s, "g": g, "phi": phi, "H0": H0, "nu0": nu0, "T0": T0, "p0": p0}
         values: dict[str, Value] = {}
         for name, value in given.items():
