@@ -153,7 +153,7 @@ def test_unknown_keys_of_initial_and_solve_suggest():
     with pytest.raises(granosc.ConfigError) as exc:
         loads(FIG6_TOML + "\n[solve]\nperiod = 2\n", source="f.toml")
     assert message(exc) == ("f.toml: [solve]: unknown key 'period' (did you mean 'periods'?); "
-                            "expected duration, periods, rtol, atol, max_step, method")
+                            "expected duration, periods, rtol, atol, max_step, method, max_steps")
 
 
 # -- extends -------------------------------------------------------------------------------------------
