@@ -41,7 +41,8 @@ from .kinds import Kind
 __all__ = [
     "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
     "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "with_unit", "html_math",
-    "html_quantities", "shown_width",
+    "html_quantities", "shown_width", "affordable", "SIMPLIFY_MAX_OPS", "DISPLAY_MAX_OPS", "too_large",
+    "elided_text",
 ]
 
 #: Symbols shown on one line before an expression is broken over several
@@ -96,16 +97,58 @@ def _rewritten(expr: sp.Basic, form: Form) -> sp.Basic:
     return _REWRITE[form](expr)
 
 
+#: Symbolic expressions with more operations than this (sympy's ``count_ops``)
+#: are left as derived, not passed to ``simplify``/``factor``: the closed
+#: forms that grow that large (Cardano roots of a cubic in half a dozen
+#: symbols, a few thousand operations) take ``simplify`` minutes without
+#: getting shorter, while every smaller one (a double root, a quadratic
+#: branch: at most a few hundred) is simplified as before.
+SIMPLIFY_MAX_OPS = 500
+
+
+def affordable(expr: sp.Expr) -> bool:
+    """Whether ``simplify`` of ``expr`` is worth its time: at most
+    :data:`SIMPLIFY_MAX_OPS` operations, and no cube (or higher) root of an
+    expression in the parameters.  Cardano's formula with one symbol in it
+    is short (a hundred operations) but the slope there made ``simplify``
+    run ``cancel`` over the radicals for minutes; square roots (a quadratic
+    branch) are simplified as before."""
+    if sp.count_ops(expr) > SIMPLIFY_MAX_OPS:
+        return False
+    return not any(p.exp.is_Rational and p.exp.q > 2 and p.base.free_symbols for p in expr.atoms(sp.Pow))
+
+
+#: Closed forms with more operations than this (sympy's ``count_ops``) are
+#: shown as a placeholder naming their size, in a table and in text: written
+#: out they run to hundreds of kilobytes (a Cardano root of the item-4 vdW +
+#: chain composition in half a dozen symbols has 4,000 operations and its
+#: omega^2 10,000) and laying them out takes minutes, while nobody reads them
+#: there; the expression itself is the result's attribute, to ``subs``,
+#: ``lambdify`` or print in full.
+DISPLAY_MAX_OPS = 1000
+
+
+def too_large(expr: Any) -> bool:
+    """Whether ``expr`` is too large to be shown written out (:data:`DISPLAY_MAX_OPS`)."""
+    return isinstance(expr, sp.Basic) and bool(expr.free_symbols) and sp.count_ops(expr) > DISPLAY_MAX_OPS
+
+
+def elided_text(expr: sp.Basic) -> str:
+    """What stands for an expression :func:`too_large` to show: its size and its symbols."""
+    names = ", ".join(sorted(str(x) for x in expr.free_symbols))
+    return f"[closed form of {sp.count_ops(expr)} operations in {names}]"
+
+
 def rewrite(expr: Any, form: Form | str | None = Form.FACTOR) -> sp.Basic:
     """``expr`` in ``form``; ``form=None`` keeps it as written.  Expressions
-    that sympy cannot rewrite so (a ``Piecewise`` that ``factor`` refuses) are
-    returned as they are."""
+    that sympy cannot rewrite so (a ``Piecewise`` that ``factor`` refuses),
+    or not in reasonable time (:func:`affordable`), are returned as they are."""
     expr = sp.sympify(expr)
     if form is None:
         return expr
     form = as_form(form)
-    if not expr.free_symbols:
-        return expr
+    if not expr.free_symbols or not affordable(expr):
+        return expr  # a closed form too large to rewrite in reasonable time is shown as derived
     try:
         return _rewritten(expr, form)
     except (sp.PolynomialError, NotImplementedError, TypeError):
@@ -238,11 +281,17 @@ def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None =
     suffix : str
         LaTeX after the expression, on its last line (a unit).
 
+    An expression :func:`too_large` to show is written as a placeholder
+    naming its size (:func:`elided_text`), unless ``width`` is ``None``.
+
     Raises
     ------
     ParameterError
         For an unknown form or a width below :data:`MIN_WIDTH`.
     """
+    if width is not None and too_large(expr):
+        tex = "\\text{" + elided_text(sp.sympify(expr)).replace("_", "\\_") + "}" + suffix
+        return tex if lhs is None else f"{lhs} = {tex}"
     expr = _rounded(rewrite(expr, form))
     if width is None:
         lines = [_tex(expr)]

@@ -181,3 +181,58 @@ def test_conditional_branches_of_an_undefined_outside_law(vdw):
     # nu = 1/2 is in the domain nu < 1/b for b < 2 only
     assert piece.holds_at(sp.Rational(1, 2)).subs(b, sp.Rational(6, 5)) is sp.true
     assert piece.holds_at(sp.Rational(1, 2)).subs(b, sp.Rational(5, 2)) is sp.false
+
+
+def exact_layer():
+    return granosc.Layer(d=sp.Rational(4, 10000), rho_s=2500, g=sp.Rational(981, 100), phi=sp.Rational(3, 10),
+                         H0=sp.Rational(16, 1000), nu0=sp.Rational(3, 5), T0=sp.Rational(1, 50000))
+
+
+def test_symbolic_stability_with_the_edge_parameter_symbolic(vdw):
+    model = granosc.Model(granosc.law("vdw_moving", a=5, symbolic=True), exact_layer())
+    b = model.symbol("vdw_moving.b")
+    analysis = model.equilibria(symbolic=True, timeout=60)
+    assert analysis.mode == "symbolic" and analysis.incomplete == ()
+    at_nu0 = next(e for e in analysis.equilibria if e.nu == sp.Rational(3, 5))
+    # the steady state is an equilibrium where the law is defined there: nu0 < 1/b
+    assert at_nu0.condition == "3/5 < 1/b"
+    # omega^2 = p'(nu0)/(rho_s H0^2), by hand
+    p = 2500 * sp.Rational(1, 50000) * (nu / (1 - b * nu) - 5 * nu**2)
+    by_hand = sp.diff(p, nu).subs(nu, sp.Rational(3, 5)) / (2500 * sp.Rational(16, 1000) ** 2)
+    assert sp.simplify(at_nu0.omega_squared - by_hand) == 0
+    # its sign changes with b (a centre for 54 b^2 - 180 b + 125 < 0): not decided, but stated
+    assert at_nu0.kind == "undetermined"
+    assert sp.solve(sp.numer(sp.together(at_nu0.omega_squared)), b) == [sp.Rational(5, 3) - sp.sqrt(6) * 5 / 18,
+                                                                         sp.Rational(5, 3) + sp.sqrt(6) * 5 / 18]
+    # every root, put b in, is the numeric analysis' at that b where its condition holds
+    for value in (sp.Rational(11, 10), sp.Rational(6, 5), sp.Rational(3, 2)):
+        want = [(float(e.nu), str(e.kind)) for e in
+                model.with_parameter("vdw_moving.b", value).equilibria(symbolic=False).equilibria]
+        got = []
+        for e in analysis.equilibria:
+            r = complex(sp.N(e.nu.subs(b, value)))
+            if abs(r.imag) < 1e-12 and e.holds.subs({b: value, nu: r.real}) is sp.true:
+                w2 = float(e.omega_squared.subs(b, value))
+                got.append((r.real, "centre" if w2 > 0 else "saddle"))
+        got.sort()
+        assert [k for _, k in got] == [k for _, k in want], value
+        assert [x for x, _ in got] == pytest.approx([x for x, _ in want], abs=1e-10)
+
+
+def test_symbolic_chain_onset_equilibria_hold_where_their_conditions_say(fig6):
+    model = granosc.Model((fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)),
+                          fig6.layer)
+    nu_star = model.symbol("linear_contact.nu_star")
+    analysis = model.equilibria(symbolic=True, timeout=120)
+    assert analysis.incomplete == ()
+    assert {e.branch for e in analysis.equilibria} == {"cubic", "cubic+linear_contact"}
+    for value in (0.5995, 0.6005, 0.6012, 0.603):
+        want = sorted(float(e.nu) for e in fig6.with_parameter("linear_contact.nu_star", value).equilibria().equilibria)
+        got = []
+        for e in analysis.equilibria:
+            r = complex(sp.N(e.nu.subs(nu_star, value)))
+            if abs(r.imag) < 1e-9 and e.holds.subs({nu_star: value, nu: r.real}) is sp.true:
+                got.append(r.real)
+        assert sorted(got) == pytest.approx(want, abs=1e-10), value
+    html = analysis._repr_html_()
+    assert "**" not in html and "\\nu_{star}" in html

@@ -489,3 +489,11 @@ def test_an_antiderivative_out_of_time_is_left_to_quadrature(monkeypatch):
     assert isinstance(left, sp.Integral)
     at = {s: sp.Rational(1, 10)}
     assert float(left.subs(at).evalf()) == pytest.approx(float(exact.subs(at)), rel=1e-12)
+
+
+def test_item4_result_prints_and_displays_in_reasonable_time(item4):
+    # closed forms of thousands of operations are shown as derived, not
+    # re-factored (granosc.display.affordable); a hang here is the failure
+    text = str(item4.analysis)
+    html = item4.analysis._repr_html_()
+    assert "nu0" in text and "$" in html and "**" not in html

@@ -35,8 +35,10 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .. import symbols
+from ..display import affordable
 from ..errors import AnalysisError
 from ..laws import as_value
+from ..model.domains import ConditionalBranch
 from ..model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep, SymbolicTimeoutWarning
 from ..numeric.compile import compiled, exact_poly
 from ..numeric.roots import model_roots
@@ -197,35 +199,14 @@ def _sign_kind(w2: sp.Expr, ordering: dict[sp.Symbol, sp.Expr] | None = None) ->
     return "undetermined"
 
 
-#: Symbolic expressions with more operations than this (sympy's ``count_ops``)
-#: are left as derived, not passed to ``simplify``/``factor``: the closed
-#: forms that grow that large (Cardano roots of a cubic in half a dozen
-#: symbols, a few thousand operations) take ``simplify`` minutes without
-#: getting shorter, while every smaller one (a double root, a quadratic
-#: branch: at most a few hundred) is simplified as before.
-SIMPLIFY_MAX_OPS = 500
-
-
-def _affordable(expr: sp.Expr) -> bool:
-    """Whether ``simplify`` of ``expr`` is worth its time: at most
-    :data:`SIMPLIFY_MAX_OPS` operations, and no cube (or higher) root of an
-    expression in the parameters.  Cardano's formula with one symbol in it
-    is short (a hundred operations) but the slope there made ``simplify``
-    run ``cancel`` over the radicals for minutes; square roots (a quadratic
-    branch) are simplified as before."""
-    if sp.count_ops(expr) > SIMPLIFY_MAX_OPS:
-        return False
-    return not any(p.exp.is_Rational and p.exp.q > 2 and p.base.free_symbols for p in expr.atoms(sp.Pow))
-
-
 def _tidy(expr: sp.Expr) -> sp.Expr:
-    """``expr`` simplified, where that is affordable (:func:`_affordable`)."""
-    return sp.simplify(expr) if _affordable(expr) else expr
+    """``expr`` simplified, where that is affordable (:func:`granosc.display.affordable`)."""
+    return sp.simplify(expr) if affordable(expr) else expr
 
 
 def _tidy_factor(expr: sp.Expr) -> sp.Expr:
-    """``factor(simplify(expr))``, where that is affordable (:func:`_affordable`)."""
-    return sp.factor(sp.simplify(expr)) if _affordable(expr) else expr
+    """``factor(simplify(expr))``, where that is affordable (:func:`granosc.display.affordable`)."""
+    return sp.factor(sp.simplify(expr)) if affordable(expr) else expr
 
 
 def _cases(expr: sp.Expr) -> list[tuple[sp.Expr, sp.Basic]]:
@@ -332,6 +313,11 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
     inertia = model.inertia
     d, g = model.constants.get("d"), model.constants.get("g")
     case = None if where == sp.true else str(where)
+    # where the root is an equilibrium, in nu (this root) and the parameters
+    conditional = isinstance(branch, ConditionalBranch)
+    nu = symbols.nu
+    holds = sp.And(branch.condition, where) if conditional \
+        else sp.And(sp.GreaterThan(nu, lo, evaluate=False), nu < hi, where)  # unevaluated: nu is positive
     if not r.free_symbols:
         # a number, though perhaps written with I (Cardano's formula for three
         # real roots): its value decides, before any simplification is paid for
@@ -345,20 +331,31 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
         if found.denominator is not None and found.denominator.xreplace({symbols.nu: r}).is_zero:
             return None
         condition = case
+        if conditional:  # a symbolic edge: the root is on the branch where its condition holds
+            on = branch.holds_at(r)
+            if on is sp.false:
+                return None
+            condition = None if on is sp.true and case is None else str(sp.And(on, where))
     else:
         r = _tidy(r)
-        if r.is_real is False or (_affordable(r) and r.is_nonpositive):
+        if r.is_real is False or (affordable(r) and r.is_nonpositive):
             # no volume fraction (solve, before, dropped these by nu's
             # positive=True); the sign of a Cardano root is not asked for
             return None
-        condition = f"{lo:g} <= {r} < {hi:g}" if several or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
-        if case is not None:
-            condition += f" and {case}"
+        if conditional:
+            on = branch.holds_at(r)
+            if on is sp.false:
+                return None
+            condition = str(sp.And(on, where))
+        else:
+            condition = f"{lo:g} <= {r} < {hi:g}" if several or (lo, hi) != (0.0, 1.0) else f"0 < {r} < 1"
+            if case is not None:
+                condition += f" and {case}"
     slope = _tidy_factor(found.slope_at(r))
     w2 = _tidy_factor(slope / inertia)
     if mult > 1:
         kind = "degenerate"
-    elif _affordable(w2):
+    elif affordable(w2):
         kind = _sign_kind(w2, ordering)
     else:
         kind = "undetermined"  # signs of closed forms that large are not decided (values decide them)
@@ -373,6 +370,7 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
         nu=r, nu1=_tidy(r - model.nu0), kind=kind, branch=name, slope=slope,
         omega_squared=w2, eigenvalues=eig, omega=omega, frequency_hz=f, frequency_reduced=fr,
         growth_rate=sp.sqrt(-w2) if kind == "saddle" else None, multiplicity=mult, condition=condition,
+        holds=None if condition is None else holds,
     )
 
 
@@ -387,7 +385,9 @@ def _analyse_symbolic(model, budget: Budget) -> EquilibriumAnalysis:
     found: list[Equilibrium] = []
     try:
         with budget.step("branches of p1"):
-            branches = model.branches
+            # symbolic edges (nu_star left a symbol) cannot be ordered: the
+            # pieces of p1 come with the condition on nu of each instead
+            branches = model.conditional_branches if model.has_symbolic_edges else model.branches
     except BudgetExceeded as exc:
         return _out_of_time(model, budget, exc, found, (), ["the branches of p1 (every equilibrium)"])
     ordering = _ordering_substitution(model)

@@ -11,8 +11,8 @@ from typing import Any
 
 import sympy as sp
 
-from ..display import WRAP_WIDTH, Form, as_form, as_width, html_math, number_latex, quantity_latex, rewrite, \
-    unit_latex, value_latex
+from ..display import WRAP_WIDTH, Form, as_form, as_width, elided_text, html_math, number_latex, quantity_latex, \
+    rewrite, too_large, unit_latex, value_latex
 from ..kinds import Kind
 
 __all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "EquilibriumDisplay", "UNITS",
@@ -157,6 +157,8 @@ def _eigen_text(values: tuple | list, form: Form) -> str:
 def _expr_text(x: Any, form: Form) -> str:
     """A value as plain text: a number to 6 digits, an expression in ``form``
     as sympy writes it (Python syntax, to paste back into sympy)."""
+    if too_large(x):
+        return elided_text(x)
     if isinstance(x, sp.Basic) and x.free_symbols:
         return sp.sstr(rewrite(x, form))
     if isinstance(x, sp.Basic):
@@ -168,18 +170,25 @@ def _expr_text(x: Any, form: Form) -> str:
 def _branch_condition_latex(e: Equilibrium) -> str:
     """Where a symbolic root holds, ``lo \\le \\nu < hi``: the analysis states
     it as text about the root (``"0 < nu_a < 1"``); in the table's row the
-    root is that row's ``\\nu``."""
+    root is that row's ``\\nu``.  Other conditions (a case of the steady
+    state, a symbolic edge) are written from :attr:`Equilibrium.holds`, in
+    ``\\nu`` and the parameters."""
     if e.condition is None:
         return value_latex(None)
     m = re.fullmatch(r"(\S+) (<=|<) (.+) < (\S+)", e.condition)
-    if m is None or m.group(3) != str(e.nu):
-        return value_latex(e.condition)
-    try:
-        lo, hi = float(m.group(1)), float(m.group(4))
-    except ValueError:
-        return value_latex(e.condition)
-    op = "\\le" if m.group(2) == "<=" else "<"
-    return f"{number_latex(lo)} {op} \\nu < {number_latex(hi)}"
+    if m is not None and m.group(3) == str(e.nu):
+        try:
+            lo, hi = float(m.group(1)), float(m.group(4))
+        except ValueError:
+            pass
+        else:
+            op = "\\le" if m.group(2) == "<=" else "<"
+            return f"{number_latex(lo)} {op} \\nu < {number_latex(hi)}"
+    if e.holds is not None:
+        if too_large(e.holds):
+            return "\\text{" + elided_text(e.holds).replace("_", "\\_") + "}"
+        return sp.latex(e.holds)
+    return value_latex(e.condition)
 
 
 @dataclass(frozen=True)
@@ -221,6 +230,9 @@ class Equilibrium:
         For a boundary: slope and eigenvalues below and above the edge.
     condition : str or None
         Symbolic mode: what must hold for the root to lie on its branch.
+    holds : sympy boolean or None
+        Symbolic mode: the same as a sympy condition in ``nu`` (this
+        equilibrium's) and the parameters, for the display and for ``subs``.
 
     Examples
     --------
@@ -245,6 +257,7 @@ class Equilibrium:
     edge: str | None = None
     one_sided: dict | None = None
     condition: str | None = None
+    holds: Any = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", EquilibriumKind(self.kind))

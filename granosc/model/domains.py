@@ -140,9 +140,10 @@ class ConditionalBranch:
         return "+".join(self.labels) if self.labels else "(no law)"
 
     def holds_at(self, x: sp.Expr) -> sp.Basic:
-        """The condition at ``nu = x``: ``true``, ``false`` or what must hold of the parameters."""
-        return sp.simplify_logic(self.condition.xreplace({symbols.nu: x})) if self.condition.has(symbols.nu) \
-            else self.condition
+        """The condition at ``nu = x``: ``true``, ``false`` or what must hold of
+        the parameters.  Relations with numbers decide themselves; no
+        ``simplify`` is tried (on a root in closed form it runs for minutes)."""
+        return self.condition.xreplace({symbols.nu: x})
 
 
 def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[ConditionalBranch, ...]:
@@ -166,7 +167,10 @@ def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[Condit
     if len(switching) > MAX_SWITCHING_LAWS:
         raise AnalysisError(f"{len(switching)} laws switch at symbolic edges; the symbolic analysis takes at most "
                             f"{MAX_SWITCHING_LAWS} (give their edges numbers)")
-    defined = [x > 0, x < 1] + [t.domain.condition(x) for t in terms if t.outside == Outside.UNDEFINED]
+    # nu > 0 unevaluated: nu is a positive symbol, so sympy would drop it, and a
+    # root in closed form put in later may still be negative
+    defined = [sp.StrictGreaterThan(x, 0, evaluate=False), x < 1]
+    defined += [t.domain.condition(x) for t in terms if t.outside == Outside.UNDEFINED]
     out = []
     for mask in itertools.product((True, False), repeat=len(switching)):
         on = {t.law.label for t, m in zip(switching, mask) if m}

@@ -489,7 +489,7 @@ class Model:
         >>> fig6 = granosc.scenario_model("fig6").model
         >>> model = granosc.Model(fig6.laws[0] + granosc.law("linear_contact", symbolic=True), fig6.layer)
         >>> [b.condition for b in model.conditional_branches]
-        [(nu >= nu_star) & (nu < 1), (nu < 1) & (nu < nu_star)]
+        [(nu >= nu_star) & (nu > 0) & (nu < 1), (nu > 0) & (nu < 1) & (nu < nu_star)]
         """
         return conditional_branches(self.terms, self.steady_pressure)
 
