@@ -303,3 +303,37 @@ def test_a_full_disk_while_writing_a_csv_names_the_csv(run_cli, fig6_file, tmp_p
     status, _, err = run_cli("solve", str(path), "--csv", str(target), "--samples", "20")
     assert status == 2 and f"cannot write {target}: No space" in one_line(err)
     assert not target.exists() and temps(tmp_path) == []
+
+
+def test_write_csv_of_a_result_is_complete_or_not_written(tmp_path, monkeypatch):
+    # the results' own write_csv goes through granosc.io.atomic too: a write
+    # that fails half-way leaves the file that was there, and no temporary file
+    import csv
+
+    import granosc
+    from granosc.io.atomic import TEMP_SUFFIX
+
+    run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.02, samples=40)
+    path = tmp_path / "run.csv"
+    path.write_text("the user's own data\n")
+    real_writer = csv.writer
+
+    class Failing:
+        def __init__(self, fh, **kw):
+            self.w, self.rows = real_writer(fh, **kw), 0
+
+        def writerow(self, row):
+            self.rows += 1
+            if self.rows > 5:
+                raise OSError(28, "No space left on device")
+            self.w.writerow(row)
+
+    monkeypatch.setattr(csv, "writer", Failing)
+    with pytest.raises(OSError) as exc:
+        run.write_csv(path)
+    assert exc.value.filename == str(path) and "No space left" in str(exc.value)
+    assert path.read_text() == "the user's own data\n"
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(TEMP_SUFFIX)]
+    monkeypatch.setattr(csv, "writer", real_writer)
+    run.write_csv(path)
+    assert path.read_text().splitlines()[0] == "t_s,nu,nu1,rate_per_s" and len(path.read_text().splitlines()) == 41

@@ -11,7 +11,6 @@ to machine precision.
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -19,6 +18,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import GranoscError
+from ..io.atomic import atomic_open
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from .results import jsonable
 
@@ -150,8 +150,7 @@ class Bifurcation:
         >>> path.read_text().splitlines()[0]
         'linear_contact.K,nu,kind,dp1_dnu_Pa'
         """
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])
             for v, eqs in zip(self.values, self.equilibria):

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-from pathlib import Path
 import itertools
 import json
 import math
@@ -32,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import GranoscError, ParameterError, clip, expect_count, expect_real
+from ..io.atomic import atomic_open
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE",
@@ -177,8 +177,7 @@ class SweepResult:
         'nu0,kind,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,error'
         """
         rows = [p.row() for p in self.points]
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names), lineterminator="\n")
             w.writeheader()
             for r in rows:

@@ -12,12 +12,12 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from .orbits import Orbit
 from ..display import html_quantities
+from ..io.atomic import atomic_open
 from .results import jsonable
 
 __all__ = ["Trajectory"]
@@ -190,8 +190,7 @@ class Trajectory:
         else:
             t, nu, rate = self.t, self.nu, self.rate
         nu0 = self.nu0
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
             w.writerow(["t_s", "nu", "nu1", "rate_per_s"])
             for row in zip(t, nu, nu - nu0, rate):
