@@ -217,3 +217,31 @@ def test_layer_with_positional_values_says_to_name_them():
 def test_sweep_arguments_are_checked(fig6, kwargs, message):
     with pytest.raises(granosc.ParameterError, match=message):
         granosc.sweep(fig6.model, {"K": [2e5]}, **{"nu": 0.6007, **kwargs})
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: granosc.contract(m, "abc"), r"contraction scale = 'abc': expected a number, got str"),
+    (lambda m: granosc.contract(None, 0.5), r"contract: model = None: expected a granosc.Model"),
+    (lambda m: granosc.contract(m, 0.5, about="x"), r"contraction origin \(about\) = 'x': expected a number"),
+    (lambda m: granosc.bifurcation(m, "K", ["a"]), r"values of linear_contact.K = 'a': expected a number, got str"),
+    (lambda m: granosc.bifurcation(m, "K", []), r"values of linear_contact.K: expected a non-empty list"),
+    (lambda m: granosc.bifurcation(m, "K", 5.0), r"values of linear_contact.K = 5.0: expected a list of numbers"),
+    (lambda m: granosc.run_experiment(None), r"run_experiment: model_file = None: expected a ModelFile"),
+    (lambda m: granosc.Model.from_spec(None), r"model spec = None: expected the dict Model.to_spec\(\) gives"),
+    (lambda m: granosc.Model.from_spec({}), r"model spec: missing laws, layer, relation_parameters"),
+    (lambda m: granosc.Model.from_spec({**m.to_spec(), "laws": [{"law": "cubic"}]}), r"a law entry lacks"),
+    (lambda m: granosc.Parameter("x", "1", "d", lower="abc"), r"parameter x: lower = 'abc': expected a number or None"),
+    (lambda m: granosc.Parameter("x", "1", "d", default=[1]), r"parameter x: default = \[1\]: expected a number"),
+    (lambda m: granosc.Parameter("x", "1", "d", upper=float("inf")), r"upper = inf: expected a finite bound"),
+    (lambda m: granosc.Parameter(3, "1", "d"), r"parameter name 3 is not an identifier"),
+    (lambda m: granosc.law("linear_contact", label=5, K=1.0, nu_star=0.6), r"label = 5: expected an identifier"),
+    (lambda m: granosc.law("linear_contact", label="a b", K=1.0, nu_star=0.6), r"label = 'a b': expected an identifier"),
+])
+def test_more_api_errors_name_the_argument(fig6, call, message):
+    with pytest.raises(granosc.ParameterError, match=message):
+        call(fig6.model)
+
+
+def test_a_spec_round_trips_where_it_is_whole(fig6):
+    again = granosc.Model.from_spec(fig6.model.to_spec())
+    assert again.to_spec() == fig6.model.to_spec()

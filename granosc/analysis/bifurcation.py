@@ -192,10 +192,10 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     >>> diagram.name, diagram.count().tolist()
     ('nu0', [3, 3, 3, 1, 1])
     """
-    from .parametric import ParametricModel, concrete
+    from .parametric import ParametricModel, concrete, values_of
 
     name = model.quantity(name, role="quantity to vary").name
-    values = np.asarray(list(values), dtype=float)
+    values = values_of(name, values)
     for v in {float(values.min()), float(values.max())}:
         concrete(model, [name], [v])  # a clear error for a value out of range
     pm = ParametricModel(model, [name])

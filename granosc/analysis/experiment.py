@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import GranoscError, ParameterError
+from ..errors import GranoscError, ParameterError, clip
 from .oscillator import Trajectory, solve
 from .orbits import Orbit
 from .results import jsonable
@@ -271,6 +271,9 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
     >>> run_experiment(short, rises, samples=100).claims
     (Claim(statement='the frequency rises with K', source='paper, section 3.2', passed=True, evidence='22.1 to 27.5 Hz'),)
     """
+    if not hasattr(model_file, "experiment"):
+        raise ParameterError(f"run_experiment: model_file = {clip(repr(model_file))}: expected a ModelFile "
+                             "(granosc.load_model or granosc.scenario_model)")
     exp = model_file.experiment
     if exp is None:
         raise ParameterError(f"{model_file.source}: no [experiment] table")

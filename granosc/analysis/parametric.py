@@ -29,7 +29,7 @@ import numpy as np
 import sympy as sp
 
 from .. import symbols
-from ..errors import AnalysisError, GranoscError, ParameterError
+from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_real
 from ..model.domains import law_edges, physical_range, smooth_branches
 from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
 from ..numeric.roots import model_roots, newton_polish
@@ -552,6 +552,23 @@ def _function_of(expr: sp.Expr, free: tuple[sp.Symbol, ...]):
 
 def _values_text(names, values) -> str:
     return ", ".join(f"{name} = {v:.6g}" for name, v in zip(names, values))
+
+
+def values_of(name: str, values) -> np.ndarray:
+    """The values a quantity ``name`` is to take, as a 1-D float array (SI).
+
+    Raises
+    ------
+    ParameterError
+        Naming the quantity, for anything but a non-empty list of finite numbers.
+    """
+    try:
+        arr = np.asarray([expect_real(f"values of {name}", v) for v in values], dtype=float)
+    except TypeError:  # not iterable
+        raise ParameterError(f"values of {name} = {clip(repr(values))}: expected a list of numbers") from None
+    if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
+        raise ParameterError(f"values of {name}: expected a non-empty list of finite numbers")
+    return arr
 
 
 def concrete(model, names, values):

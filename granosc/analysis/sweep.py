@@ -434,21 +434,13 @@ def _grid(model, params: Mapping[str, Sequence[float]],
     """The resolved quantity names and the points of their cartesian product (SI),
     with the extreme values checked on the concrete model, so that a bad value
     is a clear error here and not a column of failed points."""
-    from .parametric import concrete
+    from .parametric import concrete, values_of
 
     if not isinstance(params, Mapping):
         raise ParameterError(f"sweep: params = {clip(repr(params))}: expected a mapping of quantity name to values "
                              f"({{'K': [...]}}), got {type(params).__name__}")
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
-    axes = []
-    for n, vals in zip(names, params.values()):
-        try:
-            arr = np.asarray([expect_real(f"values of {n}", v) for v in vals], dtype=float)
-        except TypeError:  # not iterable
-            raise ParameterError(f"values of {n} = {clip(repr(vals))}: expected a list of numbers") from None
-        if arr.ndim != 1 or not len(arr) or not np.all(np.isfinite(arr)):
-            raise ParameterError(f"values of {n}: expected a non-empty list of finite numbers")
-        axes.append(arr)
+    axes = [values_of(n, vals) for n, vals in zip(names, params.values())]
     total = math.prod(len(axis) for axis in axes)
     if total > max_points:  # before the product is built: 1e5 x 1e5 points would not fit in memory
         raise _too_many(" x ".join(f"{n} ({len(a)})" for n, a in zip(names, axes)), total, max_points)

@@ -26,7 +26,7 @@ import sympy as sp
 
 from .. import symbols
 from ..display import WRAP_WIDTH, condition_latex, conditional_latex
-from ..errors import ParameterError, unknown_name
+from ..errors import ParameterError, clip, unknown_name
 from .domain import Domain, _short
 from .parameter import Parameter, Value, as_value, exact_number
 
@@ -373,6 +373,9 @@ class LawSpec:
         ...
         granosc.errors.ParameterError: lin: parameter A is required (scale; 0 < A, Pa)
         """
+        if label is not None and (not isinstance(label, str) or not label.isidentifier()):
+            raise ParameterError(f"law {self.name}: label = {clip(repr(label))}: expected an identifier (letters, "
+                                 "digits, _), since it names the law's quantities as <label>.<parameter>")
         c = self.construction(construction, values)
         if owner is None:
             owner = self.name if label is None else f"{label} ({self.name})"

@@ -10,7 +10,7 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
-from ..errors import ParameterError
+from ..errors import ParameterError, clip
 from ..units import QUANTITY_NAMES, parse_number
 
 __all__ = ["Parameter", "Value", "as_value", "exact_number"]
@@ -75,8 +75,16 @@ class Parameter:
     shared: bool = False
 
     def __post_init__(self) -> None:
-        if not self.name.isidentifier():
-            raise ParameterError(f"parameter name {self.name!r} is not an identifier")
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ParameterError(f"parameter name {clip(repr(self.name))} is not an identifier")
+        for field_ in ("default", "lower", "upper"):
+            value = getattr(self, field_)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, Fraction))):
+                raise ParameterError(f"parameter {self.name}: {field_} = {clip(repr(value))}: expected a number "
+                                     f"or None, got {type(value).__name__}")
+            if value is not None and field_ != "default" and not math.isfinite(value):
+                raise ParameterError(f"parameter {self.name}: {field_} = {value!r}: expected a finite bound, "
+                                     "or None for no bound")
         if self.unit not in QUANTITY_NAMES:
             raise ParameterError(
                 f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "

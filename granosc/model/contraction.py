@@ -28,7 +28,7 @@ from typing import Any
 import sympy as sp
 
 from .. import symbols
-from ..errors import AnalysisError, GranoscError, ParameterError
+from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_real
 from .model import Model
 
 __all__ = ["Contraction", "ContractionRule", "contract", "ROLES"]
@@ -241,11 +241,13 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
     ...
     granosc.errors.ParameterError: contraction scale = 0.0: expected a scale > 0
     """
+    if not isinstance(model, Model):
+        raise ParameterError(f"contract: model = {clip(repr(model))}: expected a granosc.Model")
     if (scale is None) == (rule is None):
         raise ParameterError("give a contraction scale or a rule, not both or neither")
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("the model is contracted already; contract its base model instead")
-    s = float(rule(model)) if rule is not None else float(scale)
+    s = expect_real("contraction scale", rule(model) if rule is not None else scale)
     if not s > 0:
         raise ParameterError(f"contraction scale = {s!r}: expected a scale > 0")
     if about is None:
@@ -254,7 +256,7 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
             raise AnalysisError("the model has no equilibrium to contract about; give the origin")
         origin = float(eqs[0].nu)
     else:
-        origin = float(about)
+        origin = expect_real("contraction origin (about)", about)
     # the laws keep the layer quantities of the uncontracted model (nu0 in the
     # chain density, p0 in a calibration), so the map is a pure change of variable
     frozen = {}

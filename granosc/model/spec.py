@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ParameterError
+from ..errors import ParameterError, clip
 from ..laws import Law, as_value
 from .layer import Layer
 
@@ -42,8 +42,23 @@ def to_spec(model: Model) -> dict[str, Any]:
 
 
 def parts_from_spec(data: dict[str, Any], registry: Registry) -> tuple[list[Law], Layer, str]:
-    """The laws, layer and name that :func:`to_spec` data describe."""
-    laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],
-                                               **e["values"]) for e in data["laws"]]
+    """The laws, layer and name that :func:`to_spec` data describe.
+
+    Raises
+    ------
+    ParameterError
+        For data that are not what :func:`to_spec` writes (naming what is missing).
+    """
+    if not isinstance(data, dict):
+        raise ParameterError(f"model spec = {clip(repr(data))}: expected the dict Model.to_spec() gives")
+    missing = [k for k in ("laws", "layer", "relation_parameters") if k not in data]
+    if missing:
+        raise ParameterError(f"model spec: missing {', '.join(missing)}; expected the dict Model.to_spec() gives")
+    try:
+        laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],
+                                                   **e["values"]) for e in data["laws"]]
+    except (KeyError, TypeError) as exc:
+        raise ParameterError(f"model spec: a law entry lacks {exc}; expected the entries Model.to_spec() gives") \
+            from None
     layer = Layer(**data["layer"], **data["relation_parameters"])
     return laws, layer, data.get("name", "")
