@@ -349,3 +349,14 @@ def test_equilibria_below_the_pole_are_roots(vdw_laws, b, a, where):
             terms = (xm / (1 - bm * xm), am * xm**2, n0 / (1 - bm * n0), am * n0**2)
             p1 = terms[0] - terms[1] - terms[2] + terms[3]
             assert abs(p1) <= 1e-9 * sum(abs(t) for t in terms)
+
+
+def test_a_law_real_nowhere_in_the_physical_range_is_one_clear_error():
+    spec = granosc.LawSpec(name="sqrt_past_two", summary="A sqrt(nu - 2): real nowhere in (0, 1) (test plugin)",
+                           parameters=(P_REF,), pressure=lambda A: A * sp.sqrt(nu - 2))
+    with registered(plugin(spec), "nowhere_real"):
+        with pytest.raises(granosc.GranoscError) as exc:
+            granosc.Model(granosc.law("sqrt_past_two", A=1.0), layer(0.6)).equilibria()
+    msg = str(exc.value)
+    assert "sqrt_past_two" in msg and ("nowhere finite and real in 0 < nu < 1" in msg or "complex at nu0" in msg)
+    assert "has  and" not in msg and "\n" not in msg

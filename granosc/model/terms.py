@@ -521,10 +521,14 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
         piece = found.pieces[0]
     else:
         piece = found.piece_at(x0)
+        if piece is None and not found.pieces:
+            raise AnalysisError(f"law {label}: its pressure is nowhere finite and real in 0 < nu < 1; "
+                                "check its formula and parameters")
         if piece is None:
-            where = " or ".join(p.text() for p in found.pieces) or "nowhere in 0 < nu < 1"
+            where = " or ".join(p.text() for p in found.pieces)
+            has = f"has {points} and " if points else ""
             raise AnalysisError(
-                f"law {label} is not defined at nu0 = {x0:.6g}: its pressure has {points} and is finite and "
+                f"law {label} is not defined at nu0 = {x0:.6g}: its pressure {has}is finite and "
                 f"real only for {where}; choose nu0 there, or declare a domain that ends there")
     by_nu = {s.nu: s for s in found.singularities}
     singular = []
