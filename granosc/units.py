@@ -87,6 +87,7 @@ assert set(SI_DIMENSIONS) == set(QUANTITY_NAMES)
 # size depends on the grains (see ReducedUnits.factor).
 _FIXED: dict[str, tuple[str, float]] = {
     "": ("1", 1.0),
+    "1": ("1", 1.0),  # the SI unit of a pure number, as --unit 1 names it
     "%": ("1", 0.01),
     "m": ("m", 1.0),
     "cm": ("m", 1e-2),

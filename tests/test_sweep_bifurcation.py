@@ -214,3 +214,10 @@ def test_contracted_sweep_explains(run_cli):
     status, _, err = run_cli("sweep", "--scenario", "fig6_contracted", "--param", "K", "--range",
                              "2e4 mg/d:2e6 mg/d:3")
     assert status == 2 and "contracted" in err and "experiment" in err
+
+
+def test_cli_unit_1_names_a_pure_number(capsys):
+    from granosc import cli
+
+    assert cli.main(["bifurcation", "--scenario", "fig4", "--param", "nu0", "--range", "0.58:0.62:5", "--unit", "1"]) == 0
+    assert "nu0 from 0.58 to 0.62 (5 values)" in capsys.readouterr().out
