@@ -228,11 +228,13 @@ def test_duplicate_labels_are_numbered(layer, fig6_cubic):
     assert [b["laws"] for b in m.equilibria().branches][-1] == ["cubic", "linear_contact", "linear_contact_2"]
 
 
-def test_symbolic_edges_refused_for_branch_analysis(fig6_cubic, layer):
+def test_symbolic_edges_need_the_symbolic_analysis(fig6_cubic, layer):
     chain = granosc.law("linear_contact", K=400.0, nu_star=sp.Symbol("nu_star", positive=True))
     m = granosc.Model(fig6_cubic + chain, layer)
     with pytest.raises(granosc.AnalysisError, match="nu_star"):
-        m.equilibria()
+        m.equilibria(symbolic=False)  # numbers need every edge as a number
+    # the symbolic analysis states where each root holds (tests/test_moving_edges.py)
+    assert all(e.holds is not None for e in m.equilibria().equilibria)
 
 
 def test_results_are_json_ready(fig6_model):
