@@ -50,17 +50,44 @@ __all__ = [
 #: a line of one table cell that leaves room for its neighbours on a laptop
 #: screen; its LaTeX source is some 80 to 150 characters.
 WRAP_WIDTH = 40
+"""Symbols shown on one line before an expression is broken (the default ``width``).
+
+Examples
+--------
+>>> WRAP_WIDTH >= MIN_WIDTH
+True
+"""
 
 #: Significant digits of a floating-point number on display (the ``.6g`` of
 #: the text reports).
 DIGITS = 6
+"""Significant digits of a float on display.
+
+Examples
+--------
+>>> number_latex(0.123456789)
+'0.123457'
+"""
 
 #: The narrowest wrap width accepted: below it every symbol gets a line.
 MIN_WIDTH = 10
+"""The narrowest ``width`` accepted (:func:`as_width`).
+
+Examples
+--------
+>>> as_width(MIN_WIDTH)
+10
+"""
 
 
 class Form(Kind):
-    """How a symbolic expression is written for the reader."""
+    """How a symbolic expression is written for the reader.
+
+    Examples
+    --------
+    >>> Form("expand") is Form.EXPAND, [str(f) for f in Form]
+    (True, ['factor', 'expand', 'simplify'])
+    """
 
     #: ``sympy.factor``: products of factors, as the analyses state their
     #: results (``C1 T0 (nu_a - nu_b)(nu_a - nu_c)/H0^2``).  The default.
@@ -72,7 +99,22 @@ class Form(Kind):
 
 
 def as_form(form: Form | str) -> Form:
-    """``form`` as a :class:`Form`; :class:`ParameterError` naming the choices otherwise."""
+    """``form`` as a :class:`Form`; :class:`ParameterError` naming the choices otherwise.
+
+    Parameters
+    ----------
+    form : Form or str
+        ``"factor"``, ``"expand"`` or ``"simplify"``.
+
+    Examples
+    --------
+    >>> as_form("expand")
+    'expand'
+    >>> as_form("pretty")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: display form 'pretty': expected one of factor, expand, simplify
+    """
     try:
         return Form(form)
     except ValueError:
@@ -81,7 +123,22 @@ def as_form(form: Form | str) -> Form:
 
 
 def as_width(width: int) -> int:
-    """``width`` checked: a whole number of symbols per line, at least :data:`MIN_WIDTH`."""
+    """``width`` checked: a whole number of symbols per line, at least :data:`MIN_WIDTH`.
+
+    Parameters
+    ----------
+    width : int
+        Symbols per line.
+
+    Examples
+    --------
+    >>> as_width(40)
+    40
+    >>> as_width(5)
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ParameterError: display width = 5: expected a whole number of symbols per line >= 10
+    """
     if isinstance(width, bool) or not isinstance(width, int) or width < MIN_WIDTH:
         raise ParameterError(f"display width = {width!r}: expected a whole number of symbols per line >= {MIN_WIDTH}")
     return width
@@ -104,6 +161,15 @@ def _rewritten(expr: sp.Basic, form: Form) -> sp.Basic:
 #: getting shorter, while every smaller one (a double root, a quadratic
 #: branch: at most a few hundred) is simplified as before.
 SIMPLIFY_MAX_OPS = 500
+"""Operations above which an expression is not simplified or factored (:func:`affordable`).
+
+Examples
+--------
+>>> import sympy as sp
+>>> a, b = sp.symbols("a b")
+>>> sp.count_ops(sp.expand((a + b) ** 12)) > SIMPLIFY_MAX_OPS
+False
+"""
 
 
 def affordable(expr: sp.Expr) -> bool:
@@ -112,7 +178,19 @@ def affordable(expr: sp.Expr) -> bool:
     expression in the parameters.  Cardano's formula with one symbol in it
     is short (a hundred operations) but the slope there made ``simplify``
     run ``cancel`` over the radicals for minutes; square roots (a quadratic
-    branch) are simplified as before."""
+    branch) are simplified as before.
+
+    Parameters
+    ----------
+    expr : sympy expression
+        A closed form to rewrite.
+
+    Examples
+    --------
+    >>> a, b = sp.symbols("a b")
+    >>> affordable(a * b), affordable(sp.sqrt(a + b)), affordable(sp.cbrt(a + b))
+    (True, True, False)
+    """
     if sp.count_ops(expr) > SIMPLIFY_MAX_OPS:
         return False
     return not any(p.exp.is_Rational and p.exp.q > 2 and p.base.free_symbols for p in expr.atoms(sp.Pow))
@@ -126,15 +204,46 @@ def affordable(expr: sp.Expr) -> bool:
 #: there; the expression itself is the result's attribute, to ``subs``,
 #: ``lambdify`` or print in full.
 DISPLAY_MAX_OPS = 1000
+"""Operations above which a closed form is shown by its size (:func:`too_large`).
+
+Examples
+--------
+>>> DISPLAY_MAX_OPS > SIMPLIFY_MAX_OPS
+True
+"""
 
 
 def too_large(expr: Any) -> bool:
-    """Whether ``expr`` is too large to be shown written out (:data:`DISPLAY_MAX_OPS`)."""
+    """Whether ``expr`` is too large to be shown written out (:data:`DISPLAY_MAX_OPS`).
+
+    Parameters
+    ----------
+    expr : object
+        A value; only a sympy expression with symbols can be too large.
+
+    Examples
+    --------
+    >>> a, b, x = sp.symbols("a b x")
+    >>> too_large(sp.expand((a + b + x + 1) ** 12)), too_large(a * b), too_large(3.0)
+    (True, False, False)
+    """
     return isinstance(expr, sp.Basic) and bool(expr.free_symbols) and sp.count_ops(expr) > DISPLAY_MAX_OPS
 
 
 def elided_text(expr: sp.Basic) -> str:
-    """What stands for an expression :func:`too_large` to show: its size and its symbols."""
+    """What stands for an expression :func:`too_large` to show: its size and its symbols.
+
+    Parameters
+    ----------
+    expr : sympy expression
+        The closed form.
+
+    Examples
+    --------
+    >>> a, b, x = sp.symbols("a b x")
+    >>> elided_text(sp.expand((a + b + x + 1) ** 12))
+    '[closed form of 2401 operations in a, b, x]'
+    """
     names = ", ".join(sorted(str(x) for x in expr.free_symbols))
     return f"[closed form of {sp.count_ops(expr)} operations in {names}]"
 
@@ -142,7 +251,21 @@ def elided_text(expr: sp.Basic) -> str:
 def rewrite(expr: Any, form: Form | str | None = Form.FACTOR) -> sp.Basic:
     """``expr`` in ``form``; ``form=None`` keeps it as written.  Expressions
     that sympy cannot rewrite so (a ``Piecewise`` that ``factor`` refuses),
-    or not in reasonable time (:func:`affordable`), are returned as they are."""
+    or not in reasonable time (:func:`affordable`), are returned as they are.
+
+    Parameters
+    ----------
+    expr : sympy expression (or anything sympify takes)
+        What to rewrite.
+    form : Form, str or None
+        ``"factor"`` (default), ``"expand"``, ``"simplify"``, or ``None``.
+
+    Examples
+    --------
+    >>> a, b = sp.symbols("a b")
+    >>> rewrite((a + b)**2, "expand"), rewrite(a**2 + 2*a*b + b**2), rewrite(a*b + a, None)
+    (a**2 + 2*a*b + b**2, (a + b)**2, a*b + a)
+    """
     expr = sp.sympify(expr)
     if form is None:
         return expr
@@ -172,7 +295,18 @@ _UNSHOWN = re.compile(r"[{}^_\s&]")
 def shown_width(tex: str) -> int:
     """About how many symbols ``tex`` shows on one line: a command such as
     ``\\nu`` or ``\\sqrt`` is one, markup and spaces none.  The numerator and
-    denominator of a fraction are both counted (an overestimate)."""
+    denominator of a fraction are both counted (an overestimate).
+
+    Parameters
+    ----------
+    tex : str
+        LaTeX of one line.
+
+    Examples
+    --------
+    >>> shown_width("\\\\nu_{a} + \\\\left(b\\\\right)"), shown_width("\\\\frac{a}{b}")
+    (6, 2)
+    """
     return len(_UNSHOWN.sub("", _COMMAND.sub("x", _MARKUP.sub("", tex))))
 
 
@@ -288,6 +422,18 @@ def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None =
     ------
     ParameterError
         For an unknown form or a width below :data:`MIN_WIDTH`.
+
+    Examples
+    --------
+    >>> a, b = sp.symbols("a b")
+    >>> print(latex((a + b)**2, "expand", suffix="\\\\ \\\\mathrm{Pa}"))
+    a^{2} + 2 a b + b^{2}\\ \\mathrm{Pa}
+    >>> print(latex(sp.Float(0.123456789) * a, lhs="p"))
+    p = 0.123457 a
+    >>> print(latex(sp.expand((a + b)**4), "expand", width=10))  # doctest: +NORMALIZE_WHITESPACE
+    \\begin{aligned}
+    ...
+    \\end{aligned}
     """
     if width is not None and too_large(expr):
         tex = "\\text{" + elided_text(sp.sympify(expr)).replace("_", "\\_") + "}" + suffix
@@ -310,7 +456,20 @@ def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None =
 
 def number_latex(x: float | complex | int, digits: int = DIGITS) -> str:
     """A number in LaTeX to ``digits`` significant digits: ``1.29859 \\cdot 10^{6}``,
-    ``54.78\\,i``, ``\\infty``."""
+    ``54.78\\,i``, ``\\infty``.
+
+    Parameters
+    ----------
+    x : float, complex or int
+        The number.
+    digits : int
+        Significant digits (:data:`DIGITS`).
+
+    Examples
+    --------
+    >>> print(number_latex(1298590.3), number_latex(54.78j), number_latex(float("inf")), number_latex(0.5, 3))
+    1.29859 \\cdot 10^{6} 54.78\\,i \\infty 0.5
+    """
     if isinstance(x, complex):
         if x.imag == 0:
             return number_latex(x.real, digits)
@@ -335,7 +494,23 @@ def number_latex(x: float | complex | int, digits: int = DIGITS) -> str:
 def value_latex(x: Any, form: Form | str | None = Form.FACTOR, *, width: int = WRAP_WIDTH) -> str:
     """A result's value in LaTeX: a number (float, complex, sympy number) by
     :func:`number_latex`, an expression with symbols by :func:`latex`,
-    ``None`` as a dash."""
+    ``None`` as a dash.
+
+    Parameters
+    ----------
+    x : object
+        A number, a sympy expression, ``None``, or text.
+    form : Form, str or None
+        How an expression is written.
+    width : int
+        Symbols per line of an expression.
+
+    Examples
+    --------
+    >>> a, b = sp.symbols("a b")
+    >>> print(value_latex(3.5), value_latex(a * b), value_latex(None))
+    3.5 a b \\text{–}
+    """
     if x is None:
         return "\\text{\u2013}"  # an en dash: MathJax does not join "--" into one
     if isinstance(x, sp.Basic):
@@ -358,7 +533,23 @@ _UNIT_FACTOR = re.compile(r"^([A-Za-z]+)(?:\^(-?\d+))?$")
 def unit_latex(unit: str) -> str:
     """An SI unit as written in granosc (``"1/s^2"``, ``"m^2/s^2"``, ``"N/m"``,
     ``"rad/s"``, ``"Pa"``) in upright LaTeX: ``\\mathrm{s^{-2}}``,
-    ``\\mathrm{m^{2}\\,s^{-2}}``; ``""`` for ``"1"`` (dimensionless)."""
+    ``\\mathrm{m^{2}\\,s^{-2}}``; ``""`` for ``"1"`` (dimensionless).
+
+    Parameters
+    ----------
+    unit : str
+        Factors with optional powers, at most one ``/``.
+
+    Raises
+    ------
+    ParameterError
+        A unit not of that form.
+
+    Examples
+    --------
+    >>> print(unit_latex("1/s^2"), unit_latex("m^2/s^2"), repr(unit_latex("1")))
+    \\mathrm{s^{-2}} \\mathrm{m^{2}\\,s^{-2}} ''
+    """
     numerator, slash, denominator = unit.partition("/")
     if "/" in denominator or not unit.strip():
         raise ParameterError(f"unit {unit!r}: expected factors like 'm^2', at most one '/', e.g. 'm^2/s^2'")
@@ -380,7 +571,29 @@ def quantity_latex(lhs: str, value: Any, unit: str, form: Form | str | None = Fo
                    width: int = WRAP_WIDTH) -> str:
     """``lhs = value unit`` in LaTeX: a number followed by its unit
     (``\\omega^2 = 260127\\ \\mathrm{s^{-2}}``), an expression followed by its
-    unit in brackets, so that the unit does not read as a factor."""
+    unit in brackets, so that the unit does not read as a factor.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the quantity's name.
+    value : object
+        A number or an expression (as :func:`value_latex`).
+    unit : str
+        Its SI unit (as :func:`unit_latex`).
+    form : Form, str or None
+        How an expression is written.
+    width : int
+        Symbols per line of an expression.
+
+    Examples
+    --------
+    >>> a, b = sp.symbols("a b")
+    >>> print(quantity_latex("\\\\omega^2", 260127.0, "1/s^2"))
+    \\omega^2 = 260127\\ \\mathrm{s^{-2}}
+    >>> print(quantity_latex("\\\\omega^2", a * b, "1/s^2"))
+    \\omega^2 = a b \\quad [\\mathrm{s^{-2}}]
+    """
     u = unit_latex(unit)
     if isinstance(value, sp.Basic) and value.free_symbols:
         return latex(value, form, lhs=lhs, width=width, suffix=f" \\quad [{u}]" if u else "")
@@ -388,7 +601,22 @@ def quantity_latex(lhs: str, value: Any, unit: str, form: Form | str | None = Fo
 
 
 def with_unit(value: Any, unit: str) -> str:
-    """A number and its SI unit in LaTeX: ``260127\\ \\mathrm{s^{-2}}``."""
+    """A number and its SI unit in LaTeX: ``260127\\ \\mathrm{s^{-2}}``.
+
+    A missing value (``None``) gets no unit.
+
+    Parameters
+    ----------
+    value : object
+        A number, or ``None``.
+    unit : str
+        Its SI unit.
+
+    Examples
+    --------
+    >>> print(with_unit(260127.0, "1/s^2"), with_unit(None, "Hz"))
+    260127\\ \\mathrm{s^{-2}} \\text{–}
+    """
     u = unit_latex(unit)
     return value_latex(value) + (f"\\ {u}" if u and value is not None else "")
 
@@ -396,7 +624,26 @@ def with_unit(value: Any, unit: str) -> str:
 def html_quantities(caption: str, rows: Iterable[tuple[str, Any, str]]) -> str:
     """An HTML table of named quantities, one to a row and one row to a line
     of the source: ``(name as LaTeX, value, SI unit)``; a value that is a
-    string is shown as text, a number with its unit through MathJax."""
+    string is shown as text, a number with its unit through MathJax.
+
+    Parameters
+    ----------
+    caption : str
+        The table's caption (text).
+    rows : iterable of (str, object, str)
+        Name (LaTeX), value and SI unit of each quantity.
+
+    Examples
+    --------
+    >>> print(html_quantities("orbit", [("T", 0.0383, "s"), ("\\\\text{kind}", "periodic", "1")]))
+    <table>
+    <caption>orbit</caption>
+    <tbody>
+    <tr><td style="text-align:left">$T$</td><td style="text-align:left">$0.0383\\ \\mathrm{s}$</td></tr>
+    <tr><td style="text-align:left">$\\text{kind}$</td><td style="text-align:left">periodic</td></tr>
+    </tbody>
+    </table>
+    """
     lines = ["<table>", f"<caption>{html.escape(caption)}</caption>", "<tbody>"]
     for name, value, unit in rows:
         shown = html.escape(value) if isinstance(value, str) else html_math(with_unit(value, unit))
@@ -407,7 +654,20 @@ def html_quantities(caption: str, rows: Iterable[tuple[str, Any, str]]) -> str:
 
 def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu") -> str:
     """``lower \\le variable < upper`` in LaTeX (either edge may be None; ``""``
-    when both are)."""
+    when both are).
+
+    Parameters
+    ----------
+    lower, upper : number or sympy expression, optional
+        The edges.
+    variable : str
+        LaTeX of the variable (``\\nu``).
+
+    Examples
+    --------
+    >>> print(condition_latex(0.65), "|", condition_latex(0.6, 0.7), "|", repr(condition_latex()))
+    \\nu \\ge 0.65 | 0.6 \\le \\nu < 0.7 | ''
+    """
     def edge(x: Any) -> str:
         return value_latex(x, width=10**6)  # an edge is short: never wrapped
 
@@ -425,7 +685,30 @@ def conditional_latex(lhs: str, expr: Any, condition: str, outside: str = "", *,
     """``lhs = expr \\quad \\text{for } condition`` and what holds outside,
     as LaTeX: ``p = 1000 (\\nu - 0.65)^{2} \\quad \\text{for } \\nu \\ge 0.65,\\ 0
     \\text{ otherwise}``.  ``condition`` is LaTeX (:func:`condition_latex`;
-    ``""``: everywhere, no condition written), ``outside`` LaTeX after it."""
+    ``""``: everywhere, no condition written), ``outside`` LaTeX after it.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side (``p_{\\mathrm{chain}}``).
+    expr : sympy expression
+        The right-hand side.
+    condition : str
+        LaTeX of where it holds.
+    outside : str
+        LaTeX of what holds outside.
+    form : Form, str or None
+        How ``expr`` is written (``None``: as it is).
+    width : int or None
+        Symbols per line (``None``: one line).
+
+    Examples
+    --------
+    >>> from granosc.symbols import nu
+    >>> print(conditional_latex("p", 1000 * (nu - sp.Float(0.65))**2, condition_latex(0.65),
+    ...                         ",\\\\ 0 \\\\text{ otherwise}"))
+    p = 1000 \\left(\\nu - 0.65\\right)^{2} \\quad \\text{for } \\nu \\ge 0.65,\\ 0 \\text{ otherwise}
+    """
     if not condition:
         return latex(expr, form, lhs=lhs, width=width)
     return latex(expr, form, lhs=lhs, width=width, suffix=f" \\quad \\text{{for }} {condition}{outside}")
@@ -439,5 +722,16 @@ def _text_escape(text: str) -> str:
 
 def html_math(tex: str) -> str:
     """LaTeX between MathJax's inline ``$`` delimiters, escaped for HTML
-    (``<`` as ``&lt;``, ``&`` as ``&amp;``: MathJax reads the page's text)."""
+    (``<`` as ``&lt;``, ``&`` as ``&amp;``: MathJax reads the page's text).
+
+    Parameters
+    ----------
+    tex : str
+        LaTeX, without ``$``.
+
+    Examples
+    --------
+    >>> html_math("a < b & c")
+    '$a &lt; b &amp; c$'
+    """
     return html.escape(f"${tex}$", quote=False)
