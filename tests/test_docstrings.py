@@ -44,6 +44,7 @@ API_MODULES: dict[str, tuple[str, ...] | None] = {
     "granosc.model.contraction": None,
     "granosc.model.quantity": None,
     "granosc.model.composition": None,
+    "granosc.analysis.equilibria": None,
     "granosc.analysis.results": None,
     "granosc.analysis.orbits": None,
     "granosc.analysis.oscillator": ("solve",),
@@ -63,18 +64,12 @@ API_MODULES: dict[str, tuple[str, ...] | None] = {
     "granosc.output.reproduce": None,
 }
 
-#: Modules of :data:`API_MODULES` whose docstrings are not complete yet
-#: (issue 8, item 9, under way).  Their check is expected to fail, strictly:
-#: once a module is complete its check passes, the test fails, and the module
-#: must leave this set.  Their existing examples run all the same.
-PENDING = set(API_MODULES) - {
-    "granosc.laws", "granosc.errors", "granosc.model.layer", "granosc.model.quantity", "granosc.model.composition",
-    "granosc.model.contraction", "granosc.model.model", "granosc.analysis.trajectory", "granosc.analysis.booming",
-    "granosc.analysis.bifurcation", "granosc.analysis.experiment", "granosc.analysis.parametric",
-    "granosc.analysis.results", "granosc.analysis.orbits", "granosc.analysis.oscillator", "granosc.errors",
-    "granosc.units", "granosc.dimensions", "granosc.io.modelfile", "granosc.output.report", "granosc.output.plot",
-    "granosc.output.reproduce", "granosc", "granosc.analysis.sweep", "granosc.model",
-}
+#: Modules of :data:`API_MODULES` whose docstrings are not complete yet (none
+#: now; a module added to the API reference before its docstrings goes here).
+#: Their check is expected to fail, strictly: once a module is complete its
+#: check passes, the test fails, and the module must leave this set.  Their
+#: existing examples run all the same.
+PENDING: set[str] = set()
 
 #: Every module checked, with the names checked.
 CHECKED: dict[str, tuple[str, ...] | None] = {**dict.fromkeys(AUTHOR_MODULES), **API_MODULES}

@@ -79,6 +79,16 @@ def analyse(model, symbolic: bool | None = None, *, timeout: float | None = SYMB
     AnalysisError
         Numeric analysis asked for with symbols left; a polynomial branch
         whose roots sympy cannot write in closed form.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> [str(e.kind) for e in analyse(fig6).equilibria]
+    ['centre', 'saddle', 'centre']
+    >>> c1 = fig6.with_laws(granosc.law("cubic", nu_a=0.566, nu_b=0.6, nu_c=0.667, symbolic=True))  # C1 symbolic
+    >>> analyse(c1, progress=False).mode
+    'symbolic'
     """
     if symbolic is None:
         symbolic = not model.is_numeric
@@ -102,7 +112,39 @@ def _frequencies(model, omega: float) -> tuple[float, float | None]:
 
 def classify(model, nu: float, slope: float, branch: str, multiplicity: int = 1,
              fold: bool = False) -> Equilibrium:
-    """The equilibrium at ``nu`` with ``dp1/dnu = slope`` (Pa), numerically."""
+    """The equilibrium at ``nu`` with ``dp1/dnu = slope`` (Pa), numerically.
+
+    Parameters
+    ----------
+    model : granosc.Model
+        The model (its inertia ``rho_s H0^2``, ``nu0``, ``d`` and ``g``).
+    nu : float
+        The root of ``p1``, a volume fraction.
+    slope : float
+        ``dp1/dnu`` there, Pa.
+    branch : str
+        The laws active there, joined by ``+``.
+    multiplicity : int
+        The root's multiplicity.
+    fold : bool
+        A double root (``degenerate``), whatever the slope's rounding.
+
+    Returns
+    -------
+    granosc.Equilibrium
+        ``centre`` for a positive slope (frequency in Hz), ``saddle`` for a
+        negative one (growth rate in 1/s).
+
+    Examples
+    --------
+    >>> import granosc
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> centre = classify(fig6, 0.566, 1920.5025795849351, "cubic")
+    >>> str(centre.kind), round(centre.frequency_hz, 4)  # Hz
+    ('centre', 8.7184)
+    >>> str(classify(fig6, 0.6, -1274.0, "cubic").kind)
+    'saddle'
+    """
     inertia = float(model.inertia)
     w2 = slope / inertia
     nu1 = nu - float(model.nu0)
