@@ -4,6 +4,7 @@ argument, never a bare TypeError or a numpy error (issue 9, item 10)."""
 from __future__ import annotations
 
 import pytest
+import sympy as sp
 
 import granosc
 from granosc.errors import ECHO_LIMIT, clip, expect_count, expect_real
@@ -245,3 +246,14 @@ def test_more_api_errors_name_the_argument(fig6, call, message):
 def test_a_spec_round_trips_where_it_is_whole(fig6):
     again = granosc.Model.from_spec(fig6.model.to_spec())
     assert again.to_spec() == fig6.model.to_spec()
+
+
+@pytest.mark.parametrize("call", [
+    lambda: granosc.Domain(lower="x" * 100_000),
+    lambda: granosc.scenario_model("fig6").model.quantity("y" * 100_000 + " z"),
+    lambda: granosc.law("linear_contact", K=sp.Symbol("a") == 1, nu_star=0.6),
+])
+def test_a_huge_value_is_not_echoed_in_full(call):
+    with pytest.raises(granosc.GranoscError) as exc:
+        call()
+    assert len(str(exc.value)) < 400 and "\n" not in str(exc.value)

@@ -11,7 +11,7 @@ import sympy as sp
 
 from ..kinds import Kind
 from .. import symbols
-from ..errors import ParameterError
+from ..errors import ParameterError, clip
 from .parameter import Value, _fmt, as_value, exact_number
 
 __all__ = ["Domain", "Outside"]
@@ -163,7 +163,7 @@ def _edge_value(v: Any, side: str) -> sp.Expr:
         if not math.isfinite(v):
             raise ParameterError(f"domain {side} edge = {v!r}: expected a finite volume fraction")
         return exact_number(v)
-    raise ParameterError(f"domain {side} edge = {v!r}: expected a number or a sympy expression in the "
+    raise ParameterError(f"domain {side} edge = {clip(repr(v))}: expected a number or a sympy expression in the "
                          f"parameters, got {type(v).__name__}")
 
 

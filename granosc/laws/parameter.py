@@ -222,12 +222,12 @@ class Parameter:
         """
         where = f"{owner}: {self.name}"
         if isinstance(value, sp.Basic) and not isinstance(value, sp.Expr):
-            raise ParameterError(f"{where} = {value!r}: expected a number or a sympy expression")
+            raise ParameterError(f"{where} = {clip(repr(value))}: expected a number or a sympy expression")
         if isinstance(value, sp.Expr):
             if value.free_symbols:
                 return value
             if not value.is_real:
-                raise ParameterError(f"{where} = {value}: expected a real number")
+                raise ParameterError(f"{where} = {clip(value)}: expected a real number")
             if isinstance(value, sp.Rational):
                 value = Fraction(int(value.p), int(value.q))
             elif value.is_rational is not True or not value.is_number:

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import ParameterError, unknown_name
+from ..errors import ParameterError, clip, unknown_name
 from ..laws import Parameter, Value
 from .layer import LAYER_PARAMETERS
 
@@ -127,7 +127,7 @@ def resolve_quantity(model: Any, name: str, role: str = "quantity") -> Quantity:
     granosc.errors.UnknownNameError: unknown quantity to vary 'nu_0' (did you mean 'nu0'?); known: ...
     """
     if not isinstance(name, str) or not name:
-        raise ParameterError(f"{role} {name!r}: expected a name such as nu0 or <law>.<parameter>")
+        raise ParameterError(f"{role} {clip(repr(name))}: expected a name such as nu0 or <law>.<parameter>")
     if name in LAYER_PARAMETERS:
         return Quantity(name=name, parameter=LAYER_PARAMETERS[name])
     laws = {law.label: law for law in model.laws}
