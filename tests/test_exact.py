@@ -8,7 +8,6 @@ with ``sympy.simplify(a - b) == 0``, never by float equality.
 
 from __future__ import annotations
 
-import types
 from fractions import Fraction
 
 import pytest
@@ -17,28 +16,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import hookimpl
 from granosc.io.modelfile import loads
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import registered
 from granosc.units import MAX_EXACT_DIGITS, parse_number
 
-A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
-B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
-VDW = granosc.LawSpec(name="vdw_exact", summary="van der Waals in volume fraction (test plugin)",
-                      parameters=(A, B), pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2),
-                      domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"))
+from .vdw import A, plugin, vdw_spec
+
+VDW = vdw_spec("vdw_exact", capped=True)
 
 
 def _plugin():
-    mod = types.ModuleType("test_plugin_exact")
-
-    @hookimpl
-    def granosc_register_laws(register):
-        register(VDW)
-
-    mod.granosc_register_laws = granosc_register_laws
-    return mod
+    return plugin(VDW, module="test_plugin_exact")
 
 
 @pytest.fixture

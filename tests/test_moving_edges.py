@@ -10,7 +10,6 @@ result must equal the analysis of the concrete model at the same values.
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 import sympy as sp
@@ -19,7 +18,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import hookimpl
 from granosc.analysis.bifurcation import bifurcation
 from granosc.analysis.orbits import orbit
 from granosc.analysis.parametric import ParametricModel
@@ -27,24 +25,14 @@ from granosc.analysis.sweep import sweep
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import registered
 
+from .vdw import plugin, vdw_spec
+
 D, RHO, G, H0, T0_VALUE = 0.4e-3, 2500.0, 9.81, 0.016, 1.92308e-5
-A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
-B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
-VDW_CAPPED = granosc.LawSpec(
-    name="vdw_moving", summary="van der Waals in volume fraction, undefined past 1/b (test plugin)",
-    parameters=(A, B), pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2),
-    domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"))
+VDW_CAPPED = vdw_spec("vdw_moving", capped=True)
 
 
 def _plugin():
-    mod = types.ModuleType("test_plugin_moving_edges")
-
-    @hookimpl
-    def granosc_register_laws(register):
-        register(VDW_CAPPED)
-
-    mod.granosc_register_laws = granosc_register_laws
-    return mod
+    return plugin(VDW_CAPPED, module="test_plugin_moving_edges")
 
 
 @pytest.fixture(scope="module")
@@ -137,11 +125,7 @@ def test_layouts_are_compiled_once_per_order_of_the_edges(fig6):
 def test_a_moving_pole_of_an_undeclared_law_is_refused_naming_the_quantity():
     # the pole 1/b of a law with no declared domain cannot follow b: one line,
     # naming b and the way out, with no internal symbol in it
-    spec = granosc.LawSpec(name="vdw_free", summary="van der Waals, no domain (test plugin)", parameters=(A, B),
-                           pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2))
-    mod = types.ModuleType("test_plugin_moving_pole")
-    mod.granosc_register_laws = hookimpl(lambda register: register(spec))
-    with registered(mod, "moving_pole"):
+    with registered(plugin(vdw_spec("vdw_free"), module="test_plugin_moving_pole"), "moving_pole"):
         model = granosc.Model(granosc.law("vdw_free", a=5.0, b=1.2),
                               granosc.Layer(d=D, rho_s=RHO, g=G, phi=0.3, H0=H0, nu0=0.6, T0=T0_VALUE))
         with pytest.raises(granosc.ParameterError) as exc:

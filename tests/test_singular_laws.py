@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import types
 from concurrent.futures import ThreadPoolExecutor
 import warnings
 
@@ -25,34 +24,25 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import hookimpl
 from granosc.analysis.bifurcation import bifurcation
 from granosc.model.singularities import SingularityKind
 from granosc.numeric.roots import sample_points
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import LawWarning, check_law, registered
 
+from .vdw import A, B, plugin, vdw_pressure, vdw_spec
+
 D, RHO, G, H0 = 0.4e-3, 2500.0, 9.81, 0.016
 T0_VALUE = 1.92308e-5
 
-A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
-B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
 NU_TOP = granosc.Parameter("nu_top", "1", "declared upper edge", lower=0.0, upper=1.0)
 C = granosc.Parameter("c", "1", "branch point", lower=0.0, upper=1.0)
 NU_M = granosc.Parameter("nu_m", "1", "where the logarithm diverges", lower=0.0, upper=1.0)
 P_REF = granosc.Parameter("A", "Pa", "pressure scale", lower=0.0)
 
 
-def vdw_pressure(a, b, **_):
-    return rho_s * T0 * (nu / (1 - b * nu) - a * nu**2)
-
-
-VDW = granosc.LawSpec(name="vdw", summary="van der Waals in volume fraction, no domain (test plugin)",
-                      parameters=(A, B), pressure=vdw_pressure)
-VDW_CAPPED = granosc.LawSpec(
-    name="vdw_capped", summary="van der Waals in volume fraction, undefined past 1/b (test plugin)",
-    parameters=(A, B), pressure=vdw_pressure,
-    domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"))
+VDW = vdw_spec("vdw")
+VDW_CAPPED = vdw_spec("vdw_capped", capped=True)
 VDW_DECLARED = granosc.LawSpec(
     name="vdw_declared", summary="van der Waals in volume fraction, declared nu < nu_top (test plugin)",
     parameters=(A, B, NU_TOP), pressure=vdw_pressure,
@@ -63,17 +53,6 @@ SQRT_LAW = granosc.LawSpec(name="sqrt_law", summary="A sqrt(nu - c), no domain (
 LOG_LAW = granosc.LawSpec(name="log_law", summary="-A log(nu_m - nu), no domain (test plugin)",
                           parameters=(NU_M, P_REF), pressure=lambda nu_m, A: -A * sp.log(nu_m - nu))
 
-
-def plugin(*specs):
-    mod = types.ModuleType("test_plugin_singular")
-
-    @hookimpl
-    def granosc_register_laws(register):
-        for spec in specs:
-            register(spec)
-
-    mod.granosc_register_laws = granosc_register_laws
-    return mod
 
 
 @pytest.fixture

@@ -28,13 +28,15 @@ import pytest
 import sympy as sp
 
 import granosc
-from granosc import hookimpl, symbols
+from granosc import symbols
 from granosc.analysis.equilibria import analyse
 from granosc.model.budget import (KEEP_LINE_AFTER, SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep,
                                   SymbolicTimeoutWarning)
 from granosc.model.calculus import antiderivative
 from granosc.symbols import T0, nu, rho_s
 from granosc.testing import registered
+
+from .vdw import plugin, vdw_spec
 
 #: The time given to the item-4 composition in CI, s: generous (it takes
 #: about 15 s on a shared 2-core machine), so that only a hang fails.
@@ -57,23 +59,13 @@ SMALL_TIMEOUT = 1.0
 #: (bounded, so that a broken interruption fails the test instead of hanging it).
 SLOW_STEP = 60.0
 
-A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
-B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
-VDW = granosc.LawSpec(name="vdw", summary="van der Waals in volume fraction (test plugin)", parameters=(A, B),
-                      pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2))
+VDW = vdw_spec("vdw")
 
 NUMERIC_LAYER = dict(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, T0=1.92308e-5)
 
 
 def _plugin():
-    mod = types.ModuleType("test_plugin_symbolic_budget")
-
-    @hookimpl
-    def granosc_register_laws(register):
-        register(VDW)
-
-    mod.granosc_register_laws = granosc_register_laws
-    return mod
+    return plugin(VDW, module="test_plugin_symbolic_budget")
 
 
 @pytest.fixture(scope="module")
