@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import re
 import signal
@@ -326,7 +327,7 @@ def _sweep_executor(args):
 
 def cmd_sweep(args) -> int:
     """``sweep``: frequency, amplitude and orbit type over a grid of values."""
-    from .analysis.sweep import sweep, terminal_progress
+    from .analysis.sweep import MAX_POINTS, MEMORY_POINTS, StreamedSweep, sweep, terminal_progress
 
     mf = _model_file(args)
     if len(args.param) != len(args.range):
@@ -346,15 +347,38 @@ def cmd_sweep(args) -> int:
     if mf.initial is None:
         raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
     target = _targets(args, csv=args.csv, plot=args.plot)
+    memory = args.memory_points or MEMORY_POINTS
+    total = math.prod(len(v) for v in params.values())
+    # past the work limit, sweep() refuses the grid whatever is given
+    streamed = memory < total <= (args.max_points or MAX_POINTS)
+    if streamed and not args.csv:
+        raise GranoscError(f"a grid of {total} points is more than "
+                           f"--memory-points {memory} kept in memory; give --csv FILE to write its rows as they "
+                           "are computed, or raise --memory-points")
+    if streamed and args.plot:
+        raise GranoscError(f"--plot: a grid of more than --memory-points {memory} points is streamed to --csv and "
+                           "not kept for a figure; plot from the CSV, or sweep fewer points")
     progress = terminal_progress if sys.stderr.isatty() and not args.json else None
     with _sweep_executor(args) as (executor, chunks):
         try:
             start, rate = mf.start()
             result = sweep(mf.model, params, nu=start, rate=rate, method="integrate" if args.integrate else "exact",
-                           executor=executor, progress=progress, chunks=chunks,
+                           executor=executor, progress=progress, chunks=chunks, memory_points=memory,
+                           out=target["csv"] if streamed else None,
                            **({"max_points": args.max_points} if args.max_points else {}))
         except GranoscError as exc:
             raise GranoscError(f"{mf.source}: {exc}") from None
+    if isinstance(result, StreamedSweep):
+        if args.json:
+            _dump({**result.to_dict(), "source": mf.source, "files": [result.path]})
+            return 0
+        print(f"model: {mf.name or mf.source}; {result.count} points ({result.method}), streamed; orbits: "
+              + ", ".join(f"{k} {n}" for k, n in result.kinds.items()))
+        low, high = result.frequency_range
+        if math.isfinite(low):
+            print(f"frequency {low:.6g} to {high:.6g} Hz")
+        print(f"wrote {result.path}")
+        return 0
     written = []
     if args.csv:
         written.append(_write_csv(result, target["csv"]))
@@ -608,7 +632,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "4 per core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask])")
     p.add_argument("--plot", metavar="FILE", help="write frequency and amplitude against the first quantity")
-    p.add_argument("--csv", metavar="FILE", help="write one row per point")
+    p.add_argument("--csv", metavar="FILE", help="write one row per point (a grid of more than --memory-points "
+                   "points is written as it is computed)")
+    p.add_argument("--memory-points", metavar="N", type=int, help="points kept in memory at most (default "
+                   "1000000); a larger grid needs --csv, and is streamed to it in constant memory")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_sweep)
 
@@ -664,7 +691,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         f"({WORKERS_PER_CORE} per core on {os.cpu_count() or 1} cores)\n")
     if args.command == "solve" and args.samples < 2:
         parser.exit(2, f"granosc: error: --samples {args.samples}: expected at least 2\n")
-    for option in ("max_points", "max_samples"):  # a limit raised (or lowered) must leave room for one
+    for option in ("max_points", "max_samples", "memory_points"):  # a limit raised (or lowered) must leave room for one
         if getattr(args, option, None) is not None and not 1 <= getattr(args, option) <= LIMIT_CEILING:
             parser.exit(2, f"granosc: error: --{option.replace('_', '-')} {clip(getattr(args, option))}: "
                         f"expected 1 to {LIMIT_CEILING:.0e}\n")

@@ -24,7 +24,7 @@ import signal
 import sys
 import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,8 +34,8 @@ from ..errors import GranoscError, ParameterError, clip, expect_count, expect_re
 from ..io.atomic import atomic_open
 from .results import jsonable
 
-__all__ = ["SweepPoint", "SweepResult", "sweep", "parse_range", "process_pool", "max_workers", "WORKERS_PER_CORE",
-           "MAX_POINTS"]
+__all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
+           "WORKERS_PER_CORE", "MAX_POINTS", "MEMORY_POINTS", "STREAM_PIECE"]
 
 METHODS = ("exact", "integrate")
 
@@ -181,7 +181,66 @@ class SweepResult:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names), lineterminator="\n")
             w.writeheader()
             for r in rows:
-                w.writerow({k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in r.items()})
+                w.writerow(_csv_cells(r))
+
+
+def _csv_cells(row: dict[str, Any]) -> dict[str, Any]:
+    """A :meth:`SweepPoint.row` as CSV cells: floats to 17 significant digits."""
+    return {k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in row.items()}
+
+
+@dataclass(frozen=True)
+class StreamedSweep:
+    """A sweep too large to keep in memory, whose rows went to a CSV file as
+    they were computed (:func:`sweep` with ``out``).
+
+    Parameters
+    ----------
+    names : tuple of str
+        The full names of the swept quantities.
+    path : str
+        The CSV file, one row per point in grid order (as :meth:`SweepResult.write_csv`).
+    count : int
+        Points computed.
+    kinds : dict
+        How many points are of each orbit kind (``periodic``, ``failed``, ...).
+    frequency_range : tuple of float
+        The lowest and highest finite frequency, Hz (NaN, NaN when none).
+    method : str
+        ``"exact"`` or ``"integrate"``.
+    start : dict
+        The start of every orbit: ``nu`` or ``nu1``, and ``rate`` (1/s).
+
+    Examples
+    --------
+    >>> import granosc, pathlib, tempfile
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "k.csv"
+    >>> s = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007,
+    ...                   executor=ThreadPoolExecutor(1), out=path, memory_points=2)
+    >>> s.count, s.kinds, len(path.read_text().splitlines())
+    (3, {'periodic': 3}, 4)
+    """
+
+    names: tuple[str, ...]
+    path: str
+    count: int
+    kinds: dict
+    frequency_range: tuple[float, float]
+    method: str
+    start: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The summary as plain data for JSON (NaN as ``None``).
+
+        Examples
+        --------
+        >>> s = StreamedSweep(("nu0",), "s.csv", 2, {"failed": 2}, (float("nan"), float("nan")), "exact")
+        >>> s.to_dict()["frequency_range"], s.to_dict()["kinds"]
+        ([None, None], {'failed': 2})
+        """
+        return jsonable({"names": list(self.names), "method": self.method, "start": self.start, "path": self.path,
+                         "count": self.count, "kinds": self.kinds, "frequency_range": list(self.frequency_range)})
 
 
 #: The most points of a sweep (or values of a range) by default
@@ -198,6 +257,27 @@ Examples
 """
 #: Bytes of memory per point of a sweep (its grid tuple, its SweepPoint and values dict), for messages.
 POINT_BYTES = 1000
+#: Points of a sweep kept in memory at most (``memory_points``,
+#: ``--memory-points``): a larger grid is computed piece by piece and its rows
+#: written to a CSV file as they come (``out``, ``--csv``), in constant memory.
+MEMORY_POINTS = 1_000_000
+"""Points of a sweep kept in memory at most by default (``memory_points``).
+
+Examples
+--------
+>>> MEMORY_POINTS * POINT_BYTES / 1e9  # GB
+1.0
+"""
+#: Points per task of a streamed sweep: large enough that a task is seconds of
+#: work, small enough that the pieces in flight take little memory.
+STREAM_PIECE = 2000
+"""Points per task of a streamed sweep.
+
+Examples
+--------
+>>> STREAM_PIECE
+2000
+"""
 
 
 def _too_many(what: str, count: int, max_points: int) -> ParameterError:
@@ -353,7 +433,8 @@ def run_chunk(spec_json: str, names: tuple[str, ...], points: list[tuple[float, 
 def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None, nu1: float | None = None,
           rate: float = 0.0, method: str = "exact", executor: Executor | None = None, chunks: int | None = None,
           periods: float = 20.0, rtol: float = 1e-10,
-          progress: Callable[[int, int], None] | None = None, max_points: int = MAX_POINTS) -> SweepResult:
+          progress: Callable[[int, int], None] | None = None, max_points: int = MAX_POINTS, out=None,
+          memory_points: int = MEMORY_POINTS) -> SweepResult | StreamedSweep:
     """Frequency, amplitude and orbit type of ``model`` over the grid of ``params``.
 
     Parameters
@@ -383,10 +464,19 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     max_points : int
         At most this many points in the grid (:data:`MAX_POINTS`); a larger
         one is refused before any work, naming the limit.
+    out : str or path-like, optional
+        A CSV file for a grid of more than ``memory_points`` points: its rows
+        are written as they are computed (grid order, as
+        :meth:`SweepResult.write_csv`; under a temporary name until complete)
+        and a :class:`StreamedSweep` summary is returned.  A smaller grid is
+        returned whole, and written there too.
+    memory_points : int
+        Points kept in memory at most (:data:`MEMORY_POINTS`); a larger grid
+        needs ``out``.
 
     Returns
     -------
-    SweepResult
+    SweepResult or StreamedSweep
         A point whose orbit cannot be computed is ``failed`` with its error,
         not an exception.
 
@@ -419,21 +509,34 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
-    names, grid = _grid(model, params, expect_count("max_points", max_points, 1))
+    names, axes = _axes(model, params, expect_count("max_points", max_points, 1))
+    memory_points = expect_count("memory_points", memory_points, 1)
+    total = math.prod(len(axis) for axis in axes)
+    if total > memory_points and out is None:
+        raise ParameterError(f"a grid of {total} points is more than memory_points = {memory_points} kept in memory; "
+                             "give a CSV file to write the rows to as they come (--csv FILE, or out=FILE), or raise "
+                             "the limit with --memory-points N (or memory_points=N)")
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
+        if total > memory_points:
+            return _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol)
+        grid = [tuple(float(v) for v in p) for p in itertools.product(*axes)]
         rows = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
                            periods, rtol)
     points = tuple(SweepPoint(**r) for r in rows)
-    return SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+    result = SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+    if out is not None:
+        result.write_csv(out)
+    return result
 
 
-def _grid(model, params: Mapping[str, Sequence[float]],
-          max_points: int = MAX_POINTS) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
-    """The resolved quantity names and the points of their cartesian product (SI),
-    with the extreme values checked on the concrete model, so that a bad value
-    is a clear error here and not a column of failed points."""
+def _axes(model, params: Mapping[str, Sequence[float]],
+          max_points: int = MAX_POINTS) -> tuple[tuple[str, ...], list[np.ndarray]]:
+    """The resolved quantity names and their values (SI), whose cartesian
+    product is the grid, with the extreme values checked on the concrete
+    model, so that a bad value is a clear error here and not a column of
+    failed points."""
     from .parametric import concrete, values_of
 
     if not isinstance(params, Mapping):
@@ -447,7 +550,65 @@ def _grid(model, params: Mapping[str, Sequence[float]],
     for axis, name in zip(axes, names):
         for v in {float(axis.min()), float(axis.max())}:
             concrete(model, [name], [v])
-    return names, [tuple(float(v) for v in p) for p in itertools.product(*axes)]
+    return names, axes
+
+
+def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[[int, int], None] | None,
+            spec_json: str, names: tuple[str, ...], start: dict, method: str, periods: float,
+            rtol: float) -> StreamedSweep:
+    """The grid of ``axes`` in pieces of :data:`STREAM_PIECE` points, a few in
+    flight at a time (two per worker), each piece's rows written to ``out``
+    in grid order as soon as the pieces before it are: memory stays that of
+    the pieces in flight, however large the grid."""
+    shape = tuple(len(a) for a in axes)
+    total = math.prod(shape)
+    n_pieces = -(-total // STREAM_PIECE)
+    workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+    in_flight = 2 * workers
+
+    def piece(k: int) -> list[tuple[float, ...]]:
+        index = np.unravel_index(np.arange(k * STREAM_PIECE, min((k + 1) * STREAM_PIECE, total)), shape)
+        columns = [axis[i] for axis, i in zip(axes, index)]
+        return [tuple(float(c[j]) for c in columns) for j in range(len(columns[0]))]
+
+    kinds: dict[str, int] = {}
+    low, high = math.inf, -math.inf
+    futures: dict = {}
+    ready: dict[int, list[dict]] = {}
+    submitted = written = done = 0
+    with atomic_open(out, newline="") as fh:  # complete or not at all
+        writer = None
+        try:
+            while written < n_pieces:
+                while submitted < n_pieces and len(futures) < in_flight:
+                    futures[executor.submit(run_chunk, spec_json, names, piece(submitted), start, method, periods,
+                                            rtol)] = submitted
+                    submitted += 1
+                finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    ready[futures.pop(fut)] = fut.result()
+                while written in ready:
+                    for r in ready.pop(written):
+                        row = SweepPoint(**r).row()
+                        if writer is None:
+                            writer = csv.DictWriter(fh, fieldnames=list(row), lineterminator="\n")
+                            writer.writeheader()
+                        writer.writerow(_csv_cells(row))
+                        kinds[row["kind"]] = kinds.get(row["kind"], 0) + 1
+                        if math.isfinite(row["frequency_hz"]):
+                            low, high = min(low, row["frequency_hz"]), max(high, row["frequency_hz"])
+                        done += 1
+                    written += 1
+                    if progress is not None:
+                        progress(done, total)
+        except BaseException:  # as _run_chunks: nothing pending is worth running
+            if executor not in _ENDED_ON_ERROR:
+                for fut in futures:
+                    fut.cancel()
+            raise
+    span = (low, high) if low <= high else (math.nan, math.nan)
+    return StreamedSweep(names=names, path=str(out), count=done, kinds=dict(sorted(kinds.items())),
+                         frequency_range=span, method=method, start=start)
 
 
 def _chunks(grid: list, executor: Executor, chunks: int | None) -> list[list]:
