@@ -219,3 +219,29 @@ def test_fold_refinement_returns_a_named_pair():
     assert isinstance(fold, FoldPoint) and fold.nu == pytest.approx(nu_min, abs=1e-10)
     nu, value = fold
     assert (nu, value) == (fold.nu, fold.value) and 0.57 < value < 0.58
+
+
+def test_a_root_just_past_an_edge_where_p1_is_not_zero_is_kept():
+    # stiff chains (K = 2e5 N/m) past nu_star = 0.6 on a vdW law: p1 at the onset
+    # is -3.5e-3 Pa, the chain slope 3.7e8 Pa, so the centre is 9.4e-12 past the
+    # onset: within EDGE_TOL of the edge, yet not the edge's (p1 is not zero there)
+    import mpmath
+
+    from granosc.testing import registered
+
+    from .vdw import plugin, vdw_spec
+
+    with registered(plugin(vdw_spec("vdw_edge"), module="test_plugin_root_edge"), "root_edge"):
+        laws = granosc.law("vdw_edge", a=5.0, b=0.9) + granosc.law("linear_contact", K=2e5, nu_star=0.6)
+        model = granosc.Model(laws, granosc.Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016,
+                                                  T0=1.92308e-5, nu0=0.55))
+        analysis = model.equilibria(symbolic=False)
+    chain = model.branches[-1]
+    f = sp.lambdify(granosc.symbols.nu, chain.p1_exact, modules="mpmath")
+    mpmath.mp.dps = 40
+    exact = mpmath.findroot(f, mpmath.mpf("0.6000000000094"))
+    centre = [e for e in analysis.equilibria if e.kind == "centre"]
+    assert len(centre) == 1 and centre[0].branch == "vdw_edge+linear_contact"
+    assert 0 < centre[0].nu - 0.6 < 1e-10
+    assert centre[0].nu == pytest.approx(float(exact), abs=1e-15)
+    assert not analysis.of_kind("boundary")  # p1 does not vanish at the onset itself

@@ -93,7 +93,8 @@ POLISH_STEPS = 4
 #: An exact root belongs to the branch ``lower - ROOT_TOL <= nu < upper - ROOT_TOL``
 #: (the 30-digit roots of a branch that ends on its own root land a rounding past it).
 ROOT_TOL = 1e-11
-#: A root within this of an interior edge is reported as the edge's (boundary) equilibrium.
+#: A root within this of an interior edge where ``p1`` vanishes or changes sign
+#: is reported as the edge's (boundary) equilibrium.
 EDGE_TOL = 1e-9
 #: At an edge, ``|p1|`` below this fraction of the model's scale of ``p1`` is zero.
 EDGE_RTOL = 1e-12
@@ -332,21 +333,6 @@ def model_roots(cm: CompiledModel, values: Sequence[float] = (), polynomials: Se
     branches = cm.branches
     polynomials = polynomials if polynomials is not None else (None,) * len(branches)
     samples = [BranchSamples.of(b.p1, b.dp1, b.lower, b.upper, values) for b in branches]
-    interior = [b.lower for b in branches[1:]]
-    last = len(branches) - 1
-    roots = []
-    for i, (b, s, poly) in enumerate(zip(branches, samples, polynomials)):
-        found = polynomial_roots(poly, b.lower, b.upper) if poly is not None \
-            else bracket_roots(b.p1, b.dp1, b.lower, b.upper, values, samples=s)
-        for r in found:
-            if not b.lower - ROOT_TOL <= r.nu < b.upper - ROOT_TOL and not (i == last and r.nu <= b.upper):
-                continue
-            if any(abs(r.nu - e) <= EDGE_TOL for e in interior):
-                continue  # reported with the edge
-            if physical is not None and not physical[0] < r.nu < physical[1]:
-                continue  # outside the physical range (0 < nu < 1, or a divergence)
-            fold = r.multiplicity > 1 or abs(r.slope) <= FOLD_RTOL * s.slope_scale
-            roots.append(BranchRoot(nu=r.nu, slope=r.slope, multiplicity=r.multiplicity, branch=i, fold=fold))
     zero = EDGE_RTOL * (max(s.p1_scale for s in samples) or 1.0)
     edges = []
     for i in range(1, len(branches)):
@@ -355,4 +341,22 @@ def model_roots(cm: CompiledModel, values: Sequence[float] = (), polynomials: Se
         edges.append(EdgeValues(nu=e, branch=i, p1_below=pb, p1_above=pa, slope_below=float(below.dp1(e, *values)),
                                 slope_above=float(above.dp1(e, *values)),
                                 is_root=abs(pb) <= zero or abs(pa) <= zero or pb * pa < 0))
+    # a root within EDGE_TOL of an edge is the edge's (boundary) equilibrium only
+    # where the edge is one; else it is kept: a stiff chain puts its centre a few
+    # 1e-12 past its onset, where p1 at the onset itself is not zero
+    at_root_edge = [ev.nu for ev in edges if ev.is_root]
+    last = len(branches) - 1
+    roots = []
+    for i, (b, s, poly) in enumerate(zip(branches, samples, polynomials)):
+        found = polynomial_roots(poly, b.lower, b.upper) if poly is not None \
+            else bracket_roots(b.p1, b.dp1, b.lower, b.upper, values, samples=s)
+        for r in found:
+            if not b.lower - ROOT_TOL <= r.nu < b.upper - ROOT_TOL and not (i == last and r.nu <= b.upper):
+                continue
+            if any(abs(r.nu - e) <= EDGE_TOL for e in at_root_edge):
+                continue  # reported with the edge
+            if physical is not None and not physical[0] < r.nu < physical[1]:
+                continue  # outside the physical range (0 < nu < 1, or a divergence)
+            fold = r.multiplicity > 1 or abs(r.slope) <= FOLD_RTOL * s.slope_scale
+            roots.append(BranchRoot(nu=r.nu, slope=r.slope, multiplicity=r.multiplicity, branch=i, fold=fold))
     return ModelRoots(roots=tuple(roots), edges=tuple(edges))
