@@ -44,12 +44,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from hand_fig6 import fig6_numbers, fig6_rhs, rate_maximum
+from hand_vectorised import Fig6Kernel, mpmath_period
 from scipy.integrate import solve_ivp
 
 import granosc
 from granosc.analysis.sweep import parse_range, sweep
-from hand_fig6 import fig6_numbers, fig6_rhs, rate_maximum
-from hand_vectorised import Fig6Kernel, mpmath_period
 
 SIZES = (1_000, 10_000, 100_000, 1_000_000)
 RANGE = "1e4 mg/d:1e7 mg/d:{n}"
@@ -170,7 +170,7 @@ def main() -> None:
             command = ["granosc", "sweep", "--scenario", "fig6", "--param", "K", "--range", RANGE.format(n=n),
                        "--log", "--csv", str(path)]
             run, done = timed(lambda: subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                                     text=True))
+                                                     text=True, check=False))
             if done.returncode != 0:
                 sys.exit(f"{' '.join(command)} failed: {done.stderr.strip()}")
             return run
@@ -186,20 +186,20 @@ def main() -> None:
         # a first cost per point, so that a size not run is extrapolated from them and the sizes measured
         for n in (1, PROBE):
             probe = parse_range(RANGE.format(n=n), log=True, si_unit="N/m", reduced=mf.units)
-            measured["in-process"][n], _ = timed(lambda: sweep(model, {"K": probe}, nu=start))
+            measured["in-process"][n], _ = timed(lambda probe=probe: sweep(model, {"K": probe}, nu=start))
             measured["cli"][n] = cli(n, Path(tmp) / "probe.csv")
         print("granosc probes (fixed cost and first cost per point): "
               + ", ".join(f"{n} point{'s' if n > 1 else ''} in-process {measured['in-process'][n].wall:.2f} s, CLI {measured['cli'][n].wall:.2f} s"
                           for n in (1, PROBE)))
         for n in sizes:
             K = grids[n]
-            t_hand, hand = timed(lambda: kernel(K))
+            t_hand, hand = timed(lambda K=K: kernel(K))
             runs = {"hand": t_hand, "loop": Timing(loop_per_point * n, loop_cpu_per_point * n, estimated=True)}
             guess = estimate(measured["in-process"], n)
             if guess > args.budget:
                 runs["in-process"] = Timing(guess, estimated=True)
             else:
-                runs["in-process"], result = timed(lambda: sweep(model, {"K": K}, nu=start))
+                runs["in-process"], result = timed(lambda K=K: sweep(model, {"K": K}, nu=start))
                 measured["in-process"][n] = runs["in-process"]
                 check("granosc in-process", n, result.column("frequency_hz"), hand)
                 del result
@@ -230,7 +230,7 @@ def main() -> None:
     print()
     for n, runs, _ in rows:
         hand, ours, cli, loop = runs["hand"].wall, runs["in-process"], runs["cli"], runs["loop"].wall
-        est = lambda t: " (estimated)" if t.estimated else ""  # noqa: E731
+        est = lambda t: " (estimated)" if t.estimated else ""
         cpu = (f", CPU {ours.cpu / runs['hand'].cpu:.1f}" if np.isfinite(ours.cpu) else "")
         print(f"N = {n:>7}: granosc / hand-written vectorised = {ours.wall / hand:.1f}{est(ours)}{cpu} "
               f"(goal <= 1.5); CLI / hand = {cli.wall / hand:.1f}{est(cli)}; "

@@ -43,7 +43,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-
 from hand_fig6 import Fig6Numbers, fig6_numbers
 
 #: Gauss-Legendre nodes on the piece from the start to the kink (``x = L1 u^2``).
