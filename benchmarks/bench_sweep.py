@@ -60,6 +60,9 @@ RTOL = 1e-10
 LOOP_POINTS = 20
 #: Points of the second probe run of granosc (with a 1-point run: its fixed cost and cost per point).
 PROBE = 100
+#: A run is repeated while the runs so far took less than this (s), at most REPEATS times; the best counts.
+REPEAT_WITHIN = 1.0
+REPEATS = 3
 #: Default budget per granosc run, s.
 BUDGET = 60.0
 
@@ -82,14 +85,24 @@ class Timing:
 
 
 def timed(work) -> tuple[Timing, object]:
-    """Run ``work()``; its wall time and the CPU time of this process and of the children it waited for."""
+    """Run ``work()``, again while the runs so far took less than :data:`REPEAT_WITHIN` s (at most
+    :data:`REPEATS` runs); the best run's wall time and the CPU time of this process and of the children it
+    waited for, and the last run's result.  A short run is repeated because its first call pays for fresh
+    memory (page faults) and is the one most disturbed by other processes on a shared machine."""
     def cpu():
         own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
         return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
-    c, t = cpu(), time.perf_counter()
-    out = work()
-    return Timing(time.perf_counter() - t, cpu() - c), out
+    best, spent = None, 0.0
+    for _ in range(REPEATS):
+        c, t = cpu(), time.perf_counter()
+        out = work()
+        run = Timing(time.perf_counter() - t, cpu() - c)
+        best = run if best is None or run.wall < best.wall else best
+        spent += run.wall
+        if spent >= REPEAT_WITHIN:
+            break
+    return best, out
 
 
 def estimate(measured: dict[int, Timing], n: int) -> float:
