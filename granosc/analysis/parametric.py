@@ -24,6 +24,7 @@ import math
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import sympy as sp
@@ -32,6 +33,7 @@ from .. import symbols
 from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_real
 from ..model.domains import law_edges, physical_range, smooth_branches
 from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
+from ..numeric.batch import compile_batch
 from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
 from .results import EquilibriumKind
@@ -205,6 +207,26 @@ class ParametricModel:
         if self._layouts is None:
             return self._fixed
         return self._layouts.at(tuple(float(v) for v in values))
+
+    @cached_property
+    def batch(self):
+        """The model compiled for the array engine
+        (:class:`granosc.numeric.batch.BatchModel`), or ``None`` where it cannot
+        take it (an edge that moves with the values, a branch that is not a
+        polynomial in ``nu``): then every point goes through the scalar path.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> [b.degree for b in ParametricModel(fig6, ["linear_contact.K"]).batch.branches]
+        [3, 3]
+        >>> ParametricModel(fig6, ["linear_contact.nu_star"]).batch is None
+        True
+        """
+        if self._layouts is not None:
+            return None
+        return compile_batch(self.model, self.symbols, centre=float(self.base.nu0))
 
     @property
     def moving_edges(self) -> bool:

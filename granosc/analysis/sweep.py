@@ -15,8 +15,6 @@ rebuilt model per point: slower, for checking.
 from __future__ import annotations
 
 import contextlib
-import csv
-import itertools
 import json
 import math
 import os
@@ -93,18 +91,22 @@ class SweepPoint:
                 "near_separatrix": self.near_separatrix, "error": self.error}
 
 
+#: The result columns of a sweep after the swept values, in the order of :meth:`SweepPoint.row`.
+RESULT_COLUMNS = ("kind", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix", "error")
+
+
 @dataclass(frozen=True)
 class SweepResult:
-    """All points of a sweep, in grid order.
+    """All points of a sweep, in grid order, as columns.
 
     Parameters
     ----------
     names : tuple of str
         The full names of the swept quantities.
-    grid : tuple of tuple of float
-        The values of each point, SI, in the order of ``names``.
-    points : tuple of SweepPoint
-        The results, in grid order.
+    columns : dict of ndarray
+        One array per swept name (SI) and per :data:`RESULT_COLUMNS` entry
+        (``kind`` and ``error`` as object arrays of str, ``near_separatrix``
+        bool, the rest float: Hz, s, volume fractions), all of one length.
     method : str
         ``"exact"`` or ``"integrate"``.
     start : dict
@@ -113,18 +115,33 @@ class SweepResult:
     Examples
     --------
     >>> import granosc
-    >>> from concurrent.futures import ThreadPoolExecutor
-    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007,
-    ...                       executor=ThreadPoolExecutor(1))
+    >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007)
     >>> swept.names, swept.column("frequency_hz").round(2).tolist()  # K in N/m, f in Hz
     (('linear_contact.K',), [22.06, 26.08, 27.5])
     """
 
     names: tuple[str, ...]
-    grid: tuple[tuple[float, ...], ...]
-    points: tuple[SweepPoint, ...]
+    columns: dict
     method: str
     start: dict = field(default_factory=dict)
+
+    @classmethod
+    def of_points(cls, names, points: Sequence[SweepPoint], method: str, start: dict | None = None) -> SweepResult:
+        """The result holding ``points`` (:class:`SweepPoint`), in their order.
+
+        Examples
+        --------
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
+        >>> result.column("nu0"), result.column("kind")
+        (array([0.6]), array(['periodic'], dtype=object))
+        """
+        rows = [p.row() for p in points]
+        return cls(names=tuple(names), columns=_columns_of_rows(tuple(names), rows), method=method,
+                   start=dict(start or {}))
+
+    def __len__(self) -> int:
+        return len(self.columns["kind"])
 
     def column(self, key: str) -> np.ndarray:
         """One column (a swept name, or ``frequency_hz``, ``amplitude``, ...) as an array.
@@ -132,16 +149,31 @@ class SweepResult:
         Parameters
         ----------
         key : str
-            A key of :meth:`SweepPoint.row` (``"kind"`` gives an object array).
+            A swept name or one of :data:`RESULT_COLUMNS` (``"kind"`` gives an object array).
 
         Examples
         --------
-        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
-        ...                                                        0.6007, 0.60096),), "exact")
-        >>> result.column("nu0"), result.column("kind")
-        (array([0.6]), array(['periodic'], dtype=object))
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
+        >>> result.column("amplitude")
+        array([0.00013])
         """
-        return np.array([p.row()[key] for p in self.points], dtype=float if key != "kind" else object)
+        if key not in self.columns:
+            raise ParameterError(f"column {key!r}: expected one of {', '.join(self.columns)}")
+        return self.columns[key]
+
+    @property
+    def grid(self) -> tuple[tuple[float, ...], ...]:
+        """The values of each point, SI, in the order of ``names``."""
+        return tuple(zip(*(self.columns[n].tolist() for n in self.names)))
+
+    @property
+    def points(self) -> tuple[SweepPoint, ...]:
+        """The points as :class:`SweepPoint` objects (built on each call: a large sweep is best read by column)."""
+        return tuple(SweepPoint(values=dict(zip(self.names, values)), kind=kind, frequency_hz=f, period=T,
+                                amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err)
+                     for values, kind, f, T, amp, lo, hi, near, err in zip(
+                         self.grid, *(self.columns[k].tolist() for k in RESULT_COLUMNS)))
 
     def to_dict(self) -> dict[str, Any]:
         """The sweep as plain data for JSON: names, method, start, and each
@@ -149,8 +181,8 @@ class SweepResult:
 
         Examples
         --------
-        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "failed", float("nan"),
-        ...                      float("nan"), float("nan"), float("nan"), float("nan"), error="left the range"),),
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "failed", float("nan"),
+        ...                      float("nan"), float("nan"), float("nan"), float("nan"), error="left the range")],
         ...                      "exact", {"nu": 0.6007, "nu1": None, "rate": 0.0})
         >>> result.to_dict()["points"][0]["frequency_hz"], result.to_dict()["points"][0]["error"]
         (None, 'left the range')
@@ -169,24 +201,49 @@ class SweepResult:
         Examples
         --------
         >>> import pathlib, tempfile
-        >>> result = SweepResult(("nu0",), ((0.6,),), (SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
-        ...                                                        0.6007, 0.60096),), "exact")
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
         >>> path = pathlib.Path(tempfile.mkdtemp()) / "sweep.csv"
         >>> result.write_csv(path)
-        >>> path.read_text().splitlines()[0]
-        'nu0,kind,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,error'
+        >>> header, row = path.read_text().splitlines()
+        >>> header, row.split(",")[:3]
+        ('nu0,kind,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,error', ['0.59999999999999998', 'periodic', '26.079999999999998'])
         """
-        rows = [p.row() for p in self.points]
         with atomic_open(path, newline="") as fh:  # complete or not at all
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(self.names), lineterminator="\n")
-            w.writeheader()
-            for r in rows:
-                w.writerow(_csv_cells(r))
+            fh.write(",".join((*self.names, *RESULT_COLUMNS)) + "\n")
+            _write_rows(fh, self.names, self.columns)
 
 
-def _csv_cells(row: dict[str, Any]) -> dict[str, Any]:
-    """A :meth:`SweepPoint.row` as CSV cells: floats to 17 significant digits."""
-    return {k: (f"{v:.17g}" if isinstance(v, float) else v) for k, v in row.items()}
+def _columns_of_rows(names: tuple[str, ...], rows: list[dict]) -> dict[str, np.ndarray]:
+    """Rows (:meth:`SweepPoint.row`) as columns."""
+    out: dict[str, np.ndarray] = {n: np.array([r[n] for r in rows], dtype=float) for n in names}
+    for key in RESULT_COLUMNS:
+        dtype = object if key in ("kind", "error") else bool if key == "near_separatrix" else float
+        out[key] = np.array([str(r[key]) if dtype is object else r[key] for r in rows], dtype=dtype)
+    return out
+
+
+def _write_rows(fh, names: tuple[str, ...], columns: dict) -> None:
+    """The rows of ``columns`` as CSV lines (floats to 17 significant digits, as
+    ``csv`` would quote a text cell)."""
+    keys = (*names, *RESULT_COLUMNS)
+    cells = []
+    for key in keys:
+        col = columns[key]
+        if col.dtype == object:
+            cells.append([_csv_text(v) for v in col.tolist()])
+        elif col.dtype == bool:
+            cells.append(["True" if v else "False" for v in col.tolist()])
+        else:
+            cells.append([f"{v:.17g}" for v in col.tolist()])
+    fh.writelines(",".join(row) + "\n" for row in zip(*cells))
+
+
+def _csv_text(value: str) -> str:
+    """A text cell as the csv module writes it (quoted where it holds a comma, quote or line break)."""
+    if any(c in value for c in ',"\r\n'):
+        return '"' + value.replace('"', '""') + '"'
+    return value
 
 
 @dataclass(frozen=True)
@@ -389,45 +446,112 @@ def _parametric(spec_json: str, names: tuple[str, ...]):
     return pm
 
 
-def run_chunk(spec_json: str, names: tuple[str, ...], points: list[tuple[float, ...]], start: dict,
-              method: str = "exact", periods: float = 20.0, rtol: float = 1e-10) -> list[dict]:
-    """Analyse ``points`` of the model ``spec_json``: the unit of work of a sweep.
+def run_chunk(spec_json: str, names: tuple[str, ...], points, start: dict, method: str = "exact",
+              periods: float = 20.0, rtol: float = 1e-10) -> dict[str, np.ndarray]:
+    """Analyse ``points`` (an ``(n, len(names))`` array, or a list of value
+    tuples) of the model ``spec_json``: the unit of work of a pool or a
+    cluster.  Returns the columns of :class:`SweepResult` (plain arrays, so
+    that any executor can send them back).  The worker's parametric model is
+    built once per model (:func:`_parametric`)."""
+    points = np.asarray(points, dtype=float).reshape(-1, len(names))
+    pm = _parametric(spec_json, names) if method == "exact" else None
+    if method == "exact":
+        return analyse_points(pm, names, points.T, start)
+    return _integrated(spec_json, names, points, start, periods, rtol)
 
-    Returns plain dicts (``SweepPoint`` fields), so that any executor can
-    send them back.
+
+def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], start: dict) -> dict[str, np.ndarray]:
+    """The exact orbit at every point of ``values`` (one array per name, SI) of the
+    :class:`~granosc.analysis.parametric.ParametricModel` ``pm``, as columns.
+
+    The array engine (:func:`granosc.numeric.batch.batch_orbits`) takes every
+    point it can vouch for at once; the points it defers (near a separatrix,
+    an equilibrium, a fold ...) and every point of a model it cannot compile
+    go through the scalar exact path one by one
+    (:func:`granosc.analysis.orbits.orbit_of`).  A point whose orbit cannot be
+    computed is ``failed`` with its error.
     """
+    from ..numeric.batch import batch_orbits
+
+    values = [np.asarray(v, dtype=float) for v in values]
+    n = len(values[0]) if values else 0
+    cols = _empty_columns(names, values, n)
+    rate = float(start.get("rate", 0.0))
+    bm = pm.batch
+    if bm is not None and n:
+        nu = np.full(n, float(start["nu"])) if start.get("nu") is not None \
+            else np.broadcast_to(np.asarray(bm.nu0_of(*values), dtype=float), (n,)) + float(start["nu1"])
+        orbits = batch_orbits(bm, values, nu, rate)
+        done = orbits.deferred == 0
+        cols["kind"][done] = orbits.kind[done]
+        cols["frequency_hz"][done] = orbits.frequency_hz[done]
+        cols["period_s"][done] = orbits.period[done]
+        for key in ("amplitude", "nu_min", "nu_max"):
+            cols[key][done] = getattr(orbits, key)[done]
+        scalar = np.nonzero(~done)[0]
+    else:
+        scalar = np.arange(n)
+    for i in scalar.tolist():
+        _scalar_point(pm, tuple(float(v[i]) for v in values), start, rate, cols, i)
+    return cols
+
+
+def _empty_columns(names, values, n: int) -> dict[str, np.ndarray]:
+    cols: dict[str, np.ndarray] = {name: np.array(v, dtype=float) for name, v in zip(names, values)}
+    for key in ("frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
+        cols[key] = np.full(n, math.nan)
+    cols["kind"] = np.full(n, "failed", dtype=object)
+    cols["near_separatrix"] = np.zeros(n, dtype=bool)
+    cols["error"] = np.full(n, "", dtype=object)
+    return {k: cols[k] for k in (*names, *RESULT_COLUMNS)}
+
+
+def _scalar_point(pm, values: tuple[float, ...], start: dict, rate: float, cols: dict, i: int) -> None:
+    """Point ``i`` through the scalar exact path, into ``cols``."""
     from .orbits import orbit_of
 
-    out = []
-    pm = _parametric(spec_json, names) if method == "exact" else None
-    for values in points:
-        base = dict(zip(names, values))
-        try:
-            if method == "exact":
-                nu0 = pm.nu0(values)
-                nu = start["nu"] if start.get("nu") is not None else nu0 + start["nu1"]
-                ob = orbit_of(pm.orbit_problem(values), nu, start.get("rate", 0.0))
-                out.append(dict(values=base, kind=ob.kind, frequency_hz=ob.frequency_hz, period=ob.period,
-                                amplitude=ob.amplitude if ob.amplitude is not None else math.nan,
-                                nu_min=ob.nu_min if ob.nu_min is not None else math.nan,
-                                nu_max=ob.nu_max if ob.nu_max is not None else math.nan,
-                                near_separatrix=ob.near_separatrix))
-            else:
-                from ..model.model import Model
-                from .oscillator import solve
-                from .parametric import concrete
+    try:
+        nu = start["nu"] if start.get("nu") is not None else pm.nu0(values) + start["nu1"]
+        ob = orbit_of(pm.orbit_problem(values), nu, rate)
+    except GranoscError as exc:
+        cols["error"][i] = str(exc)
+        return
+    cols["kind"][i] = str(ob.kind)
+    cols["frequency_hz"][i], cols["period_s"][i] = ob.frequency_hz, ob.period
+    for key, v in (("amplitude", ob.amplitude), ("nu_min", ob.nu_min), ("nu_max", ob.nu_max)):
+        cols[key][i] = math.nan if v is None else v
+    cols["near_separatrix"][i] = ob.near_separatrix
 
-                model = concrete(Model.from_spec(json.loads(spec_json)), names, values)
-                nu0 = float(model.nu0)
-                nu = start["nu"] if start.get("nu") is not None else nu0 + start["nu1"]
-                tr = solve(model, nu=nu, rate=start.get("rate", 0.0), periods=periods, rtol=rtol)
-                out.append(dict(values=base, kind=tr.exact.kind, frequency_hz=tr.frequency_hz, period=tr.period,
-                                amplitude=tr.amplitude, nu_min=tr.nu_min, nu_max=tr.nu_max,
-                                near_separatrix=tr.exact.near_separatrix))
+
+def _integrated(spec_json: str, names: tuple[str, ...], points: np.ndarray, start: dict, periods: float,
+                rtol: float) -> dict[str, np.ndarray]:
+    """``method="integrate"``: each point's model rebuilt and its orbit integrated, as columns."""
+    from ..model.model import Model
+    from .oscillator import solve
+    from .parametric import concrete
+
+    cols = _empty_columns(names, list(points.T), len(points))
+    for i, values in enumerate(points.tolist()):
+        try:
+            model = concrete(Model.from_spec(json.loads(spec_json)), names, values)
+            nu = start["nu"] if start.get("nu") is not None else float(model.nu0) + start["nu1"]
+            tr = solve(model, nu=nu, rate=start.get("rate", 0.0), periods=periods, rtol=rtol)
         except GranoscError as exc:
-            out.append(dict(values=base, kind="failed", frequency_hz=math.nan, period=math.nan, amplitude=math.nan,
-                            nu_min=math.nan, nu_max=math.nan, error=str(exc)))
-    return out
+            cols["error"][i] = str(exc)
+            continue
+        cols["kind"][i] = str(tr.exact.kind)
+        cols["frequency_hz"][i], cols["period_s"][i] = tr.frequency_hz, tr.period
+        cols["amplitude"][i], cols["nu_min"][i], cols["nu_max"][i] = tr.amplitude, tr.nu_min, tr.nu_max
+        cols["near_separatrix"][i] = tr.exact.near_separatrix
+    return cols
+
+
+def _concatenate(parts: list[dict[str, np.ndarray]], names) -> dict[str, np.ndarray]:
+    """Columns of consecutive pieces as one set of columns."""
+    keys = (*names, *RESULT_COLUMNS)
+    if not parts:
+        return _empty_columns(names, [np.zeros(0) for _ in names], 0)
+    return {k: np.concatenate([p[k] for p in parts]) for k in keys}
 
 
 def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None, nu1: float | None = None,
@@ -518,17 +642,128 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
                              "the limit with --memory-points N (or memory_points=N)")
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
+    if executor is None and method == "exact":
+        from .parametric import ParametricModel
+
+        pm = ParametricModel(model, names)
+        if pm.batch is not None:  # the array engine, in this process
+            if total > memory_points:
+                return _stream_in_process(pm, spec_json, axes, out, progress, names, start)
+            columns = _in_process(pm, spec_json, _grid_columns(axes, 0, total), progress, names, start)
+            return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
             return _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol)
-        grid = [tuple(float(v) for v in p) for p in itertools.product(*axes)]
-        rows = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
-                           periods, rtol)
-    points = tuple(SweepPoint(**r) for r in rows)
-    result = SweepResult(names=names, grid=tuple(grid), points=points, method=method, start=start)
+        grid = np.stack(_grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
+        columns = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
+                              periods, rtol)
+    return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
+
+
+def _finish(result: SweepResult, out) -> SweepResult:
     if out is not None:
         result.write_csv(out)
     return result
+
+
+#: Points per block of the in-process array engine: large enough that numpy's
+#: per-call cost vanishes, small enough for the blocks' arrays to stay in cache.
+BLOCK = 16384
+#: Points left to the scalar path at most in this process; more go to a process
+#: pool on every core (each about a millisecond).
+SCALAR_IN_PROCESS = 500
+
+
+def _grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
+    """The values of the grid points ``lo`` to ``hi`` (grid order: the last axis fastest), one array per axis."""
+    index = np.unravel_index(np.arange(lo, hi), tuple(len(a) for a in axes))
+    return [axis[i] for axis, i in zip(axes, index)]
+
+
+def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
+    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`,
+    here; the points it defers to the scalar path go to a process pool when
+    there are more than :data:`SCALAR_IN_PROCESS` of them."""
+    from ..numeric.batch import batch_orbits
+
+    n = len(values[0])
+    bm = pm.batch
+    cols = _empty_columns(names, values, n)
+    rate = float(start.get("rate", 0.0))
+    deferred = []
+    for lo in range(0, n, BLOCK):
+        hi = min(n, lo + BLOCK)
+        block = [v[lo:hi] for v in values]
+        nu = np.full(hi - lo, float(start["nu"])) if start.get("nu") is not None \
+            else np.broadcast_to(np.asarray(bm.nu0_of(*block), dtype=float), (hi - lo,)) + float(start["nu1"])
+        orbits = batch_orbits(bm, block, nu, rate)
+        done = orbits.deferred == 0
+        sl = np.arange(lo, hi)[done]
+        cols["kind"][sl] = orbits.kind[done]
+        cols["frequency_hz"][sl] = orbits.frequency_hz[done]
+        cols["period_s"][sl] = orbits.period[done]
+        for key in ("amplitude", "nu_min", "nu_max"):
+            cols[key][sl] = getattr(orbits, key)[done]
+        deferred.append(np.arange(lo, hi)[~done])
+        if progress is not None:
+            progress(hi, n)
+    rest = np.concatenate(deferred) if deferred else np.zeros(0, dtype=int)
+    if len(rest) > SCALAR_IN_PROCESS:
+        grid = np.stack([v[rest] for v in values], axis=1)
+        with process_pool() as pool:
+            found = _run_chunks(pool, _chunks(grid, pool, None), None, spec_json, names, start, "exact", 20.0, 1e-10)
+        for key in RESULT_COLUMNS:
+            cols[key][rest] = found[key]
+    else:
+        for i in rest.tolist():
+            _scalar_point(pm, tuple(float(v[i]) for v in values), start, rate, cols, i)
+    return cols
+
+
+def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress, names,
+                       start: dict) -> StreamedSweep:
+    """A grid beyond memory through the array engine here, piece by piece, each
+    piece's rows written to ``out`` as it is done."""
+    total = math.prod(len(a) for a in axes)
+    tally = _Tally()
+    with atomic_open(out, newline="") as fh:  # complete or not at all
+        fh.write(",".join((*names, *RESULT_COLUMNS)) + "\n")
+        for lo in range(0, total, STREAM_BLOCK):
+            hi = min(total, lo + STREAM_BLOCK)
+            cols = _in_process(pm, spec_json, _grid_columns(axes, lo, hi), None, names, start)
+            _write_rows(fh, names, cols)
+            tally.add(cols)
+            if progress is not None:
+                progress(hi, total)
+    return tally.summary(names, out, "exact", start)
+
+
+#: Points per piece of a grid beyond memory computed in this process.
+STREAM_BLOCK = 262144
+
+
+@dataclass
+class _Tally:
+    """The running summary of a streamed sweep: points, kinds, frequency range."""
+
+    count: int = 0
+    kinds: dict = field(default_factory=dict)
+    low: float = math.inf
+    high: float = -math.inf
+
+    def add(self, cols: dict[str, np.ndarray]) -> None:
+        self.count += len(cols["kind"])
+        kinds, counts = np.unique(cols["kind"].astype(str), return_counts=True)
+        for k, c in zip(kinds.tolist(), counts.tolist()):
+            self.kinds[k] = self.kinds.get(k, 0) + c
+        f = cols["frequency_hz"][np.isfinite(cols["frequency_hz"])]
+        if len(f):
+            self.low, self.high = min(self.low, float(f.min())), max(self.high, float(f.max()))
+
+    def summary(self, names, out, method: str, start: dict) -> StreamedSweep:
+        span = (self.low, self.high) if self.low <= self.high else (math.nan, math.nan)
+        return StreamedSweep(names=names, path=str(out), count=self.count, kinds=dict(sorted(self.kinds.items())),
+                             frequency_range=span, method=method, start=start)
 
 
 def _axes(model, params: Mapping[str, Sequence[float]],
@@ -560,24 +795,20 @@ def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[
     flight at a time (two per worker), each piece's rows written to ``out``
     in grid order as soon as the pieces before it are: memory stays that of
     the pieces in flight, however large the grid."""
-    shape = tuple(len(a) for a in axes)
-    total = math.prod(shape)
+    total = math.prod(len(a) for a in axes)
     n_pieces = -(-total // STREAM_PIECE)
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     in_flight = 2 * workers
 
-    def piece(k: int) -> list[tuple[float, ...]]:
-        index = np.unravel_index(np.arange(k * STREAM_PIECE, min((k + 1) * STREAM_PIECE, total)), shape)
-        columns = [axis[i] for axis, i in zip(axes, index)]
-        return [tuple(float(c[j]) for c in columns) for j in range(len(columns[0]))]
+    def piece(k: int) -> np.ndarray:
+        return np.stack(_grid_columns(axes, k * STREAM_PIECE, min((k + 1) * STREAM_PIECE, total)), axis=1)
 
-    kinds: dict[str, int] = {}
-    low, high = math.inf, -math.inf
+    tally = _Tally()
     futures: dict = {}
-    ready: dict[int, list[dict]] = {}
-    submitted = written = done = 0
+    ready: dict[int, dict] = {}
+    submitted = written = 0
     with atomic_open(out, newline="") as fh:  # complete or not at all
-        writer = None
+        fh.write(",".join((*names, *RESULT_COLUMNS)) + "\n")
         try:
             while written < n_pieces:
                 while submitted < n_pieces and len(futures) < in_flight:
@@ -588,31 +819,22 @@ def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[
                 for fut in finished:
                     ready[futures.pop(fut)] = fut.result()
                 while written in ready:
-                    for r in ready.pop(written):
-                        row = SweepPoint(**r).row()
-                        if writer is None:
-                            writer = csv.DictWriter(fh, fieldnames=list(row), lineterminator="\n")
-                            writer.writeheader()
-                        writer.writerow(_csv_cells(row))
-                        kinds[row["kind"]] = kinds.get(row["kind"], 0) + 1
-                        if math.isfinite(row["frequency_hz"]):
-                            low, high = min(low, row["frequency_hz"]), max(high, row["frequency_hz"])
-                        done += 1
+                    cols = ready.pop(written)
+                    _write_rows(fh, names, cols)
+                    tally.add(cols)
                     written += 1
                     if progress is not None:
-                        progress(done, total)
+                        progress(tally.count, total)
         except BaseException:  # as _run_chunks: nothing pending is worth running
             if executor not in _ENDED_ON_ERROR:
                 for fut in futures:
                     fut.cancel()
             raise
-    span = (low, high) if low <= high else (math.nan, math.nan)
-    return StreamedSweep(names=names, path=str(out), count=done, kinds=dict(sorted(kinds.items())),
-                         frequency_range=span, method=method, start=start)
+    return tally.summary(names, out, method, start)
 
 
-def _chunks(grid: list, executor: Executor, chunks: int | None) -> list[list]:
-    """``grid`` cut into tasks: ``chunks`` of them, or two per worker of the
+def _chunks(grid: np.ndarray, executor: Executor, chunks: int | None) -> list[np.ndarray]:
+    """``grid`` (points x names) cut into tasks: ``chunks`` of them, or two per worker of the
     executor (per local core when it does not say, as a Dask one), at most one per point."""
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     n_chunks = max(1, min(len(grid), chunks or 2 * workers))
@@ -620,17 +842,17 @@ def _chunks(grid: list, executor: Executor, chunks: int | None) -> list[list]:
     return [grid[a:b] for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
-def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int, int], None] | None,
+def _run_chunks(executor: Executor, pieces: list[np.ndarray], progress: Callable[[int, int], None] | None,
                 spec_json: str, names: tuple[str, ...], start: dict, method: str, periods: float,
-                rtol: float) -> list[dict]:
-    """Every piece through :func:`run_chunk` on ``executor``; the rows back in
+                rtol: float) -> dict[str, np.ndarray]:
+    """Every piece through :func:`run_chunk` on ``executor``; the columns back in
     grid order, ``progress(done, total)`` told after each finished piece."""
     futures = {}
     try:
         for k, piece in enumerate(pieces):
             futures[executor.submit(run_chunk, spec_json, names, piece, start, method, periods, rtol)] = k
         total = sum(len(piece) for piece in pieces)
-        results: dict[int, list[dict]] = {}
+        results: dict[int, dict] = {}
         done = 0
         for fut in as_completed(futures):
             results[futures[fut]] = fut.result()
@@ -642,7 +864,7 @@ def _run_chunks(executor: Executor, pieces: list[list], progress: Callable[[int,
             for fut in futures:
                 fut.cancel()
         raise
-    return [row for k in range(len(pieces)) for row in results[k]]
+    return _concatenate([results[k] for k in range(len(pieces))], names)
 
 
 # -- the process pool -----------------------------------------------------------------------

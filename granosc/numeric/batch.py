@@ -1,0 +1,682 @@
+"""Exact orbits over whole arrays of parameter values: the array engine.
+
+A sweep asks for the orbit of one model at thousands to millions of values
+of some of its quantities.  :func:`compile_batch` turns a model whose
+branches are polynomials in ``nu`` (the coefficients any functions of the
+free quantities) into a :class:`BatchModel`: per branch, the Taylor
+coefficients of ``p1`` about a fixed centre as numpy functions of the
+values, so that at every point
+
+* the equilibria are the real roots of each branch's polynomial
+  (:func:`branch_roots`: the roots of the derivative cut the branch into
+  monotone pieces, each solved by bracketed Newton), vectorised over the
+  points;
+* ``int p1`` from any volume fraction is an exact polynomial in the offset
+  (:meth:`BatchModel.integral`), so ``E - U`` near a turning point keeps its
+  relative accuracy without an inner quadrature;
+* the turning points are bracketed between the critical points of ``U`` and
+  solved by Newton on that polynomial, in offsets from the critical point
+  (or start) that brackets them, so a turning point 1e-9 past a kink is
+  known to the digits of its distance from the kink;
+* the period is fixed Gauss-Legendre quadrature of ``dt = dnu / sqrt(2 (E -
+  U))`` on each smooth piece between the turning points, the kinks and the
+  middle of the orbit, after ``nu = t + sigma (eps + w^2)`` about the
+  turning point ``t`` of that half (or, on a piece that begins at a kink
+  just past it, about the zero ``eps`` of that piece's own formula for
+  ``E - U``): the inverse square roots become smooth integrands.  The
+  error estimate is the change from half the nodes.
+
+Everything is numpy on arrays of points: no Python per point.  Points the
+fixed rules cannot vouch for (a start on an equilibrium, an orbit too small
+for its turning points to be placed, a turning point near or on a saddle, a
+saddle passed over, a fold, an equilibrium on an edge, an error estimate
+above :data:`FIXED_NODES_RTOL`) are returned *deferred*, with the reason, for
+the scalar exact path (:func:`granosc.analysis.orbits.orbit_of`) to decide:
+never a silently wrong number.  Volume fractions are dimensionless, ``p1``
+in Pa, ``rho_s H0^2`` in kg/m, energies (``U``, ``E``) in 1/s^2, times in s.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import AnalysisError
+
+__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "compile_batch", "batch_orbits", "branch_roots",
+           "BATCH_NODES", "FIXED_NODES_RTOL", "Deferral"]
+
+#: Gauss-Legendre nodes per smooth piece of the period integral (in the
+#: variable ``w`` of the module's substitution); the error estimate is the
+#: change from half as many.  On fig. 6 the integrand in ``w`` is analytic
+#: in an ellipse of parameter ~3.4 about each piece: 12 nodes are good to
+#: ~2e-13, 24 to rounding.
+BATCH_NODES = 24
+#: A fixed-node period is kept when halving the nodes changes it by less than
+#: this (relative), as on the scalar path; otherwise the point is deferred.
+FIXED_NODES_RTOL = 1e-11
+#: Newton steps at most (bracketed: a step leaving the bracket is a bisection).
+NEWTON_STEPS = 100
+#: Newton has converged when its step is below this many ulps of the offset.
+NEWTON_ULPS = 4
+#: A root of a branch within this of an interior edge, or an edge where ``p1``
+#: vanishes or changes sign, sends the point to the scalar path (a boundary
+#: equilibrium: :data:`granosc.numeric.roots.EDGE_TOL`).
+EDGE_TOL = 1e-9
+#: A critical point of a branch's polynomial where ``|p1|`` is below this
+#: fraction of its scale on the branch is a touching (double) root: a fold,
+#: sent to the scalar path (:data:`granosc.numeric.roots.TOUCH_RTOL`).
+TOUCH_RTOL = 1e-10
+#: Where a piece of the period integral begins this close to a turning point
+#: (relative to its length) past a kink, it is integrated about the zero of
+#: its own formula for ``E - U`` (see the module): beyond, the integrand is
+#: smooth enough on the piece for plain nodes.
+ANCHOR_RATIO = 0.1
+#: ``U = E`` is decided to this fraction of the potential's scale, as on the
+#: scalar path (:data:`granosc.analysis.orbits.LEVEL_RTOL`).
+LEVEL_RTOL = 1e-14
+#: Turning points are sought no closer to the ends of the physical range than
+#: this fraction of it (:data:`granosc.analysis.orbits.RANGE_MARGIN`).
+RANGE_MARGIN = 1e-12
+#: A start at rest this close to a critical point is left to the scalar path
+#: (:data:`granosc.analysis.orbits.EQUILIBRIUM_TOL`, with room).
+EQUILIBRIUM_TOL = 1e-12
+#: Orbits with ``E - U(c)`` below this many times the resolution of ``U = E``
+#: about a centre ``c`` may be in the harmonic limit of the scalar path
+#: (:data:`granosc.analysis.orbits.HARMONIC_PREFILTER`): deferred.
+HARMONIC_PREFILTER = 1e12
+#: Room kept above the scalar path's harmonic limit (a factor on its threshold).
+HARMONIC_ROOM = 10.0
+#: A turning point closer to a saddle than this fraction of the amplitude is
+#: ``near_separatrix`` (:data:`granosc.analysis.orbits.NEAR_SEPARATRIX`): deferred.
+NEAR_SEPARATRIX = 1e-3
+
+
+class Deferral:
+    """Why a point was left to the scalar path (the codes of :attr:`BatchOrbits.deferred`)."""
+
+    NONE = 0
+    OUTSIDE = 1            #: the start is outside the physical range
+    EDGE = 2               #: an equilibrium on or within EDGE_TOL of an interior edge
+    FOLD = 3               #: a touching root of a branch
+    AT_REST = 4            #: at rest on or next to a critical point
+    LEVEL = 5              #: a turning point on a critical point (U = E there)
+    SMALL = 6              #: small enough for the harmonic limit
+    SADDLE = 7             #: a turning point on or near a saddle
+    OVER_SADDLE = 8        #: a saddle passed over
+    QUADRATURE = 9         #: the fixed nodes disagree with half of them
+    NOT_CONVERGED = 10     #: Newton did not converge, or a value is not finite
+
+    TEXT = {0: "", 1: "outside the physical range", 2: "equilibrium on an edge", 3: "fold", 4: "at rest on an "
+            "equilibrium", 5: "turning point on a critical point", 6: "harmonic limit", 7: "turning point near a "
+            "saddle", 8: "passes over a saddle", 9: "fixed nodes not converged", 10: "not converged"}
+
+
+@dataclass(frozen=True)
+class PolynomialBranch:
+    """One smooth branch whose ``p1`` (Pa) is a polynomial in ``nu``.
+
+    ``p1(nu) = sum_k c_k (nu - centre)^k``, each ``c_k`` a function of the
+    free values (``coefficients``, lowest order first, each returning a
+    number or an array of the points' shape).  Branches hold
+    ``lower <= nu < upper``; the first and last extend beyond.
+    """
+
+    lower: float
+    upper: float
+    centre: float
+    coefficients: tuple[Callable[..., np.ndarray | float], ...]
+
+    @property
+    def degree(self) -> int:
+        return len(self.coefficients) - 1
+
+    def taylor(self, values: Sequence[np.ndarray], n: int) -> np.ndarray:
+        """The coefficients at ``n`` points, shape ``(degree + 1, n)``, Pa per unit of ``nu^k``."""
+        out = np.empty((len(self.coefficients), n))
+        for k, c in enumerate(self.coefficients):
+            out[k] = c(*values)
+        return out
+
+
+@dataclass(frozen=True)
+class BatchModel:
+    """A model compiled for arrays of values: polynomial branches, inertia and steady state.
+
+    Attributes
+    ----------
+    branches : tuple of PolynomialBranch
+        In order of volume fraction; ``edges`` between them.
+    lower, upper : float
+        The physical range of ``nu``.
+    inertia_of, nu0_of : callable
+        ``rho_s H0^2`` (kg/m) and ``nu0`` as functions of the values (numbers or arrays).
+    """
+
+    branches: tuple[PolynomialBranch, ...]
+    lower: float
+    upper: float
+    inertia_of: Callable[..., np.ndarray | float]
+    nu0_of: Callable[..., np.ndarray | float]
+
+    @property
+    def edges(self) -> tuple[float, ...]:
+        """The interior edges, increasing."""
+        return tuple(b.upper for b in self.branches[:-1])
+
+    def coefficients(self, values: Sequence[np.ndarray], n: int) -> list[np.ndarray]:
+        """Each branch's Taylor coefficients at the ``n`` points (:meth:`PolynomialBranch.taylor`)."""
+        return [b.taylor(values, n) for b in self.branches]
+
+    def branch_of(self, nu: np.ndarray) -> np.ndarray:
+        """Index of the branch holding each ``nu`` (an edge belongs to the branch above)."""
+        return np.searchsorted(np.array(self.edges, dtype=float), nu, side="right")
+
+    def shifted(self, coefficients: list[np.ndarray], nu: np.ndarray, branch: np.ndarray) -> np.ndarray:
+        """Taylor coefficients of ``p1`` about each ``nu`` (shape ``(D + 1, n)``, ``D``
+        the largest degree), of the branch ``branch`` of each point."""
+        degree = max(b.degree for b in self.branches)
+        out = np.zeros((degree + 1,) + np.shape(nu))
+        for j, b in enumerate(self.branches):
+            mask = branch == j
+            if not np.any(mask):
+                continue
+            out[: b.degree + 1, mask] = taylor_shift(coefficients[j][:, mask], nu[mask] - b.centre)
+        return out
+
+    def integral(self, coefficients: list[np.ndarray], x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        """``int_x0^x1 p1 dnu`` (Pa) per point, exactly on each branch crossed (a
+        polynomial in the offset from where the path enters the branch)."""
+        total = np.zeros(np.shape(x0))
+        lo, hi = np.minimum(x0, x1), np.maximum(x0, x1)
+        sign = np.where(x1 >= x0, 1.0, -1.0)
+        for j, b in enumerate(self.branches):
+            a = -math.inf if j == 0 else b.lower
+            c = math.inf if j == len(self.branches) - 1 else b.upper
+            u, v = np.clip(lo, a, c), np.clip(hi, a, c)
+            mask = v > u
+            if not np.any(mask):
+                continue
+            shifted = taylor_shift(coefficients[j][:, mask], u[mask] - b.centre)
+            total[mask] += antiderivative(shifted, v[mask] - u[mask])
+        return sign * total
+
+
+def taylor_shift(coefficients: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Coefficients (lowest first) of ``p(y + h)`` from those of ``p(y)``, per point (Ruffini's rule)."""
+    b = np.array(coefficients, dtype=float, copy=True)
+    degree = b.shape[0] - 1
+    for i in range(degree):
+        for j in range(degree - 1, i - 1, -1):
+            b[j] += h * b[j + 1]
+    return b
+
+
+def horner(coefficients: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``sum_k c_k y^k`` (``coefficients`` lowest first; ``y`` of their trailing shape, or with more axes)."""
+    extra = np.ndim(y) - (coefficients.ndim - 1)
+    cs = coefficients.reshape(coefficients.shape + (1,) * extra) if extra > 0 else coefficients
+    acc = np.zeros(np.broadcast_shapes(np.shape(y), cs.shape[1:])) + cs[-1]
+    for k in range(cs.shape[0] - 2, -1, -1):
+        acc = acc * y + cs[k]
+    return acc
+
+
+def antiderivative(coefficients: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``int_0^s p(y) dy = s sum_k c_k s^k / (k + 1)``: exact, with the relative accuracy of a small ``s``."""
+    k = np.arange(1, coefficients.shape[0] + 1, dtype=float).reshape((-1,) + (1,) * (coefficients.ndim - 1))
+    return s * horner(coefficients / k, s)
+
+
+def derivative(coefficients: np.ndarray) -> np.ndarray:
+    """Coefficients of ``p'`` (lowest first)."""
+    k = np.arange(1, coefficients.shape[0], dtype=float).reshape((-1,) + (1,) * (coefficients.ndim - 1))
+    return coefficients[1:] * k if coefficients.shape[0] > 1 else np.zeros((1,) + coefficients.shape[1:])
+
+
+def solve_bracketed(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], left: np.ndarray,
+                    right: np.ndarray, guess: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The root of ``fun`` (returning value and derivative) between ``left`` and
+    ``right`` per point, where it changes sign (or vanishes): Newton steps
+    kept in the bracket, a bisection where a step leaves it.  Returns the
+    roots and whether each converged (:data:`NEWTON_ULPS` of the root, or a
+    bracket that small)."""
+    lo, hi = np.array(left, dtype=float), np.array(right, dtype=float)
+    f_lo, _ = fun(lo)
+    x = 0.5 * (lo + hi) if guess is None else np.array(guess, dtype=float)
+    done = np.zeros(x.shape, dtype=bool)
+    eps = NEWTON_ULPS * np.finfo(float).eps
+    for _ in range(NEWTON_STEPS):
+        f, df = fun(x)
+        zero = f == 0
+        same = np.sign(f) == np.sign(f_lo)
+        lo, hi = np.where(same & ~done, x, lo), np.where(~same & ~done, x, hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(df != 0, f / df, np.nan)
+        new = x - step
+        a, b = np.minimum(lo, hi), np.maximum(lo, hi)
+        bad = ~((new > a) & (new < b))
+        new = np.where(bad, 0.5 * (lo + hi), new)
+        tiny = eps * np.maximum(np.abs(new), np.abs(x))
+        converged = zero | (np.abs(new - x) <= tiny) | (b - a <= tiny)
+        x = np.where(done | zero, x, new)
+        done |= converged
+        if done.all():
+            break
+    return x, done
+
+
+def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
+                 upper: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """The real roots of ``p(y)`` (coefficients lowest first, per point) in ``lower < y < upper``.
+
+    Returns ``(roots, touching)``: an array ``(n, degree)`` of the roots in
+    increasing order, NaN where there are fewer, and whether a critical point
+    of ``p`` in the interval is a (numerically) touching root, a fold.  The
+    roots of ``p'`` (found the same way) cut the interval into monotone
+    pieces; a piece whose ends differ in sign holds one root.
+    """
+    degree = coefficients.shape[0] - 1
+    n = coefficients.shape[1]
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), (n,))
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), (n,))
+    roots = np.full((n, max(degree, 1)), np.nan)
+    touching = np.zeros(n, dtype=bool)
+    if degree < 1:
+        return roots, touching
+    if degree == 1:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = -coefficients[0] / coefficients[1]
+        roots[:, 0] = np.where((y > lower) & (y < upper), y, np.nan)
+        return roots, touching
+    slope = derivative(coefficients)
+    critical, inner_touch = branch_roots(slope, lower, upper)
+    touching |= inner_touch
+    ends = np.concatenate([lower[:, None], np.sort(critical, axis=1), upper[:, None]], axis=1)
+    ends = np.where(np.isnan(ends), upper[:, None], ends)  # absent critical points: empty pieces at the top
+    values = horner(coefficients, ends)
+    finite = np.abs(np.where(np.isfinite(values), values, 0.0))
+    scale = np.max(finite, axis=1)
+    at_critical = np.abs(values[:, 1:-1]) <= TOUCH_RTOL * scale[:, None]
+    touching |= np.any(at_critical & ~np.isnan(critical), axis=1)
+    count = 0
+    for i in range(ends.shape[1] - 1):
+        a, b = ends[:, i], ends[:, i + 1]
+        fa, fb = values[:, i], values[:, i + 1]
+        change = (b > a) & (np.sign(fa) * np.sign(fb) < 0)
+        if not np.any(change):
+            continue
+        idx = np.nonzero(change)[0]
+        cs, ds = coefficients[:, idx], slope[:, idx]
+        y, ok = solve_bracketed(lambda y: (horner(cs, y), horner(ds, y)), a[idx], b[idx])
+        column = roots[idx]
+        slot = np.sum(~np.isnan(column), axis=1)
+        column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
+        roots[idx] = column
+        touching[idx] |= ~ok
+        count += 1
+    roots.sort(axis=1)
+    return roots, touching
+
+
+@dataclass(frozen=True)
+class BatchOrbits:
+    """Orbits at ``n`` points, as columns (SI: s, Hz, 1/s^2).
+
+    ``kind`` holds :class:`granosc.analysis.orbits.OrbitKind` values as
+    strings (``periodic``, ``unbounded``) or ``""`` where the point is
+    deferred; ``deferred`` the :class:`Deferral` code of each point (0 for
+    none).  Unbounded sides have NaN turning points.
+    """
+
+    kind: np.ndarray
+    energy_above_start: np.ndarray
+    nu_min: np.ndarray
+    nu_max: np.ndarray
+    amplitude: np.ndarray
+    period: np.ndarray
+    quadrature_error: np.ndarray
+    deferred: np.ndarray
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        with np.errstate(divide="ignore"):
+            return np.where(np.isfinite(self.period), 1.0 / self.period, np.nan)
+
+
+def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, rate: float = 0.0,
+                 nodes: int = BATCH_NODES) -> BatchOrbits:
+    """The exact orbits through ``(nu, rate)`` at every point of ``values`` (see the module).
+
+    Parameters
+    ----------
+    bm : BatchModel
+        The compiled model.
+    values : sequence of ndarray
+        One array of ``n`` values per free quantity, SI.
+    nu : ndarray
+        The start of each orbit (``n`` volume fractions).
+    rate : float
+        ``d nu/dt`` at the start, 1/s (the same for every point).
+    nodes : int
+        Gauss-Legendre nodes per piece (:data:`BATCH_NODES`).
+    """
+    nu = np.asarray(nu, dtype=float)
+    n = nu.shape[0]
+    values = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values]
+    deferred = np.zeros(n, dtype=np.int8)
+    kind = np.full(n, "", dtype=object)
+    nan = np.full(n, np.nan)
+    out = dict(nu_min=nan.copy(), nu_max=nan.copy(), amplitude=nan.copy(), period=nan.copy(),
+               quadrature_error=nan.copy())
+    kinetic = 0.5 * rate**2
+    energy = np.full(n, kinetic)
+
+    def defer(mask, code):
+        fresh = mask & (deferred == 0)
+        deferred[fresh] = code
+
+    inside = (nu > bm.lower) & (nu < bm.upper)
+    defer(~inside, Deferral.OUTSIDE)
+    coefficients = bm.coefficients(values, n)
+    inertia = np.broadcast_to(np.asarray(bm.inertia_of(*values), dtype=float), (n,))
+
+    # -- the critical points of U: each branch's roots, and the edges ----------------------
+    crit, slopes = [], []
+    for j, b in enumerate(bm.branches):
+        lo = bm.lower if j == 0 else b.lower
+        hi = bm.upper if j == len(bm.branches) - 1 else b.upper
+        roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
+        defer(touching, Deferral.FOLD)
+        x = roots + b.centre
+        if 0 < j:
+            defer(np.any(np.abs(x - b.lower) <= EDGE_TOL, axis=1), Deferral.EDGE)
+        if j < len(bm.branches) - 1:
+            defer(np.any(np.abs(x - b.upper) <= EDGE_TOL, axis=1), Deferral.EDGE)
+        ds = derivative(coefficients[j])
+        crit.append(x)
+        slopes.append(horner(ds, np.where(np.isnan(roots), 0.0, roots)))
+    for j, edge in enumerate(bm.edges):
+        below = horner(coefficients[j], np.full(n, edge - bm.branches[j].centre))
+        above = horner(coefficients[j + 1], np.full(n, edge - bm.branches[j + 1].centre))
+        defer(np.sign(below) * np.sign(above) <= 0, Deferral.EDGE)
+    roots = np.concatenate(crit, axis=1)
+    root_slopes = np.concatenate(slopes, axis=1)
+    saddles = np.where(root_slopes < 0, roots, np.nan)
+    centres = np.where(root_slopes > 0, roots, np.nan)
+    edges = np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges)))
+    critical = np.sort(np.concatenate([roots, edges], axis=1), axis=1)  # NaN last
+    if rate == 0.0:
+        defer(np.any(np.abs(critical - nu[:, None]) <= EQUILIBRIUM_TOL, axis=1), Deferral.AT_REST)
+
+    # -- U relative to the start at the critical points: the level's resolution -----------
+    start_ok = deferred == 0
+    x_start = np.where(start_ok, nu, 0.5 * (bm.lower + bm.upper))
+    crit_clean = np.where(np.isnan(critical), x_start[:, None], critical)
+    phi_crit = np.stack([bm.integral(coefficients, x_start, crit_clean[:, i]) for i in range(critical.shape[1])],
+                        axis=1) if critical.shape[1] else np.zeros((n, 0))
+    scale = np.maximum(kinetic, np.max(np.abs(phi_crit), axis=1, initial=0.0) / inertia)
+    tolerance = LEVEL_RTOL * np.maximum(scale, 1e-300)
+    start_branch = bm.branch_of(x_start)
+    p1_start = horner(bm.shifted(coefficients, x_start, start_branch), np.zeros(n))
+
+    # -- turning points on each side --------------------------------------------------------
+    turns = {}
+    for direction in (-1, +1):
+        turns[direction] = _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, tolerance,
+                                           p1_start, direction, rate == 0.0, defer)
+    (a_anchor, a_off, a_ok), (b_anchor, b_off, b_ok) = turns[-1], turns[+1]
+    a, b = a_anchor + a_off, b_anchor + b_off
+    live = deferred == 0
+    unbounded = live & ~(a_ok & b_ok)
+    kind[unbounded] = "unbounded"
+    out["nu_min"] = np.where(unbounded & a_ok, a, np.nan)
+    out["nu_max"] = np.where(unbounded & b_ok, b, np.nan)
+    periodic = live & a_ok & b_ok
+    amplitude = 0.5 * ((b_anchor - a_anchor) + (b_off - a_off))
+
+    # -- what the fixed rules leave to the scalar path --------------------------------------
+    with np.errstate(invalid="ignore"):
+        defer(periodic & (amplitude <= EQUILIBRIUM_TOL), Deferral.SMALL)
+        near = (np.abs(a[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None]) \
+            | (np.abs(b[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None])
+        defer(periodic & np.any(near, axis=1), Deferral.SADDLE)
+        over = (saddles > a[:, None]) & (saddles < b[:, None])
+        defer(periodic & np.any(over, axis=1), Deferral.OVER_SADDLE)
+        inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
+    if np.any(inside_centre):
+        cx = np.where(inside_centre, centres, x_start[:, None])
+        excess = np.stack([kinetic - bm.integral(coefficients, x_start, cx[:, i]) / inertia
+                           for i in range(cx.shape[1])], axis=1)
+        # the scalar path takes the harmonic limit while E - U(c) <= sqrt(tol) omega s, s the
+        # distance from the centre to the next critical point: leave it those (with room)
+        omega = np.sqrt(np.maximum(np.where(inside_centre, root_slopes, 0.0), 0.0) / inertia[:, None])
+        others = np.concatenate([critical, np.full((n, 1), bm.lower), np.full((n, 1), bm.upper)], axis=1)
+        gaps = np.abs(others[:, None, :] - cx[:, :, None])
+        gaps = np.where((gaps > 0) & np.isfinite(gaps), gaps, np.inf)
+        reach = np.min(gaps, axis=2)
+        limit = HARMONIC_ROOM * np.sqrt(tolerance)[:, None] * omega * reach
+        small = inside_centre & (excess <= np.minimum(limit, (tolerance * HARMONIC_PREFILTER)[:, None]))
+        defer(periodic & np.any(small, axis=1), Deferral.SMALL)
+
+    # -- the period -------------------------------------------------------------------------
+    todo = np.nonzero(periodic & (deferred == 0))[0]
+    if len(todo):
+        half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
+                                  (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
+                                  amplitude[todo], nodes)
+        period, err = 2.0 * half, 2.0 * error
+        good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
+        defer(np.isin(np.arange(n), todo[~good]), Deferral.QUADRATURE)
+        idx = todo[good]
+        kind[idx] = "periodic"
+        out["period"][idx], out["quadrature_error"][idx] = period[good], err[good]
+        out["nu_min"][idx], out["nu_max"][idx], out["amplitude"][idx] = a[idx], b[idx], amplitude[idx]
+    kind[deferred != 0] = ""
+    for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
+        out[key][deferred != 0] = np.nan
+    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, **out)
+
+
+def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, tolerance, p1_start, direction,
+                    at_rest, defer):
+    """The turning points on the side ``direction`` of the starts, as ``(anchor, offset, found)``:
+    the turning point is ``anchor + offset``, ``anchor`` the critical point (or the start) below
+    it on its way out; ``found`` is false where the motion reaches the end of the range."""
+    n = len(x_start)
+    end = bm.upper - RANGE_MARGIN * (bm.upper - bm.lower) if direction > 0 \
+        else bm.lower + RANGE_MARGIN * (bm.upper - bm.lower)
+    ahead = (critical - x_start[:, None]) * direction > 0
+    stops = np.where(ahead, critical, np.nan)
+    stops = np.sort(stops * direction, axis=1) * direction  # nearest first, NaN last
+    stops = np.concatenate([stops, np.full((n, 1), end)], axis=1)
+    stops = np.where(np.isnan(stops), end, stops)
+    height = np.stack([bm.integral(coefficients, x_start, stops[:, i]) / inertia - kinetic
+                       for i in range(stops.shape[1])], axis=1)  # U - E at each stop
+    is_end = stops == end
+    level = (np.abs(height) <= tolerance[:, None]) & ~is_end
+    above = height > tolerance[:, None]
+    hit = above | level
+    first = np.argmax(hit, axis=1)
+    found = np.any(hit, axis=1)
+    rows = np.arange(n)
+    defer(found & level[rows, first], Deferral.LEVEL)
+    far = stops[rows, first]
+    near = np.where(first > 0, stops[rows, np.maximum(first - 1, 0)], x_start)
+    anchor, offset = near.copy(), np.zeros(n)
+    # at rest and pushed the other way: the start is this side's turning point
+    pushed_back = (direction * -p1_start < 0) if at_rest else np.zeros(n, dtype=bool)
+    anchor[pushed_back], offset[pushed_back] = x_start[pushed_back], 0.0
+    solve = np.nonzero(found & ~pushed_back)[0]
+    if len(solve):
+        mid = 0.5 * (near[solve] + far[solve])
+        branch = bm.branch_of(mid)
+        base = bm.integral([c[:, solve] for c in coefficients], x_start[solve], near[solve]) / inertia[solve] \
+            - kinetic
+        shifted = bm.shifted([c[:, solve] for c in coefficients], near[solve], branch)
+        inv = 1.0 / inertia[solve]
+
+        def fun(s):
+            return base + inv * antiderivative(shifted, s), inv * horner(shifted, s)
+
+        span = far[solve] - near[solve]
+        s, ok = solve_bracketed(fun, np.zeros(len(solve)), span, guess=0.5 * span)
+        offset[solve] = s
+        bad = np.zeros(n, dtype=bool)
+        bad[solve[~ok]] = True
+        defer(bad, Deferral.NOT_CONVERGED)
+    found = found | pushed_back
+    return anchor, offset, found
+
+
+@dataclass(frozen=True)
+class _Half:
+    """One half of an orbit, from its turning point ``t`` (``anchor + offset``) to the middle."""
+
+    anchor: np.ndarray
+    offset: np.ndarray
+    sigma: float
+
+
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes):
+    """Half the period (s) of each orbit, its error estimate, and whether every node was finite."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    xc, wc = np.polynomial.legendre.leggauss(nodes // 2)
+    rules = [(0.5 * (x + 1.0), 0.5 * w), (0.5 * (xc + 1.0), 0.5 * wc)]
+    n = len(amplitude)
+    total = np.zeros((2, n))
+    ok = np.ones(n, dtype=bool)
+    for (anchor, off), sigma in ((lower_turn, +1.0), (upper_turn, -1.0)):
+        t = anchor + off
+        # break points as distances from t: the kinks strictly inside this half, then the middle
+        cuts = [sigma * ((e - anchor) - off) for e in bm.edges]
+        inner = np.stack(cuts, axis=1) if cuts else np.zeros((n, 0))
+        inner = np.where((inner > 0) & (inner < amplitude[:, None]), inner, np.nan)
+        inner = np.sort(inner, axis=1)
+        dist = np.concatenate([np.zeros((n, 1)), inner, amplitude[:, None]], axis=1)
+        # NaN (absent kinks) -> the middle: empty pieces at the end
+        dist = np.where(np.isnan(dist), amplitude[:, None], dist)
+        dist = np.sort(dist, axis=1)
+        start_x = t[:, None] + sigma * dist
+        start_x[:, 0] = t
+        # a kink's own value where the cut is a kink (not t + its distance, rounded)
+        for e in bm.edges:
+            hitk = np.abs(sigma * ((e - anchor) - off)[:, None] - dist) == 0
+            start_x = np.where(hitk, e, start_x)
+        phi = np.zeros(n)  # int_t^{piece start} p1, Pa
+        for i in range(dist.shape[1] - 1):
+            d0, d1 = dist[:, i], dist[:, i + 1]
+            length = d1 - d0
+            live = length > 0
+            if not np.any(live):
+                continue
+            idx = np.nonzero(live)[0]
+            x0 = start_x[idx, i]
+            branch = bm.branch_of(x0 + sigma * 0.5 * length[idx])
+            if i == 0:  # about the turning point exactly: to its anchor, then by its offset
+                shifted = taylor_shift(bm.shifted([c[:, idx] for c in coefficients], anchor[idx], branch),
+                                       off[idx])
+            else:
+                shifted = bm.shifted([c[:, idx] for c in coefficients], x0, branch)
+            inv = 1.0 / inertia[idx]
+            p = phi[idx]
+            # the zero eps of this piece's own E - U, about which to substitute
+            eps = np.zeros(len(idx))
+            if i > 0:
+                close = d0[idx] < ANCHOR_RATIO * length[idx]
+                if np.any(close):
+                    eps = _virtual_zero(shifted, p, sigma, d0[idx], close)
+            w0, w1 = np.sqrt(d0[idx] - eps), np.sqrt(d1[idx] - eps)
+            for r, (u, weights) in enumerate(rules):
+                wn = w0[:, None] + (w1 - w0)[:, None] * u[None, :]
+                into = (wn - w0[:, None]) * (wn + w0[:, None])  # distance past the piece start
+                # E - U = -(1/I) int_t^x p1 = -(1/I) (phi + int_{x0}^{x} p1)
+                gap = -(p[:, None] + antiderivative(shifted, sigma * into)) * inv[:, None]
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    f = 2.0 * wn / np.sqrt(2.0 * gap)
+                good = np.all(np.isfinite(f) & (gap > 0), axis=1)
+                ok[idx[~good]] = False
+                # a sum along the row, not a matrix product: the same digits whatever the block size
+                total[r, idx] += np.where(good, (w1 - w0) * np.sum(f * weights, axis=1), np.nan)
+            phi[idx] = p + antiderivative(shifted, sigma * length[idx])
+    half = total[0]
+    error = np.abs(total[0] - total[1])
+    return half, error, ok
+
+
+def _virtual_zero(shifted, phi, sigma, d0, close):
+    """Distances ``eps`` (from the turning point, < ``d0``) where the piece's own
+    formula for ``E - U``, continued back from its start ``d0``, vanishes; 0 where
+    not ``close`` or where no such zero is found."""
+    n = len(d0)
+    eps = np.zeros(n)
+    idx = np.nonzero(close)[0]
+    cs, p = shifted[:, idx], phi[idx]
+
+    def fun(z):  # z: distance back from the piece start (>= 0)
+        return p + antiderivative(cs, -sigma * z), -sigma * horner(cs, -sigma * z)
+
+    span = 2.0 * d0[idx]
+    f0, _ = fun(np.zeros(len(idx)))
+    f1, _ = fun(span)
+    change = np.sign(f0) * np.sign(f1) < 0
+    if np.any(change):
+        z, conv = solve_bracketed(fun, np.zeros(len(idx)), span, guess=d0[idx])
+        use = change & conv
+        eps[idx[use]] = d0[idx][use] - z[use]
+    return eps
+
+
+def compile_batch(model, free, centre: float | None = None) -> BatchModel | None:
+    """The :class:`BatchModel` of ``model`` with the sympy symbols ``free`` as its
+    values, or ``None`` where a branch is not a polynomial in ``nu`` or an edge
+    or the physical range moves with the values (the scalar path's work).
+
+    ``centre`` is where each branch's Taylor coefficients are taken (clipped
+    into the branch); by default the model's steady state where numeric.
+    """
+    import sympy as sp
+
+    from .. import symbols
+    from .compile import compile_expression
+
+    free = tuple(free)
+    try:
+        rng = model.physical_range
+        branches = model.branches
+    except AnalysisError:
+        return None
+    lower, upper = float(rng.lower), float(rng.upper)
+    if centre is None:
+        try:
+            centre = float(model.nu0)
+        except TypeError:
+            centre = 0.5 * (lower + upper)
+    out = []
+    for b in branches:
+        expr = b.p1_extended
+        if expr is None or not sp.sympify(expr).is_polynomial(symbols.nu):
+            return None
+        expr = sp.sympify(expr)
+        expr = expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
+        lo, hi = float(b.lower), float(b.upper)
+        c = min(max(centre, lo), hi if math.isfinite(hi) else lo)
+        poly = sp.Poly(sp.expand(expr), symbols.nu).shift(sp.Rational(c))
+        coeffs = []
+        for coeff in reversed(poly.all_coeffs()):
+            coeff = sp.N(sp.expand(coeff), 40)
+            coeffs.append(compile_expression(coeff, variable=None, free=free) if coeff.free_symbols
+                          else _constant(float(coeff)))
+        out.append(PolynomialBranch(lower=lo, upper=hi, centre=c, coefficients=tuple(coeffs)))
+    inertia = compile_expression(sp.sympify(model.inertia), variable=None, free=free) \
+        if sp.sympify(model.inertia).free_symbols else _constant(float(model.inertia))
+    nu0 = compile_expression(sp.sympify(model.nu0), variable=None, free=free) \
+        if sp.sympify(model.nu0).free_symbols else _constant(float(model.nu0))
+    return BatchModel(branches=tuple(out), lower=lower, upper=upper, inertia_of=inertia, nu0_of=nu0)
+
+
+def _constant(value: float) -> Callable[..., float]:
+    return lambda *values: value
