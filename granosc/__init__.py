@@ -12,16 +12,15 @@ linear stability.  Start with::
     print(granosc.orbit(model, 0.601))
 
 Nothing is discovered at import time: the plugins load on first use of the
-registry, and the solvers (scipy) load on first use of a verb.
+registry, sympy with the first name that needs it (``granosc.Model``,
+``granosc.symbols``, ...), and the solvers (scipy) on first use of a verb.
 """
 
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from . import symbols
-from .analysis.results import DomainEdge, Equilibrium, EquilibriumAnalysis, EquilibriumKind
 from .errors import (
     AnalysisError,
     ConfigError,
@@ -30,15 +29,15 @@ from .errors import (
     PluginError,
     UnknownNameError,
 )
-from .laws import Construction, Domain, Law, LawSpec, LawSum, Outside, Parameter, Relation, Scenario
-from .model import LAYER_PARAMETERS, Layer, Model, contract
 from .plugin import hookimpl
+
+if TYPE_CHECKING:  # annotations only; at run time these load on first use (_LAZY)
+    from .laws import Law, Relation
 
 __version__ = "0.1.0"
 
-#: The verbs and result types that live in the analysis layer, loaded on
-#: first use so that ``import granosc`` does not import scipy.
-_LAZY = {
+#: The verbs and result types of the analysis layer (scipy), by module.
+_VERBS = {
     "solve": "granosc.analysis.oscillator", "Trajectory": "granosc.analysis.trajectory",
     "orbit": "granosc.analysis.orbits", "Orbit": "granosc.analysis.orbits", "OrbitKind": "granosc.analysis.orbits",
     "sweep": "granosc.analysis.sweep", "SweepResult": "granosc.analysis.sweep",
@@ -47,12 +46,27 @@ _LAZY = {
     "ExperimentResult": "granosc.analysis.experiment",
 }
 
+#: Every public name that lives in a module importing sympy (the symbols, the
+#: law types, the model) or scipy (the verbs), with its module, loaded on
+#: first use by the module ``__getattr__``: ``import granosc``, and so
+#: ``granosc --help`` and a cached ``granosc laws``, import neither.
+#: ``symbols`` is the submodule itself.
+_LAZY = {
+    "symbols": "granosc.symbols",
+    **dict.fromkeys(("Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation",
+                     "Scenario"), "granosc.laws"),
+    **dict.fromkeys(("LAYER_PARAMETERS", "Layer", "Model", "contract"), "granosc.model"),
+    **dict.fromkeys(("DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind"),
+                    "granosc.analysis.results"),
+    **_VERBS,
+}
+
 __all__ = [
     "AnalysisError", "ConfigError", "GranoscError", "ParameterError", "PluginError", "UnknownNameError",
     "Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation", "Scenario",
     "LAYER_PARAMETERS", "Layer", "Model", "DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind",
     "hookimpl", "symbols", "law", "relation", "get_registry", "load_model", "scenario_model", "contract",
-    *_LAZY,
+    *_VERBS,
 ]
 
 
@@ -60,7 +74,8 @@ def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'granosc' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
+    loaded = importlib.import_module(module)
+    value = loaded if module == f"{__name__}.{name}" else getattr(loaded, name)
     globals()[name] = value
     return value
 

@@ -15,11 +15,12 @@ import os
 import re
 import signal
 import sys
-import warnings
 from collections.abc import Sequence
 
-import numpy as np
-
+# Only what parsing the command line needs is imported here: numpy, sympy,
+# scipy and matplotlib load inside the commands that use them, so that
+# `granosc --help` (and every sub-command's --help) imports none of them and
+# a cached `granosc laws` imports no plugin.
 from .errors import GranoscError, clip
 
 __all__ = ["main"]
@@ -30,15 +31,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"granosc: error: {message} (see '{self.prog} --help')\n")
 
 
-def _registry():
-    from .plugin.registry import PluginWarning, get_registry
+def _warn(messages) -> None:
+    for message in messages:
+        print(f"granosc: warning: {message}", file=sys.stderr)
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", PluginWarning)
-        reg = get_registry()
-    for w in caught:
-        if issubclass(w.category, PluginWarning):
-            print(f"granosc: warning: {w.message}", file=sys.stderr)
+
+def _registry():
+    from .plugin.registry import get_registry_and_warnings
+
+    reg, messages = get_registry_and_warnings()
+    _warn(messages)
     return reg
 
 
@@ -327,6 +329,8 @@ def _sweep_executor(args):
 
 def cmd_sweep(args) -> int:
     """``sweep``: frequency, amplitude and orbit type over a grid of values."""
+    import numpy as np
+
     from .analysis.sweep import MAX_POINTS, MEMORY_POINTS, StreamedSweep, sweep, terminal_progress
 
     mf = _model_file(args)
@@ -445,32 +449,27 @@ def cmd_booming(args) -> int:
 
 
 def cmd_laws(args) -> int:
-    reg = _registry()
+    """``laws``: every registered law, relation and scenario with its plugin;
+    from the listing cache when no plugin changed (:mod:`granosc.plugin.listing`)."""
+    from .plugin.listing import laws_listing
 
-    def origin(kind, name):
-        info = reg.origin(kind, name)
-        return {"plugin": info.name, "distribution": info.distribution, "version": info.version}
-
+    listing = laws_listing()
+    _warn(listing.warnings)
     if args.json:
-        _dump({
-            "laws": [{**spec.to_dict(), **origin("law", spec.name)} for spec in reg.laws()],
-            "relations": [{**rel.to_dict(), **origin("relation", rel.name)} for rel in reg.relations()],
-            "scenarios": [{**sc.to_dict(), **origin("scenario", sc.name)} for sc in reg.scenarios()],
-        })
+        _dump({f"{kind}s": [item.record for item in listing.items[kind]] for kind in ("law", "relation", "scenario")})
         return 0
-    for title, kind, items in (("laws", "law", reg.laws()), ("relations", "relation", reg.relations()),
-                               ("scenarios", "scenario", reg.scenarios())):
+    for title, kind in (("laws", "law"), ("relations", "relation"), ("scenarios", "scenario")):
         print(f"{title}:")
-        for item in items:
-            o = origin(kind, item.name)
+        for item in listing.items[kind]:
+            o = item.record
             extra = ""
             if kind == "law":
-                extra = " (" + ", ".join(p.name for p in item.parameters) + ")"
+                extra = " (" + ", ".join(item.parameters) + ")"
                 if len(item.constructions) > 1:
-                    extra += f" [constructions: {', '.join(item.construction_names)}]"
-            elif kind == "scenario" and item.default:
+                    extra += f" [constructions: {', '.join(item.constructions)}]"
+            elif kind == "scenario" and o["default"]:
                 extra = " [default]"
-            print(f"  {item.name}{extra}: {item.summary}")
+            print(f"  {o['name']}{extra}: {o['summary']}")
             print(f"      from plugin {o['plugin']} ({o['distribution']} {o['version']})")
         print()
     return 0

@@ -19,6 +19,18 @@ ROOTS = (0.566, 0.600, 0.667)
 C1 = 1.16326e7
 
 
+@pytest.fixture(scope="session", autouse=True)
+def granosc_cache_dir(tmp_path_factory):
+    """granosc's on-disk cache (granosc.cache) in a temporary directory for the
+    whole session, in process and in every subprocess the tests start, so that
+    the suite never reads or writes the user's ~/.cache/granosc."""
+    path = tmp_path_factory.mktemp("granosc-cache")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("GRANOSC_CACHE_DIR", str(path))
+        mp.delenv("GRANOSC_NO_CACHE", raising=False)
+        yield path
+
+
 @pytest.fixture(scope="session")
 def registry():
     return granosc.get_registry()

@@ -156,6 +156,13 @@ def defining_source(module: ModuleType, name: str) -> str:
                 else importlib.import_module(node.module)
             original = next(a.name for a in node.names if (a.asname or a.name) == name)
             return defining_source(origin, original) if original == name else source
+    if "__getattr__" in vars(module):  # a name the package loads on first use: where a submodule assigns it
+        value = getattr(module, name)
+        for other_name, other in sorted(sys.modules.items()):
+            if other_name.startswith(module.__name__ + ".") and vars(other).get(name) is value:
+                found = defining_source(other, name)
+                if name in attribute_docstrings(found):
+                    return found
     return source
 
 

@@ -31,8 +31,9 @@ GENERATED_TESTS = 10
 
 
 def _env(*paths: Path, **extra: str) -> dict[str, str]:
-    """The environment of a subprocess: no GRANOSC_* switches, ``paths`` first on PYTHONPATH."""
-    out = {k: v for k, v in os.environ.items() if not k.startswith("GRANOSC_")}
+    """The environment of a subprocess: no GRANOSC_* switches (the tests' cache directory kept), ``paths`` first
+    on PYTHONPATH."""
+    out = {k: v for k, v in os.environ.items() if not k.startswith("GRANOSC_") or k == "GRANOSC_CACHE_DIR"}
     out["PYTHONPATH"] = os.pathsep.join([*map(str, paths), out.get("PYTHONPATH", "")])
     out.update(extra)
     return out

@@ -273,7 +273,7 @@ def test_every_hook_is_documented_and_exercised():
 
 
 def _env(extra_path: Path, **env):
-    out = {k: v for k, v in os.environ.items() if not k.startswith("GRANOSC_")}
+    out = {k: v for k, v in os.environ.items() if not k.startswith("GRANOSC_") or k == "GRANOSC_CACHE_DIR"}
     out["PYTHONPATH"] = str(extra_path) + os.pathsep + out.get("PYTHONPATH", "")
     out.update(env)
     return out

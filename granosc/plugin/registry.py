@@ -26,15 +26,17 @@ import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pluggy
 
+from ..cache import env_switch
 from ..kinds import Kind
-from ..errors import GranoscError, PluginError, clip, unknown_name
+from ..errors import GranoscError, PluginError, unknown_name
 from .hookspecs import PROJECT, GranoscSpec
-from .validation import VALIDATORS
-from ..laws import Law, LawSpec, Relation, Scenario
+
+if TYPE_CHECKING:  # annotations only: the law types (and sympy) load with the first plugin (_item_types)
+    from ..laws import Law, LawSpec, Relation, Scenario
 
 __all__ = [
     "DEFAULT_PLUGINS",
@@ -44,8 +46,13 @@ __all__ = [
     "PluginStatus",
     "Registry",
     "default_registry",
+    "disabled_from_env",
     "get_registry",
+    "get_registry_and_warnings",
+    "granosc_version",
+    "process_registry",
     "reset_registry",
+    "strict_from_env",
 ]
 
 DEFAULT_PLUGINS: tuple[str, ...] = (
@@ -81,7 +88,17 @@ _HOOKS = {
     "relation": "granosc_register_relations",
     "scenario": "granosc_register_scenarios",
 }
-_TYPES = {"law": LawSpec, "relation": Relation, "scenario": Scenario}
+
+
+def _item_types() -> dict[str, type]:
+    """The type each hook registers, by kind.  Imported when plugins load, not
+    with this module: ``granosc --help`` and a cached ``granosc laws``
+    import the registry without sympy."""
+    from ..laws import LawSpec, Relation, Scenario
+
+    return {"law": LawSpec, "relation": Relation, "scenario": Scenario}
+
+
 #: The distribution of the shipped plugins, as PluginInfo names it.
 SHIPPED_DISTRIBUTION = "granosc"
 
@@ -229,16 +246,51 @@ class PluginInfo:
         }
 
 
-_ON, _OFF = ("1", "true", "yes", "on"), ("", "0", "false", "no", "off")
+def strict_from_env() -> bool:
+    """Whether ``GRANOSC_STRICT_PLUGINS`` asks for strict loading (a broken
+    plugin is an error): the default of :class:`Registry`'s ``strict``.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    granosc.PluginError
+        When the variable is neither on nor off.
+
+    Examples
+    --------
+    >>> import os
+    >>> from granosc.plugin.registry import strict_from_env
+    >>> os.environ["GRANOSC_STRICT_PLUGINS"] = "1"
+    >>> strict_from_env()
+    True
+    >>> del os.environ["GRANOSC_STRICT_PLUGINS"]
+    >>> strict_from_env()
+    False
+    """
+    return env_switch("GRANOSC_STRICT_PLUGINS", PluginError)
 
 
-def _env_flag(name: str) -> bool:
-    """The switch ``name`` in the environment; a value that is neither on nor off is an error, not off."""
-    value = os.environ.get(name, "").strip().lower()
-    if value not in _ON + _OFF:
-        raise PluginError(f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "
-                          f"or {', '.join(v for v in _OFF if v)} or empty (off)")
-    return value in _ON
+def disabled_from_env() -> set[str]:
+    """The plugin and distribution names ``GRANOSC_DISABLE_PLUGINS`` blocks
+    (comma-separated): the default of :class:`Registry`'s ``disabled``.
+
+    Returns
+    -------
+    set of str
+
+    Examples
+    --------
+    >>> import os
+    >>> from granosc.plugin.registry import disabled_from_env
+    >>> os.environ["GRANOSC_DISABLE_PLUGINS"] = "contact, granosc-example-plugin,"
+    >>> sorted(disabled_from_env())
+    ['contact', 'granosc-example-plugin']
+    >>> del os.environ["GRANOSC_DISABLE_PLUGINS"]
+    """
+    return {x.strip() for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",") if x.strip()}
 
 
 def _shipped_installed() -> bool:
@@ -255,7 +307,21 @@ def _package_dir() -> str:
     return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def _granosc_version() -> str:
+def granosc_version() -> str:
+    """The installed granosc distribution's version, as the shipped plugins' origin shows it.
+
+    Returns
+    -------
+    str
+        ``"unknown"`` when granosc runs without its distribution's metadata.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.plugin.registry import granosc_version
+    >>> granosc_version() == granosc.__version__
+    True
+    """
     try:
         return metadata.version("granosc")
     except metadata.PackageNotFoundError:
@@ -304,9 +370,9 @@ class Registry:
         #: A plugin that takes longer than this to import and register (s) gets a PluginWarning.
         self.slow_seconds = slow_seconds
         self._entry_points = entry_points
-        self.strict = _env_flag("GRANOSC_STRICT_PLUGINS") if strict is None else strict
+        self.strict = strict_from_env() if strict is None else strict
         if disabled is None:
-            disabled = [x.strip() for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",")]
+            disabled = disabled_from_env()
         self.disabled = {x for x in disabled if x}
         self._pm: pluggy.PluginManager
         self._items: dict[str, dict[str, Any]]
@@ -364,7 +430,7 @@ class Registry:
         self._validation_seconds = 0.0  # time spent in granosc's checks of what plugins register (s)
 
     def _load_all(self) -> None:
-        version = _granosc_version()
+        version = granosc_version()
         if any(m.startswith(SHIPPED_PACKAGE + ".") for m in self._builtins) and not _shipped_installed():
             # a source checkout on sys.path that was never installed: one clear
             # message instead of a warning per shipped plugin and "known: none" later
@@ -535,7 +601,7 @@ class Registry:
 
     def _registrar(self, kind: str, info: PluginInfo, staged: dict[str, Any]) -> Callable[[Any], None]:
         def register(item: Any) -> None:
-            expected = _TYPES[kind]
+            expected = _item_types()[kind]
             if not isinstance(item, expected):
                 raise PluginError(
                     f"plugin {info.name!r} ({info.distribution}) registered {item!r} as a {kind}; "
@@ -553,6 +619,8 @@ class Registry:
                     f"and plugin {other.name!r} ({other.distribution}) both register it"
                 )
             checking = time.perf_counter()
+            from .validation import VALIDATORS  # with the law types (sympy): see _item_types
+
             try:
                 VALIDATORS[kind](item, f"plugin {info.name!r} ({info.distribution})")
             finally:  # granosc's own checks are not the plugin's load time
@@ -940,6 +1008,55 @@ def get_registry() -> Registry:
     if _REGISTRY is None:
         _REGISTRY = Registry()
     return _REGISTRY.load()
+
+
+def get_registry_and_warnings() -> tuple[Registry, list[str]]:
+    """The process-wide registry (:func:`get_registry`) and the messages of the
+    :class:`PluginWarning` warnings that loading it gave, for a caller that prints
+    them itself (the CLI: ``granosc: warning: ...`` on stderr).
+
+    Every warning raised while loading is caught; those of other categories
+    (a plugin's own ``DeprecationWarning``) are dropped, as a command's
+    output is the listing and the plugin warnings only.  A registry loaded
+    before gives no messages: they were given when it loaded.
+
+    Returns
+    -------
+    tuple of (Registry, list of str)
+
+    Raises
+    ------
+    granosc.PluginError
+        When a plugin is broken under ``GRANOSC_STRICT_PLUGINS=1``.
+
+    Examples
+    --------
+    >>> from granosc.plugin.registry import get_registry, get_registry_and_warnings
+    >>> registry, messages = get_registry_and_warnings()
+    >>> registry is get_registry(), messages
+    (True, [])
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PluginWarning)
+        registry = get_registry()
+    return registry, [str(w.message) for w in caught if issubclass(w.category, PluginWarning)]
+
+
+def process_registry() -> Registry | None:
+    """The process-wide registry if one was made in this process, loaded or
+    not, without making or loading one (None otherwise).
+
+    Returns
+    -------
+    Registry or None
+
+    Examples
+    --------
+    >>> from granosc.plugin.registry import get_registry, process_registry
+    >>> process_registry() is get_registry()
+    True
+    """
+    return _REGISTRY
 
 
 def default_registry(registry: Registry | None = None) -> Registry:

@@ -1,0 +1,432 @@
+"""An on-disk cache of plain data: answers that are slow to compute and cheap to check.
+
+``granosc laws`` keeps its listing here (:mod:`granosc.plugin.listing`), so
+that listing the registered laws does not import every plugin (and sympy)
+when nothing changed; a compiled model can be kept the same way, keyed by its
+spec, granosc's version and sympy's version.
+
+What is stored
+    One JSON file per entry, ``<cache dir>/<namespace>/<key hash>.json``,
+    holding the format (:data:`CACHE_FORMAT`), the key material itself, the
+    fingerprints of the files the value was computed from, and the value.
+    Only JSON is ever read back (``json.loads``): nothing read from the
+    cache is evaluated as code, no pickle, no ``eval``.
+Where
+    :func:`cache_dir`: ``$GRANOSC_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/granosc``, else ``~/.cache/granosc``.
+    ``GRANOSC_NO_CACHE=1`` turns the cache off: nothing is read or written.
+When an entry is used
+    Its key material (plain data: versions, names, paths) hashes to the file
+    name (:func:`key_hash`) and is compared whole on reading, so that a hash
+    collision is a miss; and every file fingerprint it records
+    (:func:`fingerprint`: path, size, ``mtime_ns``, and a SHA-256 of the
+    content where asked) must still match the file on disk.  Anything else
+    (no entry, an unreadable or corrupt one, another format, a file changed
+    or gone) is a miss, and the caller computes the answer again.
+Writing
+    Under a temporary name in the entry's directory, renamed into place
+    (``os.replace``), mode 0600, so that a reader never sees half an entry.
+    A value computed from a file that changed while it was computed is not
+    stored (:func:`write`, ``since``).  A cache that cannot be written (no
+    permission, a full disk, a value that is not plain JSON) is skipped in
+    silence: a cache can make granosc faster, never make it fail.  At most
+    :data:`MAX_ENTRIES` entries are kept per namespace, the oldest removed.
+
+A later user (a compiled-model cache) calls :func:`read` with its key
+material, and on a miss computes, then :func:`write` with the same
+material, the value as plain data, and the files it depends on (for a
+compiled model: none beyond what its key names; for the listing: every
+plugin's files).
+
+This module is a foundation module: it imports nothing of granosc but the
+errors, so every layer may use it.
+
+Examples
+--------
+>>> import os, tempfile
+>>> from granosc import cache
+>>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
+>>> material = {"what": "a doubling table", "version": 1}
+>>> cache.read("demo", material) is None                    # a miss
+True
+>>> cache.write("demo", material, {"2": 4, "3": 6})
+True
+>>> cache.read("demo", material)
+{'2': 4, '3': 6}
+>>> cache.read("demo", {**material, "version": 2}) is None  # other key material: a miss
+True
+>>> del os.environ["GRANOSC_CACHE_DIR"]
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from .errors import ConfigError, GranoscError, clip
+
+__all__ = ["CACHE_FORMAT", "MAX_ENTRIES", "CONTENT_HASH_MAX_BYTES", "env_switch", "enabled", "cache_dir",
+           "key_hash", "fingerprint", "read", "write"]
+
+CACHE_FORMAT = 1
+"""The layout of an entry; an entry of another format is a miss (and is
+overwritten by the next write).
+
+Examples
+--------
+>>> from granosc.cache import CACHE_FORMAT
+>>> CACHE_FORMAT
+1
+"""
+
+MAX_ENTRIES = 32
+"""Entries kept per namespace: a write beyond this removes the oldest (by
+modification time), so that a cache keyed by files being edited stays small.
+
+Examples
+--------
+>>> from granosc.cache import MAX_ENTRIES
+>>> MAX_ENTRIES >= 2
+True
+"""
+
+CONTENT_HASH_MAX_BYTES = 1 << 20
+"""A file asked to be fingerprinted with its content (:func:`fingerprint`)
+is hashed only up to this size (bytes, 1 MiB); a larger one is known by its
+size and ``mtime_ns`` alone (hashing it would cost more than the cache saves).
+
+Examples
+--------
+>>> from granosc.cache import CONTENT_HASH_MAX_BYTES
+>>> CONTENT_HASH_MAX_BYTES
+1048576
+"""
+
+_ON, _OFF = ("1", "true", "yes", "on"), ("", "0", "false", "no", "off")
+
+
+def env_switch(name: str, error: type[GranoscError] = ConfigError) -> bool:
+    """The on/off switch ``name`` in the environment (granosc's one reader of
+    them: ``GRANOSC_NO_CACHE``, ``GRANOSC_STRICT_PLUGINS``).
+
+    Parameters
+    ----------
+    name : str
+        The environment variable.
+    error : type of GranoscError
+        What a value that is neither on nor off raises (default
+        :class:`granosc.ConfigError`).
+
+    Returns
+    -------
+    bool
+        True for ``1``, ``true``, ``yes``, ``on`` (any case); False for
+        ``0``, ``false``, ``no``, ``off``, empty or unset.
+
+    Raises
+    ------
+    GranoscError
+        ``error``, for any other value: a typo is not silently off.
+
+    Examples
+    --------
+    >>> import os
+    >>> from granosc.cache import env_switch
+    >>> os.environ["GRANOSC_DEMO_SWITCH"] = "Yes"
+    >>> env_switch("GRANOSC_DEMO_SWITCH")
+    True
+    >>> os.environ["GRANOSC_DEMO_SWITCH"] = "maybe"
+    >>> env_switch("GRANOSC_DEMO_SWITCH")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ConfigError: GRANOSC_DEMO_SWITCH = 'maybe': expected one of 1, true, yes, on (on) or 0, false, no, off or empty (off)
+    >>> del os.environ["GRANOSC_DEMO_SWITCH"]
+    """
+    value = os.environ.get(name, "").strip().lower()
+    if value not in _ON + _OFF:
+        raise error(f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "
+                    f"or {', '.join(v for v in _OFF if v)} or empty (off)")
+    return value in _ON
+
+
+def enabled() -> bool:
+    """Whether the cache is used: not when ``GRANOSC_NO_CACHE`` is on.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    granosc.ConfigError
+        When ``GRANOSC_NO_CACHE`` is neither on nor off.
+
+    Examples
+    --------
+    >>> import os
+    >>> from granosc.cache import enabled
+    >>> os.environ["GRANOSC_NO_CACHE"] = "1"
+    >>> enabled()
+    False
+    >>> del os.environ["GRANOSC_NO_CACHE"]
+    >>> enabled()
+    True
+    """
+    return not env_switch("GRANOSC_NO_CACHE")
+
+
+def cache_dir() -> Path:
+    """The cache directory (which may not exist yet).
+
+    Returns
+    -------
+    pathlib.Path
+        ``$GRANOSC_CACHE_DIR``, else ``$XDG_CACHE_HOME/granosc``, else
+        ``~/.cache/granosc`` (an empty variable counts as unset).
+
+    Examples
+    --------
+    >>> import os
+    >>> from granosc.cache import cache_dir
+    >>> os.environ["GRANOSC_CACHE_DIR"] = "/tmp/granosc-demo-cache"
+    >>> str(cache_dir())
+    '/tmp/granosc-demo-cache'
+    >>> del os.environ["GRANOSC_CACHE_DIR"]
+    """
+    own = os.environ.get("GRANOSC_CACHE_DIR")
+    if own:
+        return Path(own)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return Path(xdg if xdg else Path.home() / ".cache") / "granosc"
+
+
+def _canonical(material: Any) -> str:
+    """``material`` as one JSON text: keys sorted, no spaces, so that equal data give equal text."""
+    return json.dumps(material, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+
+
+def key_hash(material: Any) -> str:
+    """The name of the entry for ``material``: SHA-256 of its canonical JSON.
+
+    Parameters
+    ----------
+    material : JSON-ready data
+        Everything the answer depends on besides files (versions, names,
+        switches); dicts in any key order hash the same.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    Raises
+    ------
+    TypeError, ValueError
+        ``material`` is not plain JSON data (or holds NaN).
+
+    Examples
+    --------
+    >>> from granosc.cache import key_hash
+    >>> key_hash({"a": 1, "b": [2, 3]}) == key_hash({"b": [2, 3], "a": 1})
+    True
+    >>> len(key_hash("x"))
+    64
+    """
+    return hashlib.sha256(_canonical(material).encode("ascii")).hexdigest()
+
+
+def fingerprint(path: str | os.PathLike[str], content: bool = False) -> list[Any] | None:
+    """What identifies a file's state: ``[path, size, mtime_ns, sha256 or None]``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+    content : bool
+        Also hash its bytes (files up to :data:`CONTENT_HASH_MAX_BYTES`):
+        catches an edit that keeps the size within the file system's
+        timestamp resolution.
+
+    Returns
+    -------
+    list or None
+        None when the file cannot be read (gone, no permission).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from granosc.cache import fingerprint
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "law.py"
+    >>> _ = f.write_text("A = 1\\n")
+    >>> before = fingerprint(f, content=True)
+    >>> before[1], len(before[3])
+    (6, 64)
+    >>> _ = f.write_text("A = 2\\n")                 # same size
+    >>> fingerprint(f, content=True)[3] == before[3]
+    False
+    """
+    name = os.fspath(path)
+    try:
+        st = os.stat(name)
+        digest = None
+        if content and st.st_size <= CONTENT_HASH_MAX_BYTES:
+            with open(name, "rb") as fh:
+                digest = hashlib.sha256(fh.read()).hexdigest()
+    except OSError:
+        return None
+    return [name, st.st_size, st.st_mtime_ns, digest]
+
+
+def _entry_path(namespace: str, material: Any) -> Path:
+    if not namespace.isidentifier():
+        raise ValueError(f"cache namespace {namespace!r}: expected an identifier")
+    return cache_dir() / namespace / f"{key_hash(material)}.json"
+
+
+def _still(recorded: Any) -> bool:
+    """Whether the file a recorded fingerprint names is as it was."""
+    if not isinstance(recorded, list) or len(recorded) != 4 or not isinstance(recorded[0], str):
+        return False
+    return fingerprint(recorded[0], content=recorded[3] is not None) == recorded
+
+
+def read(namespace: str, material: Any) -> Any | None:
+    """The value stored for ``material``, or None on a miss.
+
+    Parameters
+    ----------
+    namespace : str
+        Which cache (``"listing"``): a subdirectory of :func:`cache_dir`.
+    material : JSON-ready data
+        The key material, as given to :func:`write`.
+
+    Returns
+    -------
+    JSON data or None
+        None when the cache is off, there is no entry, the entry cannot be
+        read or parsed, is of another format or key, or a file it depends
+        on changed.  Never raises for the cache's own state.
+
+    Raises
+    ------
+    granosc.ConfigError
+        When ``GRANOSC_NO_CACHE`` is neither on nor off.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from granosc import cache
+    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
+    >>> cache.read("demo", {"anything": 1}) is None
+    True
+    >>> del os.environ["GRANOSC_CACHE_DIR"]
+    """
+    if not enabled():
+        return None
+    try:
+        path = _entry_path(namespace, material)
+        entry = json.loads(path.read_bytes())
+        if (not isinstance(entry, dict) or entry.get("format") != CACHE_FORMAT
+                or _canonical(entry.get("key")) != _canonical(material)):
+            return None
+        files = entry.get("files")
+        if not isinstance(files, list) or not all(_still(f) for f in files):
+            return None
+        return entry.get("value")
+    except (OSError, ValueError, TypeError, RecursionError):  # absent, unreadable or corrupt: a miss
+        return None
+
+
+def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, bool]] = (),
+          since: int | None = None) -> bool:
+    """Store ``value`` for ``material``; False (in silence) when it cannot be stored.
+
+    Parameters
+    ----------
+    namespace : str
+        Which cache: a subdirectory of :func:`cache_dir`.
+    material : JSON-ready data
+        The key material (see :func:`key_hash`).
+    value : JSON-ready data
+        The answer; it must survive ``json.dumps`` (no NaN) or nothing is
+        stored.
+    files : iterable of (str, bool)
+        The files the value was computed from, each with whether to hash its
+        content (:func:`fingerprint`); the entry is a miss once one changes.
+    since : int, optional
+        When the computation began (``time.time_ns()``): a file modified
+        since then may have changed under it, and the value is not stored.
+
+    Returns
+    -------
+    bool
+        Whether the entry was written.
+
+    Raises
+    ------
+    granosc.ConfigError
+        When ``GRANOSC_NO_CACHE`` is neither on nor off.
+
+    Examples
+    --------
+    >>> import os, pathlib, tempfile
+    >>> from granosc import cache
+    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
+    >>> source = pathlib.Path(tempfile.mkdtemp()) / "source.txt"
+    >>> _ = source.write_text("one")
+    >>> cache.write("demo", "key", {"n": 1}, files=[(str(source), True)])
+    True
+    >>> cache.read("demo", "key")
+    {'n': 1}
+    >>> _ = source.write_text("two")                 # the file it came from changed: a miss
+    >>> cache.read("demo", "key") is None
+    True
+    >>> cache.write("demo", "key", float("nan"))     # not plain JSON: not stored, no error
+    False
+    >>> del os.environ["GRANOSC_CACHE_DIR"]
+    """
+    if not enabled():
+        return False
+    try:
+        prints = []
+        for name, content in files:
+            fp = fingerprint(name, content)
+            if fp is None or (since is not None and fp[2] >= since):
+                return False
+            prints.append(fp)
+        text = json.dumps({"format": CACHE_FORMAT, "key": material, "files": prints, "value": value},
+                          allow_nan=False, separators=(",", ":"))
+        path = _entry_path(namespace, material)
+        path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+        # not granosc.io.atomic (a layer above): a cache entry needs no fsync and stays private (mkstemp's 0600)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:16]}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
+        _prune(path.parent)
+        return True
+    except (OSError, ValueError, TypeError, RecursionError):  # unwritable, full, or not plain data: skip
+        return False
+
+
+def _prune(directory: Path) -> None:
+    """Keep the newest :data:`MAX_ENTRIES` entries of a namespace."""
+    entries = []
+    for item in os.scandir(directory):
+        if item.name.endswith(".json") and not item.name.startswith("."):
+            with contextlib.suppress(OSError):
+                entries.append((item.stat().st_mtime_ns, item.path))
+    for _, old in sorted(entries, reverse=True)[MAX_ENTRIES:]:
+        with contextlib.suppress(OSError):
+            os.unlink(old)

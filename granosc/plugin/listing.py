@@ -1,0 +1,435 @@
+"""What ``granosc laws`` lists, as plain data, kept in the on-disk cache.
+
+A :class:`Listing` is every registered law, relation and scenario with the
+plugin and distribution that gave it (each as ``granosc laws --json`` prints
+it), and the warnings loading the plugins gave (a broken plugin skipped, a
+slow one).  Making it imports every plugin, and so sympy: about a second.
+:func:`laws_listing` keeps it in :mod:`granosc.cache` (namespace
+``"listing"``) and gives it back without importing a plugin while nothing it
+was made from has changed; a listing from the cache is the one the plugins
+would give, to the byte.
+
+What it was made from, all checked before a cached listing is used:
+
+- the key (:func:`listing_key`): the listing's format, granosc's version,
+  the Python (version, executable), ``sys.path`` with each directory's
+  ``mtime_ns`` (a distribution installed or removed there changes it), the
+  switches ``GRANOSC_STRICT_PLUGINS`` and ``GRANOSC_DISABLE_PLUGINS``, the
+  shipped plugin modules, every entry point of the group ``granosc`` with
+  its distribution and version, and the fingerprint (path, size,
+  ``mtime_ns``, SHA-256 of the content) of every file of each plugin's
+  package, found without importing it;
+- the files of every module imported when it was made (sympy, pluggy,
+  granosc's own, the plugins' dependencies: path, size, ``mtime_ns``; with
+  the content hash for granosc's and the plugins' files).
+
+A plugin whose registrations depend on anything else (an environment
+variable of its own, the date) is listed as it was when the cache was
+written; ``GRANOSC_NO_CACHE=1`` bypasses the cache.  When a plugin module
+cannot be found without importing it, nothing is cached.
+
+Examples
+--------
+>>> import os, tempfile
+>>> from granosc.plugin.listing import laws_listing
+>>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
+>>> listing = laws_listing()
+>>> [item.record["name"] for item in listing.items["law"]][:3]
+['carnahan_starling', 'crystal_young_alder', 'cubic']
+>>> listing.items["law"][2].record["plugin"], listing.warnings
+('cubic', [])
+>>> del os.environ["GRANOSC_CACHE_DIR"]
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import TYPE_CHECKING, Any
+
+from .. import cache
+from .hookspecs import PROJECT
+from .registry import (
+    DEFAULT_PLUGINS,
+    KINDS,
+    Registry,
+    disabled_from_env,
+    get_registry_and_warnings,
+    granosc_version,
+    process_registry,
+    strict_from_env,
+)
+
+if TYPE_CHECKING:
+    from importlib.machinery import ModuleSpec
+
+__all__ = ["LISTING_FORMAT", "MAX_PLUGIN_FILES", "ListedItem", "Listing", "listing_of", "listing_key", "laws_listing"]
+
+LISTING_FORMAT = 1
+"""The layout of a :class:`Listing` in the cache: part of its key, so that a
+granosc that lists differently never reads an older listing.
+
+Examples
+--------
+>>> from granosc.plugin.listing import LISTING_FORMAT
+>>> LISTING_FORMAT
+1
+"""
+
+MAX_PLUGIN_FILES = 5000
+"""The most files a plugin's package may hold for its listing to be cached:
+each is fingerprinted on every ``granosc laws``; a plugin inside a larger
+package is listed by importing it, every time.
+
+Examples
+--------
+>>> from granosc.plugin.listing import MAX_PLUGIN_FILES
+>>> MAX_PLUGIN_FILES
+5000
+"""
+
+#: Directories of a package tree that are not its source (caches, version control).
+_SKIPPED_DIRS = frozenset({"__pycache__", ".git", ".hg", ".svn", ".mypy_cache", ".pytest_cache", ".ruff_cache"})
+
+
+@dataclass(frozen=True)
+class ListedItem:
+    """One registered law, relation or scenario, as ``granosc laws`` shows it.
+
+    Parameters
+    ----------
+    record : dict
+        What ``granosc laws --json`` prints for it: its ``to_dict()`` with
+        ``plugin``, ``distribution`` and ``version`` of its origin.
+    parameters : tuple of str
+        A law's parameter names (``LawSpec.parameters``); empty otherwise.
+    constructions : tuple of str
+        A law's construction names, the default first; empty otherwise.
+
+    Examples
+    --------
+    >>> from granosc.plugin.listing import ListedItem
+    >>> item = ListedItem({"name": "wall", "summary": "a wall"}, ("B", "nu_w"), ("default",))
+    >>> ListedItem.from_dict(item.to_dict()) == item
+    True
+    """
+
+    record: dict[str, Any]
+    parameters: tuple[str, ...] = ()
+    constructions: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for the cache.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from granosc.plugin.listing import ListedItem
+        >>> ListedItem({"name": "x"}).to_dict()
+        {'record': {'name': 'x'}, 'parameters': [], 'constructions': []}
+        """
+        return {"record": self.record, "parameters": list(self.parameters),
+                "constructions": list(self.constructions)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ListedItem:
+        """The item of :meth:`to_dict`'s data.
+
+        Parameters
+        ----------
+        data : dict
+            As :meth:`to_dict` gives.
+
+        Returns
+        -------
+        ListedItem
+
+        Raises
+        ------
+        TypeError, KeyError
+            ``data`` is not of that shape.
+
+        Examples
+        --------
+        >>> from granosc.plugin.listing import ListedItem
+        >>> ListedItem.from_dict({"record": {"name": "x"}, "parameters": ["A"], "constructions": []}).parameters
+        ('A',)
+        """
+        record, parameters, constructions = data["record"], data["parameters"], data["constructions"]
+        if not (isinstance(record, dict) and isinstance(record.get("name"), str)
+                and all(isinstance(x, str) for x in [*parameters, *constructions])):
+            raise TypeError("not a listed item")
+        return cls(record, tuple(parameters), tuple(constructions))
+
+
+@dataclass(frozen=True)
+class Listing:
+    """Every registered law, relation and scenario, and the plugin warnings.
+
+    Parameters
+    ----------
+    items : dict of str to list of ListedItem
+        By kind (``"law"``, ``"relation"``, ``"scenario"``), each in name order.
+    warnings : list of str
+        The messages of the :class:`~granosc.plugin.registry.PluginWarning`
+        warnings loading the plugins gave, in order (empty when the registry
+        was loaded before).
+
+    Examples
+    --------
+    >>> from granosc.plugin.listing import Listing
+    >>> empty = Listing({"law": [], "relation": [], "scenario": []})
+    >>> Listing.from_dict(empty.to_dict()) == empty
+    True
+    """
+
+    items: dict[str, list[ListedItem]]
+    warnings: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for the cache.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from granosc.plugin.listing import Listing
+        >>> Listing({"law": [], "relation": [], "scenario": []}, ["a warning"]).to_dict()["warnings"]
+        ['a warning']
+        """
+        return {"items": {kind: [i.to_dict() for i in self.items[kind]] for kind in KINDS},
+                "warnings": list(self.warnings)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Listing:
+        """The listing of :meth:`to_dict`'s data.
+
+        Parameters
+        ----------
+        data : dict
+            As :meth:`to_dict` gives.
+
+        Returns
+        -------
+        Listing
+
+        Raises
+        ------
+        TypeError, KeyError
+            ``data`` is not of that shape.
+
+        Examples
+        --------
+        >>> from granosc.plugin.listing import Listing
+        >>> Listing.from_dict({"items": {"law": [], "relation": [], "scenario": []}, "warnings": []}).warnings
+        []
+        """
+        found = data["warnings"]
+        if not all(isinstance(w, str) for w in found):
+            raise TypeError("not a listing")
+        return cls({kind: [ListedItem.from_dict(i) for i in data["items"][kind]] for kind in KINDS}, list(found))
+
+
+def listing_of(registry: Registry, warnings: list[str] | None = None) -> Listing:
+    """The listing of a registry, made from its laws, relations and scenarios.
+
+    Parameters
+    ----------
+    registry : Registry
+        Loaded here if it was not.
+    warnings : list of str, optional
+        The plugin warnings its loading gave (see
+        :func:`~granosc.plugin.registry.get_registry_and_warnings`).
+
+    Returns
+    -------
+    Listing
+
+    Examples
+    --------
+    >>> from granosc.plugin.listing import listing_of
+    >>> from granosc.plugin.registry import Registry
+    >>> listing = listing_of(Registry(entry_points=False))
+    >>> cubic = next(i for i in listing.items["law"] if i.record["name"] == "cubic")
+    >>> cubic.parameters, cubic.record["distribution"]
+    (('nu_a', 'nu_b', 'nu_c', 'C1'), 'granosc')
+    """
+
+    def record(kind: str, item: Any) -> dict[str, Any]:
+        info = registry.origin(kind, item.name)
+        return {**item.to_dict(), "plugin": info.name, "distribution": info.distribution, "version": info.version}
+
+    items = {
+        "law": [ListedItem(record("law", spec), tuple(p.name for p in spec.parameters), spec.construction_names)
+                for spec in registry.laws()],
+        "relation": [ListedItem(record("relation", rel)) for rel in registry.relations()],
+        "scenario": [ListedItem(record("scenario", sc)) for sc in registry.scenarios()],
+    }
+    return Listing(items, list(warnings or []))
+
+
+def _find(module: str) -> ModuleSpec | None:
+    """The spec of ``module``'s top-level package (or module), found without
+    running any of its code; None when it cannot be found."""
+    try:
+        return importlib.util.find_spec(module.partition(".")[0])  # a top-level name: nothing is imported
+    except (ImportError, ValueError, AttributeError):  # not importable, or a finder that refuses it
+        return None
+
+
+def _package_files(module: str) -> list[str] | None:
+    """Every file of the package (or the module file) ``module`` belongs to,
+    found without importing it; None when it cannot be found, or holds more
+    than :data:`MAX_PLUGIN_FILES` files."""
+    spec = _find(module)
+    if spec is None:
+        return None
+    if spec.submodule_search_locations is None:  # a module of its own, one file
+        return [spec.origin] if spec.origin and os.path.isfile(spec.origin) else None
+    out: list[str] = []
+    for root in spec.submodule_search_locations:
+        for here, dirs, names in os.walk(root):
+            dirs[:] = sorted(d for d in dirs if d not in _SKIPPED_DIRS and not d.startswith("."))
+            out += (os.path.join(here, n) for n in sorted(names) if not n.endswith((".pyc", ".pyo")))
+            if len(out) > MAX_PLUGIN_FILES:
+                return None
+    return out
+
+
+def _entry_points() -> tuple[list[list[str]], list[str]]:
+    """The entry points of the group ``granosc`` as the registry loads them
+    (name, value, distribution, version), and their modules."""
+    out, modules = [], []
+    for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
+        dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
+        version = ep.dist.version if ep.dist is not None else "unknown"
+        out.append([ep.name, ep.value, dist, version])
+        modules.append(ep.module)
+    return out, modules
+
+
+def listing_key() -> tuple[dict[str, Any], list[str]] | None:
+    """The key material of the process-wide registry's listing, and the
+    plugins' files (fingerprinted with their content in the key).
+
+    Computed without importing a plugin: about 20 ms.
+
+    Returns
+    -------
+    tuple of (dict, list of str) or None
+        None when a plugin's module cannot be found without importing it
+        (then the listing is not cached).
+
+    Raises
+    ------
+    granosc.PluginError
+        When ``GRANOSC_STRICT_PLUGINS`` is neither on nor off.
+
+    Examples
+    --------
+    >>> from granosc.plugin.listing import listing_key
+    >>> material, files = listing_key()
+    >>> sorted(material)[:4]
+    ['builtins', 'disabled', 'entry_points', 'format']
+    >>> any(f.endswith("cubic.py") for f in files)
+    True
+    """
+    strict, disabled = strict_from_env(), sorted(disabled_from_env())
+    entry_points, modules = _entry_points()
+    files: list[str] = []
+    for module in [*DEFAULT_PLUGINS, *modules]:
+        found = _package_files(module)
+        if found is None:
+            return None
+        files += found
+    files = sorted(set(files))
+    plugin_prints = [cache.fingerprint(f, content=True) for f in files]
+    if any(p is None for p in plugin_prints):
+        return None
+    path = []
+    for entry in sys.path:
+        try:
+            path.append([entry, os.stat(entry or ".").st_mtime_ns])
+        except OSError:
+            path.append([entry, None])
+    material = {
+        "format": LISTING_FORMAT,
+        "granosc": granosc_version(),
+        "python": [sys.version, sys.executable],
+        "path": path,
+        "strict": strict,
+        "disabled": disabled,
+        "builtins": list(DEFAULT_PLUGINS),
+        "entry_points": entry_points,
+        "plugin_files": plugin_prints,
+    }
+    return material, files
+
+
+def _imported_files() -> list[str]:
+    """The files of every module imported in this process."""
+    out = set()
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__file__", None)
+        if isinstance(name, str) and os.path.isfile(name):
+            out.add(name)
+    return sorted(out)
+
+
+def laws_listing() -> Listing:
+    """The listing of the process-wide registry, from the cache when nothing
+    it was made from has changed (see the module's docstring).
+
+    When the process-wide registry exists already (a program that loaded it,
+    a test that added an in-process plugin), it is listed as it is and the
+    cache is not used.
+
+    Returns
+    -------
+    Listing
+
+    Raises
+    ------
+    granosc.PluginError
+        When a plugin is broken under ``GRANOSC_STRICT_PLUGINS=1`` (such a
+        listing is never cached), or a switch is neither on nor off.
+    granosc.ConfigError
+        When ``GRANOSC_NO_CACHE`` is neither on nor off.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from granosc.plugin.listing import laws_listing
+    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
+    >>> "cubic" in [item.record["name"] for item in laws_listing().items["law"]]
+    True
+    >>> del os.environ["GRANOSC_CACHE_DIR"]
+    """
+    if process_registry() is not None:
+        return listing_of(*get_registry_and_warnings())
+    keyed = listing_key() if cache.enabled() else None
+    if keyed is not None:
+        data = cache.read("listing", keyed[0])
+        if data is not None:
+            try:
+                return Listing.from_dict(data)
+            except (TypeError, KeyError, AttributeError, ValueError):  # a corrupt entry: computed again
+                pass
+    began = time.time_ns()
+    listing = listing_of(*get_registry_and_warnings())
+    if keyed is not None:
+        # granosc's own files and the plugins' are hashed (edited here); the libraries' are known by size and mtime
+        granosc_dir = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+        plugin_files = set(keyed[1])
+        imported = [(f, f in plugin_files or f.startswith(granosc_dir)) for f in _imported_files()]
+        cache.write("listing", keyed[0], listing.to_dict(), files=imported, since=began)
+    return listing
