@@ -41,6 +41,9 @@ from granosc.analysis.sweep import parse_range
 #: A root of numpy.roots is real when its imaginary part is at most this (the
 #: roots here are O(0.5); a double root splits by about sqrt(eps) in numpy.roots).
 IMAG_TOL = 1e-7
+#: Two real roots this close are one double root (a spinodal at the value), which numpy.roots splits by
+#: about sqrt(eps) (2e-9 at fig. 4's nu0 = nu_min); it is ``degenerate``.
+DOUBLE_TOL = 1e-8
 POINTS = 100_000
 
 #: A polynomial piece of p1: coefficients (highest first, Pa) and the interval [lo, hi) where it holds.
@@ -97,25 +100,33 @@ def hand_equilibria(pieces: Callable[[float], list[Piece]], values: np.ndarray) 
         found = []
         for coeffs, lo, hi in pieces(float(v)):
             slope = np.polyder(coeffs)
-            for r in np.roots(coeffs):
-                if abs(r.imag) <= IMAG_TOL and lo <= r.real < hi and r.real > 0:
-                    s = np.polyval(slope, r.real)
-                    found.append((float(r.real), "centre" if s > 0 else "saddle" if s < 0 else "degenerate"))
+            real = sorted(r.real for r in np.roots(coeffs) if abs(r.imag) <= IMAG_TOL and lo <= r.real < hi
+                          and r.real > 0)
+            while real:
+                r = real.pop(0)
+                if real and real[0] - r <= DOUBLE_TOL:  # one double root, split by numpy.roots
+                    found.append(((r + real.pop(0)) / 2, "degenerate"))
+                    continue
+                s = np.polyval(slope, r)
+                found.append((float(r), "centre" if s > 0 else "saddle" if s < 0 else "degenerate"))
         out.append(sorted(found))
     return out
 
 
 def compare(ours, hand, values) -> str:
     """Same count and kinds at every value, and the largest |nu_granosc - nu_hand|."""
-    miscount, kinds, worst = [], 0, 0.0
+    miscount, kinds, worst, where = [], 0, 0.0, None
     for v, eqs, ref in zip(values, ours, hand):
         if len(eqs) != len(ref):
             miscount.append(float(v))
             continue
         kinds += sum(str(e.kind) != k for e, (_, k) in zip(eqs, ref))
-        worst = max([worst, *(abs(e.nu - nu) for e, (nu, _) in zip(eqs, ref))])
+        for e, (nu, _) in zip(eqs, ref):
+            if abs(e.nu - nu) > worst:
+                worst, where = abs(e.nu - nu), (float(v), e.nu)
     text = (f"{len(values) - len(miscount)} of {len(values)} values with the same count; {kinds} kinds differ; "
-            f"worst |nu_granosc - nu_hand| = {worst:.1e}")
+            f"worst |nu_granosc - nu_hand| = {worst:.1e}"
+            + (f" (value {where[0]:.9g}, nu {where[1]:.9g})" if worst > 0 else ""))
     if miscount:
         text += f"; counts differ at {len(miscount)} values, e.g. {miscount[:3]}"
     return text

@@ -61,7 +61,7 @@ LOOP_POINTS = 20
 #: Points of the second probe run of granosc (with a 1-point run: its fixed cost and cost per point).
 PROBE = 100
 #: A run is repeated while the runs so far took less than this (s), at most REPEATS times; the best counts.
-REPEAT_WITHIN = 1.0
+REPEAT_WITHIN = 3.0
 REPEATS = 3
 #: Default budget per granosc run, s.
 BUDGET = 60.0

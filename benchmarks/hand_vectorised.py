@@ -51,6 +51,9 @@ NODES_START = 16
 NODES_KINK = 32
 #: Orbits per block of the node matrices: (BLOCK x nodes) doubles stay in cache.
 BLOCK = 2048
+#: Orbits per chunk of the whole computation: its arrays of per-orbit coefficients stay in cache, and are
+#: reused by the allocator instead of being mapped afresh (page faults) at every operation on 1e6 orbits.
+CHUNK = 16384
 #: Newton on the turning point stops when every step is below this, relative to ``y_b``.
 NEWTON_RTOL = 4 * np.finfo(float).eps
 #: Newton iterations at most (from the guaranteed start it takes about 5).
@@ -129,8 +132,14 @@ class Fig6Kernel:
         self.t_kink = (np.cos(phi) ** 2)[None, :] ** np.arange(4)[:, None]  # (4, nodes): (cos^2 phi)^k
 
     def __call__(self, K: np.ndarray) -> Orbits:
-        """The orbits for stiffnesses ``K`` (N/m, any shape flattened to one axis)."""
+        """The orbits for stiffnesses ``K`` (N/m, any shape flattened to one axis), :data:`CHUNK` at a time."""
         K = np.ravel(np.asarray(K, dtype=float))
+        parts = [self._chunk(K[lo:lo + CHUNK]) for lo in range(0, K.size, CHUNK)]
+        return Orbits(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("period", "error", "past_kink",
+                                                                                   "amplitude")),
+                      newton_steps=max(p.newton_steps for p in parts))
+
+    def _chunk(self, K: np.ndarray) -> Orbits:
         n = K.size
         inv_i = 1.0 / self.f.inertia
         # -- per-orbit coefficients (arrays of K's length: no work shared between orbits)
