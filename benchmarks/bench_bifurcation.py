@@ -32,7 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from bench_sweep import BUDGET, PROBE, Timing, estimate, machine, timed
+from bench_sweep import BUDGET, PROBE, Timing, estimate, load, machine, timed
 from hand_fig6 import fig6_numbers
 
 import granosc
@@ -175,6 +175,7 @@ def main() -> None:
     print(f"machine: {machine()}; budget {args.budget:g} s per run")
     for label in args.case.split(","):
         run_case(CASES[label.strip()](), sizes, args.budget)
+    print(f"at the end: {load()}")
 
 
 if __name__ == "__main__":

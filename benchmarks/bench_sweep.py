@@ -143,7 +143,13 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{name}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, numpy {np.__version__}"
+    return (f"{name}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, numpy {np.__version__}; "
+            f"{load()}")
+
+
+def load() -> str:
+    """The 1-minute load average: other processes on a shared machine inflate every time printed."""
+    return f"load average {os.getloadavg()[0]:.2f}"
 
 
 def main() -> None:
@@ -256,6 +262,7 @@ def main() -> None:
         T = mpmath_period(fig6_numbers(model), start, k)[0]
         print(f"{label}: worst point K = {k:.6g} N/m (b - nu* = {past:.2g}); against mpmath (50 digits) there: "
               f"hand |f T - 1| = {abs(f_hand * T - 1):.1e}, granosc |f T - 1| = {abs(f_ours * T - 1):.1e}")
+    print(f"at the end: {load()}")
     f = rows[-1][2].frequency_hz
     print(f"hand-written: worst embedded error estimate {max(r[2].error.max() for r in rows):.1e}; "
           f"frequency from {f[0]:.6g} Hz to {f[-1]:.6g} Hz")
