@@ -24,6 +24,7 @@ import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -167,13 +168,31 @@ class SweepResult:
         """The values of each point, SI, in the order of ``names``."""
         return tuple(zip(*(self.columns[n].tolist() for n in self.names)))
 
-    @property
+    @cached_property
     def points(self) -> tuple[SweepPoint, ...]:
-        """The points as :class:`SweepPoint` objects (built on each call: a large sweep is best read by column)."""
+        """The points as :class:`SweepPoint` objects (built on first use, about a
+        microsecond each: a large sweep is best read by :meth:`column`, or :meth:`point`)."""
         return tuple(SweepPoint(values=dict(zip(self.names, values)), kind=kind, frequency_hz=f, period=T,
                                 amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err)
                      for values, kind, f, T, amp, lo, hi, near, err in zip(
                          self.grid, *(self.columns[k].tolist() for k in RESULT_COLUMNS)))
+
+    def point(self, i: int) -> SweepPoint:
+        """Point ``i`` (grid order) as a :class:`SweepPoint`.
+
+        Examples
+        --------
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
+        >>> result.point(0).frequency_hz
+        26.08
+        """
+        c = self.columns
+        return SweepPoint(values={n: float(c[n][i]) for n in self.names}, kind=str(c["kind"][i]),
+                          frequency_hz=float(c["frequency_hz"][i]), period=float(c["period_s"][i]),
+                          amplitude=float(c["amplitude"][i]), nu_min=float(c["nu_min"][i]),
+                          nu_max=float(c["nu_max"][i]), near_separatrix=bool(c["near_separatrix"][i]),
+                          error=str(c["error"][i]))
 
     def to_dict(self) -> dict[str, Any]:
         """The sweep as plain data for JSON: names, method, start, and each

@@ -38,6 +38,7 @@ in Pa, ``rho_s H0^2`` in kg/m, energies (``U``, ``E``) in 1/s^2, times in s.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -129,6 +130,8 @@ class PolynomialBranch:
     upper: float
     centre: float
     coefficients: tuple[Callable[..., np.ndarray | float], ...]
+    #: no coefficient depends on the values: one set of roots serves every point
+    constant: bool = False
 
     @property
     def degree(self) -> int:
@@ -216,12 +219,17 @@ def taylor_shift(coefficients: np.ndarray, h: np.ndarray) -> np.ndarray:
 
 
 def horner(coefficients: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``sum_k c_k y^k`` (``coefficients`` lowest first; ``y`` of their trailing shape, or with more axes)."""
+    """``sum_k c_k y^k`` (``coefficients`` lowest first, one column per point; ``y`` with
+    the points on its first axis, and any number of further axes)."""
     extra = np.ndim(y) - (coefficients.ndim - 1)
     cs = coefficients.reshape(coefficients.shape + (1,) * extra) if extra > 0 else coefficients
-    acc = np.zeros(np.broadcast_shapes(np.shape(y), cs.shape[1:])) + cs[-1]
-    for k in range(cs.shape[0] - 2, -1, -1):
-        acc = acc * y + cs[k]
+    if cs.shape[0] == 1:
+        return np.zeros(np.broadcast_shapes(np.shape(y), cs.shape[1:])) + cs[0]
+    acc = cs[-1] * y
+    acc += cs[-2]
+    for k in range(cs.shape[0] - 3, -1, -1):
+        acc *= y
+        acc += cs[k]
     return acc
 
 
@@ -237,36 +245,45 @@ def derivative(coefficients: np.ndarray) -> np.ndarray:
     return coefficients[1:] * k if coefficients.shape[0] > 1 else np.zeros((1,) + coefficients.shape[1:])
 
 
-def solve_bracketed(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], left: np.ndarray,
+def solve_bracketed(fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]], left: np.ndarray,
                     right: np.ndarray, guess: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The root of ``fun`` (returning value and derivative) between ``left`` and
-    ``right`` per point, where it changes sign (or vanishes): Newton steps
-    kept in the bracket, a bisection where a step leaves it.  Returns the
-    roots and whether each converged (:data:`NEWTON_ULPS` of the root, or a
-    bracket that small)."""
+    """The root of ``fun`` between ``left`` and ``right`` per point, where it
+    changes sign (or vanishes): Newton steps kept in the bracket, a bisection
+    where a step leaves it.
+
+    ``fun(x, idx)`` returns the value and derivative at ``x`` for the points
+    ``idx`` (indices into the arrays given here): only the points still
+    iterating are evaluated.  Returns the roots and whether each converged
+    (:data:`NEWTON_ULPS` of the root, or a bracket that small).
+    """
     lo, hi = np.array(left, dtype=float), np.array(right, dtype=float)
-    f_lo, _ = fun(lo)
+    n = lo.shape[0]
     x = 0.5 * (lo + hi) if guess is None else np.array(guess, dtype=float)
-    done = np.zeros(x.shape, dtype=bool)
+    ok = np.zeros(n, dtype=bool)
+    active = np.arange(n)
+    f_lo, _ = fun(lo, active)
+    sign_lo = np.sign(f_lo)
     eps = NEWTON_ULPS * np.finfo(float).eps
     for _ in range(NEWTON_STEPS):
-        f, df = fun(x)
+        xa, la, ha = x[active], lo[active], hi[active]
+        f, df = fun(xa, active)
         zero = f == 0
-        same = np.sign(f) == np.sign(f_lo)
-        lo, hi = np.where(same & ~done, x, lo), np.where(~same & ~done, x, hi)
+        same = np.sign(f) == sign_lo[active]
+        la, ha = np.where(same, xa, la), np.where(same, ha, xa)
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(df != 0, f / df, np.nan)
-        new = x - step
-        a, b = np.minimum(lo, hi), np.maximum(lo, hi)
+            new = xa - f / df
+        a, b = np.minimum(la, ha), np.maximum(la, ha)
         bad = ~((new > a) & (new < b))
-        new = np.where(bad, 0.5 * (lo + hi), new)
-        tiny = eps * np.maximum(np.abs(new), np.abs(x))
-        converged = zero | (np.abs(new - x) <= tiny) | (b - a <= tiny)
-        x = np.where(done | zero, x, new)
-        done |= converged
-        if done.all():
+        new[bad] = 0.5 * (la[bad] + ha[bad])
+        tiny = eps * np.maximum(np.abs(new), np.abs(xa))
+        converged = zero | (np.abs(new - xa) <= tiny) | (b - a <= tiny)
+        x[active] = np.where(zero, xa, new)
+        lo[active], hi[active] = la, ha
+        ok[active[converged]] = True
+        active = active[~converged]
+        if not len(active):
             break
-    return x, done
+    return x, ok
 
 
 def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
@@ -292,9 +309,23 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
             y = -coefficients[0] / coefficients[1]
         roots[:, 0] = np.where((y > lower) & (y < upper), y, np.nan)
         return roots, touching
+    if degree == 2:  # the stable quadratic formula (no cancellation in either root)
+        c0, c1, c2 = coefficients
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disc = c1 * c1 - 4 * c2 * c0
+            q = -0.5 * (c1 + np.copysign(np.sqrt(np.maximum(disc, 0.0)), c1))
+            pair = np.stack([q / c2, c0 / q], axis=1)
+            linear = -c0 / c1
+        pair = np.where((c2 == 0)[:, None], np.stack([linear, np.full(n, np.nan)], axis=1), pair)
+        pair = np.where(((disc < 0) & (c2 != 0))[:, None], np.nan, pair)
+        # a double root: the discriminant at the rounding of its terms
+        touching |= (np.abs(disc) <= TOUCH_RTOL * np.maximum(c1 * c1, np.abs(4 * c2 * c0))) & (c2 != 0) & \
+            (np.abs(-c1 / (2 * np.where(c2 == 0, 1.0, c2)) - 0.5 * (lower + upper)) < 0.5 * (upper - lower))
+        roots[:, :2] = np.where((pair > lower[:, None]) & (pair < upper[:, None]), pair, np.nan)
+        roots.sort(axis=1)
+        return roots, touching
     slope = derivative(coefficients)
-    critical, inner_touch = branch_roots(slope, lower, upper)
-    touching |= inner_touch
+    critical, _ = branch_roots(slope, lower, upper)  # a double root of p' is no fold of p
     ends = np.concatenate([lower[:, None], np.sort(critical, axis=1), upper[:, None]], axis=1)
     ends = np.where(np.isnan(ends), upper[:, None], ends)  # absent critical points: empty pieces at the top
     values = horner(coefficients, ends)
@@ -311,7 +342,7 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
             continue
         idx = np.nonzero(change)[0]
         cs, ds = coefficients[:, idx], slope[:, idx]
-        y, ok = solve_bracketed(lambda y: (horner(cs, y), horner(ds, y)), a[idx], b[idx])
+        y, ok = solve_bracketed(lambda y, k: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx])
         column = roots[idx]
         slot = np.sum(~np.isnan(column), axis=1)
         column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
@@ -389,7 +420,11 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     for j, b in enumerate(bm.branches):
         lo = bm.lower if j == 0 else b.lower
         hi = bm.upper if j == len(bm.branches) - 1 else b.upper
-        roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
+        if b.constant:  # the same roots at every point
+            one, touch = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
+            roots, touching = np.repeat(one, n, axis=0), np.repeat(touch, n)
+        else:
+            roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
         defer(touching, Deferral.FOLD)
         x = roots + b.centre
         if 0 < j:
@@ -426,7 +461,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     # -- turning points on each side --------------------------------------------------------
     turns = {}
     for direction in (-1, +1):
-        turns[direction] = _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, tolerance,
+        turns[direction] = _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_crit, tolerance,
                                            p1_start, direction, rate == 0.0, defer)
     (a_anchor, a_off, a_ok), (b_anchor, b_off, b_ok) = turns[-1], turns[+1]
     a, b = a_anchor + a_off, b_anchor + b_off
@@ -481,31 +516,34 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, **out)
 
 
-def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, tolerance, p1_start, direction,
-                    at_rest, defer):
+def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start,
+                    direction, at_rest, defer):
     """The turning points on the side ``direction`` of the starts, as ``(anchor, offset, found)``:
     the turning point is ``anchor + offset``, ``anchor`` the critical point (or the start) below
-    it on its way out; ``found`` is false where the motion reaches the end of the range."""
+    it on its way out; ``found`` is false where the motion reaches the end of the range.
+    ``phi_critical`` is ``int p1`` from the start to each of ``critical`` (Pa)."""
     n = len(x_start)
+    rows = np.arange(n)
     end = bm.upper - RANGE_MARGIN * (bm.upper - bm.lower) if direction > 0 \
         else bm.lower + RANGE_MARGIN * (bm.upper - bm.lower)
     ahead = (critical - x_start[:, None]) * direction > 0
-    stops = np.where(ahead, critical, np.nan)
-    stops = np.sort(stops * direction, axis=1) * direction  # nearest first, NaN last
+    order = np.argsort(np.where(ahead, (critical - x_start[:, None]) * direction, np.inf), axis=1)  # nearest first
+    stops = np.take_along_axis(np.where(ahead, critical, end), order, axis=1)
+    height = np.take_along_axis(phi_critical, order, axis=1) / inertia[:, None] - kinetic  # U - E at each stop
     stops = np.concatenate([stops, np.full((n, 1), end)], axis=1)
-    stops = np.where(np.isnan(stops), end, stops)
-    height = np.stack([bm.integral(coefficients, x_start, stops[:, i]) / inertia - kinetic
-                       for i in range(stops.shape[1])], axis=1)  # U - E at each stop
+    height_end = bm.integral(coefficients, x_start, np.full(n, end)) / inertia - kinetic
+    height = np.concatenate([height, height_end[:, None]], axis=1)
     is_end = stops == end
+    height = np.where(is_end, height_end[:, None], height)
     level = (np.abs(height) <= tolerance[:, None]) & ~is_end
     above = height > tolerance[:, None]
     hit = above | level
     first = np.argmax(hit, axis=1)
     found = np.any(hit, axis=1)
-    rows = np.arange(n)
     defer(found & level[rows, first], Deferral.LEVEL)
     far = stops[rows, first]
     near = np.where(first > 0, stops[rows, np.maximum(first - 1, 0)], x_start)
+    near_height = np.where(first > 0, height[rows, np.maximum(first - 1, 0)], -kinetic)
     anchor, offset = near.copy(), np.zeros(n)
     # at rest and pushed the other way: the start is this side's turning point
     pushed_back = (direction * -p1_start < 0) if at_rest else np.zeros(n, dtype=bool)
@@ -514,22 +552,35 @@ def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, toler
     if len(solve):
         mid = 0.5 * (near[solve] + far[solve])
         branch = bm.branch_of(mid)
-        base = bm.integral([c[:, solve] for c in coefficients], x_start[solve], near[solve]) / inertia[solve] \
-            - kinetic
+        base = near_height[solve]
         shifted = bm.shifted([c[:, solve] for c in coefficients], near[solve], branch)
         inv = 1.0 / inertia[solve]
 
-        def fun(s):
-            return base + inv * antiderivative(shifted, s), inv * horner(shifted, s)
+        def fun(s, k):
+            return base[k] + inv[k] * antiderivative(shifted[:, k], s), inv[k] * horner(shifted[:, k], s)
 
         span = far[solve] - near[solve]
-        s, ok = solve_bracketed(fun, np.zeros(len(solve)), span, guess=0.5 * span)
+        s, ok = solve_bracketed(fun, np.zeros(len(solve)), span, guess=_quadratic_guess(shifted, base, inv, span))
         offset[solve] = s
         bad = np.zeros(n, dtype=bool)
         bad[solve[~ok]] = True
         defer(bad, Deferral.NOT_CONVERGED)
     found = found | pushed_back
     return anchor, offset, found
+
+
+def _quadratic_guess(shifted: np.ndarray, base: np.ndarray, inv: np.ndarray, span: np.ndarray) -> np.ndarray:
+    """Where ``base + inv (c0 s + c1 s^2 / 2) = 0`` within ``(0, span)`` (the
+    turning point's equation to second order), else the bracket's middle:
+    Newton's start, a few steps from the root rather than many bisections."""
+    qa, qb, qc = 0.5 * inv * shifted[1], inv * shifted[0], base
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(qb * qb - 4 * qa * qc, 0.0))
+        q = -0.5 * (qb + np.copysign(disc, qb))
+        roots = np.stack([q / qa, qc / q])
+    inside = (roots * np.sign(span) > 0) & (np.abs(roots) < np.abs(span))
+    best = np.where(inside, np.abs(roots), np.inf).min(axis=0) * np.sign(span)
+    return np.where(np.isfinite(best), best, 0.5 * span)
 
 
 @dataclass(frozen=True)
@@ -541,11 +592,22 @@ class _Half:
     sigma: float
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes):
-    """Half the period (s) of each orbit, its error estimate, and whether every node was finite."""
+@functools.cache
+def _rules(nodes: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """Gauss-Legendre on [0, 1] with ``nodes`` and with half as many, side by side:
+    the nodes, the weights, and where the second rule begins."""
     x, w = np.polynomial.legendre.leggauss(nodes)
     xc, wc = np.polynomial.legendre.leggauss(nodes // 2)
-    rules = [(0.5 * (x + 1.0), 0.5 * w), (0.5 * (xc + 1.0), 0.5 * wc)]
+    u = np.concatenate([0.5 * (x + 1.0), 0.5 * (xc + 1.0)])
+    weights = np.concatenate([0.5 * w, 0.5 * wc])
+    u.setflags(write=False)
+    weights.setflags(write=False)
+    return u, weights, nodes
+
+
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes):
+    """Half the period (s) of each orbit, its error estimate, and whether every node was finite."""
+    nodes_u, weights, fine = _rules(nodes)
     n = len(amplitude)
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
@@ -590,17 +652,23 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes)
                 if np.any(close):
                     eps = _virtual_zero(shifted, p, sigma, d0[idx], close)
             w0, w1 = np.sqrt(d0[idx] - eps), np.sqrt(d1[idx] - eps)
-            for r, (u, weights) in enumerate(rules):
-                wn = w0[:, None] + (w1 - w0)[:, None] * u[None, :]
-                into = (wn - w0[:, None]) * (wn + w0[:, None])  # distance past the piece start
-                # E - U = -(1/I) int_t^x p1 = -(1/I) (phi + int_{x0}^{x} p1)
-                gap = -(p[:, None] + antiderivative(shifted, sigma * into)) * inv[:, None]
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    f = 2.0 * wn / np.sqrt(2.0 * gap)
-                good = np.all(np.isfinite(f) & (gap > 0), axis=1)
-                ok[idx[~good]] = False
-                # a sum along the row, not a matrix product: the same digits whatever the block size
-                total[r, idx] += np.where(good, (w1 - w0) * np.sum(f * weights, axis=1), np.nan)
+            # both rules' nodes at once: w at each node, its distance past the piece start
+            wn = w0[:, None] + (w1 - w0)[:, None] * nodes_u[None, :]
+            into = (wn - w0[:, None]) * (wn + w0[:, None])
+            into *= sigma
+            # E - U = -(1/I) int_t^x p1 = -(1/I) (phi + int_{x0}^{x} p1)
+            gap = antiderivative(shifted, into)
+            gap += p[:, None]
+            gap *= -inv[:, None]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                f = wn / np.sqrt(0.5 * gap)  # dt = 2 w dw / sqrt(2 (E - U))
+            good = np.all(np.isfinite(f) & (gap > 0), axis=1)
+            ok[idx[~good]] = False
+            # sums along the rows, not matrix products: the same digits whatever the block size
+            f *= weights
+            span_w = w1 - w0
+            total[0, idx] += np.where(good, span_w * np.sum(f[:, :fine], axis=1), np.nan)
+            total[1, idx] += np.where(good, span_w * np.sum(f[:, fine:], axis=1), np.nan)
             phi[idx] = p + antiderivative(shifted, sigma * length[idx])
     half = total[0]
     error = np.abs(total[0] - total[1])
@@ -616,12 +684,13 @@ def _virtual_zero(shifted, phi, sigma, d0, close):
     idx = np.nonzero(close)[0]
     cs, p = shifted[:, idx], phi[idx]
 
-    def fun(z):  # z: distance back from the piece start (>= 0)
-        return p + antiderivative(cs, -sigma * z), -sigma * horner(cs, -sigma * z)
+    def fun(z, k):  # z: distance back from the piece start (>= 0)
+        return p[k] + antiderivative(cs[:, k], -sigma * z), -sigma * horner(cs[:, k], -sigma * z)
 
     span = 2.0 * d0[idx]
-    f0, _ = fun(np.zeros(len(idx)))
-    f1, _ = fun(span)
+    every = np.arange(len(idx))
+    f0, _ = fun(np.zeros(len(idx)), every)
+    f1, _ = fun(span, every)
     change = np.sign(f0) * np.sign(f1) < 0
     if np.any(change):
         z, conv = solve_bracketed(fun, np.zeros(len(idx)), span, guess=d0[idx])
@@ -670,7 +739,8 @@ def compile_batch(model, free, centre: float | None = None) -> BatchModel | None
             coeff = sp.N(sp.expand(coeff), 40)
             coeffs.append(compile_expression(coeff, variable=None, free=free) if coeff.free_symbols
                           else _constant(float(coeff)))
-        out.append(PolynomialBranch(lower=lo, upper=hi, centre=c, coefficients=tuple(coeffs)))
+        out.append(PolynomialBranch(lower=lo, upper=hi, centre=c, coefficients=tuple(coeffs),
+                                    constant=all(isinstance(f, _Constant) for f in coeffs)))
     inertia = compile_expression(sp.sympify(model.inertia), variable=None, free=free) \
         if sp.sympify(model.inertia).free_symbols else _constant(float(model.inertia))
     nu0 = compile_expression(sp.sympify(model.nu0), variable=None, free=free) \
@@ -678,5 +748,15 @@ def compile_batch(model, free, centre: float | None = None) -> BatchModel | None
     return BatchModel(branches=tuple(out), lower=lower, upper=upper, inertia_of=inertia, nu0_of=nu0)
 
 
-def _constant(value: float) -> Callable[..., float]:
-    return lambda *values: value
+@dataclass(frozen=True)
+class _Constant:
+    """A coefficient that does not depend on the values."""
+
+    value: float
+
+    def __call__(self, *values) -> float:
+        return self.value
+
+
+def _constant(value: float) -> _Constant:
+    return _Constant(value)
