@@ -605,9 +605,44 @@ def _rules(nodes: int) -> tuple[np.ndarray, np.ndarray, int]:
     return u, weights, nodes
 
 
+@functools.cache
+def _powers(degree: int, nodes: int) -> np.ndarray:
+    """``u^j`` at both rules' nodes (:func:`_rules`), shape ``(degree + 1, nodes + nodes // 2)``."""
+    u = _rules(nodes)[0]
+    out = u[None, :] ** np.arange(degree + 1)[:, None]
+    out.setflags(write=False)
+    return out
+
+
+def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: float, w0: np.ndarray,
+              span: np.ndarray) -> np.ndarray:
+    """Coefficients (lowest first, one row per orbit) in ``u`` of
+    ``E - U = -(1/I) (phi + sum_k b_k s^(k+1) / (k+1))``, ``s = sigma (w^2 - w0^2)``,
+    ``w = w0 + span u``: ``s = sigma span u (2 w0 + span u)``, so ``E - U`` is a
+    polynomial of degree ``2 (D + 1)`` in ``u`` with exact zeros for its low
+    orders where ``w0 = 0`` (at a turning point), keeping the relative
+    accuracy of ``E - U`` as it vanishes."""
+    degree = shifted.shape[0]  # D + 1: the antiderivative's
+    n = shifted.shape[1]
+    quad = np.zeros((n, 3))
+    quad[:, 1], quad[:, 2] = sigma * 2.0 * w0 * span, sigma * span * span
+    out = np.zeros((n, 2 * degree + 1))
+    out[:, 0] = phi
+    power = np.zeros((n, 2 * degree + 1))
+    power[:, 0] = 1.0
+    for k in range(degree):  # power <- power * s; out += b_k / (k + 1) * power
+        nxt = np.zeros_like(power)
+        nxt[:, 1:] += power[:, :-1] * quad[:, 1:2]
+        nxt[:, 2:] += power[:, :-2] * quad[:, 2:3]
+        power = nxt
+        out += power * (shifted[k] / (k + 1))[:, None]
+    out *= -inv[:, None]
+    return out
+
+
 def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes):
     """Half the period (s) of each orbit, its error estimate, and whether every node was finite."""
-    nodes_u, weights, fine = _rules(nodes)
+    nodes_u = _rules(nodes)[0]
     n = len(amplitude)
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
@@ -652,23 +687,18 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes)
                 if np.any(close):
                     eps = _virtual_zero(shifted, p, sigma, d0[idx], close)
             w0, w1 = np.sqrt(d0[idx] - eps), np.sqrt(d1[idx] - eps)
-            # both rules' nodes at once: w at each node, its distance past the piece start
-            wn = w0[:, None] + (w1 - w0)[:, None] * nodes_u[None, :]
-            into = (wn - w0[:, None]) * (wn + w0[:, None])
-            into *= sigma
-            # E - U = -(1/I) int_t^x p1 = -(1/I) (phi + int_{x0}^{x} p1)
-            gap = antiderivative(shifted, into)
-            gap += p[:, None]
-            gap *= -inv[:, None]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                f = wn / np.sqrt(0.5 * gap)  # dt = 2 w dw / sqrt(2 (E - U))
-            good = np.all(np.isfinite(f) & (gap > 0), axis=1)
-            ok[idx[~good]] = False
-            # sums along the rows, not matrix products: the same digits whatever the block size
-            f *= weights
             span_w = w1 - w0
-            total[0, idx] += np.where(good, span_w * np.sum(f[:, :fine], axis=1), np.nan)
-            total[1, idx] += np.where(good, span_w * np.sum(f[:, fine:], axis=1), np.nan)
+            # E - U = -(1/I) (phi + int_{x0}^{x} p1) as a polynomial in the node variable u
+            # (w = w0 + span_w u), evaluated at both rules' nodes by one matrix product
+            coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
+            # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
+            gap = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                f = (w0[:, None] + span_w[:, None] * nodes_u[None, :]) / np.sqrt(0.5 * gap)  # 2 w / sqrt(2 gap)
+            f *= _rules(nodes)[1]
+            # sums along the rows, not matrix products: the same digits whatever the block size
+            total[0, idx] += span_w * np.sum(f[:, :nodes], axis=1)
+            total[1, idx] += span_w * np.sum(f[:, nodes:], axis=1)
             phi[idx] = p + antiderivative(shifted, sigma * length[idx])
     half = total[0]
     error = np.abs(total[0] - total[1])
