@@ -71,7 +71,7 @@ from typing import Any
 
 from .errors import ConfigError, GranoscError, clip
 
-__all__ = ["CACHE_FORMAT", "MAX_ENTRIES", "CONTENT_HASH_MAX_BYTES", "env_switch", "enabled", "cache_dir",
+__all__ = ["CACHE_FORMAT", "MAX_ENTRIES", "CONTENT_HASH_MAX_BYTES", "TIMESTAMP_SLACK_NS", "env_switch", "enabled", "cache_dir",
            "key_hash", "fingerprint", "read", "write"]
 
 CACHE_FORMAT = 1
@@ -106,6 +106,20 @@ Examples
 >>> from granosc.cache import CONTENT_HASH_MAX_BYTES
 >>> CONTENT_HASH_MAX_BYTES
 1048576
+"""
+
+TIMESTAMP_SLACK_NS = 20_000_000
+"""How far behind the clock a file's ``mtime_ns`` may lag (ns, 20 ms): the
+kernel stamps files from a coarse clock (one tick, up to 4 ms at 250 Hz), so a
+file modified just after a computation began can carry an earlier time;
+:func:`write` treats a file modified up to this long before ``since`` as
+modified during the computation.
+
+Examples
+--------
+>>> from granosc.cache import TIMESTAMP_SLACK_NS
+>>> TIMESTAMP_SLACK_NS / 1e9  # s
+0.02
 """
 
 _ON, _OFF = ("1", "true", "yes", "on"), ("", "0", "false", "no", "off")
@@ -361,7 +375,8 @@ def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, 
         content (:func:`fingerprint`); the entry is a miss once one changes.
     since : int, optional
         When the computation began (``time.time_ns()``): a file modified
-        since then may have changed under it, and the value is not stored.
+        since then (less :data:`TIMESTAMP_SLACK_NS`) may have changed under
+        it, and the value is not stored.
 
     Returns
     -------
@@ -397,7 +412,7 @@ def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, 
         prints = []
         for name, content in files:
             fp = fingerprint(name, content)
-            if fp is None or (since is not None and fp[2] >= since):
+            if fp is None or (since is not None and fp[2] >= since - TIMESTAMP_SLACK_NS):
                 return False
             prints.append(fp)
         text = json.dumps({"format": CACHE_FORMAT, "key": material, "files": prints, "value": value},

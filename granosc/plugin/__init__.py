@@ -4,13 +4,16 @@ Owns the pluggy project ``granosc`` (:data:`hookimpl`, the hook specs in
 :mod:`.hookspecs`), the :class:`Registry` that loads the shipped plugins
 (``granosc_plugins``) and third-party ones (entry-point group ``granosc``)
 in isolation, records who registered what and answers the rest of granosc's
-questions about laws, relations and scenarios (:mod:`.registry`), and the
-checks run on everything a plugin registers (:mod:`.validation`).  No other
-part of granosc calls ``pm.hook``.
+questions about laws, relations and scenarios (:mod:`.registry`), the
+checks run on everything a plugin registers (:mod:`.validation`), and what
+``granosc laws`` lists, kept in the on-disk cache so that listing imports no
+plugin while none changed (:mod:`.listing`).  No other part of granosc calls
+``pm.hook``.  Importing this package imports pluggy only: the law types (and
+sympy) load with the first plugin.
 
 May import: :mod:`granosc.laws` (the types plugins register), the
 foundation modules (:mod:`granosc.symbols`, :mod:`granosc.units`,
-:mod:`granosc.errors`), pluggy.  The test helpers for plugin authors use the
+:mod:`granosc.cache`, :mod:`granosc.errors`), pluggy.  The test helpers for plugin authors use the
 whole stack and so live above it, in :mod:`granosc.testing`.
 """
 
