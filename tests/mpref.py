@@ -35,8 +35,11 @@ to working precision) and does everything else in mpmath:
 
 Everything runs at ``dps`` digits plus :data:`GUARD_DPS`; results are mpmath
 numbers.  Only bounded orbits (two turning points) are references: an
-unbounded orbit, a separatrix (a turning point on a saddle) or a start at
-rest on an equilibrium is refused with :class:`granosc.errors.AnalysisError`.
+unbounded orbit, a separatrix (a turning point within ``10**-(dps/2)`` of a
+saddle) or a start at rest on an equilibrium (within ``10**-dps`` of a root
+of ``p1``) is refused with :class:`granosc.errors.AnalysisError`.  ``nu``
+and ``rate`` may be mpmath numbers (to start closer to a saddle than a float
+can).
 Roots of ``p1`` that touch zero without a sign change (a fold) are not found
 on a non-polynomial branch; no test here has one.
 
@@ -546,9 +549,6 @@ class ReferenceModel:
             for stop in stops:
                 g = self.gap(near, gap, stop)
                 if g == 0:
-                    if stop in self.saddles:
-                        raise AnalysisError(f"reference: the orbit through nu = {nu} reaches the saddle {stop}: "
-                                            f"a separatrix")
                     return stop
                 if g < 0:
                     return self._solve_level(near, gap, stop)
@@ -622,13 +622,15 @@ class ReferenceModel:
             nu, rate = mpmath.mpf(nu), mpmath.mpf(rate)
             if not self.lower < nu < self.upper:
                 raise AnalysisError(f"reference: nu = {nu} is outside the physical range")
-            if rate == 0 and self.p1(nu) == 0:
-                raise AnalysisError(f"reference: nu = {nu} at rest is an equilibrium")
+            width = self.upper - self.lower
+            if rate == 0 and any(abs(nu - c) <= mpmath.mpf(10) ** -self.dps * width for c in self.roots):
+                raise AnalysisError(f"reference: nu = {mpmath.nstr(nu, 20)} at rest is an equilibrium")
             a = self.turning_point(nu, rate, -1)
             b = self.turning_point(nu, rate, +1)
             for t in (a, b):
-                if t in self.saddles:
-                    raise AnalysisError(f"reference: the turning point {t} is a saddle: a separatrix")
+                if any(abs(t - s) <= mpmath.mpf(10) ** -(self.dps // 2) * width for s in self.saddles):
+                    raise AnalysisError(f"reference: the turning point {mpmath.nstr(t, 20)} is on a saddle: "
+                                        f"a separatrix (its period needs more than {self.dps // 2} digits of E)")
             energy = rate**2 / 2 + self.potential(nu)
             m = (a + b) / 2
             inside = [e for e in self.edges if a < e < b]
