@@ -1,5 +1,7 @@
-"""The scalar exact orbit (``granosc.orbit``) against an independent 50-digit
-mpmath reference (tests/mpref.py), issue 10.
+"""The scalar exact orbit against an independent 50-digit mpmath reference
+(tests/mpref.py), issue 10, on two paths: the public ``granosc.orbit`` (which
+may hand a point to the array engine) and the quadrature of ``orbit_of``
+(what ``granosc.orbit`` was, and falls back to).
 
 Periods and amplitudes must equal the reference to 1e-12 (relative) on fig. 4,
 fig. 6 over K from 1e4 to 1e7 mg/d (starts on both sides of the chain edge
@@ -8,7 +10,10 @@ full Hertz law, a non-polynomial branch law (kinetic theory, across its
 Torquato kink) and random cubics; and everywhere ``|T - T_ref| <=
 max(quadrature_error, 1e-12 T)``: the error granosc claims is honest.  Orbits
 within 1e-6 (relative to the well's depth) of a separatrix energy must be
-flagged ``near_separatrix`` and right to their claimed error, or refused.
+flagged ``near_separatrix`` and right to their claimed error, or refused
+(an AnalysisError, or kind ``separatrix``: "on the separatrix as far as
+numbers tell"), never a plain number.  Cases the paths fail today are strict
+xfails with the discrepancy measured (:data:`KNOWN_FAILURES`).
 
 The reference is checked first on its own: against the closed form of a
 quartic potential's period (a complete elliptic integral), against the
@@ -31,7 +36,7 @@ import granosc
 from granosc.analysis.orbits import OrbitProblem, orbit_of
 from granosc.errors import AnalysisError
 
-from .conftest import C1, D, G, H0, PHI, RHO, ROOTS
+from .conftest import D, G, H0, PHI, RHO, ROOTS
 from .mpref import DPS, ReferenceOrbit, reference_model, reference_orbit
 
 #: The accuracy issue 10 asks of periods and amplitudes (relative).
