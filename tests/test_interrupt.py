@@ -94,15 +94,25 @@ def test_sigint_during_solve_is_one_line_and_status_130(tmp_path, model):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]  # no partial CSV, no figure
 
 
-@pytest.mark.parametrize("workers", [["--workers", "2"], []], ids=["workers-2", "default-pool"])
-def test_sigint_during_sweep_cancels_ends_workers_and_leaves_no_csv(tmp_path, model, workers):
-    proc = start(tmp_path, "sweep", str(model), *LONG_SWEEP, *workers, "--csv", "grid.csv")
-    expected = 2 if workers else min(2, os.cpu_count() or 1)
-    wait_for(lambda: len(children(proc.pid)) >= expected, f"{expected} workers")
+def test_sigint_during_sweep_cancels_ends_workers_and_leaves_no_csv(tmp_path, model):
+    proc = start(tmp_path, "sweep", str(model), *LONG_SWEEP, "--workers", "2", "--csv", "grid.csv")
+    wait_for(lambda: len(children(proc.pid)) >= 2, "2 workers")
     pool = children(proc.pid)
     status, out, err = interrupt(proc)
     assert status == 130 and err == "granosc: interrupted\n" and out == ""
     assert not [pid for pid in pool if alive(pid)]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]
+
+
+def test_sigint_during_an_in_process_sweep_leaves_no_csv(tmp_path, model):
+    """By default the array engine runs the sweep in this process (no pool):
+    a million points, interrupted while they are computed."""
+    long = ["--param", "K", "--range", "1e4 mg/d:1e7 mg/d:1000000", "--log"]
+    proc = start(tmp_path, "sweep", str(model), *long, "--csv", "grid.csv")
+    wait_for(lambda: mapped(proc, "/scipy/"), "scipy loaded")  # by the orbit analysis, as the sweep starts
+    time.sleep(0.5)
+    status, out, err = interrupt(proc)
+    assert status == 130 and err == "granosc: interrupted\n" and out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]
 
 

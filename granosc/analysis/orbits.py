@@ -34,12 +34,13 @@ from ..display import html_quantities
 from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError, clip, expect_real
 from ..model.model import Model
+from ..numeric.batch import batch_model, batch_orbits
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
 from .results import jsonable
 
-__all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "energy_gap"]
+__all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "engine_orbit", "energy_gap"]
 
 #: A turning point closer to a saddle than this fraction of the amplitude, or a
 #: saddle passed over with less than this fraction of the orbit's largest
@@ -294,7 +295,77 @@ def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
     nu, rate = expect_real("nu", nu), expect_real("rate", rate)
     if not isinstance(model, Model):
         raise ParameterError(f"orbit: model = {clip(repr(model))}: expected a Model, got {type(model).__name__}")
-    return orbit_of(OrbitProblem.of_model(model), nu, rate)
+    problem = OrbitProblem.of_model(model)
+    bm = batch_model(model) if getattr(model, "contraction", None) is None else None
+    return engine_orbit(bm, (), problem, nu, rate) or orbit_of(problem, nu, rate)
+
+
+def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit | None:
+    """The orbit through ``(nu, rate)`` from the array engine with one point
+    (:func:`granosc.numeric.batch.batch_orbits`), or ``None`` where there is
+    no batch model ``bm`` or the engine defers the point: the caller then
+    takes :func:`orbit_of`.  A sweep's point and a single orbit are one
+    computation.
+
+    Parameters
+    ----------
+    bm : BatchModel or None
+        The model compiled for the engine.
+    values : sequence of float
+        Its free values (none for a numeric model).
+    problem : OrbitProblem
+        The same model's facts (for the energy and the edges).
+    nu : float
+        The state's volume fraction.
+    rate : float
+        Its ``d nu/dt``, 1/s.
+
+    Raises
+    ------
+    AnalysisError, ParameterError
+        As :func:`orbit_of`, for a state outside the range or not finite.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> from granosc.numeric.batch import batch_model
+    >>> fig6 = granosc.scenario_model("fig6").model
+    >>> problem = OrbitProblem.of_model(fig6)
+    >>> round(engine_orbit(batch_model(fig6), (), problem, 0.6007).period, 9)  # s
+    0.038343245
+    >>> engine_orbit(batch_model(fig6), (), problem, 0.6) is None  # at rest on the saddle: the scalar path's
+    True
+    """
+    _check_state(problem, nu, rate)
+    if bm is None:
+        return None
+    found = batch_orbits(bm, [np.array([float(v)]) for v in values], np.array([nu]), rate)
+    if found.deferred[0]:
+        return None
+    E = 0.5 * rate**2 + _scalar(problem.potential)(nu)
+    a, b = float(found.nu_min[0]), float(found.nu_max[0])
+    if found.kind[0] == OrbitKind.UNBOUNDED:
+        return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a if math.isfinite(a) else None,
+                     nu_max=b if math.isfinite(b) else None, amplitude=None, period=math.nan,
+                     frequency_hz=math.nan, frequency_reduced=None)
+    period = float(found.period[0])
+    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=float(found.amplitude[0]),
+                 period=period, frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem),
+                 edges_inside=tuple(e for e in problem.edges if a < e < b),
+                 quadrature_error=float(found.quadrature_error[0]))
+
+
+def _check_state(problem: OrbitProblem, nu: float, rate: float) -> None:
+    """A state the analysis can take: finite, a rate whose energy fits in a float, inside the range."""
+    lo, hi = problem.lower, problem.upper
+    if not (math.isfinite(nu) and math.isfinite(rate)):
+        # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
+        raise ParameterError(f"the state nu = {nu!r}, d nu/dt = {rate!r} 1/s: expected finite numbers")
+    if abs(rate) > MAX_RATE:
+        raise ParameterError(f"the state d nu/dt = {rate:.6g} 1/s: expected |rate| <= {MAX_RATE:g} 1/s (its "
+                             f"energy rate^2/2 must fit in a float)")
+    if not lo < nu < hi:
+        raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
 
 
 def _scalar(f):
@@ -338,15 +409,7 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     >>> round(orbit_of(problem, 0.6007).amplitude, 9)
     0.000129668
     """
-    lo, hi = problem.lower, problem.upper
-    if not (math.isfinite(nu) and math.isfinite(rate)):
-        # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
-        raise ParameterError(f"the state nu = {nu!r}, d nu/dt = {rate!r} 1/s: expected finite numbers")
-    if abs(rate) > MAX_RATE:
-        raise ParameterError(f"the state d nu/dt = {rate:.6g} 1/s: expected |rate| <= {MAX_RATE:g} 1/s (its "
-                             f"energy rate^2/2 must fit in a float)")
-    if not lo < nu < hi:
-        raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
+    _check_state(problem, nu, rate)
     level = _Level.through(problem, nu, rate)
     E = level.energy
     if _at_rest_on_equilibrium(problem, nu, rate):

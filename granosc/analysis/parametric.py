@@ -226,7 +226,11 @@ class ParametricModel:
         """
         if self._layouts is not None:
             return None
-        return compile_batch(self.model, self.symbols, centre=float(self.base.nu0))
+        try:
+            around = [float(self.base.quantity(name).value(self.base)) for name in self.names]
+        except TypeError:  # a quantity the model leaves symbolic: no typical value
+            around = None
+        return compile_batch(self.model, self.symbols, centre=float(self.base.nu0), around=around)
 
     @property
     def moving_edges(self) -> bool:
@@ -453,6 +457,29 @@ class ParametricModel:
         return FoldPoint(nu=float(z[0]), value=float(z[1]))
 
     # -- orbits ------------------------------------------------------------------------------
+
+    def orbit(self, values, nu: float, rate: float = 0.0):
+        """The exact orbit through ``(nu, rate)`` at ``values``: the array engine
+        with one point where it takes the point, else the scalar path.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per varied quantity, SI.
+        nu, rate : float
+            The start: volume fraction, and ``d nu/dt`` in 1/s.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+        >>> round(pm.orbit((410.92,), 0.6007).frequency_hz, 4)  # Hz
+        26.0802
+        """
+        from .orbits import engine_orbit, orbit_of
+
+        problem = self.orbit_problem(values)
+        return engine_orbit(self.batch, values, problem, nu, rate) or orbit_of(problem, nu, rate)
 
     def orbit_problem(self, values) -> OrbitProblem:
         """The numeric orbit problem at ``values``.

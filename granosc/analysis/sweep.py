@@ -130,6 +130,17 @@ class SweepResult:
     def of_points(cls, names, points: Sequence[SweepPoint], method: str, start: dict | None = None) -> SweepResult:
         """The result holding ``points`` (:class:`SweepPoint`), in their order.
 
+        Parameters
+        ----------
+        names : sequence of str
+            The swept quantities' full names (keys of each point's ``values``).
+        points : sequence of SweepPoint
+            The points, in grid order.
+        method : str
+            ``"exact"`` or ``"integrate"``.
+        start : dict, optional
+            The start of every orbit.
+
         Examples
         --------
         >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
@@ -165,13 +176,29 @@ class SweepResult:
 
     @property
     def grid(self) -> tuple[tuple[float, ...], ...]:
-        """The values of each point, SI, in the order of ``names``."""
+        """The values of each point, SI, in the order of ``names``.
+
+        Examples
+        --------
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
+        >>> result.grid
+        ((0.6,),)
+        """
         return tuple(zip(*(self.columns[n].tolist() for n in self.names)))
 
     @cached_property
     def points(self) -> tuple[SweepPoint, ...]:
         """The points as :class:`SweepPoint` objects (built on first use, about a
-        microsecond each: a large sweep is best read by :meth:`column`, or :meth:`point`)."""
+        microsecond each: a large sweep is best read by :meth:`column`, or :meth:`point`).
+
+        Examples
+        --------
+        >>> result = SweepResult.of_points(("nu0",), [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4,
+        ...                                                      0.6007, 0.60096)], "exact")
+        >>> [p.kind for p in result.points]
+        ['periodic']
+        """
         return tuple(SweepPoint(values=dict(zip(self.names, values)), kind=kind, frequency_hz=f, period=T,
                                 amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err)
                      for values, kind, f, T, amp, lo, hi, near, err in zip(
@@ -179,6 +206,11 @@ class SweepResult:
 
     def point(self, i: int) -> SweepPoint:
         """Point ``i`` (grid order) as a :class:`SweepPoint`.
+
+        Parameters
+        ----------
+        i : int
+            The point's index in grid order.
 
         Examples
         --------

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import math
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -47,12 +48,15 @@ import numpy as np
 
 from ..errors import AnalysisError
 
-__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "compile_batch", "batch_orbits", "branch_roots",
+__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "compile_batch", "batch_model", "batch_orbits",
+           "branch_roots",
            "BATCH_NODES", "FIXED_NODES_RTOL", "Deferral"]
 
 #: Gauss-Legendre nodes per smooth piece of the period integral (in the
 #: variable ``w`` of the module's substitution); the error estimate is the
-#: change from half as many.  On fig. 6 the integrand in ``w`` is analytic
+#: change from half as many.  Orbits it does not settle are taken again with
+#: twice and four times as many (a root of ``E - U`` just beyond a turning
+#: point, from a saddle nearby, makes the integrand vary fast there).  On fig. 6 the integrand in ``w`` is analytic
 #: in an ellipse of parameter ~3.4 about each piece: 12 nodes are good to
 #: ~2e-13, 24 to rounding.
 BATCH_NODES = 24
@@ -499,17 +503,21 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
 
     # -- the period -------------------------------------------------------------------------
     todo = np.nonzero(periodic & (deferred == 0))[0]
-    if len(todo):
+    for rule in (nodes, 2 * nodes, 4 * nodes):  # the orbits the fixed nodes do not settle: again with more
+        if not len(todo):
+            break
         half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
-                                  amplitude[todo], nodes)
+                                  amplitude[todo], rule)
         period, err = 2.0 * half, 2.0 * error
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
-        defer(np.isin(np.arange(n), todo[~good]), Deferral.QUADRATURE)
         idx = todo[good]
         kind[idx] = "periodic"
         out["period"][idx], out["quadrature_error"][idx] = period[good], err[good]
         out["nu_min"][idx], out["nu_max"][idx], out["amplitude"][idx] = a[idx], b[idx], amplitude[idx]
+        todo = todo[~good]
+    if len(todo):
+        defer(np.isin(np.arange(n), todo), Deferral.QUADRATURE)
     kind[deferred != 0] = ""
     for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
         out[key][deferred != 0] = np.nan
@@ -729,13 +737,15 @@ def _virtual_zero(shifted, phi, sigma, d0, close):
     return eps
 
 
-def compile_batch(model, free, centre: float | None = None) -> BatchModel | None:
+def compile_batch(model, free, centre: float | None = None, around: Sequence[float] | None = None) -> BatchModel | None:
     """The :class:`BatchModel` of ``model`` with the sympy symbols ``free`` as its
     values, or ``None`` where a branch is not a polynomial in ``nu`` or an edge
     or the physical range moves with the values (the scalar path's work).
 
     ``centre`` is where each branch's Taylor coefficients are taken (clipped
     into the branch); by default the model's steady state where numeric.
+    ``around`` are typical values of ``free`` (the model's own): a coefficient
+    that is a polynomial in the values is expanded about them.
     """
     import sympy as sp
 
@@ -763,12 +773,8 @@ def compile_batch(model, free, centre: float | None = None) -> BatchModel | None
         expr = expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
         lo, hi = float(b.lower), float(b.upper)
         c = min(max(centre, lo), hi if math.isfinite(hi) else lo)
-        poly = sp.Poly(sp.expand(expr), symbols.nu).shift(sp.Rational(c))
-        coeffs = []
-        for coeff in reversed(poly.all_coeffs()):
-            coeff = sp.N(sp.expand(coeff), 40)
-            coeffs.append(compile_expression(coeff, variable=None, free=free) if coeff.free_symbols
-                          else _constant(float(coeff)))
+        coeffs = [_coefficient(expr, k, sp.Rational(c), free, around)
+                  for k in range(sp.degree(expr, symbols.nu) + 1)]
         out.append(PolynomialBranch(lower=lo, upper=hi, centre=c, coefficients=tuple(coeffs),
                                     constant=all(isinstance(f, _Constant) for f in coeffs)))
     inertia = compile_expression(sp.sympify(model.inertia), variable=None, free=free) \
@@ -776,6 +782,67 @@ def compile_batch(model, free, centre: float | None = None) -> BatchModel | None
     nu0 = compile_expression(sp.sympify(model.nu0), variable=None, free=free) \
         if sp.sympify(model.nu0).free_symbols else _constant(float(model.nu0))
     return BatchModel(branches=tuple(out), lower=lower, upper=upper, inertia_of=inertia, nu0_of=nu0)
+
+
+#: Batch models by the numeric model they belong to, as long as it lives (see
+#: :func:`granosc.numeric.compile.compiled`); ``None`` where it has none.
+_BATCH: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def batch_model(model) -> BatchModel | None:
+    """The :class:`BatchModel` of a numeric model (no free values), built on first
+    use and kept as long as ``model`` lives; ``None`` where the engine cannot take it."""
+    if model not in _BATCH:
+        _BATCH[model] = compile_batch(model, ())
+    return _BATCH[model]
+
+
+def _coefficient(expr, k: int, centre, free: tuple, around: Sequence[float] | None = None):
+    """The Taylor coefficient ``(1/k!) d^k p1/dnu^k`` at ``centre`` of the branch
+    formula ``expr`` (numbers exact), as a function of the values.
+
+    The derivative is taken of the formula as the laws wrote it, never of its
+    expansion in monomials: a cubic ``C1 (nu - a)(nu - b)(nu - c)`` minus its
+    value at a free ``nu0`` keeps its factors, where in monomials of ``nu`` and
+    ``nu0`` (terms of ~2e6 Pa for values of ~1e1 Pa) it would lose five digits.
+    """
+    import sympy as sp
+
+    from .. import symbols
+    from .compile import compile_expression
+
+    coeff = sp.diff(expr, symbols.nu, k).xreplace({symbols.nu: centre}) / sp.factorial(k)
+    if not coeff.free_symbols:
+        return _constant(float(sp.N(coeff, 40)))
+    if around is not None and coeff.is_polynomial(*free):
+        # a polynomial in the values: exactly, about their typical values (a law
+        # written in monomials, C1 (nu^3 - 1.857 nu^2 + ...), at a free nu0)
+        shifts = [sp.Dummy() for _ in free]
+        moved = sp.Poly(sp.expand(coeff.xreplace({f: d + sp.Rational(float(v))
+                                                   for f, d, v in zip(free, shifts, around)})), *shifts)
+        terms = tuple((float(sp.N(c, 40)), tuple(int(e) for e in monom)) for monom, c in moved.terms())
+        return ShiftedPolynomial(terms=terms, centre=tuple(float(v) for v in around))
+    return compile_expression(coeff, variable=None, free=free)
+
+
+@dataclass(frozen=True)
+class ShiftedPolynomial:
+    """``sum_t c_t prod_i (v_i - centre_i)^(e_ti)``: a coefficient polynomial in the
+    values, about typical values, so that it keeps its digits near them."""
+
+    terms: tuple[tuple[float, tuple[int, ...]], ...]
+    centre: tuple[float, ...]
+
+    def __call__(self, *values):
+        offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre)]
+        total = 0.0
+        for c, exponents in self.terms:
+            term = c
+            for d, e in zip(offsets, exponents):
+                if e:
+                    term = term * d**e
+            total = total + term
+        return total
 
 
 @dataclass(frozen=True)

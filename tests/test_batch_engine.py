@@ -1,0 +1,235 @@
+"""The array engine (granosc.numeric.batch) against a 50-digit mpmath reference
+(tests/mpref.py) and against the scalar exact path, point by point.
+
+The engine's periods and amplitudes must equal the reference to 1e-12
+(relative), including turning points a hair past a kink; the points it
+cannot vouch for are deferred, never given a wrong number; a point's
+result does not depend on the other points computed with it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import granosc
+from granosc.analysis.orbits import orbit_of
+from granosc.analysis.parametric import ParametricModel
+from granosc.numeric.batch import Deferral, batch_orbits, branch_roots, compile_batch, taylor_shift
+
+from .mpref import reference_orbit
+
+RTOL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def fig6():
+    return granosc.scenario_model("fig6")
+
+
+@pytest.fixture(scope="module")
+def mg_d(fig6):
+    """The unit mg/d of stiffness, N/m (the scenario's K is 2e5 mg/d)."""
+    return float(fig6.model.laws[1].values["K"]) / 2e5
+
+
+@pytest.fixture(scope="module")
+def pm_K(fig6):
+    return ParametricModel(fig6.model, ["linear_contact.K"])
+
+
+def relative(x, ref) -> float:
+    return abs(float((mpmath.mpf(x) - ref) / ref))
+
+
+def test_fig6_periods_and_amplitudes_equal_the_reference(fig6, pm_K, mg_d):
+    K = np.geomspace(1e4, 1e7, 7) * mg_d
+    start = fig6.initial.nu
+    orbits = batch_orbits(pm_K.batch, [K], np.full(len(K), start))
+    assert np.all(orbits.deferred == 0) and set(orbits.kind) == {"periodic"}
+    for i, k in enumerate(K):
+        ref = reference_orbit(fig6.model.with_parameter("K", float(k)), start)
+        assert relative(orbits.period[i], ref.period) < RTOL
+        assert relative(orbits.amplitude[i], ref.amplitude) < RTOL
+        assert relative(orbits.nu_max[i], ref.nu_max) < 1e-15
+        assert orbits.quadrature_error[i] < 1e-11 * orbits.period[i]
+
+
+@pytest.mark.parametrize("past", [1e-9, 1e-7, 1e-5])
+def test_a_turning_point_a_hair_past_the_kink(fig6, pm_K, mg_d, past):
+    """Starting at rest at nu* + past, the orbit turns there: the piece beyond the
+    kink is `past` long, and the engine keeps its length exactly."""
+    nu_star = float(fig6.model.laws[1].values["nu_star"])
+    K = np.array([1e4, 1e5, 1e6]) * mg_d
+    start = nu_star + past
+    orbits = batch_orbits(pm_K.batch, [K], np.full(len(K), start))
+    assert np.all(orbits.deferred == 0)
+    for i, k in enumerate(K):
+        ref = reference_orbit(fig6.model.with_parameter("K", float(k)), start)
+        assert relative(orbits.period[i], ref.period) < RTOL
+        assert relative(orbits.amplitude[i], ref.amplitude) < RTOL
+
+
+def test_a_start_a_hair_below_the_kink(fig6, pm_K, mg_d):
+    nu_star = float(fig6.model.laws[1].values["nu_star"])
+    K = np.array([3e4, 3e6]) * mg_d
+    start = nu_star - 1e-9
+    orbits = batch_orbits(pm_K.batch, [K], np.full(len(K), start))
+    assert np.all(orbits.deferred == 0)
+    for i, k in enumerate(K):
+        ref = reference_orbit(fig6.model.with_parameter("K", float(k)), start)
+        assert relative(orbits.period[i], ref.period) < RTOL
+
+
+def test_fig4_over_nu0(fig6):
+    fig4 = granosc.scenario_model("fig4")
+    pm = ParametricModel(fig4.model, ["nu0"])
+    nu0 = np.array([0.600, 0.605, 0.61])
+    orbits = batch_orbits(pm.batch, [nu0], nu0 + 0.002)
+    for i, v in enumerate(nu0):
+        if orbits.deferred[i]:
+            continue
+        ref = reference_orbit(fig4.model.with_parameter("nu0", float(v)), float(v) + 0.002)
+        assert relative(orbits.period[i], ref.period) < RTOL
+    assert np.sum(orbits.deferred == 0) >= 2
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(nu_b=st.floats(0.592, 0.6004), log_k=st.floats(4.0, 7.0), offset=st.floats(0.05, 0.95))
+def test_random_cubics_equal_the_reference(fig6, mg_d, nu_b, log_k, offset):
+    """The cubic's middle root (its saddle) and the chains' stiffness drawn at
+    random, the start between the saddle and the kink: wherever the engine
+    gives a number it is the reference's to 1e-12."""
+    model = fig6.model.with_parameter("nu_b", nu_b)
+    pm = ParametricModel(model, ["linear_contact.K"])
+    nu_star = float(model.laws[1].values["nu_star"])
+    start = nu_b + offset * (nu_star - nu_b)
+    k = 10.0**log_k * mg_d
+    orbits = batch_orbits(pm.batch, [np.array([k])], np.array([start]))
+    assume(orbits.deferred[0] == 0 and orbits.kind[0] == "periodic")
+    ref = reference_orbit(model.with_parameter("K", k), start)
+    assert relative(orbits.period[0], ref.period) < RTOL
+    assert relative(orbits.amplitude[0], ref.amplitude) < RTOL
+
+
+def test_one_orbit_is_the_engine_with_one_point(fig6, pm_K, mg_d):
+    """granosc.orbit on the concrete model and ParametricModel.orbit are the
+    engine with one point (to the rounding of their coefficients); the
+    adaptive scalar path orbit_of, which evaluates the parametric p1 in
+    monomials, agrees to a few 1e-11 (its error the engine does not have)."""
+    K = np.geomspace(1e4, 1e7, 25) * mg_d
+    start = fig6.initial.nu
+    orbits = batch_orbits(pm_K.batch, [K], np.full(len(K), start))
+    for i, k in enumerate(K):
+        single = granosc.orbit(fig6.model.with_parameter("K", float(k)), start)
+        assert str(single.kind) == orbits.kind[i] == "periodic"
+        assert abs(single.period / orbits.period[i] - 1) < 1e-14
+        assert single.edges_inside == (float(fig6.model.laws[1].values["nu_star"]),)
+        assert pm_K.orbit((float(k),), start).period == orbits.period[i]
+        adaptive = orbit_of(pm_K.orbit_problem((float(k),)), start)
+        assert abs(orbits.period[i] / adaptive.period - 1) < 5e-11
+        assert abs(orbits.nu_max[i] - adaptive.nu_max) < 1e-13
+
+
+def test_a_point_does_not_depend_on_its_block(fig6, pm_K, mg_d):
+    K = np.geomspace(1e4, 1e7, 300) * mg_d
+    start = np.full(len(K), fig6.initial.nu)
+    whole = batch_orbits(pm_K.batch, [K], start)
+    for i in range(0, 300, 37):
+        one = batch_orbits(pm_K.batch, [K[i:i + 1]], start[i:i + 1])
+        assert one.period[0] == whole.period[i] and one.nu_max[0] == whole.nu_max[i]
+    part = batch_orbits(pm_K.batch, [K[11:200]], start[11:200])
+    assert np.array_equal(part.period, whole.period[11:200])
+
+
+def test_near_the_separatrix_is_deferred_never_wrong(fig6, mg_d):
+    """Starts at rest ever closer above the saddle nu_b = 0.6: the engine defers
+    those whose turning point is near the saddle; the sweep then gives the
+    scalar path's orbit, flagged near the separatrix."""
+    model = fig6.model
+    pm = ParametricModel(model, ["linear_contact.K"])
+    starts = 0.6 + np.array([3e-4, 1e-5, 1e-8, 1e-10])
+    K = np.full(len(starts), 2e5 * mg_d)
+    orbits = batch_orbits(pm.batch, [K], starts)
+    assert orbits.deferred[0] == 0
+    assert orbits.deferred[2] == Deferral.SADDLE
+    assert orbits.deferred[3] in (Deferral.SADDLE, Deferral.LEVEL)  # U = E on the saddle, to rounding
+    assert np.all(np.isnan(orbits.period[2:]))
+    swept = granosc.sweep(model, {"K": [2e5 * mg_d]}, nu=float(starts[2]))
+    assert swept.column("near_separatrix")[0] and swept.column("kind")[0] == "periodic"
+
+
+def test_a_grid_keeps_every_point_in_place_with_its_kind(fig6, mg_d):
+    """A K x nu0 grid from nu0 + nu1: kinds and values in grid order, the
+    deferred points through the scalar path, equal to it point by point."""
+    K = np.geomspace(1e4, 1e7, 6) * mg_d
+    nu0 = np.linspace(0.59, 0.605, 7)
+    swept = granosc.sweep(fig6.model, {"K": K, "nu0": nu0}, nu1=0.0007)
+    assert len(swept) == 42
+    grid = np.array(swept.grid)
+    assert np.array_equal(grid[:, 0], np.repeat(K, 7)) and np.array_equal(grid[:, 1], np.tile(nu0, 6))
+    pm = ParametricModel(fig6.model, ["linear_contact.K", "nu0"])
+    checked = 0
+    for i in range(0, 42, 5):
+        k, v = grid[i]
+        ob = pm.orbit((k, v), v + 0.0007)  # one point: the same digits as in the grid
+        assert swept.column("kind")[i] == str(ob.kind)
+        assert swept.column("period_s")[i] == ob.period or not math.isfinite(ob.period)
+        if ob.kind == "periodic" and checked < 2:
+            ref = reference_orbit(fig6.model.with_parameter("K", k).with_parameter("nu0", v), v + 0.0007)
+            assert relative(ob.period, ref.period) < RTOL
+            checked += 1
+    assert checked == 2
+
+
+def test_failed_and_unbounded_points_keep_their_place(fig6):
+    """nu0 + nu1 outside the range fails with the reason; the rest are computed."""
+    swept = granosc.sweep(fig6.model, {"nu0": [0.58, 0.6, 0.62]}, nu1=0.39)
+    kinds = list(swept.column("kind"))
+    assert kinds[2] == "failed" and "outside the physical range" in swept.column("error")[2]
+    assert kinds[0] != "failed" and swept.column("error")[0] == ""
+
+
+def test_branch_roots_of_random_cubics():
+    rng = np.random.default_rng(1)
+    roots = np.sort(rng.uniform(-1, 1, (200, 3)), axis=1)
+    lead = rng.uniform(0.5, 2, 200)
+    c = np.stack([-lead * roots[:, 0] * roots[:, 1] * roots[:, 2],
+                  lead * (roots[:, 0] * roots[:, 1] + roots[:, 0] * roots[:, 2] + roots[:, 1] * roots[:, 2]),
+                  -lead * roots.sum(axis=1), lead])
+    found, touching = branch_roots(c, -2.0, 2.0)
+    well_apart = np.min(np.diff(roots, axis=1), axis=1) > 1e-3
+    assert np.allclose(found[well_apart], roots[well_apart], atol=1e-12) and not touching[well_apart].any()
+    # only the roots inside the interval
+    inside, _ = branch_roots(c, 0.0, 2.0)
+    assert np.array_equal(np.sum(~np.isnan(inside), axis=1), np.sum(roots > 0, axis=1))
+
+
+def test_a_double_root_is_a_fold():
+    c = np.array([[0.25], [-1.0], [1.0]])  # (y - 1/2)^2
+    _, touching = branch_roots(c, 0.0, 1.0)
+    assert touching[0]
+    cubic = np.array([[-0.25], [1.25], [-2.0], [1.0]])  # (y - 1/2)^2 (y - 1)
+    _, touching = branch_roots(cubic, 0.0, 2.0)
+    assert touching[0]
+
+
+def test_taylor_shift_is_exact_on_integers():
+    c = np.array([[1.0], [2.0], [3.0]])  # 1 + 2y + 3y^2 at y + 2: 17 + 14 y + 3 y^2
+    assert taylor_shift(c, np.array([2.0]))[:, 0].tolist() == [17.0, 14.0, 3.0]
+
+
+def test_models_the_engine_cannot_take(fig6):
+    """A moving edge or a branch that is not a polynomial: no batch model, the scalar path."""
+    assert ParametricModel(fig6.model, ["linear_contact.nu_star"]).batch is None
+    kinetic = granosc.Model([granosc.law("kinetic_random")], fig6.model.layer) if hasattr(granosc, "law") else None
+    if kinetic is not None:
+        try:
+            assert compile_batch(kinetic, ()) is None
+        except granosc.errors.GranoscError:
+            pytest.skip("kinetic_random needs more of a layer here")
