@@ -766,7 +766,9 @@ def compile_batch(model, free, centre: float | None = None, around: Sequence[flo
             centre = 0.5 * (lower + upper)
     out = []
     for b in branches:
-        expr = b.p1_extended
+        # the exact form where the model has one (its steady pressure exact, not a 15-digit float:
+        # fig. 4's cubic at nu0 = 0.58 was 4e-11 Pa off zero at nu0), else the formula continued
+        expr = b.p1_exact if b.p1_exact is not None else b.p1_extended
         if expr is None or not sp.sympify(expr).is_polynomial(symbols.nu):
             return None
         expr = sp.sympify(expr)
