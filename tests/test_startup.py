@@ -333,6 +333,16 @@ def test_a_dependency_installed_heals_a_broken_plugin(tmp_path, cwd):
     assert err == "" and "tmp_wall" in out
 
 
+def test_a_plugin_that_cannot_be_found_without_importing_it_is_never_cached(tmp_path, cwd):
+    site = _distribution(tmp_path / "site", "oddplug", "0.1", "odd = ???", {})  # names no module
+    env = _environment(tmp_path / "cache", site)
+    want = reference(env, "laws", cwd=cwd)
+    assert want[0] == 0 and "oddplug" in want[2] and "cubic" in want[1]
+    got = granosc_cli(env, "laws", cwd=cwd)
+    assert got[:3] == want and "sympy" in got[3]
+    assert entries(tmp_path / "cache") == []
+
+
 # -- a broken cache is no error --------------------------------------------------------------------
 
 def test_a_corrupt_or_unwritable_cache_is_ignored(tmp_path, cwd):

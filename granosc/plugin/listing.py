@@ -282,7 +282,7 @@ def _find(module: str) -> ModuleSpec | None:
     running any of its code; None when it cannot be found."""
     try:
         return importlib.util.find_spec(module.partition(".")[0])  # a top-level name: nothing is imported
-    except (ImportError, ValueError, AttributeError):  # not importable, or a finder that refuses it
+    except Exception:  # not importable, a malformed name, a finder that refuses it: then nothing is cached
         return None
 
 
@@ -305,15 +305,19 @@ def _package_files(module: str) -> list[str] | None:
     return out
 
 
-def _entry_points() -> tuple[list[list[str]], list[str]]:
+def _entry_points() -> tuple[list[list[str]], list[str | None]]:
     """The entry points of the group ``granosc`` as the registry loads them
-    (name, value, distribution, version), and their modules."""
+    (name, value, distribution, version), and their modules (None for a
+    value that names none: the registry skips that plugin, with a warning)."""
     out, modules = [], []
     for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
         dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
         version = ep.dist.version if ep.dist is not None else "unknown"
         out.append([ep.name, ep.value, dist, version])
-        modules.append(ep.module)
+        try:
+            modules.append(ep.module)
+        except AttributeError:  # a malformed value: importlib's pattern does not match it
+            modules.append(None)
     return out, modules
 
 
@@ -347,7 +351,7 @@ def listing_key() -> tuple[dict[str, Any], list[str]] | None:
     entry_points, modules = _entry_points()
     files: list[str] = []
     for module in [*DEFAULT_PLUGINS, *modules]:
-        found = _package_files(module)
+        found = None if module is None else _package_files(module)
         if found is None:
             return None
         files += found
