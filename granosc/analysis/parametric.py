@@ -611,6 +611,10 @@ def values_of(name: str, values) -> np.ndarray:
     ParameterError
         Naming the quantity, for anything but a non-empty list of finite numbers.
     """
+    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":  # an array of numbers: checked as a whole
+        arr = values.astype(float, copy=False)
+        if arr.ndim == 1 and len(arr) and np.all(np.isfinite(arr)):
+            return arr
     try:
         arr = np.asarray([expect_real(f"values of {name}", v) for v in values], dtype=float)
     except TypeError:  # not iterable

@@ -626,24 +626,27 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
               span: np.ndarray) -> np.ndarray:
     """Coefficients (lowest first, one row per orbit) in ``u`` of
     ``E - U = -(1/I) (phi + sum_k b_k s^(k+1) / (k+1))``, ``s = sigma (w^2 - w0^2)``,
-    ``w = w0 + span u``: ``s = sigma span u (2 w0 + span u)``, so ``E - U`` is a
-    polynomial of degree ``2 (D + 1)`` in ``u`` with exact zeros for its low
-    orders where ``w0 = 0`` (at a turning point), keeping the relative
-    accuracy of ``E - U`` as it vanishes."""
+    ``w = w0 + span u``.
+
+    ``s = sigma u (alpha + beta u)`` with ``alpha = 2 w0 span``, ``beta = span^2``,
+    so ``s^m = sigma^m sum_j C(m, j) alpha^(m-j) beta^j u^(m+j)``: ``E - U`` is a
+    polynomial of degree ``2 (D + 1)`` in ``u``, with exact zeros for its low
+    orders where ``w0 = 0`` (at a turning point), which keeps the relative
+    accuracy of ``E - U`` as it vanishes.
+    """
     degree = shifted.shape[0]  # D + 1: the antiderivative's
     n = shifted.shape[1]
-    quad = np.zeros((n, 3))
-    quad[:, 1], quad[:, 2] = sigma * 2.0 * w0 * span, sigma * span * span
+    alpha, beta = 2.0 * w0 * span, span * span
+    a_pow, b_pow = [np.ones(n)], [np.ones(n)]
+    for _ in range(degree):
+        a_pow.append(a_pow[-1] * alpha)
+        b_pow.append(b_pow[-1] * beta)
     out = np.zeros((n, 2 * degree + 1))
     out[:, 0] = phi
-    power = np.zeros((n, 2 * degree + 1))
-    power[:, 0] = 1.0
-    for k in range(degree):  # power <- power * s; out += b_k / (k + 1) * power
-        nxt = np.zeros_like(power)
-        nxt[:, 1:] += power[:, :-1] * quad[:, 1:2]
-        nxt[:, 2:] += power[:, :-2] * quad[:, 2:3]
-        power = nxt
-        out += power * (shifted[k] / (k + 1))[:, None]
+    for m in range(1, degree + 1):
+        scale = shifted[m - 1] * (sigma**m / m)
+        for j in range(m + 1):
+            out[:, m + j] += (math.comb(m, j) * scale) * a_pow[m - j] * b_pow[j]
     out *= -inv[:, None]
     return out
 
