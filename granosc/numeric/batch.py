@@ -48,8 +48,8 @@ import numpy as np
 
 from ..errors import AnalysisError
 
-__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "compile_batch", "batch_model", "batch_orbits",
-           "branch_roots",
+__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "BatchEquilibria", "compile_batch", "batch_model",
+           "batch_orbits", "batch_equilibria", "branch_roots",
            "BATCH_NODES", "FIXED_NODES_RTOL", "Deferral"]
 
 #: Gauss-Legendre nodes per smooth piece of the period integral (in the
@@ -358,6 +358,93 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
 
 
 @dataclass(frozen=True)
+class BatchEquilibria:
+    """The equilibria (roots of ``p1``) at ``n`` points, as arrays.
+
+    Attributes
+    ----------
+    nu : ndarray
+        ``(n, m)``: each point's equilibria in increasing order, NaN past the last.
+    slope : ndarray
+        ``(n, m)``: ``dp1/dnu`` there, Pa (a centre where positive, a saddle where negative).
+    deferred : ndarray
+        A :class:`Deferral` code per point: ``FOLD`` where a branch touches zero
+        (a double root), ``EDGE`` where an equilibrium sits on or within
+        :data:`EDGE_TOL` of an interior edge, or ``p1`` vanishes or changes sign
+        there (a boundary equilibrium): those are the scalar root finder's
+        (:func:`granosc.numeric.roots.model_roots`).
+    """
+
+    nu: np.ndarray
+    slope: np.ndarray
+    deferred: np.ndarray
+
+
+def batch_equilibria(bm: BatchModel, values: Sequence[np.ndarray], n: int | None = None) -> BatchEquilibria:
+    """Every equilibrium of ``bm`` at each point of ``values`` (one array per free
+    quantity, SI), vectorised over the points (:func:`branch_roots` per branch).
+
+    Parameters
+    ----------
+    bm : BatchModel
+        The compiled model.
+    values : sequence of ndarray
+        One array of ``n`` values per free quantity.
+    n : int, optional
+        The number of points (needed only when there are no free values).
+
+    Examples
+    --------
+    >>> import granosc, numpy as np
+    >>> from granosc.analysis.parametric import ParametricModel
+    >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+    >>> found = batch_equilibria(pm.batch, [np.array([41.0, 4109.0])])
+    >>> found.nu.round(6).tolist(), (found.slope > 0).tolist()
+    ([[0.566, 0.6, 0.600948], [0.566, 0.6, 0.600934]], [[True, False, True], [True, False, True]])
+    """
+    n = len(values[0]) if values else (1 if n is None else n)
+    values = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values]
+    return _equilibria(bm, bm.coefficients(values, n), n)
+
+
+def _equilibria(bm: BatchModel, coefficients: list[np.ndarray], n: int) -> BatchEquilibria:
+    deferred = np.zeros(n, dtype=np.int8)
+
+    def defer(mask, code):
+        deferred[mask & (deferred == 0)] = code
+
+    crit, slopes = [], []
+    for j, b in enumerate(bm.branches):
+        lo = bm.lower if j == 0 else b.lower
+        hi = bm.upper if j == len(bm.branches) - 1 else b.upper
+        if b.constant:  # the same roots at every point
+            one, touch = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
+            roots, touching = np.repeat(one, n, axis=0), np.repeat(touch, n)
+        else:
+            roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
+        defer(touching, Deferral.FOLD)
+        x = roots + b.centre
+        if 0 < j:
+            defer(np.any(np.abs(x - b.lower) <= EDGE_TOL, axis=1), Deferral.EDGE)
+        if j < len(bm.branches) - 1:
+            defer(np.any(np.abs(x - b.upper) <= EDGE_TOL, axis=1), Deferral.EDGE)
+        ds = derivative(coefficients[j])
+        crit.append(x)
+        slopes.append(horner(ds, np.where(np.isnan(roots), 0.0, roots)))
+    for j, edge in enumerate(bm.edges):
+        below = horner(coefficients[j], np.full(n, edge - bm.branches[j].centre))
+        above = horner(coefficients[j + 1], np.full(n, edge - bm.branches[j + 1].centre))
+        defer(np.sign(below) * np.sign(above) <= 0, Deferral.EDGE)
+    nu = np.concatenate(crit, axis=1)
+    slope = np.concatenate(slopes, axis=1)
+    order = np.argsort(nu, axis=1)  # NaN last
+    nu, slope = np.take_along_axis(nu, order, axis=1), np.take_along_axis(slope, order, axis=1)
+    slope[np.isnan(nu)] = np.nan
+    width = int(np.max(np.sum(~np.isnan(nu), axis=1), initial=0))  # no column of NaN only
+    return BatchEquilibria(nu=nu[:, :width], slope=slope[:, :width], deferred=deferred)
+
+
+@dataclass(frozen=True)
 class BatchOrbits:
     """Orbits at ``n`` points, as columns (SI: s, Hz, 1/s^2).
 
@@ -420,30 +507,10 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     inertia = np.broadcast_to(np.asarray(bm.inertia_of(*values), dtype=float), (n,))
 
     # -- the critical points of U: each branch's roots, and the edges ----------------------
-    crit, slopes = [], []
-    for j, b in enumerate(bm.branches):
-        lo = bm.lower if j == 0 else b.lower
-        hi = bm.upper if j == len(bm.branches) - 1 else b.upper
-        if b.constant:  # the same roots at every point
-            one, touch = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
-            roots, touching = np.repeat(one, n, axis=0), np.repeat(touch, n)
-        else:
-            roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
-        defer(touching, Deferral.FOLD)
-        x = roots + b.centre
-        if 0 < j:
-            defer(np.any(np.abs(x - b.lower) <= EDGE_TOL, axis=1), Deferral.EDGE)
-        if j < len(bm.branches) - 1:
-            defer(np.any(np.abs(x - b.upper) <= EDGE_TOL, axis=1), Deferral.EDGE)
-        ds = derivative(coefficients[j])
-        crit.append(x)
-        slopes.append(horner(ds, np.where(np.isnan(roots), 0.0, roots)))
-    for j, edge in enumerate(bm.edges):
-        below = horner(coefficients[j], np.full(n, edge - bm.branches[j].centre))
-        above = horner(coefficients[j + 1], np.full(n, edge - bm.branches[j + 1].centre))
-        defer(np.sign(below) * np.sign(above) <= 0, Deferral.EDGE)
-    roots = np.concatenate(crit, axis=1)
-    root_slopes = np.concatenate(slopes, axis=1)
+    found = _equilibria(bm, coefficients, n)
+    defer(found.deferred == Deferral.FOLD, Deferral.FOLD)
+    defer(found.deferred == Deferral.EDGE, Deferral.EDGE)
+    roots, root_slopes = found.nu, found.slope
     saddles = np.where(root_slopes < 0, roots, np.nan)
     centres = np.where(root_slopes > 0, roots, np.nan)
     edges = np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges)))
