@@ -90,10 +90,11 @@ BRACKET_ITERATIONS = 400
 #: Ratio of the geometric cuts near an end where the integrand varies fast.
 CUT_RATIO = 4
 #: ``E - U`` at the middle of the orbit from one turning point and from the
-#: other may differ by at most ``10**-dps`` times the orbit's largest
-#: ``E - U`` (a check of the turning points and of the guard digits: a
-#: difference of relative size r moves the period by about r/2, which is
-#: added to its error estimate).
+#: other may differ by at most ``10**-(dps + MIDDLE_MISMATCH_DIGITS)`` times
+#: the orbit's largest ``E - U`` (a check of the turning points and of the
+#: guard digits; a difference of relative size r moves the period by about
+#: r/2, which is added to its error estimate).
+MIDDLE_MISMATCH_DIGITS = 0
 
 
 def to_mpf(value) -> mpmath.mpf:
@@ -647,7 +648,7 @@ class ReferenceModel:
                 gaps[x1] = self.gap(x0, gaps[x0], x1)
             largest = max(gaps.values())
             mismatch = abs(from_a - gaps[m])
-            if mismatch > mpmath.mpf(10) ** -self.dps * largest:
+            if mismatch > mpmath.mpf(10) ** -(self.dps + MIDDLE_MISMATCH_DIGITS) * largest:
                 raise AnalysisError(f"reference: E - U at the middle of the orbit differs from its two turning "
                                     f"points by {mpmath.nstr(mismatch, 3)} 1/s^2 (largest E - U {mpmath.nstr(largest, 3)})")
             half, error = mpmath.mpf(0), mpmath.mpf(0)

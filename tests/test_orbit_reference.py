@@ -157,10 +157,9 @@ def compare(path: str, model, nu: float, rate: float = 0.0) -> Comparison:
 
 
 #: Cases the scalar paths fail, by test name, with the discrepancy measured
-#: (2026-12-15, 06:50 UTC, on the working tree: granosc.orbit handing points to
-#: the array engine of granosc/numeric/batch.py, under way and not committed;
-#: orbit_of as at 860303d).  Each is a strict xfail: a fix makes it fail until
-#: its entry is removed.
+#: (2026-12-15 06:25 UTC, at 8c1a271: granosc.orbit hands a point to the array
+#: engine of granosc/numeric/batch.py and falls back to orbit_of).  Each is a
+#: strict xfail: a fix makes it fail until its entry is removed.
 KNOWN_FAILURES: dict[str, str] = {
     'test_fig6_over_K[orbit_of-K=1e+06-at rest below nu*]':
         'orbit_of: period off 1.45e-12 (relative; 5.34e-14 s, quadrature_error claims 1.53e-16 s), amplitude off 1.19e-13',
@@ -172,6 +171,10 @@ KNOWN_FAILURES: dict[str, str] = {
         'granosc.orbit: period off 1.01e-12 (relative; 2.58e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 6.43e-17',
     'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+07-nu*+1e-05-start near]':
         'granosc.orbit: period off 1.13e-12 (relative; 2.89e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 5.58e-16',
+    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start far]':
+        'granosc.orbit: period off 3.44e-10 (relative; 3.61e-14 s, quadrature_error claims 1.21e-13 s), amplitude off 9.84e-09 (an orbit 1.7e-9 wide: its turning points as doubles)',
+    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start near]':
+        'granosc.orbit: period off 8.61e-08 (relative; 9.04e-12 s, quadrature_error claims 1.55e-13 s), amplitude off 1.53e-07 (an orbit 1.7e-9 wide: its turning points as doubles)',
     'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-05-start far]':
         'orbit_of: period off 5.85e-13 (relative; 1.53e-14 s, quadrature_error claims 2.53e-16 s), amplitude off 1.85e-12',
     'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-05-start near]':
@@ -226,18 +229,10 @@ KNOWN_FAILURES: dict[str, str] = {
         'orbit_of: period off 3.43e-13 (relative; 2.67e-16 s, quadrature_error claims 1.01e-14 s), amplitude off 5.47e-10',
     'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-09-start near]':
         'orbit_of: period off 3.43e-13 (relative; 2.67e-16 s, quadrature_error claims 1.01e-14 s), amplitude off 5.47e-10',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.58--0.001]':
-        'granosc.orbit: period off 8.34e-13 (relative; 9.85e-14 s, quadrature_error claims 3.87e-15 s), amplitude off 2.28e-11',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.58-+0.001]':
-        'granosc.orbit: period off 7.96e-13 (relative; 9.40e-14 s, quadrature_error claims 3.86e-15 s), amplitude off 2.22e-11',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.605--0.001]':
-        'granosc.orbit: period off 1.02e-11 (relative; 3.90e-12 s, quadrature_error claims 3.27e-13 s), amplitude off 3.53e-12',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.605-+0.001]':
-        'granosc.orbit: period off 7.50e-12 (relative; 2.85e-12 s, quadrature_error claims 5.00e-16 s), amplitude off 2.35e-13',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.62--0.001]':
-        'granosc.orbit: period off 5.83e-12 (relative; 1.83e-12 s, quadrature_error claims 2.22e-16 s), amplitude off 5.66e-13',
-    'test_fig4_steady_states_and_perturbations[orbit-nu0=0.62-+0.001]':
-        'granosc.orbit: period off 5.91e-12 (relative; 1.86e-12 s, quadrature_error claims 2.22e-16 s), amplitude off 6.57e-13',
+    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+09-nu*+1e-09-start far]':
+        'orbit_of: period off 3.44e-10 (relative; 3.61e-14 s, quadrature_error claims 1.21e-13 s), amplitude off 9.84e-09 (an orbit 1.7e-9 wide: its turning points as doubles)',
+    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+09-nu*+1e-09-start near]':
+        'orbit_of: period off 8.61e-08 (relative; 9.04e-12 s, quadrature_error claims 1.55e-13 s), amplitude off 1.53e-07 (an orbit 1.7e-9 wide: its turning points as doubles)',
     'test_hertz_chains[orbit-G = 44 GPa (quartz), nu* = 0.6009]':
         'granosc.orbit: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13',
     'test_hertz_chains[orbit-G = 1e8 Pa, turning point 1e-9 below nu*]':
@@ -247,7 +242,7 @@ KNOWN_FAILURES: dict[str, str] = {
     'test_hertz_chains[orbit_of-G = 1e8 Pa, turning point 1e-9 below nu*]':
         'orbit_of: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-06-inside]':
-        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 3.33e-11 (relative; 1.14e-11 s, quadrature_error claims 3.55e-15 s), amplitude off 2.47e-13",
+        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 6.81e-12 (relative; 2.34e-12 s, quadrature_error claims 3.61e-15 s), amplitude off 5.05e-14",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 8.17e-08 (relative; 4.07e-08 s, quadrature_error claims 7.04e-14 s), amplitude off 2.77e-11',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 random-branch well-1e-06-inside]':
@@ -259,7 +254,7 @@ KNOWN_FAILURES: dict[str, str] = {
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 left well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 4.54e-05 (relative; 4.69e-05 s, quadrature_error claims 3.31e-14 s), amplitude off 7.84e-09',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 right well-1e-06-inside]':
-        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 1.35e-07 (relative; 8.20e-08 s, quadrature_error claims 6.88e-15 s), amplitude off 7.70e-10",
+        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 8.39e-11 (relative; 5.10e-11 s, quadrature_error claims 6.88e-15 s), amplitude off 4.79e-13",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 right well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 1.58e-05 (relative; 1.39e-05 s, quadrature_error claims 4.70e-13 s), amplitude off 4.14e-09',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-06-inside]':
@@ -442,6 +437,10 @@ def near_kink_case(k_mgd: float, offset: float, start_at: str) -> tuple[float, f
 
 NEAR_KINK = [pytest.param(k, s * off, at, id=f"K={k:g}-nu*{s * off:+g}-start {at}")
              for k in (1e4, 2e5, 1e7) for off in KINK_OFFSETS for s in (-1, 1) for at in ("far", "near")]
+# The centre sits (nu* - p1_cubic(nu*))/k past nu*: 3.0e-5 at 1e4 mg/d, 1.4e-6 at 2e5, 2.9e-8 at 1e7,
+# so below 1e7 mg/d a turning point that close above nu* is the lower one; at 1e9 mg/d (2.9e-10)
+# the upper turning point is 1e-9 past nu*.
+NEAR_KINK += [pytest.param(1e9, 1e-9, at, id=f"K=1e+09-nu*+1e-09-start {at}") for at in ("far", "near")]
 
 
 @pytest.mark.parametrize("k_mgd, offset, start_at", NEAR_KINK)
@@ -453,6 +452,8 @@ def test_fig6_turning_point_close_to_the_kink(path, k_mgd, offset, start_at):
     c = compare(path, model, start)
     t = near_turning_point(c.reference, turning)
     assert abs(t - mpmath.mpf(nu_star(model))) == pytest.approx(abs(offset), rel=1e-4)  # the case is what it says
+    if k_mgd == 1e9:
+        assert t == c.reference.nu_max  # the upper turning point
     assert_exact(c)
 
 
