@@ -312,40 +312,75 @@ def near_turning_point(r: ReferenceOrbit, target: float):
 # -- the reference on its own -----------------------------------------------------------------------
 
 
+def elliptic_period(model, ref: ReferenceOrbit) -> mpmath.mpf:
+    """The period of ``ref``, an orbit of a model with one cubic branch, in closed form.
+
+    A cubic ``p1`` makes ``E - U`` a quartic ``k (x - r1)(x - r2)(x - r3)(x - r4)``;
+    between two consecutive real roots (four real) the period is
+    ``4 K(m) / sqrt(2 |k| (r3 - r1)(r4 - r2))``, ``m = (r2 - r1)(r4 - r3)/((r3 - r1)(r4 - r2))``;
+    with two real roots and a complex pair ``u +- i v`` it is ``4 K(m) / sqrt(2 |k| A B)``,
+    ``A, B = |r2 - u - i v|, |r1 - u - i v|``, ``m = ((r2 - r1)^2 - (A - B)^2)/(4 A B)``
+    (Byrd & Friedman 256.00, 259.00).
+    """
+    rm = reference_model(model)
+    (branch,) = rm.branches
+    with mpmath.workdps(rm.prec_dps):
+        antiderivative = [c / (4 - i) for i, c in enumerate(branch.coeffs)] + [mpmath.mpf(0)]
+        quartic = [-c / rm.inertia for c in antiderivative[:-1]]
+        quartic.append(mpmath.polyval(antiderivative, ref.nu_min) / rm.inertia)
+        roots = mpmath.polyroots(quartic, maxsteps=400, extraprec=4 * rm.prec_dps)
+        tiny = mpmath.mpf(10) ** -(DPS // 2)
+        real = sorted(mpmath.re(z) for z in roots if abs(mpmath.im(z)) < tiny)
+        assert min(abs(x - ref.nu_min) for x in real) < REFERENCE_RTOL  # the orbit's own roots are among them
+        if len(real) == 4:
+            r1, r2, r3, r4 = real
+            m = (r2 - r1) * (r4 - r3) / ((r3 - r1) * (r4 - r2))
+            return 4 * mpmath.ellipk(m) / mpmath.sqrt(2 * abs(quartic[0]) * (r3 - r1) * (r4 - r2))
+        r1, r2 = real
+        (u, v), = [(mpmath.re(z), mpmath.im(z)) for z in roots if mpmath.im(z) >= tiny]
+        A, B = mpmath.sqrt((r2 - u) ** 2 + v**2), mpmath.sqrt((r1 - u) ** 2 + v**2)
+        m = ((r2 - r1) ** 2 - (A - B) ** 2) / (4 * A * B)
+        return 4 * mpmath.ellipk(m) / mpmath.sqrt(2 * abs(quartic[0]) * A * B)
+
+
 @pytest.mark.parametrize("nu0, start", [(0.605, 0.6), (0.605, 0.61), (0.58, 0.5),
                                         (0.605, "1e-9 below the separatrix, left"),
                                         (0.605, "1e-9 below the separatrix, right")])
 def test_reference_equals_the_elliptic_closed_form_of_a_quartic_potential(nu0, start):
-    """A cubic ``p1`` makes ``E - U`` a quartic ``k (x - r1)(x - r2)(x - r3)(x - r4)``;
-    between two consecutive real roots the period is
-    ``4 K(m) / sqrt(2 |k| (r3 - r1)(r4 - r2))``, ``m = (r2 - r1)(r4 - r3)/((r3 - r1)(r4 - r2))``
-    (also within 1e-9 of the separatrix, where granosc is checked below)."""
+    """fig. 4's cubic, also within 1e-9 of the separatrix, where granosc is checked below."""
     model = fig4(nu0)
     if isinstance(start, str):
         centre, beyond = SEPARATRIX_CASES["fig4 left well" if start.endswith("left") else "fig4 right well"][1:]
         start = separatrix_start(model, centre, beyond, -1e-9)
-    ref, rm = reference_orbit(model, start), reference_model(model)
-    (branch,) = rm.branches
+    ref = reference_orbit(model, start)
+    assert abs(ref.period / elliptic_period(model, ref) - 1) < REFERENCE_RTOL
+
+
+@settings(max_examples=5, deadline=None, derandomize=True)
+@given(nu_a=st.floats(0.45, 0.58), gap_ab=st.floats(0.01, 0.06), gap_bc=st.floats(0.01, 0.08),
+       log_c1=st.floats(6.0, 8.0), fraction=st.floats(-1.5, 0.95))
+def test_reference_equals_the_elliptic_closed_form_for_any_cubic(nu_a, gap_ab, gap_bc, log_c1, fraction):
+    """A start at rest ``fraction`` of the way from the centre nu_a to the saddle
+    (negative: beyond nu_a, up to orbits over the saddle)."""
+    nu_b, nu_c = nu_a + gap_ab, nu_a + gap_ab + gap_bc
+    model = granosc.Model(granosc.law("cubic", nu_a=nu_a, nu_b=nu_b, nu_c=nu_c, C1=10.0**log_c1), layer(nu_b))
+    try:
+        ref = reference_orbit(model, nu_a + fraction * (nu_b - nu_a))
+    except AnalysisError:
+        return  # unbounded: over the saddle and out past nu_c's well
+    assert abs(ref.period / elliptic_period(model, ref) - 1) < REFERENCE_RTOL
+
+
+def test_reference_takes_the_models_numbers_exactly():
+    """nu* as the float the model has, the inertia as sympy's, and the exact branch's root
+    nu_b = 0.6 (the float) a root of p1 to the working precision."""
+    model = fig6()
+    rm = reference_model(model)
+    assert rm.edges == [mpmath.mpf(nu_star(model))]
+    assert rm.inertia == mpmath.mpf(float(model.inertia))
     with mpmath.workdps(rm.prec_dps):
-        cubic, a = branch.coeffs, ref.nu_min
-        antiderivative = [c / (4 - i) for i, c in enumerate(cubic)] + [mpmath.mpf(0)]
-        quartic = [-c / rm.inertia for c in antiderivative[:-1]] + [mpmath.polyval(antiderivative, a) / rm.inertia]
-        roots = mpmath.polyroots(quartic, maxsteps=400, extraprec=4 * rm.prec_dps)
-        real = sorted(mpmath.re(z) for z in roots if abs(mpmath.im(z)) < mpmath.mpf(10) ** -(DPS // 2))
-        if len(real) == 4:
-            r1, r2, r3, r4 = real
-            assert min(abs(x - ref.nu_min) for x in real) < REFERENCE_RTOL  # the orbit's own roots are among them
-            m = (r2 - r1) * (r4 - r3) / ((r3 - r1) * (r4 - r2))
-            period = 4 * mpmath.ellipk(m) / mpmath.sqrt(2 * abs(quartic[0]) * (r3 - r1) * (r4 - r2))
-        else:
-            # two real roots (the orbit's) and a complex pair u +- i v: Byrd & Friedman 259.00
-            r1, r2 = real
-            (u, v), = {(mpmath.re(z), abs(mpmath.im(z))) for z in roots if abs(mpmath.im(z)) >= 10 ** -(DPS // 2)}
-            A = mpmath.sqrt((r2 - u) ** 2 + v**2)
-            B = mpmath.sqrt((r1 - u) ** 2 + v**2)
-            m = ((r2 - r1) ** 2 - (A - B) ** 2) / (4 * A * B)
-            period = 2 * 2 * mpmath.ellipk(m) / mpmath.sqrt(A * B) / mpmath.sqrt(2 * abs(quartic[0]))
-        assert abs(ref.period / period - 1) < REFERENCE_RTOL
+        assert abs(rm.p1(0.6)) < mpmath.mpf(10) ** -(DPS + 5)
+        assert min(abs(r - mpmath.mpf(0.6)) for r in rm.roots) < mpmath.mpf(10) ** -(DPS + 5)
 
 
 def test_reference_gives_the_harmonic_period_of_a_linear_law():
