@@ -34,6 +34,7 @@ from ..io.atomic import atomic_open
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
+           "run_chunk", "analyse_points", "grid_columns", "RESULT_COLUMNS",
            "WORKERS_PER_CORE", "MAX_POINTS", "MEMORY_POINTS", "STREAM_PIECE"]
 
 METHODS = ("exact", "integrate")
@@ -94,6 +95,13 @@ class SweepPoint:
 
 #: The result columns of a sweep after the swept values, in the order of :meth:`SweepPoint.row`.
 RESULT_COLUMNS = ("kind", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix", "error")
+"""The result columns of a sweep, after the swept values (the CSV header's order).
+
+Examples
+--------
+>>> RESULT_COLUMNS[:3]
+('kind', 'frequency_hz', 'period_s')
+"""
 
 
 @dataclass(frozen=True)
@@ -503,11 +511,35 @@ def _parametric(spec_json: str, names: tuple[str, ...]):
 
 def run_chunk(spec_json: str, names: tuple[str, ...], points, start: dict, method: str = "exact",
               periods: float = 20.0, rtol: float = 1e-10) -> dict[str, np.ndarray]:
-    """Analyse ``points`` (an ``(n, len(names))`` array, or a list of value
-    tuples) of the model ``spec_json``: the unit of work of a pool or a
-    cluster.  Returns the columns of :class:`SweepResult` (plain arrays, so
-    that any executor can send them back).  The worker's parametric model is
-    built once per model (:func:`_parametric`)."""
+    """Analyse ``points`` of the model ``spec_json``: the unit of work of a pool or a cluster.
+
+    Returns the columns of :class:`SweepResult` (plain arrays, so that any
+    executor can send them back).  The worker's parametric model is built
+    once per model and names (:func:`_parametric`), not once per task.
+
+    Parameters
+    ----------
+    spec_json : str
+        The model's spec (:meth:`granosc.Model.to_spec`) as JSON.
+    names : tuple of str
+        The swept quantities' full names.
+    points : array_like
+        ``(n, len(names))`` values, SI (or a list of value tuples).
+    start : dict
+        ``nu`` or ``nu1``, and ``rate`` (1/s).
+    method : str
+        ``"exact"`` or ``"integrate"``.
+    periods, rtol : float
+        The integration's length and tolerance with ``method="integrate"``.
+
+    Examples
+    --------
+    >>> import granosc, json
+    >>> spec = json.dumps(granosc.scenario_model("fig6").model.to_spec())
+    >>> cols = run_chunk(spec, ("linear_contact.K",), [(41.0,), (4109.0,)], {"nu": 0.6007, "rate": 0.0})
+    >>> cols["kind"].tolist(), cols["frequency_hz"].round(2).tolist()  # Hz
+    (['periodic', 'periodic'], [22.06, 27.5])
+    """
     points = np.asarray(points, dtype=float).reshape(-1, len(names))
     pm = _parametric(spec_json, names) if method == "exact" else None
     if method == "exact":
@@ -525,6 +557,26 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
     go through the scalar exact path one by one
     (:func:`granosc.analysis.orbits.orbit_of`).  A point whose orbit cannot be
     computed is ``failed`` with its error.
+
+    Parameters
+    ----------
+    pm : ParametricModel
+        The model with the swept quantities free.
+    names : tuple of str
+        Their full names (the columns' keys).
+    values : sequence of ndarray
+        One array of values per name, SI, all of one length.
+    start : dict
+        ``nu`` or ``nu1``, and ``rate`` (1/s).
+
+    Examples
+    --------
+    >>> import granosc, numpy as np
+    >>> from granosc.analysis.parametric import ParametricModel
+    >>> pm = ParametricModel(granosc.scenario_model("fig6").model, ["linear_contact.K"])
+    >>> cols = analyse_points(pm, ("linear_contact.K",), [np.array([41.0, 4109.0])], {"nu": 0.6, "rate": 0.0})
+    >>> cols["kind"].tolist()  # at rest on the saddle: the scalar path's answer
+    ['equilibrium', 'equilibrium']
     """
     from ..numeric.batch import batch_orbits
 
@@ -704,12 +756,12 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         if pm.batch is not None:  # the array engine, in this process
             if total > memory_points:
                 return _stream_in_process(pm, spec_json, axes, out, progress, names, start)
-            columns = _in_process(pm, spec_json, _grid_columns(axes, 0, total), progress, names, start)
+            columns = _in_process(pm, spec_json, grid_columns(axes, 0, total), progress, names, start)
             return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
             return _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol)
-        grid = np.stack(_grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
+        grid = np.stack(grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
         columns = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
                               periods, rtol)
     return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
@@ -729,8 +781,22 @@ BLOCK = 16384
 SCALAR_IN_PROCESS = 500
 
 
-def _grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
-    """The values of the grid points ``lo`` to ``hi`` (grid order: the last axis fastest), one array per axis."""
+def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
+    """The values of the grid points ``lo`` to ``hi`` (grid order: the last axis fastest), one array per axis.
+
+    Parameters
+    ----------
+    axes : list of ndarray
+        The values of each swept quantity; the grid is their cartesian product.
+    lo, hi : int
+        The first point and one past the last, in grid order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [c.tolist() for c in grid_columns([np.array([1.0, 2.0]), np.array([10.0, 20.0, 30.0])], 2, 5)]
+    [[1.0, 2.0, 2.0], [30.0, 10.0, 20.0]]
+    """
     index = np.unravel_index(np.arange(lo, hi), tuple(len(a) for a in axes))
     return [axis[i] for axis, i in zip(axes, index)]
 
@@ -785,7 +851,7 @@ def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress
         fh.write(",".join((*names, *RESULT_COLUMNS)) + "\n")
         for lo in range(0, total, STREAM_BLOCK):
             hi = min(total, lo + STREAM_BLOCK)
-            cols = _in_process(pm, spec_json, _grid_columns(axes, lo, hi), None, names, start)
+            cols = _in_process(pm, spec_json, grid_columns(axes, lo, hi), None, names, start)
             _write_rows(fh, names, cols)
             tally.add(cols)
             if progress is not None:
@@ -856,7 +922,7 @@ def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[
     in_flight = 2 * workers
 
     def piece(k: int) -> np.ndarray:
-        return np.stack(_grid_columns(axes, k * STREAM_PIECE, min((k + 1) * STREAM_PIECE, total)), axis=1)
+        return np.stack(grid_columns(axes, k * STREAM_PIECE, min((k + 1) * STREAM_PIECE, total)), axis=1)
 
     tally = _Tally()
     futures: dict = {}

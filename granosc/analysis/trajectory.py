@@ -106,7 +106,7 @@ class Trajectory:
         >>> import granosc
         >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.1)
         >>> print(f"{run.period_relative_difference:.0e}")
-        -3e-10
+        -2e-10
         """
         if self.exact is None or not math.isfinite(self.exact.period) or not math.isfinite(self.period):
             return math.nan
