@@ -453,7 +453,7 @@ def cmd_laws(args) -> int:
     from the listing cache when no plugin changed (:mod:`granosc.plugin.listing`)."""
     from .plugin.listing import laws_listing
 
-    listing = laws_listing()
+    listing = laws_listing(records=args.json)
     _warn(listing.warnings)
     if args.json:
         _dump({f"{kind}s": [item.record for item in listing.items[kind]] for kind in ("law", "relation", "scenario")})
@@ -461,16 +461,15 @@ def cmd_laws(args) -> int:
     for title, kind in (("laws", "law"), ("relations", "relation"), ("scenarios", "scenario")):
         print(f"{title}:")
         for item in listing.items[kind]:
-            o = item.record
             extra = ""
             if kind == "law":
                 extra = " (" + ", ".join(item.parameters) + ")"
                 if len(item.constructions) > 1:
                     extra += f" [constructions: {', '.join(item.constructions)}]"
-            elif kind == "scenario" and o["default"]:
+            elif kind == "scenario" and item.default:
                 extra = " [default]"
-            print(f"  {o['name']}{extra}: {o['summary']}")
-            print(f"      from plugin {o['plugin']} ({o['distribution']} {o['version']})")
+            print(f"  {item.name}{extra}: {item.summary}")
+            print(f"      from plugin {item.plugin} ({item.distribution} {item.version})")
         print()
     return 0
 

@@ -225,10 +225,15 @@ def test_laws_prints_the_same_bytes_cold_and_warm(tmp_path, cwd, broken_site, ca
     cold = granosc_cli(env, "laws", cwd=cwd)
     assert cold[:3] == want[("laws",)] and "sympy" in cold[3]
     assert len(entries(cache_dir)) == 1
-    for argv, expected in want.items():  # the text and the JSON from the one listing kept
+    warm = granosc_cli(env, "laws", cwd=cwd)
+    assert warm[:3] == want[("laws",)] and not set(HEAVY) & warm[3]
+    # the text's listing has no JSON records (no LaTeX made): --json makes them once, and its listing serves both
+    cold = granosc_cli(env, "laws", "--json", cwd=cwd)
+    assert cold[:3] == want[("laws", "--json")] and "sympy" in cold[3]
+    assert len(entries(cache_dir)) == 1
+    for argv, expected in want.items():
         warm = granosc_cli(env, *argv, cwd=cwd)
-        assert warm[:3] == expected
-        assert not {"sympy", "numpy", "scipy", "matplotlib"} & warm[3]
+        assert warm[:3] == expected and not set(HEAVY) & warm[3]
     if case == "disabled":
         assert "linear_contact" not in want[("laws",)][1] and "cubic" in want[("laws",)][1]
 

@@ -23,6 +23,12 @@ What it was made from, all checked before a cached listing is used:
   granosc's own, the plugins' dependencies: path, size, ``mtime_ns``; with
   the content hash for granosc's and the plugins' files).
 
+The text of ``granosc laws`` needs no JSON records (each item's
+``to_dict()``, with the LaTeX of every law: about 0.2 s of sympy), so its
+listing is made and cached without them; ``granosc laws --json`` finds such an
+entry wanting, makes the records and replaces it with a listing that serves
+both.
+
 A plugin whose registrations depend on anything else (an environment
 variable of its own, the date) is listed as it was when the cache was
 written; ``GRANOSC_NO_CACHE=1`` bypasses the cache.  When a plugin module
@@ -34,10 +40,10 @@ Examples
 >>> from granosc.plugin.listing import laws_listing
 >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
 >>> listing = laws_listing()
->>> [item.record["name"] for item in listing.items["law"]][:3]
+>>> [item.name for item in listing.items["law"]][:3]
 ['carnahan_starling', 'crystal_young_alder', 'cubic']
->>> listing.items["law"][2].record["plugin"], listing.warnings
-('cubic', [])
+>>> listing.items["law"][2].plugin, listing.items["law"][2].record["distribution"], listing.warnings
+('cubic', 'granosc', [])
 >>> del os.environ["GRANOSC_CACHE_DIR"]
 """
 
@@ -96,31 +102,47 @@ Examples
 _SKIPPED_DIRS = frozenset({"__pycache__", ".git", ".hg", ".svn", ".mypy_cache", ".pytest_cache", ".ruff_cache"})
 
 
+_TEXT_FIELDS = ("name", "summary", "plugin", "distribution", "version")
+
+
 @dataclass(frozen=True)
 class ListedItem:
     """One registered law, relation or scenario, as ``granosc laws`` shows it.
 
     Parameters
     ----------
-    record : dict
-        What ``granosc laws --json`` prints for it: its ``to_dict()`` with
-        ``plugin``, ``distribution`` and ``version`` of its origin.
+    name, summary : str
+        Its registered name and one-line summary.
+    plugin, distribution, version : str
+        The plugin that registered it, and that plugin's distribution and version.
     parameters : tuple of str
         A law's parameter names (``LawSpec.parameters``); empty otherwise.
     constructions : tuple of str
         A law's construction names, the default first; empty otherwise.
+    default : bool
+        A scenario that is ``granosc run``'s default.
+    record : dict or None
+        What ``granosc laws --json`` prints for it: its ``to_dict()`` with
+        ``plugin``, ``distribution`` and ``version``; None in a listing made
+        without records (for the text, which needs none).
 
     Examples
     --------
     >>> from granosc.plugin.listing import ListedItem
-    >>> item = ListedItem({"name": "wall", "summary": "a wall"}, ("B", "nu_w"), ("default",))
+    >>> item = ListedItem("wall", "a wall", "walls", "granosc-walls", "0.1", ("B", "nu_w"), ("default",))
     >>> ListedItem.from_dict(item.to_dict()) == item
     True
     """
 
-    record: dict[str, Any]
+    name: str
+    summary: str
+    plugin: str
+    distribution: str
+    version: str
     parameters: tuple[str, ...] = ()
     constructions: tuple[str, ...] = ()
+    default: bool = False
+    record: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for the cache.
@@ -132,11 +154,11 @@ class ListedItem:
         Examples
         --------
         >>> from granosc.plugin.listing import ListedItem
-        >>> ListedItem({"name": "x"}).to_dict()
-        {'record': {'name': 'x'}, 'parameters': [], 'constructions': []}
+        >>> sorted(ListedItem("x", "an x", "p", "d", "1").to_dict())
+        ['constructions', 'default', 'distribution', 'name', 'parameters', 'plugin', 'record', 'summary', 'version']
         """
-        return {"record": self.record, "parameters": list(self.parameters),
-                "constructions": list(self.constructions)}
+        return {**{f: getattr(self, f) for f in _TEXT_FIELDS}, "parameters": list(self.parameters),
+                "constructions": list(self.constructions), "default": self.default, "record": self.record}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ListedItem:
@@ -159,14 +181,18 @@ class ListedItem:
         Examples
         --------
         >>> from granosc.plugin.listing import ListedItem
-        >>> ListedItem.from_dict({"record": {"name": "x"}, "parameters": ["A"], "constructions": []}).parameters
+        >>> ListedItem.from_dict({"name": "x", "summary": "", "plugin": "p", "distribution": "d", "version": "1",
+        ...                       "parameters": ["A"], "constructions": [], "default": False,
+        ...                       "record": None}).parameters
         ('A',)
         """
-        record, parameters, constructions = data["record"], data["parameters"], data["constructions"]
-        if not (isinstance(record, dict) and isinstance(record.get("name"), str)
-                and all(isinstance(x, str) for x in [*parameters, *constructions])):
+        text = [data[f] for f in _TEXT_FIELDS]
+        parameters, constructions, default, record = (data["parameters"], data["constructions"], data["default"],
+                                                      data["record"])
+        if not (all(isinstance(x, str) for x in [*text, *parameters, *constructions]) and isinstance(default, bool)
+                and (record is None or isinstance(record, dict))):
             raise TypeError("not a listed item")
-        return cls(record, tuple(parameters), tuple(constructions))
+        return cls(*text, tuple(parameters), tuple(constructions), default, record)
 
 
 @dataclass(frozen=True)
@@ -181,6 +207,8 @@ class Listing:
         The messages of the :class:`~granosc.plugin.registry.PluginWarning`
         warnings loading the plugins gave, in order (empty when the registry
         was loaded before).
+    records : bool
+        Whether every item holds its JSON record (see :func:`listing_of`).
 
     Examples
     --------
@@ -192,6 +220,7 @@ class Listing:
 
     items: dict[str, list[ListedItem]]
     warnings: list[str] = field(default_factory=list)
+    records: bool = True
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for the cache.
@@ -207,7 +236,7 @@ class Listing:
         ['a warning']
         """
         return {"items": {kind: [i.to_dict() for i in self.items[kind]] for kind in KINDS},
-                "warnings": list(self.warnings)}
+                "warnings": list(self.warnings), "records": self.records}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Listing:
@@ -225,21 +254,25 @@ class Listing:
         Raises
         ------
         TypeError, KeyError
-            ``data`` is not of that shape.
+            ``data`` is not of that shape (a listing said to have records
+            with an item without one included).
 
         Examples
         --------
         >>> from granosc.plugin.listing import Listing
-        >>> Listing.from_dict({"items": {"law": [], "relation": [], "scenario": []}, "warnings": []}).warnings
+        >>> Listing.from_dict({"items": {"law": [], "relation": [], "scenario": []}, "warnings": [],
+        ...                    "records": True}).warnings
         []
         """
-        found = data["warnings"]
-        if not all(isinstance(w, str) for w in found):
+        found, records = data["warnings"], data["records"]
+        items = {kind: [ListedItem.from_dict(i) for i in data["items"][kind]] for kind in KINDS}
+        if not (all(isinstance(w, str) for w in found) and isinstance(records, bool)) or (
+                records and any(i.record is None for kind in KINDS for i in items[kind])):
             raise TypeError("not a listing")
-        return cls({kind: [ListedItem.from_dict(i) for i in data["items"][kind]] for kind in KINDS}, list(found))
+        return cls(items, list(found), records)
 
 
-def listing_of(registry: Registry, warnings: list[str] | None = None) -> Listing:
+def listing_of(registry: Registry, warnings: list[str] | None = None, records: bool = True) -> Listing:
     """The listing of a registry, made from its laws, relations and scenarios.
 
     Parameters
@@ -249,6 +282,10 @@ def listing_of(registry: Registry, warnings: list[str] | None = None) -> Listing
     warnings : list of str, optional
         The plugin warnings its loading gave (see
         :func:`~granosc.plugin.registry.get_registry_and_warnings`).
+    records : bool
+        Also make each item's JSON record (``to_dict()``: the LaTeX of every
+        law and relation, about 0.2 s of sympy for the shipped ones); the
+        text needs none.
 
     Returns
     -------
@@ -258,23 +295,25 @@ def listing_of(registry: Registry, warnings: list[str] | None = None) -> Listing
     --------
     >>> from granosc.plugin.listing import listing_of
     >>> from granosc.plugin.registry import Registry
-    >>> listing = listing_of(Registry(entry_points=False))
-    >>> cubic = next(i for i in listing.items["law"] if i.record["name"] == "cubic")
-    >>> cubic.parameters, cubic.record["distribution"]
-    (('nu_a', 'nu_b', 'nu_c', 'C1'), 'granosc')
+    >>> listing = listing_of(Registry(entry_points=False), records=False)
+    >>> cubic = next(i for i in listing.items["law"] if i.name == "cubic")
+    >>> cubic.parameters, cubic.distribution, cubic.record
+    (('nu_a', 'nu_b', 'nu_c', 'C1'), 'granosc', None)
     """
 
-    def record(kind: str, item: Any) -> dict[str, Any]:
+    def listed(kind: str, item: Any, **text: Any) -> ListedItem:
         info = registry.origin(kind, item.name)
-        return {**item.to_dict(), "plugin": info.name, "distribution": info.distribution, "version": info.version}
+        origin = {"plugin": info.name, "distribution": info.distribution, "version": info.version}
+        return ListedItem(item.name, item.summary, **origin, **text,
+                          record={**item.to_dict(), **origin} if records else None)
 
     items = {
-        "law": [ListedItem(record("law", spec), tuple(p.name for p in spec.parameters), spec.construction_names)
-                for spec in registry.laws()],
-        "relation": [ListedItem(record("relation", rel)) for rel in registry.relations()],
-        "scenario": [ListedItem(record("scenario", sc)) for sc in registry.scenarios()],
+        "law": [listed("law", spec, parameters=tuple(p.name for p in spec.parameters),
+                       constructions=spec.construction_names) for spec in registry.laws()],
+        "relation": [listed("relation", rel) for rel in registry.relations()],
+        "scenario": [listed("scenario", sc, default=bool(sc.default)) for sc in registry.scenarios()],
     }
-    return Listing(items, list(warnings or []))
+    return Listing(items, list(warnings or []), records)
 
 
 def _find(module: str) -> ModuleSpec | None:
@@ -389,13 +428,21 @@ def _imported_files() -> list[str]:
     return sorted(out)
 
 
-def laws_listing() -> Listing:
+def laws_listing(records: bool = True) -> Listing:
     """The listing of the process-wide registry, from the cache when nothing
     it was made from has changed (see the module's docstring).
 
     When the process-wide registry exists already (a program that loaded it,
     a test that added an in-process plugin), it is listed as it is and the
     cache is not used.
+
+    Parameters
+    ----------
+    records : bool
+        Whether the items' JSON records are needed (``granosc laws --json``);
+        a cached listing without them is then a miss, and the one made
+        replaces it.  ``granosc laws`` needs none, and so does not pay for
+        the LaTeX of every law.
 
     Returns
     -------
@@ -414,22 +461,24 @@ def laws_listing() -> Listing:
     >>> import os, tempfile
     >>> from granosc.plugin.listing import laws_listing
     >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
-    >>> "cubic" in [item.record["name"] for item in laws_listing().items["law"]]
+    >>> "cubic" in [item.name for item in laws_listing(records=False).items["law"]]
     True
     >>> del os.environ["GRANOSC_CACHE_DIR"]
     """
     if process_registry() is not None:
-        return listing_of(*get_registry_and_warnings())
+        return listing_of(*get_registry_and_warnings(), records=records)
     keyed = listing_key() if cache.enabled() else None
     if keyed is not None:
         data = cache.read("listing", keyed[0])
         if data is not None:
             try:
-                return Listing.from_dict(data)
+                found = Listing.from_dict(data)
             except (TypeError, KeyError, AttributeError, ValueError):  # a corrupt entry: computed again
-                pass
+                found = None
+            if found is not None and (found.records or not records):
+                return found
     began = time.time_ns()
-    listing = listing_of(*get_registry_and_warnings())
+    listing = listing_of(*get_registry_and_warnings(), records=records)
     if keyed is not None:
         # granosc's own files and the plugins' are hashed (edited here); the libraries' are known by size and mtime
         granosc_dir = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
