@@ -8,7 +8,8 @@ matplotlib), so the ratios say how much granosc adds to the libraries it
 stands on.  ``granosc laws`` runs twice: with a cold listing cache (an empty
 ``GRANOSC_CACHE_DIR`` for every run: it imports every plugin, and sympy, and
 writes the cache) and a warm one (the cache written by a run before: no
-plugin imported).  The best of REPEATS runs is taken (the machine's noise
+plugin imported); ``--json`` too, whose records (the LaTeX of every law) the
+text's cached listing does not hold.  The best of REPEATS runs is taken (the machine's noise
 only ever adds time).  Issue 10 asks for ``granosc --help`` and ``granosc
 laws`` under 0.3 s.
 
@@ -31,6 +32,7 @@ COMMANDS = {
     "granosc --help": ([sys.executable, "-m", "granosc", "--help"], "warm"),
     "granosc laws (cold cache)": ([sys.executable, "-m", "granosc", "laws"], "cold"),
     "granosc laws (warm cache)": ([sys.executable, "-m", "granosc", "laws"], "warm"),
+    "granosc laws --json (cold cache)": ([sys.executable, "-m", "granosc", "laws", "--json"], "cold"),
     "granosc laws --json (warm cache)": ([sys.executable, "-m", "granosc", "laws", "--json"], "warm"),
     "granosc run (fig. 6)": ([sys.executable, "-m", "granosc", "run", "--out", "{out}"], "warm"),
 }
