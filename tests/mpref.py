@@ -210,25 +210,32 @@ class _Fit:
     mode: str
     length: mpmath.mpf
 
+    def __post_init__(self) -> None:
+        # the mean as a polynomial (decreasing powers, for Horner): int_0^theta of
+        # sum c_k t^k is sum c_k theta^(k+1)/(k+1); divided by theta (plain, far) or,
+        # where c_0 = 0, by theta^2 (near, both)
+        c = self.coeffs
+        skip = 1 if self.mode in ("near", "both") else 0
+        with mpmath.workdps(self.digits):
+            horner = [c[k] / (k + 1) for k in range(skip, len(c))][::-1]
+        object.__setattr__(self, "_horner", horner)
+
     def mean(self, s) -> mpmath.mpf:
         """``(1/s) int_0^s p1 d sigma`` (Pa), in forms that keep their relative
         accuracy as ``s`` goes to 0."""
         with mpmath.workdps(self.digits):
             x = s / self.length
-            c = self.coeffs
             if self.mode == "plain":  # theta = x
-                return +mpmath.fsum(ck * x**k / (k + 1) for k, ck in enumerate(c))
-            if self.mode == "far":  # theta = x / (1 + sqrt(1 - x))
+                return +mpmath.polyval(self._horner, x)
+            if self.mode == "far":  # theta = x / (1 + sqrt(1 - x)), so theta / x = 1 / (1 + sqrt(1 - x))
                 root = 1 + mpmath.sqrt(1 - x)
-                theta = x / root
-                return +(mpmath.fsum(ck * theta**k / (k + 1) for k, ck in enumerate(c)) / root)
-            if self.mode == "near":  # theta = sqrt(x), c_0 = 0
-                theta = mpmath.sqrt(x)
-                return +mpmath.fsum(ck * theta ** (k - 1) / (k + 1) for k, ck in enumerate(c) if k)
-            # both: x = sin^2(pi theta/2), c_0 = 0
+                return +(mpmath.polyval(self._horner, x / root) / root)
+            if self.mode == "near":  # theta = sqrt(x)
+                return +mpmath.polyval(self._horner, mpmath.sqrt(x))
+            # both: x = sin^2(pi theta/2)
             theta = 2 * mpmath.asin(mpmath.sqrt(x)) / mpmath.pi
             ratio = (2 / mpmath.pi) ** 2 if theta == 0 else theta**2 / mpmath.sinpi(theta / 2) ** 2
-            return +(ratio * mpmath.fsum(ck * theta ** (k - 1) / (k + 1) for k, ck in enumerate(c) if k))
+            return +(ratio * mpmath.polyval(self._horner, theta))
 
 
 @dataclass

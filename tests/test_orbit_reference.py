@@ -298,6 +298,7 @@ def assert_honest(c: Comparison) -> None:
     assert abs(o.period - float(r.period)) <= max(o.quadrature_error, RTOL * float(r.period)), c.describe()
 
 
+@functools.cache
 def other_turning_point(model, turning: float) -> float:
     """The far turning point (rounded to a float) of the orbit at rest at ``turning``."""
     r = reference_orbit(model, turning)
