@@ -166,7 +166,7 @@ def test_cli_bifurcation_and_sweep(run_cli, tmp_path):
     assert status == 0, err
     assert "12 points (exact)" in out and "periodic 12" in out
     rows = csv.read_text().splitlines()
-    assert rows[0].startswith("linear_contact.K,kind,frequency_hz") and len(rows) == 13
+    assert rows[0].startswith("linear_contact.K,kind,orbit,frequency_hz") and len(rows) == 13
     assert png.stat().st_size > 10_000
     status, out, _ = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:1e5 mg/d:3",
                              "--json", "--workers", "1")

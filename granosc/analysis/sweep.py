@@ -34,7 +34,7 @@ from ..io.atomic import atomic_open
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
-           "run_chunk", "analyse_points", "grid_columns", "RESULT_COLUMNS",
+           "run_chunk", "analyse_points", "grid_columns", "regime", "RESULT_COLUMNS", "REGIMES",
            "WORKERS_PER_CORE", "MAX_POINTS", "MEMORY_POINTS", "STREAM_PIECE"]
 
 METHODS = ("exact", "integrate")
@@ -60,6 +60,12 @@ class SweepPoint:
         A turning point close to a saddle (the period sensitive to the start).
     error : str
         Why the point failed, if it did.
+    orbit : str
+        The orbit's regime (:data:`REGIMES`): ``centre orbit`` (about one
+        centre), ``over the saddle`` (about both wells), ``near separatrix``,
+        ``separatrix``, ``equilibrium``, ``unbounded`` or ``failed``.
+    equilibria : int
+        The number of equilibria of the model at the point (-1 where unknown).
 
     Examples
     --------
@@ -77,6 +83,8 @@ class SweepPoint:
     nu_max: float
     near_separatrix: bool = False
     error: str = ""
+    orbit: str = ""
+    equilibria: int = -1
 
     def row(self) -> dict[str, Any]:
         """The point as one row: the swept values, then ``kind``,
@@ -84,24 +92,68 @@ class SweepPoint:
 
         Examples
         --------
-        >>> SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4, 0.6007, 0.60096).row()  # doctest: +NORMALIZE_WHITESPACE
-        {'nu0': 0.6, 'kind': 'periodic', 'frequency_hz': 26.08, 'period_s': 0.0383, 'amplitude': 0.00013,
-         'nu_min': 0.6007, 'nu_max': 0.60096, 'near_separatrix': False, 'error': ''}
+        >>> SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4, 0.6007, 0.60096, orbit="centre orbit",
+        ...            equilibria=3).row()  # doctest: +NORMALIZE_WHITESPACE
+        {'nu0': 0.6, 'kind': 'periodic', 'orbit': 'centre orbit', 'frequency_hz': 26.08, 'period_s': 0.0383,
+         'amplitude': 0.00013, 'nu_min': 0.6007, 'nu_max': 0.60096, 'near_separatrix': False, 'equilibria': 3,
+         'error': ''}
         """
-        return {**self.values, "kind": self.kind, "frequency_hz": self.frequency_hz, "period_s": self.period,
-                "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
-                "near_separatrix": self.near_separatrix, "error": self.error}
+        return {**self.values, "kind": self.kind, "orbit": self.orbit, "frequency_hz": self.frequency_hz,
+                "period_s": self.period, "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
+                "near_separatrix": self.near_separatrix, "equilibria": self.equilibria, "error": self.error}
 
 
 #: The result columns of a sweep after the swept values, in the order of :meth:`SweepPoint.row`.
-RESULT_COLUMNS = ("kind", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix", "error")
+RESULT_COLUMNS = ("kind", "orbit", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix",
+                  "equilibria", "error")
 """The result columns of a sweep, after the swept values (the CSV header's order).
 
 Examples
 --------
 >>> RESULT_COLUMNS[:3]
-('kind', 'frequency_hz', 'period_s')
+('kind', 'orbit', 'frequency_hz')
 """
+#: The regimes of the ``orbit`` column, a categorical refinement of ``kind``.
+REGIMES = ("centre orbit", "over the saddle", "near separatrix", "separatrix", "equilibrium", "unbounded", "failed")
+"""The values of a sweep's ``orbit`` column: a periodic orbit about one centre
+(``centre orbit``) or about both wells (``over the saddle``), one with a turning
+point or a saddle passage close to the separatrix (``near separatrix``), the
+separatrix itself, a start at rest on an equilibrium, an orbit that leaves the
+range, and a point that could not be computed.
+
+Examples
+--------
+>>> REGIMES[:2]
+('centre orbit', 'over the saddle')
+"""
+
+
+def regime(kind: str, near_separatrix: bool, nu_min: float | None, nu_max: float | None, saddles) -> str:
+    """The ``orbit`` column's value (:data:`REGIMES`) of an orbit.
+
+    Parameters
+    ----------
+    kind : str
+        The orbit's kind (:class:`granosc.analysis.orbits.OrbitKind`), or ``failed``.
+    near_separatrix : bool
+        Its flag.
+    nu_min, nu_max : float or None
+        Its turning points.
+    saddles : iterable of float
+        The model's saddles (maxima of ``U``) at the point.
+
+    Examples
+    --------
+    >>> regime("periodic", False, 0.59, 0.61, [0.6]), regime("periodic", False, 0.6007, 0.601, [0.6])
+    ('over the saddle', 'centre orbit')
+    """
+    if kind == "periodic":
+        if near_separatrix:
+            return "near separatrix"
+        over = nu_min is not None and nu_max is not None and any(nu_min < s < nu_max for s in saddles)
+        return "over the saddle" if over else "centre orbit"
+    return {"separatrix": "separatrix", "equilibrium": "equilibrium", "unbounded": "unbounded"}.get(str(kind),
+                                                                                                  "failed")
 
 
 @dataclass(frozen=True)
@@ -208,8 +260,9 @@ class SweepResult:
         ['periodic']
         """
         return tuple(SweepPoint(values=dict(zip(self.names, values)), kind=kind, frequency_hz=f, period=T,
-                                amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err)
-                     for values, kind, f, T, amp, lo, hi, near, err in zip(
+                                amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err, orbit=orbit,
+                                equilibria=count)
+                     for values, kind, orbit, f, T, amp, lo, hi, near, count, err in zip(
                          self.grid, *(self.columns[k].tolist() for k in RESULT_COLUMNS)))
 
     def point(self, i: int) -> SweepPoint:
@@ -232,7 +285,7 @@ class SweepResult:
                           frequency_hz=float(c["frequency_hz"][i]), period=float(c["period_s"][i]),
                           amplitude=float(c["amplitude"][i]), nu_min=float(c["nu_min"][i]),
                           nu_max=float(c["nu_max"][i]), near_separatrix=bool(c["near_separatrix"][i]),
-                          error=str(c["error"][i]))
+                          error=str(c["error"][i]), orbit=str(c["orbit"][i]), equilibria=int(c["equilibria"][i]))
 
     def to_dict(self) -> dict[str, Any]:
         """The sweep as plain data for JSON: names, method, start, and each
@@ -266,7 +319,7 @@ class SweepResult:
         >>> result.write_csv(path)
         >>> header, row = path.read_text().splitlines()
         >>> header, row.split(",")[:3]
-        ('nu0,kind,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,error', ['0.59999999999999998', 'periodic', '26.079999999999998'])
+        ('nu0,kind,orbit,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,equilibria,error', ['0.59999999999999998', 'periodic', ''])
         """
         with atomic_open(path, newline="") as fh:  # complete or not at all
             fh.write(",".join((*self.names, *RESULT_COLUMNS)) + "\n")
@@ -277,7 +330,8 @@ def _columns_of_rows(names: tuple[str, ...], rows: list[dict]) -> dict[str, np.n
     """Rows (:meth:`SweepPoint.row`) as columns."""
     out: dict[str, np.ndarray] = {n: np.array([r[n] for r in rows], dtype=float) for n in names}
     for key in RESULT_COLUMNS:
-        dtype = object if key in ("kind", "error") else bool if key == "near_separatrix" else float
+        dtype = object if key in ("kind", "orbit", "error") else bool if key == "near_separatrix" \
+            else np.int64 if key == "equilibria" else float
         out[key] = np.array([str(r[key]) if dtype is object else r[key] for r in rows], dtype=dtype)
     return out
 
@@ -591,6 +645,8 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
         orbits = batch_orbits(bm, values, nu, rate)
         done = orbits.deferred == 0
         cols["kind"][done] = orbits.kind[done]
+        cols["orbit"][done] = np.where(orbits.kind[done] == "periodic", "centre orbit", orbits.kind[done])
+        cols["equilibria"][done] = orbits.equilibria[done]
         cols["frequency_hz"][done] = orbits.frequency_hz[done]
         cols["period_s"][done] = orbits.period[done]
         for key in ("amplitude", "nu_min", "nu_max"):
@@ -608,7 +664,9 @@ def _empty_columns(names, values, n: int) -> dict[str, np.ndarray]:
     for key in ("frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
         cols[key] = np.full(n, math.nan)
     cols["kind"] = np.full(n, "failed", dtype=object)
+    cols["orbit"] = np.full(n, "failed", dtype=object)
     cols["near_separatrix"] = np.zeros(n, dtype=bool)
+    cols["equilibria"] = np.full(n, -1, dtype=np.int64)
     cols["error"] = np.full(n, "", dtype=object)
     return {k: cols[k] for k in (*names, *RESULT_COLUMNS)}
 
@@ -619,11 +677,14 @@ def _scalar_point(pm, values: tuple[float, ...], start: dict, rate: float, cols:
 
     try:
         nu = start["nu"] if start.get("nu") is not None else pm.nu0(values) + start["nu1"]
-        ob = orbit_of(pm.orbit_problem(values), nu, rate)
+        problem = pm.orbit_problem(values)
+        cols["equilibria"][i] = len(pm.equilibria(values))
+        ob = orbit_of(problem, nu, rate)
     except GranoscError as exc:
         cols["error"][i] = str(exc)
         return
     cols["kind"][i] = str(ob.kind)
+    cols["orbit"][i] = regime(ob.kind, ob.near_separatrix, ob.nu_min, ob.nu_max, problem.saddles)
     cols["frequency_hz"][i], cols["period_s"][i] = ob.frequency_hz, ob.period
     for key, v in (("amplitude", ob.amplitude), ("nu_min", ob.nu_min), ("nu_max", ob.nu_max)):
         cols[key][i] = math.nan if v is None else v
@@ -647,6 +708,9 @@ def _integrated(spec_json: str, names: tuple[str, ...], points: np.ndarray, star
             cols["error"][i] = str(exc)
             continue
         cols["kind"][i] = str(tr.exact.kind)
+        saddles = [float(e.nu) for e in model.equilibria(symbolic=False).equilibria if e.kind == "saddle"]
+        cols["orbit"][i] = regime(tr.exact.kind, tr.exact.near_separatrix, tr.exact.nu_min, tr.exact.nu_max, saddles)
+        cols["equilibria"][i] = len(model.equilibria(symbolic=False).equilibria)
         cols["frequency_hz"][i], cols["period_s"][i] = tr.frequency_hz, tr.period
         cols["amplitude"][i], cols["nu_min"][i], cols["nu_max"][i] = tr.amplitude, tr.nu_min, tr.nu_max
         cols["near_separatrix"][i] = tr.exact.near_separatrix
@@ -821,6 +885,8 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
         done = orbits.deferred == 0
         sl = np.arange(lo, hi)[done]
         cols["kind"][sl] = orbits.kind[done]
+        cols["orbit"][sl] = np.where(orbits.kind[done] == "periodic", "centre orbit", orbits.kind[done])
+        cols["equilibria"][sl] = orbits.equilibria[done]
         cols["frequency_hz"][sl] = orbits.frequency_hz[done]
         cols["period_s"][sl] = orbits.period[done]
         for key in ("amplitude", "nu_min", "nu_max"):

@@ -462,6 +462,8 @@ class BatchOrbits:
     period: np.ndarray
     quadrature_error: np.ndarray
     deferred: np.ndarray
+    #: the number of equilibria at each point (its roots of p1)
+    equilibria: np.ndarray = None
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -588,7 +590,8 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     kind[deferred != 0] = ""
     for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
         out[key][deferred != 0] = np.nan
-    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, **out)
+    count = np.sum(~np.isnan(roots), axis=1)
+    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, equilibria=count, **out)
 
 
 def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start,

@@ -784,9 +784,13 @@ def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: boo
     return _save(figure_bifurcation(result, unit, scale, log), path)
 
 
-def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False):
+def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False, second_unit: str = "SI",
+                 second_scale: float = 1.0):
     """Frequency (Hz) and amplitude against the first swept quantity (one line
-    per value of a second one, if any).
+    per value of a second one, if any); for a full grid of two quantities with
+    at least :data:`MAP_VALUES` values each, heat maps over the grid instead,
+    with the separatrix (where orbits start to pass over the saddle) and the
+    folds (where the number of equilibria changes) drawn.
 
     Parameters
     ----------
@@ -797,7 +801,10 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False)
     scale : float
         The SI size of that unit (the values are divided by it).
     log : bool
-        A logarithmic axis for the values.
+        A logarithmic axis for the values (on a map, for the second quantity
+        too where its values are geometric).
+    second_unit, second_scale : str, float
+        The second quantity's unit as shown on a map, and its SI size.
 
     Returns
     -------
@@ -805,13 +812,19 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False)
 
     Examples
     --------
-    >>> import granosc
+    >>> import granosc, numpy as np
     >>> from concurrent.futures import ThreadPoolExecutor
     >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007,
     ...                       executor=ThreadPoolExecutor(1))
     >>> [ax.get_ylabel() for ax in figure_sweep(swept, "N/m", log=True).axes]
     ['frequency (Hz)', 'amplitude (volume fraction)']
+    >>> grid = granosc.sweep(granosc.scenario_model("fig6").model, {"K": np.geomspace(41.0, 4109.0, 4),
+    ...                      "nu0": np.linspace(0.595, 0.602, 4)}, nu1=0.0007)
+    >>> [ax.get_xlabel() for ax in figure_sweep(grid, "N/m", log=True, second_unit="1").axes[:2]]
+    ['$K$ (N/m)', '$K$ (N/m)']
     """
+    if _is_map(result):
+        return _figure_sweep_map(result, unit, scale, log, second_unit, second_scale)
     name = result.names[0]
     x = result.column(name) / scale
     freq, amp = result.column("frequency_hz"), result.column("amplitude")
@@ -838,12 +851,83 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False)
     return fig
 
 
-def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False) -> Path:
+#: A two-quantity sweep with at least this many values of each is drawn as heat maps.
+MAP_VALUES = 3
+
+
+def _is_map(result) -> bool:
+    if len(result.names) != 2:
+        return False
+    a, b = (np.unique(result.column(n)) for n in result.names)
+    return len(a) >= MAP_VALUES and len(b) >= MAP_VALUES and len(a) * len(b) == len(result.column("kind"))
+
+
+def _geometric(values: np.ndarray) -> bool:
+    """Positive values with a constant ratio (a ``--log`` range)."""
+    if len(values) < 3 or not np.all(values > 0):
+        return False
+    steps = np.diff(np.log(values))
+    return bool(np.allclose(steps, steps[0], rtol=1e-6))
+
+
+def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: str = "SI",
+                      second_scale: float = 1.0):
+    """Heat maps of frequency and amplitude over a grid of two quantities, with
+    the separatrix and fold curves (contours of the ``orbit`` and
+    ``equilibria`` columns)."""
+    first, second = result.names
+    xs, ys = np.unique(result.column(first)), np.unique(result.column(second))
+    shape = (len(xs), len(ys))  # grid order: the second quantity fastest
+
+    def grid(key, dtype=float):
+        return np.asarray(result.column(key), dtype=dtype).reshape(shape).T  # rows: the second quantity
+
+    X, Y = xs / scale, ys / second_scale
+    over = (np.asarray(result.column("orbit")) == "over the saddle").reshape(shape).T.astype(float)
+    count = grid("equilibria")
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    for ax, key, label in ((axes[0], "frequency_hz", "frequency (Hz)"), (axes[1], "amplitude",
+                                                                       "amplitude (volume fraction)")):
+        values = np.ma.masked_invalid(grid(key))
+        ax.set_facecolor("0.85")  # points with no value: failed, unbounded, at rest
+        finite = values.compressed()
+        positive = finite[finite > 0]
+        # a colour scale in decades where the values span more than a decade and a half
+        norm = matplotlib.colors.LogNorm(positive.min(), positive.max()) \
+            if len(positive) == len(finite) and len(positive) and positive.max() > 30 * positive.min() else None
+        mesh = ax.pcolormesh(X, Y, values, shading="nearest", cmap="viridis", norm=norm)
+        fig.colorbar(mesh, ax=ax, label=label)
+        handles = []
+        if np.any(over > 0) and np.any(over == 0):
+            ax.contour(X, Y, over, levels=[0.5], colors="k", linewidths=1.4)
+            handles.append(Line2D([], [], color="k", lw=1.4, label="separatrix"))
+        known = count >= 0
+        if np.any(known) and len(np.unique(count[known])) > 1:
+            levels = np.unique(count[known])[:-1] + 0.5
+            ax.contour(X, Y, np.where(known, count, np.nan), levels=levels, colors="tab:red", linestyles="--",
+                       linewidths=1.2)
+            handles.append(Line2D([], [], color="tab:red", ls="--", lw=1.2, label="fold"))
+        if handles:
+            ax.legend(handles=handles, fontsize=8, loc="best")
+        ax.set_xlabel(_axis_label(first, unit))
+        if log:
+            ax.set_xscale("log")
+            if _geometric(Y):
+                ax.set_yscale("log")
+    axes[0].set_ylabel(_axis_label(second, second_unit))
+    kinds = sorted(set(result.column("orbit")))
+    fig.suptitle(f"sweep ({result.method}), {len(result.column('kind'))} points; orbits: {', '.join(kinds)}",
+                 fontsize=10)
+    return fig
+
+
+def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False, second_unit: str = "SI",
+               second_scale: float = 1.0) -> Path:
     """Write :func:`figure_sweep` to ``path``.
 
     Parameters
     ----------
-    result, unit, scale, log
+    result, unit, scale, log, second_unit, second_scale
         As :func:`figure_sweep`.
     path : str or path-like
         The file; its suffix picks the format.
@@ -861,4 +945,4 @@ def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = Fa
     >>> plot_sweep(swept, pathlib.Path(tempfile.mkdtemp()) / "sweep.png").name
     'sweep.png'
     """
-    return _save(figure_sweep(result, unit, scale, log), path)
+    return _save(figure_sweep(result, unit, scale, log, second_unit, second_scale), path)
