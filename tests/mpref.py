@@ -43,6 +43,13 @@ can).
 Roots of ``p1`` that touch zero without a sign change (a fold) are not found
 on a non-polynomial branch; no test here has one.
 
+Use :func:`reference_orbit` for an orbit (a :class:`ReferenceOrbit`: turning
+points, amplitude, period and its error estimate, energy), and
+:func:`reference_model` for the model's facts (``roots``, ``critical``,
+``saddles``, ``edges``; ``p1``, ``potential``, ``gap`` for ``E - U`` from a
+point where it is known, ``level_point`` to solve ``U = level``, for
+building starts); both are cached per model and ``dps``.
+
     >>> import granosc
     >>> ref = reference_orbit(granosc.scenario_model("fig6").model, 0.600700140441)
     >>> mpmath.nstr(ref.period, 15)  # s

@@ -399,11 +399,21 @@ def test_reference_gives_the_harmonic_period_of_a_linear_law():
             assert abs(ref.period / harmonic - 1) < REFERENCE_RTOL
 
 
-@pytest.mark.parametrize("case", ["fig6 polynomial", "kinetic fitted"])
+REFERENCE_PATHS = {
+    "fig6 polynomial": (lambda: fig6(1e7), lambda m: nu_star(m) - 1e-7),
+    "kinetic fitted": (kinetic, lambda m: 0.47),
+    "hertz fitted past a branch point": (lambda: hertz(1e8, 0.2, 0.600933520587), lambda m: 0.600700140441),
+}
+
+
+@pytest.mark.parametrize("case", list(REFERENCE_PATHS))
 def test_reference_paths_agree_with_plain_quadrature(case):
     """The exact integrals of polynomial branches, and the Chebyshev fit of an
-    analytic one, against tanh-sinh quadrature of p1 itself (30 digits, for time)."""
-    model, start = (fig6(1e7), nu_star(fig6(1e7)) - 1e-7) if case == "fig6 polynomial" else (kinetic(), 0.47)
+    analytic one (in a squared variable where the piece ends on the 3/2 power of
+    the Hertz chains), against tanh-sinh quadrature of p1 itself (30 digits, for time)."""
+    make, where = REFERENCE_PATHS[case]
+    model = make()
+    start = where(model)
     fast = reference_orbit(model, start, dps=30)
     slow = reference_orbit(model, start, dps=30, force_quad=True)
     with mpmath.workdps(30):
