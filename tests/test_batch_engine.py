@@ -233,3 +233,40 @@ def test_models_the_engine_cannot_take(fig6):
             assert compile_batch(kinetic, ()) is None
         except granosc.errors.GranoscError:
             pytest.skip("kinetic_random needs more of a layer here")
+
+
+def test_the_orbit_and_equilibria_columns_of_a_grid(fig6, mg_d):
+    """Over K x nu0: an orbit 'over the saddle' spans a saddle, a 'centre orbit'
+    spans none; the equilibrium count is the scalar root finder's."""
+    K = np.geomspace(1e4, 1e7, 5) * mg_d
+    nu0 = np.linspace(0.597, 0.603, 13)
+    swept = granosc.sweep(fig6.model, {"K": K, "nu0": nu0}, nu1=0.0007)
+    orbit, count = swept.column("orbit"), swept.column("equilibria")
+    assert {"centre orbit", "over the saddle"} <= set(orbit) and set(orbit) <= set(granosc.analysis.sweep.REGIMES)
+    pm = ParametricModel(fig6.model, ["linear_contact.K", "nu0"])
+    for i, (k, v) in enumerate(swept.grid):
+        eqs = pm.equilibria((k, v))
+        assert count[i] == len(eqs)
+        saddles = [e.nu for e in eqs if e.kind == "saddle"]
+        spans = any(swept.column("nu_min")[i] < s < swept.column("nu_max")[i] for s in saddles)
+        if orbit[i] == "over the saddle":
+            assert spans
+        elif orbit[i] == "centre orbit":
+            assert not spans
+
+
+def test_a_grid_of_two_quantities_is_drawn_as_heat_maps(fig6, mg_d, tmp_path):
+    from granosc.output.plot import figure_sweep, plot_sweep
+
+    K = np.geomspace(1e4, 1e7, 6) * mg_d
+    nu0 = np.linspace(0.597, 0.603, 9)
+    swept = granosc.sweep(fig6.model, {"K": K, "nu0": nu0}, nu1=0.0007)
+    fig = figure_sweep(swept, "N/m", log=True, second_unit="1")
+    maps = [ax for ax in fig.axes if ax.collections and ax.get_xlabel()]
+    assert len(maps) == 2 and all(ax.get_xscale() == "log" and ax.get_yscale() == "linear" for ax in maps)
+    labels = {t.get_text() for ax in maps for t in ax.get_legend().get_texts()}
+    assert labels == {"separatrix", "fold"}
+    assert plot_sweep(swept, tmp_path / "map.png", "N/m", log=True).stat().st_size > 10_000
+    line = granosc.sweep(fig6.model, {"K": K, "nu0": nu0[:2]}, nu1=0.0007)  # two values: lines, not a map
+    assert [ax.get_ylabel() for ax in figure_sweep(line, "N/m").axes] == ["frequency (Hz)",
+                                                                         "amplitude (volume fraction)"]
