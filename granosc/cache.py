@@ -44,18 +44,16 @@ errors, so every layer may use it.
 Examples
 --------
 >>> import os, tempfile
+>>> from unittest import mock
 >>> from granosc import cache
->>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
 >>> material = {"what": "a doubling table", "version": 1}
->>> cache.read("demo", material) is None                    # a miss
-True
->>> cache.write("demo", material, {"2": 4, "3": 6})
-True
->>> cache.read("demo", material)
-{'2': 4, '3': 6}
->>> cache.read("demo", {**material, "version": 2}) is None  # other key material: a miss
-True
->>> del os.environ["GRANOSC_CACHE_DIR"]
+>>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR=tempfile.mkdtemp()):
+...     missed = cache.read("demo", material)                  # a miss
+...     written = cache.write("demo", material, {"2": 4, "3": 6})
+...     found = cache.read("demo", material)
+...     other = cache.read("demo", {**material, "version": 2})  # other key material: a miss
+>>> missed, written, found, other
+(None, True, {'2': 4, '3': 6}, None)
 """
 
 from __future__ import annotations
@@ -151,16 +149,16 @@ def env_switch(name: str, error: type[GranoscError] = ConfigError) -> bool:
     Examples
     --------
     >>> import os
+    >>> from unittest import mock
     >>> from granosc.cache import env_switch
-    >>> os.environ["GRANOSC_DEMO_SWITCH"] = "Yes"
-    >>> env_switch("GRANOSC_DEMO_SWITCH")
+    >>> with mock.patch.dict(os.environ, GRANOSC_DEMO_SWITCH="Yes"):
+    ...     env_switch("GRANOSC_DEMO_SWITCH")
     True
-    >>> os.environ["GRANOSC_DEMO_SWITCH"] = "maybe"
-    >>> env_switch("GRANOSC_DEMO_SWITCH")
+    >>> with mock.patch.dict(os.environ, GRANOSC_DEMO_SWITCH="maybe"):
+    ...     env_switch("GRANOSC_DEMO_SWITCH")
     Traceback (most recent call last):
     ...
     granosc.errors.ConfigError: GRANOSC_DEMO_SWITCH = 'maybe': expected one of 1, true, yes, on (on) or 0, false, no, off or empty (off)
-    >>> del os.environ["GRANOSC_DEMO_SWITCH"]
     """
     value = os.environ.get(name, "").strip().lower()
     if value not in _ON + _OFF:
@@ -184,12 +182,13 @@ def enabled() -> bool:
     Examples
     --------
     >>> import os
+    >>> from unittest import mock
     >>> from granosc.cache import enabled
-    >>> os.environ["GRANOSC_NO_CACHE"] = "1"
-    >>> enabled()
+    >>> with mock.patch.dict(os.environ, GRANOSC_NO_CACHE="1"):
+    ...     enabled()
     False
-    >>> del os.environ["GRANOSC_NO_CACHE"]
-    >>> enabled()
+    >>> with mock.patch.dict(os.environ, GRANOSC_NO_CACHE="off"):
+    ...     enabled()
     True
     """
     return not env_switch("GRANOSC_NO_CACHE")
@@ -207,11 +206,11 @@ def cache_dir() -> Path:
     Examples
     --------
     >>> import os
+    >>> from unittest import mock
     >>> from granosc.cache import cache_dir
-    >>> os.environ["GRANOSC_CACHE_DIR"] = "/tmp/granosc-demo-cache"
-    >>> str(cache_dir())
+    >>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR="/tmp/granosc-demo-cache"):
+    ...     str(cache_dir())
     '/tmp/granosc-demo-cache'
-    >>> del os.environ["GRANOSC_CACHE_DIR"]
     """
     own = os.environ.get("GRANOSC_CACHE_DIR")
     if own:
@@ -335,11 +334,11 @@ def read(namespace: str, material: Any) -> Any | None:
     Examples
     --------
     >>> import os, tempfile
+    >>> from unittest import mock
     >>> from granosc import cache
-    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
-    >>> cache.read("demo", {"anything": 1}) is None
+    >>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR=tempfile.mkdtemp()):
+    ...     cache.read("demo", {"anything": 1}) is None
     True
-    >>> del os.environ["GRANOSC_CACHE_DIR"]
     """
     if not enabled():
         return None
@@ -391,20 +390,18 @@ def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, 
     Examples
     --------
     >>> import os, pathlib, tempfile
+    >>> from unittest import mock
     >>> from granosc import cache
-    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
     >>> source = pathlib.Path(tempfile.mkdtemp()) / "source.txt"
     >>> _ = source.write_text("one")
-    >>> cache.write("demo", "key", {"n": 1}, files=[(str(source), True)])
-    True
-    >>> cache.read("demo", "key")
-    {'n': 1}
-    >>> _ = source.write_text("two")                 # the file it came from changed: a miss
-    >>> cache.read("demo", "key") is None
-    True
-    >>> cache.write("demo", "key", float("nan"))     # not plain JSON: not stored, no error
-    False
-    >>> del os.environ["GRANOSC_CACHE_DIR"]
+    >>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR=tempfile.mkdtemp()):
+    ...     written = cache.write("demo", "key", {"n": 1}, files=[(str(source), True)])
+    ...     found = cache.read("demo", "key")
+    ...     _ = source.write_text("two")                # the file it came from changed: a miss
+    ...     changed = cache.read("demo", "key")
+    ...     nan = cache.write("demo", "key", float("nan"))  # not plain JSON: not stored, no error
+    >>> written, found, changed, nan
+    (True, {'n': 1}, None, False)
     """
     if not enabled():
         return False

@@ -37,14 +37,14 @@ cannot be found without importing it, nothing is cached.
 Examples
 --------
 >>> import os, tempfile
+>>> from unittest import mock
 >>> from granosc.plugin.listing import laws_listing
->>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
->>> listing = laws_listing()
+>>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR=tempfile.mkdtemp()):
+...     listing = laws_listing()
 >>> [item.name for item in listing.items["law"]][:3]
 ['carnahan_starling', 'crystal_young_alder', 'cubic']
 >>> listing.items["law"][2].plugin, listing.items["law"][2].record["distribution"], listing.warnings
 ('cubic', 'granosc', [])
->>> del os.environ["GRANOSC_CACHE_DIR"]
 """
 
 from __future__ import annotations
@@ -459,11 +459,12 @@ def laws_listing(records: bool = True) -> Listing:
     Examples
     --------
     >>> import os, tempfile
+    >>> from unittest import mock
     >>> from granosc.plugin.listing import laws_listing
-    >>> os.environ["GRANOSC_CACHE_DIR"] = tempfile.mkdtemp()
-    >>> "cubic" in [item.name for item in laws_listing(records=False).items["law"]]
+    >>> with mock.patch.dict(os.environ, GRANOSC_CACHE_DIR=tempfile.mkdtemp()):
+    ...     listing = laws_listing(records=False)
+    >>> "cubic" in [item.name for item in listing.items["law"]]
     True
-    >>> del os.environ["GRANOSC_CACHE_DIR"]
     """
     if process_registry() is not None:
         return listing_of(*get_registry_and_warnings(), records=records)

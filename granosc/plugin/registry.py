@@ -262,12 +262,13 @@ def strict_from_env() -> bool:
     Examples
     --------
     >>> import os
+    >>> from unittest import mock
     >>> from granosc.plugin.registry import strict_from_env
-    >>> os.environ["GRANOSC_STRICT_PLUGINS"] = "1"
-    >>> strict_from_env()
+    >>> with mock.patch.dict(os.environ, GRANOSC_STRICT_PLUGINS="1"):
+    ...     strict_from_env()
     True
-    >>> del os.environ["GRANOSC_STRICT_PLUGINS"]
-    >>> strict_from_env()
+    >>> with mock.patch.dict(os.environ, GRANOSC_STRICT_PLUGINS="no"):
+    ...     strict_from_env()
     False
     """
     return env_switch("GRANOSC_STRICT_PLUGINS", PluginError)
@@ -284,11 +285,11 @@ def disabled_from_env() -> set[str]:
     Examples
     --------
     >>> import os
+    >>> from unittest import mock
     >>> from granosc.plugin.registry import disabled_from_env
-    >>> os.environ["GRANOSC_DISABLE_PLUGINS"] = "contact, granosc-example-plugin,"
-    >>> sorted(disabled_from_env())
+    >>> with mock.patch.dict(os.environ, GRANOSC_DISABLE_PLUGINS="contact, granosc-example-plugin,"):
+    ...     sorted(disabled_from_env())
     ['contact', 'granosc-example-plugin']
-    >>> del os.environ["GRANOSC_DISABLE_PLUGINS"]
     """
     return {x.strip() for x in os.environ.get("GRANOSC_DISABLE_PLUGINS", "").split(",") if x.strip()}
 
