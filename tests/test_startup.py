@@ -396,6 +396,11 @@ def store(tmp_path, monkeypatch):
     return tmp_path / "store"
 
 
+def test_the_suite_keeps_its_cache_out_of_the_home(granosc_cache_dir):
+    assert cache.cache_dir() == granosc_cache_dir
+    assert not granosc_cache_dir.resolve().is_relative_to((Path.home() / ".cache").resolve())
+
+
 def test_cache_location_follows_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("GRANOSC_CACHE_DIR", str(tmp_path / "own"))
     assert cache.cache_dir() == tmp_path / "own"
