@@ -33,6 +33,8 @@ it (constructions):
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from granosc import Construction, LawSpec, Parameter, hookimpl
@@ -89,11 +91,17 @@ def calibrated_slope(branch, at):
     return p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at)
 
 
+@functools.lru_cache(maxsize=64)
 def random_slope(nu_a, e, nu_rcp):
+    """The calibrated slope of ``kinetic_random`` at ``nu_a`` (cached: each
+    construction's pressure and derived values ask for it again with the same
+    arguments, and the derivative costs a tenth of a second)."""
     return calibrated_slope(lambda x: kinetic_f1(e, nu_rcp, x), nu_a)
 
 
+@functools.lru_cache(maxsize=64)
 def ordered_slope(nu_c, nu_cp):
+    """The calibrated slope of ``crystal_young_alder`` at ``nu_c`` (cached, as :func:`random_slope`)."""
     return calibrated_slope(lambda x: x * young_alder_z(nu_cp, x), nu_c)
 
 

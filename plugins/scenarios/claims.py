@@ -10,7 +10,19 @@ from __future__ import annotations
 
 import math
 
-from granosc import Claim
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from granosc import Claim
+
+
+def _claim(*args, **kwargs) -> Claim:
+    """A :class:`granosc.Claim`: granosc's analysis (scipy) is imported with the
+    first claim made (``granosc reproduce``), not when the scenarios are
+    registered (every command: half a second)."""
+    from granosc import Claim
+
+    return Claim(*args, **kwargs)
 
 PAPER_31 = "paper, section 3.1 and fig. 4"
 PAPER_32 = "paper, section 3.2 and fig. 6"
@@ -30,7 +42,7 @@ def consistency(result) -> Claim:
     evidence = f"largest |T_integrated/T_exact - 1| = {max(diffs):.2e} over {len(diffs)} curves" if diffs else "no curve"
     if failed:
         evidence += f"; runs that failed: {', '.join(failed)}"
-    return Claim("Integrated periods agree with the exact energy-orbit periods (to 1e-6).", CONSISTENCY,
+    return _claim("Integrated periods agree with the exact energy-orbit periods (to 1e-6).", CONSISTENCY,
                  passed, evidence)
 
 
@@ -44,7 +56,7 @@ def fig4(result) -> list[Claim]:
     claims = []
 
     small = [c for c in below if c.trajectory.amplitude <= 2 * abs(c.nu1) and c.trajectory.nu_max < local_max]
-    claims.append(Claim(
+    claims.append(_claim(
         f"Below the local maximum ({local_max:g}) a small perturbation gives a small oscillation inside the random branch.",
         PAPER_31,
         bool(below) and len(small) == len(below),
@@ -53,7 +65,7 @@ def fig4(result) -> list[Claim]:
     ))
 
     saddle = [c for c in above if any(abs(nu - float(c.model.nu0)) < 1e-9 and k == "saddle" for nu, k in c.equilibria)]
-    claims.append(Claim(
+    claims.append(_claim(
         "Past the local maximum the steady state is the unstable root nu_b.",
         PAPER_31,
         bool(above) and len(saddle) == len(above),
@@ -63,7 +75,7 @@ def fig4(result) -> list[Claim]:
 
     down = [c for c in above if c.nu1 < 0]
     beyond_a = [c for c in down if c.equilibrium("centre", 0) is not None and c.trajectory.nu_min < c.equilibrium("centre", 0)]
-    claims.append(Claim(
+    claims.append(_claim(
         "There, a small decrease gives a large excursion up to and beyond nu_a.",
         PAPER_31,
         bool(down) and len(beyond_a) == len(down),
@@ -73,7 +85,7 @@ def fig4(result) -> list[Claim]:
 
     up = [c for c in above if c.nu1 > 0]
     beyond_c = [c for c in up if c.equilibrium("centre", 1) is not None and c.trajectory.nu_max > c.equilibrium("centre", 1)]
-    claims.append(Claim(
+    claims.append(_claim(
         "A small increase is attracted to nu_c in the ordered state (and swings to and beyond it).",
         PAPER_31,
         bool(up) and len(beyond_c) == len(up),
@@ -91,13 +103,13 @@ def fig6(result) -> list[Claim]:
     amps = [c.trajectory.amplitude for c in curves]
     names = [c.label for c in curves]
     claims = [
-        Claim("Increasing the particle stiffness gives a higher oscillation frequency.", PAPER_32,
+        _claim("Increasing the particle stiffness gives a higher oscillation frequency.", PAPER_32,
               len(curves) > 1 and all(b > a for a, b in zip(freqs, freqs[1:])),
               ", ".join(f"{n}: {f:.4g} Hz" for n, f in zip(names, freqs))),
-        Claim("Increasing the particle stiffness gives a smaller oscillation amplitude.", PAPER_32,
+        _claim("Increasing the particle stiffness gives a smaller oscillation amplitude.", PAPER_32,
               len(curves) > 1 and all(b < a for a, b in zip(amps, amps[1:])),
               ", ".join(f"{n}: {a:.4g}" for n, a in zip(names, amps))),
-        Claim("The frequencies are close to those of the DEM simulations of Richard et al.", PAPER_32, None,
+        _claim("The frequencies are close to those of the DEM simulations of Richard et al.", PAPER_32, None,
               "not checkable here: the paper gives no DEM frequency values; computed "
               + ", ".join(f"{f:.4g} Hz" for f in freqs)),
     ]
@@ -108,7 +120,7 @@ def fig6(result) -> list[Claim]:
         periods = tr.duration / tr.period if math.isfinite(tr.period) else math.nan
         per_period.append((c.label, n, periods))
     twice = all(abs(n - 2 * p) <= 2 for _, n, p in per_period if math.isfinite(p)) and bool(per_period)
-    claims.append(Claim("The orbit crosses the chain boundary twice per period (chains form and break each cycle).",
+    claims.append(_claim("The orbit crosses the chain boundary twice per period (chains form and break each cycle).",
                         PAPER_32 + " (chains formed and broken)", twice,
                         "; ".join(f"{label}: {n} crossings in {p:.2f} periods" for label, n, p in per_period)))
     claims.append(consistency(result))
