@@ -390,19 +390,21 @@ def cmd_sweep(args) -> int:
         from .output.plot import plot_sweep
 
         unit, scale = display[0]
-        written.append(str(plot_sweep(result, target["plot"], unit=unit, scale=scale, log=args.log)))
+        second_unit, second_scale = display[1] if len(display) > 1 else ("1", 1.0)
+        written.append(str(plot_sweep(result, target["plot"], unit=unit, scale=scale, log=args.log,
+                                      second_unit=second_unit, second_scale=second_scale)))
     if args.json:
         _dump({**result.to_dict(), "source": mf.source, "files": written})
         return 0
     freq = result.column("frequency_hz")
     kinds = {k: int(np.sum(result.column("kind") == k)) for k in sorted(set(result.column("kind")))}
-    print(f"model: {mf.name or mf.source}; {len(result.points)} points ({result.method}); orbits: "
+    print(f"model: {mf.name or mf.source}; {len(result)} points ({result.method}); orbits: "
           + ", ".join(f"{k} {n}" for k, n in kinds.items()))
     unit, scale = display[0]
     head = f"  {result.names[0]} ({unit})" if unit != "1" else f"  {result.names[0]}"
     print(f"{head:<28} {'f (Hz)':>12} {'amplitude':>12} {'kind':>10}")
-    step = max(1, len(result.points) // 12)
-    for p in result.points[::step]:
+    step = max(1, len(result) // 12)
+    for p in map(result.point, range(0, len(result), step)):  # a dozen rows: not every point as an object
         print(f"  {p.values[result.names[0]] / scale:<26.6g} {p.frequency_hz:>12.6g} {p.amplitude:>12.4g} {p.kind:>10}")
     finite = freq[np.isfinite(freq)]
     if len(finite):
