@@ -104,7 +104,7 @@ def test_sweep_same_on_every_executor(fig6, k_values):
     threads = sweep(fig6.model, {"K": k_values}, executor=ThreadPoolExecutor(3), **kwargs)
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         dask = sweep(fig6.model, {"K": k_values}, executor=client.get_executor(), **kwargs)
     for other in (threads, dask):
         assert [p.row() for p in other.points] == [p.row() for p in default.points]

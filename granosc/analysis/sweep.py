@@ -632,26 +632,13 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
     >>> cols["kind"].tolist()  # at rest on the saddle: the scalar path's answer
     ['equilibrium', 'equilibrium']
     """
-    from ..numeric.batch import batch_orbits
-
     values = [np.asarray(v, dtype=float) for v in values]
     n = len(values[0]) if values else 0
     cols = _empty_columns(names, values, n)
     rate = float(start.get("rate", 0.0))
     bm = pm.batch
     if bm is not None and n:
-        nu = np.full(n, float(start["nu"])) if start.get("nu") is not None \
-            else np.broadcast_to(np.asarray(bm.nu0_of(*values), dtype=float), (n,)) + float(start["nu1"])
-        orbits = batch_orbits(bm, values, nu, rate)
-        done = orbits.deferred == 0
-        cols["kind"][done] = orbits.kind[done]
-        cols["orbit"][done] = np.where(orbits.kind[done] == "periodic", "centre orbit", orbits.kind[done])
-        cols["equilibria"][done] = orbits.equilibria[done]
-        cols["frequency_hz"][done] = orbits.frequency_hz[done]
-        cols["period_s"][done] = orbits.period[done]
-        for key in ("amplitude", "nu_min", "nu_max"):
-            cols[key][done] = getattr(orbits, key)[done]
-        scalar = np.nonzero(~done)[0]
+        scalar = _fill(cols, _engine_columns(bm, values, start, rate), np.arange(n))
     else:
         scalar = np.arange(n)
     for i in scalar.tolist():
@@ -866,34 +853,37 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
-    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`,
-    here; the points it defers to the scalar path go to a process pool when
-    there are more than :data:`SCALAR_IN_PROCESS` of them."""
-    from ..numeric.batch import batch_orbits
-
+    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`:
+    here, or on a process pool of every core for :data:`PARALLEL_POINTS` points
+    or more (forked workers inherit the compiled model: none rebuilds it).  The
+    points the engine defers to the scalar path go to a process pool when there
+    are more than :data:`SCALAR_IN_PROCESS` of them."""
     n = len(values[0])
     bm = pm.batch
     cols = _empty_columns(names, values, n)
     rate = float(start.get("rate", 0.0))
+    bounds = [(lo, min(n, lo + BLOCK)) for lo in range(0, n, BLOCK)]
     deferred = []
-    for lo in range(0, n, BLOCK):
-        hi = min(n, lo + BLOCK)
-        block = [v[lo:hi] for v in values]
-        nu = np.full(hi - lo, float(start["nu"])) if start.get("nu") is not None \
-            else np.broadcast_to(np.asarray(bm.nu0_of(*block), dtype=float), (hi - lo,)) + float(start["nu1"])
-        orbits = batch_orbits(bm, block, nu, rate)
-        done = orbits.deferred == 0
-        sl = np.arange(lo, hi)[done]
-        cols["kind"][sl] = orbits.kind[done]
-        cols["orbit"][sl] = np.where(orbits.kind[done] == "periodic", "centre orbit", orbits.kind[done])
-        cols["equilibria"][sl] = orbits.equilibria[done]
-        cols["frequency_hz"][sl] = orbits.frequency_hz[done]
-        cols["period_s"][sl] = orbits.period[done]
-        for key in ("amplitude", "nu_min", "nu_max"):
-            cols[key][sl] = getattr(orbits, key)[done]
-        deferred.append(np.arange(lo, hi)[~done])
-        if progress is not None:
-            progress(hi, n)
+    cores = os.cpu_count() or 1
+    if n >= PARALLEL_POINTS and cores > 1 and _forks():
+        key = id(bm)
+        _ENGINES[key] = bm  # before the pool forks: its workers find it there
+        try:
+            with process_pool() as pool:
+                futures = [pool.submit(_engine_task, key, [v[lo:hi] for v in values], start, rate)
+                           for lo, hi in bounds]
+                for (lo, hi), fut in zip(bounds, futures):
+                    deferred.append(_fill(cols, fut.result(), np.arange(lo, hi)))
+                    if progress is not None:
+                        progress(hi, n)
+        finally:
+            _ENGINES.pop(key, None)
+    else:
+        for lo, hi in bounds:
+            deferred.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate),
+                                  np.arange(lo, hi)))
+            if progress is not None:
+                progress(hi, n)
     rest = np.concatenate(deferred) if deferred else np.zeros(0, dtype=int)
     if len(rest) > SCALAR_IN_PROCESS:
         grid = np.stack([v[rest] for v in values], axis=1)
@@ -905,6 +895,41 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
         for i in rest.tolist():
             _scalar_point(pm, tuple(float(v[i]) for v in values), start, rate, cols, i)
     return cols
+
+
+#: Points from which the in-process engine runs on a process pool of every core
+#: (below, the pool's start-up is more than the work: ~5 us a point here).
+PARALLEL_POINTS = 200_000
+#: Compiled models a forked pool's workers find by key (:func:`_engine_task`).
+_ENGINES: dict[int, Any] = {}
+
+
+def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
+    """The array engine on one block of points: its columns and each point's deferral code."""
+    from ..numeric.batch import batch_orbits
+
+    n = len(block[0])
+    nu = np.full(n, float(start["nu"])) if start.get("nu") is not None \
+        else np.broadcast_to(np.asarray(bm.nu0_of(*block), dtype=float), (n,)) + float(start["nu1"])
+    o = batch_orbits(bm, block, nu, rate)
+    return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
+            "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred}
+
+
+def _engine_task(key: int, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
+    """:func:`_engine_columns` in a forked pool worker, on the compiled model the parent left in :data:`_ENGINES`."""
+    return _engine_columns(_ENGINES[key], block, start, rate)
+
+
+def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.ndarray) -> np.ndarray:
+    """The engine's results for the points ``index`` into ``cols``; returns the deferred ones' indices."""
+    done = found["deferred"] == 0
+    at = index[done]
+    cols["kind"][at] = found["kind"][done]
+    cols["orbit"][at] = np.where(found["kind"][done] == "periodic", "centre orbit", found["kind"][done])
+    for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
+        cols[key][at] = found[key][done]
+    return index[~done]
 
 
 def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress, names,
