@@ -304,6 +304,10 @@ def _sweep_executor(args):
     if args.scheduler is not None:
         if not args.scheduler.strip():  # an empty address would otherwise run locally, unasked
             raise GranoscError("--scheduler '': expected a scheduler address (tcp://host:port)")
+        if args.scheduler.strip() == "local":
+            with _local_cluster(args.workers) as client:
+                yield client.get_executor(), 2 * (sum(client.nthreads().values()) or 1)
+            return
         _check_scheduler(args.scheduler)
         try:
             from distributed import Client
@@ -325,6 +329,53 @@ def _sweep_executor(args):
             yield executor, None
     else:
         yield None, None
+
+
+@contextlib.contextmanager
+def _local_cluster(workers: int | None):
+    """``--scheduler local``: a Dask ``LocalCluster`` of ``workers`` processes (default one
+    per core), one thread each, listening on 127.0.0.1 only, no dashboard; closed afterwards."""
+    import logging
+
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise GranoscError("--scheduler local needs dask.distributed: pip install 'granosc[dask]'") from None
+    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, host="127.0.0.1",
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        yield client
+
+
+def _sweep_to_store(args, mf, params) -> int:
+    """``sweep --zarr PATH``: the grid chunk by chunk into a Zarr store, resumed where
+    an earlier run of the same command stopped."""
+    from .analysis.store import require_zarr, sweep_to_store
+    from .analysis.sweep import terminal_progress
+
+    for flag, given in (("--csv", args.csv), ("--plot", args.plot), ("--integrate", args.integrate)):
+        if given:
+            raise GranoscError(f"{flag} cannot go with --zarr (the store holds every column of the exact "
+                               "sweep; read it with granosc.analysis.store.open_store)")
+    require_zarr()  # before a cluster is started
+    progress = terminal_progress if sys.stderr.isatty() and not args.json else None
+    with _sweep_executor(args) as (executor, in_flight):
+        try:
+            start, rate = mf.start()
+            result = sweep_to_store(mf.model, params, nu=start, rate=rate, path=args.zarr, executor=executor,
+                                    progress=progress, in_flight=in_flight,
+                                    **({"max_points": args.max_points} if args.max_points else {}))
+        except GranoscError as exc:
+            raise GranoscError(f"{mf.source}: {exc}") from None
+    if args.json:
+        _dump({**result.to_dict(), "source": mf.source, "files": [result.path]})
+        return 0
+    print(f"model: {mf.name or mf.source}; {result.count} points ({result.method}), {result.computed} computed "
+          "now; orbits: " + ", ".join(f"{k} {n}" for k, n in result.kinds.items()))
+    low, high = result.frequency_range
+    if math.isfinite(low):
+        print(f"frequency {low:.6g} to {high:.6g} Hz")
+    print(f"wrote {result.path}")
+    return 0
 
 
 def cmd_sweep(args) -> int:
@@ -350,6 +401,8 @@ def cmd_sweep(args) -> int:
         display.append((unit, scale))
     if mf.initial is None:
         raise GranoscError(f"{mf.source}: a sweep needs an [initial] table (where each orbit starts)")
+    if args.zarr:
+        return _sweep_to_store(args, mf, params)
     target = _targets(args, csv=args.csv, plot=args.plot)
     memory = args.memory_points or MEMORY_POINTS
     total = math.prod(len(v) for v in params.values())
@@ -630,7 +683,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--integrate", action="store_true", help="integrate each orbit instead of quadrature (slower)")
     p.add_argument("--workers", type=int, metavar="N", help="processes (default: one per core; at most "
                    "4 per core)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask])")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (needs granosc[dask]); 'local' "
+                   "starts one here (--workers processes, on 127.0.0.1)")
+    p.add_argument("--zarr", metavar="PATH", help="write every column into a chunked Zarr store as it is computed "
+                   "(needs granosc[dask]); re-run the same command to finish an interrupted one")
     p.add_argument("--plot", metavar="FILE", help="write frequency and amplitude against the first quantity")
     p.add_argument("--csv", metavar="FILE", help="write one row per point (a grid of more than --memory-points "
                    "points is written as it is computed)")

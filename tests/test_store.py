@@ -127,9 +127,10 @@ def test_the_model_is_built_once_per_worker_not_per_chunk(fig6, tmp_path, monkey
 
 # -- a 1e7-point grid is too much CPU here: the largest that fits 60 s of CPU ---------------------
 
-#: Points of the LocalCluster test's grid: 1e7 points cost about 93 s of CPU
-#: here (9.3 us a point in the array engine, measured), more than the 60 s
-#: the test may take, so 2500 x 2000 = 5e6 points (about 47 s).
+#: Points of the LocalCluster test's grid.  1e7 points would cost about 113 s
+#: of CPU on this 2-core machine (measured: 5e6 points take 56.5 s of CPU on
+#: the cluster, 11.3 us a point with the Zarr writes; the array engine alone
+#: is 9.3 us), more than the 60 s the test may take: 2500 x 2000 = 5e6 points.
 BIG_SHAPE = (2500, 2000)
 
 
@@ -139,8 +140,12 @@ def test_a_large_grid_on_a_local_cluster_equals_the_in_process_sweep(fig6, tmp_p
     nu0_values = np.linspace(0.598, 0.6005, BIG_SHAPE[1])
     params = {"K": k_values, "nu0": nu0_values}
     cpu = time.process_time()
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, host="127.0.0.1",
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    # in-process workers on tcp bound to 127.0.0.1: an inproc:// cluster still starts its HTTP
+    # server (health and metrics routes) on every interface
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp://",
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         s = sweep_to_store(fig6, params, nu1=1e-4, path=tmp_path / "big.zarr", executor=client.get_executor(),
                            max_points=math.prod(BIG_SHAPE), in_flight=4)
     print(f"{math.prod(BIG_SHAPE):.3g} points on a LocalCluster: {time.process_time() - cpu:.1f} s of CPU")
@@ -325,3 +330,83 @@ def test_without_zarr_one_error_names_the_extra(fig6, tmp_path, monkeypatch):
         with pytest.raises(granosc.GranoscError, match=r"pip install 'granosc\[dask\]'"):
             call()
     assert not (tmp_path / "s.zarr").exists()
+
+
+# -- the command -----------------------------------------------------------------------------------
+
+GRID_ARGV = ["sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:1e6 mg/d:7", "--log",
+             "--param", "phi", "--range", "17.5 deg:18 deg:2"]
+
+
+def test_the_cli_writes_a_store_equal_to_its_csv_and_resumes(run_cli, tmp_path):
+    store_path, csv_path = tmp_path / "k.zarr", tmp_path / "k.csv"
+    status, out, err = run_cli(*GRID_ARGV, "--workers", "1", "--csv", str(csv_path))
+    assert status == 0, err
+    status, out, err = run_cli(*GRID_ARGV, "--zarr", str(store_path))
+    assert status == 0, err
+    assert "14 points (exact), 14 computed now; orbits: periodic 14" in out and f"wrote {store_path}" in out
+    with open(csv_path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    header, rows = rows[0], rows[1:]
+    store = open_store(store_path)
+    assert header == list(store.columns)
+    for key, cells in zip(header, zip(*rows)):
+        col = store.column(key)
+        if col.dtype == bool:
+            assert [str(v) for v in col.tolist()] == list(cells), key
+        elif col.dtype == object:
+            assert col.tolist() == list(cells), key
+        else:  # 17 digits in the CSV: the same double
+            assert same(col.astype(float), np.array([float(c) for c in cells])), key
+    # the same command again: nothing left to compute, the same summary
+    status, again, _ = run_cli(*GRID_ARGV, "--zarr", str(store_path))
+    assert status == 0 and "14 points (exact), 0 computed now; orbits: periodic 14" in again
+    assert again.splitlines()[1:] == out.splitlines()[1:]
+    status, js, _ = run_cli(*GRID_ARGV, "--zarr", str(store_path), "--json")
+    assert status == 0 and '"computed": 0' in js and '"count": 14' in js
+
+
+def test_the_cli_refuses_another_sweep_and_bad_combinations(run_cli, tmp_path):
+    store_path = tmp_path / "k.zarr"
+    assert run_cli(*GRID_ARGV, "--zarr", str(store_path))[0] == 0
+    (tmp_path / "notes.txt").write_text("x")
+    eight = [("1e4 mg/d:1e6 mg/d:8" if a == "1e4 mg/d:1e6 mg/d:7" else a) for a in GRID_ARGV]
+    cases = [([*eight, "--zarr", str(store_path)], "holds another sweep (grid shape [7, 2] in the store, [8, 2]"),
+             ([*GRID_ARGV, "--zarr", str(tmp_path / "notes.txt")], "exists and is not a folder"),
+             ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--csv", str(tmp_path / "b.csv")],
+              "--csv cannot go with --zarr"),
+             ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--integrate"], "--integrate cannot go with --zarr")]
+    for argv, fragment in cases:
+        status, out, err = run_cli(*argv)
+        assert status == 2 and err.count("\n") == 1 and err.startswith("granosc: error:") and fragment in err, err
+    assert not (tmp_path / "b.zarr").exists() and not (tmp_path / "b.csv").exists()
+
+
+def test_the_cli_without_zarr_names_the_extra(run_cli, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "zarr", None)
+    status, _, err = run_cli(*GRID_ARGV, "--zarr", str(tmp_path / "k.zarr"), "--scheduler", "local")
+    assert status == 2 and err.count("\n") == 1 and "pip install 'granosc[dask]'" in err, err
+    assert not (tmp_path / "k.zarr").exists()
+
+
+def test_the_cli_on_a_local_cluster(run_cli, tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    started = []
+    real = distributed.LocalCluster
+
+    def recording(*args, **kwargs):
+        started.append(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(distributed, "LocalCluster", recording)
+    status, out, err = run_cli(*GRID_ARGV, "--zarr", str(tmp_path / "k.zarr"), "--scheduler", "local",
+                               "--workers", "1")
+    assert status == 0, err
+    assert "14 computed now; orbits: periodic 14" in out
+    assert started == [dict(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                            silence_logs=started[0]["silence_logs"])]  # 127.0.0.1 only, no dashboard
+    store, mf = open_store(tmp_path / "k.zarr"), granosc.scenario_model("fig6")
+    grid = {"K": store.column("linear_contact.K")[::2], "phi": store.column("phi")[:2]}
+    reference = granosc.sweep(mf.model, grid, nu=mf.initial.nu, rate=mf.initial.rate, executor=ThreadPoolExecutor(1))
+    for key, col in reference.columns.items():
+        assert same(store.column(key), col), key

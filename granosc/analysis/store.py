@@ -50,7 +50,7 @@ from .results import jsonable
 from .sweep import BLOCK, MAX_POINTS, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
 
 __all__ = ["StoredSweep", "SweepStore", "sweep_to_store", "open_store", "CHUNK_POINTS", "MAX_CHUNK_POINTS",
-           "MAX_CHUNKS", "IN_PROCESS_POINTS", "STORE_FORMAT", "CATEGORIES"]
+           "MAX_CHUNKS", "IN_PROCESS_POINTS", "STORE_FORMAT", "CATEGORIES", "require_zarr"]
 
 #: Points per chunk of a store by default: a float column's chunk is 2 MB
 #: (Zarr reads and writes best in chunks of a few MB), a task about two
@@ -123,8 +123,19 @@ _NOT_COMPUTED = -1
 _AXIS_CHUNK = 1 << 20
 
 
-def _zarr():
-    """The zarr module (3 or later), or one clear error naming the extra that installs it."""
+def require_zarr():
+    """The zarr module (3 or later), or one clear error naming the extra that installs it.
+
+    Raises
+    ------
+    GranoscError
+        zarr is not installed, or older than 3 (``pip install 'granosc[dask]'``).
+
+    Examples
+    --------
+    >>> int(require_zarr().__version__.split(".")[0]) >= 3
+    True
+    """
     try:
         import zarr
     except ImportError:
@@ -481,7 +492,7 @@ def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | 
     >>> sweep_to_store(fig6, {"K": [41.0, 410.9, 4109.0]}, nu=0.6007, path=path, chunk_points=2).computed
     0
     """
-    zarr = _zarr()
+    zarr = require_zarr()
     if (nu is None) == (nu1 is None):
         raise ParameterError("give the start of the orbits as nu or as nu1 (not both)")
     nu, nu1 = (None if v is None else expect_real(k, v) for k, v in (("nu", nu), ("nu1", nu1)))
@@ -721,7 +732,7 @@ def open_store(path, *, partial: bool = False) -> SweepStore:
     >>> store.names, store.shape, store.column("linear_contact.K").tolist()  # N/m
     (('linear_contact.K',), (2,), [41.0, 4109.0])
     """
-    zarr = _zarr()
+    zarr = require_zarr()
     path = Path(path)
     if not (path / "zarr.json").is_file():
         raise ParameterError(f"{path}: no sweep store there (no zarr.json)")
