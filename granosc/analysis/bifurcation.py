@@ -1,17 +1,33 @@
 """Bifurcation diagrams: the equilibria of a model against one quantity.
 
 The quantity is left free and the model compiled once
-(:class:`~granosc.analysis.parametric.ParametricModel`); at every value the
-equilibria are found by the shared root finder (:mod:`granosc.numeric.roots`).  Where the number of equilibria changes between
-two values, a fold (spinodal: ``p1 = 0`` and ``dp1/dnu = 0``) lies between
-them; it is located by Newton's method on both equations in ``(nu, value)``,
-to machine precision.
+(:class:`~granosc.analysis.parametric.ParametricModel`).  Where the model has
+an array form (:attr:`ParametricModel.batch <granosc.analysis.parametric.ParametricModel.batch>`:
+polynomial branches between fixed edges), the equilibria of every value are
+found at once, vectorised over the values
+(:func:`granosc.numeric.batch.batch_equilibria`), and the steady state's slope
+``dp1/dnu`` at every value from the branches' Taylor coefficients; the values
+the array engine leaves to the scalar root finder (a fold: a double root; an
+equilibrium on or next to an edge) and every value of a model without an
+array form go through :meth:`ParametricModel.equilibria
+<granosc.analysis.parametric.ParametricModel.equilibria>` one by one, in their
+place.  Both give the same equilibria, kinds and order, to rounding.
+
+Where the number of equilibria changes between two neighbouring values, a
+fold (spinodal: ``p1 = 0`` and ``dp1/dnu = 0``) lies between them; it is
+located by Newton's method on both equations in ``(nu, value)``, to machine
+precision.  Where the steady state's slope changes sign, it passes a
+spinodal (an exchange), located by Brent's method on that slope.
 """
 
 from __future__ import annotations
 
 import csv
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -19,17 +35,31 @@ from scipy import optimize
 
 from ..errors import GranoscError
 from ..io.atomic import atomic_open
-from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
-from .results import jsonable
+from ..numeric.batch import batch_equilibria, branch_roots, derivative, horner
+from ..numeric.roots import BRENT_RTOL, BRENT_XTOL, EDGE_TOL, FOLD_RTOL
+from .results import EquilibriumKind, jsonable
 
 if TYPE_CHECKING:
-    from .parametric import EquilibriumPoint
+    from ..numeric.batch import BatchModel
+    from .parametric import EquilibriumPoint, ParametricModel
 
-__all__ = ["Bifurcation", "Fold", "bifurcation"]
+__all__ = ["Bifurcation", "Fold", "bifurcation", "SAME_FOLD_TOL", "EXCHANGE_TOL", "STEADY_SLOPE_RTOL"]
 
 #: Two folds this close (relative in the value, absolute in nu) are one, found twice;
 #: a refined fold this far (relative to the interval) outside its grid interval still belongs to it.
 SAME_FOLD_TOL = 1e-9
+#: A refined fold this close (in nu) to the steady state at its value is the
+#: steady state on a spinodal, an exchange: there the Jacobian of the fold
+#: equations is singular and Newton's method stops ~1e-8 from it (fig. 4 at nu0
+#: = 0.598), while a fold (a centre and a saddle meeting) lies away from nu0.
+EXCHANGE_TOL = 1e-6
+#: The steady state's slope ``dp1/dnu`` (Pa) from the array form is taken as
+#: possibly of either sign where it is within this fraction of the rounding
+#: scale of its Taylor sum (``sum k |c_k| |h|^(k-1)``): the scalar form the
+#: exchanges are refined on (compiled from the formula, monomials at a free
+#: ``nu0``) carries up to ~1e-11 of that scale, so such a neighbour pair is
+#: decided by the scalar slopes, as the diagram of values one by one is.
+STEADY_SLOPE_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -115,6 +145,55 @@ class Bifurcation:
         """
         return np.array([len(e) for e in self.equilibria])
 
+    @cached_property
+    def nu(self) -> np.ndarray:
+        """The equilibria as columns: ``(len(values), m)``, each value's
+        volume fractions in increasing order, NaN past its last (``m`` the
+        largest count).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> diagram = granosc.bifurcation(granosc.scenario_model("fig4").model, "nu0", [0.56, 0.61])
+        >>> diagram.nu.round(4).tolist()
+        [[0.56, nan, nan], [0.588, 0.61, 0.659]]
+        """
+        return self._column(lambda e: e.nu, np.nan)
+
+    @cached_property
+    def slope(self) -> np.ndarray:
+        """``dp1/dnu`` (Pa) at each equilibrium, in the layout of :attr:`nu` (NaN past each row's last).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> diagram = granosc.bifurcation(granosc.scenario_model("fig4").model, "nu0", [0.56, 0.61])
+        >>> (diagram.slope > 0).tolist()
+        [[True, False, False], [True, False, True]]
+        """
+        return self._column(lambda e: e.slope, np.nan)
+
+    @cached_property
+    def kind(self) -> np.ndarray:
+        """The kind of each equilibrium (``"centre"``, ``"saddle"``, ``"degenerate"``,
+        ``"boundary"``), in the layout of :attr:`nu`, ``""`` past each row's last.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> granosc.bifurcation(granosc.scenario_model("fig4").model, "nu0", [0.56, 0.61]).kind.tolist()
+        [['centre', '', ''], ['centre', 'saddle', 'centre']]
+        """
+        return self._column(lambda e: str(e.kind), "")
+
+    def _column(self, field_of, missing) -> np.ndarray:
+        counts = self.count()
+        width = int(counts.max(initial=0))
+        flat = [field_of(e) for eqs in self.equilibria for e in eqs]
+        out = np.full((len(counts), width), missing, dtype=object if isinstance(missing, str) else float)
+        out[np.arange(width) < counts[:, None]] = flat  # row by row, as the rows were flattened
+        return out.astype(str) if isinstance(missing, str) else out
+
     def to_dict(self) -> dict:
         """The diagram as plain data for JSON: the name, the folds, and each
         value with its equilibria (``nu``, ``kind``, ``slope`` in Pa).
@@ -199,20 +278,27 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     for v in {float(values.min()), float(values.max())}:
         concrete(model, [name], [v])  # a clear error for a value out of range
     pm = ParametricModel(model, [name])
-    eqs = [tuple(pm.equilibria((float(v),))) for v in values]
+    bm = pm.batch
+    eqs, scalar = _equilibria(pm, bm, values)
     folds: list[Fold] = []
 
     def known(v_f, nu_f):
         return any(abs(f.value - v_f) <= SAME_FOLD_TOL * (1 + abs(v_f)) and abs(f.nu - nu_f) <= SAME_FOLD_TOL
                    for f in folds)
 
-    def refine(nu_guess, v_guess, a, b):
+    def refine(nu_guess, v_guess, a, b) -> bool:
+        """Newton from the guess; whether it reached a fold inside [a, b]."""
         try:
             found = pm.fold(nu_guess, v_guess)
         except GranoscError:
-            return
-        if _inside(found.value, a, b) and not known(found.value, found.nu):
+            return False
+        if not _inside(found.value, a, b):
+            return False
+        if abs(found.nu - pm.nu0((found.value,))) <= EXCHANGE_TOL:
+            return False  # the steady state on a spinodal: an exchange, found by its slope
+        if not known(found.value, found.nu):
             folds.append(Fold(value=found.value, nu=found.nu))
+        return True
 
     # the steady state nu0 is an equilibrium at every value (p1 = P - P(nu0));
     # where its slope changes sign it passes a spinodal and swaps stability
@@ -221,27 +307,156 @@ def bifurcation(model, name: str, values) -> Bifurcation:
         n0 = pm.nu0((v,))
         return float(pm.dp1(np.array([n0]), (v,))[0])
 
-    slopes = [steady_slope(float(v)) for v in values]
-    for i in range(len(values) - 1):
-        if slopes[i] * slopes[i + 1] < 0:
-            v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL,
-                                  rtol=BRENT_RTOL)
-            folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
-    for i in range(len(values) - 1):
+    for i in _sign_changes(pm, bm, values, steady_slope):
+        v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL,
+                              rtol=BRENT_RTOL)
+        folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
+    # equilibria counted with multiplicity: a value on a spinodal holds a double
+    # root (degenerate) that is a centre and a saddle met; where the steady state
+    # passes a spinodal at a value, the count dips there without any fold
+    counts = np.fromiter(map(len, eqs), dtype=int, count=len(eqs))
+    for i in scalar:  # only the scalar root finder finds degenerate roots
+        counts[i] += sum(e.kind == EquilibriumKind.DEGENERATE for e in eqs[i])
+    for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
         here, there = eqs[i], eqs[i + 1]
-        if len(here) == len(there):
-            continue
-        more, v_more = (here, values[i]) if len(here) > len(there) else (there, values[i + 1])
+        more, v_more = (here, values[i]) if counts[i] > counts[i + 1] else (there, values[i + 1])
         fewer = there if more is here else here
-        # the pair that vanishes: adjacent centre and saddle, the one farthest
-        # from every root on the other side
-        pairs = [(a, b) for a, b in zip(more, more[1:]) if {a.kind, b.kind} == {"centre", "saddle"}]
-        if not pairs:
-            continue
-        a, b = max(pairs, key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0)
-        refine(0.5 * (a.nu + b.nu), float(v_more), values[i], values[i + 1])
+        # the pair that vanishes: adjacent centre and saddle (a double root at the
+        # value standing for either, or for both met), the one farthest from every
+        # root on the other side
+        pairs = [(a, b) for a, b in zip(more, more[1:]) if _opposite(a.kind, b.kind)]
+        pairs += [(e, e) for e in more if e.kind == EquilibriumKind.DEGENERATE]
+        pairs.sort(key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0, reverse=True)
+        # Newton from the value with the pair first; on a coarse grid it may reach
+        # another solution of the fold equations (an exchange nearer in value),
+        # so then from the middle of the interval and its other end, then the next pair
+        v_fewer = values[i + 1] if more is here else values[i]
+        starts = [(0.5 * (a.nu + b.nu), v) for a, b in pairs
+                  for v in (float(v_more), 0.5 * float(values[i] + values[i + 1]), float(v_fewer))]
+        for nu_guess, v_guess in starts:
+            if refine(nu_guess, v_guess, values[i], values[i + 1]):
+                break
     folds.sort(key=lambda f: f.value)
-    return Bifurcation(name=name, values=tuple(float(v) for v in values), equilibria=tuple(eqs), folds=tuple(folds))
+    return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds))
+
+
+def _equilibria(pm: ParametricModel, bm: BatchModel | None, values: np.ndarray) -> tuple[tuple, list[int]]:
+    """The equilibria at each value, in order: from the array engine where it
+    vouches for the value, from :meth:`ParametricModel.equilibria` otherwise;
+    and the indices of the values the latter took."""
+    if bm is None:  # an edge that moves, or a branch that is not a polynomial
+        return tuple(tuple(pm.equilibria((v,))) for v in values.tolist()), list(range(len(values)))
+    found = batch_equilibria(bm, [values])
+    scalar = (found.deferred != 0) | _doubtful(bm, found.nu, found.slope, values)
+    rows = _rows(found.nu, found.slope)
+    indices = np.nonzero(scalar)[0].tolist()
+    for i in indices:
+        rows[i] = tuple(pm.equilibria((float(values[i]),)))
+    return tuple(rows), indices
+
+
+def _doubtful(bm: BatchModel, nu: np.ndarray, slope: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The values whose equilibria the scalar root finder might classify or
+    place otherwise than the array engine did, beyond the engine's own
+    deferrals: a root whose slope is at most :data:`~granosc.numeric.roots.FOLD_RTOL`
+    of the largest ``|dp1/dnu|`` on its branch (the scalar path calls a root
+    ``degenerate`` below that fraction of the slope's scale on the branch's
+    samples, which this largest value bounds), or a root within
+    :data:`~granosc.numeric.roots.EDGE_TOL` of an end of the physical range
+    (the scalar path samples the range a rounding inside its ends)."""
+    n = len(values)
+    coefficients = bm.coefficients([values], n)
+    found = ~np.isnan(nu)
+    branch = bm.branch_of(np.where(found, nu, bm.lower))
+    out = np.any(found & ((nu - bm.lower <= EDGE_TOL) | (bm.upper - nu <= EDGE_TOL)), axis=1)
+    last = len(bm.branches) - 1
+    for j, b in enumerate(bm.branches):
+        lo = (bm.lower if j == 0 else b.lower) - b.centre
+        hi = (bm.upper if j == last else b.upper) - b.centre
+        slope_coefficients = derivative(coefficients[j])
+        # |dp1/dnu| is largest at an end of the branch or where d2p1/dnu2 vanishes inside
+        inner, _ = branch_roots(derivative(slope_coefficients), lo, hi)
+        at = np.concatenate([np.full((n, 1), lo), np.full((n, 1), hi), inner], axis=1)
+        largest = np.nanmax(np.abs(horner(slope_coefficients, np.where(np.isnan(at), lo, at))), axis=1)
+        out |= np.any(found & (branch == j) & (np.abs(slope) <= FOLD_RTOL * largest[:, None]), axis=1)
+    return out
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector paused: building 1e5 rows of
+    :class:`EquilibriumPoint` (no cycles among them) otherwise triggers full
+    collections that scan every object alive, sympy's included, more than
+    doubling the time (measured for 250,000 points with granosc imported:
+    0.43-0.48 s paused, 1.1-1.2 s not)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _rows(nu: np.ndarray, slope: np.ndarray) -> list:
+    """Rows of :class:`EquilibriumPoint` from the ``(n, m)`` columns (NaN past each
+    row's last): a centre where the slope is positive, a saddle otherwise."""
+    from .parametric import EquilibriumPoint
+
+    counts = np.sum(~np.isnan(nu), axis=1).tolist()
+    with _collector_paused():
+        kinds = np.where(slope > 0, EquilibriumKind.CENTRE, EquilibriumKind.SADDLE).tolist()
+        return [tuple(map(EquilibriumPoint, xs[:c], ks[:c], ss[:c]))
+                for xs, ks, ss, c in zip(nu.tolist(), kinds, slope.tolist(), counts)]
+
+
+def _sign_changes(pm: ParametricModel, bm: BatchModel | None, values: np.ndarray, steady_slope) -> list[int]:
+    """The ``i`` where the steady state's slope ``dp1/dnu`` at ``nu0`` changes sign
+    between ``values[i]`` and ``values[i + 1]``, decided on the scalar slopes
+    (``steady_slope``, which the exchange is refined on); only neighbours whose
+    slopes from the array form differ in sign or are within
+    :data:`STEADY_SLOPE_RTOL` of their rounding scale of zero are asked."""
+    if bm is None:
+        slopes = np.array([steady_slope(v) for v in values.tolist()])
+        return np.nonzero(slopes[:-1] * slopes[1:] < 0)[0].tolist()
+    slope, scale = _steady_slopes(bm, values)
+    near_zero = np.abs(slope) <= STEADY_SLOPE_RTOL * scale
+    candidates = np.nonzero((slope[:-1] * slope[1:] < 0) | near_zero[:-1] | near_zero[1:])[0].tolist()
+    scalar: dict[int, float] = {}
+
+    def at(i):
+        if i not in scalar:
+            scalar[i] = steady_slope(float(values[i]))
+        return scalar[i]
+
+    return [i for i in candidates if at(i) * at(i + 1) < 0]
+
+
+def _steady_slopes(bm: BatchModel, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``dp1/dnu`` (Pa) at the steady state of every value, on the branch above
+    at an edge, from each branch's Taylor coefficients shifted to ``nu0``; and
+    its rounding scale, the same sum of absolute terms (Pa)."""
+    n = len(values)
+    coefficients = bm.coefficients([values], n)
+    nu0 = np.broadcast_to(np.asarray(bm.nu0_of(values), dtype=float), (n,))
+    branch = bm.branch_of(nu0)
+    slope, scale = np.empty(n), np.empty(n)
+    for j, b in enumerate(bm.branches):
+        mask = branch == j
+        if not np.any(mask):
+            continue
+        slope_coefficients, h = derivative(coefficients[j][:, mask]), nu0[mask] - b.centre
+        slope[mask] = horner(slope_coefficients, h)
+        scale[mask] = horner(np.abs(slope_coefficients), np.abs(h))
+    return slope, scale
+
+
+def _opposite(a: EquilibriumKind, b: EquilibriumKind) -> bool:
+    """Whether two neighbouring equilibria may be a centre and a saddle that meet at a fold."""
+    kinds = {a, b}
+    return kinds == {EquilibriumKind.CENTRE, EquilibriumKind.SADDLE} or (
+        EquilibriumKind.DEGENERATE in kinds
+        and kinds <= {EquilibriumKind.CENTRE, EquilibriumKind.SADDLE, EquilibriumKind.DEGENERATE})
 
 
 def _inside(v, a, b) -> bool:
