@@ -270,3 +270,25 @@ def test_a_grid_of_two_quantities_is_drawn_as_heat_maps(fig6, mg_d, tmp_path):
     line = granosc.sweep(fig6.model, {"K": K, "nu0": nu0[:2]}, nu1=0.0007)  # two values: lines, not a map
     assert [ax.get_ylabel() for ax in figure_sweep(line, "N/m").axes] == ["frequency (Hz)",
                                                                          "amplitude (volume fraction)"]
+
+
+def test_orbits_over_the_saddle_equal_the_reference(fig6, mg_d):
+    """Orbits about both wells pass over the saddle, where the period's integrand
+    peaks: the engine takes them (x = s -+ h sinh z there) to 1e-12 of the
+    reference, and defers those passing it with little kinetic energy left."""
+    pm = ParametricModel(fig6.model, ["linear_contact.K", "nu0"])
+    K = np.array([1e4, 1.5e5, 5e6]) * mg_d
+    nu0 = np.full(3, 0.6005)
+    orbits = batch_orbits(pm.batch, [K, nu0], nu0 + 0.0007)
+    assert np.all(orbits.deferred == 0) and np.all(orbits.over_saddle)
+    for i in range(3):
+        ref = reference_orbit(fig6.model.with_parameter("K", K[i]).with_parameter("nu0", nu0[i]), nu0[i] + 0.0007)
+        assert len(ref.saddles_passed) == 1
+        assert relative(orbits.period[i], ref.period) < RTOL
+        assert relative(orbits.amplitude[i], ref.amplitude) < RTOL
+    # ever closer to the separatrix: the saddle passed with ever less to spare, until deferred
+    starts = np.linspace(0.6005 + 0.0007, 0.6002, 40)
+    grazing = batch_orbits(pm.batch, [np.full(40, K[0]), np.full(40, 0.6005)], starts)
+    assert Deferral.OVER_SADDLE in set(grazing.deferred.tolist()) or Deferral.SADDLE in set(grazing.deferred.tolist())
+    swept = granosc.sweep(fig6.model, {"K": [K[0]], "nu0": [0.6005]}, nu1=0.0007)
+    assert swept.column("orbit")[0] == "over the saddle"

@@ -913,7 +913,8 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
         else np.broadcast_to(np.asarray(bm.nu0_of(*block), dtype=float), (n,)) + float(start["nu1"])
     o = batch_orbits(bm, block, nu, rate)
     return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
-            "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred}
+            "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred,
+            "over_saddle": o.over_saddle}
 
 
 def _engine_task(key: int, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
@@ -926,7 +927,9 @@ def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.n
     done = found["deferred"] == 0
     at = index[done]
     cols["kind"][at] = found["kind"][done]
-    cols["orbit"][at] = np.where(found["kind"][done] == "periodic", "centre orbit", found["kind"][done])
+    cols["orbit"][at] = np.where(found["kind"][done] == "periodic",
+                                 np.where(found["over_saddle"][done], "over the saddle", "centre orbit"),
+                                 found["kind"][done])
     for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
         cols[key][at] = found[key][done]
     return index[~done]

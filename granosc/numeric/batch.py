@@ -97,7 +97,12 @@ HARMONIC_PREFILTER = 1e12
 HARMONIC_ROOM = 10.0
 #: A turning point closer to a saddle than this fraction of the amplitude is
 #: ``near_separatrix`` (:data:`granosc.analysis.orbits.NEAR_SEPARATRIX`): deferred.
+#: So is a saddle passed over with less than this fraction of the orbit's
+#: largest kinetic energy left (times :data:`SADDLE_ROOM`).
 NEAR_SEPARATRIX = 1e-3
+#: Room kept above the scalar path's threshold for a saddle passed over near the
+#: separatrix (its largest kinetic energy is sampled, this one is at the centres).
+SADDLE_ROOM = 2.0
 
 
 class Deferral:
@@ -464,6 +469,8 @@ class BatchOrbits:
     deferred: np.ndarray
     #: the number of equilibria at each point (its roots of p1)
     equilibria: np.ndarray = None
+    #: periodic orbits that pass over a saddle (about both wells)
+    over_saddle: np.ndarray = None
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -553,8 +560,9 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             | (np.abs(b[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None])
         defer(periodic & np.any(near, axis=1), Deferral.SADDLE)
         over = (saddles > a[:, None]) & (saddles < b[:, None])
-        defer(periodic & np.any(over, axis=1), Deferral.OVER_SADDLE)
         inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
+    passes = periodic & np.any(over, axis=1)
+    excess = np.zeros((n, 0))
     if np.any(inside_centre):
         cx = np.where(inside_centre, centres, x_start[:, None])
         excess = np.stack([kinetic - bm.integral(coefficients, x_start, cx[:, i]) / inertia
@@ -569,6 +577,17 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         limit = HARMONIC_ROOM * np.sqrt(tolerance)[:, None] * omega * reach
         small = inside_centre & (excess <= np.minimum(limit, (tolerance * HARMONIC_PREFILTER)[:, None]))
         defer(periodic & np.any(small, axis=1), Deferral.SMALL)
+    if np.any(passes):
+        # a saddle passed over with little kinetic energy left is near the separatrix: the scalar
+        # path's (its flag and its noise estimate); the largest kinetic energy is at a centre
+        sx = np.where(over, saddles, x_start[:, None])
+        left = np.stack([kinetic - bm.integral(coefficients, x_start, sx[:, i]) / inertia
+                         for i in range(sx.shape[1])], axis=1)
+        most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
+        close = over & (left < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
+        defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
+    saddle_cuts = np.where(over, saddles, np.nan)
+    saddle_slopes = np.where(over, root_slopes, np.nan)
 
     # -- the period -------------------------------------------------------------------------
     todo = np.nonzero(periodic & (deferred == 0))[0]
@@ -577,7 +596,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             break
         half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
-                                  amplitude[todo], rule)
+                                  amplitude[todo], rule, saddle_cuts[todo])
         period, err = 2.0 * half, 2.0 * error
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
         idx = todo[good]
@@ -591,7 +610,8 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
         out[key][deferred != 0] = np.nan
     count = np.sum(~np.isnan(roots), axis=1)
-    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, equilibria=count, **out)
+    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, equilibria=count,
+                       over_saddle=passes & (deferred == 0), **out)
 
 
 def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start,
@@ -721,29 +741,55 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
     return out
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes):
-    """Half the period (s) of each orbit, its error estimate, and whether every node was finite."""
-    nodes_u = _rules(nodes)[0]
+def _cuts(bm, anchor, off, sigma, amplitude, saddles):
+    """The break points of one half of each orbit as distances from its turning
+    point ``t = anchor + off`` (``sigma``: the side the half lies on): ``t``, the
+    kinks and saddles strictly inside the half, a point halfway before each
+    saddle (so that no piece has a turning point at one end and a saddle at the
+    other), and the middle of the orbit; padded with the middle.  Returns the
+    distances, which of them are saddles, and the volume fractions there (a
+    kink's and a saddle's own values, not ``t`` plus a rounded distance)."""
+    n = len(anchor)
+    t = anchor + off
+    kinks = np.stack([sigma * ((e - anchor) - off) for e in bm.edges], axis=1) if bm.edges else np.zeros((n, 0))
+    at_saddle = sigma * ((saddles - anchor[:, None]) - off[:, None])
+    values = np.concatenate([np.zeros((n, 1)), kinks, at_saddle, amplitude[:, None]], axis=1)
+    where = np.concatenate([t[:, None], np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges))),
+                            saddles, (t + sigma * amplitude)[:, None]], axis=1)
+    code = np.concatenate([np.zeros((n, 1 + kinks.shape[1])), np.ones((n, at_saddle.shape[1])),
+                           np.zeros((n, 1))], axis=1)
+    inside = (values > 0) & (values < amplitude[:, None])
+    inside[:, 0] = inside[:, -1] = True
+    values = np.where(inside, values, amplitude[:, None])  # absent ones: empty pieces at the middle
+    code = np.where(inside, code, 0.0)
+    where = np.where(inside, where, (t + sigma * amplitude)[:, None])
+    order = np.argsort(values, axis=1, kind="stable")
+    values, code, where = (np.take_along_axis(v, order, axis=1) for v in (values, code, where))
+    if at_saddle.shape[1]:
+        before = np.where(code[:, 1:] == 1, 0.5 * (values[:, :-1] + values[:, 1:]), amplitude[:, None])
+        values = np.concatenate([values, before], axis=1)
+        code = np.concatenate([code, np.zeros_like(before)], axis=1)
+        where = np.concatenate([where, t[:, None] + sigma * before], axis=1)
+        order = np.argsort(values, axis=1, kind="stable")
+        values, code, where = (np.take_along_axis(v, order, axis=1) for v in (values, code, where))
+    return values, code == 1, where
+
+
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None):
+    """Half the period (s) of each orbit, its error estimate, and whether every node was finite.
+
+    ``saddles`` (one row per orbit, NaN padded) are the saddles the orbits pass
+    over: the pieces that end or begin there are integrated after ``x = s -+
+    h sinh(z)``, ``h = sqrt(2 (E - U(s)) I / |p1'(s)|)`` the width of the
+    integrand's peak there, which makes it smooth in ``z``.
+    """
+    nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
+    saddles = np.zeros((n, 0)) if saddles is None else saddles
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
     for (anchor, off), sigma in ((lower_turn, +1.0), (upper_turn, -1.0)):
-        t = anchor + off
-        # break points as distances from t: the kinks strictly inside this half, then the middle
-        cuts = [sigma * ((e - anchor) - off) for e in bm.edges]
-        inner = np.stack(cuts, axis=1) if cuts else np.zeros((n, 0))
-        inner = np.where((inner > 0) & (inner < amplitude[:, None]), inner, np.nan)
-        inner = np.sort(inner, axis=1)
-        dist = np.concatenate([np.zeros((n, 1)), inner, amplitude[:, None]], axis=1)
-        # NaN (absent kinks) -> the middle: empty pieces at the end
-        dist = np.where(np.isnan(dist), amplitude[:, None], dist)
-        dist = np.sort(dist, axis=1)
-        start_x = t[:, None] + sigma * dist
-        start_x[:, 0] = t
-        # a kink's own value where the cut is a kink (not t + its distance, rounded)
-        for e in bm.edges:
-            hitk = np.abs(sigma * ((e - anchor) - off)[:, None] - dist) == 0
-            start_x = np.where(hitk, e, start_x)
+        dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, amplitude, saddles)
         phi = np.zeros(n)  # int_t^{piece start} p1, Pa
         for i in range(dist.shape[1] - 1):
             d0, d1 = dist[:, i], dist[:, i + 1]
@@ -761,29 +807,66 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes)
                 shifted = bm.shifted([c[:, idx] for c in coefficients], x0, branch)
             inv = 1.0 / inertia[idx]
             p = phi[idx]
-            # the zero eps of this piece's own E - U, about which to substitute
-            eps = np.zeros(len(idx))
-            if i > 0:
-                close = d0[idx] < ANCHOR_RATIO * length[idx]
-                if np.any(close):
-                    eps = _virtual_zero(shifted, p, sigma, d0[idx], close)
-            w0, w1 = np.sqrt(d0[idx] - eps), np.sqrt(d1[idx] - eps)
-            span_w = w1 - w0
-            # E - U = -(1/I) (phi + int_{x0}^{x} p1) as a polynomial in the node variable u
-            # (w = w0 + span_w u), evaluated at both rules' nodes by one matrix product
-            coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
-            # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
-            gap = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
-            with np.errstate(invalid="ignore", divide="ignore"):
-                f = (w0[:, None] + span_w[:, None] * nodes_u[None, :]) / np.sqrt(0.5 * gap)  # 2 w / sqrt(2 gap)
-            f *= _rules(nodes)[1]
-            # sums along the rows, not matrix products: the same digits whatever the block size
-            total[0, idx] += span_w * np.sum(f[:, :nodes], axis=1)
-            total[1, idx] += span_w * np.sum(f[:, nodes:], axis=1)
+            peak = is_saddle[idx, i] | is_saddle[idx, i + 1]
+            plain = ~peak
+            if np.any(plain):
+                r = np.nonzero(plain)[0]
+                total[:, idx[r]] += _turning_piece(shifted[:, r], p[r], inv[r], sigma, d0[idx[r]], d1[idx[r]],
+                                                   i, nodes)
+            if np.any(peak):
+                r = np.nonzero(peak)[0]
+                total[:, idx[r]] += _peak_piece(shifted[:, r], p[r], inv[r], sigma, length[idx[r]],
+                                                is_saddle[idx[r], i], nodes)
             phi[idx] = p + antiderivative(shifted, sigma * length[idx])
     half = total[0]
     error = np.abs(total[0] - total[1])
+    ok &= np.isfinite(half) & np.isfinite(error)
     return half, error, ok
+
+
+def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes):
+    """A piece ``d0 .. d1`` (distances from the half's turning point) after
+    ``distance = eps + w^2`` (see the module): both rules' sums, shape ``(2, n)``."""
+    nodes_u, weights, _ = _rules(nodes)
+    # the zero eps of this piece's own E - U, about which to substitute
+    eps = np.zeros(len(d0))
+    if i > 0:
+        close = d0 < ANCHOR_RATIO * (d1 - d0)
+        if np.any(close):
+            eps = _virtual_zero(shifted, p, sigma, d0, close)
+    w0, w1 = np.sqrt(d0 - eps), np.sqrt(d1 - eps)
+    span_w = w1 - w0
+    # E - U = -(1/I) (phi + int_{x0}^{x} p1) as a polynomial in the node variable u
+    # (w = w0 + span_w u), evaluated at both rules' nodes at once
+    coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
+    # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
+    gap = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        f = (w0[:, None] + span_w[:, None] * nodes_u[None, :]) / np.sqrt(0.5 * gap)  # 2 w / sqrt(2 gap)
+    f *= weights
+    # sums along the rows, not matrix products: the same digits whatever the block size
+    return span_w * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
+
+
+def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes):
+    """A piece of ``length`` that begins (``at_start``) or ends at a saddle passed
+    over, after ``distance from the saddle = h sinh(z)``: both rules' sums, shape ``(2, n)``."""
+    nodes_u, weights, _ = _rules(nodes)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # E - U and p1' at the saddle: the piece's start, or its end
+        g_start, g_end = -p * inv, -(p + antiderivative(shifted, sigma * length)) * inv
+        s_start, s_end = shifted[1], horner(derivative(shifted), sigma * length)
+        g_s, slope = np.where(at_start, g_start, g_end), np.where(at_start, s_start, s_end)
+        h = np.sqrt(2.0 * g_s / (np.abs(slope) * inv))
+        zmax = np.arcsinh(length / h)
+        z = zmax[:, None] * nodes_u[None, :]
+        q = h[:, None] * np.sinh(z)
+        into = np.where(at_start[:, None], q, length[:, None] - q)
+        gap = -(p[:, None] + antiderivative(shifted, sigma * into)) * inv[:, None]
+        f = h[:, None] * np.cosh(z) / np.sqrt(2.0 * gap)
+        f = np.where((slope < 0)[:, None], f, np.nan)  # a saddle: p1 decreasing through it
+    f *= weights
+    return zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
 
 
 def _virtual_zero(shifted, phi, sigma, d0, close):
