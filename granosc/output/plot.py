@@ -818,8 +818,8 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False,
     ...                       executor=ThreadPoolExecutor(1))
     >>> [ax.get_ylabel() for ax in figure_sweep(swept, "N/m", log=True).axes]
     ['frequency (Hz)', 'amplitude (volume fraction)']
-    >>> grid = granosc.sweep(granosc.scenario_model("fig6").model, {"K": np.geomspace(41.0, 4109.0, 4),
-    ...                      "nu0": np.linspace(0.595, 0.602, 4)}, nu1=0.0007)
+    >>> grid = granosc.sweep(granosc.scenario_model("fig6").model, {"K": np.geomspace(41.0, 4109.0, 5),
+    ...                      "nu0": np.linspace(0.595, 0.602, 5)}, nu1=0.0007)
     >>> [ax.get_xlabel() for ax in figure_sweep(grid, "N/m", log=True, second_unit="1").axes[:2]]
     ['$K$ (N/m)', '$K$ (N/m)']
     """
@@ -852,7 +852,7 @@ def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False,
 
 
 #: A two-quantity sweep with at least this many values of each is drawn as heat maps.
-MAP_VALUES = 3
+MAP_VALUES = 5
 
 
 def _is_map(result) -> bool:
