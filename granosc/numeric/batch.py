@@ -753,6 +753,9 @@ def _cuts(bm, anchor, off, sigma, amplitude, saddles):
     t = anchor + off
     kinks = np.stack([sigma * ((e - anchor) - off) for e in bm.edges], axis=1) if bm.edges else np.zeros((n, 0))
     at_saddle = sigma * ((saddles - anchor[:, None]) - off[:, None])
+    with np.errstate(invalid="ignore"):
+        keep = np.any((at_saddle > 0) & (at_saddle < amplitude[:, None]), axis=0)
+    at_saddle, saddles = at_saddle[:, keep], saddles[:, keep]  # only saddles some orbit passes in this half
     values = np.concatenate([np.zeros((n, 1)), kinks, at_saddle, amplitude[:, None]], axis=1)
     where = np.concatenate([t[:, None], np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges))),
                             saddles, (t + sigma * amplitude)[:, None]], axis=1)
