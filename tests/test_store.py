@@ -89,7 +89,9 @@ def test_columns_are_typed_and_kind_is_coded(fig6, tmp_path):
     sweep_to_store(fig6, {"K": K[:3]}, nu=0.6, path=tmp_path / "s.zarr")  # at rest on the saddle
     group = zarr.open_group(store=str(tmp_path / "s.zarr"), mode="r")
     assert group["kind"].dtype == np.int8 and group["kind"].attrs["categories"] == list(CATEGORIES["kind"])
+    assert group["orbit"].dtype == np.int8 and group["orbit"].attrs["categories"] == list(CATEGORIES["orbit"])
     assert group["near_separatrix"].dtype == bool and group["frequency_hz"].dtype == np.float64
+    assert group["equilibria"].dtype == np.int64
     assert group["chunks/done"].dtype == bool and group["chunks/done"][...].all()
     store = open_store(tmp_path / "s.zarr")
     assert store.column("kind").tolist() == ["equilibrium"] * 3

@@ -18,9 +18,9 @@ Layout of a store (a directory)::
     axes/<name>                  each swept quantity's values, SI
     <name>, frequency_hz, ...    one 1-D array per column of SweepResult, chunked along the grid index
                                  (grid order: the last name fastest), chunk_points per chunk; float64
-                                 columns as float64, ``kind`` as int8 codes (attributes["categories"],
-                                 -1 where not computed), ``near_separatrix`` bool, ``error`` as
-                                 variable-length strings
+                                 columns as float64, ``kind`` and ``orbit`` as int8 codes
+                                 (attributes["categories"], -1 where not computed), ``near_separatrix``
+                                 bool, ``equilibria`` int64, ``error`` as variable-length strings
     chunks/done                  one flag per chunk, set after the chunk's data and tallies
     chunks/kinds, chunks/frequency_min, chunks/frequency_max
                                  each chunk's kind counts and frequency range (Hz), for the summary
@@ -47,7 +47,7 @@ from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_c
 from . import sweep as sweep_module
 from .orbits import OrbitKind
 from .results import jsonable
-from .sweep import BLOCK, MAX_POINTS, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
+from .sweep import BLOCK, MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
 
 __all__ = ["StoredSweep", "SweepStore", "sweep_to_store", "open_store", "CHUNK_POINTS", "MAX_CHUNK_POINTS",
            "MAX_CHUNKS", "IN_PROCESS_POINTS", "STORE_FORMAT", "CATEGORIES", "require_zarr"]
@@ -107,13 +107,15 @@ Examples
 #: The text columns kept as int8 codes, with their categories: fixed, so
 #: that a code means the same in every chunk and every run.  Other text
 #: columns (``error``) are variable-length strings.
-CATEGORIES: dict[str, tuple[str, ...]] = {"kind": (*(str(k) for k in OrbitKind), "failed")}
+CATEGORIES: dict[str, tuple[str, ...]] = {"kind": (*(str(k) for k in OrbitKind), "failed"), "orbit": REGIMES}
 """The categorical columns of a store and their categories (code ``i`` is ``categories[i]``, -1 not computed).
 
 Examples
 --------
 >>> CATEGORIES["kind"]
 ('periodic', 'separatrix', 'unbounded', 'equilibrium', 'failed')
+>>> CATEGORIES["orbit"][:2]
+('centre orbit', 'over the saddle')
 """
 #: The key of the group attributes that describe a sweep store.
 _ATTRS = "granosc_sweep"
