@@ -292,3 +292,20 @@ def test_orbits_over_the_saddle_equal_the_reference(fig6, mg_d):
     assert Deferral.OVER_SADDLE in set(grazing.deferred.tolist()) or Deferral.SADDLE in set(grazing.deferred.tolist())
     swept = granosc.sweep(fig6.model, {"K": [K[0]], "nu0": [0.6005]}, nu1=0.0007)
     assert swept.column("orbit")[0] == "over the saddle"
+
+
+def test_an_unbounded_orbit_keeps_its_place_and_its_one_turning_point(mg_d):
+    """fig6 under the literal reading: the stiffest chains throw the layer past
+    nu = 0 (user guide); the engine says so itself, as the scalar path does."""
+    literal = granosc.scenario_model("fig6_literal")
+    K = np.array([2e4, 2e7, 2e5]) * mg_d
+    start = literal.initial.nu
+    swept = granosc.sweep(literal.model, {"K": K}, nu=start)
+    assert list(swept.column("kind")) == ["periodic", "unbounded", "periodic"]
+    assert list(swept.column("orbit")) == ["centre orbit", "unbounded", "centre orbit"]
+    assert math.isnan(swept.column("frequency_hz")[1]) and math.isnan(swept.column("nu_min")[1])
+    assert swept.column("nu_max")[1] == start and swept.column("error")[1] == ""
+    pm = ParametricModel(literal.model, ["linear_contact.K"])
+    orbits = batch_orbits(pm.batch, [K], np.full(3, start))
+    assert orbits.deferred[1] == 0 and orbits.kind[1] == "unbounded"
+    assert str(orbit_of(pm.orbit_problem((float(K[1]),)), start).kind) == "unbounded"
