@@ -4,7 +4,10 @@ Nothing here calls granosc's numeric code (no compiled functions, no root
 finder, no quadrature rule, no potential): it reads a model's smooth branches
 symbolically (:attr:`granosc.Model.branches`: their ends ``lower``/``upper``
 and ``p1_exact``, or ``p1_extended`` where a law is piecewise and no exact
-form is made), its inertia ``rho_s H0^2`` and its steady state, converts
+form is made; ``p1_exact`` because ``p1_extended`` carries products of the
+values rounded to floats, ``6 nu*`` of the Hertz chains as 3.605601123522,
+2.2e-16 off, which moves a Hertz period by 2e-12 to 6e-12), its inertia
+``rho_s H0^2`` and its steady state, converts
 their numbers exactly (a float to the binary fraction it stores, a rational
 to working precision) and does everything else in mpmath:
 

@@ -157,7 +157,7 @@ def compare(path: str, model, nu: float, rate: float = 0.0) -> Comparison:
 
 
 #: Cases the scalar paths fail, by test name, with the discrepancy measured
-#: (2026-12-15 06:25 UTC, at 8c1a271: granosc.orbit hands a point to the array
+#: (2026-12-15 06:45 UTC, at 164f95a: granosc.orbit hands a point to the array
 #: engine of granosc/numeric/batch.py and falls back to orbit_of).  Each is a
 #: strict xfail: a fix makes it fail until its entry is removed.
 KNOWN_FAILURES: dict[str, str] = {
@@ -167,10 +167,6 @@ KNOWN_FAILURES: dict[str, str] = {
         'orbit_of: period off 1.45e-12 (relative; 5.34e-14 s, quadrature_error claims 1.53e-16 s), amplitude off 1.20e-13',
     'test_fig6_over_K[orbit_of-K=1e+07-at rest above nu*]':
         'orbit_of: period off 2.22e-12 (relative; 7.96e-14 s, quadrature_error claims 1.46e-16 s), amplitude off 1.81e-13',
-    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+07-nu*+1e-05-start far]':
-        'granosc.orbit: period off 1.01e-12 (relative; 2.58e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 6.43e-17',
-    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+07-nu*+1e-05-start near]':
-        'granosc.orbit: period off 1.13e-12 (relative; 2.89e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 5.58e-16',
     'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start far]':
         'granosc.orbit: period off 3.44e-10 (relative; 3.61e-14 s, quadrature_error claims 1.21e-13 s), amplitude off 9.84e-09 (an orbit 1.7e-9 wide: its turning points as doubles)',
     'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start near]':
@@ -234,13 +230,13 @@ KNOWN_FAILURES: dict[str, str] = {
     'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+09-nu*+1e-09-start near]':
         'orbit_of: period off 8.61e-08 (relative; 9.04e-12 s, quadrature_error claims 1.55e-13 s), amplitude off 1.53e-07 (an orbit 1.7e-9 wide: its turning points as doubles)',
     'test_hertz_chains[orbit-G = 44 GPa (quartz), nu* = 0.6009]':
-        'granosc.orbit: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13',
+        'granosc.orbit: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13; p1_extended, which the scalar path compiles, is itself 6.4e-12 off in period, granosc 1.9e-12 off that',
     'test_hertz_chains[orbit-G = 1e8 Pa, turning point 1e-9 below nu*]':
-        'granosc.orbit: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11',
+        'granosc.orbit: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11; p1_extended, which the scalar path compiles, is itself 2.2e-12 off in period, granosc 1.6e-11 off that',
     'test_hertz_chains[orbit_of-G = 44 GPa (quartz), nu* = 0.6009]':
-        'orbit_of: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13',
+        'orbit_of: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13; p1_extended, which the scalar path compiles, is itself 6.4e-12 off in period, granosc 1.9e-12 off that',
     'test_hertz_chains[orbit_of-G = 1e8 Pa, turning point 1e-9 below nu*]':
-        'orbit_of: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11',
+        'orbit_of: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11; p1_extended, which the scalar path compiles, is itself 2.2e-12 off in period, granosc 1.6e-11 off that',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-06-inside]':
         "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 6.81e-12 (relative; 2.34e-12 s, quadrature_error claims 3.61e-15 s), amplitude off 5.05e-14",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-09-inside]':
