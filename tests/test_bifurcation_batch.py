@@ -167,24 +167,31 @@ def assert_same_as_scalar(diagram: Bifurcation, model, exact: Exact | None = Non
     return conditioned
 
 
-def assert_folds_symbolic(diagram: Bifurcation, exact: Exact) -> None:
+def assert_folds_symbolic(diagram: Bifurcation, exact: Exact, kinks=()) -> None:
     """Every fold of the diagram is a symbolic solution of the same kind, to
     NU_TOL, and every symbolic solution alone between two neighbouring values
     (or on a value, alone between its neighbours) is in the diagram: two in one
-    interval may cancel in the count of equilibria or the sign of the slope."""
+    interval may cancel in the count of equilibria or the sign of the slope.
+    An exchange where the steady state passes a kink in ``kinks`` (its slope
+    jumps across zero there: no fold equation holds) is not in the analysis."""
     want = exact.folds()
     for f in diagram.folds:
+        if f.kind == "exchange" and any(abs(f.value - k) <= NU_TOL and abs(f.nu - k) <= NU_TOL for k in kinks):
+            continue
         close = [w for w in want if abs(w[0] - f.value) <= NU_TOL and abs(w[1] - f.nu) <= NU_TOL]
         assert [w[2] for w in close] == [f.kind], (f, want)
     values = np.array(diagram.values)
     for w in want:
         if not values[0] + NU_TOL < w[0] < values[-1] - NU_TOL:
             continue
-        k = int(np.searchsorted(values, w[0]))  # values[k - 1] < w <= values[k]
-        on_value = abs(values[k] - w[0]) <= NU_TOL
-        lo, hi = values[k - 1], values[k + 1] if on_value and k + 1 < len(values) else values[k]
-        if sum(lo <= x[0] <= hi for x in want) > 1:
-            continue
+        j = int(np.argmin(np.abs(values - w[0])))
+        if abs(values[j] - w[0]) <= NU_TOL:  # on a value: between its neighbours
+            lo, hi = values[max(j - 1, 0)], values[min(j + 1, len(values) - 1)]
+        else:
+            k = int(np.searchsorted(values, w[0]))  # values[k - 1] < w < values[k]
+            lo, hi = values[k - 1], values[k]
+        if sum(lo <= x <= hi for x in [x[0] for x in want] + list(kinks)) > 1:
+            continue  # (the steady state passing a kink is an event too)
         assert any(abs(f.value - w[0]) <= NU_TOL and abs(f.nu - w[1]) <= NU_TOL for f in diagram.folds), \
             (w, diagram.folds)
 
@@ -236,11 +243,17 @@ def test_fig6_over_nu0_with_its_kink_equals_the_scalar_diagram(fig6):
     values = np.sort(np.append(np.linspace(0.55, 0.66, 1101), nu_star))
     diagram = bifurcation(model, "nu0", values)
     assert assert_same_as_scalar(diagram, model) == []
-    # the steady state passes the cubic's lower spinodal (a root of its slope) and the kink
+    # the steady state passes the cubic's lower spinodal (a root of its slope) and
+    # the kink; just past the kink the chains lift P(nu0) to the level of that
+    # spinodal, where the random-side centre and saddle meet (within 2e-5 of the
+    # kink's exchange, in one interval of the grid: a fold the diagram missed before)
     a, b, c = (float(model.laws[0].values[k]) for k in ("nu_a", "nu_b", "nu_c"))
     spinodal = min(np.roots(np.polyder(np.poly([a, b, c]))))
-    assert [(f.kind, f.value) for f in diagram.folds] == [("exchange", pytest.approx(spinodal, abs=NU_TOL)),
-                                                          ("exchange", pytest.approx(nu_star, abs=NU_TOL))]
+    assert [(f.kind, f.value, f.nu) for f in diagram.folds] == [
+        ("exchange", pytest.approx(spinodal, abs=NU_TOL), pytest.approx(spinodal, abs=NU_TOL)),
+        ("exchange", pytest.approx(nu_star, abs=NU_TOL), pytest.approx(nu_star, abs=NU_TOL)),
+        ("fold", pytest.approx(0.6009514701344268, abs=1e-12), pytest.approx(spinodal, abs=NU_TOL))]
+    assert_folds_symbolic(diagram, Exact(model), kinks=(nu_star,))
 
 
 # -- folds against the symbolic analysis --------------------------------------------------------
@@ -272,23 +285,38 @@ def test_two_laws_folds_agree_with_the_symbolic_analysis(two_laws):
     assert 0.65 < upper.value < 0.651
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(0.55, 0.67), min_size=2, max_size=40, unique=True),
-       st.sampled_from([(), (0.577,), (0.598,), (0.64,), (0.598, 0.64, 0.661)]))
-def test_any_grid_finds_the_symbolic_folds_only(fig4, grid, on_spinodals):
-    # values exactly on a fold or a spinodal included: a double root there
+_CASES: dict = {}
+
+
+def _case(name: str):
+    """The model, its symbolic analysis and its kinks, built once per session."""
+    if name not in _CASES:
+        fig4 = granosc.scenario_model("fig4").model
+        model, kinks = {
+            "fig4": (fig4, ()),
+            "two_laws": (fig4.with_laws(fig4.laws + (granosc.law("linear_contact", K=410.92, nu_star=0.65),)), ()),
+            "fig6": (granosc.scenario_model("fig6").model, (0.600933520587,)),
+        }[name]
+        _CASES[name] = (model, Exact(model), kinks)
+    return _CASES[name]
+
+
+@pytest.mark.parametrize("case", ["fig4", "two_laws", "fig6"])
+@settings(max_examples=15, deadline=None)
+@given(grid=st.lists(st.floats(0.55, 0.66), min_size=2, max_size=40, unique=True),
+       on_events=st.sets(st.integers(0, 5), max_size=3))
+def test_any_grid_finds_the_symbolic_folds_only(case, grid, on_events):
+    # values exactly on a fold, a spinodal or a kink included: a double root there
     # (degenerate) is no fold of its own, and the count dips at a value where
     # the steady state sits on a spinodal without any fold
-    values = np.array(sorted(set(grid) | set(on_spinodals)))
-    diagram = bifurcation(fig4, "nu0", values)
-    exact = FIG4_EXACT.setdefault("exact", Exact(fig4))
-    assert_folds_symbolic(diagram, exact)
-    pm = ParametricModel(fig4, ["nu0"])
+    model, exact, kinks = _case(case)
+    events = sorted([w[0] for w in exact.folds()] + list(kinks))
+    values = np.array(sorted(set(grid) | {events[i % len(events)] for i in on_events}))
+    diagram = bifurcation(model, "nu0", values)
+    assert_folds_symbolic(diagram, exact, kinks)
+    pm = ParametricModel(model, ["nu0"])
     for v, row in zip(values, diagram.equilibria):
         assert [str(e.kind) for e in row] == [str(e.kind) for e in pm.equilibria((float(v),))]
-
-
-FIG4_EXACT: dict = {}
 
 
 # -- the scalar path, in place ---------------------------------------------------------------------
@@ -353,8 +381,13 @@ def test_a_moving_edge_goes_through_the_scalar_path(fig6):
     assert pm.batch is None
     diagram = bifurcation(fig6.model, "nu_star", values)
     assert diagram.equilibria == tuple(tuple(pm.equilibria((float(v),))) for v in values)
-    # the onset passes the saddle 0.6: the chain centre and the saddle swap there
-    assert [(f.kind, f.value) for f in diagram.folds] == [("exchange", pytest.approx(0.6, abs=NU_TOL))]
+    # the onset passes the saddle 0.6: the chain centre and the saddle swap there; just
+    # below, the chains lift P(nu0) to the level of the cubic's lower spinodal, where
+    # its centre and saddle meet (p1 = 0 and dp1/dnu = 0 there)
+    fold, exchange = diagram.folds
+    assert (exchange.kind, exchange.value) == ("exchange", pytest.approx(0.6, abs=NU_TOL))
+    assert fold.kind == "fold" and 0.5999 < fold.value < 0.6
+    assert abs(pm.p1(fold.nu, (fold.value,))) < 1e-9 and abs(pm.dp1(fold.nu, (fold.value,))) < 1e-9
 
 
 def test_a_branch_not_polynomial_goes_through_the_scalar_path(fig6):

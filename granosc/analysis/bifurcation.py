@@ -13,11 +13,15 @@ array form go through :meth:`ParametricModel.equilibria
 <granosc.analysis.parametric.ParametricModel.equilibria>` one by one, in their
 place.  Both give the same equilibria, kinds and order, to rounding.
 
-Where the number of equilibria changes between two neighbouring values, a
-fold (spinodal: ``p1 = 0`` and ``dp1/dnu = 0``) lies between them; it is
-located by Newton's method on both equations in ``(nu, value)``, to machine
-precision.  Where the steady state's slope changes sign, it passes a
-spinodal (an exchange), located by Brent's method on that slope.
+Where the number of equilibria (a double root counted twice) changes
+between two neighbouring values, a fold (spinodal: ``p1 = 0`` and
+``dp1/dnu = 0``) lies between them; it is located by Newton's method on both
+equations in ``(nu, value)``, to machine precision, from the pair that
+vanishes (and, where that reaches no fold inside the interval, from the
+halves of the interval where the number changes).  Where the steady state's
+slope changes sign, it passes a spinodal (an exchange), located by Brent's
+method on that slope; the sign is scanned on the array form and decided on
+the scalar one where the two could differ.
 """
 
 from __future__ import annotations
@@ -43,7 +47,7 @@ if TYPE_CHECKING:
     from ..numeric.batch import BatchModel
     from .parametric import EquilibriumPoint, ParametricModel
 
-__all__ = ["Bifurcation", "Fold", "bifurcation", "SAME_FOLD_TOL", "EXCHANGE_TOL", "STEADY_SLOPE_RTOL"]
+__all__ = ["Bifurcation", "Fold", "bifurcation"]
 
 #: Two folds this close (relative in the value, absolute in nu) are one, found twice;
 #: a refined fold this far (relative to the interval) outside its grid interval still belongs to it.
@@ -53,6 +57,12 @@ SAME_FOLD_TOL = 1e-9
 #: equations is singular and Newton's method stops ~1e-8 from it (fig. 4 at nu0
 #: = 0.598), while a fold (a centre and a saddle meeting) lies away from nu0.
 EXCHANGE_TOL = 1e-6
+#: Where Newton's method from the equilibria at the ends of an interval reaches
+#: no fold inside it (a coarse grid: the pair has moved far from where it
+#: vanishes; or a pair that vanishes through a kink, where no fold equation
+#: holds), the interval is halved this many times on the side where the number
+#: of equilibria changes (to 1e-6 of it), and Newton's method tried again there.
+FOLD_BISECTIONS = 20
 #: The steady state's slope ``dp1/dnu`` (Pa) from the array form is taken as
 #: possibly of either sign where it is within this fraction of the rounding
 #: scale of its Taylor sum (``sum k |c_k| |h|^(k-1)``): the scalar form the
@@ -106,7 +116,9 @@ class Bifurcation:
     """The equilibria (:class:`~granosc.analysis.parametric.EquilibriumPoint`: ``nu``,
     ``kind``, ``slope = dp1/dnu`` in Pa) at each value of ``name`` (SI), and the folds.
 
-    Made by :func:`bifurcation`.
+    Made by :func:`bifurcation`.  The same equilibria as columns: :attr:`nu`,
+    :attr:`slope` and :attr:`kind`, arrays ``(len(values), m)`` padded past each
+    value's last.
 
     Parameters
     ----------
@@ -316,26 +328,41 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     # passes a spinodal at a value, the count dips there without any fold
     counts = np.fromiter(map(len, eqs), dtype=int, count=len(eqs))
     for i in scalar:  # only the scalar root finder finds degenerate roots
-        counts[i] += sum(e.kind == EquilibriumKind.DEGENERATE for e in eqs[i])
-    for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
-        here, there = eqs[i], eqs[i + 1]
-        more, v_more = (here, values[i]) if counts[i] > counts[i + 1] else (there, values[i + 1])
-        fewer = there if more is here else here
+        counts[i] = _count(eqs[i])
+
+    def newton(va, vb, ea, eb) -> bool:
+        """Newton's method toward a fold between the values va and vb, whose
+        equilibria ea and eb differ in number; whether it reached one."""
+        more, v_more, fewer, v_fewer = (ea, va, eb, vb) if _count(ea) > _count(eb) else (eb, vb, ea, va)
         # the pair that vanishes: adjacent centre and saddle (a double root at the
         # value standing for either, or for both met), the one farthest from every
         # root on the other side
         pairs = [(a, b) for a, b in zip(more, more[1:]) if _opposite(a.kind, b.kind)]
         pairs += [(e, e) for e in more if e.kind == EquilibriumKind.DEGENERATE]
         pairs.sort(key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0, reverse=True)
-        # Newton from the value with the pair first; on a coarse grid it may reach
+        # from the value with the pair first; on a coarse grid Newton may reach
         # another solution of the fold equations (an exchange nearer in value),
         # so then from the middle of the interval and its other end, then the next pair
-        v_fewer = values[i + 1] if more is here else values[i]
-        starts = [(0.5 * (a.nu + b.nu), v) for a, b in pairs
-                  for v in (float(v_more), 0.5 * float(values[i] + values[i + 1]), float(v_fewer))]
-        for nu_guess, v_guess in starts:
-            if refine(nu_guess, v_guess, values[i], values[i + 1]):
-                break
+        return any(refine(0.5 * (a.nu + b.nu), v, va, vb)
+                   for a, b in pairs for v in (v_more, 0.5 * (va + vb), v_fewer))
+
+    def seek(va, vb, ea, eb, depth=0) -> None:
+        """A fold between va and vb: Newton from the ends; where it reaches none
+        (the pair has moved far from where it vanishes), again on the halves
+        where the number changes, halved FOLD_BISECTIONS times."""
+        if depth in (0, FOLD_BISECTIONS) and newton(va, vb, ea, eb):
+            return
+        if depth == FOLD_BISECTIONS:
+            return
+        vm = 0.5 * (va + vb)
+        em = tuple(pm.equilibria((vm,)))
+        if _count(em) != _count(ea):
+            seek(va, vm, ea, em, depth + 1)
+        if _count(em) != _count(eb):
+            seek(vm, vb, em, eb, depth + 1)
+
+    for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
+        seek(float(values[i]), float(values[i + 1]), eqs[i], eqs[i + 1])
     folds.sort(key=lambda f: f.value)
     return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds))
 
@@ -449,6 +476,11 @@ def _steady_slopes(bm: BatchModel, values: np.ndarray) -> tuple[np.ndarray, np.n
         slope[mask] = horner(slope_coefficients, h)
         scale[mask] = horner(np.abs(slope_coefficients), np.abs(h))
     return slope, scale
+
+
+def _count(equilibria) -> int:
+    """The number of equilibria with multiplicity (a degenerate one is two)."""
+    return len(equilibria) + sum(e.kind == EquilibriumKind.DEGENERATE for e in equilibria)
 
 
 def _opposite(a: EquilibriumKind, b: EquilibriumKind) -> bool:
