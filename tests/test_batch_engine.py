@@ -87,16 +87,19 @@ def test_a_start_a_hair_below_the_kink(fig6, pm_K, mg_d):
 
 
 def test_fig4_over_nu0(fig6):
+    """Starts 0.002 above the unstable steady state: orbits turning short of the
+    saddle below them.  Wherever they are computed (the engine, or the scalar
+    path for those it leaves near the separatrix), the period is the
+    reference's to 1e-12 or to its own claimed error."""
     fig4 = granosc.scenario_model("fig4")
     pm = ParametricModel(fig4.model, ["nu0"])
-    nu0 = np.array([0.600, 0.605, 0.61])
-    orbits = batch_orbits(pm.batch, [nu0], nu0 + 0.002)
-    for i, v in enumerate(nu0):
-        if orbits.deferred[i]:
-            continue
-        ref = reference_orbit(fig4.model.with_parameter("nu0", float(v)), float(v) + 0.002)
-        assert relative(orbits.period[i], ref.period) < RTOL
-    assert np.sum(orbits.deferred == 0) >= 2
+    for v in (0.600, 0.605, 0.61):
+        ob = pm.orbit((v,), v + 0.002)
+        ref = reference_orbit(fig4.model.with_parameter("nu0", v), v + 0.002)
+        assert abs(float(ob.period - ref.period)) <= max(RTOL * float(ref.period), ob.quadrature_error)
+        assert relative(ob.amplitude, ref.amplitude) < RTOL
+    orbits = batch_orbits(pm.batch, [np.array([0.61])], np.array([0.612]))
+    assert orbits.deferred[0] == 0  # well short of the separatrix: the engine's own
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -241,32 +241,20 @@ KNOWN_FAILURES: dict[str, str] = {
         "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 6.81e-12 (relative; 2.34e-12 s, quadrature_error claims 3.61e-15 s), amplitude off 5.05e-14",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 8.17e-08 (relative; 4.07e-08 s, quadrature_error claims 7.04e-14 s), amplitude off 2.77e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 random-branch well-1e-06-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 2.43e-10 (relative; 1.02e-10 s, quadrature_error claims 5.37e-14 s), amplitude off 1.02e-12',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 random-branch well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 1.24e-07 (relative; 7.11e-08 s, quadrature_error claims 6.35e-15 s), amplitude off 2.25e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 left well-1e-06-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 6.17e-08 (relative; 4.69e-08 s, quadrature_error claims 1.96e-13 s), amplitude off 2.48e-10',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 left well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 4.54e-05 (relative; 4.69e-05 s, quadrature_error claims 3.31e-14 s), amplitude off 7.84e-09',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 right well-1e-06-inside]':
-        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 8.39e-11 (relative; 5.10e-11 s, quadrature_error claims 6.88e-15 s), amplitude off 4.79e-13",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 right well-1e-09-inside]':
         'granosc.orbit: flagged near_separatrix, but period off 1.58e-05 (relative; 1.39e-05 s, quadrature_error claims 4.70e-13 s), amplitude off 4.14e-09',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-06-inside]':
         "orbit_of: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 1.17e-10 (relative; 4.03e-11 s, quadrature_error claims 4.30e-15 s), amplitude off 8.68e-13",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-09-inside]':
         'orbit_of: flagged near_separatrix, but period off 8.17e-08 (relative; 4.07e-08 s, quadrature_error claims 7.04e-14 s), amplitude off 2.77e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 random-branch well-1e-06-inside]':
-        'orbit_of: flagged near_separatrix, but period off 2.43e-10 (relative; 1.02e-10 s, quadrature_error claims 5.37e-14 s), amplitude off 1.02e-12',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 random-branch well-1e-09-inside]':
         'orbit_of: flagged near_separatrix, but period off 1.24e-07 (relative; 7.11e-08 s, quadrature_error claims 6.35e-15 s), amplitude off 2.25e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 left well-1e-06-inside]':
-        'orbit_of: flagged near_separatrix, but period off 6.17e-08 (relative; 4.69e-08 s, quadrature_error claims 1.96e-13 s), amplitude off 2.48e-10',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 left well-1e-09-inside]':
         'orbit_of: flagged near_separatrix, but period off 4.54e-05 (relative; 4.69e-05 s, quadrature_error claims 3.31e-14 s), amplitude off 7.84e-09',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 right well-1e-06-inside]':
-        "orbit_of: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 2.29e-08 (relative; 1.39e-08 s, quadrature_error claims 6.75e-15 s), amplitude off 1.31e-10",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 right well-1e-09-inside]':
         'orbit_of: flagged near_separatrix, but period off 1.58e-05 (relative; 1.39e-05 s, quadrature_error claims 4.70e-13 s), amplitude off 4.14e-09',
 }

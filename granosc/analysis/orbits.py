@@ -435,10 +435,12 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     passage = _passes_over_saddles(problem, a, b, edges)
     if passage.on_separatrix:
         return _separatrix(problem, E, a, b, amplitude)
-    near = _turns_near_saddle(problem, a, b, amplitude) or passage.near
+    short = _short_of_saddles(problem, level, a, b, edges)
+    near = _turns_near_saddle(problem, a, b, amplitude) or passage.near or short.near
     half, err = _half_period(problem.p1, problem.inertia, a, b, edges, passage.saddles)
     period = 2.0 * half
-    err = max(2.0 * err, passage.noise * period)  # the period's sensitivity to E - U near a saddle
+    # the period's sensitivity to E - U near a saddle, passed over or just beyond a turning point
+    err = max(2.0 * err, passage.noise * period, short.noise * period)
     return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
                  frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem), edges_inside=edges,
                  near_separatrix=near, quadrature_error=err)
@@ -562,14 +564,78 @@ def _turning_point(problem: OrbitProblem, level: _Level, nu: float, rate: float,
             return far
         if height > tol:
             left, right = sorted((near, far))
+            if stop in problem.saddles and height < NEAR_SEPARATRIX * max(-level.height(near), tol):
+                # just short of a saddle, where U is flat: the integral from the start
+                return _solve_level(problem, level, nu, rate, left, right)
             return optimize.brentq(level.height, left, right, xtol=TURN_XTOL, rtol=TURN_RTOL)
         near = far
     return None
 
 
+def _solve_level(problem: OrbitProblem, level: _Level, nu: float, rate: float, left: float, right: float) -> float:
+    """The root of ``U = E`` bracketed by ``left``, ``right`` (one side of the
+    start ``nu``), on a piece that ends at a saddle a little above ``E``.
+
+    ``U(x) - E`` is taken as ``-(1/I) int_nu^x p1 - rate^2/2``, the integral from
+    the start, rather than as a difference of potentials: next to a saddle,
+    where ``U`` is flat, a turning point is only as good as ``U - E`` is, and
+    the difference of two potentials of ~1 loses the digits of a margin of
+    1e-9 (the turning point 8e-9 off, the amplitude with it).  (Elsewhere the
+    potential is better: a parametric ``p1`` in monomials loses more to
+    cancellation than the exact potential.)  Where rounding leaves the integral
+    without a sign change on the bracket, the potential's.
+    """
+    def from_start(x: float) -> float:
+        if x == nu:
+            return -0.5 * rate**2
+        return -float(energy_gap(problem.p1, problem.inertia, nu, np.array([x - nu]), problem.edges)[0]) \
+            - 0.5 * rate**2
+
+    f_left, f_right = from_start(left), from_start(right)
+    if f_left == 0.0:
+        return left
+    if f_right == 0.0:
+        return right
+    f = from_start if f_left * f_right < 0 else level.height
+    return optimize.brentq(f, left, right, xtol=TURN_XTOL, rtol=TURN_RTOL)
+
+
 def _turns_on_saddle(problem: OrbitProblem, a: float, b: float) -> bool:
     """A turning point is on a saddle (within :data:`SEPARATRIX_TOL`): a separatrix."""
     return any(abs(a - s) <= SEPARATRIX_TOL or abs(b - s) <= SEPARATRIX_TOL for s in problem.saddles)
+
+
+def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float,
+                      edges: tuple[float, ...]) -> _SaddlePassage:
+    """How far below the saddle just beyond each turning point (the next critical
+    point past it, where that is a saddle) the orbit's energy is.
+
+    Turning just short of a saddle, the period grows like the log of the margin
+    ``U(s) - E`` and inherits its uncertainty: the resolution of ``E - U``
+    (:data:`GAP_RESOLUTION` of the largest kinetic energy, or the level's
+    tolerance) over the margin, as for a saddle passed over.  A margin below
+    :data:`NEAR_SEPARATRIX` of the largest kinetic energy is near the separatrix.
+    """
+    beyond = []
+    for t, direction in ((a, -1.0), (b, +1.0)):
+        ahead = [c for c in problem.critical if (c - t) * direction > 0]
+        if ahead:
+            s = min(ahead, key=lambda c: abs(c - t))
+            if s in problem.saddles:
+                beyond.append((t, s))
+    if not beyond:
+        return _SaddlePassage(saddles=())
+    probe = a + (b - a) * smoothstep_rule(THETA_NODES // 2)[0]
+    kinetic = float(np.max(energy_gap(problem.p1, problem.inertia, a, probe - a, edges)))
+    resolution = max(GAP_RESOLUTION * kinetic, level.tolerance)
+    near, noise = False, 0.0
+    for t, s in beyond:
+        margin = -float(energy_gap(problem.p1, problem.inertia, t, np.array([s - t]), problem.edges)[0])
+        if not margin > 0:
+            continue
+        noise = max(noise, resolution / margin)
+        near = near or margin < NEAR_SEPARATRIX * kinetic
+    return _SaddlePassage(saddles=(), near=near, noise=noise)
 
 
 def _turns_near_saddle(problem: OrbitProblem, a: float, b: float, amplitude: float) -> bool:

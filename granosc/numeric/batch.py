@@ -103,6 +103,11 @@ NEAR_SEPARATRIX = 1e-3
 #: Room kept above the scalar path's threshold for a saddle passed over near the
 #: separatrix (its largest kinetic energy is sampled, this one is at the centres).
 SADDLE_ROOM = 2.0
+#: An orbit turning short of a saddle by less than this fraction of its largest
+#: kinetic energy goes to the scalar path, which flags it near the separatrix
+#: and adds the resolution of ``E - U`` over that margin (which the period
+#: inherits) to its error estimate: :data:`NEAR_SEPARATRIX`, with room.
+SADDLE_MARGIN = SADDLE_ROOM * NEAR_SEPARATRIX
 
 
 class Deferral:
@@ -562,7 +567,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         over = (saddles > a[:, None]) & (saddles < b[:, None])
         inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
     passes = periodic & np.any(over, axis=1)
-    excess = np.zeros((n, 0))
+    excess = np.zeros(inside_centre.shape)  # E - U at the centres inside each orbit (1/s^2)
     if np.any(inside_centre):
         cx = np.where(inside_centre, centres, x_start[:, None])
         excess = np.stack([kinetic - bm.integral(coefficients, x_start, cx[:, i]) / inertia
@@ -586,6 +591,20 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
         close = over & (left < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
         defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
+    # turning just short of a saddle, the period inherits the resolution of E - U over the margin
+    # U(s) - E: where that could pass FIXED_NODES_RTOL, the scalar path's (it says so in its error)
+    most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
+    for t, direction in ((a, -1.0), (b, +1.0)):
+        with np.errstate(invalid="ignore"):
+            ahead = np.where((critical - t[:, None]) * direction > 0, critical, np.nan)
+        far = np.inf * direction
+        nearest = (np.min if direction > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1,
+                                                        initial=far)
+        is_saddle = np.any(saddles == nearest[:, None], axis=1) & periodic
+        if np.any(is_saddle):
+            s_at = np.where(is_saddle, nearest, x_start)
+            margin = bm.integral(coefficients, x_start, s_at) / inertia - kinetic
+            defer(is_saddle & (margin < SADDLE_MARGIN * most), Deferral.SADDLE)
     saddle_cuts = np.where(over, saddles, np.nan)
     saddle_slopes = np.where(over, root_slopes, np.nan)
 
