@@ -331,6 +331,10 @@ def _sweep_executor(args):
         yield None, None
 
 
+#: Where ``--scheduler local`` binds what it must listen on: 127.0.0.1, a free port.
+LOOPBACK_ANY_PORT = "127.0.0.1:0"
+
+
 @contextlib.contextmanager
 def _local_cluster(workers: int | None):
     """``--scheduler local``: a Dask ``LocalCluster`` of ``workers`` processes (default one
@@ -341,8 +345,10 @@ def _local_cluster(workers: int | None):
         from distributed import Client, LocalCluster
     except ImportError:
         raise GranoscError("--scheduler local needs dask.distributed: pip install 'granosc[dask]'") from None
+    # no dashboard; the scheduler's HTTP server (health routes) on a free port of 127.0.0.1, not on 8787
     with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                      dashboard_address=None, scheduler_kwargs={"dashboard_address": LOOPBACK_ANY_PORT},
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
 
 

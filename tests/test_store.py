@@ -129,26 +129,29 @@ def test_the_model_is_built_once_per_worker_not_per_chunk(fig6, tmp_path, monkey
 
 # -- a 1e7-point grid is too much CPU here: the largest that fits 60 s of CPU ---------------------
 
-#: Points of the LocalCluster test's grid.  1e7 points would cost about 113 s
-#: of CPU on this 2-core machine (measured: 5e6 points take 56.5 s of CPU on
-#: the cluster, 11.3 us a point with the Zarr writes; the array engine alone
-#: is 9.3 us), more than the 60 s the test may take: 2500 x 2000 = 5e6 points.
-BIG_SHAPE = (2500, 2000)
+#: Points of the LocalCluster test's grid (K x phi of fig. 6 from its [initial]
+#: nu = 0.6007: every orbit the array engine's own).  1e7 points would cost
+#: about 120 s of CPU on this shared 2-core machine (measured: 5e6 points took
+#: 56.5 s and 63.6 s of CPU on the cluster in two runs, about 12 us a point with
+#: the Zarr writes; the array engine alone is 9.3 us; 4e6 points 35.5 s on a
+#: quieter machine), more than the 60 s the test may take: 2000 x 2000 = 4e6 points.
+BIG_SHAPE = (2000, 2000)
 
 
 def test_a_large_grid_on_a_local_cluster_equals_the_in_process_sweep(fig6, tmp_path):
     distributed = pytest.importorskip("distributed")
     k_values = np.geomspace(20.5, 20546.0, BIG_SHAPE[0])       # N/m (1e4 to 1e7 mg/d)
-    nu0_values = np.linspace(0.598, 0.6005, BIG_SHAPE[1])
-    params = {"K": k_values, "nu0": nu0_values}
+    phi_values = np.radians(np.linspace(16.0, 19.0, BIG_SHAPE[1]))
+    params = {"K": k_values, "phi": phi_values}
     cpu = time.process_time()
     # in-process workers on tcp bound to 127.0.0.1: an inproc:// cluster still starts its HTTP
     # server (health and metrics routes) on every interface
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp://",
-                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+                                  host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as cluster, \
             distributed.Client(cluster) as client:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        s = sweep_to_store(fig6, params, nu1=1e-4, path=tmp_path / "big.zarr", executor=client.get_executor(),
+        s = sweep_to_store(fig6, params, **START, path=tmp_path / "big.zarr", executor=client.get_executor(),
                            max_points=math.prod(BIG_SHAPE), in_flight=4)
     print(f"{math.prod(BIG_SHAPE):.3g} points on a LocalCluster: {time.process_time() - cpu:.1f} s of CPU")
     assert s.count == s.computed == math.prod(BIG_SHAPE)
@@ -157,7 +160,7 @@ def test_a_large_grid_on_a_local_cluster_equals_the_in_process_sweep(fig6, tmp_p
     rng = np.random.default_rng(10)
     i = np.sort(rng.choice(BIG_SHAPE[0], 32, replace=False))
     j = np.sort(rng.choice(BIG_SHAPE[1], 32, replace=False))
-    sub = granosc.sweep(fig6, {"K": k_values[i], "nu0": nu0_values[j]}, nu1=1e-4)
+    sub = granosc.sweep(fig6, {"K": k_values[i], "phi": phi_values[j]}, **START)
     index = (i[:, None] * BIG_SHAPE[1] + j[None, :]).ravel()
     for key, col in sub.columns.items():
         assert same(store.column(key)[index], col), key
@@ -406,6 +409,7 @@ def test_the_cli_on_a_local_cluster(run_cli, tmp_path, monkeypatch):
     assert status == 0, err
     assert "14 computed now; orbits: periodic 14" in out
     assert started == [dict(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                             silence_logs=started[0]["silence_logs"])]  # 127.0.0.1 only, no dashboard
     store, mf = open_store(tmp_path / "k.zarr"), granosc.scenario_model("fig6")
     grid = {"K": store.column("linear_contact.K")[::2], "phi": store.column("phi")[:2]}
