@@ -103,8 +103,10 @@ def test_sweep_same_on_every_executor(fig6, k_values):
     default = sweep(fig6.model, {"K": k_values}, **kwargs)
     threads = sweep(fig6.model, {"K": k_values}, executor=ThreadPoolExecutor(3), **kwargs)
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    # the scheduler's HTTP server too on 127.0.0.1 (dashboard_address=None alone leaves it on 0.0.0.0:8787)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
+                                  scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as cluster, \
+            distributed.Client(cluster) as client:
         dask = sweep(fig6.model, {"K": k_values}, executor=client.get_executor(), **kwargs)
     for other in (threads, dask):
         assert [p.row() for p in other.points] == [p.row() for p in default.points]
@@ -116,8 +118,8 @@ def test_cli_sweep_on_a_dask_scheduler_matches_the_process_pool(run_cli):
     status, out, _ = run_cli(*argv, "--workers", "1")
     assert status == 0
     # in-process cluster: its address is inproc://, nothing listens on the network
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
+                                  scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as cluster:
         status, out_dask, err = run_cli(*argv, "--scheduler", cluster.scheduler_address)
     assert status == 0, err
     assert json.loads(out_dask)["points"] == json.loads(out)["points"]

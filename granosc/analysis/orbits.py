@@ -352,7 +352,7 @@ def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0
     return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=float(found.amplitude[0]),
                  period=period, frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem),
                  edges_inside=tuple(e for e in problem.edges if a < e < b),
-                 quadrature_error=float(found.quadrature_error[0]))
+                 near_separatrix=bool(found.near_separatrix[0]), quadrature_error=float(found.quadrature_error[0]))
 
 
 def _check_state(problem: OrbitProblem, nu: float, rate: float) -> None:
@@ -435,7 +435,7 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     passage = _passes_over_saddles(problem, a, b, edges)
     if passage.on_separatrix:
         return _separatrix(problem, E, a, b, amplitude)
-    short = _short_of_saddles(problem, level, a, b, edges)
+    short = _short_of_saddles(problem, level, a, b, edges, start=nu if rate == 0.0 else None)
     near = _turns_near_saddle(problem, a, b, amplitude) or passage.near or short.near
     half, err = _half_period(problem.p1, problem.inertia, a, b, edges, passage.saddles)
     period = 2.0 * half
@@ -605,8 +605,8 @@ def _turns_on_saddle(problem: OrbitProblem, a: float, b: float) -> bool:
     return any(abs(a - s) <= SEPARATRIX_TOL or abs(b - s) <= SEPARATRIX_TOL for s in problem.saddles)
 
 
-def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float,
-                      edges: tuple[float, ...]) -> _SaddlePassage:
+def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float, edges: tuple[float, ...],
+                      start: float | None = None) -> _SaddlePassage:
     """How far below the saddle just beyond each turning point (the next critical
     point past it, where that is a saddle) the orbit's energy is.
 
@@ -618,6 +618,7 @@ def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float,
     """
     beyond = []
     for t, direction in ((a, -1.0), (b, +1.0)):
+        # (a start at rest, nu, is its own turning point, exactly; the margin beyond it is exact too)
         ahead = [c for c in problem.critical if (c - t) * direction > 0]
         if ahead:
             s = min(ahead, key=lambda c: abs(c - t))
@@ -633,8 +634,9 @@ def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float,
         margin = -float(energy_gap(problem.p1, problem.inertia, t, np.array([s - t]), problem.edges)[0])
         if not margin > 0:
             continue
-        noise = max(noise, resolution / margin)
         near = near or margin < NEAR_SEPARATRIX * kinetic
+        if t != start:
+            noise = max(noise, resolution / margin)
     return _SaddlePassage(saddles=(), near=near, noise=noise)
 
 

@@ -638,7 +638,9 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
     rate = float(start.get("rate", 0.0))
     bm = pm.batch
     if bm is not None and n:
-        scalar = _fill(cols, _engine_columns(bm, values, start, rate), np.arange(n))
+        # in blocks of BLOCK points: a chunk of 262144 took 900 MB at once, 180 MB so
+        scalar = np.concatenate([_fill(cols, _engine_columns(bm, [v[lo:lo + BLOCK] for v in values], start, rate),
+                                       np.arange(lo, min(n, lo + BLOCK))) for lo in range(0, n, BLOCK)])
     else:
         scalar = np.arange(n)
     for i in scalar.tolist():
@@ -914,7 +916,7 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
     o = batch_orbits(bm, block, nu, rate)
     return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
             "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred,
-            "over_saddle": o.over_saddle}
+            "over_saddle": o.over_saddle, "near_separatrix": o.near_separatrix}
 
 
 def _engine_task(key: int, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
@@ -927,10 +929,12 @@ def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.n
     done = found["deferred"] == 0
     at = index[done]
     cols["kind"][at] = found["kind"][done]
+    near = found["near_separatrix"][done]
     cols["orbit"][at] = np.where(found["kind"][done] == "periodic",
-                                 np.where(found["over_saddle"][done], "over the saddle", "centre orbit"),
+                                 np.where(near, "near separatrix",
+                                          np.where(found["over_saddle"][done], "over the saddle", "centre orbit")),
                                  found["kind"][done])
-    for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
+    for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix"):
         cols[key][at] = found[key][done]
     return index[~done]
 

@@ -104,10 +104,13 @@ NEAR_SEPARATRIX = 1e-3
 #: separatrix (its largest kinetic energy is sampled, this one is at the centres).
 SADDLE_ROOM = 2.0
 #: An orbit turning short of a saddle by less than this fraction of its largest
-#: kinetic energy goes to the scalar path, which flags it near the separatrix
-#: and adds the resolution of ``E - U`` over that margin (which the period
-#: inherits) to its error estimate: :data:`NEAR_SEPARATRIX`, with room.
-SADDLE_MARGIN = SADDLE_ROOM * NEAR_SEPARATRIX
+#: kinetic energy goes to the scalar path: its turning point is solved to the
+#: rounding of ``E - U`` (an ulp of the kinetic energy), which over the margin
+#: ``U(s) - E`` is the relative noise the period inherits; below this margin
+#: that noise could pass :data:`FIXED_NODES_RTOL` (with a factor 16 of room).
+#: Above it and below :data:`NEAR_SEPARATRIX` the engine flags the orbit near
+#: the separatrix and adds the noise to its error estimate.
+SADDLE_MARGIN = 16 * np.finfo(float).eps / FIXED_NODES_RTOL
 
 
 class Deferral:
@@ -476,6 +479,8 @@ class BatchOrbits:
     equilibria: np.ndarray = None
     #: periodic orbits that pass over a saddle (about both wells)
     over_saddle: np.ndarray = None
+    #: periodic orbits turning short of a saddle by little (their error estimate says by how much)
+    near_separatrix: np.ndarray = None
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -591,10 +596,14 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
         close = over & (left < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
         defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
-    # turning just short of a saddle, the period inherits the resolution of E - U over the margin
-    # U(s) - E: where that could pass FIXED_NODES_RTOL, the scalar path's (it says so in its error)
+    # turning just short of a saddle, the period inherits the rounding of E - U over the margin
+    # U(s) - E (the turning point is only as good as U - E is where U is flat): flagged near the
+    # separatrix below NEAR_SEPARATRIX of the largest kinetic energy, that noise in the error
+    # estimate, and the scalar path's where the noise could pass FIXED_NODES_RTOL
     most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
-    for t, direction in ((a, -1.0), (b, +1.0)):
+    near_flag = np.zeros(n, dtype=bool)
+    noise = np.zeros(n)
+    for t, off_t, direction in ((a, a_off, -1.0), (b, b_off, +1.0)):
         with np.errstate(invalid="ignore"):
             ahead = np.where((critical - t[:, None]) * direction > 0, critical, np.nan)
         far = np.inf * direction
@@ -604,7 +613,12 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         if np.any(is_saddle):
             s_at = np.where(is_saddle, nearest, x_start)
             margin = bm.integral(coefficients, x_start, s_at) / inertia - kinetic
-            defer(is_saddle & (margin < SADDLE_MARGIN * most), Deferral.SADDLE)
+            near_flag |= is_saddle & (margin < NEAR_SEPARATRIX * most)
+            # a start at rest is its own turning point, exactly: no noise from solving for it
+            solved = is_saddle & ~((off_t == 0) & (t == x_start) & (rate == 0.0))
+            defer(solved & (margin < SADDLE_MARGIN * most), Deferral.SADDLE)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                noise = np.where(solved, np.maximum(noise, np.finfo(float).eps * most / margin), noise)
     saddle_cuts = np.where(over, saddles, np.nan)
     saddle_slopes = np.where(over, root_slopes, np.nan)
 
@@ -617,6 +631,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
                                   amplitude[todo], rule, saddle_cuts[todo])
         period, err = 2.0 * half, 2.0 * error
+        err = np.maximum(err, noise[todo] * period)
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
         idx = todo[good]
         kind[idx] = "periodic"
@@ -630,7 +645,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         out[key][deferred != 0] = np.nan
     count = np.sum(~np.isnan(roots), axis=1)
     return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, equilibria=count,
-                       over_saddle=passes & (deferred == 0), **out)
+                       over_saddle=passes & (deferred == 0), near_separatrix=near_flag & (deferred == 0), **out)
 
 
 def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start,
