@@ -35,6 +35,8 @@ from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError, clip, expect_real
 from ..model.model import Model
 from ..numeric.batch import batch_model, batch_orbits
+# the tolerances the array engine and this scalar path share, defined once (numeric.batch)
+from ..numeric.batch import FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL, NEAR_SEPARATRIX, RANGE_MARGIN  # noqa: F401
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
@@ -42,10 +44,6 @@ from .results import jsonable
 
 __all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "engine_orbit", "energy_gap"]
 
-#: A turning point closer to a saddle than this fraction of the amplitude, or a
-#: saddle passed over with less than this fraction of the orbit's largest
-#: kinetic energy left, is flagged ``near_separatrix``.
-NEAR_SEPARATRIX = 1e-3
 #: A turning point within this distance (volume fraction) of a saddle makes a separatrix.
 SEPARATRIX_TOL = 1e-9
 #: A start at rest within this distance (volume fraction) of a critical point,
@@ -59,16 +57,6 @@ FORCE_PROBE_STEP = 1e-9
 #: Step (volume fraction) of the central difference for ``p1'`` at a centre:
 #: truncation and rounding both near 1e-10 (relative) for fig6's 0.566.
 SLOPE_STEP = 1e-7
-#: Orbits with ``E - U(c)`` above this many times the resolution of ``U = E``
-#: about a centre ``c`` are never small enough for the harmonic limit (a cheap
-#: test before the one of :func:`_small_oscillation`).
-HARMONIC_PREFILTER = 1e12
-#: ``U = E`` is decided to this fraction of the potential's scale (``|E|`` or
-#: the largest ``|U|`` at a critical point): about the rounding of ``U`` there.
-LEVEL_RTOL = 1e-14
-#: Turning points are sought no closer to the ends of the physical range than
-#: this fraction of it (``p1`` may diverge at the ends).
-RANGE_MARGIN = 1e-12
 #: Bracketing tolerances for a turning point: volume fraction to rounding,
 #: the root finder's own (:mod:`granosc.numeric.roots`).
 TURN_XTOL = BRENT_XTOL
@@ -80,9 +68,8 @@ GAP_RESOLUTION = 256 * np.finfo(float).eps
 #: resolution is on the separatrix as far as numbers tell: the period would be
 #: known to worse than ``1/SEPARATRIX_RESOLUTIONS``.
 SEPARATRIX_RESOLUTIONS = 1e3
-#: The fixed-node period is taken when halving the nodes changes it by less
-#: than this (relative); otherwise adaptive quadrature to ``ADAPTIVE_RTOL``.
-FIXED_NODES_RTOL = 1e-11
+#: Where halving the fixed nodes changes the period by more than
+#: :data:`FIXED_NODES_RTOL`, adaptive quadrature to this tolerance (relative).
 ADAPTIVE_RTOL = 1e-12
 #: Step (fraction of the piece) of the finite difference that measures the
 #: curvature of ``E - U`` at a saddle passed over.

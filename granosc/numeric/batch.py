@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import AnalysisError
+from .roots import EDGE_TOL, TOUCH_RTOL  # one set of root tolerances: the scalar root finder's
 
 __all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "BatchEquilibria", "compile_batch", "batch_model",
            "batch_orbits", "batch_equilibria", "branch_roots",
@@ -67,36 +68,28 @@ FIXED_NODES_RTOL = 1e-11
 NEWTON_STEPS = 100
 #: Newton has converged when its step is below this many ulps of the offset.
 NEWTON_ULPS = 4
-#: A root of a branch within this of an interior edge, or an edge where ``p1``
-#: vanishes or changes sign, sends the point to the scalar path (a boundary
-#: equilibrium: :data:`granosc.numeric.roots.EDGE_TOL`).
-EDGE_TOL = 1e-9
-#: A critical point of a branch's polynomial where ``|p1|`` is below this
-#: fraction of its scale on the branch is a touching (double) root: a fold,
-#: sent to the scalar path (:data:`granosc.numeric.roots.TOUCH_RTOL`).
-TOUCH_RTOL = 1e-10
 #: Where a piece of the period integral begins this close to a turning point
 #: (relative to its length) past a kink, it is integrated about the zero of
 #: its own formula for ``E - U`` (see the module): beyond, the integrand is
 #: smooth enough on the piece for plain nodes.
 ANCHOR_RATIO = 0.1
-#: ``U = E`` is decided to this fraction of the potential's scale, as on the
-#: scalar path (:data:`granosc.analysis.orbits.LEVEL_RTOL`).
+#: ``U = E`` is decided to this fraction of the potential's scale (about the
+#: rounding of ``U`` there); shared with the scalar path, :mod:`granosc.analysis.orbits`.
 LEVEL_RTOL = 1e-14
 #: Turning points are sought no closer to the ends of the physical range than
-#: this fraction of it (:data:`granosc.analysis.orbits.RANGE_MARGIN`).
+#: this fraction of it (``p1`` may diverge there; shared with the scalar path).
 RANGE_MARGIN = 1e-12
 #: A start at rest this close to a critical point is left to the scalar path
 #: (:data:`granosc.analysis.orbits.EQUILIBRIUM_TOL`, with room).
 EQUILIBRIUM_TOL = 1e-12
 #: Orbits with ``E - U(c)`` below this many times the resolution of ``U = E``
 #: about a centre ``c`` may be in the harmonic limit of the scalar path
-#: (:data:`granosc.analysis.orbits.HARMONIC_PREFILTER`): deferred.
+#: (shared with it): deferred.
 HARMONIC_PREFILTER = 1e12
 #: Room kept above the scalar path's harmonic limit (a factor on its threshold).
 HARMONIC_ROOM = 10.0
 #: A turning point closer to a saddle than this fraction of the amplitude is
-#: ``near_separatrix`` (:data:`granosc.analysis.orbits.NEAR_SEPARATRIX`): deferred.
+#: ``near_separatrix`` (on the scalar path too): deferred.
 #: So is a saddle passed over with less than this fraction of the orbit's
 #: largest kinetic energy left (times :data:`SADDLE_ROOM`).
 NEAR_SEPARATRIX = 1e-3
