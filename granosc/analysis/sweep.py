@@ -855,37 +855,21 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
-    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`:
-    here, or on a process pool of every core for :data:`PARALLEL_POINTS` points
-    or more (forked workers inherit the compiled model: none rebuilds it).  The
-    points the engine defers to the scalar path go to a process pool when there
-    are more than :data:`SCALAR_IN_PROCESS` of them."""
+    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`,
+    here.  (A forked pool of both cores was slower, 7.7 s against 6.4 s for 1e6
+    points: the blocks' results are pickled back and forth.)  The points the
+    engine defers to the scalar path go to a process pool when there are more
+    than :data:`SCALAR_IN_PROCESS` of them."""
     n = len(values[0])
     bm = pm.batch
     cols = _empty_columns(names, values, n)
     rate = float(start.get("rate", 0.0))
-    bounds = [(lo, min(n, lo + BLOCK)) for lo in range(0, n, BLOCK)]
     deferred = []
-    cores = os.cpu_count() or 1
-    if n >= PARALLEL_POINTS and cores > 1 and _forks():
-        key = id(bm)
-        _ENGINES[key] = bm  # before the pool forks: its workers find it there
-        try:
-            with process_pool() as pool:
-                futures = [pool.submit(_engine_task, key, [v[lo:hi] for v in values], start, rate)
-                           for lo, hi in bounds]
-                for (lo, hi), fut in zip(bounds, futures):
-                    deferred.append(_fill(cols, fut.result(), np.arange(lo, hi)))
-                    if progress is not None:
-                        progress(hi, n)
-        finally:
-            _ENGINES.pop(key, None)
-    else:
-        for lo, hi in bounds:
-            deferred.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate),
-                                  np.arange(lo, hi)))
-            if progress is not None:
-                progress(hi, n)
+    for lo in range(0, n, BLOCK):
+        hi = min(n, lo + BLOCK)
+        deferred.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate), np.arange(lo, hi)))
+        if progress is not None:
+            progress(hi, n)
     rest = np.concatenate(deferred) if deferred else np.zeros(0, dtype=int)
     if len(rest) > SCALAR_IN_PROCESS:
         grid = np.stack([v[rest] for v in values], axis=1)
@@ -899,13 +883,6 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
     return cols
 
 
-#: Points from which the in-process engine runs on a process pool of every core
-#: (below, the pool's start-up is more than the work: ~5 us a point here).
-PARALLEL_POINTS = 200_000
-#: Compiled models a forked pool's workers find by key (:func:`_engine_task`).
-_ENGINES: dict[int, Any] = {}
-
-
 def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
     """The array engine on one block of points: its columns and each point's deferral code."""
     from ..numeric.batch import batch_orbits
@@ -917,11 +894,6 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
     return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
             "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred,
             "over_saddle": o.over_saddle, "near_separatrix": o.near_separatrix}
-
-
-def _engine_task(key: int, block: list[np.ndarray], start: dict, rate: float) -> dict[str, np.ndarray]:
-    """:func:`_engine_columns` in a forked pool worker, on the compiled model the parent left in :data:`_ENGINES`."""
-    return _engine_columns(_ENGINES[key], block, start, rate)
 
 
 def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.ndarray) -> np.ndarray:
