@@ -741,6 +741,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granosc`` command; returns the exit status."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C while the command is parsed or loads what it needs (outside _main's own)
+        return _interrupted()
+
+
+def _interrupted() -> int:
+    """Ctrl-C: one line and status 130 (what was pending is cancelled, no file is left half-written)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not turn this into a traceback
+    print(("\r\x1b[K" if sys.stderr.isatty() else "") + "granosc: interrupted", file=sys.stderr)
+    return 130
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
@@ -763,9 +777,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"granosc: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # Ctrl-C: what was pending is cancelled, no file is left half-written
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not turn this into a traceback
-        print(("\r\x1b[K" if sys.stderr.isatty() else "") + "granosc: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted()
     except BrokenPipeError:
         return 0
     except OSError as exc:  # an output file that cannot be written
