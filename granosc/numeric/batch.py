@@ -526,16 +526,22 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     saddles = np.where(root_slopes < 0, roots, np.nan)
     centres = np.where(root_slopes > 0, roots, np.nan)
     edges = np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges)))
-    critical = np.sort(np.concatenate([roots, edges], axis=1), axis=1)  # NaN last
+    unsorted = np.concatenate([roots, edges], axis=1)
+    order = np.argsort(unsorted, axis=1)  # NaN last
+    critical = np.take_along_axis(unsorted, order, axis=1)
     if rate == 0.0:
         defer(np.any(np.abs(critical - nu[:, None]) <= EQUILIBRIUM_TOL, axis=1), Deferral.AT_REST)
 
     # -- U relative to the start at the critical points: the level's resolution -----------
     start_ok = deferred == 0
     x_start = np.where(start_ok, nu, 0.5 * (bm.lower + bm.upper))
-    crit_clean = np.where(np.isnan(critical), x_start[:, None], critical)
-    phi_crit = np.stack([bm.integral(coefficients, x_start, crit_clean[:, i]) for i in range(critical.shape[1])],
-                        axis=1) if critical.shape[1] else np.zeros((n, 0))
+    # int p1 from the start to every root and edge (Pa), once: the turning points, the harmonic
+    # limit and the saddles' margins all read it
+    clean = np.where(np.isnan(unsorted), x_start[:, None], unsorted)
+    phi_all = np.stack([bm.integral(coefficients, x_start, clean[:, i]) for i in range(clean.shape[1])], axis=1) \
+        if clean.shape[1] else np.zeros((n, 0))
+    phi_crit = np.take_along_axis(phi_all, order, axis=1)
+    gap_roots = kinetic - phi_all[:, :roots.shape[1]] / inertia[:, None]  # E - U at each root, 1/s^2
     scale = np.maximum(kinetic, np.max(np.abs(phi_crit), axis=1, initial=0.0) / inertia)
     tolerance = LEVEL_RTOL * np.maximum(scale, 1e-300)
     start_branch = bm.branch_of(x_start)
@@ -565,11 +571,10 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         over = (saddles > a[:, None]) & (saddles < b[:, None])
         inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
     passes = periodic & np.any(over, axis=1)
-    excess = np.zeros(inside_centre.shape)  # E - U at the centres inside each orbit (1/s^2)
+    excess = np.where(inside_centre, gap_roots, 0.0)  # E - U at the centres inside each orbit (1/s^2)
+    most = np.max(excess, axis=1, initial=0.0)  # the orbit's largest kinetic energy: at a centre
     if np.any(inside_centre):
         cx = np.where(inside_centre, centres, x_start[:, None])
-        excess = np.stack([kinetic - bm.integral(coefficients, x_start, cx[:, i]) / inertia
-                           for i in range(cx.shape[1])], axis=1)
         # the scalar path takes the harmonic limit while E - U(c) <= sqrt(tol) omega s, s the
         # distance from the centre to the next critical point: leave it those (with room)
         omega = np.sqrt(np.maximum(np.where(inside_centre, root_slopes, 0.0), 0.0) / inertia[:, None])
@@ -583,17 +588,12 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     if np.any(passes):
         # a saddle passed over with little kinetic energy left is near the separatrix: the scalar
         # path's (its flag and its noise estimate); the largest kinetic energy is at a centre
-        sx = np.where(over, saddles, x_start[:, None])
-        left = np.stack([kinetic - bm.integral(coefficients, x_start, sx[:, i]) / inertia
-                         for i in range(sx.shape[1])], axis=1)
-        most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
-        close = over & (left < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
+        close = over & (gap_roots < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
         defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
     # turning just short of a saddle, the period inherits the rounding of E - U over the margin
     # U(s) - E (the turning point is only as good as U - E is where U is flat): flagged near the
     # separatrix below NEAR_SEPARATRIX of the largest kinetic energy, that noise in the error
     # estimate, and the scalar path's where the noise could pass FIXED_NODES_RTOL
-    most = np.max(np.where(inside_centre, excess, 0.0), axis=1, initial=0.0)
     near_flag = np.zeros(n, dtype=bool)
     noise = np.zeros(n)
     for t, off_t, direction in ((a, a_off, -1.0), (b, b_off, +1.0)):
@@ -602,10 +602,10 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         far = np.inf * direction
         nearest = (np.min if direction > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1,
                                                         initial=far)
-        is_saddle = np.any(saddles == nearest[:, None], axis=1) & periodic
+        at_saddle = saddles == nearest[:, None]
+        is_saddle = np.any(at_saddle, axis=1) & periodic
         if np.any(is_saddle):
-            s_at = np.where(is_saddle, nearest, x_start)
-            margin = bm.integral(coefficients, x_start, s_at) / inertia - kinetic
+            margin = np.max(np.where(at_saddle, -gap_roots, -np.inf), axis=1)  # U(s) - E, 1/s^2
             near_flag |= is_saddle & (margin < NEAR_SEPARATRIX * most)
             # a start at rest is its own turning point, exactly: no noise from solving for it
             solved = is_saddle & ~((off_t == 0) & (t == x_start) & (rate == 0.0))
@@ -613,7 +613,6 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             with np.errstate(divide="ignore", invalid="ignore"):
                 noise = np.where(solved, np.maximum(noise, np.finfo(float).eps * most / margin), noise)
     saddle_cuts = np.where(over, saddles, np.nan)
-    saddle_slopes = np.where(over, root_slopes, np.nan)
 
     # -- the period -------------------------------------------------------------------------
     todo = np.nonzero(periodic & (deferred == 0))[0]
