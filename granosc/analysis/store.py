@@ -47,7 +47,7 @@ from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_c
 from . import sweep as sweep_module
 from .orbits import OrbitKind
 from .results import jsonable
-from .sweep import BLOCK, MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
+from .sweep import MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
 
 __all__ = ["StoredSweep", "SweepStore", "sweep_to_store", "open_store", "CHUNK_POINTS", "MAX_CHUNK_POINTS",
            "MAX_CHUNKS", "IN_PROCESS_POINTS", "STORE_FORMAT", "CATEGORIES", "require_zarr"]
@@ -390,38 +390,11 @@ def _differences(stored: dict, wanted: dict) -> list[str]:
 # -- the sweep ----------------------------------------------------------------------------------
 
 
-def _grid(model, params: Mapping[str, Sequence[float]], max_points: int) -> tuple[tuple[str, ...], list[np.ndarray]]:
-    """The resolved quantity names and their values (SI), the grid's size checked
-    against ``max_points`` before anything is made, and the extreme values on
-    the concrete model (a bad value is one clear error, not a store of failures)."""
-    from .parametric import concrete, values_of
-
-    if not isinstance(params, Mapping) or not params:
-        raise ParameterError(f"sweep_to_store: params = {clip(repr(params))}: expected a non-empty mapping of "
-                             "quantity name to values ({'K': [...]})")
-    names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
-    if len(set(names)) != len(names):
-        raise ParameterError(f"sweep_to_store: {', '.join(names)}: a quantity is given more than once")
-    axes = [values_of(n, vals) for n, vals in zip(names, params.values())]
-    total = math.prod(len(a) for a in axes)
-    if total > max_points:
-        raise ParameterError(f"{' x '.join(f'{n} ({len(a)})' for n, a in zip(names, axes))}: {total:.6g} points, "
-                             f"more than max_points = {max_points}; raise the limit with --max-points N (or "
-                             "max_points=N), or take fewer points")
-    for axis, name in zip(axes, names):
-        for v in {float(axis.min()), float(axis.max())}:
-            concrete(model, [name], [v])
-    return names, axes
-
-
 def _chunk_task(spec_json: str, names: tuple[str, ...], points: np.ndarray, start: dict) -> dict[str, np.ndarray]:
-    """One chunk of a store: :func:`~granosc.analysis.sweep.run_chunk` on its points in
-    blocks of :data:`~granosc.analysis.sweep.BLOCK` (the array engine is fastest on
-    blocks that stay in cache: 262144 points take 2.1 s in blocks, 4.4 s and 900 MB
-    at once), the columns concatenated.  The worker's model is run_chunk's, built once."""
-    parts = [sweep_module.run_chunk(spec_json, names, points[lo:lo + BLOCK], start)
-             for lo in range(0, len(points), BLOCK)]
-    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    """One chunk of a store: :func:`~granosc.analysis.sweep.run_chunk` on its points (the
+    array engine takes them in blocks that stay in cache; the worker's model is
+    run_chunk's, built once)."""
+    return sweep_module.run_chunk(spec_json, names, points, start)
 
 
 def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None,
@@ -507,7 +480,8 @@ def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | 
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
-    names, axes = _grid(model, params, expect_count("max_points", max_points, 1))
+    names, axes = sweep_module.grid_axes(model, params, expect_count("max_points", max_points, 1),
+                                         caller="sweep_to_store")
     total = math.prod(len(a) for a in axes)
     n_chunks = -(-total // chunk_points)
     if n_chunks > MAX_CHUNKS:

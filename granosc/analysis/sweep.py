@@ -34,7 +34,7 @@ from ..io.atomic import atomic_open
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
-           "run_chunk", "analyse_points", "grid_columns", "regime", "RESULT_COLUMNS", "REGIMES",
+           "run_chunk", "analyse_points", "grid_axes", "grid_columns", "regime", "RESULT_COLUMNS", "REGIMES",
            "WORKERS_PER_CORE", "MAX_POINTS", "MEMORY_POINTS", "STREAM_PIECE"]
 
 METHODS = ("exact", "integrate")
@@ -633,19 +633,37 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
     ['equilibrium', 'equilibrium']
     """
     values = [np.asarray(v, dtype=float) for v in values]
+    cols, rest = _engine_pass(pm, names, values, start)
+    _scalar_points(pm, values, start, cols, rest)
+    return cols
+
+
+def _engine_pass(pm, names, values: list[np.ndarray], start: dict,
+                 progress: Callable[[int, int], None] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The columns of the points of ``values`` the array engine takes, computed in
+    blocks of :data:`BLOCK` here (a chunk of 262144 points at once took 900 MB,
+    180 MB so), and the indices of those it leaves to the scalar path (every
+    point of a model it cannot compile)."""
     n = len(values[0]) if values else 0
     cols = _empty_columns(names, values, n)
-    rate = float(start.get("rate", 0.0))
     bm = pm.batch
-    if bm is not None and n:
-        # in blocks of BLOCK points: a chunk of 262144 took 900 MB at once, 180 MB so
-        scalar = np.concatenate([_fill(cols, _engine_columns(bm, [v[lo:lo + BLOCK] for v in values], start, rate),
-                                       np.arange(lo, min(n, lo + BLOCK))) for lo in range(0, n, BLOCK)])
-    else:
-        scalar = np.arange(n)
-    for i in scalar.tolist():
+    if bm is None or not n:
+        return cols, np.arange(n)
+    rate = float(start.get("rate", 0.0))
+    rest = []
+    for lo in range(0, n, BLOCK):
+        hi = min(n, lo + BLOCK)
+        rest.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate), np.arange(lo, hi)))
+        if progress is not None:
+            progress(hi, n)
+    return cols, np.concatenate(rest)
+
+
+def _scalar_points(pm, values: list[np.ndarray], start: dict, cols: dict, index: np.ndarray) -> None:
+    """The points ``index`` through the scalar exact path, one by one, into ``cols``."""
+    rate = float(start.get("rate", 0.0))
+    for i in index.tolist():
         _scalar_point(pm, tuple(float(v[i]) for v in values), start, rate, cols, i)
-    return cols
 
 
 def _empty_columns(names, values, n: int) -> dict[str, np.ndarray]:
@@ -793,7 +811,7 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if getattr(model, "contraction", None) is not None:
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
-    names, axes = _axes(model, params, expect_count("max_points", max_points, 1))
+    names, axes = grid_axes(model, params, expect_count("max_points", max_points, 1))
     memory_points = expect_count("memory_points", memory_points, 1)
     total = math.prod(len(axis) for axis in axes)
     if total > memory_points and out is None:
@@ -855,22 +873,12 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
-    """The points of ``values`` through the array engine in blocks of :data:`BLOCK`,
-    here.  (A forked pool of both cores was slower, 7.7 s against 6.4 s for 1e6
-    points: the blocks' results are pickled back and forth.)  The points the
-    engine defers to the scalar path go to a process pool when there are more
-    than :data:`SCALAR_IN_PROCESS` of them."""
-    n = len(values[0])
-    bm = pm.batch
-    cols = _empty_columns(names, values, n)
-    rate = float(start.get("rate", 0.0))
-    deferred = []
-    for lo in range(0, n, BLOCK):
-        hi = min(n, lo + BLOCK)
-        deferred.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate), np.arange(lo, hi)))
-        if progress is not None:
-            progress(hi, n)
-    rest = np.concatenate(deferred) if deferred else np.zeros(0, dtype=int)
+    """The points of ``values`` through the array engine, here (:func:`_engine_pass`;
+    a forked pool of both cores was slower, 7.7 s against 6.4 s for 1e6 points:
+    the blocks' results are pickled back and forth).  The points it defers go to
+    the scalar path, on a process pool when there are more than
+    :data:`SCALAR_IN_PROCESS` of them."""
+    cols, rest = _engine_pass(pm, names, values, start, progress)
     if len(rest) > SCALAR_IN_PROCESS:
         grid = np.stack([v[rest] for v in values], axis=1)
         with process_pool() as pool:
@@ -878,8 +886,7 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
         for key in RESULT_COLUMNS:
             cols[key][rest] = found[key]
     else:
-        for i in rest.tolist():
-            _scalar_point(pm, tuple(float(v[i]) for v in values), start, rate, cols, i)
+        _scalar_points(pm, values, start, cols, rest)
     return cols
 
 
@@ -957,18 +964,45 @@ class _Tally:
                              frequency_range=span, method=method, start=start)
 
 
-def _axes(model, params: Mapping[str, Sequence[float]],
-          max_points: int = MAX_POINTS) -> tuple[tuple[str, ...], list[np.ndarray]]:
+def grid_axes(model, params: Mapping[str, Sequence[float]], max_points: int = MAX_POINTS,
+              caller: str = "sweep") -> tuple[tuple[str, ...], list[np.ndarray]]:
     """The resolved quantity names and their values (SI), whose cartesian
-    product is the grid, with the extreme values checked on the concrete
-    model, so that a bad value is a clear error here and not a column of
-    failed points."""
+    product is the grid: its size checked against ``max_points`` before the
+    product is built, and the extreme values on the concrete model, so that a
+    bad value is one clear error here and not a column of failed points.
+
+    Parameters
+    ----------
+    model : Model
+        A numeric model.
+    params : mapping
+        Quantity name -> values (SI).
+    max_points : int
+        The most points of the grid.
+    caller : str
+        The function named in the messages.
+
+    Raises
+    ------
+    ParameterError, UnknownNameError
+        Not a non-empty mapping, a quantity given twice (by two of its names),
+        too many points, or a value out of its range.
+
+    Examples
+    --------
+    >>> import granosc
+    >>> names, axes = grid_axes(granosc.scenario_model("fig6").model, {"K": [41.0, 410.9], "nu0": [0.6]})
+    >>> names, [len(a) for a in axes]
+    (('linear_contact.K', 'nu0'), [2, 1])
+    """
     from .parametric import concrete, values_of
 
-    if not isinstance(params, Mapping):
-        raise ParameterError(f"sweep: params = {clip(repr(params))}: expected a mapping of quantity name to values "
-                             f"({{'K': [...]}}), got {type(params).__name__}")
+    if not isinstance(params, Mapping) or not params:
+        raise ParameterError(f"{caller}: params = {clip(repr(params))}: expected a non-empty mapping of quantity name "
+                             f"to values ({{'K': [...]}}), got {type(params).__name__}")
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
+    if len(set(names)) != len(names):
+        raise ParameterError(f"{caller}: {', '.join(names)}: a quantity is given more than once")
     axes = [values_of(n, vals) for n, vals in zip(names, params.values())]
     total = math.prod(len(axis) for axis in axes)
     if total > max_points:  # before the product is built: 1e5 x 1e5 points would not fit in memory
