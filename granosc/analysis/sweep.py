@@ -997,9 +997,12 @@ def grid_axes(model, params: Mapping[str, Sequence[float]], max_points: int = MA
     """
     from .parametric import concrete, values_of
 
-    if not isinstance(params, Mapping) or not params:
-        raise ParameterError(f"{caller}: params = {clip(repr(params))}: expected a non-empty mapping of quantity name "
-                             f"to values ({{'K': [...]}}), got {type(params).__name__}")
+    if not isinstance(params, Mapping):
+        raise ParameterError(f"{caller}: params = {clip(repr(params))}: expected a mapping of quantity name to values "
+                             f"({{'K': [...]}}), got {type(params).__name__}")
+    if not params:
+        raise ParameterError(f"{caller}: params = {{}}: expected a non-empty mapping of quantity name to values "
+                             "({'K': [...]})")
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
     if len(set(names)) != len(names):
         raise ParameterError(f"{caller}: {', '.join(names)}: a quantity is given more than once")
