@@ -13,7 +13,6 @@ import json
 import math
 import os
 import re
-import signal
 import sys
 from collections.abc import Sequence
 
@@ -22,8 +21,9 @@ from collections.abc import Sequence
 # `granosc --help` (and every sub-command's --help) imports none of them and
 # a cached `granosc laws` imports no plugin.
 from .errors import GranoscError, clip
+from .interrupt import CTRL_C
 
-__all__ = ["main"]
+__all__ = ["entry", "main"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -740,16 +740,44 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``granosc`` command; returns the exit status."""
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:  # Ctrl-C while the command is parsed or loads what it needs (outside _main's own)
-        return _interrupted()
+    """Entry point of the ``granosc`` command; returns the exit status.
+
+    A Ctrl-C anywhere in the command ends it with one line and status 130,
+    also where Python cannot raise it cleanly (:mod:`granosc.interrupt`).
+    """
+    with CTRL_C:
+        try:
+            return _main(argv)
+        except KeyboardInterrupt:  # Ctrl-C while the command is parsed or loads what it needs (outside _main's own)
+            return _interrupted()
+        except Exception:
+            if CTRL_C.seen:  # what a Ctrl-C became while the command was parsed
+                return _interrupted()
+            raise
+
+
+def entry() -> None:
+    """The ``granosc`` program (console script and ``python -m granosc``):
+    :func:`main`, then exit with its status.
+
+    After a Ctrl-C the process ends at once (``os._exit``), its output
+    flushed and its files closed by the command: an interrupt that landed
+    inside a compiled module's import can leave the interpreter unable to
+    finalise cleanly (CPython then aborts, or kills itself with SIGINT,
+    instead of exiting 130).
+    """
+    status = main()
+    if CTRL_C.seen:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(status)
+    sys.exit(status)
 
 
 def _interrupted() -> int:
     """Ctrl-C: one line and status 130 (what was pending is cancelled, no file is left half-written)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not turn this into a traceback
+    CTRL_C.acknowledge()  # a second Ctrl-C must not turn this into a traceback
     print(("\r\x1b[K" if sys.stderr.isatty() else "") + "granosc: interrupted", file=sys.stderr)
     return 130
 
@@ -772,24 +800,35 @@ def _main(argv: Sequence[str] | None) -> int:
             parser.exit(2, f"granosc: error: --{option.replace('_', '-')} {clip(getattr(args, option))}: "
                         f"expected 1 to {LIMIT_CEILING:.0e}\n")
     try:
-        return args.func(args)
-    except GranoscError as exc:
-        print(f"granosc: error: {exc}", file=sys.stderr)
-        return 2
+        status = args.func(args)
     except KeyboardInterrupt:  # Ctrl-C: what was pending is cancelled, no file is left half-written
         return _interrupted()
-    except BrokenPipeError:
+    except BaseException as exc:
+        if CTRL_C.seen and not isinstance(exc, SystemExit):  # what a Ctrl-C became (an import's ImportError, ...)
+            return _interrupted()
+        return _failed(exc)
+    # a Ctrl-C that a library swallowed still ends the command as interrupted: what it computed after it
+    # cannot be vouched for (the files it wrote are whole: every output is written by an atomic rename)
+    return _interrupted() if CTRL_C.seen else status
+
+
+def _failed(exc: BaseException) -> int:
+    """The one line and the status of a command that raised ``exc`` (re-raised
+    when it is no error of the command's: SystemExit, or a bug under GRANOSC_DEBUG)."""
+    if isinstance(exc, GranoscError):
+        print(f"granosc: error: {exc}", file=sys.stderr)
+        return 2
+    if isinstance(exc, BrokenPipeError):
         return 0
-    except OSError as exc:  # an output file that cannot be written
+    if isinstance(exc, OSError):  # an output file that cannot be written
         print(f"granosc: error: cannot write {exc.filename or 'a file'}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    except Exception as exc:  # a bug: say so in one line, traceback on request
-        if os.environ.get("GRANOSC_DEBUG"):
-            raise
+    if isinstance(exc, Exception) and not os.environ.get("GRANOSC_DEBUG"):  # a bug: one line, traceback on request
         print(f"granosc: internal error: {type(exc).__name__}: {exc} "
               "(this is a bug; set GRANOSC_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1
+    raise exc
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import threading
 import time
+import weakref
 from concurrent.futures import Future, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -215,3 +216,93 @@ def test_no_temporary_file_is_left_by_an_interrupted_write(tmp_path):
             tmp.write_text("t,nu\n0,0.6\n")
             raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []  # neither grid.csv nor its temporary file
+
+
+# What a Ctrl-C can become on its way out.  The three ways it was seen to escape the one line and
+# status 130 on a loaded machine: an ImportError ("initialization failed") when it lands inside a
+# compiled module's import; a library that swallows it; and CPython killing itself with SIGINT at
+# exit (status -2) once a KeyboardInterrupt has passed through a C-level PyRun_String, even though
+# the command caught it.
+
+def _signalled(then):
+    """A stand-in for a command's function: Ctrl-C to this process, then ``then``."""
+    def command(args):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(HANG_GUARD)  # the handler runs at the next bytecode
+        except KeyboardInterrupt:
+            return then()
+        raise AssertionError("SIGINT never arrived")
+    return command
+
+
+def _import_failed():
+    raise ImportError("initialization failed")
+
+
+@pytest.mark.parametrize("then, what", [(_import_failed, "an ImportError"), (lambda: 0, "a swallowed interrupt")])
+def test_what_a_ctrl_c_became_is_still_interrupted(capsys, monkeypatch, model, then, what):
+    from granosc import cli
+
+    monkeypatch.setattr(cli, "cmd_analyze", _signalled(then))
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert cli.main(["analyze", str(model)]) == 130, what
+    assert capsys.readouterr().err == "granosc: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the command's handler is gone
+
+
+def _in_a_weakref_callback(args):
+    """A command whose Ctrl-C lands inside a weak-reference callback (as in
+    importlib's module locks): Python only reports it and goes on."""
+    class Thing:
+        pass
+
+    def callback(ref):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(10**6):  # the handler runs here, inside the callback
+            pass
+
+    thing = Thing()
+    ref = weakref.ref(thing, callback)
+    del thing
+    time.sleep(HANG_GUARD)  # delivered again, it ends this
+    return 0 if ref else 1
+
+
+def test_a_ctrl_c_python_could_only_report_still_stops_the_command(capsys, monkeypatch, model):
+    from granosc import cli
+
+    monkeypatch.setattr(cli, "cmd_analyze", _in_a_weakref_callback)
+    started = time.monotonic()
+    assert cli.main(["analyze", str(model)]) == 130
+    assert time.monotonic() - started < HANG_GUARD / 2
+    assert capsys.readouterr().err == "granosc: interrupted\n"  # and no "Exception ignored in ..."
+
+
+def test_an_error_without_a_ctrl_c_is_still_the_error(capsys, monkeypatch, model):
+    from granosc import cli
+
+    monkeypatch.setattr(cli, "cmd_analyze", lambda args: _import_failed())
+    assert cli.main(["analyze", str(model)]) == 1
+    assert capsys.readouterr().err.startswith("granosc: internal error: ImportError: initialization failed")
+
+
+def test_an_interrupt_through_pyrun_string_exits_130_not_by_sigint(tmp_path, model):
+    """The program (``entry``, run as ``python -m``) after a KeyboardInterrupt
+    that passed through the C API's PyRun_String, which marks it unhandled for
+    the interpreter's exit (which then kills itself with SIGINT: status -2)."""
+    script = tmp_path / "run.py"
+    script.write_text(
+        "import ctypes, sys\n"
+        "from granosc import cli\n"
+        "def command(args):\n"
+        "    run = ctypes.pythonapi.PyRun_String\n"
+        "    run.restype, run.argtypes = ctypes.py_object, [ctypes.c_char_p, ctypes.c_int, ctypes.py_object,"
+        " ctypes.py_object]\n"
+        "    run(b'import os, signal, time\\nos.kill(os.getpid(), signal.SIGINT)\\ntime.sleep(20)\\n', 257, {}, {})\n"
+        "cli.cmd_analyze = command\n"
+        f"sys.argv = ['granosc', 'analyze', {str(model)!r}]\n"
+        "cli.entry()\n", encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "run"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=HANG_GUARD * 3)
+    assert (proc.returncode, proc.stderr, proc.stdout) == (130, "granosc: interrupted\n", "")
