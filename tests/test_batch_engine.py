@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 import granosc
 from granosc.analysis.orbits import orbit_of
 from granosc.analysis.parametric import ParametricModel
-from granosc.numeric.batch import Deferral, batch_orbits, branch_roots, compile_batch, taylor_shift
+from granosc.numeric.batch import Deferral, batch_orbits, branch_roots, taylor_shift
+from granosc.numeric.batch_compile import compile_batch
 
 from .mpref import reference_orbit
 

@@ -34,7 +34,8 @@ from ..display import html_quantities
 from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError, clip, expect_real
 from ..model.model import Model
-from ..numeric.batch import batch_model, batch_orbits
+from ..numeric.batch import batch_orbits
+from ..numeric.batch_compile import batch_model
 # the tolerances the array engine and this scalar path share, defined once (numeric.batch)
 from ..numeric.batch import FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL, NEAR_SEPARATRIX, RANGE_MARGIN  # noqa: F401
 from ..numeric.compile import compiled
@@ -315,7 +316,7 @@ def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0
     Examples
     --------
     >>> import granosc
-    >>> from granosc.numeric.batch import batch_model
+    >>> from granosc.numeric.batch_compile import batch_model
     >>> fig6 = granosc.scenario_model("fig6").model
     >>> problem = OrbitProblem.of_model(fig6)
     >>> round(engine_orbit(batch_model(fig6), (), problem, 0.6007).period, 9)  # s

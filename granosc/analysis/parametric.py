@@ -33,7 +33,7 @@ from .. import symbols
 from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_real
 from ..model.domains import law_edges, physical_range, smooth_branches
 from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
-from ..numeric.batch import compile_batch
+from ..numeric.batch_compile import compile_batch
 from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
 from .results import EquilibriumKind
