@@ -31,10 +31,8 @@ from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING
 
-import mpmath
 import numpy as np
 import sympy as sp
-from scipy import optimize
 
 from .. import symbols
 from ..errors import AnalysisError
@@ -210,6 +208,8 @@ def bracket_roots(f: Function, fp: Function, lower: float, upper: float, values:
     Vectorised over the samples; Python loops only over the cells that hold a
     root.  ``samples`` (of the same functions and values) saves sampling twice.
     """
+    from scipy import optimize  # on first use: the array engine imports this module for its tolerances only
+
     s = samples if samples is not None else BranchSamples.of(f, fp, lower, upper, values)
     x, y, dy = s.x, s.p1, s.dp1
     finite = np.isfinite(y)
@@ -264,6 +264,8 @@ def polynomial_roots(poly: sp.Poly, lower: float, upper: float) -> tuple[Root, .
                             "every state there is an equilibrium")
     if poly.degree() < 1:
         return ()
+    import mpmath  # on first use, as scipy in bracket_roots
+
     # the slope at the 30-digit root, in 40-digit arithmetic (sympy's own
     # evaluation at an algebraic root is exact but needlessly slow)
     dcoeffs = [mpmath.mpf(c.p) / c.q for c in poly.diff(symbols.nu).all_coeffs()]
