@@ -28,7 +28,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import integrate, optimize
 
 from ..display import html_quantities
 from ..kinds import Kind
@@ -555,6 +554,8 @@ def _turning_point(problem: OrbitProblem, level: _Level, nu: float, rate: float,
             if stop in problem.saddles and height < NEAR_SEPARATRIX * max(-level.height(near), tol):
                 # just short of a saddle, where U is flat: the integral from the start
                 return _solve_level(problem, level, nu, rate, left, right)
+            from scipy import optimize  # on first use: the engine's sweeps never need it
+
             return optimize.brentq(level.height, left, right, xtol=TURN_XTOL, rtol=TURN_RTOL)
         near = far
     return None
@@ -585,6 +586,8 @@ def _solve_level(problem: OrbitProblem, level: _Level, nu: float, rate: float, l
     if f_right == 0.0:
         return right
     f = from_start if f_left * f_right < 0 else level.height
+    from scipy import optimize  # on first use (as above)
+
     return optimize.brentq(f, left, right, xtol=TURN_XTOL, rtol=TURN_RTOL)
 
 
@@ -760,6 +763,8 @@ def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
         return fine, abs(fine - coarse)
     # a turning point near a saddle makes the integrand nearly singular there:
     # adaptive quadrature instead of fixed nodes
+    from scipy import integrate  # on first use (as optimize)
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", integrate.IntegrationWarning)  # its error estimate is reported
         value, err = integrate.quad(lambda th: float(integrand(np.array([th]))[0]), 0.0, math.pi,
