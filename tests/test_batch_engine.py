@@ -10,6 +10,7 @@ result does not depend on the other points computed with it.
 from __future__ import annotations
 
 import math
+import os
 
 import mpmath
 import numpy as np
@@ -149,6 +150,24 @@ def test_a_point_does_not_depend_on_its_block(fig6, pm_K, mg_d):
         assert one.period[0] == whole.period[i] and one.nu_max[0] == whole.nu_max[i]
     part = batch_orbits(pm_K.batch, [K[11:200]], start[11:200])
     assert np.array_equal(part.period, whole.period[11:200])
+
+
+def test_the_engine_threads_change_no_digit(fig6, pm_K, mg_d, monkeypatch):
+    """An in-process sweep over several blocks on one thread and on two: the same
+    bits (each block is computed alone), and both equal to the engine on one block."""
+    from granosc.analysis import sweep as sweeping
+
+    monkeypatch.setattr(sweeping, "BLOCK", 64)
+    K = np.geomspace(1e4, 1e7, 300) * mg_d
+    runs = []
+    for threads in (1, 2):
+        monkeypatch.setattr(sweeping, "ENGINE_THREADS", threads)
+        assert sweeping.engine_threads() == min(threads, len(os.sched_getaffinity(0)))
+        runs.append(sweeping.sweep(fig6.model, {"K": K}, nu=fig6.initial.nu).columns)
+    whole = batch_orbits(pm_K.batch, [K], np.full(len(K), fig6.initial.nu))
+    for key in ("period_s", "amplitude", "nu_min", "nu_max"):
+        assert np.array_equal(runs[0][key], runs[1][key])
+    assert np.array_equal(runs[0]["period_s"], whole.period) and np.array_equal(runs[0]["nu_max"], whole.nu_max)
 
 
 def test_near_the_separatrix_is_deferred_never_wrong(fig6, mg_d):

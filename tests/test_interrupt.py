@@ -5,6 +5,7 @@ pool workers ignore SIGINT and die with their parent."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -19,7 +20,7 @@ from pathlib import Path
 import pytest
 
 import granosc
-from granosc.analysis.sweep import WORKERS_PER_CORE, max_workers, process_pool
+from granosc.analysis.sweep import ENGINE_THREAD_NAME, WORKERS_PER_CORE, max_workers, process_pool
 
 LINUX = sys.platform.startswith("linux")
 #: A hang guard, not a speed test: the command must be gone long before this (s).
@@ -74,6 +75,15 @@ def interrupt(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
+def thread_names(pid: int) -> list[str]:
+    """The names of the threads of ``pid``, from /proc."""
+    names = []
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with contextlib.suppress(OSError):
+            names.append(Path(f"/proc/{pid}/task/{task}/comm").read_text().strip())
+    return names
+
+
 def mapped(proc: subprocess.Popen, library: str) -> bool:
     return library in Path(f"/proc/{proc.pid}/maps").read_text()
 
@@ -110,8 +120,7 @@ def test_sigint_during_an_in_process_sweep_leaves_no_csv(tmp_path, model):
     a million points, interrupted while they are computed."""
     long = ["--param", "K", "--range", "1e4 mg/d:1e7 mg/d:1000000", "--log"]
     proc = start(tmp_path, "sweep", str(model), *long, "--csv", "grid.csv")
-    wait_for(lambda: mapped(proc, "/scipy/"), "scipy loaded")  # by the orbit analysis, as the sweep starts
-    time.sleep(0.5)
+    wait_for(lambda: ENGINE_THREAD_NAME in thread_names(proc.pid), "the engine's threads")  # computing
     status, out, err = interrupt(proc)
     assert status == 130 and err == "granosc: interrupted\n" and out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]

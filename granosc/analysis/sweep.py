@@ -22,7 +22,7 @@ import signal
 import sys
 import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -639,24 +639,64 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
 
 
 def _engine_pass(pm, names, values: list[np.ndarray], start: dict,
-                 progress: Callable[[int, int], None] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
+                 progress: Callable[[int, int], None] | None = None,
+                 threads: int = 1) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """The columns of the points of ``values`` the array engine takes, computed in
     blocks of :data:`BLOCK` here (a chunk of 262144 points at once took 900 MB,
-    180 MB so), and the indices of those it leaves to the scalar path (every
-    point of a model it cannot compile)."""
+    180 MB so), on ``threads`` threads, and the indices of those it leaves to
+    the scalar path (every point of a model it cannot compile).
+
+    Threads, not processes: numpy releases the GIL inside its operations on a
+    block, so two threads take fig. 6's K sweep 1.5x faster on two cores, and
+    no block's arrays are pickled (a forked pool was slower).  Each block is
+    computed alone, so the results do not depend on the number of threads.
+    """
     n = len(values[0]) if values else 0
     cols = _empty_columns(names, values, n)
     bm = pm.batch
     if bm is None or not n:
         return cols, np.arange(n)
     rate = float(start.get("rate", 0.0))
+    bounds = [(lo, min(n, lo + BLOCK)) for lo in range(0, n, BLOCK)]
+
+    def block(bound):
+        lo, hi = bound
+        return _engine_columns(bm, [v[lo:hi] for v in values], start, rate)
+
     rest = []
-    for lo in range(0, n, BLOCK):
-        hi = min(n, lo + BLOCK)
-        rest.append(_fill(cols, _engine_columns(bm, [v[lo:hi] for v in values], start, rate), np.arange(lo, hi)))
-        if progress is not None:
-            progress(hi, n)
+    with contextlib.ExitStack() as stack:
+        if threads > 1 and len(bounds) > 1:
+            pool = stack.enter_context(ThreadPoolExecutor(min(threads, len(bounds)), ENGINE_THREAD_NAME,
+                                                          initializer=_name_engine_thread))
+            # pending blocks are dropped on an error or a Ctrl-C; a running one ends with its block
+            stack.callback(pool.shutdown, wait=True, cancel_futures=True)
+            found = pool.map(block, bounds)
+        else:
+            found = map(block, bounds)
+        for (lo, hi), columns in zip(bounds, found):
+            rest.append(_fill(cols, columns, np.arange(lo, hi)))
+            if progress is not None:
+                progress(hi, n)
     return cols, np.concatenate(rest)
+
+
+def _name_engine_thread() -> None:
+    """An engine thread's name in the operating system too (``top -H``, /proc), on Linux."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_NAME, ENGINE_THREAD_NAME.encode(), 0, 0, 0)
+
+
+def engine_threads() -> int:
+    """Threads of the in-process array engine: the cores this process may run on,
+    at most :data:`ENGINE_THREADS`."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, ENGINE_THREADS))
 
 
 def _scalar_points(pm, values: list[np.ndarray], start: dict, cols: dict, index: np.ndarray) -> None:
@@ -850,6 +890,10 @@ BLOCK = 16384
 #: Points left to the scalar path at most in this process; more go to a process
 #: pool on every core (each about a millisecond).
 SCALAR_IN_PROCESS = 500
+#: Threads of the in-process array engine at most (:func:`engine_threads`).
+ENGINE_THREADS = 8
+#: Their name (also the operating system's, on Linux: at most 15 bytes).
+ENGINE_THREAD_NAME = "granosc-engine"
 
 
 def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
@@ -873,12 +917,12 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
-    """The points of ``values`` through the array engine, here (:func:`_engine_pass`;
-    a forked pool of both cores was slower, 7.7 s against 6.4 s for 1e6 points:
-    the blocks' results are pickled back and forth).  The points it defers go to
+    """The points of ``values`` through the array engine, here, on a thread per
+    core (:func:`_engine_pass`; a forked pool of both cores was slower, 7.7 s
+    against 6.4 s for 1e6 points: the blocks' results are pickled back and forth).  The points it defers go to
     the scalar path, on a process pool when there are more than
     :data:`SCALAR_IN_PROCESS` of them."""
-    cols, rest = _engine_pass(pm, names, values, start, progress)
+    cols, rest = _engine_pass(pm, names, values, start, progress, threads=engine_threads())
     if len(rest) > SCALAR_IN_PROCESS:
         grid = np.stack([v[rest] for v in values], axis=1)
         with process_pool() as pool:
@@ -1108,8 +1152,9 @@ Examples
 >>> max_workers() == WORKERS_PER_CORE * (os.cpu_count() or 1)
 True
 """
-#: prctl(2) option: the signal a process gets when its parent dies (Linux).
+#: prctl(2) options: the signal a process gets when its parent dies; the calling thread's name (Linux).
 _PR_SET_PDEATHSIG = 1
+_PR_SET_NAME = 15
 #: Seconds to wait for a terminated worker to be gone (SIGTERM ends one at once:
 #: the workers set no handler for it).
 _JOIN_TIMEOUT = 1.0

@@ -102,6 +102,12 @@ SADDLE_ROOM = 2.0
 #: Above it and below :data:`NEAR_SEPARATRIX` the engine flags the orbit near
 #: the separatrix and adds the noise to its error estimate.
 SADDLE_MARGIN = 16 * np.finfo(float).eps / FIXED_NODES_RTOL
+#: An orbit is cut into its halves at a kink inside it where each side's branch
+#: formula, continued past the kink, keeps ``E - U > 0`` for this many times
+#: that side's length (see ``_split``): a zero that far beyond the end of a
+#: half leaves its integrand analytic in an ellipse wide enough for the fixed
+#: nodes (else the orbit is cut at its middle).
+SPLIT_RATIO = 0.5
 
 
 class Deferral:
@@ -765,35 +771,85 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
     return out
 
 
-def _cuts(bm, anchor, off, sigma, amplitude, saddles):
+def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles):
+    """Where each orbit is cut into its two halves: as distances from the lower
+    and the upper turning point, and as a volume fraction.
+
+    At a kink inside the orbit where one fits (the kink nearest the middle):
+    each half then ends where its branch does, one piece fewer than halves cut
+    at the middle with the kink inside one of them.  A kink fits where the
+    formula of the branch on each side, continued past the kink, still has
+    ``E - U > 0`` at :data:`SPLIT_RATIO` times that side's length beyond it: its
+    zero there would be a singularity of the half's integrand just past its
+    end (it is where the orbit turned had the branch gone on; its other
+    turning point when the kink is near one of them).  Otherwise (no kink
+    inside, none that fits, or a saddle passed over) at the middle.  A kink is
+    placed by its own value, and its distances are those of :func:`_cuts`, so
+    the half ends exactly there.
+    """
+    (a_anchor, a_off), (b_anchor, b_off) = lower_turn, upper_turn
+    n = len(amplitude)
+    reach_lo, reach_hi = amplitude.copy(), amplitude.copy()
+    where_lo, where_hi = (a_anchor + a_off) + amplitude, (b_anchor + b_off) - amplitude
+    if not bm.edges:
+        return (reach_lo, where_lo), (reach_hi, where_hi)
+    best = np.full(n, np.inf)
+    a, b = a_anchor + a_off, b_anchor + b_off
+    with np.errstate(invalid="ignore"):
+        free = ~np.any((saddles > a[:, None]) & (saddles < b[:, None]), axis=1) if saddles.shape[1] \
+            else np.ones(n, dtype=bool)
+    inv = 1.0 / inertia
+    for j, e in enumerate(bm.edges):
+        lo, hi = (e - a_anchor) - a_off, (b_anchor - e) + b_off  # as _cuts measures them
+        inside = free & (lo > 0) & (hi > 0)
+        if not np.any(inside):
+            continue
+        idx = np.nonzero(inside)[0]
+        at = np.full(len(idx), e)
+        gap = -inv[idx] * bm.integral([c[:, idx] for c in coefficients], a[idx], at)  # E - U at the kink, 1/s^2
+        fits = gap > 0
+        for branch, side, length in ((j, +1.0, lo[idx]), (j + 1, -1.0, hi[idx])):
+            b_ = bm.branches[branch]
+            shifted = taylor_shift(coefficients[branch][:, idx], at - b_.centre)
+            fits &= gap - inv[idx] * antiderivative(shifted, side * SPLIT_RATIO * length) > 0
+        take = np.zeros(n, dtype=bool)
+        take[idx] = fits & (np.abs(lo[idx] - amplitude[idx]) < best[idx])
+        best = np.where(take, np.abs(lo - amplitude), best)
+        reach_lo, reach_hi = np.where(take, lo, reach_lo), np.where(take, hi, reach_hi)
+        where_lo, where_hi = np.where(take, e, where_lo), np.where(take, e, where_hi)
+    return (reach_lo, where_lo), (reach_hi, where_hi)
+
+
+def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     """The break points of one half of each orbit as distances from its turning
     point ``t = anchor + off`` (``sigma``: the side the half lies on): ``t``, the
     kinks and saddles strictly inside the half, a point halfway before each
     saddle (so that no piece has a turning point at one end and a saddle at the
-    other), and the middle of the orbit; padded with the middle.  Returns the
-    distances, which of them are saddles, and the volume fractions there (a
-    kink's and a saddle's own values, not ``t`` plus a rounded distance)."""
+    other), and the half's end at ``reach`` from ``t`` (volume fraction
+    ``end``: see :func:`_split`); padded with the end.  Returns the distances,
+    which of them are saddles, and the volume fractions there (a kink's and a
+    saddle's own values, not ``t`` plus a rounded distance)."""
     n = len(anchor)
     t = anchor + off
     kinks = np.stack([sigma * ((e - anchor) - off) for e in bm.edges], axis=1) if bm.edges else np.zeros((n, 0))
     at_saddle = sigma * ((saddles - anchor[:, None]) - off[:, None])
     with np.errstate(invalid="ignore"):
-        keep = np.any((at_saddle > 0) & (at_saddle < amplitude[:, None]), axis=0)
+        keep = np.any((at_saddle > 0) & (at_saddle < reach[:, None]), axis=0)
     at_saddle, saddles = at_saddle[:, keep], saddles[:, keep]  # only saddles some orbit passes in this half
-    values = np.concatenate([np.zeros((n, 1)), kinks, at_saddle, amplitude[:, None]], axis=1)
+    values = np.concatenate([np.zeros((n, 1)), kinks, at_saddle, reach[:, None]], axis=1)
     where = np.concatenate([t[:, None], np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges))),
-                            saddles, (t + sigma * amplitude)[:, None]], axis=1)
+                            saddles, end[:, None]], axis=1)
     code = np.concatenate([np.zeros((n, 1 + kinks.shape[1])), np.ones((n, at_saddle.shape[1])),
                            np.zeros((n, 1))], axis=1)
-    inside = (values > 0) & (values < amplitude[:, None])
+    inside = (values > 0) & (values < reach[:, None])
     inside[:, 0] = inside[:, -1] = True
-    values = np.where(inside, values, amplitude[:, None])  # absent ones: empty pieces at the middle
+    values = np.where(inside, values, reach[:, None])  # absent ones: empty pieces at the end
     code = np.where(inside, code, 0.0)
-    where = np.where(inside, where, (t + sigma * amplitude)[:, None])
+    where = np.where(inside, where, end[:, None])
     order = np.argsort(values, axis=1, kind="stable")
     values, code, where = (np.take_along_axis(v, order, axis=1) for v in (values, code, where))
     if at_saddle.shape[1]:
-        before = np.where(code[:, 1:] == 1, 0.5 * (values[:, :-1] + values[:, 1:]), amplitude[:, None])
+        before = np.where(code[:, 1:] == 1, 0.5 * (values[:, :-1] + values[:, 1:]), reach[:, None])
         values = np.concatenate([values, before], axis=1)
         code = np.concatenate([code, np.zeros_like(before)], axis=1)
         where = np.concatenate([where, t[:, None] + sigma * before], axis=1)
@@ -815,8 +871,9 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     saddles = np.zeros((n, 0)) if saddles is None else saddles
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
-    for (anchor, off), sigma in ((lower_turn, +1.0), (upper_turn, -1.0)):
-        dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, amplitude, saddles)
+    halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles)
+    for (anchor, off), sigma, (reach, end) in zip((lower_turn, upper_turn), (+1.0, -1.0), halves):
+        dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)
         phi = np.zeros(n)  # int_t^{piece start} p1, Pa
         for i in range(dist.shape[1] - 1):
             d0, d1 = dist[:, i], dist[:, i + 1]
@@ -867,12 +924,16 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes):
     # (w = w0 + span_w u), evaluated at both rules' nodes at once
     coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
     # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
-    gap = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
+    root = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
     with np.errstate(invalid="ignore", divide="ignore"):
-        f = (w0[:, None] + span_w[:, None] * nodes_u[None, :]) / np.sqrt(0.5 * gap)  # 2 w / sqrt(2 gap)
-    f *= weights
-    # sums along the rows, not matrix products: the same digits whatever the block size
-    return span_w * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
+        np.sqrt(root, out=root)
+        np.reciprocal(root, out=root)  # 1 / sqrt(E - U) at the nodes, in place
+    # 2 w / sqrt(2 (E - U)) summed with the weights, w = w0 + span_w u: two weighted sums per rule
+    weighted, moment = weights, weights * nodes_u
+    sums = [w0 * np.einsum("ij,j->i", root[:, part], weighted[part])
+            + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
+            for part in (slice(0, nodes), slice(nodes, None))]
+    return (math.sqrt(2.0) * span_w) * np.stack(sums)
 
 
 def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes):
