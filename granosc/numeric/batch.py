@@ -285,13 +285,17 @@ def solve_bracketed(fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np
         same = np.sign(f) == sign_lo[active]
         la, ha = np.where(same, xa, la), np.where(same, ha, xa)
         with np.errstate(divide="ignore", invalid="ignore"):
-            new = xa - f / df
-        a, b = np.minimum(la, ha), np.maximum(la, ha)
-        bad = ~((new > a) & (new < b))
-        new[bad] = 0.5 * (la[bad] + ha[bad])
+            newton = xa - f / df
+            a, b = np.minimum(la, ha), np.maximum(la, ha)
+            inside = (newton > a) & (newton < b)
+            # a Newton step below the tolerance is convergence even where it would leave the
+            # bracket: x is then the bracket's end, on the root to rounding (bisecting instead
+            # crept up on that end from the other one, 30 steps more for 1 orbit in 10)
+            small = np.abs(newton - xa) <= eps * np.abs(xa)
+        new = np.where(inside, newton, 0.5 * (la + ha))
         tiny = eps * np.maximum(np.abs(new), np.abs(xa))
-        converged = zero | (np.abs(new - xa) <= tiny) | (b - a <= tiny)
-        x[active] = np.where(zero, xa, new)
+        converged = zero | small | (np.abs(new - xa) <= tiny) | (b - a <= tiny)
+        x[active] = np.where(zero | (small & ~inside), xa, new)
         lo[active], hi[active] = la, ha
         ok[active[converged]] = True
         active = active[~converged]
@@ -546,6 +550,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         if clean.shape[1] else np.zeros((n, 0))
     phi_crit = np.take_along_axis(phi_all, order, axis=1)
     gap_roots = kinetic - phi_all[:, :roots.shape[1]] / inertia[:, None]  # E - U at each root, 1/s^2
+    gap_edges = kinetic - phi_all[:, roots.shape[1]:] / inertia[:, None]  # and at each edge
     scale = np.maximum(kinetic, np.max(np.abs(phi_crit), axis=1, initial=0.0) / inertia)
     tolerance = LEVEL_RTOL * np.maximum(scale, 1e-300)
     start_branch = bm.branch_of(x_start)
@@ -625,7 +630,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             break
         half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
-                                  amplitude[todo], rule, saddle_cuts[todo])
+                                  amplitude[todo], rule, saddle_cuts[todo], gap_edges[todo])
         period, err = 2.0 * half, 2.0 * error
         err = np.maximum(err, noise[todo] * period)
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
@@ -659,7 +664,13 @@ def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_c
     stops = np.take_along_axis(np.where(ahead, critical, end), order, axis=1)
     height = np.take_along_axis(phi_critical, order, axis=1) / inertia[:, None] - kinetic  # U - E at each stop
     stops = np.concatenate([stops, np.full((n, 1), end)], axis=1)
-    height_end = bm.integral(coefficients, x_start, np.full(n, end)) / inertia - kinetic
+    # U - E at the end of the range, where no critical point ahead stops the motion (only there is it read)
+    height_end = np.full(n, -np.inf)
+    with np.errstate(invalid="ignore"):
+        open_ = ~np.any(np.take_along_axis(ahead, order, axis=1) & (height >= -tolerance[:, None]), axis=1)
+    if np.any(open_):
+        height_end[open_] = bm.integral([c[:, open_] for c in coefficients], x_start[open_],
+                                        np.full(int(np.sum(open_)), end)) / inertia[open_] - kinetic
     height = np.concatenate([height, height_end[:, None]], axis=1)
     is_end = stops == end
     height = np.where(is_end, height_end[:, None], height)
@@ -771,7 +782,7 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
     return out
 
 
-def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles):
+def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges=None):
     """Where each orbit is cut into its two halves: as distances from the lower
     and the upper turning point, and as a volume fraction.
 
@@ -806,7 +817,8 @@ def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles
             continue
         idx = np.nonzero(inside)[0]
         at = np.full(len(idx), e)
-        gap = -inv[idx] * bm.integral([c[:, idx] for c in coefficients], a[idx], at)  # E - U at the kink, 1/s^2
+        gap = gap_edges[idx, j] if gap_edges is not None else \
+            -inv[idx] * bm.integral([c[:, idx] for c in coefficients], a[idx], at)  # E - U at the kink, 1/s^2
         fits = gap > 0
         for branch, side, length in ((j, +1.0, lo[idx]), (j + 1, -1.0, hi[idx])):
             b_ = bm.branches[branch]
@@ -858,20 +870,21 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     return values, code == 1, where
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None):
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None, gap_edges=None):
     """Half the period (s) of each orbit, its error estimate, and whether every node was finite.
 
     ``saddles`` (one row per orbit, NaN padded) are the saddles the orbits pass
     over: the pieces that end or begin there are integrated after ``x = s -+
     h sinh(z)``, ``h = sqrt(2 (E - U(s)) I / |p1'(s)|)`` the width of the
-    integrand's peak there, which makes it smooth in ``z``.
+    integrand's peak there, which makes it smooth in ``z``.  ``gap_edges`` is
+    ``E - U`` at each edge (1/s^2, one row per orbit), where it is known.
     """
     nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
     saddles = np.zeros((n, 0)) if saddles is None else saddles
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
-    halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles)
+    halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges)
     for (anchor, off), sigma, (reach, end) in zip((lower_turn, upper_turn), (+1.0, -1.0), halves):
         dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)
         phi = np.zeros(n)  # int_t^{piece start} p1, Pa
