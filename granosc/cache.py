@@ -32,6 +32,15 @@ Writing
     silence: a cache can make granosc faster, never make it fail.  At most
     :data:`MAX_ENTRIES` entries are kept per namespace, the oldest removed.
 
+Sympy expressions
+    :func:`expression_key` digests an expression's exact tree for key
+    material (a formula, the point a derivative is taken at);
+    :func:`expression_text` writes one as a value (``srepr``, checked to
+    rebuild), and :func:`expression_from_text` rebuilds it by parsing that
+    text, never by evaluating it.  The registry keeps each law's validation
+    (namespace ``law_validation``) and the shipped cubic its calibrated slopes
+    (``cubic_slopes``) so.
+
 A later user (a compiled-model cache) calls :func:`read` with its key
 material, and on a miss computes, then :func:`write` with the same
 material, the value as plain data, and the files it depends on (for a
@@ -62,6 +71,7 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import tempfile
 from collections.abc import Iterable
 from pathlib import Path
@@ -70,7 +80,7 @@ from typing import Any
 from .errors import ConfigError, GranoscError, clip
 
 __all__ = ["CACHE_FORMAT", "MAX_ENTRIES", "CONTENT_HASH_MAX_BYTES", "TIMESTAMP_SLACK_NS", "env_switch", "enabled", "cache_dir",
-           "key_hash", "fingerprint", "read", "write"]
+           "key_hash", "fingerprint", "read", "write", "expression_key", "expression_text", "expression_from_text"]
 
 CACHE_FORMAT = 1
 """The layout of an entry; an entry of another format is a miss (and is
@@ -442,3 +452,244 @@ def _prune(directory: Path) -> None:
     for _, old in sorted(entries, reverse=True)[MAX_ENTRIES:]:
         with contextlib.suppress(OSError):
             os.unlink(old)
+
+
+# -- sympy expressions as key material and as values ------------------------------------------
+#
+# sympy is imported inside these functions, not with the module: ``granosc --help`` and a cached
+# ``granosc laws`` import this module without sympy.
+
+#: Where the classes of an expression :func:`expression_key` and :func:`expression_from_text` accept
+#: are defined: sympy's core, its elementary and special functions, its logic (Piecewise conditions).
+_SYMPY_MODULES = ("sympy.core.", "sympy.functions.", "sympy.logic.")
+
+#: The atoms ``srepr`` writes as bare names.
+_SYMPY_NAMES = ("oo", "zoo", "nan", "pi", "E", "I", "true", "false", "EulerGamma", "Catalan", "GoldenRatio",
+                "TribonacciConstant")
+
+#: A number as ``srepr`` writes a ``Float``'s digits.
+_FLOAT_TEXT = re.compile(r"-?(\d+\.?\d*|\.\d+)(e[-+]?\d+)?", re.I)
+
+
+def _refused(cls: type) -> str | None:
+    """Why an expression of class ``cls`` cannot be named exactly across
+    processes (a key) or rebuilt from text (a value), or None when it can."""
+    import sympy as sp
+    from sympy.core.function import AppliedUndef
+
+    if (issubclass(cls, (sp.Symbol, AppliedUndef)) and cls is not sp.Symbol) or cls in (sp.Function, sp.WildFunction):
+        return f"a {cls.__name__} (its identity is the process's)"
+    if not (cls.__module__ or "").startswith(_SYMPY_MODULES):
+        return f"a {cls.__name__} from {cls.__module__}"
+    return None
+
+
+def expression_key(expr: Any) -> str:
+    """A digest of a sympy expression's exact tree, as key material.
+
+    Two expressions have the same digest when they are the same tree: the
+    same classes, in the same order of arguments, the same symbols (names
+    and assumptions) and the same numbers (a ``Float`` with its precision,
+    to the bit): what ``sympy.srepr`` writes, for a fraction of its time
+    (a shared subtree is read once: the cubic's ``branches`` pressure,
+    2671 nodes, takes 0.4 ms against 26 ms for ``srepr``).
+
+    Parameters
+    ----------
+    expr : sympy.Basic or number
+        A Python number is taken as sympy takes it (``sympify``).
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits (SHA-256).
+
+    Raises
+    ------
+    TypeError
+        ``expr`` holds what has no identity beyond this process (a
+        ``Dummy``, a ``Wild``, an undefined function) or a class from
+        outside sympy's core, functions and logic: such an expression is no
+        key, and its caller computes without the cache.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from granosc.cache import expression_key
+    >>> x = sp.Symbol("x", positive=True)
+    >>> expression_key(2 * x + 1) == expression_key(1 + x * 2)        # one tree
+    True
+    >>> expression_key(x) == expression_key(sp.Symbol("x"))           # other assumptions
+    False
+    >>> expression_key(sp.Float(0.1)) == expression_key(sp.Float("0.1", 30))  # other precision
+    False
+    >>> expression_key(sp.Dummy("x"))
+    Traceback (most recent call last):
+    ...
+    TypeError: no key for a Dummy (its identity is the process's)
+    """
+    import sympy as sp
+
+    memo: dict[int, str] = {}
+
+    def walk(e: Any) -> str:
+        done = memo.get(id(e))  # the tree holds every node alive while it is walked: ids are not reused
+        if done is not None:
+            return done
+        why = _refused(type(e))
+        if why is not None:
+            raise TypeError(f"no key for {why}")
+        if e.args:
+            cls = type(e)
+            text = f"{cls.__module__}.{cls.__qualname__}(" + ",".join(walk(a) for a in e.args) + ")"
+            done = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        else:  # an atom: its srepr names it exactly (a Symbol with its assumptions, a Float to the bit)
+            done = sp.srepr(e)
+        memo[id(e)] = done
+        return done
+
+    try:
+        root = sp.sympify(expr, strict=True)  # strict: a string is refused, not parsed
+    except sp.SympifyError:
+        raise TypeError(f"no key for a {type(expr).__name__}: not a sympy expression") from None
+    return hashlib.sha256(walk(root).encode("utf-8")).hexdigest()
+
+
+def expression_from_text(text: str) -> Any:
+    """The sympy expression :func:`expression_text` wrote, rebuilt without evaluating code.
+
+    The text is parsed (``ast``), not evaluated: only calls of sympy's
+    classes (core, functions, logic) on such calls, integers, and its named
+    atoms (``pi``, ``oo``, ``true``, ...) are accepted; a string only as the
+    name of a ``Symbol`` or the digits of a ``Float``, a keyword only with a
+    ``True``/``False`` or integer value.
+
+    Parameters
+    ----------
+    text : str
+        As :func:`expression_text` gives (``sympy.srepr``).
+
+    Returns
+    -------
+    sympy.Basic
+
+    Raises
+    ------
+    ValueError
+        For anything else (another call, a string elsewhere, an attribute,
+        a malformed text): a cache entry that does not rebuild is a miss.
+
+    Examples
+    --------
+    >>> from granosc.cache import expression_from_text
+    >>> expression_from_text("Mul(Integer(2), Symbol('x', positive=True))")
+    2*x
+    >>> expression_from_text("__import__('os').getcwd()")
+    Traceback (most recent call last):
+    ...
+    ValueError: not a sympy expression as srepr writes it: a call of Attribute
+    """
+    import ast
+
+    import sympy as sp
+    from sympy.functions.elementary.piecewise import ExprCondPair
+
+    def refuse(node: ast.AST) -> ValueError:
+        return ValueError(f"not a sympy expression as srepr writes it: {type(node).__name__}")
+
+    def constant(node: ast.AST, kinds: tuple[type, ...]) -> Any:
+        if isinstance(node, ast.Constant) and type(node.value) in kinds:
+            return node.value
+        if (isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Constant)
+                and type(node.operand.value) is int and int in kinds):
+            return -node.operand.value
+        raise refuse(node)
+
+    def build(node: ast.AST) -> Any:
+        if isinstance(node, ast.Name):
+            if node.id not in _SYMPY_NAMES:
+                raise ValueError(f"not a sympy expression as srepr writes it: the name {clip(node.id)}")
+            return getattr(sp.S, {"oo": "Infinity", "zoo": "ComplexInfinity", "nan": "NaN", "pi": "Pi", "E": "Exp1",
+                                  "I": "ImaginaryUnit"}.get(node.id, node.id))
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Name):
+            return -build(node.operand)  # -oo
+        if isinstance(node, ast.Call) and not isinstance(node.func, ast.Name):
+            raise ValueError(f"not a sympy expression as srepr writes it: a call of {type(node.func).__name__}")
+        if not isinstance(node, ast.Call):
+            raise refuse(node)
+        name = node.func.id
+        cls = ExprCondPair if name == "ExprCondPair" else getattr(sp, name, None)
+        if not (isinstance(cls, type) and issubclass(cls, sp.Basic)) or _refused(cls) is not None:
+            raise ValueError(f"not a sympy expression as srepr writes it: the call {clip(name)}")
+        if cls is sp.Symbol or cls is sp.Float:
+            if len(node.args) != 1:
+                raise refuse(node)
+            first = constant(node.args[0], (str,))
+            if cls is sp.Float and not _FLOAT_TEXT.fullmatch(first):
+                raise ValueError(f"not a sympy expression as srepr writes it: Float({clip(repr(first))})")
+            args = [first]
+        else:
+            args = [constant(a, (int,)) if isinstance(a, (ast.Constant, ast.UnaryOp)) else build(a) for a in node.args]
+        keywords = {}
+        for kw in node.keywords:
+            if kw.arg is None:
+                raise refuse(node)
+            keywords[kw.arg] = constant(kw.value, (bool,) if cls is sp.Symbol else (int,))
+        if keywords and cls not in (sp.Symbol, sp.Float):
+            raise refuse(node)
+        return cls(*args, **keywords)
+
+    try:
+        return build(ast.parse(text, mode="eval").body)
+    except SyntaxError:
+        raise ValueError("not a sympy expression as srepr writes it: a syntax error") from None
+    except RecursionError:
+        raise ValueError("not a sympy expression as srepr writes it: nested too deep") from None
+    except ValueError:
+        raise
+    except Exception as exc:  # a class refusing its arguments
+        raise ValueError(f"not a sympy expression as srepr writes it: {type(exc).__name__}: {clip(str(exc))}") from None
+
+
+def expression_text(expr: Any) -> str:
+    """A sympy expression as text a cache entry can hold: ``sympy.srepr``,
+    checked to rebuild (:func:`expression_from_text`) to an equal tree.
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        When the text would not rebuild to an equal expression (a
+        ``Dummy``, an undefined function, a class the reader refuses): such
+        a value is not stored.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from granosc.cache import expression_from_text, expression_text
+    >>> x = sp.Symbol("x", positive=True)
+    >>> p = sp.Piecewise((x**2 / 3, x < sp.Rational(1, 2)), (sp.Float("0.25"), True))
+    >>> expression_from_text(expression_text(p)) == p
+    True
+    >>> expression_text(sp.Dummy("y") + 1)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    TypeError: Add(Dummy('y', dummy_index=...), Integer(1)) does not rebuild: ...: the call Dummy
+    """
+    import sympy as sp
+
+    text = sp.srepr(expr)
+    try:
+        rebuilt = expression_from_text(text)
+    except ValueError as exc:
+        raise TypeError(f"{clip(text)} does not rebuild: {exc}") from None
+    if type(rebuilt) is not type(expr) or rebuilt != expr:
+        raise TypeError(f"{clip(text)} does not rebuild to an equal expression")
+    return text

@@ -34,14 +34,28 @@ it (constructions):
 from __future__ import annotations
 
 import functools
+import os
+import time
 
 import sympy as sp
 
-from granosc import Construction, LawSpec, Parameter, hookimpl
+import granosc
+from granosc import Construction, LawSpec, Parameter, cache, hookimpl
 from granosc.symbols import T0, nu, p0, rho_s
 
 from .branches import NU_CP, NU_RCP, kinetic_f1, young_alder_z
 from .kinetic import RESTITUTION
+
+#: When this module's code was read (ns): a slope is not stored in the on-disk cache when this file
+#: changed since (its code may no longer be the code that computed it; see granosc.cache.write).
+_LOADED_NS = time.time_ns()
+_SOURCE = os.path.abspath(__file__)
+
+SLOPE_CACHE = "cubic_slopes"
+"""The on-disk cache (:mod:`granosc.cache`) namespace of :func:`calibrated_slope`."""
+
+#: Stands for the branch's volume fraction in a slope's key (the derivative itself is taken in a Dummy).
+_KEY_X = sp.Symbol("x", positive=True)
 
 
 def _fraction(name, description):
@@ -85,13 +99,51 @@ def spinodal_pressure(nu_max, nu_min, C1):
 
 def calibrated_slope(branch, at):
     """``(p0/(rho_s T0)) d ln(branch)/d nu`` at ``nu = at``: a branch law's
-    relative slope, scaled to the steady level (``p0`` at mid-depth by default)."""
+    relative slope, scaled to the steady level (``p0`` at mid-depth by default).
+
+    The derivative costs 0.02-0.08 s of sympy (a symbolic ``at``, as every
+    registration asks for, the most), so the slope is kept in granosc's
+    on-disk cache (namespace :data:`SLOPE_CACHE`), keyed by its exact inputs
+    (the branch's formula, ``at`` and the scale ``p0/(rho_s T0)`` as
+    :func:`granosc.cache.expression_key` digests them, granosc's and sympy's
+    versions) and this file's content: a branch, a value or this code
+    changed is a miss, computed again.  ``GRANOSC_NO_CACHE=1`` computes every
+    time."""
+    material = _slope_key(branch, at)
+    if material is not None:
+        text = cache.read(SLOPE_CACHE, material)
+        if isinstance(text, str):
+            try:
+                return cache.expression_from_text(text)
+            except ValueError:  # an entry that does not rebuild: computed again, and replaced
+                pass
     x = sp.Dummy("x", positive=True)
     f = branch(x)
-    return p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at)
+    slope = p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at)
+    if material is not None:
+        try:
+            text = cache.expression_text(slope)
+        except TypeError:  # it would not rebuild exactly: not stored
+            return slope
+        cache.write(SLOPE_CACHE, material, text, files=[(_SOURCE, True)], since=_LOADED_NS)
+    return slope
 
 
-@functools.lru_cache(maxsize=64)
+def _slope_key(branch, at):
+    """The cache key material of :func:`calibrated_slope`, or None when the
+    cache is off or the inputs have no exact key (then the slope is computed,
+    and any error raised, as without a cache)."""
+    try:
+        if not cache.enabled():
+            return None
+        return {"what": "calibrated_slope", "branch": cache.expression_key(branch(_KEY_X)),
+                "at": cache.expression_key(at), "scale": cache.expression_key(p0 / (rho_s * T0)),
+                "granosc": granosc.__version__, "sympy": sp.__version__}
+    except Exception:  # GRANOSC_NO_CACHE neither on nor off (a ConfigError: the commands that read it say so),
+        return None    # a branch that fails to build, an ``at`` with no exact key: computed as without a cache
+
+
+@functools.lru_cache(maxsize=64, typed=True)  # typed: e = 1 and e = 1.0 give an exact and a float slope
 def random_slope(nu_a, e, nu_rcp):
     """The calibrated slope of ``kinetic_random`` at ``nu_a`` (cached: each
     construction's pressure and derived values ask for it again with the same
@@ -99,21 +151,36 @@ def random_slope(nu_a, e, nu_rcp):
     return calibrated_slope(lambda x: kinetic_f1(e, nu_rcp, x), nu_a)
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=64, typed=True)
 def ordered_slope(nu_c, nu_cp):
     """The calibrated slope of ``crystal_young_alder`` at ``nu_c`` (cached, as :func:`random_slope`)."""
     return calibrated_slope(lambda x: x * young_alder_z(nu_cp, x), nu_c)
 
 
 def _calibrated(nu_a, nu_b, nu_c, e, nu_rcp):
+    s_a, C1 = _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp)
+    return {"s_a": s_a, "C1": C1}
+
+
+@functools.lru_cache(maxsize=64, typed=True)
+def _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp):
+    """``s_a``, ``C1`` of the ``calibrated`` construction (cached: its pressure and its derived values ask)."""
     s_a = random_slope(nu_a, e, nu_rcp)
-    return {"s_a": s_a, "C1": amplitude(nu_a, nu_b, nu_c, s_a)}
+    return s_a, amplitude(nu_a, nu_b, nu_c, s_a)
 
 
 def _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp):
+    s_a, s_c, nu_b, C1 = _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)
+    return {"s_a": s_a, "s_c": s_c, "nu_b": nu_b, "C1": C1}
+
+
+@functools.lru_cache(maxsize=64, typed=True)
+def _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp):
+    """``s_a``, ``s_c``, ``nu_b``, ``C1`` of the ``branches`` construction (cached: its pressure asks twice,
+    its derived values once; with symbolic values the arithmetic on the slopes is 0.01-0.05 s of sympy)."""
     s_a, s_c = random_slope(nu_a, e, nu_rcp), ordered_slope(nu_c, nu_cp)
     nu_b = middle_root(nu_a, nu_c, s_a, s_c)
-    return {"s_a": s_a, "s_c": s_c, "nu_b": nu_b, "C1": amplitude(nu_a, nu_b, nu_c, s_a)}
+    return s_a, s_c, nu_b, amplitude(nu_a, nu_b, nu_c, s_a)
 
 
 LAW = LawSpec(
@@ -147,7 +214,7 @@ LAW = LawSpec(
             name="calibrated",
             parameters=(NU_A, NU_B, NU_C, RESTITUTION, NU_RCP),
             pressure=lambda nu_a, nu_b, nu_c, e, nu_rcp: cubic_pressure(
-                nu_a, nu_b, nu_c, _calibrated(nu_a, nu_b, nu_c, e, nu_rcp)["C1"]),
+                nu_a, nu_b, nu_c, _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp)[1]),
             derived=_calibrated,
             ordered=("nu_a", "nu_b", "nu_c"),
             description="the three roots; C1 from the kinetic-theory slope at nu_a calibrated to p0 (adopted default)",
@@ -156,8 +223,8 @@ LAW = LawSpec(
             name="branches",
             parameters=(NU_A, NU_C, RESTITUTION, NU_RCP, NU_CP),
             pressure=lambda nu_a, nu_c, e, nu_rcp, nu_cp: cubic_pressure(
-                nu_a, _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp)["nu_b"], nu_c,
-                _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp)["C1"]),
+                nu_a, _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[2], nu_c,
+                _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[3]),
             derived=_from_branches,
             ordered=("nu_a", "nu_c"),
             description="nu_a on kinetic_random, nu_c on crystal_young_alder; nu_b and C1 from their calibrated slopes",

@@ -5,23 +5,75 @@ distribution, and raises :class:`~granosc.PluginError` with one line saying
 what is malformed.  A law is built once with symbols (and once with its
 defaults, where it has them), so that a broken builder is caught at
 registration and not at the first model that uses it.
+
+The checks of what a law built (its expressions' symbols and dimensions:
+0.02-0.1 s of sympy for the cubic, at every process start) are a function of
+what it built, and their outcome is kept in granosc's on-disk cache
+(:mod:`granosc.cache`, namespace :data:`VALIDATION_CACHE`) when they pass,
+never when they fail.  The key (:func:`_law_key`) is the law's full
+definition: each construction's name, its parameters (name, unit, symbol
+with its assumptions), its derived units, and the exact trees of its
+pressure, its domain's edges and its derived quantities
+(:func:`granosc.cache.expression_key`); granosc's and sympy's versions and
+the content of granosc's modules that judge them; and the entry is a miss
+once a file holding the law's builders changes.  The law is still built, its
+names and units checked and its defaults made every time, so every error is
+raised as it was, in the same order; ``GRANOSC_NO_CACHE=1`` checks everything
+every time.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import os
+import sys
+import time
 import tomllib
 from collections.abc import Callable
 from typing import Any
 
 import sympy as sp
 
-from .. import symbols
+from .. import cache, symbols
 from ..dimensions import DimensionError, dimension_of, unit_dimension
 from ..errors import GranoscError, PluginError
 from ..laws import LAYER_PARAMETERS, Construction, Domain, LawSpec, Relation, Scenario
 from ..units import QUANTITY_NAMES
+from .registry import granosc_version
 
-__all__ = ["RESERVED", "VALIDATORS", "dimension_errors"]
+__all__ = ["RESERVED", "VALIDATORS", "VALIDATION_CACHE", "VALIDATION_FORMAT", "dimension_errors"]
+
+#: When granosc's checks were read (ns): an outcome is not stored when a file it depends on changed since.
+_LOADED_NS = time.time_ns()
+
+VALIDATION_CACHE = "law_validation"
+"""The on-disk cache namespace of the laws that passed the checks of what they built.
+
+Examples
+--------
+>>> from granosc.plugin.validation import VALIDATION_CACHE
+>>> VALIDATION_CACHE
+'law_validation'
+"""
+
+VALIDATION_FORMAT = 1
+"""The layout of a validation's key: a granosc that keys or checks otherwise
+changes it, and never reads an older outcome.
+
+Examples
+--------
+>>> from granosc.plugin.validation import VALIDATION_FORMAT
+>>> VALIDATION_FORMAT
+1
+"""
+
+#: granosc's modules whose code judges what a law built (their content is part of each key); also every
+#: module of granosc.laws.
+_JUDGES = ("granosc.plugin.validation", "granosc.dimensions", "granosc.units", "granosc.symbols", "granosc.kinds")
+
+#: The one value stored: the checks passed (a failure is never stored).
+_PASSED = "passed"
 
 _ALLOWED = {symbols.nu} | set(symbols.LAYER_SYMBOLS.values())
 
@@ -39,10 +91,26 @@ def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
 RESERVED = {symbols.nu.name, symbols.nu1.name, symbols.w.name, symbols.t.name, symbols.s.name} | set(symbols.LAYER_SYMBOLS)
 
 
+def _build(c: Construction) -> tuple[Any, Any, Any] | Exception:
+    """What construction ``c`` builds with its symbols: its pressure, domain
+    and derived quantities, or the exception a builder raised."""
+    params = c.symbols()
+    try:
+        expr = sp.sympify(c.pressure(**params))
+        dom = c.domain(**params) if c.domain is not None else Domain()
+        derived = c.derived(**params) if c.derived is not None else {}
+    except Exception as exc:
+        return exc
+    return expr, dom, derived
+
+
 def _validate_law(spec: LawSpec, who: str) -> None:
     if not spec.constructions:
         raise PluginError(f"{who}: law {spec.name!r} has no pressure and no constructions")
-    for c in spec.constructions:
+    built = [_build(c) for c in spec.constructions]
+    keyed = _law_key(spec, built)
+    passed = keyed is not None and cache.read(VALIDATION_CACHE, keyed[0]) == _PASSED
+    for c, made in zip(spec.constructions, built):
         what = f"{who}: law {spec.name!r} construction {c.name!r}"
         clash = sorted(set(c.parameter_names) & RESERVED)
         if clash:
@@ -51,29 +119,92 @@ def _validate_law(spec: LawSpec, who: str) -> None:
         for k, unit in dict(c.derived_units).items():
             if unit not in QUANTITY_NAMES:
                 raise PluginError(f"{what}: derived {k} has unit {unit!r}; use one of {', '.join(QUANTITY_NAMES)}")
-        params = c.symbols()
-        allowed = _ALLOWED | set(params.values())
-        try:
-            expr = sp.sympify(c.pressure(**params))
-            dom = c.domain(**params) if c.domain is not None else Domain()
-            derived = c.derived(**params) if c.derived is not None else {}
-        except Exception as exc:
-            raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
-        _check_expression(expr, f"{what}: pressure", allowed)
-        if not isinstance(dom, Domain):
-            raise PluginError(f"{what}: domain is {type(dom).__name__}, expected granosc.Domain")
-        for side, edge in dom.edges:
-            _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
-        for k, v in dict(derived).items():
-            _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
-        problem = _dimension_error(c, expr, dom, derived, what)
-        if problem is not None:
-            raise PluginError(problem)
+        if isinstance(made, Exception):
+            raise PluginError(f"{what} failed to build: {type(made).__name__}: {made}") from None
+        if not passed:  # checks of what it built: a pure function of the key, known to pass on a hit
+            _check_built(c, *made, what)
         if all(p.default is not None for p in c.parameters):
             try:
                 spec.make(c.name)
             except GranoscError as exc:
                 raise PluginError(f"{what}: its defaults are not valid: {exc}") from None
+    if keyed is not None and not passed:
+        cache.write(VALIDATION_CACHE, keyed[0], _PASSED, files=[(f, True) for f in keyed[1]], since=_LOADED_NS)
+
+
+def _check_built(c: Construction, expr: Any, dom: Any, derived: Any, what: str) -> None:
+    """The checks of what construction ``c`` built with its symbols: only ``nu``, its parameters and layer
+    quantities appear, the domain is a Domain, and every dimension is right."""
+    allowed = _ALLOWED | set(c.symbols().values())
+    _check_expression(expr, f"{what}: pressure", allowed)
+    if not isinstance(dom, Domain):
+        raise PluginError(f"{what}: domain is {type(dom).__name__}, expected granosc.Domain")
+    for side, edge in dom.edges:
+        _check_expression(edge, f"{what}: domain {side} edge", allowed - {symbols.nu})
+    for k, v in dict(derived).items():
+        _check_expression(sp.sympify(v), f"{what}: derived {k}", allowed - {symbols.nu})
+    problem = _dimension_error(c, expr, dom, derived, what)
+    if problem is not None:
+        raise PluginError(problem)
+
+
+@functools.lru_cache(maxsize=1)
+def _judges() -> dict[str, Any]:
+    """What judges a law besides its definition: granosc's and sympy's versions, and granosc's modules
+    that check it (:data:`_JUDGES` and granosc.laws), each with its file's SHA-256.  Read once per
+    process, as the code that runs was read once."""
+    names = sorted({*_JUDGES, *(m for m in sys.modules if m == "granosc.laws" or m.startswith("granosc.laws."))})
+    modules = []
+    for name in names:
+        path = getattr(sys.modules.get(name), "__file__", None)
+        with open(path, "rb") as fh:  # granosc's own modules, present: an error here is a broken install
+            modules.append([name, hashlib.sha256(fh.read()).hexdigest()])
+    return {"granosc": granosc_version(), "sympy": sp.__version__, "modules": modules}
+
+
+def _sources(spec: LawSpec) -> list[str] | None:
+    """The files holding the code of the law's builders (pressure, domain, derived, check), or None when
+    one is not a function read from a file (a builtin, a partial, a doctest's or notebook's lambda)."""
+    files = set()
+    for c in spec.constructions:
+        for builder in (c.pressure, c.domain, c.derived, c.check):
+            if builder is None:
+                continue
+            name = getattr(getattr(builder, "__code__", None), "co_filename", None)
+            if not isinstance(name, str) or not os.path.isfile(name):
+                return None
+            files.add(os.path.abspath(name))
+    return sorted(files)
+
+
+def _law_key(spec: LawSpec, built: list) -> tuple[dict[str, Any], list[str]] | None:
+    """The key material of the checks of what ``spec`` built (see the module's docstring), and the files
+    of its builders; None when the cache is off, something failed to build or is not a Domain, or
+    an expression has no exact key: then every check runs, as without a cache."""
+    try:
+        if not cache.enabled():
+            return None
+    except GranoscError:  # GRANOSC_NO_CACHE neither on nor off: the commands that read it say so; here, no cache
+        return None
+    files = _sources(spec)
+    if files is None or any(isinstance(made, Exception) or not isinstance(made[1], Domain) for made in built):
+        return None
+    key = cache.expression_key
+    constructions = []
+    try:
+        for c, (expr, dom, derived) in zip(spec.constructions, built):
+            constructions.append({
+                "name": c.name,
+                "parameters": [[p.name, p.unit, key(p.symbol)] for p in c.parameters],
+                "derived_units": sorted([str(k), str(v)] for k, v in dict(c.derived_units).items()),
+                "pressure": key(expr),
+                "domain": [str(dom.outside), [[side, key(edge)] for side, edge in dom.edges]],
+                "derived": [[str(k), key(v)] for k, v in dict(derived).items()],
+            })
+    except Exception:  # no exact key (a Dummy, a foreign class, derived values that are not a mapping): no cache
+        return None
+    material = {"format": VALIDATION_FORMAT, "judges": _judges(), "law": spec.name, "constructions": constructions}
+    return material, files
 
 
 #: The SI unit of each symbol a law may use besides its own parameters.
