@@ -360,7 +360,11 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
             continue
         idx = np.nonzero(change)[0]
         cs, ds = coefficients[:, idx], slope[:, idx]
-        y, ok = solve_bracketed(lambda y, k: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx])
+        # Newton from the chord's zero (false position), a few steps closer than the middle
+        with np.errstate(divide="ignore", invalid="ignore"):
+            chord = a[idx] - fa[idx] * (b[idx] - a[idx]) / (fb[idx] - fa[idx])
+        chord = np.where((chord > a[idx]) & (chord < b[idx]), chord, 0.5 * (a[idx] + b[idx]))
+        y, ok = solve_bracketed(lambda y, k: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx], guess=chord)
         column = roots[idx]
         slot = np.sum(~np.isnan(column), axis=1)
         column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
