@@ -319,6 +319,21 @@ def test_any_grid_finds_the_symbolic_folds_only(case, grid, on_events):
         assert [str(e.kind) for e in row] == [str(e.kind) for e in pm.equilibria((float(v),))]
 
 
+@pytest.mark.parametrize("case, grid", [
+    # two exchanges (0.598 and 0.64) in one interval cancel in the slopes' signs, and Newton crept
+    # toward the one at 0.64, stopping 1.0e-6 short of it: it was reported as a fold
+    ("fig4", [0.5749528510503313, 0.6476131701407347]),
+    # the root finder loses the vanishing pair 3.5e-9 before the fold at 0.577, so the bisection's last
+    # half ended just short of it and the fold Newton reached was refused: no fold at all
+    ("two_laws", [0.5625, 0.597203140888447]),
+])
+def test_grids_that_once_found_a_wrong_fold_or_none(case, grid):
+    model, exact, kinks = _case(case)
+    diagram = bifurcation(model, "nu0", np.array(grid))
+    assert_folds_symbolic(diagram, exact, kinks)
+    assert [f.kind for f in diagram.folds if abs(f.value - 0.577) < NU_TOL] == ["fold"]
+
+
 # -- the scalar path, in place ---------------------------------------------------------------------
 
 

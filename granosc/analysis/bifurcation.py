@@ -57,6 +57,12 @@ SAME_FOLD_TOL = 1e-9
 #: equations is singular and Newton's method stops ~1e-8 from it (fig. 4 at nu0
 #: = 0.598), while a fold (a centre and a saddle meeting) lies away from nu0.
 EXCHANGE_TOL = 1e-6
+#: A refined fold within this distance of the steady state (in nu) is taken for
+#: an exchange where the steady state's slope changes sign within
+#: EXCHANGE_BRACKET of its value (relative): Newton stops short of an exchange,
+#: a singular solution of the fold equations, by more than EXCHANGE_TOL at times.
+EXCHANGE_NEAR = 1e-4
+EXCHANGE_BRACKET = 1e-4
 #: Where Newton's method from the equilibria at the ends of an interval reaches
 #: no fold inside it (a coarse grid: the pair has moved far from where it
 #: vanishes; or a pair that vanishes through a kink, where no fold equation
@@ -308,6 +314,8 @@ def bifurcation(model, name: str, values) -> Bifurcation:
             return False
         if abs(found.nu - pm.nu0((found.value,))) <= EXCHANGE_TOL:
             return False  # the steady state on a spinodal: an exchange, found by its slope
+        if abs(found.nu - pm.nu0((found.value,))) <= EXCHANGE_NEAR and exchange_near(found.value, a, b):
+            return False  # Newton crept toward an exchange (two in one interval cancel in the slopes' signs)
         if not known(found.value, found.nu):
             folds.append(Fold(value=found.value, nu=found.nu))
         return True
@@ -318,6 +326,22 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     def steady_slope(v):
         n0 = pm.nu0((v,))
         return float(pm.dp1(np.array([n0]), (v,))[0])
+
+    def exchange_near(v, a, b) -> bool:
+        """Whether the steady state's slope changes sign within EXCHANGE_BRACKET of
+        ``v`` (inside [a, b]): then the fold equations' solution Newton went for is
+        that exchange, singular for them (Newton converges linearly there and stops
+        short of it, up to ~1e-6 away on fig. 4 at nu0 = 0.64), located here by
+        Brent's method on the slope instead and kept as the exchange."""
+        width = EXCHANGE_BRACKET * max(abs(v), 1.0)
+        lo, hi = max(min(a, b), v - width), min(max(a, b), v + width)
+        s_lo, s_hi = steady_slope(lo), steady_slope(hi)
+        if not s_lo * s_hi < 0:
+            return False
+        v_f = optimize.brentq(steady_slope, lo, hi, xtol=BRENT_XTOL, rtol=BRENT_RTOL)
+        if not known(v_f, pm.nu0((v_f,))):
+            folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
+        return True
 
     for i in _sign_changes(pm, bm, values, steady_slope):
         v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL,
@@ -330,9 +354,10 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     for i in scalar:  # only the scalar root finder finds degenerate roots
         counts[i] = _count(eqs[i])
 
-    def newton(va, vb, ea, eb) -> bool:
+    def newton(va, vb, ea, eb, within=None) -> bool:
         """Newton's method toward a fold between the values va and vb, whose
-        equilibria ea and eb differ in number; whether it reached one."""
+        equilibria ea and eb differ in number; whether it reached one inside
+        ``within`` (an interval of values; by default [va, vb])."""
         more, v_more, fewer, v_fewer = (ea, va, eb, vb) if _count(ea) > _count(eb) else (eb, vb, ea, va)
         # the pair that vanishes: adjacent centre and saddle (a double root at the
         # value standing for either, or for both met), the one farthest from every
@@ -340,26 +365,33 @@ def bifurcation(model, name: str, values) -> Bifurcation:
         pairs = [(a, b) for a, b in zip(more, more[1:]) if _opposite(a.kind, b.kind)]
         pairs += [(e, e) for e in more if e.kind == EquilibriumKind.DEGENERATE]
         pairs.sort(key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0, reverse=True)
+        a_in, b_in = within or (va, vb)
         # from the value with the pair first; on a coarse grid Newton may reach
         # another solution of the fold equations (an exchange nearer in value),
         # so then from the middle of the interval and its other end, then the next pair
-        return any(refine(0.5 * (a.nu + b.nu), v, va, vb)
+        return any(refine(0.5 * (a.nu + b.nu), v, a_in, b_in)
                    for a, b in pairs for v in (v_more, 0.5 * (va + vb), v_fewer))
 
-    def seek(va, vb, ea, eb, depth=0) -> None:
+    def seek(va, vb, ea, eb, depth=0, grid=None) -> None:
         """A fold between va and vb: Newton from the ends; where it reaches none
         (the pair has moved far from where it vanishes), again on the halves
-        where the number changes, halved FOLD_BISECTIONS times."""
-        if depth in (0, FOLD_BISECTIONS) and newton(va, vb, ea, eb):
+        where the number changes, halved FOLD_BISECTIONS times.  There, the fold
+        Newton reaches may lie just outside the last half (the root finder loses
+        the vanishing pair a little before the fold, where the two are closer than
+        it resolves: 3.5e-9 before it on a fold of fig. 4 with chains): it counts
+        where it lies inside the grid interval ``grid`` the search began in."""
+        grid = grid or (va, vb)
+        if depth == 0 and newton(va, vb, ea, eb):
             return
         if depth == FOLD_BISECTIONS:
+            newton(va, vb, ea, eb, within=grid)
             return
         vm = 0.5 * (va + vb)
         em = tuple(pm.equilibria((vm,)))
         if _count(em) != _count(ea):
-            seek(va, vm, ea, em, depth + 1)
+            seek(va, vm, ea, em, depth + 1, grid)
         if _count(em) != _count(eb):
-            seek(vm, vb, em, eb, depth + 1)
+            seek(vm, vb, em, eb, depth + 1, grid)
 
     for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
         seek(float(values[i]), float(values[i + 1]), eqs[i], eqs[i + 1])
