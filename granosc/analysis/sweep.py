@@ -31,6 +31,7 @@ import numpy as np
 
 from ..errors import GranoscError, ParameterError, clip, expect_count, expect_real
 from ..io.atomic import atomic_open
+from ..io.csvrows import write_rows
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
@@ -337,23 +338,9 @@ def _columns_of_rows(names: tuple[str, ...], rows: list[dict]) -> dict[str, np.n
 
 
 def _write_rows(fh, names: tuple[str, ...], columns: dict) -> None:
-    """The rows of ``columns`` as CSV lines (floats to 17 significant digits, as
-    ``csv`` would quote a text cell).  Column by column with C-level maps: a
-    million rows in about a second."""
-    cells = []
-    for key in (*names, *RESULT_COLUMNS):
-        col = columns[key]
-        if col.dtype == object:  # a few distinct texts (kinds, errors): each quoted once
-            texts = col.tolist()
-            quoted = {t: _csv_text(str(t)) for t in set(texts)}
-            cells.append(list(map(quoted.__getitem__, texts)))
-        elif col.dtype == bool:
-            cells.append(["True" if v else "False" for v in col.tolist()])
-        else:
-            cells.append(list(map("%.17g".__mod__, col.tolist())))
-    if cells and cells[0]:
-        fh.write("\n".join(map(",".join, zip(*cells))))
-        fh.write("\n")
+    """The rows of ``columns`` as CSV lines (floats as ``"%.17g"``, texts quoted as
+    ``csv`` would), vectorised in blocks (:func:`granosc.io.csvrows.write_rows`)."""
+    write_rows(fh, [columns[key] for key in (*names, *RESULT_COLUMNS)])
 
 
 def _csv_text(value: str) -> str:
