@@ -167,6 +167,19 @@ def test_doubles_of_few_digits_as_python_writes_them(mantissa, power):
         assert format_g17(x) == g17(x)
 
 
+def test_runs_of_equal_values_as_python_writes_them():
+    """A grid's outer axis or a constant column is made run by run: each run's
+    value once, by its bits (0.0 and -0.0 are equal, not alike)."""
+    values = np.array([0.0, -0.0, 0.0, np.nan, 2.0 ** -25, 1e300, -5e-324, 0.6007, 0.6007000000000001, np.inf])
+    rng = np.random.default_rng(5)
+    x = np.repeat(values, rng.integers(1, 30, len(values)))
+    assert format_g17(x) == g17(x)
+    grid = np.repeat(np.geomspace(41.0, 4109.0, 50), 100)
+    assert format_g17(grid) == g17(grid)
+    cols = [grid, np.full(len(grid), 0.6007), np.tile(np.linspace(0.595, 0.605, 100), 50)]
+    assert new(cols, block_rows=333) == reference(cols)
+
+
 # --- rows ---
 
 def mixed_columns(n: int, seed: int = 0) -> list[np.ndarray]:

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
+__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
            "csv_rows", "write_rows"]
 
 #: Rows formatted at once by :func:`write_rows`: about 3 MB of words for a
@@ -74,11 +74,14 @@ _TOP = 10 ** PRECISION
 _LOW = 10 ** (PRECISION - 1)
 # Words of 8 bytes, bytes in file order: a float cell is 5 of them (lead, a body of 3, exponent).
 _U64 = np.dtype("<u8")
-_WORDS, _BODY = 5, 3
+_BODY = 3
 _POSITIONAL = range(-4, PRECISION)  # the exponents %g writes positionally
 _EXP_ROW = len(_POSITIONAL)         # the layout row of every exponential cell
 _ROWS = (*_POSITIONAL, None)
 _SPECIALS = ("nan", "inf", "-inf", "0", "-0")
+#: A float column's block with at most this share of runs (rows unlike the row before: a swept
+#: quantity of the outer axis of a grid, a constant) is made run by run.
+RUN_SHARE = 0.5
 # Integers written from a table of their cells (one word each: "-1000," is 6 bytes).
 _INT_MIN, _INT_END = -1000, 10000
 _SEPARATORS = (b",", b"\n")
@@ -131,7 +134,7 @@ class _Cells:
                                  # the exponent's mask
     lead: np.ndarray             # by sign * 22 + layout row: the sign and the 0.000 of small numbers
     exponent: np.ndarray         # e+XX and the separator, by e from _E_MIN
-    special: np.ndarray          # the cells of _SPECIALS, 5 words each
+    special: np.ndarray          # the cells of _SPECIALS, a word each
     flag: np.ndarray             # False, True
     integer: np.ndarray          # the cells of _INT_MIN .. _INT_END - 1
 
@@ -231,7 +234,7 @@ def _cells(separator: bytes) -> _Cells:
     lead = np.array([_word((sign + ("0." + "0" * (-e - 1) if e is not None and e < 0 else "")).encode())
                      for sign in ("", "-") for e in _ROWS])
     exponent = np.array([_word(f"e{e:+03d}".encode() + separator) for e in range(_E_MIN, _E_MAX + 2)])
-    special = np.stack([_words(text.encode() + separator, _WORDS) for text in _SPECIALS])
+    special = np.array([_word(text.encode() + separator) for text in _SPECIALS])
     integer = np.array([_word(b"%d" % v + separator) for v in range(_INT_MIN, _INT_END)])
     return _Cells(layout=layout, lead=lead, exponent=exponent, special=special,
                   flag=np.array([_word(b"False" + separator), _word(b"True" + separator)]), integer=integer)
@@ -296,13 +299,19 @@ def decimal_digits(values) -> Digits:
     return Digits(significand=significand, exponent=e, decided=decided)
 
 
-def _float_cells(values: np.ndarray, out: np.ndarray, separator: bytes) -> None:
-    """Each double's ``"%.17g"`` and ``separator`` in the 5 words of its row of
-    ``out`` (rows x 5): the sign and ``0.000`` of small numbers; the digits with
-    the point in three; the exponent."""
+def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
+    """Each double's ``"%.17g"`` and ``separator`` as a row of 3 to 5 words (rows x
+    words): the sign and ``0.000`` of small numbers, where a row needs them; the
+    digits with the point in three; the exponent, where a row is exponential."""
+    x = np.asarray(values, dtype=np.float64)
+    n = len(x)
+    bits = x.view(np.int64)  # equal bits, not equal values: -0.0 == 0.0
+    change = np.ones(n, bool)
+    np.not_equal(bits[1:], bits[:-1], out=change[1:])
+    if np.count_nonzero(change) <= RUN_SHARE * n:  # a grid's outer axis, a constant: each run's value made once
+        return _float_cells(x[change], separator)[np.cumsum(change) - 1]
     t = _numbers()
     cells = _cells(separator)
-    x = np.asarray(values, dtype=np.float64)
     d = decimal_digits(x)
     s = np.where(d.decided, d.significand, _LOW)
     q = s // 10            # the first 16 digits
@@ -319,8 +328,15 @@ def _float_cells(values: np.ndarray, out: np.ndarray, separator: bytes) -> None:
     kept = np.where(last != 0, PRECISION, kept)
     e = d.exponent
     row = np.where((e >= _POSITIONAL.start) & (e < _POSITIONAL.stop), e - _POSITIONAL.start, _EXP_ROW)
+    lead = cells.lead[np.signbit(x) * len(_ROWS) + row]
+    undecided = np.flatnonzero(~d.decided)
+    first = int(bool(len(undecided)) or lead.any())  # a lead word: some rows have one, or are written otherwise
+    exponential = row == _EXP_ROW
+    out = np.empty((n, first + _BODY + int(exponential.any())), _U64)
+    if first:
+        out[:, 0] = lead
     at = row * (PRECISION + 1) + kept
-    lay = [word[at] for word in cells.layout]
+    lay = [word[at] for word in cells.layout[:3 * _BODY]]
     x0 = t.quad[groups[0]] | t.quad_high[groups[1]]
     x1 = t.quad[groups[2]] | t.quad_high[groups[3]]
     x2 = t.digit[last]
@@ -332,17 +348,18 @@ def _float_cells(values: np.ndarray, out: np.ndarray, separator: bytes) -> None:
         moved &= lay[_BODY + j]
         word |= moved
         word |= lay[2 * _BODY + j]
-        out[:, 1 + j] = word
-    out[:, 0] = cells.lead[np.signbit(x) * len(_ROWS) + row]
-    out[:, 1 + _BODY] = cells.exponent[np.clip(e, _E_MIN, _E_MAX + 1) - _E_MIN] & lay[3 * _BODY]
-    undecided = np.flatnonzero(~d.decided)
+        out[:, first + j] = word
+    if out.shape[1] > first + _BODY:
+        out[:, -1] = np.where(exponential, cells.exponent[np.clip(e, _E_MIN, _E_MAX + 1) - _E_MIN], np.uint64(0))
     if len(undecided):
         v = x[undecided]
         code = np.where(np.isnan(v), 0, np.where(np.isinf(v), np.where(v > 0, 1, 2), np.where(np.signbit(v), 4, 3)))
         usual = np.isfinite(v) & (v != 0)
-        out[undecided[~usual]] = cells.special[code[~usual]]
-        for i in undecided[usual].tolist():  # within TIE_MARGIN of a tie: Python rounds it
-            out[i] = _words(("%.17g" % float(x[i])).encode("ascii") + separator, _WORDS)
+        out[undecided] = 0
+        out[undecided[~usual], 0] = cells.special[code[~usual]]
+        for i in undecided[usual].tolist():  # within TIE_MARGIN of a tie: Python rounds it (26 bytes at most)
+            out[i] = _words(("%.17g" % float(x[i])).encode("ascii") + separator, out.shape[1])
+    return out
 
 
 def _compact(words: np.ndarray) -> str:
@@ -361,9 +378,7 @@ def format_g17(values) -> list[str]:
     x = np.asarray(values, dtype=np.float64).ravel()
     if not len(x):
         return []
-    words = np.empty((len(x), _WORDS), _U64)
-    _float_cells(x, words, b"\n")
-    return _compact(words)[:-1].split("\n")
+    return _compact(_float_cells(x, b"\n"))[:-1].split("\n")
 
 
 def csv_text(value: str) -> str:
@@ -423,10 +438,9 @@ def _length(columns: Sequence[np.ndarray]) -> int:
 @dataclass(frozen=True)
 class _Column:
     """How one column's cells are made: ``how`` (text, flag, integer, float), its
-    words a cell, its values (for a text column: each row's index into ``table``)."""
+    values (for a text column: each row's index into ``table``)."""
 
     how: str
-    width: int
     values: np.ndarray
     separator: bytes
     table: np.ndarray | None = None
@@ -443,13 +457,13 @@ def _plan(columns: list[np.ndarray]) -> list[_Column] | None:
             found = _text_cells(col, separator)
             if found is None:
                 return None
-            plan.append(_Column("text", found[0].shape[1], found[1], separator, found[0]))
+            plan.append(_Column("text", found[1], separator, found[0]))
         elif kind == "b":
-            plan.append(_Column("flag", 1, col, separator))
+            plan.append(_Column("flag", col, separator))
         elif kind in "iu" and col.min() >= _INT_MIN and col.max() < _INT_END:
-            plan.append(_Column("integer", 1, col, separator))
+            plan.append(_Column("integer", col, separator))
         elif kind in "fiu" and col.dtype.itemsize <= 8:
-            plan.append(_Column("float", _WORDS, col, separator))
+            plan.append(_Column("float", col, separator))
         else:
             return None
     return plan
@@ -457,21 +471,18 @@ def _plan(columns: list[np.ndarray]) -> list[_Column] | None:
 
 def _block(plan: list[_Column], lo: int, hi: int) -> str:
     """The text of rows lo..hi-1."""
-    words = np.empty((hi - lo, sum(c.width for c in plan)), _U64)
-    at = 0
+    parts = []
     for c in plan:
-        out = words[:, at:at + c.width]
         values = c.values[lo:hi]
         if c.how == "text":
-            out[:] = c.table[values]
+            parts.append(c.table[values])
         elif c.how == "flag":
-            out[:, 0] = _cells(c.separator).flag[values.astype(np.intp)]
+            parts.append(_cells(c.separator).flag[values.astype(np.intp)][:, None])
         elif c.how == "integer":
-            out[:, 0] = _cells(c.separator).integer[values.astype(np.intp) - _INT_MIN]
+            parts.append(_cells(c.separator).integer[values.astype(np.intp) - _INT_MIN][:, None])
         else:
-            _float_cells(values, out, c.separator)
-        at += c.width
-    return _compact(words)
+            parts.append(_float_cells(values, c.separator))
+    return _compact(np.concatenate(parts, axis=1))
 
 
 def csv_rows(columns: Sequence) -> str:
