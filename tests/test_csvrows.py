@@ -226,6 +226,17 @@ def test_any_rows_as_the_old_writer(data):
     assert new(cols, block_rows=5) == reference(cols)
 
 
+def test_texts_many_or_few_as_the_old_writer():
+    """Texts found by comparison (a few, each common), or by hashing (many, or not str)."""
+    rng = np.random.default_rng(11)
+    many = np.array([f"left the range at nu = {v}" for v in rng.random(300)], dtype=object)
+    few = np.array(["periodic", "separatrix", "failed", "unbounded"], dtype=object)
+    cols = [many[rng.integers(0, len(many), 5000)], few[(rng.random(5000) ** 4 * 4).astype(int)],
+            np.array(["x", 1, "x", True, 1.0, None, "y"] * 100, dtype=object), np.full(5000, "", dtype=object)[:700]]
+    cols = [c[:700] for c in cols]
+    assert new(cols, block_rows=64) == reference(cols)
+
+
 def test_no_rows_and_no_columns_write_nothing():
     assert new([]) == reference([]) == ""
     empty = [np.zeros(0), np.array([], dtype=object), np.zeros(0, bool)]

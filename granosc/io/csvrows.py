@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
+__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
            "csv_rows", "write_rows"]
 
 #: Rows formatted at once by :func:`write_rows`: about 3 MB of words for a
@@ -82,6 +82,9 @@ _SPECIALS = ("nan", "inf", "-inf", "0", "-0")
 #: A float column's block with at most this share of runs (rows unlike the row before: a swept
 #: quantity of the outer axis of a grid, a constant) is made run by run.
 RUN_SHARE = 0.5
+#: Distinct texts of an object column found by comparing the whole column to
+#: each (a sweep's kinds and regimes are fewer), before the rest is hashed value by value.
+TEXT_SCANS = 8
 # Integers written from a table of their cells (one word each: "-1000," is 6 bytes).
 _INT_MIN, _INT_END = -1000, 10000
 _SEPARATORS = (b",", b"\n")
@@ -394,20 +397,43 @@ def csv_text(value: str) -> str:
     return value
 
 
+def _distinct(column: np.ndarray) -> tuple[list, np.ndarray]:
+    """The distinct values of an object column (the first of each, in order) and
+    each row's index among them.  Up to :data:`TEXT_SCANS` texts are found by
+    comparing the column to each (numpy's ``==``, in C, 9 ns a value), while each
+    is at least half of what is left; the rest through a dict (45 ns a value):
+    the same grouping, for texts equal where their hashes are."""
+    index = np.empty(len(column), np.intp)
+    found: list = []
+    rest, rows = column, np.arange(len(column))
+    while len(rest) and len(found) < TEXT_SCANS and type(rest[0]) is str:
+        same = rest == rest[0]
+        if not isinstance(same, np.ndarray) or same.dtype != bool or same.shape != rest.shape:
+            break
+        index[rows[same]] = len(found)
+        found.append(rest[0])
+        many = 2 * np.count_nonzero(same) < len(rest)  # a text of less than half the rest: hash the rest
+        rest, rows = rest[~same], rows[~same]
+        if many:
+            break
+    if len(rest):
+        texts = rest.tolist()
+        lookup = {t: i for i, t in enumerate(dict.fromkeys(texts), start=len(found))}
+        index[rows] = np.fromiter(map(lookup.__getitem__, texts), np.intp, len(texts))
+        found += list(lookup)
+    return found, index
+
+
 def _text_cells(column: np.ndarray, separator: bytes) -> tuple[np.ndarray, np.ndarray] | None:
     """The distinct values of an object column as cells (rows of words: ``str``
     quoted, then the separator), and each row's index among them; None where a
     text holds a NUL (the 0 bytes are dropped)."""
-    texts = column.tolist()
-    index = {t: i for i, t in enumerate(dict.fromkeys(texts))}  # each distinct text quoted once
-    encoded = [csv_text(str(t)).encode("utf-8") + separator for t in index]
+    found, index = _distinct(column)
+    encoded = [csv_text(str(t)).encode("utf-8") + separator for t in found]  # each distinct text quoted once
     if any(b"\0" in b for b in encoded):
         return None
     width = -(-max(map(len, encoded)) // 8)
-    table = np.stack([_words(b, width) for b in encoded])
-    if len(index) == 1:
-        return table, np.zeros(len(texts), np.intp)
-    return table, np.fromiter(map(index.__getitem__, texts), np.intp, len(texts))
+    return np.stack([_words(b, width) for b in encoded]), index
 
 
 def _rows_python(columns: Sequence[np.ndarray]) -> str:
