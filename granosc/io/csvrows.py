@@ -34,6 +34,7 @@ May import: :mod:`granosc.errors` only.
 from __future__ import annotations
 
 import io
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -115,13 +116,12 @@ class Digits:
 class _Numbers:
     """The constants of :func:`decimal_digits` and of a body's digits, built once (about 20 ms)."""
 
-    binade_exponent: np.ndarray  # floor(log10(2**(x - 1))) by frexp's exponent x, from _X_MIN
-    threshold: np.ndarray        # the smallest double >= 10**e, from _E_MIN, to _E_MAX + 1 (inf)
-    power_hi: np.ndarray         # 10**k = (hi + lo) * 2**shift, hi in [1, 2], from _K_MIN
-    power_hi_top: np.ndarray     # hi's upper 26 bits (Veltkamp split)
-    power_hi_low: np.ndarray     # hi - top: its lower bits
-    power_lo: np.ndarray
-    power_scale: np.ndarray      # shift + 1023 - 53: with frexp's exponent, the biased exponent of the scale
+    threshold: np.ndarray        # by frexp's exponent x, from _X_MIN: the smallest double >= 10**(E + 1), E =
+                                 # floor(log10(2**(x - 1))): a number of the binade is at exponent E or E + 1
+    exponent: np.ndarray         # by 2 (x - _X_MIN) + (a >= threshold): the decimal exponent e
+    scaling: np.ndarray          # (5, same): 10**(16 - e) = (hi + lo) * 2**shift, hi in [1, 2] split in a top
+                                 # of 26 bits and the rest (Veltkamp); rows hi, top, hi - top, lo, and the
+                                 # scale 2**(x - 53 + shift) of a frexp mantissa times 2**53
     quad: np.ndarray             # the four digits of 0..9999 as characters in bytes 0-3 of a word
     quad_high: np.ndarray        # ... in bytes 4-7
     digit: np.ndarray            # one digit's character in byte 0
@@ -173,22 +173,25 @@ def _least_double_at_least(value: Fraction) -> float:
 
 @cache
 def _numbers() -> _Numbers:
-    binade = np.array([_floor_log10_pow2(x - 1) for x in range(_X_MIN, _X_MAX + 1)], np.int64)
-    threshold = np.array([_least_double_at_least(Fraction(10) ** e) for e in range(_E_MIN, _E_MAX + 1)] + [np.inf])
-    hi, lo, shift = [], [], []
+    power = {}
     for k in range(_K_MIN, _K_MAX + 1):
-        power = Fraction(10) ** k
-        s = power.numerator.bit_length() - power.denominator.bit_length()
-        if power < Fraction(2) ** s:
-            s -= 1
-        scaled = power / Fraction(2) ** s  # in [1, 2)
-        h = float(scaled)
-        hi.append(h)
-        lo.append(float(scaled - Fraction(h)))
-        shift.append(s)
-    power_hi = np.array(hi)
-    c = _SPLIT * power_hi
-    top = c - (c - power_hi)
+        exact = Fraction(10) ** k
+        shift = exact.numerator.bit_length() - exact.denominator.bit_length()
+        if exact < Fraction(2) ** shift:
+            shift -= 1
+        scaled = exact / Fraction(2) ** shift  # in [1, 2)
+        hi = float(scaled)
+        top = _SPLIT * hi - (_SPLIT * hi - hi)
+        power[k] = (hi, top, hi - top, float(scaled - Fraction(hi)), shift)
+    binades = range(_X_MIN, _X_MAX + 1)
+    low_exponent = [_floor_log10_pow2(x - 1) for x in binades]
+    threshold = np.array([_least_double_at_least(Fraction(10) ** (e + 1)) if e < _E_MAX else np.inf
+                          for e in low_exponent])
+    exponent = np.array([e + up for e in low_exponent for up in (0, 1)], np.int64)
+    scaling = np.zeros((5, len(exponent)))
+    for i, (x, e) in enumerate(zip(np.repeat(binades, 2).tolist(), exponent.tolist())):
+        hi, top, rest, lo, shift = power[PRECISION - 1 - min(max(e, _E_MIN), _E_MAX)]
+        scaling[:, i] = hi, top, rest, lo, math.ldexp(1.0, min(max(x - 53 + shift, -1022), 1023))
     texts = np.frombuffer("".join(f"{v:04d}" for v in range(10000)).encode(), np.uint8).reshape(10000, 4)
     quad = np.zeros((10000, 8), np.uint8)
     quad[:, :4] = texts
@@ -197,10 +200,7 @@ def _numbers() -> _Numbers:
     digit = np.zeros((10, 8), np.uint8)
     digit[:, 0] = np.frombuffer(b"0123456789", np.uint8)
     length4 = np.array([len(f"{v:04d}".rstrip("0")) for v in range(10000)], np.int64)
-    return _Numbers(binade_exponent=binade, threshold=threshold, power_hi=power_hi, power_hi_top=top,
-                    power_hi_low=power_hi - top, power_lo=np.array(lo),
-                    power_scale=np.array(shift, np.int64) + 1023 - 53,
-                    quad=quad.view(_U64).ravel(), quad_high=quad_high.view(_U64).ravel(),
+    return _Numbers(threshold=threshold, exponent=exponent, scaling=scaling, quad=quad.view(_U64).ravel(), quad_high=quad_high.view(_U64).ravel(),
                     digit=digit.view(_U64).ravel(), kept=np.stack([4 * i + length4 for i in range(4)]))
 
 
@@ -258,17 +258,23 @@ def decimal_digits(values) -> Digits:
     >>> d.significand[0], d.exponent[0], d.decided.tolist()  # 2**-25 is an exact tie: left to Python
     (np.int64(10000000000000001), np.int64(-1), [True, False, False])
     """
+    significand, exponent, decided = _digits(np.asarray(values, dtype=np.float64).ravel())
+    significand[~decided] = 0
+    return Digits(significand=significand, exponent=exponent, decided=decided)
+
+
+def _digits(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`decimal_digits` of the doubles ``x``, 10**16 where not decided."""
     t = _numbers()
-    x = np.asarray(values, dtype=np.float64).ravel()
     a = np.abs(x)
     usual = np.isfinite(a) & (a != 0)
     if not usual.all():
         a = np.where(usual, a, 1.0)
     mantissa, binary = np.frexp(a)
-    e = t.binade_exponent[binary - _X_MIN]
-    e += a >= t.threshold[e + 1 - _E_MIN]  # now e = floor(log10(a)) exactly
-    k = (PRECISION - 1 - _K_MIN) - e
-    h, top, h_low, low = t.power_hi[k], t.power_hi_top[k], t.power_hi_low[k], t.power_lo[k]
+    binade = binary - _X_MIN
+    at = 2 * binade + (a >= t.threshold[binade])
+    e = t.exponent[at]  # floor(log10(a)), exactly
+    h, top, h_low, low, scale = t.scaling[:, at]
     m = mantissa * 2.0 ** 53  # an integer in [2**52, 2**53): a = m * 2**(binary - 53)
     # m * (h + low): the product m * h exactly as p + err (Dekker), m * low to 53 bits
     p = m * h
@@ -277,29 +283,31 @@ def decimal_digits(values) -> Digits:
     m_low = m - m_top
     err = ((m_top * top - p) + m_top * h_low + m_low * top) + m_low * h_low
     err += m * low
-    scale = ((binary + t.power_scale[k]) << 52).view(np.float64)  # 2**-1 .. 2**5, exactly
     p *= scale   # >= 1e16 > 2**53: an integer
     err *= scale
-    whole = np.floor(err)
-    fraction = err - whole
-    floor = p.astype(np.int64) + whole.astype(np.int64)
-    significand = floor + (fraction > 0.5)
-    near = np.abs(fraction - 0.5) < TIE_MARGIN
-    decided = usual.copy()
+    nearest = np.rint(err)
+    significand = p.astype(np.int64) + nearest.astype(np.int64)
+    near = np.abs(err - nearest) > 0.5 - TIE_MARGIN
+    decided = usual
     if near.any():
         # 10**k for 0 <= k <= 22 is a double (low = 0): then p + err is the scaled value exactly, and a
         # tie goes to the even neighbour; elsewhere a fraction near one half is left to Python
-        exact = near & (low == 0)
-        below, f = floor[exact], fraction[exact]
+        exact = np.flatnonzero(near & (low == 0))
+        below = p[exact].astype(np.int64) + np.floor(err[exact]).astype(np.int64)
+        f = err[exact] - np.floor(err[exact])
         significand[exact] = below + ((f > 0.5) | ((f == 0.5) & (below % 2 == 1)))
-        decided &= ~near | exact
-    if significand.min() < _LOW or significand.max() > _TOP:  # never seen (the zeros and NaNs scaled 1.0)
-        decided &= (significand >= _LOW) & (significand <= _TOP)
-    carried = significand == _TOP  # 9.99...95 rounds up to the next power of ten: %e's exponent moves with it
-    significand[carried] = _LOW
-    e = e + carried
-    significand[~decided] = 0
-    return Digits(significand=significand, exponent=e, decided=decided)
+        decided = usual & ~near
+        decided[exact] = usual[exact]
+    lowest, highest = significand.min(), significand.max()
+    if lowest < _LOW or highest > _TOP:  # never seen (the zeros and NaNs are scaled 1.0)
+        decided = decided & (significand >= _LOW) & (significand <= _TOP)
+    if highest >= _TOP:  # 9.99...95 rounded up to the next power of ten: %e's exponent moves with it
+        carried = significand == _TOP
+        significand[carried] = _LOW
+        e = e + carried
+    if not decided.all():
+        significand[~decided] = _LOW
+    return significand, e, decided
 
 
 def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
@@ -315,8 +323,7 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
         return _float_cells(x[change], separator)[np.cumsum(change) - 1]
     t = _numbers()
     cells = _cells(separator)
-    d = decimal_digits(x)
-    s = np.where(d.decided, d.significand, _LOW)
+    s, e, decided = _digits(x)
     q = s // 10            # the first 16 digits
     last = s - 10 * q      # the 17th
     first8 = q // 10 ** 8
@@ -329,10 +336,9 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
     for i in (1, 2, 3):
         kept = np.where(groups[i] != 0, t.kept[i][groups[i]], kept)
     kept = np.where(last != 0, PRECISION, kept)
-    e = d.exponent
     row = np.where((e >= _POSITIONAL.start) & (e < _POSITIONAL.stop), e - _POSITIONAL.start, _EXP_ROW)
     lead = cells.lead[np.signbit(x) * len(_ROWS) + row]
-    undecided = np.flatnonzero(~d.decided)
+    undecided = np.flatnonzero(~decided)
     first = int(bool(len(undecided)) or lead.any())  # a lead word: some rows have one, or are written otherwise
     exponential = row == _EXP_ROW
     out = np.empty((n, first + _BODY + int(exponential.any())), _U64)
