@@ -629,14 +629,13 @@ def expression_from_text(text: str) -> Any:
                 raise ValueError(f"not a sympy expression as srepr writes it: Float({clip(repr(first))})")
             args = [first]
         else:
-            args = [constant(a, (int,)) if isinstance(a, (ast.Constant, ast.UnaryOp)) else build(a) for a in node.args]
+            args = [constant(a, (int,)) if isinstance(getattr(a, "operand", a), ast.Constant) else build(a)
+                    for a in node.args]  # an integer (Integer(-3)), or an expression (-oo among them)
         keywords = {}
-        for kw in node.keywords:
-            if kw.arg is None:
-                raise refuse(node)
+        for kw in node.keywords:  # srepr writes a Symbol's assumptions and a Float's precision, no other
+            if kw.arg is None or cls not in (sp.Symbol, sp.Float) or (cls is sp.Float and kw.arg != "precision"):
+                raise ValueError(f"not a sympy expression as srepr writes it: the keyword {kw.arg} of {name}")
             keywords[kw.arg] = constant(kw.value, (bool,) if cls is sp.Symbol else (int,))
-        if keywords and cls not in (sp.Symbol, sp.Float):
-            raise refuse(node)
         return cls(*args, **keywords)
 
     try:
