@@ -258,6 +258,13 @@ def test_columns_the_fast_path_does_not_take_are_written_as_before():
     assert new(long) == reference(long)
     big = [np.array([2 ** 64 - 1, 2 ** 53 + 1, 0], dtype=np.uint64), np.array([10 ** 4, -1001, 9999])]
     assert new(big) == reference(big)
+    long = [np.array(["x" * 8 * csvrows.TEXT_WORDS, "y"], dtype=object), np.array([1.0, 2.0])]
+    assert new(long) == reference(long)
+    odd = [np.array([np.zeros(2), "x"], dtype=object)]  # an element that is no text and cannot be hashed
+    with pytest.raises(TypeError):
+        reference(odd)
+    with pytest.raises(TypeError):
+        new(odd)
 
 
 def test_a_column_that_is_no_number_fails_as_before():

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
+__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "TEXT_WORDS", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
            "csv_rows", "write_rows"]
 
 #: Rows formatted at once by :func:`write_rows`: about 3 MB of words for a
@@ -86,6 +86,10 @@ RUN_SHARE = 0.5
 #: Distinct texts of an object column found by comparing the whole column to
 #: each (a sweep's kinds and regimes are fewer), before the rest is hashed value by value.
 TEXT_SCANS = 8
+#: The longest text cell (in words of 8 bytes) laid out in every row of its
+#: column: a block costs about 5 ns a word a row, so that beyond 4 kB one text
+#: would make the block slower than the Python path (4.5 us a row), taken then.
+TEXT_WORDS = 512
 # Integers written from a table of their cells (one word each: "-1000," is 6 bytes).
 _INT_MIN, _INT_END = -1000, 10000
 _SEPARATORS = (b",", b"\n")
@@ -413,7 +417,10 @@ def _distinct(column: np.ndarray) -> tuple[list, np.ndarray]:
     found: list = []
     rest, rows = column, np.arange(len(column))
     while len(rest) and len(found) < TEXT_SCANS and type(rest[0]) is str:
-        same = rest == rest[0]
+        try:
+            same = rest == rest[0]
+        except (TypeError, ValueError):  # an element that does not compare to a text: the dict decides
+            break
         if not isinstance(same, np.ndarray) or same.dtype != bool or same.shape != rest.shape:
             break
         index[rows[same]] = len(found)
@@ -433,18 +440,19 @@ def _distinct(column: np.ndarray) -> tuple[list, np.ndarray]:
 def _text_cells(column: np.ndarray, separator: bytes) -> tuple[np.ndarray, np.ndarray] | None:
     """The distinct values of an object column as cells (rows of words: ``str``
     quoted, then the separator), and each row's index among them; None where a
-    text holds a NUL (the 0 bytes are dropped)."""
+    text holds a NUL (the 0 bytes are dropped) or is longer than :data:`TEXT_WORDS` words."""
     found, index = _distinct(column)
     encoded = [csv_text(str(t)).encode("utf-8") + separator for t in found]  # each distinct text quoted once
-    if any(b"\0" in b for b in encoded):
-        return None
     width = -(-max(map(len, encoded)) // 8)
+    if width > TEXT_WORDS or any(b"\0" in b for b in encoded):
+        return None
     return np.stack([_words(b, width) for b in encoded]), index
 
 
 def _rows_python(columns: Sequence[np.ndarray]) -> str:
     """The rows, one Python call per value: for a column the vectorised path
-    does not take (a dtype other than float, int, bool or object; a text with a NUL)."""
+    does not take (a dtype other than float, int, bool or object; a text with a
+    NUL or of more than :data:`TEXT_WORDS` words)."""
     cells = []
     for col in columns:
         if col.dtype == object:
