@@ -22,11 +22,15 @@ Its rounding to an integer is then certain unless its fraction lies within
 written by Python's own ``"%.17g"``: a digit is never guessed.
 
 Each cell is laid out in whole 8-byte words, its unused bytes 0: a float's
-lead (sign, the ``0.`` and zeros of a small number), its digits with the point
-in three words, its exponent; each cell ends with its separator (``,``, or
-``\\n`` after the last).  A block of rows is the cells side by side, and
-becomes text by dropping the 0 words and then the 0 bytes (``buf[buf != 0]``),
-so that the cells' varying widths cost nothing per value.
+lead (sign, the ``0.`` and zeros of a small number) where its block needs
+one, its digits with the point in three words (digits, and the same moved one
+byte on, masked by a table of layouts), its exponent where its block needs
+one; a text from a table of the column's distinct texts, each quoted once;
+each cell ends with its separator (``,``, or ``\\n`` after the last).  A
+block of rows is the cells side by side, and becomes text by dropping every 0
+byte (``bytes.translate``, in C), so that the cells' varying widths cost
+nothing per value.  A float column's runs of equal values (a grid's outer
+axis) are made once per run.
 
 May import: :mod:`granosc.errors` only.
 """
@@ -44,8 +48,8 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "TEXT_WORDS", "PRECISION", "Digits", "decimal_digits", "format_g17", "csv_text",
-           "csv_rows", "write_rows"]
+__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "TEXT_WORDS", "PRECISION", "Digits",
+           "decimal_digits", "format_g17", "csv_text", "csv_rows", "write_rows"]
 
 #: Rows formatted at once by :func:`write_rows`: about 3 MB of words for a
 #: sweep's rows (12 columns), small enough that numpy's temporaries stay in
@@ -73,7 +77,7 @@ _X_MIN, _X_MAX = -1073, 1024
 _SPLIT = 134217729.0
 _TOP = 10 ** PRECISION
 _LOW = 10 ** (PRECISION - 1)
-# Words of 8 bytes, bytes in file order: a float cell is 5 of them (lead, a body of 3, exponent).
+# Words of 8 bytes, bytes in file order: a float cell is 3 to 5 of them (lead, a body of 3, exponent).
 _U64 = np.dtype("<u8")
 _BODY = 3
 _POSITIONAL = range(-4, PRECISION)  # the exponents %g writes positionally
@@ -129,16 +133,16 @@ class _Numbers:
     quad: np.ndarray             # the four digits of 0..9999 as characters in bytes 0-3 of a word
     quad_high: np.ndarray        # ... in bytes 4-7
     digit: np.ndarray            # one digit's character in byte 0
-    kept: np.ndarray             # by group i (0..3) of four digits and its value: 4 i + its digits to its last non-zero one
+    kept: np.ndarray             # by group i (0..3) of four digits and its value: 4 i + its digits to its
+                                 # last non-zero one
 
 
 @dataclass(frozen=True)
 class _Cells:
     """The words of cells ending in one separator, built once per separator."""
 
-    layout: np.ndarray           # 10 words by layout row * 18 + digits kept: the body's 3 masks of digits, 3 of
-                                 # digits moved one byte for the point, 3 words with the point and separator,
-                                 # the exponent's mask
+    layout: np.ndarray           # 9 words by layout row * 18 + digits kept: the body's 3 masks of digits, 3 of
+                                 # digits moved one byte for the point, 3 words with the point and separator
     lead: np.ndarray             # by sign * 22 + layout row: the sign and the 0.000 of small numbers
     exponent: np.ndarray         # e+XX and the separator, by e from _E_MIN
     special: np.ndarray          # the cells of _SPECIALS, a word each
@@ -204,13 +208,16 @@ def _numbers() -> _Numbers:
     digit = np.zeros((10, 8), np.uint8)
     digit[:, 0] = np.frombuffer(b"0123456789", np.uint8)
     length4 = np.array([len(f"{v:04d}".rstrip("0")) for v in range(10000)], np.int64)
-    return _Numbers(threshold=threshold, exponent=exponent, scaling=scaling, quad=quad.view(_U64).ravel(), quad_high=quad_high.view(_U64).ravel(),
-                    digit=digit.view(_U64).ravel(), kept=np.stack([4 * i + length4 for i in range(4)]))
+    return _Numbers(threshold=threshold, exponent=exponent, scaling=scaling, quad=quad.view(_U64).ravel(),
+                    quad_high=quad_high.view(_U64).ravel(), digit=digit.view(_U64).ravel(),
+                    kept=np.stack([4 * i + length4 for i in range(4)]))
 
 
 def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
-    """The 10 layout words of a body of ``kept`` significant digits at
-    exponent ``e`` (None: exponential, whose exponent word ends the cell)."""
+    """The 9 layout words of a body of ``kept`` significant digits at exponent
+    ``e`` (None: exponential, whose exponent word holds the separator): the masks
+    of the digits in place, of the digits moved one byte on, and the point and
+    separator."""
     if e is None:     # d.ddde+XX
         point, width = (1, kept + 1) if kept > 1 else (None, kept)
     elif e >= 0:      # ddd.ddd: the integer part always
@@ -218,7 +225,7 @@ def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
         point, width = (e + 1, digits + 1) if kept > e + 1 else (None, digits)
     else:             # 0.000ddd: the 0.000 is the lead's
         point, width = None, kept
-    words = np.zeros(3 * _BODY + 1, _U64)
+    words = np.zeros(3 * _BODY, _U64)
     fixed = np.zeros(8 * _BODY, np.uint8)
     if point is None:
         words[0:3] = _byte_mask(0, width)
@@ -226,9 +233,7 @@ def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
         words[0:3] = _byte_mask(0, point)
         words[3:6] = _byte_mask(point + 1, width)
         fixed[point] = ord(".")
-    if e is None:
-        words[9] = np.uint64(2 ** 64 - 1)
-    else:
+    if e is not None:
         fixed[width] = separator[0]
     words[6:9] = fixed.view(_U64)
     return words
@@ -236,7 +241,7 @@ def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
 
 @cache
 def _cells(separator: bytes) -> _Cells:
-    layout = np.stack([_body_layout(e, k, separator) if k else np.zeros(3 * _BODY + 1, _U64)
+    layout = np.stack([_body_layout(e, k, separator) if k else np.zeros(3 * _BODY, _U64)
                        for e in _ROWS for k in range(PRECISION + 1)]).T.copy()
     lead = np.array([_word((sign + ("0." + "0" * (-e - 1) if e is not None and e < 0 else "")).encode())
                      for sign in ("", "-") for e in _ROWS])
@@ -262,13 +267,13 @@ def decimal_digits(values) -> Digits:
     >>> d.significand[0], d.exponent[0], d.decided.tolist()  # 2**-25 is an exact tie: left to Python
     (np.int64(10000000000000001), np.int64(-1), [True, False, False])
     """
-    significand, exponent, decided = _digits(np.asarray(values, dtype=np.float64).ravel())
-    significand[~decided] = 0
-    return Digits(significand=significand, exponent=exponent, decided=decided)
+    digits = _digits(np.asarray(values, dtype=np.float64).ravel())
+    digits.significand[~digits.decided] = 0
+    return digits
 
 
-def _digits(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`decimal_digits` of the doubles ``x``, 10**16 where not decided."""
+def _digits(x: np.ndarray) -> Digits:
+    """:func:`decimal_digits` of the doubles ``x``, but 10**16 where not decided."""
     t = _numbers()
     a = np.abs(x)
     usual = np.isfinite(a) & (a != 0)
@@ -311,7 +316,7 @@ def _digits(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         e = e + carried
     if not decided.all():
         significand[~decided] = _LOW
-    return significand, e, decided
+    return Digits(significand=significand, exponent=e, decided=decided)
 
 
 def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
@@ -327,7 +332,8 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
         return _float_cells(x[change], separator)[np.cumsum(change) - 1]
     t = _numbers()
     cells = _cells(separator)
-    s, e, decided = _digits(x)
+    digits = _digits(x)
+    s, e, decided = digits.significand, digits.exponent, digits.decided
     q = s // 10            # the first 16 digits
     last = s - 10 * q      # the 17th
     first8 = q // 10 ** 8
@@ -349,7 +355,7 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
     if first:
         out[:, 0] = lead
     at = row * (PRECISION + 1) + kept
-    lay = [word[at] for word in cells.layout[:3 * _BODY]]
+    lay = [word[at] for word in cells.layout]
     x0 = t.quad[groups[0]] | t.quad_high[groups[1]]
     x1 = t.quad[groups[2]] | t.quad_high[groups[3]]
     x2 = t.digit[last]
@@ -555,7 +561,7 @@ def csv_rows(columns: Sequence) -> str:
 
 def write_rows(fh, columns: Sequence, block_rows: int = BLOCK_ROWS) -> None:
     """Write :func:`csv_rows` of ``columns`` to the text file ``fh``, ``block_rows``
-    rows at a time (one block's words in memory: 8 bytes a word, 5 words a number).
+    rows at a time (one block's words in memory: 8 bytes a word, 3 to 5 words a number).
 
     Parameters
     ----------
