@@ -187,8 +187,8 @@ def mixed_columns(n: int, seed: int = 0) -> list[np.ndarray]:
     f = rng.standard_normal(n) * 10.0 ** rng.integers(-30, 30, n)
     f[rng.random(n) < 0.2] = np.nan
     f[rng.random(n) < 0.05] = -0.0
-    texts = np.array(["periodic", "failed", 'say "no", then\nleave', "naïve, ünïcode", "", "a\rb", "tab\tok"],
-                     dtype=object)
+    texts = np.array(["periodic", "failed", 'say "no", then\nleave', "naïve, ünïcode", "", "a\rb", "tab\tok",
+                      "\U0001d4b3 \ud800 lone"], dtype=object)
     return [np.geomspace(41.0, 4109.0, n), f, texts[rng.integers(0, len(texts), n)],
             rng.random(n) < 0.5, rng.integers(-1, 4, n), rng.integers(-2 ** 62, 2 ** 62, n),
             np.array([None, 1.5, "x", 3, 1, True, 1.0, math.nan], dtype=object)[rng.integers(0, 8, n)],
@@ -218,7 +218,8 @@ def test_the_columns_of_a_sweep_as_the_old_writer(tmp_path):
     hnp.arrays(np.float64, n, elements=st.floats(allow_nan=True, allow_infinity=True)),
     hnp.arrays(bool, n),
     hnp.arrays(np.int64, n),
-    st.lists(st.text(max_size=12), min_size=n, max_size=n),
+    st.lists(st.text(st.characters(categories=["Cs", "L", "N", "P", "S", "Zs", "Cc"]), max_size=12),
+             min_size=n, max_size=n),
     st.lists(st.sampled_from(["periodic", "centre orbit", "", 'a,"b"']), min_size=n, max_size=n))))
 def test_any_rows_as_the_old_writer(data):
     floats, flags, ints, texts, kinds = data

@@ -383,7 +383,8 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
 
 def _compact(words: np.ndarray) -> str:
     """The text of a block of cell words: every 0 byte dropped."""
-    return words.tobytes().translate(None, b"\0").decode("utf-8")  # C, ~0.6 ns a byte: 1.6 times numpy's mask
+    # C, ~0.6 ns a byte: 1.6 times numpy's mask; a lone surrogate of a text comes back as it was
+    return words.tobytes().translate(None, b"\0").decode("utf-8", "surrogatepass")
 
 
 def format_g17(values) -> list[str]:
@@ -448,7 +449,7 @@ def _text_cells(column: np.ndarray, separator: bytes) -> tuple[np.ndarray, np.nd
     quoted, then the separator), and each row's index among them; None where a
     text holds a NUL (the 0 bytes are dropped) or is longer than :data:`TEXT_WORDS` words."""
     found, index = _distinct(column)
-    encoded = [csv_text(str(t)).encode("utf-8") + separator for t in found]  # each distinct text quoted once
+    encoded = [csv_text(str(t)).encode("utf-8", "surrogatepass") + separator for t in found]  # each quoted once
     width = -(-max(map(len, encoded)) // 8)
     if width > TEXT_WORDS or any(b"\0" in b for b in encoded):
         return None
