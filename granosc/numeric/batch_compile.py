@@ -67,6 +67,9 @@ def compile_batch(model, free, centre: float | None = None, around: Sequence[flo
             return None
         formulas.append((sp.sympify(expr), float(b.lower), float(b.upper)))
     inertia, nu0 = sp.sympify(model.inertia), sp.sympify(model.nu0)
+    allowed = {symbols.nu, *free}
+    if any(e.free_symbols - allowed for e, _, _ in formulas) or (inertia.free_symbols | nu0.free_symbols) - allowed:
+        return None  # a quantity left symbolic: no numbers (the scalar path says which)
     material = {"granosc": granosc_version(), "sympy": sp.__version__, "range": [lower, upper], "centre": float(centre),
                 "around": None if around is None else [float(v) for v in around],
                 "free": [cache.expression_key(f) for f in free],
