@@ -555,47 +555,19 @@ def expression_key(expr: Any) -> str:
     return hashlib.sha256(walk(root).encode("utf-8")).hexdigest()
 
 
-def expression_from_text(text: str) -> Any:
-    """The sympy expression :func:`expression_text` wrote, rebuilt without evaluating code.
+#: The first item of :func:`expression_text`'s JSON: its layout.
+_TEXT_FORMAT = "granosc-expression-1"
 
-    The text is parsed (``ast``), not evaluated: only calls of sympy's
-    classes (core, functions, logic) on such calls, integers, and its named
-    atoms (``pi``, ``oo``, ``true``, ...) are accepted; a string only as the
-    name of a ``Symbol`` or the digits of a ``Float``, a keyword only with a
-    ``True``/``False`` or integer value.
 
-    Parameters
-    ----------
-    text : str
-        As :func:`expression_text` gives (``sympy.srepr``).
-
-    Returns
-    -------
-    sympy.Basic
-
-    Raises
-    ------
-    ValueError
-        For anything else (another call, a string elsewhere, an attribute,
-        a malformed text): a cache entry that does not rebuild is a miss.
-
-    Examples
-    --------
-    >>> from granosc.cache import expression_from_text
-    >>> expression_from_text("Mul(Integer(2), Symbol('x', positive=True))")
-    2*x
-    >>> expression_from_text("__import__('os').getcwd()")
-    Traceback (most recent call last):
-    ...
-    ValueError: not a sympy expression as srepr writes it: a call of Attribute
-    """
+def _atom_from_srepr(text: str) -> Any:
+    """The atom (a Symbol, a number, a named constant) ``sympy.srepr`` wrote,
+    rebuilt by parsing ``text``, never by evaluating it."""
     import ast
 
     import sympy as sp
-    from sympy.functions.elementary.piecewise import ExprCondPair
 
     def refuse(node: ast.AST) -> ValueError:
-        return ValueError(f"not a sympy expression as srepr writes it: {type(node).__name__}")
+        return ValueError(f"not a sympy atom as srepr writes it: {type(node).__name__}")
 
     def constant(node: ast.AST, kinds: tuple[type, ...]) -> Any:
         if isinstance(node, ast.Constant) and type(node.value) in kinds:
@@ -605,54 +577,129 @@ def expression_from_text(text: str) -> Any:
             return -node.operand.value
         raise refuse(node)
 
-    def build(node: ast.AST) -> Any:
-        if isinstance(node, ast.Name):
-            if node.id not in _SYMPY_NAMES:
-                raise ValueError(f"not a sympy expression as srepr writes it: the name {clip(node.id)}")
-            return getattr(sp.S, {"oo": "Infinity", "zoo": "ComplexInfinity", "nan": "NaN", "pi": "Pi", "E": "Exp1",
-                                  "I": "ImaginaryUnit"}.get(node.id, node.id))
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Name):
-            return -build(node.operand)  # -oo
-        if isinstance(node, ast.Call) and not isinstance(node.func, ast.Name):
-            raise ValueError(f"not a sympy expression as srepr writes it: a call of {type(node.func).__name__}")
-        if not isinstance(node, ast.Call):
+    node = ast.parse(text, mode="eval").body
+    negative = isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Name)
+    if negative:
+        node = node.operand  # -oo
+    if isinstance(node, ast.Name):
+        if node.id not in _SYMPY_NAMES:
+            raise ValueError(f"not a sympy atom as srepr writes it: the name {clip(node.id)}")
+        atom = getattr(sp.S, {"oo": "Infinity", "zoo": "ComplexInfinity", "nan": "NaN", "pi": "Pi", "E": "Exp1",
+                              "I": "ImaginaryUnit"}.get(node.id, node.id))
+        return -atom if negative else atom
+    if isinstance(node, ast.Call) and not isinstance(node.func, ast.Name):
+        raise ValueError(f"not a sympy atom as srepr writes it: a call of {type(node.func).__name__}")
+    if not isinstance(node, ast.Call):
+        raise refuse(node)
+    name = node.func.id
+    atoms = {"Symbol": sp.Symbol, "Float": sp.Float, "Integer": sp.Integer, "Rational": sp.Rational}
+    cls = atoms.get(name)
+    if cls is None:
+        raise ValueError(f"not a sympy atom as srepr writes it: the call {clip(name)}")
+    if cls in (sp.Symbol, sp.Float):
+        if len(node.args) != 1:
             raise refuse(node)
-        name = node.func.id
-        cls = ExprCondPair if name == "ExprCondPair" else getattr(sp, name, None)
-        if not (isinstance(cls, type) and issubclass(cls, sp.Basic)) or _refused(cls) is not None:
-            raise ValueError(f"not a sympy expression as srepr writes it: the call {clip(name)}")
-        if cls is sp.Symbol or cls is sp.Float:
-            if len(node.args) != 1:
-                raise refuse(node)
-            first = constant(node.args[0], (str,))
-            if cls is sp.Float and not _FLOAT_TEXT.fullmatch(first):
-                raise ValueError(f"not a sympy expression as srepr writes it: Float({clip(repr(first))})")
-            args = [first]
-        else:
-            args = [constant(a, (int,)) if isinstance(getattr(a, "operand", a), ast.Constant) else build(a)
-                    for a in node.args]  # an integer (Integer(-3)), or an expression (-oo among them)
-        keywords = {}
-        for kw in node.keywords:  # srepr writes a Symbol's assumptions and a Float's precision, no other
-            if kw.arg is None or cls not in (sp.Symbol, sp.Float) or (cls is sp.Float and kw.arg != "precision"):
-                raise ValueError(f"not a sympy expression as srepr writes it: the keyword {kw.arg} of {name}")
-            keywords[kw.arg] = constant(kw.value, (bool,) if cls is sp.Symbol else (int,))
-        return cls(*args, **keywords)
+        args = [constant(node.args[0], (str,))]
+        if cls is sp.Float and not _FLOAT_TEXT.fullmatch(args[0]):
+            raise ValueError(f"not a sympy atom as srepr writes it: Float({clip(repr(args[0]))})")
+    else:
+        args = [constant(a, (int,)) for a in node.args]
+    keywords = {}
+    for kw in node.keywords:  # srepr writes a Symbol's assumptions and a Float's precision, no other
+        if kw.arg is None or cls not in (sp.Symbol, sp.Float) or (cls is sp.Float and kw.arg != "precision"):
+            raise ValueError(f"not a sympy atom as srepr writes it: the keyword {kw.arg} of {name}")
+        keywords[kw.arg] = constant(kw.value, (bool,) if cls is sp.Symbol else (int,))
+    return cls(*args, **keywords)
+
+
+def expression_from_text(text: str) -> Any:
+    """The sympy expression :func:`expression_text` wrote, rebuilt without evaluating code.
+
+    The text is JSON: each distinct node of the tree once, children before
+    parents, a composite node as its class's name and its children's
+    places, an atom as ``sympy.srepr`` writes it (a ``Symbol`` with its
+    assumptions, a ``Float`` with its precision), parsed (``ast``), never
+    evaluated.  Only sympy's classes (its core, functions and logic) are
+    called, with ``evaluate=False`` where they take it (the tree is in
+    sympy's canonical form already: evaluating it again would cost what
+    computing it did).
+
+    Parameters
+    ----------
+    text : str
+        As :func:`expression_text` gives.
+
+    Returns
+    -------
+    sympy.Basic
+
+    Raises
+    ------
+    ValueError
+        For anything else (another class, a call in an atom, a child that is
+        not an earlier node, malformed JSON): an entry that does not rebuild
+        is a miss.
+
+    Examples
+    --------
+    >>> import json
+    >>> from granosc.cache import expression_from_text
+    >>> nodes = [["a", "Integer(2)"], ["a", "Symbol('x', positive=True)"], ["Mul", [0, 1]]]
+    >>> expression_from_text(json.dumps(["granosc-expression-1", nodes]))
+    2*x
+    >>> expression_from_text(json.dumps(["granosc-expression-1", [["a", "__import__('os').getcwd()"]]]))
+    Traceback (most recent call last):
+    ...
+    ValueError: not a sympy atom as srepr writes it: a call of Attribute
+    """
+    import sympy as sp
+    from sympy.functions.elementary.piecewise import ExprCondPair
 
     try:
-        return build(ast.parse(text, mode="eval").body)
-    except SyntaxError:
-        raise ValueError("not a sympy expression as srepr writes it: a syntax error") from None
-    except RecursionError:
-        raise ValueError("not a sympy expression as srepr writes it: nested too deep") from None
+        try:
+            data = json.loads(text)
+        except ValueError:
+            raise ValueError("not an expression of granosc's cache: not JSON") from None
+        if not (isinstance(data, list) and len(data) == 2 and data[0] == _TEXT_FORMAT and isinstance(data[1], list)
+                and data[1]):
+            raise ValueError(f"not an expression of granosc's cache (expected [{_TEXT_FORMAT!r}, nodes])")
+        built: list[Any] = []
+        for node in data[1]:
+            if not (isinstance(node, list) and len(node) == 2 and isinstance(node[0], str)):
+                raise ValueError("not an expression of granosc's cache: a node is not [name, content]")
+            name, content = node
+            if name == "a":
+                if not isinstance(content, str):
+                    raise ValueError("not an expression of granosc's cache: an atom is not text")
+                built.append(_atom_from_srepr(content))
+                continue
+            cls = ExprCondPair if name == "ExprCondPair" else getattr(sp, name, None)
+            if not (isinstance(cls, type) and issubclass(cls, sp.Basic)) or _refused(cls) is not None:
+                raise ValueError(f"not an expression of granosc's cache: the class {clip(name)}")
+            if not (isinstance(content, list) and all(type(i) is int and 0 <= i < len(built) for i in content)):
+                raise ValueError(f"not an expression of granosc's cache: {clip(name)}'s children are not earlier nodes")
+            args = [built[i] for i in content]
+            try:
+                built.append(cls(*args, evaluate=False))
+            except TypeError:  # a class without the option (ExprCondPair)
+                built.append(cls(*args))
+        return built[-1]
     except ValueError:
         raise
-    except Exception as exc:  # a class refusing its arguments
-        raise ValueError(f"not a sympy expression as srepr writes it: {type(exc).__name__}: {clip(str(exc))}") from None
+    except RecursionError:
+        raise ValueError("not an expression of granosc's cache: nested too deep") from None
+    except Exception as exc:  # a class refusing its arguments, a syntax error in an atom
+        raise ValueError(f"not an expression of granosc's cache: {type(exc).__name__}: {clip(str(exc))}") from None
 
 
 def expression_text(expr: Any) -> str:
-    """A sympy expression as text a cache entry can hold: ``sympy.srepr``,
-    checked to rebuild (:func:`expression_from_text`) to an equal tree.
+    """A sympy expression as text a cache entry can hold (JSON), checked to
+    rebuild (:func:`expression_from_text`) to the same tree.
+
+    Each distinct node (a subexpression shared by several parents, as a
+    slope in the cubic's derived roots, is one node) is written once: the
+    cubic's symbolic ``nu_b``, 2.2e4 characters of ``srepr``, rebuilds in a
+    few milliseconds.
 
     Parameters
     ----------
@@ -665,9 +712,9 @@ def expression_text(expr: Any) -> str:
     Raises
     ------
     TypeError
-        When the text would not rebuild to an equal expression (a
-        ``Dummy``, an undefined function, a class the reader refuses): such
-        a value is not stored.
+        When it would not rebuild to the same tree (a ``Dummy``, an
+        undefined function, a class the reader refuses, a tree sympy would
+        write otherwise if built again): such a value is not stored.
 
     Examples
     --------
@@ -677,18 +724,40 @@ def expression_text(expr: Any) -> str:
     >>> p = sp.Piecewise((x**2 / 3, x < sp.Rational(1, 2)), (sp.Float("0.25"), True))
     >>> expression_from_text(expression_text(p)) == p
     True
-    >>> expression_text(sp.Dummy("y") + 1)  # doctest: +ELLIPSIS
+    >>> expression_text(sp.Dummy("y") + 1)
     Traceback (most recent call last):
     ...
-    TypeError: Add(Dummy('y', dummy_index=...), Integer(1)) does not rebuild: ...: the call Dummy
+    TypeError: _y + 1 does not rebuild: no key for a Dummy (its identity is the process's)
     """
     import sympy as sp
 
-    text = sp.srepr(expr)
+    places: dict[int, int] = {}
+    nodes: list[list[Any]] = []
+
+    def walk(e: Any) -> int:
+        place = places.get(id(e))  # the tree holds every node alive: ids are not reused
+        if place is not None:
+            return place
+        why = _refused(type(e))
+        if why is not None:
+            raise TypeError(f"no key for {why}")
+        if e.args:
+            cls = type(e)
+            if (getattr(sp, cls.__name__, None) is not cls and cls.__name__ != "ExprCondPair"):
+                raise TypeError(f"no text for a {cls.__name__}: not a class of sympy's namespace")
+            nodes.append([cls.__name__, [walk(a) for a in e.args]])
+        else:
+            nodes.append(["a", sp.srepr(e)])
+        places[id(e)] = len(nodes) - 1
+        return places[id(e)]
+
     try:
+        walk(expr)
+        text = json.dumps([_TEXT_FORMAT, nodes], separators=(",", ":"))
         rebuilt = expression_from_text(text)
-    except ValueError as exc:
-        raise TypeError(f"{clip(text)} does not rebuild: {exc}") from None
-    if type(rebuilt) is not type(expr) or rebuilt != expr:
-        raise TypeError(f"{clip(text)} does not rebuild to an equal expression")
+        same = type(rebuilt) is type(expr) and expression_key(rebuilt) == expression_key(expr)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{clip(expr)} does not rebuild: {exc}") from None
+    if not same:
+        raise TypeError(f"{clip(expr)} does not rebuild to the same tree")
     return text

@@ -52,7 +52,8 @@ _LOADED_NS = time.time_ns()
 _SOURCE = os.path.abspath(__file__)
 
 SLOPE_CACHE = "cubic_slopes"
-"""The on-disk cache (:mod:`granosc.cache`) namespace of :func:`calibrated_slope`."""
+"""The on-disk cache (:mod:`granosc.cache`) namespace of :func:`calibrated_slope`, and of what the
+``branches`` construction derives from symbolic slopes (see :func:`_on_disk`)."""
 
 #: Stands for the branch's volume fraction in a slope's key (the derivative itself is taken in a Dummy).
 _KEY_X = sp.Symbol("x", positive=True)
@@ -75,6 +76,16 @@ NU_MIN = _fraction("nu_min", "local minimum of the curve (spinodal on the ordere
 def cubic_pressure(nu_a, nu_b, nu_c, C1):
     """``rho_s T0 C1 (nu - nu_a)(nu - nu_b)(nu - nu_c)``, Pa."""
     return rho_s * T0 * C1 * (nu - nu_a) * (nu - nu_b) * (nu - nu_c)
+
+
+def _derived_pressure(nu_a, nu_b, nu_c, C1):
+    """:func:`cubic_pressure` of roots and an amplitude derived from calibrated slopes; with symbolic
+    ones (as registration builds them: 0.02-0.04 s of sympy's arithmetic on the slopes) kept on disk
+    (:func:`_on_disk`), keyed by its inputs and the symbols it multiplies them by."""
+    if any(getattr(v, "free_symbols", None) for v in (nu_a, nu_b, nu_c, C1)):
+        return _on_disk("cubic_pressure", lambda: (nu_a, nu_b, nu_c, C1, rho_s * T0, nu),
+                        lambda: (cubic_pressure(nu_a, nu_b, nu_c, C1),))[0]
+    return cubic_pressure(nu_a, nu_b, nu_c, C1)
 
 
 def middle_root(nu_a, nu_c, s_a, s_c):
@@ -103,44 +114,51 @@ def calibrated_slope(branch, at):
 
     The derivative costs 0.02-0.08 s of sympy (a symbolic ``at``, as every
     registration asks for, the most), so the slope is kept in granosc's
-    on-disk cache (namespace :data:`SLOPE_CACHE`), keyed by its exact inputs
-    (the branch's formula, ``at`` and the scale ``p0/(rho_s T0)`` as
-    :func:`granosc.cache.expression_key` digests them, granosc's and sympy's
-    versions) and this file's content: a branch, a value or this code
-    changed is a miss, computed again.  ``GRANOSC_NO_CACHE=1`` computes every
-    time."""
-    material = _slope_key(branch, at)
+    on-disk cache (:func:`_on_disk`), keyed by the branch's formula, ``at``
+    and the scale ``p0/(rho_s T0)``."""
+
+    def slope():
+        x = sp.Dummy("x", positive=True)
+        f = branch(x)
+        return (p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at),)
+
+    return _on_disk("calibrated_slope", lambda: (branch(_KEY_X), at, p0 / (rho_s * T0)), slope)[0]
+
+
+def _on_disk(what, inputs, compute):
+    """``compute()``, a tuple of sympy expressions, kept in granosc's on-disk
+    cache (:mod:`granosc.cache`, namespace :data:`SLOPE_CACHE`).
+
+    The key is ``what``, the exact trees of ``inputs()`` (as
+    :func:`granosc.cache.expression_key` digests them), granosc's and sympy's
+    versions and this file's content: another input or this code changed is
+    a miss, computed again; an entry that does not rebuild is computed again
+    and replaced.  When the cache is off (``GRANOSC_NO_CACHE``, also a value
+    neither on nor off: the commands that read it say so) or an input has no
+    exact key, or fails to build, it is computed (and any error raised) as
+    without a cache."""
+    try:
+        material = None
+        if cache.enabled():
+            material = {"what": what, "inputs": [cache.expression_key(v) for v in inputs()],
+                        "granosc": granosc.__version__, "sympy": sp.__version__}
+    except Exception:  # a ConfigError, a branch that fails to build, an input with no exact key: no cache
+        material = None
     if material is not None:
-        text = cache.read(SLOPE_CACHE, material)
-        if isinstance(text, str):
+        texts = cache.read(SLOPE_CACHE, material)
+        if isinstance(texts, list) and all(isinstance(t, str) for t in texts):
             try:
-                return cache.expression_from_text(text)
+                return tuple(cache.expression_from_text(t) for t in texts)
             except ValueError:  # an entry that does not rebuild: computed again, and replaced
                 pass
-    x = sp.Dummy("x", positive=True)
-    f = branch(x)
-    slope = p0 / (rho_s * T0) * (sp.diff(f, x) / f).subs(x, at)
+    values = compute()
     if material is not None:
         try:
-            text = cache.expression_text(slope)
-        except TypeError:  # it would not rebuild exactly: not stored
-            return slope
-        cache.write(SLOPE_CACHE, material, text, files=[(_SOURCE, True)], since=_LOADED_NS)
-    return slope
-
-
-def _slope_key(branch, at):
-    """The cache key material of :func:`calibrated_slope`, or None when the
-    cache is off or the inputs have no exact key (then the slope is computed,
-    and any error raised, as without a cache)."""
-    try:
-        if not cache.enabled():
-            return None
-        return {"what": "calibrated_slope", "branch": cache.expression_key(branch(_KEY_X)),
-                "at": cache.expression_key(at), "scale": cache.expression_key(p0 / (rho_s * T0)),
-                "granosc": granosc.__version__, "sympy": sp.__version__}
-    except Exception:  # GRANOSC_NO_CACHE neither on nor off (a ConfigError: the commands that read it say so),
-        return None    # a branch that fails to build, an ``at`` with no exact key: computed as without a cache
+            texts = [cache.expression_text(v) for v in values]
+        except TypeError:  # one would not rebuild exactly: not stored
+            return values
+        cache.write(SLOPE_CACHE, material, texts, files=[(_SOURCE, True)], since=_LOADED_NS)
+    return values
 
 
 @functools.lru_cache(maxsize=64, typed=True)  # typed: e = 1 and e = 1.0 give an exact and a float slope
@@ -177,10 +195,17 @@ def _from_branches(nu_a, nu_c, e, nu_rcp, nu_cp):
 @functools.lru_cache(maxsize=64, typed=True)
 def _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp):
     """``s_a``, ``s_c``, ``nu_b``, ``C1`` of the ``branches`` construction (cached: its pressure asks twice,
-    its derived values once; with symbolic values the arithmetic on the slopes is 0.01-0.05 s of sympy)."""
+    its derived values once; with symbolic values, as registration asks, the arithmetic on the slopes is
+    0.03-0.05 s of sympy, and ``nu_b``, ``C1`` are kept on disk too)."""
     s_a, s_c = random_slope(nu_a, e, nu_rcp), ordered_slope(nu_c, nu_cp)
-    nu_b = middle_root(nu_a, nu_c, s_a, s_c)
-    return s_a, s_c, nu_b, amplitude(nu_a, nu_b, nu_c, s_a)
+
+    def derived():
+        nu_b = middle_root(nu_a, nu_c, s_a, s_c)
+        return nu_b, amplitude(nu_a, nu_b, nu_c, s_a)
+
+    if any(getattr(v, "free_symbols", None) for v in (nu_a, nu_c, s_a, s_c)):  # as registration asks: kept
+        return (s_a, s_c, *_on_disk("branches_derived", lambda: (nu_a, nu_c, s_a, s_c), derived))
+    return (s_a, s_c, *derived())  # numbers: quicker computed than read
 
 
 LAW = LawSpec(
@@ -213,7 +238,7 @@ LAW = LawSpec(
         Construction(
             name="calibrated",
             parameters=(NU_A, NU_B, NU_C, RESTITUTION, NU_RCP),
-            pressure=lambda nu_a, nu_b, nu_c, e, nu_rcp: cubic_pressure(
+            pressure=lambda nu_a, nu_b, nu_c, e, nu_rcp: _derived_pressure(
                 nu_a, nu_b, nu_c, _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp)[1]),
             derived=_calibrated,
             ordered=("nu_a", "nu_b", "nu_c"),
@@ -222,7 +247,7 @@ LAW = LawSpec(
         Construction(
             name="branches",
             parameters=(NU_A, NU_C, RESTITUTION, NU_RCP, NU_CP),
-            pressure=lambda nu_a, nu_c, e, nu_rcp, nu_cp: cubic_pressure(
+            pressure=lambda nu_a, nu_c, e, nu_rcp, nu_cp: _derived_pressure(
                 nu_a, _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[2], nu_c,
                 _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[3]),
             derived=_from_branches,

@@ -140,7 +140,7 @@ def test_a_slope_computed_after_its_source_changed_is_not_stored(store, diffs, t
 @pytest.mark.parametrize("content", [
     "not json at all",
     "{}",
-    '{"format": 1, "key": "another", "files": [], "value": "Integer(1)"}',
+    '{"format": 1, "key": "another", "files": [], "value": ["[\\"granosc-expression-1\\",[[\\"a\\",\\"Integer(1)\\"]]]"]}',
 ])
 def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, content):
     want = cubic.calibrated_slope(random_branch(), 0.566)
@@ -150,11 +150,18 @@ def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, cont
     assert cubic.calibrated_slope(random_branch(), 0.566) == want and len(diffs) == 2  # repaired
 
 
+def _text(*nodes) -> str:
+    return json.dumps(["granosc-expression-1", list(nodes)])
+
+
 @pytest.mark.parametrize("value", [
-    "__import__('pathlib').Path({marker!r}).touch()",
-    "Symbol(__import__('pathlib').Path({marker!r}).touch())",
-    "sin('__import__(\"pathlib\").Path({marker!r}).touch()')",
-    "Integer(1",
+    [_text(["a", "__import__('pathlib').Path({marker!r}).touch()"])],
+    [_text(["a", "Symbol(__import__('pathlib').Path({marker!r}).touch())"])],
+    [_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "Integer(1)"])[:-2] + ',["eval",[0]]]]'],
+    [_text(["a", "sin('__import__(\"pathlib\").Path({marker!r}).touch()')"])],
+    ["__import__('pathlib').Path({marker!r}).touch()"],  # not the cache's text at all
+    [_text(["a", "Integer(1"])],
+    "Integer(1)",
     42,
 ])
 def test_a_hostile_slope_value_is_never_evaluated(store, diffs, tmp_path, value):
@@ -162,7 +169,7 @@ def test_a_hostile_slope_value_is_never_evaluated(store, diffs, tmp_path, value)
     want = cubic.calibrated_slope(random_branch(), 0.566)
     [path] = entries(store, cubic.SLOPE_CACHE)
     entry = json.loads(path.read_text())
-    entry["value"] = value.format(marker=str(marker)) if isinstance(value, str) else value
+    entry["value"] = [v.replace("{marker!r}", repr(str(marker))) for v in value] if isinstance(value, list) else value
     path.write_text(json.dumps(entry))
     assert cubic.calibrated_slope(random_branch(), 0.566) == want and len(diffs) == 2
     assert not marker.exists()
@@ -178,8 +185,7 @@ def test_no_cache_computes_every_time_and_writes_nothing(store, diffs, monkeypat
 
 def test_the_registered_cubic_gives_the_documented_c1_cold_and_warm(store, diffs):
     def c1():
-        for fn in (cubic.random_slope, cubic.ordered_slope, cubic._calibrated_values, cubic._branches_values):
-            fn.cache_clear()  # as a new process
+        _clear_cubic()
         law = granosc.law("cubic", construction="calibrated", nu_a=0.566, nu_b=0.600, nu_c=0.667, e=0.6,
                           nu_rcp=0.636)
         return law.derived["C1"]
@@ -191,6 +197,32 @@ def test_the_registered_cubic_gives_the_documented_c1_cold_and_warm(store, diffs
     # C1 = s_a / ((nu_a - nu_b)(nu_a - nu_c)), s_a = 2335.24 x 17.1059 at fig. 6's steady level (the scenario's note)
     assert float(warm / (p0 / (rho_s * T0))) == pytest.approx(FIG6_LOG_SLOPE / ((0.566 - 0.600) * (0.566 - 0.667)),
                                                               rel=DOCUMENTED_RTOL)
+
+
+def _clear_cubic():
+    for fn in (cubic.random_slope, cubic.ordered_slope, cubic._calibrated_values, cubic._branches_values):
+        fn.cache_clear()  # as a new process
+
+
+def test_the_symbolic_branches_construction_is_read_back_and_follows_its_inputs(store, monkeypatch):
+    calls = []
+    for name in ("middle_root", "cubic_pressure"):
+        original = getattr(cubic, name)
+        monkeypatch.setattr(cubic, name, lambda *a, _f=original, _n=name: calls.append(_n) or _f(*a))
+    spec = cubic.LAW.construction("branches")
+
+    def pressure(**renamed):
+        _clear_cubic()
+        values = {**spec.symbols(), **renamed}
+        return spec.pressure(**values)
+
+    cold = pressure()
+    assert calls == ["middle_root", "cubic_pressure"]
+    assert pressure() == cold and calls == ["middle_root", "cubic_pressure"]  # read back
+    other = pressure(nu_cp=sp.Symbol("nu_cp_other", positive=True))  # another input: computed
+    assert calls[2:] == ["middle_root", "cubic_pressure"] and other != cold
+    monkeypatch.setenv("GRANOSC_NO_CACHE", "1")
+    assert pressure() == cold and pressure(nu_cp=sp.Symbol("nu_cp_other", positive=True)) == other
 
 
 # -- the checks of what a law built -------------------------------------------------------------------
@@ -395,8 +427,7 @@ def test_the_shipped_laws_are_read_back_in_a_new_registry(store, checks):
     laws = Registry(entry_points=False).load().names("law")
     cold = len(checks)
     assert cold >= len(laws) and len(entries(store, validation.VALIDATION_CACHE)) == len(laws)
-    for fn in (cubic.random_slope, cubic.ordered_slope, cubic._calibrated_values, cubic._branches_values):
-        fn.cache_clear()  # as a new process
+    _clear_cubic()
     assert Registry(entry_points=False).load().names("law") == laws
     assert len(checks) == cold  # every law read back: no construction checked again
 
@@ -429,10 +460,10 @@ def test_an_expression_is_rebuilt_from_its_text_exactly_or_refused(expr):
     try:
         text = cache.expression_text(expr)
     except TypeError:  # sympy left it in a form its own constructors would change (Abs(Abs(x*x))): no value
-        assert cache.expression_from_text(sp.srepr(expr)) != expr
+        assert sp.srepr(sp.sympify(sp.srepr(expr))) != sp.srepr(expr)
         return
     back = cache.expression_from_text(text)
-    assert back == expr and sp.srepr(back) == text and cache.expression_key(back) == cache.expression_key(expr)
+    assert back == expr and sp.srepr(back) == sp.srepr(expr) and cache.expression_key(back) == cache.expression_key(expr)
 
 
 @settings(max_examples=80, deadline=None)
@@ -457,22 +488,30 @@ def test_what_has_no_exact_key_is_refused(expr):
 
 
 @pytest.mark.parametrize("text, why", [
-    ("__import__('os').getcwd()", "a call of Attribute"),
-    ("eval('1')", "the call eval"),
-    ("Symbol", "the name Symbol"),
-    ("sin('x + 1')", "Constant"),                       # a string given to a function: sympify would parse it
-    ("Add(Symbol('x'), Integer(1), evaluate=False)", "the keyword evaluate of Add"),  # srepr writes none
-    ("Float('1.5', dps=3)", "the keyword dps of Float"),
-    ("Symbol('x', positive='yes')", "Constant"),
-    ("Float('1e5; import os', precision=53)", "Float("),
-    ("Dummy('x', dummy_index=1)", "the call Dummy"),
-    ("Function('f')", "the call Function"),
-    ("[Integer(1)]", "List"),
-    ("Integer(1", "a syntax error"),
-    ("Integer('1')", "Constant"),
+    (_text(["a", "__import__('os').getcwd()"]), "a call of Attribute"),
+    (_text(["a", "eval('1')"]), "the call eval"),
+    (_text(["a", "Symbol"]), "the name Symbol"),
+    (_text(["a", "x + 1"]), "BinOp"),
+    (_text(["a", "Add(Symbol('x'), Integer(1))"]), "the call Add"),  # a composite is a node, never an atom
+    (_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "'x + 1'"]), "Constant"),  # a string where no atom is
+    (_text(["a", "Symbol('x')"], ["eval", [0]]), "the class eval"),
+    (_text(["a", "Symbol('x')"], ["Dummy", [0]]), "the class Dummy"),
+    (_text(["a", "Symbol('x')"], ["Function", [0]]), "the class Function"),
+    (_text(["a", "Symbol('x')"], ["exp", [1]]), "children are not earlier nodes"),
+    (_text(["a", "Symbol('x')"], ["exp", [-1]]), "children are not earlier nodes"),
+    (_text(["a", "Symbol('x')"], ["exp", [True]]), "children are not earlier nodes"),
+    (_text(["a", "Symbol('x', positive='yes')"]), "Constant"),
+    (_text(["a", "Float('1e5; import os', precision=53)"]), "Float("),
+    (_text(["a", "Float('1.5', dps=3)"]), "the keyword dps of Float"),
+    (_text(["a", "Integer('1')"]), "Constant"),
+    (_text(["a", "Integer(1"]), "SyntaxError"),
+    (_text(["a", 1]), "an atom is not text"),
+    (_text(), "expected ['granosc-expression-1', nodes]"),
+    (json.dumps(["another-format", [["a", "Integer(1)"]]]), "expected ['granosc-expression-1', nodes]"),
+    ("Integer(1)", "not JSON"),
 ])
-def test_text_that_is_not_an_srepr_is_refused_unevaluated(text, why):
-    with pytest.raises(ValueError, match=f"not a sympy expression as srepr writes it: .*{re.escape(why)}"):
+def test_text_that_is_not_the_caches_is_refused_unevaluated(text, why):
+    with pytest.raises(ValueError, match=re.escape(why)):
         cache.expression_from_text(text)
 
 
