@@ -35,10 +35,12 @@ Writing
 Sympy expressions
     :func:`expression_key` digests an expression's exact tree for key
     material (a formula, the point a derivative is taken at);
-    :func:`expression_text` writes one as a value (``srepr``, checked to
-    rebuild), and :func:`expression_from_text` rebuilds it by parsing that
+    :func:`expression_text` writes one as a value (JSON: each distinct node
+    once, atoms as ``srepr`` writes them; checked to rebuild to the same
+    tree), and :func:`expression_from_text` rebuilds it by parsing that
     text, never by evaluating it.  The registry keeps each law's validation
     (namespace ``law_validation``) and the shipped cubic its calibrated slopes
+    and what its ``branches`` construction derives from them
     (``cubic_slopes``) so.
 
 A later user (a compiled-model cache) calls :func:`read` with its key
