@@ -1,0 +1,49 @@
+"""Discrete-element (DEM) runs of a granosc model's chute flow, in LAMMPS.
+
+Owns the LAMMPS input ("deck") for the set-up a model describes
+(:mod:`.deck`: grains, contact stiffness from the model's ``K``, damping from
+its restitution, depth, inclination, a bumpy base, a preparation stage, the
+outputs of a run) and the reader of what it writes (issue 11, item 1).
+
+May import: :mod:`granosc.output` (the output directory and its manifest),
+:mod:`granosc.io` (model files, atomic writes), and everything below them.
+Never the CLI, which calls it.  Nothing here starts LAMMPS.
+"""
+
+from __future__ import annotations
+
+from .deck import (
+    ChuteSettings,
+    ChuteSetup,
+    ContactParameters,
+    Deck,
+    DeckReadback,
+    bumpy_base,
+    chute_setup,
+    contact_duration,
+    contact_parameters,
+    dem_normal_stiffness,
+    loose_packing,
+    normal_damping,
+    read_deck,
+    restitution_of,
+    write_deck,
+)
+
+__all__ = [
+    "ChuteSettings",
+    "ChuteSetup",
+    "ContactParameters",
+    "Deck",
+    "DeckReadback",
+    "bumpy_base",
+    "chute_setup",
+    "contact_duration",
+    "contact_parameters",
+    "dem_normal_stiffness",
+    "loose_packing",
+    "normal_damping",
+    "read_deck",
+    "restitution_of",
+    "write_deck",
+]
