@@ -596,6 +596,43 @@ def cmd_new_plugin(args) -> int:
     return 0
 
 
+#: ``dem deck`` options that become :class:`granosc.dem.deck.ChuteSettings` fields when given.
+_DECK_OPTIONS = {"angle": "angle", "prep_angle": "prep_angle", "prep_time": "prep_time", "duration": "run_time",
+                 "length": "length", "width": "width", "seed": "seed"}
+
+
+def cmd_dem_deck(args) -> int:
+    """``dem deck``: a LAMMPS input for the model's chute flow (granosc.dem.deck)."""
+    from .dem.deck import ChuteSettings, chute_setup, write_deck
+
+    if not args.model and not args.scenario:
+        raise GranoscError("dem deck needs a MODEL.toml (or --scenario NAME)")
+    mf = _model_file(args)
+    settings = ChuteSettings(**{field: getattr(args, option) for option, field in _DECK_OPTIONS.items()
+                                if getattr(args, option) is not None})
+    setup = chute_setup(mf, settings, stiffness=args.stiffness, restitution=args.restitution)
+    deck = write_deck(setup, args.out, force=args.force, inputs=_inputs(args))
+    if args.json:
+        _dump(deck.to_dict())
+        return 0
+    c, s, u = setup.contact, setup.settings, setup.units
+    print(f"model: {mf.name or mf.source}  ({mf.source})")
+    print(f"chute: {setup.angle:g} deg after {s.prep_time:g} sqrt(d/g) at {s.prep_angle:g} deg, then "
+          f"{s.run_time:g} sqrt(d/g); depth {setup.depth:g} d, nu0 {setup.nu0:g}, cross-section "
+          f"{s.length:g} d x {s.width:g} d")
+    print(f"grains: {deck.flow_grains} flowing, {deck.base_grains} frozen in the base (seed {s.seed}); "
+          f"d = {u.d:g} m, sqrt(d/g) = {u.time:.4g} s")
+    print(f"contacts: kn = {c.kn:.6g} m g/d (the model's K = {setup.K / u.stiffness:.6g} m g/d, halved), "
+          f"kt = {c.kt:.6g} m g/d, gamma_n = {c.gamma_n:.6g} sqrt(g/d) for e = {c.restitution:g} "
+          f"({c.base_restitution:.3g} on the base), gamma_t = {c.gamma_t:.6g} sqrt(g/d), mu = {c.friction:g}")
+    print(f"timestep {c.timestep:.6g} sqrt(d/g) (t_c/50); {deck.total_steps} steps (preparation to step "
+          f"{deck.prep_steps}), a sample every {deck.sample_every}, a restart file every {deck.restart_every}")
+    for path in deck.files:
+        print(f"wrote {path}")
+    print(f"run: cd {deck.directory} && lmp -in in.chute")
+    return 0
+
+
 def _model_source(p, metavar: str = "MODEL.toml", help_: str = "model file") -> None:
     p.add_argument("model", metavar=metavar, nargs="?", help=help_)
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
@@ -736,6 +773,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", metavar="NAME", help="distribution name (granosc-wall); package and law follow from it")
     p.add_argument("--dir", metavar="DIR", help="folder to write, new or empty (default: ./NAME)")
     p.set_defaults(func=cmd_new_plugin)
+
+    p = sub.add_parser("dem", help="discrete-element runs of a model's chute flow in LAMMPS",
+                       description="Discrete-element (DEM) chute flows of a model's grains in LAMMPS.")
+    dem = p.add_subparsers(dest="dem_action", metavar="ACTION", parser_class=_Parser)
+    dem.required = True
+    p = dem.add_parser("deck", help="write a LAMMPS input for the model's chute flow",
+                       description="Write a LAMMPS input (in.chute, grains.data, deck.json) for the chute flow a "
+                                   "model describes: its grains, depth H0 and inclination, Hookean contacts from "
+                                   "its K (kn = K/2) and restitution e, a bumpy base of frozen grains, a "
+                                   "preparation at a steeper angle, then the target angle (granosc.dem.deck).")
+    _model_source(p)
+    p.add_argument("--out", metavar="DIR", required=True, help="directory to write the deck into")
+    p.add_argument("--angle", metavar="DEG", type=float, help="target inclination, deg (default: the model's phi)")
+    p.add_argument("--stiffness", metavar="K", help="contact stiffness K instead of the model's, with a unit "
+                   "('2e4 mg/d') or in N/m")
+    p.add_argument("--restitution", metavar="E", type=float, help="restitution e instead of the model's")
+    p.add_argument("--prep-angle", metavar="DEG", type=float, help="inclination of the preparation, deg (default 24)")
+    p.add_argument("--prep-time", metavar="T", type=float, help="length of the preparation, sqrt(d/g) (default 100)")
+    p.add_argument("--duration", metavar="T", type=float, help="length of the run at the target angle, sqrt(d/g) "
+                   "(default 1000)")
+    p.add_argument("--length", metavar="L", type=float, help="periodic length along the flow, d (default 10)")
+    p.add_argument("--width", metavar="W", type=float, help="periodic width across the flow, d (default 10)")
+    p.add_argument("--seed", metavar="N", type=int, help="seed of the base and the initial packing (default 11)")
+    p.add_argument("--force", action="store_true", help="write into DIR even if it holds files granosc did not "
+                   "write there (a LAMMPS run's outputs)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_dem_deck)
     return parser
 
 
