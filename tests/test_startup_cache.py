@@ -62,6 +62,11 @@ def entries(store: Path, namespace: str) -> list[Path]:
     return sorted((store / namespace).glob("*.json"))
 
 
+def _text(*nodes) -> str:
+    """Text as granosc.cache.expression_text writes it, of the nodes given."""
+    return json.dumps(["granosc-expression-1", list(nodes)])
+
+
 def random_branch(e=0.6, nu_rcp=0.636):
     return lambda x: kinetic_f1(e, nu_rcp, x)
 
@@ -140,7 +145,7 @@ def test_a_slope_computed_after_its_source_changed_is_not_stored(store, diffs, t
 @pytest.mark.parametrize("content", [
     "not json at all",
     "{}",
-    '{"format": 1, "key": "another", "files": [], "value": ["[\\"granosc-expression-1\\",[[\\"a\\",\\"Integer(1)\\"]]]"]}',
+    json.dumps({"format": 1, "key": "another", "files": [], "value": [_text(["a", "Integer(1)"])]}),
 ])
 def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, content):
     want = cubic.calibrated_slope(random_branch(), 0.566)
@@ -148,10 +153,6 @@ def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, cont
     path.write_text(content)
     assert cubic.calibrated_slope(random_branch(), 0.566) == want and len(diffs) == 2
     assert cubic.calibrated_slope(random_branch(), 0.566) == want and len(diffs) == 2  # repaired
-
-
-def _text(*nodes) -> str:
-    return json.dumps(["granosc-expression-1", list(nodes)])
 
 
 @pytest.mark.parametrize("value", [
@@ -286,7 +287,8 @@ def test_a_law_that_passed_is_not_checked_again(store, tmp_path, checks):
     assert checks == ["default"]  # the outcome read back
     entry = json.loads(entries(store, validation.VALIDATION_CACHE)[0].read_text())
     assert entry["value"] == "passed" and entry["key"]["law"] == "tmp_wall"
-    assert entry["key"]["judges"]["sympy"] == sp.__version__ and entry["key"]["judges"]["granosc"] == granosc.__version__
+    judges = entry["key"]["judges"]
+    assert judges["sympy"] == sp.__version__ and judges["granosc"] == granosc.__version__
 
 
 @pytest.mark.parametrize("changed", [
@@ -463,7 +465,8 @@ def test_an_expression_is_rebuilt_from_its_text_exactly_or_refused(expr):
         assert sp.srepr(sp.sympify(sp.srepr(expr))) != sp.srepr(expr)
         return
     back = cache.expression_from_text(text)
-    assert back == expr and sp.srepr(back) == sp.srepr(expr) and cache.expression_key(back) == cache.expression_key(expr)
+    assert back == expr and sp.srepr(back) == sp.srepr(expr)
+    assert cache.expression_key(back) == cache.expression_key(expr)
 
 
 @settings(max_examples=80, deadline=None)

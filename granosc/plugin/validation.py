@@ -196,10 +196,10 @@ def _law_key(spec: LawSpec, built: list) -> tuple[dict[str, Any], list[str]] | N
             constructions.append({
                 "name": c.name,
                 "parameters": [[p.name, p.unit, key(p.symbol)] for p in c.parameters],
-                "derived_units": sorted([str(k), str(v)] for k, v in dict(c.derived_units).items()),
+                "derived_units": sorted([repr(k), repr(v)] for k, v in dict(c.derived_units).items()),
                 "pressure": key(expr),
                 "domain": [str(dom.outside), [[side, key(edge)] for side, edge in dom.edges]],
-                "derived": [[str(k), key(v)] for k, v in dict(derived).items()],
+                "derived": [[repr(k), key(v)] for k, v in dict(derived).items()],  # repr: 1 and '1' differ
             })
     except Exception:  # no exact key (a Dummy, a foreign class, derived values that are not a mapping): no cache
         return None
