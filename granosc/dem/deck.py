@@ -92,7 +92,9 @@ Stages
     (``prepared.restart``, ``final.restart``).
 Outputs (every ``sample_every`` steps, :data:`SAMPLE_INTERVAL` = 0.1 ``sqrt(d/g)``)
     ``series.dat`` (``fix ave/time``, one instantaneous sample per row, no
-    running average so that the spectrum is not filtered): step, time, the
+    running average so that the spectrum is not filtered): step, time (as
+    ``step*dt``: LAMMPS's own ``time`` starts again from 0 in a run resumed
+    by ``read_restart``), the
     centre-of-mass height of the flowing grains (d), their mean velocity
     along the flow (``sqrt(g d)``), their translational and rotational
     kinetic energies per grain (``m g d``) and their mean coordination
@@ -625,7 +627,7 @@ class ChuteSetup:
         Examples
         --------
         >>> import granosc
-        >>> chute_setup(granosc.scenario_model("fig6"))  .to_dict()["si"]["d"]  # m
+        >>> chute_setup(granosc.scenario_model("fig6")).to_dict()["si"]["d"]  # m
         0.0004
         """
         u = self.units
@@ -962,7 +964,7 @@ fix             freeze base freeze
 fix             floor flow wall/gran hooke/history {contact} zplane 0.0 NULL
 
 # outputs: every sample_every steps one instantaneous sample
-variable        t equal time
+variable        t equal step*dt
 variable        zcm equal xcm(flow,z)
 variable        vx equal vcm(flow,x)
 compute         ke_flow flow ke
