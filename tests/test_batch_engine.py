@@ -170,21 +170,53 @@ def test_the_engine_threads_change_no_digit(fig6, pm_K, mg_d, monkeypatch):
     assert np.array_equal(runs[0]["period_s"], whole.period) and np.array_equal(runs[0]["nu_max"], whole.nu_max)
 
 
-def test_near_the_separatrix_is_deferred_never_wrong(fig6, mg_d):
-    """Starts at rest ever closer above the saddle nu_b = 0.6: the engine defers
-    those whose turning point is near the saddle; the sweep then gives the
-    scalar path's orbit, flagged near the separatrix."""
+def test_near_the_separatrix_right_to_the_last_digit_or_left_alone(fig6, mg_d):
+    """Starts at rest ever closer above the saddle nu_b = 0.6: the start is the
+    turning point by the saddle, exact, and the mirror piece (``y = c sinh(z)^2``)
+    integrates past the near-singularity the saddle makes: flagged near the
+    separatrix and equal to the 50-digit reference to the last digits; on the
+    saddle to rounding (U = E there) the engine leaves it, and the sweep gives
+    the scalar path's answer (a separatrix)."""
     model = fig6.model
     pm = ParametricModel(model, ["linear_contact.K"])
     starts = 0.6 + np.array([3e-4, 1e-5, 1e-8, 1e-10])
     K = np.full(len(starts), 2e5 * mg_d)
     orbits = batch_orbits(pm.batch, [K], starts)
-    assert orbits.deferred[0] == 0
-    assert orbits.deferred[2] == Deferral.SADDLE
-    assert orbits.deferred[3] in (Deferral.SADDLE, Deferral.LEVEL)  # U = E on the saddle, to rounding
-    assert np.all(np.isnan(orbits.period[2:]))
-    swept = granosc.sweep(model, {"K": [2e5 * mg_d]}, nu=float(starts[2]))
-    assert swept.column("near_separatrix")[0] and swept.column("kind")[0] == "periodic"
+    assert np.all(orbits.deferred[:3] == 0) and orbits.deferred[3] in (Deferral.SADDLE, Deferral.LEVEL)
+    assert orbits.near_separatrix.tolist()[:3] == [False, True, True]
+    for i in range(3):
+        ref = reference_orbit(model, float(starts[i]))
+        assert abs(orbits.period[i] - float(ref.period)) <= max(orbits.quadrature_error[i], 1e-15 * orbits.period[i])
+        assert relative(orbits.period[i], ref.period) < RTOL and relative(orbits.amplitude[i], ref.amplitude) < RTOL
+    swept = granosc.sweep(model, {"K": [2e5 * mg_d]}, nu=float(starts[3]))
+    assert swept.column("near_separatrix")[0] and swept.column("kind")[0] in ("separatrix", "periodic")
+
+
+def test_an_orbit_too_close_to_the_separatrix_is_refused_with_the_reason(fig6, mg_d):
+    """1e-9 of the well's depth below the saddle, the far turning point a start at
+    rest: the turning point by the saddle cannot be placed to 1e-12 of the
+    amplitude in double precision, so the engine refuses it (UNRESOLVED):
+    granosc.orbit raises, a sweep marks it failed with the reason."""
+    from granosc.numeric.batch import AMPLITUDE_NOISE_LIMIT
+    from granosc.numeric.batch_compile import batch_model
+
+    from .test_orbit_reference import SEPARATRIX_CASES, separatrix_start
+
+    make, centre, beyond = SEPARATRIX_CASES["fig4 left well"]
+    model = make()
+    start = separatrix_start(model, centre, beyond, -1e-9)
+    found = batch_orbits(batch_model(model), [], np.array([start]))
+    assert found.deferred[0] == Deferral.UNRESOLVED and AMPLITUDE_NOISE_LIMIT == 1e-12
+    with pytest.raises(granosc.AnalysisError, match="within rounding of a saddle"):
+        granosc.orbit(model, start)
+    swept = granosc.sweep(model, {"nu0": [float(model.nu0)]}, nu=start)
+    assert swept.column("kind")[0] == "failed" and "not resolved in double precision" in swept.column("error")[0]
+    # 1e-6 below it the same orbit is flagged and right to its claimed error
+    start = separatrix_start(model, centre, beyond, -1e-6)
+    ref = reference_orbit(model, start)
+    o = granosc.orbit(model, start)
+    assert o.near_separatrix and abs(o.period - float(ref.period)) <= o.quadrature_error
+    assert relative(o.amplitude, ref.amplitude) < RTOL
 
 
 def test_a_grid_keeps_every_point_in_place_with_its_kind(fig6, mg_d):

@@ -237,16 +237,6 @@ KNOWN_FAILURES: dict[str, str] = {
         'orbit_of: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13; p1_extended, which the scalar path compiles, is itself 6.4e-12 off in period, granosc 1.9e-12 off that',
     'test_hertz_chains[orbit_of-G = 1e8 Pa, turning point 1e-9 below nu*]':
         'orbit_of: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11; p1_extended, which the scalar path compiles, is itself 2.2e-12 off in period, granosc 1.6e-11 off that',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-06-inside]':
-        "granosc.orbit: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 6.81e-12 (relative; 2.34e-12 s, quadrature_error claims 3.61e-15 s), amplitude off 5.05e-14",
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 chain well-1e-09-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 8.17e-08 (relative; 4.07e-08 s, quadrature_error claims 7.04e-14 s), amplitude off 2.77e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig6 random-branch well-1e-09-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 1.24e-07 (relative; 7.11e-08 s, quadrature_error claims 6.35e-15 s), amplitude off 2.25e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 left well-1e-09-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 4.54e-05 (relative; 4.69e-05 s, quadrature_error claims 3.31e-14 s), amplitude off 7.84e-09',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit-fig4 right well-1e-09-inside]':
-        'granosc.orbit: flagged near_separatrix, but period off 1.58e-05 (relative; 1.39e-05 s, quadrature_error claims 4.70e-13 s), amplitude off 4.14e-09',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-06-inside]':
         "orbit_of: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 1.17e-10 (relative; 4.03e-11 s, quadrature_error claims 4.30e-15 s), amplitude off 8.68e-13",
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-09-inside]':

@@ -33,7 +33,7 @@ from ..display import html_quantities
 from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError, clip, expect_real
 from ..model.model import Model
-from ..numeric.batch import batch_orbits
+from ..numeric.batch import Deferral, batch_orbits
 from ..numeric.batch_compile import batch_model
 # the tolerances the array engine and this scalar path share, defined once (numeric.batch)
 from ..numeric.batch import FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL, NEAR_SEPARATRIX, RANGE_MARGIN  # noqa: F401
@@ -327,6 +327,8 @@ def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0
     if bm is None:
         return None
     found = batch_orbits(bm, [np.array([float(v)]) for v in values], np.array([nu]), rate)
+    if found.deferred[0] == Deferral.UNRESOLVED:
+        raise AnalysisError(unresolved_message(nu))
     if found.deferred[0]:
         return None
     E = 0.5 * rate**2 + _scalar(problem.potential)(nu)
@@ -340,6 +342,13 @@ def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0
                  period=period, frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem),
                  edges_inside=tuple(e for e in problem.edges if a < e < b),
                  near_separatrix=bool(found.near_separatrix[0]), quadrature_error=float(found.quadrature_error[0]))
+
+
+def unresolved_message(nu: float) -> str:
+    """Why an orbit is refused that turns so close to a saddle that double
+    precision cannot place it (:attr:`Deferral.UNRESOLVED`)."""
+    return (f"the orbit from nu = {nu!r} turns within rounding of a saddle (the separatrix energy): its period "
+            "and turning point are not resolved in double precision; start a little farther from the separatrix")
 
 
 def _check_state(problem: OrbitProblem, nu: float, rate: float) -> None:

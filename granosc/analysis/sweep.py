@@ -931,11 +931,21 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
     o = batch_orbits(bm, block, nu, rate)
     return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
             "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred,
-            "over_saddle": o.over_saddle, "near_separatrix": o.near_separatrix}
+            "over_saddle": o.over_saddle, "near_separatrix": o.near_separatrix, "start": nu}
 
 
 def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.ndarray) -> np.ndarray:
-    """The engine's results for the points ``index`` into ``cols``; returns the deferred ones' indices."""
+    """The engine's results for the points ``index`` into ``cols``; returns the deferred ones' indices
+    (a point the engine refuses, too close to the separatrix, is failed with the reason)."""
+    from ..numeric.batch import Deferral
+    from .orbits import unresolved_message
+
+    refused = found["deferred"] == Deferral.UNRESOLVED
+    if np.any(refused):
+        at = index[refused]
+        cols["kind"][at] = cols["orbit"][at] = "failed"
+        starts = found["start"][refused] if "start" in found else np.full(len(at), np.nan)
+        cols["error"][at] = [unresolved_message(float(s)) for s in starts.tolist()]
     done = found["deferred"] == 0
     at = index[done]
     cols["kind"][at] = found["kind"][done]
@@ -946,7 +956,7 @@ def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.n
                                  found["kind"][done])
     for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix"):
         cols[key][at] = found[key][done]
-    return index[~done]
+    return index[~done & ~refused]
 
 
 def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress, names,

@@ -71,6 +71,10 @@ NEWTON_ULPS = 4
 #: its own formula for ``E - U`` (see the module): beyond, the integrand is
 #: smooth enough on the piece for plain nodes.
 ANCHOR_RATIO = 0.1
+#: A turning point short of a saddle: the mirror zero of ``E - U`` past the saddle
+#: is sought between the saddle's distance and this many times it (about 2 for
+#: a symmetric hump).
+MIRROR_REACH = 8.0
 #: ``U = E`` is decided to this fraction of the potential's scale (about the
 #: rounding of ``U`` there); shared with the scalar path, :mod:`granosc.analysis.orbits`.
 LEVEL_RTOL = 1e-14
@@ -94,14 +98,15 @@ NEAR_SEPARATRIX = 1e-3
 #: Room kept above the scalar path's threshold for a saddle passed over near the
 #: separatrix (its largest kinetic energy is sampled, this one is at the centres).
 SADDLE_ROOM = 2.0
-#: An orbit turning short of a saddle by less than this fraction of its largest
-#: kinetic energy goes to the scalar path: its turning point is solved to the
-#: rounding of ``E - U`` (an ulp of the kinetic energy), which over the margin
-#: ``U(s) - E`` is the relative noise the period inherits; below this margin
-#: that noise could pass :data:`FIXED_NODES_RTOL` (with a factor 16 of room).
-#: Above it and below :data:`NEAR_SEPARATRIX` the engine flags the orbit near
-#: the separatrix and adds the noise to its error estimate.
-SADDLE_MARGIN = 16 * np.finfo(float).eps / FIXED_NODES_RTOL
+#: ``E - U`` by a saddle is known to this many ulps of the well's depth (the
+#: rounding of ``int p1`` from the start): the noise a turning point there inherits.
+NOISE_ULPS = 4
+#: An orbit turning short of a saddle whose period that noise moves by more
+#: than this (relative), or whose turning point by more than
+#: :data:`AMPLITUDE_NOISE_LIMIT` of its amplitude, is refused (UNRESOLVED):
+#: within ~1e-9 of the separatrix energy no double-precision path can place it.
+PERIOD_NOISE_LIMIT = 1e-9
+AMPLITUDE_NOISE_LIMIT = 1e-12
 #: An orbit is cut into its halves at a kink inside it where each side's branch
 #: formula, continued past the kink, keeps ``E - U > 0`` for this many times
 #: that side's length (see ``_split``): a zero that far beyond the end of a
@@ -124,10 +129,12 @@ class Deferral:
     OVER_SADDLE = 8        #: a saddle passed over
     QUADRATURE = 9         #: the fixed nodes disagree with half of them
     NOT_CONVERGED = 10     #: Newton did not converge, or a value is not finite
+    UNRESOLVED = 11        #: so close to the separatrix that double precision cannot place the orbit: refused
 
     TEXT = {0: "", 1: "outside the physical range", 2: "equilibrium on an edge", 3: "fold", 4: "at rest on an "
             "equilibrium", 5: "turning point on a critical point", 6: "harmonic limit", 7: "turning point near a "
-            "saddle", 8: "passes over a saddle", 9: "fixed nodes not converged", 10: "not converged"}
+            "saddle", 8: "passes over a saddle", 9: "fixed nodes not converged", 10: "not converged",
+            11: "too close to the separatrix to resolve in double precision"}
 
 
 @dataclass(frozen=True)
@@ -580,8 +587,9 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         defer(periodic & (amplitude <= EQUILIBRIUM_TOL), Deferral.SMALL)
         near = (np.abs(a[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None]) \
             | (np.abs(b[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None])
-        defer(periodic & np.any(near, axis=1), Deferral.SADDLE)
         over = (saddles > a[:, None]) & (saddles < b[:, None])
+        # a saddle passed over next to a turning point (one just outside is the mirror piece's)
+        defer(periodic & np.any(near & over, axis=1), Deferral.SADDLE)
         inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
     passes = periodic & np.any(over, axis=1)
     excess = np.where(inside_centre, gap_roots, 0.0)  # E - U at the centres inside each orbit (1/s^2)
@@ -603,13 +611,18 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
         # path's (its flag and its noise estimate); the largest kinetic energy is at a centre
         close = over & (gap_roots < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
         defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
-    # turning just short of a saddle, the period inherits the rounding of E - U over the margin
-    # U(s) - E (the turning point is only as good as U - E is where U is flat): flagged near the
-    # separatrix below NEAR_SEPARATRIX of the largest kinetic energy, that noise in the error
-    # estimate, and the scalar path's where the noise could pass FIXED_NODES_RTOL
+    # turning just short of a saddle, the turning point is only as good as E - U is where U is flat:
+    # E - U is known to dm (a few ulps of the well's depth), so the orbit is that of a margin
+    # U(s) - E known to dm; the period inherits dT = 2 dm / (omega_s margin) (the time spent by
+    # the saddle, ln(1/margin) / omega_s, per unit of margin) and the turning point dm / |U'(t)|
+    # (|U'(t)| = omega_s sqrt(2 margin) where t is by the saddle). Flagged near the separatrix below
+    # NEAR_SEPARATRIX of the largest kinetic energy; dT added to the error estimate; refused
+    # (UNRESOLVED) where either passes its limit
     near_flag = np.zeros(n, dtype=bool)
-    noise = np.zeros(n)
-    for t, off_t, direction in ((a, a_off, -1.0), (b, b_off, +1.0)):
+    period_noise = np.zeros(n)  # s
+    turn_noise = np.zeros(n)    # volume fraction
+    behind = []
+    for t, anchor_t, off_t, direction in ((a, a_anchor, a_off, -1.0), (b, b_anchor, b_off, +1.0)):
         with np.errstate(invalid="ignore"):
             ahead = np.where((critical - t[:, None]) * direction > 0, critical, np.nan)
         far = np.inf * direction
@@ -617,14 +630,22 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
                                                         initial=far)
         at_saddle = saddles == nearest[:, None]
         is_saddle = np.any(at_saddle, axis=1) & periodic
+        behind.append(np.where(is_saddle, direction * ((nearest - anchor_t) - off_t), np.inf))
         if np.any(is_saddle):
             margin = np.max(np.where(at_saddle, -gap_roots, -np.inf), axis=1)  # U(s) - E, 1/s^2
             near_flag |= is_saddle & (margin < NEAR_SEPARATRIX * most)
             # a start at rest is its own turning point, exactly: no noise from solving for it
             solved = is_saddle & ~((off_t == 0) & (t == x_start) & (rate == 0.0))
-            defer(solved & (margin < SADDLE_MARGIN * most), Deferral.SADDLE)
+            # the margin is int p1 from the start to the saddle, known to a few ulps of its size or of
+            # the well's depth (the largest kinetic energy); the turning point's E - U to those of the depth
+            ulps = NOISE_ULPS * np.finfo(float).eps
+            dm_saddle, dm_turn = ulps * np.maximum(most, np.abs(kinetic + margin)), ulps * most
             with np.errstate(divide="ignore", invalid="ignore"):
-                noise = np.where(solved, np.maximum(noise, np.finfo(float).eps * most / margin), noise)
+                omega_s = np.sqrt(np.abs(np.max(np.where(at_saddle, root_slopes, -np.inf), axis=1)) / inertia)
+                period_noise = np.where(solved, np.maximum(period_noise, 2.0 * dm_saddle / (omega_s * margin)),
+                                        period_noise)
+                slope_t = np.abs(horner(bm.shifted(coefficients, anchor_t, bm.branch_of(t)), off_t)) / inertia
+                turn_noise = np.where(solved, np.maximum(turn_noise, dm_turn / slope_t), turn_noise)
     saddle_cuts = np.where(over, saddles, np.nan)
 
     # -- the period -------------------------------------------------------------------------
@@ -634,15 +655,21 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             break
         half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
-                                  amplitude[todo], rule, saddle_cuts[todo], gap_edges[todo])
+                                  amplitude[todo], rule, saddle_cuts[todo], gap_edges[todo],
+                                  (behind[0][todo], behind[1][todo]))
         period, err = 2.0 * half, 2.0 * error
-        err = np.maximum(err, noise[todo] * period)
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
+        err = err + period_noise[todo]
+        # the nodes have converged, but the orbit is not resolved in double precision: refused
+        unresolved = good & ((period_noise[todo] > PERIOD_NOISE_LIMIT * period)
+                             | (turn_noise[todo] > AMPLITUDE_NOISE_LIMIT * amplitude[todo]))
+        defer(np.isin(np.arange(n), todo[unresolved]), Deferral.UNRESOLVED)
+        good &= ~unresolved
         idx = todo[good]
         kind[idx] = "periodic"
         out["period"][idx], out["quadrature_error"][idx] = period[good], err[good]
         out["nu_min"][idx], out["nu_max"][idx], out["amplitude"][idx] = a[idx], b[idx], amplitude[idx]
-        todo = todo[~good]
+        todo = todo[~good & ~unresolved]
     if len(todo):
         defer(np.isin(np.arange(n), todo), Deferral.QUADRATURE)
     kind[deferred != 0] = ""
@@ -874,7 +901,8 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     return values, code == 1, where
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None, gap_edges=None):
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None, gap_edges=None,
+            behind=None):
     """Half the period (s) of each orbit, its error estimate, and whether every node was finite.
 
     ``saddles`` (one row per orbit, NaN padded) are the saddles the orbits pass
@@ -882,6 +910,10 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     h sinh(z)``, ``h = sqrt(2 (E - U(s)) I / |p1'(s)|)`` the width of the
     integrand's peak there, which makes it smooth in ``z``.  ``gap_edges`` is
     ``E - U`` at each edge (1/s^2, one row per orbit), where it is known.
+    ``behind`` is, per half (lower, upper), the distance from its turning
+    point to a saddle just outside the orbit (inf where there is none): the
+    first piece of that half is integrated after :func:`_mirror_piece`'s
+    substitution.
     """
     nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
@@ -889,7 +921,9 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     total = np.zeros((2, n))
     ok = np.ones(n, dtype=bool)
     halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges)
-    for (anchor, off), sigma, (reach, end) in zip((lower_turn, upper_turn), (+1.0, -1.0), halves):
+    behind = (np.full(n, np.inf), np.full(n, np.inf)) if behind is None else behind
+    for (anchor, off), sigma, (reach, end), saddle_behind in zip((lower_turn, upper_turn), (+1.0, -1.0), halves,
+                                                                 behind):
         dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)
         phi = np.zeros(n)  # int_t^{piece start} p1, Pa
         for i in range(dist.shape[1] - 1):
@@ -910,6 +944,16 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
             p = phi[idx]
             peak = is_saddle[idx, i] | is_saddle[idx, i + 1]
             plain = ~peak
+            mirror = np.zeros(len(idx), dtype=bool)
+            if i == 0:  # a saddle just behind the turning point: its own substitution, where it applies
+                close = plain & (saddle_behind[idx] < ANCHOR_RATIO * length)
+                if np.any(close):
+                    r = np.nonzero(close)[0]
+                    sums, done = _mirror_piece(shifted[:, r], inv[r], sigma, length[idx[r]],
+                                               saddle_behind[idx[r]], nodes)
+                    total[:, idx[r[done]]] += sums[:, done]
+                    mirror[r[done]] = True
+            plain &= ~mirror
             if np.any(plain):
                 r = np.nonzero(plain)[0]
                 total[:, idx[r]] += _turning_piece(shifted[:, r], p[r], inv[r], sigma, d0[idx[r]], d1[idx[r]],
@@ -951,6 +995,55 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes):
             + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
             for part in (slice(0, nodes), slice(nodes, None))]
     return (math.sqrt(2.0) * span_w) * np.stack(sums)
+
+
+def _mirror_piece(shifted, inv, sigma, length, saddle, nodes):
+    """The first piece of a half whose turning point ``t`` lies just short of a
+    saddle (``saddle``: its distance behind ``t``), of ``length`` from ``t``:
+    both rules' sums, shape ``(2, n)``, and where the substitution applied.
+
+    Past the saddle the formula's ``E - U`` vanishes again, at the mirror
+    turning point a distance ``c`` behind ``t`` (about twice the saddle's): so
+    ``E - U ~ y (y + c)`` in the distance ``y`` from ``t``, and after the
+    module's ``y = w^2`` the integrand ``2 / sqrt(2 (E - U) / y)`` still has a
+    singularity at ``w = i sqrt(c)``, within ``sqrt(c / length)`` of the piece:
+    fixed nodes would need thousands of points.  ``y = c sinh(z)^2`` removes
+    both: ``dy / sqrt(y (y + c)) = 2 dz``, smooth in ``z`` up to the orbit's
+    middle.  ``c`` is found by bracketed Newton between the saddle's distance
+    and :data:`MIRROR_REACH` times it; where no zero is there the piece is
+    left to :func:`_turning_piece` (``done`` False).
+    """
+    nodes_u, weights, _ = _rules(nodes)
+    n = len(length)
+    done = np.zeros(n, dtype=bool)
+    sums = np.zeros((2, n))
+
+    def gap_behind(y, k):  # (E - U) I behind t, at distance y > 0, and its derivative in y
+        return -antiderivative(shifted[:, k], -sigma * y), sigma * horner(shifted[:, k], -sigma * y)
+
+    every = np.arange(n)
+    lo, hi = saddle, MIRROR_REACH * saddle
+    f_lo, _ = gap_behind(lo, every)
+    f_hi, _ = gap_behind(hi, every)
+    change = (f_lo < 0) & (f_hi > 0)  # forbidden at the saddle, allowed again past the hump
+    if not np.any(change):
+        return sums, done
+    k = np.nonzero(change)[0]
+    c, ok = solve_bracketed(lambda y, j: gap_behind(y, k[j]), lo[k], hi[k])
+    k, c = k[ok], c[ok]
+    if not len(k):
+        return sums, done
+    zmax = np.arcsinh(np.sqrt(length[k] / c))
+    z = zmax[:, None] * nodes_u[None, :]
+    sh = np.sinh(z)
+    y = c[:, None] * sh * sh
+    with np.errstate(invalid="ignore", divide="ignore"):
+        gap = -(antiderivative(shifted[:, k], sigma * y)) * inv[k][:, None]  # E - U at the nodes, 1/s^2
+        f = 2.0 * c[:, None] * sh * np.cosh(z) / np.sqrt(2.0 * gap)
+    f *= weights
+    sums[:, k] = zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
+    done[k] = np.isfinite(sums[0, k]) & np.isfinite(sums[1, k])
+    return sums, done
 
 
 def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes):
