@@ -182,7 +182,8 @@ def test_setup_errors(fig6):
     (dict(angle=90.0), "angle = 90 deg is out of range"),
     (dict(angle=0.0), "angle = 0 deg is out of range"),
     (dict(angle=-3.0), "angle = -3 deg is out of range"),
-    (dict(angle="19.5"), "expected a number of degrees"),
+    (dict(angle="19.5"), "angle = '19.5': expected a number, got str"),
+    (dict(seed=2**63), "seed = 9223372036854775808 is out of range"),
     (dict(prep_angle=120.0), "prep_angle = 120 deg"),
     (dict(prep_time=0.0), "prep_time = 0"),
     (dict(run_time=-1.0), "run_time = -1"),
@@ -208,12 +209,36 @@ def periodic_min_distance(points: np.ndarray, box: np.ndarray) -> float:
     return float(dist[~np.eye(len(points), dtype=bool)].min())
 
 
-@pytest.mark.parametrize("length, width, fraction", [(10.0, 10.0, 0.5), (4.0, 4.0, 0.5), (12.0, 7.0, 0.3)])
+BASE_CASES = [(10.0, 10.0, 0.5), (4.0, 4.0, 0.5), (12.0, 7.0, 0.3), (2.0, 2.0, 0.5), (2.5, 9.0, 0.45)]
+
+
+@pytest.mark.parametrize("length, width, fraction", BASE_CASES)
 def test_bumpy_base_has_no_overlap_and_the_stated_area_fraction(length, width, fraction):
     base = dk.bumpy_base(length, width, fraction, np.random.default_rng(5))
     assert len(base) == round(fraction * length * width / (math.pi / 4))
     assert np.all((base >= 0) & (base < [length, width]))
     assert periodic_min_distance(base, np.array([length, width])) >= 1.0
+
+
+def adsorb_by_brute_force(length, width, fraction, rng):
+    """Random sequential adsorption checking every pair, drawing as bumpy_base does."""
+    count, box, placed = round(fraction * length * width / (math.pi / 4)), np.array([length, width]), []
+    while len(placed) < count:
+        for c in rng.random((dk.BASE_BATCH, 2)) * box:
+            if len(placed) == count:
+                break
+            gap = c - np.array(placed).reshape(-1, 2)
+            gap -= box * np.round(gap / box)
+            if not len(placed) or np.min(np.sum(gap * gap, axis=1)) >= 1.0:
+                placed.append(c)
+    return np.array(placed)
+
+
+@pytest.mark.parametrize("length, width, fraction", BASE_CASES)
+def test_bumpy_base_is_the_adsorption_of_every_pair(length, width, fraction):
+    """The cell grid only speeds the check up: the base is the one every pair's check gives."""
+    assert np.array_equal(dk.bumpy_base(length, width, fraction, np.random.default_rng(8)),
+                          adsorb_by_brute_force(length, width, fraction, np.random.default_rng(8)))
 
 
 def test_bumpy_base_too_dense_is_refused():

@@ -128,7 +128,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError, GranoscError, ParameterError, clip
+from ..errors import ConfigError, GranoscError, ParameterError, clip, expect_count, expect_real
 from ..io.atomic import write_text
 from ..units import ReducedUnits, parse_quantity
 
@@ -221,17 +221,14 @@ SERIES_COLUMNS = ("time", "z_com", "vx_mean", "ke_per_grain", "erot_per_grain", 
 
 def _positive(name: str, value: float, unit: str) -> float:
     """``value`` as a float if finite and > 0, else a ParameterError naming it."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {clip(repr(value))}: expected a number > 0 ({unit})") from None
+    number = expect_real(name, value)
     if not (math.isfinite(number) and number > 0):
         raise ParameterError(f"{name} = {number:g} ({unit}) is out of range; expected 0 < {name} < inf")
     return number
 
 
 def _restitution(value: float, name: str = "restitution e") -> float:
-    number = float(value)
+    number = expect_real(name, value)
     if not (0.0 < number <= 1.0):
         raise ParameterError(f"{name} = {number:g} is out of range; expected 0 < e <= 1")
     return number
@@ -473,7 +470,7 @@ def contact_parameters(kn: float, restitution: float, friction: float = FRICTION
     >>> round(c.gamma_n, 6), round(c.contact_time, 7)  # Silbert's gamma_n = 50, t_c
     (50.0, 0.0049712)
     """
-    friction = float(friction)
+    friction = expect_real("friction mu", friction)
     if not (math.isfinite(friction) and friction >= 0):
         raise ParameterError(f"friction mu = {friction:g} is out of range; expected 0 <= mu < inf")
     gamma_n = normal_damping(kn, restitution)
@@ -541,8 +538,7 @@ class ChuteSettings:
             value = getattr(self, name)
             if value is None and name == "angle":
                 continue
-            if not isinstance(value, (int, float)) or isinstance(value, bool):
-                raise ParameterError(f"{name} = {clip(repr(value))}: expected a number of degrees, 0 < {name} < 90")
+            value = expect_real(name, value)
             if not 0 < value < 90:
                 raise ParameterError(f"{name} = {value:g} deg is out of range; expected 0 < {name} < 90 deg")
         for name, unit in (("prep_time", "sqrt(d/g)"), ("run_time", "sqrt(d/g)"), ("sample_interval", "sqrt(d/g)"),
@@ -554,8 +550,8 @@ class ChuteSettings:
             if not 2 <= value < MAX_CROSS_SECTION:
                 raise ParameterError(f"{name} = {value:g} d is out of range; "
                                      f"expected 2 <= {name} < {MAX_CROSS_SECTION:g} d")
-        if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**63):
-            raise ParameterError(f"seed = {clip(repr(self.seed))} is out of range; expected an integer 0 <= seed < 2^63")
+        if expect_count("seed", self.seed) >= 2**63:
+            raise ParameterError(f"seed = {self.seed} is out of range; expected a whole number 0 <= seed < 2^63")
         if not 0 < self.base_area_fraction <= BASE_JAMMING_LIMIT:
             raise ParameterError(f"base_area_fraction = {self.base_area_fraction:g} is out of range; expected "
                                  f"0 < base_area_fraction <= {BASE_JAMMING_LIMIT} (random adsorption's jamming limit)")
@@ -764,32 +760,64 @@ def bumpy_base(length: float, width: float, area_fraction: float, rng: np.random
     (64, 2)
     """
     count = max(1, round(area_fraction * length * width / (math.pi / 4)))
-    box = np.array([length, width])
-    placed = np.empty((0, 2))
+    grid = _BaseGrid(length, width, count)
     tries = 0
-    batch = 256
-    while len(placed) < count:
+    while grid.placed < count:
         if tries > BASE_TRIES_PER_GRAIN * count:
-            raise ParameterError(f"base_area_fraction = {area_fraction:g}: random adsorption placed {len(placed)} of "
+            raise ParameterError(f"base_area_fraction = {area_fraction:g}: random adsorption placed {grid.placed} of "
                                  f"{count} base grains in {tries} tries on {length:g} d x {width:g} d; "
                                  "expected a smaller fraction")
-        candidates = rng.random((batch, 2)) * box
-        tries += batch
-        if len(placed):
-            gap = candidates[:, None, :] - placed[None, :, :]
-            gap -= box * np.round(gap / box)  # nearest periodic image
-            free = np.all(np.einsum("ijk,ijk->ij", gap, gap) >= 1.0, axis=1)
-            candidates = candidates[free]
-        for c in candidates:  # in the order drawn: each must clear those accepted before it
-            if len(placed) == count:
+        candidates = rng.random((BASE_BATCH, 2)) * grid.box
+        tries += BASE_BATCH
+        # in the order drawn, each must clear those accepted before it (also those of this batch)
+        for c in candidates[grid.clear(candidates)]:
+            if grid.placed == count:
                 break
-            if len(placed):
-                gap = c - placed
-                gap -= box * np.round(gap / box)
-                if np.min(np.einsum("ij,ij->i", gap, gap)) < 1.0:
-                    continue
-            placed = np.vstack([placed, c])
-    return placed
+            if grid.clear(c[None, :])[0]:
+                grid.add(c)
+    return grid.centres[:count]
+
+
+#: Random positions drawn at once by :func:`bumpy_base`.
+BASE_BATCH = 256
+
+
+class _BaseGrid:
+    """The base grains placed so far, binned in cells of side at most
+    ``1/sqrt(2)`` d, so that a cell holds at most one centre and a grain
+    within 1 d of a point is in one of the few cells around it (the check is
+    local: a 100 d x 100 d base takes a second, not minutes)."""
+
+    def __init__(self, length: float, width: float, count: int):
+        self.box = np.array([length, width])
+        self.cells = np.array([math.ceil(length * math.sqrt(2)), math.ceil(width * math.sqrt(2))])
+        self.side = self.box / self.cells
+        self.reach = np.ceil(1.0 / self.side).astype(int)  # cells to look at on either side
+        self.owner = np.full(tuple(self.cells), -1)
+        self.centres = np.empty((count, 2))
+        self.placed = 0
+
+    def _cell(self, points: np.ndarray) -> np.ndarray:
+        return np.minimum((points / self.side).astype(int), self.cells - 1)
+
+    def clear(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point is at least 1 d from every grain placed (nearest periodic images)."""
+        ok = np.ones(len(points), dtype=bool)
+        cell = self._cell(points)
+        for dx in range(-self.reach[0], self.reach[0] + 1):
+            for dy in range(-self.reach[1], self.reach[1] + 1):
+                owner = self.owner[(cell[:, 0] + dx) % self.cells[0], (cell[:, 1] + dy) % self.cells[1]]
+                near = np.flatnonzero(owner >= 0)
+                gap = points[near] - self.centres[owner[near]]
+                gap -= self.box * np.round(gap / self.box)  # nearest periodic image
+                ok[near[np.einsum("ij,ij->i", gap, gap) < 1.0]] = False
+        return ok
+
+    def add(self, point: np.ndarray) -> None:
+        i, j = self._cell(point[None, :])[0]
+        self.owner[i, j] = self.placed
+        self.centres[self.placed] = point
+        self.placed += 1
 
 
 def loose_packing(count: int, length: float, width: float, bottom: float, fraction: float,
