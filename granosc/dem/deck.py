@@ -89,7 +89,11 @@ Stages
     Both stages end at absolute step numbers (``run N upto``), so a run
     resumed from a restart file ends where an uninterrupted one does;
     ``write_restart`` keeps the state at the end of each stage
-    (``prepared.restart``, ``final.restart``).
+    (``prepared.restart``, ``final.restart``).  A resumed run is not the
+    uninterrupted one bit for bit (LAMMPS's granular pair styles do not
+    restart exactly, its ``pair_gran`` page says): in a 110-grain deck
+    resumed 1300 steps before its end, the series agreed to the 6 digits
+    LAMMPS prints, and a dense flow's chaos will make them part in time.
 Outputs (every ``sample_every`` steps, :data:`SAMPLE_INTERVAL` = 0.1 ``sqrt(d/g)``)
     ``series.dat`` (``fix ave/time``, one instantaneous sample per row, no
     running average so that the spectrum is not filtered): step, time (as
