@@ -343,13 +343,6 @@ def _write_rows(fh, names: tuple[str, ...], columns: dict) -> None:
     write_rows(fh, [columns[key] for key in (*names, *RESULT_COLUMNS)])
 
 
-def _csv_text(value: str) -> str:
-    """A text cell as the csv module writes it (quoted where it holds a comma, quote or line break)."""
-    if any(c in value for c in ',"\r\n'):
-        return '"' + value.replace('"', '""') + '"'
-    return value
-
-
 @dataclass(frozen=True)
 class StreamedSweep:
     """A sweep too large to keep in memory, whose rows went to a CSV file as
