@@ -20,19 +20,26 @@ values, so that at every point
   known to the digits of its distance from the kink;
 * the period is fixed Gauss-Legendre quadrature of ``dt = dnu / sqrt(2 (E -
   U))`` on each smooth piece between the turning points, the kinks and the
-  middle of the orbit, after ``nu = t + sigma (eps + w^2)`` about the
-  turning point ``t`` of that half (or, on a piece that begins at a kink
-  just past it, about the zero ``eps`` of that piece's own formula for
-  ``E - U``): the inverse square roots become smooth integrands.  The
-  error estimate is the change from half the nodes.
+  point where the orbit is cut into its halves (a kink inside it where one
+  fits, else its middle: :func:`_split`), after ``nu = t + sigma (eps +
+  w^2)`` about the turning point ``t`` of that half (or, on a piece that
+  begins at a kink just past it, about the zero ``eps`` of that piece's own
+  formula for ``E - U``; from a turning point just short of a saddle, after
+  ``y = c sinh(z)^2``, ``c`` the distance to the mirror zero past the
+  saddle: :func:`_mirror_piece`; at a saddle passed over, after ``x = s -+ h
+  sinh(z)``): the inverse square roots become smooth integrands.  The error
+  estimate is the change from half the nodes, plus, by a saddle, what the
+  rounding of ``E - U`` there does to the period.
 
 Everything is numpy on arrays of points: no Python per point.  Points the
 fixed rules cannot vouch for (a start on an equilibrium, an orbit too small
-for its turning points to be placed, a turning point near or on a saddle, a
-saddle passed over, a fold, an equilibrium on an edge, an error estimate
-above :data:`FIXED_NODES_RTOL`) are returned *deferred*, with the reason, for
-the scalar exact path (:func:`granosc.analysis.orbits.orbit_of`) to decide:
-never a silently wrong number.  Volume fractions are dimensionless, ``p1``
+for its turning points to be placed, a turning point on a saddle, a saddle
+passed over next to a turning point or with little energy to spare, a fold,
+an equilibrium on an edge, an error estimate above
+:data:`FIXED_NODES_RTOL`) are returned *deferred*, with the reason, for the
+scalar exact path (:func:`granosc.analysis.orbits.orbit_of`) to decide;
+an orbit turning so close to a saddle that double precision cannot place
+it is refused (``UNRESOLVED``): never a silently wrong number.  Volume fractions are dimensionless, ``p1``
 in Pa, ``rho_s H0^2`` in kg/m, energies (``U``, ``E``) in 1/s^2, times in s.
 """
 
