@@ -192,6 +192,22 @@ def test_near_the_separatrix_right_to_the_last_digit_or_left_alone(fig6, mg_d):
     assert swept.column("near_separatrix")[0] and swept.column("kind")[0] in ("separatrix", "periodic")
 
 
+@pytest.mark.parametrize("offset", [-1e-5, -1e-8, 1e-6, 1e-8])
+def test_next_to_a_fold_the_claimed_error_covers_the_rounding(offset):
+    """fig. 4 over nu0 next to its fold at nu0 = 0.577 (two equilibria meet at nu
+    = 0.64): an orbit from 0.639 crosses the stretch where p1 is a small remainder
+    of terms 1e4 times larger, which rounding leaves 1.3e-12 off the reference,
+    while the change from half the nodes is 2e-13: the claimed error includes the
+    bound on that rounding (it did not, once), and the orbit is still the engine's."""
+    fig4 = granosc.scenario_model("fig4").model
+    pm = ParametricModel(fig4, ["nu0"])
+    value = 0.577 + offset
+    found = batch_orbits(pm.batch, [np.array([value])], np.array([0.639]))
+    assert found.deferred[0] == 0 and found.kind[0] == "periodic"
+    ref = reference_orbit(fig4.with_parameter("nu0", value), 0.639)
+    assert abs(found.period[0] - float(ref.period)) <= found.quadrature_error[0] < 1e-11 * found.period[0]
+
+
 def test_an_orbit_too_close_to_the_separatrix_is_refused_with_the_reason(fig6, mg_d):
     """1e-9 of the well's depth below the saddle, the far turning point a start at
     rest: the turning point by the saddle cannot be placed to 1e-12 of the

@@ -82,6 +82,10 @@ ANCHOR_RATIO = 0.1
 #: is sought between the saddle's distance and this many times it (about 2 for
 #: a symmetric hump).
 MIRROR_REACH = 8.0
+#: The rounding of ``E - U`` at a node is taken as this many ulps of its sum of
+#: absolute terms (the bound the error estimate adds to the change from half
+#: the nodes).
+ROUNDING_ULPS = 16
 #: ``U = E`` is decided to this fraction of the potential's scale (about the
 #: rounding of ``U`` there); shared with the scalar path, :mod:`granosc.analysis.orbits`.
 LEVEL_RTOL = 1e-14
@@ -172,6 +176,14 @@ class PolynomialBranch:
             out[k] = c(*values)
         return out
 
+    def magnitudes(self, values: Sequence[np.ndarray], n: int) -> np.ndarray:
+        """Each coefficient's scale of rounding (the sum of its terms' absolute
+        values where it has terms, else its absolute value), shape ``(degree + 1, n)``."""
+        out = np.empty((len(self.coefficients), n))
+        for k, c in enumerate(self.coefficients):
+            out[k] = c.magnitude(*values) if hasattr(c, "magnitude") else np.abs(c(*values))
+        return out
+
 
 @dataclass(frozen=True)
 class BatchModel:
@@ -201,6 +213,20 @@ class BatchModel:
     def coefficients(self, values: Sequence[np.ndarray], n: int) -> list[np.ndarray]:
         """Each branch's Taylor coefficients at the ``n`` points (:meth:`PolynomialBranch.taylor`)."""
         return [b.taylor(values, n) for b in self.branches]
+
+    def magnitudes(self, values: Sequence[np.ndarray], n: int) -> list[np.ndarray]:
+        """Each branch's :meth:`PolynomialBranch.magnitudes` at the ``n`` points."""
+        return [b.magnitudes(values, n) for b in self.branches]
+
+    def term_scale(self, magnitudes: list[np.ndarray], x: np.ndarray, branch: np.ndarray) -> np.ndarray:
+        """``sum_k |c_k| |x - centre|^k`` (Pa) on the branch ``branch`` of each point:
+        the scale of the rounding of ``p1`` there, of which ``p1`` may be a small remainder."""
+        out = np.zeros(np.shape(x))
+        for j, b in enumerate(self.branches):
+            mask = branch == j
+            if np.any(mask):
+                out[mask] = horner(magnitudes[j][:, mask], np.abs(x[mask] - b.centre))
+        return out
 
     def branch_of(self, nu: np.ndarray) -> np.ndarray:
         """Index of the branch holding each ``nu`` (an edge belongs to the branch above)."""
@@ -542,6 +568,7 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     inside = (nu > bm.lower) & (nu < bm.upper)
     defer(~inside, Deferral.OUTSIDE)
     coefficients = bm.coefficients(values, n)
+    magnitudes = bm.magnitudes(values, n)
     inertia = np.broadcast_to(np.asarray(bm.inertia_of(*values), dtype=float), (n,))
 
     # -- the critical points of U: each branch's roots, and the edges ----------------------
@@ -660,13 +687,14 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     for rule in (nodes, 2 * nodes, 4 * nodes):  # the orbits the fixed nodes do not settle: again with more
         if not len(todo):
             break
-        half, error, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
+        half, error, rounding, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
                                   (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
                                   amplitude[todo], rule, saddle_cuts[todo], gap_edges[todo],
-                                  (behind[0][todo], behind[1][todo]))
+                                  (behind[0][todo], behind[1][todo]), [m[:, todo] for m in magnitudes])
         period, err = 2.0 * half, 2.0 * error
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
-        err = err + period_noise[todo]
+        # what rounding does is added to the claim, not a reason to defer: no other path rounds less
+        err = err + 2.0 * rounding + period_noise[todo]
         # the nodes have converged, but the orbit is not resolved in double precision: refused
         unresolved = good & ((period_noise[todo] > PERIOD_NOISE_LIMIT * period)
                              | (turn_noise[todo] > AMPLITUDE_NOISE_LIMIT * amplitude[todo]))
@@ -909,8 +937,10 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
 
 
 def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None, gap_edges=None,
-            behind=None):
-    """Half the period (s) of each orbit, its error estimate, and whether every node was finite.
+            behind=None, magnitudes=None):
+    """Half the period (s) of each orbit, its quadrature's error estimate (the
+    change from half the nodes), the bound on what the rounding of ``E - U``
+    does to it (s), and whether every node was finite.
 
     ``saddles`` (one row per orbit, NaN padded) are the saddles the orbits pass
     over: the pieces that end or begin there are integrated after ``x = s -+
@@ -920,15 +950,18 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     ``behind`` is, per half (lower, upper), the distance from its turning
     point to a saddle just outside the orbit (inf where there is none): the
     first piece of that half is integrated after :func:`_mirror_piece`'s
-    substitution.
+    substitution.  ``magnitudes`` (:meth:`BatchModel.magnitudes`) give the
+    scale of the terms of ``p1`` for the rounding bound the error estimate
+    includes (the coefficients' own absolute values where not given).
     """
     nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
     saddles = np.zeros((n, 0)) if saddles is None else saddles
-    total = np.zeros((2, n))
+    total = np.zeros((3, n))  # both rules' sums, and the bound on the rounding of E - U
     ok = np.ones(n, dtype=bool)
     halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges)
     behind = (np.full(n, np.inf), np.full(n, np.inf)) if behind is None else behind
+    magnitudes = [np.abs(c) for c in coefficients] if magnitudes is None else magnitudes
     for (anchor, off), sigma, (reach, end), saddle_behind in zip((lower_turn, upper_turn), (+1.0, -1.0), halves,
                                                                  behind):
         dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)
@@ -949,6 +982,10 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
                 shifted = bm.shifted([c[:, idx] for c in coefficients], x0, branch)
             inv = 1.0 / inertia[idx]
             p = phi[idx]
+            # the scale of p1's terms from the turning point to the piece's end (largest at an end)
+            mags = [m[:, idx] for m in magnitudes]
+            scale = np.maximum(bm.term_scale(mags, anchor[idx] + off[idx], branch),
+                               bm.term_scale(mags, x0 + sigma * length[idx], branch))
             peak = is_saddle[idx, i] | is_saddle[idx, i + 1]
             plain = ~peak
             mirror = np.zeros(len(idx), dtype=bool)
@@ -957,28 +994,28 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
                 if np.any(close):
                     r = np.nonzero(close)[0]
                     sums, done = _mirror_piece(shifted[:, r], inv[r], sigma, length[idx[r]],
-                                               saddle_behind[idx[r]], nodes)
+                                               saddle_behind[idx[r]], nodes, scale[r])
                     total[:, idx[r[done]]] += sums[:, done]
                     mirror[r[done]] = True
             plain &= ~mirror
             if np.any(plain):
                 r = np.nonzero(plain)[0]
                 total[:, idx[r]] += _turning_piece(shifted[:, r], p[r], inv[r], sigma, d0[idx[r]], d1[idx[r]],
-                                                   i, nodes)
+                                                   i, nodes, scale[r])
             if np.any(peak):
                 r = np.nonzero(peak)[0]
                 total[:, idx[r]] += _peak_piece(shifted[:, r], p[r], inv[r], sigma, length[idx[r]],
-                                                is_saddle[idx[r], i], nodes)
+                                                is_saddle[idx[r], i], nodes, scale[r], d0[idx[r]])
             phi[idx] = p + antiderivative(shifted, sigma * length[idx])
     half = total[0]
     error = np.abs(total[0] - total[1])
-    ok &= np.isfinite(half) & np.isfinite(error)
-    return half, error, ok
+    ok &= np.isfinite(half) & np.isfinite(error) & np.isfinite(total[2])
+    return half, error, total[2], ok
 
 
-def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes):
+def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     """A piece ``d0 .. d1`` (distances from the half's turning point) after
-    ``distance = eps + w^2`` (see the module): both rules' sums, shape ``(2, n)``."""
+    ``distance = eps + w^2`` (see the module): both rules' sums and the rounding bound, shape ``(3, n)``."""
     nodes_u, weights, _ = _rules(nodes)
     # the zero eps of this piece's own E - U, about which to substitute
     eps = np.zeros(len(d0))
@@ -1001,13 +1038,21 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes):
     sums = [w0 * np.einsum("ij,j->i", root[:, part], weighted[part])
             + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
             for part in (slice(0, nodes), slice(nodes, None))]
+    # the rounding of E - U at the main rule's nodes: int p1 from the turning point, of terms up to
+    # ``scale`` (Pa) over the distance there; where E - U is small beside them (by a near-double root,
+    # a flat stretch) the integrand is only that good, which the change from half the nodes does not see
+    main = slice(0, nodes)
+    w = w0[:, None] + span_w[:, None] * nodes_u[None, main]
+    bound = (inv * scale)[:, None] * (eps[:, None] + w * w)  # 1/s^2
+    term = (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * bound * root[:, main] ** 3  # |d(1/sqrt(g))|
+    sums.append(w0 * np.einsum("ij,j->i", term, weighted[main]) + span_w * np.einsum("ij,j->i", term, moment[main]))
     return (math.sqrt(2.0) * span_w) * np.stack(sums)
 
 
-def _mirror_piece(shifted, inv, sigma, length, saddle, nodes):
+def _mirror_piece(shifted, inv, sigma, length, saddle, nodes, scale):
     """The first piece of a half whose turning point ``t`` lies just short of a
     saddle (``saddle``: its distance behind ``t``), of ``length`` from ``t``:
-    both rules' sums, shape ``(2, n)``, and where the substitution applied.
+    both rules' sums and the rounding bound, shape ``(3, n)``, and where the substitution applied.
 
     Past the saddle the formula's ``E - U`` vanishes again, at the mirror
     turning point a distance ``c`` behind ``t`` (about twice the saddle's): so
@@ -1023,7 +1068,7 @@ def _mirror_piece(shifted, inv, sigma, length, saddle, nodes):
     nodes_u, weights, _ = _rules(nodes)
     n = len(length)
     done = np.zeros(n, dtype=bool)
-    sums = np.zeros((2, n))
+    sums = np.zeros((3, n))
 
     def gap_behind(y, k):  # (E - U) I behind t, at distance y > 0, and its derivative in y
         return -antiderivative(shifted[:, k], -sigma * y), sigma * horner(shifted[:, k], -sigma * y)
@@ -1047,15 +1092,27 @@ def _mirror_piece(shifted, inv, sigma, length, saddle, nodes):
     with np.errstate(invalid="ignore", divide="ignore"):
         gap = -(antiderivative(shifted[:, k], sigma * y)) * inv[k][:, None]  # E - U at the nodes, 1/s^2
         f = 2.0 * c[:, None] * sh * np.cosh(z) / np.sqrt(2.0 * gap)
+        rounding = _rounding(f, (inv[k] * scale[k])[:, None] * y, gap, nodes)
     f *= weights
-    sums[:, k] = zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
+    sums[:, k] = zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1), rounding])
     done[k] = np.isfinite(sums[0, k]) & np.isfinite(sums[1, k])
     return sums, done
 
 
-def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes):
+def _rounding(f, bound, gap, nodes):
+    """The bound on what the rounding of ``E - U`` (``bound``: the scale of
+    the terms it is the sum of, at each node, 1/s^2) does to the main rule's
+    sum of the integrand ``f ~ 1 / sqrt(E - U)``, before the piece's own
+    scale factor."""
+    weights = _rules(nodes)[1]
+    main = slice(0, nodes)
+    return np.sum(np.abs(f[:, main]) * (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * bound[:, main]
+                  / np.abs(gap[:, main]) * weights[main], axis=1)
+
+
+def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes, scale, d0):
     """A piece of ``length`` that begins (``at_start``) or ends at a saddle passed
-    over, after ``distance from the saddle = h sinh(z)``: both rules' sums, shape ``(2, n)``."""
+    over, after ``distance from the saddle = h sinh(z)``: both rules' sums and the rounding bound, shape ``(3, n)``."""
     nodes_u, weights, _ = _rules(nodes)
     with np.errstate(invalid="ignore", divide="ignore"):
         # E - U and p1' at the saddle: the piece's start, or its end
@@ -1070,8 +1127,9 @@ def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes):
         gap = -(p[:, None] + antiderivative(shifted, sigma * into)) * inv[:, None]
         f = h[:, None] * np.cosh(z) / np.sqrt(2.0 * gap)
         f = np.where((slope < 0)[:, None], f, np.nan)  # a saddle: p1 decreasing through it
+        rounding = _rounding(f, (inv * scale)[:, None] * (d0[:, None] + into), gap, nodes)
     f *= weights
-    return zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1)])
+    return zmax * np.stack([np.sum(f[:, :nodes], axis=1), np.sum(f[:, nodes:], axis=1), rounding])
 
 
 def _virtual_zero(shifted, phi, sigma, d0, close):

@@ -201,6 +201,18 @@ class ShiftedPolynomial:
     def to_data(self) -> dict:
         return {"terms": [[c, list(e)] for c, e in self.terms], "centre": list(self.centre)}
 
+    def magnitude(self, *values):
+        """The sum of the terms' absolute values (the scale of its rounding), Pa."""
+        offsets = [np.abs(np.asarray(v, dtype=float) - c) for v, c in zip(values, self.centre)]
+        total = 0.0
+        for c, exponents in self.terms:
+            term = abs(c)
+            for d, e in zip(offsets, exponents):
+                if e:
+                    term = term * d**e
+            total = total + term
+        return total
+
     def __call__(self, *values):
         offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre)]
         total = 0.0
@@ -221,6 +233,9 @@ class _Constant:
 
     def to_data(self) -> dict:
         return {"constant": self.value}
+
+    def magnitude(self, *values) -> float:
+        return abs(self.value)
 
     def __call__(self, *values) -> float:
         return self.value
@@ -244,6 +259,9 @@ class _Formula:
         from .. import cache
 
         return {"formula": cache.expression_text(self.expr)}
+
+    def magnitude(self, *values):
+        return np.abs(self.function(*values))
 
     def __call__(self, *values):
         return self.function(*values)
