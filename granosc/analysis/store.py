@@ -527,7 +527,9 @@ def _run(executor: Executor, todo: list[int], in_flight: int, task_args, written
                 break
         while futures:
             finished, _ = wait(futures, return_when=FIRST_COMPLETED)
-            for fut in finished:
+            # in chunk order: an earlier chunk's failure stops the run before a later chunk that
+            # finished with it is written (a set's order would make what an interrupt leaves depend on timing)
+            for fut in sorted(finished, key=futures.__getitem__):
                 written(futures.pop(fut), fut.result())
             for k in queue:
                 futures[executor.submit(_chunk_task, *task_args(k))] = k
