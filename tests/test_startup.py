@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -105,7 +106,12 @@ def granosc_cli(env: dict[str, str], *argv: str, cwd: Path) -> tuple[int, str, s
     done = subprocess.run([sys.executable, "-c", _CLI, *argv], env=env, cwd=cwd, capture_output=True, text=True)
     err, marker, last = done.stderr.rpartition("IMPORTED ")
     assert marker, done.stderr
+    # a plugin slow to load on a busy machine is warned about: the timing's, not the command's
+    err = "".join(line for line in err.splitlines(keepends=True) if not _SLOW_LOAD.match(line))
     return done.returncode, done.stdout, err, set(filter(None, last.strip().split(",")))
+
+
+_SLOW_LOAD = re.compile(r"granosc: warning: granosc plugin .* took \S+ s to load ")
 
 
 def reference(env: dict[str, str], *argv: str, cwd: Path) -> tuple[int, str, str]:
