@@ -1041,11 +1041,18 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     # the rounding of E - U at the main rule's nodes: int p1 from the turning point, of terms up to
     # ``scale`` (Pa) over the distance there; where E - U is small beside them (by a near-double root,
     # a flat stretch) the integrand is only that good, which the change from half the nodes does not see
-    main = slice(0, nodes)
-    w = w0[:, None] + span_w[:, None] * nodes_u[None, main]
-    bound = (inv * scale)[:, None] * (eps[:, None] + w * w)  # 1/s^2
-    term = (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * bound * root[:, main] ** 3  # |d(1/sqrt(g))|
-    sums.append(w0 * np.einsum("ij,j->i", term, weighted[main]) + span_w * np.einsum("ij,j->i", term, moment[main]))
+    # (on the half rule's nodes: a bound needs no more)
+    half = slice(nodes, None)
+    # the distance from the turning point, eps + w^2, as a quadratic in u at those nodes
+    quadratic = np.stack([eps + w0 * w0, 2.0 * w0 * span_w, span_w * span_w], axis=1)
+    term = np.einsum("ij,jk->ik", quadratic, _powers(2, nodes)[:, half])
+    r = root[:, half]
+    term *= r
+    term *= r
+    term *= r  # distance / (E - U)^(3/2): |d(1/sqrt(E - U))| per unit of rounding over the distance
+    factor = (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * inv * scale
+    sums.append(factor * (w0 * np.einsum("ij,j->i", term, weighted[half])
+                          + span_w * np.einsum("ij,j->i", term, moment[half])))
     return (math.sqrt(2.0) * span_w) * np.stack(sums)
 
 
