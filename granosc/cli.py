@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import json
 import math
 import os
@@ -836,6 +837,9 @@ def entry() -> None:
             with contextlib.suppress(Exception):
                 stream.flush()
         os._exit(status)
+    # the objects left (sympy's caches, the model, numpy's) need no collecting on the way out: frozen,
+    # the interpreter's last collections skip them (0.09 s of a 0.7 s sweep); atexit handlers still run
+    gc.freeze()
     sys.exit(status)
 
 
