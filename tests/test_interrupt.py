@@ -59,9 +59,24 @@ def wait_for(condition, what: str) -> None:
         time.sleep(0.05)
 
 
+def _sigint_default() -> None:
+    # a shell's background job (no job control) ignores SIGINT, and a child keeps that: a Python
+    # started so never installs its KeyboardInterrupt handler (so a CI that runs the suite in the
+    # background would test nothing here); the command's own SIGINT is what is tested
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(tmp_path: Path, *argv: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "granosc", *argv], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_sigint_default)
+
+
+@pytest.fixture(autouse=True)
+def python_sigint_handler():
+    """This process with Python's own SIGINT handler for the test (see _sigint_default)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 def interrupt(proc: subprocess.Popen) -> tuple[int, str, str]:
@@ -313,5 +328,5 @@ def test_an_interrupt_through_pyrun_string_exits_130_not_by_sigint(tmp_path, mod
         f"sys.argv = ['granosc', 'analyze', {str(model)!r}]\n"
         "cli.entry()\n", encoding="utf-8")
     proc = subprocess.run([sys.executable, "-m", "run"], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=HANG_GUARD * 3)
+                          timeout=HANG_GUARD * 3, preexec_fn=_sigint_default)
     assert (proc.returncode, proc.stderr, proc.stdout) == (130, "granosc: interrupted\n", "")
