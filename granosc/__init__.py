@@ -29,10 +29,9 @@ from .errors import (
     PluginError,
     UnknownNameError,
 )
-from .plugin import hookimpl
-
 if TYPE_CHECKING:  # annotations only; at run time these load on first use (_LAZY)
     from .laws import Law, Relation
+    from .plugin import hookimpl
 
 __version__ = "0.1.0"
 
@@ -53,6 +52,9 @@ _VERBS = {
 #: ``symbols`` is the submodule itself.
 _LAZY = {
     "symbols": "granosc.symbols",
+    # the plugin machinery (pluggy, importlib.metadata: 50 ms) with the first plugin or registry that
+    # asks: `granosc --help` never does, and a Ctrl-C while the command starts finds its watch sooner
+    "hookimpl": "granosc.plugin",
     **dict.fromkeys(("Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation",
                      "Scenario"), "granosc.laws"),
     **dict.fromkeys(("LAYER_PARAMETERS", "Layer", "Model", "contract"), "granosc.model"),
