@@ -840,9 +840,10 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
         b_pow.append(b_pow[-1] * beta)
     out = np.zeros((n, 2 * degree + 1))
     out[:, 0] = phi
+    at_turning_point = not np.any(alpha)  # w0 = 0 on every row: s^m = sigma^m beta^m u^(2m) alone
     for m in range(1, degree + 1):
         scale = shifted[m - 1] * (sigma**m / m)
-        for j in range(m + 1):
+        for j in ((m,) if at_turning_point else range(m + 1)):
             out[:, m + j] += (math.comb(m, j) * scale) * a_pow[m - j] * b_pow[j]
     out *= -inv[:, None]
     return out
