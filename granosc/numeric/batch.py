@@ -101,10 +101,11 @@ EQUILIBRIUM_TOL = 1e-12
 HARMONIC_PREFILTER = 1e12
 #: Room kept above the scalar path's harmonic limit (a factor on its threshold).
 HARMONIC_ROOM = 10.0
-#: A turning point closer to a saddle than this fraction of the amplitude is
-#: ``near_separatrix`` (on the scalar path too): deferred.
-#: So is a saddle passed over with less than this fraction of the orbit's
-#: largest kinetic energy left (times :data:`SADDLE_ROOM`).
+#: An orbit turning short of a saddle by less than this fraction of its largest
+#: kinetic energy is ``near_separatrix`` (on the scalar path too), as is one
+#: passing a saddle with less than that left there; the engine defers a saddle
+#: passed over next to a turning point (within this fraction of the amplitude)
+#: or with less than this (times :data:`SADDLE_ROOM`) to spare.
 NEAR_SEPARATRIX = 1e-3
 #: Room kept above the scalar path's threshold for a saddle passed over near the
 #: separatrix (its largest kinetic energy is sampled, this one is at the centres).
