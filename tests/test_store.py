@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import shutil
+import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -368,6 +370,41 @@ def test_the_cli_writes_a_store_equal_to_its_csv_and_resumes(run_cli, tmp_path):
     assert again.splitlines()[1:] == out.splitlines()[1:]
     status, js, _ = run_cli(*GRID_ARGV, "--zarr", str(store_path), "--json")
     assert status == 0 and '"computed": 0' in js and '"count": 14' in js
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="flock: POSIX")
+def test_a_store_another_sweep_is_writing_is_refused_and_then_resumed(fig6, tmp_path, run_cli):
+    """One writer at a time: while a process holds the store's lock (another
+    sweep writing it), a second is refused with one line (exit 2 from the CLI);
+    once the first has ended, however it ended, the store is written again."""
+    import fcntl
+
+    path = tmp_path / "k.zarr"
+    params = {"K": K, "phi": PHI}
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import fcntl, os, sys, time\n"
+        f"os.makedirs({str(path)!r}, exist_ok=True)\n"
+        f"fd = os.open({str(path)!r}, os.O_RDONLY)\n"
+        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+        "print('locked', flush=True)\n"
+        "time.sleep(60)\n")], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(granosc.ParameterError, match="another sweep is writing this store now"):
+            sweep_to_store(fig6, params, **START, path=path, chunk_points=3)
+        status, out, err = run_cli(*GRID_ARGV, "--zarr", str(path))
+        assert status == 2 and err.count("\n") == 1 and "another sweep is writing this store now" in err
+    finally:
+        holder.kill()  # killed: the kernel drops its lock
+        holder.wait()
+    s = sweep_to_store(fig6, params, **START, path=path, chunk_points=3)
+    assert s.count == s.computed == len(K) * len(PHI)
+    # the lock is not left behind by a run that ended: a new descriptor takes it at once
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    finally:
+        os.close(fd)
 
 
 def test_the_cli_refuses_another_sweep_and_bad_combinations(run_cli, tmp_path):

@@ -491,7 +491,15 @@ def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | 
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     record = _record(names, axes, spec_json, start, chunk_points)
-    store = _Store.open_or_create(zarr, Path(path), record, axes, n_chunks)
+    with _writer_lock(Path(path)):
+        return _sweep_into(zarr, Path(path), record, axes, n_chunks, total, chunk_points, spec_json, names, start,
+                           executor, in_flight, progress)
+
+
+def _sweep_into(zarr, path: Path, record: dict, axes, n_chunks: int, total: int, chunk_points: int, spec_json: str,
+                names, start: dict, executor, in_flight, progress) -> StoredSweep:
+    """:func:`sweep_to_store`'s work, under the store's writer lock."""
+    store = _Store.open_or_create(zarr, path, record, axes, n_chunks)
     todo = [k for k in range(n_chunks) if not store.done[k]]
     computed = 0
 
@@ -513,6 +521,45 @@ def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | 
             workers = getattr(pool, "_max_workers", None) or os.cpu_count() or 1
             _run(pool, todo, in_flight or 2 * workers, lambda k: (spec_json, names, points(k), start), written)
     return store.summary(str(path), names, computed, total)
+
+
+@contextlib.contextmanager
+def _writer_lock(path: Path):
+    """One writer at a time per store: an exclusive ``flock`` on the store's
+    folder (made here if new) for as long as a sweep writes it.  The kernel
+    releases it however the writer ends, so a killed run leaves no stale lock.
+    Where ``flock`` is missing (Windows) or the path is not a folder (the
+    store's own check then says so), no lock is taken.
+
+    Raises
+    ------
+    ParameterError
+        When another process (or another sweep in this one) is writing the store.
+    """
+    try:
+        import fcntl
+    except ImportError:  # no flock here: one writer is the user's to ensure
+        yield
+        return
+    if path.exists() and not path.is_dir():
+        yield
+        return
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDONLY)
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot write a sweep store there: {exc.strerror or exc}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ParameterError(f"{path}: another sweep is writing this store now; wait for it to end (a store "
+                                 "resumes where it stopped) or give another path") from None
+        except OSError:  # a file system without locks: as without flock
+            pass
+        yield
+    finally:
+        os.close(fd)  # closing the folder's descriptor releases the lock
 
 
 def _run(executor: Executor, todo: list[int], in_flight: int, task_args, written) -> None:
