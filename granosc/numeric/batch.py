@@ -723,10 +723,6 @@ def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_c
     it on its way out; ``found`` is false where the motion reaches the end of the range.
     ``phi_critical`` is ``int p1`` from the start to each of ``critical`` (Pa)."""
     n = len(x_start)
-    if at_rest and np.all(direction * -p1_start < 0):
-        # at rest and pushed the other way, every one: each start is this side's turning point, and
-        # the motion never comes this way (a sweep from one start at rest, typically)
-        return x_start.copy(), np.zeros(n), np.ones(n, dtype=bool)
     rows = np.arange(n)
     end = bm.upper - RANGE_MARGIN * (bm.upper - bm.lower) if direction > 0 \
         else bm.lower + RANGE_MARGIN * (bm.upper - bm.lower)
