@@ -850,7 +850,7 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
     return out
 
 
-def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges=None):
+def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges):
     """Where each orbit is cut into its two halves: as distances from the lower
     and the upper turning point, and as a volume fraction.
 
@@ -885,8 +885,7 @@ def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles
             continue
         idx = np.nonzero(inside)[0]
         at = np.full(len(idx), e)
-        gap = gap_edges[idx, j] if gap_edges is not None else \
-            -inv[idx] * bm.integral([c[:, idx] for c in coefficients], a[idx], at)  # E - U at the kink, 1/s^2
+        gap = gap_edges[idx, j]  # E - U at the kink, 1/s^2
         fits = gap > 0
         for branch, side, length in ((j, +1.0, lo[idx]), (j + 1, -1.0, hi[idx])):
             b_ = bm.branches[branch]
@@ -938,8 +937,8 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     return values, code == 1, where
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles=None, gap_edges=None,
-            behind=None, magnitudes=None):
+def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles, gap_edges, behind,
+            magnitudes):
     """Half the period (s) of each orbit, its quadrature's error estimate (the
     change from half the nodes), the bound on what the rounding of ``E - U``
     does to it (s), and whether every node was finite.
@@ -948,22 +947,19 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     over: the pieces that end or begin there are integrated after ``x = s -+
     h sinh(z)``, ``h = sqrt(2 (E - U(s)) I / |p1'(s)|)`` the width of the
     integrand's peak there, which makes it smooth in ``z``.  ``gap_edges`` is
-    ``E - U`` at each edge (1/s^2, one row per orbit), where it is known.
+    ``E - U`` at each edge (1/s^2, one row per orbit).
     ``behind`` is, per half (lower, upper), the distance from its turning
     point to a saddle just outside the orbit (inf where there is none): the
     first piece of that half is integrated after :func:`_mirror_piece`'s
     substitution.  ``magnitudes`` (:meth:`BatchModel.magnitudes`) give the
     scale of the terms of ``p1`` for the rounding bound the error estimate
-    includes (the coefficients' own absolute values where not given).
+    includes.
     """
     nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
-    saddles = np.zeros((n, 0)) if saddles is None else saddles
     total = np.zeros((3, n))  # both rules' sums, and the bound on the rounding of E - U
     ok = np.ones(n, dtype=bool)
     halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges)
-    behind = (np.full(n, np.inf), np.full(n, np.inf)) if behind is None else behind
-    magnitudes = [np.abs(c) for c in coefficients] if magnitudes is None else magnitudes
     for (anchor, off), sigma, (reach, end), saddle_behind in zip((lower_turn, upper_turn), (+1.0, -1.0), halves,
                                                                  behind):
         dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)

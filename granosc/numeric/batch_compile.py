@@ -203,21 +203,18 @@ class ShiftedPolynomial:
 
     def magnitude(self, *values):
         """The sum of the terms' absolute values (the scale of its rounding), Pa."""
-        offsets = [np.abs(np.asarray(v, dtype=float) - c) for v, c in zip(values, self.centre)]
-        total = 0.0
-        for c, exponents in self.terms:
-            term = abs(c)
-            for d, e in zip(offsets, exponents):
-                if e:
-                    term = term * d**e
-            total = total + term
-        return total
+        return self._sum(values, absolute=True)
 
     def __call__(self, *values):
+        return self._sum(values, absolute=False)
+
+    def _sum(self, values, absolute: bool):
         offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre)]
+        if absolute:
+            offsets = [np.abs(d) for d in offsets]
         total = 0.0
         for c, exponents in self.terms:
-            term = c
+            term = abs(c) if absolute else c
             for d, e in zip(offsets, exponents):
                 if e:
                     term = term * d**e
