@@ -634,6 +634,61 @@ def cmd_dem_deck(args) -> int:
     return 0
 
 
+def cmd_spectrum(args) -> int:
+    """``spectrum``: the settling transient and the dominant line of each signal of a CSV series
+    (granosc.analysis.spectrum)."""
+    from .analysis.spectrum import read_series_csv, spectrum
+    from .output.files import check_target
+
+    plot = check_target(args.plot, [args.file], figure=True) if args.plot else None
+    series = read_series_csv(args.file, time=args.time, columns=args.column)
+    results = spectrum(series, false_alarm=args.false_alarm)
+    if plot is not None:
+        from .dem.analyse import plot_signals
+
+        plot_signals(series.time, results, series.signals, plot)
+    if args.json:
+        _dump({"source": series.source, "time": series.time_name, "samples": int(series.time.size),
+               "step": results[0].step, "signals": [r.to_dict() for r in results]})
+        return 0
+    step = results[0].step
+    print(f"{series.source}: {series.time.size} samples of {len(results)} signal(s), {series.time_name} = "
+          f"{series.time[0]:.6g} to {series.time[-1]:.6g} (step {step:.6g}); frequencies in 1/(unit of "
+          f"{series.time_name})")
+    for r in results:
+        print(r.summary())
+    if plot is not None:
+        print(f"wrote {plot}")
+    return 0
+
+
+def _band(text: str) -> tuple[float, float]:
+    """``--band LO:HI`` (d)."""
+    try:
+        lo, hi = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise GranoscError(f"--band {clip(repr(text))}: expected LOW:HIGH in d, such as 33:35") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise GranoscError(f"--band {clip(repr(text))}: expected finite LOW < HIGH in d, such as 33:35")
+    return lo, hi
+
+
+def cmd_dem_analyse(args) -> int:
+    """``dem analyse``: a LAMMPS run's series and slabs: line, amplitude, flow state (granosc.dem.analyse)."""
+    from .dem.analyse import analyse_run, plot_run
+
+    result = analyse_run(args.directory, false_alarm=args.false_alarm, band=_band(args.band))
+    paths = plot_run(result, args.plot, force=args.force) if args.plot else []
+    if args.json:
+        _dump({**result.to_dict(), "figures": [str(p) for p in paths]})
+        return 0
+    for line in result.report():
+        print(line)
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def _model_source(p, metavar: str = "MODEL.toml", help_: str = "model file") -> None:
     p.add_argument("model", metavar=metavar, nargs="?", help=help_)
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
@@ -748,6 +803,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_booming)
 
+    p = sub.add_parser("spectrum", help="settling transient, dominant frequency and its significance of measured "
+                       "series (CSV)",
+                       description="For each signal of a CSV file (a header row, a time column, evenly sampled): "
+                                   "the settling transient (MSER-5) detected and removed, the Welch spectrum, the "
+                                   "dominant line's frequency with its uncertainty, width, ratio to a running-median "
+                                   "background against a stated false-alarm level, its amplitude, and a verdict "
+                                   "(granosc.analysis.spectrum).")
+    p.add_argument("file", metavar="FILE.csv", help="the series: a header row naming the columns, one row per sample")
+    p.add_argument("--time", metavar="NAME", help="the time column (default: the first column)")
+    p.add_argument("--column", metavar="NAME", action="append", help="a signal to analyse (repeatable; default: "
+                   "every column but the time)")
+    p.add_argument("--false-alarm", metavar="P", type=float, default=0.01, help="probability that pure noise is "
+                   "declared a line (default 0.01)")
+    p.add_argument("--plot", metavar="FILE", help="write each signal and its spectrum (PNG, PDF, SVG by extension)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_spectrum)
+
     p = sub.add_parser("laws", help="list registered laws, relations and scenarios",
                        description="Every registered law, relation and scenario with the plugin and "
                                    "distribution that provided it.")
@@ -801,6 +873,23 @@ def build_parser() -> argparse.ArgumentParser:
                    "write there (a LAMMPS run's outputs)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_dem_deck)
+    p = dem.add_parser("analyse", help="analyse a LAMMPS run's outputs: oscillation line, amplitudes, flow state",
+                       description="Read a deck directory's series.dat and slabs.dat (LAMMPS fix ave/time and "
+                                   "ave/chunk; a run still going is read up to its last whole sample), in reduced "
+                                   "and SI units: the volume fraction in each slab and its oscillation amplitude, "
+                                   "the dominant frequency of the band's volume fraction and of the centre-of-mass "
+                                   "height with uncertainties, and whether the flow is steady, stopping or "
+                                   "accelerating (granosc.dem.analyse).")
+    p.add_argument("directory", metavar="DIR", help="the deck's directory (only read)")
+    p.add_argument("--band", metavar="LO:HI", default="33:35", help="the slabs whose volume fraction is analysed, "
+                   "d (default 33:35, the paper's)")
+    p.add_argument("--false-alarm", metavar="P", type=float, default=0.01, help="probability that pure noise is "
+                   "declared a line (default 0.01)")
+    p.add_argument("--plot", metavar="DIR", help="write series.png, spectra.png and slabs.png into DIR")
+    p.add_argument("--force", action="store_true", help="write the figures into a DIR holding files granosc did "
+                   "not write there")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_dem_analyse)
     return parser
 
 

@@ -333,6 +333,32 @@ class SeriesSpectrum:
         """
         return self.verdict == LineVerdict.LINE
 
+    def summary(self) -> str:
+        """One line: the transient, the line and its verdict (``granosc spectrum`` prints it).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.arange(2000) * 0.1
+        >>> print(analyse_series(t, np.sin(2 * np.pi * 0.4 * t), "x").summary())  # doctest: +ELLIPSIS
+        x: mean ..., rms 0.707; no transient (MSER-5), 200 analysed; line at 0.4 +- 0.00045 (half width 0.018), ...
+        """
+        tr = self.transient
+        if not tr.settled:
+            where = f"never settled (MSER-5 minimum past the middle): second half analysed from t = {tr.end_time:.6g}"
+        elif tr.end_index == 0:
+            where = f"no transient ({tr.method})"
+        else:
+            where = f"transient to t = {tr.end_time:.6g} ({tr.method}, {tr.end_index} samples dropped)"
+        head = f"{self.name}: mean {self.mean:.6g}, rms {self.rms:.3g}; {where}, {self.duration:.6g} analysed"
+        if self.line is None:
+            return head + "; constant: no spectrum"
+        ln = self.line
+        verdict = (f"significant (false alarm {ln.false_alarm:.2g} < {self.false_alarm_level:g})" if self.significant
+                   else f"no significant line (false alarm {ln.false_alarm:.2g} >= {self.false_alarm_level:g})")
+        return (head + f"; line at {ln.frequency:.6g} +- {ln.uncertainty:.2g} (half width {ln.width:.2g}), "
+                f"{ln.ratio:.3g} x background (threshold {ln.threshold:.3g}): {verdict}; amplitude {ln.amplitude:.3g}")
+
     def to_dict(self, spectrum: bool = False) -> dict[str, Any]:
         """Plain data for JSON; with ``spectrum``, the spectrum's arrays too.
 

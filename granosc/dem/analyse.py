@@ -1,0 +1,1062 @@
+"""What a LAMMPS chute-flow run shows: ``granosc dem analyse`` (issue 11, item 3).
+
+Reads the outputs of a deck :mod:`granosc.dem.deck` wrote (``series.dat``
+from ``fix ave/time``, ``slabs.dat`` from ``fix ave/chunk``; the run may
+still be going), converts them to reduced and SI units as its ``deck.json``
+says, and analyses the stage at the target inclination with
+:func:`granosc.analysis.spectrum.analyse_series`: the volume fraction in
+every slab and its oscillation amplitude, the dominant frequency of the
+paper's slab (``33 d < z < 35 d``) and of the centre-of-mass height with
+their uncertainties, and whether the flow is steady, stopping or
+accelerating.  Figures of the series and the spectra (matplotlib, Agg).
+
+Readers
+-------
+:func:`read_ave_time` and :func:`read_ave_chunk` read LAMMPS's own formats
+(``fix ave/time`` in scalar mode: comment lines, the second naming the
+columns, then one row per sample; ``fix ave/chunk``: three comment lines,
+then per sample a line ``step chunks count`` and one row per chunk).  A file
+a run is still writing may end in a line without its newline, or a block with
+fewer rows than chunks: that last sample is left out (``partial``).  A
+resumed run that writes steps again keeps the last rows written for each
+step.  Anything else that is not the format is a :class:`ConfigError` naming
+the file and the line.
+
+Conventions
+-----------
+Times are ``step x timestep`` (exact, where LAMMPS's printed ``v_t`` has six
+digits); reduced units ``d = m = g = 1`` (times in ``sqrt(d/g)``,
+frequencies in ``sqrt(g/d)``: cycles per ``sqrt(d/g)``), SI from
+``deck.json``'s ``unit_of_time`` and ``unit_of_length`` (frequencies in Hz
+of the model's grains).  The volume fraction of a slab is ``nu = (pi/6) n``
+(``n`` its number density in ``1/d^3``); that of a band of slabs the mean of
+the slabs whose faces lie in it.  Only the stage at the target inclination
+(from ``steps.prep_end``) is analysed; each signal's settling transient is
+found in it by MSER-5 (:func:`granosc.analysis.spectrum.settling_transient`).
+
+Flow state
+    A straight line fitted to the mean velocity ``vx`` after its transient
+    (its second half when it never settled).  The flow is **stopped** when
+    the mean velocity is below :data:`STOPPED_VELOCITY`; else **stopping**
+    (or **accelerating**) when the line falls (rises) by more than
+    :data:`TREND_TOLERANCE` of the mean velocity over the window analysed
+    *and* its slope is :data:`TREND_SIGNIFICANCE` standard errors from zero
+    (the error of an ordinary least-squares slope times the square root of
+    the residuals' integrated autocorrelation time, so that a slow
+    oscillation is not taken for a trend); otherwise **steady**.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis.spectrum import FALSE_ALARM, MIN_SAMPLES, SeriesSpectrum, Transient, analyse_series, \
+    band_amplitude, settling_transient
+from ..errors import AnalysisError, ConfigError, ParameterError, clip
+from ..kinds import Kind
+from .deck import GRAIN_VOLUME, META_FILE, SERIES_FILE, SLABS_FILE
+
+__all__ = [
+    "PAPER_BAND", "STOPPED_VELOCITY", "TREND_TOLERANCE", "TREND_SIGNIFICANCE", "EMPTY_SLAB",
+    "FlowState", "AveTime", "AveChunk", "DemUnits", "FlowTrend", "SlabResult", "DemAnalysis",
+    "read_ave_time", "read_ave_chunk", "analyse_run", "figure_series", "figure_spectra", "figure_slabs",
+    "figure_signals", "plot_run", "plot_signals",
+]
+
+#: The slab of the paper's volume fraction: ``33 d < z < 35 d``.
+PAPER_BAND = (33.0, 35.0)
+#: Below this mean velocity (``sqrt(g d)``) the flow has stopped.
+STOPPED_VELOCITY = 0.01
+#: A trend of the mean velocity that changes it by more than this fraction over the window analysed.
+TREND_TOLERANCE = 0.05
+#: ... and whose slope is this many standard errors from zero, makes the flow stopping or accelerating.
+TREND_SIGNIFICANCE = 3.0
+#: A slab whose mean volume fraction is below this holds (almost) no grains: above the surface.
+EMPTY_SLAB = 0.05
+#: The series analysed for a line, by their column in ``series.dat`` (deck.py's SERIES_COLUMNS after the step).
+SIGNALS = {"z_com": ("v_zcm", "d"), "vx_mean": ("v_vx", "sqrt(g d)"), "ke_per_grain": ("v_ke", "m g d"),
+           "coordination": ("c_coord", "1")}
+
+
+class FlowState(Kind):
+    """What the mean velocity does after the transient.
+
+    Examples
+    --------
+    >>> FlowState("steady") is FlowState.STEADY
+    True
+    """
+
+    STEADY = "steady"
+    STOPPING = "stopping"
+    ACCELERATING = "accelerating"
+    STOPPED = "stopped"
+
+
+# -- LAMMPS's files -----------------------------------------------------------------------------------------
+
+
+def _text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot be read: {getattr(exc, 'strerror', None) or exc}") from None
+
+
+def _whole_lines(text: str) -> tuple[list[str], bool]:
+    """The lines of ``text``; a last line without its newline (being written) is left out (True)."""
+    lines = text.split("\n")
+    partial = lines[-1] != ""
+    return lines[:-1], partial
+
+
+def _numbers(fields: list[str], path: Path, number: int, count: int) -> list[float]:
+    if len(fields) != count:
+        raise ConfigError(f"{path}: line {number}: {len(fields)} fields; expected {count}")
+    try:
+        return [float(x) for x in fields]
+    except ValueError:
+        raise ConfigError(f"{path}: line {number}: {clip(repr(' '.join(fields)))} is not a row of numbers") from None
+
+
+def _last_per_step(steps: np.ndarray) -> np.ndarray:
+    """Indices that keep, for each step, its last row, in step order (a resumed run writes steps again)."""
+    order = np.argsort(steps, kind="stable")
+    s = steps[order]
+    last = np.append(s[1:] != s[:-1], True)
+    return order[last]
+
+
+@dataclass(frozen=True)
+class AveTime:
+    """A ``fix ave/time`` file (scalar mode) read by :func:`read_ave_time`.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The file.
+    names : tuple of str
+        Its columns after the step, as its header names them (``v_zcm``, ``c_coord``).
+    steps : numpy.ndarray
+        The timesteps, increasing (int64).
+    values : dict of str to numpy.ndarray
+        Each column.
+    partial : bool
+        Its last line was cut (a run still writing it) and was left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> AveTime(None, ("v_x",), np.array([0, 10]), {"v_x": np.zeros(2)}, False).samples
+    2
+    """
+
+    path: Path | None
+    names: tuple[str, ...]
+    steps: np.ndarray = field(repr=False)
+    values: dict[str, np.ndarray] = field(repr=False)
+    partial: bool = False
+
+    @property
+    def samples(self) -> int:
+        """Rows read.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> AveTime(None, (), np.array([0, 10, 20]), {}, False).samples
+        3
+        """
+        return int(self.steps.size)
+
+
+def read_ave_time(path) -> AveTime:
+    """Read a LAMMPS ``fix ave/time`` output file (scalar mode, ``file`` keyword).
+
+    Its format: ``# Time-averaged data for fix ID``, ``# TimeStep NAME ...``,
+    then one row per output step: the step and one number per name.  A last
+    line without its newline is left out (the run is writing it).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file (``series.dat``).
+
+    Raises
+    ------
+    ConfigError
+        No such file, no ``# TimeStep`` header, a row of the wrong length or
+        not numbers.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "series.dat"
+    >>> _ = p.write_text("# Time-averaged data for fix s\\n# TimeStep v_t v_zcm\\n0 0 44.2\\n314 0.0999 44.21\\n628 0.19")
+    >>> s = read_ave_time(p)
+    >>> s.names, s.steps.tolist(), s.values["v_zcm"].tolist(), s.partial
+    (('v_t', 'v_zcm'), [0, 314], [44.2, 44.21], True)
+    """
+    path = Path(path)
+    lines, partial = _whole_lines(_text(path))
+    names: list[str] | None = None
+    rows: list[list[float]] = []
+    for number, line in enumerate(lines, start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        if fields[0].startswith("#"):
+            words = line.lstrip("#").split()
+            if words and words[0].lower() == "timestep":
+                names = words[1:]
+            continue
+        if names is None:
+            raise ConfigError(f"{path}: line {number}: a row before the '# TimeStep ...' header; expected a "
+                              "LAMMPS fix ave/time file")
+        rows.append(_numbers(fields, path, number, len(names) + 1))
+    if names is None:
+        raise ConfigError(f"{path}: no '# TimeStep ...' header; expected a LAMMPS fix ave/time file")
+    data = np.array(rows, dtype=float).reshape(len(rows), len(names) + 1)
+    keep = _last_per_step(data[:, 0])
+    data = data[keep]
+    return AveTime(path=path, names=tuple(names), steps=data[:, 0].astype(np.int64),
+                   values={name: data[:, i + 1] for i, name in enumerate(names)}, partial=partial)
+
+
+@dataclass(frozen=True)
+class AveChunk:
+    """A ``fix ave/chunk`` file read by :func:`read_ave_chunk`.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The file.
+    names : tuple of str
+        The columns of a chunk's row after the chunk number (``Coord1``, ``Ncount``, ``density/number``, ``vx``).
+    steps : numpy.ndarray
+        The timesteps, increasing (int64).
+    values : numpy.ndarray
+        ``(samples, chunks, len(names))``.
+    partial : bool
+        Its last block was incomplete (a run still writing it) and was left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> AveChunk(None, ("Coord1", "vx"), np.array([0]), np.zeros((1, 3, 2)), False).column("vx").shape
+    (1, 3)
+    """
+
+    path: Path | None
+    names: tuple[str, ...]
+    steps: np.ndarray = field(repr=False)
+    values: np.ndarray = field(repr=False)
+    partial: bool = False
+
+    @property
+    def chunks(self) -> int:
+        """Chunks per sample.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> AveChunk(None, ("Coord1",), np.array([0]), np.zeros((1, 62, 1)), False).chunks
+        62
+        """
+        return int(self.values.shape[1])
+
+    def column(self, name: str) -> np.ndarray:
+        """One column, ``(samples, chunks)``.
+
+        Parameters
+        ----------
+        name : str
+            As the header names it (``"density/number"``).
+
+        Raises
+        ------
+        ConfigError
+            The file has no such column.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> AveChunk(None, ("Coord1",), np.array([0]), np.ones((1, 2, 1)), False).column("Coord1").tolist()
+        [[1.0, 1.0]]
+        """
+        if name not in self.names:
+            raise ConfigError(f"{self.path}: no column {name!r}; it has {', '.join(self.names)}")
+        return self.values[:, :, self.names.index(name)]
+
+
+def read_ave_chunk(path) -> AveChunk:
+    """Read a LAMMPS ``fix ave/chunk`` output file.
+
+    Its format: three comment lines (``# Chunk-averaged data for fix ID and
+    group G``, ``# Timestep Number-of-chunks Total-count``, ``# Chunk NAME
+    ...``), then per output step a line ``step chunks count`` followed by
+    ``chunks`` rows ``chunk value ...``.  An incomplete last block (fewer
+    rows, or a last line without its newline) is left out.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file (``slabs.dat``).
+
+    Raises
+    ------
+    ConfigError
+        No such file, no ``# Chunk ...`` header, a block whose rows are not
+        its chunks in order, a number of chunks that changes, a row of the
+        wrong length or not numbers.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "slabs.dat"
+    >>> head = "# Chunk-averaged data for fix s and group flow\\n# Timestep Number-of-chunks Total-count\\n"
+    >>> body = "# Chunk Coord1 Ncount density/number\\n0 2 30\\n  1 0.5 10 0.1\\n  2 1.5 20 0.2\\n314 2 30\\n  1 0.5 11"
+    >>> _ = p.write_text(head + body)
+    >>> c = read_ave_chunk(p)
+    >>> c.steps.tolist(), c.column("density/number").tolist(), c.partial
+    ([0], [[0.1, 0.2]], True)
+    """
+    path = Path(path)
+    lines, partial = _whole_lines(_text(path))
+    names: list[str] | None = None
+    at = 0
+    while at < len(lines) and (not lines[at].strip() or lines[at].lstrip().startswith("#")):
+        words = lines[at].lstrip("#").split()
+        if words and words[0].lower() == "chunk":
+            names = words[1:]
+        at += 1
+    if names is None:
+        raise ConfigError(f"{path}: no '# Chunk ...' header; expected a LAMMPS fix ave/chunk file")
+    width = len(names) + 1
+    steps: list[int] = []
+    blocks: list[np.ndarray] = []
+    chunks: int | None = None
+    while at < len(lines):
+        head = lines[at].split()
+        if not head:
+            at += 1
+            continue
+        step, count, _ = _numbers(head, path, at + 1, 3)
+        count = int(count)
+        if chunks is None:
+            chunks = count
+        elif count != chunks:
+            raise ConfigError(f"{path}: line {at + 1}: {count} chunks at step {int(step)}, {chunks} before; "
+                              "expected the same chunks at every step")
+        rows = lines[at + 1: at + 1 + count]
+        if len(rows) < count:  # the run is writing this block
+            partial = True
+            break
+        try:
+            block = np.array(" ".join(rows).split(), dtype=float)
+        except ValueError:
+            block = None
+        if block is None or block.size != count * width:
+            for k, row in enumerate(rows):  # name the row that is wrong
+                _numbers(row.split(), path, at + 2 + k, width)
+        block = block.reshape(count, width)
+        if not np.array_equal(block[:, 0], np.arange(1, count + 1)):
+            raise ConfigError(f"{path}: line {at + 2}: the rows of step {int(step)} are not chunks 1 to {count} "
+                              "in order; expected a LAMMPS fix ave/chunk file")
+        steps.append(int(step))
+        blocks.append(block[:, 1:])
+        at += 1 + count
+    values = np.array(blocks, dtype=float).reshape(len(blocks), chunks or 0, len(names))
+    step_array = np.array(steps, dtype=np.int64)
+    keep = _last_per_step(step_array)
+    return AveChunk(path=path, names=tuple(names), steps=step_array[keep], values=values[keep], partial=partial)
+
+
+# -- the run ------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DemUnits:
+    """The reduced units of a deck's grains in SI, and its run's steps (from ``deck.json``).
+
+    Attributes
+    ----------
+    d : float
+        Grain diameter, m (the unit of length).
+    time : float
+        ``sqrt(d/g)``, s.
+    timestep : float
+        LAMMPS's timestep, ``sqrt(d/g)``.
+    prep_end, total : int
+        The steps the preparation and the run end at.
+    slab_width : float
+        Thickness of the slabs, d.
+    angle : float
+        The target inclination, deg.
+    kn : float
+        The normal contact stiffness, ``m g/d``.
+    name : str
+        The model's name.
+
+    Examples
+    --------
+    >>> u = DemUnits(4e-4, 0.0063855, 3.18e-4, 314314, 3456198, 1.0, 19.5, 2e4, "fig6")
+    >>> round(u.hz(0.4), 2), round(u.velocity, 4)  # Hz, m/s
+    (62.64, 0.0626)
+    """
+
+    d: float
+    time: float
+    timestep: float
+    prep_end: int
+    total: int
+    slab_width: float
+    angle: float
+    kn: float
+    name: str
+
+    @property
+    def velocity(self) -> float:
+        """``sqrt(g d)``, m/s.
+
+        Examples
+        --------
+        >>> DemUnits(1.0, 1.0, 1e-3, 0, 10, 1.0, 20.0, 1e4, "x").velocity
+        1.0
+        """
+        return self.d / self.time
+
+    def hz(self, frequency: float) -> float:
+        """A frequency in ``sqrt(g/d)`` in Hz.
+
+        Parameters
+        ----------
+        frequency : float
+            Cycles per ``sqrt(d/g)``.
+
+        Examples
+        --------
+        >>> DemUnits(1.0, 0.5, 1e-3, 0, 10, 1.0, 20.0, 1e4, "x").hz(1.0)
+        2.0
+        """
+        return frequency / self.time
+
+
+def _deck_units(directory: Path) -> DemUnits:
+    path = directory / META_FILE
+    if not directory.is_dir():
+        raise ConfigError(f"{directory}: no such directory; expected a deck granosc dem deck wrote")
+    if not path.is_file():
+        raise ConfigError(f"{directory}: no {META_FILE}; expected a directory granosc dem deck wrote")
+    try:
+        meta = json.loads(_text(path))
+        si, reduced, steps = meta["si"], meta["reduced"], meta["steps"]
+        return DemUnits(d=float(si["unit_of_length"]), time=float(si["unit_of_time"]),
+                        timestep=float(reduced["timestep"]), prep_end=int(steps["prep_end"]),
+                        total=int(steps["total"]), slab_width=float(meta["outputs"]["slabs"]["slab_width"]),
+                        angle=float(reduced["angle_deg"]), kn=float(reduced["kn"]),
+                        name=str(meta.get("model", {}).get("name", "")))
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem "
+                          "deck wrote") from None
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote") \
+            from None
+
+
+@dataclass(frozen=True)
+class FlowTrend:
+    """The mean velocity's trend after its transient (the module's "Flow state").
+
+    Attributes
+    ----------
+    state : FlowState
+        Steady, stopping, accelerating or stopped.
+    start : float
+        Where the fitted window starts, ``sqrt(d/g)``.
+    duration : float
+        Its length, ``sqrt(d/g)``.
+    mean : float
+        Mean velocity over it, ``sqrt(g d)``.
+    slope, slope_error : float
+        The fitted line's slope and its standard error, ``sqrt(g d)`` per ``sqrt(d/g)`` (i.e. ``g``).
+    change : float
+        ``slope x duration / mean``: the relative change over the window.
+    settled : bool
+        Whether the velocity's transient ended in the first half of the stage.
+
+    Examples
+    --------
+    >>> FlowTrend(FlowState.STEADY, 100.0, 500.0, 2.0, 1e-5, 1e-5, 0.0025, True).to_dict()["state"]
+    'steady'
+    """
+
+    state: FlowState
+    start: float
+    duration: float
+    mean: float
+    slope: float
+    slope_error: float
+    change: float
+    settled: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields, for JSON.
+
+        Examples
+        --------
+        >>> FlowTrend(FlowState.STOPPING, 0.0, 1.0, 1.0, -1.0, 0.1, -1.0, False).to_dict()["change"]
+        -1.0
+        """
+        return {"state": str(self.state), "start": self.start, "duration": self.duration, "mean": self.mean,
+                "slope": self.slope, "slope_error": self.slope_error, "change": self.change,
+                "settled": self.settled, "tolerance": TREND_TOLERANCE, "significance": TREND_SIGNIFICANCE}
+
+
+def _integrated_autocorrelation(r: np.ndarray) -> float:
+    """``1 + 2 sum rho_k`` over the initial positive run of the autocorrelation of ``r`` (Geyer's cut)."""
+    r = r - r.mean()
+    n = r.size
+    spectrum = np.fft.rfft(r, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n]
+    if acf[0] <= 0:
+        return 1.0
+    acf = acf / acf[0]
+    negative = np.flatnonzero(acf[1:] <= 0)
+    stop = int(negative[0]) + 1 if negative.size else n
+    return float(max(1.0, 1.0 + 2.0 * acf[1:stop].sum()))
+
+
+def _flow_trend(t: np.ndarray, v: np.ndarray, transient: Transient) -> FlowTrend:
+    tt, vv = t[transient.end_index:], v[transient.end_index:]
+    mean = float(vv.mean())
+    centred = tt - tt.mean()
+    slope = float(centred @ (vv - mean) / (centred @ centred))
+    residual = vv - mean - slope * centred
+    dof = max(1, vv.size - 2)
+    error = math.sqrt(float(residual @ residual) / dof / float(centred @ centred))
+    error *= math.sqrt(_integrated_autocorrelation(residual))
+    duration = float(tt[-1] - tt[0])
+    change = slope * duration / mean if mean != 0 else 0.0  # no flow: STOPPED below, whatever the slope
+    if abs(mean) < STOPPED_VELOCITY:
+        state = FlowState.STOPPED
+    elif abs(change) > TREND_TOLERANCE and abs(slope) > TREND_SIGNIFICANCE * error:
+        state = FlowState.STOPPING if change < 0 else FlowState.ACCELERATING
+    else:
+        state = FlowState.STEADY
+    return FlowTrend(state=state, start=float(tt[0]), duration=duration, mean=mean, slope=slope,
+                     slope_error=error, change=float(change), settled=transient.settled)
+
+
+@dataclass(frozen=True)
+class SlabResult:
+    """The volume fraction of one slab over the target stage.
+
+    Attributes
+    ----------
+    chunk : int
+        LAMMPS's chunk number (1 at the floor).
+    z_low, z_high : float
+        Its faces, d.
+    mean, rms : float
+        Mean volume fraction and its standard deviation after the slab's transient.
+    amplitude : float
+        Amplitude of its oscillation at the paper slab's line (within the line's half width, at least
+        two resolution bins), from the slab's own spectrum.
+    spectrum : SeriesSpectrum or None
+        Its own analysis (None for a slab with too few grains, mean below :data:`EMPTY_SLAB`).
+
+    Examples
+    --------
+    >>> SlabResult(34, 33.0, 34.0, 0.57, 0.02, 0.004, None).to_dict()["z_low"]
+    33.0
+    """
+
+    chunk: int
+    z_low: float
+    z_high: float
+    mean: float
+    rms: float
+    amplitude: float
+    spectrum: SeriesSpectrum | None = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON (the slab's own line and verdict, not its spectrum).
+
+        Examples
+        --------
+        >>> SlabResult(1, 0.0, 1.0, 0.0, 0.0, 0.0, None).to_dict()["verdict"] is None
+        True
+        """
+        s = self.spectrum
+        return {"chunk": self.chunk, "z_low": self.z_low, "z_high": self.z_high, "mean": self.mean,
+                "rms": self.rms, "amplitude": self.amplitude, "verdict": str(s.verdict) if s else None,
+                "frequency": s.line.frequency if s and s.line else None,
+                "transient_end": s.transient.end_time if s else None}
+
+
+@dataclass(frozen=True)
+class DemAnalysis:
+    """What :func:`analyse_run` finds in a run's outputs.
+
+    Attributes
+    ----------
+    directory : pathlib.Path
+        The deck's directory.
+    units : DemUnits
+        The grains' units and the run's steps.
+    last_step : int
+        The last step in both files.
+    partial : bool
+        A file ended in a sample being written (left out).
+    stage_start : float
+        Where the target stage starts, ``sqrt(d/g)``.
+    time : numpy.ndarray
+        Sample times, ``sqrt(d/g)`` (the whole run).
+    series : dict of str to numpy.ndarray
+        ``z_com`` (d), ``vx_mean`` (``sqrt(g d)``), ``ke_per_grain`` (``m g d``), ``coordination``, and
+        ``nu_band`` (the volume fraction in the band), over the whole run.
+    band : tuple of float
+        The band's faces, d.
+    signals : dict of str to SeriesSpectrum
+        The analysis of each series over the target stage.
+    flow : FlowTrend
+        Steady, stopping or accelerating.
+    slabs : list of SlabResult
+        Every slab.
+    false_alarm : float
+        The false-alarm level of the verdicts.
+
+    Examples
+    --------
+    >>> DemAnalysis.__name__
+    'DemAnalysis'
+    """
+
+    directory: Path
+    units: DemUnits
+    last_step: int
+    partial: bool
+    stage_start: float
+    time: np.ndarray = field(repr=False)
+    series: dict[str, np.ndarray] = field(repr=False)
+    band: tuple[float, float]
+    signals: dict[str, SeriesSpectrum] = field(repr=False)
+    flow: FlowTrend
+    slabs: list[SlabResult] = field(repr=False)
+    false_alarm: float = FALSE_ALARM
+
+    @property
+    def finished(self) -> bool:
+        """Whether the outputs reach the run's last step.
+
+        Examples
+        --------
+        >>> DemAnalysis.finished.__doc__.split()[0]
+        'Whether'
+        """
+        return self.last_step >= self.units.total
+
+    def _line_dict(self, s: SeriesSpectrum) -> dict[str, Any]:
+        out = s.to_dict()
+        if s.line is not None:
+            out["line"].update(frequency_hz=self.units.hz(s.line.frequency),
+                               uncertainty_hz=self.units.hz(s.line.uncertainty),
+                               width_hz=self.units.hz(s.line.width))
+        out["transient"]["end_time_s"] = s.transient.end_time * self.units.time
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON (``granosc dem analyse --json``): reduced units, with ``_hz``/``_s``/``_si`` beside.
+
+        Examples
+        --------
+        >>> "flow" in DemAnalysis.to_dict.__doc__
+        True
+        """
+        u = self.units
+        return {
+            "directory": str(self.directory), "model": u.name, "angle_deg": u.angle, "kn": u.kn,
+            "units": {"d_m": u.d, "time_s": u.time, "velocity_m_s": u.velocity, "frequency": "sqrt(g/d)",
+                      "frequency_hz_per_unit": 1.0 / u.time},
+            "last_step": self.last_step, "total_steps": u.total, "finished": self.finished, "partial": self.partial,
+            "stage_start": self.stage_start, "time_analysed_to": float(self.time[-1]), "band": list(self.band),
+            "false_alarm_level": self.false_alarm,
+            "flow": {**self.flow.to_dict(), "mean_si": self.flow.mean * u.velocity},
+            "signals": {name: self._line_dict(s) for name, s in self.signals.items()},
+            "slabs": [s.to_dict() for s in self.slabs],
+        }
+
+    def report(self) -> list[str]:
+        """The lines ``granosc dem analyse`` prints.
+
+        Examples
+        --------
+        >>> "report" in dir(DemAnalysis)
+        True
+        """
+        u = self.units
+        out = [f"deck: {self.directory} ({u.name}, {u.angle:g} deg, kn = {u.kn:g} m g/d); d = {u.d:g} m, "
+               f"sqrt(d/g) = {u.time:.4g} s, sqrt(g/d) = {1 / u.time:.4g} Hz",
+               f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
+               f"{'; a sample being written left out' if self.partial else ''}); target stage from t = "
+               f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)"]
+        f = self.flow
+        out.append(f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
+                   f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
+                   f"g, {100 * f.change:+.2g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
+                   f"{TREND_SIGNIFICANCE:g} standard errors){'' if f.settled else '; the velocity never settled'}")
+        labels = {"nu_band": f"nu({self.band[0]:g}-{self.band[1]:g} d)", "z_com": "z_com (d)",
+                  "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke (m g d)", "coordination": "coordination"}
+        for name, s in self.signals.items():
+            out.append(f"{labels.get(name, name)}: " + self._line_text(s))
+        out.append(f"slabs (nu = pi/6 n; amplitude at the line of nu({self.band[0]:g}-{self.band[1]:g} d)):")
+        out.append("   z (d)     mean nu   rms      amplitude  own line")
+        for s in self.slabs:
+            if s.spectrum is None:
+                continue
+            own = s.spectrum
+            mark = f"{own.line.frequency:.3g} sqrt(g/d)" if own.significant else "none"
+            out.append(f"  {s.z_low:4g}-{s.z_high:<4g}  {s.mean:.4f}    {s.rms:.4f}   {s.amplitude:.2e}   {mark}")
+        return out
+
+    def _line_text(self, s: SeriesSpectrum) -> str:
+        u = self.units
+        tr = s.transient
+        head = (f"mean {s.mean:.5g}, rms {s.rms:.3g}; transient to t = {tr.end_time:.5g}"
+                f"{'' if tr.settled else ' (never settled: second half analysed)'}, {s.duration:.5g} analysed")
+        if s.line is None:
+            return head + "; constant"
+        ln = s.line
+        verdict = "significant" if s.significant else "not significant"
+        return (head + f"; line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
+                f"{u.hz(ln.frequency):.4g} +- {u.hz(ln.uncertainty):.2g} Hz (half width {ln.width:.2g}), "
+                f"{ln.ratio:.3g} x background, {verdict} (threshold {ln.threshold:.3g} at false alarm "
+                f"{self.false_alarm:g}), amplitude {ln.amplitude:.3g}")
+
+
+def _aligned(series: AveTime, slabs: AveChunk) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps present in both files, and where they are in each."""
+    common, a, b = np.intersect1d(series.steps, slabs.steps, assume_unique=True, return_indices=True)
+    return common, a, b
+
+
+def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[float, float] = PAPER_BAND) -> DemAnalysis:
+    """Analyse the outputs of a run of a deck granosc wrote (the module's notes).
+
+    Parameters
+    ----------
+    directory : str or path-like
+        The deck's directory (``deck.json``, ``series.dat``, ``slabs.dat``); only read.
+    false_alarm : float
+        The false-alarm level of the line verdicts.
+    band : tuple of float
+        The band of slabs whose volume fraction is analysed (d; default :data:`PAPER_BAND`).
+
+    Raises
+    ------
+    ConfigError
+        Not a deck's directory, no outputs yet, a file not in LAMMPS's format, a column missing.
+    AnalysisError
+        Fewer than :data:`granosc.analysis.spectrum.MIN_SAMPLES` samples at the target inclination.
+    ParameterError
+        A band that holds no slab.
+
+    Examples
+    --------
+    >>> analyse_run("/nonexistent")
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ConfigError: /nonexistent: no such directory; expected a deck granosc dem deck wrote
+    """
+    directory = Path(directory)
+    u = _deck_units(directory)
+    for name in (SERIES_FILE, SLABS_FILE):
+        if not (directory / name).is_file():
+            raise ConfigError(f"{directory}: no {name} yet; expected the outputs of a LAMMPS run of the deck "
+                              f"(run it: cd {directory} && lmp -in in.chute)")
+    ser = read_ave_time(directory / SERIES_FILE)
+    slabs = read_ave_chunk(directory / SLABS_FILE)
+    for name, _unit in SIGNALS.values():
+        if name not in ser.names:
+            raise ConfigError(f"{ser.path}: no column {name!r}; it has {', '.join(ser.names)} (not a series granosc "
+                              "dem deck asked for)")
+    for name in ("Coord1", "density/number"):
+        slabs.column(name)
+    steps, ia, ib = _aligned(ser, slabs)
+    t = steps * u.timestep
+    coords = slabs.column("Coord1")[0]
+    half = u.slab_width / 2
+    lo, hi = float(band[0]), float(band[1])
+    if not lo < hi:
+        raise ParameterError(f"band = {lo:g}:{hi:g} d; expected low < high")
+    eps = 1e-9 * u.slab_width
+    inside = np.flatnonzero((coords - half >= lo - eps) & (coords + half <= hi + eps))
+    if inside.size == 0:
+        raise ParameterError(f"band = {lo:g}:{hi:g} d holds no whole slab (slabs of {u.slab_width:g} d from "
+                             f"{coords[0] - half:g} to {coords[-1] + half:g} d); expected faces on the slabs'")
+    nu = GRAIN_VOLUME * slabs.column("density/number")[ib]
+    series = {key: ser.values[name][ia] for key, (name, _unit) in SIGNALS.items()}
+    series["nu_band"] = nu[:, inside].mean(axis=1)
+    stage = steps >= u.prep_end
+    count = int(stage.sum())
+    if count < MIN_SAMPLES:
+        raise AnalysisError(f"{directory}: {count} samples at the target inclination (from step {u.prep_end}, the "
+                            f"outputs reach step {int(steps[-1]) if steps.size else 0}); expected at least "
+                            f"{MIN_SAMPLES}: let the run go on")
+    ts = t[stage]
+    signals: dict[str, SeriesSpectrum] = {}
+    for name in ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination"):
+        signals[name] = analyse_series(ts, series[name][stage], name, false_alarm=false_alarm,
+                                       label=f"{directory}: {name}")
+    flow = _flow_trend(ts, series["vx_mean"][stage], signals["vx_mean"].transient)
+    ref = signals["nu_band"]
+    reach = max(ref.line.width, 2 * ref.resolution) if ref.line else 0.0
+    slab_results = []
+    for c in range(nu.shape[1]):
+        values = nu[stage, c]
+        mean = float(values.mean())
+        if mean < EMPTY_SLAB:
+            slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), mean,
+                                           float(values.std()), 0.0, None))
+            continue
+        own = analyse_series(ts, values, f"slab {c + 1}", false_alarm=false_alarm)
+        amplitude = band_amplitude(own, ref.line.frequency - reach, ref.line.frequency + reach) if ref.line else 0.0
+        slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), own.mean, own.rms,
+                                       amplitude, own))
+    return DemAnalysis(directory=directory, units=u, last_step=int(steps[-1]), partial=ser.partial or slabs.partial,
+                       stage_start=float(ts[0]), time=t, series=series, band=(lo, hi), signals=signals, flow=flow,
+                       slabs=slab_results, false_alarm=false_alarm)
+
+
+# -- figures ------------------------------------------------------------------------------------------------
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _spectrum_panel(ax, s: SeriesSpectrum, label: str, hz_per_unit: float | None = None) -> None:
+    """A spectrum with its background, the significance threshold and the line."""
+    if s.frequencies.size == 0:
+        ax.text(0.5, 0.5, f"{label}: constant", transform=ax.transAxes, ha="center")
+        return
+    f = s.frequencies[1:]
+    ax.loglog(f, s.power[1:], lw=0.8, label="spectrum (Welch)")
+    ax.loglog(f, s.background[1:], lw=0.8, color="0.4", label="background (running median)")
+    if s.line is not None:
+        ax.loglog(f, s.background[1:] * s.line.threshold, lw=0.6, ls="--", color="0.4",
+                    label=f"threshold, false alarm {s.false_alarm_level:g}")
+        ln = s.line
+        colour = "C3" if s.significant else "0.6"
+        ax.axvspan(ln.frequency - ln.uncertainty, ln.frequency + ln.uncertainty, color=colour, alpha=0.3)
+        ax.axvline(ln.frequency, color=colour, lw=0.8,
+                   label=f"{'line' if s.significant else 'no significant line'}: {ln.frequency:.4g} +- "
+                         f"{ln.uncertainty:.2g}")
+    ax.set_title(label, fontsize=9)
+    ax.legend(fontsize=7)
+    if hz_per_unit:
+        top = ax.secondary_xaxis("top", functions=(lambda x: x * hz_per_unit, lambda x: x / hz_per_unit))
+        top.set_xlabel("Hz", fontsize=8)
+
+
+def figure_series(result: DemAnalysis):
+    """The run's series against time, the preparation and each transient shaded.
+
+    Parameters
+    ----------
+    result : DemAnalysis
+        From :func:`analyse_run`.
+
+    Examples
+    --------
+    >>> figure_series.__name__
+    'figure_series'
+    """
+    plt = _pyplot()
+    names = ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination")
+    labels = {"nu_band": f"nu, {result.band[0]:g}-{result.band[1]:g} d", "z_com": "z_com (d)",
+              "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke per grain (m g d)", "coordination": "coordination"}
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.0 * len(names)), sharex=True)
+    t = result.time
+    for ax, name in zip(axes, names):
+        ax.plot(t, result.series[name], lw=0.6)
+        ax.axvspan(t[0], result.stage_start, color="0.85", lw=0)
+        s = result.signals[name]
+        ax.axvspan(result.stage_start, s.transient.end_time, color="C1", alpha=0.2, lw=0)
+        ax.set_ylabel(labels[name], fontsize=8)
+    f = result.flow
+    axes[2].plot([f.start, f.start + f.duration],
+                 [f.mean - f.slope * f.duration / 2, f.mean + f.slope * f.duration / 2], color="C3", lw=1,
+                 label=f"{f.state}: {100 * f.change:+.2g} % over the window")
+    axes[2].legend(fontsize=7)
+    axes[-1].set_xlabel("t (sqrt(d/g)); grey: preparation, orange: settling transient")
+    fig.suptitle(f"{result.units.name} at {result.units.angle:g} deg, kn = {result.units.kn:g} m g/d", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def figure_spectra(result: DemAnalysis):
+    """The spectra of the band's volume fraction, the centre-of-mass height and the others.
+
+    Parameters
+    ----------
+    result : DemAnalysis
+        From :func:`analyse_run`.
+
+    Examples
+    --------
+    >>> figure_spectra.__name__
+    'figure_spectra'
+    """
+    plt = _pyplot()
+    names = list(result.signals)
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)))
+    for ax, name in zip(axes, names):
+        _spectrum_panel(ax, result.signals[name], name, 1.0 / result.units.time)
+    axes[-1].set_xlabel("frequency (sqrt(g/d))")
+    fig.tight_layout()
+    return fig
+
+
+def figure_slabs(result: DemAnalysis):
+    """Mean volume fraction and oscillation amplitude against height.
+
+    Parameters
+    ----------
+    result : DemAnalysis
+        From :func:`analyse_run`.
+
+    Examples
+    --------
+    >>> figure_slabs.__name__
+    'figure_slabs'
+    """
+    plt = _pyplot()
+    z = np.array([(s.z_low + s.z_high) / 2 for s in result.slabs])
+    mean = np.array([s.mean for s in result.slabs])
+    rms = np.array([s.rms for s in result.slabs])
+    amp = np.array([s.amplitude for s in result.slabs])
+    fig, (a, b) = plt.subplots(1, 2, figsize=(8, 5), sharey=True)
+    a.errorbar(mean, z, xerr=rms, fmt="o-", ms=2, lw=0.8, elinewidth=0.5)
+    a.axhspan(*result.band, color="C1", alpha=0.2)
+    a.set_xlabel("volume fraction (bars: rms)")
+    a.set_ylabel("z (d)")
+    b.plot(amp, z, "o-", ms=2, lw=0.8)
+    b.axhspan(*result.band, color="C1", alpha=0.2)
+    b.set_xlabel("amplitude at the band's line")
+    fig.tight_layout()
+    return fig
+
+
+def plot_run(result: DemAnalysis, out, *, force: bool = False) -> list[Path]:
+    """Write ``series.png``, ``spectra.png`` and ``slabs.png`` into the directory ``out``.
+
+    Parameters
+    ----------
+    result : DemAnalysis
+        From :func:`analyse_run`.
+    out : str or path-like
+        The directory (created if needed; holding only files granosc wrote, unless ``force``).
+    force : bool
+        Write into a directory holding other files.
+
+    Raises
+    ------
+    ParameterError
+        ``out`` is the run's own directory, or holds files granosc did not write (without ``force``).
+
+    Examples
+    --------
+    >>> plot_run.__name__
+    'plot_run'
+    """
+    from ..output.files import OutputDir, same_file, save_figure
+
+    if same_file(out, result.directory):
+        raise ParameterError(f"--plot {out}: the run's own directory; granosc never writes into it, give another")
+    plt = _pyplot()
+    directory = OutputDir(out, force=force)
+    paths = []
+    for name, make in (("series.png", figure_series), ("spectra.png", figure_spectra), ("slabs.png", figure_slabs)):
+        fig = make(result)
+        try:
+            paths.append(save_figure(fig, directory.file(name), dpi=120))
+        finally:
+            plt.close(fig)
+    directory.finish()
+    return paths
+
+
+def figure_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray] | None = None):
+    """For ``granosc spectrum --plot``: each signal (its transient shaded) beside its spectrum.
+
+    Parameters
+    ----------
+    time : array_like
+        The sample times.
+    results : list of SeriesSpectrum
+        From :func:`granosc.analysis.spectrum.spectrum`.
+    values : dict of str to array_like
+        The signals, by the results' names.
+
+    Examples
+    --------
+    >>> figure_signals.__name__
+    'figure_signals'
+    """
+    plt = _pyplot()
+    t = np.asarray(time, dtype=float)
+    fig, axes = plt.subplots(len(results), 2, figsize=(11, 2.6 * len(results)), squeeze=False)
+    for (left, right), r in zip(axes, results):
+        if values is not None and r.name in values:
+            left.plot(t, values[r.name], lw=0.6)
+            left.axvspan(t[0], r.transient.end_time, color="C1", alpha=0.2, lw=0)
+        left.set_title(f"{r.name} (orange: settling transient)", fontsize=9)
+        _spectrum_panel(right, r, r.name)
+    axes[-1, 0].set_xlabel("t")
+    axes[-1, 1].set_xlabel("frequency (1 / unit of t)")
+    fig.tight_layout()
+    return fig
+
+
+def plot_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray], path) -> Path:
+    """Write :func:`figure_signals` to ``path`` (a figure format by its extension).
+
+    Parameters
+    ----------
+    time : array_like
+        The sample times.
+    results : list of SeriesSpectrum
+        The analyses.
+    values : dict of str to array_like
+        The signals, by the results' names.
+    path : str or path-like
+        The file.
+
+    Examples
+    --------
+    >>> plot_signals.__name__
+    'plot_signals'
+    """
+    from ..output.files import save_figure
+
+    plt = _pyplot()
+    fig = figure_signals(time, results, values)
+    try:
+        return save_figure(fig, path, dpi=120)
+    finally:
+        plt.close(fig)
