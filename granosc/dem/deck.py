@@ -86,24 +86,47 @@ Stages
     started from a lattice crystallise into sliding layers); then the target
     inclination for :data:`RUN_TIME` (1000 ``sqrt(d/g)``: some 300-500 to
     settle and 400 more for 20 periods of a line near 0.4 ``sqrt(g/d)``).
-    Both stages end at absolute step numbers (``run N upto``), so a run
-    resumed from a restart file ends where an uninterrupted one does;
-    ``write_restart`` keeps the state at the end of each stage
-    (``prepared.restart``, ``final.restart``).  A resumed run is not the
-    uninterrupted one bit for bit (LAMMPS's granular pair styles do not
-    restart exactly, its ``pair_gran`` page says): in a 110-grain deck
-    resumed 1300 steps before its end, the series agreed to the 6 digits
-    LAMMPS prints, and a dense flow's chaos will make them part in time.
+    Each stage runs in segments of ``restart_every`` steps, each a ``run N
+    upto`` to an absolute step followed by ``write_restart``, alternately
+    ``restart.a`` and ``restart.b`` (the one before stays whole while the next
+    is written), and a line ``granosc-restart FILE STEP`` on the screen and in
+    the log once it is written; ``prepared.restart`` and ``final.restart`` keep
+    the state at the end of each stage.
+Resuming (``granosc dem run``, :mod:`granosc.dem.run`)
+    ``lmp -in in.chute -var resume_from STEP -var restart_file FILE -var
+    series_file F1 -var slabs_file F2`` reads the restart file written at the
+    end of the segment ending at ``STEP`` instead of ``grains.data``, defines
+    the same fixes in the same order (the floor's as ``floor``, so that its
+    shear history comes back from the file, as the pair's does), jumps to that
+    segment's label and writes its samples to ``F1`` and ``F2`` (a resumed run
+    cannot append to the first files; granosc stitches them by step).
+    Measured with LAMMPS 29 Sep 2021 (Debian's 20220106), one process: the
+    resumed run's series and slabs are the uninterrupted run's byte for byte,
+    at every segment boundary tried, in both stages, with and without grains
+    on the floor.  What that takes, each found by a run that differed without
+    it: a ``run`` per segment in the uninterrupted run too (a run's setup
+    rebuilds the neighbour lists and wraps atoms into the box; rebuilt at other
+    steps, the series parted at 1e-7 within 20 steps and by percents within
+    2000); ``atom_modify sort 0 0.0`` (with sorting, a resumed run's atoms are
+    in another order, and the sums of the series differ in their last bit,
+    2.6e-16); ``pair_style`` given again after ``read_restart`` (with the pair
+    style as the file restores it, a contact overlapping by 2e-4 d gave no
+    force in the first step); and the contact count's computes made again at
+    each segment (the occasional neighbour list ``compute contact/atom`` builds
+    for the sample ending a segment is kept by LAMMPS across the next setup,
+    which renumbers the ghost atoms: the uninterrupted run's coordination was
+    wrong for a few samples after a boundary; the resumed run's was right).
 Outputs (every ``sample_every`` steps, :data:`SAMPLE_INTERVAL` = 0.1 ``sqrt(d/g)``)
     ``series.dat`` (``fix ave/time``, one instantaneous sample per row, no
-    running average so that the spectrum is not filtered): step, time (as
+    running average so that the spectrum is not filtered, every number with
+    17 significant digits): step, time (as
     ``step*dt``: LAMMPS's own ``time`` starts again from 0 in a run resumed
     by ``read_restart``), the
     centre-of-mass height of the flowing grains (d), their mean velocity
     along the flow (``sqrt(g d)``), their translational and rotational
     kinetic energies per grain (``m g d``) and their mean coordination
     number (``compute contact/atom`` averaged by ``compute reduce``; base
-    grains and the floor count as contacts).
+    grains count as contacts, the floor, a wall and no grain, does not).
     ``slabs.dat`` (``compute chunk/atom bin/1d`` + ``fix ave/chunk``): in
     slabs 1 d thick from the floor (``z = 0``) up to ``1.5 (H0 + 1)`` d, the
     number density of flowing grains and their mean velocity along ``x``.
@@ -112,9 +135,8 @@ Outputs (every ``sample_every`` steps, :data:`SAMPLE_INTERVAL` = 0.1 ``sqrt(d/g)
     the slab ``33 d < z < 35 d`` of the paper is the mean of the two slabs
     whose lower faces are 33 and 34 (chunks 34 and 35).
     Restart files every ``restart_every`` steps (:data:`RESTART_INTERVAL` =
-    10 ``sqrt(d/g)``), alternately ``restart.a`` and ``restart.b`` (the newer
-    is the one to resume from), and the thermo lines of ``log.lammps`` (every
-    ten samples) for progress.
+    10 ``sqrt(d/g)``), alternately ``restart.a`` and ``restart.b``, and the
+    thermo lines of ``log.lammps`` (every ten samples) for progress.
 
 The deck uses only commands of the GRANULAR package that LAMMPS has had
 since 2009 (``gran/hooke/history``, ``fix wall/gran hooke/history``); it is
@@ -141,7 +163,8 @@ __all__ = [
     "FRICTION", "STEPS_PER_CONTACT", "PAIR_EFFECTIVE_MASS", "WALL_EFFECTIVE_MASS",
     "PREP_ANGLE", "PREP_TIME", "RUN_TIME", "CROSS_SECTION", "BASE_AREA_FRACTION", "LOOSE_VOLUME_FRACTION",
     "INITIAL_VELOCITY_SPREAD", "SAMPLE_INTERVAL", "RESTART_INTERVAL", "SLAB_WIDTH", "SLAB_HEADROOM",
-    "DEFAULT_SEED", "DECK_FILE", "DATA_FILE", "META_FILE", "SERIES_FILE", "SLABS_FILE",
+    "DEFAULT_SEED", "DECK_FILE", "DATA_FILE", "META_FILE", "SERIES_FILE", "SLABS_FILE", "RESTART_FILES",
+    "STAGE_RESTARTS", "RESTART_MARKER", "SEGMENT_LABEL", "segment_ends", "restart_file",
     "ContactParameters", "ChuteSettings", "ChuteSetup", "Deck", "DeckReadback",
     "dem_normal_stiffness", "normal_damping", "contact_duration", "restitution_of", "contact_parameters",
     "bumpy_base", "loose_packing", "chute_setup", "write_deck", "read_deck",
@@ -213,6 +236,12 @@ SERIES_FILE = "series.dat"
 SLABS_FILE = "slabs.dat"
 RESTART_FILES = ("restart.a", "restart.b")
 STAGE_RESTARTS = ("prepared.restart", "final.restart")
+#: The label of the segment starting at step N is ``step<N>`` (``jump SELF step<N>`` resumes there).
+SEGMENT_LABEL = "step"
+#: What the deck prints (screen and log) once a segment's restart file is written: ``<marker> FILE STEP``.
+RESTART_MARKER = "granosc-restart"
+#: The contact count's computes, made again at each segment (see the deck).
+CONTACT_COMPUTES = "compute         contacts flow contact/atom\ncompute         coord flow reduce ave c_contacts"
 
 FLOW_TYPE, BASE_TYPE = 1, 2
 #: Density of a grain of diameter 1 and mass 1 (reduced units).
@@ -948,18 +977,69 @@ def _gravity(angle_deg: float) -> str:
     return f"vector {_g(math.sin(phi))} 0.0 {_g(-math.cos(phi))}"
 
 
+def segment_ends(prep_steps: int, total_steps: int, restart_every: int) -> tuple[int, ...]:
+    """The steps a deck's segments end at (each ends with a restart file): every
+    multiple of ``restart_every`` below ``total_steps``, the end of the
+    preparation and the end of the run, in order.  A run resumes from one of
+    them, and the uninterrupted run starts a new ``run`` (with its neighbour
+    list rebuild) at each of them too, so both rebuild at the same steps.
+
+    Examples
+    --------
+    >>> segment_ends(250, 600, 100)
+    (100, 200, 250, 300, 400, 500, 600)
+    """
+    ends = set(range(restart_every, total_steps, restart_every)) | {prep_steps, total_steps}
+    return tuple(sorted(e for e in ends if 0 < e <= total_steps))
+
+
+def restart_file(index: int) -> str:
+    """The restart file the ``index``-th segment (from 0) ends by writing: they
+    alternate, so that the one before is whole while the next is written.
+
+    Examples
+    --------
+    >>> [restart_file(i) for i in range(3)]
+    ['restart.a', 'restart.b', 'restart.a']
+    """
+    return RESTART_FILES[index % len(RESTART_FILES)]
+
+
 def _deck_text(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> str:
     from .. import __version__
 
     c, s = setup.contact, setup.settings
     contact = f"{_g(c.kn)} {_g(c.kt)} {_g(c.gamma_n)} {_g(c.gamma_t)} {_g(c.friction)} 1"
+    pair = f"pair_style      gran/hooke/history {contact}\npair_coeff      * *"
     slab_top = math.ceil(SLAB_HEADROOM * (setup.depth + 1.0))
+    prep_gravity = f"fix             tilt flow gravity 1.0 {_gravity(s.prep_angle)}"
+    gravity = f"fix             tilt flow gravity 1.0 {_gravity(setup.angle)}"
+    segments = []
+    start = 0
+    for index, end in enumerate(segment_ends(steps.prep, steps.total, steps.restart)):
+        lines = [f"label           {SEGMENT_LABEL}{start}"]
+        if start > 0:
+            # a fresh occasional neighbour list for the contact count: the one built for the sample at the
+            # end of the previous segment has the ghost atoms that run's setup has just renumbered
+            lines += ["uncompute       coord", "uncompute       contacts", CONTACT_COMPUTES]
+        if start == steps.prep:
+            lines += ["", "# stage 2: the target inclination", "unfix           tilt", gravity]
+        lines += [f"run             {end} upto", f"write_restart   {restart_file(index)}"]
+        if end == steps.prep:
+            lines.append(f"write_restart   {STAGE_RESTARTS[0]}")
+        if end == steps.total:
+            lines.append(f"write_restart   {STAGE_RESTARTS[1]}")
+        lines.append(f'print           "{RESTART_MARKER} {restart_file(index)} {end}"')
+        segments.append("\n".join(lines))
+        start = end
     return f"""\
 # granosc dem deck: chute flow of {setup.name} ({setup.source})
 # written by granosc {__version__} for LAMMPS {LAMMPS_VERSION} (GRANULAR package); run in this directory:
-#   lmp -in {DECK_FILE}        or        mpirun -np 2 lmp -in {DECK_FILE}
+#   granosc dem run .   (progress, resumable)   or   lmp -in {DECK_FILE}   or   mpirun -np 2 lmp -in {DECK_FILE}
 # reduced units: d = m = g = 1 (lengths in d, times in sqrt(d/g), stiffness in m g/d);
 # the conventions are those of granosc.dem.deck, the parameters in SI are in {META_FILE}.
+# Resumable: lmp -in {DECK_FILE} -var resume_from STEP -var restart_file FILE -var series_file F1 -var slabs_file F2
+# goes on from a restart file written at the end of the segment that ends at STEP (what granosc dem run does).
 
 variable        seed equal {s.seed}
 variable        H0 equal {_g(setup.depth)}
@@ -971,6 +1051,11 @@ variable        total_steps equal {steps.total}
 variable        sample_every equal {steps.sample}
 variable        restart_every equal {steps.restart}
 variable        thermo_every equal {steps.sample * THERMO_SAMPLES}
+# set on the command line (-var) to resume; these defaults start from {DATA_FILE}
+variable        resume_from index 0
+variable        restart_file index {RESTART_FILES[0]}
+variable        series_file index {SERIES_FILE}
+variable        slabs_file index {SLABS_FILE}
 
 units           lj
 atom_style      sphere
@@ -979,23 +1064,33 @@ boundary        p p fm
 newton          off
 comm_modify     vel yes
 processors      * * 1
+if "${{resume_from}} > 0" then "jump SELF resume"
 read_data       {DATA_FILE}
-
 group           flow type {FLOW_TYPE}
 group           base type {BASE_TYPE}
-
 # kn kt gamma_n gamma_t mu dampflag: kn = K/2 of the model (m g/d), kt = 2/7 kn, gamma_n for e = {_g(c.restitution)}
-pair_style      gran/hooke/history {contact}
-pair_coeff      * *
+{pair}
+jump            SELF settings
+label           resume
+read_restart    ${{restart_file}}
+# again after read_restart: with the pair style as the restart file restores it, LAMMPS 2021 lost a contact in
+# the first step (a pair overlapping by 2e-4 d gave no force); given again, the run goes on bit for bit
+{pair}
+label           settings
+
 neighbor        {_g(NEIGHBOR_SKIN)} bin
 neigh_modify    delay 0 every 1 check yes exclude type {BASE_TYPE} {BASE_TYPE}
+# no sorting of atoms in memory: a resumed run keeps the order of the restart file, and sums (xcm, ke) in
+# another order differ in their last bit
+atom_modify     sort 0 0.0
 timestep        {_g(c.timestep)}
 
 fix             integrate flow nve/sphere
 fix             freeze base freeze
+# the floor's shear history is kept in restart files (fix ID floor) and given back to this fix
 fix             floor flow wall/gran hooke/history {contact} zplane 0.0 NULL
 
-# outputs: every sample_every steps one instantaneous sample
+# outputs: every sample_every steps one instantaneous sample (all 17 digits, so that runs compare bit for bit)
 variable        t equal step*dt
 variable        zcm equal xcm(flow,z)
 variable        vx equal vcm(flow,x)
@@ -1003,29 +1098,24 @@ compute         ke_flow flow ke
 compute         erot_flow flow erotate/sphere
 variable        ke equal c_ke_flow/count(flow)
 variable        erot equal c_erot_flow/count(flow)
-compute         contacts flow contact/atom
-compute         coord flow reduce ave c_contacts
+{CONTACT_COMPUTES}
 fix             series all ave/time ${{sample_every}} 1 ${{sample_every}} v_t v_zcm v_vx v_ke v_erot c_coord &
-                file {SERIES_FILE}
+                format " %.17g" file ${{series_file}}
 compute         slabs flow chunk/atom bin/1d z 0.0 {_g(SLAB_WIDTH)} bound z 0.0 {slab_top} discard yes units box
-fix             slabs flow ave/chunk ${{sample_every}} 1 ${{sample_every}} slabs density/number vx file {SLABS_FILE}
+fix             slabs flow ave/chunk ${{sample_every}} 1 ${{sample_every}} slabs density/number vx file ${{slabs_file}}
 
 thermo_style    custom step time v_zcm v_vx v_ke c_coord
 thermo          ${{thermo_every}}
 thermo_modify   flush yes
-restart         ${{restart_every}} {RESTART_FILES[0]} {RESTART_FILES[1]}
 
 # stage 1: preparation at the steeper inclination (a disordered flowing state)
-fix             tilt flow gravity 1.0 {_gravity(s.prep_angle)}
-run             ${{prep_steps}} upto
-write_restart   {STAGE_RESTARTS[0]}
+{prep_gravity}
+if "${{resume_from}} > {steps.prep}" then "unfix tilt" "{gravity}"
+if "${{resume_from}} > 0" then "jump SELF {SEGMENT_LABEL}${{resume_from}}"
 
-# stage 2: the target inclination
-unfix           tilt
-fix             tilt flow gravity 1.0 {_gravity(setup.angle)}
-run             ${{total_steps}} upto
-write_restart   {STAGE_RESTARTS[1]}
-"""
+# segments of restart_every steps, each a run to an absolute step and a restart file (a resumed run rebuilds
+# its neighbour lists where the uninterrupted one does: at the start of each segment)
+""" + "\n\n".join(segments) + "\n"
 
 
 def _meta(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> dict[str, Any]:
@@ -1055,6 +1145,11 @@ def _meta(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> dict[str, Any]:
                  "slabs": {"file": SLABS_FILE, "slab_width": SLAB_WIDTH, "columns": ["chunk", "coord", "count",
                                                                                      "density_number", "vx"]},
                  "restarts": list(RESTART_FILES), "stage_restarts": list(STAGE_RESTARTS)},
+        resume={"segment_ends": list(segment_ends(steps.prep, steps.total, steps.restart)),
+                "marker": f"{RESTART_MARKER} FILE STEP (printed once a segment's restart file is written)",
+                "command": f"lmp -in {DECK_FILE} -var resume_from STEP -var restart_file FILE "
+                           "-var series_file F1 -var slabs_file F2 (granosc dem run does it, and stitches F1, F2 "
+                           f"into {SERIES_FILE}, {SLABS_FILE} by step)"},
     )
     return meta
 
@@ -1193,6 +1288,9 @@ class DeckReadback:
         Flowing grains in the data file.
     prep_steps, total_steps, sample_every, restart_every : int
         The run's step counts.
+    resumable : bool
+        Whether the deck has the resume branch of :func:`write_deck` (decks
+        written before it had none: ``granosc dem run`` refuses them).
 
     Examples
     --------
@@ -1225,6 +1323,12 @@ class DeckReadback:
     total_steps: int = 0
     sample_every: int = 0
     restart_every: int = 0
+    resumable: bool = False
+
+    @property
+    def segment_ends(self) -> tuple[int, ...]:
+        """The steps its segments end at, each with a restart file (:func:`segment_ends`)."""
+        return segment_ends(self.prep_steps, self.total_steps, self.restart_every)
 
 
 def _angle(tokens: list[str], where: str) -> float:
@@ -1338,4 +1442,9 @@ def read_deck(path) -> DeckReadback:
                         floor=floor_values, timestep=timestep, prep_angle=angles[0], angle=angles[1],
                         depth=numbers["H0"], nu0=numbers["nu0"], seed=counts["seed"], box=box, base=base,
                         flow=flow, flow_grains=len(flow), prep_steps=counts["prep_steps"], total_steps=counts["total_steps"],
-                        sample_every=counts["sample_every"], restart_every=counts["restart_every"])
+                        sample_every=counts["sample_every"], restart_every=counts["restart_every"],
+                        resumable=_RESUME_BRANCH.search(text) is not None)
+
+
+#: The resume branch of a deck :func:`write_deck` writes (an older deck has none).
+_RESUME_BRANCH = re.compile(r"^variable\s+resume_from\s+index\s+0\s*$.*^label\s+resume\s*$", re.M | re.S)
