@@ -72,7 +72,14 @@ Frequency and its uncertainty
     peak's location, so that a clean line is not given an uncertainty below
     it).  It reflects both
     the noise and the wandering of a quasi-periodic line, and shrinks as the
-    record grows (longer segments, sharper peaks).
+    record grows (longer segments, sharper peaks).  It is on the safe side:
+    the frequency errors of half-overlapping segments are anticorrelated
+    (noise in the shared half moves the phase of one segment's end and the
+    other's start alike), so the mean is better than the spread says; over
+    40 seeded sinusoids in white noise (amplitudes 0.3, 0.5 and 1 in noise of
+    standard deviation 1, 1 and 0.3; 2000 to 4000 samples of 0.1, at 0.4),
+    the errors over the stated uncertainties had an rms of 0.73, 0.43 and
+    0.33.
 Width and amplitude
     The line's half width at half its height above the background (at least
     the Hann window's own, :data:`HANN_HALF_WIDTH` ``df``), and its
@@ -133,10 +140,11 @@ FALSE_ALARM = 0.01
 PAD = 8
 #: A segment's peak is sought within this many bins of the candidate line (or its half width, if wider).
 SEARCH_BINS = 2.0
-#: The largest bias of a segment's peak frequency for a noise-free sinusoid, in bins of df: 0.014 df at
-#: LOW_BINS (the line's image at -f leaks into it), less above (measured over the band, 300 frequencies);
-#: it is added to the spread in quadrature, so that a clean line's uncertainty is never below its bias.
-PEAK_BIAS = 0.02
+#: A bound on the bias of a segment's peak frequency for a noise-free sinusoid, in bins of df: at most
+#: 0.0032 df at LOW_BINS (the line's image at -f leaks into it), 0.0002 df at 8 bins, 3e-6 df at 32
+#: (measured over phases and offsets from the bins); it is added to the spread in quadrature, so that a
+#: clean line's uncertainty is never below its bias.
+PEAK_BIAS = 0.005
 #: Half width at half maximum of the Hann window's line, in bins of df.
 HANN_HALF_WIDTH = 0.72
 #: The precision of a median relative to a mean of as many samples (2/pi for normal data; the
