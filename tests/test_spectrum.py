@@ -13,6 +13,7 @@ that follows the line, a transient left in).
 
 from __future__ import annotations
 
+import doctest
 import json
 import math
 
@@ -384,3 +385,8 @@ def test_reader_error_types(tmp_path):
         sp.read_series_csv(_csv(tmp_path, "t,x\n0,a\n"))
     with pytest.raises(AnalysisError):
         sp.read_series_csv(_csv(tmp_path, "t,x\n0,1\n0.2,1\n0.3,1\n"))
+
+
+def test_the_examples_in_the_docstrings_run():
+    result = doctest.testmod(sp, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 20 and result.failed == 0

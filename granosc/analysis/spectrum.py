@@ -349,7 +349,7 @@ class SeriesSpectrum:
         >>> import numpy as np
         >>> t = np.arange(2000) * 0.1
         >>> print(analyse_series(t, np.sin(2 * np.pi * 0.4 * t), "x").summary())  # doctest: +ELLIPSIS
-        x: mean ..., rms 0.707; no transient (MSER-5), 200 analysed; line at 0.4 +- 0.00045 (half width 0.018), ...
+        x: mean ..., rms 0.707; no transient (MSER-5), 200 analysed; line at 0.4 +- 0.00011 (half width 0.018), ...
         """
         tr = self.transient
         if not tr.settled:
