@@ -793,6 +793,12 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
         slabs.column(name)
     steps, ia, ib = _aligned(ser, slabs)
     t = steps * u.timestep
+    stage = steps >= u.prep_end
+    count = int(stage.sum())
+    if count < MIN_SAMPLES:
+        raise AnalysisError(f"{directory}: {count} samples at the target inclination (from step {u.prep_end}, the "
+                            f"outputs reach step {int(steps[-1]) if steps.size else 0}); expected at least "
+                            f"{MIN_SAMPLES}: let the run go on")
     coords = slabs.column("Coord1")[0]
     half = u.slab_width / 2
     lo, hi = float(band[0]), float(band[1])
@@ -802,16 +808,10 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     inside = np.flatnonzero((coords - half >= lo - eps) & (coords + half <= hi + eps))
     if inside.size == 0:
         raise ParameterError(f"band = {lo:g}:{hi:g} d holds no whole slab (slabs of {u.slab_width:g} d from "
-                             f"{coords[0] - half:g} to {coords[-1] + half:g} d); expected faces on the slabs'")
+                             f"{coords[0] - half:g} to {coords[-1] + half:g} d); expected a band holding one or more slabs")
     nu = GRAIN_VOLUME * slabs.column("density/number")[ib]
     series = {key: ser.values[name][ia] for key, (name, _unit) in SIGNALS.items()}
     series["nu_band"] = nu[:, inside].mean(axis=1)
-    stage = steps >= u.prep_end
-    count = int(stage.sum())
-    if count < MIN_SAMPLES:
-        raise AnalysisError(f"{directory}: {count} samples at the target inclination (from step {u.prep_end}, the "
-                            f"outputs reach step {int(steps[-1]) if steps.size else 0}); expected at least "
-                            f"{MIN_SAMPLES}: let the run go on")
     ts = t[stage]
     signals: dict[str, SeriesSpectrum] = {}
     for name in ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination"):
