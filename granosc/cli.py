@@ -634,6 +634,28 @@ def cmd_dem_deck(args) -> int:
     return 0
 
 
+def cmd_dem_run(args) -> int:
+    """``dem run``: run (or resume) a deck in LAMMPS, with progress (granosc.dem.run)."""
+    from .dem.run import RunStatus, run_deck
+
+    summary = run_deck(args.directory, args.np)
+    if args.json:
+        _dump(summary.to_dict())
+        return 0
+    s = summary
+    if s.status == RunStatus.ALREADY_FINISHED:
+        print(f"{s.directory}: the run is finished (step {s.steps_done} of {s.total_steps}, t = "
+              f"{s.simulated_time:.6g} sqrt(d/g)); nothing to run")
+        return 0
+    rate = f", {s.steps_per_second:.0f} steps/s" if s.steps_per_second else ""
+    begun = f"from step {s.resumed_from}" if s.resumed_from else "from the start"
+    print(f"{s.directory}: finished: step {s.total_steps}, t = {s.simulated_time:.6g} sqrt(d/g); this run "
+          f"{begun}, {s.steps_run} steps in {s.wall_seconds:.1f} s{rate} (LAMMPS {s.lammps.get('version')}, "
+          f"{s.np} process{'es' if s.np > 1 else ''})")
+    print("samples: " + ", ".join(f"{name} {count}" for name, count in s.samples.items()))
+    return 0
+
+
 def cmd_spectrum(args) -> int:
     """``spectrum``: the settling transient and the dominant line of each signal of a CSV series
     (granosc.analysis.spectrum)."""
@@ -873,6 +895,17 @@ def build_parser() -> argparse.ArgumentParser:
                    "write there (a LAMMPS run's outputs)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_dem_deck)
+    p = dem.add_parser("run", help="run a deck in LAMMPS, with progress; an interrupted run resumes",
+                       description="Run the deck in DIR with LAMMPS ('lmp' on PATH, or the executable "
+                                   "GRANOSC_LMP names), with progress on stderr (simulated time, steps/s, time "
+                                   "left). Run it again after an interruption (Ctrl-C, a kill, a machine stop): it "
+                                   "goes on from the last restart file, and series.dat and slabs.dat come out as "
+                                   "an uninterrupted run's (granosc.dem.run). The state is kept in DIR/run.json.")
+    p.add_argument("directory", metavar="DIR", help="a deck directory (granosc dem deck --out DIR)")
+    p.add_argument("--np", metavar="N", type=int, help="MPI processes (mpirun -np N; default 1, or the run's own "
+                   "when it resumes)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary at the end")
+    p.set_defaults(func=cmd_dem_run)
     p = dem.add_parser("analyse", help="analyse a LAMMPS run's outputs: oscillation line, amplitudes, flow state",
                        description="Read a deck directory's series.dat and slabs.dat (LAMMPS fix ave/time and "
                                    "ave/chunk; a run still going is read up to its last whole sample), in reduced "

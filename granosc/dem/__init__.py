@@ -3,11 +3,13 @@
 Owns the LAMMPS input ("deck") for the set-up a model describes
 (:mod:`.deck`: grains, contact stiffness from the model's ``K``, damping from
 its restitution, depth, inclination, a bumpy base, a preparation stage, the
-outputs of a run) and the reader of what it writes (issue 11, item 1).
+outputs of a run) and the reader of what it writes (issue 11, item 1), and
+the running of a deck in LAMMPS with progress, resumably (:mod:`.run`,
+``granosc dem run``, item 2).
 
 May import: :mod:`granosc.output` (the output directory and its manifest),
 :mod:`granosc.io` (model files, atomic writes), and everything below them.
-Never the CLI, which calls it.  Nothing here starts LAMMPS.
+Never the CLI, which calls it.  Only :mod:`.run` starts LAMMPS.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from .deck import (
     restitution_of,
     write_deck,
 )
+from .run import RunState, RunStatus, RunSummary, find_lammps, run_deck, stitch
 
 __all__ = [
     "ChuteSettings",
@@ -46,4 +49,10 @@ __all__ = [
     "read_deck",
     "restitution_of",
     "write_deck",
+    "RunState",
+    "RunStatus",
+    "RunSummary",
+    "find_lammps",
+    "run_deck",
+    "stitch",
 ]
