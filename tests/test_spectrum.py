@@ -348,8 +348,8 @@ def _rows(n: int = 200, step: float = 0.1) -> list[str]:
     (lambda p: _csv(p, "t\n0\n1\n"), [], "only the time column 't'; expected one or more signal columns"),
     (lambda p: _csv(p, "t,x,x\n0,1,2\n"), [], "column 'x' appears twice in the header"),
     (lambda p: _csv(p, "t,,x\n0,1,2\n"), [], "the header has an empty column name"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "y"], "unknown column of"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--time", "time"], "unknown time column of"),
+    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "y"], "bad.csv: unknown column 'y'; known: t, x"),
+    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--time", "time"], "bad.csv: unknown time column 'time'; known: t, x"),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "t"], "column 't' is the time column"),
     (lambda p: _csv(p, "t,x\n0,1\n0.1,abc\n0.2,3\n"), [], "line 3, column 'x': 'abc' is not a number; expected a "
                                                           "finite number"),

@@ -102,7 +102,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import AnalysisError, ConfigError, ParameterError, clip, expect_real, unknown_name
+from ..errors import AnalysisError, ConfigError, ParameterError, UnknownNameError, clip, expect_real, unknown_name
 from ..kinds import Kind
 
 __all__ = [
@@ -808,7 +808,7 @@ def read_series_csv(path, time: str | None = None, columns=None) -> Series:
     >>> read_series_csv(p, columns=["z"])
     Traceback (most recent call last):
     ...
-    granosc.errors.UnknownNameError: unknown column of ... 'z'; known: t, x, y
+    granosc.errors.UnknownNameError: .../s.csv: unknown column 'z'; known: t, x, y
     """
     path = Path(path)
     try:
@@ -839,13 +839,13 @@ def read_series_csv(path, time: str | None = None, columns=None) -> Series:
         seen.add(name)
     time_name = header[0] if time is None else str(time)
     if time_name not in header:
-        raise unknown_name(f"time column of {path}", time_name, header)
+        raise UnknownNameError(f"{path}: {unknown_name('time column', time_name, header)}")
     wanted = [c for c in header if c != time_name] if columns is None else [str(c) for c in columns]
     if not wanted:
         raise ConfigError(f"{path}: only the time column {time_name!r}; expected one or more signal columns")
     for name in wanted:
         if name not in header:
-            raise unknown_name(f"column of {path}", name, header)
+            raise UnknownNameError(f"{path}: {unknown_name('column', name, header)}")
         if name == time_name:
             raise ConfigError(f"{path}: column {name!r} is the time column; expected a signal column")
     at = {name: header.index(name) for name in [time_name, *wanted]}
