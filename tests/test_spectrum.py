@@ -351,15 +351,15 @@ def _rows(n: int = 200, step: float = 0.1) -> list[str]:
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "y"], "bad.csv: unknown column 'y'; known: t, x"),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--time", "time"], "bad.csv: unknown time column 'time'; known: t, x"),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "t"], "column 't' is the time column"),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,abc\n0.2,3\n"), [], "line 3, column 'x': 'abc' is not a number; expected a "
-                                                          "finite number"),
+    (lambda p: _csv(p, "t,x\n0,1\n0.1,abc\n0.2,3\n"), [], ("line 3, column 'x': 'abc' is not a number; expected a "
+                                                          "finite number")),
     (lambda p: _csv(p, "t,x\n0,1\n0.1,\n0.2,3\n"), [], "line 3, column 'x': an empty cell; expected a finite number"),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,nan\n0.2,3\n"), [], "line 3, column 'x': 'nan'; expected a finite number "
-                                                          "(no NaN or infinity)"),
+    (lambda p: _csv(p, "t,x\n0,1\n0.1,nan\n0.2,3\n"), [], ("line 3, column 'x': 'nan'; expected a finite number "
+                                                          "(no NaN or infinity)")),
     (lambda p: _csv(p, "t,x\n0,1\n0.1,inf\n"), [], "'inf'; expected a finite number"),
     (lambda p: _csv(p, "t,x\n0,1\n0.1,2,3\n"), [], "line 3: 3 cells; expected 2 (one per column)"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows()[:50] + _rows()[51:])), [], "column 't': uneven sampling: "
-                                                                              "sample 50 at 5.1"),
+    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows()[:50] + _rows()[51:])), [], ("column 't': uneven sampling: "
+                                                                              "sample 50 at 5.1")),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows(100))), [], f"100 samples; expected at least {sp.MIN_SAMPLES}"),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--false-alarm", "1.5"], "false_alarm = 1.5 is out of range"),
     (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--false-alarm", "often"], "invalid float value"),

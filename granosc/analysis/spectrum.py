@@ -102,15 +102,47 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import AnalysisError, ConfigError, ParameterError, UnknownNameError, clip, expect_real, unknown_name
+from ..errors import (
+    AnalysisError,
+    ConfigError,
+    ParameterError,
+    UnknownNameError,
+    clip,
+    expect_real,
+    unknown_name,
+)
 from ..kinds import Kind
 
 __all__ = [
-    "EVEN_SAMPLING_TOLERANCE", "MSER_BATCH", "MSER_TAIL", "SEGMENTS", "MIN_SEGMENT_SAMPLES", "MIN_SAMPLES",
-    "BACKGROUND_FRACTION", "BACKGROUND_MIN_BINS", "BACKGROUND_FIRST_BIN", "LOW_BINS", "FALSE_ALARM", "PAD", "SEARCH_BINS",
-    "HANN_HALF_WIDTH", "MAIN_LOBE_BINS",
-    "LineVerdict", "Transient", "SpectralLine", "SeriesSpectrum", "Series",
-    "sampling_step", "settling_transient", "analyse_series", "band_amplitude", "read_series_csv", "spectrum",
+    "BACKGROUND_FIRST_BIN",
+    "BACKGROUND_FRACTION",
+    "BACKGROUND_MIN_BINS",
+    "EVEN_SAMPLING_TOLERANCE",
+    "FALSE_ALARM",
+    "HANN_BIN_CORRELATION",
+    "HANN_HALF_WIDTH",
+    "LOW_BINS",
+    "MAIN_LOBE_BINS",
+    "MEDIAN_EFFICIENCY",
+    "MIN_SAMPLES",
+    "MIN_SEGMENT_SAMPLES",
+    "MSER_BATCH",
+    "MSER_TAIL",
+    "PAD",
+    "PEAK_BIAS",
+    "SEARCH_BINS",
+    "SEGMENTS",
+    "LineVerdict",
+    "Series",
+    "SeriesSpectrum",
+    "SpectralLine",
+    "Transient",
+    "analyse_series",
+    "band_amplitude",
+    "read_series_csv",
+    "sampling_step",
+    "settling_transient",
+    "spectrum",
 ]
 
 #: A sample more than this fraction of a step off the fitted uniform grid makes the sampling uneven.
@@ -670,8 +702,8 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     count = (y.size - length) // shift + 1
     dof = _welch_dof(count, length, shift)
     df = 1.0 / (length * step)
-    common = dict(name=name, samples=t.size, step=step, transient=tr, analysed=int(y.size), duration=y.size * step,
-                  mean=mean, rms=rms, false_alarm_level=alpha, segments=count, dof=dof, resolution=df)
+    common = {"name": name, "samples": t.size, "step": step, "transient": tr, "analysed": int(y.size), "duration": y.size * step,
+                  "mean": mean, "rms": rms, "false_alarm_level": alpha, "segments": count, "dof": dof, "resolution": df}
     empty = np.empty(0)
     if rms == 0.0 or rms <= 1e-14 * abs(mean):  # constant to rounding: no spectrum to speak of
         return SeriesSpectrum(verdict=LineVerdict.CONSTANT, line=None, frequencies=empty, power=empty,

@@ -56,17 +56,40 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.spectrum import FALSE_ALARM, MIN_SAMPLES, SeriesSpectrum, Transient, analyse_series, \
-    band_amplitude, settling_transient
+from ..analysis.spectrum import (
+    FALSE_ALARM,
+    MIN_SAMPLES,
+    SeriesSpectrum,
+    Transient,
+    analyse_series,
+    band_amplitude,
+)
 from ..errors import AnalysisError, ConfigError, ParameterError, clip
 from ..kinds import Kind
 from .deck import GRAIN_VOLUME, META_FILE, SERIES_FILE, SLABS_FILE
 
 __all__ = [
-    "PAPER_BAND", "STOPPED_VELOCITY", "TREND_TOLERANCE", "TREND_SIGNIFICANCE", "EMPTY_SLAB",
-    "FlowState", "AveTime", "AveChunk", "DemUnits", "FlowTrend", "SlabResult", "DemAnalysis",
-    "read_ave_time", "read_ave_chunk", "analyse_run", "figure_series", "figure_spectra", "figure_slabs",
-    "figure_signals", "plot_run", "plot_signals",
+    "EMPTY_SLAB",
+    "PAPER_BAND",
+    "STOPPED_VELOCITY",
+    "TREND_SIGNIFICANCE",
+    "TREND_TOLERANCE",
+    "AveChunk",
+    "AveTime",
+    "DemAnalysis",
+    "DemUnits",
+    "FlowState",
+    "FlowTrend",
+    "SlabResult",
+    "analyse_run",
+    "figure_series",
+    "figure_signals",
+    "figure_slabs",
+    "figure_spectra",
+    "plot_run",
+    "plot_signals",
+    "read_ave_chunk",
+    "read_ave_time",
 ]
 
 #: The slab of the paper's volume fraction: ``33 d < z < 35 d``.
@@ -704,11 +727,11 @@ class DemAnalysis:
         True
         """
         u = self.units
-        out = [f"deck: {self.directory} ({u.name}, {u.angle:g} deg, kn = {u.kn:g} m g/d); d = {u.d:g} m, "
-               f"sqrt(d/g) = {u.time:.4g} s, sqrt(g/d) = {1 / u.time:.4g} Hz",
-               f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
+        out = [(f"deck: {self.directory} ({u.name}, {u.angle:g} deg, kn = {u.kn:g} m g/d); d = {u.d:g} m, "
+               f"sqrt(d/g) = {u.time:.4g} s, sqrt(g/d) = {1 / u.time:.4g} Hz"),
+               (f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
                f"{'; a sample being written left out' if self.partial else ''}); target stage from t = "
-               f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)"]
+               f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)")]
         f = self.flow
         out.append(f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
                    f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
