@@ -737,6 +737,9 @@ class DemAnalysis:
                    f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
                    f"g, {100 * f.change:+.2g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
                    f"{TREND_SIGNIFICANCE:g} standard errors){'' if f.settled else '; the velocity never settled'}")
+        if f.state != FlowState.STEADY:
+            out.append(f"note: the flow is {f.state}: the lines below are those of a changing flow, not of a "
+                       "steady one")
         labels = {"nu_band": f"nu({self.band[0]:g}-{self.band[1]:g} d)", "z_com": "z_com (d)",
                   "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke (m g d)", "coordination": "coordination"}
         for name, s in self.signals.items():
