@@ -378,3 +378,45 @@ def test_too_few_samples_is_an_analysis_error(tmp_path, deck_dir):
     write_run(run, stage_samples=MIN_SAMPLES - 1)
     with pytest.raises(AnalysisError, match=f"{MIN_SAMPLES - 1} samples at the target inclination"):
         an.analyse_run(run)
+
+
+def _split(path, start: int, stale_to: int, blocks: bool) -> tuple[str, str]:
+    """A file cut as a resumed run leaves it: the first part up to ``stale_to`` (its samples from ``start``
+    on spoilt, as an interrupted part's past its restart file are), the resumed part from ``start``."""
+    lines = path.read_text().splitlines(keepends=True)
+    header = [x for x in lines[:3] if x.startswith("#")]
+    body = lines[len(header):]
+    size = 63 if blocks else 1
+    groups = [body[i:i + size] for i in range(0, len(body), size)]
+    step = [int(g[0].split()[0]) for g in groups]
+    first = [g for g, s in zip(groups, step) if s <= stale_to]
+
+    def spoil(group: list[str]) -> list[str]:
+        if blocks:  # every slab's density 99
+            return [group[0]] + [" ".join(r.split()[:3] + ["99", "0"]) + "\n" for r in group[1:]]
+        return [" ".join(group[0].split()[:2] + ["99"] * 5) + "\n"]
+
+    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step)]
+    later = [g for g, s in zip(groups, step) if s >= start]
+    return ("".join(header) + "".join("".join(g) for g in spoilt), "".join(header) + "".join("".join(g) for g in later))
+
+
+def test_a_resumed_run_still_going_reads_its_parts(tmp_path, deck_dir, steady_run):
+    _, whole = steady_run
+    run = _bare(tmp_path, deck_dir)
+    info = write_run(run)
+    start = info["prep"] + 1000 * info["every"]
+    for name, blocks in (("series", False), ("slabs", True)):
+        first, part = _split(run / f"{name}.dat", start, start + 50 * info["every"], blocks)
+        (run / f"{name}.dat").write_text(first)
+        (run / f"{name}.{start}.dat").write_text(part)
+    (run / "run.json").write_text(json.dumps({"parts": [{"from": start, "series": f"series.{start}.dat",
+                                                         "slabs": f"slabs.{start}.dat"}]}))
+    r = an.analyse_run(run)
+    for name in ("z_com", "vx_mean", "nu_band"):
+        assert np.array_equal(r.series[name], whole.series[name]), name
+    assert np.array_equal(r.time, whole.time)
+    # without the parts, the spoilt samples and the missing end show
+    (run / "run.json").unlink()
+    cut = an.analyse_run(run)
+    assert cut.time.size < whole.time.size and cut.series["z_com"].max() > 90

@@ -17,9 +17,12 @@ Readers
 columns, then one row per sample; ``fix ave/chunk``: three comment lines,
 then per sample a line ``step chunks count`` and one row per chunk).  A file
 a run is still writing may end in a line without its newline, or a block with
-fewer rows than chunks: that last sample is left out (``partial``).  A
-resumed run that writes steps again keeps the last rows written for each
-step.  Anything else that is not the format is a :class:`ConfigError` naming
+fewer rows than chunks: that last sample is left out (``partial``).  A file
+that holds a step twice keeps the last rows written for it.  A run that
+``granosc dem run`` resumed and that is still going has its newest samples
+in the part files its ``run.json`` lists (``parts``, stitched into
+``series.dat`` and ``slabs.dat`` when it ends): they are read after the
+stitched files, each replacing what came before from its first step on.  Anything else that is not the format is a :class:`ConfigError` naming
 the file and the line.
 
 Conventions
@@ -775,6 +778,42 @@ def _aligned(series: AveTime, slabs: AveChunk) -> tuple[np.ndarray, np.ndarray, 
     return common, a, b
 
 
+def _unstitched_parts(directory: Path) -> list[tuple[int, Path, Path]]:
+    """The resumed parts ``granosc dem run`` has not stitched into series.dat and slabs.dat yet (a run
+    resumed and still going): ``(first step, series file, slabs file)`` from its ``run.json``, in order."""
+    from .run import STATE_FILE
+
+    path = directory / STATE_FILE
+    if not path.is_file():
+        return []
+    try:
+        parts = json.loads(_text(path)).get("parts", [])
+        found = [(int(p["from"]), directory / str(p["series"]), directory / str(p["slabs"])) for p in parts]
+    except (json.JSONDecodeError, AttributeError, KeyError, TypeError, ValueError):
+        raise ConfigError(f"{path}: its 'parts' are not those granosc dem run writes") from None
+    return sorted(p for p in found if p[1].is_file() and p[2].is_file())
+
+
+def _joined_time(base: AveTime, part: AveTime, start: int) -> AveTime:
+    """``base`` up to step ``start`` (what an interrupted part wrote past it is replaced), then ``part``."""
+    if part.names != base.names:
+        raise ConfigError(f"{part.path}: columns {', '.join(part.names)}; {base.path} has {', '.join(base.names)}")
+    keep = base.steps < start
+    return AveTime(path=base.path, names=base.names, steps=np.concatenate([base.steps[keep], part.steps]),
+                   values={n: np.concatenate([base.values[n][keep], part.values[n]]) for n in base.names},
+                   partial=part.partial)
+
+
+def _joined_chunk(base: AveChunk, part: AveChunk, start: int) -> AveChunk:
+    """As :func:`_joined_time`, for ``fix ave/chunk`` files."""
+    if part.names != base.names or (part.steps.size and base.steps.size and part.chunks != base.chunks):
+        raise ConfigError(f"{part.path}: not the chunks and columns of {base.path}")
+    keep = base.steps < start
+    values = np.concatenate([base.values[keep], part.values]) if base.steps.size else part.values
+    return AveChunk(path=base.path, names=base.names, steps=np.concatenate([base.steps[keep], part.steps]),
+                    values=values, partial=part.partial)
+
+
 def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[float, float] = PAPER_BAND) -> DemAnalysis:
     """Analyse the outputs of a run of a deck granosc wrote (the module's notes).
 
@@ -811,6 +850,9 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
                               f"(run it: cd {directory} && lmp -in in.chute)")
     ser = read_ave_time(directory / SERIES_FILE)
     slabs = read_ave_chunk(directory / SLABS_FILE)
+    for start, series_part, slabs_part in _unstitched_parts(directory):
+        ser = _joined_time(ser, read_ave_time(series_part), start)
+        slabs = _joined_chunk(slabs, read_ave_chunk(slabs_part), start)
     for name, _unit in SIGNALS.values():
         if name not in ser.names:
             raise ConfigError(f"{ser.path}: no column {name!r}; it has {', '.join(ser.names)} (not a series granosc "
