@@ -738,7 +738,7 @@ class DemAnalysis:
         f = self.flow
         out.append(f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
                    f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
-                   f"g, {100 * f.change:+.2g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
+                   f"g, {100 * f.change:+.3g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
                    f"{TREND_SIGNIFICANCE:g} standard errors){'' if f.settled else '; the velocity never settled'}")
         if f.state != FlowState.STEADY:
             out.append(f"note: the flow is {f.state}: the lines below are those of a changing flow, not of a "
@@ -969,7 +969,7 @@ def figure_series(result: DemAnalysis):
     f = result.flow
     axes[2].plot([f.start, f.start + f.duration],
                  [f.mean - f.slope * f.duration / 2, f.mean + f.slope * f.duration / 2], color="C3", lw=1,
-                 label=f"{f.state}: {100 * f.change:+.2g} % over the window")
+                 label=f"{f.state}: {100 * f.change:+.3g} % over the window")
     axes[2].legend(fontsize=7)
     axes[-1].set_xlabel("t (sqrt(d/g)); grey: preparation, orange: settling transient")
     fig.suptitle(f"{result.units.name} at {result.units.angle:g} deg, kn = {result.units.kn:g} m g/d", fontsize=10)
