@@ -332,6 +332,15 @@ def test_comments_and_blank_lines_are_skipped(tmp_path):
     assert s.names == ("x",) and s.time.size == 400
 
 
+@pytest.mark.parametrize("sep", [",", ";", "\t"])
+def test_separators(tmp_path, sep):
+    t, x = sine(300, offset=0)
+    path = tmp_path / "s.csv"
+    path.write_text(f"t{sep}x{sep}y\n" + "\n".join(f"{float(a)!r}{sep}{float(b)!r}{sep}1" for a, b in zip(t, x)))
+    s = sp.read_series_csv(path)
+    assert s.names == ("x", "y") and s.signals["x"][5] == x[5]
+
+
 def _csv(tmp_path, text: str) -> str:
     path = tmp_path / "bad.csv"
     path.write_text(text)

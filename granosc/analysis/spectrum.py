@@ -42,7 +42,8 @@ Background and significance
     The background ``B`` is the running median of the spectrum over a window
     symmetric about each bin, ``+-``:data:`BACKGROUND_FRACTION` of its
     frequency (at least :data:`BACKGROUND_MIN_BINS` bins either side where
-    the spectrum has them, never below bin :data:`BACKGROUND_FIRST_BIN`),
+    the spectrum has them, at most :data:`BACKGROUND_MAX_BINS`, never below
+    bin :data:`BACKGROUND_FIRST_BIN`),
     divided by the median of ``chi^2_nu / nu`` so that it estimates the
     mean.  A median over a symmetric window is not pulled up by a line
     narrower than half of it, and gives a monotone (red) background its value
@@ -116,7 +117,9 @@ from ..kinds import Kind
 __all__ = [
     "BACKGROUND_FIRST_BIN",
     "BACKGROUND_FRACTION",
+    "BACKGROUND_MAX_BINS",
     "BACKGROUND_MIN_BINS",
+    "DELIMITERS",
     "EVEN_SAMPLING_TOLERANCE",
     "FALSE_ALARM",
     "HANN_BIN_CORRELATION",
@@ -161,6 +164,9 @@ MIN_SAMPLES = MIN_SEGMENT_SAMPLES * (SEGMENTS + 1) // 2
 BACKGROUND_FRACTION = 0.35
 #: The background window holds at least this many bins either side of a frequency, where there are as many.
 BACKGROUND_MIN_BINS = 8
+#: ... and at most this many (a window of +-35 % of the frequency in a long record's fine bins would make
+#: the median's cost grow as the square of the record: 1e6 samples would take a minute, not seconds).
+BACKGROUND_MAX_BINS = 256
 #: The lowest bin a background window reaches (bins 0 and 1 lose power to each segment's linear detrend).
 BACKGROUND_FIRST_BIN = 2
 #: Lines are sought from this many resolution bins up (below, a segment holds fewer than 4 periods, and
@@ -556,7 +562,7 @@ def _background(f: np.ndarray, power: np.ndarray, dof: float) -> tuple[np.ndarra
     idx = np.arange(n)
     # symmetric in bins: the median of a monotone background over it is its value at the centre (a red
     # spectrum is not biased); no wider than the bins from BACKGROUND_FIRST_BIN and below Nyquist allow
-    half = np.maximum(BACKGROUND_MIN_BINS, np.rint(BACKGROUND_FRACTION * idx)).astype(int)
+    half = np.clip(np.rint(BACKGROUND_FRACTION * idx), BACKGROUND_MIN_BINS, BACKGROUND_MAX_BINS).astype(int)
     half = np.maximum(0, np.minimum(half, np.minimum(idx - BACKGROUND_FIRST_BIN, n - 1 - idx)))
     out = np.array([np.median(power[i - h: i + h + 1]) for i, h in zip(idx, half)])
     # the median of chi^2_nu / nu is below its mean 1: the median of noise is this fraction of its mean
@@ -805,10 +811,24 @@ def _cell(text: str, where: str) -> float:
     return value
 
 
+#: The cell separators a CSV file may use (the header's most frequent one is taken).
+DELIMITERS = (",", ";", "\t")
+
+
+def _delimiter(lines: list[str]) -> str:
+    """The separator the header (the first line neither blank nor a ``#`` comment) holds most of."""
+    for line in lines:
+        if line.strip() and not line.lstrip().startswith("#"):
+            return max(DELIMITERS, key=line.count)
+    return DELIMITERS[0]
+
+
 def read_series_csv(path, time: str | None = None, columns=None) -> Series:
     """Read a CSV file of signals against time: a header row naming the
     columns, then one row of numbers per sample.  Lines starting with ``#``
-    before the header, and blank lines, are skipped.
+    before the header, and blank lines, are skipped.  The cells are
+    separated by commas, semicolons or tabs: whichever of them the header
+    holds most of (:data:`DELIMITERS`).
 
     Parameters
     ----------
@@ -851,7 +871,8 @@ def read_series_csv(path, time: str | None = None, columns=None) -> Series:
         raise ConfigError(f"{path}: cannot be read: {getattr(exc, 'strerror', None) or exc}") from None
     rows = []
     header: list[str] | None = None
-    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+    lines = text.splitlines()
+    for number, row in enumerate(csv.reader(lines, delimiter=_delimiter(lines)), start=1):
         if not row or all(not c.strip() for c in row):
             continue
         if header is None:
