@@ -104,8 +104,8 @@ def test_a_transient_left_in_would_bias_the_mean():
 
 def test_the_uncertainty_is_a_standard_error_on_the_safe_side():
     """Over 30 seeds the errors over their stated uncertainties have an rms below 1 (the segments'
-    frequency errors are anticorrelated where they overlap: measured 0.43 here, 0.73 for a weaker line, 0.33
-    for a stronger) and not far below (an uncertainty 5 times too small, or 5 times too large, fails)."""
+    frequency errors are anticorrelated where they overlap: measured 0.43) and not far below (an
+    uncertainty 5 times too small, or 5 times too large, fails)."""
     z = []
     for seed in range(30):
         t, x = sine(4000, amplitude=0.5, seed=seed, offset=0.0)
@@ -113,6 +113,35 @@ def test_the_uncertainty_is_a_standard_error_on_the_safe_side():
         z.append((r.line.frequency - 0.4) / r.line.uncertainty)
     rms = float(np.sqrt(np.mean(np.square(z))))
     assert 0.2 < rms < 1.2
+
+
+def resonator(n: int, quality: float, seed: int, f0: float = 0.4) -> tuple[np.ndarray, float]:
+    """White noise through a damped oscillator (AR(2) with poles at f0, decay rate pi f0 / Q): a
+    quasi-periodic line, as a granular flow's; and the frequency of its spectrum's peak."""
+    from scipy import signal
+
+    w0 = 2 * np.pi * f0 * STEP
+    r = math.exp(-w0 / (2 * quality))
+    a = [1.0, -2 * r * math.cos(w0), r * r]
+    grid = np.linspace(0.01, 1.0, 100001)
+    _, h = signal.freqz([1.0], a, worN=grid, fs=1 / STEP)
+    x = signal.lfilter([1.0], a, np.random.default_rng(seed).normal(0, 1, n))
+    return x, float(grid[np.argmax(np.abs(h))])
+
+
+@pytest.mark.parametrize("quality, limit", [(15.0, 1.3), (5.0, 1.6)])
+def test_the_uncertainty_of_a_quasi_periodic_line(quality, limit):
+    """A line that wanders (measured rms 1.02 at Q = 15, 1.24 at Q = 5): counting half-overlapping
+    segments as independent gave 1.45, a search of one half width about the candidate 3.2 at Q = 5."""
+    z = []
+    for seed in range(30):
+        x, peak = resonator(6000, quality, seed)
+        r = sp.analyse_series(np.arange(x.size) * STEP, x, "x")
+        if r.significant:  # a broad line (Q = 5: a tenth of its frequency wide) is now and then missed
+            z.append((r.line.frequency - peak) / r.line.uncertainty)
+    assert len(z) >= 27
+    rms = float(np.sqrt(np.mean(np.square(z))))
+    assert 0.5 < rms < limit
 
 
 def test_the_uncertainty_shrinks_with_the_length_of_the_record():

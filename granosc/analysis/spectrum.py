@@ -63,24 +63,25 @@ Background and significance
     4000 samples: 1.3 % of 300 series each were declared lines at 1 %.
 Frequency and its uncertainty
     In each Welch segment's own periodogram (zero-padded :data:`PAD` times)
-    the highest point within the line's half width (at least
-    :data:`SEARCH_BINS` ``df``) of the candidate, refined by a parabola
-    through the logarithms of the three points about it.  The frequency is
-    the mean of the segments' peaks, its uncertainty the standard error of
-    that mean: their standard deviation over ``sqrt(nu/2)`` (the number of
-    independent segments the overlapping ones are worth), with
-    :data:`PEAK_BIAS` ``df`` added in quadrature (the bias of a noise-free
-    peak's location, so that a clean line is not given an uncertainty below
-    it).  It reflects both
-    the noise and the wandering of a quasi-periodic line, and shrinks as the
-    record grows (longer segments, sharper peaks).  It is on the safe side:
-    the frequency errors of half-overlapping segments are anticorrelated
-    (noise in the shared half moves the phase of one segment's end and the
-    other's start alike), so the mean is better than the spread says; over
-    40 seeded sinusoids in white noise (amplitudes 0.3, 0.5 and 1 in noise of
-    standard deviation 1, 1 and 0.3; 2000 to 4000 samples of 0.1, at 0.4),
-    the errors over the stated uncertainties had an rms of 0.73, 0.43 and
-    0.33.
+    the highest point within :data:`SEARCH_WIDTHS` half widths of the line
+    (at least :data:`SEARCH_BINS` ``df``) of the candidate, refined by a
+    parabola through the logarithms of the three points about it.  The
+    frequency is the mean of the segments' peaks, its uncertainty the
+    standard error of that mean: their standard deviation over the square
+    root of the number of segment lengths the record holds (``(K + 1)/2``
+    for ``K`` half-overlapping segments: overlapping segments see the same
+    wandering of a quasi-periodic line), with :data:`PEAK_BIAS` ``df`` added
+    in quadrature (a bound on the bias of a noise-free peak's location, so
+    that a clean line is not given an uncertainty below it).  It shrinks as
+    the record grows (longer segments, sharper peaks).  Measured over 40
+    seeded series each (the errors over the stated uncertainties, rms): 1.02,
+    1.13 and 1.24 for noise-driven resonators of quality factor 15, 50 and 5
+    (quasi-periodic lines, as a granular flow's); 0.43-0.44 for sinusoids
+    of amplitude 0.3-0.5 in white noise of 1 and 0.28 for a stronger one (on
+    the safe side: there the errors of overlapping segments are
+    anticorrelated).  The spread rests on few independent segments (4.5):
+    a 95 % interval is about +-2.8 standard errors (Student's t with 3.5
+    degrees of freedom), not +-2.
 Width and amplitude
     The line's half width at half its height above the background (at least
     the Hann window's own, :data:`HANN_HALF_WIDTH` ``df``), and its
@@ -134,6 +135,7 @@ __all__ = [
     "PAD",
     "PEAK_BIAS",
     "SEARCH_BINS",
+    "SEARCH_WIDTHS",
     "SEGMENTS",
     "LineVerdict",
     "Series",
@@ -176,8 +178,12 @@ LOW_BINS = 4
 FALSE_ALARM = 0.01
 #: Zero padding of each segment's periodogram when its peak is located.
 PAD = 8
-#: A segment's peak is sought within this many bins of the candidate line (or its half width, if wider).
+#: A segment's peak is sought within this many bins of the candidate line, or ...
 SEARCH_BINS = 2.0
+#: ... this many of its half widths, if farther: a quasi-periodic line's peak wanders across it from
+#: segment to segment, and a narrower search would clip the spread (its uncertainty came out 2-3 times too
+#: small for a resonator of quality factor 5 with one half width).
+SEARCH_WIDTHS = 3.0
 #: A bound on the bias of a segment's peak frequency for a noise-free sinusoid, in bins of df: at most
 #: 0.0032 df at LOW_BINS (the line's image at -f leaks into it), 0.0002 df at 8 bins, 3e-6 df at 32
 #: (measured over phases and offsets from the bins); it is added to the spread in quadrature, so that a
@@ -736,7 +742,7 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     # each segment's own peak near the candidate
     fs_, _, seg = signal.spectrogram(y, fs=1.0 / step, window="hann", nperseg=length, noverlap=length - shift,
                                      nfft=PAD * length, detrend="linear", scaling="density", mode="psd")
-    reach = max(SEARCH_BINS * df, width)
+    reach = max(SEARCH_BINS * df, SEARCH_WIDTHS * width)
     near = np.flatnonzero(np.abs(fs_ - f[k]) <= reach)
     fine = fs_[1] - fs_[0]
     peaks = np.empty(seg.shape[1])
@@ -746,8 +752,11 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
         logs = np.log(np.maximum(seg[:, j], np.finfo(float).tiny))
         peaks[j] = fs_[near[i]] + fine * _parabola_peak(logs, int(near[i]))
     frequency = float(peaks.mean())
-    # the spread of the segments' peaks, and the bias a noise-free peak's location may have
-    uncertainty = float(math.hypot(peaks.std(ddof=1) / math.sqrt(dof / 2.0), PEAK_BIAS * df))
+    # the spread of the segments' peaks over the root of the segments' lengths the record holds (half-
+    # overlapping segments see the same wandering of a quasi-periodic line), and the bias a noise-free
+    # peak's location may have
+    independent = y.size / length
+    uncertainty = float(math.hypot(peaks.std(ddof=1) / math.sqrt(independent), PEAK_BIAS * df))
     line = SpectralLine(frequency=frequency, uncertainty=uncertainty, width=width, ratio=float(ratio[k]),
                         threshold=threshold, false_alarm=observed, amplitude=amplitude,
                         significant=bool(ratio[k] > threshold))
