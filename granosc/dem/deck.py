@@ -109,13 +109,18 @@ Resuming (``granosc dem run``, :mod:`granosc.dem.run`)
     steps, the series parted at 1e-7 within 20 steps and by percents within
     2000); ``atom_modify sort 0 0.0`` (with sorting, a resumed run's atoms are
     in another order, and the sums of the series differ in their last bit,
-    2.6e-16); ``pair_style`` given again after ``read_restart`` (with the pair
-    style as the file restores it, a contact overlapping by 2e-4 d gave no
-    force in the first step); and the contact count's computes made again at
-    each segment (the occasional neighbour list ``compute contact/atom`` builds
-    for the sample ending a segment is kept by LAMMPS across the next setup,
-    which renumbers the ghost atoms: the uninterrupted run's coordination was
-    wrong for a few samples after a boundary; the resumed run's was right).
+    2.6e-16); and the contact count's computes made again at each segment
+    (the occasional neighbour list ``compute contact/atom`` builds for the
+    sample ending a segment is kept by LAMMPS across the next setup, which
+    renumbers the ghost atoms: the uninterrupted run's coordination was wrong
+    for a few samples after a boundary, the resumed run's right).
+    ``pair_style`` is given again after ``read_restart``: in a deck without
+    the computes made again, with the pair style as the file restored it, a
+    contact overlapping by 2e-4 d gave no force in the first step after the
+    restart, and given again it went on bit for bit; with them, resumes at 8
+    boundaries on two bases were the same with and without it.  With ``mpirun
+    -np N`` a resumed run must use the same N (the sums' order follows the
+    domains); it was not measured for N > 1 here.
 Outputs (every ``sample_every`` steps, :data:`SAMPLE_INTERVAL` = 0.1 ``sqrt(d/g)``)
     ``series.dat`` (``fix ave/time``, one instantaneous sample per row, no
     running average so that the spectrum is not filtered, every number with
@@ -1073,8 +1078,9 @@ group           base type {BASE_TYPE}
 jump            SELF settings
 label           resume
 read_restart    ${{restart_file}}
-# again after read_restart: with the pair style as the restart file restores it, LAMMPS 2021 lost a contact in
-# the first step (a pair overlapping by 2e-4 d gave no force); given again, the run goes on bit for bit
+# again after read_restart: in a deck without the contact computes made again at each segment, with the pair
+# style as the restart file restored it, LAMMPS 2021 lost a contact in the first step (a pair overlapping by
+# 2e-4 d gave no force); given again, the run went on bit for bit (as it does without it in this deck)
 {pair}
 label           settings
 

@@ -91,6 +91,8 @@ PLAIN_INTERVAL = 30.0
 STOP_GRACE = 10.0
 #: Lines of LAMMPS's output kept to explain a failure.
 TAIL_LINES = 20
+#: Characters of a path named by :data:`LMP_ENV` echoed in a message (a path is shown whole, a stray value not).
+PATH_ECHO = 1000
 #: Seconds ``lmp -h`` may take (it answers in well under one).
 PROBE_TIMEOUT = 60.0
 
@@ -163,7 +165,7 @@ def find_lammps(environ: Mapping[str, str] | None = None) -> Lammps:
     if named:
         executable = shutil.which(named, path=path)
         if executable is None:
-            raise GranoscError(f"{LMP_ENV}={clip(named)}: no such executable (not a file that can be run, nor a "
+            raise GranoscError(f"{LMP_ENV}={clip(named, PATH_ECHO)}: no such executable (not a file that can be run, nor a "
                                f"name on PATH); set it to LAMMPS's executable, or unset it to use '{LMP_NAME}' on PATH")
     else:
         executable = shutil.which(LMP_NAME, path=path)
@@ -254,7 +256,8 @@ class OutputParser:
     """LAMMPS's screen output, one line at a time (:meth:`feed`).
 
     Thermo lines are the all-number lines after a header whose first word is
-    ``Step`` (as many numbers as the header has names); the deck's marker is
+    ``Step`` (as many numbers as the header has names) and before the
+    ``Loop time`` line that ends a run; the deck's marker is
     ``granosc-restart FILE STEP``.  The last :data:`TAIL_LINES` lines and the
     first ``ERROR`` line are kept to explain a failure.
 
@@ -285,10 +288,11 @@ class OutputParser:
         if tokens[0] == "Step":
             self.columns = len(tokens)
             return None
-        if self.columns and len(tokens) == self.columns and tokens[0].isdigit() and _numbers(tokens):
+        if tokens[0] == "Loop":  # "Loop time of ...": the run's thermo output is over
+            self.columns = 0
+        elif self.columns and len(tokens) == self.columns and tokens[0].isdigit() and _numbers(tokens):
             return ThermoStep(step=int(tokens[0]))
-        self.columns = 0
-        return None
+        return None  # a warning amid the thermo lines does not end them
 
 
 def format_duration(seconds: float) -> str:
@@ -536,7 +540,7 @@ def stitch_files(directory: Path, kind: str, parts: Iterable[tuple[int, str]]) -
 
 
 def _now() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    return datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
 
 
 @dataclass
@@ -718,16 +722,60 @@ def _locked(directory: Path):
         os.close(fd)
 
 
-class _Stopped(Exception):
-    """SIGTERM during a run: ended as an interrupt is, once LAMMPS has stopped and the outputs are stitched."""
-
-
 class _NotStarted(Exception):
     """LAMMPS's command could not be started (the outcome says why)."""
 
 
-def _on_sigterm(signum, frame):
-    raise _Stopped
+class _StopRequest:
+    """Ctrl-C (SIGINT) and SIGTERM while LAMMPS runs: they do not raise in
+    granosc (an exception between reading a line and recording it would lose
+    a restart file's line); the first stops LAMMPS (SIGTERM, then SIGKILL after
+    :data:`STOP_GRACE` s), a second kills it, and granosc, reading LAMMPS's
+    output to its end, then ends as interrupted."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self.proc: subprocess.Popen | None = None
+        self.killer: threading.Timer | None = None
+
+    def _on_signal(self, signum: int, frame: Any) -> None:
+        first = self.signal is None
+        self.signal = signum if first else self.signal
+        if self.proc is not None:
+            self._stop(first)
+
+    def _stop(self, first: bool) -> None:
+        with contextlib.suppress(OSError):
+            if first:
+                self.proc.terminate()
+                self.killer = threading.Timer(STOP_GRACE, self.proc.kill)
+                self.killer.daemon = True
+                self.killer.start()
+            else:
+                self.proc.kill()
+
+    def attach(self, proc: subprocess.Popen) -> None:
+        """LAMMPS is started: a signal that came before it stops it now."""
+        self.proc = proc
+        if self.signal is not None:
+            self._stop(True)
+
+    @contextlib.contextmanager
+    def catching(self):
+        """Take SIGINT and SIGTERM (in the main thread; elsewhere none reaches this), give them back after."""
+        previous = {}
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            try:
+                previous[signum] = signal.signal(signum, self._on_signal)
+            except ValueError:  # not the main thread
+                break
+        try:
+            yield self
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+            if self.killer is not None:
+                self.killer.cancel()
 
 
 def _shielded(call: Callable[[], Any]) -> Any:
@@ -735,7 +783,7 @@ def _shielded(call: Callable[[], Any]) -> Any:
     while True:
         try:
             return call()
-        except (KeyboardInterrupt, _Stopped):
+        except KeyboardInterrupt:
             continue
 
 
@@ -768,7 +816,7 @@ def _finished_summary(directory: Path, state: RunState, timestep: float) -> RunS
 
 def _samples(directory: Path) -> dict[str, int]:
     counts = {}
-    for kind, (name, chunked) in _FILES.items():
+    for name, chunked in _FILES.values():
         try:
             counts[name] = len(read_blocks((directory / name).read_text(encoding="utf-8"), chunked=chunked).steps)
         except (OSError, UnicodeDecodeError, ConfigError):
@@ -901,12 +949,8 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
     reached = start
     began = clock()
     outcome = "stopped by an error in granosc"  # what an exception other than those below leaves
-    previous = signal.getsignal(signal.SIGTERM)
-    try:
-        signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread
-        previous = None
-    proc = None
+    proc: subprocess.Popen | None = None
+    stop = _StopRequest()
 
     def handle(line: str) -> None:
         nonlocal reached
@@ -923,25 +967,26 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
             progress.update(event.step, restart=True)
 
     try:
-        try:
-            proc = subprocess.Popen(command, cwd=directory, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                    stdin=subprocess.DEVNULL, text=True, errors="replace", bufsize=1,
-                                    pass_fds=(lock,), env=environ)
-        except OSError as exc:
-            outcome = f"could not be started ({exc.strerror or exc})"
-            raise _NotStarted from None
-        for line in proc.stdout:
-            handle(line)
-        code = proc.wait()
-        done = code == 0 and state.steps_done == deck.total_steps
-        outcome = "finished" if done else _describe_exit(code)
+        with stop.catching():
+            try:
+                proc = subprocess.Popen(command, cwd=directory, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                        stdin=subprocess.DEVNULL, text=True, errors="replace", bufsize=1,
+                                        pass_fds=(lock,), env=environ)
+            except OSError as exc:
+                outcome = f"could not be started ({exc.strerror or exc})"
+                raise _NotStarted from None
+            stop.attach(proc)
+            # every line is read, to the end: a Ctrl-C or SIGTERM stops LAMMPS (stop.catching), whose last
+            # lines, a restart file's among them, are still recorded
+            for line in proc.stdout:
+                handle(line)
+            code = proc.wait()
+        if stop.signal is not None:
+            outcome = "interrupted"
+        else:
+            outcome = "finished" if code == 0 and state.steps_done == deck.total_steps else _describe_exit(code)
     except _NotStarted:
         pass
-    except (KeyboardInterrupt, _Stopped):
-        outcome = "interrupted"
-        if proc is not None:
-            _shielded(lambda: _stop(proc, handle))
-        raise KeyboardInterrupt from None
     finally:
         if proc is not None and proc.poll() is None:  # an error of granosc's own: LAMMPS does not go on alone
             _shielded(lambda: _stop(proc, handle))
@@ -954,12 +999,11 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
             _stitch_parts(directory, state)
             state.save(state_path)
         _shielded(finish)
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
-        if outcome == "interrupted":
-            stream.write(f"dem run: {directory}: stopped at step {reached}; 'granosc dem run {directory}' goes on "
-                         f"from step {state.steps_done}" + (f" ({state.restart})" if state.restart else "") + "\n")
-            stream.flush()
+    if outcome == "interrupted":
+        stream.write(f"dem run: {directory}: stopped at step {reached}; 'granosc dem run {directory}' goes on "
+                     f"from step {state.steps_done}" + (f" ({state.restart})" if state.restart else "") + "\n")
+        stream.flush()
+        raise KeyboardInterrupt
     if outcome != "finished":
         log = directory / files["log"]
         why = f": {clip(parser.error)}" if parser.error else (f": {clip(parser.tail[-1])}" if parser.tail else "")
