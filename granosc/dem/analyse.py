@@ -747,7 +747,10 @@ class DemAnalysis:
                   "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke (m g d)", "coordination": "coordination"}
         for name, s in self.signals.items():
             out.append(f"{labels.get(name, name)}: " + self._line_text(s))
-        out.append(f"slabs (nu = pi/6 n; amplitude at the line of nu({self.band[0]:g}-{self.band[1]:g} d)):")
+        band = self.signals["nu_band"]
+        at = (f"at the line of nu({self.band[0]:g}-{self.band[1]:g} d)" if band.significant else
+              f"at the candidate frequency of nu({self.band[0]:g}-{self.band[1]:g} d), which has no significant line")
+        out.append(f"slabs (nu = pi/6 n; amplitude {at}):")
         out.append("   z (d)     mean nu   rms      amplitude  own line")
         for s in self.slabs:
             if s.spectrum is None:
