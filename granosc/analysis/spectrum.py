@@ -90,6 +90,15 @@ Width and amplitude
     bins either side): the amplitude of a sinusoid ``A sin(2 pi f t)`` that
     carries the line's power.
 
+Limits
+    A line broader than about half the background's window (a quality
+    factor ``f / (2 x half width)`` below about 1.5) raises the median with
+    it and is partly taken for background; the MSER cut is that of the mean
+    level, so a transient in the amplitude of an oscillation alone (a line
+    that grows or decays about a constant mean) is not cut; a spectrum is
+    that of a stationary signal, so the lines of a flow that is slowing down
+    are those of a changing state (``granosc dem analyse`` says so).
+
 Nothing here knows of DEM or of units: times and frequencies are in the
 series' own units (1 / the time column's unit).
 """
@@ -194,7 +203,9 @@ HANN_HALF_WIDTH = 0.72
 #: The precision of a median relative to a mean of as many samples (2/pi for normal data; the
 #: background's degrees of freedom are this fraction of those of a mean of its window).
 MEDIAN_EFFICIENCY = 2.0 / math.pi
-#: Hann-windowed bins one apart overlap: a window of m bins holds about m / HANN_BIN_CORRELATION independent ones.
+#: Hann-windowed bins one apart overlap: a window of m bins holds about m / HANN_BIN_CORRELATION independent
+#: ones (a round figure for the Hann window's leakage into its neighbours; the false-alarm rates measured
+#: with it, in the module's notes, are the check).
 HANN_BIN_CORRELATION = 1.5
 #: Half width of the Hann window's main lobe, bins: a line's power is summed at least over these either side.
 MAIN_LOBE_BINS = 2
