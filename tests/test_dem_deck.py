@@ -285,6 +285,51 @@ def test_deck_round_trip(tmp_path, fig6):
     assert back.restart_every % back.sample_every == 0
 
 
+def test_deck_runs_in_resumable_segments(tmp_path, fig6):
+    """Each segment: its label, a run to an absolute step, a restart file (alternately a and b) and the line
+    that says it is written; the resume branch reads a restart file and jumps to the segment's label."""
+    deck = dk.write_deck(dk.chute_setup(fig6, small_settings(prep_time=0.04, restart_interval=0.02)), tmp_path)
+    text = (tmp_path / "in.chute").read_text()
+    back = dk.read_deck(tmp_path)
+    assert back.resumable
+    ends = back.segment_ends
+    assert ends == dk.segment_ends(deck.prep_steps, deck.total_steps, deck.restart_every)
+    assert deck.prep_steps in ends and ends[-1] == deck.total_steps and deck.prep_steps % deck.restart_every != 0
+    segments = text.split("label           step")[1:]
+    assert len(segments) == len(ends)
+    for index, (segment, start, end) in enumerate(zip(segments, (0, *ends[:-1]), ends)):
+        lines = segment.strip().splitlines()
+        assert lines[0] == str(start)
+        runs = [line for line in lines if line.startswith("run ")]
+        assert runs == [f"run             {end} upto"]
+        assert f"write_restart   {dk.restart_file(index)}" in lines
+        assert lines[-1] == f'print           "granosc-restart {dk.restart_file(index)} {end}"'
+        # the contact computes are made again before each segment but the first
+        assert ("uncompute       contacts" in lines) == (start > 0)
+        # the target inclination from the preparation's end on
+        assert ("unfix           tilt" in lines) == (start == deck.prep_steps)
+    assert segments[ends.index(deck.prep_steps)].count("write_restart   prepared.restart") == 1
+    assert segments[-1].count("write_restart   final.restart") == 1
+    for needed in ("variable        resume_from index 0", "read_restart    ${restart_file}",
+                   'if "${resume_from} > 0" then "jump SELF step${resume_from}"', "atom_modify     sort 0 0.0",
+                   f'if "${{resume_from}} > {deck.prep_steps}" then "unfix tilt"', "file ${series_file}",
+                   "file ${slabs_file}", 'format " %.17g"'):
+        assert needed in text, needed
+    assert "\nrestart " not in text  # no periodic restart command: the segments write them
+    meta = json.loads((tmp_path / "deck.json").read_text())
+    assert meta["resume"]["segment_ends"] == list(ends)
+
+
+@settings(max_examples=100, deadline=None)
+@given(restart=st.integers(1, 50), prep=st.integers(1, 400), more=st.integers(1, 400))
+def test_segment_ends(restart, prep, more):
+    total = prep + more
+    ends = dk.segment_ends(prep, total, restart)
+    assert list(ends) == sorted(set(ends)) and ends[-1] == total and prep in ends
+    assert all(e % restart == 0 or e in (prep, total) for e in ends)
+    assert max(b - a for a, b in zip((0, *ends), ends)) <= restart  # no segment longer than restart_every
+
+
 def test_same_seed_same_base_other_seed_other_base(tmp_path, fig6):
     def base(seed, where):
         dk.write_deck(dk.chute_setup(fig6, small_settings(seed=seed)), tmp_path / where)
