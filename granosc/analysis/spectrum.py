@@ -93,9 +93,12 @@ Width and amplitude
 Limits
     A line broader than about half the background's window (a quality
     factor ``f / (2 x half width)`` below about 1.5) raises the median with
-    it and is partly taken for background; the MSER cut is that of the mean
-    level, so a transient in the amplitude of an oscillation alone (a line
-    that grows or decays about a constant mean) is not cut; a spectrum is
+    it and is partly taken for background; MSER looks at batch means of
+    :data:`MSER_BATCH` samples, so a transient in the amplitude alone of an
+    oscillation about a constant mean is cut only as far as it shows in them
+    (for a period of 25 samples a decay of the amplitude from 6 to 1 with
+    time constant 200 samples was cut at 510, for a period of 4 samples at
+    350; for a period of one batch it would average out); a spectrum is
     that of a stationary signal, so the lines of a flow that is slowing down
     are those of a changing state (``granosc dem analyse`` says so).
 
