@@ -257,6 +257,23 @@ def test_np_runs_through_mpirun(deck, fake_bin, tmp_path, capsys, monkeypatch):
     assert json.loads((deck / rn.STATE_FILE).read_text())["np"] == 2
 
 
+def test_a_resume_keeps_the_runs_processes_unless_told(deck, fake_bin, tmp_path, capsys, monkeypatch):
+    executable(fake_bin / "mpirun", FAKE_MPIRUN)
+    monkeypatch.setenv("FAKE_MPIRUN_LOG", str(tmp_path / "mpirun.log"))
+    monkeypatch.setenv("FAKE_LMP_KILL_AFTER", "4000")
+    assert status(["dem", "run", str(deck), "--np", "2"]) == 2
+    monkeypatch.setenv("FAKE_LMP_KILL_AFTER", "8000")
+    capsys.readouterr()
+    assert status(["dem", "run", str(deck)]) == 2  # no --np: the run's own 2
+    assert "-np 2" in (tmp_path / "mpirun.log").read_text().splitlines()[-1]
+    assert "warning" not in capsys.readouterr().err
+    monkeypatch.delenv("FAKE_LMP_KILL_AFTER")
+    assert status(["dem", "run", str(deck), "--np", "1"]) == 0
+    assert ("dem run: warning: the run was started on 2 processes, goes on with 1: the series will not be the "
+            "uninterrupted run's bit for bit") in capsys.readouterr().err
+    assert len((tmp_path / "mpirun.log").read_text().splitlines()) == 2
+
+
 # -- the directory: every error one line, status 2 --------------------------------------------------------------
 
 
@@ -357,7 +374,7 @@ def test_stand_in_run_killed_and_resumed_equals_the_uninterrupted_one(deck_dir, 
     monkeypatch.setenv("FAKE_LMP_KILL_AFTER", "8000")
     assert status(["dem", "run", str(cut)]) == 2
     err = capsys.readouterr().err
-    assert "dem run: " in err and "from the start to step 20000" in err  # progress on stderr, plain lines
+    assert err.startswith(f"dem run: {cut}: from the start to step 20000, LAMMPS 1 Jan 2099 - fake")
     line = next(li for li in err.splitlines() if li.startswith("granosc: error: "))
     assert "LAMMPS was ended by signal SIGKILL at step 9000 of 20000" in line
     assert f"'granosc dem run {cut}' goes on from step 8000" in line
@@ -556,12 +573,13 @@ class Clock:
 def test_progress_rate_and_time_left_by_hand():
     clock, out = Clock(), io.StringIO()
     report = rn.ProgressReport(100000, 1e-4, out, terminal=False, clock=clock)
-    assert report.update(20000) == "step 20000 of 100000 (20.0%), t = 2 of 10 sqrt(d/g), measuring steps/s"
+    assert report.update(20000) is None  # no rate yet: no plain line
+    assert report.text(20000, clock.now) == "step 20000 of 100000 (20.0%), t = 2 of 10 sqrt(d/g), measuring steps/s"
     clock.now += 40.0
     # 10000 steps in 40 s: 250 steps/s, 70000 steps left: 280 s
     assert report.update(30000) == ("step 30000 of 100000 (30.0%), t = 3 of 10 sqrt(d/g), 250 steps/s, "
                                     "4 min 40 s left")
-    assert out.getvalue().splitlines()[1] == "dem run: " + report.text(30000, clock.now)
+    assert out.getvalue() == "dem run: " + report.text(30000, clock.now) + "\n"
 
 
 def test_progress_plain_lines_not_too_often():
@@ -571,7 +589,7 @@ def test_progress_plain_lines_not_too_often():
     for k in range(200):  # a thermo line every second for 200 s
         shown.append(report.update(1000 * k, restart=k % 7 == 0) is not None)
         clock.now += 1.0
-    assert sum(shown) == 1 + 199 // rn.PLAIN_INTERVAL  # the first line, then one per PLAIN_INTERVAL s
+    assert sum(shown) == 199 // rn.PLAIN_INTERVAL == 6  # one per PLAIN_INTERVAL s, the first after one
     assert "\r" not in out.getvalue() and out.getvalue().count("\n") == sum(shown)
     report.close()
     assert out.getvalue().count("\n") == sum(shown)

@@ -318,8 +318,9 @@ class ProgressReport:
     in ``sqrt(d/g)``, steps per second and the time left.
 
     On a terminal one line is redrawn, at most every :data:`TERMINAL_REFRESH`
-    s (and when a restart file is written); otherwise (a CI log) a plain line,
-    the first at once and then at most every :data:`PLAIN_INTERVAL` s.  The rate is
+    s (and when a restart file is written); otherwise (a CI log) a plain line
+    every :data:`PLAIN_INTERVAL` s, the first that long after the first
+    thermo line (a run shorter than that shows none).  The rate is
     measured from the first thermo line of this run (LAMMPS's start-up and a
     resumed run's reading of its restart file are not counted).
 
@@ -366,6 +367,8 @@ class ProgressReport:
         now = self.clock()
         if self.first is None:
             self.first = (step, now)
+            if not self.terminal:  # the first plain line once there is a rate to tell
+                self.last_shown = now
         self.step = step
         due = self.last_shown is None or now - self.last_shown >= self.interval
         if not due and not (restart and self.terminal):
