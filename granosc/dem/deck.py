@@ -101,9 +101,10 @@ Resuming (``granosc dem run``, :mod:`granosc.dem.run`)
     segment's label and writes its samples to ``F1`` and ``F2`` (a resumed run
     cannot append to the first files; granosc stitches them by step).
     Measured with LAMMPS 29 Sep 2021 (Debian's 20220106), one process: the
-    resumed run's series and slabs are the uninterrupted run's byte for byte,
-    at every segment boundary tried, in both stages, with and without grains
-    on the floor.  What that takes, each found by a run that differed without
+    resumed run's series and slabs are the uninterrupted run's byte for byte
+    (a 330-grain deck of 20000 steps resumed after each of its segments, in
+    both stages, over this base and over one so sparse that grains reach the
+    floor: 18 resumes, all identical).  What that takes, each found by a run that differed without
     it: a ``run`` per segment in the uninterrupted run too (a run's setup
     rebuilds the neighbour lists and wraps atoms into the box; rebuilt at other
     steps, the series parted at 1e-7 within 20 steps and by percents within

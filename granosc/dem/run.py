@@ -26,6 +26,13 @@ doubled or lost.  With one process, the stitched files are the
 uninterrupted run's byte for byte (the deck's docstring says what that
 takes, as measured).
 
+Ctrl-C (SIGINT) and SIGTERM do not raise while LAMMPS runs: they stop it
+(SIGTERM, then SIGKILL after :data:`STOP_GRACE` s; in a terminal LAMMPS has
+had the Ctrl-C too), granosc reads its output to the end, so that a restart
+file written meanwhile is recorded (an exception between reading that line
+and recording it lost one, in a test), stitches, saves the state and then
+raises ``KeyboardInterrupt`` (the CLI's ``granosc: interrupted``, status 130).
+
 A second ``granosc dem run`` on a directory whose run is going on is
 refused: the run holds an exclusive lock on ``DIR/.dem-run.lock``, which
 LAMMPS inherits, so the lock lasts as long as either lives.  LAMMPS writes
