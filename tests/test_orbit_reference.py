@@ -159,88 +159,13 @@ def compare(path: str, model, nu: float, rate: float = 0.0) -> Comparison:
 #: Cases the scalar paths fail, by test name, with the discrepancy measured
 #: (2026-12-15 06:45 UTC, at 164f95a: granosc.orbit hands a point to the array
 #: engine of granosc/numeric/batch.py and falls back to orbit_of).  Each is a
-#: strict xfail: a fix makes it fail until its entry is removed.
+#: strict xfail: a fix makes it fail until its entry is removed.  40 of the 43
+#: went on 2026-12-15 11:40 UTC: orbit_of's turning points corrected to where
+#: U = E (orbits._TurningPoint), numeric non-polynomial branches compiled from
+#: their exact form with exact edge offsets, polynomial branches past nu0 in
+#: Taylor form about their edge, p1 at offsets from each piece's start
+#: (numeric.compile.about, numeric.quadrature.integral_from).
 KNOWN_FAILURES: dict[str, str] = {
-    'test_fig6_over_K[orbit_of-K=1e+06-at rest below nu*]':
-        'orbit_of: period off 1.45e-12 (relative; 5.34e-14 s, quadrature_error claims 1.53e-16 s), amplitude off 1.19e-13',
-    'test_fig6_over_K[orbit_of-K=1e+06-on nu* moving]':
-        'orbit_of: period off 1.45e-12 (relative; 5.34e-14 s, quadrature_error claims 1.53e-16 s), amplitude off 1.20e-13',
-    'test_fig6_over_K[orbit_of-K=1e+07-at rest above nu*]':
-        'orbit_of: period off 2.22e-12 (relative; 7.96e-14 s, quadrature_error claims 1.46e-16 s), amplitude off 1.81e-13',
-    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start far]':
-        'granosc.orbit: period off 3.44e-10 (relative; 3.61e-14 s, quadrature_error claims 1.21e-13 s), amplitude off 9.84e-09 (an orbit 1.7e-9 wide: its turning points as doubles)',
-    'test_fig6_turning_point_close_to_the_kink[orbit-K=1e+09-nu*+1e-09-start near]':
-        'granosc.orbit: period off 8.61e-08 (relative; 9.04e-12 s, quadrature_error claims 1.55e-13 s), amplitude off 1.53e-07 (an orbit 1.7e-9 wide: its turning points as doubles)',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-05-start far]':
-        'orbit_of: period off 5.85e-13 (relative; 1.53e-14 s, quadrature_error claims 2.53e-16 s), amplitude off 1.85e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-05-start near]':
-        'orbit_of: period off 1.62e-13 (relative; 4.24e-15 s, quadrature_error claims 7.63e-16 s), amplitude off 4.58e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-07-start far]':
-        'orbit_of: period off 2.17e-13 (relative; 5.43e-15 s, quadrature_error claims 1.80e-16 s), amplitude off 4.39e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=10000-nu*-1e-09-start far]':
-        'orbit_of: period off 6.44e-16 (relative; 1.74e-17 s, quadrature_error claims 4.09e-16 s), amplitude off 3.25e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-05-start far]':
-        'orbit_of: period off 3.60e-12 (relative; 3.52e-14 s, quadrature_error claims 5.00e-16 s), amplitude off 5.41e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-05-start near]':
-        'orbit_of: period off 1.29e-12 (relative; 1.26e-14 s, quadrature_error claims 2.19e-15 s), amplitude off 3.08e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*+1e-05-start far]':
-        'orbit_of: period off 2.54e-12 (relative; 3.42e-14 s, quadrature_error claims 7.04e-16 s), amplitude off 3.29e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-07-start far]':
-        'orbit_of: period off 2.42e-11 (relative; 1.34e-13 s, quadrature_error claims 8.06e-15 s), amplitude off 1.12e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-07-start near]':
-        'orbit_of: period off 1.17e-13 (relative; 6.49e-16 s, quadrature_error claims 4.73e-15 s), amplitude off 3.88e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*+1e-07-start far]':
-        'orbit_of: period off 1.63e-14 (relative; 8.93e-17 s, quadrature_error claims 3.41e-15 s), amplitude off 1.70e-11',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*+1e-07-start near]':
-        'orbit_of: period off 6.59e-13 (relative; 3.63e-15 s, quadrature_error claims 4.61e-15 s), amplitude off 5.81e-11',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-09-start far]':
-        'orbit_of: period off 2.02e-12 (relative; 1.12e-14 s, quadrature_error claims 8.42e-15 s), amplitude off 8.29e-11',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*-1e-09-start near]':
-        'orbit_of: period off 1.45e-12 (relative; 7.99e-15 s, quadrature_error claims 8.24e-15 s), amplitude off 6.39e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*+1e-09-start far]':
-        'orbit_of: period off 6.06e-13 (relative; 3.34e-15 s, quadrature_error claims 8.27e-16 s), amplitude off 8.33e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=200000-nu*+1e-09-start near]':
-        'orbit_of: period off 6.06e-13 (relative; 3.34e-15 s, quadrature_error claims 8.27e-16 s), amplitude off 8.33e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-05-start far]':
-        'orbit_of: period off 3.10e-12 (relative; 2.16e-14 s, quadrature_error claims 3.99e-17 s), amplitude off 1.17e-11',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-05-start near]':
-        'orbit_of: period off 4.99e-11 (relative; 3.46e-13 s, quadrature_error claims 7.89e-16 s), amplitude off 8.30e-12',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-05-start far]':
-        'orbit_of: period off 1.01e-12 (relative; 2.58e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 6.43e-17',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-05-start near]':
-        'orbit_of: period off 1.13e-12 (relative; 2.89e-13 s, quadrature_error claims 1.05e-15 s), amplitude off 5.58e-16',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-07-start far]':
-        'orbit_of: period off 8.37e-10 (relative; 9.47e-13 s, quadrature_error claims 7.52e-15 s), amplitude off 1.54e-09',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-07-start near]':
-        'orbit_of: period off 4.05e-11 (relative; 4.58e-14 s, quadrature_error claims 2.56e-16 s), amplitude off 1.73e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-07-start far]':
-        'orbit_of: period off 1.14e-10 (relative; 1.19e-13 s, quadrature_error claims 8.00e-16 s), amplitude off 9.76e-11',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-07-start near]':
-        'orbit_of: period off 1.57e-10 (relative; 1.65e-13 s, quadrature_error claims 6.39e-15 s), amplitude off 4.03e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-09-start far]':
-        'orbit_of: period off 5.40e-10 (relative; 4.22e-13 s, quadrature_error claims 2.03e-13 s), amplitude off 3.07e-09',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*-1e-09-start near]':
-        'orbit_of: period off 1.03e-10 (relative; 8.06e-14 s, quadrature_error claims 3.38e-15 s), amplitude off 6.21e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-09-start far]':
-        'orbit_of: period off 3.43e-13 (relative; 2.67e-16 s, quadrature_error claims 1.01e-14 s), amplitude off 5.47e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+07-nu*+1e-09-start near]':
-        'orbit_of: period off 3.43e-13 (relative; 2.67e-16 s, quadrature_error claims 1.01e-14 s), amplitude off 5.47e-10',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+09-nu*+1e-09-start far]':
-        'orbit_of: period off 3.44e-10 (relative; 3.61e-14 s, quadrature_error claims 1.21e-13 s), amplitude off 9.84e-09 (an orbit 1.7e-9 wide: its turning points as doubles)',
-    'test_fig6_turning_point_close_to_the_kink[orbit_of-K=1e+09-nu*+1e-09-start near]':
-        'orbit_of: period off 8.61e-08 (relative; 9.04e-12 s, quadrature_error claims 1.55e-13 s), amplitude off 1.53e-07 (an orbit 1.7e-9 wide: its turning points as doubles)',
-    'test_hertz_chains[orbit-G = 44 GPa (quartz), nu* = 0.6009]':
-        'granosc.orbit: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13; p1_extended, which the scalar path compiles, is itself 6.4e-12 off in period, granosc 1.9e-12 off that',
-    'test_hertz_chains[orbit-G = 1e8 Pa, turning point 1e-9 below nu*]':
-        'granosc.orbit: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11; p1_extended, which the scalar path compiles, is itself 2.2e-12 off in period, granosc 1.6e-11 off that',
-    'test_hertz_chains[orbit_of-G = 44 GPa (quartz), nu* = 0.6009]':
-        'orbit_of: period off 4.50e-12 (relative; 1.49e-13 s, quadrature_error claims 1.66e-16 s), amplitude off 1.01e-13; p1_extended, which the scalar path compiles, is itself 6.4e-12 off in period, granosc 1.9e-12 off that',
-    'test_hertz_chains[orbit_of-G = 1e8 Pa, turning point 1e-9 below nu*]':
-        'orbit_of: period off 1.34e-11 (relative; 9.70e-14 s, quadrature_error claims 5.35e-15 s), amplitude off 3.06e-11; p1_extended, which the scalar path compiles, is itself 2.2e-12 off in period, granosc 1.6e-11 off that',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-06-inside]':
-        "orbit_of: not flagged near_separatrix at 1e-06 of the well's depth below the saddle; period off 1.17e-10 (relative; 4.03e-11 s, quadrature_error claims 4.30e-15 s), amplitude off 8.68e-13",
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 chain well-1e-09-inside]':
-        'orbit_of: flagged near_separatrix, but period off 8.17e-08 (relative; 4.07e-08 s, quadrature_error claims 7.04e-14 s), amplitude off 2.77e-11',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 random-branch well-1e-09-inside]':
         'orbit_of: flagged near_separatrix, but period off 1.24e-07 (relative; 7.11e-08 s, quadrature_error claims 6.35e-15 s), amplitude off 2.25e-11',
     'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 left well-1e-09-inside]':

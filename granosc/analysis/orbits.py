@@ -68,7 +68,13 @@ GAP_RESOLUTION = 256 * np.finfo(float).eps
 #: resolution is on the separatrix as far as numbers tell: the period would be
 #: known to worse than ``1/SEPARATRIX_RESOLUTIONS``.
 SEPARATRIX_RESOLUTIONS = 1e3
-#: Where halving the fixed nodes changes the period by more than
+#: The fixed rules the period integral tries in turn (nodes per piece in
+#: theta), each checked against the one before (the first against half its
+#: nodes), until the change is below :data:`PERIOD_RTOL` (relative): the
+#: accuracy the exact orbit promises, 1e-12 with room.
+THETA_RULES = (THETA_NODES, 2 * THETA_NODES, 4 * THETA_NODES)
+PERIOD_RTOL = 1e-13
+#: Where the last fixed rule still changes the period by more than
 #: :data:`FIXED_NODES_RTOL`, adaptive quadrature to this tolerance (relative).
 ADAPTIVE_RTOL = 1e-12
 #: Step (fraction of the piece) of the finite difference that measures the
@@ -235,7 +241,7 @@ class OrbitProblem:
         crit = sorted({float(e.nu) for e in analysis.equilibria} | {float(e.nu) for e in analysis.edges})
         saddles = [float(e.nu) for e in analysis.equilibria
                    if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False)]
-        return cls(p1=cm.p1_array, potential=cm.potential, inertia=cm.inertia, lower=rng.lower, upper=rng.upper,
+        return cls(p1=cm.p1_field, potential=cm.potential, inertia=cm.inertia, lower=rng.lower, upper=rng.upper,
                    critical=tuple(crit), saddles=tuple(saddles), edges=tuple(float(e.nu) for e in analysis.edges),
                    d=model.number("d"), g=model.number("g"))
 
@@ -433,11 +439,15 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
         return _separatrix(problem, E, a, b, amplitude)
     short = _short_of_saddles(problem, level, a, b, edges, start=nu if rate == 0.0 else None)
     near = _turns_near_saddle(problem, a, b, amplitude) or passage.near or short.near
-    half, err = _half_period(problem.p1, problem.inertia, a, b, edges, passage.saddles)
+    turns = (_TurningPoint.of(problem, nu, rate, a), _TurningPoint.of(problem, nu, rate, b))
+    half, err = _half_period(problem.p1, problem.inertia, turns, edges, passage.saddles)
     period = 2.0 * half
+    # the turning points to the digits of their offsets: an orbit 1e-9 wide keeps its amplitude
+    amplitude = 0.5 * ((b - a) + (turns[1].offset - turns[0].offset))
     # the period's sensitivity to E - U near a saddle, passed over or just beyond a turning point
     err = max(2.0 * err, passage.noise * period, short.noise * period)
-    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=amplitude, period=period,
+    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=turns[0].at + turns[0].offset,
+                 nu_max=turns[1].at + turns[1].offset, amplitude=amplitude, period=period,
                  frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem), edges_inside=edges,
                  near_separatrix=near, quadrature_error=err)
 
@@ -729,14 +739,82 @@ def energy_gap(p1, inertia: float, t: float, delta, edges) -> np.ndarray:
     return -integral_from(p1, t, delta, edges) / inertia
 
 
-def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
-    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` (s) and its error estimate.
+@dataclass(frozen=True)
+class _TurningPoint:
+    """A turning point as the double ``at`` the root finder gave and the
+    ``offset`` (volume fraction, below an ulp or so) from it to where ``U = E``
+    exactly.
+
+    Where ``p1`` is large at the turning point (a stiff chain law past its
+    edge: fig. 6's 236 Pa at 2e-6 past a Hertz ``nu*``), half an ulp of ``at``
+    is ``p1 ulp / I`` of energy, 2e-11 of the kinetic energy near the edge:
+    integrating ``E - U`` from ``at`` as if it were the turning point gave the
+    other half of the orbit another energy and the period 5e-12 off.  With
+    the offset the quadrature is about the true turning point.
+    """
+
+    at: float
+    offset: float = 0.0
+
+    @classmethod
+    def of(cls, problem: OrbitProblem, nu: float, rate: float, at: float) -> _TurningPoint:
+        """The turning point near ``at`` of the orbit through ``(nu, rate)``: ``E - U(at)`` (1/s^2)
+        from the start (an integral of ``p1``, not a difference of potentials), then one Newton step."""
+        if at == nu and rate == 0.0:
+            return cls(at)  # a start at rest is its own turning point, exactly
+        step = np.array([at - nu])
+        gap = 0.5 * rate**2 + (float(energy_gap(problem.p1, problem.inertia, nu, step, problem.edges)[0])
+                               if at != nu else 0.0)
+        # E - U(at) is the sum of p1 over the whole way from the start: it is known to a few ulps of
+        # int |p1| (by a saddle, where p1 is small at the turning point, that noise over p1 is more
+        # than the root finder's own error: there the correction would make the turning point worse)
+        p1 = problem.p1
+        noise = TURN_GAP_ULPS * np.finfo(float).eps * abs(float(energy_gap(
+            lambda x: np.abs(p1(x)), problem.inertia, nu, step, problem.edges)[0])) if at != nu else 0.0
+        force = float(_scalar(p1)(at))
+        if not (force != 0.0 and math.isfinite(gap) and abs(gap) > noise):
+            return cls(at)
+        offset = gap * problem.inertia / force
+        # a correction of the root finder's last digits only (BRENT_XTOL): beyond, the linear step is not to be trusted
+        if not abs(offset) <= TURN_OFFSET_LIMIT:
+            return cls(at)
+        return cls(at, offset)
+
+    def gap_at(self, p1, inertia: float, distance: np.ndarray, side: float, edges) -> np.ndarray:
+        """``E - U`` at ``distance`` (>= 0) from the true turning point, into the orbit
+        (``side``: +1 from a lower turning point, -1 from an upper one), 1/s^2: the
+        integral of ``p1`` from there, so it keeps its relative accuracy however close."""
+        return -integral_from(p1, self.at, side * np.asarray(distance, dtype=float), edges,
+                              offset=self.offset) / inertia
+
+
+#: ``E - U`` at a turning point from the start is trusted (and the turning
+#: point corrected by it) beyond this many ulps of ``int |p1|`` from the start.
+TURN_GAP_ULPS = 16
+#: The largest correction of a turning point (volume fraction) :class:`_TurningPoint` makes:
+#: a few times the root finder's tolerance (:data:`TURN_XTOL`).
+TURN_OFFSET_LIMIT = 64 * TURN_XTOL
+
+
+def _half_period(p1, inertia, turns: tuple[_TurningPoint, _TurningPoint], edges, peaks=()) -> tuple[float, float]:
+    """``int_0^pi r sin(theta)/sqrt(2 (E - U)) d theta`` (s) and its error estimate,
+    between the turning points ``turns`` (lower, upper).
 
     ``edges`` (kinks) and ``peaks`` (saddles the orbit passes over, where the
     integrand peaks) become break points."""
-    m, r = 0.5 * (a + b), 0.5 * (b - a)
-    breaks = sorted({0.0, math.pi, 0.5 * math.pi}
-                    | {math.acos(max(-1.0, min(1.0, (m - e) / r))) for e in (*edges, *peaks)})
+    lower, upper = turns
+    r = 0.5 * ((upper.at - lower.at) + (upper.offset - lower.offset))
+
+    def theta_of(x: float) -> float:
+        # the theta of a volume fraction x from its distance to the nearer turning point, as gap_at
+        # takes it (distance = 2 r sin^2(theta/2) from below): acos(1 - distance/r) loses the digits
+        # of a distance small beside r, and a break off its place puts a kink inside a piece
+        below, above = (x - lower.at) - lower.offset, (upper.at - x) + upper.offset
+        if below <= above:
+            return 2.0 * math.asin(math.sqrt(min(max(below / (2.0 * r), 0.0), 1.0)))
+        return math.pi - 2.0 * math.asin(math.sqrt(min(max(above / (2.0 * r), 0.0), 1.0)))
+
+    breaks = sorted({0.0, math.pi, 0.5 * math.pi} | {theta_of(e) for e in (*edges, *peaks)})
 
     def gap_at(theta):
         theta = np.atleast_1d(np.asarray(theta, dtype=float))
@@ -744,15 +822,15 @@ def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
         left = theta <= 0.5 * math.pi
         # distance from the nearer turning point, exactly
         if np.any(left):
-            gap[left] = energy_gap(p1, inertia, a, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, edges)
+            gap[left] = lower.gap_at(p1, inertia, 2.0 * r * np.sin(0.5 * theta[left]) ** 2, 1.0, edges)
         if np.any(~left):
-            gap[~left] = energy_gap(p1, inertia, b, -2.0 * r * np.cos(0.5 * theta[~left]) ** 2, edges)
+            gap[~left] = upper.gap_at(p1, inertia, 2.0 * r * np.cos(0.5 * theta[~left]) ** 2, -1.0, edges)
         return gap
 
     def integrand(theta):
         return r * np.sin(theta) / np.sqrt(2.0 * np.maximum(gap_at(theta), 1e-300))
 
-    peak_thetas = [math.acos(max(-1.0, min(1.0, (m - p) / r))) for p in peaks]
+    peak_thetas = [theta_of(p) for p in peaks]
 
     def piece(lower, upper, n):
         for side, theta_p in ((1.0, lower), (-1.0, upper)):
@@ -767,7 +845,14 @@ def _half_period(p1, inertia, a, b, edges, peaks=()) -> tuple[float, float]:
     def gauss(n):
         return sum(piece(lower, upper, n) for lower, upper in zip(breaks, breaks[1:]))
 
-    fine, coarse = gauss(THETA_NODES), gauss(THETA_NODES // 2)
+    coarse = gauss(THETA_NODES // 2)
+    for nodes in THETA_RULES:
+        # more nodes while halving them changes the period by more than the 1e-12 an exact orbit
+        # promises (FIXED_NODES_RTOL, the engine's threshold for handing a point over, is 1e-11)
+        fine = gauss(nodes)
+        if abs(fine - coarse) <= PERIOD_RTOL * fine:
+            return fine, abs(fine - coarse)
+        coarse = fine
     if abs(fine - coarse) <= FIXED_NODES_RTOL * fine:
         return fine, abs(fine - coarse)
     # a turning point near a saddle makes the integrand nearly singular there:

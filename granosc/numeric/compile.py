@@ -30,7 +30,7 @@ from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
 
-__all__ = ["compile_expression", "compile_layer", "compile_model", "compiled", "exact_poly", "BranchIndex",
+__all__ = ["compile_expression", "compile_layer", "compile_model", "compiled", "exact_poly", "about", "BranchIndex",
            "CompiledBranch", "CompiledModel"]
 
 #: ``f(nu, *values)``: a number for a number, an array for an array.
@@ -38,14 +38,16 @@ Function = Callable[..., np.ndarray | float]
 
 
 def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
-                       free: Sequence[sp.Symbol] = ()) -> Function:
+                       free: Sequence[sp.Symbol] = (), offsets: bool = False) -> Function:
     """A numpy function of ``(variable, *free)`` for ``expr`` (which may hold nothing else).
 
     With ``variable=None`` the function takes the free values only.  ``zoo``
     (complex infinity, from a division by zero at a divergence) is replaced by
     ``oo`` first, so the function returns ``inf`` there, not ``nan``.  An
     ``expr`` without ``variable`` still gives an array of the shape of its
-    argument.
+    argument.  With ``offsets``, each sum ``a x + b`` in the variable is
+    evaluated as ``a (x - r)`` (:func:`_offset_form`): a branch's exact
+    formula keeps its digits next to an edge.
     """
     expr = sp.sympify(expr).xreplace({sp.zoo: sp.oo})
     args = ((variable,) if variable is not None else ()) + tuple(free)
@@ -55,6 +57,11 @@ def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
             "cannot compute numbers: the model still has symbolic parameters "
             + ", ".join(sorted(map(str, stray))) + "; give them values"
         )
+    if offsets and variable is not None and expr.has(variable):
+        expr, found = _offset_form(expr, variable)
+        if found:
+            return _with_offsets(sp.lambdify((variable, *(d for d, _ in found), *free), expr, modules="numpy",
+                                             cse=True), tuple(r for _, r in found))
     f = sp.lambdify(args, expr, modules="numpy", cse=True)
     if variable is None or expr.has(variable):
         return f
@@ -67,6 +74,66 @@ def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
         return np.full_like(np.asarray(x, dtype=float), value) if np.ndim(x) else value
 
     return constant_in_nu
+
+
+def _offset_form(expr: sp.Expr, variable: sp.Symbol) -> tuple[sp.Expr, list[tuple[sp.Dummy, float]]]:
+    """``expr`` with each sum ``a x + b`` (``x`` the variable, ``a``, ``b``
+    numbers) written ``a D``, ``D = x - r`` an offset the compiled function
+    computes first, ``r = -b/a`` exactly, then rounded once.
+
+    sympy distributes a number over a sum: a law's ``(6 (nu - nu*))^(3/2)``
+    with ``nu*`` given becomes ``(6 nu - 3.6054)^(3/2)``, whose double
+    evaluation loses ``~1e-15 / (nu - nu*)`` of its relative accuracy (fig.
+    6's cubic with quartz Hertz chains at ``nu* = 0.6009``: ``p1`` 5.6e-12
+    off 1e-5 past ``nu*``, 1.1e-9 off 1e-7 past it; 4e-16 with the offsets).  ``nu - r`` is exact near ``r`` (Sterbenz), and ``r`` is the
+    edge itself where the law wrote one (``6 nu*`` is exact in the law's
+    exact form, ``Branch.p1_exact``).  Returns the rewritten expression and
+    the offsets ``(D, r)``.
+    """
+    replacements: dict[sp.Expr, sp.Expr] = {}
+    offsets: list[tuple[sp.Dummy, float]] = []
+    for node in expr.atoms(sp.Add):
+        a = node.diff(variable)
+        if not (a.is_Number and a != 0):
+            continue
+        b = sp.expand(node - a * variable)
+        if not (b.is_Number and b != 0):
+            continue
+        exact_a, exact_b = (sp.Rational(c) if isinstance(c, sp.Float) else c for c in (a, b))
+        r = float(-exact_b / exact_a)
+        if not np.isfinite(r):
+            continue
+        dummy = sp.Dummy("offset")
+        replacements[node] = a * dummy
+        offsets.append((dummy, r))
+    return (expr.xreplace(replacements) if replacements else expr), offsets
+
+
+def _with_offsets(f: Function, at: tuple[float, ...]) -> Function:
+    """``f(x, x - r_1, ..., x - r_k, *values)`` as a function of ``(x, *values)`` (see
+    :func:`_offset_form`); its ``about(base, y)`` takes ``x = base + y`` with the offsets
+    ``(base - r_i) + y``, which keep the digits of a short ``y`` from an edge ``base``."""
+    def function(x, *values):
+        if np.ndim(x):
+            x = np.asarray(x, dtype=float)
+        return f(x, *(x - r for r in at), *values)
+
+    def about(base, y):
+        y = np.asarray(y, dtype=float)
+        return f(base + y, *((base - r) + y for r in at))
+
+    function.about = about
+    return function
+
+
+def about(f: Function, base, y: np.ndarray) -> np.ndarray:
+    """``f`` at the volume fractions ``base + y`` (``base`` a number or an array like ``y``),
+    through ``f.about`` where ``f`` has one: then the digits of a short offset ``y`` from
+    a ``base`` on an edge or a turning point are kept, not rounded into ``base + y`` near
+    0.6 (1e-16, 1e-9 of a stretch of 1e-7 on which a stiff chain law varies)."""
+    y = np.asarray(y, dtype=float)
+    at = getattr(f, "about", None)
+    return at(base, y) if at is not None else f(base + y)
 
 
 def exact_poly(expr: sp.Expr) -> sp.Poly | None:
@@ -109,6 +176,7 @@ def _taylor(poly: sp.Poly, center: float) -> tuple[Function, Function]:
                 acc = acc * u + c
             return acc
 
+        f.about = lambda base, y: np.polyval(cs, (base - c0) + np.asarray(y, dtype=float))
         return f
 
     return horner(coeffs), horner(dcoeffs)
@@ -138,6 +206,18 @@ class BranchIndex:
     def of_array(self, nu: np.ndarray) -> np.ndarray:
         """Indices of the branches holding each of the volume fractions ``nu``."""
         return np.searchsorted(self._array, nu, side="right")
+
+    def evaluate_about(self, functions: Sequence[Function], base, y: np.ndarray) -> np.ndarray:
+        """``functions[i]`` at ``base + y`` where branch ``i`` holds it, through :func:`about`."""
+        y = np.asarray(y, dtype=float)
+        base = np.broadcast_to(np.asarray(base, dtype=float), y.shape)
+        out = np.empty_like(y)
+        index = self.of_array(base + y)
+        for i, f in enumerate(functions):
+            mask = index == i
+            if np.any(mask):
+                out[mask] = about(f, base[mask], y[mask])
+        return out
 
     def evaluate(self, functions: Sequence[Function], nu: np.ndarray, values: Sequence[float] = ()) -> np.ndarray:
         """``functions[i](nu, *values)`` at the volume fractions ``nu`` that branch ``i`` holds."""
@@ -243,6 +323,20 @@ class CompiledModel:
         """``dp1/dnu`` at an array of volume fractions, Pa."""
         return self.index.evaluate([b.dp1 for b in self.branches], nu, values)
 
+    @cached_property
+    def p1_field(self) -> Function:
+        """``p1`` at an array of volume fractions (Pa), as :meth:`p1_array`, with an
+        ``about(base, y)`` that takes ``base + y`` keeping the digits of ``y``
+        (:func:`about`; a model with no free values)."""
+        functions = [b.p1 for b in self.branches]
+        index = self.index
+
+        def p1(nu):
+            return index.evaluate(functions, nu)
+
+        p1.about = lambda base, y: index.evaluate_about(functions, base, y)
+        return p1
+
     def rhs(self, t: float, y) -> np.ndarray:
         """``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))`` at the state ``y = (nu1, w)``."""
         nu1, w = y
@@ -283,10 +377,11 @@ def compile_model(model, free: Sequence[sp.Symbol] = (), defer_potential: bool =
     ``model`` as numpy functions of ``(nu, *free values)``.
 
     With no ``free`` symbols, polynomial branches are evaluated in Taylor
-    form about ``nu0`` (or the branch's middle), which keeps the digits a
-    monomial cubic loses to cancellation (see :func:`_taylor`); the others,
-    and every branch of a model with free values, are compiled from
-    ``p1_extended``.  ``defer_potential`` compiles ``U`` on its first call.
+    form about ``nu0`` clipped into the branch, which keeps the digits a
+    monomial cubic loses to cancellation (see :func:`_taylor`); the others
+    from their exact form on the branch (with exact offsets from the edges,
+    :func:`_offset_form`) and ``p1_extended`` past its ends; every branch
+    of a model with free values from ``p1_extended``.  ``defer_potential`` compiles ``U`` on its first call.
     """
     free = tuple(free)
     nu0_value = None if free else as_value(model.nu0)
@@ -294,17 +389,54 @@ def compile_model(model, free: Sequence[sp.Symbol] = (), defer_potential: bool =
     for b in model.branches:
         poly = None if free else exact_poly(b.p1_exact)
         if poly is not None:
-            # polynomial branches: Taylor form about nu0 (or the branch middle)
-            center = nu0_value if nu0_value is not None and b.lower <= nu0_value <= b.upper \
-                else 0.5 * (b.lower + b.upper)
+            # polynomial branches: Taylor form about nu0 clipped into the branch (the array engine's
+            # centre): a branch past nu0 is about its edge nearest nu0, where its orbits turn (about
+            # the middle of nu* .. 1, fig. 6's chain branch lost 3 of its digits to terms of 3500 Pa
+            # at 0.6009, a turning point 1 ulp off)
+            center = 0.5 * (b.lower + b.upper) if nu0_value is None else min(max(nu0_value, b.lower), b.upper)
             p, dp = _taylor(poly, center)
         else:
             p = compile_expression(b.p1_extended, free=free)
             dp = compile_expression(sp.diff(b.p1_extended, symbols.nu), free=free)
+            if not free and b.p1_exact is not None:
+                # on the branch itself, the exact form: its numbers as given, the edges' offsets exact
+                p = _on_branch(compile_expression(b.p1_exact, offsets=True), p, b.lower, b.upper)
+                dp = _on_branch(compile_expression(sp.diff(b.p1_exact, symbols.nu), offsets=True), dp,
+                                b.lower, b.upper)
         branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp,
                                        expression=b.p1_extended, free=free))
     potential, inertia, nu0 = compile_layer(model, free, defer_potential)
     return CompiledModel(branches=tuple(branches), potential=potential, inertia_of=inertia, nu0_of=nu0, free=free)
+
+
+def _on_branch(exact: Function, extended: Function, lower: float, upper: float) -> Function:
+    """``exact`` on ``lower <= nu <= upper`` and ``extended`` beyond (a
+    numeric branch: the formula from the exact values, and its continuation
+    past the ends that an integrator's stages may overshoot to)."""
+    def function(x):
+        if not np.ndim(x):
+            return exact(x) if lower <= x <= upper else extended(x)
+        x = np.asarray(x, dtype=float)
+        inside = (x >= lower) & (x <= upper)
+        if np.all(inside):
+            return exact(x)
+        out = np.asarray(extended(x), dtype=float).copy()
+        if np.any(inside):
+            out[inside] = exact(x[inside])
+        return out
+
+    def at(base, y):
+        y = np.asarray(y, dtype=float)
+        base = np.broadcast_to(np.asarray(base, dtype=float), y.shape)
+        x = base + y
+        inside = (x >= lower) & (x <= upper)
+        out = np.asarray(extended(x), dtype=float).copy() if not np.all(inside) else np.empty_like(x)
+        if np.any(inside):
+            out[inside] = about(exact, base[inside], y[inside])
+        return out
+
+    function.about = at
+    return function
 
 
 def compile_layer(model, free: Sequence[sp.Symbol] = (),

@@ -54,30 +54,46 @@ def smoothstep_integral(f: Callable[[np.ndarray], np.ndarray], lower: float, upp
 
 
 def integral_from(f: Callable[[np.ndarray], np.ndarray], start: float, delta, breaks: Iterable[float],
-                  n: int = GAUSS_NODES) -> np.ndarray:
-    """``int_start^{start + delta} f(s) ds`` for each of an array ``delta`` (all of one sign).
+                  n: int = GAUSS_NODES, offset: float = 0.0) -> np.ndarray:
+    """``int_s^{s + delta} f(x) dx``, ``s = start + offset``, for each of an array ``delta``
+    (all of one sign).
 
     The path is cut at the ``breaks`` it crosses (where ``f`` is not smooth),
     so every piece is integrated by :func:`smoothstep_rule` on a smooth
     stretch; the integrals up to each break are shared by all ``delta``.
     ``delta`` is used as given, never rebuilt from a rounded ``start + delta``,
-    so an integral over a short distance keeps its relative accuracy.
+    so an integral over a short distance keeps its relative accuracy; where
+    ``f`` has an ``about(base, y)`` (:func:`granosc.numeric.compile.about`) it
+    is evaluated at each node as an offset from the piece's start, so a
+    stiff law on a short piece keeps it too.  ``offset`` (small: a turning
+    point's correction below an ulp of ``start``) moves the start by less
+    than a double near ``start`` can, exactly.
     """
     nodes, weights = smoothstep_rule(n)
     delta = np.asarray(delta, dtype=float)
     sign = 1.0 if np.all(delta >= 0) else -1.0
-    anchors = [start] + sorted((e for e in breaks if (e - start) * sign > 0), key=lambda e: abs(e - start))
-    # integral from start to each anchor
-    cumulative = [0.0]
-    for u, v in zip(anchors, anchors[1:]):
-        cumulative.append(cumulative[-1] + smoothstep_integral(f, u, v, n))
-    offsets = np.abs(np.array(anchors) - start)
-    k = np.searchsorted(offsets, np.abs(delta), side="left") - 1
-    k = np.clip(k, 0, len(anchors) - 1)
-    base = np.array(anchors)[k]
-    width = np.where(k == 0, delta, delta - (base - start))
-    xs = base[:, None] + width[:, None] * nodes[None, :]
-    pieces = width * (np.asarray(f(xs.ravel()), dtype=float).reshape(xs.shape) @ weights)
+    beyond = sorted((e for e in breaks if ((e - start) - offset) * sign > 0), key=lambda e: abs(e - start))
+    # f at base + y: through f.about(base, y) where f has one, which keeps the digits of the offsets
+    # y (a node rounded into base + y near 0.6 is 1e-16 off, 1e-9 of a piece of 1e-7 past a kink)
+    at = getattr(f, "about", None)
+
+    def values(base, y):
+        return np.asarray(at(base, y) if at is not None else f(base + y), dtype=float)
+
+    # the integral from the start to each break (the first piece from the start's offset)
+    cumulative, lead = [0.0], offset
+    for u, v in zip([start, *beyond], beyond):
+        width = (v - u) - lead
+        cumulative.append(cumulative[-1] + width * float(np.dot(weights, values(u, lead + width * nodes))))
+        lead = 0.0
+    reach = np.array([0.0] + [abs((e - start) - offset) for e in beyond])  # each break's distance
+    k = np.searchsorted(reach, np.abs(delta), side="left") - 1
+    k = np.clip(k, 0, len(reach) - 1)
+    base = np.array([start, *beyond])[k]
+    width = delta - sign * reach[k]
+    ys = np.where(k == 0, offset, 0.0)[:, None] + width[:, None] * nodes[None, :]
+    bases = np.broadcast_to(base[:, None], ys.shape)
+    pieces = width * (values(bases.ravel(), ys.ravel()).reshape(ys.shape) @ weights)
     return np.array(cumulative)[k] + pieces
 
 
