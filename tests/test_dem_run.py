@@ -216,6 +216,9 @@ def test_granosc_lmp_is_used_before_path(deck, fake_bin, tmp_path, monkeypatch):
     assert rn.find_lammps().executable == str(other / "my-lammps")
     monkeypatch.setenv(rn.LMP_ENV, "lmp")  # a name is looked up on PATH
     assert rn.find_lammps().executable == str(fake_bin / "lmp")
+    monkeypatch.chdir(other)  # a relative path is made absolute: LAMMPS runs in the deck's directory
+    monkeypatch.setenv(rn.LMP_ENV, "./my-lammps")
+    assert rn.find_lammps().executable == str(other / "my-lammps")
 
 
 def test_a_program_that_is_not_lammps(deck, fake_bin, capsys):
@@ -421,6 +424,21 @@ def test_a_killed_granosc_leaves_its_part_to_the_next_run(deck_dir, tmp_path, fa
     assert status(["dem", "run", str(cut)]) == 0
     assert "from step 12000" in capsys.readouterr().out
     assert (cut / "series.dat").read_bytes() == (whole / "series.dat").read_bytes()
+
+
+def test_a_run_whose_granosc_was_killed_after_lammps_finished(deck_dir, tmp_path, fake_bin, capsys):
+    """LAMMPS wrote its last restart file and granosc was killed before it noted the end: nothing is run again."""
+    cut = tmp_path / "cut"
+    shutil.copytree(deck_dir, cut)
+    assert status(["dem", "run", str(cut)]) == 0
+    state = json.loads((cut / rn.STATE_FILE).read_text())
+    state["finished"] = False
+    (cut / rn.STATE_FILE).write_text(json.dumps(state))
+    (fake_bin / "lmp").unlink()  # LAMMPS is not needed, nor started
+    capsys.readouterr()
+    assert status(["dem", "run", str(cut)]) == 0
+    assert "the run is finished (step 20000 of 20000" in capsys.readouterr().out
+    assert json.loads((cut / rn.STATE_FILE).read_text())["finished"] is True
 
 
 def test_a_resumed_lammps_that_fails_at_once_loses_nothing(deck_dir, tmp_path, fake_bin, capsys, monkeypatch):

@@ -178,6 +178,7 @@ def find_lammps(environ: Mapping[str, str] | None = None) -> Lammps:
         executable = shutil.which(LMP_NAME, path=path)
         if executable is None:
             raise GranoscError(f"LAMMPS not found: no '{LMP_NAME}' on PATH and {LMP_ENV} not set; {INSTALL_HINT}")
+    executable = os.path.abspath(executable)  # LAMMPS runs in the deck's directory: a relative path would move
     version, packages = _probe(executable)
     if PACKAGE not in packages:
         raise GranoscError(f"LAMMPS {executable} ({version}) has no {PACKAGE} package (installed: "
@@ -227,6 +228,7 @@ def mpi_prefix(np: int, *, mpirun: str | None = None, root: bool | None = None,
             raise GranoscError(f"--np {np} needs '{MPIRUN}', not found on PATH; install MPI ('apt-get install "
                                "openmpi-bin' on Debian/Ubuntu, 'conda install -c conda-forge openmpi'), or run with "
                                "--np 1")
+        mpirun = os.path.abspath(mpirun)
     if root is None:
         root = os.geteuid() == 0
     return [mpirun, *(["--allow-run-as-root"] if root else []), "-np", str(np)]
@@ -907,6 +909,12 @@ def run_deck(directory, np: int | None = None, *, stream: IO[str] | None = None,
         if state is not None and state.deck_sha256 != sha:
             raise ConfigError(f"{directory / DECK_FILE}: changed since the run in {directory} started (another "
                               "deck was written there); run it in a new directory")
+        if state is not None and state.restart and state.steps_done == deck.total_steps:
+            # LAMMPS had written its last restart file when the granosc running it was killed: nothing to run
+            _stitch_parts(directory, state)
+            state.finished = True
+            state.save(state_path)
+            return _finished_summary(directory, state, deck.timestep)
         lammps = find_lammps(environ)
         if np is None:
             np = state.np if state is not None else 1
