@@ -711,6 +711,59 @@ def cmd_dem_analyse(args) -> int:
     return 0
 
 
+def _compare_models(args, many: bool):
+    """The models of ``dem compare`` / ``fit``: --model FILE, or --scenario NAME (repeatable for compare);
+    None when neither is given (compare: every fig. 6 reading; fit: the default scenario)."""
+    from .io.modelfile import load, load_scenario
+
+    scenarios = (args.scenario or []) if many else ([args.scenario] if args.scenario else [])
+    if args.model and scenarios:
+        raise GranoscError("give --model or --scenario, not both")
+    reg = _registry()
+    if args.model:
+        return [load(args.model, registry=reg)]
+    if scenarios:
+        return [load_scenario(name, registry=reg) for name in scenarios]
+    return None if many else [load_scenario(None, registry=reg)]
+
+
+def cmd_dem_compare(args) -> int:
+    """``dem compare``: a DEM run's line beside each reading's predictions (granosc.dem.compare)."""
+    from .dem.compare import compare_run
+
+    result = compare_run(args.directory, _compare_models(args, many=True), registry=_registry(),
+                         false_alarm=args.false_alarm)
+    if args.json:
+        _dump(result.to_dict())
+    else:
+        for line in result.report():
+            print(line)
+    if not result.line.significant:
+        raise GranoscError(f"{args.directory}: the DEM run has no significant line in nu({result.line.band[0]:g}-"
+                           f"{result.line.band[1]:g} d): the model's side is above, there is nothing to compare "
+                           "it with (let the run go on)")
+    return 0
+
+
+def cmd_fit(args) -> int:
+    """``fit``: the model's free quantities fitted to DEM runs by least squares (granosc.dem.compare)."""
+    from .dem.compare import fit_runs
+
+    mf = _compare_models(args, many=False)[0]
+    result = fit_runs(args.directories, mf, args.free, amplitudes=not args.frequencies_only, match=args.match,
+                      max_evaluations=args.max_evaluations, false_alarm=args.false_alarm)
+    if not result.converged:
+        values = ", ".join(f"{p.name} = {p.value:.6g}" for p in result.parameters)
+        raise GranoscError(f"fit did not converge after {result.evaluations} evaluations ({result.message}); last "
+                           f"values {values}, chi^2 = {result.chi_squared:.4g}")
+    if args.json:
+        _dump(result.to_dict())
+        return 0
+    for line in result.report():
+        print(line)
+    return 0
+
+
 def _model_source(p, metavar: str = "MODEL.toml", help_: str = "model file") -> None:
     p.add_argument("model", metavar=metavar, nargs="?", help=help_)
     p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead of a file")
@@ -923,6 +976,43 @@ def build_parser() -> argparse.ArgumentParser:
                    "not write there")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_dem_analyse)
+    p = dem.add_parser("compare", help="a DEM run's frequency and amplitude beside the model's, per reading of the "
+                       "paper", description="The dominant line of a run's volume fraction in 33-35 d (frequency, "
+                       "uncertainty, amplitude) beside each model's predictions at the deck's grains, depth, angle, "
+                       "restitution and K: (a) the orbit from the model's start, (b) the orbit of the DEM's "
+                       "amplitude about the same centre, (c) the linear frequency there; and whether each agrees "
+                       "(|f_model - f_DEM| <= 2.8 sigma_DEM + 0.2 f_model). Default: every fig. 6 reading shipped "
+                       "(granosc.dem.compare).")
+    p.add_argument("directory", metavar="DIR", help="the deck's directory with its run's outputs (only read)")
+    p.add_argument("--model", metavar="MODEL.toml", help="compare this model file only")
+    p.add_argument("--scenario", metavar="NAME", action="append", help="compare this scenario only (repeatable)")
+    p.add_argument("--false-alarm", metavar="P", type=float, default=0.01, help="probability that pure noise is "
+                   "declared a line (default 0.01)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_dem_compare)
+
+    p = sub.add_parser("fit", help="calibrate a model's free quantities to DEM runs by least squares",
+                       description="Fit the named quantities of a model (law or layer parameters such as "
+                                   "cubic.nu_rcp or linear_contact.nu_star, a contraction rule's input such as "
+                                   "contraction.beta), within their ranges, to the frequencies (and amplitudes) of "
+                                   "one or more DEM runs, the model rebuilt at each run's conditions "
+                                   "(scipy.optimize.least_squares; sensitivities by finite differences of the exact "
+                                   "orbit); fitted values with uncertainties, residuals, convergence "
+                                   "(granosc.dem.compare).")
+    p.add_argument("directories", metavar="DIR", nargs="+", help="deck directories with their runs' outputs")
+    p.add_argument("--model", metavar="MODEL.toml", help="the model file (default: the default scenario)")
+    p.add_argument("--scenario", metavar="NAME", help="a registered scenario instead")
+    p.add_argument("--free", metavar="NAME", nargs="+", required=True, help="the quantities to fit")
+    p.add_argument("--match", choices=("start", "amplitude"), default="start", help="the model's side: the orbit "
+                   "from its start (frequency and amplitude; default), or the orbit of each run's amplitude "
+                   "(frequency only)")
+    p.add_argument("--frequencies-only", action="store_true", help="fit the frequencies only")
+    p.add_argument("--max-evaluations", metavar="N", type=int, default=200, help="evaluations of the residuals "
+                   "before the fit is said not to converge (default 200)")
+    p.add_argument("--false-alarm", metavar="P", type=float, default=0.01, help="probability that pure noise is "
+                   "declared a line (default 0.01)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_fit)
     return parser
 
 
