@@ -13,7 +13,7 @@ within 1e-6 (relative to the well's depth) of a separatrix energy must be
 flagged ``near_separatrix`` and right to their claimed error, or refused
 (an AnalysisError, or kind ``separatrix``: "on the separatrix as far as
 numbers tell"), never a plain number.  Cases the paths fail today are strict
-xfails with the discrepancy measured (:data:`KNOWN_FAILURES`).
+xfails with the discrepancy measured (:data:`KNOWN_FAILURES`; none today).
 
 The reference is checked first on its own: against the closed form of a
 quartic potential's period (a complete elliptic integral), against the
@@ -159,20 +159,14 @@ def compare(path: str, model, nu: float, rate: float = 0.0) -> Comparison:
 #: Cases the scalar paths fail, by test name, with the discrepancy measured
 #: (2026-12-15 06:45 UTC, at 164f95a: granosc.orbit hands a point to the array
 #: engine of granosc/numeric/batch.py and falls back to orbit_of).  Each is a
-#: strict xfail: a fix makes it fail until its entry is removed.  40 of the 43
-#: went on 2026-12-15 11:40 UTC: orbit_of's turning points corrected to where
+#: strict xfail: a fix makes it fail until its entry is removed.  All 43 went
+#: on 2026-12-15 (11:00-11:30 UTC, none left): orbit_of's turning points corrected to where
 #: U = E (orbits._TurningPoint), numeric non-polynomial branches compiled from
 #: their exact form with exact edge offsets, polynomial branches past nu0 in
 #: Taylor form about their edge, p1 at offsets from each piece's start
-#: (numeric.compile.about, numeric.quadrature.integral_from).
-KNOWN_FAILURES: dict[str, str] = {
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig6 random-branch well-1e-09-inside]':
-        'orbit_of: flagged near_separatrix, but period off 1.24e-07 (relative; 7.11e-08 s, quadrature_error claims 6.35e-15 s), amplitude off 2.25e-11',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 left well-1e-09-inside]':
-        'orbit_of: flagged near_separatrix, but period off 4.54e-05 (relative; 4.69e-05 s, quadrature_error claims 3.31e-14 s), amplitude off 7.84e-09',
-    'test_near_the_separatrix_flagged_and_right_or_refused[orbit_of-fig4 right well-1e-09-inside]':
-        'orbit_of: flagged near_separatrix, but period off 1.58e-05 (relative; 1.39e-05 s, quadrature_error claims 4.70e-13 s), amplitude off 4.14e-09',
-}
+#: (numeric.compile.about, numeric.quadrature.integral_from), and an orbit
+#: turning within rounding of a saddle refused as the engine refuses it.
+KNOWN_FAILURES: dict[str, str] = {}
 
 
 @pytest.fixture(autouse=True)
@@ -525,3 +519,16 @@ def test_near_the_separatrix_flagged_and_right_or_refused(path, case, gap, side)
                    amplitude=relative(o.amplitude, ref.amplitude))
     assert abs(o.period - float(ref.period)) <= o.quadrature_error, c.describe()
     assert c.amplitude <= RTOL, c.describe()
+
+
+def test_orbit_of_refuses_a_turning_point_within_rounding_of_a_saddle():
+    """1e-9 of the well's depth below the separatrix, the turning point by fig. 4's saddle
+    is only known to the rounding of ``E - U`` over ``|U'|`` there, more than 1e-12 of
+    the amplitude: the scalar path refuses it with the engine's message; at 1e-6 it
+    answers (and is right, above)."""
+    make, centre, beyond = SEPARATRIX_CASES["fig4 left well"]
+    model = make()
+    problem = OrbitProblem.of_model(model)
+    with pytest.raises(AnalysisError, match="turns within rounding of a saddle"):
+        orbit_of(problem, separatrix_start(model, centre, beyond, -1e-9))
+    assert orbit_of(problem, separatrix_start(model, centre, beyond, -1e-6)).near_separatrix

@@ -36,7 +36,8 @@ from ..model.model import Model
 from ..numeric.batch import Deferral, batch_orbits
 from ..numeric.batch_compile import batch_model
 # the tolerances the array engine and this scalar path share, defined once (numeric.batch)
-from ..numeric.batch import FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL, NEAR_SEPARATRIX, RANGE_MARGIN  # noqa: F401
+from ..numeric.batch import (AMPLITUDE_NOISE_LIMIT, FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL,  # noqa: F401
+                             NEAR_SEPARATRIX, NOISE_ULPS, RANGE_MARGIN)
 from ..numeric.compile import compiled
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
@@ -438,6 +439,9 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     if passage.on_separatrix:
         return _separatrix(problem, E, a, b, amplitude)
     short = _short_of_saddles(problem, level, a, b, edges, start=nu if rate == 0.0 else None)
+    if short.turn_noise > AMPLITUDE_NOISE_LIMIT * amplitude:
+        # turning so close to a saddle that double precision cannot place it: refused, as the engine does
+        raise AnalysisError(unresolved_message(nu))
     near = _turns_near_saddle(problem, a, b, amplitude) or passage.near or short.near
     turns = (_TurningPoint.of(problem, nu, rate, a), _TurningPoint.of(problem, nu, rate, b))
     half, err = _half_period(problem.p1, problem.inertia, turns, edges, passage.saddles)
@@ -639,7 +643,8 @@ def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float, 
     probe = a + (b - a) * smoothstep_rule(THETA_NODES // 2)[0]
     kinetic = float(np.max(energy_gap(problem.p1, problem.inertia, a, probe - a, edges)))
     resolution = max(GAP_RESOLUTION * kinetic, level.tolerance)
-    near, noise = False, 0.0
+    near, noise, turn_noise = False, 0.0, 0.0
+    p1 = _scalar(problem.p1)
     for t, s in beyond:
         margin = -float(energy_gap(problem.p1, problem.inertia, t, np.array([s - t]), problem.edges)[0])
         if not margin > 0:
@@ -647,7 +652,11 @@ def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float, 
         near = near or margin < NEAR_SEPARATRIX * kinetic
         if t != start:
             noise = max(noise, resolution / margin)
-    return _SaddlePassage(saddles=(), near=near, noise=noise)
+            # a solved turning point by a saddle, where U is flat, is only as good as E - U is there
+            # (the array engine's estimate: NOISE_ULPS of the largest kinetic energy over |U'(t)|)
+            slope = abs(p1(t)) / problem.inertia
+            turn_noise = max(turn_noise, NOISE_ULPS * np.finfo(float).eps * kinetic / slope if slope > 0 else math.inf)
+    return _SaddlePassage(saddles=(), near=near, noise=noise, turn_noise=turn_noise)
 
 
 def _turns_near_saddle(problem: OrbitProblem, a: float, b: float, amplitude: float) -> bool:
@@ -671,12 +680,16 @@ class _SaddlePassage:
         One is passed with little kinetic energy left (:data:`NEAR_SEPARATRIX`).
     noise : float
         Relative uncertainty of the period from the resolution of ``E - U``.
+    turn_noise : float
+        Uncertainty (volume fraction) of a turning point solved next to a
+        saddle beyond it, from the resolution of ``E - U`` there.
     """
 
     saddles: tuple[float, ...]
     on_separatrix: bool = False
     near: bool = False
     noise: float = 0.0
+    turn_noise: float = 0.0
 
 
 def _passes_over_saddles(problem: OrbitProblem, a: float, b: float, edges: tuple[float, ...]) -> _SaddlePassage:
