@@ -630,7 +630,7 @@ def cmd_dem_deck(args) -> int:
           f"{deck.prep_steps}), a sample every {deck.sample_every}, a restart file every {deck.restart_every}")
     for path in deck.files:
         print(f"wrote {path}")
-    print(f"run: cd {deck.directory} && lmp -in in.chute")
+    print(f"run: granosc dem run {deck.directory}   (or by hand: cd {deck.directory} && lmp -in in.chute)")
     return 0
 
 

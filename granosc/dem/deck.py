@@ -3,7 +3,8 @@
 :func:`write_deck` writes, into a directory, what a run of LAMMPS needs to
 simulate the flow a model describes: Silbert-type chute flow of monodisperse
 frictional spheres with Hookean contacts over a bumpy base of frozen grains.
-Nothing here starts LAMMPS; run the deck in its directory with
+Nothing here starts LAMMPS: ``granosc dem run DIR`` runs the deck, with
+progress and resumption (:mod:`granosc.dem.run`), or by hand in its directory
 ``lmp -in in.chute`` (or ``mpirun -np 2 lmp -in in.chute``).
 
 Files written (the manifest of :class:`granosc.output.files.OutputDir` lists
