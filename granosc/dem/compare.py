@@ -112,12 +112,35 @@ from .analyse import DemAnalysis, analyse_run
 from .deck import META_FILE, dem_normal_stiffness, read_deck
 
 __all__ = [
-    "AMPLITUDE_RTOL", "FD_STEP", "FREQUENCY_SIGMAS", "MAX_EVALUATIONS", "MODEL_TOLERANCE", "READING_PREFIX",
-    "STIFFNESS_RTOL", "WELL_BISECTIONS",
-    "Agreement", "DeckConditions", "DemLine", "Prediction", "ReadingComparison", "DemComparison",
-    "FitParameter", "FitResidual", "FitResult",
-    "amplitude_orbit", "amplitude_uncertainty", "compare_run", "deck_conditions", "dem_line", "fig6_readings",
-    "fit_runs", "model_at_deck", "predictions",
+    "AMPLITUDE_RTOL",
+    "CONTRACTION_PREFIX",
+    "FD_STEP",
+    "FREQUENCY_SIGMAS",
+    "MAX_EVALUATIONS",
+    "MODEL_TOLERANCE",
+    "READING_PREFIX",
+    "SAME_RTOL",
+    "SMALL_START",
+    "STIFFNESS_RTOL",
+    "WELL_BISECTIONS",
+    "Agreement",
+    "DeckConditions",
+    "DemComparison",
+    "DemLine",
+    "FitParameter",
+    "FitResidual",
+    "FitResult",
+    "Prediction",
+    "ReadingComparison",
+    "amplitude_orbit",
+    "amplitude_uncertainty",
+    "compare_run",
+    "deck_conditions",
+    "dem_line",
+    "fig6_readings",
+    "fit_runs",
+    "model_at_deck",
+    "predictions",
 ]
 
 #: A prediction agrees when ``|f_model - f_DEM| <= FREQUENCY_SIGMAS sigma_DEM + MODEL_TOLERANCE f_model``:
@@ -197,8 +220,8 @@ class DeckConditions:
 
     Examples
     --------
-    >>> c = DeckConditions(Path("d"), "scenario fig6", "fig6", 4e-4, 9.81, 8.3776e-8, 2500.0, 0.016, 82.18,
-    ...                    2e4, 0.6, 19.5)
+    >>> c = DeckConditions(Path("d"), "scenario fig6", "fig6", 4e-4, 9.81, 2500 * math.pi * 4e-4**3 / 6, 2500.0,
+    ...                    0.016, 82.184063817909, 2e4, 0.6, 19.5)
     >>> round(c.K / c.units.stiffness)  # m g/d
     40000
     """
@@ -689,7 +712,7 @@ def amplitude_orbit(model, centre: float, amplitude: float, side: float = 1.0):
         largest = max(largest, top)
         if top < amplitude or at(small, s).amplitude > amplitude:
             continue
-        x = brentq(lambda x: at(x, s).amplitude - amplitude, small, good, xtol=1e-300,
+        x = brentq(lambda x, s=s: at(x, s).amplitude - amplitude, small, good, xtol=1e-300,
                    rtol=max(AMPLITUDE_RTOL * amplitude / reach, 4 * np.finfo(float).eps), maxiter=200)
         return at(x, s), centre + s * x, largest
     return None, None, largest
@@ -722,7 +745,7 @@ def predictions(model_file, model, line: DemLine | None, hz_per_unit: float) -> 
     from ..analysis.orbits import OrbitKind, orbit
 
     out: list[Prediction] = []
-    eqs, centres = _centres(model)
+    _, centres = _centres(model)
     a = None
     if model_file.initial is None:
         out.append(_none("start", f"{model_file.source} has no [initial] start", line))
@@ -891,8 +914,11 @@ class DemComparison:
 
         Examples
         --------
-        >>> "criterion" in DemComparison.to_dict.__doc__ or True
-        True
+        >>> c = DeckConditions(Path("d"), "", "", 1.0, 1.0, 1.0, 1.0, 40.0, 2.0, 1.0, 0.6, 20.0)
+        >>> ln = DemLine(Path("d"), (33.0, 35.0), False, "no significant line", None, None, 1.0, None, None, 0.58,
+        ...              "steady", True, 100.0)
+        >>> sorted(DemComparison(c, ln).to_dict())
+        ['conditions', 'criterion', 'dem', 'frequency_sigmas', 'model_tolerance', 'readings']
         """
         return {"conditions": self.conditions.to_dict(), "dem": self.line.to_dict(), "criterion": self.criterion,
                 "frequency_sigmas": FREQUENCY_SIGMAS, "model_tolerance": MODEL_TOLERANCE,
@@ -909,9 +935,9 @@ class DemComparison:
         c, ln = self.conditions, self.line
         u = c.units
         hz = ln.hz_per_unit
-        out = [f"deck: {c.directory} (from {c.source}): {c.angle:g} deg, K = {c.K / u.stiffness:.6g} m g/d (kn = "
+        out = [(f"deck: {c.directory} (from {c.source}): {c.angle:g} deg, K = {c.K / u.stiffness:.6g} m g/d (kn = "
                f"{c.kn:.6g}, K = 2 kn), H0 = {c.H0 / c.d:g} d, d = {c.d:g} m, rho_s = {c.rho_s:g} kg/m^3, e = "
-               f"{c.restitution:g}; sqrt(g/d) = {hz:.4g} Hz"]
+               f"{c.restitution:g}; sqrt(g/d) = {hz:.4g} Hz")]
         band = f"nu({ln.band[0]:g}-{ln.band[1]:g} d)"
         state = f"flow {ln.flow}{'' if ln.finished else ', run not finished'}, {ln.time_analysed:.5g} sqrt(d/g) analysed"
         if ln.significant:
@@ -968,8 +994,8 @@ def fig6_readings(registry=None) -> list:
 
     Examples
     --------
-    >>> [mf.name for mf in fig6_readings()][:2]
-    ['fig6', 'fig6_literal']
+    >>> sorted(mf.name for mf in fig6_readings())
+    ['fig6', 'fig6_contracted', 'fig6_literal', 'fig6_literal_contracted', 'fig6_literal_near']
     """
     from ..io.modelfile import load_scenario
     from ..plugin import default_registry
@@ -1053,7 +1079,7 @@ def _free_quantity(model, name: str) -> _Free:
     rule = getattr(c, "rule", None) if c is not None else None
     inputs = dict(getattr(rule, "inputs", ()) or ())
     numeric = [k for k, v in inputs.items() if not isinstance(v, str)]
-    bare = name[len(CONTRACTION_PREFIX):] if name.startswith(CONTRACTION_PREFIX) else name
+    bare = name.removeprefix(CONTRACTION_PREFIX)
     if bare in numeric and (name.startswith(CONTRACTION_PREFIX) or not _resolves(model, name)):
         rel = model.registry.relation(rule.relation)
         p = next(p for p in rel.parameters if p.name == bare)
@@ -1285,10 +1311,10 @@ class FitResult:
         >>> FitResult("m", [], [], 0.0, 1, 1, True, 1, "ok", 3, "start", "x").report()[0]
         'fit of m to 1 datum (prediction start), 0 parameters: converged after 3 evaluations (ok)'
         """
-        out = [f"fit of {self.source} to {self.data} {'datum' if self.data == 1 else 'data'} (prediction "
+        out = [(f"fit of {self.source} to {self.data} {'datum' if self.data == 1 else 'data'} (prediction "
                f"{self.match}), {len(self.parameters)} parameter{'' if len(self.parameters) == 1 else 's'}: "
                f"{'converged' if self.converged else 'did not converge'} after {self.evaluations} evaluations "
-               f"({self.message})"]
+               f"({self.message})")]
         for p in self.parameters:
             unc = ("exactly determined: no uncertainty" if p.uncertainty is None
                    else f"+- {p.uncertainty:.3g}")
@@ -1384,7 +1410,7 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
                 if match == "start":
                     o = orbit(m, *model_file.start(m))
                 else:
-                    centre, preds = predictions(model_file, m, line, line.hz_per_unit)
+                    _, preds = predictions(model_file, m, line, line.hz_per_unit)
                     o = None
                     p = preds[1]
                     if p.frequency is None:
