@@ -1,0 +1,58 @@
+"""Sweeps over models the array engine cannot compile (a branch that is not a
+polynomial in nu), issue 10: every point goes through the scalar exact path,
+and must still equal a 50-digit mpmath reference (tests/mpref.py) to 1e-12 in
+frequency and amplitude, on a grid of the full Hertz chain law's modulus
+(orbits turning in the stiff 3/2-power branch, 2e-6 to 1e-4 past nu*) and of
+the kinetic-theory random branch's restitution (across Torquato's kink).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import mpmath
+import numpy as np
+import pytest
+
+import granosc
+
+from .conftest import D, G, H0, PHI, RHO, ROOTS
+from .mpref import reference_orbit
+
+RTOL = 1e-12
+
+
+def layer(nu0: float) -> granosc.Layer:
+    return granosc.Layer(d=D, rho_s=RHO, g=G, phi=PHI, H0=H0, nu0=nu0)
+
+
+@functools.cache
+def hertz_model():
+    cubic = granosc.scenario_model("fig6").model.laws[0]
+    return granosc.Model(cubic + granosc.law("hertz_nonlinear", G=1e8, psi=0.2, nu_star=0.6009), layer(ROOTS[1]))
+
+
+@functools.cache
+def kinetic_model():
+    return granosc.Model(granosc.law("kinetic_random"), layer(0.5))
+
+
+def relative(x: float, ref) -> float:
+    return float(abs((mpmath.mpf(x) - ref) / ref))
+
+
+@pytest.mark.parametrize("case", ["hertz", "kinetic"])
+def test_a_sweep_the_engine_cannot_compile_is_exact_at_every_point(case):
+    if case == "hertz":
+        model, name, values, start = hertz_model(), "hertz_nonlinear.G", np.geomspace(1e7, 44e9, 5), 0.6007
+    else:
+        model, name, values, start = kinetic_model(), "kinetic_random.e", np.linspace(0.3, 0.9, 4), 0.47
+    swept = granosc.sweep(model, {name: values}, nu=start)
+    assert list(swept.column("kind")) == ["periodic"] * len(values)
+    for value, f, amplitude in zip(values, swept.column("frequency_hz"), swept.column("amplitude")):
+        concrete = model.with_parameter(name.split(".")[1], float(value))
+        r = reference_orbit(concrete, start)
+        assert relative(1.0 / f, r.period) <= RTOL, (name, value)
+        assert relative(amplitude, r.amplitude) <= RTOL, (name, value)
+    if case == "kinetic":  # the orbits cross the kink at 0.49: the case is what it says
+        assert np.all(swept.column("nu_max") > 0.49) and np.all(swept.column("nu_min") < 0.49)
