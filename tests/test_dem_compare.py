@@ -277,7 +277,7 @@ def test_fit_recovers_a_known_value(fit_runs):
     p = result.parameters[0]
     assert p.name == "cubic.nu_rcp" and p.initial == pytest.approx(0.636) and (p.lower, p.upper) == pytest.approx(
         (0.55, 0.66), abs=1e-8)
-    assert p.uncertainty is not None and p.uncertainty > 0
+    assert p.uncertainty is not None and p.uncertainty > 0 and p.measurement_uncertainty > 0 and not p.at_bound
     assert abs(p.value - TRUE_NU_RCP) <= COVERAGE * p.uncertainty
     assert abs(p.value - p.initial) > 10 * p.uncertainty  # it moved: the test can fail
     assert [r.quantity for r in result.residuals] == ["frequency", "frequency"]

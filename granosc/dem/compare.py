@@ -1153,13 +1153,19 @@ class FitParameter:
     value : float
         The fitted value, SI.
     uncertainty : float or None
-        Its standard error (None for an exactly determined fit).
+        Its standard error, ``(J^T J)^-1`` scaled by the residual variance (None for an exactly
+        determined fit; ``inf`` where the data do not constrain it).
     initial : float
         The model's own value (where the fit started).
     lower, upper : float
         The range it was kept in (the parameter's own).
     unit : str
         SI unit.
+    measurement_uncertainty : float or None
+        The same from ``(J^T J)^-1`` alone: what the data's stated uncertainties give, whatever the
+        residuals (the scaled one is smaller where the residuals happen to be smaller than their sigmas).
+    at_bound : bool
+        The solution lies on a bound of the range (its uncertainties then say little).
 
     Examples
     --------
@@ -1174,6 +1180,8 @@ class FitParameter:
     lower: float
     upper: float
     unit: str
+    measurement_uncertainty: float | None = None
+    at_bound: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """The fields, for JSON (infinite bounds as None).
@@ -1183,9 +1191,14 @@ class FitParameter:
         >>> FitParameter("K", 1.0, None, 1.0, 0.0, math.inf, "N/m").to_dict()["upper"] is None
         True
         """
-        return {"name": self.name, "value": self.value, "uncertainty": self.uncertainty, "initial": self.initial,
+        def finite(x):
+            return x if x is None or math.isfinite(x) else "inf"
+
+        return {"name": self.name, "value": self.value, "uncertainty": finite(self.uncertainty),
+                "measurement_uncertainty": finite(self.measurement_uncertainty), "initial": self.initial,
                 "lower": self.lower if math.isfinite(self.lower) else None,
-                "upper": self.upper if math.isfinite(self.upper) else None, "unit": self.unit}
+                "upper": self.upper if math.isfinite(self.upper) else None, "unit": self.unit,
+                "at_bound": self.at_bound}
 
 
 @dataclass(frozen=True)
@@ -1317,7 +1330,9 @@ class FitResult:
                f"({self.message})")]
         for p in self.parameters:
             unc = ("exactly determined: no uncertainty" if p.uncertainty is None
-                   else f"+- {p.uncertainty:.3g}")
+                   else f"+- {p.uncertainty:.3g} (+- {p.measurement_uncertainty:.3g} from the data's sigmas alone)")
+            if p.at_bound:
+                unc += ", at a bound of its range"
             out.append(f"  {p.name} = {p.value:.6g} {unc} {p.unit if p.unit != '1' else ''}".rstrip()
                        + f" (model's {p.initial:.6g}; range {p.lower:.6g} to {p.upper:.6g})")
         out.append(f"residuals ((model - DEM) / sigma), chi^2 = {self.chi_squared:.4g} over {self.dof} degrees of "
@@ -1439,15 +1454,17 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
     chi2 = float(r @ r)
     dof = data - len(frees)
     uncertainties: list[float | None] = [None] * len(frees)
+    unscaled: list[float | None] = [None] * len(frees)
     if dof > 0:
         J = solution.jac
         try:
-            cov = np.linalg.inv(J.T @ J) * (chi2 / dof)
-            uncertainties = [float(math.sqrt(v)) if v >= 0 else math.nan for v in np.diag(cov)]
+            inverse = np.diag(np.linalg.inv(J.T @ J))
+            unscaled = [float(math.sqrt(v)) if v >= 0 else math.inf for v in inverse]
+            uncertainties = [float(math.sqrt(v * chi2 / dof)) if v >= 0 else math.inf for v in inverse]
         except np.linalg.LinAlgError:
-            uncertainties = [math.inf] * len(frees)  # a quantity the data do not constrain
-    params = [FitParameter(f.name, float(v), u, f.initial, f.lower, f.upper, f.unit)
-              for f, v, u in zip(frees, solution.x, uncertainties)]
+            uncertainties = unscaled = [math.inf] * len(frees)  # a quantity the data do not constrain
+    params = [FitParameter(f.name, float(v), u, f.initial, f.lower, f.upper, f.unit, m, bool(active))
+              for f, v, u, m, active in zip(frees, solution.x, uncertainties, unscaled, solution.active_mask)]
     side = model_side(solution.x)
     out_r = []
     for (f, a), (directory, _, line, _) in zip(side, runs):
