@@ -14,7 +14,11 @@ up to the packing where it diverges (its domain says so):
     ``Z = 3/alpha + 2.566 + 0.55 alpha - 1.19 alpha^2 + 5.95 alpha^3``,
     ``alpha = nu_cp/nu - 1`` (diverges at close packing ``nu_cp = pi/(3 sqrt 2)``);
 ``free_volume``
-    the free-volume limit of the crystal near close packing, ``Z = 3/(1 - nu/nu_cp)``;
+    the classical free-volume (cell) theory of the crystal,
+    ``Z = 1/(1 - (nu/nu_cp)^(1/3))``;
+``free_volume_limit``
+    its close-packing asymptote, ``Z = 3/(1 - nu/nu_cp)`` (also Young & Alder's
+    leading term);
 ``carnahan_starling``
     the dilute-to-dense hard-sphere fluid, ``Z = (1 + nu + nu^2 - nu^3)/(1 - nu)^3``.
 
@@ -60,7 +64,14 @@ def young_alder_z(nu_cp, x=nu):
 
 
 def free_volume_z(nu_cp, x=nu):
-    """Free-volume compressibility ``3/(1 - nu/nu_cp)``."""
+    """Classical free-volume (cell) compressibility ``1/(1 - (nu/nu_cp)^(1/3))``: each sphere
+    free to move in the cell its neighbours leave it, of size ``d ((nu_cp/nu)^(1/3) - 1)``."""
+    return 1 / (1 - (x / nu_cp) ** sp.Rational(1, 3))
+
+
+def free_volume_limit_z(nu_cp, x=nu):
+    """The close-packing asymptote of the free-volume compressibility, ``3/(1 - nu/nu_cp)``
+    (``(nu/nu_cp)^(1/3) ~ 1 - (1 - nu/nu_cp)/3`` there)."""
     return 3 / (1 - x / nu_cp)
 
 
@@ -91,8 +102,10 @@ LAWS = (
     ),
     _crystal("crystal_young_alder", "ordered (crystal) collisional branch of hard spheres, Young & Alder (1979)",
              young_alder_z, "Young & Alder, J. Chem. Phys. 70 (1979)"),
-    _crystal("free_volume", "free-volume limit of the hard-sphere crystal near close packing",
-             free_volume_z, "free-volume theory (e.g. Salsburg & Wood)"),
+    _crystal("free_volume", "classical free-volume (cell) theory of the hard-sphere crystal",
+             free_volume_z, "free-volume (cell) theory: Kirkwood (1950); Salsburg & Wood (1962)"),
+    _crystal("free_volume_limit", "close-packing limit of the free-volume law, 3/(1 - nu/nu_cp)",
+             free_volume_limit_z, "the free-volume law's asymptote at close packing (Salsburg & Wood 1962)"),
     LawSpec(
         name="carnahan_starling",
         summary="hard-sphere fluid, Carnahan-Starling equation of state",

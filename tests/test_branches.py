@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -51,7 +52,20 @@ def test_young_alder_by_hand(x):
     a = ncp / x - 1
     Z = 3 / a + 2.566 + 0.55 * a - 1.19 * a**2 + 5.95 * a**3
     assert reduced(granosc.law("crystal_young_alder"), x) == pytest.approx(x * Z, rel=1e-13)
-    assert reduced(granosc.law("free_volume"), x) == pytest.approx(x * 3 / (1 - x / ncp), rel=1e-13)
+    assert reduced(granosc.law("free_volume"), x) == pytest.approx(x / (1 - (x / ncp) ** (1 / 3)), rel=1e-13)
+    assert reduced(granosc.law("free_volume_limit"), x) == pytest.approx(x * 3 / (1 - x / ncp), rel=1e-13)
+
+
+def test_the_classical_free_volume_law_lies_below_young_alder_and_meets_it_at_close_packing():
+    """Cell theory underestimates the crystal's pressure, by 8.5 % at melting (0.545) and
+    less the closer the packing (0.3 % at 0.73); its close-packing limit ``3/(1 - nu/nu_cp)``
+    lies above Young & Alder by at most 1.9 % (near 0.60). Physics notes, section 6."""
+    ya, fv, lim = (granosc.law(n) for n in ("crystal_young_alder", "free_volume", "free_volume_limit"))
+    deviations = [reduced(fv, x) / reduced(ya, x) - 1 for x in (0.545, 0.60, 0.667, 0.70, 0.73)]
+    assert all(d < 0 for d in deviations) and deviations == sorted(deviations)
+    assert deviations[0] == pytest.approx(-0.0847, abs=5e-4) and deviations[-1] == pytest.approx(-0.0027, abs=5e-4)
+    above = [reduced(lim, x) / reduced(ya, x) - 1 for x in np.linspace(0.545, 0.74, 400)]
+    assert 0 < min(above) and max(above) == pytest.approx(0.019, abs=5e-4)
 
 
 @pytest.mark.parametrize("x", [0.05, 0.2, 0.45, 0.6])
@@ -60,8 +74,9 @@ def test_carnahan_starling_by_hand(x):
     assert reduced(granosc.law("carnahan_starling"), x) == pytest.approx(x * Z, rel=1e-13)
 
 
-def test_young_alder_tends_to_free_volume_near_close_packing():
-    ya, fv = granosc.law("crystal_young_alder"), granosc.law("free_volume")
+@pytest.mark.parametrize("name", ["free_volume", "free_volume_limit"])
+def test_young_alder_tends_to_free_volume_near_close_packing(name):
+    ya, fv = granosc.law("crystal_young_alder"), granosc.law(name)
     ncp = float(ya.values["nu_cp"])
     ratios = [reduced(ya, ncp * (1 - eps)) / reduced(fv, ncp * (1 - eps)) for eps in (1e-2, 1e-3, 1e-4, 1e-5)]
     assert all(abs(r - 1) < 0.05 for r in ratios)

@@ -25,6 +25,7 @@ SHIPPED = [
     ("kinetic_random", None, dict()),
     ("crystal_young_alder", None, dict()),
     ("free_volume", None, dict()),
+    ("free_volume_limit", None, dict()),
     ("carnahan_starling", None, dict()),
     ("linear_contact", None, dict(K=410.9, nu_star=0.6009)),
     ("hertz_chain", None, dict(G=44e9, psi=0.08, k=4.0, nu_star=0.6009)),
