@@ -11,11 +11,14 @@ through the module under test.  No LAMMPS run here.
 from __future__ import annotations
 
 import doctest
+import functools
 import json
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import granosc
 from granosc import cli
@@ -219,6 +222,25 @@ def test_amplitude_orbit_on_the_literal_reading(amplitude):
         assert o.nu_max > o.edges_inside[0] and o.frequency_hz > small.frequency_hz
     else:  # the cubic alone softens: larger orbits are slower
         assert o.frequency_hz < small.frequency_hz
+
+
+@functools.lru_cache(maxsize=1)
+def _adopted_at_19_5():
+    _, model = model_at(19.5)
+    centre = next(float(e.nu) for e in model.equilibria().equilibria if str(e.kind) == "centre" and e.nu > 0.6)
+    return model, centre, cmp.amplitude_orbit(model, centre, 1.0)[2]
+
+
+@settings(max_examples=8, deadline=None)
+@given(fraction=st.floats(min_value=0.01, max_value=0.99))
+def test_every_amplitude_of_the_well_has_its_orbit(fraction):
+    """For any amplitude below the well's largest, the orbit found has it and stays between the saddle nu_b
+    and the physical range's top (the centre's neighbours)."""
+    model, centre, largest = _adopted_at_19_5()
+    o, start, again = cmp.amplitude_orbit(model, centre, fraction * largest)
+    assert again == pytest.approx(largest, rel=1e-2)  # each side's bisection stops where the separatrix is resolved
+    assert o.amplitude == pytest.approx(fraction * largest, rel=1e-8)
+    assert 0.6 < o.nu_min < centre < o.nu_max and start in (pytest.approx(o.nu_min), pytest.approx(o.nu_max))
 
 
 def test_an_amplitude_beyond_the_centres_well(deck19):
