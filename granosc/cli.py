@@ -200,10 +200,13 @@ def cmd_solve(args) -> int:
 
 def cmd_reproduce(args) -> int:
     """``reproduce``: the paper's figures 4 and 6 and the checks of its claims."""
+    from .dem.claims import SOURCE, ReferenceClaims
     from .output.reproduce import reproduce
 
     reg = _registry()
-    result = reproduce(args.out, args.scenario or None, registry=reg, force=args.force)
+    # the paper's DEM claims, checked against the DEM reference data set (read and verified before any experiment)
+    dem = ReferenceClaims(args.dem_reference, registry=reg)
+    result = reproduce(args.out, args.scenario or None, registry=reg, force=args.force, revise_claims=dem)
     if args.json:
         _dump(result.to_dict())
         return 0
@@ -219,6 +222,8 @@ def cmd_reproduce(args) -> int:
                       f"nu {tr.nu_min:.4f} to {tr.nu_max:.4f}")
         for cl in exp.claims:
             print(f"  [{verdict[cl.passed]}] {cl.statement}")
+            if SOURCE in cl.source:  # the DEM claims: their numbers here, not only in summary.md
+                print(f"         {cl.evidence}")
         print()
     print("wrote " + ", ".join(str(f) for f in result.files))
     return 0
@@ -711,6 +716,40 @@ def cmd_dem_analyse(args) -> int:
     return 0
 
 
+def cmd_dem_reference(args) -> int:
+    """``dem reference``: a finished run thinned into a DEM reference data set (granosc.dem.reference)."""
+    import shlex
+
+    from .dem.reference import DEFAULT_SLAB_HEIGHTS, write_reference
+
+    heights = DEFAULT_SLAB_HEIGHTS
+    if args.slabs is not None:
+        try:
+            heights = tuple(float(x) for x in args.slabs.replace(",", " ").split())
+        except ValueError:
+            raise GranoscError(f"--slabs {clip(repr(args.slabs))}: expected heights in d, such as '5 10 20 30'") \
+                from None
+    command = ["granosc", "dem", "reference", args.directory, "--out", args.out]
+    for option, value in (("--name", args.name), ("--slabs", args.slabs), ("--run-command", args.run_command)):
+        if value is not None:
+            command += [option, value]
+    run = write_reference(args.directory, args.out, name=args.name, slab_heights=heights,
+                          run_command=args.run_command, command=shlex.join(command + (["--force"] if args.force else [])),
+                          force=args.force)
+    if args.json:
+        _dump(run.to_dict())
+        return 0
+    meta = run.meta
+    band = meta["check"]["nu_band"]["thinned"]
+    print(f"{run.path}: {run.label}, seed {run.seed}, LAMMPS {run.lammps.get('banner', '?')} (package "
+          f"{run.lammps.get('package', '?')}); {meta['source']['samples']} samples, {len(meta['thinning']['slabs'])} "
+          f"of {meta['source']['slabs']} slabs, {sum(f['bytes'] for f in meta['files'].values())} bytes")
+    line = (f"line at {band['frequency']:.4g} +- {band['uncertainty']:.2g} sqrt(g/d), amplitude {band['amplitude']:.3g}"
+            if band["significant"] else "no significant line")
+    print(f"check: nu({meta['thinning']['band'][0]:g}-{meta['thinning']['band'][1]:g} d) {line}, as the full run's")
+    return 0
+
+
 def _compare_models(args, many: bool):
     """The models of ``dem compare`` / ``fit``: --model FILE, or --scenario NAME (repeatable for compare);
     None when neither is given (compare: every fig. 6 reading; fit: the default scenario)."""
@@ -834,6 +873,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="write into DIR even if it holds files granosc did not "
                    "write there (files of the same names are replaced)")
     p.add_argument("--scenario", metavar="NAME", action="append", help="only this scenario (repeatable)")
+    p.add_argument("--dem-reference", metavar="DIR", help="the DEM reference data set the paper's DEM claims are "
+                   "checked against (default: the one granosc ships; granosc dem reference writes one)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_reproduce)
 
@@ -976,6 +1017,22 @@ def build_parser() -> argparse.ArgumentParser:
                    "not write there")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_dem_analyse)
+    p = dem.add_parser("reference", help="thin a finished run into a DEM reference data set",
+                       description="Thin the finished LAMMPS run in DIR into the DEM reference data set OUT (made "
+                                   "if missing): its deck, every sample of its series (time, z_com, vx, ke, "
+                                   "coordination) and of the volume fraction of the 33-35 d band and a few other "
+                                   "slabs, gzipped, with the LAMMPS version, the seed and the commands; checked to "
+                                   "give the full run's analysis (granosc.dem.reference). granosc reproduce checks "
+                                   "the paper's DEM claims against such a data set.")
+    p.add_argument("directory", metavar="DIR", help="the deck's directory with its finished run (only read)")
+    p.add_argument("--out", metavar="OUT", required=True, help="the data set's directory")
+    p.add_argument("--name", metavar="NAME", help="the run's name in it (default MODEL_knKN_aANGLE)")
+    p.add_argument("--slabs", metavar="HEIGHTS", help="heights (d) whose slabs are kept besides the band's "
+                   "(default '5 10 15 20 25 30 38')")
+    p.add_argument("--run-command", metavar="TEXT", help="how LAMMPS was run, recorded (default deck.json's)")
+    p.add_argument("--force", action="store_true", help="replace a run of that name in the data set")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_dem_reference)
     p = dem.add_parser("compare", help="a DEM run's frequency and amplitude beside the model's, per reading of the "
                        "paper", description="The dominant line of a run's volume fraction in 33-35 d (frequency, "
                        "uncertainty, amplitude) beside each model's predictions at the deck's grains, depth, angle, "

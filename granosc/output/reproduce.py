@@ -14,17 +14,29 @@ named), and writes into one directory:
   granular layer (:func:`granosc.analysis.validity.range_warnings`), a warning per
   such curve (in ``summary.json`` a ``warnings`` list, present only then, so
   that the summary of an experiment without one is as before).
+
+The paper's DEM claims
+----------------------
+A scenario's claim checker cannot decide the paper's claims about its DEM
+simulations: the paper gives no DEM numbers.  ``reproduce`` takes, from its
+caller, a ``revise_claims`` callable that may settle them against measured
+data: given each experiment's result (with the scenario's claims), it returns
+the experiment's claims as revised, or None to leave them.  ``granosc
+reproduce`` passes :class:`granosc.dem.claims.ReferenceClaims`, which checks
+them against the DEM reference data set granosc ships; this layer, below
+:mod:`granosc.dem`, never imports it and takes the claims as data.
 """
 
 from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..io.modelfile import load_scenario
-from ..analysis.experiment import ExperimentResult, run_experiment
+from ..analysis.experiment import Claim, ExperimentResult, run_experiment
 from .files import OutputDir, slug, write_text
 from ..analysis.validity import experiment_warnings
 from .plot import plot_eos, plot_experiment
@@ -167,7 +179,8 @@ def summary_markdown(experiments) -> str:
 
 
 def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500,
-              force: bool = False) -> Reproduction:
+              force: bool = False,
+              revise_claims: Callable[[ExperimentResult], Sequence[Claim] | None] | None = None) -> Reproduction:
     """Run the experiments and write figures and summaries into ``out_dir``.
 
     ``out_dir`` is a :class:`~granosc.output.files.OutputDir`: one holding files
@@ -187,6 +200,10 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
         Samples per curve for the figures.
     force : bool
         Write into a directory that holds files granosc did not write.
+    revise_claims : callable, optional
+        Given each experiment's result, its claims as revised (the paper's DEM
+        claims settled against measured data: the module's notes), or None to
+        keep the scenario's.
 
     Returns
     -------
@@ -224,6 +241,9 @@ def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, sample
                 raise ParameterError(f"scenario {name!r} has no [experiment] table")
             continue
         result = run_experiment(mf, sc.claims, samples=samples)
+        revised = revise_claims(result) if revise_claims is not None else None
+        if revised is not None:
+            result = replace(result, claims=tuple(revised))
         results.append(result)
     for result in results:  # after every experiment ran: an interrupt before leaves the directory as it was
         figure = slug(result.figure, "figure")
