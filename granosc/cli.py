@@ -786,7 +786,7 @@ def cmd_dem_compare(args) -> int:
 
 def cmd_fit(args) -> int:
     """``fit``: the model's free quantities fitted to DEM runs by least squares (granosc.dem.compare)."""
-    from .dem.compare import fit_runs
+    from .dem.fit import fit_runs
 
     mf = _compare_models(args, many=False)[0]
     result = fit_runs(args.directories, mf, args.free, amplitudes=not args.frequencies_only, match=args.match,

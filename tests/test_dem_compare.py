@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 import granosc
 from granosc import cli
 from granosc.dem import compare as cmp
+from granosc.dem import fit as fit_module
 from granosc.dem import deck as dk
 from granosc.errors import ConfigError, ParameterError, UnknownNameError
 
@@ -294,7 +295,7 @@ def fit_runs(tmp_path_factory):
 
 
 def test_fit_recovers_a_known_value(fit_runs):
-    result = cmp.fit_runs(fit_runs, granosc.scenario_model("fig6"), ["nu_rcp"], amplitudes=False)
+    result = fit_module.fit_runs(fit_runs, granosc.scenario_model("fig6"), ["nu_rcp"], amplitudes=False)
     assert result.converged and result.data == 2 and result.dof == 1 and not result.exactly_determined
     p = result.parameters[0]
     assert p.name == "cubic.nu_rcp" and p.initial == pytest.approx(0.636) and (p.lower, p.upper) == pytest.approx(
@@ -323,12 +324,12 @@ def test_fit_exactly_determined_gives_no_uncertainty(fit_runs, capsys):
 def test_fit_free_names(deck19):
     fig6 = granosc.scenario_model("fig6")
     with pytest.raises(UnknownNameError, match=r"unknown quantity to fit 'nu_rcpp' \(did you mean 'cubic.nu_rcp'\?\)"):
-        cmp._free_quantity(fig6.model, "nu_rcpp")
+        fit_module._free_quantity(fig6.model, "nu_rcpp")
     with pytest.raises(ParameterError, match="cubic.C1 is derived by the cubic law's 'calibrated' construction"):
-        cmp._free_quantity(fig6.model, "C1")
-    beta = cmp._free_quantity(granosc.scenario_model("fig6_contracted").model, "beta")
+        fit_module._free_quantity(fig6.model, "C1")
+    beta = fit_module._free_quantity(granosc.scenario_model("fig6_contracted").model, "beta")
     assert beta.name == "contraction.beta" and beta.contraction and beta.initial == 0.3 and beta.lower == 0.0
-    model = cmp._with_free(granosc.scenario_model("fig6_contracted").model, [beta], [0.5])
+    model = fit_module._with_free(granosc.scenario_model("fig6_contracted").model, [beta], [0.5])
     assert model.contraction.rule.inputs[-1] == ("beta", 0.5)
     assert model.contraction.scale == pytest.approx(1.0)  # K = K_ref in the file's model: no contraction whatever beta
 
@@ -381,6 +382,7 @@ def test_errors_are_one_line_and_status_2(argv, match, tmp_path, deck19, own_run
     assert err.count("\n") == 1 and err.startswith("granosc: error: ") and match in err, err
 
 
-def test_the_examples_in_the_docstrings_run():
-    failures, tried = doctest.testmod(cmp, optionflags=doctest.ELLIPSIS)
-    assert tried > 20 and failures == 0
+@pytest.mark.parametrize("module", [cmp, fit_module], ids=["compare", "fit"])
+def test_the_examples_in_the_docstrings_run(module):
+    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert tried > 5 and failures == 0

@@ -7,8 +7,8 @@ outputs of a run) and the reader of what it writes (issue 11, item 1), and
 the running of a deck in LAMMPS with progress, resumably (:mod:`.run`,
 ``granosc dem run``, item 2), the analysis of a run's series (:mod:`.analyse`,
 ``granosc dem analyse``, item 3) and its comparison with the model's
-predictions and the fit of a model's quantities to runs (:mod:`.compare`,
-``granosc dem compare``, ``granosc fit``, item 4).
+predictions (:mod:`.compare`, ``granosc dem compare``) and the fit of a
+model's quantities to runs (:mod:`.fit`, ``granosc fit``), item 4.
 
 May import: :mod:`granosc.output` (the output directory and its manifest),
 :mod:`granosc.io` (model files, atomic writes), and everything below them.
