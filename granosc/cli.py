@@ -785,7 +785,7 @@ def cmd_dem_compare(args) -> int:
 
 
 def cmd_fit(args) -> int:
-    """``fit``: the model's free quantities fitted to DEM runs by least squares (granosc.dem.compare)."""
+    """``fit``: the model's free quantities fitted to DEM runs by least squares (granosc.dem.fit)."""
     from .dem.fit import fit_runs
 
     mf = _compare_models(args, many=False)[0]
