@@ -171,7 +171,7 @@ def deck_dir(tmp_path_factory):
 
 
 def write_run(directory, *, trend: float = 0.0, seed: int = 1, stage_samples: int = STAGE_SAMPLES,
-              cut: str = "") -> dict:
+              cut: str = "", slowing: float = 0.0) -> dict:
     """Synthetic series.dat and slabs.dat for the deck in ``directory``: a line at F0 in z_com and in the
     band's slabs (33-34, 34-35 d), noise elsewhere, vx = 2 (1 + trend (t - t0) / T) after the preparation."""
     meta = json.loads((directory / "deck.json").read_text())
@@ -185,6 +185,7 @@ def write_run(directory, *, trend: float = 0.0, seed: int = 1, stage_samples: in
     wave = np.sin(2 * np.pi * F0 * t + 0.7)
     z = np.where(stage, 20.0, 25.0) + Z_AMPLITUDE * wave + rng.normal(0, 0.02, t.size)
     vx = np.where(stage, 2.0 * (1 + trend * (t - t0) / span), 4.0) + rng.normal(0, 0.02, t.size)
+    vx += np.where(stage, slowing * np.exp(-(t - t0) / 10.0), 0.0)  # what the flow keeps of the preparation
     ke = 0.5 * vx**2 + rng.normal(0, 0.05, t.size)
     coord = 3.4 + 0.2 * wave + rng.normal(0, 0.1, t.size)
     rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(d)} {_g(0.03)} {_g(e)}" for s, a, b, c, d, e in
@@ -278,6 +279,21 @@ def test_flow_state_follows_the_trend(tmp_path, deck_dir, trend, state):
     assert not r.flow.settled  # a trend is no transient: even 2 % over the stage is seen as one
     if state == an.FlowState.STEADY:  # ... yet within the tolerance, though 10 standard errors from zero
         assert abs(r.flow.slope) > an.TREND_SIGNIFICANCE * r.flow.slope_error
+
+
+def test_the_flow_settles_when_all_its_series_have(tmp_path, deck_dir):
+    """vx alone slows down from 4 to 2 (time constant 10 sqrt(d/g)): every series is analysed from where vx
+    settles, not from where its own level did."""
+    run = _bare(tmp_path, deck_dir)
+    write_run(run, slowing=2.0)
+    r = an.analyse_run(run)
+    assert r.own_transients["vx_mean"] > r.stage_start + 30  # 2 exp(-3) = 0.1, five times the noise
+    assert r.own_transients["z_com"] < r.stage_start + 5
+    assert r.transient.end_time == r.own_transients["vx_mean"] and r.transient.settled
+    for s in r.signals.values():
+        assert s.transient is r.transient
+    assert r.flow.start == r.transient.end_time and r.flow.state == an.FlowState.STEADY
+    assert r.to_dict()["transient"]["own"]["vx_mean"] == r.own_transients["vx_mean"]
 
 
 def test_a_run_still_writing(tmp_path, deck_dir):

@@ -34,8 +34,11 @@ frequencies in ``sqrt(g/d)``: cycles per ``sqrt(d/g)``), SI from
 of the model's grains).  The volume fraction of a slab is ``nu = (pi/6) n``
 (``n`` its number density in ``1/d^3``); that of a band of slabs the mean of
 the slabs whose faces lie in it.  Only the stage at the target inclination
-(from ``steps.prep_end``) is analysed; each signal's settling transient is
-found in it by MSER-5 (:func:`granosc.analysis.spectrum.settling_transient`).
+(from ``steps.prep_end``) is analysed, from the end of the flow's settling
+transient: the latest of the transients MSER-5 finds in its series
+(:func:`granosc.analysis.spectrum.settling_transient`; the flow has settled
+when all of them have, and a spectrum of the band while the velocity still
+falls would mix the states it passes through).
 
 Flow state
     A straight line fitted to the mean velocity ``vx`` after its transient
@@ -66,6 +69,7 @@ from ..analysis.spectrum import (
     Transient,
     analyse_series,
     band_amplitude,
+    settling_transient,
 )
 from ..errors import AnalysisError, ConfigError, ParameterError, clip
 from ..kinds import Kind
@@ -660,6 +664,10 @@ class DemAnalysis:
         Every slab.
     false_alarm : float
         The false-alarm level of the verdicts.
+    transient : Transient
+        The flow's settling transient: the latest of its series' own (MSER-5), used for all of them.
+    own_transients : dict of str to float
+        Where each series' own transient ends, ``sqrt(d/g)``.
 
     Examples
     --------
@@ -679,6 +687,8 @@ class DemAnalysis:
     flow: FlowTrend
     slabs: list[SlabResult] = field(repr=False)
     false_alarm: float = FALSE_ALARM
+    transient: Transient | None = None
+    own_transients: dict[str, float] = field(default_factory=dict, repr=False)
 
     @property
     def finished(self) -> bool:
@@ -716,6 +726,7 @@ class DemAnalysis:
             "last_step": self.last_step, "total_steps": u.total, "finished": self.finished, "partial": self.partial,
             "stage_start": self.stage_start, "time_analysed_to": float(self.time[-1]), "band": list(self.band),
             "false_alarm_level": self.false_alarm,
+            "transient": {**self.transient.to_dict(), "own": self.own_transients} if self.transient else None,
             "flow": {**self.flow.to_dict(), "mean_si": self.flow.mean * u.velocity},
             "signals": {name: self._line_dict(s) for name, s in self.signals.items()},
             "slabs": [s.to_dict() for s in self.slabs],
@@ -735,6 +746,11 @@ class DemAnalysis:
                (f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
                f"{'; a sample being written left out' if self.partial else ''}); target stage from t = "
                f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)")]
+        if self.transient is not None:
+            tr = self.transient
+            out.append(f"settled: from t = {tr.end_time:.6g} sqrt(d/g) ({tr.method}"
+                       f"{'' if tr.settled else '; it never settled: its second half'}); own transients end at "
+                       + ", ".join(f"{name} {end:.5g}" for name, end in self.own_transients.items()))
         f = self.flow
         out.append(f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
                    f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
@@ -762,9 +778,7 @@ class DemAnalysis:
 
     def _line_text(self, s: SeriesSpectrum) -> str:
         u = self.units
-        tr = s.transient
-        head = (f"mean {s.mean:.5g}, rms {s.rms:.3g}; transient to t = {tr.end_time:.5g}"
-                f"{'' if tr.settled else ' (never settled: second half analysed)'}, {s.duration:.5g} analysed")
+        head = f"mean {s.mean:.5g}, rms {s.rms:.3g} over {s.duration:.5g} sqrt(d/g)"
         if s.line is None:
             return head + "; constant"
         ln = s.line
@@ -884,11 +898,18 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     series = {key: ser.values[name][ia] for key, (name, _unit) in SIGNALS.items()}
     series["nu_band"] = nu[:, inside].mean(axis=1)
     ts = t[stage]
+    names = ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination")
+    # the flow has settled when all its series have: a spectrum of the band while the velocity still falls
+    # would mix the states the flow passes through
+    own = {name: settling_transient(series[name][stage], ts) for name in names}
+    last = max(names, key=lambda name: own[name].end_index)
+    transient = Transient(own[last].end_index, own[last].end_time, all(tr.settled for tr in own.values()),
+                          f"MSER-5, the latest of the flow's series: {last}")
     signals: dict[str, SeriesSpectrum] = {}
-    for name in ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination"):
+    for name in names:
         signals[name] = analyse_series(ts, series[name][stage], name, false_alarm=false_alarm,
-                                       label=f"{directory}: {name}")
-    flow = _flow_trend(ts, series["vx_mean"][stage], signals["vx_mean"].transient)
+                                       transient=transient, label=f"{directory}: {name}")
+    flow = _flow_trend(ts, series["vx_mean"][stage], transient)
     ref = signals["nu_band"]
     reach = max(ref.line.width, 2 * ref.resolution) if ref.line else 0.0
     slab_results = []
@@ -899,13 +920,14 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
             slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), mean,
                                            float(values.std()), 0.0, None))
             continue
-        own = analyse_series(ts, values, f"slab {c + 1}", false_alarm=false_alarm)
-        amplitude = band_amplitude(own, ref.line.frequency - reach, ref.line.frequency + reach) if ref.line else 0.0
-        slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), own.mean, own.rms,
-                                       amplitude, own))
+        slab = analyse_series(ts, values, f"slab {c + 1}", false_alarm=false_alarm, transient=transient)
+        amplitude = band_amplitude(slab, ref.line.frequency - reach, ref.line.frequency + reach) if ref.line else 0.0
+        slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), slab.mean,
+                                       slab.rms, amplitude, slab))
     return DemAnalysis(directory=directory, units=u, last_step=int(steps[-1]), partial=ser.partial or slabs.partial,
                        stage_start=float(ts[0]), time=t, series=series, band=(lo, hi), signals=signals, flow=flow,
-                       slabs=slab_results, false_alarm=false_alarm)
+                       slabs=slab_results, false_alarm=false_alarm, transient=transient,
+                       own_transients={name: own[name].end_time for name in names})
 
 
 # -- figures ------------------------------------------------------------------------------------------------
