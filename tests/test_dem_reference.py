@@ -384,10 +384,10 @@ def test_the_undecided_dem_claim_is_replaced(passing):
     other = Claim("Something else not checkable.", "paper", None, "no numbers")
     result = ExperimentResult("fig6", "fig6", "t", "linear_contact.K", "", (), claims=(kept, undecided, other))
     revised = cl.ReferenceClaims(passing)(result)
-    assert [c.statement for c in revised][0] == kept.statement and revised[-1] is other
+    assert revised[0] is kept and revised[-1] is other
     osc, freq = revised[1], revised[2]
     assert osc.statement.startswith("The DEM chute flow") and osc.passed is True
-    assert freq.statement.startswith(undecided.statement.rstrip(".") + "; checked against the runs of")
+    assert freq.statement.startswith(undecided.statement + " Here checked against the runs of")
     assert freq.source.startswith(undecided.source) and freq.passed is True
     no_dem = ExperimentResult("fig4", "fig4", "t", "nu0", "", (), claims=(kept, other))
     assert cl.ReferenceClaims(passing)(no_dem) is None

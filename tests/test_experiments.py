@@ -121,7 +121,8 @@ def test_reproduce_writes_everything(run_cli, tmp_path):
         for curve in exp["curves"]:
             assert {"frequency_hz", "amplitude", "nu_min", "nu_max", "frequency_hz_exact"} <= set(curve)
     md = (tmp_path / "summary.md").read_text()
-    assert "**FAIL**" in md and "**PASS**" in md and "not checkable" in md
+    # the DEM claims are checked against the shipped DEM reference data set (granosc.dem.claims), not undecided
+    assert "**FAIL**" in md and "**PASS**" in md and "DEM reference data set" in md and "not checkable" not in md
     assert "[PASS]" in out and "[FAIL]" in out
 
 

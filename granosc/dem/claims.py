@@ -77,7 +77,11 @@ ANGLE_TOLERANCE = 1e-9
 def _line_text(run: ReferenceRun, a: DemAnalysis) -> str:
     s = a.signals["nu_band"]
     band = f"nu({a.band[0]:g}-{a.band[1]:g} d)"
-    flow = f"flow {a.flow.state}"
+    z = a.signals["z_com"]
+    # the claim is the band's (the paper's measure); the centre-of-mass height is said beside, as it may differ
+    z_text = (f"z_com line at {z.line.frequency:.4g} +- {z.line.uncertainty:.2g} sqrt(g/d), amplitude "
+              f"{z.line.amplitude:.3g} d" if z.significant and z.line else "z_com no significant line")
+    flow = f"flow {a.flow.state} (mean velocity {a.flow.mean:.3g} sqrt(g d)); {z_text}"
     if s.line is None:
         return f"{run.label}: {band} constant, no line; {flow}"
     ln = s.line
@@ -178,8 +182,9 @@ class ReferenceClaims:
             verdicts.append(ok)
             parts.append(f"{_line_text(low, a)}; {_line_text(high, b)}")
         passed = None if not verdicts else all(verdicts)
+        where = "shipped with granosc" if self.path == SHIPPED else str(self.path)
         head = ("not checkable: no stiffness of the data set has runs at both angles"
-                if passed is None else f"{SOURCE} ({self.path})")
+                if passed is None else f"{SOURCE} ({where})")
         return Claim(statement, source, passed, f"{head}: " + " | ".join(parts))
 
     def frequency(self, model_file, statement: str, source: str) -> Claim:
@@ -192,7 +197,7 @@ class ReferenceClaims:
         """
         from .compare import Agreement, compare_run
 
-        statement = f"{statement.rstrip('.')}; checked against the runs of {SOURCE}, which stand in for them."
+        statement = f"{statement} Here checked against the runs of {SOURCE}, which stand in for them."
         source = f"{source}; DEM: {SOURCE}"
         if self.data_set is None or not self.data_set.runs:
             return self._absent(statement, source)
@@ -217,7 +222,7 @@ class ReferenceClaims:
                 continue
             p = reading.prediction(reading.basis)
             kind = {"amplitude": "(b) the orbit of the DEM's amplitude", "start": "(a) the orbit from its start"}
-            others = ", ".join(f"{q.kind} {q.frequency:.4g}" for q in reading.predictions
+            others = ", ".join(f"{q.kind} {q.frequency:.4g} ({q.agreement})" for q in reading.predictions
                                if q.frequency is not None and q.kind != reading.basis)
             verdicts.append(reading.verdict == Agreement.AGREES)
             parts.append(f"{dem}; model {name} at the deck's conditions, {kind[reading.basis]}: {p.frequency:.4g} "
