@@ -222,11 +222,11 @@ class ReferenceClaims:
                 continue
             p = reading.prediction(reading.basis)
             kind = {"amplitude": "(b) the orbit of the DEM's amplitude", "start": "(a) the orbit from its start"}
-            others = ", ".join(f"{q.kind} {q.frequency:.4g} ({q.agreement})" for q in reading.predictions
+            others = "; ".join(f"{q.kind} {q.frequency:.4g} sqrt(g/d): {q.agreement}" for q in reading.predictions
                                if q.frequency is not None and q.kind != reading.basis)
             verdicts.append(reading.verdict == Agreement.AGREES)
             parts.append(f"{dem}; model {name} at the deck's conditions, {kind[reading.basis]}: {p.frequency:.4g} "
-                         f"sqrt(g/d) = {p.frequency_hz:.4g} Hz (others: {others or 'none'} sqrt(g/d)); "
+                         f"sqrt(g/d) = {p.frequency_hz:.4g} Hz (the others: {others or 'none'}); "
                          f"f_model/f_DEM = {p.ratio:.3g}: {reading.verdict}")
         if not verdicts:
             why = ("no run of the data set has a significant line" if not criterion and
