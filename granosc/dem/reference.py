@@ -91,6 +91,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import __version__
 from ..errors import AnalysisError, ConfigError, ParameterError, clip
 from ..io.atomic import TEMP_SUFFIX, write_text
 from .analyse import (
@@ -687,7 +688,9 @@ def write_reference(run_dir, out, *, name: str | None = None, slab_heights: Sequ
             "format": FORMAT, "version": FORMAT_VERSION, "name": name,
             "model": meta.get("model", {}), "angle_deg": full.units.angle, "kn": full.units.kn,
             "K": float(reduced["K"]), "restitution": float(reduced["restitution"]), "depth": float(reduced["depth"]),
-            "seed": int(meta["seed"]), "granosc": meta.get("granosc"),
+            "seed": int(meta["seed"]),
+            # the deck's granosc, and the one that thinned and checked the run (the check's numbers are its analysis)
+            "granosc": {"deck": meta.get("granosc"), "reference": __version__},
             "lammps": _lammps(run_dir, meta),
             "commands": {"deck": _deck_command(meta),
                          "deck_note": "regenerates the deck's set-up with this granosc; in.chute here is the one the "
