@@ -3,7 +3,7 @@
 A DEM run of the paper's chute flow takes about an hour of CPU per angle, so
 it does not belong in the test suite; what it measured does.
 :func:`write_reference` (``granosc dem reference RUN --out DATASET``) thins a
-finished run of a deck :mod:`granosc.dem.deck` wrote into a few hundred kB;
+finished run of a deck :mod:`granosc.dem.deck` wrote into under a megabyte;
 :func:`read_data_set` reads a data set back and checks it, and
 :func:`unpacked` lays one run out as a deck directory again, which
 :func:`granosc.dem.analyse.analyse_run` and :func:`granosc.dem.compare.compare_run`
@@ -65,7 +65,8 @@ writer, not the physics.
 Size (:data:`RUN_SIZE_LIMIT`, :data:`DATA_SET_SIZE_LIMIT`)
 -----------------------------------------------------------
 A run of 1100 ``sqrt(d/g)`` sampled every 0.1 (11,000 samples) with 9 slabs
-is about 1.2 MB; a run beyond :data:`RUN_SIZE_LIMIT` is refused (keep fewer
+is about 0.7 MB (the shipped runs: 0.71 and 0.70 MB, 0.28 MB of each the
+data file); a run beyond :data:`RUN_SIZE_LIMIT` is refused (keep fewer
 slabs), and so is a data set beyond :data:`DATA_SET_SIZE_LIMIT`: it is
 committed to the repository.
 """
