@@ -8,7 +8,10 @@ the running of a deck in LAMMPS with progress, resumably (:mod:`.run`,
 ``granosc dem run``, item 2), the analysis of a run's series (:mod:`.analyse`,
 ``granosc dem analyse``, item 3) and its comparison with the model's
 predictions (:mod:`.compare`, ``granosc dem compare``) and the fit of a
-model's quantities to runs (:mod:`.fit`, ``granosc fit``), item 4.
+model's quantities to runs (:mod:`.fit`, ``granosc fit``), item 4; a
+finished run thinned into the shipped reference data set (:mod:`.reference`,
+``granosc dem reference``) and the paper's DEM claims checked against it
+(:mod:`.claims`, for ``granosc reproduce``), item 5.
 
 May import: :mod:`granosc.output` (the output directory and its manifest),
 :mod:`granosc.io` (model files, atomic writes), and everything below them.
