@@ -316,8 +316,9 @@ def test_figures(tmp_path, steady_run):
 
 
 def test_the_examples_in_the_docstrings_run():
+    # the readers' examples run with their module's (granosc.dem.lammps_files: tests/test_lammps_files.py)
     result = doctest.testmod(an, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 20 and result.failed == 0
+    assert result.attempted > 15 and result.failed == 0
 
 
 # -- the command ------------------------------------------------------------------------------------------------

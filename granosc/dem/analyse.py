@@ -12,7 +12,9 @@ accelerating.  Figures of the series and the spectra (matplotlib, Agg).
 
 Readers
 -------
-:func:`read_ave_time` and :func:`read_ave_chunk` read LAMMPS's own formats
+:func:`read_ave_time` and :func:`read_ave_chunk` (from
+:mod:`granosc.dem.lammps_files`, the one reader of these formats, which the
+stitcher of :mod:`granosc.dem.run` uses too) read LAMMPS's own formats
 (``fix ave/time`` in scalar mode: comment lines, the second naming the
 columns, then one row per sample; ``fix ave/chunk``: three comment lines,
 then per sample a line ``step chunks count`` and one row per chunk).  A file
@@ -74,6 +76,8 @@ from ..analysis.spectrum import (
 from ..errors import AnalysisError, ConfigError, ParameterError, clip
 from ..kinds import Kind
 from .deck import GRAIN_VOLUME, META_FILE, SERIES_FILE, SLABS_FILE
+# the readers of LAMMPS's formats live in lammps_files (one reader for the analyses and the stitcher), re-exported
+from .lammps_files import AveChunk, AveTime, read_ave_chunk, read_ave_time, read_text
 
 __all__ = [
     "EMPTY_SLAB",
@@ -127,287 +131,6 @@ class FlowState(Kind):
     STOPPING = "stopping"
     ACCELERATING = "accelerating"
     STOPPED = "stopped"
-
-
-# -- LAMMPS's files -----------------------------------------------------------------------------------------
-
-
-def _text(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot be read: {getattr(exc, 'strerror', None) or exc}") from None
-
-
-def _whole_lines(text: str) -> tuple[list[str], bool]:
-    """The lines of ``text``; a last line without its newline (being written) is left out (True)."""
-    lines = text.split("\n")
-    partial = lines[-1] != ""
-    return lines[:-1], partial
-
-
-def _numbers(fields: list[str], path: Path, number: int, count: int) -> list[float]:
-    if len(fields) != count:
-        raise ConfigError(f"{path}: line {number}: {len(fields)} fields; expected {count}")
-    try:
-        return [float(x) for x in fields]
-    except ValueError:
-        raise ConfigError(f"{path}: line {number}: {clip(repr(' '.join(fields)))} is not a row of numbers") from None
-
-
-def _last_per_step(steps: np.ndarray) -> np.ndarray:
-    """Indices that keep, for each step, its last row, in step order (a resumed run writes steps again)."""
-    order = np.argsort(steps, kind="stable")
-    s = steps[order]
-    last = np.append(s[1:] != s[:-1], True)
-    return order[last]
-
-
-@dataclass(frozen=True)
-class AveTime:
-    """A ``fix ave/time`` file (scalar mode) read by :func:`read_ave_time`.
-
-    Attributes
-    ----------
-    path : pathlib.Path
-        The file.
-    names : tuple of str
-        Its columns after the step, as its header names them (``v_zcm``, ``c_coord``).
-    steps : numpy.ndarray
-        The timesteps, increasing (int64).
-    values : dict of str to numpy.ndarray
-        Each column.
-    partial : bool
-        Its last line was cut (a run still writing it) and was left out.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> AveTime(None, ("v_x",), np.array([0, 10]), {"v_x": np.zeros(2)}, False).samples
-    2
-    """
-
-    path: Path | None
-    names: tuple[str, ...]
-    steps: np.ndarray = field(repr=False)
-    values: dict[str, np.ndarray] = field(repr=False)
-    partial: bool = False
-
-    @property
-    def samples(self) -> int:
-        """Rows read.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> AveTime(None, (), np.array([0, 10, 20]), {}, False).samples
-        3
-        """
-        return int(self.steps.size)
-
-
-def read_ave_time(path) -> AveTime:
-    """Read a LAMMPS ``fix ave/time`` output file (scalar mode, ``file`` keyword).
-
-    Its format: ``# Time-averaged data for fix ID``, ``# TimeStep NAME ...``,
-    then one row per output step: the step and one number per name.  A last
-    line without its newline is left out (the run is writing it).
-
-    Parameters
-    ----------
-    path : str or path-like
-        The file (``series.dat``).
-
-    Raises
-    ------
-    ConfigError
-        No such file, no ``# TimeStep`` header, a row of the wrong length or
-        not numbers.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "series.dat"
-    >>> _ = p.write_text("# Time-averaged data for fix s\\n# TimeStep v_t v_zcm\\n0 0 44.2\\n314 0.0999 44.21\\n628 0.19")
-    >>> s = read_ave_time(p)
-    >>> s.names, s.steps.tolist(), s.values["v_zcm"].tolist(), s.partial
-    (('v_t', 'v_zcm'), [0, 314], [44.2, 44.21], True)
-    """
-    path = Path(path)
-    lines, partial = _whole_lines(_text(path))
-    names: list[str] | None = None
-    rows: list[list[float]] = []
-    for number, line in enumerate(lines, start=1):
-        fields = line.split()
-        if not fields:
-            continue
-        if fields[0].startswith("#"):
-            words = line.lstrip("#").split()
-            if words and words[0].lower() == "timestep":
-                names = words[1:]
-            continue
-        if names is None:
-            raise ConfigError(f"{path}: line {number}: a row before the '# TimeStep ...' header; expected a "
-                              "LAMMPS fix ave/time file")
-        rows.append(_numbers(fields, path, number, len(names) + 1))
-    if names is None:
-        raise ConfigError(f"{path}: no '# TimeStep ...' header; expected a LAMMPS fix ave/time file")
-    data = np.array(rows, dtype=float).reshape(len(rows), len(names) + 1)
-    keep = _last_per_step(data[:, 0])
-    data = data[keep]
-    return AveTime(path=path, names=tuple(names), steps=data[:, 0].astype(np.int64),
-                   values={name: data[:, i + 1] for i, name in enumerate(names)}, partial=partial)
-
-
-@dataclass(frozen=True)
-class AveChunk:
-    """A ``fix ave/chunk`` file read by :func:`read_ave_chunk`.
-
-    Attributes
-    ----------
-    path : pathlib.Path
-        The file.
-    names : tuple of str
-        The columns of a chunk's row after the chunk number (``Coord1``, ``Ncount``, ``density/number``, ``vx``).
-    steps : numpy.ndarray
-        The timesteps, increasing (int64).
-    values : numpy.ndarray
-        ``(samples, chunks, len(names))``.
-    partial : bool
-        Its last block was incomplete (a run still writing it) and was left out.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> AveChunk(None, ("Coord1", "vx"), np.array([0]), np.zeros((1, 3, 2)), False).column("vx").shape
-    (1, 3)
-    """
-
-    path: Path | None
-    names: tuple[str, ...]
-    steps: np.ndarray = field(repr=False)
-    values: np.ndarray = field(repr=False)
-    partial: bool = False
-
-    @property
-    def chunks(self) -> int:
-        """Chunks per sample.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> AveChunk(None, ("Coord1",), np.array([0]), np.zeros((1, 62, 1)), False).chunks
-        62
-        """
-        return int(self.values.shape[1])
-
-    def column(self, name: str) -> np.ndarray:
-        """One column, ``(samples, chunks)``.
-
-        Parameters
-        ----------
-        name : str
-            As the header names it (``"density/number"``).
-
-        Raises
-        ------
-        ConfigError
-            The file has no such column.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> AveChunk(None, ("Coord1",), np.array([0]), np.ones((1, 2, 1)), False).column("Coord1").tolist()
-        [[1.0, 1.0]]
-        """
-        if name not in self.names:
-            raise ConfigError(f"{self.path}: no column {name!r}; it has {', '.join(self.names)}")
-        return self.values[:, :, self.names.index(name)]
-
-
-def read_ave_chunk(path) -> AveChunk:
-    """Read a LAMMPS ``fix ave/chunk`` output file.
-
-    Its format: three comment lines (``# Chunk-averaged data for fix ID and
-    group G``, ``# Timestep Number-of-chunks Total-count``, ``# Chunk NAME
-    ...``), then per output step a line ``step chunks count`` followed by
-    ``chunks`` rows ``chunk value ...``.  An incomplete last block (fewer
-    rows, or a last line without its newline) is left out.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The file (``slabs.dat``).
-
-    Raises
-    ------
-    ConfigError
-        No such file, no ``# Chunk ...`` header, a block whose rows are not
-        its chunks in order, a number of chunks that changes, a row of the
-        wrong length or not numbers.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "slabs.dat"
-    >>> head = "# Chunk-averaged data for fix s and group flow\\n# Timestep Number-of-chunks Total-count\\n"
-    >>> body = "# Chunk Coord1 Ncount density/number\\n0 2 30\\n  1 0.5 10 0.1\\n  2 1.5 20 0.2\\n314 2 30\\n  1 0.5 11"
-    >>> _ = p.write_text(head + body)
-    >>> c = read_ave_chunk(p)
-    >>> c.steps.tolist(), c.column("density/number").tolist(), c.partial
-    ([0], [[0.1, 0.2]], True)
-    """
-    path = Path(path)
-    lines, partial = _whole_lines(_text(path))
-    names: list[str] | None = None
-    at = 0
-    while at < len(lines) and (not lines[at].strip() or lines[at].lstrip().startswith("#")):
-        words = lines[at].lstrip("#").split()
-        if words and words[0].lower() == "chunk":
-            names = words[1:]
-        at += 1
-    if names is None:
-        raise ConfigError(f"{path}: no '# Chunk ...' header; expected a LAMMPS fix ave/chunk file")
-    width = len(names) + 1
-    steps: list[int] = []
-    blocks: list[np.ndarray] = []
-    chunks: int | None = None
-    while at < len(lines):
-        head = lines[at].split()
-        if not head:
-            at += 1
-            continue
-        step, count, _ = _numbers(head, path, at + 1, 3)
-        count = int(count)
-        if chunks is None:
-            chunks = count
-        elif count != chunks:
-            raise ConfigError(f"{path}: line {at + 1}: {count} chunks at step {int(step)}, {chunks} before; "
-                              "expected the same chunks at every step")
-        rows = lines[at + 1: at + 1 + count]
-        if len(rows) < count:  # the run is writing this block
-            partial = True
-            break
-        try:
-            block = np.array(" ".join(rows).split(), dtype=float)
-        except ValueError:
-            block = None
-        if block is None or block.size != count * width:
-            for k, row in enumerate(rows):  # name the row that is wrong
-                _numbers(row.split(), path, at + 2 + k, width)
-        block = block.reshape(count, width)
-        if not np.array_equal(block[:, 0], np.arange(1, count + 1)):
-            raise ConfigError(f"{path}: line {at + 2}: the rows of step {int(step)} are not chunks 1 to {count} "
-                              "in order; expected a LAMMPS fix ave/chunk file")
-        steps.append(int(step))
-        blocks.append(block[:, 1:])
-        at += 1 + count
-    values = np.array(blocks, dtype=float).reshape(len(blocks), chunks or 0, len(names))
-    step_array = np.array(steps, dtype=np.int64)
-    keep = _last_per_step(step_array)
-    return AveChunk(path=path, names=tuple(names), steps=step_array[keep], values=values[keep], partial=partial)
 
 
 # -- the run ------------------------------------------------------------------------------------------------
@@ -487,7 +210,7 @@ def _deck_units(directory: Path) -> DemUnits:
     if not path.is_file():
         raise ConfigError(f"{directory}: no {META_FILE}; expected a directory granosc dem deck wrote")
     try:
-        meta = json.loads(_text(path))
+        meta = json.loads(read_text(path))
         si, reduced, steps = meta["si"], meta["reduced"], meta["steps"]
         return DemUnits(d=float(si["unit_of_length"]), time=float(si["unit_of_time"]),
                         timestep=float(reduced["timestep"]), prep_end=int(steps["prep_end"]),
@@ -804,7 +527,7 @@ def _unstitched_parts(directory: Path) -> list[tuple[int, Path, Path]]:
     if not path.is_file():
         return []
     try:
-        parts = json.loads(_text(path)).get("parts", [])
+        parts = json.loads(read_text(path)).get("parts", [])
         found = [(int(p["from"]), directory / str(p["series"]), directory / str(p["slabs"])) for p in parts]
     except (json.JSONDecodeError, AttributeError, KeyError, TypeError, ValueError):
         raise ConfigError(f"{path}: its 'parts' are not those granosc dem run writes") from None

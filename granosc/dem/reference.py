@@ -23,7 +23,7 @@ and one directory per run, ``NAME/``, holding:
 ``grains.data.gz``
     Its data file (the base and the initial packing), gzip.
 ``series.dat.gz``
-    ``fix ave/time``'s file (LAMMPS's format, as :func:`granosc.dem.analyse.read_ave_time`
+    ``fix ave/time``'s file (LAMMPS's format, as :func:`granosc.dem.lammps_files.read_ave_time`
     reads it), every sample of the run kept (the preparation too), the
     columns :data:`SERIES_COLUMNS` only (time, centre-of-mass height, mean
     velocity, kinetic energy per grain, coordination; the rotational energy
@@ -95,15 +95,9 @@ import numpy as np
 from .. import __version__
 from ..errors import AnalysisError, ConfigError, ParameterError, clip
 from ..io.atomic import TEMP_SUFFIX, write_text
-from .analyse import (
-    PAPER_BAND,
-    SIGNALS,
-    DemAnalysis,
-    analyse_run,
-    read_ave_chunk,
-    read_ave_time,
-)
+from .analyse import PAPER_BAND, SIGNALS, DemAnalysis, analyse_run
 from .deck import DATA_FILE, DECK_FILE, META_FILE, SERIES_FILE, SLABS_FILE
+from .lammps_files import read_ave_chunk, read_ave_time
 
 __all__ = [
     "DATA_SET_SIZE_LIMIT",

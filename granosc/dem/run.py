@@ -65,11 +65,13 @@ from ..errors import ConfigError, GranoscError, clip
 from ..io.atomic import write_text
 from ..kinds import Kind
 from .deck import DECK_FILE, META_FILE, RESTART_MARKER, SERIES_FILE, SLABS_FILE, read_deck
+from .lammps_files import Blocks, is_numbers, read_blocks  # read_blocks: the splitter stitch uses, re-exported
 
 __all__ = [
     "LMP_ENV", "LMP_NAME", "MPIRUN", "STATE_FILE", "LOCK_FILE", "INSTALL_HINT", "TERMINAL_REFRESH",
     "PLAIN_INTERVAL", "Lammps", "RunState", "RunStatus", "RunSummary", "ThermoStep", "RestartWritten",
-    "OutputParser", "ProgressReport", "find_lammps", "mpi_prefix", "read_blocks", "stitch", "stitch_files",
+    "OutputParser", "ProgressReport", "find_lammps", "mpi_prefix", "Blocks", "read_blocks", "stitch",
+    "stitch_files",
     "run_deck", "format_duration",
 ]
 
@@ -252,15 +254,6 @@ class RestartWritten:
     step: int
 
 
-def _numbers(tokens: list[str]) -> bool:
-    try:
-        for t in tokens:
-            float(t)
-    except ValueError:
-        return False
-    return True
-
-
 class OutputParser:
     """LAMMPS's screen output, one line at a time (:meth:`feed`).
 
@@ -299,7 +292,7 @@ class OutputParser:
             return None
         if tokens[0] == "Loop":  # "Loop time of ...": the run's thermo output is over
             self.columns = 0
-        elif self.columns and len(tokens) == self.columns and tokens[0].isdigit() and _numbers(tokens):
+        elif self.columns and len(tokens) == self.columns and tokens[0].isdigit() and is_numbers(tokens):
             return ThermoStep(step=int(tokens[0]))
         return None  # a warning amid the thermo lines does not end them
 
@@ -401,85 +394,6 @@ class ProgressReport:
 
 
 # -- stitching the parts of a run by step -------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Blocks:
-    """A ``fix ave/time`` or ``fix ave/chunk`` file cut into samples.
-
-    Attributes
-    ----------
-    header : str
-        Its comment lines (``#``), as written.
-    steps : tuple of int
-        The step of each whole sample, in the file's order.
-    texts : tuple of str
-        Each sample's lines, as written (one line; or a chunk file's block header and its rows).
-    dropped : int
-        Lines at the end that made no whole sample (a write cut short by a kill), left out.
-    """
-
-    header: str
-    steps: tuple[int, ...]
-    texts: tuple[str, ...]
-    dropped: int = 0
-
-
-def read_blocks(text: str, *, chunked: bool) -> Blocks:
-    """Cut an output file into whole samples, keyed by step.
-
-    ``fix ave/time`` (``chunked=False``): one line per sample, its first number
-    the step, as many fields as the last ``#`` line names.  ``fix ave/chunk``
-    (``chunked=True``): a line ``STEP NCHUNKS TOTAL`` and ``NCHUNKS`` rows of as
-    many fields as the last ``#`` line names.  What follows the last whole
-    sample (a line without its newline, too few fields, a block short of rows,
-    a line that is not a sample) is dropped and counted, with everything after
-    it: a file LAMMPS was writing when it was killed ends so.
-
-    Examples
-    --------
-    >>> b = read_blocks("# TimeStep v_a\\n0 1.5\\n20 2.5\\n40 3", chunked=False)
-    >>> b.steps, b.dropped
-    ((0, 20), 1)
-    """
-    lines = text.splitlines(keepends=True)
-    header: list[str] = []
-    i = 0
-    while i < len(lines) and lines[i].startswith("#"):
-        header.append(lines[i])
-        i += 1
-    names = len(header[-1].split()) - 1 if header else 0
-    steps: list[int] = []
-    texts: list[str] = []
-
-    def whole(line: str, fields: int) -> list[str] | None:
-        # a line LAMMPS was writing when it was killed has no newline (rows are not parsed: a slabs file of
-        # a long run has a million of them, and only the block headers' numbers are used)
-        tokens = line.split()
-        ok = line.endswith("\n") and tokens and (fields == 0 or len(tokens) == fields)
-        return tokens if ok else None
-
-    while i < len(lines):
-        if chunked:
-            tokens = whole(lines[i], 3)
-            if tokens is None or not (tokens[0].isdigit() and tokens[1].isdigit() and _numbers(tokens)):
-                break
-            rows = int(tokens[1])
-            block = lines[i: i + 1 + rows]
-            if len(block) < 1 + rows or any(whole(row, names) is None for row in block[1:]):
-                break
-            step, size = int(tokens[0]), 1 + rows
-        else:
-            tokens = whole(lines[i], names)
-            if tokens is None or not (tokens[0].isdigit() and _numbers(tokens)):
-                break
-            block, step, size = lines[i: i + 1], int(tokens[0]), 1
-        if steps and step <= steps[-1]:
-            raise ConfigError(f"step {step} after step {steps[-1]}: not one LAMMPS run's output (its steps rise)")
-        steps.append(step)
-        texts.append("".join(block))
-        i += size
-    return Blocks(header="".join(header), steps=tuple(steps), texts=tuple(texts), dropped=len(lines) - i)
 
 
 def stitch(parts: Iterable[tuple[int, Blocks]]) -> Blocks:
