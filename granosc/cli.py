@@ -671,7 +671,7 @@ def cmd_spectrum(args) -> int:
     series = read_series_csv(args.file, time=args.time, columns=args.column)
     results = spectrum(series, false_alarm=args.false_alarm)
     if plot is not None:
-        from .dem.analyse import plot_signals
+        from .output.plot import plot_signals
 
         plot_signals(series.time, results, series.signals, plot)
     if args.json:

@@ -94,11 +94,9 @@ __all__ = [
     "SlabResult",
     "analyse_run",
     "figure_series",
-    "figure_signals",
     "figure_slabs",
     "figure_spectra",
     "plot_run",
-    "plot_signals",
     "read_ave_chunk",
     "read_ave_time",
 ]
@@ -665,30 +663,6 @@ def _pyplot():
     return plt
 
 
-def _spectrum_panel(ax, s: SeriesSpectrum, label: str, hz_per_unit: float | None = None) -> None:
-    """A spectrum with its background, the significance threshold and the line."""
-    if s.frequencies.size == 0:
-        ax.text(0.5, 0.5, f"{label}: constant", transform=ax.transAxes, ha="center")
-        return
-    f = s.frequencies[1:]
-    ax.loglog(f, s.power[1:], lw=0.8, label="spectrum (Welch)")
-    ax.loglog(f, s.background[1:], lw=0.8, color="0.4", label="background (running median)")
-    if s.line is not None:
-        ax.loglog(f, s.background[1:] * s.line.threshold, lw=0.6, ls="--", color="0.4",
-                    label=f"threshold, false alarm {s.false_alarm_level:g}")
-        ln = s.line
-        colour = "C3" if s.significant else "0.6"
-        ax.axvspan(ln.frequency - ln.uncertainty, ln.frequency + ln.uncertainty, color=colour, alpha=0.3)
-        ax.axvline(ln.frequency, color=colour, lw=0.8,
-                   label=f"{'line' if s.significant else 'no significant line'}: {ln.frequency:.4g} +- "
-                         f"{ln.uncertainty:.2g}")
-    ax.set_title(label, fontsize=9)
-    ax.legend(fontsize=7)
-    if hz_per_unit:
-        top = ax.secondary_xaxis("top", functions=(lambda x: x * hz_per_unit, lambda x: x / hz_per_unit))
-        top.set_xlabel("Hz", fontsize=8)
-
-
 def figure_series(result: DemAnalysis):
     """The run's series against time, the preparation and each transient shaded.
 
@@ -738,11 +712,13 @@ def figure_spectra(result: DemAnalysis):
     >>> figure_spectra.__name__
     'figure_spectra'
     """
+    from ..output.plot import spectrum_panel
+
     plt = _pyplot()
     names = list(result.signals)
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)))
     for ax, name in zip(axes, names):
-        _spectrum_panel(ax, result.signals[name], name, 1.0 / result.units.time)
+        spectrum_panel(ax, result.signals[name], name, 1.0 / result.units.time)
     axes[-1].set_xlabel("frequency (sqrt(g/d))")
     fig.tight_layout()
     return fig
@@ -815,64 +791,3 @@ def plot_run(result: DemAnalysis, out, *, force: bool = False) -> list[Path]:
             plt.close(fig)
     directory.finish()
     return paths
-
-
-def figure_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray] | None = None):
-    """For ``granosc spectrum --plot``: each signal (its transient shaded) beside its spectrum.
-
-    Parameters
-    ----------
-    time : array_like
-        The sample times.
-    results : list of SeriesSpectrum
-        From :func:`granosc.analysis.spectrum.spectrum`.
-    values : dict of str to array_like
-        The signals, by the results' names.
-
-    Examples
-    --------
-    >>> figure_signals.__name__
-    'figure_signals'
-    """
-    plt = _pyplot()
-    t = np.asarray(time, dtype=float)
-    fig, axes = plt.subplots(len(results), 2, figsize=(11, 2.6 * len(results)), squeeze=False)
-    for (left, right), r in zip(axes, results):
-        if values is not None and r.name in values:
-            left.plot(t, values[r.name], lw=0.6)
-            left.axvspan(t[0], r.transient.end_time, color="C1", alpha=0.2, lw=0)
-        left.set_title(f"{r.name} (orange: settling transient)", fontsize=9)
-        _spectrum_panel(right, r, r.name)
-    axes[-1, 0].set_xlabel("t")
-    axes[-1, 1].set_xlabel("frequency (1 / unit of t)")
-    fig.tight_layout()
-    return fig
-
-
-def plot_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray], path) -> Path:
-    """Write :func:`figure_signals` to ``path`` (a figure format by its extension).
-
-    Parameters
-    ----------
-    time : array_like
-        The sample times.
-    results : list of SeriesSpectrum
-        The analyses.
-    values : dict of str to array_like
-        The signals, by the results' names.
-    path : str or path-like
-        The file.
-
-    Examples
-    --------
-    >>> plot_signals.__name__
-    'plot_signals'
-    """
-    from ..output.files import save_figure
-
-    plt = _pyplot()
-    fig = figure_signals(time, results, values)
-    try:
-        return save_figure(fig, path, dpi=120)
-    finally:
-        plt.close(fig)

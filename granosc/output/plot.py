@@ -1,4 +1,5 @@
-"""Figures (matplotlib, headless): time series, phase portraits, pressure laws.
+"""Figures (matplotlib, headless): time series, phase portraits, pressure laws,
+and the spectra of measured series (``granosc spectrum --plot``; the DEM figures use its panel).
 
 Each figure has two faces: ``figure_<name>`` builds and returns the
 matplotlib :class:`~matplotlib.figure.Figure` (to inspect, test, or show in a
@@ -33,6 +34,7 @@ import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -48,9 +50,12 @@ from ..numeric.compile import compiled  # noqa: E402
 from .files import save_figure  # noqa: E402
 from ..units import ReducedUnits  # noqa: E402
 
+if TYPE_CHECKING:
+    from ..analysis.spectrum import SeriesSpectrum
+
 __all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
            "figure_trajectory", "figure_experiment", "figure_eos", "figure_bifurcation", "figure_sweep",
-           "tex_label", "tex_name", "TINY_FRACTION", "NEAR_SPANS"]
+           "tex_label", "tex_name", "TINY_FRACTION", "NEAR_SPANS", "spectrum_panel", "figure_signals", "plot_signals"]
 
 _MARKERS = {"centre": ("o", "full"), "saddle": ("o", "none"), "degenerate": ("s", "full"), "boundary": ("X", "full")}
 
@@ -946,3 +951,132 @@ def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = Fa
     'sweep.png'
     """
     return _save(figure_sweep(result, unit, scale, log, second_unit, second_scale), path)
+
+
+# -- spectra of measured series (granosc.analysis.spectrum) ----------------------------------
+
+
+def spectrum_panel(ax, s: SeriesSpectrum, label: str, hz_per_unit: float | None = None) -> None:
+    """Draw one signal's spectrum on ``ax``: the Welch spectrum, its
+    running-median background, the significance threshold and the line with
+    its uncertainty (red when significant, grey when not), log-log.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    s : granosc.analysis.spectrum.SeriesSpectrum
+        The analysis (:func:`granosc.analysis.spectrum.analyse_series`).
+    label : str
+        The panel's title (and what a constant signal is called).
+    hz_per_unit : float, optional
+        Hz per unit of the frequency axis: a second axis in Hz on top (a DEM run's ``1 / sqrt(d/g)``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granosc.analysis.spectrum import analyse_series
+    >>> t = np.arange(2000) * 0.1
+    >>> s = analyse_series(t, np.sin(2 * np.pi * 0.5 * t) + np.random.default_rng(1).normal(0, 0.3, t.size), "x")
+    >>> fig, ax = plt.subplots()
+    >>> spectrum_panel(ax, s, "x")
+    >>> ax.get_title(), ax.get_xscale()
+    ('x', 'log')
+    >>> plt.close(fig)
+    """
+    if s.frequencies.size == 0:
+        ax.text(0.5, 0.5, f"{label}: constant", transform=ax.transAxes, ha="center")
+        return
+    f = s.frequencies[1:]
+    ax.loglog(f, s.power[1:], lw=0.8, label="spectrum (Welch)")
+    ax.loglog(f, s.background[1:], lw=0.8, color="0.4", label="background (running median)")
+    if s.line is not None:
+        ax.loglog(f, s.background[1:] * s.line.threshold, lw=0.6, ls="--", color="0.4",
+                  label=f"threshold, false alarm {s.false_alarm_level:g}")
+        ln = s.line
+        colour = "C3" if s.significant else "0.6"
+        ax.axvspan(ln.frequency - ln.uncertainty, ln.frequency + ln.uncertainty, color=colour, alpha=0.3)
+        ax.axvline(ln.frequency, color=colour, lw=0.8,
+                   label=f"{'line' if s.significant else 'no significant line'}: {ln.frequency:.4g} +- "
+                         f"{ln.uncertainty:.2g}")
+    ax.set_title(label, fontsize=9)
+    ax.legend(fontsize=7)
+    if hz_per_unit:
+        top = ax.secondary_xaxis("top", functions=(lambda x: x * hz_per_unit, lambda x: x / hz_per_unit))
+        top.set_xlabel("Hz", fontsize=8)
+
+
+def figure_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray] | None = None):
+    """For ``granosc spectrum --plot``: each signal (its transient shaded) beside its spectrum.
+
+    Parameters
+    ----------
+    time : array_like
+        The sample times.
+    results : list of granosc.analysis.spectrum.SeriesSpectrum
+        From :func:`granosc.analysis.spectrum.spectrum`.
+    values : dict of str to array_like, optional
+        The signals, by the results' names (without them, the left panels are empty).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One row per signal: the signal against time, its spectrum (frequency in 1 / unit of time).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granosc.analysis.spectrum import Series, spectrum
+    >>> t = np.arange(1000) * 0.1
+    >>> series = Series("demo", "t", t, {"a": np.sin(2 * np.pi * 0.5 * t)})
+    >>> fig = figure_signals(t, spectrum(series), series.signals)
+    >>> [ax.get_title() for ax in fig.axes]
+    ['a (orange: settling transient)', 'a']
+    >>> plt.close(fig)
+    """
+    t = np.asarray(time, dtype=float)
+    fig, axes = plt.subplots(len(results), 2, figsize=(11, 2.6 * len(results)), squeeze=False)
+    for (left, right), r in zip(axes, results):
+        if values is not None and r.name in values:
+            left.plot(t, values[r.name], lw=0.6)
+            left.axvspan(t[0], r.transient.end_time, color="C1", alpha=0.2, lw=0)
+        left.set_title(f"{r.name} (orange: settling transient)", fontsize=9)
+        spectrum_panel(right, r, r.name)
+    axes[-1, 0].set_xlabel("t")
+    axes[-1, 1].set_xlabel("frequency (1 / unit of t)")
+    fig.tight_layout()
+    return fig
+
+
+def plot_signals(time, results: list[SeriesSpectrum], values: dict[str, np.ndarray], path) -> Path:
+    """Write :func:`figure_signals` to ``path`` (a figure format by its extension).
+
+    Parameters
+    ----------
+    time : array_like
+        The sample times.
+    results : list of granosc.analysis.spectrum.SeriesSpectrum
+        The analyses.
+    values : dict of str to array_like
+        The signals, by the results' names.
+    path : str or path-like
+        The file.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import numpy as np, pathlib, tempfile
+    >>> from granosc.analysis.spectrum import Series, spectrum
+    >>> t = np.arange(1000) * 0.1
+    >>> series = Series("demo", "t", t, {"a": np.sin(2 * np.pi * 0.5 * t)})
+    >>> plot_signals(t, spectrum(series), series.signals, pathlib.Path(tempfile.mkdtemp()) / "a.png").name
+    'a.png'
+    """
+    fig = figure_signals(time, results, values)
+    try:
+        return save_figure(fig, path, dpi=120)
+    finally:
+        plt.close(fig)
