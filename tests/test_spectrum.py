@@ -428,3 +428,20 @@ def test_reader_error_types(tmp_path):
 def test_the_examples_in_the_docstrings_run():
     result = doctest.testmod(sp, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 20 and result.failed == 0
+
+
+def test_the_spectrum_command_needs_nothing_of_the_dem_layer(series_csv, tmp_path):
+    """``granosc spectrum`` is for any measured series: a fresh process that
+    analyses and plots one loads no module of :mod:`granosc.dem` (its figure is
+    :mod:`granosc.output.plot`'s)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from granosc import cli; "
+            f"status = cli.main(['spectrum', {str(series_csv)!r}, '--plot', {str(tmp_path / 'f.png')!r}]); "
+            "print(status, sorted(m for m in sys.modules if m.startswith('granosc.dem')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={**__import__("os").environ, "MPLBACKEND": "Agg"})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "0 []"
+    assert (tmp_path / "f.png").stat().st_size > 0

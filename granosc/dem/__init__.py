@@ -11,7 +11,9 @@ predictions (:mod:`.compare`, ``granosc dem compare``) and the fit of a
 model's quantities to runs (:mod:`.fit`, ``granosc fit``), item 4; a
 finished run thinned into the shipped reference data set (:mod:`.reference`,
 ``granosc dem reference``) and the paper's DEM claims checked against it
-(:mod:`.claims`, for ``granosc reproduce``), item 5.
+(:mod:`.claims`, for ``granosc reproduce``), item 5.  :mod:`.lammps_files` is
+the one reader of LAMMPS's ``fix ave/time`` and ``fix ave/chunk`` files, for
+the stitching of a resumed run and for the analysis alike.
 
 May import: :mod:`granosc.output` (the output directory and its manifest),
 :mod:`granosc.io` (model files, atomic writes), and everything below them.
