@@ -73,9 +73,9 @@ from ..analysis.spectrum import (
     band_amplitude,
     settling_transient,
 )
-from ..errors import AnalysisError, ConfigError, ParameterError, clip
+from ..errors import AnalysisError, ConfigError, ParameterError
 from ..kinds import Kind
-from .deck import GRAIN_VOLUME, META_FILE, SERIES_FILE, SLABS_FILE
+from .deck import GRAIN_VOLUME, SERIES_FILE, SLABS_FILE, read_meta
 # the readers of LAMMPS's formats live in lammps_files (one reader for the analyses and the stitcher), re-exported
 from .lammps_files import AveChunk, AveTime, read_ave_chunk, read_ave_time, read_text
 
@@ -202,25 +202,15 @@ class DemUnits:
 
 
 def _deck_units(directory: Path) -> DemUnits:
-    path = directory / META_FILE
-    if not directory.is_dir():
-        raise ConfigError(f"{directory}: no such directory; expected a deck granosc dem deck wrote")
-    if not path.is_file():
-        raise ConfigError(f"{directory}: no {META_FILE}; expected a directory granosc dem deck wrote")
-    try:
-        meta = json.loads(read_text(path))
+    def pick(meta):
         si, reduced, steps = meta["si"], meta["reduced"], meta["steps"]
         return DemUnits(d=float(si["unit_of_length"]), time=float(si["unit_of_time"]),
                         timestep=float(reduced["timestep"]), prep_end=int(steps["prep_end"]),
                         total=int(steps["total"]), slab_width=float(meta["outputs"]["slabs"]["slab_width"]),
                         angle=float(reduced["angle_deg"]), kn=float(reduced["kn"]),
                         name=str(meta.get("model", {}).get("name", "")))
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem "
-                          "deck wrote") from None
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote") \
-            from None
+
+    return read_meta(directory, pick)
 
 
 @dataclass(frozen=True)

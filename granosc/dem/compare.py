@@ -68,7 +68,6 @@ runs with these predictions.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -77,11 +76,11 @@ from typing import Any
 import numpy as np
 
 from ..analysis.spectrum import FALSE_ALARM, HANN_BIN_CORRELATION, SeriesSpectrum
-from ..errors import AnalysisError, ConfigError, GranoscError, ParameterError, clip
+from ..errors import AnalysisError, ConfigError, GranoscError, ParameterError
 from ..kinds import Kind
 from ..units import ReducedUnits
 from .analyse import DemAnalysis, analyse_run
-from .deck import META_FILE, dem_normal_stiffness, read_deck
+from .deck import dem_normal_stiffness, read_deck, read_meta
 
 __all__ = [
     "AMPLITUDE_RTOL",
@@ -249,26 +248,15 @@ def deck_conditions(directory) -> DeckConditions:
     granosc.errors.ConfigError: /nonexistent: no such directory; expected a deck granosc dem deck wrote
     """
     directory = Path(directory)
-    path = directory / META_FILE
-    if not directory.is_dir():
-        raise ConfigError(f"{directory}: no such directory; expected a deck granosc dem deck wrote")
-    if not path.is_file():
-        raise ConfigError(f"{directory}: no {META_FILE}; expected a directory granosc dem deck wrote")
-    try:
-        meta = json.loads(path.read_text(encoding="utf-8"))
+
+    def pick(meta):
         si, reduced, model = meta["si"], meta["reduced"], meta.get("model", {})
-        c = DeckConditions(directory=directory, source=str(model.get("source", "")), name=str(model.get("name", "")),
-                           d=float(si["d"]), g=float(si["g"]), m=float(si["m"]), rho_s=float(si["rho_s"]),
-                           H0=float(si["H0"]), K=float(si["K"]), kn=float(reduced["kn"]),
-                           restitution=float(reduced["restitution"]), angle=float(reduced["angle_deg"]))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot be read: {exc}") from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem "
-                          "deck wrote") from None
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise ConfigError(f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote") \
-            from None
+        return DeckConditions(directory=directory, source=str(model.get("source", "")),
+                              name=str(model.get("name", "")), d=float(si["d"]), g=float(si["g"]), m=float(si["m"]),
+                              rho_s=float(si["rho_s"]), H0=float(si["H0"]), K=float(si["K"]), kn=float(reduced["kn"]),
+                              restitution=float(reduced["restitution"]), angle=float(reduced["angle_deg"]))
+
+    c = read_meta(directory, pick)
     kn = read_deck(directory).kn
     mapped = dem_normal_stiffness(c.K, c.units)
     if not math.isclose(mapped, kn, rel_tol=STIFFNESS_RTOL):

@@ -164,13 +164,14 @@ import numpy as np
 from ..errors import ConfigError, GranoscError, ParameterError, clip, expect_count, expect_real
 from ..io.atomic import write_text
 from ..units import ReducedUnits, parse_quantity
+from .lammps_files import read_text
 
 __all__ = [
     "LAMMPS_VERSION", "PAPER_STIFFNESS_PER_OVERLAP", "TANGENTIAL_STIFFNESS_RATIO", "TANGENTIAL_DAMPING_RATIO",
     "FRICTION", "STEPS_PER_CONTACT", "PAIR_EFFECTIVE_MASS", "WALL_EFFECTIVE_MASS",
     "PREP_ANGLE", "PREP_TIME", "RUN_TIME", "CROSS_SECTION", "BASE_AREA_FRACTION", "LOOSE_VOLUME_FRACTION",
     "INITIAL_VELOCITY_SPREAD", "SAMPLE_INTERVAL", "RESTART_INTERVAL", "SLAB_WIDTH", "SLAB_HEADROOM",
-    "DEFAULT_SEED", "DECK_FILE", "DATA_FILE", "META_FILE", "SERIES_FILE", "SLABS_FILE", "RESTART_FILES",
+    "read_meta", "DEFAULT_SEED", "DECK_FILE", "DATA_FILE", "META_FILE", "SERIES_FILE", "SLABS_FILE", "RESTART_FILES",
     "STAGE_RESTARTS", "RESTART_MARKER", "SEGMENT_LABEL", "segment_ends", "restart_file",
     "ContactParameters", "ChuteSettings", "ChuteSetup", "Deck", "DeckReadback",
     "dem_normal_stiffness", "normal_damping", "contact_duration", "restitution_of", "contact_parameters",
@@ -1456,3 +1457,41 @@ def read_deck(path) -> DeckReadback:
 
 #: The resume branch of a deck :func:`write_deck` writes (an older deck has none).
 _RESUME_BRANCH = re.compile(r"^variable\s+resume_from\s+index\s+0\s*$.*^label\s+resume\s*$", re.M | re.S)
+
+
+def read_meta(directory, pick):
+    """What ``pick`` takes from the ``deck.json`` of the deck in ``directory``
+    (``pick(meta)``, ``meta`` the parsed file), or one :class:`ConfigError`
+    naming the fault: no such directory, no ``deck.json``, not JSON, or a
+    number ``pick`` needs that is absent or not a number.  The one reader of
+    a deck's numbers for :mod:`granosc.dem.analyse` and :mod:`granosc.dem.compare`.
+
+    Parameters
+    ----------
+    directory : str or path-like
+        A directory ``granosc dem deck`` wrote.
+    pick : callable
+        Takes the parsed ``deck.json`` (a dict) and returns what the caller needs.
+
+    Examples
+    --------
+    >>> read_meta("/nonexistent", lambda meta: meta["si"]["d"])
+    Traceback (most recent call last):
+    ...
+    granosc.errors.ConfigError: /nonexistent: no such directory; expected a deck granosc dem deck wrote
+    """
+    directory = Path(directory)
+    path = directory / META_FILE
+    if not directory.is_dir():
+        raise ConfigError(f"{directory}: no such directory; expected a deck granosc dem deck wrote")
+    if not path.is_file():
+        raise ConfigError(f"{directory}: no {META_FILE}; expected a directory granosc dem deck wrote")
+    text = read_text(path)
+    try:
+        return pick(json.loads(text))
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem "
+                          "deck wrote") from None
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ConfigError(f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote") \
+            from None
