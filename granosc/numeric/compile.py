@@ -211,23 +211,21 @@ class BranchIndex:
         """``functions[i]`` at ``base + y`` where branch ``i`` holds it, through :func:`about`."""
         y = np.asarray(y, dtype=float)
         base = np.broadcast_to(np.asarray(base, dtype=float), y.shape)
-        out = np.empty_like(y)
-        index = self.of_array(base + y)
-        for i, f in enumerate(functions):
-            mask = index == i
-            if np.any(mask):
-                out[mask] = about(f, base[mask], y[mask])
-        return out
+        return self._by_branch(functions, base + y, lambda f, mask: about(f, base[mask], y[mask]))
 
     def evaluate(self, functions: Sequence[Function], nu: np.ndarray, values: Sequence[float] = ()) -> np.ndarray:
         """``functions[i](nu, *values)`` at the volume fractions ``nu`` that branch ``i`` holds."""
         nu = np.asarray(nu, dtype=float)
+        return self._by_branch(functions, nu, lambda f, mask: f(nu[mask], *values))
+
+    def _by_branch(self, functions: Sequence[Function], nu: np.ndarray, call) -> np.ndarray:
+        """``call(functions[i], mask)`` on the volume fractions ``nu`` that branch ``i`` holds (``mask``)."""
         out = np.empty_like(nu)
         index = self.of_array(nu)
         for i, f in enumerate(functions):
             mask = index == i
             if np.any(mask):
-                out[mask] = f(nu[mask], *values)
+                out[mask] = call(f, mask)
         return out
 
 
