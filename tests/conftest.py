@@ -47,12 +47,20 @@ def fig6_cubic():
     return granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=C1)
 
 
+def cli_status(argv) -> int:
+    """``cli.main``'s status, or the parser's (argparse ends a bad command line by SystemExit)."""
+    try:
+        return cli.main(list(argv))
+    except SystemExit as stop:
+        return stop.code
+
+
 @pytest.fixture
 def run_cli(capsys):
     """Run the CLI in process; returns (status, stdout, stderr)."""
 
     def run(*argv):
-        status = cli.main(list(argv))
+        status = cli_status(argv)
         out = capsys.readouterr()
         return status, out.out, out.err
 

@@ -15,7 +15,7 @@ import granosc
 from granosc.io.modelfile import loads
 from granosc.units import ReducedUnits, parse_quantity
 
-from .conftest import D, FIG6_TOML, G, RHO
+from .conftest import D, FIG6_TOML, G, RHO, cli_status
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -171,12 +171,7 @@ def test_missing_file_and_directory(run_cli, tmp_path):
 
 
 def _cli(*argv):
-    from granosc import cli
-
-    try:
-        return cli.main(list(argv))
-    except SystemExit as exc:
-        return exc.code
+    return cli_status(argv)
 
 
 @pytest.mark.parametrize("argv, fragment", [

@@ -30,6 +30,8 @@ from granosc.dem import analyse as an
 from granosc.dem import deck as dk
 from granosc.errors import AnalysisError, ConfigError, ParameterError
 
+from .conftest import cli_status
+
 #: A frequency more than this many standard errors from the truth means a wrong uncertainty.
 COVERAGE = 4.0
 #: The synthetic line: frequency (sqrt(g/d)), amplitude of nu in the band, of z_com (d).
@@ -325,10 +327,7 @@ def test_the_examples_in_the_docstrings_run():
 
 
 def status(argv) -> int:
-    try:
-        return cli.main(argv)
-    except SystemExit as stop:
-        return stop.code
+    return cli_status(argv)
 
 
 def test_cli_text_json_and_plot(steady_run, tmp_path, capsys):

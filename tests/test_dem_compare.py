@@ -27,6 +27,8 @@ from granosc.dem import fit as fit_module
 from granosc.dem import deck as dk
 from granosc.errors import ConfigError, ParameterError, UnknownNameError
 
+from .conftest import cli_status
+
 #: Samples at the target inclination in a synthetic run (0.1 sqrt(d/g) each).
 STAGE_SAMPLES = 2000
 #: A recovered frequency or fitted value more than this many standard errors from the truth is wrong.
@@ -345,10 +347,7 @@ def noise_run(tmp_path_factory):
 
 
 def run(argv, capsys) -> tuple[int, str, str]:
-    try:
-        status = cli.main(argv)
-    except SystemExit as stop:
-        status = stop.code
+    status = cli_status(argv)
     out, err = capsys.readouterr()
     return status, out, err
 

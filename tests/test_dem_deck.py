@@ -29,6 +29,8 @@ from granosc.dem import deck as dk
 from granosc.errors import ConfigError, ParameterError
 from granosc.units import ReducedUnits
 
+from .conftest import cli_status
+
 #: e recovered by integrating one collision (tight tolerances) against the formula.
 RESTITUTION_TOLERANCE = 1e-6
 #: The formula and its inverse agree to rounding (a few ulps of exp and log through sqrt).
@@ -405,11 +407,7 @@ def test_cli_model_file_and_json(tmp_path, capsys):
 
 
 def status(argv) -> int:
-    """``cli.main``'s status, or the parser's (argparse ends a bad command line by SystemExit)."""
-    try:
-        return cli.main(argv)
-    except SystemExit as stop:
-        return stop.code
+    return cli_status(argv)
 
 
 @pytest.mark.parametrize("argv, match", [

@@ -31,6 +31,8 @@ from granosc.dem import deck as dk
 from granosc.dem import reference as ref
 from granosc.errors import ConfigError, ParameterError
 
+from .conftest import cli_status
+
 #: The synthetic band line's amplitude (of nu) and the slabs' noise.
 AMPLITUDE, NOISE = 0.01, 0.002
 #: The frequency of the run made to disagree with the model, sqrt(g/d) (fig6's own is about 0.15 there).
@@ -419,10 +421,7 @@ def test_reproduce_without_a_data_set_says_so(tmp_path, capsys):
 
 
 def run_cli(argv, capsys) -> tuple[int, str, str]:
-    try:
-        status = cli.main(argv)
-    except SystemExit as stop:
-        status = stop.code
+    status = cli_status(argv)
     out, err = capsys.readouterr()
     return status, out, err
 

@@ -39,21 +39,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc import cli
 from granosc.dem import deck as dk
 from granosc.dem import run as rn
 from granosc.errors import ConfigError, GranoscError
+
+from .conftest import cli_status
 
 LMP = shutil.which("lmp")
 needs_lammps = pytest.mark.skipif(LMP is None, reason="LAMMPS (lmp) is not installed")
 
 
 def status(argv) -> int:
-    """``cli.main``'s status, or the parser's (argparse ends a bad command line by SystemExit)."""
-    try:
-        return cli.main(argv)
-    except SystemExit as stop:
-        return stop.code
+    return cli_status(argv)
 
 
 def one_error_line(capsys) -> str:

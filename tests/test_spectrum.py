@@ -26,6 +26,8 @@ from granosc import cli
 from granosc.analysis import spectrum as sp
 from granosc.errors import AnalysisError, ConfigError, ParameterError, UnknownNameError
 
+from .conftest import cli_status
+
 #: Samples more than this many standard errors from the truth would mean a wrong uncertainty
 #: (a normal deviate beyond 4 has probability 6e-5).
 COVERAGE = 4.0
@@ -310,10 +312,7 @@ def write_csv(path, t, columns: dict, header=None) -> str:
 
 
 def status(argv) -> int:
-    try:
-        return cli.main(argv)
-    except SystemExit as stop:
-        return stop.code
+    return cli_status(argv)
 
 
 @pytest.fixture

@@ -14,6 +14,8 @@ from granosc.analysis.bifurcation import bifurcation
 from granosc.analysis.orbits import orbit
 from granosc.analysis.sweep import parse_range, sweep
 
+from .conftest import cli_status
+
 
 @pytest.fixture(scope="module")
 def fig4():
@@ -188,12 +190,7 @@ def test_cli_bifurcation_and_sweep(run_cli, tmp_path):
     (["sweep", "--scenario", "fig6", "--param", "K", "--range", "1:2:3", "--scheduler", "tcp://127.0.0.1:1"], "cannot connect"),
 ])
 def test_cli_sweep_bad_input(argv, fragment, capsys):
-    from granosc import cli
-
-    try:
-        status = cli.main(argv)
-    except SystemExit as exc:
-        status = exc.code
+    status = cli_status(argv)
     err = capsys.readouterr().err
     assert status == 2
     lines = err.strip().splitlines()
