@@ -60,7 +60,7 @@ def run_cli(capsys):
     """Run the CLI in process; returns (status, stdout, stderr)."""
 
     def run(*argv):
-        status = cli_status(argv)
+        status = cli.main(list(argv))  # argparse's SystemExit propagates (tests of --help expect it)
         out = capsys.readouterr()
         return status, out.out, out.err
 
