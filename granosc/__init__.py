@@ -29,6 +29,7 @@ from .errors import (
     PluginError,
     UnknownNameError,
 )
+
 if TYPE_CHECKING:  # annotations only; at run time these load on first use (_LAZY)
     from .laws import Law, Relation
     from .plugin import hookimpl

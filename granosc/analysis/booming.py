@@ -26,9 +26,9 @@ from scipy import optimize
 from ..errors import ParameterError
 from ..io import roles
 from ..model.layer import LAYER_PARAMETERS
+from ..plugin import default_registry
 from .orbits import orbit
 from .results import jsonable
-from ..plugin import default_registry
 
 __all__ = ["Booming", "booming"]
 

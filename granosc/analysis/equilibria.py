@@ -37,9 +37,8 @@ import sympy as sp
 from .. import symbols
 from ..display import affordable
 from ..errors import AnalysisError
-from ..laws import as_value
-from ..model.domains import ConditionalBranch
 from ..model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep, SymbolicTimeoutWarning
+from ..model.domains import ConditionalBranch
 from ..numeric.compile import compiled, exact_poly
 from ..numeric.roots import model_roots
 from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
@@ -344,7 +343,7 @@ def _branch_roots(expr: sp.Expr, name: str) -> _Roots:
         dnum = sp.diff(num, nu)
         return _Roots(roots, lambda r: dnum.xreplace({nu: r}) / den.xreplace({nu: r}), den)
     dp = sp.diff(expr, nu)
-    return _Roots({r: 1 for r in sp.solve(expr, nu, dict=False)}, lambda r: dp.xreplace({nu: r}))
+    return _Roots(dict.fromkeys(sp.solve(expr, nu, dict=False), 1), lambda r: dp.xreplace({nu: r}))
 
 
 def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, where: sp.Basic, last: float,

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import GranoscError, ParameterError, clip
-from .oscillator import Trajectory, solve
 from .orbits import Orbit
+from .oscillator import Trajectory, solve
 from .results import jsonable
 
 __all__ = ["Claim", "Curve", "ExperimentResult", "run_experiment"]

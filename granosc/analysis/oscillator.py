@@ -26,8 +26,17 @@ from scipy import optimize
 from ..errors import AnalysisError, ParameterError, clip, expect_count, expect_real
 from ..model.model import Model
 from ..numeric.compile import compiled
-from ..numeric.integrators import (ATOL_MAX, ATOL_MIN, IMPLICIT_METHODS, METHOD_ORDER, RTOL_MAX, RTOL_MIN,
-                                   SOLVER_METHODS, check_tolerance, integrator)
+from ..numeric.integrators import (
+    ATOL_MAX,
+    ATOL_MIN,
+    IMPLICIT_METHODS,
+    METHOD_ORDER,
+    RTOL_MAX,
+    RTOL_MIN,
+    SOLVER_METHODS,
+    check_tolerance,
+    integrator,
+)
 from .orbits import Orbit, OrbitKind, orbit
 from .trajectory import Trajectory
 

@@ -32,8 +32,8 @@ import sympy as sp
 from .. import symbols
 from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_real
 from ..model.domains import law_edges, physical_range, smooth_branches
-from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
 from ..numeric.batch_compile import compile_batch
+from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression, compile_layer, compile_model
 from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
 from .results import EquilibriumKind
@@ -447,7 +447,7 @@ class ParametricModel:
                 break
             size = float(np.max(np.abs(step) / np.maximum(np.abs(z), TINY)))
             z = z + step
-            if size < FOLD_STEP_RTOL or size >= last and size < FOLD_STALL_RTOL:
+            if size < FOLD_STEP_RTOL or (size >= last and size < FOLD_STALL_RTOL):
                 break
             last = size
         F = system(*z)

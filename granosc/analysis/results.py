@@ -11,8 +11,20 @@ from typing import Any
 
 import sympy as sp
 
-from ..display import WRAP_WIDTH, Form, as_form, as_width, elided_text, html_math, number_latex, quantity_latex, \
-    rewrite, too_large, unit_latex, value_latex
+from ..display import (
+    WRAP_WIDTH,
+    Form,
+    as_form,
+    as_width,
+    elided_text,
+    html_math,
+    number_latex,
+    quantity_latex,
+    rewrite,
+    too_large,
+    unit_latex,
+    value_latex,
+)
 from ..kinds import Kind
 
 __all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "EquilibriumDisplay", "UNITS",

@@ -76,6 +76,7 @@ from ..analysis.spectrum import (
 from ..errors import AnalysisError, ConfigError, ParameterError
 from ..kinds import Kind
 from .deck import GRAIN_VOLUME, SERIES_FILE, SLABS_FILE, read_meta
+
 # the readers of LAMMPS's formats live in lammps_files (one reader for the analyses and the stitcher), re-exported
 from .lammps_files import AveChunk, AveTime, read_ave_chunk, read_ave_time, read_text
 

@@ -242,7 +242,7 @@ def _contraction_rule(table: Table, units: ReducedUnits, registry: Registry) -> 
             continue
         value = table[p.name]
         # a model quantity ("nu0", "linear_contact.K") or a value ("2e5 mg/d")
-        if isinstance(value, str) and (value in LAYER_PARAMETERS or "." in value and not is_quantity(value)):
+        if isinstance(value, str) and (value in LAYER_PARAMETERS or ("." in value and not is_quantity(value))):
             inputs.append((p.name, value))
         else:
             inputs.append((p.name, table.number(value, p, units)))

@@ -9,9 +9,9 @@ from typing import Any
 
 import sympy as sp
 
-from ..kinds import Kind
 from .. import symbols
 from ..errors import ParameterError, clip
+from ..kinds import Kind
 from .parameter import Value, _fmt, as_value, exact_number
 
 __all__ = ["Domain", "Outside"]

@@ -8,10 +8,9 @@ integrated numerically, with a :class:`SymbolicTimeoutWarning`.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
-
-import warnings
 
 import sympy as sp
 

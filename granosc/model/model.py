@@ -29,10 +29,16 @@ from . import spec
 from .calculus import potential
 from .composition import compose_laws
 from .constants import resolve_constants
+from .domains import (
+    ConditionalBranch,
+    check_steady_state,
+    conditional_branches,
+    law_edges,
+    physical_range,
+    smooth_branches,
+)
 from .layer import LAYER_PARAMETERS, Layer
 from .quantity import Quantity, resolve_quantity
-from .domains import (ConditionalBranch, check_steady_state, conditional_branches, law_edges, physical_range,
-                      smooth_branches)
 from .terms import Branch, LawEdge, PhysicalRange, Term, exact_value, with_singular_edges
 
 if TYPE_CHECKING:

@@ -8,9 +8,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..kinds import Kind
 from .. import symbols
 from ..errors import AnalysisError
+from ..kinds import Kind
 from ..laws import Domain, Law, Outside, Value, as_value
 from .singularities import ContinuousSet, Singularity, SingularityKind, Undecidable, continuous_set
 

@@ -39,16 +39,16 @@ from typing import TYPE_CHECKING
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import sympy as sp  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import sympy as sp
+from matplotlib.lines import Line2D
 
-from ..analysis.validity import RangeIssue, RangeWarning, experiment_warnings, range_warnings  # noqa: E402
-from ..model.domains import edge_name  # noqa: E402
-from ..numeric.compile import compiled  # noqa: E402
-from .files import save_figure  # noqa: E402
-from ..units import ReducedUnits  # noqa: E402
+from ..analysis.validity import RangeIssue, RangeWarning, experiment_warnings, range_warnings
+from ..model.domains import edge_name
+from ..numeric.compile import compiled
+from ..units import ReducedUnits
+from .files import save_figure
 
 if TYPE_CHECKING:
     from ..analysis.spectrum import SeriesSpectrum

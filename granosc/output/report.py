@@ -6,11 +6,11 @@ import math
 
 import sympy as sp
 
+from ..analysis.results import EquilibriumAnalysis
+from ..io import roles
 from ..laws import LawSpec, Relation, as_value
 from ..model.layer import LAYER_PARAMETERS
 from ..model.model import Model
-from ..analysis.results import EquilibriumAnalysis
-from ..io import roles
 from ..units import ReducedUnits
 
 __all__ = ["reduced_units", "model_text", "law_text", "relation_text", "analysis_text"]

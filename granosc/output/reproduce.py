@@ -35,12 +35,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..io.modelfile import load_scenario
 from ..analysis.experiment import Claim, ExperimentResult, run_experiment
-from .files import OutputDir, slug, write_text
 from ..analysis.validity import experiment_warnings
-from .plot import plot_eos, plot_experiment
+from ..io.modelfile import load_scenario
 from ..plugin import default_registry
+from .files import OutputDir, slug, write_text
+from .plot import plot_eos, plot_experiment
 
 __all__ = ["reproduce", "Reproduction", "figure_order", "experiment_summary", "summary_markdown"]
 

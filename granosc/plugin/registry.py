@@ -31,8 +31,8 @@ from typing import TYPE_CHECKING, Any
 import pluggy
 
 from ..cache import env_switch
-from ..kinds import Kind
 from ..errors import GranoscError, PluginError, unknown_name
+from ..kinds import Kind
 from .hookspecs import PROJECT, GranoscSpec
 
 if TYPE_CHECKING:  # annotations only: the law types (and sympy) load with the first plugin (_item_types)

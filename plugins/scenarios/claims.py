@@ -9,7 +9,6 @@ Jenkins, section 3) as restated in docs/physics-notes.md.
 from __future__ import annotations
 
 import math
-
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
