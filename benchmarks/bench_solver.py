@@ -18,12 +18,12 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from hand_fig6 import fig6_rhs, rate_maximum
 from scipy.integrate import solve_ivp
 
 import granosc
-from hand_fig6 import fig6_rhs, rate_maximum
-from granosc.analysis.oscillator import solve
 from granosc.analysis.orbits import orbit
+from granosc.analysis.oscillator import solve
 
 REPEATS = 5
 PERIODS = 100

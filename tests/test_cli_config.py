@@ -160,7 +160,7 @@ def test_bad_model_file_via_cli(case, run_cli, write_model):
     if case not in ("code in a value",):
         for fragment in fragments:
             assert fragment in lines[0], (case, lines[0])
-    assert path in lines[0] or case == "needed quantity missing" and path in lines[0]
+    assert path in lines[0] or (case == "needed quantity missing" and path in lines[0])
 
 
 def test_missing_file_and_directory(run_cli, tmp_path):

@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc.io.modelfile import loads
-from granosc.analysis.oscillator import solve
 from granosc.analysis.orbits import orbit
+from granosc.analysis.oscillator import solve
+from granosc.io.modelfile import loads
 from granosc.model.contraction import contract
 
 

@@ -22,7 +22,6 @@ from granosc.analysis.sweep import RESULT_COLUMNS
 from granosc.errors import ParameterError
 from granosc.io.csvrows import csv_rows, decimal_digits, format_g17, write_rows
 
-
 # --- the writer as it was (granosc.analysis.sweep._write_rows before the vectorised one), the reference ---
 
 def _reference_text(value: str) -> str:

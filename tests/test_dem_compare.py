@@ -23,8 +23,8 @@ from hypothesis import strategies as st
 import granosc
 from granosc import cli
 from granosc.dem import compare as cmp
-from granosc.dem import fit as fit_module
 from granosc.dem import deck as dk
+from granosc.dem import fit as fit_module
 from granosc.errors import ConfigError, ParameterError, UnknownNameError
 
 from .conftest import cli_status

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import ast
 import enum
+import functools
 import importlib
 import inspect
 import re
 import subprocess
-import functools
 import sys
 import textwrap
 from pathlib import Path

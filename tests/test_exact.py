@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 import granosc
 from granosc.io.modelfile import loads
-from granosc.symbols import T0, nu, rho_s
+from granosc.symbols import nu
 from granosc.testing import registered
 from granosc.units import MAX_EXACT_DIGITS, parse_number
 

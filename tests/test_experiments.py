@@ -9,8 +9,8 @@ import math
 import pytest
 
 import granosc
-from granosc.io.modelfile import loads
 from granosc.analysis.experiment import run_experiment
+from granosc.io.modelfile import loads
 
 from .conftest import FIG6_TOML
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import sympy as sp
 import pytest
+import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -22,7 +22,7 @@ from granosc.analysis.bifurcation import bifurcation
 from granosc.analysis.orbits import orbit
 from granosc.analysis.parametric import ParametricModel
 from granosc.analysis.sweep import sweep
-from granosc.symbols import T0, nu, rho_s
+from granosc.symbols import nu
 from granosc.testing import registered
 
 from .vdw import plugin, vdw_spec

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import granosc
-from granosc.numeric.compile import compiled
-from granosc.analysis.oscillator import solve
 from granosc.analysis.orbits import orbit
+from granosc.analysis.oscillator import solve
+from granosc.numeric.compile import compiled
 
 from .conftest import C1, D, G, H0, RHO, ROOTS
 
@@ -172,7 +172,8 @@ def test_fixed_node_quadrature_against_adaptive(layer):
 
     from scipy import integrate as si
 
-    from granosc.analysis.orbits import OrbitProblem, energy_gap as _gap
+    from granosc.analysis.orbits import OrbitProblem
+    from granosc.analysis.orbits import energy_gap as _gap
 
     for which in ("cubic", "linear_contact", "hertz_nonlinear"):
         model, start = models(layer)[which]

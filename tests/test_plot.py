@@ -16,10 +16,19 @@ import pytest
 import granosc
 from granosc.analysis.experiment import run_experiment
 from granosc.analysis.oscillator import solve
-from granosc.numeric.compile import compiled
 from granosc.analysis.validity import RangeIssue, experiment_warnings, range_warnings
-from granosc.output.plot import (NEAR_SPANS, figure_eos, figure_experiment, figure_trajectory, plot_eos,
-                                 plot_experiment, plot_trajectory, tex_label, tex_name)
+from granosc.numeric.compile import compiled
+from granosc.output.plot import (
+    NEAR_SPANS,
+    figure_eos,
+    figure_experiment,
+    figure_trajectory,
+    plot_eos,
+    plot_experiment,
+    plot_trajectory,
+    tex_label,
+    tex_name,
+)
 from granosc.output.reproduce import experiment_summary, summary_markdown
 
 #: Samples per curve: enough to draw, few enough to keep the module quick.

@@ -122,7 +122,7 @@ def _broken_modules():
     garbage = types.ModuleType("garbage")
 
     @hookimpl
-    def granosc_register_laws(register):  # noqa: F811
+    def granosc_register_laws(register):
         register("not a law")
 
     garbage.granosc_register_laws = granosc_register_laws
@@ -131,7 +131,7 @@ def _broken_modules():
     x = sp.Symbol("x_unknown")
 
     @hookimpl
-    def granosc_register_laws(register):  # noqa: F811
+    def granosc_register_laws(register):
         register(granosc.LawSpec(name="stray_law", summary="uses an unknown symbol",
                                  parameters=(), pressure=lambda: x * symbols.nu))
 
@@ -148,7 +148,7 @@ def _broken_modules():
     partial = types.ModuleType("partial")
 
     @hookimpl
-    def granosc_register_laws(register):  # noqa: F811
+    def granosc_register_laws(register):
         register(wall_plugin("half_ok").__dict__["granosc_register_laws"] and granosc.LawSpec(
             name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.p0 * symbols.nu))
         register(granosc.LawSpec(name="half_bad", summary="bad default", parameters=(

@@ -17,7 +17,14 @@ from granosc import symbols
 from granosc.analysis.parametric import EquilibriumPoint, FoldPoint, ParametricModel
 from granosc.numeric.compile import BranchIndex, compile_model, compiled
 from granosc.numeric.roots import (
-    MERGE_TOL, BranchSamples, Root, bracket_roots, model_roots, newton_polish, polynomial_roots, sample_points,
+    MERGE_TOL,
+    BranchSamples,
+    Root,
+    bracket_roots,
+    model_roots,
+    newton_polish,
+    polynomial_roots,
+    sample_points,
 )
 
 from .conftest import ROOTS

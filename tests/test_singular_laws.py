@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import json
 import math
-from concurrent.futures import ThreadPoolExecutor
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import mpmath
 import numpy as np
@@ -27,7 +27,7 @@ import granosc
 from granosc.analysis.bifurcation import bifurcation
 from granosc.model.singularities import SingularityKind
 from granosc.numeric.roots import sample_points
-from granosc.symbols import T0, nu, rho_s
+from granosc.symbols import nu
 from granosc.testing import LawWarning, check_law, registered
 
 from .vdw import A, B, plugin, vdw_pressure, vdw_spec

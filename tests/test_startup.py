@@ -23,7 +23,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import granosc
 from granosc import cache
 
 HEAVY = ("numpy", "sympy", "scipy", "matplotlib")

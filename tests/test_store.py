@@ -27,8 +27,7 @@ import pytest
 import granosc
 import granosc.analysis.parametric as parametric_module
 import granosc.analysis.sweep as sweep_module
-from granosc.analysis.store import (CATEGORIES, MAX_CHUNK_POINTS, MAX_CHUNKS, StoredSweep, open_store,
-                                    sweep_to_store)
+from granosc.analysis.store import CATEGORIES, MAX_CHUNK_POINTS, MAX_CHUNKS, StoredSweep, open_store, sweep_to_store
 
 zarr = pytest.importorskip("zarr")
 

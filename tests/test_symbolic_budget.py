@@ -30,10 +30,16 @@ import sympy as sp
 import granosc
 from granosc import symbols
 from granosc.analysis.equilibria import analyse
-from granosc.model.budget import (KEEP_LINE_AFTER, SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressStep,
-                                  SymbolicTimeoutWarning)
+from granosc.model.budget import (
+    KEEP_LINE_AFTER,
+    SYMBOLIC_TIMEOUT,
+    Budget,
+    BudgetExceeded,
+    ProgressStep,
+    SymbolicTimeoutWarning,
+)
 from granosc.model.calculus import antiderivative
-from granosc.symbols import T0, nu, rho_s
+from granosc.symbols import nu
 from granosc.testing import registered
 
 from .vdw import plugin, vdw_spec
@@ -341,7 +347,7 @@ def test_budget_exceeded_passes_through_except_exception():
         with budget.step("swallowing"):
             try:
                 _busy(SLOW_STEP)
-            except Exception:  # noqa: BLE001 - what sympy does
+            except Exception:
                 pass
             raise AssertionError("the step was not interrupted")
 
