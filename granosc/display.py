@@ -336,6 +336,8 @@ def _tokens(expr: sp.Basic, width: int) -> list[str]:
         if inner is not None:
             rest = expr / big
             prefix = "" if rest == 1 else "-" if rest == -1 else _tex(rest)
+            if rest.is_Add:  # a sum in front of the opened factor multiplies all of it: keep its brackets
+                prefix = "\\left(" + prefix + "\\right)"
             return [(prefix + " " + inner[0]).strip()] + inner[1:]
         # a long product of short factors, with no fraction bar to keep whole:
         # a line may end between two factors

@@ -456,3 +456,15 @@ def test_an_incomplete_analysis_says_so_wherever_it_is_shown(symbolic_cubic):
     empty = dataclasses.replace(cut, equilibria=())
     assert note in empty._repr_html_() and note in str(empty) and "incomplete" in empty._repr_latex_()
     assert "incomplete" not in analysis._repr_html_() + str(analysis)
+
+
+def test_a_sum_in_front_of_an_opened_factor_keeps_its_brackets():
+    # (a - b) (x1 + ... + x12)^(-1/3), broken over lines: the sum multiplies the whole opened factor, so it
+    # must not lose its brackets ("a - b \Bigl(...": the fig. 6 chain root with K symbolic read wrong that way)
+    a, b = sp.symbols("a b", positive=True)
+    xs = sp.symbols("x1:13", positive=True)
+    tex = display.latex((a - b) * sp.Add(*xs) ** sp.Rational(-1, 3), width=20)
+    assert "aligned" in tex
+    assert lines_of(tex)[0].startswith("& \\left(a - b\\right) \\Bigl(x_{1}")
+    # a monomial in front needs none
+    assert lines_of(display.latex(a * sp.Add(*xs) ** sp.Rational(-1, 3), width=20))[0].startswith("& a \\Bigl(")
