@@ -1,0 +1,135 @@
+"""The tutorial notebooks of ``docs/tutorials/``, executed as a reader runs them.
+
+Every notebook there runs under nbclient in a kernel of this test's own Python
+(a kernelspec written to a temporary directory, as ``tests/test_notebook.py``
+does, so that neither the user's Jupyter set-up nor the network is needed),
+with its folder as the working directory, as the documentation build runs it.
+Any error in any cell fails the test.  The notebooks are stored without
+outputs, and their Markdown is what the documentation site (MyST) renders.
+The reproduction tutorial asserts the fig. 6 frequencies itself; a test shows
+that its check fails on a wrong reference value.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+from jupyter_client import KernelManager
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
+
+TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
+NOTEBOOKS = sorted(TUTORIALS.glob("*.ipynb"))
+KERNEL = "granosc-tutorial-python"
+REPRODUCTION = TUTORIALS / "01_reproducing_figs_4_and_6.ipynb"
+#: The cell of the reproduction tutorial that asserts the fig. 6 frequencies.
+FREQUENCY_TAG = "fig6-frequencies"
+
+# Not a time limit on the test (it asserts no speed): a guard so that a kernel
+# that hangs fails the run instead of stalling CI.  Each notebook takes a few
+# seconds in all.
+CELL_TIMEOUT_S = 600
+
+# What the documentation site's Markdown (MyST) cannot take or would misplace:
+# raw HTML tags in a Markdown cell.
+_HTML_TAG = re.compile(r"</?[A-Za-z][A-Za-z0-9]*(\s[^>]*)?/?>")
+
+
+def execute(nb: nbformat.NotebookNode, root: Path) -> nbformat.NotebookNode:
+    """Run ``nb`` in place in a fresh kernel of this Python; ``root`` (a new
+    directory) holds the kernelspec, the Jupyter and IPython directories and
+    the kernel's Unix sockets.  Raises ``CellExecutionError`` on any error."""
+    spec = root / "data" / "kernels" / KERNEL
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "granosc tutorial (this Python)", "language": "python",
+    }))
+    (root / "runtime").mkdir()
+    # the inline backend, as in Jupyter, so that the figures come out as images
+    env = {"JUPYTER_PATH": str(root / "data"), "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
+           "JUPYTER_CONFIG_DIR": str(root / "config"), "IPYTHONDIR": str(root / "ipython"),
+           "JUPYTER_PLATFORM_DIRS": "1", "MPLBACKEND": "module://matplotlib_inline.backend_inline"}
+    with pytest.MonkeyPatch.context() as mp:
+        for k, v in env.items():
+            mp.setenv(k, v)
+        # the kernel talks over Unix sockets in the runtime directory: nothing listens on the network
+        km = KernelManager(kernel_name=KERNEL, transport="ipc", ip=str(root / "runtime" / "k"))
+        client = NotebookClient(nb, km=km, kernel_name=KERNEL, timeout=CELL_TIMEOUT_S, allow_errors=False,
+                                resources={"metadata": {"path": str(TUTORIALS)}})
+        client.execute()
+    return nb
+
+
+def _ids(paths):
+    return [p.stem for p in paths]
+
+
+def test_the_tutorials_are_there():
+    # one notebook per tutorial of issue 12: figs. 4 and 6, symbolic stability,
+    # composing a model, a plugin distribution, sweeps and bifurcations
+    assert [p.stem[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05"]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_stored_without_outputs(path):
+    # what a reader opens and what the docs build executes: no stale outputs, no execution counts
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code and all(not c.outputs and c.execution_count is None for c in code)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_markdown_is_myst_friendly(path):
+    # one title per page (the site's table of contents takes it), sections below it, no raw HTML
+    nb = nbformat.read(path, as_version=4)
+    assert {c.cell_type for c in nb.cells} <= {"markdown", "code"}
+    first = nb.cells[0]
+    assert first.cell_type == "markdown" and first.source.startswith("# ")
+    headings = [line for c in nb.cells if c.cell_type == "markdown" for line in c.source.splitlines()
+                if line.startswith("#")]
+    assert sum(h.startswith("# ") for h in headings) == 1
+    assert all(h.startswith(("# ", "## ", "### ")) for h in headings), headings
+    for c in nb.cells:
+        if c.cell_type == "markdown":
+            assert not _HTML_TAG.search(c.source), c.source
+
+
+def _outputs(nb, mime):
+    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+            if o.get("output_type") in ("execute_result", "display_data") and mime in o.get("data", {})]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_executes_without_error(path, tmp_path):
+    nb = execute(nbformat.read(path, as_version=4), tmp_path)
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
+    assert not errors
+    # every code cell ran, in order
+    counts = [c.execution_count for c in nb.cells if c.cell_type == "code"]
+    assert counts == list(range(1, len(counts) + 1))
+    # the results show as a reader should see them: figures as images, mathematics as LaTeX/MathJax
+    if path.stem.startswith(("01", "03", "05")):
+        assert _outputs(nb, "image/png"), "no figure came out as an image"
+    if path.stem.startswith("02"):
+        assert _outputs(nb, "text/latex") and _outputs(nb, "text/html")
+        for o in _outputs(nb, "text/html") + _outputs(nb, "text/latex"):
+            page = o["data"].get("text/html", "") + o["data"].get("text/latex", "")
+            assert "**" not in page, "Python syntax in a rendered result"
+
+
+def test_the_reproduction_tutorial_asserts_the_fig6_frequencies(tmp_path):
+    # the tagged cell holds the notebook's own check against docs/reproduction.md: it must fail on a
+    # wrong reference value (22.076 Hz made 22.176 Hz), so that passing means the numbers agree
+    nb = nbformat.read(REPRODUCTION, as_version=4)
+    (cell,) = [c for c in nb.cells if FREQUENCY_TAG in c.metadata.get("tags", [])]
+    assert "assert math.isclose" in cell.source and '"K = 2e4 mg/d": 22.076' in cell.source
+    cell.source = cell.source.replace('"K = 2e4 mg/d": 22.076', '"K = 2e4 mg/d": 22.176')
+    with pytest.raises(CellExecutionError, match="AssertionError"):
+        execute(nb, tmp_path)
