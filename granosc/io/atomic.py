@@ -14,7 +14,7 @@ import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 __all__ = ["TEMP_SUFFIX", "NAME_MAX", "atomic_path", "atomic_open", "write_text", "named_error"]
 
@@ -89,7 +89,7 @@ def atomic_open(path, mode: str = "w", *, encoding: str = "utf-8", newline: str 
     ``mode``: ``"w"`` (text) or ``"wb"``."""
     if mode not in ("w", "wb"):
         raise ValueError(f"mode = {mode!r}: expected 'w' or 'wb'")
-    text = {} if "b" in mode else dict(encoding=encoding, newline=newline)
+    text: dict[str, Any] = {} if "b" in mode else dict(encoding=encoding, newline=newline)
     with atomic_path(path) as tmp:
         try:
             with open(tmp, mode, **text) as fh:

@@ -522,6 +522,7 @@ def _block(plan: list[_Column], lo: int, hi: int) -> str:
     for c in plan:
         values = c.values[lo:hi]
         if c.how == "text":
+            assert c.table is not None  # _plan gives every text column its table
             parts.append(c.table[values])
         elif c.how == "flag":
             parts.append(_cells(c.separator).flag[values.astype(np.intp)][:, None])

@@ -102,7 +102,7 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
     except GranoscError as exc:
         raise ConfigError(f"{source}: [model]: extends: {exc}") from None
     base = parse(base_scenario.text, f"scenario {base_name}", registry, chain + (base_name,))
-    merged = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    merged: dict[str, Any] = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
     merged.pop("experiment", None)
     for key, value in data.items():
         if key == "laws" and isinstance(value, list) and isinstance(merged.get("laws"), list):

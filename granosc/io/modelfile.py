@@ -144,7 +144,11 @@ class ModelFile:
             raise ConfigError(f"{self.source}: no [initial] table")
         c = model.contraction
         base = c.base if c is not None else model
-        nu = init.nu if init.nu is not None else float(base.nu0) + init.nu1
+        if init.nu is not None:
+            nu = init.nu
+        else:
+            assert init.nu1 is not None  # read_initial requires nu or nu1
+            nu = float(base.nu0) + init.nu1
         return (c.map(nu) if c is not None else nu), init.rate
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ConfigError, GranoscError, clip
@@ -133,7 +134,8 @@ def _relation_parameters(registry: Registry) -> dict[str, Parameter]:
     return out
 
 
-def read_flow(table: Table, units: ReducedUnits, registry: Registry) -> tuple[dict[str, float], dict[str, float]]:
+def read_flow(table: Table, units: ReducedUnits,
+              registry: Registry) -> tuple[dict[str, float | Fraction], dict[str, float]]:
     """``[flow]``: ``(layer quantities, relation inputs)``, SI.
 
     ``H0`` and ``nu0`` are required; ``phi``, ``T0``, ``p0`` optional; the
@@ -142,7 +144,7 @@ def read_flow(table: Table, units: ReducedUnits, registry: Registry) -> tuple[di
     """
     options = _relation_parameters(registry)
     allowed = list(FLOW_LAYER_KEYS) + sorted(options)
-    layer: dict[str, float] = {}
+    layer: dict[str, float | Fraction] = {}
     inputs: dict[str, float] = {}
     for key in table:
         if key not in allowed:
@@ -188,7 +190,7 @@ def _read_law(table: Table, units: ReducedUnits, registry: Registry) -> Law:
         c = spec.construction(construction, given)
     except GranoscError as exc:
         raise table.fail(str(exc)) from None
-    values = {}
+    values: dict[str, Any] = {}  # the law's parameters, passed to make() by name
     for key, value in given.items():
         try:
             param = c.parameter(key)
@@ -295,6 +297,7 @@ def read_experiment(table: Table, units: ReducedUnits, model: Model, initial: Ta
     table.allow(*EXPERIMENT_KEYS)
     table.require("figure", "vary", "values")
     figure, title, vary = table.string("figure"), table.string("title", ""), table.string("vary")
+    assert figure is not None and vary is not None  # required above
     table.identifier("figure", "it names the file")
     param = _varied_parameter(table, vary, model)
     values = table["values"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterator, Mapping, Sequence
 from fractions import Fraction
-from typing import Any
+from typing import Any, Literal, overload
 
 from ..errors import ConfigError, GranoscError, clip
 from ..laws import Parameter
@@ -140,8 +140,15 @@ class Table:
 
     # -- values -----------------------------------------------------------------------
 
+    @overload
     def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
-               exact: bool = False) -> float | int | Fraction:
+               exact: Literal[False] = False) -> float: ...
+    @overload
+    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
+               exact: bool) -> float | Fraction: ...
+
+    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
+               exact: bool = False) -> float | Fraction:
         """``value`` (a number in SI or a string with a unit) as ``parameter``
         in SI, range-checked; reduced units (``"40 d"``) need ``units``.
         With ``exact``, an integer or a ratio (``"6/5"``) is returned as an
@@ -159,10 +166,24 @@ class Table:
             raise ConfigError(str(exc)) from None
         return number
 
+    @overload
     def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
-                 exact: bool = False) -> float | int | Fraction:
+                 exact: Literal[False] = False) -> float: ...
+    @overload
+    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
+                 exact: bool) -> float | Fraction: ...
+
+    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
+                 exact: bool = False) -> float | Fraction:
         """The value of ``key`` as ``parameter``, SI (see :meth:`number`)."""
         return self.number(self.data[key], parameter, units, exact)
+
+    @overload
+    def string(self, key: str) -> str | None: ...
+    @overload
+    def string(self, key: str, default: str) -> str: ...
+    @overload
+    def string(self, key: str, default: str | None) -> str | None: ...
 
     def string(self, key: str, default: str | None = None) -> str | None:
         """The value of ``key``, which must be a string (``default`` when absent)."""

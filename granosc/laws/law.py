@@ -674,7 +674,7 @@ class Law:
         >>> granosc.law("linear_contact", K=410.92, nu_star=0.6).with_values(K=821.84)
         Law('linear_contact': linear_contact[default](K=821.84, nu_star=0.6))
         """
-        values = {k: v for k, v in self.values.items()}
+        values: dict[str, Any] = dict(self.values)  # the parameters, passed to make() by name
         values.update(changes)
         law = self.spec.make(self.construction.name, self.label, subtract_steady=self.subtract_steady, **values)
         return replace(self, values=law.values)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypeAlias
 
 import sympy as sp
 
@@ -15,7 +15,7 @@ from ..units import QUANTITY_NAMES, parse_number
 
 __all__ = ["Parameter", "Value", "as_value", "exact_number"]
 
-Value = float | sp.Expr
+Value: TypeAlias = float | sp.Expr
 """A parameter's value: a number (SI) or a sympy expression, symbolic or exact.
 
 Examples
@@ -232,8 +232,7 @@ class Parameter:
                 value = Fraction(int(value.p), int(value.q))
             elif value.is_rational is not True or not value.is_number:
                 # an exact irrational (pi/4, sqrt(2)) stays exact once range-checked
-                number = float(value)
-                self._check_range(number, where)
+                self._check_range(float(value), where)
                 return value
             else:
                 value = float(value)

@@ -286,21 +286,22 @@ class _Step:
         self.outer = ""     # the step this one is nested in
 
     def _on_alarm(self, signum: int, frame: Any) -> None:
-        if self.live:
-            b = self.budget
+        b = self.budget
+        if self.live and b.timeout is not None:  # live only under a timeout (__enter__)
             raise BudgetExceeded(b.current, b.elapsed, b.timeout)
 
     def __enter__(self) -> _Step:
         b = self.budget
         b.report(self.name)
-        if b.expired:
+        if b.timeout is not None and b.expired:
             raise BudgetExceeded(self.name, b.elapsed, b.timeout)
         self.outer, b.current = b.current, self.name
-        if b.timeout is None or b._armed or not _can_signal():
+        remaining = b.remaining
+        if remaining is None or b._armed or not _can_signal():
             return self
         self.previous = signal.signal(signal.SIGALRM, self._on_alarm)
         self.owner = b._armed = self.live = True
-        signal.setitimer(signal.ITIMER_REAL, max(b.remaining, _MIN_ALARM), REPEAT_ALARM)
+        signal.setitimer(signal.ITIMER_REAL, max(remaining, _MIN_ALARM), REPEAT_ALARM)
         return self
 
     def __exit__(self, *exc: Any) -> None:

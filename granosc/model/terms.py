@@ -12,7 +12,7 @@ from .. import symbols
 from ..errors import AnalysisError
 from ..kinds import Kind
 from ..laws import Domain, Law, Outside, Value, as_value
-from .singularities import ContinuousSet, Singularity, SingularityKind, Undecidable, continuous_set
+from .singularities import ContinuousSet, RegularPiece, Singularity, SingularityKind, Undecidable, continuous_set
 
 __all__ = ["Branch", "EdgeSide", "LawEdge", "PhysicalRange", "Term"]
 
@@ -486,11 +486,11 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
     declared = bool(t.domain.edges)
     lo, hi = 0.0, 1.0
     if declared:
-        ends = [as_value(e) for e in (t.lower, t.upper) if e is not None]
-        if any(v is None for v in ends):
+        lower = as_value(t.lower) if t.lower is not None else lo
+        upper = as_value(t.upper) if t.upper is not None else hi
+        if lower is None or upper is None:
             return t  # symbolic edges: nothing to compare with
-        lo = max(lo, as_value(t.lower)) if t.lower is not None else lo
-        hi = min(hi, as_value(t.upper)) if t.upper is not None else hi
+        lo, hi = max(lo, lower), min(hi, upper)
         if not lo < hi:
             return t
     found = continuous_set_of(t.pressure, lo, hi)
@@ -513,6 +513,7 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
             "declare a domain that ends there")
     points = ", ".join(s.text() for s in found.singularities)
     x0 = as_value(nu0)
+    piece: RegularPiece | None
     if x0 is None:
         if len(found.pieces) != 1:
             raise AnalysisError(

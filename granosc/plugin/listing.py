@@ -187,12 +187,14 @@ class ListedItem:
         ('A',)
         """
         text = [data[f] for f in _TEXT_FIELDS]
+        name, summary, plugin, distribution, version = text
         parameters, constructions, default, record = (data["parameters"], data["constructions"], data["default"],
                                                       data["record"])
         if not (all(isinstance(x, str) for x in [*text, *parameters, *constructions]) and isinstance(default, bool)
                 and (record is None or isinstance(record, dict))):
             raise TypeError("not a listed item")
-        return cls(*text, tuple(parameters), tuple(constructions), default, record)
+        return cls(name, summary, plugin, distribution, version, tuple(parameters), tuple(constructions), default,
+                   record)
 
 
 @dataclass(frozen=True)
@@ -304,7 +306,7 @@ def listing_of(registry: Registry, warnings: list[str] | None = None, records: b
     def listed(kind: str, item: Any, **text: Any) -> ListedItem:
         info = registry.origin(kind, item.name)
         origin = {"plugin": info.name, "distribution": info.distribution, "version": info.version}
-        return ListedItem(item.name, item.summary, **origin, **text,
+        return ListedItem(item.name, item.summary, info.name, info.distribution, info.version, **text,
                           record={**item.to_dict(), **origin} if records else None)
 
     items = {
@@ -348,7 +350,8 @@ def _entry_points() -> tuple[list[list[str]], list[str | None]]:
     """The entry points of the group ``granosc`` as the registry loads them
     (name, value, distribution, version), and their modules (None for a
     value that names none: the registry skips that plugin, with a warning)."""
-    out, modules = [], []
+    out: list[list[str]] = []
+    modules: list[str | None] = []
     for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
         dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
         version = ep.dist.version if ep.dist is not None else "unknown"

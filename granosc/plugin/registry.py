@@ -19,6 +19,7 @@ The rest of granosc never calls ``pm.hook`` itself: it asks the registry.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import os
 import time
@@ -90,7 +91,7 @@ _HOOKS = {
 }
 
 
-def _item_types() -> dict[str, type]:
+def _item_types() -> dict[str, type[Any]]:
     """The type each hook registers, by kind.  Imported when plugins load, not
     with this module: ``granosc --help`` and a cached ``granosc laws``
     import the registry without sympy."""
@@ -440,7 +441,7 @@ class Registry:
                               "run 'pip install -e .' in it")
         for module_name in self._builtins:
             short = module_name.rsplit(".", 1)[-1]
-            self._load_one(short, "granosc", version, module_name, lambda m=module_name: importlib.import_module(m))
+            self._load_one(short, "granosc", version, module_name, functools.partial(importlib.import_module, module_name))
         if self._entry_points:
             for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
                 dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"

@@ -157,6 +157,7 @@ def _judges() -> dict[str, Any]:
     modules = []
     for name in names:
         path = getattr(sys.modules.get(name), "__file__", None)
+        assert path is not None, name  # granosc's own modules, imported and from files
         with open(path, "rb") as fh:  # granosc's own modules, present: an error here is a broken install
             modules.append([name, hashlib.sha256(fh.read()).hexdigest()])
     return {"granosc": granosc_version(), "sympy": sp.__version__, "modules": modules}
