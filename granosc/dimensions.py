@@ -23,7 +23,7 @@ from fractions import Fraction
 import sympy as sp
 
 from .errors import ParameterError
-from .units import QUANTITY_NAMES, SI_DIMENSIONS
+from .units import SI_DIMENSIONS, describe_dimension
 
 __all__ = ["Dimension", "DimensionError", "DIMENSIONLESS", "dimension_of", "unit_dimension"]
 
@@ -101,14 +101,7 @@ class Dimension:
         >>> unit_dimension("Pa").text(), Dimension(Fraction(1), Fraction(1, 2)).text()
         ('a pressure (Pa)', 'kg m^1/2')
         """
-        for unit in SI_DIMENSIONS:  # "1" comes before "rad": a pure number is not called an angle
-            if unit_dimension(unit) == self:
-                return f"{QUANTITY_NAMES[unit]} ({unit})"
-        parts = []
-        for name, e in (("kg", self.mass), ("m", self.length), ("s", self.time)):
-            if e:
-                parts.append(name if e == 1 else f"{name}^{e}")
-        return " ".join(parts)
+        return describe_dimension(self.mass, self.length, self.time)
 
 
 DIMENSIONLESS = Dimension()

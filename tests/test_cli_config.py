@@ -43,7 +43,8 @@ def test_units(text, unit, expected):
 
 
 @pytest.mark.parametrize("text, unit, message", [
-    ("0.4 furlong", "m", "unknown unit 'furlong'"),
+    ("0.4 wombat", "m", "unknown unit 'wombat'"),  # not furlong: pint knows it (a length)
+    ("0.4 furlong", "Pa", "'furlong' measures a length (m), but x is a pressure (Pa)"),
     ("17.5 mm", "rad", "measures a length"),
     ("abc", "m", "expected a number followed by a unit"),
     ("40 d", "m", "needs the grains"),
@@ -116,7 +117,7 @@ BAD = {
     "negative stiffness": (FIG6_TOML.replace('K = "2e5 mg/d"', 'K = -5.0'),
                            ["[[laws]] #2 (linear_contact)", "K = -5", "expected 0 < K"]),
     "malformed TOML": (FIG6_TOML.replace("[flow]", "[flow"), ["not valid TOML", "line"]),
-    "unknown unit": (FIG6_TOML.replace('"0.4 mm"', '"0.4 furlong"'), ["[grains]", "d = '0.4 furlong'", "unknown unit"]),
+    "unknown unit": (FIG6_TOML.replace('"0.4 mm"', '"0.4 wombat"'), ["[grains]", "d = '0.4 wombat'", "unknown unit"]),
     "wrong dimension": (FIG6_TOML.replace('"17.5 deg"', '"17.5 mm"'), ["[flow]", "phi", "measures a length", "angle"]),
     "unordered roots": (FIG6_TOML.replace("nu_a = 0.566", "nu_a = 0.62"), ["[[laws]] #1 (cubic)", "nu_a < nu_b < nu_c", "0.62"]),
     "unknown flow key": (FIG6_TOML.replace("nu0 = 0.600", "nu0 = 0.600\nnu_zero = 0.5"), ["[flow]", "unknown key 'nu_zero'", "nu0"]),
