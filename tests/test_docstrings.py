@@ -51,6 +51,8 @@ API_MODULES: dict[str, tuple[str, ...] | None] = {
     "granosc.analysis.trajectory": None,
     "granosc.analysis.sweep": None,
     "granosc.analysis.bifurcation": None,
+    "granosc.analysis.columns": None,
+    "granosc.analysis.frames": None,
     "granosc.analysis.experiment": None,
     "granosc.analysis.parametric": None,
     "granosc.analysis.booming": None,

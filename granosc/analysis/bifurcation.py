@@ -41,9 +41,11 @@ from ..errors import GranoscError
 from ..io.atomic import atomic_open
 from ..numeric.batch import batch_equilibria, branch_roots, derivative, horner
 from ..numeric.roots import BRENT_RTOL, BRENT_XTOL, EDGE_TOL, FOLD_RTOL
+from .columns import BIFURCATION_COLUMNS
 from .results import EquilibriumKind, jsonable
 
 if TYPE_CHECKING:
+    from ..model.quantity import Quantity
     from ..numeric.batch import BatchModel
     from .parametric import EquilibriumPoint, ParametricModel
 
@@ -136,6 +138,9 @@ class Bifurcation:
         The equilibria at each value, in order of ``nu``.
     folds : tuple of Fold
         In order of value.
+    quantity : granosc.model.Quantity or None
+        The quantity varied (SI unit, description), for the faces that show
+        units (:meth:`to_xarray`).
 
     Examples
     --------
@@ -150,6 +155,7 @@ class Bifurcation:
     values: tuple[float, ...]
     equilibria: tuple[tuple[EquilibriumPoint, ...], ...]
     folds: tuple[Fold, ...]
+    quantity: Quantity | None = None
 
     def count(self) -> np.ndarray:
         """Number of equilibria at each value.
@@ -249,10 +255,63 @@ class Bifurcation:
         """
         with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
-            w.writerow([self.name, "nu", "kind", "dp1_dnu_Pa"])
+            w.writerow([self.name, *(c.name for c in BIFURCATION_COLUMNS)])
             for v, eqs in zip(self.values, self.equilibria):
                 for e in eqs:
                     w.writerow([f"{v:.17g}", f"{e.nu:.17g}", e.kind, f"{e.slope:.17g}"])
+
+    def to_pandas(self, folds: bool = False):
+        """The diagram as a :class:`pandas.DataFrame`: a row per equilibrium and
+        value, as :meth:`write_csv` (``nu``, ``kind`` categorical, ``dp1_dnu_Pa``
+        in Pa), indexed by the value (SI) and the equilibrium's place in order
+        of ``nu``; or, with ``folds``, a row per fold (``fold_value``, ``fold_nu``,
+        ``fold_kind``).  Units and descriptions in ``attrs``; see :mod:`granosc.analysis.frames`.
+
+        Parameters
+        ----------
+        folds : bool
+            The folds instead of the equilibria.
+
+        Raises
+        ------
+        GranoscError
+            pandas is not installed (``pip install 'granosc[pandas]'``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> frame = granosc.bifurcation(fig6, "nu0", [0.58, 0.62]).to_pandas()
+        >>> frame["kind"].tolist(), frame.attrs["units"]["dp1_dnu_Pa"]
+        (['centre', 'saddle', 'centre', 'centre'], 'Pa')
+        """
+        from .frames import bifurcation_frame
+
+        return bifurcation_frame(self, folds)
+
+    def to_xarray(self):
+        """The diagram as an :class:`xarray.Dataset`: ``nu``, ``kind`` and
+        ``dp1_dnu_Pa`` on dimensions (the quantity varied, ``equilibrium``: the
+        layout of :attr:`nu`, NaN and ``""`` past each value's last),
+        ``equilibria`` (their number at each value) and the folds on dimension
+        ``fold``, with ``units`` and ``long_name``; see :mod:`granosc.analysis.frames`.
+
+        Raises
+        ------
+        GranoscError
+            xarray is not installed (``pip install 'granosc[xarray]'``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> fig6 = granosc.scenario_model("fig6").model
+        >>> ds = granosc.bifurcation(fig6, "K", [41.0, 410.9]).to_xarray()
+        >>> ds["kind"].values.tolist(), ds["linear_contact.K"].attrs["units"]
+        ([['centre', 'saddle', 'centre'], ['centre', 'saddle', 'centre']], 'N/m')
+        """
+        from .frames import bifurcation_dataset
+
+        return bifurcation_dataset(self)
 
 
 def bifurcation(model, name: str, values) -> Bifurcation:
@@ -291,7 +350,8 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     """
     from .parametric import ParametricModel, concrete, values_of
 
-    name = model.quantity(name, role="quantity to vary").name
+    quantity = model.quantity(name, role="quantity to vary")
+    name = quantity.name
     values = values_of(name, values)
     for v in {float(values.min()), float(values.max())}:
         concrete(model, [name], [v])  # a clear error for a value out of range
@@ -396,7 +456,8 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
         seek(float(values[i]), float(values[i + 1]), eqs[i], eqs[i + 1])
     folds.sort(key=lambda f: f.value)
-    return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds))
+    return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds),
+                       quantity=quantity)
 
 
 def _equilibria(pm: ParametricModel, bm: BatchModel | None, values: np.ndarray) -> tuple[tuple, list[int]]:

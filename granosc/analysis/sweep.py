@@ -23,7 +23,7 @@ import sys
 import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
 
@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import GranoscError, ParameterError, clip, expect_count, expect_real
 from ..io.atomic import atomic_open
 from ..io.csvrows import write_rows
+from .columns import SWEEP_COLUMNS
 from .results import jsonable
 
 __all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
@@ -105,8 +106,7 @@ class SweepPoint:
 
 
 #: The result columns of a sweep after the swept values, in the order of :meth:`SweepPoint.row`.
-RESULT_COLUMNS = ("kind", "orbit", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix",
-                  "equilibria", "error")
+RESULT_COLUMNS = tuple(c.name for c in SWEEP_COLUMNS)  # their units and descriptions: granosc.analysis.columns
 """The result columns of a sweep, after the swept values (the CSV header's order).
 
 Examples
@@ -173,6 +173,10 @@ class SweepResult:
         ``"exact"`` or ``"integrate"``.
     start : dict
         The start of every orbit: ``nu`` or ``nu1``, and ``rate`` (1/s).
+    quantities : dict
+        The swept quantities (:class:`granosc.model.Quantity`: SI unit and
+        description) by full name, for the faces that show units
+        (:meth:`to_xarray`); empty where not known.
 
     Examples
     --------
@@ -186,6 +190,7 @@ class SweepResult:
     columns: dict
     method: str
     start: dict = field(default_factory=dict)
+    quantities: dict = field(default_factory=dict)
 
     @classmethod
     def of_points(cls, names, points: Sequence[SweepPoint], method: str, start: dict | None = None) -> SweepResult:
@@ -326,6 +331,62 @@ class SweepResult:
             fh.write(",".join((*self.names, *RESULT_COLUMNS)) + "\n")
             _write_rows(fh, self.names, self.columns)
 
+    def to_pandas(self):
+        """The sweep as a :class:`pandas.DataFrame`: a row per point in grid order,
+        indexed by the swept values (a ``MultiIndex`` for several), a column per
+        :data:`RESULT_COLUMNS` entry; see :mod:`granosc.analysis.frames`.
+
+        ``kind`` and ``orbit`` are categorical, ``equilibria`` a nullable
+        integer (missing where unknown), the numbers float64 in SI (Hz, s; NaN
+        where a point has none), ``error`` the reason a point failed.  Units and
+        descriptions are in ``attrs["units"]`` and ``attrs["descriptions"]``.
+
+        Raises
+        ------
+        GranoscError
+            pandas is not installed (``pip install 'granosc[pandas]'``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0], "nu0": [0.59, 0.6]},
+        ...                       nu=0.6007)
+        >>> frame = swept.to_pandas()
+        >>> frame.index.names, frame.loc[(4109.0, 0.6), "frequency_hz"].round(2), frame.attrs["units"]["frequency_hz"]
+        (FrozenList(['linear_contact.K', 'nu0']), np.float64(27.5), 'Hz')
+        """
+        from .frames import sweep_frame
+
+        return sweep_frame(self)
+
+    def to_xarray(self):
+        """The sweep as an :class:`xarray.Dataset` on its grid's axes: a K x nu0
+        sweep has dimensions ``linear_contact.K`` and ``nu0`` (one dimension
+        ``point`` where the points are no grid), a variable per
+        :data:`RESULT_COLUMNS` entry with ``units`` and ``long_name``; write it
+        with ``to_netcdf(path, engine="scipy")`` or ``to_zarr(path)``.  See
+        :mod:`granosc.analysis.frames`.
+
+        Raises
+        ------
+        GranoscError
+            xarray is not installed (``pip install 'granosc[xarray]'``).
+
+        Examples
+        --------
+        >>> import granosc
+        >>> swept = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0], "nu0": [0.59, 0.6]},
+        ...                       nu=0.6007)
+        >>> ds = swept.to_xarray()
+        >>> dict(ds.sizes), ds["linear_contact.K"].attrs["units"], ds["period_s"].attrs["units"]
+        ({'linear_contact.K': 2, 'nu0': 2}, 'N/m', 's')
+        >>> ds["frequency_hz"].sel(nu0=0.6).round(2).values.tolist()  # Hz, at K = 41 and 4109 N/m
+        [22.06, 27.5]
+        """
+        from .frames import sweep_dataset
+
+        return sweep_dataset(self)
+
 
 def _columns_of_rows(names: tuple[str, ...], rows: list[dict]) -> dict[str, np.ndarray]:
     """Rows (:meth:`SweepPoint.row`) as columns."""
@@ -364,6 +425,8 @@ class StreamedSweep:
         ``"exact"`` or ``"integrate"``.
     start : dict
         The start of every orbit: ``nu`` or ``nu1``, and ``rate`` (1/s).
+    quantities : dict
+        The swept quantities (:class:`granosc.model.Quantity`) by full name.
 
     Examples
     --------
@@ -383,6 +446,7 @@ class StreamedSweep:
     frequency_range: tuple[float, float]
     method: str
     start: dict = field(default_factory=dict)
+    quantities: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """The summary as plain data for JSON (NaN as ``None``).
@@ -395,6 +459,68 @@ class StreamedSweep:
         """
         return jsonable({"names": list(self.names), "method": self.method, "start": self.start, "path": self.path,
                          "count": self.count, "kinds": self.kinds, "frequency_range": list(self.frequency_range)})
+
+    def result(self) -> SweepResult:
+        """The whole sweep read back from its CSV file into memory, as a :class:`SweepResult`
+        (about 100 bytes a point; a file beyond memory is read in pieces:
+        ``pandas.read_csv(path, chunksize=...)``).
+
+        Raises
+        ------
+        GranoscError
+            pandas (which reads the file) is not installed.
+
+        Examples
+        --------
+        >>> import granosc, pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "k.csv"
+        >>> s = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0]}, nu=0.6007, out=path,
+        ...                   memory_points=1)
+        >>> s.result().column("frequency_hz").round(2).tolist()  # Hz
+        [22.06, 27.5]
+        """
+        from .frames import read_sweep_csv
+
+        return SweepResult(names=self.names, columns=read_sweep_csv(self.path, self.names), method=self.method,
+                           start=dict(self.start), quantities=dict(self.quantities))
+
+    def to_pandas(self):
+        """The sweep read from its CSV file as :meth:`SweepResult.to_pandas` gives it.
+
+        Raises
+        ------
+        GranoscError
+            pandas is not installed.
+
+        Examples
+        --------
+        >>> import granosc, pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "k.csv"
+        >>> s = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0]}, nu=0.6007, out=path,
+        ...                   memory_points=1)
+        >>> s.to_pandas()["kind"].tolist()
+        ['periodic', 'periodic']
+        """
+        return self.result().to_pandas()
+
+    def to_xarray(self):
+        """The sweep read from its CSV file as :meth:`SweepResult.to_xarray` gives it.
+
+        Raises
+        ------
+        GranoscError
+            pandas or xarray is not installed.
+
+        Examples
+        --------
+        >>> import granosc, pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "k.csv"
+        >>> s = granosc.sweep(granosc.scenario_model("fig6").model, {"K": [41.0, 4109.0]}, nu=0.6007, out=path,
+        ...                   memory_points=1)
+        >>> s.to_xarray()["linear_contact.K"].attrs["units"]
+        'N/m'
+        """
+        return self.result().to_xarray()
 
 
 #: The most points of a sweep (or values of a range) by default
@@ -832,6 +958,7 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
                              "equilibrium that moves with the swept values; run an [experiment] instead")
     names, axes = grid_axes(model, params, expect_count("max_points", max_points, 1))
+    quantities = {n: model.quantity(n) for n in names}  # their units and descriptions, for to_xarray()
     memory_points = expect_count("memory_points", memory_points, 1)
     total = math.prod(len(axis) for axis in axes)
     if total > memory_points and out is None:
@@ -846,16 +973,20 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         pm = ParametricModel(model, names)
         if pm.batch is not None:  # the array engine, in this process
             if total > memory_points:
-                return _stream_in_process(pm, spec_json, axes, out, progress, names, start)
+                return replace(_stream_in_process(pm, spec_json, axes, out, progress, names, start),
+                               quantities=quantities)
             columns = _in_process(pm, spec_json, grid_columns(axes, 0, total), progress, names, start)
-            return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
+            return _finish(SweepResult(names=names, columns=columns, method=method, start=start,
+                                       quantities=quantities), out)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
-            return _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol)
+            return replace(_stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol),
+                           quantities=quantities)
         grid = np.stack(grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
         columns = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
                               periods, rtol)
-    return _finish(SweepResult(names=names, columns=columns, method=method, start=start), out)
+    return _finish(SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities),
+                   out)
 
 
 def _finish(result: SweepResult, out) -> SweepResult:
@@ -1257,11 +1388,55 @@ def _end_pool(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
+class _SweepBar:
+    """The tqdm bar :func:`terminal_progress` moves: made at a sweep's first
+    report, closed at its last; a report of another total, or of fewer points
+    than the one before (a new sweep after an interrupted one), starts a new bar."""
+
+    def __init__(self) -> None:
+        self.bar: Any = None
+        self.done = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is not None and (self.bar.total != total or done < self.done):
+            self.close()
+        if self.bar is None:
+            # imported here: only a sweep that shows its progress needs tqdm
+            from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no types
+
+            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="point", file=sys.stderr,
+                            dynamic_ncols=True)
+        else:
+            self.bar.update(done - self.done)
+        self.done = done
+        if done >= total:
+            self.close()
+
+    def close(self) -> None:
+        """End the bar (left on screen, at the count it reached)."""
+        if self.bar is not None:
+            self.bar.close()
+        self.bar, self.done = None, 0
+
+
+_SWEEP_BAR = _SweepBar()
+
+
 def terminal_progress(done: int, total: int) -> None:
-    """A one-line progress bar on stderr."""
-    width = 30
-    filled = int(width * done / total)
-    sys.stderr.write(f"\rsweep [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
+    """A sweep's progress bar, drawn by tqdm (``tqdm.auto``): a line on stderr
+    rewritten in place, or in a notebook with ipywidgets a widget.
+
+    A ``progress(done, total)`` callback (points) for :func:`sweep` and
+    :func:`granosc.analysis.store.sweep_to_store`.  The CLI passes it only
+    when stderr is a terminal and ``--json`` is not given, so pipes, logs and
+    the JSON output stay clean.  A store resumed part-way starts the bar at
+    the points already written.
+
+    Parameters
+    ----------
+    done : int
+        Points finished so far.
+    total : int
+        Points of the sweep.
+    """
+    _SWEEP_BAR(done, total)

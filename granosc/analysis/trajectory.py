@@ -18,6 +18,7 @@ import numpy as np
 from .orbits import Orbit
 from ..display import html_quantities
 from ..io.atomic import atomic_open
+from .columns import TRAJECTORY_COLUMNS
 from .results import jsonable
 
 __all__ = ["Trajectory"]
@@ -192,6 +193,37 @@ class Trajectory:
         nu0 = self.nu0
         with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
-            w.writerow(["t_s", "nu", "nu1", "rate_per_s"])
+            w.writerow([c.name for c in TRAJECTORY_COLUMNS])
             for row in zip(t, nu, nu - nu0, rate):
                 w.writerow([f"{x:.17g}" for x in row])
+
+    def to_pandas(self, samples: bool | None = None):
+        """The run as a :class:`pandas.DataFrame` indexed by time ``t_s`` (s), with
+        ``nu``, ``nu1`` and ``rate_per_s`` (1/s) as :meth:`write_csv` writes them,
+        and for the steps the ``branch`` each was integrated on; units and
+        descriptions in ``attrs``.  See :mod:`granosc.analysis.frames`.
+
+        Parameters
+        ----------
+        samples : bool, optional
+            The evenly spaced samples (True), every step (False), or by default
+            what :meth:`write_csv` writes: the samples if any were taken, else the steps.
+
+        Raises
+        ------
+        GranoscError
+            pandas is not installed (``pip install 'granosc[pandas]'``).
+        ParameterError
+            ``samples=True`` for a run that took none.
+
+        Examples
+        --------
+        >>> import granosc
+        >>> run = granosc.solve(granosc.scenario_model("fig6").model, nu=0.6007, duration=0.05, samples=50)
+        >>> frame = run.to_pandas()
+        >>> len(frame), frame.index.name, frame.attrs["units"]["rate_per_s"]
+        (50, 't_s', '1/s')
+        """
+        from .frames import trajectory_frame
+
+        return trajectory_frame(self, samples)
