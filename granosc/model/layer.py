@@ -30,6 +30,9 @@ __all__ = ["Layer", "LAYER_PARAMETERS"]
 class Layer:
     """Steady state and constants of the layer.
 
+    Each value is an SI number, a string with a fixed unit (``"17.5 deg"``,
+    ``"0.4 mm"``) or a sympy expression.
+
     Parameters
     ----------
     *positional
@@ -46,9 +49,6 @@ class Layer:
     **relation_parameters
         Parameters of the relations that compute missing quantities
         (``e``, ``c_hat``, ``y_over_H``).
-
-    Each value is an SI number, a string with a fixed unit (``"17.5 deg"``,
-    ``"0.4 mm"``) or a sympy expression.
 
     Raises
     ------
