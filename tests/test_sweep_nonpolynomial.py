@@ -56,3 +56,48 @@ def test_a_sweep_the_engine_cannot_compile_is_exact_at_every_point(case):
         assert relative(amplitude, r.amplitude) <= RTOL, (name, value)
     if case == "kinetic":  # the orbits cross the kink at 0.49: the case is what it says
         assert np.all(swept.column("nu_max") > 0.49) and np.all(swept.column("nu_min") < 0.49)
+
+
+def test_a_small_sweep_of_such_a_model_runs_in_this_process(monkeypatch):
+    # a few points are a fraction of a second of work: a pool's start (its workers' imports and
+    # model) costs more than that, so none is started
+    from granosc.analysis import sweep as sweep_module
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a process pool was started for a small sweep")
+
+    monkeypatch.setattr(sweep_module, "process_pool", no_pool)
+    told = []
+    swept = granosc.sweep(kinetic_model(), {"kinetic_random.e": [0.4, 0.8]}, nu=0.47,
+                          progress=lambda done, total: told.append((done, total)))
+    assert list(swept.column("kind")) == ["periodic", "periodic"]
+    assert told[-1] == (2, 2)  # the progress is told the end
+
+
+@pytest.mark.skipif(__import__("multiprocessing").get_start_method() != "fork", reason="workers inherit the model "
+                    "only when they are forked")
+def test_a_pool_s_workers_inherit_the_model_and_never_rebuild_it(monkeypatch):
+    # more points than SCALAR_IN_PROCESS go to a pool; its forked workers find the parent's built
+    # model: a worker that rebuilt it from its spec (sympy, 0.2-0.6 s each) fails here
+    import os
+
+    from granosc.analysis import sweep as sweep_module
+    from granosc.model.model import Model
+
+    parent = os.getpid()
+    build = Model.from_spec.__func__
+
+    def from_spec(cls, spec):
+        if os.getpid() != parent:
+            raise AssertionError("a worker rebuilt the model from its spec")
+        return build(cls, spec)
+
+    monkeypatch.setattr(Model, "from_spec", classmethod(from_spec))
+    monkeypatch.setattr(sweep_module, "SCALAR_IN_PROCESS", 2)
+    monkeypatch.setattr(sweep_module, "_WORKER_CACHE", {})
+    values = np.linspace(0.3, 0.9, 6)
+    swept = granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47)
+    assert list(swept.column("kind")) == ["periodic"] * len(values)
+    here = granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47,
+                         executor=__import__("concurrent.futures").futures.ThreadPoolExecutor(1))
+    assert np.array_equal(swept.column("frequency_hz"), here.column("frequency_hz"))

@@ -968,16 +968,18 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     if executor is None and method == "exact":
-        from .parametric import ParametricModel
-
-        pm = ParametricModel(model, names)
-        if pm.batch is not None:  # the array engine, in this process
+        # built through the workers' own cache: a pool forked below inherits it, built and warm, and
+        # rebuilds nothing with sympy (0.2-0.6 s per worker, more than a small sweep's whole work)
+        pm = _parametric(spec_json, names)
+        if pm.batch is not None or total <= SCALAR_IN_PROCESS:  # the array engine, or little work: here
             if total > memory_points:
                 return replace(_stream_in_process(pm, spec_json, axes, out, progress, names, start),
                                quantities=quantities)
             columns = _in_process(pm, spec_json, grid_columns(axes, 0, total), progress, names, start)
             return _finish(SweepResult(names=names, columns=columns, method=method, start=start,
                                        quantities=quantities), out)
+        if _forks():  # the scalar path's functions are made on first use: once here, not once per worker
+            analyse_points(pm, names, [axis[:1] for axis in axes], start)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
             return replace(_stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol),
@@ -1042,6 +1044,8 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
             cols[key][rest] = found[key]
     else:
         _scalar_points(pm, values, start, cols, rest)
+        if pm.batch is None and progress is not None and len(rest):  # the engine pass told nothing
+            progress(len(rest), len(rest))
     return cols
 
 
