@@ -52,11 +52,12 @@ pint would otherwise compute: sums (``1 m + 1 cm``), numbers raised to
 powers (``10**10**10`` would hold the process for ever), ``%`` as modulo
 and pint's ``inf``/``nan`` names.
 
-Cost: pint is imported, and its registry built (about 0.4 s and 0.4 s on
-the development machine), only when a unit that was never read before is
-parsed; each reading (a scale and exponents, plain data) is kept in
-granosc's on-disk cache (:mod:`granosc.cache`, namespace ``units``), so a
-model file whose units were read once before needs no pint at all.
+Cost: pint is imported, and its registry built (about 0.17 s and 0.16 s of
+CPU time on the development machine, as much as the rest of a 1,000-point
+sweep), only when a unit that was never read before is parsed; each reading
+(a scale and exponents, plain data) is kept in granosc's on-disk cache
+(:mod:`granosc.cache`, namespace ``units``), so a model file whose units
+were read once before needs no pint at all.
 """
 
 from __future__ import annotations
