@@ -30,6 +30,14 @@ a callable, ``False`` for silence, or ``None`` (the default) for a one-line
 report that is rewritten in place: in a Jupyter notebook a text output
 updated in place, on a terminal a line on stderr (only when stderr is a
 terminal, so logs and pipes stay clean).  No dependency is needed for either.
+
+Not tqdm, which draws a sweep's bar (:func:`granosc.analysis.sweep.terminal_progress`):
+this report is a status line, not a bar.  The steps are sympy calls of
+unlike cost, often with no known total, so a bar's fraction and its steps
+per second would say nothing, while the name of the step running says what
+sympy is stuck on; a task quicker than :data:`KEEP_LINE_AFTER` wipes its
+line, and in a notebook the report is a plain text output that needs no
+ipywidgets (tqdm's notebook bar does).
 """
 
 from __future__ import annotations
