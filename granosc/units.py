@@ -187,7 +187,7 @@ Examples
 _MAX_DEPTH = 8
 #: Largest denominator when a float exponent from pint (0.5) is read as a ratio.
 _EXPONENT_DENOMINATOR = 1000
-#: Readings kept in the on-disk cache at most (the cache holds one table).
+#: Readings kept in the on-disk cache at most, the newest (the cache holds one table of them).
 _MAX_CACHED_READINGS = 512
 #: Bump when the reading of a text could change (the grammar or the mapping above).
 _READING_FORMAT = 1
@@ -580,10 +580,12 @@ def _from_disk() -> None:
 
 
 def _to_disk() -> None:
+    """The readings of this process (and those read from the cache) into the
+    cache, the newest :data:`_MAX_CACHED_READINGS` of them."""
     from . import cache
 
-    if len(_readings) <= _MAX_CACHED_READINGS:
-        cache.write("units", _CACHE_MATERIAL, {t: r.to_json() for t, r in _readings.items()}, files=_pint_files())
+    newest = list(_readings.items())[-_MAX_CACHED_READINGS:]
+    cache.write("units", _CACHE_MATERIAL, {t: r.to_json() for t, r in newest}, files=_pint_files())
 
 
 def _exponent(value: float) -> Fraction:
