@@ -225,6 +225,10 @@ def _kernel_of_this_python(app) -> None:
         encoding="utf-8",
     )
     os.environ["JUPYTER_PATH"] = os.pathsep.join(filter(None, [str(data), os.environ.get("JUPYTER_PATH")]))
+    # The kernels draw with ipykernel's inline backend, whose figures are the
+    # cells' outputs: MPLBACKEND=Agg in the environment (CI exports it) would
+    # leave a tutorial's figure as the text "<Figure size ...>".
+    os.environ.pop("MPLBACKEND", None)
 
 
 def setup(app):

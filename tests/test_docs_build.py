@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html as html_module
 import inspect
+import os
 import re
 import shutil
 import subprocess
@@ -31,8 +32,9 @@ GUIDES = ("user-guide", "plugin-guide", "physics-notes", "reproduction", "archit
 GALLERY_FIGURES = 6
 
 
-def sphinx_build(source: Path, out: Path) -> subprocess.CompletedProcess:
-    """``sphinx-build -W -b html SOURCE OUT`` in a fresh process (its doctree cache beside OUT)."""
+def sphinx_build(source: Path, out: Path, **env: str) -> subprocess.CompletedProcess:
+    """``sphinx-build -W -b html SOURCE OUT`` in a fresh process (its doctree cache beside OUT),
+    with ``env`` added to this process's environment."""
     return subprocess.run(
         [
             sys.executable,
@@ -50,6 +52,7 @@ def sphinx_build(source: Path, out: Path) -> subprocess.CompletedProcess:
         capture_output=True,
         text=True,
         check=False,
+        env={**os.environ, **env},
     )
 
 
@@ -158,13 +161,19 @@ def small_site(tmp_path: Path, code: str, index_extra: str = "") -> Path:
 
 
 def test_a_tutorial_is_executed_at_build_time(tmp_path):
-    src = small_site(
-        tmp_path, "import granosc\nprint('f =', round(granosc.scenario_model('fig6').model.layer.number('nu0'), 3))"
+    code = (
+        "import matplotlib.pyplot as plt\nimport granosc\n"
+        "print('nu0 =', round(granosc.scenario_model('fig6').model.layer.number('nu0'), 3))\n"
+        "fig, ax = plt.subplots()\nax.plot([0.0, 1.0], [0.6, 0.7])\nplt.show()"
     )
-    done = sphinx_build(src, tmp_path / "html")
+    # CI exports MPLBACKEND=Agg: the notebook's figure must still be its output
+    done = sphinx_build(small_site(tmp_path, code), tmp_path / "html", MPLBACKEND="Agg")
     assert done.returncode == 0, done.stderr
     html = (tmp_path / "html" / "tutorials" / "throwaway.html").read_text(encoding="utf-8")
-    assert "f = 0.6" in html  # the output the kernel printed, not stored in the notebook
+    assert "nu0 = 0.6" in html  # the output the kernel printed, not stored in the notebook
+    images = re.findall(r'src="\.\./(_images/[^"]+\.png)"', html)
+    assert len(images) == 1 and "Figure size" not in html
+    assert (tmp_path / "html" / images[0]).is_file()
 
 
 def test_a_tutorial_that_raises_fails_the_build(tmp_path):
