@@ -480,12 +480,13 @@ class DemAnalysis:
               f"at the candidate frequency of nu({self.band[0]:g}-{self.band[1]:g} d), which has no significant line")
         out.append(f"slabs (nu = pi/6 n; amplitude {at}):")
         out.append("   z (d)     mean nu   rms      amplitude  own line")
-        for s in self.slabs:
-            if s.spectrum is None:
+        for slab in self.slabs:
+            if slab.spectrum is None:
                 continue
-            own = s.spectrum
-            mark = f"{own.line.frequency:.3g} sqrt(g/d)" if own.significant else "none"
-            out.append(f"  {s.z_low:4g}-{s.z_high:<4g}  {s.mean:.4f}    {s.rms:.4f}   {s.amplitude:.2e}   {mark}")
+            own = slab.spectrum
+            mark = f"{own.line.frequency:.3g} sqrt(g/d)" if own.significant and own.line is not None else "none"
+            out.append(f"  {slab.z_low:4g}-{slab.z_high:<4g}  {slab.mean:.4f}    {slab.rms:.4f}   "
+                       f"{slab.amplitude:.2e}   {mark}")
         return out
 
     def _line_text(self, s: SeriesSpectrum) -> str:

@@ -221,6 +221,7 @@ class ReferenceClaims:
                 parts.append(f"{dem}; model {name}: no prediction: {reading.error or 'none of (a), (b)'}")
                 continue
             p = reading.prediction(reading.basis)
+            assert p is not None  # a reading with a verdict has the prediction it was judged on
             kind = {"amplitude": "(b) the orbit of the DEM's amplitude", "start": "(a) the orbit from its start"}
             others = "; ".join(f"{q.kind} {q.frequency:.4g} sqrt(g/d): {q.agreement}" for q in reading.predictions
                                if q.frequency is not None and q.kind != reading.basis)

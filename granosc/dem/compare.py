@@ -563,9 +563,9 @@ def _none(kind: str, note: str, line: DemLine | None) -> Prediction:
 def _predicted(kind: str, f_hz: float, hz_per_unit: float, line: DemLine | None, *, amplitude=None, start=None,
                nu_min=None, nu_max=None, note: str = "") -> Prediction:
     f = f_hz / hz_per_unit
-    have = line is not None and line.significant
-    agreement = _agreement(f, line.frequency if have else None, line.uncertainty if have else None)
-    ratio = f / line.frequency if have and line.frequency else None
+    seen = line if line is not None and line.significant else None
+    agreement = _agreement(f, seen.frequency if seen else None, seen.uncertainty if seen else None)
+    ratio = f / seen.frequency if seen and seen.frequency else None
     return Prediction(kind, f_hz, f, amplitude, start, nu_min, nu_max, agreement, ratio, note)
 
 
@@ -695,22 +695,21 @@ def predictions(model_file, model, line: DemLine | None, hz_per_unit: float) -> 
 
     out: list[Prediction] = []
     _, centres = _centres(model)
-    a = None
+    a_range: tuple[float, float] | None = None  # the start's periodic orbit, nu_min to nu_max
     if model_file.initial is None:
         out.append(_none("start", f"{model_file.source} has no [initial] start", line))
     else:
         nu, rate = model_file.start(model)
         a = orbit(model, nu, rate)
-        if a.kind != OrbitKind.PERIODIC:
+        if a.kind != OrbitKind.PERIODIC or a.nu_min is None or a.nu_max is None:
             out.append(_none("start", f"the orbit from nu = {nu:.6g} is {a.kind}", line))
-            a_range = None
         else:
             out.append(_predicted("start", a.frequency_hz, hz_per_unit, line, amplitude=a.amplitude, start=nu,
                                   nu_min=a.nu_min, nu_max=a.nu_max))
             a_range = (a.nu_min, a.nu_max)
-    inside = [e for e in centres if a is not None and a.kind == OrbitKind.PERIODIC
-              and a.nu_min <= float(e.nu) <= a.nu_max]
+    inside = [e for e in centres if a_range is not None and a_range[0] <= float(e.nu) <= a_range[1]]
     if inside:
+        assert a_range is not None  # nothing is inside without the start's orbit
         middle = 0.5 * (a_range[0] + a_range[1])
         centre_eq = min(inside, key=lambda e: abs(float(e.nu) - middle))
     elif centres:

@@ -1407,7 +1407,8 @@ def read_deck(path) -> DeckReadback:
     pair: list[str] | None = None
     floor: list[str] | None = None
     angles: list[float] = []
-    timestep = data = None
+    timestep: float | None = None
+    data: Path | None = None
     # '&' continues a command on the next line
     for raw in text.replace("&\n", " ").splitlines():
         tokens = raw.split("#", 1)[0].split()
@@ -1436,6 +1437,7 @@ def read_deck(path) -> DeckReadback:
             missing.append(f"variable {name}")
     if missing:
         raise ConfigError(f"{path}: not a deck granosc dem deck wrote (no {', '.join(missing)})")
+    assert pair is not None and floor is not None and timestep is not None and data is not None  # none missing
     try:
         kn, kt, gamma_n, gamma_t, mu = (float(t) for t in pair[:5])
         damp = int(pair[5])

@@ -43,7 +43,7 @@ from ..errors import (
     unknown_name,
 )
 from .analyse import analyse_run
-from .compare import deck_conditions, dem_line, model_at_deck, predictions
+from .compare import DemLine, deck_conditions, dem_line, model_at_deck, predictions
 
 __all__ = ["CONTRACTION_PREFIX", "FD_STEP", "MAX_EVALUATIONS", "FitParameter", "FitResidual", "FitResult", "fit_runs"]
 
@@ -68,6 +68,19 @@ class _Free:
     contraction: bool = False
 
 
+def _measured(value: float | None, uncertainty: float | None, line: DemLine) -> tuple[float, float]:
+    """A number of a run's significant line and its uncertainty (``sqrt(g/d)`` or volume fraction)."""
+    if value is None or uncertainty is None:
+        raise AnalysisError(f"{line.directory}: the DEM line has no measured value with its uncertainty to fit")
+    return value, uncertainty
+
+
+def _model_amplitude(a: float | None) -> float:
+    """The model orbit's amplitude, which a periodic orbit from the start (match "start") always has."""
+    assert a is not None, "a periodic orbit has an amplitude"
+    return a
+
+
 def _inside(bound: float | None, open_: bool, upward: bool) -> float:
     if bound is None:
         return math.inf if upward else -math.inf
@@ -83,7 +96,7 @@ def _free_quantity(model, name: str) -> _Free:
     inputs = dict(getattr(rule, "inputs", ()) or ())
     numeric = [k for k, v in inputs.items() if not isinstance(v, str)]
     bare = name.removeprefix(CONTRACTION_PREFIX)
-    if bare in numeric and (name.startswith(CONTRACTION_PREFIX) or not _resolves(model, name)):
+    if rule is not None and bare in numeric and (name.startswith(CONTRACTION_PREFIX) or not _resolves(model, name)):
         rel = model.registry.relation(rule.relation)
         p = next(p for p in rel.parameters if p.name == bare)
         return _Free(CONTRACTION_PREFIX + bare, _inside(p.lower, p.lower_open, False),
@@ -414,14 +427,15 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
     if match == "start" and model_file.initial is None:
         raise ParameterError(f"{model_file.source}: no [initial] start; fit with match 'amplitude'")
     x0 = np.array([min(max(f.initial, f.lower), f.upper) for f in frees])
-    cache: dict[tuple, list[tuple[float, float]]] = {}
+    # per run: the model's frequency and (with match "start") amplitude, in the run's units
+    cache: dict[tuple, list[tuple[float, float | None]]] = {}
 
-    def model_side(values) -> list[tuple[float, float]]:
+    def model_side(values) -> list[tuple[float, float | None]]:
         key = tuple(float(v) for v in values)
         if key in cache:
             return cache[key]
         text = ", ".join(f"{f.name} = {v:.9g}" for f, v in zip(frees, key))
-        out = []
+        out: list[tuple[float, float | None]] = []
         for directory, _, line, model in runs:
             try:
                 m = _with_free(model, frees, key)
@@ -429,7 +443,6 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
                     o = orbit(m, *model_file.start(m))
                 else:
                     _, preds = predictions(model_file, m, line, line.hz_per_unit)
-                    o = None
                     p = preds[1]
                     if p.frequency is None:
                         raise AnalysisError(p.note)
@@ -446,9 +459,11 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
     def residuals(values) -> np.ndarray:
         r = []
         for (f, a), (_, _, line, _) in zip(model_side(values), runs):
-            r.append((f - line.frequency) / line.uncertainty)
+            measured, sigma = _measured(line.frequency, line.uncertainty, line)
+            r.append((f - measured) / sigma)
             if use_amplitude:
-                r.append((a - line.amplitude) / line.amplitude_uncertainty)
+                measured, sigma = _measured(line.amplitude, line.amplitude_uncertainty, line)
+                r.append((_model_amplitude(a) - measured) / sigma)
         return np.array(r)
 
     solution = least_squares(residuals, x0, bounds=([f.lower for f in frees], [f.upper for f in frees]),
@@ -471,11 +486,12 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
     side = model_side(solution.x)
     out_r = []
     for (f, a), (directory, _, line, _) in zip(side, runs):
-        out_r.append(FitResidual(directory, "frequency", line.frequency, line.uncertainty, f,
-                                 (f - line.frequency) / line.uncertainty))
+        measured, sigma = _measured(line.frequency, line.uncertainty, line)
+        out_r.append(FitResidual(directory, "frequency", measured, sigma, f, (f - measured) / sigma))
         if use_amplitude:
-            out_r.append(FitResidual(directory, "amplitude", line.amplitude, line.amplitude_uncertainty, a,
-                                     (a - line.amplitude) / line.amplitude_uncertainty))
+            measured, sigma = _measured(line.amplitude, line.amplitude_uncertainty, line)
+            a = _model_amplitude(a)
+            out_r.append(FitResidual(directory, "amplitude", measured, sigma, a, (a - measured) / sigma))
     return FitResult(source=model_file.source, parameters=params, residuals=out_r, chi_squared=chi2, data=data,
                      dof=dof, converged=bool(solution.status > 0), status=int(solution.status),
                      message=str(solution.message), evaluations=int(solution.nfev), match=match,

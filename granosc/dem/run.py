@@ -671,14 +671,17 @@ class _StopRequest:
             self._stop(first)
 
     def _stop(self, first: bool) -> None:
+        proc = self.proc
+        if proc is None:  # not started yet: attach() stops it when it is
+            return
         with contextlib.suppress(OSError):
             if first:
-                self.proc.terminate()
-                self.killer = threading.Timer(STOP_GRACE, self.proc.kill)
+                proc.terminate()
+                self.killer = threading.Timer(STOP_GRACE, proc.kill)
                 self.killer.daemon = True
                 self.killer.start()
             else:
-                self.proc.kill()
+                proc.kill()
 
     def attach(self, proc: subprocess.Popen) -> None:
         """LAMMPS is started: a signal that came before it stops it now."""
@@ -846,19 +849,20 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
     state_path = directory / STATE_FILE
     # what an earlier granosc, killed before it could, left unstitched
     _stitch_parts(directory, state)
-    start = state.steps_done if state.restart else 0
-    if start:
+    restart = state.restart
+    start = state.steps_done if restart else 0
+    if start and restart:
         if start not in deck.segment_ends:
             raise ConfigError(f"{state_path}: steps_done = {start} is not where a segment of the deck ends")
-        if not (directory / state.restart).is_file():
-            raise ConfigError(f"{directory / state.restart}: the restart file of step {start} is gone; the run "
+        if not (directory / restart).is_file():
+            raise ConfigError(f"{directory / restart}: the restart file of step {start} is gone; the run "
                               "cannot go on (start it again in a new directory)")
-        if state.restart_stat and _stat(directory / state.restart) != state.restart_stat:
-            raise ConfigError(f"{directory / state.restart}: written again since {STATE_FILE} recorded it at step "
+        if state.restart_stat and _stat(directory / restart) != state.restart_stat:
+            raise ConfigError(f"{directory / restart}: written again since {STATE_FILE} recorded it at step "
                               f"{start} (size and time differ); the run cannot go on from it (start it again in a "
                               "new directory)")
         files = {"series": f"series.{start}.dat", "slabs": f"slabs.{start}.dat", "log": f"log.{start}.lammps"}
-        variables = ["-var", "resume_from", str(start), "-var", "restart_file", state.restart,
+        variables = ["-var", "resume_from", str(start), "-var", "restart_file", restart,
                      "-var", "series_file", files["series"], "-var", "slabs_file", files["slabs"]]
         state.parts = [p for p in state.parts if p.get("from") != start] + [{"from": start, **files}]
     else:
@@ -910,6 +914,7 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
             stop.attach(proc)
             # every line is read, to the end: a Ctrl-C or SIGTERM stops LAMMPS (stop.catching), whose last
             # lines, a restart file's among them, are still recorded
+            assert proc.stdout is not None  # stdout=PIPE
             for line in proc.stdout:
                 handle(line)
             code = proc.wait()
