@@ -44,6 +44,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import json
 import os
 import re
 import shlex
@@ -86,6 +87,7 @@ class Sample:
     lineno: int  # of the fence, 1-based
     commands: list[Command]
     unchecked: str | None  # the reason given, or None for a sample that is checked
+    python: str | None = None  # a Python sample's script (its output is commands[0].expected)
     files: dict[str, str] = field(default_factory=dict)  # written before it runs (<!-- file: NAME -->)
     scripts: list[str] = field(default_factory=list)  # Python run before it (<!-- run -->)
 
@@ -107,6 +109,7 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
     found: list[Sample] = []
     files: dict[str, str] = {}
     scripts: list[str] = []
+    last = None  # the previous fenced block: (language, lines, index of its fence, the marker above it)
     i = 0
     while i < len(lines):
         fence = re.fullmatch(r"\s*```(\w*)\s*", lines[i])
@@ -120,6 +123,13 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
             i += 1
         i += 1
         marker = lines[start - 1].strip() if start else ""
+        previous, last = last, (fence.group(1), body, start, marker)
+        if fence.group(1) == "text" and previous and previous[0] == "python" and not any(
+                x.strip() for x in lines[previous[2] + len(previous[1]) + 2 : start]):
+            skip = SKIP.match(previous[3])
+            found.append(Sample(document, previous[2] + 1, [Command("python", [x.rstrip() for x in body])],
+                                skip.group("why") if skip else None, python="\n".join(previous[1]) + "\n"))
+            continue
         named = FILE.match(marker)
         if named:
             files[named.group("name")] = "".join(f"{x}\n" for x in body)
@@ -136,7 +146,8 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
         if not any(_is_granosc(c.line) for c in commands):
             continue  # a command to type, not a sample
         skip = SKIP.match(marker)
-        found.append(Sample(document, start + 1, commands, skip.group("why") if skip else None, files, scripts))
+        found.append(Sample(document, start + 1, commands, skip.group("why") if skip else None,
+                            files=files, scripts=scripts))
         files, scripts = {}, []
     return found
 
@@ -344,6 +355,47 @@ def prepare(sample: Sample, cwd: Path) -> None:
         assert done.returncode == 0, f"{sample.id}: the script before it failed:\n{done.stderr}"
 
 
+# Runs each script of a document in a fresh namespace, in order, in one process
+# (one import of granosc and sympy for the lot): {index: [printed, error]}.
+_DRIVER = r"""
+import contextlib, io, json, sys, traceback
+scripts = json.load(open(sys.argv[1]))
+results = {}
+for i, code in enumerate(scripts):
+    out = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            exec(compile(code, f"<sample {i}>", "exec"), {"__name__": "__main__"})
+        results[i] = [out.getvalue(), ""]
+    except BaseException:
+        results[i] = [out.getvalue(), traceback.format_exc()]
+json.dump(results, open(sys.argv[2], "w"))
+"""
+
+
+@pytest.fixture(scope="module")
+def python_outputs(tmp_path_factory):
+    """What each checked Python sample prints, by sample id: (printed, error or "")."""
+    results = {}
+    for document in DOCUMENTS:
+        samples = [s for s in CHECKED if s.document == document and s.python is not None]
+        if not samples:
+            continue
+        cwd = tmp_path_factory.mktemp(Path(document).stem + "-python")
+        for sample in samples_of(document):
+            for name, text in sample.files.items():
+                (cwd / name).write_text(text.replace(TMP, f"{cwd}/"), encoding="utf-8")
+        (cwd / "scripts.json").write_text(json.dumps([s.python.replace(TMP, f"{cwd}/") for s in samples]))
+        done = subprocess.run([sys.executable, "-c", _DRIVER, "scripts.json", "results.json"], cwd=cwd,
+                              capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, done.stderr
+        got = json.loads((cwd / "results.json").read_text())
+        for k, sample in enumerate(samples):
+            printed, error = got[str(k)]
+            results[sample.id] = (printed.replace(f"{cwd}/", TMP), error)
+    return results
+
+
 @pytest.fixture(scope="module")
 def workdirs(tmp_path_factory):
     """One temporary directory per document: its samples run in order there."""
@@ -353,7 +405,23 @@ def workdirs(tmp_path_factory):
 CHECKED = [s for s in all_samples() if s.unchecked is None]
 
 
-@pytest.mark.parametrize("sample", CHECKED, ids=[s.id for s in CHECKED])
+CONSOLE = [s for s in CHECKED if s.python is None]
+PYTHON = [s for s in CHECKED if s.python is not None]
+
+
+@pytest.mark.parametrize("sample", PYTHON, ids=[s.id for s in PYTHON])
+def test_python_sample_prints_what_is_shown(sample, python_outputs):
+    printed, error = python_outputs[sample.id]
+    assert not error, f"{sample.id}: the script fails:\n{error}"
+    actual = [x.rstrip() for x in printed.splitlines()]
+    while actual and not actual[-1]:
+        actual.pop()
+    expected = sample.commands[0].expected
+    assert output_matches(expected, actual), (
+        f"{sample.id}: {first_difference(expected, actual)}\n--- printed:\n" + "\n".join(actual))
+
+
+@pytest.mark.parametrize("sample", CONSOLE, ids=[s.id for s in CONSOLE])
 def test_sample_is_what_the_command_prints(sample, workdirs):
     cwd = workdirs[sample.document]
     prepare(sample, cwd)
