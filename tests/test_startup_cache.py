@@ -550,7 +550,9 @@ def test_a_sweep_gives_the_same_rows_cold_warm_and_without_cache_and_a_warm_one_
     env["GRANOSC_CACHE_DIR"] = str(tmp_path / "store")
     cwd = tmp_path / "cwd"
     cwd.mkdir()
-    assert not sweep_process(env, tmp_path / "cold.csv", cwd)  # the array engine needs no scipy
+    # cold, the units are read by pint, which imports scipy where it is installed (pint.compat);
+    # warm, they come from the cache: no pint, and the array engine needs no scipy
+    sweep_process(env, tmp_path / "cold.csv", cwd)
     written = {p: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (tmp_path / "store").rglob("*.json")}
     assert {p.parent.name for p in written} >= {cubic.SLOPE_CACHE, validation.VALIDATION_CACHE}
     assert not sweep_process(env, tmp_path / "warm.csv", cwd)
