@@ -580,19 +580,19 @@ def _atom_from_srepr(text: str) -> Any:
         raise refuse(node)
 
     node = ast.parse(text, mode="eval").body
-    negative = isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Name)
-    if negative:
-        node = node.operand  # -oo
+    negative = False
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Name):
+        negative, node = True, node.operand  # -oo
     if isinstance(node, ast.Name):
         if node.id not in _SYMPY_NAMES:
             raise ValueError(f"not a sympy atom as srepr writes it: the name {clip(node.id)}")
         atom = getattr(sp.S, {"oo": "Infinity", "zoo": "ComplexInfinity", "nan": "NaN", "pi": "Pi", "E": "Exp1",
                               "I": "ImaginaryUnit"}.get(node.id, node.id))
         return -atom if negative else atom
-    if isinstance(node, ast.Call) and not isinstance(node.func, ast.Name):
-        raise ValueError(f"not a sympy atom as srepr writes it: a call of {type(node.func).__name__}")
     if not isinstance(node, ast.Call):
         raise refuse(node)
+    if not isinstance(node.func, ast.Name):
+        raise ValueError(f"not a sympy atom as srepr writes it: a call of {type(node.func).__name__}")
     name = node.func.id
     atoms = {"Symbol": sp.Symbol, "Float": sp.Float, "Integer": sp.Integer, "Rational": sp.Rational}
     cls = atoms.get(name)

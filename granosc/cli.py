@@ -16,6 +16,7 @@ import os
 import re
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 # Only what parsing the command line needs is imported here: numpy, sympy,
 # scipy and matplotlib load inside the commands that use them, so that
@@ -28,7 +29,7 @@ __all__ = ["entry", "main"]
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, status 2, no usage dump
+    def error(self, message: str) -> NoReturn:  # one line, status 2, no usage dump
         self.exit(2, f"granosc: error: {message} (see '{self.prog} --help')\n")
 
 
@@ -151,11 +152,11 @@ def cmd_run(args, solve: bool = True) -> int:
     if args.json:
         if failure is not None:
             raise failure
-        out = {**analysis.to_dict(), "source": mf.source}
+        record = {**analysis.to_dict(), "source": mf.source}
         if tr is not None:
-            out["trajectory"] = tr.to_dict()
-            out["figure"] = str(figure)
-        _dump(out)
+            record["trajectory"] = tr.to_dict()
+            record["figure"] = str(figure)
+        _dump(record)
         return 0
     print(model_text(mf.model, title=f"{mf.name or mf.source}  ({mf.source})", description=mf.description))
     print(analysis_text(analysis))
@@ -722,7 +723,7 @@ def cmd_dem_reference(args) -> int:
 
     from .dem.reference import DEFAULT_SLAB_HEIGHTS, write_reference
 
-    heights = DEFAULT_SLAB_HEIGHTS
+    heights: tuple[float, ...] = DEFAULT_SLAB_HEIGHTS
     if args.slabs is not None:
         try:
             heights = tuple(float(x) for x in args.slabs.replace(",", " ").split())

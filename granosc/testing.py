@@ -503,9 +503,13 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
         raise AssertionError(f"{spec.name}: pressure still has symbols {sorted(map(str, stray))} "
                              "after putting in the parameters and the layer")
     dom = law.domain
-    lo = as_value(dom.lower.xreplace(layer_sub)) if dom.lower is not None else 0.0
-    hi = as_value(dom.upper.xreplace(layer_sub)) if dom.upper is not None else 1.0
-    lo, hi = max(lo, 0.0), min(hi, 1.0)
+    # the edges are sympy numbers once a Domain is made (sp.S only tells the type checker so)
+    lower = as_value(sp.S(dom.lower).xreplace(layer_sub)) if dom.lower is not None else 0.0
+    upper = as_value(sp.S(dom.upper).xreplace(layer_sub)) if dom.upper is not None else 1.0
+    if lower is None or upper is None:
+        raise AssertionError(f"{spec.name}: the domain {dom.text()} has an edge that is not a number once the "
+                             "parameters and the layer are put in")
+    lo, hi = max(lower, 0.0), min(upper, 1.0)
     if not lo < hi:
         raise AssertionError(f"{spec.name}: the domain {dom.text()} is empty inside 0 < nu < 1")
     failures_found, (lo, hi) = _check_singularities(spec.name, expr, dom, lo, hi, layer)
@@ -520,8 +524,8 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
         from .model import Term
 
         term = Term(law=law, pressure=expr, domain=Domain(
-            lower=None if dom.lower is None else dom.lower.xreplace(layer_sub),
-            upper=None if dom.upper is None else dom.upper.xreplace(layer_sub)))
+            lower=None if dom.lower is None else sp.S(dom.lower).xreplace(layer_sub),
+            upper=None if dom.upper is None else sp.S(dom.upper).xreplace(layer_sub)))
         pw = term.piecewise()
         outside = [x for x in (lo - 0.01, hi + 0.01) if 0 < x < 1 and not (lo <= x < hi)]
         for x in outside:

@@ -41,7 +41,7 @@ from ..model.budget import SYMBOLIC_TIMEOUT, Budget, BudgetExceeded, ProgressSte
 from ..model.domains import ConditionalBranch
 from ..numeric.compile import compiled, exact_poly
 from ..numeric.roots import model_roots
-from .results import DomainEdge, Equilibrium, EquilibriumAnalysis
+from .results import DomainEdge, Equilibrium, EquilibriumAnalysis, EquilibriumKind
 
 __all__ = ["analyse", "classify"]
 
@@ -148,17 +148,17 @@ def classify(model, nu: float, slope: float, branch: str, multiplicity: int = 1,
     w2 = slope / inertia
     nu1 = nu - float(model.nu0)
     if fold or multiplicity > 1:
-        return Equilibrium(nu=nu, nu1=nu1, kind="degenerate", branch=branch, slope=slope, omega_squared=w2,
-                           eigenvalues=(0.0, 0.0), multiplicity=max(multiplicity, 2))
+        return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.DEGENERATE, branch=branch, slope=slope,
+                           omega_squared=w2, eigenvalues=(0.0, 0.0), multiplicity=max(multiplicity, 2))
     if w2 > 0:
         omega = math.sqrt(w2)
         f, fr = _frequencies(model, omega)
-        return Equilibrium(nu=nu, nu1=nu1, kind="centre", branch=branch, slope=slope, omega_squared=w2,
-                           eigenvalues=(complex(0, omega), complex(0, -omega)), omega=omega,
+        return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.CENTRE, branch=branch, slope=slope,
+                           omega_squared=w2, eigenvalues=(complex(0, omega), complex(0, -omega)), omega=omega,
                            frequency_hz=f, frequency_reduced=fr, multiplicity=multiplicity)
     rate = math.sqrt(-w2)
-    return Equilibrium(nu=nu, nu1=nu1, kind="saddle", branch=branch, slope=slope, omega_squared=w2,
-                       eigenvalues=(rate, -rate), growth_rate=rate, multiplicity=multiplicity)
+    return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.SADDLE, branch=branch, slope=slope,
+                       omega_squared=w2, eigenvalues=(rate, -rate), growth_rate=rate, multiplicity=multiplicity)
 
 
 def _eigs(w2: float) -> list:
@@ -191,7 +191,7 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
         if ev.is_root:
             names = ", ".join(f"{lab} {sd} edge" for lab, sd in edge_laws.get(e, []))
             found.append(Equilibrium(
-                nu=e, nu1=e - float(model.nu0), kind="boundary",
+                nu=e, nu1=e - float(model.nu0), kind=EquilibriumKind.BOUNDARY,
                 branch=f"{branches[ev.branch - 1].name} | {branches[ev.branch].name}",
                 slope=sa, omega_squared=sa / inertia, eigenvalues=(), edge=names,
                 one_sided={
@@ -228,16 +228,16 @@ def _ordering_substitution(model) -> dict[sp.Symbol, sp.Expr]:
     return sub
 
 
-def _sign_kind(w2: sp.Expr, ordering: dict[sp.Symbol, sp.Expr] | None = None) -> str:
+def _sign_kind(w2: sp.Expr, ordering: dict[sp.Symbol, sp.Expr] | None = None) -> EquilibriumKind:
     if ordering:
         w2 = sp.factor(w2.xreplace(ordering))
     if w2.is_positive:
-        return "centre"
+        return EquilibriumKind.CENTRE
     if w2.is_negative:
-        return "saddle"
+        return EquilibriumKind.SADDLE
     if w2.is_zero:
-        return "degenerate"
-    return "undetermined"
+        return EquilibriumKind.DEGENERATE
+    return EquilibriumKind.UNDETERMINED
 
 
 def _tidy(expr: sp.Expr) -> sp.Expr:
@@ -317,11 +317,11 @@ def _branch_roots(expr: sp.Expr, name: str) -> _Roots:
     if expr.is_polynomial(nu):
         expr = sp.factor(expr, nu)
         poly = sp.Poly(expr, nu)
-        roots = sp.roots(poly, multiple=False)
-        if sum(roots.values()) < poly.degree():
+        closed = sp.roots(poly, multiple=False)
+        if sum(closed.values()) < poly.degree():
             raise AnalysisError(f"sympy could not find every root of p1 on branch {name} in closed form")
         dp = sp.diff(expr, nu)
-        return _Roots(roots, lambda r: dp.xreplace({nu: r}))
+        return _Roots(closed, lambda r: dp.xreplace({nu: r}))
     exact = _exact(expr)
     if exact.is_rational_function(nu):
         num, den = sp.fraction(sp.cancel(sp.together(exact), nu))
@@ -395,11 +395,12 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
     slope = _tidy_factor(found.slope_at(r))
     w2 = _tidy_factor(slope / inertia)
     if mult > 1:
-        kind = "degenerate"
+        kind = EquilibriumKind.DEGENERATE
     elif affordable(w2):
         kind = _sign_kind(w2, ordering)
     else:
-        kind = "undetermined"  # signs of closed forms that large are not decided (values decide them)
+        # signs of closed forms that large are not decided (values decide them)
+        kind = EquilibriumKind.UNDETERMINED
     omega = sp.sqrt(w2) if kind in ("centre", "undetermined") else None
     if kind == "centre":
         eig = (sp.I * omega, -sp.I * omega)

@@ -460,17 +460,17 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
         t_turn, dense = _locate_turn(solver, w_old, y_new[1])
         y_turn = dense(t_turn) if t_turn is not None else None
         # the edge crossed, at the step's end or out and back within it
-        x_far = y_new[0] if t_turn is None else y_turn[0]
+        x_far = y_new[0] if y_turn is None else y_turn[0]
         direction = span.left(y_new[0], x_far)
         if direction is not None:
             dense = dense or solver.dense_output()
             t_c, y_c = _locate_crossing(dense, t_start, t_old, t_new, t_turn, x_far, direction, span)
-            if t_turn is not None and (t_turn < t_c or t_turn == t_c > t_old):
+            if t_turn is not None and y_turn is not None and (t_turn < t_c or t_turn == t_c > t_old):
                 run.turn(t_turn, nu0 + y_turn[0], w_old)
             run.fill_samples(dense, t_c)
             run.point(t_c, nu0 + y_c[0], y_c[1], span.index)
             return _Crossing(t=t_c, y=y_c, direction=direction)
-        if t_turn is not None:
+        if t_turn is not None and y_turn is not None:
             run.turn(t_turn, nu0 + y_turn[0], w_old)
         if len(run.sample_t):
             dense = dense or solver.dense_output()
@@ -541,7 +541,7 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     def offset(s):
         return dense(s)[0] - level
 
-    t_lo = t_old
+    t_lo: float | None = t_old
     if t_old == t_start and offset(t_old) * (1.0 if direction == "up" else -1.0) >= 0:
         # on the edge at the restart: the crossing out lies after the dip's turn, or, when the
         # dense output does not resolve the dip, at the far end of the step
@@ -550,10 +550,12 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     if t_lo is None:
         t_c = t_hi
     else:
-        t_c = _bracketed_root(offset, t_lo, t_hi, "the edge crossing")
-        if t_c is None and (offset(t_lo) > 0) == (direction == "up") and t_lo > t_start:
+        root = _bracketed_root(offset, t_lo, t_hi, "the edge crossing")
+        if root is not None:
+            t_c = root
+        elif (offset(t_lo) > 0) == (direction == "up") and t_lo > t_start:
             t_c = t_lo  # past the edge already where the step began
-        elif t_c is None:
+        else:
             t_c = t_hi  # the dense output never reaches the edge: the step end that does
         if t_c <= t_start:  # a restart of zero length would find this crossing again: refused
             t_c = t_hi

@@ -25,6 +25,7 @@ import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
@@ -37,6 +38,9 @@ from ..numeric.compile import CompiledBranch, CompiledModel, compile_expression,
 from ..numeric.roots import model_roots, newton_polish
 from .orbits import OrbitProblem
 from .results import EquilibriumKind
+
+if TYPE_CHECKING:  # annotations only
+    from ..model.model import Model
 
 __all__ = ["EquilibriumPoint", "FoldPoint", "ParametricModel"]
 
@@ -169,7 +173,7 @@ class ParametricModel:
             terms = free.terms
             moving = any(set(self.symbols) & sp.sympify(e).free_symbols for t in terms for _, e in t.domain.edges)
             if moving:
-                self._layouts = _Layouts(free, terms, self.symbols, self.names)
+                self._layouts: _Layouts | None = _Layouts(free, terms, self.symbols, self.names)
                 return
             free.branches
         except AnalysisError as exc:
@@ -249,7 +253,7 @@ class ParametricModel:
 
     # -- evaluation -------------------------------------------------------------------
 
-    def p1(self, nu, values) -> np.ndarray:
+    def p1(self, nu, values) -> np.ndarray | float:
         """``p1`` (Pa) at volume fractions ``nu`` (an array or a number) for one set of ``values``.
 
         Parameters
@@ -271,7 +275,7 @@ class ParametricModel:
             return cm.p1(float(nu), *values)
         return cm.p1_array(nu, *values)
 
-    def dp1(self, nu, values) -> np.ndarray:
+    def dp1(self, nu, values) -> np.ndarray | float:
         """``dp1/dnu`` (Pa) at volume fractions ``nu`` (from the branch above at an edge).
 
         Parameters
@@ -326,7 +330,7 @@ class ParametricModel:
         """
         return self.at(values).compiled.nu0_of(*values)
 
-    def potential(self, nu, values) -> np.ndarray:
+    def potential(self, nu, values) -> np.ndarray | float:
         """``U(nu)`` at ``values``, 1/s^2 (compiled on first use).
 
         Parameters
@@ -551,7 +555,7 @@ class _Layout:
 class _Layouts:
     """The layouts of a parametric model whose edges move with the values (see the module)."""
 
-    model: object
+    model: Model
     terms: tuple
     free: tuple[sp.Symbol, ...]
     names: tuple[str, ...]

@@ -728,8 +728,10 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     count = (y.size - length) // shift + 1
     dof = _welch_dof(count, length, shift)
     df = 1.0 / (length * step)
-    common = {"name": name, "samples": t.size, "step": step, "transient": tr, "analysed": int(y.size), "duration": y.size * step,
-                  "mean": mean, "rms": rms, "false_alarm_level": alpha, "segments": count, "dof": dof, "resolution": df}
+    # the fields every spectrum of this series has, line or not
+    common: dict[str, Any] = {"name": name, "samples": t.size, "step": step, "transient": tr, "analysed": int(y.size),
+                              "duration": y.size * step, "mean": mean, "rms": rms, "false_alarm_level": alpha,
+                              "segments": count, "dof": dof, "resolution": df}
     empty = np.empty(0)
     if rms == 0.0 or rms <= 1e-14 * abs(mean):  # constant to rounding: no spectrum to speak of
         return SeriesSpectrum(verdict=LineVerdict.CONSTANT, line=None, frequencies=empty, power=empty,

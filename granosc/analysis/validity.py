@@ -13,6 +13,7 @@ pressures in Pa.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -156,14 +157,14 @@ def range_warnings(model, trajectory, label: str = "") -> tuple[RangeWarning, ..
         return ()
     cm = compiled(model)
     cuts = [lo, hi]
-    for b in cm.branches:
-        a, c = max(b.lower, lo), min(b.upper, hi)
+    for branch in cm.branches:
+        a, c = max(branch.lower, lo), min(branch.upper, hi)
         if c > a:
-            cuts += [a, c] + [r.nu for r in bracket_roots(lambda x, f=b.p1: f(x) + p0, b.dp1, a, c)]
+            cuts += [a, c] + [r.nu for r in bracket_roots(lambda x, f=branch.p1: f(x) + p0, branch.dp1, a, c)]
     cuts = sorted(set(cuts))
     # the pieces between the cuts keep the sign of p0 + p1; tense neighbours make one stretch
     stretches: list[list[float]] = []
-    for a, b in zip(cuts, cuts[1:]):
+    for a, b in itertools.pairwise(cuts):
         if cm.p1(0.5 * (a + b)) + p0 < 0:
             if stretches and stretches[-1][1] == a:
                 stretches[-1][1] = b

@@ -236,6 +236,8 @@ class OutputDir:
         return tuple(removed)
 
     def _write_manifest(self, names: set[str]) -> None:
-        write_text(self._root / MANIFEST, json.dumps(
+        root = self._root
+        assert root is not None  # written by finish(), after check() found the directory
+        write_text(root / MANIFEST, json.dumps(
             {"about": "files granosc wrote in this directory: it replaces or removes these and no others",
              "files": sorted(names)}, indent=2) + "\n")

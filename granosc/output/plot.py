@@ -34,7 +34,7 @@ import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -51,13 +51,16 @@ from ..units import ReducedUnits
 from .files import save_figure
 
 if TYPE_CHECKING:
+    from matplotlib.typing import FillStyleType
+
     from ..analysis.spectrum import SeriesSpectrum
 
 __all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
            "figure_trajectory", "figure_experiment", "figure_eos", "figure_bifurcation", "figure_sweep",
            "tex_label", "tex_name", "TINY_FRACTION", "NEAR_SPANS", "spectrum_panel", "figure_signals", "plot_signals"]
 
-_MARKERS = {"centre": ("o", "full"), "saddle": ("o", "none"), "degenerate": ("s", "full"), "boundary": ("X", "full")}
+_MARKERS: dict[str, tuple[str, FillStyleType]] = {"centre": ("o", "full"), "saddle": ("o", "none"),
+                                                 "degenerate": ("s", "full"), "boundary": ("X", "full")}
 
 #: An orbit whose range of ``nu`` is below this fraction of the range that all
 #: orbits of a figure cover together gets a panel of its own: drawn on the
@@ -742,7 +745,7 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
     '$K$ (N/m)'
     """
     fig, ax = plt.subplots(figsize=(8, 5))
-    styles = {"centre": dict(color="tab:blue", label="centre (stable)"),
+    styles: dict[str, dict[str, Any]] = {"centre": dict(color="tab:blue", label="centre (stable)"),
               "saddle": dict(color="tab:red", label="saddle (unstable)"),
               "boundary": dict(color="k", marker="x", label="on a law edge")}
     for kind, style in styles.items():

@@ -9,6 +9,7 @@ import sympy as sp
 from ..analysis.results import EquilibriumAnalysis
 from ..io import roles
 from ..laws import LawSpec, Relation, as_value
+from ..model.contraction import ContractionRule
 from ..model.layer import LAYER_PARAMETERS
 from ..model.model import Model
 from ..units import ReducedUnits
@@ -121,13 +122,17 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
             lines.append(f"    active  : {law.domain.text()}")
         if not law.subtract_steady:
             lines.append("    as written: not measured from its value at nu0 (nu0 need not be an equilibrium)")
-    c = model.contraction
-    if c is not None:
-        how = c.rule.text() if c.rule is not None else "a fixed scale"
-        lines += ["", f"contraction: nu -> {c.origin:.6g} + {c.scale:.6g} (nu - {c.origin:.6g}) "
-                      f"on the {' and '.join(c.roles)} laws, scale from {how}"]
-        if c.description:
-            lines.append(f"  {c.description}")
+    contraction = model.contraction
+    if contraction is not None:
+        rule = contraction.rule
+        # a rule from a model file is a ContractionRule; one given in Python may be any function
+        how = (rule.text() if isinstance(rule, ContractionRule) else "a fixed scale" if rule is None
+               else f"the function {getattr(rule, '__qualname__', repr(rule))}")
+        lines += ["", f"contraction: nu -> {contraction.origin:.6g} + {contraction.scale:.6g} "
+                      f"(nu - {contraction.origin:.6g}) on the {' and '.join(contraction.roles)} laws, "
+                      f"scale from {how}"]
+        if contraction.description:
+            lines.append(f"  {contraction.description}")
     lines += ["", "layer:"]
     for name, value in model.constants.items():
         p = LAYER_PARAMETERS[name]
