@@ -355,13 +355,14 @@ def prepare(sample: Sample, cwd: Path) -> None:
         assert done.returncode == 0, f"{sample.id}: the script before it failed:\n{done.stderr}"
 
 
-# Runs each script of a document in a fresh namespace, in order, in one process
-# (one import of granosc and sympy for the lot): {index: [printed, error]}.
+# Runs each script in a fresh namespace, in order, in its document's directory, in
+# one process (one import of granosc and sympy for all): {index: [printed, error]}.
 _DRIVER = r"""
-import contextlib, io, json, sys, traceback
-scripts = json.load(open(sys.argv[1]))
+import contextlib, io, json, os, sys, traceback
+scripts, target = json.load(open(sys.argv[1])), os.path.abspath(sys.argv[2])
 results = {}
-for i, code in enumerate(scripts):
+for i, (cwd, code) in enumerate(scripts):
+    os.chdir(cwd)
     out = io.StringIO()
     try:
         with contextlib.redirect_stdout(out):
@@ -369,36 +370,50 @@ for i, code in enumerate(scripts):
         results[i] = [out.getvalue(), ""]
     except BaseException:
         results[i] = [out.getvalue(), traceback.format_exc()]
-json.dump(results, open(sys.argv[2], "w"))
+json.dump(results, open(target, "w"))
 """
 
 
 @pytest.fixture(scope="module")
-def python_outputs(tmp_path_factory):
-    """What each checked Python sample prints, by sample id: (printed, error or "")."""
-    results = {}
+def python_run(tmp_path_factory):
+    """The process running every checked Python sample, started before the console samples so
+    that it runs beside them: (process, its directory, [(sample, its document's directory)])."""
+    top = tmp_path_factory.mktemp("python-samples")
+    jobs = []
     for document in DOCUMENTS:
-        samples = [s for s in CHECKED if s.document == document and s.python is not None]
-        if not samples:
-            continue
-        cwd = tmp_path_factory.mktemp(Path(document).stem + "-python")
+        cwd = top / Path(document).stem
+        cwd.mkdir()
         for sample in samples_of(document):
             for name, text in sample.files.items():
                 (cwd / name).write_text(text.replace(TMP, f"{cwd}/"), encoding="utf-8")
-        (cwd / "scripts.json").write_text(json.dumps([s.python.replace(TMP, f"{cwd}/") for s in samples]))
-        done = subprocess.run([sys.executable, "-c", _DRIVER, "scripts.json", "results.json"], cwd=cwd,
-                              capture_output=True, text=True, timeout=900)
-        assert done.returncode == 0, done.stderr
-        got = json.loads((cwd / "results.json").read_text())
-        for k, sample in enumerate(samples):
-            printed, error = got[str(k)]
-            results[sample.id] = (printed.replace(f"{cwd}/", TMP), error)
+        jobs += [(s, cwd) for s in CHECKED if s.document == document and s.python is not None]
+    (top / "scripts.json").write_text(json.dumps([(str(cwd), s.python.replace(TMP, f"{cwd}/")) for s, cwd in jobs]))
+    process = subprocess.Popen([sys.executable, "-c", _DRIVER, "scripts.json", "results.json"], cwd=top,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    yield process, top, jobs
+    if process.poll() is None:
+        process.kill()
+    process.wait()
+
+
+@pytest.fixture(scope="module")
+def python_outputs(python_run):
+    """What each checked Python sample printed, by sample id: (printed, error or "")."""
+    process, top, jobs = python_run
+    _, err = process.communicate(timeout=900)
+    assert process.returncode == 0, err
+    got = json.loads((top / "results.json").read_text())
+    results = {}
+    for k, (sample, cwd) in enumerate(jobs):
+        printed, error = got[str(k)]
+        results[sample.id] = (printed.replace(f"{cwd}/", TMP), error)
     return results
 
 
 @pytest.fixture(scope="module")
-def workdirs(tmp_path_factory):
-    """One temporary directory per document: its samples run in order there."""
+def workdirs(tmp_path_factory, python_run):
+    """One temporary directory per document: its samples run in order there (the Python
+    samples' processes are started first, to run beside them)."""
     return {d: tmp_path_factory.mktemp(Path(d).stem) for d in DOCUMENTS}
 
 
@@ -407,18 +422,6 @@ CHECKED = [s for s in all_samples() if s.unchecked is None]
 
 CONSOLE = [s for s in CHECKED if s.python is None]
 PYTHON = [s for s in CHECKED if s.python is not None]
-
-
-@pytest.mark.parametrize("sample", PYTHON, ids=[s.id for s in PYTHON])
-def test_python_sample_prints_what_is_shown(sample, python_outputs):
-    printed, error = python_outputs[sample.id]
-    assert not error, f"{sample.id}: the script fails:\n{error}"
-    actual = [x.rstrip() for x in printed.splitlines()]
-    while actual and not actual[-1]:
-        actual.pop()
-    expected = sample.commands[0].expected
-    assert output_matches(expected, actual), (
-        f"{sample.id}: {first_difference(expected, actual)}\n--- printed:\n" + "\n".join(actual))
 
 
 @pytest.mark.parametrize("sample", CONSOLE, ids=[s.id for s in CONSOLE])
@@ -435,6 +438,18 @@ def test_sample_is_what_the_command_prints(sample, workdirs):
             f"{sample.id}: $ {command.line}\n{first_difference(command.expected, actual)}\n"
             "--- printed:\n" + "\n".join(actual)
         )
+
+
+@pytest.mark.parametrize("sample", PYTHON, ids=[s.id for s in PYTHON])
+def test_python_sample_prints_what_is_shown(sample, python_outputs):
+    printed, error = python_outputs[sample.id]
+    assert not error, f"{sample.id}: the script fails:\n{error}"
+    actual = [x.rstrip() for x in printed.splitlines()]
+    while actual and not actual[-1]:
+        actual.pop()
+    expected = sample.commands[0].expected
+    assert output_matches(expected, actual), (
+        f"{sample.id}: {first_difference(expected, actual)}\n--- printed:\n" + "\n".join(actual))
 
 
 def test_every_document_has_samples_and_unchecked_samples_say_why():
