@@ -1079,7 +1079,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     A Ctrl-C anywhere in the command ends it with one line and status 130,
     also where Python cannot raise it cleanly (:mod:`granosc.interrupt`).
+    Figures are drawn with matplotlib's Agg backend unless ``MPLBACKEND``
+    says otherwise: the command writes files and opens no window.
     """
+    # read by matplotlib when it is first imported; the library itself chooses no backend
+    os.environ.setdefault("MPLBACKEND", "Agg")
     with CTRL_C:
         try:
             return _main(argv)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import subprocess
+import sys
 
 import matplotlib.figure
 import numpy as np
@@ -337,3 +340,30 @@ def test_bifurcation_and_sweep_axes_name_the_quantity_in_mathtext():
     assert fig.axes[1].get_xlabel() == "$K$ (N/m)"
     assert _legend_texts(fig.axes[0]) == [r"$\phi = 0.3$", r"$\phi = 0.31$"]
     fig.canvas.draw()
+
+
+@pytest.mark.parametrize("module", ["granosc.output.plot", "granosc.dem.analyse"])
+def test_importing_granosc_s_figures_leaves_the_user_s_backend_alone(module):
+    # a notebook's inline backend (here: svg, chosen before the import) must survive granosc's
+    # figures, which used to force Agg at import and left a notebook's figures as '<Figure ...>' text
+    code = ("import matplotlib; matplotlib.use('svg'); import importlib; "
+            f"m = importlib.import_module('{module}'); "
+            "getattr(m, '_pyplot', lambda: None)(); import matplotlib.pyplot as plt; "
+            "fig, ax = plt.subplots(); print(matplotlib.get_backend())")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "svg"
+
+
+def test_the_command_draws_with_agg_unless_told_otherwise(tmp_path):
+    # the CLI writes files and opens no window, with no MPLBACKEND set and a display-less backend
+    # chosen for it; an explicit MPLBACKEND is the user's
+    code = ("import sys, matplotlib; from granosc import cli; "
+            f"status = cli.main(['solve', '--scenario', 'fig6', '--plot', r'{tmp_path / 'f.png'}']); "
+            "print(status, matplotlib.get_backend())")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[-2:] == ["0", "agg"]
+    assert (tmp_path / "f.png").stat().st_size > 0

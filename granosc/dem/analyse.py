@@ -647,9 +647,7 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
 
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
+    # no backend forced (see granosc.output.plot): the CLI draws with Agg, a notebook inline
     import matplotlib.pyplot as plt
 
     return plt

@@ -1,11 +1,14 @@
-"""Figures (matplotlib, headless): time series, phase portraits, pressure laws,
+"""Figures (matplotlib): time series, phase portraits, pressure laws,
 and the spectra of measured series (``granosc spectrum --plot``; the DEM figures use its panel).
 
 Each figure has two faces: ``figure_<name>`` builds and returns the
 matplotlib :class:`~matplotlib.figure.Figure` (to inspect, test, or show in a
 notebook), and ``plot_<name>`` writes it to a file (PNG, or any format
-matplotlib knows from the file name) and returns the path.  The Agg backend
-is used, so no display is needed.
+matplotlib knows from the file name) and returns the path.  No backend is
+chosen here: a library that forced one would take a notebook's inline figures
+(or a script's windows) away from its user.  The ``granosc`` command writes
+files only and draws with Agg (:func:`granosc.cli.main`); elsewhere
+matplotlib's own choice holds (Agg where there is no display).
 
 What the figures show, beyond the curves:
 
@@ -37,8 +40,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
