@@ -200,7 +200,7 @@ def test_a_real_cube_root_passes_the_check(run_cli, write_model):
     from granosc.testing import registered
 
     with registered(_complex_law("real_cbrt", lambda A: A * sp.real_root(granosc.symbols.nu**2 - 4, 3)), "cbrt"):
-        status, out, err = run_cli("analyze", write_model(COMPLEX_FILE.format(law="real_cbrt")))
+        _status, _out, err = run_cli("analyze", write_model(COMPLEX_FILE.format(law="real_cbrt")))
     assert "complex" not in err
 
 
@@ -257,3 +257,22 @@ def test_a_huge_value_is_not_echoed_in_full(call):
     with pytest.raises(granosc.GranoscError) as exc:
         call()
     assert len(str(exc.value)) < 400 and "\n" not in str(exc.value)
+
+
+def test_nearest_on_a_symbolic_analysis_is_one_clear_error():
+    # it raised TypeError("Cannot convert expression to float") from sympy
+    from granosc.errors import AnalysisError
+
+    cubic = granosc.law("cubic", symbolic=True)
+    analysis = granosc.Model(cubic, granosc.Layer.symbolic(nu0=cubic.values["nu_a"])).equilibria()
+    with pytest.raises(AnalysisError, match=r"nearest\(0.6\) needs numeric equilibria: .*nu_a.*with_parameter"):
+        analysis.nearest(0.6)
+
+
+def test_nearest_with_no_equilibria_is_one_clear_error():
+    from granosc.analysis.results import EquilibriumAnalysis
+    from granosc.errors import AnalysisError
+
+    empty = EquilibriumAnalysis(equilibria=())
+    with pytest.raises(AnalysisError, match=r"nearest\(0.5\): this analysis has no equilibria"):
+        empty.nearest(0.5)

@@ -502,7 +502,24 @@ class EquilibriumAnalysis:
         >>> import granosc
         >>> str(granosc.scenario_model("fig6").model.equilibria().nearest(0.59).kind)
         'saddle'
+
+        Raises
+        ------
+        AnalysisError
+            The analysis has no equilibria, or its volume fractions are not
+            numbers (a symbolic analysis: give the symbols values first,
+            ``model.with_parameter(name, value).equilibria()``).
         """
+        from ..errors import AnalysisError
+
+        if not self.equilibria:
+            raise AnalysisError(f"nearest({nu!r}): this analysis has no equilibria in the physical range")
+        symbolic = [e for e in self.equilibria if getattr(sp.sympify(e.nu), "free_symbols", set())]
+        if symbolic:
+            names = sorted({str(s) for e in symbolic for s in sp.sympify(e.nu).free_symbols})
+            raise AnalysisError(f"nearest({nu!r}) needs numeric equilibria: this analysis is {self.mode}, its "
+                                f"equilibria depend on {', '.join(names)}; give them values first "
+                                "(model.with_parameter(name, value).equilibria())")
         return min(self.equilibria, key=lambda e: abs(float(e.nu) - nu))
 
     def to_dict(self) -> dict[str, Any]:
