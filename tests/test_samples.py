@@ -124,11 +124,22 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
         i += 1
         marker = lines[start - 1].strip() if start else ""
         previous, last = last, (fence.group(1), body, start, marker)
-        if fence.group(1) == "text" and previous and previous[0] == "python" and not any(
-                x.strip() for x in lines[previous[2] + len(previous[1]) + 2 : start]):
+        if (
+            fence.group(1) == "text"
+            and previous
+            and previous[0] == "python"
+            and not any(x.strip() for x in lines[previous[2] + len(previous[1]) + 2 : start])
+        ):
             skip = SKIP.match(previous[3])
-            found.append(Sample(document, previous[2] + 1, [Command("python", [x.rstrip() for x in body])],
-                                skip.group("why") if skip else None, python="\n".join(previous[1]) + "\n"))
+            found.append(
+                Sample(
+                    document,
+                    previous[2] + 1,
+                    [Command("python", [x.rstrip() for x in body])],
+                    skip.group("why") if skip else None,
+                    python="\n".join(previous[1]) + "\n",
+                )
+            )
             continue
         named = FILE.match(marker)
         if named:
@@ -146,8 +157,9 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
         if not any(_is_granosc(c.line) for c in commands):
             continue  # a command to type, not a sample
         skip = SKIP.match(marker)
-        found.append(Sample(document, start + 1, commands, skip.group("why") if skip else None,
-                            files=files, scripts=scripts))
+        found.append(
+            Sample(document, start + 1, commands, skip.group("why") if skip else None, files=files, scripts=scripts)
+        )
         files, scripts = {}, []
     return found
 
@@ -163,28 +175,35 @@ def all_samples() -> list[Sample]:
 # by the command line as the sample writes it. The spectrum's bad files are
 # chute.csv (written by the guide's script) spoiled as the message says.
 _EXTENDS_FIG6 = '[model]\nextends = "fig6"\n'
-_RUNNABLE = FIG6_TOML + '\n[initial]\nnu = 0.6007\n\n[solve]\nperiods = 3\n'
+_RUNNABLE = FIG6_TOML + "\n[initial]\nnu = 0.6007\n\n[solve]\nperiods = 3\n"
 _BOOMING = '\n[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["110 Hz", "70 Hz"]\n'
 TOML_INPUTS = {
     'granosc run bad.toml        # H0 = "40 mm/s"': FIG6_TOML.replace('H0 = "40 d"', 'H0 = "40 mm/s"'),
     "granosc run bad.toml        # nu_c = 0.590": FIG6_TOML.replace("nu_c = 0.667", "nu_c = 0.590"),
     'granosc run bad.toml        # law = "cubik"': FIG6_TOML.replace('law = "cubic"', 'law = "cubik"'),
     "granosc run bad.toml        # C1 = -1": FIG6_TOML.replace("C1 = 1.16326e7", "C1 = -1"),
-    "granosc run bad.toml        # K = 3 added to the cubic": FIG6_TOML.replace("C1 = 1.16326e7", "C1 = 1.16326e7\nK = 3"),
+    "granosc run bad.toml        # K = 3 added to the cubic": FIG6_TOML.replace(
+        "C1 = 1.16326e7", "C1 = 1.16326e7\nK = 3"
+    ),
     'granosc run bad.toml        # phi = "95 deg"': FIG6_TOML.replace('"17.5 deg"', '"95 deg"'),
     "granosc run bad.toml        # a truncated line": FIG6_TOML.rstrip() + "\nnu_star =",
     'granosc solve bad.toml      # [solve] method = "Euler"': _RUNNABLE + 'method = "Euler"\n',
-    'granosc solve bad.toml      # [initial] rate = "1 m/s"': _RUNNABLE.replace("nu = 0.6007", 'nu = 0.6007\nrate = "1 m/s"'),
-    'granosc solve bad.toml      # extends fig6, [experiment] vary = "chains.K"':
-        _EXTENDS_FIG6 + '\n[experiment]\nfigure = "x"\nvary = "chains.K"\nvalues = [1, 2]\n',
-    'granosc solve bad.toml      # extends fig6, [experiment] vary = "linear_contact.G"':
-        _EXTENDS_FIG6 + '\n[experiment]\nfigure = "x"\nvary = "linear_contact.G"\nvalues = [1, 2]\n',
-    'granosc analyze bad.toml    # extends fig6, [[laws]] law = "hertz_chain", remove = true':
-        _EXTENDS_FIG6 + '\n[[laws]]\nlaw = "hertz_chain"\nremove = true\n',
-    'granosc analyze bad.toml    # extends fig6, [contraction] rule = "contraction_power_rule", K = "linear_contact.K", beta = 0.3':
-        _EXTENDS_FIG6 + '\n[contraction]\nrule = "contraction_power_rule"\nK = "linear_contact.K"\nbeta = 0.3\n',
-    'granosc analyze bad.toml    # extends fig6, [contraction] scale = 0.5 and rule = "contraction_power_rule"':
-        _EXTENDS_FIG6 + '\n[contraction]\nscale = 0.5\nrule = "contraction_power_rule"\n',
+    'granosc solve bad.toml      # [initial] rate = "1 m/s"': _RUNNABLE.replace(
+        "nu = 0.6007", 'nu = 0.6007\nrate = "1 m/s"'
+    ),
+    'granosc solve bad.toml      # extends fig6, [experiment] vary = "chains.K"': _EXTENDS_FIG6
+    + '\n[experiment]\nfigure = "x"\nvary = "chains.K"\nvalues = [1, 2]\n',
+    'granosc solve bad.toml      # extends fig6, [experiment] vary = "linear_contact.G"': _EXTENDS_FIG6
+    + '\n[experiment]\nfigure = "x"\nvary = "linear_contact.G"\nvalues = [1, 2]\n',
+    'granosc analyze bad.toml    # extends fig6, [[laws]] law = "hertz_chain", remove = true': _EXTENDS_FIG6
+    + '\n[[laws]]\nlaw = "hertz_chain"\nremove = true\n',
+    (
+        'granosc analyze bad.toml    # extends fig6, [contraction] rule = "contraction_power_rule", '
+        'K = "linear_contact.K", beta = 0.3'
+    ): _EXTENDS_FIG6 + '\n[contraction]\nrule = "contraction_power_rule"\nK = "linear_contact.K"\nbeta = 0.3\n',
+    (
+        'granosc analyze bad.toml    # extends fig6, [contraction] scale = 0.5 and rule = "contraction_power_rule"'
+    ): _EXTENDS_FIG6 + '\n[contraction]\nscale = 0.5\nrule = "contraction_power_rule"\n',
     'granosc booming bad.toml    # extends fig6, [booming] band = ["110 Hz", "70 Hz"]': _EXTENDS_FIG6 + _BOOMING,
     'granosc run bad.toml        # [model] extends = "fig7"': '[model]\nextends = "fig7"\n',
     "granosc solve long.toml            # [solve] periods = 1e9": _EXTENDS_FIG6 + "\n[solve]\nperiods = 1e9\n",
@@ -253,7 +272,7 @@ def line_matches(expected: str, actual: str) -> bool:
     if not m:
         return False
     shown = [t.group() for t in NUMBER_TOKEN.finditer(expected.replace(GAP, " "))]
-    return len(shown) == len(m.groups()) and all(_digits_agree(s, p) for s, p in zip(shown, m.groups()))
+    return len(shown) == len(m.groups()) and all(_digits_agree(s, p) for s, p in zip(shown, m.groups(), strict=True))
 
 
 def output_matches(expected: list[str], actual: list[str]) -> bool:
@@ -304,7 +323,9 @@ def _split_pipe(line: str) -> tuple[str, str | None]:
 
 def _bash(line: str, cwd: Path, stdin: str = "") -> tuple[int, str]:
     env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
-    done = subprocess.run(["bash", "-c", line], cwd=cwd, env=env, input=stdin, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        ["bash", "-c", line], cwd=cwd, env=env, input=stdin, capture_output=True, text=True, timeout=300
+    )
     return done.returncode, done.stdout + done.stderr
 
 
@@ -350,8 +371,9 @@ def prepare(sample: Sample, cwd: Path) -> None:
     for name, text in sample.files.items():
         (cwd / name).write_text(text.replace(TMP, f"{cwd}/"), encoding="utf-8")
     for script in sample.scripts:
-        done = subprocess.run([sys.executable, "-c", script.replace(TMP, f"{cwd}/")], cwd=cwd,
-                              capture_output=True, text=True, timeout=300)
+        done = subprocess.run(
+            [sys.executable, "-c", script.replace(TMP, f"{cwd}/")], cwd=cwd, capture_output=True, text=True, timeout=300
+        )
         assert done.returncode == 0, f"{sample.id}: the script before it failed:\n{done.stderr}"
 
 
@@ -388,8 +410,13 @@ def python_run(tmp_path_factory):
                 (cwd / name).write_text(text.replace(TMP, f"{cwd}/"), encoding="utf-8")
         jobs += [(s, cwd) for s in CHECKED if s.document == document and s.python is not None]
     (top / "scripts.json").write_text(json.dumps([(str(cwd), s.python.replace(TMP, f"{cwd}/")) for s, cwd in jobs]))
-    process = subprocess.Popen([sys.executable, "-c", _DRIVER, "scripts.json", "results.json"], cwd=top,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-c", _DRIVER, "scripts.json", "results.json"],
+        cwd=top,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     yield process, top, jobs
     if process.poll() is None:
         process.kill()
@@ -449,7 +476,8 @@ def test_python_sample_prints_what_is_shown(sample, python_outputs):
         actual.pop()
     expected = sample.commands[0].expected
     assert output_matches(expected, actual), (
-        f"{sample.id}: {first_difference(expected, actual)}\n--- printed:\n" + "\n".join(actual))
+        f"{sample.id}: {first_difference(expected, actual)}\n--- printed:\n" + "\n".join(actual)
+    )
 
 
 def test_every_document_has_samples_and_unchecked_samples_say_why():
@@ -500,12 +528,26 @@ def test_line_and_gap_matching():
 
 
 def test_sample_convention_is_parsed(tmp_path):
-    text = "\n".join([
-        "```console", "$ granosc laws | head -1", "laws:", "$ echo $?", "0", "```",
-        "```console", "$ pip install .", "```",  # no granosc line: a command to type
-        "<!-- not checked: hours of LAMMPS on two cores -->", "```console", "$ granosc dem run d", "```",
-        "```text", "$ granosc run", "```",  # not a console block
-    ])
+    text = "\n".join(
+        [
+            "```console",
+            "$ granosc laws | head -1",
+            "laws:",
+            "$ echo $?",
+            "0",
+            "```",
+            "```console",
+            "$ pip install .",
+            "```",  # no granosc line: a command to type
+            "<!-- not checked: hours of LAMMPS on two cores -->",
+            "```console",
+            "$ granosc dem run d",
+            "```",
+            "```text",
+            "$ granosc run",
+            "```",  # not a console block
+        ]
+    )
     found = samples_of("README.md", text)
     assert [(s.lineno, s.unchecked) for s in found] == [(1, None), (11, "hours of LAMMPS on two cores")]
     assert [c.line for c in found[0].commands] == ["granosc laws | head -1", "echo $?"]
@@ -560,7 +602,7 @@ def _usage_parts(usage: str) -> tuple[list[str], list[tuple[str, str | None, boo
         i += 1
     while i < len(words):
         w = words[i]
-        alternative = (i > 0 and words[i - 1] == "|")
+        alternative = i > 0 and words[i - 1] == "|"
         if w == "[":
             depth += 1
         elif w == "]":
@@ -611,7 +653,71 @@ def test_command_table_matches_the_parser(document, heading):
                 assert name in metavars, f"{usage}: granosc {' '.join(command)} takes no {name} (takes {metavars})"
                 action = next(a for a in positionals if (a.metavar or a.dest) == name)
                 assert (action.nargs in ("?", "*")) == optional, (
-                    f"{usage}: {name} is {'optional' if action.nargs in ('?', '*') else 'required'}")
+                    f"{usage}: {name} is {'optional' if action.nargs in ('?', '*') else 'required'}"
+                )
     if document == "README.md":  # the README's table lists every command
-        every = {name for name in _subparsers(parser)} | {f"dem {a}" for a in _subparsers(_subparsers(parser)["dem"])}
+        every = set(_subparsers(parser)) | {f"dem {a}" for a in _subparsers(_subparsers(parser)["dem"])}
         assert every - seen - {"dem"} == set(), "commands of the parser missing from the README's table"
+
+
+def _command_lines(document: str) -> list[tuple[int, str]]:
+    """Every ``granosc ...`` the document writes, inline (in backticks) or as a ``$`` command: (line, text)."""
+    text = (ROOT / document).read_text(encoding="utf-8")
+    found = [(m.start(), m.group(1)) for m in re.finditer(r"`(granosc [a-z][^`]*)`", text)]
+    found += [
+        (m.start(1), m.group(1))
+        for m in re.finditer(r"^\s*\$ (?:[A-Z_]+=\S+ |timeout -s \w+ \d+ )*(granosc .*)$", text, re.M)
+    ]
+    return sorted((text[:at].count("\n") + 1, line) for at, line in found)
+
+
+def command_problem(parser: argparse.ArgumentParser, line: str) -> str | None:
+    """What is wrong with a ``granosc ...`` command line as the docs write it (None: nothing):
+    an unknown command, a group without its action, an option the command does not have."""
+    words = _split_pipe(line.replace("\\|", "/"))[0].replace("[", " ").replace("]", " ").split()
+    p, path = parser, []
+    for word in words[1:]:
+        subs = _subparsers(p)
+        if not subs or word not in subs:
+            break
+        p, path = subs[word], [*path, word]
+    if not path:
+        return f"{words[1] if len(words) > 1 else ''!r} is not a granosc command"
+    if _subparsers(p):
+        return f"granosc {' '.join(path)} needs an action"
+    options = {s for a in p._actions for s in a.option_strings}
+    for word in words:
+        option = re.match(r"--[a-z][a-z-]*", word)
+        if option and option.group() not in options:
+            return f"granosc {' '.join(path)} has no {option.group()}"
+    return None
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
+def test_every_command_written_exists_with_its_options(document):
+    """Every ``granosc`` command the README and the guides write, in prose, tables and blocks
+    (checked samples or not), is a command of the parser, and each of its ``--options`` is one of it."""
+    parser = cli.build_parser()
+    lines = _command_lines(document)
+    assert len(lines) >= 4
+    problems = [
+        f"{document}:{n}: `{line}`: {command_problem(parser, line)}"
+        for n, line in lines
+        if command_problem(parser, line)
+    ]
+    assert not problems, "\n".join(problems)
+
+
+@pytest.mark.parametrize(
+    ("line", "problem"),
+    [
+        ("granosc sweep --scenario fig6 --param K --range 1:2:3 --plot", None),
+        ("granosc sweep --scenario fig6 --plots f.png", "granosc sweep has no --plots"),
+        ("granosc dem analyse DIR [--band LO:HI] [--json]", None),
+        ("granosc dem DIR", "granosc dem needs an action"),
+        ("granosc simulate x.toml", "'simulate' is not a granosc command"),
+        ("granosc run --out /tmp/run | grep --count x", None),  # options after the pipe are not granosc's
+    ],
+)
+def test_command_problems_are_found(line, problem):
+    assert command_problem(cli.build_parser(), line) == problem
