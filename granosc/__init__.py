@@ -64,7 +64,7 @@ _LAZY = {
     **_VERBS,
 }
 
-__all__ = [
+__all__ = [  # noqa: PLE0604 (*_VERBS: the lazy verbs' names, the keys of a dict)
     "AnalysisError", "ConfigError", "GranoscError", "ParameterError", "PluginError", "UnknownNameError",
     "Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation", "Scenario",
     "LAYER_PARAMETERS", "Layer", "Model", "DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind",

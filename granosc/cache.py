@@ -171,7 +171,7 @@ def env_switch(name: str, error: type[GranoscError] = ConfigError) -> bool:
     Traceback (most recent call last):
     ...
     granosc.errors.ConfigError: GRANOSC_DEMO_SWITCH = 'maybe': expected one of 1, true, yes, on (on) or 0, false, no, off or empty (off)
-    """
+    """  # noqa: E501 (doctest output is one line, as printed)
     value = os.environ.get(name, "").strip().lower()
     if value not in _ON + _OFF:
         raise error(f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "

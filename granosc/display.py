@@ -552,7 +552,7 @@ def unit_latex(unit: str) -> str:
     >>> print(unit_latex("1/s^2"), unit_latex("m^2/s^2"), repr(unit_latex("1")))
     \\mathrm{s^{-2}} \\mathrm{m^{2}\\,s^{-2}} ''
     """
-    numerator, slash, denominator = unit.partition("/")
+    numerator, _slash, denominator = unit.partition("/")
     if "/" in denominator or not unit.strip():
         raise ParameterError(f"unit {unit!r}: expected factors like 'm^2', at most one '/', e.g. 'm^2/s^2'")
     parts = []

@@ -445,8 +445,9 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     is real inside its declared domain (found symbolically, as the model
     does); every construction's pressure has the dimension of a pressure,
     from the units of its parameters and the layer, as registration
-    requires (:func:`granosc.plugin.validation.dimension_errors`); and values just outside every parameter's range, and NaN, are
-    rejected with :class:`granosc.ParameterError`.
+    requires (:func:`granosc.plugin.validation.dimension_errors`); and values
+    just outside every parameter's range, and NaN, are rejected with
+    :class:`granosc.ParameterError`.
 
     Parameters
     ----------
@@ -532,7 +533,7 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
             v = float(pw.xreplace({symbols.nu: sp.Float(x)}))
             if v != 0.0:
                 failures.append(f"law contributes {v!r} Pa at nu = {x:.6g}, outside its domain {dom.text()}")
-    given = {k: v for k, v in law.values.items()}
+    given = dict(law.values)
     for p in c.parameters:
         for bad in _bad_values(p):
             trial: Mapping[str, Any] = {**{k: float(v) for k, v in given.items()}, p.name: bad}

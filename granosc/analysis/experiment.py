@@ -270,7 +270,7 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
     ...     return [Claim("the frequency rises with K", "paper, section 3.2", f[1] > f[0], f"{f[0]:.1f} to {f[1]:.1f} Hz")]
     >>> run_experiment(short, rises, samples=100).claims
     (Claim(statement='the frequency rises with K', source='paper, section 3.2', passed=True, evidence='22.1 to 27.5 Hz'),)
-    """
+    """  # noqa: E501 (doctest output is one line, as printed)
     if not hasattr(model_file, "experiment"):
         raise ParameterError(f"run_experiment: model_file = {clip(repr(model_file))}: expected a ModelFile "
                              "(granosc.load_model or granosc.scenario_model)")
@@ -281,7 +281,7 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
     if settings is None or (settings.duration is None and settings.periods is None):
         raise ParameterError(f"{model_file.source}: [solve] must give duration or periods for the experiment")
     curves = []
-    for value, text in zip(exp.values, exp.labels):
+    for value, text in zip(exp.values, exp.labels, strict=True):
         model = model_file.model.with_parameter(exp.vary, value)
         eqs = tuple((float(e.nu), e.kind) for e in model.equilibria().equilibria)
         nu0 = float(model.nu0)

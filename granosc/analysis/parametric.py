@@ -20,6 +20,7 @@ more than with fixed edges.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Callable, Iterator, Sequence
@@ -165,7 +166,7 @@ class ParametricModel:
         self.names = tuple(names)
         self.symbols = tuple(sp.Symbol(f"_lambda{i}", real=True) for i in range(len(self.names)))
         free = model
-        for name, sym in zip(self.names, self.symbols):
+        for name, sym in zip(self.names, self.symbols, strict=True):
             free = free.with_parameter(name, sym)
         self.model = free
         self.d, self.g = model.number("d"), model.number("g")
@@ -175,7 +176,7 @@ class ParametricModel:
             if moving:
                 self._layouts: _Layouts | None = _Layouts(free, terms, self.symbols, self.names)
                 return
-            free.branches
+            _ = free.branches  # made now, so that a law the values break is refused here, named
         except AnalysisError as exc:
             raise ParameterError(f"cannot vary {', '.join(self.names)}: {self._named(str(exc))}") from None
         self._layouts = None
@@ -584,13 +585,14 @@ class _Layouts:
             layout = self._cache[key] = self._lay_out(values)
         lo, hi = (float(f(*values)) for f in layout.range_bounds)
         bounds = [float(f(*values)) for f in layout.bounds]
+        pieces = zip(itertools.pairwise(bounds), layout.labels, layout.functions, strict=True)
         branches = tuple(CompiledBranch(lower=a, upper=b, labels=labels, p1=p, dp1=dp, expression=expr, free=self.free)
-                         for a, b, labels, (p, dp, expr) in zip(bounds, bounds[1:], layout.labels, layout.functions))
+                         for (a, b), labels, (p, dp, expr) in pieces)
         return _Point(CompiledModel(branches=branches, potential=self._potential, inertia_of=self._inertia,
                                     nu0_of=self._nu0, free=self.free), lo, hi)
 
     def _lay_out(self, values: tuple[float, ...]) -> _Layout:
-        at = {sym: sp.Float(v) for sym, v in zip(self.free, values)}
+        at = {sym: sp.Float(v) for sym, v in zip(self.free, values, strict=True)}
         try:
             rng = physical_range(self.terms, at)
             edges = law_edges(self.terms, at)
@@ -612,7 +614,7 @@ def _function_of(expr: sp.Expr, free: tuple[sp.Symbol, ...]):
 
 
 def _values_text(names, values) -> str:
-    return ", ".join(f"{name} = {v:.6g}" for name, v in zip(names, values))
+    return ", ".join(f"{name} = {v:.6g}" for name, v in zip(names, values, strict=True))
 
 
 def values_of(name: str, values) -> np.ndarray:
@@ -638,6 +640,6 @@ def values_of(name: str, values) -> np.ndarray:
 
 def concrete(model, names, values):
     """``model`` with the quantities ``names`` set to ``values`` (numbers)."""
-    for name, value in zip(names, values):
+    for name, value in zip(names, values, strict=True):
         model = model.with_parameter(name, float(value))
     return model

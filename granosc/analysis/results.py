@@ -391,7 +391,7 @@ class DomainEdge:
         --------
         >>> DomainEdge(0.6, "chains", "lower", -1.2, -1.2).continuous, DomainEdge(0.6, "wall", "lower", 0.0, 5.0).continuous
         (True, False)
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         scale = max(abs(self.p1_below), abs(self.p1_above), 1e-300)
         return abs(self.p1_below - self.p1_above) <= 1e-9 * scale
 
@@ -569,7 +569,7 @@ class EquilibriumAnalysis:
         >>> shown = c1.equilibria().display("expand")
         >>> shown.form, shown.symbolic
         ('expand', True)
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         return EquilibriumDisplay(self, as_form(form), as_width(width))
 
     def table(self, form: Form | str = Form.FACTOR) -> str:
@@ -776,7 +776,8 @@ def _numeric_table(analysis: EquilibriumAnalysis) -> str:
                      e.branch, eig, _num(e.omega, ".5g"), _num(e.frequency_hz, ".5g"),
                      _num(e.frequency_reduced, ".4g")])
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
-    line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
+    def line(cells):
+        return "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
     return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 

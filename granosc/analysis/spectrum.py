@@ -479,7 +479,7 @@ def sampling_step(time, name: str = "time") -> float:
     Traceback (most recent call last):
     ...
     granosc.errors.AnalysisError: t: uneven sampling: sample 2 at 0.3 is 0.2 after sample 1, the usual step is 0.1; expected evenly spaced times (within 0.25 of a step)
-    """
+    """  # noqa: E501 (doctest output is one line, as printed)
     t = np.asarray(time, dtype=float)
     if t.size < 2:
         raise AnalysisError(f"{name}: {t.size} sample(s); expected at least 2 to have a sampling interval")
@@ -584,7 +584,7 @@ def _background(f: np.ndarray, power: np.ndarray, dof: float) -> tuple[np.ndarra
     # spectrum is not biased); no wider than the bins from BACKGROUND_FIRST_BIN and below Nyquist allow
     half = np.clip(np.rint(BACKGROUND_FRACTION * idx), BACKGROUND_MIN_BINS, BACKGROUND_MAX_BINS).astype(int)
     half = np.maximum(0, np.minimum(half, np.minimum(idx - BACKGROUND_FIRST_BIN, n - 1 - idx)))
-    out = np.array([np.median(power[i - h: i + h + 1]) for i, h in zip(idx, half)])
+    out = np.array([np.median(power[i - h: i + h + 1]) for i, h in zip(idx, half, strict=True)])
     # the median of chi^2_nu / nu is below its mean 1: the median of noise is this fraction of its mean
     background = out / (chi2.ppf(0.5, dof) / dof)
     # the bins of a window, correlated by the Hann window's leakage, are worth fewer independent ones, and a

@@ -361,7 +361,7 @@ def _record(names, axes, spec_json: str, start: dict, chunk_points: int) -> dict
 
     return {"format": STORE_FORMAT, "names": list(names), "shape": [len(a) for a in axes], "start": start,
             "method": "exact", "spec_hash": key_hash(spec_json), "granosc_version": granosc_version(),
-            "chunk_points": chunk_points, "axes": [_axis_record(n, a) for n, a in zip(names, axes)],
+            "chunk_points": chunk_points, "axes": [_axis_record(n, a) for n, a in zip(names, axes, strict=True)],
             "result_columns": list(RESULT_COLUMNS), "categories": {k: list(v) for k, v in CATEGORIES.items()}}
 
 
@@ -379,7 +379,8 @@ def _differences(stored: dict, wanted: dict) -> list[str]:
             out.append(f"{what} {clip(json.dumps(stored.get(key)))} in the store, "
                        f"{clip(json.dumps(wanted[key]))} here")
     if stored.get("names") == wanted["names"]:
-        for old, new in zip(stored.get("axes") or [], wanted["axes"]):
+        # strict=False: a damaged store may record fewer axes than its names; the axes it has are compared
+        for old, new in zip(stored.get("axes") or [], wanted["axes"], strict=False):
             if old != new:
                 out.append(f"values of {new['name']}: {old.get('count')} from {old.get('first'):.17g} to "
                            f"{old.get('last'):.17g} in the store, {new['count']} from {new['first']:.17g} to "
@@ -626,7 +627,7 @@ class _Store:
         try:
             group = zarr.open_group(store=str(path), mode="w-", zarr_format=3)
             axis_group = group.create_group("axes")
-            for rec, axis in zip(record["axes"], axes):
+            for rec, axis in zip(record["axes"], axes, strict=True):
                 arr = axis_group.create_array(rec["name"], shape=axis.shape, dtype="f8",
                                               chunks=(min(len(axis), _AXIS_CHUNK),))
                 arr[:] = axis
@@ -688,7 +689,7 @@ class _Store:
 
     def summary(self, path: str, names, computed: int, total: int) -> StoredSweep:
         counts = np.asarray(self.kinds_array[:]).sum(axis=0)
-        kinds = {name: int(c) for name, c in sorted(zip(CATEGORIES["kind"], counts.tolist())) if c}
+        kinds = {name: int(c) for name, c in sorted(zip(CATEGORIES["kind"], counts.tolist(), strict=True)) if c}
         lows, highs = np.asarray(self.fmin_array[:]), np.asarray(self.fmax_array[:])
         span = (float(np.nanmin(lows)), float(np.nanmax(highs))) if np.isfinite(lows).any() else (math.nan, math.nan)
         return StoredSweep(names=tuple(names), path=path, count=total, computed=computed, kinds=kinds,

@@ -548,7 +548,7 @@ class Prediction:
         --------
         >>> Prediction("start", None, None, None, None, None, None, Agreement.NO_PREDICTION, None, "x").to_dict()["kind"]
         'start'
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         return {"kind": self.kind, "frequency_hz": self.frequency_hz, "frequency": self.frequency,
                 "amplitude": self.amplitude, "start": self.start, "nu_min": self.nu_min, "nu_max": self.nu_max,
                 "agreement": str(self.agreement), "ratio": self.ratio, "note": self.note}

@@ -146,7 +146,7 @@ def _with_free(model, free: list[_Free], values) -> Any:
     from ..model.contraction import ContractionRule, contract
 
     rule_values = {}
-    for f, v in zip(free, values):
+    for f, v in zip(free, values, strict=True):
         if f.contraction:
             rule_values[f.name[len(CONTRACTION_PREFIX):]] = float(v)
         else:
@@ -434,7 +434,7 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
         key = tuple(float(v) for v in values)
         if key in cache:
             return cache[key]
-        text = ", ".join(f"{f.name} = {v:.9g}" for f, v in zip(frees, key))
+        text = ", ".join(f"{f.name} = {v:.9g}" for f, v in zip(frees, key, strict=True))
         out: list[tuple[float, float | None]] = []
         for directory, _, line, model in runs:
             try:
@@ -458,7 +458,7 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
 
     def residuals(values) -> np.ndarray:
         r = []
-        for (f, a), (_, _, line, _) in zip(model_side(values), runs):
+        for (f, a), (_, _, line, _) in zip(model_side(values), runs, strict=True):
             measured, sigma = _measured(line.frequency, line.uncertainty, line)
             r.append((f - measured) / sigma)
             if use_amplitude:
@@ -482,10 +482,11 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
         except np.linalg.LinAlgError:
             uncertainties = unscaled = [math.inf] * len(frees)  # a quantity the data do not constrain
     params = [FitParameter(f.name, float(v), u, f.initial, f.lower, f.upper, f.unit, m, bool(active))
-              for f, v, u, m, active in zip(frees, solution.x, uncertainties, unscaled, solution.active_mask)]
+              for f, v, u, m, active in zip(frees, solution.x, uncertainties, unscaled, solution.active_mask,
+                                            strict=True)]
     side = model_side(solution.x)
     out_r = []
-    for (f, a), (directory, _, line, _) in zip(side, runs):
+    for (f, a), (directory, _, line, _) in zip(side, runs, strict=True):
         measured, sigma = _measured(line.frequency, line.uncertainty, line)
         out_r.append(FitResidual(directory, "frequency", measured, sigma, f, (f - measured) / sigma))
         if use_amplitude:

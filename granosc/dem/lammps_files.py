@@ -454,7 +454,7 @@ def read_ave_time(path) -> AveTime:
     >>> s = read_ave_time(p)
     >>> s.names, s.steps.tolist(), s.values["v_zcm"].tolist(), s.partial
     (('v_t', 'v_zcm'), [0, 314], [44.2, 44.21], True)
-    """
+    """  # noqa: E501 (doctest output is one line, as printed)
     path = Path(path)
     whole = split(read_text(path), chunked=False)
     if whole.unnamed is not None:

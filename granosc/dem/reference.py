@@ -372,7 +372,7 @@ def read_data_set(path=None) -> ReferenceDataSet:
     Traceback (most recent call last):
     ...
     granosc.errors.ConfigError: /nonexistent: no DEM reference data set (no dataset.json); write one with granosc dem reference RUN --out /nonexistent
-    """
+    """  # noqa: E501 (doctest output is one line, as printed)
     root = Path(SHIPPED if path is None else path)
     if not (root / INDEX_FILE).is_file():
         raise ConfigError(f"{root}: no DEM reference data set (no {INDEX_FILE}); write one with granosc dem reference "

@@ -426,7 +426,7 @@ def stitch(parts: Iterable[tuple[int, Blocks]]) -> Blocks:
     for k, start in enumerate(starts):
         end = starts[k + 1] if k + 1 < len(starts) else None
         blocks = by_start[start]
-        for step, text in zip(blocks.steps, blocks.texts):
+        for step, text in zip(blocks.steps, blocks.texts, strict=True):
             if step >= start and (end is None or step < end):
                 steps.append(step)
                 texts.append(text)

@@ -197,7 +197,7 @@ def _numbers() -> _Numbers:
                           for e in low_exponent])
     exponent = np.array([e + up for e in low_exponent for up in (0, 1)], np.int64)
     scaling = np.zeros((5, len(exponent)))
-    for i, (x, e) in enumerate(zip(np.repeat(binades, 2).tolist(), exponent.tolist())):
+    for i, (x, e) in enumerate(zip(np.repeat(binades, 2).tolist(), exponent.tolist(), strict=True)):
         hi, top, rest, lo, shift = power[PRECISION - 1 - min(max(e, _E_MIN), _E_MAX)]
         scaling[:, i] = hi, top, rest, lo, math.ldexp(1.0, min(max(x - 53 + shift, -1022), 1023))
     texts = np.frombuffer("".join(f"{v:04d}" for v in range(10000)).encode(), np.uint8).reshape(10000, 4)
@@ -377,7 +377,8 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
         out[undecided] = 0
         out[undecided[~usual], 0] = cells.special[code[~usual]]
         for i in undecided[usual].tolist():  # within TIE_MARGIN of a tie: Python rounds it (26 bytes at most)
-            out[i] = _words(("%.17g" % float(x[i])).encode("ascii") + separator, out.shape[1])
+            # printf's %.17g, the format the CSV promises, written as it is specified
+            out[i] = _words(("%.17g" % float(x[i])).encode("ascii") + separator, out.shape[1])  # noqa: UP031
     return out
 
 
@@ -470,7 +471,7 @@ def _rows_python(columns: Sequence[np.ndarray]) -> str:
             cells.append(["True" if v else "False" for v in col.tolist()])
         else:
             cells.append(list(map("%.17g".__mod__, col.tolist())))
-    return "".join(line + "\n" for line in map(",".join, zip(*cells)))
+    return "".join(line + "\n" for line in map(",".join, zip(*cells, strict=True)))
 
 
 def _length(columns: Sequence[np.ndarray]) -> int:

@@ -16,6 +16,7 @@ parameters, and all of them build the same kind of expression.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
@@ -125,7 +126,7 @@ class Construction:
         granosc.errors.ParameterError: cubic: expected a < b; got a = 0.7, b = 0.6
         """
         names = list(self.ordered)
-        for left, right in zip(names, names[1:]):
+        for left, right in itertools.pairwise(names):
             if not values[left] < values[right]:
                 got = ", ".join(f"{n} = {values[n]:.6g}" for n in names)
                 raise ParameterError(f"{owner}: expected {' < '.join(names)}; got {got}")
@@ -435,7 +436,7 @@ class LawSpec:
         ...                 domain=lambda A, nu_star: Domain(lower=nu_star))
         >>> print(chain.latex())
         p_{\\mathrm{chain}} = A \\left(\\nu - \\nu_{star}\\right)^{2} \\quad \\text{for } \\nu \\ge \\nu_{star},\\ 0 \\text{ otherwise}
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         c = self.construction(construction)
         return _law_latex(self.name, self.symbolic_pressure(c.name), _symbolic_domain(c), width)
 
@@ -618,7 +619,8 @@ class Law:
             return dom
         o, s_ = self.axis_origin, self.axis_scale
         fix = {symbols.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
-        move = lambda e: None if e is None else o + s_ * (sp.sympify(e).xreplace(fix) - o)
+        def move(e):
+            return None if e is None else o + s_ * (sp.sympify(e).xreplace(fix) - o)
         return Domain(lower=move(dom.lower), upper=move(dom.upper), outside=dom.outside)
 
     @functools.cached_property
@@ -777,7 +779,7 @@ class Law:
         >>> import granosc
         >>> print(granosc.law("linear_contact", K=410.92, nu_star=0.6).latex(width=None))
         p_{\\mathrm{linear\\_contact}} = \\frac{1232.76 \\sqrt{2} \\nu_{0} \\left(\\nu - 0.6\\right)}{\\pi d} \\quad \\text{for } \\nu \\ge 0.6,\\ 0 \\text{ otherwise}
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         return _law_latex(self.label, self.pressure, self.domain, width)
 
     def _repr_latex_(self) -> str:

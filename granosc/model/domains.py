@@ -103,7 +103,7 @@ def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[L
         steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in terms
                                 if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
     out = []
-    for a, b in zip(cuts, cuts[1:]):
+    for a, b in itertools.pairwise(cuts):
         mid = 0.5 * (a + b)
         active = [t for t in terms if not t.switching or t.active_at(mid, at)]
         expr = sp.Add(*[t.piece(mid) for t in active]) - steady
@@ -173,7 +173,7 @@ def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[Condit
     defined += [t.domain.condition(x) for t in terms if t.outside == Outside.UNDEFINED]
     out = []
     for mask in itertools.product((True, False), repeat=len(switching)):
-        on = {t.law.label for t, m in zip(switching, mask) if m}
+        on = {t.law.label for t, m in zip(switching, mask, strict=True) if m}
         cond = sp.And(*defined, *[t.domain.condition(x) if t.law.label in on else sp.Not(t.domain.condition(x))
                                   for t in switching])
         if cond is sp.false:

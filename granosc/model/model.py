@@ -57,8 +57,9 @@ IMAGINARY_RTOL = 1e-12
 def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> str | None:
     """The message naming the law, ``nu0`` and the value when a law with
     numbers for all its quantities is complex at ``nu0`` inside its domain
-    (a principal cube root of a negative number, a plugin's ``I``), else ``None``: a complex pressure would otherwise lose its imaginary part
-    in the compiled functions and give a wrong analysis, or none."""
+    (a principal cube root of a negative number, a plugin's ``I``), else
+    ``None``: a complex pressure would otherwise lose its imaginary part in
+    the compiled functions and give a wrong analysis, or none."""
     x0 = as_value(nu0)
     if x0 is None:
         return None
@@ -710,7 +711,7 @@ class Model:
             consts[k] = {"value": f if f is not None else str(v), "unit": LAYER_PARAMETERS[k].unit,
                          "source": self.provenance.get(k, "given")}
         laws = []
-        for law, t in zip(self.laws, self.terms):  # the analyses that describe a model have its terms
+        for law, t in zip(self.laws, self.terms, strict=True):  # the analyses that describe a model have its terms
             d = law.to_dict()
             if t.singular:  # only where granosc derived edges: other laws as before
                 d["domain_from_singularities"] = {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -550,7 +551,7 @@ def continuous_set_of(pressure: sp.Expr, lo: float, hi: float) -> ContinuousSet 
     decided: once per pressure and interval, thresholds included."""
     try:
         cuts = [lo, *(k for k in formula_kinks(pressure) if lo < k < hi), hi]
-        return continuous_set([(a, b, formula_piece(pressure, 0.5 * (a + b))) for a, b in zip(cuts, cuts[1:])],
+        return continuous_set([(a, b, formula_piece(pressure, 0.5 * (a + b))) for a, b in itertools.pairwise(cuts)],
                               lo, hi)
     except Undecidable as exc:
         return exc.reason

@@ -674,7 +674,8 @@ class Registry:
                     raise PluginError(message(item, claim, rival, who))
 
     def _fail(self, info: PluginInfo) -> None:
-        who = f"granosc plugin {info.name!r} from distribution {' '.join(filter(None, (info.distribution, info.version)))}"
+        where = " ".join(filter(None, (info.distribution, info.version)))
+        who = f"granosc plugin {info.name!r} from distribution {where}"
         if self.strict:
             raise PluginError(f"{who} failed (strict mode): {info.error}")
         warnings.warn(f"{who} was skipped: {info.error}", PluginWarning, stacklevel=3)

@@ -110,7 +110,7 @@ def _validate_law(spec: LawSpec, who: str) -> None:
     built = [_build(c) for c in spec.constructions]
     keyed = _law_key(spec, built)
     passed = keyed is not None and cache.read(VALIDATION_CACHE, keyed[0]) == _PASSED
-    for c, made in zip(spec.constructions, built):
+    for c, made in zip(spec.constructions, built, strict=True):
         what = f"{who}: law {spec.name!r} construction {c.name!r}"
         clash = sorted(set(c.parameter_names) & RESERVED)
         if clash:
@@ -193,7 +193,7 @@ def _law_key(spec: LawSpec, built: list) -> tuple[dict[str, Any], list[str]] | N
     key = cache.expression_key
     constructions = []
     try:
-        for c, (expr, dom, derived) in zip(spec.constructions, built):
+        for c, (expr, dom, derived) in zip(spec.constructions, built, strict=True):
             constructions.append({
                 "name": c.name,
                 "parameters": [[p.name, p.unit, key(p.symbol)] for p in c.parameters],

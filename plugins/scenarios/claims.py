@@ -8,6 +8,7 @@ Jenkins, section 3) as restated in docs/physics-notes.md.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import TYPE_CHECKING
 
@@ -56,7 +57,8 @@ def fig4(result) -> list[Claim]:
 
     small = [c for c in below if c.trajectory.amplitude <= 2 * abs(c.nu1) and c.trajectory.nu_max < local_max]
     claims.append(_claim(
-        f"Below the local maximum ({local_max:g}) a small perturbation gives a small oscillation inside the random branch.",
+        f"Below the local maximum ({local_max:g}) a small perturbation gives a small oscillation "
+        "inside the random branch.",
         PAPER_31,
         bool(below) and len(small) == len(below),
         "; ".join(f"{c.label}: amplitude {c.trajectory.amplitude:.3g} (start |nu1| {abs(c.nu1):.3g}), "
@@ -103,11 +105,11 @@ def fig6(result) -> list[Claim]:
     names = [c.label for c in curves]
     claims = [
         _claim("Increasing the particle stiffness gives a higher oscillation frequency.", PAPER_32,
-              len(curves) > 1 and all(b > a for a, b in zip(freqs, freqs[1:])),
-              ", ".join(f"{n}: {f:.4g} Hz" for n, f in zip(names, freqs))),
+              len(curves) > 1 and all(b > a for a, b in itertools.pairwise(freqs)),
+              ", ".join(f"{n}: {f:.4g} Hz" for n, f in zip(names, freqs, strict=True))),
         _claim("Increasing the particle stiffness gives a smaller oscillation amplitude.", PAPER_32,
-              len(curves) > 1 and all(b < a for a, b in zip(amps, amps[1:])),
-              ", ".join(f"{n}: {a:.4g}" for n, a in zip(names, amps))),
+              len(curves) > 1 and all(b < a for a, b in itertools.pairwise(amps)),
+              ", ".join(f"{n}: {a:.4g}" for n, a in zip(names, amps, strict=True))),
         _claim("The frequencies are close to those of the DEM simulations of Richard et al.", PAPER_32, None,
               "not checkable here: the paper gives no DEM frequency values; computed "
               + ", ".join(f"{f:.4g} Hz" for f in freqs)),
