@@ -116,12 +116,12 @@ def hand_equilibria(pieces: Callable[[float], list[Piece]], values: np.ndarray) 
 def compare(ours, hand, values) -> str:
     """Same count and kinds at every value, and the largest |nu_granosc - nu_hand|."""
     miscount, kinds, worst, where = [], 0, 0.0, None
-    for v, eqs, ref in zip(values, ours, hand):
+    for v, eqs, ref in zip(values, ours, hand, strict=True):
         if len(eqs) != len(ref):
             miscount.append(float(v))
             continue
-        kinds += sum(str(e.kind) != k for e, (_, k) in zip(eqs, ref))
-        for e, (nu, _) in zip(eqs, ref):
+        kinds += sum(str(e.kind) != k for e, (_, k) in zip(eqs, ref, strict=True))
+        for e, (nu, _) in zip(eqs, ref, strict=True):
             if abs(e.nu - nu) > worst:
                 worst, where = abs(e.nu - nu), (float(v), e.nu)
     text = (f"{len(values) - len(miscount)} of {len(values)} values with the same count; {kinds} kinds differ; "

@@ -52,7 +52,7 @@ def python_write_rows(fh, columns) -> None:
         else:
             cells.append(list(map("%.17g".__mod__, col.tolist())))
     if cells and cells[0]:
-        fh.write("\n".join(map(",".join, zip(*cells))))
+        fh.write("\n".join(map(",".join, zip(*cells, strict=True))))
         fh.write("\n")
 
 

@@ -60,7 +60,7 @@ def main() -> None:
     print(f"granosc equilibria (model build + exact roots): {t_granosc * 1e3:9.3f} ms")
     print(f"hand-written numpy.roots:                       {t_ref * 1e3:9.3f} ms")
     print(f"ratio granosc / reference:                      {t_granosc / t_ref:9.1f}")
-    for e, (nu, kind, w) in zip(ours.equilibria, ref):
+    for e, (nu, kind, _w) in zip(ours.equilibria, ref, strict=True):
         print(f"  granosc nu = {e.nu:.12f} {e.kind:<7}   reference nu = {nu:.12f} {kind:<7}"
               f"   |d nu| = {abs(e.nu - nu):.1e}")
 

@@ -173,7 +173,7 @@ def main() -> None:
     K_loop = parse_range(RANGE.format(n=args.loop_points), log=True, si_unit="N/m", reduced=mf.units)
     ref_loop = kernel(K_loop)
     t_loop, loop_periods = timed(lambda: np.array([hand_period(model, start, k, T)
-                                                   for k, T in zip(K_loop, ref_loop.period)]))
+                                                   for k, T in zip(K_loop, ref_loop.period, strict=True)]))
     loop_per_point = t_loop.wall / args.loop_points
     loop_cpu_per_point = t_loop.cpu / args.loop_points
     print(f"solve_ivp loop: {loop_per_point * 1e3:.1f} ms per orbit (on {args.loop_points} points), worst "
@@ -208,8 +208,8 @@ def main() -> None:
             measured["in-process"][n], _ = timed(lambda probe=probe: sweep(model, {"K": probe}, nu=start))
             measured["cli"][n] = cli(n, Path(tmp) / "probe.csv")
         print("granosc probes (fixed cost and first cost per point): "
-              + ", ".join(f"{n} point{'s' if n > 1 else ''} in-process {measured['in-process'][n].wall:.2f} s, CLI {measured['cli'][n].wall:.2f} s"
-                          for n in (1, PROBE)))
+              + ", ".join(f"{n} point{'s' if n > 1 else ''} in-process {measured['in-process'][n].wall:.2f} s, "
+                          f"CLI {measured['cli'][n].wall:.2f} s" for n in (1, PROBE)))
         for n in sizes:
             K = grids[n]
             t_hand, hand = timed(lambda K=K: kernel(K))
@@ -249,7 +249,8 @@ def main() -> None:
     print()
     for n, runs, _ in rows:
         hand, ours, cli, loop = runs["hand"].wall, runs["in-process"], runs["cli"], runs["loop"].wall
-        est = lambda t: " (estimated)" if t.estimated else ""
+        def est(t):
+            return " (estimated)" if t.estimated else ""
         cpu = (f", CPU {ours.cpu / runs['hand'].cpu:.1f}" if np.isfinite(ours.cpu) else "")
         print(f"N = {n:>7}: granosc / hand-written vectorised = {ours.wall / hand:.1f}{est(ours)}{cpu} "
               f"(goal <= 1.5); CLI / hand = {cli.wall / hand:.1f}{est(cli)}; "
@@ -258,7 +259,7 @@ def main() -> None:
     for line in checks:
         print(line)
     # who is right where they differ most: a 50-digit quadrature of that orbit
-    for label, (gap, k, f_hand, f_ours, past) in worst.items():
+    for label, (_gap, k, f_hand, f_ours, past) in worst.items():
         T = mpmath_period(fig6_numbers(model), start, k)[0]
         print(f"{label}: worst point K = {k:.6g} N/m (b - nu* = {past:.2g}); against mpmath (50 digits) there: "
               f"hand |f T - 1| = {abs(f_hand * T - 1):.1e}, granosc |f T - 1| = {abs(f_ours * T - 1):.1e}")

@@ -121,7 +121,7 @@ def main() -> None:
     mine = real_on_branch([(e.nu, e.omega_squared, e.branch, (e.condition or "").split(" and ")[-1])
                            for e in ours.equilibria], values)
     theirs = real_on_branch(ref, values)
-    diff = max((abs(x - y) for (x, _), (y, _) in zip(mine, theirs)), default=float("nan"))
+    diff = max((abs(x - y) for (x, _), (y, _) in zip(mine, theirs, strict=True)), default=float("nan"))
 
     print(f"granosc symbolic equilibria (item-4 composition): {t_granosc:9.2f} s")
     print(f"hand-written sympy derivation:                    {t_ref:9.2f} s")

@@ -165,7 +165,7 @@ class Fig6Kernel:
         disc = np.sqrt(d[0] ** 2 + 2 * m * self.f.inertia * g_kink)
         y = np.where(d[0] < 0, (disc - d[0]) / m, 2 * self.f.inertia * g_kink / (disc + d[0]))
         a1, a2, a3 = d[1] / 2, d[2] / 3, d[3] / 4
-        for steps in range(1, NEWTON_MAX + 1):
+        for steps in range(1, NEWTON_MAX + 1):  # noqa: B007 (the count, read after the loop)
             G = g_kink - y * (d[0] + y * (a1 + y * (a2 + y * a3))) * inv_i
             dG = -(d[0] + y * (d[1] + y * (d[2] + y * d[3]))) * inv_i
             step = G / dG
@@ -216,8 +216,9 @@ def mpmath_period(f: Fig6Numbers, start: float, K: float, digits: int = 50) -> t
         a, inertia, kc = mp.mpf(start), mp.mpf(f.inertia), mp.mpf(f.chain_per_K) * mp.mpf(K)
 
         def cubic_integral(x):  # int_a^x k (s - na)(s - nb)(s - nc) - p_c(n0) ds, exact polynomial
-            prim = lambda s: k * (s**4 / 4 - (na + nb + nc) * s**3 / 3 + (na * nb + na * nc + nb * nc) * s**2 / 2
-                                  - na * nb * nc * s) - k * (n0 - na) * (n0 - nb) * (n0 - nc) * s
+            def prim(s):
+                return k * (s**4 / 4 - (na + nb + nc) * s**3 / 3 + (na * nb + na * nc + nb * nc) * s**2 / 2
+                                              - na * nb * nc * s) - k * (n0 - na) * (n0 - nb) * (n0 - nc) * s
             return prim(x) - prim(a)
 
         def gap(x):  # E - U

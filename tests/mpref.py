@@ -61,6 +61,7 @@ building starts); both are cached per model and ``dps``.
 
 from __future__ import annotations
 
+import itertools
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -465,7 +466,7 @@ class ReferenceModel:
                     values.append((x, branch.value(x)))
                 except (ZeroDivisionError, AnalysisError):
                     continue  # a pole at an end
-        for (x0, v0), (x1, v1) in zip(values, values[1:]):
+        for (x0, v0), (x1, v1) in itertools.pairwise(values):
             if v0 == 0 and lo <= x0 < hi:
                 inside.append(mpmath.mpf(x0))
             elif v0 * v1 < 0:
@@ -510,9 +511,9 @@ class ReferenceModel:
             x0, x1 = mpmath.mpf(x0), mpmath.mpf(x1)
             total = mpmath.mpf(0)
             cuts = self._cuts(x0, x1)
-            for l, r in zip(cuts, cuts[1:]):
-                d = 1 if r > l else -1
-                total += d * abs(r - l) * self.branch_between(l, r).mean(l, d, abs(r - l), force_quad=self.force_quad)
+            for lo, r in itertools.pairwise(cuts):
+                d = 1 if r > lo else -1
+                total += d * abs(r - lo) * self.branch_between(lo, r).mean(lo, d, abs(r - lo), force_quad=self.force_quad)
             return total
 
     def potential(self, x) -> mpmath.mpf:
@@ -657,11 +658,11 @@ class ReferenceModel:
             # E - U at every break, from the nearer turning point
             gaps = {a: mpmath.mpf(0), b: mpmath.mpf(0)}
             left = [x for x in breaks if x <= m]
-            for x0, x1 in zip(left, left[1:]):
+            for x0, x1 in itertools.pairwise(left):
                 gaps[x1] = self.gap(x0, gaps[x0], x1)
             from_a = gaps[m]
             right = [x for x in reversed(breaks) if x >= m]
-            for x0, x1 in zip(right, right[1:]):
+            for x0, x1 in itertools.pairwise(right):
                 gaps[x1] = self.gap(x0, gaps[x0], x1)
             largest = max(gaps.values())
             mismatch = abs(from_a - gaps[m])
@@ -669,21 +670,21 @@ class ReferenceModel:
                 raise AnalysisError(f"reference: E - U at the middle of the orbit differs from its two turning "
                                     f"points by {mpmath.nstr(mismatch, 3)} 1/s^2 (largest E - U {mpmath.nstr(largest, 3)})")
             half, error = mpmath.mpf(0), mpmath.mpf(0)
-            for l, r in zip(breaks, breaks[1:]):
-                if l == a:
-                    anchor, d, turning = l, 1, True
+            for lo, r in itertools.pairwise(breaks):
+                if lo == a:
+                    anchor, d, turning = lo, 1, True
                 elif r == b:
                     anchor, d, turning = r, -1, True
-                elif l in over:
-                    anchor, d, turning = l, 1, False
+                elif lo in over:
+                    anchor, d, turning = lo, 1, False
                 elif r in over:
                     anchor, d, turning = r, -1, False
-                elif l < m:
-                    anchor, d, turning = l, 1, False
+                elif lo < m:
+                    anchor, d, turning = lo, 1, False
                 else:
                     anchor, d, turning = r, -1, False
-                far = r if d > 0 else l
-                value, err = self._piece(anchor, gaps[anchor], d, r - l, turning, gaps[far])
+                far = r if d > 0 else lo
+                value, err = self._piece(anchor, gaps[anchor], d, r - lo, turning, gaps[far])
                 half += value
                 error += err
             error += half * mismatch / (2 * largest)

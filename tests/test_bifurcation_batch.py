@@ -83,7 +83,7 @@ class Exact:
 
     def __init__(self, model):
         pm = ParametricModel(model, ["nu0"])
-        self.lam = lam = pm.symbols[0]
+        self.lam = pm.symbols[0]
         self.branches = []
         for b in pm.model.branches:
             expr = sp.sympify(b.p1_extended)
@@ -125,7 +125,7 @@ class Exact:
         (the steady state on a spinodal), a ``fold`` otherwise."""
         out = set()
         for polys, lo, hi in self.branches:
-            for k, (poly, cond) in enumerate(polys):
+            for _k, (poly, _cond) in enumerate(polys):
                 slope = poly.diff(NU)
                 for lam_root in sp.Poly(sp.resultant(poly, slope, NU), self.lam).real_roots():
                     v = sp.Rational(str(sp.N(lam_root, DPS)))
@@ -153,9 +153,9 @@ def assert_same_as_scalar(diagram: Bifurcation, model, exact: Exact | None = Non
     rows = [pm.equilibria((v,)) for v in diagram.values]
     scale = max(abs(e.slope) for row in rows for e in row)
     conditioned = []
-    for v, ours, theirs in zip(diagram.values, diagram.equilibria, rows):
+    for v, ours, theirs in zip(diagram.values, diagram.equilibria, rows, strict=True):
         assert [str(e.kind) for e in ours] == [str(e.kind) for e in theirs], v
-        for e, s in zip(ours, theirs):
+        for e, s in zip(ours, theirs, strict=True):
             assert abs(e.slope - s.slope) <= SLOPE_RTOL * scale, (v, e, s)
             if abs(e.nu - s.nu) <= NU_TOL:
                 continue
@@ -315,7 +315,7 @@ def test_any_grid_finds_the_symbolic_folds_only(case, grid, on_events):
     diagram = bifurcation(model, "nu0", values)
     assert_folds_symbolic(diagram, exact, kinks)
     pm = ParametricModel(model, ["nu0"])
-    for v, row in zip(values, diagram.equilibria):
+    for v, row in zip(values, diagram.equilibria, strict=True):
         assert [str(e.kind) for e in row] == [str(e.kind) for e in pm.equilibria((float(v),))]
 
 

@@ -19,7 +19,7 @@ def quartz():
 
 
 def test_quartz_hertz_stiffness_by_hand(quartz):
-    mf, b = quartz
+    _mf, b = quartz
     d, nu0 = 0.4e-3, 0.6
     p0 = 0.5 * 40 * d * 2650 * nu0 * 9.81 * math.cos(math.radians(17.5))
     M = 2 / (9 * math.sqrt(3)) * 44e9 * d**2 / (1 - 0.08)
@@ -48,7 +48,7 @@ def test_paper_conclusion_and_feedback(quartz):
 
 def test_chain_frequency_is_the_linear_contact_centre(quartz):
     mf, _ = quartz
-    centre = [e for e in mf.model.equilibria().equilibria if "linear_contact" in e.branch][0]
+    centre = next(e for e in mf.model.equilibria().equilibria if "linear_contact" in e.branch)
     assert chain_frequency(mf.model) == centre.frequency_hz
     assert centre.kind == "centre"
 

@@ -107,7 +107,8 @@ def test_calibrated_cubic_is_the_fig6_default():
     # s_a is the calibrated kinetic slope: (p0/(rho_s T0)) d ln f1/d nu at nu_a
     p0 = float(mf.model.constant("p0"))
     T0 = float(mf.model.constant("T0"))
-    f1 = lambda x: 4 * x * (x * hand_g0(x)) * (0.8 + 1 / (4 * x * hand_g0(x)))
+    def f1(x):
+        return 4 * x * (x * hand_g0(x)) * (0.8 + 1 / (4 * x * hand_g0(x)))
     h = 1e-7
     dlnf1 = (math.log(f1(0.566 + h)) - math.log(f1(0.566 - h))) / (2 * h)
     assert derived["s_a"] == pytest.approx(p0 / (RHO * T0) * dlnf1, rel=1e-7)
@@ -159,7 +160,8 @@ def test_kinks_found_for_any_form_of_condition(layer):
     from granosc.testing import registered
 
     def make(name, cond):
-        g_cs = lambda x: (2 - x) / (2 * (1 - x) ** 3)
+        def g_cs(x):
+            return (2 - x) / (2 * (1 - x) ** 3)
 
         def pressure(nu_f):
             g0 = sp.Piecewise((g_cs(symbols.nu), cond(symbols.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - symbols.nu), True))

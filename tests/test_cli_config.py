@@ -83,8 +83,10 @@ def test_shipped_fig6_scenario_states_its_numbers():
     assert float(chain.values["K"]) == pytest.approx(2e5 * UNITS.stiffness, rel=1e-12)
     # C1 from the calibrated kinetic-theory slope at nu_a (physics.md section 3), nu_rcp = 0.636
     e, rcp = 0.6, 0.636
-    g0 = lambda n: (2 - 0.49) / (2 * (1 - 0.49) ** 3) * (rcp - 0.49) / (rcp - n)
-    f1 = lambda n: 4 * n * (n * g0(n)) * ((1 + e) / 2 + 1 / (4 * n * g0(n)))
+    def g0(n):
+        return (2 - 0.49) / (2 * (1 - 0.49) ** 3) * (rcp - 0.49) / (rcp - n)
+    def f1(n):
+        return 4 * n * (n * g0(n)) * ((1 + e) / 2 + 1 / (4 * n * g0(n)))
     h = 1e-6
     dlnf1 = (math.log(f1(a + h)) - math.log(f1(a - h))) / (2 * h)
     T0 = float(mf.model.constant("T0"))
@@ -300,14 +302,14 @@ def test_readme_and_ci_run_the_same_test_command():
 
 def test_tiny_grain_diameter_is_a_clear_error(run_cli, write_model):
     text = FIG6_TOML.replace('d = "0.4 mm"', 'd = "1e-200 m"')
-    status, out, err = run_cli("run", write_model(text))
+    status, _out, err = run_cli("run", write_model(text))
     assert status == 2 and "granosc: error:" in err and len(err.strip().splitlines()) == 1
 
 
 def test_analysis_error_names_the_file(run_cli, write_model):
     only_chain = FIG6_TOML.split("[[laws]]")[0] + '[[laws]]\nlaw = "linear_contact"\nK = 400.0\nnu_star = 0.7\n'
     path = write_model(only_chain)
-    status, out, err = run_cli("run", path)
+    status, _out, err = run_cli("run", path)
     assert status == 2 and path in err and "vanishes identically" in err
 
 

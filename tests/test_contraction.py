@@ -76,7 +76,7 @@ def test_literal_reading_with_contraction_meets_both_trends():
     assert verdicts["Increasing the particle stiffness gives a higher oscillation frequency."] is True
     assert verdicts["Increasing the particle stiffness gives a smaller oscillation amplitude."] is True
     plain = run_experiment(granosc.scenario_model("fig6_literal"), None, samples=50)
-    for c_plain, c_contr in zip(plain.curves, res.curves):
+    for c_plain, c_contr in zip(plain.curves, res.curves, strict=True):
         s = c_contr.model.contraction.scale
         assert c_contr.trajectory.amplitude == pytest.approx(s * c_plain.trajectory.amplitude, rel=1e-6)
 

@@ -43,7 +43,7 @@ def reference_write_rows(fh, columns) -> None:
         else:
             cells.append(list(map("%.17g".__mod__, col.tolist())))
     if cells and cells[0]:
-        fh.write("\n".join(map(",".join, zip(*cells))))
+        fh.write("\n".join(map(",".join, zip(*cells, strict=True))))
         fh.write("\n")
 
 
@@ -60,7 +60,7 @@ def new(columns, block_rows=csvrows.BLOCK_ROWS) -> str:
 
 
 def g17(values) -> list[str]:
-    return ["%.17g" % v for v in np.asarray(values, dtype=float).tolist()]
+    return ["%.17g" % v for v in np.asarray(values, dtype=float).tolist()]  # noqa: UP031 (the reference: printf's format)
 
 
 def bits(pattern: int) -> float:
@@ -87,7 +87,7 @@ def _exact_ties(x) -> np.ndarray:
     d = [f"{abs(v):.16e}" for v in x]
     return np.array([(Fraction(v) * Fraction(10) ** (16 - int(s[19:])) * 2).denominator == 1
                      and (Fraction(v) * Fraction(10) ** (16 - int(s[19:])) * 2).numerator % 2 == 1
-                     for v, s in zip(np.abs(x).tolist(), d)])
+                     for v, s in zip(np.abs(x).tolist(), d, strict=True)])
 
 
 def test_powers_of_two_and_their_neighbours():

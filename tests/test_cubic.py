@@ -172,7 +172,7 @@ def _cubic_model(params):
 @settings(max_examples=40, deadline=None)
 @given(roots_strategy)
 def test_random_cubics_classified(params):
-    model, (a, b, c, c1) = _cubic_model(params)
+    model, (a, b, c, _c1) = _cubic_model(params)
     analysis = model.equilibria()
     assert [e.kind for e in analysis.equilibria] == ["centre", "saddle", "centre"]
     assert [e.nu for e in analysis.equilibria] == pytest.approx([a, b, c], rel=1e-9, abs=1e-12)
@@ -181,7 +181,7 @@ def test_random_cubics_classified(params):
 @settings(max_examples=30, deadline=None)
 @given(roots_strategy, st.floats(-0.04, 0.04), st.floats(-5.0, 5.0))
 def test_random_cubics_jacobian_matches_finite_differences(params, nu1, w):
-    model, (a, b, c, c1) = _cubic_model(params)
+    model, (_a, _b, _c, _c1) = _cubic_model(params)
     cm = compiled(model)
     y = np.array([nu1, w])
     J_sym = np.array(model.jacobian.subs({symbols.nu1: nu1, symbols.w: w}).evalf(), dtype=float)
@@ -195,13 +195,13 @@ def test_random_cubics_jacobian_matches_finite_differences(params, nu1, w):
 @settings(max_examples=15, deadline=None)
 @given(roots_strategy)
 def test_random_cubics_symbolic_equals_numeric(params):
-    model, (a, b, c, c1) = _cubic_model(params)
+    model, (_a, _b, _c, _c1) = _cubic_model(params)
     numeric = model.equilibria(symbolic=False)
     symbolic = model.equilibria(symbolic=True)
     assert symbolic.mode == "symbolic" and numeric.mode == "numeric"
     sym = sorted(symbolic.equilibria, key=lambda e: float(e.nu))
     assert len(sym) == len(numeric.equilibria) == 3
-    for s_eq, n_eq in zip(sym, numeric.equilibria):
+    for s_eq, n_eq in zip(sym, numeric.equilibria, strict=True):
         assert float(s_eq.nu) == pytest.approx(n_eq.nu, rel=1e-10)
         assert s_eq.kind == n_eq.kind
         assert float(s_eq.omega_squared) == pytest.approx(n_eq.omega_squared, rel=1e-8)

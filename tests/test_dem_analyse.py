@@ -19,6 +19,7 @@ from __future__ import annotations
 import doctest
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -191,7 +192,7 @@ def write_run(directory, *, trend: float = 0.0, seed: int = 1, stage_samples: in
     ke = 0.5 * vx**2 + rng.normal(0, 0.05, t.size)
     coord = 3.4 + 0.2 * wave + rng.normal(0, 0.1, t.size)
     rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(d)} {_g(0.03)} {_g(e)}" for s, a, b, c, d, e in
-            zip(steps, t, z, vx, ke, coord)]
+            zip(steps, t, z, vx, ke, coord, strict=True)]
     (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
                                           "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n"
                                           + cut)
@@ -382,10 +383,10 @@ def test_cli_bad_input_is_one_line_and_status_2(tmp_path, deck_dir, steady_run, 
 
 def test_bad_deck_json(tmp_path):
     (tmp_path / "deck.json").write_text("{not json")
-    with pytest.raises(ConfigError, match="deck.json: not JSON"):
+    with pytest.raises(ConfigError, match=re.escape("deck.json: not JSON")):
         an.analyse_run(tmp_path)
     (tmp_path / "deck.json").write_text('{"si": {}}')
-    with pytest.raises(ConfigError, match="deck.json: no usable 'reduced' in it"):
+    with pytest.raises(ConfigError, match=re.escape("deck.json: no usable 'reduced' in it")):
         an.analyse_run(tmp_path)
 
 
@@ -405,15 +406,15 @@ def _split(path, start: int, stale_to: int, blocks: bool) -> tuple[str, str]:
     size = 63 if blocks else 1
     groups = [body[i:i + size] for i in range(0, len(body), size)]
     step = [int(g[0].split()[0]) for g in groups]
-    first = [g for g, s in zip(groups, step) if s <= stale_to]
+    first = [g for g, s in zip(groups, step, strict=True) if s <= stale_to]
 
     def spoil(group: list[str]) -> list[str]:
         if blocks:  # every slab's density 99
             return [group[0]] + [" ".join(r.split()[:3] + ["99", "0"]) + "\n" for r in group[1:]]
         return [" ".join(group[0].split()[:2] + ["99"] * 5) + "\n"]
 
-    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step)]
-    later = [g for g, s in zip(groups, step) if s >= start]
+    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step, strict=True)]
+    later = [g for g, s in zip(groups, step, strict=True) if s >= start]
     return ("".join(header) + "".join("".join(g) for g in spoilt), "".join(header) + "".join("".join(g) for g in later))
 
 

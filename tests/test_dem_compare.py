@@ -1,4 +1,5 @@
-"""``granosc dem compare`` and ``granosc fit``: a DEM run beside the model, and the model fitted to runs (issue 11, item 4).
+"""``granosc dem compare`` and ``granosc fit``: a DEM run beside the model, and the model fitted to runs
+(issue 11, item 4).
 
 Decks are written by :mod:`granosc.dem.deck` (fig. 6's grains at 19.5 and
 20.5 deg, ``K = 4e4 mg/d`` as the real runs), with synthetic ``series.dat``
@@ -14,6 +15,7 @@ import doctest
 import functools
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -60,7 +62,7 @@ def write_run(directory, frequency: float, amplitude: float, *, seed: int = 1, n
     wave = np.sin(2 * np.pi * frequency * t + 0.3)
     z = 20.0 + 0.05 * wave + rng.normal(0, 0.02, t.size)
     vx = 2.0 + rng.normal(0, 0.02, t.size)
-    rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4)}" for s, a, b, c in zip(steps, t, z, vx)]
+    rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4)}" for s, a, b, c in zip(steps, t, z, vx, strict=True)]
     (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
                                           "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n")
     chunks = 36
@@ -327,7 +329,7 @@ def test_fit_free_names(deck19):
     fig6 = granosc.scenario_model("fig6")
     with pytest.raises(UnknownNameError, match=r"unknown quantity to fit 'nu_rcpp' \(did you mean 'cubic.nu_rcp'\?\)"):
         fit_module._free_quantity(fig6.model, "nu_rcpp")
-    with pytest.raises(ParameterError, match="cubic.C1 is derived by the cubic law's 'calibrated' construction"):
+    with pytest.raises(ParameterError, match=re.escape("cubic.C1 is derived by the cubic law's 'calibrated' construction")):
         fit_module._free_quantity(fig6.model, "C1")
     beta = fit_module._free_quantity(granosc.scenario_model("fig6_contracted").model, "beta")
     assert beta.name == "contraction.beta" and beta.contraction and beta.initial == 0.3 and beta.lower == 0.0

@@ -12,8 +12,10 @@ the restitution the damping was made for.
 from __future__ import annotations
 
 import doctest
+import itertools
 import json
 import math
+import re
 import shutil
 import subprocess
 
@@ -299,7 +301,7 @@ def test_deck_runs_in_resumable_segments(tmp_path, fig6):
     assert deck.prep_steps in ends and ends[-1] == deck.total_steps and deck.prep_steps % deck.restart_every != 0
     segments = text.split("label           step")[1:]
     assert len(segments) == len(ends)
-    for index, (segment, start, end) in enumerate(zip(segments, (0, *ends[:-1]), ends)):
+    for index, (segment, start, end) in enumerate(zip(segments, (0, *ends[:-1]), ends, strict=True)):
         lines = segment.strip().splitlines()
         assert lines[0] == str(start)
         runs = [line for line in lines if line.startswith("run ")]
@@ -329,7 +331,7 @@ def test_segment_ends(restart, prep, more):
     ends = dk.segment_ends(prep, total, restart)
     assert list(ends) == sorted(set(ends)) and ends[-1] == total and prep in ends
     assert all(e % restart == 0 or e in (prep, total) for e in ends)
-    assert max(b - a for a, b in zip((0, *ends), ends)) <= restart  # no segment longer than restart_every
+    assert max(b - a for a, b in itertools.pairwise((0, *ends))) <= restart  # no segment longer than restart_every
 
 
 def test_same_seed_same_base_other_seed_other_base(tmp_path, fig6):
@@ -360,7 +362,7 @@ def test_deck_json(tmp_path, fig6):
 def test_deck_refuses_a_directory_of_other_files_unless_forced(tmp_path, fig6):
     (tmp_path / "log.lammps").write_text("a run's log\n")
     setup = dk.chute_setup(fig6, small_settings())
-    with pytest.raises(ParameterError, match="'log.lammps' is not a file granosc wrote here"):
+    with pytest.raises(ParameterError, match=re.escape("'log.lammps' is not a file granosc wrote here")):
         dk.write_deck(setup, tmp_path)
     dk.write_deck(setup, tmp_path, force=True)
     dk.write_deck(setup, tmp_path / "again")
@@ -371,7 +373,7 @@ def test_read_deck_errors(tmp_path):
     with pytest.raises(ConfigError, match="no such deck"):
         dk.read_deck(tmp_path / "in.chute")
     (tmp_path / "in.chute").write_text("units lj\npair_style gran/hooke/history 1 1 1 1 0.5 1\n")
-    with pytest.raises(ConfigError, match="not a deck granosc dem deck wrote .*timestep"):
+    with pytest.raises(ConfigError, match=r"not a deck granosc dem deck wrote .*timestep"):
         dk.read_deck(tmp_path)
 
 

@@ -17,6 +17,7 @@ import doctest
 import gzip
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -63,7 +64,7 @@ def write_run(directory, frequency: float, amplitude: float, *, seed: int = 1, l
     z = 20.0 + 5 * amplitude * wave + rng.normal(0, 0.02, t.size)
     vx = 2.0 + rng.normal(0, 0.02, t.size)
     rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4 + rng.normal(0, 0.1))}"
-            for s, a, b, c in zip(steps, t, z, vx)]
+            for s, a, b, c in zip(steps, t, z, vx, strict=True)]
     (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
                                           "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n")
     coords = np.arange(CHUNKS) + 0.5
@@ -294,7 +295,7 @@ def test_a_gzip_file_that_does_not_decompress(tmp_path, failing):
     meta["files"]["series.dat.gz"] = {"bytes": len(broken), "sha256": ref._sha256(run_dir / "series.dat.gz")}
     (run_dir / "reference.json").write_text(json.dumps(meta))
     run = ref.read_data_set(copy).run("fig6_kn2e4_a19.5")
-    with pytest.raises(ConfigError, match="series.dat.gz: not a gzip file that decompresses"):
+    with pytest.raises(ConfigError, match=re.escape("series.dat.gz: not a gzip file that decompresses")):
         ref.analyse_reference(run)
 
 
@@ -310,14 +311,14 @@ def test_writer_errors(tmp_path, fast19):
         ref.write_reference(fast19, fast19 / "ds")
     with pytest.raises(ParameterError, match="slab height 45 d: no slab of"):
         ref.write_reference(fast19, tmp_path / "ds", slab_heights=(10.0, 45.0))
-    with pytest.raises(ParameterError, match="name = '../up': expected letters, digits"):
+    with pytest.raises(ParameterError, match=re.escape("name = '../up': expected letters, digits")):
         ref.write_reference(fast19, tmp_path / "ds", name="../up")
     (tmp_path / "busy").mkdir()
     (tmp_path / "busy" / "notes.txt").write_text("mine")
-    with pytest.raises(ParameterError, match="not a DEM reference data set .* and not an empty directory"):
+    with pytest.raises(ParameterError, match=r"not a DEM reference data set .* and not an empty directory"):
         ref.write_reference(fast19, tmp_path / "busy")
     ref.write_reference(fast19, tmp_path / "ds")
-    with pytest.raises(ParameterError, match="the data set has a run 'fig6_kn2e4_a19.5' already; give --force"):
+    with pytest.raises(ParameterError, match=re.escape("the data set has a run 'fig6_kn2e4_a19.5' already; give --force")):
         ref.write_reference(fast19, tmp_path / "ds")
     again = ref.write_reference(fast19, tmp_path / "ds", force=True)  # replaced, listed once
     assert [r.name for r in ref.read_data_set(tmp_path / "ds").runs] == [again.name]

@@ -559,7 +559,7 @@ Loop time of 0.0845 on 1 procs for 2000 steps with 353 atoms
 granosc-restart restart.a 8000
 ERROR: Lost atoms: original 353 current 352 (src/thermo.cpp:481)
 Last command: run 10000 upto
-"""
+"""  # noqa: W291 (LAMMPS ends its thermo lines with a space, as copied here)
 
 
 def test_output_parser_on_lammps_screen_output():

@@ -178,7 +178,7 @@ def test_forms_are_sympys():
 
 @pytest.mark.parametrize("form", ["bogus", "", "Factor", None])
 def test_unknown_form_is_refused(form, fig6):
-    with pytest.raises(granosc.ParameterError, match="display form .*expected one of factor, expand, simplify"):
+    with pytest.raises(granosc.ParameterError, match=r"display form .*expected one of factor, expand, simplify"):
         display.as_form(form)
     with pytest.raises(granosc.ParameterError, match="display form"):
         fig6.display(form=form)
@@ -305,7 +305,7 @@ def test_symbolic_html_is_mathjax(symbolic_cubic):
     col = {h: i for i, h in enumerate(table.head)}
     nu_a, nu_b, nu_c, c1 = (law.values[k] for k in ("nu_a", "nu_b", "nu_c", "C1"))
     first = table.rows[0]
-    for h, cell in zip(table.head, first):
+    for h, cell in zip(table.head, first, strict=True):
         assert is_math(cell) or h in ("kind", "branch"), (h, cell)
     assert first[col["$\\nu$"]] == math_cell(sp.latex(nu_a))
     assert first[col["kind"]] == "centre"

@@ -14,6 +14,7 @@ import enum
 import functools
 import importlib
 import inspect
+import itertools
 import re
 import subprocess
 import sys
@@ -136,7 +137,7 @@ def attribute_docstrings(source: str) -> dict[str, str]:
     attribute-docstring convention Sphinx reads)."""
     body = ast.parse(source).body
     out = {}
-    for node, after in zip(body, body[1:]):
+    for node, after in itertools.pairwise(body):
         targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(
             node, ast.AnnAssign) else []
         if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str):

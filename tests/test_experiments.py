@@ -81,7 +81,7 @@ def test_fig6_literal_readings_reported_honestly(experiments):
         assert amps[0] < amps[1] < amps[2]  # the amplitude grows with K: against the paper
         nu_a = curves[0].equilibrium("centre", 0)
         assert all(c.trajectory.nu_min < nu_a for c in curves)  # swings well below nu_a
-        amplitude_claim = [cl for cl in res.claims if "smaller oscillation amplitude" in cl.statement][0]
+        amplitude_claim = next(cl for cl in res.claims if "smaller oscillation amplitude" in cl.statement)
         assert amplitude_claim.passed is False
     # the literal reading of physics.md: tens to about 100 Hz
     lit = sorted(experiments["fig6_literal"].curves, key=lambda c: c.value)

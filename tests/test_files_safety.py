@@ -156,7 +156,7 @@ def test_solve_replaces_a_file_the_user_named(run_cli, fig6_file, tmp_path):
     target = tmp_path / "orbit.csv"
     target.write_text("old\n")
     target.chmod(0o640)
-    status, out, err = run_cli("solve", str(path), "--csv", str(target), "--samples", "50")
+    status, _out, err = run_cli("solve", str(path), "--csv", str(target), "--samples", "50")
     assert status == 0, err
     rows = target.read_text().splitlines()
     assert rows[0] == "t_s,nu,nu1,rate_per_s" and len(rows) == 51
@@ -231,7 +231,7 @@ def test_a_manifest_cannot_reach_outside_its_directory(tmp_path):
 
 def test_a_damaged_manifest_is_refused_without_force(tmp_path):
     (tmp_path / MANIFEST).write_text("{not json")
-    with pytest.raises(granosc.ParameterError, match="not a granosc manifest.*--force"):
+    with pytest.raises(granosc.ParameterError, match=r"not a granosc manifest.*--force"):
         OutputDir(tmp_path).check()
     OutputDir(tmp_path, force=True).check()
 

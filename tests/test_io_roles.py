@@ -141,7 +141,7 @@ def test_two_defaults_in_one_plugin_rejected():
     reg = Registry((), entry_points=False, strict=True, disabled=())
     a = Scenario(name="a", summary="a", text="", default_for=("booming",))
     b = Scenario(name="b", summary="b", text="", default_for=("booming",))
-    with pytest.raises(granosc.PluginError, match="scenario 'a' .* default of granosc booming, but scenario 'b'"):
+    with pytest.raises(granosc.PluginError, match=r"scenario 'a' .* default of granosc booming, but scenario 'b'"):
         reg.add_plugin(plugin("both", granosc_register_scenarios=[a, b]))
 
 

@@ -136,7 +136,8 @@ def test_suggestion():
      "[grains], [flow], [laws], [contraction], [initial], [solve], [experiment], [booming]"),
     (("g = 9.81", "g = 9.81\nrho = 3"), "f.toml: [grains]: unknown key 'rho' (did you mean 'rho_s'?); expected d, rho_s, g"),
     (("nu0 = 0.600", "nu0 = 0.600\nyoverH = 0.5"),
-     "f.toml: [flow]: unknown key 'yoverH' (did you mean 'y_over_H'?); expected phi, H0, nu0, T0, p0, c_hat, e, y_over_H"),
+     "f.toml: [flow]: unknown key 'yoverH' (did you mean 'y_over_H'?); "
+     "expected phi, H0, nu0, T0, p0, c_hat, e, y_over_H"),
     (("[grains]", '[model]\nnme = "x"\n\n[grains]'),
      "f.toml: [model]: unknown key 'nme' (did you mean 'name'?); expected name, description, extends"),
 ])

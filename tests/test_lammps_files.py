@@ -12,6 +12,7 @@ stitching in tests/test_dem_run.py.
 from __future__ import annotations
 
 import doctest
+import re
 
 import numpy as np
 import pytest
@@ -102,7 +103,7 @@ def test_a_chunk_row_that_is_not_numbers(tmp_path):
 def test_unreadable_file(tmp_path):
     path = tmp_path / "series.dat"
     path.write_bytes(b"\xff\xfe")
-    with pytest.raises(ConfigError, match="series.dat: cannot be read"):
+    with pytest.raises(ConfigError, match=re.escape("series.dat: cannot be read")):
         lf.read_ave_time(path)
 
 

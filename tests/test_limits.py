@@ -94,7 +94,7 @@ def test_tolerances_at_the_limits_run(run_cli, write_model, fig6_text):
     from granosc.numeric.integrators import RTOL_MAX, RTOL_MIN
 
     for rtol in (RTOL_MIN, RTOL_MAX):
-        status, out, err = run_cli("solve", write_model(fig6_text + f"rtol = {rtol!r}\n"))
+        status, _out, err = run_cli("solve", write_model(fig6_text + f"rtol = {rtol!r}\n"))
         assert status == 0 and err == "", err
 
 
@@ -215,7 +215,7 @@ def test_too_many_samples_are_refused_naming_max_samples(run_cli, write_model, f
     monkeypatch.setattr(oscillator, "MAX_SAMPLES", 10)
     assert "more than max_samples = 10 " in one_line(*run_cli("solve", model, "--samples", "20", "--csv",
                                                               str(tmp_path / "b.csv")))
-    status, out, err = run_cli("solve", model, "--samples", "20", "--max-samples", "20", "--csv",
+    status, _out, err = run_cli("solve", model, "--samples", "20", "--max-samples", "20", "--csv",
                                str(tmp_path / "c.csv"))
     assert status == 0 and err == "" and len((tmp_path / "c.csv").read_text().splitlines()) == 21
 
@@ -279,7 +279,7 @@ def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(tmp_path, monk
 
 
 def test_granosc_plugins_shows_each_load_time(run_cli):
-    status, out, err = run_cli("plugins")
+    status, out, _err = run_cli("plugins")
     assert status == 0
     lines = [line for line in out.splitlines() if not line.startswith(" ")]
     assert lines and all(line.endswith(" ms to load") for line in lines if "[disabled" not in line)

@@ -28,7 +28,7 @@ def chain_slope(K, nu0=0.6):
 
 @pytest.fixture
 def fig6_model(fig6_cubic, layer):
-    a, b, c = ROOTS
+    _a, b, _c = ROOTS
     nu_max = 0.5813295882513686
     chain = granosc.law("linear_contact", K=2e5 * mg_over_d(), nu_star=b + 0.05 * (b - nu_max))
     return granosc.Model(fig6_cubic + chain, layer)

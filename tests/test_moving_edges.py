@@ -60,20 +60,20 @@ def test_the_compiled_model_knows_the_edge_moves(fig6, vdw):
 def test_bifurcation_in_the_chain_onset_equals_the_concrete_models(fig6):
     values = np.linspace(0.5990, 0.6030, 41)
     result = bifurcation(fig6, "nu_star", values)
-    for v, eqs in list(zip(values, result.equilibria))[::4]:
+    for v, eqs in list(zip(values, result.equilibria, strict=True))[::4]:
         want = concrete_equilibria(fig6, "linear_contact.nu_star", float(v))
         got = [(e.nu, str(e.kind)) for e in eqs]
         assert [k for _, k in got] == [k for _, k in want], v
         assert [x for x, _ in got] == pytest.approx([x for x, _ in want], abs=1e-10), v
     # the chain-supported centre sits just past nu_star and follows it
-    above = [eqs[-1].nu - v for v, eqs in zip(values, result.equilibria) if v > 0.6005]
+    above = [eqs[-1].nu - v for v, eqs in zip(values, result.equilibria, strict=True) if v > 0.6005]
     assert all(0 < gap < 5e-6 for gap in above)
 
 
 def test_bifurcation_in_the_edge_of_an_undefined_outside_law(vdw):
     values = np.linspace(1.0, 1.6, 61)  # the edge 1/b from 1.0 down to 0.625
     result = bifurcation(vdw, "b", values)
-    for v, eqs in zip(values[::6], result.equilibria[::6]):
+    for v, eqs in zip(values[::6], result.equilibria[::6], strict=True):
         want = concrete_equilibria(vdw, "vdw_moving.b", float(v))
         assert [str(e.kind) for e in eqs] == [k for _, k in want]
         assert [e.nu for e in eqs] == pytest.approx([x for x, _ in want], abs=1e-10)

@@ -259,7 +259,7 @@ def test_without_isolation_an_installed_plugin_is_a_duplicate(installed_wall):
     # what the helper is for: the installed copy registered on load
     reset_registry()
     assert granosc.get_registry().origin("law", "helper_wall").distribution == "helperwall"
-    with pytest.raises(granosc.PluginError, match="is registered already|duplicate law 'helper_wall'"):
+    with pytest.raises(granosc.PluginError, match=r"is registered already|duplicate law 'helper_wall'"):
         with registered(installed_wall):
             pass
 

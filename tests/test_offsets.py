@@ -70,7 +70,7 @@ def test_the_compiled_model_evaluates_offsets_from_an_edge_exactly():
     with mpmath.workdps(50):
         exact = sp.lambdify(symbols.nu, branch.p1_exact, "mpmath")
         refs = [exact(mpmath.mpf(NU_STAR) + mpmath.mpf(float(y))) for y in ys]
-    assert all(relative(g, r) <= 1e-14 for g, r in zip(got, refs))
+    assert all(relative(g, r) <= 1e-14 for g, r in zip(got, refs, strict=True))
     # rounded into nu* + y they would all be p1 at nu* or one ulp past it
     assert len(set(field(NU_STAR + ys).tolist())) <= 2 < len(set(got.tolist()))
 

@@ -55,7 +55,8 @@ def test_energy_independently_of_recorded_potential(layer):
     T0 = float(model.constant("T0"))
     k = RHO * T0 * C1 / (RHO * H0**2)
     # U(nu) = int_b^nu k (s - a)(s - b)(s - c) ds in u = nu - b (nu0 = b), well conditioned
-    F = lambda u: k * (u**4 / 4 + (2 * b - a - c) * u**3 / 3 + (b - a) * (b - c) * u**2 / 2)
+    def F(u):
+        return k * (u**4 / 4 + (2 * b - a - c) * u**3 / 3 + (b - a) * (b - c) * u**2 / 2)
     E = 0.5 * tr.rate**2 + F(tr.nu - b)
     assert np.max(np.abs(E - E[0])) / np.max(0.5 * tr.rate**2) < 1e-8
 
@@ -125,7 +126,7 @@ def test_samples_and_csv(layer, tmp_path):
 
 def test_separatrix_and_unbounded_orbits(layer):
     model, _ = models(layer)["cubic"]
-    a, b, c = ROOTS
+    a, b, _c = ROOTS
     # at rest a hair beside the saddle: the orbit hugs the separatrix
     near = orbit(model, b - 1e-7)
     assert near.kind == "periodic" and near.near_separatrix and near.period > 4 * orbit(model, a + 1e-3).period
@@ -183,9 +184,10 @@ def test_fixed_node_quadrature_against_adaptive(layer):
         m, r = 0.5 * (a + b), 0.5 * (b - a)
 
         def f(th):
-            t, delta = (a, 2 * r * np.sin(th / 2) ** 2) if th <= np.pi / 2 else (b, -2 * r * np.cos(th / 2) ** 2)
-            gap = _gap(prob.p1, prob.inertia, t, np.array([delta]), ob.edges_inside)[0]
-            return r * np.sin(th) / np.sqrt(2 * gap) if gap > 0 else 0.0
+            # called only within this iteration (by quad below): the loop's a, b, r, prob, ob are this orbit's
+            t, delta = (a, 2 * r * np.sin(th / 2) ** 2) if th <= np.pi / 2 else (b, -2 * r * np.cos(th / 2) ** 2)  # noqa: B023
+            gap = _gap(prob.p1, prob.inertia, t, np.array([delta]), ob.edges_inside)[0]  # noqa: B023
+            return r * np.sin(th) / np.sqrt(2 * gap) if gap > 0 else 0.0  # noqa: B023
 
         pts = [np.pi / 2] + [float(np.arccos((m - e) / r)) for e in ob.edges_inside]
         with warnings.catch_warnings():

@@ -82,7 +82,7 @@ def test_a_parameter_only_one_law_leaves_symbolic_keeps_its_plain_name():
                           + granosc.law("linear_contact", nu_star=0.6009, K=400.0), layer())
     assert model.symbol("quadratic_contact.K") == PRESSURE_K.symbol
     assert str(model.p1.free_symbols - {nu}) == "{K}"
-    with pytest.raises(granosc.ParameterError, match="linear_contact.K is not left symbolic.*400"):
+    with pytest.raises(granosc.ParameterError, match=r"linear_contact.K is not left symbolic.*400"):
         model.symbol("linear_contact.K")
 
 

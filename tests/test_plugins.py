@@ -209,7 +209,7 @@ def test_two_providers_of_a_quantity_rejected(registry):
         register(rel)
 
     mod.granosc_register_relations = granosc_register_relations
-    with pytest.raises(granosc.PluginError, match="provides T0.*jenkins_berzi_temperature"):
+    with pytest.raises(granosc.PluginError, match=r"provides T0.*jenkins_berzi_temperature"):
         with registered(mod):
             pass
 
@@ -252,7 +252,7 @@ def test_second_default_scenario_is_rejected(registry):
             pass
     two = [granosc.Scenario(name=f"d{i}", summary="x", text="[model]\n", default=True) for i in (1, 2)]
     reg = Registry(builtins=(), entry_points=False, strict=True)
-    with pytest.raises(granosc.PluginError, match="scenario 'd1' .* is marked default, but scenario 'd2' is the default"):
+    with pytest.raises(granosc.PluginError, match=r"scenario 'd1' .* is marked default, but scenario 'd2' is the default"):
         reg.add_plugin(_plugin("two_defaults", scenarios=two), "two_defaults")
 
 

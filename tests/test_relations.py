@@ -79,7 +79,8 @@ def test_hertz_modulus_and_stiffness_by_hand():
     K = granosc.relation("hertz_stiffness").evaluate(G=Gm, psi=psi, d=D, p0=p0, k=k, nu0=nu0)
     assert K == pytest.approx(K_hand, rel=1e-12)
     # K is the tangent dP/d delta of the Hertz law P = M (6 delta/d)^(3/2) at delta0
-    P = lambda delta: M_hand * (6 * delta / D) ** 1.5
+    def P(delta):
+        return M_hand * (6 * delta / D) ** 1.5
     h = delta0 * 1e-6
     assert (P(delta0 + h) - P(delta0 - h)) / (2 * h) == pytest.approx(K, rel=1e-8)
     # and the isotropic compression at delta0 carries p0: p0 = k nu0 M Delta0^(3/2)/(pi d^2)

@@ -109,8 +109,10 @@ def test_exact_zero_at_a_sample():
 def test_open_end_at_a_divergence():
     # 1/(1 - nu) - 3: infinite at the end, root at 2/3; a root nearer the end still found
     for target in (3.0, 1e9):
-        f = lambda z, t=target: 1.0 / (1.0 - z) - t
-        fp = lambda z: 1.0 / (1.0 - z) ** 2
+        def f(z, t=target):
+            return 1.0 / (1.0 - z) - t
+        def fp(z):
+            return 1.0 / (1.0 - z) ** 2
         (root,) = bracket_roots(f, fp, 0.0, 1.0)
         assert root.nu == pytest.approx(1 - 1 / target, rel=1e-15, abs=1e-15) and root.slope > 0
     # the scales ignore the divergence
@@ -220,7 +222,7 @@ def test_a_spurious_minimum_near_a_divergence_is_no_equilibrium(layer, fig6_cubi
 
 def test_fold_refinement_returns_a_named_pair():
     fig4 = granosc.scenario_model("fig4").model
-    nu_max, nu_min = (float(fig4.laws[0].values[k]) for k in ("nu_max", "nu_min"))
+    _nu_max, nu_min = (float(fig4.laws[0].values[k]) for k in ("nu_max", "nu_min"))
     pm = ParametricModel(fig4, ["nu0"])
     fold = pm.fold(nu_min + 1e-3, 0.578)
     assert isinstance(fold, FoldPoint) and fold.nu == pytest.approx(nu_min, abs=1e-10)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 
@@ -105,7 +106,7 @@ def test_nu0_past_nu_rcp_of_kinetic_random_is_one_clear_error():
 
 
 def test_nu0_on_the_upper_edge_is_outside():
-    with pytest.raises(granosc.ParameterError, match="nu0 = 0.636"):
+    with pytest.raises(granosc.ParameterError, match=re.escape("nu0 = 0.636")):
         granosc.Model(granosc.law("kinetic_random"), layer(0.636))
 
 
@@ -118,7 +119,7 @@ def test_nu0_past_edge_through_the_cli(vdw_laws, run_cli, write_model, law, valu
         text = VDW_FILE.replace('a = {a}\nb = {b}\n', "").format(T0=T0_VALUE, nu0=nu0, law=law)
     else:
         text = VDW_FILE.format(T0=T0_VALUE, nu0=nu0, law=law, **values)
-    status, out, err = run_cli("analyze", write_model(text))
+    status, _out, err = run_cli("analyze", write_model(text))
     assert status == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -174,7 +175,7 @@ def test_pole_without_domain_cuts_the_range(vdw_laws, b):
     assert all(x < pole for x in found)
     expected = reference_roots(A_VALUE, b, NU0)
     assert len(found) == len(expected) >= 2
-    for got, want in zip(found, expected):
+    for got, want in zip(found, expected, strict=True):
         assert abs(got - want) <= 1e-10
     assert all(e.frequency_hz is None or e.frequency_hz < 1.0 for e in eqs.equilibria)  # no 1e12 Hz "centre"
 
@@ -270,9 +271,9 @@ def test_symbolic_pole_is_refused_naming_the_law(vdw_laws):
     model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=sp.Symbol("b", positive=True)), layer(NU0))
     with pytest.raises(granosc.AnalysisError, match="law vdw: cannot find where its pressure is singular or not "
                                                     "real in 0 < nu < 1 with b symbolic; give b a number"):
-        model.branches
+        _ = model.branches
     numeric = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
-    with pytest.raises(granosc.ParameterError, match="cannot vary vdw.b: .*with b symbolic"):
+    with pytest.raises(granosc.ParameterError, match=r"cannot vary vdw.b: .*with b symbolic"):
         bifurcation(numeric, "b", [1.1, 1.2])
 
 
@@ -288,8 +289,8 @@ def test_a_symbol_away_from_the_pole_is_fine(vdw_laws):
 
 def test_bifurcation_in_nu0_needs_the_side_declared(vdw_laws):
     model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
-    with pytest.raises(granosc.ParameterError, match="pole at nu = 0.833333, and with nu0 symbolic .* declare a "
-                                                     "domain that ends there"):
+    with pytest.raises(granosc.ParameterError, match=r"pole at nu = 0.833333, and with nu0 symbolic .* declare a "
+                                                     r"domain that ends there"):
         bifurcation(model, "nu0", [0.25, 0.35])
     capped = granosc.Model(granosc.law("vdw_capped", a=A_VALUE, b=1.2), layer(NU0))
     diagram = bifurcation(capped, "nu0", [0.25, 0.3, 0.35])

@@ -16,6 +16,7 @@ from __future__ import annotations
 import doctest
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -289,9 +290,9 @@ def test_api_errors():
         sp.analyse_series(t[:100], t[:100], "x")
     x = np.sin(t)
     x[7] = np.nan
-    with pytest.raises(AnalysisError, match="x: sample 7 .* is nan; expected finite values"):
+    with pytest.raises(AnalysisError, match=r"x: sample 7 .* is nan; expected finite values"):
         sp.analyse_series(t, x, "x")
-    with pytest.raises(ParameterError, match="false_alarm = 1.5 is out of range"):
+    with pytest.raises(ParameterError, match=re.escape("false_alarm = 1.5 is out of range")):
         sp.analyse_series(t, np.sin(t), "x", false_alarm=1.5)
     with pytest.raises(ParameterError, match="399 values for 400 times"):
         sp.analyse_series(t, np.sin(t)[1:], "x")
@@ -339,7 +340,7 @@ def test_cli_json_columns_and_time(series_csv, tmp_path, capsys):
     # time in another column, named
     t, x = sine(1000, seed=1, offset=0)
     path = tmp_path / "other.csv"
-    path.write_text("x,time\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(x, t)) + "\n")
+    path.write_text("x,time\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(x, t, strict=True)) + "\n")
     assert cli.main(["spectrum", str(path), "--time", "time", "--json"]) == 0
     assert [s["name"] for s in json.loads(capsys.readouterr().out)["signals"]] == ["x"]
 
@@ -353,7 +354,7 @@ def test_cli_plot(series_csv, tmp_path, capsys):
 
 def test_comments_and_blank_lines_are_skipped(tmp_path):
     t, x = sine(400, offset=0)
-    body = "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x))
+    body = "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x, strict=True))
     path = tmp_path / "c.csv"
     path.write_text(f"# measured on the chute\n\nt,x\n{body}\n\n")
     s = sp.read_series_csv(path)
@@ -364,7 +365,7 @@ def test_comments_and_blank_lines_are_skipped(tmp_path):
 def test_separators(tmp_path, sep):
     t, x = sine(300, offset=0)
     path = tmp_path / "s.csv"
-    path.write_text(f"t{sep}x{sep}y\n" + "\n".join(f"{float(a)!r}{sep}{float(b)!r}{sep}1" for a, b in zip(t, x)))
+    path.write_text(f"t{sep}x{sep}y\n" + "\n".join(f"{float(a)!r}{sep}{float(b)!r}{sep}1" for a, b in zip(t, x, strict=True)))
     s = sp.read_series_csv(path)
     assert s.names == ("x", "y") and s.signals["x"][5] == x[5]
 

@@ -187,7 +187,7 @@ def test_help_imports_no_numeric_library(tmp_path, cwd, argv):
 
 def test_help_check_can_fail(tmp_path, cwd):
     # the same check on a command that needs sympy sees it
-    status, out, _, heavy = granosc_cli(_environment(None), "show", "linear_contact", cwd=cwd)
+    status, _out, _, heavy = granosc_cli(_environment(None), "show", "linear_contact", cwd=cwd)
     assert status == 0 and "sympy" in heavy
 
 
@@ -295,7 +295,7 @@ def test_an_edited_plugin_is_listed_as_it_now_is(tmp_path, cwd, wall_site):
     module.write_text(wall_source("wall version two"), encoding="utf-8")
     os.utime(module, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert module.stat().st_size == stat.st_size
-    status, out, _, heavy = granosc_cli(env, "laws", cwd=cwd)
+    _status, out, _, heavy = granosc_cli(env, "laws", cwd=cwd)
     assert "tmp_wall (B): wall version two" in _law_line(out) and "sympy" in heavy
     assert "sympy" not in granosc_cli(env, "laws", cwd=cwd)[3]  # cached again
     module.write_text(wall_source("wall version two", param="A"), encoding="utf-8")
@@ -335,11 +335,11 @@ def test_a_dependency_installed_heals_a_broken_plugin(tmp_path, cwd):
     site = _distribution(tmp_path / "site", "needy", "1.0", "needy = needy_mod",
                          {"needy_mod.py": "import needy_dependency\n" + wall_source()})
     env = _environment(tmp_path / "cache", site)
-    status, out, err, _ = granosc_cli(env, "laws", cwd=cwd)
+    _status, out, err, _ = granosc_cli(env, "laws", cwd=cwd)
     assert "needy_dependency" in err and "tmp_wall" not in out
     assert granosc_cli(env, "laws", cwd=cwd)[2] == err  # the warning, from the cache
     (site / "needy_dependency.py").write_text("", encoding="utf-8")
-    status, out, err, _ = granosc_cli(env, "laws", cwd=cwd)
+    _status, out, err, _ = granosc_cli(env, "laws", cwd=cwd)
     assert err == "" and "tmp_wall" in out
 
 

@@ -306,7 +306,7 @@ def test_a_changed_definition_of_the_same_law_is_checked_again(store, tmp_path, 
 def test_a_changed_formula_that_is_wrong_is_refused_after_a_pass(store, tmp_path):
     register(plugin_module(tmp_path, WALL)[0])
     wrong = plugin_module(tmp_path, WALL.replace("B * (nu - nu_w)", "B * T0 * (nu - nu_w)"))[0]
-    with pytest.raises(PluginError, match="pressure B\\*T0\\*.* has the dimension of .*expected a pressure"):
+    with pytest.raises(PluginError, match=r"pressure B\*T0\*.* has the dimension of .*expected a pressure"):
         register(wrong)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -254,7 +255,7 @@ def test_another_granosc_version_is_refused(fig6, tmp_path, monkeypatch):
 
     sweep_to_store(fig6, {"K": K[:2]}, **START, path=tmp_path / "s.zarr")
     monkeypatch.setattr(registry, "granosc_version", lambda: "9.9.9")
-    with pytest.raises(granosc.ParameterError, match='granosc version "0.1.0" in the store, "9.9.9" here'):
+    with pytest.raises(granosc.ParameterError, match=re.escape('granosc version "0.1.0" in the store, "9.9.9" here')):
         sweep_to_store(fig6, {"K": K[:2]}, **START, path=tmp_path / "s.zarr")
 
 
@@ -297,7 +298,7 @@ def test_too_many_chunks_and_too_many_points_are_refused_before_any_work(fig6, t
         sweep_to_store(fig6, many, nu1=1e-4, path=tmp_path / "s.zarr", chunk_points=1, max_points=10**7)
     assert f"1001000 points make 1001000 chunks, more than {MAX_CHUNKS}" in str(exc.value)
     assert "expected at least 2 points per chunk" in str(exc.value)
-    with pytest.raises(granosc.ParameterError, match="1.001e\\+06 points, more than max_points = 1000000"):
+    with pytest.raises(granosc.ParameterError, match=r"1.001e\+06 points, more than max_points = 1000000"):
         sweep_to_store(fig6, many, nu1=1e-4, path=tmp_path / "s.zarr")
     assert not (tmp_path / "s.zarr").exists()
 
@@ -355,7 +356,7 @@ def test_the_cli_writes_a_store_equal_to_its_csv_and_resumes(run_cli, tmp_path):
     header, rows = rows[0], rows[1:]
     store = open_store(store_path)
     assert header == list(store.columns)
-    for key, cells in zip(header, zip(*rows)):
+    for key, cells in zip(header, zip(*rows, strict=True), strict=True):
         col = store.column(key)
         if col.dtype == bool:
             assert [str(v) for v in col.tolist()] == list(cells), key
@@ -391,7 +392,7 @@ def test_a_store_another_sweep_is_writing_is_refused_and_then_resumed(fig6, tmp_
         assert holder.stdout.readline().strip() == "locked"
         with pytest.raises(granosc.ParameterError, match="another sweep is writing this store now"):
             sweep_to_store(fig6, params, **START, path=path, chunk_points=3)
-        status, out, err = run_cli(*GRID_ARGV, "--zarr", str(path))
+        status, _out, err = run_cli(*GRID_ARGV, "--zarr", str(path))
         assert status == 2 and err.count("\n") == 1 and "another sweep is writing this store now" in err
     finally:
         holder.kill()  # killed: the kernel drops its lock
@@ -417,7 +418,7 @@ def test_the_cli_refuses_another_sweep_and_bad_combinations(run_cli, tmp_path):
               "--csv cannot go with --zarr"),
              ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--integrate"], "--integrate cannot go with --zarr")]
     for argv, fragment in cases:
-        status, out, err = run_cli(*argv)
+        status, _out, err = run_cli(*argv)
         assert status == 2 and err.count("\n") == 1 and err.startswith("granosc: error:") and fragment in err, err
     assert not (tmp_path / "b.zarr").exists() and not (tmp_path / "b.csv").exists()
 

@@ -40,20 +40,21 @@ def test_global_cubic_folds_at_the_spinodals(fig4):
     assert sorted(f.nu for f in exchanges) == pytest.approx([nu_max, nu_min], abs=1e-10)
     lo, hi = sorted(f.value for f in folds)
     counts = result.count()
-    for v, n, eqs in zip(values, counts, result.equilibria):
+    for v, n, eqs in zip(values, counts, result.equilibria, strict=True):
         if lo + 1e-3 < v < hi - 1e-3:
             assert n == 3 and [e.kind for e in eqs] == ["centre", "saddle", "centre"]
         elif v < lo - 1e-3 or v > hi + 1e-3:
             assert n == 1 and eqs[0].kind == "centre"
     # the outer folds are where the level p(nu0) reaches the spinodal levels
-    P = lambda x: x**3 - 1.5 * (nu_max + nu_min) * x**2 + 3 * nu_max * nu_min * x
+    def P(x):
+        return x**3 - 1.5 * (nu_max + nu_min) * x**2 + 3 * nu_max * nu_min * x
     assert P(lo) == pytest.approx(P(nu_min), rel=1e-12) and P(hi) == pytest.approx(P(nu_max), rel=1e-12)
 
 
 def test_bifurcation_agrees_with_full_analysis(fig4):
     values = np.linspace(0.56, 0.67, 12)
     result = bifurcation(fig4, "nu0", values)
-    for v, eqs in zip(values, result.equilibria):
+    for v, eqs in zip(values, result.equilibria, strict=True):
         full = fig4.with_layer(nu0=float(v)).equilibria()
         assert [e.nu for e in full.equilibria] == pytest.approx([e.nu for e in eqs], abs=1e-11)
         assert [e.kind for e in full.equilibria] == [e.kind for e in eqs]
@@ -87,7 +88,7 @@ def k_values(fig6):
 def test_sweep_exact_equals_orbit_and_integration(fig6, k_values):
     exact = sweep(fig6.model, {"K": k_values}, nu=fig6.initial.nu, executor=ThreadPoolExecutor(2))
     assert exact.names == ("linear_contact.K",)
-    for K, p in zip(k_values, exact.points):
+    for K, p in zip(k_values, exact.points, strict=True):
         ob = orbit(fig6.model.with_parameter("linear_contact.K", float(K)), fig6.initial.nu)
         assert p.frequency_hz == pytest.approx(ob.frequency_hz, rel=1e-10)
         assert p.kind == "periodic"
@@ -175,7 +176,7 @@ def test_cli_bifurcation_and_sweep(run_cli, tmp_path):
     status, out, _ = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:1e5 mg/d:3",
                              "--json", "--workers", "1")
     data = json.loads(out)
-    assert [round(p["frequency_hz"], 3) for p in data["points"]][0] == pytest.approx(19.963, abs=1e-3)
+    assert next(round(p["frequency_hz"], 3) for p in data["points"]) == pytest.approx(19.963, abs=1e-3)
 
 
 @pytest.mark.parametrize("argv, fragment", [
@@ -199,7 +200,7 @@ def test_cli_sweep_bad_input(argv, fragment, capsys):
 
 def test_cli_units_per_param_and_new_output_dirs(run_cli, tmp_path):
     csv = tmp_path / "new" / "dir" / "s.csv"
-    status, out, err = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:1e5:2", "--unit", "mg/d",
+    status, _out, err = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:1e5:2", "--unit", "mg/d",
                                "--param", "phi", "--range", "16:18:2", "--unit", "deg", "--workers", "1",
                                "--csv", str(csv))
     assert status == 0, err

@@ -49,7 +49,7 @@ def test_a_sweep_the_engine_cannot_compile_is_exact_at_every_point(case):
         model, name, values, start = kinetic_model(), "kinetic_random.e", np.linspace(0.3, 0.9, 4), 0.47
     swept = granosc.sweep(model, {name: values}, nu=start)
     assert list(swept.column("kind")) == ["periodic"] * len(values)
-    for value, f, amplitude in zip(values, swept.column("frequency_hz"), swept.column("amplitude")):
+    for value, f, amplitude in zip(values, swept.column("frequency_hz"), swept.column("amplitude"), strict=True):
         concrete = model.with_parameter(name.split(".")[1], float(value))
         r = reference_orbit(concrete, start)
         assert relative(1.0 / f, r.period) <= RTOL, (name, value)

@@ -16,6 +16,7 @@ from names, so that the tests do not depend on how granosc names them.
 from __future__ import annotations
 
 import io
+import itertools
 import math
 import signal
 import sys
@@ -156,7 +157,7 @@ def test_item4_closed_forms_agree_with_numeric_analysis(item4, a, K, nu0):
     symbolic = _substituted(item4.analysis, values)
     numeric = _numeric_model(a, K, nu0).equilibria(symbolic=False).equilibria
     assert len(symbolic) == len(numeric) >= 1
-    for (x, w2), e in zip(symbolic, numeric):
+    for (x, w2), e in zip(symbolic, numeric, strict=True):
         assert x == pytest.approx(e.nu, abs=NU_TOL)
         assert w2 == pytest.approx(e.omega_squared, rel=OMEGA2_RTOL)
         assert (w2 > 0) == (e.kind == "centre")
@@ -172,7 +173,7 @@ def test_item4_progress_reports_every_step(item4):
             assert f"branch {branch} where {case}: root 1/3" in names
     assert [s.index for s in steps[:-1]] == list(range(1, len(steps)))
     assert all(s.task == "symbolic equilibria" for s in steps)
-    assert all(later.elapsed >= earlier.elapsed for earlier, later in zip(steps, steps[1:]))
+    assert all(later.elapsed >= earlier.elapsed for earlier, later in itertools.pairwise(steps))
     assert steps[-1].done and not any(s.done for s in steps[:-1])
     assert "done" in steps[-1].text() and "symbolic equilibria [" in steps[1].text()
 
@@ -270,7 +271,7 @@ def test_numeric_fallback_when_every_parameter_has_a_number(vdw_registered, monk
 def test_in_a_worker_thread_the_deadline_is_checked_between_steps(vdw_registered, monkeypatch):
     """No signal outside the main thread: the step that runs past the deadline
     ends, and the next one is not started."""
-    model, K = _partly_symbolic_model()
+    model, _K = _partly_symbolic_model()
     calls = []
     real_roots = sp.roots
 
@@ -461,7 +462,7 @@ def test_fig6_symbolic_mode_gives_the_real_equilibria_only():
     symbolic = analyse(model, symbolic=True, progress=False).equilibria
     numeric = model.equilibria(symbolic=False).equilibria
     assert len(symbolic) == len(numeric) == 3
-    for s_eq, n_eq in zip(sorted(symbolic, key=lambda e: float(sp.re(sp.N(e.nu)))), numeric):
+    for s_eq, n_eq in zip(sorted(symbolic, key=lambda e: float(sp.re(sp.N(e.nu)))), numeric, strict=True):
         assert complex(sp.N(s_eq.nu)).real == pytest.approx(n_eq.nu, abs=NU_TOL)
         assert s_eq.kind == n_eq.kind
 
