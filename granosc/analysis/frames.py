@@ -328,9 +328,11 @@ def read_sweep_csv(path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     floats.update({col.name: np.float64 for col in SWEEP_COLUMNS if col.dtype == "float64"})
     texts = {col.name: object for col in SWEEP_COLUMNS if col.dtype in ("category", "str")}
     # texts as written (an empty error stays ""); only a float column's "nan" is missing; floats parsed
-    # exactly (pandas 2's default parser is off by an ulp at times: 0.58 read as 0.5799999999999998)
+    # exactly: pandas 3's default, while pandas 2's default parser is off by an ulp at times (0.58 read
+    # as 0.5799999999999998) and needs "round_trip" (which pandas 3 deprecates)
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
     table = pd.read_csv(path, dtype={**floats, **texts, "equilibria": np.int64, "near_separatrix": bool},
-                        keep_default_na=False, na_values={n: ["nan"] for n in floats}, float_precision="round_trip")
+                        keep_default_na=False, na_values={n: ["nan"] for n in floats}, **exact)
     out = {n: table[n].to_numpy(dtype=np.float64) for n in floats}
     for col in SWEEP_COLUMNS:
         if col.dtype in ("category", "str"):
