@@ -23,6 +23,11 @@ in docs/ (``DOCUMENTS``) that holds at least one command line ``$ granosc
   (a sample shows the file it runs on, then runs on it); ``$ echo $?``
   prints the previous command's exit status.
 
+A sample marked ``<!-- installed: PATH -->`` right above its fence runs with the
+distribution at PATH (under the root: the example plugin) installed into a
+temporary folder on ``PYTHONPATH`` (never into this environment), each
+command in a fresh process.
+
 A console block with no ``$ granosc`` line (an installation, say) is a
 command to type, not a sample, and is left alone. A sample that cannot run in
 a test (LAMMPS for hours, a Dask cluster, an installation into the
@@ -48,6 +53,7 @@ import json
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass, field
@@ -66,6 +72,7 @@ TMP = "/tmp/"  # stands for the document's temporary directory in samples
 SKIP = re.compile(r"^<!--\s*not checked:\s*(?P<why>.*?)\s*-->\s*$")
 FILE = re.compile(r"^<!--\s*file:\s*(?P<name>[\w.-]+)\s*-->$")
 RUN = "<!-- run -->"
+INSTALLED = re.compile(r"^<!--\s*installed:\s*(?P<path>\S+)\s*-->$")
 GAP = "..."  # any lines (alone on a line), any text (inside a line)
 # A number as the CLI writes one; not a piece of a name (fig6, nu1), a version (0.1.0) or 1140i.
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -90,6 +97,7 @@ class Sample:
     python: str | None = None  # a Python sample's script (its output is commands[0].expected)
     files: dict[str, str] = field(default_factory=dict)  # written before it runs (<!-- file: NAME -->)
     scripts: list[str] = field(default_factory=list)  # Python run before it (<!-- run -->)
+    installed: str | None = None  # a distribution installed for it (<!-- installed: PATH -->)
 
     @property
     def id(self) -> str:
@@ -156,9 +164,17 @@ def samples_of(document: str, text: str | None = None) -> list[Sample]:
                 commands[-1].expected.append(line.rstrip())
         if not any(_is_granosc(c.line) for c in commands):
             continue  # a command to type, not a sample
-        skip = SKIP.match(marker)
+        skip, installed = SKIP.match(marker), INSTALLED.match(marker)
         found.append(
-            Sample(document, start + 1, commands, skip.group("why") if skip else None, files=files, scripts=scripts)
+            Sample(
+                document,
+                start + 1,
+                commands,
+                skip.group("why") if skip else None,
+                files=files,
+                scripts=scripts,
+                installed=installed.group("path") if installed else None,
+            )
         )
         files, scripts = {}, []
     return found
@@ -237,24 +253,24 @@ def write_inputs(command: Command, cwd: Path) -> None:
 # ---------------------------------------------------------------- comparison
 
 
-def _line_pattern(expected: str) -> re.Pattern:
-    """A regular expression for one expected line: numbers captured, gaps and space runs free."""
+def _line_pattern(expected: str) -> tuple[re.Pattern, list[str]]:
+    """A regular expression for one expected line (numbers captured, gaps and space runs free),
+    and the numbers it shows, in order."""
     indent = len(expected) - len(expected.lstrip(" "))
-    parts = [re.escape(expected[:indent])]
-    pos = indent
-    rest = expected
+    parts, shown, pos = [re.escape(expected[:indent])], [], indent
     token = re.compile(rf"(?P<gap>\.\.\.)|(?P<num>{NUMBER_TOKEN.pattern})|(?P<space> +)")
-    for m in token.finditer(rest, indent):
-        parts.append(re.escape(rest[pos : m.start()]))
+    for m in token.finditer(expected, indent):
+        parts.append(re.escape(expected[pos : m.start()]))
         if m.group("gap"):
             parts.append(".*?")
         elif m.group("num"):
             parts.append(f"({NUMBER})")
+            shown.append(m.group())
         else:
             parts.append(" +")
         pos = m.end()
-    parts.append(re.escape(rest[pos:]))
-    return re.compile("".join(parts))
+    parts.append(re.escape(expected[pos:]))
+    return re.compile("".join(parts)), shown
 
 
 def _digits_agree(shown: str, printed: str) -> bool:
@@ -268,10 +284,10 @@ def line_matches(expected: str, actual: str) -> bool:
     """Whether ``actual`` is the ``expected`` line of a sample, by the convention above."""
     if expected == actual:
         return True
-    m = _line_pattern(expected).fullmatch(actual)
+    pattern, shown = _line_pattern(expected)
+    m = pattern.fullmatch(actual)
     if not m:
         return False
-    shown = [t.group() for t in NUMBER_TOKEN.finditer(expected.replace(GAP, " "))]
     return len(shown) == len(m.groups()) and all(_digits_agree(s, p) for s, p in zip(shown, m.groups(), strict=True))
 
 
@@ -321,8 +337,10 @@ def _split_pipe(line: str) -> tuple[str, str | None]:
     return line, None
 
 
-def _bash(line: str, cwd: Path, stdin: str = "") -> tuple[int, str]:
+def _bash(line: str, cwd: Path, stdin: str = "", pythonpath: str | None = None) -> tuple[int, str]:
     env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
     done = subprocess.run(
         ["bash", "-c", line], cwd=cwd, env=env, input=stdin, capture_output=True, text=True, timeout=300
     )
@@ -344,8 +362,9 @@ def _in_process(argv: list[str], cwd: Path) -> tuple[int, str, str]:
     return status, out.getvalue(), err.getvalue()
 
 
-def run_command(command: Command, cwd: Path, last_status: int) -> tuple[int, str]:
-    """Run one command of a sample in ``cwd``; (status, what it printed), ``/tmp/`` standing for ``cwd``."""
+def run_command(command: Command, cwd: Path, last_status: int, pythonpath: str | None = None) -> tuple[int, str]:
+    """Run one command of a sample in ``cwd``; (status, what it printed), ``/tmp/`` standing for ``cwd``.
+    With ``pythonpath`` (a sample's installed distribution) every command runs in a fresh process."""
     line = command.line.replace(TMP, f"{cwd}/")
     words = shlex.split(line, comments=True)
     if words == ["echo", "$?"]:
@@ -353,8 +372,8 @@ def run_command(command: Command, cwd: Path, last_status: int) -> tuple[int, str
     if len(words) == 2 and words[0] == "cat" and not (cwd / words[1]).exists():
         (cwd / words[1]).write_text("".join(f"{x}\n" for x in command.expected), encoding="utf-8")
     assert "pip" not in words, f"$ {command.line}: a sample must not install into the test's environment"
-    if not words or words[0] != "granosc":
-        return _bash(line, cwd)
+    if not words or words[0] != "granosc" or pythonpath:
+        return _bash(line, cwd, pythonpath=pythonpath)
     write_inputs(command, cwd)
     key = (str(cwd), command.line)  # the same command again in one directory: its files are there
     if key not in _OUTPUT_CACHE:
@@ -438,6 +457,40 @@ def python_outputs(python_run):
 
 
 @pytest.fixture(scope="module")
+def installations(tmp_path_factory):
+    """Installs a distribution of the repository into a temporary folder, once: path -> the folder."""
+    done: dict[str, str] = {}
+
+    def install(path: str) -> str:
+        if path not in done:
+            target, build = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("build") / "pkg"
+            # from a copy, so that no build/ or egg-info lands in the source tree; no index, no dependencies
+            shutil.copytree(ROOT / path, build, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "--no-index",
+                    "--no-deps",
+                    "--no-build-isolation",
+                    "--target",
+                    str(target),
+                    str(build),
+                ],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            done[path] = str(target)
+        return done[path]
+
+    return install
+
+
+@pytest.fixture(scope="module")
 def workdirs(tmp_path_factory, python_run):
     """One temporary directory per document: its samples run in order there (the Python
     samples' processes are started first, to run beside them)."""
@@ -452,12 +505,13 @@ PYTHON = [s for s in CHECKED if s.python is not None]
 
 
 @pytest.mark.parametrize("sample", CONSOLE, ids=[s.id for s in CONSOLE])
-def test_sample_is_what_the_command_prints(sample, workdirs):
+def test_sample_is_what_the_command_prints(sample, workdirs, installations):
     cwd = workdirs[sample.document]
     prepare(sample, cwd)
+    pythonpath = installations(sample.installed) if sample.installed else None
     status = 0
     for command in sample.commands:
-        status, printed = run_command(command, cwd, status)
+        status, printed = run_command(command, cwd, status, pythonpath)
         actual = [x.rstrip() for x in printed.replace(f"{cwd}/", TMP).replace(str(cwd), TMP.rstrip("/")).splitlines()]
         while actual and not actual[-1]:  # a blank line at the end is not shown
             actual.pop()
@@ -517,6 +571,8 @@ def test_line_and_gap_matching():
     assert not line_matches("  frequency   26.09 Hz", "  frequency   26.19 Hz")
     assert not line_matches("  frequency   26.09 Hz", "frequency 26.09 Hz")  # indentation is exact
     assert line_matches("orbit (DOP853, 82 steps, ... s):", "orbit (DOP853, 82 steps, 0.2 s):")
+    assert line_matches("integrated 0.058264565... s, 1e-9", "integrated 0.05826456537 s, 1e-9")  # digits cut short
+    assert not line_matches("integrated 0.058264565... s", "integrated 0.05826456637 s")
     assert not line_matches("orbit (DOP853, 82 steps, ... s):", "orbit (DOP853, 83 steps, 0.2 s):")
     assert line_matches("a  1.5   b", "a 1.50 b") and not line_matches("a 1.5 b", "a 1.5 c")
     assert line_matches("model: fig6  (scenario fig6)", "model: fig6  (scenario fig6)")
