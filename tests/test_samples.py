@@ -222,6 +222,8 @@ TOML_INPUTS = {
     ): _EXTENDS_FIG6 + '\n[contraction]\nscale = 0.5\nrule = "contraction_power_rule"\n',
     'granosc booming bad.toml    # extends fig6, [booming] band = ["110 Hz", "70 Hz"]': _EXTENDS_FIG6 + _BOOMING,
     'granosc run bad.toml        # [model] extends = "fig7"': '[model]\nextends = "fig7"\n',
+    "granosc analyze chains_only.toml     # linear_contact alone, nu_star = 0.7": FIG6_TOML.split("[[laws]]")[0]
+    + '[[laws]]\nlaw = "linear_contact"\nK = 400.0\nnu_star = 0.7\n',
     "granosc solve long.toml            # [solve] periods = 1e9": _EXTENDS_FIG6 + "\n[solve]\nperiods = 1e9\n",
     "granosc sweep fig6.toml --param K --range 1:2:1000000000": _EXTENDS_FIG6,
 }
