@@ -2,13 +2,16 @@
 
 A *sample* is a fenced ```` ```console ```` block of README.md or of a guide
 in docs/ (``DOCUMENTS``) that holds at least one command line ``$ granosc
-...``. In a sample:
+...``, or a ```` ```python ```` block followed directly by a ```` ```text ````
+block (the script's output). In a sample:
 
 - a line starting ``$ `` is a command, the lines after it, up to the next
   command or the end of the block, are what it prints (stdout, then stderr);
+  a command with no lines after it prints nothing;
 - a line that is only ``...`` stands for any number of lines (none included),
   ``...`` inside a line for any text on that line: the convention for what
-  varies between runs (timings, load times) and for output left out;
+  varies between runs (load times, digits that depend on the hash seed) and
+  for output left out; a number cut short before ``...`` is a prefix;
 - a number is compared to the digits it is written with: the command's number
   must be within half a unit of the sample's last digit, and written with at
   least as many digits (``26.09`` matches a printed ``26.0894``; ``0.6000``
@@ -17,31 +20,47 @@ in docs/ (``DOCUMENTS``) that holds at least one command line ``$ granosc
   widen with their numbers); the indentation and all other text are exact;
   blank lines at the end of the output are not shown;
 - ``/tmp/`` in commands and output is a temporary directory, one per
-  document, in which the document's samples run in order, as a reader's
-  commands would in one shell;
+  document, in which the document's console samples run in order, as a
+  reader's commands would in one shell;
 - ``$ cat FILE`` of a FILE not yet there writes FILE with the lines shown
   (a sample shows the file it runs on, then runs on it); ``$ echo $?``
   prints the previous command's exit status.
 
-A sample marked ``<!-- installed: PATH -->`` right above its fence runs with the
-distribution at PATH (under the root: the example plugin) installed into a
-temporary folder on ``PYTHONPATH`` (never into this environment), each
-command in a fresh process.
+Markers, each an HTML comment on the line right above a fence (invisible
+when the page is rendered):
 
-A console block with no ``$ granosc`` line (an installation, say) is a
-command to type, not a sample, and is left alone. A sample that cannot run in
-a test (LAMMPS for hours, a Dask cluster, an installation into the
-environment) is marked by the line ``<!-- not checked: REASON -->`` right
-above its fence; the reasons are listed by ``test_unchecked_samples_say_why``.
+- ``<!-- file: NAME -->`` above any block: its text is the file NAME that
+  later samples run on (``granosc booming glass.toml``);
+- ``<!-- run -->`` above a Python block: it runs before the next sample (it
+  writes that sample's input);
+- ``<!-- installed: PATH -->`` above a sample: it runs with the distribution
+  at PATH (under the root: the example plugin) installed into a temporary
+  folder on ``PYTHONPATH`` (never into this environment), each command in a
+  fresh process;
+- ``<!-- not checked: REASON -->`` above a sample that cannot run in a test
+  (LAMMPS for hours, a Dask cluster, an installation into the environment):
+  a command list, not run; every such mark says why.
+
+Inputs that a guide describes in a comment instead of showing (``granosc run
+bad.toml  # C1 = -1``) are written by ``TOML_INPUTS`` and ``_spoiled_csv``,
+by the command line as the guide writes it. A console block with no ``$
+granosc`` line (an installation, say) is a command to type, not a sample, and
+is left alone.
 
 ``granosc`` commands run in this process through ``granosc.cli.main`` (a
-pipe's right-hand side then reads their output in a shell); a command with an
-environment assignment in front, and every other command, runs in ``bash``
-with this environment's ``granosc`` first on the PATH.
+pipe's right-hand side then reads their output in ``bash``); a command with
+an environment assignment in front, and every other command, runs in
+``bash`` with this environment's ``granosc`` first on the PATH. The Python
+samples run in one process of their own, each in a fresh namespace, while
+the console samples run.
 
-Beside the samples: every command of the README's command table exists in
-the parser with the options shown, each taking an argument exactly when the
-table shows one (``test_command_table_matches_the_parser``).
+Beside the samples: every command of the README's and of the user guide's
+command tables exists in the parser with the options shown, each taking an
+argument exactly when the table shows one and required only where the table
+shows it so (``test_command_table_matches_the_parser``); every ``granosc``
+command the four documents write anywhere, in prose or blocks, checked or
+not, names a command and options the parser has
+(``test_every_command_written_exists_with_its_options``).
 """
 
 from __future__ import annotations
