@@ -561,6 +561,8 @@ def test_every_document_has_samples_and_unchecked_samples_say_why():
     assert sum(len(s) for s in by_document.values()) >= 20, "the samples are no longer found: is the convention kept?"
     for sample in all_samples():
         assert sample.unchecked is None or len(sample.unchecked) > 10, f"{sample.id}: say why it is not checked"
+    written = {c.line for s in all_samples() if s.unchecked is None for c in s.commands}
+    assert set(TOML_INPUTS) <= written, f"inputs for commands no sample writes: {set(TOML_INPUTS) - written}"
     readme_run = [s for s in by_document["README.md"] if s.commands[0].line == "granosc run"]
     assert readme_run and readme_run[0].unchecked is None, "the README's granosc run sample is checked"
 
