@@ -120,6 +120,8 @@ def test_gallery_figures_are_drawn_at_build_time(site):
     assert not [p for p in DOCS.rglob("*.png") if "_build" not in p.parts and "examples" not in p.parts]
     # the claims tables rendered as tables, with verdicts
     assert html.count("<table") >= 2 and "PASS" in html
+    # a claim's evidence whole, its |nu1| not taken for a column's edge
+    assert "(start |nu1| 0.001)" in text(html)
 
 
 def test_every_tutorial_is_built_and_executed(site):
