@@ -655,14 +655,17 @@ def _is_number(s: str) -> bool:
 _WORKER_CACHE: dict[str, Any] = {}
 
 
-def _parametric(spec_json: str, names: tuple[str, ...]):
+def _parametric(spec_json: str, names: tuple[str, ...], model=None):
+    """The parametric model of ``spec_json`` over ``names``, built once per process
+    (from ``model`` where the caller has it, the model that spec is of, else from
+    the spec) and kept for the tasks that follow and for the workers forked after."""
     key = spec_json + "|" + ",".join(names)
     pm = _WORKER_CACHE.get(key)
     if pm is None:
         from ..model.model import Model
         from .parametric import ParametricModel
 
-        base = Model.from_spec(json.loads(spec_json))
+        base = Model.from_spec(json.loads(spec_json)) if model is None else model
         pm = ParametricModel(base, names)
         _WORKER_CACHE.clear()  # one model at a time per worker
         _WORKER_CACHE[key] = pm
@@ -970,7 +973,7 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if executor is None and method == "exact":
         # built through the workers' own cache: a pool forked below inherits it, built and warm, and
         # rebuilds nothing with sympy (0.2-0.6 s per worker, more than a small sweep's whole work)
-        pm = _parametric(spec_json, names)
+        pm = _parametric(spec_json, names, model)
         if pm.batch is not None or total <= SCALAR_IN_PROCESS:  # the array engine, or little work: here
             if total > memory_points:
                 return replace(_stream_in_process(pm, spec_json, axes, out, progress, names, start),
