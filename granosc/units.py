@@ -938,7 +938,7 @@ def parse_number(
             raise ParameterError(f"{name} = {clip(repr(value))}: {said}; units accepted: {_accepted(si_unit)}") \
                 from None
         else:
-            said = f"cannot read the unit {clip(repr(unit))}: {exc}"
+            said = f"cannot read its unit: {exc}"  # the value, echoed before, shows the unit
         raise ParameterError(f"{name} = {clip(repr(value))}: {said}; {name} is {what} ({si_unit}), "
                              f"units accepted: {_accepted(si_unit)}") from None
     if reading.reduced and reduced is None:
