@@ -405,7 +405,7 @@ def cmd_sweep(args) -> int:
         raise GranoscError(f"give --unit once, or once per --param ({len(args.param)} --param, {len(units)} --unit)")
     units = units * len(args.param) if len(units) == 1 else units
     params, display = {}, []
-    for name, text, unit_ in zip(args.param, args.range, units):
+    for name, text, unit_ in zip(args.param, args.range, units, strict=True):
         given = name
         name, values, unit, scale = _varied(mf, name, text, args.log, unit_, args.max_points)
         if name in params:  # a dict would keep only the last range

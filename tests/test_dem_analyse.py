@@ -413,7 +413,7 @@ def _split(path, start: int, stale_to: int, blocks: bool) -> tuple[str, str]:
             return [group[0]] + [" ".join(r.split()[:3] + ["99", "0"]) + "\n" for r in group[1:]]
         return [" ".join(group[0].split()[:2] + ["99"] * 5) + "\n"]
 
-    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step, strict=True)]
+    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step[:len(first)], strict=True)]
     later = [g for g, s in zip(groups, step, strict=True) if s >= start]
     return ("".join(header) + "".join("".join(g) for g in spoilt), "".join(header) + "".join("".join(g) for g in later))
 

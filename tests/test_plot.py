@@ -144,7 +144,7 @@ def test_eos_zoom_covers_the_chain_region_and_separates_the_k_curves(experiments
     y0, y1 = zoom.get_ylim()
     tops = _tagged(zoom, "turning point")
     assert len(tops) == 3
-    for c, top in zip(result.curves, tops):
+    for c, top in zip(result.curves, tops, strict=True):
         x, y = float(top.get_xdata()[0]), float(top.get_ydata()[0])
         assert x == pytest.approx(c.trajectory.nu_max - nu_star, abs=1e-15)
         assert y == pytest.approx(compiled(c.model).p1(c.trajectory.nu_max)) and y0 < y < y1
@@ -170,7 +170,7 @@ def test_a_contracted_tiny_orbit_gets_an_axis_that_shows_it(experiments):
     phases = _axes(figure_eos(result), "phase")
     series = figure_experiment(result).axes
     assert len(phases) == len(series) == 3
-    for c, phase, ts in zip(result.curves, phases, series):
+    for c, phase, ts in zip(result.curves, phases, series, strict=True):
         width = c.trajectory.nu_max - c.trajectory.nu_min  # twice the amplitude
         assert width == pytest.approx(2 * c.trajectory.amplitude, rel=1e-3)
         for lo, hi in (phase.get_xlim(), ts.get_ylim()):

@@ -24,8 +24,9 @@ that holds a step twice keeps the last rows written for it.  A run that
 ``granosc dem run`` resumed and that is still going has its newest samples
 in the part files its ``run.json`` lists (``parts``, stitched into
 ``series.dat`` and ``slabs.dat`` when it ends): they are read after the
-stitched files, each replacing what came before from its first step on.  Anything else that is not the format is a :class:`ConfigError` naming
-the file and the line.
+stitched files, each replacing what came before from its first step on.
+Anything else that is not the format is a :class:`ConfigError` naming the
+file and the line.
 
 Conventions
 -----------
@@ -672,7 +673,7 @@ def figure_series(result: DemAnalysis):
               "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke per grain (m g d)", "coordination": "coordination"}
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.0 * len(names)), sharex=True)
     t = result.time
-    for ax, name in zip(axes, names):
+    for ax, name in zip(axes, names, strict=True):
         ax.plot(t, result.series[name], lw=0.6)
         ax.axvspan(t[0], result.stage_start, color="0.85", lw=0)
         s = result.signals[name]
@@ -707,7 +708,7 @@ def figure_spectra(result: DemAnalysis):
     plt = _pyplot()
     names = list(result.signals)
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)))
-    for ax, name in zip(axes, names):
+    for ax, name in zip(axes, names, strict=True):
         spectrum_panel(ax, result.signals[name], name, 1.0 / result.units.time)
     axes[-1].set_xlabel("frequency (sqrt(g/d))")
     fig.tight_layout()

@@ -352,7 +352,7 @@ def figure_trajectory(tr, title: str = "", model=None):
     >>> [ax.get_title() for ax in figure_trajectory(run, model=fig6).axes]
     ['$f$ = 26.08 Hz, amplitude 0.00013', 'phase plane']
     """
-    t, nu, rate = _series(tr)
+    t, nu, _rate = _series(tr)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
     marks = _marks(model, "k") if model is not None else []
     warnings = range_warnings(model, tr) if model is not None else ()
@@ -459,7 +459,7 @@ def figure_experiment(result):
     fig, axes = plt.subplots(len(panels), 1, figsize=(9, 4.8 if not split else 2.3 * len(panels) + 0.8),
                              sharex=True, squeeze=False)
     warnings = experiment_warnings(result)
-    for ax, panel in zip(axes[:, 0], panels):
+    for ax, panel in zip(axes[:, 0], panels, strict=True):
         if not panel:
             _no_orbit(ax)
             continue
@@ -750,10 +750,10 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
               "saddle": dict(color="tab:red", label="saddle (unstable)"),
               "boundary": dict(color="k", marker="x", label="on a law edge")}
     for kind, style in styles.items():
-        xs = [v / scale for v, eqs in zip(result.values, result.equilibria) for e in eqs if e.kind == kind]
+        xs = [v / scale for v, eqs in zip(result.values, result.equilibria, strict=True) for e in eqs if e.kind == kind]
         ys = [e.nu for eqs in result.equilibria for e in eqs if e.kind == kind]
         if xs:
-            ax.scatter(xs, ys, s=4 if kind != "boundary" else 20, **{k: v for k, v in style.items()})
+            ax.scatter(xs, ys, s=4 if kind != "boundary" else 20, **style)
     for f in result.folds:
         ax.plot([f.value / scale], [f.nu], marker="*", ms=13, color="gold", mec="k", ls="none")
         ax.annotate(f"{f.kind} ({f.value / scale:.4g}, {f.nu:.4f})", (f.value / scale, f.nu), fontsize=7,
@@ -1040,7 +1040,7 @@ def figure_signals(time, results: list[SeriesSpectrum], values: dict[str, np.nda
     """
     t = np.asarray(time, dtype=float)
     fig, axes = plt.subplots(len(results), 2, figsize=(11, 2.6 * len(results)), squeeze=False)
-    for (left, right), r in zip(axes, results):
+    for (left, right), r in zip(axes, results, strict=True):
         if values is not None and r.name in values:
             left.plot(t, values[r.name], lw=0.6)
             left.axvspan(t[0], r.transient.end_time, color="C1", alpha=0.2, lw=0)
