@@ -66,11 +66,11 @@ def fig4_case() -> Case:
     (law,) = model.laws
     k = float(model.constant("rho_s")) * float(model.constant("T0")) * float(law.values["C1"])
     a, b = float(law.values["nu_max"]), float(law.values["nu_min"])
-    shape = k * np.array([1.0, -1.5 * (a + b), 3 * a * b, 0.0])   # P(nu), zero at nu = 0
+    shape = k * np.array([1.0, -1.5 * (a + b), 3 * a * b, 0.0])  # P(nu), zero at nu = 0
 
     def pieces(nu0: float) -> list[Piece]:
         p1 = shape.copy()
-        p1[3] = -np.polyval(shape, nu0)                            # p1 = P(nu) - P(nu0)
+        p1[3] = -np.polyval(shape, nu0)  # p1 = P(nu) - P(nu0)
         return [(p1, 0.0, 1.0)]
 
     return Case("fig4 over nu0 (0.55 to 0.66)", model, "nu0", lambda n: np.linspace(0.55, 0.66, n), pieces)
@@ -80,14 +80,19 @@ def fig6_case() -> Case:
     mf = granosc.scenario_model("fig6")
     f = fig6_numbers(mf.model)
     cubic = f.k * np.poly([f.nu_a, f.nu_b, f.nu_c])
-    cubic[3] -= f.cubic(f.nu0)                                     # p1 = P - P(nu0); nu0 < nu*
+    cubic[3] -= f.cubic(f.nu0)  # p1 = P - P(nu0); nu0 < nu*
 
     def pieces(K: float) -> list[Piece]:
         kc = f.chain_per_K * K
         return [(cubic, 0.0, f.nu_star), (cubic + np.array([0.0, 0.0, kc, -kc * f.nu_star]), f.nu_star, 1.0)]
 
-    return Case("fig6 over K (1e4 to 1e7 mg/d)", mf.model, "K",
-                lambda n: parse_range(f"1e4 mg/d:1e7 mg/d:{n}", log=True, si_unit="N/m", reduced=mf.units), pieces)
+    return Case(
+        "fig6 over K (1e4 to 1e7 mg/d)",
+        mf.model,
+        "K",
+        lambda n: parse_range(f"1e4 mg/d:1e7 mg/d:{n}", log=True, si_unit="N/m", reduced=mf.units),
+        pieces,
+    )
 
 
 CASES = {"fig4": fig4_case, "fig6": fig6_case}
@@ -100,8 +105,9 @@ def hand_equilibria(pieces: Callable[[float], list[Piece]], values: np.ndarray) 
         found = []
         for coeffs, lo, hi in pieces(float(v)):
             slope = np.polyder(coeffs)
-            real = sorted(r.real for r in np.roots(coeffs) if abs(r.imag) <= IMAG_TOL and lo <= r.real < hi
-                          and r.real > 0)
+            real = sorted(
+                r.real for r in np.roots(coeffs) if abs(r.imag) <= IMAG_TOL and lo <= r.real < hi and r.real > 0
+            )
             while real:
                 r = real.pop(0)
                 if real and real[0] - r <= DOUBLE_TOL:  # one double root, split by numpy.roots
@@ -124,9 +130,11 @@ def compare(ours, hand, values) -> str:
         for e, (nu, _) in zip(eqs, ref, strict=True):
             if abs(e.nu - nu) > worst:
                 worst, where = abs(e.nu - nu), (float(v), e.nu)
-    text = (f"{len(values) - len(miscount)} of {len(values)} values with the same count; {kinds} kinds differ; "
-            f"worst |nu_granosc - nu_hand| = {worst:.1e}"
-            + (f" (value {where[0]:.9g}, nu {where[1]:.9g})" if worst > 0 else ""))
+    text = (
+        f"{len(values) - len(miscount)} of {len(values)} values with the same count; {kinds} kinds differ; "
+        f"worst |nu_granosc - nu_hand| = {worst:.1e}"
+        + (f" (value {where[0]:.9g}, nu {where[1]:.9g})" if worst > 0 else "")
+    )
     if miscount:
         text += f"; counts differ at {len(miscount)} values, e.g. {miscount[:3]}"
     return text
@@ -142,33 +150,45 @@ def run_case(case: Case, sizes: list[int], budget: float) -> None:
     for n in sizes:
         values = case.values(n)
         runs, results = {}, {}
-        for side, work in (("granosc", lambda values=values: granosc.bifurcation(case.model, case.name, values)),
-                           ("hand", lambda values=values: hand_equilibria(case.pieces, values))):
+        for side, work in (
+            ("granosc", lambda values=values: granosc.bifurcation(case.model, case.name, values)),
+            ("hand", lambda values=values: hand_equilibria(case.pieces, values)),
+        ):
             guess = estimate(measured[side], n)
             if guess > budget:
                 runs[side] = Timing(guess, estimated=True)
                 continue
             runs[side], results[side] = timed(work)
             measured[side][n] = runs[side]
-        shown = {side: (f"{t.wall:8.2f} s" if not t.estimated else f"skipped (estimated {t.wall:.0f} s)")
-                 for side, t in runs.items()}
+        shown = {
+            side: (f"{t.wall:8.2f} s" if not t.estimated else f"skipped (estimated {t.wall:.0f} s)")
+            for side, t in runs.items()
+        }
         ratio = runs["granosc"].wall / runs["hand"].wall
         est = " (estimated)" if runs["granosc"].estimated or runs["hand"].estimated else ""
-        print(f"  N = {n:>7}: granosc.bifurcation {shown['granosc']}, hand-written numpy.roots loop "
-              f"{shown['hand']}; granosc / hand = {ratio:.2f}{est}")
+        print(
+            f"  N = {n:>7}: granosc.bifurcation {shown['granosc']}, hand-written numpy.roots loop "
+            f"{shown['hand']}; granosc / hand = {ratio:.2f}{est}"
+        )
         if "granosc" in results and "hand" in results:
             diagram = results["granosc"]
             print(f"               {compare(diagram.equilibria, results['hand'], values)}")
             counts = np.bincount(diagram.count())
-            print(f"               granosc: {', '.join(f'{c} values with {i}' for i, c in enumerate(counts) if c)} "
-                  f"equilibria; folds {[(round(fd.value, 6), fd.kind) for fd in diagram.folds]}")
+            print(
+                f"               granosc: {', '.join(f'{c} values with {i}' for i, c in enumerate(counts) if c)} "
+                f"equilibria; folds {[(round(fd.value, 6), fd.kind) for fd in diagram.folds]}"
+            )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=POINTS, help="values of the largest diagram (default 1e5)")
-    parser.add_argument("--budget", type=float, default=BUDGET, help="s per run at most (default 60): a size "
-                        "estimated longer is skipped")
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=BUDGET,
+        help="s per run at most (default 60): a size estimated longer is skipped",
+    )
     parser.add_argument("--case", default=",".join(CASES), help="diagrams, comma-separated: fig4, fig6")
     args = parser.parse_args()
     sizes = [n for n in (1_000, 10_000, 100_000, 1_000_000) if n < args.points] + [args.points]

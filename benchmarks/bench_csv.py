@@ -36,6 +36,7 @@ from granosc.io.csvrows import decimal_digits, write_rows
 
 def python_write_rows(fh, columns) -> None:
     """The writer before granosc.io.csvrows (granosc.analysis.sweep._write_rows at 9148ecc), over a list of columns."""
+
     def text(value: str) -> str:
         if any(c in value for c in ',"\r\n'):
             return '"' + value.replace('"', '""') + '"'
@@ -58,8 +59,9 @@ def python_write_rows(fh, columns) -> None:
 
 def fig6_columns(rows: int) -> list[np.ndarray]:
     model = granosc.scenario_model("fig6").model
-    swept = granosc.sweep(model, {"K": np.geomspace(41.0, 41090.0, 1000), "nu0": np.linspace(0.595, 0.605, 100)},
-                          nu=0.6007)
+    swept = granosc.sweep(
+        model, {"K": np.geomspace(41.0, 41090.0, 1000), "nu0": np.linspace(0.595, 0.605, 100)}, nu=0.6007
+    )
     cols = [swept.columns[k] for k in (*swept.names, *RESULT_COLUMNS)]
     reps = -(-rows // len(swept))
     return [np.tile(c, reps)[:rows] for c in cols]
@@ -76,8 +78,20 @@ def random_columns(rows: int) -> list[np.ndarray]:
     kinds = np.array(["periodic", "failed"], dtype=object)[failed.astype(int)]
     orbits = np.array(["centre orbit", "failed"], dtype=object)[failed.astype(int)]
     errors = np.array(["", 'left the range, at "nu = 0.61"'], dtype=object)[failed.astype(int)]
-    return [rng.random(rows) * 1e4, rng.random(rows), kinds, orbits, floats(), floats(), floats(), floats(),
-            floats(), rng.random(rows) < 0.1, rng.integers(-1, 4, rows), errors]
+    return [
+        rng.random(rows) * 1e4,
+        rng.random(rows),
+        kinds,
+        orbits,
+        floats(),
+        floats(),
+        floats(),
+        floats(),
+        floats(),
+        rng.random(rows) < 0.1,
+        rng.integers(-1, 4, rows),
+        errors,
+    ]
 
 
 def timed(write, columns, path: Path, repeat: int) -> float:
@@ -96,8 +110,10 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=2)
     args = parser.parse_args()
     load = os.getloadavg()[0]
-    print(f"{args.rows} rows, 12 columns (7 float, 3 text, 1 bool, 1 int); load average {load:.2f} "
-          f"on {os.cpu_count()} CPUs")
+    print(
+        f"{args.rows} rows, 12 columns (7 float, 3 text, 1 bool, 1 int); load average {load:.2f} "
+        f"on {os.cpu_count()} CPUs"
+    )
     print(f"{'columns':8s} {'python (s)':>11s} {'numpy (s)':>10s} {'ratio':>6s} {'MB':>6s} {'to Python':>10s}")
     with tempfile.TemporaryDirectory() as tmp:
         for name, make in (("fig6", fig6_columns), ("random", random_columns)):
@@ -110,8 +126,10 @@ def main() -> None:
             floats = np.concatenate([c for c in columns if c.dtype.kind == "f"])
             usual = np.isfinite(floats) & (floats != 0)
             left = int((usual & ~decimal_digits(floats).decided).sum())
-            print(f"{name:8s} {old:11.2f} {new:10.2f} {old / new:6.1f} {new_path.stat().st_size / 1e6:6.0f} "
-                  f"{left:>4d} of {usual.sum():.0e}")
+            print(
+                f"{name:8s} {old:11.2f} {new:10.2f} {old / new:6.1f} {new_path.stat().st_size / 1e6:6.0f} "
+                f"{left:>4d} of {usual.sum():.0e}"
+            )
 
 
 if __name__ == "__main__":

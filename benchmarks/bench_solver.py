@@ -40,8 +40,15 @@ def build():
 
 
 def hand_written(model, start, duration, atol):
-    sol = solve_ivp(fig6_rhs(model, float(model.laws[1].values["K"])), (0.0, duration), [start - float(model.nu0), 0.0],
-                    method="DOP853", rtol=RTOL, atol=atol, events=rate_maximum)
+    sol = solve_ivp(
+        fig6_rhs(model, float(model.laws[1].values["K"])),
+        (0.0, duration),
+        [start - float(model.nu0), 0.0],
+        method="DOP853",
+        rtol=RTOL,
+        atol=atol,
+        events=rate_maximum,
+    )
     tmax = sol.t_events[0]
     return (tmax[-1] - tmax[0]) / (len(tmax) - 1)
 
@@ -63,7 +70,9 @@ def main() -> None:
     t_ours, ours = best(lambda: solve(model, nu=start, duration=duration, rtol=RTOL))
     t_ref, ref_period = best(lambda: hand_written(model, start, duration, np.array(ours.atol)))
     t_quad, _ = best(lambda: orbit(model, start), repeats=20)
-    print(f"fig6, K = 2e6 mg/d, {PERIODS} periods, DOP853, rtol = {RTOL:g}, atol = {ours.atol[0]:.2e}, {ours.atol[1]:.2e}")
+    print(
+        f"fig6, K = 2e6 mg/d, {PERIODS} periods, DOP853, rtol = {RTOL:g}, atol = {ours.atol[0]:.2e}, {ours.atol[1]:.2e}"
+    )
     print(f"granosc solve:            {t_ours * 1e3:8.1f} ms  ({ours.steps} steps, {ours.rhs_evaluations} rhs calls)")
     print(f"hand-written solve_ivp:   {t_ref * 1e3:8.1f} ms")
     print(f"ratio granosc / hand:     {t_ours / t_ref:8.2f}")
@@ -71,8 +80,10 @@ def main() -> None:
     print(f"period granosc    = {ours.period:.12e} s")
     print(f"period hand       = {ref_period:.12e} s")
     print(f"period quadrature = {ex.period:.12e} s")
-    print(f"relative error vs quadrature: granosc {ours.period / ex.period - 1:+.2e}, "
-          f"hand {ref_period / ex.period - 1:+.2e}")
+    print(
+        f"relative error vs quadrature: granosc {ours.period / ex.period - 1:+.2e}, "
+        f"hand {ref_period / ex.period - 1:+.2e}"
+    )
 
 
 if __name__ == "__main__":

@@ -34,8 +34,21 @@ TARGET_SECONDS = 0.3
 #: Issue 10, item 5: the most a 1,000-point sweep may take as a whole process, s.
 SWEEP_TARGET_SECONDS = 1.0
 
-SWEEP = [sys.executable, "-m", "granosc", "sweep", "--scenario", "fig6", "--param", "K",
-         "--range", "1e4 mg/d:1e7 mg/d:1000", "--log", "--csv", "{out}.csv"]
+SWEEP = [
+    sys.executable,
+    "-m",
+    "granosc",
+    "sweep",
+    "--scenario",
+    "fig6",
+    "--param",
+    "K",
+    "--range",
+    "1e4 mg/d:1e7 mg/d:1000",
+    "--log",
+    "--csv",
+    "{out}.csv",
+]
 
 COMMANDS = {
     "granosc --help": ([sys.executable, "-m", "granosc", "--help"], "warm"),
@@ -52,8 +65,11 @@ REFERENCES = {
     "python (nothing imported)": [sys.executable, "-c", "pass"],
     "python + numpy": [sys.executable, "-c", "import numpy"],
     "python + numpy, scipy, sympy, matplotlib": [
-        sys.executable, "-c", "import numpy, scipy.integrate, scipy.optimize, sympy, matplotlib; "
-        "matplotlib.use('Agg'); import matplotlib.pyplot"],
+        sys.executable,
+        "-c",
+        "import numpy, scipy.integrate, scipy.optimize, sympy, matplotlib; "
+        "matplotlib.use('Agg'); import matplotlib.pyplot",
+    ],
 }
 
 
@@ -97,10 +113,15 @@ def main() -> None:
             times = timings(argv, cache, warm)
             t, median = times[0], times[len(times) // 2]
             limit = SWEEP_TARGET_SECONDS if "sweep" in name else TARGET_SECONDS
-            target = f"   (target {limit} s: {'met' if t < limit else 'MISSED'})" \
-                if "--help" in name or "warm cache" in name else ""
-            print(f"{name:<44} {t:7.3f} s (median {median:.3f})   ratio to python + numpy: {t / floor:5.2f}, "
-                  f"to the libraries' import: {t / libraries:5.2f}{target}")
+            target = (
+                f"   (target {limit} s: {'met' if t < limit else 'MISSED'})"
+                if "--help" in name or "warm cache" in name
+                else ""
+            )
+            print(
+                f"{name:<44} {t:7.3f} s (median {median:.3f})   ratio to python + numpy: {t / floor:5.2f}, "
+                f"to the libraries' import: {t / libraries:5.2f}{target}"
+            )
     print(f"load (1 min): {os.getloadavg()[0]:.2f}")
 
 

@@ -69,8 +69,15 @@ BUDGET = 60.0
 
 def hand_period(model, start, K, guess):
     """The period (s) of the orbit with stiffness ``K`` by solve_ivp over ``PERIODS`` periods of ``guess``."""
-    sol = solve_ivp(fig6_rhs(model, K), (0.0, PERIODS * guess), [start - float(model.nu0), 0.0], method="DOP853",
-                    rtol=RTOL, atol=[1e-16, 1e-14], events=rate_maximum)
+    sol = solve_ivp(
+        fig6_rhs(model, K),
+        (0.0, PERIODS * guess),
+        [start - float(model.nu0), 0.0],
+        method="DOP853",
+        rtol=RTOL,
+        atol=[1e-16, 1e-14],
+        events=rate_maximum,
+    )
     tmax = sol.t_events[0]
     return (tmax[-1] - tmax[0]) / (len(tmax) - 1)
 
@@ -89,6 +96,7 @@ def timed(work) -> tuple[Timing, object]:
     :data:`REPEATS` runs); the best run's wall time and the CPU time of this process and of the children it
     waited for, and the last run's result.  A short run is repeated because its first call pays for fresh
     memory (page faults) and is the one most disturbed by other processes on a shared machine."""
+
     def cpu():
         own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
         return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
@@ -143,8 +151,7 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return (f"{name}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, numpy {np.__version__}; "
-            f"{load()}")
+    return f"{name}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, numpy {np.__version__}; {load()}"
 
 
 def load() -> str:
@@ -154,8 +161,12 @@ def load() -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--budget", type=float, default=BUDGET, help="s per granosc run at most (default 60): "
-                        "a size estimated longer is skipped")
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=BUDGET,
+        help="s per granosc run at most (default 60): a size estimated longer is skipped",
+    )
     parser.add_argument("--sizes", default=",".join(str(s) for s in SIZES), help="numbers of K values, comma-separated")
     parser.add_argument("--loop-points", type=int, default=LOOP_POINTS, help="points the solve_ivp loop integrates")
     args = parser.parse_args()
@@ -172,12 +183,15 @@ def main() -> None:
     # the solve_ivp loop: per-point cost on a sample, the same at every N
     K_loop = parse_range(RANGE.format(n=args.loop_points), log=True, si_unit="N/m", reduced=mf.units)
     ref_loop = kernel(K_loop)
-    t_loop, loop_periods = timed(lambda: np.array([hand_period(model, start, k, T)
-                                                   for k, T in zip(K_loop, ref_loop.period, strict=True)]))
+    t_loop, loop_periods = timed(
+        lambda: np.array([hand_period(model, start, k, T) for k, T in zip(K_loop, ref_loop.period, strict=True)])
+    )
     loop_per_point = t_loop.wall / args.loop_points
     loop_cpu_per_point = t_loop.cpu / args.loop_points
-    print(f"solve_ivp loop: {loop_per_point * 1e3:.1f} ms per orbit (on {args.loop_points} points), worst "
-          f"|f_loop / f_hand - 1| = {worst_gap(1 / loop_periods, ref_loop.frequency_hz)}")
+    print(
+        f"solve_ivp loop: {loop_per_point * 1e3:.1f} ms per orbit (on {args.loop_points} points), worst "
+        f"|f_loop / f_hand - 1| = {worst_gap(1 / loop_periods, ref_loop.frequency_hz)}"
+    )
 
     rows = []
     measured: dict[str, dict[int, Timing]] = {"in-process": {}, "cli": {}}
@@ -186,16 +200,32 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
 
         def cli(n: int, path: Path) -> Timing:
-            command = ["granosc", "sweep", "--scenario", "fig6", "--param", "K", "--range", RANGE.format(n=n),
-                       "--log", "--csv", str(path)]
-            run, done = timed(lambda: subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                                     text=True, check=False))
+            command = [
+                "granosc",
+                "sweep",
+                "--scenario",
+                "fig6",
+                "--param",
+                "K",
+                "--range",
+                RANGE.format(n=n),
+                "--log",
+                "--csv",
+                str(path),
+            ]
+            run, done = timed(
+                lambda: subprocess.run(
+                    command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=False
+                )
+            )
             if done.returncode != 0:
                 sys.exit(f"{' '.join(command)} failed: {done.stderr.strip()}")
             return run
 
         def check(label: str, n: int, freq: np.ndarray, hand) -> None:
-            checks.append(f"N = {n}: {label} against hand: worst |f / f_hand - 1| = {worst_gap(freq, hand.frequency_hz)}")
+            checks.append(
+                f"N = {n}: {label} against hand: worst |f / f_hand - 1| = {worst_gap(freq, hand.frequency_hz)}"
+            )
             gap = np.where(np.isfinite(freq), np.abs(freq / hand.frequency_hz - 1), -1.0)
             i = int(np.argmax(gap))
             if gap[i] > worst.get(label, (-1.0,))[0]:
@@ -207,9 +237,14 @@ def main() -> None:
             probe = parse_range(RANGE.format(n=n), log=True, si_unit="N/m", reduced=mf.units)
             measured["in-process"][n], _ = timed(lambda probe=probe: sweep(model, {"K": probe}, nu=start))
             measured["cli"][n] = cli(n, Path(tmp) / "probe.csv")
-        print("granosc probes (fixed cost and first cost per point): "
-              + ", ".join(f"{n} point{'s' if n > 1 else ''} in-process {measured['in-process'][n].wall:.2f} s, "
-                          f"CLI {measured['cli'][n].wall:.2f} s" for n in (1, PROBE)))
+        print(
+            "granosc probes (fixed cost and first cost per point): "
+            + ", ".join(
+                f"{n} point{'s' if n > 1 else ''} in-process {measured['in-process'][n].wall:.2f} s, "
+                f"CLI {measured['cli'][n].wall:.2f} s"
+                for n in (1, PROBE)
+            )
+        )
         for n in sizes:
             K = grids[n]
             t_hand, hand = timed(lambda K=K: kernel(K))
@@ -232,8 +267,12 @@ def main() -> None:
                 path.unlink()
             rows.append((n, runs, hand))
 
-    names = {"hand": "hand-written vectorised numpy", "in-process": "granosc in-process",
-             "cli": "granosc CLI, whole process", "loop": "hand-written solve_ivp loop"}
+    names = {
+        "hand": "hand-written vectorised numpy",
+        "in-process": "granosc in-process",
+        "cli": "granosc CLI, whole process",
+        "loop": "hand-written solve_ivp loop",
+    }
     print()
     print(f"{'N':>9}  {'path':<31}{'wall s':>12}{'orbits/s':>11}{'ns/orbit/core':>15}")
     for n, runs, _ in rows:
@@ -244,29 +283,39 @@ def main() -> None:
                 continue
             cpu = f"{t.cpu / n * 1e9:15.0f}" if np.isfinite(t.cpu) else f"{'':>15}"
             wall = f"{t.wall:12.2f}" if t.wall >= 1 else f"{t.wall:12.4f}"
-            print(f"{n:>9}  {names[key]:<31}{wall}{n / t.wall:11.3g}{cpu}"
-                  + (f"  (timed on {args.loop_points} points, scaled)" if key == "loop" else ""))
+            print(
+                f"{n:>9}  {names[key]:<31}{wall}{n / t.wall:11.3g}{cpu}"
+                + (f"  (timed on {args.loop_points} points, scaled)" if key == "loop" else "")
+            )
     print()
     for n, runs, _ in rows:
         hand, ours, cli, loop = runs["hand"].wall, runs["in-process"], runs["cli"], runs["loop"].wall
+
         def est(t):
             return " (estimated)" if t.estimated else ""
-        cpu = (f", CPU {ours.cpu / runs['hand'].cpu:.1f}" if np.isfinite(ours.cpu) else "")
-        print(f"N = {n:>7}: granosc / hand-written vectorised = {ours.wall / hand:.1f}{est(ours)}{cpu} "
-              f"(goal <= 1.5); CLI / hand = {cli.wall / hand:.1f}{est(cli)}; "
-              f"solve_ivp loop / granosc = {loop / ours.wall:.1f}{est(ours)}")
+
+        cpu = f", CPU {ours.cpu / runs['hand'].cpu:.1f}" if np.isfinite(ours.cpu) else ""
+        print(
+            f"N = {n:>7}: granosc / hand-written vectorised = {ours.wall / hand:.1f}{est(ours)}{cpu} "
+            f"(goal <= 1.5); CLI / hand = {cli.wall / hand:.1f}{est(cli)}; "
+            f"solve_ivp loop / granosc = {loop / ours.wall:.1f}{est(ours)}"
+        )
     print()
     for line in checks:
         print(line)
     # who is right where they differ most: a 50-digit quadrature of that orbit
     for label, (_gap, k, f_hand, f_ours, past) in worst.items():
         T = mpmath_period(fig6_numbers(model), start, k)[0]
-        print(f"{label}: worst point K = {k:.6g} N/m (b - nu* = {past:.2g}); against mpmath (50 digits) there: "
-              f"hand |f T - 1| = {abs(f_hand * T - 1):.1e}, granosc |f T - 1| = {abs(f_ours * T - 1):.1e}")
+        print(
+            f"{label}: worst point K = {k:.6g} N/m (b - nu* = {past:.2g}); against mpmath (50 digits) there: "
+            f"hand |f T - 1| = {abs(f_hand * T - 1):.1e}, granosc |f T - 1| = {abs(f_ours * T - 1):.1e}"
+        )
     print(f"at the end: {load()}")
     f = rows[-1][2].frequency_hz
-    print(f"hand-written: worst embedded error estimate {max(r[2].error.max() for r in rows):.1e}; "
-          f"frequency from {f[0]:.6g} Hz to {f[-1]:.6g} Hz")
+    print(
+        f"hand-written: worst embedded error estimate {max(r[2].error.max() for r in rows):.1e}; "
+        f"frequency from {f[0]:.6g} Hz to {f[-1]:.6g} Hz"
+    )
 
 
 if __name__ == "__main__":

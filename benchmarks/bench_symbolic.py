@@ -38,13 +38,25 @@ REPEATS = 3
 B_VALUE = sp.Rational(9, 10)
 NU_STAR = sp.Rational(3, 5)
 #: Where the two derivations are compared (a, K, then the layer).
-CHECK = {"a": 5, "K": 1, "nu0": sp.Rational(55, 100), "T0": sp.Rational(192308, 10**10), "rho_s": 2500,
-         "d": sp.Rational(4, 10**4), "H0": sp.Rational(16, 1000), "g": sp.Rational(981, 100)}
+CHECK = {
+    "a": 5,
+    "K": 1,
+    "nu0": sp.Rational(55, 100),
+    "T0": sp.Rational(192308, 10**10),
+    "rho_s": 2500,
+    "d": sp.Rational(4, 10**4),
+    "H0": sp.Rational(16, 1000),
+    "g": sp.Rational(981, 100),
+}
 
 A = granosc.Parameter("a", "1", "attraction, in units of rho_s T0", lower=0.0)
 B = granosc.Parameter("b", "1", "excluded volume per unit volume fraction", lower=0.0)
-VDW = granosc.LawSpec(name="vdw", summary="van der Waals in volume fraction (benchmark plugin)", parameters=(A, B),
-                      pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2))
+VDW = granosc.LawSpec(
+    name="vdw",
+    summary="van der Waals in volume fraction (benchmark plugin)",
+    parameters=(A, B),
+    pressure=lambda a, b: rho_s * T0 * (nu / (1 - b * nu) - a * nu**2),
+)
 
 
 def plugin():
@@ -116,20 +128,28 @@ def main() -> None:
             ref = reference(a, K)
             t_ref = min(t_ref, time.perf_counter() - t)
 
-    values = {a: CHECK["a"], K: CHECK["K"], **{symbols.LAYER_SYMBOLS[k]: v for k, v in CHECK.items()
-                                               if k in symbols.LAYER_SYMBOLS}}
-    mine = real_on_branch([(e.nu, e.omega_squared, e.branch, (e.condition or "").split(" and ")[-1])
-                           for e in ours.equilibria], values)
+    values = {
+        a: CHECK["a"],
+        K: CHECK["K"],
+        **{symbols.LAYER_SYMBOLS[k]: v for k, v in CHECK.items() if k in symbols.LAYER_SYMBOLS},
+    }
+    mine = real_on_branch(
+        [(e.nu, e.omega_squared, e.branch, (e.condition or "").split(" and ")[-1]) for e in ours.equilibria], values
+    )
     theirs = real_on_branch(ref, values)
     diff = max((abs(x - y) for (x, _), (y, _) in zip(mine, theirs, strict=True)), default=float("nan"))
 
     print(f"granosc symbolic equilibria (item-4 composition): {t_granosc:9.2f} s")
     print(f"hand-written sympy derivation:                    {t_ref:9.2f} s")
     print(f"ratio granosc / reference:                        {t_granosc / t_ref:9.1f}")
-    print(f"  equilibria: granosc {len(ours.equilibria)}, reference {len(ref)}; "
-          f"incomplete: {list(ours.incomplete) or 'none'}")
-    print(f"  at a = {CHECK['a']}, K = {CHECK['K']}, nu0 = {float(CHECK['nu0'])}: granosc {len(mine)} real, "
-          f"reference {len(theirs)} real, max |d nu| = {diff:.1e}")
+    print(
+        f"  equilibria: granosc {len(ours.equilibria)}, reference {len(ref)}; "
+        f"incomplete: {list(ours.incomplete) or 'none'}"
+    )
+    print(
+        f"  at a = {CHECK['a']}, K = {CHECK['K']}, nu0 = {float(CHECK['nu0'])}: granosc {len(mine)} real, "
+        f"reference {len(theirs)} real, max |d nu| = {diff:.1e}"
+    )
 
 
 if __name__ == "__main__":

@@ -55,9 +55,17 @@ def fig6_numbers(model) -> Fig6Numbers:
     a, b, c = (float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c"))
     rho, T0, H0, d = (float(model.constant(k)) for k in ("rho_s", "T0", "H0", "d"))
     nu0 = float(model.nu0)
-    return Fig6Numbers(k=rho * T0 * float(model.substitute(cubic.derived["C1"])), nu_a=a, nu_b=b, nu_c=c, nu0=nu0,
-                       nu_star=float(chain.values["nu_star"]), chain_per_K=3 * math.sqrt(2) * nu0 / (math.pi * d),
-                       inertia=rho * H0**2, K=float(chain.values["K"]))
+    return Fig6Numbers(
+        k=rho * T0 * float(model.substitute(cubic.derived["C1"])),
+        nu_a=a,
+        nu_b=b,
+        nu_c=c,
+        nu0=nu0,
+        nu_star=float(chain.values["nu_star"]),
+        chain_per_K=3 * math.sqrt(2) * nu0 / (math.pi * d),
+        inertia=rho * H0**2,
+        K=float(chain.values["K"]),
+    )
 
 
 def fig6_rhs(model, K: float):

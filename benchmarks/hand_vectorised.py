@@ -120,13 +120,13 @@ class Fig6Kernel:
         if not (f.nu0 < f.nu_star and start < f.nu_star):
             raise ValueError(f"the reference needs nu0 = {f.nu0} and the start {start} below nu* = {f.nu_star}")
         self.f, self.start = f, start
-        self.about_start = cubic_about(f, start)        # p1(start + x), x <= L1
-        self.about_kink = cubic_about(f, f.nu_star)     # p1(nu* + y) without the chain's kc * y
-        self.L1 = f.nu_star - start                      # exact: nearby doubles
+        self.about_start = cubic_about(f, start)  # p1(start + x), x <= L1
+        self.about_kink = cubic_about(f, f.nu_star)  # p1(nu* + y) without the chain's kc * y
+        self.L1 = f.nu_star - start  # exact: nearby doubles
         if not self.about_start[0] < 0:
             raise ValueError(f"p1 at the start {start} is {self.about_start[0]} Pa: the orbit must move up to nu*")
         u, self.w_start = _rules(nodes_start, 0.0, 1.0)
-        self.t_start = (u**2)[None, :] ** np.arange(4)[:, None]           # (4, nodes): (u^2)^k
+        self.t_start = (u**2)[None, :] ** np.arange(4)[:, None]  # (4, nodes): (u^2)^k
         phi, w = _rules(nodes_kink, 0.0, np.pi / 2)
         self.w_kink = w * np.sin(phi)[:, None]
         self.t_kink = (np.cos(phi) ** 2)[None, :] ** np.arange(4)[:, None]  # (4, nodes): (cos^2 phi)^k
@@ -134,10 +134,11 @@ class Fig6Kernel:
     def __call__(self, K: np.ndarray) -> Orbits:
         """The orbits for stiffnesses ``K`` (N/m, any shape flattened to one axis), :data:`CHUNK` at a time."""
         K = np.ravel(np.asarray(K, dtype=float))
-        parts = [self._chunk(K[lo:lo + CHUNK]) for lo in range(0, K.size, CHUNK)]
-        return Orbits(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("period", "error", "past_kink",
-                                                                                   "amplitude")),
-                      newton_steps=max(p.newton_steps for p in parts))
+        parts = [self._chunk(K[lo : lo + CHUNK]) for lo in range(0, K.size, CHUNK)]
+        return Orbits(
+            *(np.concatenate([getattr(p, k) for p in parts]) for k in ("period", "error", "past_kink", "amplitude")),
+            newton_steps=max(p.newton_steps for p in parts),
+        )
 
     def _chunk(self, K: np.ndarray) -> Orbits:
         n = K.size
@@ -145,7 +146,7 @@ class Fig6Kernel:
         # -- per-orbit coefficients (arrays of K's length: no work shared between orbits)
         c = np.broadcast_to(self.about_start[:, None], (4, n)).copy()
         d = np.broadcast_to(self.about_kink[:, None], (4, n)).copy()
-        d[1] += self.f.chain_per_K * K                  # the chains, for nu >= nu*
+        d[1] += self.f.chain_per_K * K  # the chains, for nu >= nu*
         L1 = np.full(n, self.L1)
         # g(x) = G(x)/x on [a, nu*] in t = x/L1: q_k t^k, q_k = -c_k L1^k / ((k+1) I)
         q = np.empty((4, n))
@@ -153,7 +154,7 @@ class Fig6Kernel:
         for k in range(4):
             q[k] = -c[k] * Lk * (inv_i / (k + 1))
             Lk = Lk * L1
-        g_kink = L1 * (q[0] + q[1] + q[2] + q[3])       # E - U at the kink, > 0 (the orbit crosses it)
+        g_kink = L1 * (q[0] + q[1] + q[2] + q[3])  # E - U at the kink, > 0 (the orbit crosses it)
         if not np.all(g_kink > 0):
             raise ValueError("an orbit turns before the kink: not the case this reference computes")
         # -- the turning point past the kink: G(y) = g_kink - y (d0 + d1 y/2 + d2 y^2/3 + d3 y^3/4) / I
@@ -190,11 +191,11 @@ class Fig6Kernel:
         halves = np.empty((n, 2))
         for lo in range(0, n, BLOCK):
             hi = min(lo + BLOCK, n)
-            gs = q[:, lo:hi].T @ self.t_start           # g at the nodes
+            gs = q[:, lo:hi].T @ self.t_start  # g at the nodes
             np.sqrt(gs, out=gs)
             np.reciprocal(gs, out=gs)
             one = (gs @ self.w_start) * np.sqrt(2 * L1[lo:hi])[:, None]
-            hs = r[:, lo:hi].T @ self.t_kink            # h at the nodes
+            hs = r[:, lo:hi].T @ self.t_kink  # h at the nodes
             np.sqrt(hs, out=hs)
             np.reciprocal(hs, out=hs)
             two = (hs @ self.w_kink) * np.sqrt(2 * L2[lo:hi])[:, None]
@@ -217,8 +218,17 @@ def mpmath_period(f: Fig6Numbers, start: float, K: float, digits: int = 50) -> t
 
         def cubic_integral(x):  # int_a^x k (s - na)(s - nb)(s - nc) - p_c(n0) ds, exact polynomial
             def prim(s):
-                return k * (s**4 / 4 - (na + nb + nc) * s**3 / 3 + (na * nb + na * nc + nb * nc) * s**2 / 2
-                                              - na * nb * nc * s) - k * (n0 - na) * (n0 - nb) * (n0 - nc) * s
+                return (
+                    k
+                    * (
+                        s**4 / 4
+                        - (na + nb + nc) * s**3 / 3
+                        + (na * nb + na * nc + nb * nc) * s**2 / 2
+                        - na * nb * nc * s
+                    )
+                    - k * (n0 - na) * (n0 - nb) * (n0 - nc) * s
+                )
+
             return prim(x) - prim(a)
 
         def gap(x):  # E - U
@@ -227,6 +237,7 @@ def mpmath_period(f: Fig6Numbers, start: float, K: float, digits: int = 50) -> t
 
         b = mp.findroot(gap, (ns + mp.mpf("1e-12"), mp.mpf(f.nu_c)), solver="anderson")
         b = mp.findroot(gap, b)  # polish
+
         def rate(x):  # tanh-sinh puts nodes within 1e-50 of the ends, where the gap rounds to zero
             g = gap(x)
             return 1 / mp.sqrt(2 * g) if g > 0 else mp.mpf(0)
@@ -257,12 +268,16 @@ def main() -> None:
     t = time.perf_counter()
     out = kernel(K)
     elapsed = time.perf_counter() - t
-    print(f"hand-written vectorised fig6, {args.points} values of K (1e4 to 1e7 mg/d): {elapsed:.3f} s, "
-          f"{elapsed / args.points * 1e9:.0f} ns per orbit, {out.newton_steps} Newton steps, "
-          f"{NODES_START}+{NODES_KINK} nodes")
+    print(
+        f"hand-written vectorised fig6, {args.points} values of K (1e4 to 1e7 mg/d): {elapsed:.3f} s, "
+        f"{elapsed / args.points * 1e9:.0f} ns per orbit, {out.newton_steps} Newton steps, "
+        f"{NODES_START}+{NODES_KINK} nodes"
+    )
     print(f"worst embedded error estimate |T_n - T_n/2| / T_n: {out.error.max():.1e}")
-    print(f"frequency from {out.frequency_hz[0]:.6g} Hz to {out.frequency_hz[-1]:.6g} Hz, "
-          f"b - nu* from {out.past_kink.min():.3g} to {out.past_kink.max():.3g}")
+    print(
+        f"frequency from {out.frequency_hz[0]:.6g} Hz to {out.frequency_hz[-1]:.6g} Hz, "
+        f"b - nu* from {out.past_kink.min():.3g} to {out.past_kink.max():.3g}"
+    )
     idx = np.unique(np.linspace(0, args.points - 1, args.check).astype(int))
     granosc_period = {}
     worst_a = 0.0
@@ -272,8 +287,10 @@ def main() -> None:
         worst_a = max(worst_a, abs(out.amplitude[i] / ob.amplitude - 1))
     gaps = {i: abs(out.period[i] / T - 1) for i, T in granosc_period.items()}
     worst = max(gaps, key=gaps.get)
-    print(f"against granosc.orbit (scalar exact path) on {len(idx)} points: worst |T/T_granosc - 1| = "
-          f"{gaps[worst]:.1e} (K = {K[worst]:.6g} N/m), worst |A/A_granosc - 1| = {worst_a:.1e}")
+    print(
+        f"against granosc.orbit (scalar exact path) on {len(idx)} points: worst |T/T_granosc - 1| = "
+        f"{gaps[worst]:.1e} (K = {K[worst]:.6g} N/m), worst |A/A_granosc - 1| = {worst_a:.1e}"
+    )
     if args.mpmath:
         # 50 digits on a few points and on the worst one above: which side is right
         f = fig6_numbers(model)
@@ -285,8 +302,10 @@ def main() -> None:
             worst_t = max(worst_t, abs(out.period[i] / T - 1))
             worst_a = max(worst_a, abs(out.amplitude[i] / A - 1))
             worst_g = max(worst_g, abs(T_g / T - 1))
-        print(f"against mpmath (50 digits) on {len(picks)} points: worst |T/T_mp - 1| = {worst_t:.1e}, "
-              f"worst |A/A_mp - 1| = {worst_a:.1e}; granosc.orbit there: worst |T/T_mp - 1| = {worst_g:.1e}")
+        print(
+            f"against mpmath (50 digits) on {len(picks)} points: worst |T/T_mp - 1| = {worst_t:.1e}, "
+            f"worst |A/A_mp - 1| = {worst_a:.1e}; granosc.orbit there: worst |T/T_mp - 1| = {worst_g:.1e}"
+        )
 
 
 if __name__ == "__main__":

@@ -38,11 +38,17 @@ __version__ = "0.1.0"
 
 #: The verbs and result types of the analysis layer (scipy), by module.
 _VERBS = {
-    "solve": "granosc.analysis.oscillator", "Trajectory": "granosc.analysis.trajectory",
-    "orbit": "granosc.analysis.orbits", "Orbit": "granosc.analysis.orbits", "OrbitKind": "granosc.analysis.orbits",
-    "sweep": "granosc.analysis.sweep", "SweepResult": "granosc.analysis.sweep",
-    "bifurcation": "granosc.analysis.bifurcation", "Bifurcation": "granosc.analysis.bifurcation",
-    "run_experiment": "granosc.analysis.experiment", "Claim": "granosc.analysis.experiment",
+    "solve": "granosc.analysis.oscillator",
+    "Trajectory": "granosc.analysis.trajectory",
+    "orbit": "granosc.analysis.orbits",
+    "Orbit": "granosc.analysis.orbits",
+    "OrbitKind": "granosc.analysis.orbits",
+    "sweep": "granosc.analysis.sweep",
+    "SweepResult": "granosc.analysis.sweep",
+    "bifurcation": "granosc.analysis.bifurcation",
+    "Bifurcation": "granosc.analysis.bifurcation",
+    "run_experiment": "granosc.analysis.experiment",
+    "Claim": "granosc.analysis.experiment",
     "ExperimentResult": "granosc.analysis.experiment",
 }
 
@@ -56,19 +62,48 @@ _LAZY = {
     # the plugin machinery (pluggy, importlib.metadata: 50 ms) with the first plugin or registry that
     # asks: `granosc --help` never does, and a Ctrl-C while the command starts finds its watch sooner
     "hookimpl": "granosc.plugin",
-    **dict.fromkeys(("Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation",
-                     "Scenario"), "granosc.laws"),
+    **dict.fromkeys(
+        ("Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation", "Scenario"),
+        "granosc.laws",
+    ),
     **dict.fromkeys(("LAYER_PARAMETERS", "Layer", "Model", "contract"), "granosc.model"),
-    **dict.fromkeys(("DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind"),
-                    "granosc.analysis.results"),
+    **dict.fromkeys(
+        ("DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind"), "granosc.analysis.results"
+    ),
     **_VERBS,
 }
 
 __all__ = [  # noqa: PLE0604 (*_VERBS: the lazy verbs' names, the keys of a dict)
-    "AnalysisError", "ConfigError", "GranoscError", "ParameterError", "PluginError", "UnknownNameError",
-    "Construction", "Domain", "Law", "LawSpec", "LawSum", "Outside", "Parameter", "Relation", "Scenario",
-    "LAYER_PARAMETERS", "Layer", "Model", "DomainEdge", "Equilibrium", "EquilibriumAnalysis", "EquilibriumKind",
-    "hookimpl", "symbols", "law", "relation", "get_registry", "load_model", "scenario_model", "contract",
+    "AnalysisError",
+    "ConfigError",
+    "GranoscError",
+    "ParameterError",
+    "PluginError",
+    "UnknownNameError",
+    "Construction",
+    "Domain",
+    "Law",
+    "LawSpec",
+    "LawSum",
+    "Outside",
+    "Parameter",
+    "Relation",
+    "Scenario",
+    "LAYER_PARAMETERS",
+    "Layer",
+    "Model",
+    "DomainEdge",
+    "Equilibrium",
+    "EquilibriumAnalysis",
+    "EquilibriumKind",
+    "hookimpl",
+    "symbols",
+    "law",
+    "relation",
+    "get_registry",
+    "load_model",
+    "scenario_model",
+    "contract",
     *_VERBS,
 ]
 
@@ -107,8 +142,9 @@ def get_registry():
     return _get()
 
 
-def law(name: str, construction: str | None = None, label: str | None = None, *,
-        symbolic: bool = False, **values: Any) -> Law:
+def law(
+    name: str, construction: str | None = None, label: str | None = None, *, symbolic: bool = False, **values: Any
+) -> Law:
     """An instance of the registered law ``name`` with parameter values (SI).
 
     Parameters

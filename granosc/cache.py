@@ -81,8 +81,22 @@ from typing import Any
 
 from .errors import ConfigError, GranoscError, clip
 
-__all__ = ["CACHE_FORMAT", "MAX_ENTRIES", "CONTENT_HASH_MAX_BYTES", "TIMESTAMP_SLACK_NS", "env_switch", "enabled", "cache_dir",
-           "key_hash", "fingerprint", "read", "write", "expression_key", "expression_text", "expression_from_text"]
+__all__ = [
+    "CACHE_FORMAT",
+    "MAX_ENTRIES",
+    "CONTENT_HASH_MAX_BYTES",
+    "TIMESTAMP_SLACK_NS",
+    "env_switch",
+    "enabled",
+    "cache_dir",
+    "key_hash",
+    "fingerprint",
+    "read",
+    "write",
+    "expression_key",
+    "expression_text",
+    "expression_from_text",
+]
 
 CACHE_FORMAT = 1
 """The layout of an entry; an entry of another format is a miss (and is
@@ -174,8 +188,10 @@ def env_switch(name: str, error: type[GranoscError] = ConfigError) -> bool:
     """  # noqa: E501 (doctest output is one line, as printed)
     value = os.environ.get(name, "").strip().lower()
     if value not in _ON + _OFF:
-        raise error(f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "
-                    f"or {', '.join(v for v in _OFF if v)} or empty (off)")
+        raise error(
+            f"{name} = {clip(repr(os.environ[name]))}: expected one of {', '.join(_ON)} (on) "
+            f"or {', '.join(v for v in _OFF if v)} or empty (off)"
+        )
     return value in _ON
 
 
@@ -357,8 +373,11 @@ def read(namespace: str, material: Any) -> Any | None:
     try:
         path = _entry_path(namespace, material)
         entry = json.loads(path.read_bytes())
-        if (not isinstance(entry, dict) or entry.get("format") != CACHE_FORMAT
-                or _canonical(entry.get("key")) != _canonical(material)):
+        if (
+            not isinstance(entry, dict)
+            or entry.get("format") != CACHE_FORMAT
+            or _canonical(entry.get("key")) != _canonical(material)
+        ):
             return None
         files = entry.get("files")
         if not isinstance(files, list) or not all(_still(f) for f in files):
@@ -368,8 +387,9 @@ def read(namespace: str, material: Any) -> Any | None:
         return None
 
 
-def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, bool]] = (),
-          since: int | None = None) -> bool:
+def write(
+    namespace: str, material: Any, value: Any, files: Iterable[tuple[str, bool]] = (), since: int | None = None
+) -> bool:
     """Store ``value`` for ``material``; False (in silence) when it cannot be stored.
 
     Parameters
@@ -424,8 +444,11 @@ def write(namespace: str, material: Any, value: Any, files: Iterable[tuple[str, 
             if fp is None or (since is not None and fp[2] >= since - TIMESTAMP_SLACK_NS):
                 return False
             prints.append(fp)
-        text = json.dumps({"format": CACHE_FORMAT, "key": material, "files": prints, "value": value},
-                          allow_nan=False, separators=(",", ":"))
+        text = json.dumps(
+            {"format": CACHE_FORMAT, "key": material, "files": prints, "value": value},
+            allow_nan=False,
+            separators=(",", ":"),
+        )
         path = _entry_path(namespace, material)
         path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
         # not granosc.io.atomic (a layer above): a cache entry needs no fsync and stays private (mkstemp's 0600)
@@ -466,8 +489,20 @@ def _prune(directory: Path) -> None:
 _SYMPY_MODULES = ("sympy.core.", "sympy.functions.", "sympy.logic.")
 
 #: The atoms ``srepr`` writes as bare names.
-_SYMPY_NAMES = ("oo", "zoo", "nan", "pi", "E", "I", "true", "false", "EulerGamma", "Catalan", "GoldenRatio",
-                "TribonacciConstant")
+_SYMPY_NAMES = (
+    "oo",
+    "zoo",
+    "nan",
+    "pi",
+    "E",
+    "I",
+    "true",
+    "false",
+    "EulerGamma",
+    "Catalan",
+    "GoldenRatio",
+    "TribonacciConstant",
+)
 
 #: A number as ``srepr`` writes a ``Float``'s digits.
 _FLOAT_TEXT = re.compile(r"-?(\d+\.?\d*|\.\d+)(e[-+]?\d+)?", re.I)
@@ -574,8 +609,13 @@ def _atom_from_srepr(text: str) -> Any:
     def constant(node: ast.AST, kinds: tuple[type, ...]) -> Any:
         if isinstance(node, ast.Constant) and type(node.value) in kinds:
             return node.value
-        if (isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Constant)
-                and type(node.operand.value) is int and int in kinds):
+        if (
+            isinstance(node, ast.UnaryOp)
+            and isinstance(node.op, ast.USub)
+            and isinstance(node.operand, ast.Constant)
+            and type(node.operand.value) is int
+            and int in kinds
+        ):
             return -node.operand.value
         raise refuse(node)
 
@@ -586,8 +626,17 @@ def _atom_from_srepr(text: str) -> Any:
     if isinstance(node, ast.Name):
         if node.id not in _SYMPY_NAMES:
             raise ValueError(f"not a sympy atom as srepr writes it: the name {clip(node.id)}")
-        atom = getattr(sp.S, {"oo": "Infinity", "zoo": "ComplexInfinity", "nan": "NaN", "pi": "Pi", "E": "Exp1",
-                              "I": "ImaginaryUnit"}.get(node.id, node.id))
+        atom = getattr(
+            sp.S,
+            {
+                "oo": "Infinity",
+                "zoo": "ComplexInfinity",
+                "nan": "NaN",
+                "pi": "Pi",
+                "E": "Exp1",
+                "I": "ImaginaryUnit",
+            }.get(node.id, node.id),
+        )
         return -atom if negative else atom
     if not isinstance(node, ast.Call):
         raise refuse(node)
@@ -662,8 +711,13 @@ def expression_from_text(text: str) -> Any:
             data = json.loads(text)
         except ValueError:
             raise ValueError("not an expression of granosc's cache: not JSON") from None
-        if not (isinstance(data, list) and len(data) == 2 and data[0] == _TEXT_FORMAT and isinstance(data[1], list)
-                and data[1]):
+        if not (
+            isinstance(data, list)
+            and len(data) == 2
+            and data[0] == _TEXT_FORMAT
+            and isinstance(data[1], list)
+            and data[1]
+        ):
             raise ValueError(f"not an expression of granosc's cache (expected [{_TEXT_FORMAT!r}, nodes])")
         built: list[Any] = []
         for node in data[1]:
@@ -745,7 +799,7 @@ def expression_text(expr: Any) -> str:
             raise TypeError(f"no key for {why}")
         if e.args:
             cls = type(e)
-            if (getattr(sp, cls.__name__, None) is not cls and cls.__name__ != "ExprCondPair"):
+            if getattr(sp, cls.__name__, None) is not cls and cls.__name__ != "ExprCondPair":
                 raise TypeError(f"no text for a {cls.__name__}: not a class of sympy's namespace")
             nodes.append([cls.__name__, [walk(a) for a in e.args]])
         else:

@@ -203,8 +203,9 @@ def dimension_of(expr: sp.Expr, units: Mapping[sp.Symbol, str], what: str = "exp
             for a in e.args:
                 d = of(a)
                 if not d.is_dimensionless:
-                    raise DimensionError(f"{what}: {type(e).__name__}({a}) takes a pure number, but {a} has the "
-                                         f"dimension of {d.text()}")
+                    raise DimensionError(
+                        f"{what}: {type(e).__name__}({a}) takes a pure number, but {a} has the dimension of {d.text()}"
+                    )
             return DIMENSIONLESS
         raise DimensionError(f"{what}: cannot tell the dimension of {e} ({type(e).__name__})")
 

@@ -39,9 +39,28 @@ from .errors import ParameterError
 from .kinds import Kind
 
 __all__ = [
-    "Form", "WRAP_WIDTH", "DIGITS", "MIN_WIDTH", "as_form", "as_width", "rewrite", "latex", "number_latex", "value_latex",
-    "unit_latex", "quantity_latex", "condition_latex", "conditional_latex", "with_unit", "html_math",
-    "html_quantities", "shown_width", "affordable", "SIMPLIFY_MAX_OPS", "DISPLAY_MAX_OPS", "too_large",
+    "Form",
+    "WRAP_WIDTH",
+    "DIGITS",
+    "MIN_WIDTH",
+    "as_form",
+    "as_width",
+    "rewrite",
+    "latex",
+    "number_latex",
+    "value_latex",
+    "unit_latex",
+    "quantity_latex",
+    "condition_latex",
+    "conditional_latex",
+    "with_unit",
+    "html_math",
+    "html_quantities",
+    "shown_width",
+    "affordable",
+    "SIMPLIFY_MAX_OPS",
+    "DISPLAY_MAX_OPS",
+    "too_large",
     "elided_text",
 ]
 
@@ -398,8 +417,14 @@ def _lines(tokens: list[str], width: int) -> list[str]:
     return _greedy(tokens, hi) if hi < width else lines
 
 
-def latex(expr: Any, form: Form | str | None = Form.FACTOR, *, lhs: str | None = None,
-          width: int | None = WRAP_WIDTH, suffix: str = "") -> str:
+def latex(
+    expr: Any,
+    form: Form | str | None = Form.FACTOR,
+    *,
+    lhs: str | None = None,
+    width: int | None = WRAP_WIDTH,
+    suffix: str = "",
+) -> str:
     """LaTeX of ``expr`` in ``form`` (no ``$`` delimiters).
 
     Parameters
@@ -562,15 +587,17 @@ def unit_latex(unit: str) -> str:
                 continue
             m = _UNIT_FACTOR.match(factor)
             if m is None:
-                raise ParameterError(f"unit {unit!r}: {factor!r} is not a unit name with an optional power "
-                                     "(e.g. 's^2')")
+                raise ParameterError(
+                    f"unit {unit!r}: {factor!r} is not a unit name with an optional power (e.g. 's^2')"
+                )
             power = sign * int(m.group(2) or 1)
             parts.append(m.group(1) + ("" if power == 1 else f"^{{{power}}}"))
     return "\\mathrm{" + "\\,".join(parts) + "}" if parts else ""
 
 
-def quantity_latex(lhs: str, value: Any, unit: str, form: Form | str | None = Form.FACTOR, *,
-                   width: int = WRAP_WIDTH) -> str:
+def quantity_latex(
+    lhs: str, value: Any, unit: str, form: Form | str | None = Form.FACTOR, *, width: int = WRAP_WIDTH
+) -> str:
     """``lhs = value unit`` in LaTeX: a number followed by its unit
     (``\\omega^2 = 260127\\ \\mathrm{s^{-2}}``), an expression followed by its
     unit in brackets, so that the unit does not read as a factor.
@@ -649,8 +676,9 @@ def html_quantities(caption: str, rows: Iterable[tuple[str, Any, str]]) -> str:
     lines = ["<table>", f"<caption>{html.escape(caption)}</caption>", "<tbody>"]
     for name, value, unit in rows:
         shown = html.escape(value) if isinstance(value, str) else html_math(with_unit(value, unit))
-        lines.append(f'<tr><td style="text-align:left">{html_math(name)}</td>'
-                     f'<td style="text-align:left">{shown}</td></tr>')
+        lines.append(
+            f'<tr><td style="text-align:left">{html_math(name)}</td><td style="text-align:left">{shown}</td></tr>'
+        )
     return "\n".join(lines + ["</tbody>", "</table>"])
 
 
@@ -670,6 +698,7 @@ def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu"
     >>> print(condition_latex(0.65), "|", condition_latex(0.6, 0.7), "|", repr(condition_latex()))
     \\nu \\ge 0.65 | 0.6 \\le \\nu < 0.7 | ''
     """
+
     def edge(x: Any) -> str:
         return value_latex(x, width=10**6)  # an edge is short: never wrapped
 
@@ -682,8 +711,15 @@ def condition_latex(lower: Any = None, upper: Any = None, variable: str = "\\nu"
     return ""
 
 
-def conditional_latex(lhs: str, expr: Any, condition: str, outside: str = "", *,
-                      form: Form | str | None = None, width: int | None = WRAP_WIDTH) -> str:
+def conditional_latex(
+    lhs: str,
+    expr: Any,
+    condition: str,
+    outside: str = "",
+    *,
+    form: Form | str | None = None,
+    width: int | None = WRAP_WIDTH,
+) -> str:
     """``lhs = expr \\quad \\text{for } condition`` and what holds outside,
     as LaTeX: ``p = 1000 (\\nu - 0.65)^{2} \\quad \\text{for } \\nu \\ge 0.65,\\ 0
     \\text{ otherwise}``.  ``condition`` is LaTeX (:func:`condition_latex`;

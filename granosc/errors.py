@@ -60,7 +60,7 @@ def clip(text: object, limit: int = ECHO_LIMIT) -> str:
     text = str(text)
     if len(text) <= limit:
         return text
-    return f"{text[:limit - 3]}... ({len(text)} characters)"
+    return f"{text[: limit - 3]}... ({len(text)} characters)"
 
 
 class GranoscError(Exception):
@@ -213,7 +213,7 @@ def unknown_name(kind: str, name: object, known: Iterable[str]) -> UnknownNameEr
     """
     known = sorted(known)
     message = f"unknown {kind} {clip(repr(name))}"
-    close = difflib.get_close_matches(str(name)[:ECHO_LIMIT * 4], known, n=1)
+    close = difflib.get_close_matches(str(name)[: ECHO_LIMIT * 4], known, n=1)
     if close:
         message += f" (did you mean {close[0]!r}?)"
     message += "; known: " + (", ".join(known) if known else "none")

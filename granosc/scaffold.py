@@ -94,9 +94,14 @@ class PluginScaffold:
         >>> PluginScaffold("w", "w", "w", "w", Path("w"), (Path("README.md"),)).to_dict()["files"]
         ['README.md']
         """
-        return {"distribution": self.distribution, "package": self.package, "law": self.law,
-                "entry_point": self.entry_point, "directory": str(self.directory),
-                "files": [str(f) for f in self.files]}
+        return {
+            "distribution": self.distribution,
+            "package": self.package,
+            "law": self.law,
+            "entry_point": self.entry_point,
+            "directory": str(self.directory),
+            "files": [str(f) for f in self.files],
+        }
 
 
 def plugin_names(name: str) -> tuple[str, str]:
@@ -130,12 +135,16 @@ def plugin_names(name: str) -> tuple[str, str]:
     ('stiff_contacts', 'stiff_contacts')
     """
     if not _DISTRIBUTION_NAME.match(name):
-        raise ParameterError(f"plugin name {name!r} is not a distribution name; expected letters, digits, '-', '_' "
-                             "and '.', starting and ending with a letter or digit (granosc-wall)")
+        raise ParameterError(
+            f"plugin name {name!r} is not a distribution name; expected letters, digits, '-', '_' "
+            "and '.', starting and ending with a letter or digit (granosc-wall)"
+        )
     package = re.sub(r"[-_.]+", "_", name).lower()
     if not package.isidentifier() or keyword.iskeyword(package):
-        raise ParameterError(f"plugin name {name!r} gives the package {package!r}, which is not a Python identifier; "
-                             "expected a name starting with a letter (granosc-wall)")
+        raise ParameterError(
+            f"plugin name {name!r} gives the package {package!r}, which is not a Python identifier; "
+            "expected a name starting with a letter (granosc-wall)"
+        )
     law = re.sub(r"_plugins?$", "", re.sub(r"^granosc_", "", package))
     return package, (law if law.isidentifier() and not keyword.iskeyword(law) else package)
 
@@ -143,22 +152,29 @@ def plugin_names(name: str) -> tuple[str, str]:
 def _check_free(name: str, package: str, law: str, registry: Registry) -> None:
     """Raise where the new names would clash with what is installed or registered."""
     if package in _RESERVED_PACKAGES:
-        raise ParameterError(f"plugin name {name!r} gives the package {package!r}, which is granosc's own; "
-                             "choose another name")
+        raise ParameterError(
+            f"plugin name {name!r} gives the package {package!r}, which is granosc's own; choose another name"
+        )
     found = importlib.util.find_spec(package)
     if found is not None:
         where = found.origin or ", ".join(found.submodule_search_locations or ()) or "an installed module"
-        raise ParameterError(f"plugin name {name!r} gives the package {package!r}, which would shadow the "
-                             f"importable module {package} ({where}); choose another name")
+        raise ParameterError(
+            f"plugin name {name!r} gives the package {package!r}, which would shadow the "
+            f"importable module {package} ({where}); choose another name"
+        )
     if law in registry.names("law"):
         info = registry.origin("law", law)
-        raise PluginError(f"plugin name {name!r} gives the law {law!r}, which plugin {info.name!r} "
-                          f"({info.distribution} {info.version}) registers already; choose another name")
+        raise PluginError(
+            f"plugin name {name!r} gives the law {law!r}, which plugin {info.name!r} "
+            f"({info.distribution} {info.version}) registers already; choose another name"
+        )
     taken = {p.name: p for p in registry.plugins()}
     if law in taken:
         other = taken[law]
-        raise PluginError(f"plugin name {name!r} gives the entry point {law!r}, the name of plugin {other.name!r} "
-                          f"({other.distribution} {other.version}) already; choose another name")
+        raise PluginError(
+            f"plugin name {name!r} gives the entry point {law!r}, the name of plugin {other.name!r} "
+            f"({other.distribution} {other.version}) already; choose another name"
+        )
 
 
 def _target(directory: str | Path | None, name: str) -> Path:
@@ -168,13 +184,14 @@ def _target(directory: str | Path | None, name: str) -> Path:
         if not target.is_dir():
             raise ParameterError(f"--dir {target}: exists and is not a folder; give a new or empty folder")
         if any(target.iterdir()):
-            raise ParameterError(f"--dir {target}: exists and is not empty; granosc new-plugin never overwrites "
-                                 "files, give a new or empty folder")
+            raise ParameterError(
+                f"--dir {target}: exists and is not empty; granosc new-plugin never overwrites "
+                "files, give a new or empty folder"
+            )
     return target
 
 
-def new_plugin(name: str, directory: str | Path | None = None, *,
-               registry: Registry | None = None) -> PluginScaffold:
+def new_plugin(name: str, directory: str | Path | None = None, *, registry: Registry | None = None) -> PluginScaffold:
     """Write a complete plugin distribution called ``name``.
 
     Parameters
@@ -219,8 +236,14 @@ def new_plugin(name: str, directory: str | Path | None = None, *,
     from . import __version__
 
     major_minor = ".".join(__version__.split(".")[:2])
-    fields = {"dist": name, "package": package, "law": law, "entry": law, "granosc_version": __version__,
-              "granosc_requirement": f"granosc>={major_minor}"}
+    fields = {
+        "dist": name,
+        "package": package,
+        "law": law,
+        "entry": law,
+        "granosc_version": __version__,
+        "granosc_requirement": f"granosc>={major_minor}",
+    }
     files = {
         Path("pyproject.toml"): _PYPROJECT,
         Path("README.md"): _README,
@@ -233,11 +256,12 @@ def new_plugin(name: str, directory: str | Path | None = None, *,
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("x", encoding="utf-8") as f:  # "x": never overwrite
             f.write(Template(template).substitute(fields))
-    return PluginScaffold(distribution=name, package=package, law=law, entry_point=law, directory=target,
-                          files=tuple(files))
+    return PluginScaffold(
+        distribution=name, package=package, law=law, entry_point=law, directory=target, files=tuple(files)
+    )
 
 
-_PYPROJECT = '''\
+_PYPROJECT = """\
 # A granosc plugin distribution, written by `granosc new-plugin $dist`.
 
 [build-system]
@@ -272,7 +296,7 @@ packages = ["$package"]
 
 [tool.pytest.ini_options]
 testpaths = ["tests"]
-'''
+"""
 
 _MODULE = '''\
 """The granosc plugin $dist: the law ``$law``, contacts that stiffen past an onset.
@@ -418,7 +442,7 @@ def test_stiffer_contacts_give_a_faster_centre_closer_to_the_onset():
     assert stiff.nu < soft.nu and stiff.frequency_hz > soft.frequency_hz
 '''
 
-_README = '''\
+_README = """\
 # $dist
 
 A granosc plugin: the law `$law`, contacts that stiffen past an onset,
@@ -482,4 +506,4 @@ nu_star = 0.61
 ```
 
 From Python: `granosc.law("$law", A=3.3e5, nu_star=0.61)`.
-'''
+"""

@@ -22,9 +22,21 @@ from __future__ import annotations
 import sympy as sp
 
 __all__ = [
-    "nu", "nu1", "w", "t", "s",
-    "rho_s", "d", "g", "phi", "H0", "nu0", "T0", "p0",
-    "LAYER_SYMBOLS", "symbol_for",
+    "nu",
+    "nu1",
+    "w",
+    "t",
+    "s",
+    "rho_s",
+    "d",
+    "g",
+    "phi",
+    "H0",
+    "nu0",
+    "T0",
+    "p0",
+    "LAYER_SYMBOLS",
+    "symbol_for",
 ]
 
 nu = sp.Symbol("nu", positive=True)
@@ -133,9 +145,7 @@ Examples
 True
 """
 
-LAYER_SYMBOLS: dict[str, sp.Symbol] = {
-    sym.name: sym for sym in (rho_s, d, g, phi, H0, nu0, T0, p0)
-}
+LAYER_SYMBOLS: dict[str, sp.Symbol] = {sym.name: sym for sym in (rho_s, d, g, phi, H0, nu0, T0, p0)}
 """Symbols a law may use besides ``nu`` and its own parameters: the layer, by name.
 
 Examples

@@ -57,11 +57,18 @@ from .plugin.hookspecs import PROJECT
 from .plugin.registry import PluginInfo, PluginStatus, Registry, get_registry, reset_registry
 from .plugin.validation import dimension_errors
 
-__all__ = ["registered", "isolated_registry", "plugin_fixture", "installed_copies", "check_law", "LawWarning",
-           "TEST_LAYER", "EDGE_MATCH_TOL"]
+__all__ = [
+    "registered",
+    "isolated_registry",
+    "plugin_fixture",
+    "installed_copies",
+    "check_law",
+    "LawWarning",
+    "TEST_LAYER",
+    "EDGE_MATCH_TOL",
+]
 
-TEST_LAYER = Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, nu0=0.6,
-                   T0=1.92308e-5, p0=112.2)
+TEST_LAYER = Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, nu0=0.6, T0=1.92308e-5, p0=112.2)
 """The layer :func:`check_law` puts into a law: the paper's fig. 6 flow with
 every quantity given, so that law checks do not depend on relations.
 
@@ -277,8 +284,14 @@ def isolated_registry(*plugins: Any, block: Iterable[str] = ()) -> Iterator[Regi
         reset_registry()
 
 
-def plugin_fixture(plugin: Any = None, name: str | None = None, *, distribution: str = "(test)",
-                   block: Iterable[str] = (), autouse: bool = True) -> Callable[..., Any]:
+def plugin_fixture(
+    plugin: Any = None,
+    name: str | None = None,
+    *,
+    distribution: str = "(test)",
+    block: Iterable[str] = (),
+    autouse: bool = True,
+) -> Callable[..., Any]:
     """The pytest fixture of a plugin's tests, in one line.
 
     Each test that uses it (every test of the module, with ``autouse``) runs
@@ -391,16 +404,22 @@ Examples
 """
 
 
-def _check_singularities(name: str, expr: sp.Expr, dom: Domain, lo: float, hi: float,
-                         layer: Layer) -> tuple[list[str], tuple[float, float]]:
+def _check_singularities(
+    name: str, expr: sp.Expr, dom: Domain, lo: float, hi: float, layer: Layer
+) -> tuple[list[str], tuple[float, float]]:
     """Failures for singularities inside the declared domain ``lo < nu < hi``, a
     :class:`LawWarning` for those outside it (or for a law that declares
     none), and the interval the value checks should sample."""
     failures: list[str] = []
     inside = continuous_set_of(expr, lo, hi)
     if isinstance(inside, str):
-        warnings.warn(LawWarning(f"law {name!r}: cannot tell where its pressure is singular ({inside}); "
-                                 "the value checks below still sample it"), stacklevel=3)
+        warnings.warn(
+            LawWarning(
+                f"law {name!r}: cannot tell where its pressure is singular ({inside}); "
+                "the value checks below still sample it"
+            ),
+            stacklevel=3,
+        )
         return failures, (lo, hi)
     points = ", ".join(x.text() for x in inside.singularities)
     if dom.edges and not inside.regular:
@@ -413,27 +432,36 @@ def _check_singularities(name: str, expr: sp.Expr, dom: Domain, lo: float, hi: f
         x0 = as_value(layer.values.get("nu0")) if layer.values.get("nu0") is not None else None
         piece = inside.piece_at(x0) if x0 is not None else None
         if piece is None:
-            failures.append(f"pressure has {points} and is not finite and real at the layer's nu0 = {x0}; "
-                            "declare its domain")
+            failures.append(
+                f"pressure has {points} and is not finite and real at the layer's nu0 = {x0}; declare its domain"
+            )
             return failures, (lo, hi)
-        warnings.warn(LawWarning(
-            f"law {name!r} declares no domain and its pressure has {points} inside 0 < nu < 1: a model acts on "
-            f"{piece.text()}, the piece that holds nu0 (= {x0:g} here); declare a domain that ends there"),
-            stacklevel=3)
+        warnings.warn(
+            LawWarning(
+                f"law {name!r} declares no domain and its pressure has {points} inside 0 < nu < 1: a model acts on "
+                f"{piece.text()}, the piece that holds nu0 (= {x0:g} here); declare a domain that ends there"
+            ),
+            stacklevel=3,
+        )
         return failures, (piece.lower, piece.upper)
     whole = continuous_set_of(expr, 0.0, 1.0)
     if not isinstance(whole, str):
         edges = [v for v in (lo, hi) if 0.0 < v < 1.0]
         away = [x for x in whole.singularities if all(abs(x.nu - e) > EDGE_MATCH_TOL for e in edges)]
         if away:
-            warnings.warn(LawWarning(
-                f"law {name!r}: its pressure has {', '.join(x.text() for x in away)} inside 0 < nu < 1, "
-                f"outside its declared domain {dom.text()}"), stacklevel=3)
+            warnings.warn(
+                LawWarning(
+                    f"law {name!r}: its pressure has {', '.join(x.text() for x in away)} inside 0 < nu < 1, "
+                    f"outside its declared domain {dom.text()}"
+                ),
+                stacklevel=3,
+            )
     return failures, (lo, hi)
 
 
-def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = TEST_LAYER,
-              samples: int = 25, **values: Any) -> None:
+def check_law(
+    spec: LawSpec, construction: str | None = None, *, layer: Layer = TEST_LAYER, samples: int = 25, **values: Any
+) -> None:
     """Check that a law behaves as granosc expects: the conformance check
     every law plugin runs in its own tests.
 
@@ -501,15 +529,19 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     expr = law.pressure.xreplace(layer_sub)
     stray = expr.free_symbols - {symbols.nu}
     if stray:
-        raise AssertionError(f"{spec.name}: pressure still has symbols {sorted(map(str, stray))} "
-                             "after putting in the parameters and the layer")
+        raise AssertionError(
+            f"{spec.name}: pressure still has symbols {sorted(map(str, stray))} "
+            "after putting in the parameters and the layer"
+        )
     dom = law.domain
     # the edges are sympy numbers once a Domain is made (sp.S only tells the type checker so)
     lower = as_value(sp.S(dom.lower).xreplace(layer_sub)) if dom.lower is not None else 0.0
     upper = as_value(sp.S(dom.upper).xreplace(layer_sub)) if dom.upper is not None else 1.0
     if lower is None or upper is None:
-        raise AssertionError(f"{spec.name}: the domain {dom.text()} has an edge that is not a number once the "
-                             "parameters and the layer are put in")
+        raise AssertionError(
+            f"{spec.name}: the domain {dom.text()} has an edge that is not a number once the "
+            "parameters and the layer are put in"
+        )
     lo, hi = max(lower, 0.0), min(upper, 1.0)
     if not lo < hi:
         raise AssertionError(f"{spec.name}: the domain {dom.text()} is empty inside 0 < nu < 1")
@@ -524,9 +556,14 @@ def check_law(spec: LawSpec, construction: str | None = None, *, layer: Layer = 
     if dom.outside == "zero" and dom.edges:
         from .model import Term
 
-        term = Term(law=law, pressure=expr, domain=Domain(
-            lower=None if dom.lower is None else sp.S(dom.lower).xreplace(layer_sub),
-            upper=None if dom.upper is None else sp.S(dom.upper).xreplace(layer_sub)))
+        term = Term(
+            law=law,
+            pressure=expr,
+            domain=Domain(
+                lower=None if dom.lower is None else sp.S(dom.lower).xreplace(layer_sub),
+                upper=None if dom.upper is None else sp.S(dom.upper).xreplace(layer_sub),
+            ),
+        )
         pw = term.piecewise()
         outside = [x for x in (lo - 0.01, hi + 0.01) if 0 < x < 1 and not (lo <= x < hi)]
         for x in outside:

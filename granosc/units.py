@@ -71,9 +71,22 @@ from typing import Any
 
 from .errors import ParameterError, clip
 
-__all__ = ["ReducedUnits", "UnitReading", "parse_quantity", "parse_number", "is_quantity", "unit_reading",
-           "describe_dimension", "QUANTITY_NAMES", "SI_DIMENSIONS", "GRAIN_SYMBOLS", "MAX_UNIT_CHARS",
-           "MAX_EXPONENT_CHARS", "MAX_EXACT_DIGITS", "format_si"]
+__all__ = [
+    "ReducedUnits",
+    "UnitReading",
+    "parse_quantity",
+    "parse_number",
+    "is_quantity",
+    "unit_reading",
+    "describe_dimension",
+    "QUANTITY_NAMES",
+    "SI_DIMENSIONS",
+    "GRAIN_SYMBOLS",
+    "MAX_UNIT_CHARS",
+    "MAX_EXPONENT_CHARS",
+    "MAX_EXACT_DIGITS",
+    "format_si",
+]
 
 #: What each SI unit string measures, for messages.
 QUANTITY_NAMES: dict[str, str] = {
@@ -192,8 +205,10 @@ _MAX_CACHED_READINGS = 512
 #: Bump when the reading of a text could change (the grammar or the mapping above).
 _READING_FORMAT = 1
 
-_TOKEN = re.compile(r"(?P<space>\s+)|(?P<name>[A-Za-z_µμÅΩ]+|°|%)(?P<power>\d+)?|(?P<number>\d+(?:\.\d+)?)"
-                    r"|(?P<op>\*\*|[*/^()\-])")
+_TOKEN = re.compile(
+    r"(?P<space>\s+)|(?P<name>[A-Za-z_µμÅΩ]+|°|%)(?P<power>\d+)?|(?P<number>\d+(?:\.\d+)?)"
+    r"|(?P<op>\*\*|[*/^()\-])"
+)
 
 _NUMBER = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")
 # An exact number: an integer or a ratio of integers ("6/5"), then an optional
@@ -366,8 +381,13 @@ class UnitReading:
         scale, si, angle, grain = data
         if not isinstance(scale, float) or len(si) != 3 or len(grain) != 3:
             raise ValueError("not a unit reading")
-        return cls(text, scale, tuple(Fraction(e) for e in si), Fraction(angle),  # type: ignore[arg-type]
-                   tuple(Fraction(e) for e in grain))  # type: ignore[arg-type]
+        return cls(
+            text,
+            scale,
+            tuple(Fraction(e) for e in si),
+            Fraction(angle),  # type: ignore[arg-type]
+            tuple(Fraction(e) for e in grain),
+        )  # type: ignore[arg-type]
 
 
 class UnitSyntaxError(ParameterError):
@@ -469,8 +489,9 @@ class _Grammar:
             return name, False
         if kind == "number":
             if text != "1":
-                raise UnitSyntaxError(f"a number inside a unit ({text!r}) stands only as an exponent or as the 1 "
-                                      "of 1/s")
+                raise UnitSyntaxError(
+                    f"a number inside a unit ({text!r}) stands only as an exponent or as the 1 of 1/s"
+                )
             return "1", False
         if text == "(":
             return f"({self.group()})", False
@@ -622,8 +643,9 @@ def _read_with_pint(text: str) -> UnitReading:
             raise UnitSyntaxError(f"it measures {what}, which no granosc quantity is", measures=what)
     if not math.isfinite(scale) or scale == 0:
         raise UnitSyntaxError(f"one of it is {scale!r} in SI")
-    return UnitReading(text, scale, (si[0], si[1], si[2]), _exponent(root.get("radian", 0)),
-                       (grain[0], grain[1], grain[2]))
+    return UnitReading(
+        text, scale, (si[0], si[1], si[2]), _exponent(root.get("radian", 0)), (grain[0], grain[1], grain[2])
+    )
 
 
 def unit_reading(text: str) -> UnitReading:
@@ -741,8 +763,10 @@ class ReducedUnits:
         except (ZeroDivisionError, OverflowError, ValueError):
             out = math.inf
         if not math.isfinite(out):
-            raise ParameterError(f"the reduced unit m^{grain[0]} g^{grain[1]} d^{grain[2]} is not finite for "
-                                 f"d = {self.d:g} m, g = {self.g:g} m/s^2, m = {self.m:g} kg")
+            raise ParameterError(
+                f"the reduced unit m^{grain[0]} g^{grain[1]} d^{grain[2]} is not finite for "
+                f"d = {self.d:g} m, g = {self.g:g} m/s^2, m = {self.m:g} kg"
+            )
         return out
 
     def factor(self, unit: str) -> float:
@@ -775,8 +799,9 @@ class ReducedUnits:
         try:
             return reading.scale * self.size(reading.grain)
         except ParameterError:
-            raise ParameterError(f"the reduced unit {unit!r} is not finite for d = {self.d:g} m, "
-                                 f"g = {self.g:g} m/s^2") from None
+            raise ParameterError(
+                f"the reduced unit {unit!r} is not finite for d = {self.d:g} m, g = {self.g:g} m/s^2"
+            ) from None
 
     @property
     def time(self) -> float:
@@ -896,8 +921,10 @@ def parse_number(
         # from the bit length: str() of a huge int is itself refused by Python
         digits = math.ceil(max(abs(value.numerator).bit_length(), value.denominator.bit_length()) * math.log10(2))
         if digits > MAX_EXACT_DIGITS:
-            raise ParameterError(f"{name}: an exact number of about {digits} digits; expected at most "
-                                 f"{MAX_EXACT_DIGITS} digits (give a float such as 1.5e300 for a huge value)")
+            raise ParameterError(
+                f"{name}: an exact number of about {digits} digits; expected at most "
+                f"{MAX_EXACT_DIGITS} digits (give a float such as 1.5e300 for a huge value)"
+            )
         return value
     if isinstance(value, float):
         if not math.isfinite(value):
@@ -911,8 +938,10 @@ def parse_number(
     exact = ratio is not None and _si_itself(ratio.group(3) or "", si_unit)
     if ratio and ratio.group(2) is not None and not exact:
         as_ratio = f"{ratio.group(1)}/{ratio.group(2)}" + ("" if si_unit == "1" else f" {si_unit}")
-        raise ParameterError(f"{name} = {clip(repr(value))}: a ratio is read in the SI unit of {name} only, "
-                             f"as {as_ratio!r}; for another unit give a decimal number with it")
+        raise ParameterError(
+            f"{name} = {clip(repr(value))}: a ratio is read in the SI unit of {name} only, "
+            f"as {as_ratio!r}; for another unit give a decimal number with it"
+        )
     if ratio and exact:
         num, den = ratio.group(1), ratio.group(2)
         if den is not None and int(den) == 0:
@@ -935,12 +964,14 @@ def parse_number(
                 said += f" in {clip(repr(unit))}"
         elif exc.measures is not None:
             said = f"{clip(repr(unit))} measures {exc.measures}, but {name} is {what} ({si_unit})"
-            raise ParameterError(f"{name} = {clip(repr(value))}: {said}; units accepted: {_accepted(si_unit)}") \
-                from None
+            raise ParameterError(
+                f"{name} = {clip(repr(value))}: {said}; units accepted: {_accepted(si_unit)}"
+            ) from None
         else:
             said = f"cannot read its unit: {exc}"  # the value, echoed before, shows the unit
-        raise ParameterError(f"{name} = {clip(repr(value))}: {said}; {name} is {what} ({si_unit}), "
-                             f"units accepted: {_accepted(si_unit)}") from None
+        raise ParameterError(
+            f"{name} = {clip(repr(value))}: {said}; {name} is {what} ({si_unit}), units accepted: {_accepted(si_unit)}"
+        ) from None
     if reading.reduced and reduced is None:
         raise ParameterError(
             f"{name} = {clip(repr(value))}: the reduced unit {unit!r} needs the grains (d, rho_s, g) to be known"
@@ -955,8 +986,9 @@ def parse_number(
         try:
             factor = reading.scale * reduced.size(reading.grain)
         except ParameterError:
-            raise ParameterError(f"the reduced unit {unit!r} is not finite for d = {reduced.d:g} m, "
-                                 f"g = {reduced.g:g} m/s^2") from None
+            raise ParameterError(
+                f"the reduced unit {unit!r} is not finite for d = {reduced.d:g} m, g = {reduced.g:g} m/s^2"
+            ) from None
     result = number * factor
     if not math.isfinite(result):
         raise ParameterError(f"{name} = {clip(repr(value))}: not a finite number")

@@ -37,10 +37,17 @@ from .kinetic import RESTITUTION
 #: Torquato's switch from the Carnahan-Starling-like form to the divergent one.
 TORQUATO_SWITCH = sp.Rational(49, 100)
 
-NU_RCP = Parameter("nu_rcp", "1", "random close packing, where the random branch diverges",
-                   default=0.636, lower=0.55, upper=0.66)
-NU_CP = Parameter("nu_cp", "1", "close packing of the crystal, pi/(3 sqrt 2) for spheres",
-                  default=float(sp.pi / (3 * sp.sqrt(2))), lower=0.6, upper=0.75)
+NU_RCP = Parameter(
+    "nu_rcp", "1", "random close packing, where the random branch diverges", default=0.636, lower=0.55, upper=0.66
+)
+NU_CP = Parameter(
+    "nu_cp",
+    "1",
+    "close packing of the crystal, pi/(3 sqrt 2) for spheres",
+    default=float(sp.pi / (3 * sp.sqrt(2))),
+    lower=0.6,
+    upper=0.75,
+)
 
 
 def torquato_g0(nu_rcp, x=nu):
@@ -59,8 +66,13 @@ def kinetic_f1(e, nu_rcp, x=nu):
 def young_alder_z(nu_cp, x=nu):
     """Young & Alder's compressibility factor of the hard-sphere crystal."""
     alpha = nu_cp / x - 1
-    return 3 / alpha + sp.Float("2.566") + sp.Float("0.55") * alpha - sp.Float("1.19") * alpha**2 \
+    return (
+        3 / alpha
+        + sp.Float("2.566")
+        + sp.Float("0.55") * alpha
+        - sp.Float("1.19") * alpha**2
         + sp.Float("5.95") * alpha**3
+    )
 
 
 def free_volume_z(nu_cp, x=nu):
@@ -83,10 +95,13 @@ def carnahan_starling_z(x=nu):
 def _crystal(name, summary, z, reference):
     """An ordered-branch law ``rho_s T0 nu Z(nu)`` diverging at close packing ``nu_cp``."""
     return LawSpec(
-        name=name, summary=summary, parameters=(NU_CP,),
+        name=name,
+        summary=summary,
+        parameters=(NU_CP,),
         pressure=lambda nu_cp: rho_s * T0 * nu * z(nu_cp),
         domain=lambda nu_cp: Domain(upper=nu_cp, outside="undefined"),
-        role="collisional", reference=reference,
+        role="collisional",
+        reference=reference,
     )
 
 
@@ -100,12 +115,24 @@ LAWS = (
         role="collisional",
         reference="Jenkins & Berzi; Torquato (1995)",
     ),
-    _crystal("crystal_young_alder", "ordered (crystal) collisional branch of hard spheres, Young & Alder (1979)",
-             young_alder_z, "Young & Alder, J. Chem. Phys. 70 (1979)"),
-    _crystal("free_volume", "classical free-volume (cell) theory of the hard-sphere crystal",
-             free_volume_z, "free-volume (cell) theory: Kirkwood (1950); Salsburg & Wood (1962)"),
-    _crystal("free_volume_limit", "close-packing limit of the free-volume law, 3/(1 - nu/nu_cp)",
-             free_volume_limit_z, "the free-volume law's asymptote at close packing (Salsburg & Wood 1962)"),
+    _crystal(
+        "crystal_young_alder",
+        "ordered (crystal) collisional branch of hard spheres, Young & Alder (1979)",
+        young_alder_z,
+        "Young & Alder, J. Chem. Phys. 70 (1979)",
+    ),
+    _crystal(
+        "free_volume",
+        "classical free-volume (cell) theory of the hard-sphere crystal",
+        free_volume_z,
+        "free-volume (cell) theory: Kirkwood (1950); Salsburg & Wood (1962)",
+    ),
+    _crystal(
+        "free_volume_limit",
+        "close-packing limit of the free-volume law, 3/(1 - nu/nu_cp)",
+        free_volume_limit_z,
+        "the free-volume law's asymptote at close packing (Salsburg & Wood 1962)",
+    ),
     LawSpec(
         name="carnahan_starling",
         summary="hard-sphere fluid, Carnahan-Starling equation of state",

@@ -23,8 +23,9 @@ from granosc.symbols import d, nu, nu0, p0
 from .hertz import CONTACTS, POISSON_RATIO, SHEAR_MODULUS, hertz_modulus, hertz_stiffness
 
 STIFFNESS = Parameter("K", "N/m", "contact stiffness of a grain pair (paper eq. 8)", lower=0.0)
-CHAIN_ONSET = Parameter("nu_star", "1", "volume fraction at which chains reach the base", lower=0.0, upper=1.0,
-                        shared=True)
+CHAIN_ONSET = Parameter(
+    "nu_star", "1", "volume fraction at which chains reach the base", lower=0.0, upper=1.0, shared=True
+)
 
 
 def chain_pressure(K, nu_star):

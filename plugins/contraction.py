@@ -23,8 +23,9 @@ RULES = (
         parameters=(
             Parameter("K", "N/m", "contact stiffness the contraction follows", lower=0.0),
             Parameter("K_ref", "N/m", "stiffness with no contraction (s = 1)", lower=0.0),
-            Parameter("beta", "1", "exponent: how fast stiffer contacts contract the axis", lower=0.0,
-                      lower_open=False),
+            Parameter(
+                "beta", "1", "exponent: how fast stiffer contacts contract the axis", lower=0.0, lower_open=False
+            ),
         ),
         formula=lambda K, K_ref, beta: (K / K_ref) ** (-beta),
         reference="a stated choice for the paper's unspecified contraction (its section 3.2)",

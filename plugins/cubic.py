@@ -83,8 +83,11 @@ def _derived_pressure(nu_a, nu_b, nu_c, C1):
     ones (as registration builds them: 0.02-0.04 s of sympy's arithmetic on the slopes) kept on disk
     (:func:`_on_disk`), keyed by its inputs and the symbols it multiplies them by."""
     if any(getattr(v, "free_symbols", None) for v in (nu_a, nu_b, nu_c, C1)):
-        return _on_disk("cubic_pressure", lambda: (nu_a, nu_b, nu_c, C1, rho_s * T0, nu),
-                        lambda: (cubic_pressure(nu_a, nu_b, nu_c, C1),))[0]
+        return _on_disk(
+            "cubic_pressure",
+            lambda: (nu_a, nu_b, nu_c, C1, rho_s * T0, nu),
+            lambda: (cubic_pressure(nu_a, nu_b, nu_c, C1),),
+        )[0]
     return cubic_pressure(nu_a, nu_b, nu_c, C1)
 
 
@@ -140,8 +143,12 @@ def _on_disk(what, inputs, compute):
     try:
         material = None
         if cache.enabled():
-            material = {"what": what, "inputs": [cache.expression_key(v) for v in inputs()],
-                        "granosc": granosc.__version__, "sympy": sp.__version__}
+            material = {
+                "what": what,
+                "inputs": [cache.expression_key(v) for v in inputs()],
+                "granosc": granosc.__version__,
+                "sympy": sp.__version__,
+            }
     except Exception:  # a ConfigError, a branch that fails to build, an input with no exact key: no cache
         material = None
     if material is not None:
@@ -222,8 +229,9 @@ LAW = LawSpec(
         Construction(
             name="slopes",
             parameters=(NU_A, NU_C, S_A, S_C),
-            pressure=lambda nu_a, nu_c, s_a, s_c: cubic_pressure(nu_a, middle_root(nu_a, nu_c, s_a, s_c), nu_c,
-                                                                 _from_slopes(nu_a, nu_c, s_a, s_c)["C1"]),
+            pressure=lambda nu_a, nu_c, s_a, s_c: cubic_pressure(
+                nu_a, middle_root(nu_a, nu_c, s_a, s_c), nu_c, _from_slopes(nu_a, nu_c, s_a, s_c)["C1"]
+            ),
             derived=_from_slopes,
             ordered=("nu_a", "nu_c"),
             description="the outer equilibria nu_a < nu_c and the slopes s_a, s_c of p/(rho_s T0) there (paper)",
@@ -239,7 +247,8 @@ LAW = LawSpec(
             name="calibrated",
             parameters=(NU_A, NU_B, NU_C, RESTITUTION, NU_RCP),
             pressure=lambda nu_a, nu_b, nu_c, e, nu_rcp: _derived_pressure(
-                nu_a, nu_b, nu_c, _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp)[1]),
+                nu_a, nu_b, nu_c, _calibrated_values(nu_a, nu_b, nu_c, e, nu_rcp)[1]
+            ),
             derived=_calibrated,
             ordered=("nu_a", "nu_b", "nu_c"),
             description="the three roots; C1 from the kinetic-theory slope at nu_a calibrated to p0 (adopted default)",
@@ -248,8 +257,11 @@ LAW = LawSpec(
             name="branches",
             parameters=(NU_A, NU_C, RESTITUTION, NU_RCP, NU_CP),
             pressure=lambda nu_a, nu_c, e, nu_rcp, nu_cp: _derived_pressure(
-                nu_a, _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[2], nu_c,
-                _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[3]),
+                nu_a,
+                _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[2],
+                nu_c,
+                _branches_values(nu_a, nu_c, e, nu_rcp, nu_cp)[3],
+            ),
             derived=_from_branches,
             ordered=("nu_a", "nu_c"),
             description="nu_a on kinetic_random, nu_c on crystal_young_alder; nu_b and C1 from their calibrated slopes",

@@ -21,13 +21,22 @@ import sympy as sp
 from granosc import LAYER_PARAMETERS, Parameter, Relation, hookimpl
 
 RESTITUTION = Parameter(
-    "e", "1", "effective coefficient of restitution (inelastic, frictional grains)",
-    default=0.60, lower=0.0, upper=1.0,
+    "e",
+    "1",
+    "effective coefficient of restitution (inelastic, frictional grains)",
+    default=0.60,
+    lower=0.0,
+    upper=1.0,
 )
 C_HAT = Parameter("c_hat", "1", "fitted parameter of the extended kinetic theory", default=0.50, lower=0.0)
 Y_OVER_H = Parameter(
-    "y_over_H", "1", "height above the base, as a fraction of the depth, where p0 is taken",
-    default=0.5, lower=0.0, upper=1.0, lower_open=False,
+    "y_over_H",
+    "1",
+    "height above the base, as a fraction of the depth, where p0 is taken",
+    default=0.5,
+    lower=0.0,
+    upper=1.0,
+    lower_open=False,
 )
 
 
@@ -39,8 +48,16 @@ def restitution_function(e):
 def jenkins_berzi_temperature(e, c_hat, phi, H0, g):
     """Depth-averaged steady granular temperature ``T0``, m^2/s^2 (paper eq. 2)."""
     J = restitution_function(e)
-    return ((25 * sp.pi ** sp.Rational(3, 2) / 192) * c_hat / J**2) ** 3 \
-        * (1 + e) ** 5 / (1 - e) ** 3 * sp.tan(phi) ** 9 * H0 * g * sp.cos(phi) / 4
+    return (
+        ((25 * sp.pi ** sp.Rational(3, 2) / 192) * c_hat / J**2) ** 3
+        * (1 + e) ** 5
+        / (1 - e) ** 3
+        * sp.tan(phi) ** 9
+        * H0
+        * g
+        * sp.cos(phi)
+        / 4
+    )
 
 
 def hydrostatic_pressure(rho_s, nu0, g, phi, H0, y_over_H):

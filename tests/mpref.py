@@ -293,12 +293,14 @@ class _Branch:
         if key in self._fits:
             return self._fits[key]
         mode = {(False, False): "plain", (True, False): "near", (False, True): "far", (True, True): "both"}[
-            (near_edge, far_edge)]
+            (near_edge, far_edge)
+        ]
         target = mpmath.mp.dps
         result = None
         for n in FIT_DEGREES:
             digits = target + int(FIT_DIGITS_PER_DEGREE * n) + 10
             with mpmath.workdps(digits):
+
                 def integrand(theta):  # p1 (Pa) times d sigma / d theta / length
                     if mode == "plain":
                         sigma, dsigma = theta, 1
@@ -316,8 +318,10 @@ class _Branch:
                 except (ZeroDivisionError, AnalysisError):
                     break
                 cosines = [mpmath.cospi(mpmath.mpf(m) / (2 * n)) for m in range(4 * n)]
-                cheb = [2 * mpmath.fsum(v * cosines[k * (2 * j + 1) % (4 * n)] for j, v in enumerate(values)) / n
-                        for k in range(n)]
+                cheb = [
+                    2 * mpmath.fsum(v * cosines[k * (2 * j + 1) % (4 * n)] for j, v in enumerate(values)) / n
+                    for k in range(n)
+                ]
                 cheb[0] /= 2
                 # sum c_k T_k(z) in increasing powers of z (T_k+1 = 2 z T_k - T_k-1), then z = 2 theta - 1
                 in_z = [mpmath.mpf(0)] * n
@@ -432,8 +436,9 @@ class ReferenceModel:
         coeffs = None
         if expr.is_polynomial(symbols.nu):
             coeffs = [to_mpf(c) for c in sp.Poly(sp.expand(expr), symbols.nu).all_coeffs()]
-        return _Branch(lower=to_mpf(b.lower), upper=to_mpf(b.upper), name=b.name, function=_mp_function(expr),
-                       coeffs=coeffs)
+        return _Branch(
+            lower=to_mpf(b.lower), upper=to_mpf(b.upper), name=b.name, function=_mp_function(expr), coeffs=coeffs
+        )
 
     def _roots(self, branch: _Branch) -> list:
         """The roots of ``p1`` on ``branch`` (with a sign change, on a non-polynomial one)."""
@@ -513,7 +518,9 @@ class ReferenceModel:
             cuts = self._cuts(x0, x1)
             for lo, r in itertools.pairwise(cuts):
                 d = 1 if r > lo else -1
-                total += d * abs(r - lo) * self.branch_between(lo, r).mean(lo, d, abs(r - lo), force_quad=self.force_quad)
+                total += (
+                    d * abs(r - lo) * self.branch_between(lo, r).mean(lo, d, abs(r - lo), force_quad=self.force_quad)
+                )
             return total
 
     def potential(self, x) -> mpmath.mpf:
@@ -572,8 +579,9 @@ class ReferenceModel:
                 if g < 0:
                     return self._solve_level(near, gap, stop)
                 near, gap = stop, g
-            raise AnalysisError(f"reference: the orbit through nu = {nu}, rate = {rate} is unbounded "
-                                f"(direction {direction:+d})")
+            raise AnalysisError(
+                f"reference: the orbit through nu = {nu}, rate = {rate} is unbounded (direction {direction:+d})"
+            )
 
     # -- the period -------------------------------------------------------------------------------------
 
@@ -599,13 +607,20 @@ class ReferenceModel:
         returns (value, error estimate)."""
         branch = self.branch_between(anchor, anchor + direction * length)
         inertia = self.inertia
-        fit = None if branch.coeffs is not None or self.force_quad else branch.local_fit(
-            anchor, direction, length, anchor in self.edges, anchor + direction * length in self.edges)
+        fit = (
+            None
+            if branch.coeffs is not None or self.force_quad
+            else branch.local_fit(
+                anchor, direction, length, anchor in self.edges, anchor + direction * length in self.edges
+            )
+        )
         if fit is not None:
             mean = fit.mean
         else:
+
             def mean(s):
                 return branch.mean(anchor, direction, s, force_quad=self.force_quad)
+
         # offsets s from the anchor where to cut: geometric from each end whose scale is short
         cuts = set()
         near = self._scale(anchor, gap, direction, turning)
@@ -625,6 +640,7 @@ class ReferenceModel:
 
             points = [mpmath.mpf(0), *(mpmath.sqrt(c / length) for c in cuts), mpmath.mpf(1)]
         else:
+
             def integrand(s):
                 g = gap - direction * s * mean(s) / inertia
                 if g <= 0:
@@ -648,8 +664,10 @@ class ReferenceModel:
             b = self.turning_point(nu, rate, +1)
             for t in (a, b):
                 if any(abs(t - s) <= mpmath.mpf(10) ** -(self.dps // 2) * width for s in self.saddles):
-                    raise AnalysisError(f"reference: the turning point {mpmath.nstr(t, 20)} is on a saddle: "
-                                        f"a separatrix (its period needs more than {self.dps // 2} digits of E)")
+                    raise AnalysisError(
+                        f"reference: the turning point {mpmath.nstr(t, 20)} is on a saddle: "
+                        f"a separatrix (its period needs more than {self.dps // 2} digits of E)"
+                    )
             energy = rate**2 / 2 + self.potential(nu)
             m = (a + b) / 2
             inside = [e for e in self.edges if a < e < b]
@@ -667,8 +685,10 @@ class ReferenceModel:
             largest = max(gaps.values())
             mismatch = abs(from_a - gaps[m])
             if mismatch > mpmath.mpf(10) ** -(self.dps + MIDDLE_MISMATCH_DIGITS) * largest:
-                raise AnalysisError(f"reference: E - U at the middle of the orbit differs from its two turning "
-                                    f"points by {mpmath.nstr(mismatch, 3)} 1/s^2 (largest E - U {mpmath.nstr(largest, 3)})")
+                raise AnalysisError(
+                    f"reference: E - U at the middle of the orbit differs from its two turning "
+                    f"points by {mpmath.nstr(mismatch, 3)} 1/s^2 (largest E - U {mpmath.nstr(largest, 3)})"
+                )
             half, error = mpmath.mpf(0), mpmath.mpf(0)
             for lo, r in itertools.pairwise(breaks):
                 if lo == a:
@@ -689,10 +709,17 @@ class ReferenceModel:
                 error += err
             error += half * mismatch / (2 * largest)
             with mpmath.workdps(self.dps):
-                return ReferenceOrbit(energy=+energy, nu_min=+a, nu_max=+b, amplitude=+((b - a) / 2),
-                                      period=+(2 * half), period_error=+(2 * error),
-                                      edges_inside=tuple(+e for e in inside), saddles_passed=tuple(+s for s in over),
-                                      dps=self.dps)
+                return ReferenceOrbit(
+                    energy=+energy,
+                    nu_min=+a,
+                    nu_max=+b,
+                    amplitude=+((b - a) / 2),
+                    period=+(2 * half),
+                    period_error=+(2 * error),
+                    edges_inside=tuple(+e for e in inside),
+                    saddles_passed=tuple(+s for s in over),
+                    dps=self.dps,
+                )
 
 
 #: Reference models by model (kept as long as the model lives) and by (dps, force_quad).

@@ -21,8 +21,9 @@ def lint(cwd: Path, pythonpath: Path | None = None) -> subprocess.CompletedProce
     env = {**os.environ}
     if pythonpath is not None:
         env["PYTHONPATH"] = str(pythonpath)
-    return subprocess.run([LINT, str(ROOT / "pyproject.toml"), "--no-cache"], cwd=cwd, env=env,
-                          capture_output=True, text=True)
+    return subprocess.run(
+        [LINT, str(ROOT / "pyproject.toml"), "--no-cache"], cwd=cwd, env=env, capture_output=True, text=True
+    )
 
 
 def test_the_layers_hold():
@@ -31,14 +32,17 @@ def test_the_layers_hold():
     assert "BROKEN" not in out.stdout and out.stdout.count("KEPT") == 3
 
 
-@pytest.mark.parametrize("module, bad_import, broken", [
-    # the model reaching up into the solvers
-    ("model/layer.py", "from ..analysis import sweep", "granosc.model.layer -> granosc.analysis.sweep"),
-    # the numeric layer reading model files
-    ("numeric/compile.py", "from ..io import modelfile", "granosc.numeric.compile -> granosc.io.modelfile"),
-    # the framework importing a shipped plugin (physics in the framework)
-    ("analysis/booming.py", "import granosc_plugins.hertz", "granosc.analysis.booming -> granosc_plugins.hertz"),
-])
+@pytest.mark.parametrize(
+    "module, bad_import, broken",
+    [
+        # the model reaching up into the solvers
+        ("model/layer.py", "from ..analysis import sweep", "granosc.model.layer -> granosc.analysis.sweep"),
+        # the numeric layer reading model files
+        ("numeric/compile.py", "from ..io import modelfile", "granosc.numeric.compile -> granosc.io.modelfile"),
+        # the framework importing a shipped plugin (physics in the framework)
+        ("analysis/booming.py", "import granosc_plugins.hertz", "granosc.analysis.booming -> granosc_plugins.hertz"),
+    ],
+)
 def test_a_broken_layer_fails(tmp_path, module, bad_import, broken):
     shutil.copytree(ROOT / "granosc", tmp_path / "granosc", ignore=shutil.ignore_patterns("__pycache__"))
     target = tmp_path / "granosc" / module

@@ -33,6 +33,7 @@ def entries(cache_dir) -> list:
 def compiled_again(monkeypatch, model, names):
     """The batch model of ``model`` with ``names`` free, from a new ParametricModel
     whose compilation must not compile."""
+
     def refused(*args, **kwargs):
         raise AssertionError("compiled again: the cache was not used")
 
@@ -63,8 +64,10 @@ def test_a_corrupt_or_foreign_entry_is_compiled_again(cache_dir):
         entry.write_text(text)
         bm = ParametricModel(fig6.model, ["linear_contact.K"]).batch
         K = np.array([41.0, 4109.0])
-        assert np.array_equal(batch_orbits(bm, [K], np.full(2, fig6.initial.nu)).period,
-                              batch_orbits(reference, [K], np.full(2, fig6.initial.nu)).period)
+        assert np.array_equal(
+            batch_orbits(bm, [K], np.full(2, fig6.initial.nu)).period,
+            batch_orbits(reference, [K], np.full(2, fig6.initial.nu)).period,
+        )
     # a well-formed entry of the right key whose value is of another shape: a miss, not an error
     data = json.loads(entries(cache_dir)[0].read_text())
     data["value"] = {"branches": "nonsense"}

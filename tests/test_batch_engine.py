@@ -146,7 +146,7 @@ def test_a_point_does_not_depend_on_its_block(fig6, pm_K, mg_d):
     start = np.full(len(K), fig6.initial.nu)
     whole = batch_orbits(pm_K.batch, [K], start)
     for i in range(0, 300, 37):
-        one = batch_orbits(pm_K.batch, [K[i:i + 1]], start[i:i + 1])
+        one = batch_orbits(pm_K.batch, [K[i : i + 1]], start[i : i + 1])
         assert one.period[0] == whole.period[i] and one.nu_max[0] == whole.nu_max[i]
     part = batch_orbits(pm_K.batch, [K[11:200]], start[11:200])
     assert np.array_equal(part.period, whole.period[11:200])
@@ -270,9 +270,14 @@ def test_branch_roots_of_random_cubics():
     rng = np.random.default_rng(1)
     roots = np.sort(rng.uniform(-1, 1, (200, 3)), axis=1)
     lead = rng.uniform(0.5, 2, 200)
-    c = np.stack([-lead * roots[:, 0] * roots[:, 1] * roots[:, 2],
-                  lead * (roots[:, 0] * roots[:, 1] + roots[:, 0] * roots[:, 2] + roots[:, 1] * roots[:, 2]),
-                  -lead * roots.sum(axis=1), lead])
+    c = np.stack(
+        [
+            -lead * roots[:, 0] * roots[:, 1] * roots[:, 2],
+            lead * (roots[:, 0] * roots[:, 1] + roots[:, 0] * roots[:, 2] + roots[:, 1] * roots[:, 2]),
+            -lead * roots.sum(axis=1),
+            lead,
+        ]
+    )
     found, touching = branch_roots(c, -2.0, 2.0)
     well_apart = np.min(np.diff(roots, axis=1), axis=1) > 1e-3
     assert np.allclose(found[well_apart], roots[well_apart], atol=1e-12) and not touching[well_apart].any()
@@ -339,8 +344,10 @@ def test_a_grid_of_two_quantities_is_drawn_as_heat_maps(fig6, mg_d, tmp_path):
     assert labels == {"separatrix", "fold"}
     assert plot_sweep(swept, tmp_path / "map.png", "N/m", log=True).stat().st_size > 10_000
     line = granosc.sweep(fig6.model, {"K": K, "nu0": nu0[:2]}, nu1=0.0007)  # two values: lines, not a map
-    assert [ax.get_ylabel() for ax in figure_sweep(line, "N/m").axes] == ["frequency (Hz)",
-                                                                         "amplitude (volume fraction)"]
+    assert [ax.get_ylabel() for ax in figure_sweep(line, "N/m").axes] == [
+        "frequency (Hz)",
+        "amplitude (volume fraction)",
+    ]
 
 
 def test_orbits_over_the_saddle_equal_the_reference(fig6, mg_d):

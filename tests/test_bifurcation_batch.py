@@ -90,8 +90,11 @@ class Exact:
             expr = expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
             (piecewise, *more) = list(expr.atoms(sp.Piecewise)) or [None]
             assert not more
-            arms = [(expr, sp.true)] if piecewise is None else \
-                [(expr.xreplace({piecewise: e}), c) for e, c in piecewise.args]
+            arms = (
+                [(expr, sp.true)]
+                if piecewise is None
+                else [(expr.xreplace({piecewise: e}), c) for e, c in piecewise.args]
+            )
             polys = [(self._exact(e), c) for e, c in arms]
             self.branches.append((polys, float(b.lower), float(b.upper)))
 
@@ -142,8 +145,9 @@ class Exact:
         return sorted(out)
 
 
-def assert_same_as_scalar(diagram: Bifurcation, model, exact: Exact | None = None,
-                          rounding: float = 0.0) -> list[float]:
+def assert_same_as_scalar(
+    diagram: Bifurcation, model, exact: Exact | None = None, rounding: float = 0.0
+) -> list[float]:
     """The diagram equals ``ParametricModel.equilibria`` at every value: counts,
     kinds and order, slopes, and nu to NU_TOL; where the two differ by more, the
     scalar root is within its rounding (SCALAR_ROUNDING_PA / |slope|) of the
@@ -192,8 +196,10 @@ def assert_folds_symbolic(diagram: Bifurcation, exact: Exact, kinks=()) -> None:
             lo, hi = values[k - 1], values[k]
         if sum(lo <= x <= hi for x in [x[0] for x in want] + list(kinks)) > 1:
             continue  # (the steady state passing a kink is an event too)
-        assert any(abs(f.value - w[0]) <= NU_TOL and abs(f.nu - w[1]) <= NU_TOL for f in diagram.folds), \
-            (w, diagram.folds)
+        assert any(abs(f.value - w[0]) <= NU_TOL and abs(f.nu - w[1]) <= NU_TOL for f in diagram.folds), (
+            w,
+            diagram.folds,
+        )
 
 
 # -- the diagram equals the scalar one ------------------------------------------------------
@@ -252,7 +258,8 @@ def test_fig6_over_nu0_with_its_kink_equals_the_scalar_diagram(fig6):
     assert [(f.kind, f.value, f.nu) for f in diagram.folds] == [
         ("exchange", pytest.approx(spinodal, abs=NU_TOL), pytest.approx(spinodal, abs=NU_TOL)),
         ("exchange", pytest.approx(nu_star, abs=NU_TOL), pytest.approx(nu_star, abs=NU_TOL)),
-        ("fold", pytest.approx(0.6009514701344268, abs=1e-12), pytest.approx(spinodal, abs=NU_TOL))]
+        ("fold", pytest.approx(0.6009514701344268, abs=1e-12), pytest.approx(spinodal, abs=NU_TOL)),
+    ]
     assert_folds_symbolic(diagram, Exact(model), kinks=(nu_star,))
 
 
@@ -268,11 +275,15 @@ def test_fig4_folds_at_the_symbolic_spinodals(fig4):
     assert len(diagram.folds) == 4
     # the fig. 4 spinodals: exchanges at nu0 = nu = 0.598 and 0.64; the folds
     # where P(nu0) reaches their levels, nu0 = 3/2 (nu_max + nu_min) - 2 nu_s
-    assert [(f.kind, f.nu) for f in diagram.folds if f.kind == "exchange"] == \
-        [("exchange", pytest.approx(nu_max, abs=NU_TOL)), ("exchange", pytest.approx(nu_min, abs=NU_TOL))]
+    assert [(f.kind, f.nu) for f in diagram.folds if f.kind == "exchange"] == [
+        ("exchange", pytest.approx(nu_max, abs=NU_TOL)),
+        ("exchange", pytest.approx(nu_min, abs=NU_TOL)),
+    ]
     folds = sorted((f.nu, f.value) for f in diagram.folds if f.kind == "fold")
-    assert folds == [(pytest.approx(s, abs=NU_TOL), pytest.approx(1.5 * (nu_max + nu_min) - 2 * s, abs=NU_TOL))
-                     for s in (nu_max, nu_min)]
+    assert folds == [
+        (pytest.approx(s, abs=NU_TOL), pytest.approx(1.5 * (nu_max + nu_min) - 2 * s, abs=NU_TOL))
+        for s in (nu_max, nu_min)
+    ]
 
 
 def test_two_laws_folds_agree_with_the_symbolic_analysis(two_laws):
@@ -303,8 +314,10 @@ def _case(name: str):
 
 @pytest.mark.parametrize("case", ["fig4", "two_laws", "fig6"])
 @settings(max_examples=15, deadline=None)
-@given(grid=st.lists(st.floats(0.55, 0.66), min_size=2, max_size=40, unique=True),
-       on_events=st.sets(st.integers(0, 5), max_size=3))
+@given(
+    grid=st.lists(st.floats(0.55, 0.66), min_size=2, max_size=40, unique=True),
+    on_events=st.sets(st.integers(0, 5), max_size=3),
+)
 def test_any_grid_finds_the_symbolic_folds_only(case, grid, on_events):
     # values exactly on a fold, a spinodal or a kink included: a double root there
     # (degenerate) is no fold of its own, and the count dips at a value where
@@ -319,14 +332,17 @@ def test_any_grid_finds_the_symbolic_folds_only(case, grid, on_events):
         assert [str(e.kind) for e in row] == [str(e.kind) for e in pm.equilibria((float(v),))]
 
 
-@pytest.mark.parametrize("case, grid", [
-    # two exchanges (0.598 and 0.64) in one interval cancel in the slopes' signs, and Newton crept
-    # toward the one at 0.64, stopping 1.0e-6 short of it: it was reported as a fold
-    ("fig4", [0.5749528510503313, 0.6476131701407347]),
-    # the root finder loses the vanishing pair 3.5e-9 before the fold at 0.577, so the bisection's last
-    # half ended just short of it and the fold Newton reached was refused: no fold at all
-    ("two_laws", [0.5625, 0.597203140888447]),
-])
+@pytest.mark.parametrize(
+    "case, grid",
+    [
+        # two exchanges (0.598 and 0.64) in one interval cancel in the slopes' signs, and Newton crept
+        # toward the one at 0.64, stopping 1.0e-6 short of it: it was reported as a fold
+        ("fig4", [0.5749528510503313, 0.6476131701407347]),
+        # the root finder loses the vanishing pair 3.5e-9 before the fold at 0.577, so the bisection's last
+        # half ended just short of it and the fold Newton reached was refused: no fold at all
+        ("two_laws", [0.5625, 0.597203140888447]),
+    ],
+)
 def test_grids_that_once_found_a_wrong_fold_or_none(case, grid):
     model, exact, kinks = _case(case)
     diagram = bifurcation(model, "nu0", np.array(grid))
@@ -373,8 +389,9 @@ def test_a_root_flat_within_the_fold_tolerance_is_the_scalar_paths(fig6):
     inflection = (a + b + c) / 3
 
     def model(K):
-        return fig6.model.with_laws((granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=1.16326e7),
-                                     granosc.law("linear_contact", K=K, nu_star=b))).with_layer(nu0=inflection)
+        return fig6.model.with_laws(
+            (granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=1.16326e7), granosc.law("linear_contact", K=K, nu_star=b))
+        ).with_layer(nu0=inflection)
 
     def slope(K):
         return float(sp.diff(model(K).pressure, NU).subs(NU, inflection))
@@ -424,11 +441,11 @@ def test_columns_are_the_rows(fig4, fig6):
     counts = diagram.count()
     assert diagram.nu.shape == diagram.slope.shape == diagram.kind.shape == (5, int(counts.max()))
     for i, row in enumerate(diagram.equilibria):
-        assert diagram.nu[i, :counts[i]].tolist() == [e.nu for e in row]
-        assert diagram.slope[i, :counts[i]].tolist() == [e.slope for e in row]
-        assert diagram.kind[i, :counts[i]].tolist() == [str(e.kind) for e in row]
-        assert np.all(np.isnan(diagram.nu[i, counts[i]:])) and np.all(np.isnan(diagram.slope[i, counts[i]:]))
-        assert set(diagram.kind[i, counts[i]:].tolist()) <= {""}
+        assert diagram.nu[i, : counts[i]].tolist() == [e.nu for e in row]
+        assert diagram.slope[i, : counts[i]].tolist() == [e.slope for e in row]
+        assert diagram.kind[i, : counts[i]].tolist() == [str(e.kind) for e in row]
+        assert np.all(np.isnan(diagram.nu[i, counts[i] :])) and np.all(np.isnan(diagram.slope[i, counts[i] :]))
+        assert set(diagram.kind[i, counts[i] :].tolist()) <= {""}
     assert "degenerate" in diagram.kind[1].tolist()
     # centres where the slope is positive
     centre = diagram.kind == "centre"
@@ -452,4 +469,5 @@ def test_the_reference_is_the_closed_form(fig4):
     folds = exact.folds()
     assert [f[2] for f in folds] == ["fold", "exchange", "exchange", "fold"]
     assert [x for f in folds for x in f[:2]] == pytest.approx(
-        [1.5 * (a + b) - 2 * b, b, a, a, b, b, 1.5 * (a + b) - 2 * a, a], abs=1e-15)
+        [1.5 * (a + b) - 2 * b, b, a, a, b, b, 1.5 * (a + b) - 2 * a, a], abs=1e-15
+    )

@@ -64,14 +64,17 @@ def test_booming_command(run_cli, write_model):
     assert data["hertz_stiffness_mg_d"] < 2.981e7 and data["in_band"] in (True, False)
 
 
-@pytest.mark.parametrize("table, fragment", [
-    ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\n', "'band' is missing"),
-    ('[booming]\nG = "44 GPa"\npsi = 0.7\ncontacts = 4\nband = ["70 Hz", "110 Hz"]\n', "psi = 0.7"),
-    ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["110 Hz", "70 Hz"]\n', "low < high"),
-    ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["70 mm", "110 Hz"]\n', "frequency"),
-    ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = [70]\n', "two frequencies"),
-    ('[booming]\nG = "44 GPa"\npsi = 0.08\nk = 4\nband = ["70 Hz", "110 Hz"]\n', "unknown key 'k'"),
-])
+@pytest.mark.parametrize(
+    "table, fragment",
+    [
+        ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\n', "'band' is missing"),
+        ('[booming]\nG = "44 GPa"\npsi = 0.7\ncontacts = 4\nband = ["70 Hz", "110 Hz"]\n', "psi = 0.7"),
+        ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["110 Hz", "70 Hz"]\n', "low < high"),
+        ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["70 mm", "110 Hz"]\n', "frequency"),
+        ('[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = [70]\n', "two frequencies"),
+        ('[booming]\nG = "44 GPa"\npsi = 0.08\nk = 4\nband = ["70 Hz", "110 Hz"]\n', "unknown key 'k'"),
+    ],
+)
 def test_bad_booming_tables(table, fragment):
     with pytest.raises(granosc.ConfigError) as exc:
         loads('[model]\nextends = "fig6"\n\n' + table, source="g.toml")

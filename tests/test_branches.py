@@ -35,7 +35,9 @@ def test_kinetic_random_by_hand(x):
     f1 = 4 * x * G_ * ((1 + e) / 2 + 1 / (4 * G_))
     assert reduced(granosc.law("kinetic_random"), x) == pytest.approx(f1, rel=1e-13)
     # elastic limit: f1 = nu (1 + 4 nu g0), the hard-sphere form
-    assert reduced(granosc.law("kinetic_random", e=0.999999), x) == pytest.approx(x * (1 + 4 * x * hand_g0(x)), rel=1e-5)
+    assert reduced(granosc.law("kinetic_random", e=0.999999), x) == pytest.approx(
+        x * (1 + 4 * x * hand_g0(x)), rel=1e-5
+    )
 
 
 def test_torquato_g0_continuous_at_switch_and_divergent_at_rcp():
@@ -107,8 +109,10 @@ def test_calibrated_cubic_is_the_fig6_default():
     # s_a is the calibrated kinetic slope: (p0/(rho_s T0)) d ln f1/d nu at nu_a
     p0 = float(mf.model.constant("p0"))
     T0 = float(mf.model.constant("T0"))
+
     def f1(x):
         return 4 * x * (x * hand_g0(x)) * (0.8 + 1 / (4 * x * hand_g0(x)))
+
     h = 1e-7
     dlnf1 = (math.log(f1(0.566 + h)) - math.log(f1(0.566 - h))) / (2 * h)
     assert derived["s_a"] == pytest.approx(p0 / (RHO * T0) * dlnf1, rel=1e-7)
@@ -164,12 +168,18 @@ def test_kinks_found_for_any_form_of_condition(layer):
             return (2 - x) / (2 * (1 - x) ** 3)
 
         def pressure(nu_f):
-            g0 = sp.Piecewise((g_cs(symbols.nu), cond(symbols.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - symbols.nu), True))
+            g0 = sp.Piecewise(
+                (g_cs(symbols.nu), cond(symbols.nu, nu_f)), (g_cs(nu_f) * (0.636 - nu_f) / (0.636 - symbols.nu), True)
+            )
             return symbols.rho_s * symbols.T0 * symbols.nu * (1 + 4 * symbols.nu * g0)
 
-        return granosc.LawSpec(name=name, summary="test", parameters=(
-            granosc.Parameter("nu_f", "1", "switch", default=0.49, lower=0.3, upper=0.55),), pressure=pressure,
-            domain=lambda nu_f: granosc.Domain(upper=0.636, outside="undefined"))
+        return granosc.LawSpec(
+            name=name,
+            summary="test",
+            parameters=(granosc.Parameter("nu_f", "1", "switch", default=0.49, lower=0.3, upper=0.55),),
+            pressure=pressure,
+            domain=lambda nu_f: granosc.Domain(upper=0.636, outside="undefined"),
+        )
 
     class Plugin:
         @granosc.hookimpl

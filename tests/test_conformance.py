@@ -39,32 +39,42 @@ def test_shipped_laws_conform(name, construction, values):
 
 
 def test_every_shipped_law_is_checked():
-    shipped = {spec.name for spec in granosc.get_registry().laws()
-               if granosc.get_registry().origin("law", spec.name).distribution == "granosc"}
+    shipped = {
+        spec.name
+        for spec in granosc.get_registry().laws()
+        if granosc.get_registry().origin("law", spec.name).distribution == "granosc"
+    }
     assert shipped == {name for name, _, _ in SHIPPED}
     cubic = granosc.get_registry().law_spec("cubic")
     assert set(cubic.construction_names) == {c for n, c, _ in SHIPPED if n == "cubic"}
 
 
 def test_check_law_catches_a_complex_pressure():
-    bad = granosc.LawSpec(name="sqrt_bad", summary="complex above 0.5",
-                          parameters=(), pressure=lambda: sp.sqrt(sp.Rational(1, 2) - symbols.nu))
+    bad = granosc.LawSpec(
+        name="sqrt_bad",
+        summary="complex above 0.5",
+        parameters=(),
+        pressure=lambda: sp.sqrt(sp.Rational(1, 2) - symbols.nu),
+    )
     with pytest.raises(AssertionError, match="not a finite real number"):
         check_law(bad)
 
 
 def test_check_law_catches_missing_bounds():
     loose = granosc.LawSpec(
-        name="loose", summary="stiffness with no lower bound",
+        name="loose",
+        summary="stiffness with no lower bound",
         parameters=(granosc.Parameter("K", "N/m", "stiffness", lower=0.0),),
         pressure=lambda K: K / symbols.d * symbols.nu,
         check=None,
     )
     check_law(loose, K=1.0)  # fine: K <= 0 is rejected by its range
     unbounded = granosc.LawSpec(
-        name="unbounded", summary="fraction with an empty domain",
+        name="unbounded",
+        summary="fraction with an empty domain",
         parameters=(granosc.Parameter("nu_w", "1", "edge", lower=0.0, upper=2.0),),
-        pressure=lambda nu_w: symbols.p0 * symbols.nu, domain=lambda nu_w: granosc.Domain(lower=nu_w),
+        pressure=lambda nu_w: symbols.p0 * symbols.nu,
+        domain=lambda nu_w: granosc.Domain(lower=nu_w),
     )
     with pytest.raises(AssertionError, match="empty"):
         check_law(unbounded, nu_w=1.5)
@@ -72,7 +82,10 @@ def test_check_law_catches_missing_bounds():
 
 @settings(max_examples=30, deadline=None)
 @given(K_red=st.floats(1e3, 1e7), frac=st.floats(0.001, 0.5))
-def test_contact_centre_for_any_stiffness(K_red, frac, ):
+def test_contact_centre_for_any_stiffness(
+    K_red,
+    frac,
+):
     # chains past nu_b always make a centre just past nu_star, on the contact branch
     a, b, c = ROOTS
     nu_star = b + frac * (c - b)

@@ -70,8 +70,9 @@ def test_literal_reading_with_contraction_meets_both_trends():
     reg = granosc.get_registry()
     from granosc.analysis.experiment import run_experiment
 
-    res = run_experiment(granosc.scenario_model("fig6_literal_contracted"),
-                         reg.scenario("fig6_literal_contracted").claims, samples=50)
+    res = run_experiment(
+        granosc.scenario_model("fig6_literal_contracted"), reg.scenario("fig6_literal_contracted").claims, samples=50
+    )
     verdicts = {cl.statement: cl.passed for cl in res.claims}
     assert verdicts["Increasing the particle stiffness gives a higher oscillation frequency."] is True
     assert verdicts["Increasing the particle stiffness gives a smaller oscillation amplitude."] is True
@@ -81,15 +82,21 @@ def test_literal_reading_with_contraction_meets_both_trends():
         assert c_contr.trajectory.amplitude == pytest.approx(s * c_plain.trajectory.amplitude, rel=1e-6)
 
 
-@pytest.mark.parametrize("table, fragment", [
-    ("[contraction]\nscale = 0.9\nrule = \"contraction_power_rule\"\n", "not both"),
-    ("[contraction]\nabout = 0.5\n", "scale (a number) or rule"),
-    ("[contraction]\nscale = -0.5\n", "scale = -0.5"),
-    ("[contraction]\nrule = \"nope\"\n", "unknown relation 'nope'"),
-    ("[contraction]\nrule = \"contraction_power_rule\"\nK = \"linear_contact.K\"\nbeta = 0.3\n", "needs K_ref"),
-    ("[contraction]\nrule = \"contraction_power_rule\"\nK = \"chain.K\"\nK_ref = 400\nbeta = 0.3\n", "names no quantity"),
-    ("[contraction]\nscale = 0.9\nbeta = 1\n", "unknown key 'beta'"),
-])
+@pytest.mark.parametrize(
+    "table, fragment",
+    [
+        ('[contraction]\nscale = 0.9\nrule = "contraction_power_rule"\n', "not both"),
+        ("[contraction]\nabout = 0.5\n", "scale (a number) or rule"),
+        ("[contraction]\nscale = -0.5\n", "scale = -0.5"),
+        ('[contraction]\nrule = "nope"\n', "unknown relation 'nope'"),
+        ('[contraction]\nrule = "contraction_power_rule"\nK = "linear_contact.K"\nbeta = 0.3\n', "needs K_ref"),
+        (
+            '[contraction]\nrule = "contraction_power_rule"\nK = "chain.K"\nK_ref = 400\nbeta = 0.3\n',
+            "names no quantity",
+        ),
+        ("[contraction]\nscale = 0.9\nbeta = 1\n", "unknown key 'beta'"),
+    ],
+)
 def test_bad_contraction_tables(table, fragment):
     from .conftest import FIG6_TOML
 

@@ -121,7 +121,7 @@ def test_symbolic_cubic_stability():
     assert by_root[nu_a].kind == "centre"
     assert by_root[nu_b].kind == "saddle"
     assert by_root[nu_c].kind == "centre"
-    assert sp.simplify(by_root[nu_a].omega**2 - expected) == 0
+    assert sp.simplify(by_root[nu_a].omega ** 2 - expected) == 0
     # LaTeX for notebooks
     assert "nu" in analysis._repr_latex_() and "<table>" in analysis._repr_html_()
 
@@ -155,8 +155,11 @@ def test_cubic_parameter_errors():
 # -- property tests over random valid cubics ---------------------------------------------
 
 roots_strategy = st.tuples(
-    st.floats(0.05, 0.85), st.floats(0.01, 0.2), st.floats(0.01, 0.2),
-    st.floats(1e5, 1e8), st.integers(0, 2),
+    st.floats(0.05, 0.85),
+    st.floats(0.01, 0.2),
+    st.floats(0.01, 0.2),
+    st.floats(1e5, 1e8),
+    st.integers(0, 2),
 )
 
 
@@ -213,8 +216,15 @@ def test_random_cubics_symbolic_parameters_substituted_equal_numeric(params):
     model, (a, b, c, c1) = _cubic_model(params)
     law = granosc.law("cubic", symbolic=True)
     sym_model = granosc.Model(law, granosc.Layer.symbolic(nu0=law.values["nu_b"]))
-    values = {law.values["nu_a"]: a, law.values["nu_b"]: b, law.values["nu_c"]: c, law.values["C1"]: c1,
-              symbols.T0: float(model.constant("T0")), symbols.H0: H0, symbols.rho_s: RHO}
+    values = {
+        law.values["nu_a"]: a,
+        law.values["nu_b"]: b,
+        law.values["nu_c"]: c,
+        law.values["C1"]: c1,
+        symbols.T0: float(model.constant("T0")),
+        symbols.H0: H0,
+        symbols.rho_s: RHO,
+    }
     numeric = {round(e.nu, 9): e for e in model.equilibria().equilibria}
     for e in sym_model.equilibria().equilibria:
         nu = float(e.nu.subs(values))

@@ -87,20 +87,25 @@ def test_ave_time_last_line_being_written(tmp_path):
 
 def test_ave_time_a_resumed_run_keeps_the_last_rows(tmp_path):
     path = tmp_path / "series.dat"
-    again = "# Time-averaged data for fix series\n# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" \
-            "628 0.199883 50 0 0 0 0\n942 0.299825 51 0 0 0 0\n1256 0.399766 52 0 0 0 0\n"
+    again = (
+        "# Time-averaged data for fix series\n# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n"
+        "628 0.199883 50 0 0 0 0\n942 0.299825 51 0 0 0 0\n1256 0.399766 52 0 0 0 0\n"
+    )
     path.write_text(REAL_SERIES + again)
     s = an.read_ave_time(path)
     assert s.steps.tolist() == [0, 314, 628, 942, 1256]
     assert s.values["v_zcm"].tolist() == [44.2206, 44.2161, 50.0, 51.0, 52.0]
 
 
-@pytest.mark.parametrize("text, match", [
-    ("", "no '# TimeStep ...' header"),
-    ("0 1 2\n", "line 1: a row before the '# TimeStep ...' header"),
-    (REAL_SERIES.replace("628 0.199883 44.2024", "628 0.199883"), "line 5: 6 fields; expected 7"),
-    (REAL_SERIES.replace("44.2024", "44.2x"), "line 5: '628 0.199883 44.2x"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("", "no '# TimeStep ...' header"),
+        ("0 1 2\n", "line 1: a row before the '# TimeStep ...' header"),
+        (REAL_SERIES.replace("628 0.199883 44.2024", "628 0.199883"), "line 5: 6 fields; expected 7"),
+        (REAL_SERIES.replace("44.2024", "44.2x"), "line 5: '628 0.199883 44.2x"),
+    ],
+)
 def test_ave_time_errors(tmp_path, text, match):
     path = tmp_path / "series.dat"
     path.write_text(text)
@@ -120,8 +125,7 @@ def test_ave_chunk_real_head(tmp_path):
         c.column("vy")
 
 
-@pytest.mark.parametrize("tail", ["628 2 61\n  1 0.5 0 0 0\n", "628 2 61\n  1 0.5 0 0 0\n  2 1.5 61 0.6",
-                                  "628 2 6"])
+@pytest.mark.parametrize("tail", ["628 2 61\n  1 0.5 0 0 0\n", "628 2 61\n  1 0.5 0 0 0\n  2 1.5 61 0.6", "628 2 6"])
 def test_ave_chunk_incomplete_last_block(tmp_path, tail):
     path = tmp_path / "slabs.dat"
     path.write_text(REAL_SLABS + tail)
@@ -131,21 +135,31 @@ def test_ave_chunk_incomplete_last_block(tmp_path, tail):
 
 def test_ave_chunk_resumed_run(tmp_path):
     path = tmp_path / "slabs.dat"
-    path.write_text(REAL_SLABS + "314 2 63\n  1 0.5 1 0.01 0\n  2 1.5 62 0.62 0.5\n628 2 63\n  1 0.5 1 0.01 0\n"
-                    "  2 1.5 62 0.62 0.5\n")
+    path.write_text(
+        REAL_SLABS + "314 2 63\n  1 0.5 1 0.01 0\n  2 1.5 62 0.62 0.5\n628 2 63\n  1 0.5 1 0.01 0\n"
+        "  2 1.5 62 0.62 0.5\n"
+    )
     c = an.read_ave_chunk(path)
     assert c.steps.tolist() == [0, 314, 628] and c.column("Ncount")[1].tolist() == [1.0, 62.0]
 
 
-@pytest.mark.parametrize("text, match", [
-    ("", "no '# Chunk ...' header"),
-    (REAL_SLABS + "628 3 61\n  1 0.5 0 0 0\n  2 1.5 61 0.61 0\n  3 2.5 0 0 0\n",
-     "line 10: 3 chunks at step 628, 2 before"),
-    (REAL_SLABS.replace("  2 1.5 62 0.62", "  3 1.5 62 0.62"), "line 8: the rows of step 314 are not chunks 1 to 2"),
-    (REAL_SLABS.replace("  2 1.5 62 0.62 0.0437718", "  2 1.5 62 0.62"), "line 9: 4 fields; expected 5"),
-    (REAL_SLABS.replace("0.0437718", "nope"), "line 9: '2 1.5 62 0.62 nope' is not a row of numbers"),
-    (REAL_SLABS.replace("314 2 62", "314 2"), "line 7: 2 fields; expected 3"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("", "no '# Chunk ...' header"),
+        (
+            REAL_SLABS + "628 3 61\n  1 0.5 0 0 0\n  2 1.5 61 0.61 0\n  3 2.5 0 0 0\n",
+            "line 10: 3 chunks at step 628, 2 before",
+        ),
+        (
+            REAL_SLABS.replace("  2 1.5 62 0.62", "  3 1.5 62 0.62"),
+            "line 8: the rows of step 314 are not chunks 1 to 2",
+        ),
+        (REAL_SLABS.replace("  2 1.5 62 0.62 0.0437718", "  2 1.5 62 0.62"), "line 9: 4 fields; expected 5"),
+        (REAL_SLABS.replace("0.0437718", "nope"), "line 9: '2 1.5 62 0.62 nope' is not a row of numbers"),
+        (REAL_SLABS.replace("314 2 62", "314 2"), "line 7: 2 fields; expected 3"),
+    ],
+)
 def test_ave_chunk_errors(tmp_path, text, match):
     path = tmp_path / "slabs.dat"
     path.write_text(text)
@@ -173,8 +187,15 @@ def deck_dir(tmp_path_factory):
     return where
 
 
-def write_run(directory, *, trend: float = 0.0, seed: int = 1, stage_samples: int = STAGE_SAMPLES,
-              cut: str = "", slowing: float = 0.0) -> dict:
+def write_run(
+    directory,
+    *,
+    trend: float = 0.0,
+    seed: int = 1,
+    stage_samples: int = STAGE_SAMPLES,
+    cut: str = "",
+    slowing: float = 0.0,
+) -> dict:
     """Synthetic series.dat and slabs.dat for the deck in ``directory``: a line at F0 in z_com and in the
     band's slabs (33-34, 34-35 d), noise elsewhere, vx = 2 (1 + trend (t - t0) / T) after the preparation."""
     meta = json.loads((directory / "deck.json").read_text())
@@ -191,17 +212,23 @@ def write_run(directory, *, trend: float = 0.0, seed: int = 1, stage_samples: in
     vx += np.where(stage, slowing * np.exp(-(t - t0) / 10.0), 0.0)  # what the flow keeps of the preparation
     ke = 0.5 * vx**2 + rng.normal(0, 0.05, t.size)
     coord = 3.4 + 0.2 * wave + rng.normal(0, 0.1, t.size)
-    rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(d)} {_g(0.03)} {_g(e)}" for s, a, b, c, d, e in
-            zip(steps, t, z, vx, ke, coord, strict=True)]
-    (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
-                                          "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n"
-                                          + cut)
+    rows = [
+        f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(d)} {_g(0.03)} {_g(e)}"
+        for s, a, b, c, d, e in zip(steps, t, z, vx, ke, coord, strict=True)
+    ]
+    (directory / "series.dat").write_text(
+        "# Time-averaged data for fix series\n"
+        "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n" + cut
+    )
     chunks = 62
     coords = np.arange(chunks) + 0.5
     nu = np.where(coords < 41, 0.58, 0.0)
     area = meta["reduced"]["length"] * meta["reduced"]["width"]
-    blocks = ["# Chunk-averaged data for fix slabs and group flow", "# Timestep Number-of-chunks Total-count",
-              "# Chunk Coord1 Ncount density/number vx"]
+    blocks = [
+        "# Chunk-averaged data for fix slabs and group flow",
+        "# Timestep Number-of-chunks Total-count",
+        "# Chunk Coord1 Ncount density/number vx",
+    ]
     for i, s in enumerate(steps):
         this = nu + np.where((coords > 33) & (coords < 35), NU_AMPLITUDE * wave[i], 0.0)
         this = this + np.where(nu > 0, rng.normal(0, 0.005, chunks), 0.0)
@@ -263,8 +290,15 @@ def test_flow_steady(steady_run):
     assert r.flow.mean == pytest.approx(2.0, abs=0.01) and abs(r.flow.change) < an.TREND_TOLERANCE
 
 
-@pytest.mark.parametrize("trend, state", [(-0.3, an.FlowState.STOPPING), (0.3, an.FlowState.ACCELERATING),
-                                          (-0.02, an.FlowState.STEADY), (-0.999, an.FlowState.STOPPING)])
+@pytest.mark.parametrize(
+    "trend, state",
+    [
+        (-0.3, an.FlowState.STOPPING),
+        (0.3, an.FlowState.ACCELERATING),
+        (-0.02, an.FlowState.STEADY),
+        (-0.999, an.FlowState.STOPPING),
+    ],
+)
 def test_flow_state_follows_the_trend(tmp_path, deck_dir, trend, state):
     run = tmp_path / "run"
     run.mkdir()
@@ -341,8 +375,10 @@ def test_cli_text_json_and_plot(steady_run, tmp_path, capsys):
     assert cli.main(["dem", "analyse", str(r.directory), "--json", "--band", "34:35"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["band"] == [34.0, 35.0] and data["flow"]["state"] == "steady"
-    assert abs(data["signals"]["z_com"]["line"]["frequency"] - F0) < COVERAGE * \
-        data["signals"]["z_com"]["line"]["uncertainty"]
+    assert (
+        abs(data["signals"]["z_com"]["line"]["frequency"] - F0)
+        < COVERAGE * data["signals"]["z_com"]["line"]["uncertainty"]
+    )
 
 
 def _bare(tmp_path, deck_dir, **files):
@@ -354,22 +390,27 @@ def _bare(tmp_path, deck_dir, **files):
     return run
 
 
-@pytest.mark.parametrize("setup, extra, match", [
-    (lambda p, d: p / "nowhere", [], "nowhere: no such directory; expected a deck granosc dem deck wrote"),
-    (lambda p, d: p, [], "no deck.json; expected a directory granosc dem deck wrote"),
-    (lambda p, d: _bare(p, d), [], "no series.dat yet; expected the outputs of a LAMMPS run"),
-    (lambda p, d: _bare(p, d, series=REAL_SERIES), [], "no slabs.dat yet"),
-    (lambda p, d: _bare(p, d, series=REAL_SERIES, slabs=REAL_SLABS), [], "samples at the target inclination"),
-    (lambda p, d: _bare(p, d, series="# TimeStep v_t v_zcm\n0 0 1\n", slabs=REAL_SLABS), [],
-     "no column 'v_vx'"),
-    (lambda p, d: _bare(p, d, series=REAL_SERIES.replace("44.2024", "x"), slabs=REAL_SLABS), [],
-     "series.dat: line 5"),
-    (lambda p, d: d, ["--band", "35:33"], "--band '35:33': expected finite LOW < HIGH"),
-    (lambda p, d: d, ["--band", "33"], "--band '33': expected LOW:HIGH in d"),
-    (lambda p, d: d, ["--band", "33.2:33.8"], "band = 33.2:33.8 d holds no whole slab"),
-    (lambda p, d: d, ["--false-alarm", "2"], "false_alarm = 2 is out of range"),
-    (lambda p, d: d, ["--plot", "{deck}"], "the run's own directory"),
-])
+@pytest.mark.parametrize(
+    "setup, extra, match",
+    [
+        (lambda p, d: p / "nowhere", [], "nowhere: no such directory; expected a deck granosc dem deck wrote"),
+        (lambda p, d: p, [], "no deck.json; expected a directory granosc dem deck wrote"),
+        (lambda p, d: _bare(p, d), [], "no series.dat yet; expected the outputs of a LAMMPS run"),
+        (lambda p, d: _bare(p, d, series=REAL_SERIES), [], "no slabs.dat yet"),
+        (lambda p, d: _bare(p, d, series=REAL_SERIES, slabs=REAL_SLABS), [], "samples at the target inclination"),
+        (lambda p, d: _bare(p, d, series="# TimeStep v_t v_zcm\n0 0 1\n", slabs=REAL_SLABS), [], "no column 'v_vx'"),
+        (
+            lambda p, d: _bare(p, d, series=REAL_SERIES.replace("44.2024", "x"), slabs=REAL_SLABS),
+            [],
+            "series.dat: line 5",
+        ),
+        (lambda p, d: d, ["--band", "35:33"], "--band '35:33': expected finite LOW < HIGH"),
+        (lambda p, d: d, ["--band", "33"], "--band '33': expected LOW:HIGH in d"),
+        (lambda p, d: d, ["--band", "33.2:33.8"], "band = 33.2:33.8 d holds no whole slab"),
+        (lambda p, d: d, ["--false-alarm", "2"], "false_alarm = 2 is out of range"),
+        (lambda p, d: d, ["--plot", "{deck}"], "the run's own directory"),
+    ],
+)
 def test_cli_bad_input_is_one_line_and_status_2(tmp_path, deck_dir, steady_run, capsys, setup, extra, match):
     where = setup(tmp_path, deck_dir)
     if where == tmp_path:
@@ -402,9 +443,9 @@ def _split(path, start: int, stale_to: int, blocks: bool) -> tuple[str, str]:
     on spoilt, as an interrupted part's past its restart file are), the resumed part from ``start``."""
     lines = path.read_text().splitlines(keepends=True)
     header = [x for x in lines[:3] if x.startswith("#")]
-    body = lines[len(header):]
+    body = lines[len(header) :]
     size = 63 if blocks else 1
-    groups = [body[i:i + size] for i in range(0, len(body), size)]
+    groups = [body[i : i + size] for i in range(0, len(body), size)]
     step = [int(g[0].split()[0]) for g in groups]
     first = [g for g, s in zip(groups, step, strict=True) if s <= stale_to]
 
@@ -413,7 +454,7 @@ def _split(path, start: int, stale_to: int, blocks: bool) -> tuple[str, str]:
             return [group[0]] + [" ".join(r.split()[:3] + ["99", "0"]) + "\n" for r in group[1:]]
         return [" ".join(group[0].split()[:2] + ["99"] * 5) + "\n"]
 
-    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step[:len(first)], strict=True)]
+    spoilt = [spoil(g) if s >= start else g for g, s in zip(first, step[: len(first)], strict=True)]
     later = [g for g, s in zip(groups, step, strict=True) if s >= start]
     return ("".join(header) + "".join("".join(g) for g in spoilt), "".join(header) + "".join("".join(g) for g in later))
 
@@ -427,8 +468,9 @@ def test_a_resumed_run_still_going_reads_its_parts(tmp_path, deck_dir, steady_ru
         first, part = _split(run / f"{name}.dat", start, start + 50 * info["every"], blocks)
         (run / f"{name}.dat").write_text(first)
         (run / f"{name}.{start}.dat").write_text(part)
-    (run / "run.json").write_text(json.dumps({"parts": [{"from": start, "series": f"series.{start}.dat",
-                                                         "slabs": f"slabs.{start}.dat"}]}))
+    (run / "run.json").write_text(
+        json.dumps({"parts": [{"from": start, "series": f"series.{start}.dat", "slabs": f"slabs.{start}.dat"}]})
+    )
     r = an.analyse_run(run)
     for name in ("z_com", "vx_mean", "nu_band"):
         assert np.array_equal(r.series[name], whole.series[name]), name

@@ -62,16 +62,23 @@ def write_run(directory, frequency: float, amplitude: float, *, seed: int = 1, n
     wave = np.sin(2 * np.pi * frequency * t + 0.3)
     z = 20.0 + 0.05 * wave + rng.normal(0, 0.02, t.size)
     vx = 2.0 + rng.normal(0, 0.02, t.size)
-    rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4)}" for s, a, b, c in zip(steps, t, z, vx, strict=True)]
-    (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
-                                          "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n")
+    rows = [
+        f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4)}"
+        for s, a, b, c in zip(steps, t, z, vx, strict=True)
+    ]
+    (directory / "series.dat").write_text(
+        "# Time-averaged data for fix series\n# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n"
+    )
     chunks = 36
     coords = np.arange(chunks) + 0.5
     nu = np.where(coords > 30, 0.58, 0.0)  # a few full slabs about the band, the rest empty (not analysed)
     band = (coords > 33) & (coords < 35)
     area = meta["reduced"]["length"] * meta["reduced"]["width"]
-    blocks = ["# Chunk-averaged data for fix slabs and group flow", "# Timestep Number-of-chunks Total-count",
-              "# Chunk Coord1 Ncount density/number vx"]
+    blocks = [
+        "# Chunk-averaged data for fix slabs and group flow",
+        "# Timestep Number-of-chunks Total-count",
+        "# Chunk Coord1 Ncount density/number vx",
+    ]
     for i, s in enumerate(steps):
         this = nu + np.where(band, amplitude * wave[i], 0.0) + np.where(nu > 0, rng.normal(0, noise, chunks), 0.0)
         density = this / (math.pi / 6)
@@ -84,8 +91,7 @@ def write_run(directory, frequency: float, amplitude: float, *, seed: int = 1, n
 def model_at(angle: float, name: str = "fig6", **values):
     """The scenario's model at a deck's angle and stiffness, by the public API alone."""
     mf = granosc.scenario_model(name)
-    model = mf.model.with_layer(phi=math.radians(angle)).with_parameter("linear_contact.K",
-                                                                         4e4 * mf.units.stiffness)
+    model = mf.model.with_layer(phi=math.radians(angle)).with_parameter("linear_contact.K", 4e4 * mf.units.stiffness)
     for key, value in values.items():
         model = model.with_parameter(key, value)
     return mf, model
@@ -193,8 +199,10 @@ def test_the_criterion_is_the_stated_one(own_run):
     ln = result.line
     bound = cmp.FREQUENCY_SIGMAS * ln.uncertainty + cmp.MODEL_TOLERANCE * o.frequency_reduced
     assert cmp._agreement(ln.frequency + 0.999 * bound, ln.frequency, ln.uncertainty) == cmp.Agreement.AGREES
-    assert cmp._agreement(o.frequency_reduced, o.frequency_reduced + 1.01 * bound, ln.uncertainty) \
+    assert (
+        cmp._agreement(o.frequency_reduced, o.frequency_reduced + 1.01 * bound, ln.uncertainty)
         == cmp.Agreement.DISAGREES
+    )
 
 
 @pytest.mark.parametrize("reading", [0, 1])
@@ -210,10 +218,14 @@ def test_the_amplitude_matched_orbit_is_granoscs_orbit(own_run, reading):
     centres = [e for e in model.equilibria().equilibria if str(e.kind) == "centre"]
     assert r.centre in [float(e.nu) for e in centres]
     # nothing but the centre inside the orbit: it is an orbit of the centre's own well
-    assert all(not direct.nu_min < float(e.nu) < direct.nu_max for e in model.equilibria().equilibria
-               if float(e.nu) != r.centre)
+    assert all(
+        not direct.nu_min < float(e.nu) < direct.nu_max
+        for e in model.equilibria().equilibria
+        if float(e.nu) != r.centre
+    )
     assert r.prediction("linear").frequency_hz == pytest.approx(
-        next(float(e.frequency_hz) for e in centres if float(e.nu) == r.centre), rel=1e-12)
+        next(float(e.frequency_hz) for e in centres if float(e.nu) == r.centre), rel=1e-12
+    )
 
 
 @pytest.mark.parametrize("amplitude", [1e-3, 5e-3, 2e-2])
@@ -302,8 +314,11 @@ def test_fit_recovers_a_known_value(fit_runs):
     result = fit_module.fit_runs(fit_runs, granosc.scenario_model("fig6"), ["nu_rcp"], amplitudes=False)
     assert result.converged and result.data == 2 and result.dof == 1 and not result.exactly_determined
     p = result.parameters[0]
-    assert p.name == "cubic.nu_rcp" and p.initial == pytest.approx(0.636) and (p.lower, p.upper) == pytest.approx(
-        (0.55, 0.66), abs=1e-8)
+    assert (
+        p.name == "cubic.nu_rcp"
+        and p.initial == pytest.approx(0.636)
+        and (p.lower, p.upper) == pytest.approx((0.55, 0.66), abs=1e-8)
+    )
     assert p.uncertainty is not None and p.uncertainty > 0 and p.measurement_uncertainty > 0 and not p.at_bound
     assert abs(p.value - TRUE_NU_RCP) <= COVERAGE * p.uncertainty
     assert abs(p.value - p.initial) > 10 * p.uncertainty  # it moved: the test can fail
@@ -329,7 +344,9 @@ def test_fit_free_names(deck19):
     fig6 = granosc.scenario_model("fig6")
     with pytest.raises(UnknownNameError, match=r"unknown quantity to fit 'nu_rcpp' \(did you mean 'cubic.nu_rcp'\?\)"):
         fit_module._free_quantity(fig6.model, "nu_rcpp")
-    with pytest.raises(ParameterError, match=re.escape("cubic.C1 is derived by the cubic law's 'calibrated' construction")):
+    with pytest.raises(
+        ParameterError, match=re.escape("cubic.C1 is derived by the cubic law's 'calibrated' construction")
+    ):
         fit_module._free_quantity(fig6.model, "C1")
     beta = fit_module._free_quantity(granosc.scenario_model("fig6_contracted").model, "beta")
     assert beta.name == "contraction.beta" and beta.contraction and beta.initial == 0.3 and beta.lower == 0.0
@@ -362,22 +379,38 @@ def test_compare_without_a_line_prints_the_model_then_fails(noise_run, capsys):
     assert err.count("\n") == 1 and err.startswith("granosc: error: ") and "no significant line" in err
 
 
-@pytest.mark.parametrize("argv, match", [
-    (["dem", "compare", "{missing}"], "no such directory; expected a deck granosc dem deck wrote"),
-    (["dem", "compare", "{deck}"], "no series.dat yet"),
-    (["dem", "compare", "{own}", "--model", "x.toml", "--scenario", "fig6"], "give --model or --scenario, not both"),
-    (["fit", "{missing}", "--free", "nu_rcp"], "no such directory"),
-    (["fit", "{noise}", "--free", "nu_rcp"], "has no significant line in nu(33-35 d); a fit needs one in every run"),
-    (["fit", "{own}", "--free", "nu_rcpp"], "unknown quantity to fit 'nu_rcpp' (did you mean 'cubic.nu_rcp'?)"),
-    (["fit", "{own}", "--free", "C1"], "cubic.C1 is derived"),
-    (["fit", "{own}", "--free", "nu_rcp", "nu_star", "--frequencies-only"], "1 data for 2 free quantities"),
-    (["fit", "{own}", "{fast}", "--free", "nu_rcp", "--frequencies-only", "--max-evaluations", "1"],
-     "fit did not converge after 1 evaluations"),
-    (["fit", "{own}", "--free", "nu_rcp", "nu_rcp"], "a quantity named twice"),
-])
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["dem", "compare", "{missing}"], "no such directory; expected a deck granosc dem deck wrote"),
+        (["dem", "compare", "{deck}"], "no series.dat yet"),
+        (
+            ["dem", "compare", "{own}", "--model", "x.toml", "--scenario", "fig6"],
+            "give --model or --scenario, not both",
+        ),
+        (["fit", "{missing}", "--free", "nu_rcp"], "no such directory"),
+        (
+            ["fit", "{noise}", "--free", "nu_rcp"],
+            "has no significant line in nu(33-35 d); a fit needs one in every run",
+        ),
+        (["fit", "{own}", "--free", "nu_rcpp"], "unknown quantity to fit 'nu_rcpp' (did you mean 'cubic.nu_rcp'?)"),
+        (["fit", "{own}", "--free", "C1"], "cubic.C1 is derived"),
+        (["fit", "{own}", "--free", "nu_rcp", "nu_star", "--frequencies-only"], "1 data for 2 free quantities"),
+        (
+            ["fit", "{own}", "{fast}", "--free", "nu_rcp", "--frequencies-only", "--max-evaluations", "1"],
+            "fit did not converge after 1 evaluations",
+        ),
+        (["fit", "{own}", "--free", "nu_rcp", "nu_rcp"], "a quantity named twice"),
+    ],
+)
 def test_errors_are_one_line_and_status_2(argv, match, tmp_path, deck19, own_run, fast_run, noise_run, capsys):
-    names = {"missing": tmp_path / "nothing", "deck": deck19, "own": own_run[0], "fast": fast_run[0],
-             "noise": noise_run}
+    names = {
+        "missing": tmp_path / "nothing",
+        "deck": deck19,
+        "own": own_run[0],
+        "fast": fast_run[0],
+        "noise": noise_run,
+    }
     status, _out, err = run([a.format(**names) for a in argv], capsys)
     assert status == 2, err
     assert err.count("\n") == 1 and err.startswith("granosc: error: ") and match in err, err

@@ -50,7 +50,7 @@ needs_lammps = pytest.mark.skipif(LMP is None, reason="LAMMPS (lmp) is not insta
 
 #: The fig. 6 grains by hand: d = 0.4 mm, rho_s = 2500 kg/m^3, g = 9.81 m/s^2.
 FIG6_MASS = 2500 * math.pi * (0.4e-3) ** 3 / 6  # kg, 8.37758e-8
-FIG6_MGD = FIG6_MASS * 9.81 / 0.4e-3            # N/m, 2.05460e-3
+FIG6_MGD = FIG6_MASS * 9.81 / 0.4e-3  # N/m, 2.05460e-3
 
 
 @pytest.fixture(scope="module")
@@ -60,8 +60,9 @@ def fig6():
 
 def small_settings(**changes) -> dk.ChuteSettings:
     """A deck small enough to write (and run) in a test."""
-    base = dict(angle=19.5, length=4.0, width=4.0, prep_time=0.05, run_time=0.05, sample_interval=0.005,
-                restart_interval=0.025)
+    base = dict(
+        angle=19.5, length=4.0, width=4.0, prep_time=0.05, run_time=0.05, sample_interval=0.005, restart_interval=0.025
+    )
     return dk.ChuteSettings(**{**base, **changes})
 
 
@@ -89,8 +90,8 @@ def test_stiffness_refuses_nonsense(K):
 
 def test_damping_by_hand():
     """gamma_n = 2 L w0 / sqrt(pi^2 + L^2), worked out with the numbers written down."""
-    L = 0.5108256237659907          # -ln 0.6
-    w0 = 447.21359549995793         # sqrt(1e5 / 0.5)
+    L = 0.5108256237659907  # -ln 0.6
+    w0 = 447.21359549995793  # sqrt(1e5 / 0.5)
     assert dk.normal_damping(1e5, 0.6) == pytest.approx(2 * L * w0 / math.sqrt(9.869604401089358 + L * L), rel=1e-14)
     assert dk.normal_damping(1e5, 0.6) == pytest.approx(143.5493449, rel=1e-9)
     # Silbert et al.'s kn = 2e5, gamma_n = 50 is their e = 0.88
@@ -103,11 +104,13 @@ def test_damping_by_hand():
 def collide(kn: float, gamma_n: float, m_eff: float) -> float:
     """e = v_out / v_in of one Hookean collision: m_eff x'' = -kn x - gamma_n m_eff x',
     x the overlap, from x = 0 at the approach speed 1 until the overlap is gone."""
+
     def rhs(t, y):
         return [y[1], -kn / m_eff * y[0] - gamma_n * y[1]]
 
     def parted(t, y):
         return y[0]
+
     parted.terminal, parted.direction = True, -1
     t_c = dk.contact_duration(kn, gamma_n, m_eff)
     sol = solve_ivp(rhs, (0.0, 3 * t_c), [0.0, 1.0], events=parted, rtol=1e-12, atol=1e-15, method="DOP853")
@@ -140,8 +143,11 @@ def test_damping_and_restitution_are_inverse(kn, e, m_eff):
 @given(e=st.floats(0.05, 0.99), kn=st.floats(1e3, 1e6))
 def test_stiffer_or_more_elastic_means_less_damping_time(e, kn):
     """dt = t_c/50 falls as kn grows (t_c ~ 1/sqrt(kn)); gamma_n grows with kn and falls with e."""
-    c, stiffer, bouncier = (dk.contact_parameters(kn, e), dk.contact_parameters(4 * kn, e),
-                            dk.contact_parameters(kn, min(0.999, e + 0.01)))
+    c, stiffer, bouncier = (
+        dk.contact_parameters(kn, e),
+        dk.contact_parameters(4 * kn, e),
+        dk.contact_parameters(kn, min(0.999, e + 0.01)),
+    )
     assert stiffer.timestep == pytest.approx(c.timestep / 2, rel=1e-12)
     assert stiffer.gamma_n == pytest.approx(2 * c.gamma_n, rel=1e-12)
     assert bouncier.gamma_n < c.gamma_n
@@ -149,13 +155,16 @@ def test_stiffer_or_more_elastic_means_less_damping_time(e, kn):
     assert c.gamma_t == pytest.approx(c.gamma_n / 2, rel=1e-15)
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda: dk.normal_damping(1e5, 0.0), "restitution e = 0 is out of range"),
-    (lambda: dk.normal_damping(1e5, 1.5), "restitution e = 1.5 is out of range"),
-    (lambda: dk.normal_damping(-1.0, 0.6), "kn = -1"),
-    (lambda: dk.contact_duration(1e5, 1e4), "expected gamma_n < 894.4"),
-    (lambda: dk.contact_parameters(1e5, 0.6, friction=-0.1), "friction mu = -0.1"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: dk.normal_damping(1e5, 0.0), "restitution e = 0 is out of range"),
+        (lambda: dk.normal_damping(1e5, 1.5), "restitution e = 1.5 is out of range"),
+        (lambda: dk.normal_damping(-1.0, 0.6), "kn = -1"),
+        (lambda: dk.contact_duration(1e5, 1e4), "expected gamma_n < 894.4"),
+        (lambda: dk.contact_parameters(1e5, 0.6, friction=-0.1), "friction mu = -0.1"),
+    ],
+)
 def test_contact_law_errors(call, match):
     with pytest.raises(ParameterError, match=match):
         call()
@@ -182,22 +191,25 @@ def test_setup_errors(fig6):
         dk.chute_setup(fig6, restitution=2.0)
 
 
-@pytest.mark.parametrize("changes, match", [
-    (dict(angle=90.0), "angle = 90 deg is out of range"),
-    (dict(angle=0.0), "angle = 0 deg is out of range"),
-    (dict(angle=-3.0), "angle = -3 deg is out of range"),
-    (dict(angle="19.5"), "angle = '19.5': expected a number, got str"),
-    (dict(seed=2**63), "seed = 9223372036854775808 is out of range"),
-    (dict(prep_angle=120.0), "prep_angle = 120 deg"),
-    (dict(prep_time=0.0), "prep_time = 0"),
-    (dict(run_time=-1.0), "run_time = -1"),
-    (dict(sample_interval=math.nan), "sample_interval = nan"),
-    (dict(width=1.5), "width = 1.5 d is out of range"),
-    (dict(seed=-1), "seed = -1"),
-    (dict(seed=1.5), "seed = 1.5"),
-    (dict(base_area_fraction=0.6), "jamming limit"),
-    (dict(loose_fraction=0.7), "loose_fraction = 0.7"),
-])
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        (dict(angle=90.0), "angle = 90 deg is out of range"),
+        (dict(angle=0.0), "angle = 0 deg is out of range"),
+        (dict(angle=-3.0), "angle = -3 deg is out of range"),
+        (dict(angle="19.5"), "angle = '19.5': expected a number, got str"),
+        (dict(seed=2**63), "seed = 9223372036854775808 is out of range"),
+        (dict(prep_angle=120.0), "prep_angle = 120 deg"),
+        (dict(prep_time=0.0), "prep_time = 0"),
+        (dict(run_time=-1.0), "run_time = -1"),
+        (dict(sample_interval=math.nan), "sample_interval = nan"),
+        (dict(width=1.5), "width = 1.5 d is out of range"),
+        (dict(seed=-1), "seed = -1"),
+        (dict(seed=1.5), "seed = 1.5"),
+        (dict(base_area_fraction=0.6), "jamming limit"),
+        (dict(loose_fraction=0.7), "loose_fraction = 0.7"),
+    ],
+)
 def test_settings_errors(changes, match):
     with pytest.raises(ParameterError, match=match):
         dk.ChuteSettings(**changes)
@@ -241,8 +253,10 @@ def adsorb_by_brute_force(length, width, fraction, rng):
 @pytest.mark.parametrize("length, width, fraction", BASE_CASES)
 def test_bumpy_base_is_the_adsorption_of_every_pair(length, width, fraction):
     """The cell grid only speeds the check up: the base is the one every pair's check gives."""
-    assert np.array_equal(dk.bumpy_base(length, width, fraction, np.random.default_rng(8)),
-                          adsorb_by_brute_force(length, width, fraction, np.random.default_rng(8)))
+    assert np.array_equal(
+        dk.bumpy_base(length, width, fraction, np.random.default_rng(8)),
+        adsorb_by_brute_force(length, width, fraction, np.random.default_rng(8)),
+    )
 
 
 def test_bumpy_base_too_dense_is_refused():
@@ -314,10 +328,16 @@ def test_deck_runs_in_resumable_segments(tmp_path, fig6):
         assert ("unfix           tilt" in lines) == (start == deck.prep_steps)
     assert segments[ends.index(deck.prep_steps)].count("write_restart   prepared.restart") == 1
     assert segments[-1].count("write_restart   final.restart") == 1
-    for needed in ("variable        resume_from index 0", "read_restart    ${restart_file}",
-                   'if "${resume_from} > 0" then "jump SELF step${resume_from}"', "atom_modify     sort 0 0.0",
-                   f'if "${{resume_from}} > {deck.prep_steps}" then "unfix tilt"', "file ${series_file}",
-                   "file ${slabs_file}", 'format " %.17g"'):
+    for needed in (
+        "variable        resume_from index 0",
+        "read_restart    ${restart_file}",
+        'if "${resume_from} > 0" then "jump SELF step${resume_from}"',
+        "atom_modify     sort 0 0.0",
+        f'if "${{resume_from}} > {deck.prep_steps}" then "unfix tilt"',
+        "file ${series_file}",
+        "file ${slabs_file}",
+        'format " %.17g"',
+    ):
         assert needed in text, needed
     assert "\nrestart " not in text  # no periodic restart command: the segments write them
     meta = json.loads((tmp_path / "deck.json").read_text())
@@ -387,8 +407,29 @@ def test_module_examples_run():
 
 def test_cli_writes_a_deck(tmp_path, capsys):
     out = tmp_path / "deck"
-    assert cli.main(["dem", "deck", "--scenario", "fig6", "--angle", "20.5", "--stiffness", "2e4 mg/d",
-                     "--width", "5", "--length", "6", "--seed", "2", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "dem",
+                "deck",
+                "--scenario",
+                "fig6",
+                "--angle",
+                "20.5",
+                "--stiffness",
+                "2e4 mg/d",
+                "--width",
+                "5",
+                "--length",
+                "6",
+                "--seed",
+                "2",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "kn = 10000 m g/d" in text and "lmp -in in.chute" in text
     back = dk.read_deck(out)
@@ -399,8 +440,25 @@ def test_cli_writes_a_deck(tmp_path, capsys):
 def test_cli_model_file_and_json(tmp_path, capsys):
     model = tmp_path / "shallow.toml"
     model.write_text('[model]\nextends = "fig6"\n[flow]\nH0 = "12 d"\n')
-    assert cli.main(["dem", "deck", str(model), "--out", str(tmp_path / "d"), "--prep-time", "50",
-                     "--duration", "200", "--prep-angle", "26", "--json"]) == 0
+    assert (
+        cli.main(
+            [
+                "dem",
+                "deck",
+                str(model),
+                "--out",
+                str(tmp_path / "d"),
+                "--prep-time",
+                "50",
+                "--duration",
+                "200",
+                "--prep-angle",
+                "26",
+                "--json",
+            ]
+        )
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
     assert data["reduced"]["depth"] == 12.0 and data["model"]["source"] == str(model)
     back = dk.read_deck(tmp_path / "d")
@@ -412,19 +470,22 @@ def status(argv) -> int:
     return cli_status(argv)
 
 
-@pytest.mark.parametrize("argv, match", [
-    (["--scenario", "fig6", "--angle", "95"], "angle = 95 deg is out of range; expected 0 < angle < 90 deg"),
-    (["--scenario", "fig6", "--angle", "0"], "angle = 0 deg is out of range"),
-    (["--scenario", "fig6", "--angle", "-3"], "angle = -3 deg is out of range"),
-    (["--scenario", "fig6", "--angle", "nan"], "angle = nan deg is out of range"),
-    (["--scenario", "fig6", "--angle", "steep"], "argument --angle: invalid float value"),
-    (["--scenario", "fig66"], "unknown scenario 'fig66' (did you mean 'fig6'"),
-    (["--scenario", "fig4"], "no law has a contact stiffness K"),
-    (["--scenario", "fig6", "--stiffness", "0 mg/d"], "stiffness K"),
-    (["--scenario", "fig6", "--restitution", "0"], "restitution e = 0 is out of range"),
-    (["--scenario", "fig6", "--width", "1"], "width = 1 d is out of range"),
-    ([], "dem deck needs a MODEL.toml (or --scenario NAME)"),
-])
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["--scenario", "fig6", "--angle", "95"], "angle = 95 deg is out of range; expected 0 < angle < 90 deg"),
+        (["--scenario", "fig6", "--angle", "0"], "angle = 0 deg is out of range"),
+        (["--scenario", "fig6", "--angle", "-3"], "angle = -3 deg is out of range"),
+        (["--scenario", "fig6", "--angle", "nan"], "angle = nan deg is out of range"),
+        (["--scenario", "fig6", "--angle", "steep"], "argument --angle: invalid float value"),
+        (["--scenario", "fig66"], "unknown scenario 'fig66' (did you mean 'fig6'"),
+        (["--scenario", "fig4"], "no law has a contact stiffness K"),
+        (["--scenario", "fig6", "--stiffness", "0 mg/d"], "stiffness K"),
+        (["--scenario", "fig6", "--restitution", "0"], "restitution e = 0 is out of range"),
+        (["--scenario", "fig6", "--width", "1"], "width = 1 d is out of range"),
+        ([], "dem deck needs a MODEL.toml (or --scenario NAME)"),
+    ],
+)
 def test_cli_bad_input_is_one_line_and_status_2(tmp_path, capsys, argv, match):
     assert status(["dem", "deck", *argv, "--out", str(tmp_path / "d")]) == 2
     assert not (tmp_path / "d").exists()  # refused before anything is written
@@ -455,8 +516,9 @@ def test_cli_missing_model_file_and_action(tmp_path, capsys):
 
 
 def run_lammps(directory, deck="in.chute", *args) -> str:
-    done = subprocess.run([LMP, "-in", deck, "-log", "log.lammps", *args], cwd=directory, capture_output=True,
-                          text=True, timeout=120)
+    done = subprocess.run(
+        [LMP, "-in", deck, "-log", "log.lammps", *args], cwd=directory, capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     return done.stdout
 
@@ -471,8 +533,15 @@ def test_lammps_runs_a_tiny_deck(tmp_path):
     assert 100 < deck.total_steps < 1000
     stdout = run_lammps(tmp_path / "run")
     assert "WARNING" not in stdout and "ERROR" not in stdout
-    for name in ("series.dat", "slabs.dat", "restart.a", "restart.b", "prepared.restart", "final.restart",
-                 "log.lammps"):
+    for name in (
+        "series.dat",
+        "slabs.dat",
+        "restart.a",
+        "restart.b",
+        "prepared.restart",
+        "final.restart",
+        "log.lammps",
+    ):
         assert (tmp_path / "run" / name).stat().st_size > 0, name
     series = np.loadtxt(tmp_path / "run" / "series.dat")
     assert series.shape == (deck.total_steps // deck.sample_every + 1, 1 + len(dk.SERIES_COLUMNS))
@@ -485,8 +554,9 @@ def test_lammps_runs_a_tiny_deck(tmp_path):
     tp = deck.prep_steps * setup.contact.timestep
     a_prep, a_run = (np.array([math.sin(math.radians(a)), -math.cos(math.radians(a))]) for a in (24.0, 19.5))
     vx = np.where(prep, a_prep[0] * t, a_prep[0] * tp + a_run[0] * (t - tp))
-    dz = np.where(prep, a_prep[1] * t**2 / 2,
-                  a_prep[1] * tp**2 / 2 + a_prep[1] * tp * (t - tp) + a_run[1] * (t - tp) ** 2 / 2)
+    dz = np.where(
+        prep, a_prep[1] * t**2 / 2, a_prep[1] * tp**2 / 2 + a_prep[1] * tp * (t - tp) + a_run[1] * (t - tp) ** 2 / 2
+    )
     assert series[:, 3] == pytest.approx(vx, rel=PRINTED_DIGITS, abs=1e-15 + PRINTED_DIGITS * vx.max())
     assert series[:, 2] - series[0, 2] == pytest.approx(dz, abs=PRINTED_DIGITS * series[0, 2])
     # the initial kinetic energy per grain is 3/2 of the spread squared
@@ -499,7 +569,7 @@ def test_lammps_runs_a_tiny_deck(tmp_path):
     assert step == 0 and chunks == math.ceil(dk.SLAB_HEADROOM * (6 + 1))
     below = np.sum(dk.read_deck(tmp_path / "run").flow[:, 2] < chunks * dk.SLAB_WIDTH)
     assert count == below
-    rows = np.array([line.split() for line in text[first + 1: first + 1 + chunks]], dtype=float)
+    rows = np.array([line.split() for line in text[first + 1 : first + 1 + chunks]], dtype=float)
     nu = math.pi / 6 * rows[:, 3]  # the volume fraction of each slab, as the module says
     assert np.all((nu >= 0) & (nu < 0.75))
     assert rows[:, 3].sum() * 4.0 * 4.0 * dk.SLAB_WIDTH == pytest.approx(count)

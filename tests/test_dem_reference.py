@@ -63,16 +63,22 @@ def write_run(directory, frequency: float, amplitude: float, *, seed: int = 1, l
     wave = np.sin(2 * np.pi * frequency * t + 0.3)
     z = 20.0 + 5 * amplitude * wave + rng.normal(0, 0.02, t.size)
     vx = 2.0 + rng.normal(0, 0.02, t.size)
-    rows = [f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4 + rng.normal(0, 0.1))}"
-            for s, a, b, c in zip(steps, t, z, vx, strict=True)]
-    (directory / "series.dat").write_text("# Time-averaged data for fix series\n"
-                                          "# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n")
+    rows = [
+        f"{s} {_g(a)} {_g(b)} {_g(c)} {_g(0.5 * c * c)} {_g(0.03)} {_g(3.4 + rng.normal(0, 0.1))}"
+        for s, a, b, c in zip(steps, t, z, vx, strict=True)
+    ]
+    (directory / "series.dat").write_text(
+        "# Time-averaged data for fix series\n# TimeStep v_t v_zcm v_vx v_ke v_erot c_coord\n" + "\n".join(rows) + "\n"
+    )
     coords = np.arange(CHUNKS) + 0.5
     nu = np.where(coords < SURFACE, 0.58, 0.0)
     band = (coords > 33) & (coords < 35)
     area = meta["reduced"]["length"] * meta["reduced"]["width"]
-    blocks = ["# Chunk-averaged data for fix slabs and group flow", "# Timestep Number-of-chunks Total-count",
-              "# Chunk Coord1 Ncount density/number vx"]
+    blocks = [
+        "# Chunk-averaged data for fix slabs and group flow",
+        "# Timestep Number-of-chunks Total-count",
+        "# Chunk Coord1 Ncount density/number vx",
+    ]
     for i, s in enumerate(steps):
         this = nu + np.where(band, amplitude * wave[i], 0.0) + np.where(nu > 0, rng.normal(0, NOISE, CHUNKS), 0.0)
         density = this / dk.GRAIN_VOLUME
@@ -169,8 +175,7 @@ def test_the_slabs_kept_are_the_bands_and_those_of_the_heights(failing):
 def test_the_same_run_gives_the_same_bytes(tmp_path, fast19, failing):
     again = make_data_set(tmp_path / "ds", fast19)
     for name in ("series.dat.gz", "slabs.dat.gz", "grains.data.gz"):
-        assert (again / "fig6_kn2e4_a19.5" / name).read_bytes() == \
-            (failing / "fig6_kn2e4_a19.5" / name).read_bytes()
+        assert (again / "fig6_kn2e4_a19.5" / name).read_bytes() == (failing / "fig6_kn2e4_a19.5" / name).read_bytes()
 
 
 def test_the_thinned_run_gives_the_full_runs_analysis(failing, fast19):
@@ -191,8 +196,10 @@ def test_the_thinned_run_gives_the_full_runs_analysis(failing, fast19):
     for s in thin.slabs:  # the slabs kept are analysed as in the full run
         assert s.mean == pytest.approx(by_face[s.z_low].mean, rel=1e-12)
         assert s.amplitude == pytest.approx(by_face[s.z_low].amplitude, rel=1e-9)
-    assert run.meta["check"]["agree"] and run.meta["check"]["nu_band"]["full"]["frequency"] == \
-        run.meta["check"]["nu_band"]["thinned"]["frequency"]
+    assert (
+        run.meta["check"]["agree"]
+        and run.meta["check"]["nu_band"]["full"]["frequency"] == run.meta["check"]["nu_band"]["thinned"]["frequency"]
+    )
 
 
 def test_a_thinned_run_unlike_the_full_one_is_refused(tmp_path, fast19, monkeypatch):
@@ -201,8 +208,9 @@ def test_a_thinned_run_unlike_the_full_one_is_refused(tmp_path, fast19, monkeypa
     def shifted(path):  # the writer's text of the series with z_com moved: the check must see it
         text, samples = real(path)
         rows = text.splitlines()
-        bad = rows[:2] + [" ".join(r.split()[:2] + [repr(float(r.split()[2]) * 0 + 20.0)] + r.split()[3:])
-                          for r in rows[2:]]
+        bad = rows[:2] + [
+            " ".join(r.split()[:2] + [repr(float(r.split()[2]) * 0 + 20.0)] + r.split()[3:]) for r in rows[2:]
+        ]
         return "\n".join(bad) + "\n", samples
 
     monkeypatch.setattr(ref, "_series_text", shifted)
@@ -258,24 +266,40 @@ def _copy(data_set, tmp_path):
 
 
 def test_a_missing_data_set(tmp_path):
-    with pytest.raises(ConfigError, match=r"no DEM reference data set \(no dataset.json\); write one with "
-                                          "granosc dem reference RUN --out"):
+    with pytest.raises(
+        ConfigError,
+        match=r"no DEM reference data set \(no dataset.json\); write one with "
+        "granosc dem reference RUN --out",
+    ):
         ref.read_data_set(tmp_path / "none")
 
 
-@pytest.mark.parametrize("damage, match", [
-    (lambda d: (d / "fig6_kn2e4_a19.5" / "series.dat.gz").write_bytes(b"x"), "not the file reference.json records"),
-    (lambda d: (d / "fig6_kn2e4_a19.5" / "slabs.dat.gz").unlink(), "slabs.dat.gz: missing"),
-    (lambda d: shutil.rmtree(d / "fig6_kn2e4_a20.5"), "listed in dataset.json but missing"),
-    (lambda d: (d / "dataset.json").write_text("{"), "not JSON"),
-    (lambda d: (d / "dataset.json").write_text('{"format": "granosc-dem-reference", "version": 2, "runs": []}'),
-     "version 2 of the granosc-dem-reference format; this granosc reads version 1"),
-    (lambda d: (d / "dataset.json").write_text('{"format": "other"}'), "its 'format' is not"),
-    (lambda d: (d / "dataset.json").write_text('{"format": "granosc-dem-reference", "version": 1, "runs": ["../x"]}'),
-     "'runs' are not a list of run names"),
-    (lambda d: (d / "fig6_kn2e4_a19.5" / "reference.json").write_text('{"format": "granosc-dem-reference", '
-                                                                      '"version": 1}'), "its 'files' are not"),
-])
+@pytest.mark.parametrize(
+    "damage, match",
+    [
+        (lambda d: (d / "fig6_kn2e4_a19.5" / "series.dat.gz").write_bytes(b"x"), "not the file reference.json records"),
+        (lambda d: (d / "fig6_kn2e4_a19.5" / "slabs.dat.gz").unlink(), "slabs.dat.gz: missing"),
+        (lambda d: shutil.rmtree(d / "fig6_kn2e4_a20.5"), "listed in dataset.json but missing"),
+        (lambda d: (d / "dataset.json").write_text("{"), "not JSON"),
+        (
+            lambda d: (d / "dataset.json").write_text('{"format": "granosc-dem-reference", "version": 2, "runs": []}'),
+            "version 2 of the granosc-dem-reference format; this granosc reads version 1",
+        ),
+        (lambda d: (d / "dataset.json").write_text('{"format": "other"}'), "its 'format' is not"),
+        (
+            lambda d: (d / "dataset.json").write_text(
+                '{"format": "granosc-dem-reference", "version": 1, "runs": ["../x"]}'
+            ),
+            "'runs' are not a list of run names",
+        ),
+        (
+            lambda d: (d / "fig6_kn2e4_a19.5" / "reference.json").write_text(
+                '{"format": "granosc-dem-reference", "version": 1}'
+            ),
+            "its 'files' are not",
+        ),
+    ],
+)
 def test_a_corrupt_data_set_is_one_clear_error(tmp_path, failing, damage, match):
     copy = _copy(failing, tmp_path)
     damage(copy)
@@ -318,7 +342,9 @@ def test_writer_errors(tmp_path, fast19):
     with pytest.raises(ParameterError, match=r"not a DEM reference data set .* and not an empty directory"):
         ref.write_reference(fast19, tmp_path / "busy")
     ref.write_reference(fast19, tmp_path / "ds")
-    with pytest.raises(ParameterError, match=re.escape("the data set has a run 'fig6_kn2e4_a19.5' already; give --force")):
+    with pytest.raises(
+        ParameterError, match=re.escape("the data set has a run 'fig6_kn2e4_a19.5' already; give --force")
+    ):
         ref.write_reference(fast19, tmp_path / "ds")
     again = ref.write_reference(fast19, tmp_path / "ds", force=True)  # replaced, listed once
     assert [r.name for r in ref.read_data_set(tmp_path / "ds").runs] == [again.name]
@@ -382,8 +408,12 @@ def test_the_undecided_dem_claim_is_replaced(passing):
     from granosc.analysis.experiment import Claim, ExperimentResult
 
     kept = Claim("The frequency rises with K.", "paper", True, "22 to 27 Hz")
-    undecided = Claim("The frequencies are close to those of the DEM simulations of Richard et al.",
-                      "paper, section 3.2 and fig. 6", None, "not checkable here")
+    undecided = Claim(
+        "The frequencies are close to those of the DEM simulations of Richard et al.",
+        "paper, section 3.2 and fig. 6",
+        None,
+        "not checkable here",
+    )
     other = Claim("Something else not checkable.", "paper", None, "no numbers")
     result = ExperimentResult("fig6", "fig6", "t", "linear_contact.K", "", (), claims=(kept, undecided, other))
     revised = cl.ReferenceClaims(passing)(result)
@@ -397,8 +427,9 @@ def test_the_undecided_dem_claim_is_replaced(passing):
 
 
 def test_reproduce_takes_the_claims_as_data(tmp_path, passing, capsys):
-    status = cli.main(["reproduce", "--scenario", "fig6", "--dem-reference", str(passing), "--out",
-                       str(tmp_path / "rep")])
+    status = cli.main(
+        ["reproduce", "--scenario", "fig6", "--dem-reference", str(passing), "--out", str(tmp_path / "rep")]
+    )
     out = capsys.readouterr().out
     assert status == 0
     assert "[PASS] The DEM chute flow of fig. 6's grains and depth oscillates at 19.5 deg and not at 20.5 deg." in out
@@ -428,24 +459,30 @@ def run_cli(argv, capsys) -> tuple[int, str, str]:
 
 
 def test_cli_writes_a_run(tmp_path, fast19, capsys):
-    status, out, err = run_cli(["dem", "reference", str(fast19), "--out", str(tmp_path / "ds"), "--slabs", "5 20"],
-                               capsys)
+    status, out, err = run_cli(
+        ["dem", "reference", str(fast19), "--out", str(tmp_path / "ds"), "--slabs", "5 20"], capsys
+    )
     assert status == 0, err
-    assert out.startswith(f"{tmp_path / 'ds' / 'fig6_kn2e4_a19.5'}: 19.5 deg, kn = 2e4 m g/d, seed 11, LAMMPS 29 "
-                          "Sep 2021 - Update 2")
+    assert out.startswith(
+        f"{tmp_path / 'ds' / 'fig6_kn2e4_a19.5'}: 19.5 deg, kn = 2e4 m g/d, seed 11, LAMMPS 29 Sep 2021 - Update 2"
+    )
     assert "4 of 40 slabs" in out and "check: nu(33-35 d) line at 0.45" in out
     run = ref.read_data_set(tmp_path / "ds").runs[0]
     assert run.commands["reference"] == f"granosc dem reference {fast19} --out {tmp_path / 'ds'} --slabs '5 20'"
-    status, out, _ = run_cli(["dem", "reference", str(fast19), "--out", str(tmp_path / "ds"), "--name", "x",
-                              "--json"], capsys)
+    status, out, _ = run_cli(
+        ["dem", "reference", str(fast19), "--out", str(tmp_path / "ds"), "--name", "x", "--json"], capsys
+    )
     assert status == 0 and json.loads(out)["name"] == "x"
 
 
-@pytest.mark.parametrize("argv, match", [
-    (["--slabs", "five"], "--slabs 'five': expected heights in d"),
-    (["--slabs", "99"], "slab height 99 d: no slab of"),
-    (["--name", "a/b"], "name = 'a/b': expected letters"),
-])
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["--slabs", "five"], "--slabs 'five': expected heights in d"),
+        (["--slabs", "99"], "slab height 99 d: no slab of"),
+        (["--name", "a/b"], "name = 'a/b': expected letters"),
+    ],
+)
 def test_cli_errors_are_one_line_and_status_2(tmp_path, fast19, capsys, argv, match):
     status, _, err = run_cli(["dem", "reference", str(fast19), "--out", str(tmp_path / "ds"), *argv], capsys)
     assert status == 2 and err.count("\n") == 1 and match in err
@@ -454,8 +491,9 @@ def test_cli_errors_are_one_line_and_status_2(tmp_path, fast19, capsys, argv, ma
 def test_cli_reproduce_refuses_a_corrupt_data_set(tmp_path, failing, capsys):
     copy = _copy(failing, tmp_path)
     (copy / "fig6_kn2e4_a19.5" / "slabs.dat.gz").write_bytes(b"x")
-    status, _, err = run_cli(["reproduce", "--scenario", "fig4", "--dem-reference", str(copy), "--out",
-                              str(tmp_path / "rep")], capsys)
+    status, _, err = run_cli(
+        ["reproduce", "--scenario", "fig4", "--dem-reference", str(copy), "--out", str(tmp_path / "rep")], capsys
+    )
     assert status == 2 and err.count("\n") == 1 and "the DEM reference data set is corrupt" in err
     assert not (tmp_path / "rep").exists()  # refused before any experiment ran
 

@@ -64,10 +64,10 @@ def write_tiny_deck(where: Path, **changes) -> dk.Deck:
     """330 grains, 20000 steps (6000 of preparation), a restart file every 2000 and a sample every 20 steps."""
     model = where.parent / f"{where.name}.toml"
     model.write_text('[model]\nextends = "fig6"\n[flow]\nH0 = "8 d"\n')
-    base = dict(angle=19.5, length=6.0, width=6.0, prep_time=2.7, run_time=6.3, sample_interval=0.009,
-                restart_interval=0.9)
-    setup = dk.chute_setup(granosc.load_model(model), dk.ChuteSettings(**{**base, **changes}),
-                           stiffness="2e4 mg/d")
+    base = dict(
+        angle=19.5, length=6.0, width=6.0, prep_time=2.7, run_time=6.3, sample_interval=0.009, restart_interval=0.9
+    )
+    setup = dk.chute_setup(granosc.load_model(model), dk.ChuteSettings(**{**base, **changes}), stiffness="2e4 mg/d")
     return dk.write_deck(setup, where)
 
 
@@ -252,8 +252,16 @@ def test_np_runs_through_mpirun(deck, fake_bin, tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("FAKE_MPIRUN_LOG", str(log))
     assert status(["dem", "run", str(deck), "--np", "2"]) == 0
     root = ["--allow-run-as-root"] if os.geteuid() == 0 else []
-    assert log.read_text().split() == [*root, "-np", "2", str(fake_bin / "lmp"), "-in", "in.chute", "-log",
-                                       "log.lammps"]
+    assert log.read_text().split() == [
+        *root,
+        "-np",
+        "2",
+        str(fake_bin / "lmp"),
+        "-in",
+        "in.chute",
+        "-log",
+        "log.lammps",
+    ]
     assert json.loads((deck / rn.STATE_FILE).read_text())["np"] == 2
 
 
@@ -269,8 +277,10 @@ def test_a_resume_keeps_the_runs_processes_unless_told(deck, fake_bin, tmp_path,
     assert "warning" not in capsys.readouterr().err
     monkeypatch.delenv("FAKE_LMP_KILL_AFTER")
     assert status(["dem", "run", str(deck), "--np", "1"]) == 0
-    assert ("dem run: warning: the run was started on 2 processes, goes on with 1: the series will not be the "
-            "uninterrupted run's bit for bit") in capsys.readouterr().err
+    assert (
+        "dem run: warning: the run was started on 2 processes, goes on with 1: the series will not be the "
+        "uninterrupted run's bit for bit"
+    ) in capsys.readouterr().err
     assert len((tmp_path / "mpirun.log").read_text().splitlines()) == 2
 
 
@@ -333,8 +343,14 @@ def test_a_run_going_on_is_left_alone(deck, capsys, fake_bin):
 
 
 def test_a_finished_run_needs_no_lammps(deck, tmp_path, capsys, monkeypatch):
-    state = rn.RunState(deck_sha256="whatever", total_steps=20000, steps_done=20000, restart="restart.b",
-                        finished=True, lammps={"executable": "/usr/bin/lmp", "version": "29 Sep 2021"})
+    state = rn.RunState(
+        deck_sha256="whatever",
+        total_steps=20000,
+        steps_done=20000,
+        restart="restart.b",
+        finished=True,
+        lammps={"executable": "/usr/bin/lmp", "version": "29 Sep 2021"},
+    )
     state.save(deck / rn.STATE_FILE)
     monkeypatch.setenv("PATH", str(tmp_path))  # no LAMMPS anywhere
     assert status(["dem", "run", str(deck)]) == 0
@@ -362,8 +378,9 @@ def test_a_restart_file_gone_or_written_over(deck, fake_bin, capsys, monkeypatch
 # -- the whole command on a stand-in LAMMPS ---------------------------------------------------------------------
 
 
-def test_stand_in_run_killed_and_resumed_equals_the_uninterrupted_one(deck_dir, tmp_path, fake_bin, capsys,
-                                                                     monkeypatch):
+def test_stand_in_run_killed_and_resumed_equals_the_uninterrupted_one(
+    deck_dir, tmp_path, fake_bin, capsys, monkeypatch
+):
     whole, cut = tmp_path / "whole", tmp_path / "cut"
     shutil.copytree(deck_dir, whole)
     shutil.copytree(deck_dir, cut)
@@ -386,15 +403,30 @@ def test_stand_in_run_killed_and_resumed_equals_the_uninterrupted_one(deck_dir, 
     summary = json.loads(capsys.readouterr().out)
     assert summary["status"] == "finished" and summary["resumed_from"] == 8000 and summary["steps_run"] == 12000
     # the segment ending at 8000 is the fourth (2000, 4000, 6000, 8000): it wrote restart.b
-    assert summary["command"] == [str(fake_bin / "lmp"), "-in", "in.chute", "-log", "log.8000.lammps",
-                                  "-var", "resume_from", "8000", "-var", "restart_file", "restart.b",
-                                  "-var", "series_file", "series.8000.dat", "-var", "slabs_file", "slabs.8000.dat"]
+    assert summary["command"] == [
+        str(fake_bin / "lmp"),
+        "-in",
+        "in.chute",
+        "-log",
+        "log.8000.lammps",
+        "-var",
+        "resume_from",
+        "8000",
+        "-var",
+        "restart_file",
+        "restart.b",
+        "-var",
+        "series_file",
+        "series.8000.dat",
+        "-var",
+        "slabs_file",
+        "slabs.8000.dat",
+    ]
     for name in ("series.dat", "slabs.dat"):
         assert (cut / name).read_bytes() == (whole / name).read_bytes(), name
     assert not (cut / "series.8000.dat").exists() and not (cut / "slabs.8000.dat").exists()  # stitched, removed
     state = json.loads((cut / rn.STATE_FILE).read_text())
-    assert state["finished"] and [h["outcome"] for h in state["history"]] == ["was ended by signal SIGKILL",
-                                                                              "finished"]
+    assert state["finished"] and [h["outcome"] for h in state["history"]] == ["was ended by signal SIGKILL", "finished"]
     assert status(["dem", "run", str(cut)]) == 0
     assert "the run is finished" in capsys.readouterr().out
 
@@ -411,8 +443,7 @@ def test_a_killed_granosc_leaves_its_part_to_the_next_run(deck_dir, tmp_path, fa
     assert status(["dem", "run", str(cut)]) == 2
     # as granosc killed at that moment would leave it: the part named in the state, not stitched
     state = json.loads((cut / rn.STATE_FILE).read_text())
-    state["parts"] = [{"from": 4000, "series": "series.4000.dat", "slabs": "slabs.4000.dat",
-                       "log": "log.4000.lammps"}]
+    state["parts"] = [{"from": 4000, "series": "series.4000.dat", "slabs": "slabs.4000.dat", "log": "log.4000.lammps"}]
     (cut / "series.dat").write_text(re.split(r"^4000 ", (cut / "series.dat").read_text(), flags=re.M)[0])
     shutil.copy(whole / "series.dat", cut / "series.4000.dat")
     (cut / rn.STATE_FILE).write_text(json.dumps(state))
@@ -444,10 +475,15 @@ def test_a_resumed_lammps_that_fails_at_once_loses_nothing(deck_dir, tmp_path, f
     monkeypatch.setenv("FAKE_LMP_KILL_AFTER", "8000")
     assert status(["dem", "run", str(cut)]) == 2
     before = (cut / "series.dat").read_text()
-    executable(fake_bin / "lmp", FAKE_LMP.replace('print("LAMMPS (fake)", flush=True)',
-                                                  'print("LAMMPS (fake)", flush=True)\nif "resume_from" in var:\n'
-                                                  '    print("ERROR: Invalid run command upto value (src/run.cpp:117)")'
-                                                  '\n    sys.exit(1)'))
+    executable(
+        fake_bin / "lmp",
+        FAKE_LMP.replace(
+            'print("LAMMPS (fake)", flush=True)',
+            'print("LAMMPS (fake)", flush=True)\nif "resume_from" in var:\n'
+            '    print("ERROR: Invalid run command upto value (src/run.cpp:117)")'
+            "\n    sys.exit(1)",
+        ),
+    )
     capsys.readouterr()
     assert status(["dem", "run", str(cut)]) == 2
     line = one_error_line(capsys)
@@ -459,8 +495,10 @@ def test_a_resumed_lammps_that_fails_at_once_loses_nothing(deck_dir, tmp_path, f
 # -- stitching the parts of a run -------------------------------------------------------------------------------
 
 SERIES_HEADER = "# Time-averaged data for fix series\n# TimeStep v_t v_zcm\n"
-SLABS_HEADER = ("# Chunk-averaged data for fix slabs and group flow\n# Timestep Number-of-chunks Total-count\n"
-                "# Chunk Coord1 Ncount density/number vx\n")
+SLABS_HEADER = (
+    "# Chunk-averaged data for fix slabs and group flow\n# Timestep Number-of-chunks Total-count\n"
+    "# Chunk Coord1 Ncount density/number vx\n"
+)
 
 
 def series_text(steps) -> str:
@@ -468,8 +506,7 @@ def series_text(steps) -> str:
 
 
 def slabs_text(steps) -> str:
-    return SLABS_HEADER + "".join(f"{s} 2 {s % 5}\n  1 0.5 {s % 3} {s * 0.01!r} 0\n  2 1.5 0 0 {s!r}\n"
-                                  for s in steps)
+    return SLABS_HEADER + "".join(f"{s} 2 {s % 5}\n  1 0.5 {s % 3} {s * 0.01!r} 0\n  2 1.5 0 0 {s!r}\n" for s in steps)
 
 
 def test_stitch_replaces_a_killed_parts_extra_samples():
@@ -512,8 +549,10 @@ def test_stitch_files_in_a_directory(tmp_path):
     (tmp_path / "series.dat").write_text(series_text(range(0, 100, 10)))
     (tmp_path / "series.50.dat").write_text(series_text(range(50, 200, 10)))
     (tmp_path / "series.150.dat").write_text(SERIES_HEADER)  # failed before its first sample: replaces nothing
-    assert rn.stitch_files(tmp_path, "series", [(50, "series.50.dat"), (150, "series.150.dat"),
-                                                 (170, "missing.dat")]) == 20
+    assert (
+        rn.stitch_files(tmp_path, "series", [(50, "series.50.dat"), (150, "series.150.dat"), (170, "missing.dat")])
+        == 20
+    )
     assert (tmp_path / "series.dat").read_text() == series_text(range(0, 200, 10))
     (tmp_path / "slabs.dat").write_text(slabs_text([0, 20]) + "40 2 1\n")
     assert rn.stitch_files(tmp_path, "slabs", []) == 2
@@ -572,8 +611,15 @@ def test_output_parser_on_lammps_screen_output():
 
 def test_output_parser_ignores_numbers_outside_thermo_output():
     parser = rn.OutputParser()
-    lines = ["  1 by 1 by 1 MPI processor grid", "353 atoms", "12 34 56 78 90 12", "Step Time v_zcm",
-             "100 0.1", "100 0.1 5.0", "echo granosc-restart restart.a 100"]
+    lines = [
+        "  1 by 1 by 1 MPI processor grid",
+        "353 atoms",
+        "12 34 56 78 90 12",
+        "Step Time v_zcm",
+        "100 0.1",
+        "100 0.1 5.0",
+        "echo granosc-restart restart.a 100",
+    ]
     assert [parser.feed(line) for line in lines] == [None] * 5 + [rn.ThermoStep(100), None]
 
 
@@ -592,8 +638,7 @@ def test_progress_rate_and_time_left_by_hand():
     assert report.text(20000, clock.now) == "step 20000 of 100000 (20.0%), t = 2 of 10 sqrt(d/g), measuring steps/s"
     clock.now += 40.0
     # 10000 steps in 40 s: 250 steps/s, 70000 steps left: 280 s
-    assert report.update(30000) == ("step 30000 of 100000 (30.0%), t = 3 of 10 sqrt(d/g), 250 steps/s, "
-                                    "4 min 40 s left")
+    assert report.update(30000) == ("step 30000 of 100000 (30.0%), t = 3 of 10 sqrt(d/g), 250 steps/s, 4 min 40 s left")
     assert out.getvalue() == "dem run: " + report.text(30000, clock.now) + "\n"
 
 
@@ -625,8 +670,17 @@ def test_progress_on_a_terminal_redraws_one_line():
     assert out.getvalue().endswith("\n")
 
 
-@pytest.mark.parametrize("seconds, text", [(0, "0 s"), (59.4, "59 s"), (60, "1 min 00 s"), (3599, "59 min 59 s"),
-                                           (3600, "1 h 00 min"), (90061, "25 h 01 min")])
+@pytest.mark.parametrize(
+    "seconds, text",
+    [
+        (0, "0 s"),
+        (59.4, "59 s"),
+        (60, "1 min 00 s"),
+        (3599, "59 min 59 s"),
+        (3600, "1 h 00 min"),
+        (90061, "25 h 01 min"),
+    ],
+)
 def test_format_duration(seconds, text):
     assert rn.format_duration(seconds) == text
 
@@ -659,8 +713,14 @@ sys.exit(lmp.wait())
 
 def granosc_run(directory: Path, env: dict) -> subprocess.CompletedProcess:
     """``granosc dem run DIR`` as a program of its own session (its group is what a signal is sent to)."""
-    return subprocess.run([sys.executable, "-m", "granosc", "dem", "run", str(directory)], env=env,
-                          capture_output=True, text=True, timeout=120, start_new_session=True)
+    return subprocess.run(
+        [sys.executable, "-m", "granosc", "dem", "run", str(directory)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        start_new_session=True,
+    )
 
 
 #: The bases of the real runs: the deck's own (grains never reach the floor), and one so sparse (5 % of the
@@ -683,16 +743,20 @@ def uninterrupted(tmp_path_factory):
 
 
 @needs_lammps
-@pytest.mark.parametrize("base, how, code, stop_at", [
-    # a machine that stops, in the target stage past the preparation's end (6000); with sorting left on, the
-    # resumed series differ in their last bits (measured: this fails)
-    ("dense", "SIGKILL", -signal.SIGKILL, 8000),
-    # a Ctrl-C where the ghost atoms were renumbered at the boundary: without the contact computes made again
-    # at each segment, the uninterrupted run's coordination is stale there (measured: this fails)
-    ("sparse", "SIGINT", 130, 10000),
-])
-def test_lammps_run_interrupted_and_resumed_equals_the_uninterrupted_run(uninterrupted, tmp_path, base, how, code,
-                                                                         stop_at):
+@pytest.mark.parametrize(
+    "base, how, code, stop_at",
+    [
+        # a machine that stops, in the target stage past the preparation's end (6000); with sorting left on, the
+        # resumed series differ in their last bits (measured: this fails)
+        ("dense", "SIGKILL", -signal.SIGKILL, 8000),
+        # a Ctrl-C where the ghost atoms were renumbered at the boundary: without the contact computes made again
+        # at each segment, the uninterrupted run's coordination is stale there (measured: this fails)
+        ("sparse", "SIGINT", 130, 10000),
+    ],
+)
+def test_lammps_run_interrupted_and_resumed_equals_the_uninterrupted_run(
+    uninterrupted, tmp_path, base, how, code, stop_at
+):
     deck_dir, whole = uninterrupted[base]
     cut = tmp_path / "run"
     shutil.copytree(deck_dir, cut)

@@ -31,25 +31,53 @@ STIFF = granosc.Parameter("K", "N/m", "stiffness", lower=0.0)
 
 WRONG = {
     # the example: a granular temperature, not a pressure
-    "temperature": (granosc.LawSpec(name="t_times_nu", summary="T0 nu (wrong)", parameters=(A,),
-                                    pressure=lambda a: a * T0 * nu),
-                    "pressure T0*a*nu has the dimension of a granular temperature (m^2/s^2), expected a pressure (Pa)"),
-    "stiffness": (granosc.LawSpec(name="k_times_nu", summary="K nu (wrong: N/m)", parameters=(STIFF,),
-                                  pressure=lambda K: K * nu),
-                  "has the dimension of a stiffness (N/m), expected a pressure (Pa)"),
-    "sum": (granosc.LawSpec(name="hidden_unit", summary="A nu + 5 (a number added to Pa)", parameters=(P_REF,),
-                            pressure=lambda A: A * nu + 5),
-            "pressure: adds 5 (a dimensionless number (1)) and A*nu (a pressure (Pa))"),
-    "exp": (granosc.LawSpec(name="exp_of_pa", summary="A exp(A) (exp of a pressure)", parameters=(P_REF,),
-                            pressure=lambda A: A * sp.exp(A * nu)),
-            "exp(A*nu) takes a pure number, but A*nu has the dimension of a pressure (Pa)"),
-    "edge": (granosc.LawSpec(name="edge_in_m", summary="A nu past d (edge is a length)", parameters=(P_REF,),
-                             pressure=lambda A: A * nu, domain=lambda A: granosc.Domain(lower=d)),
-             "domain lower edge d has the dimension of a length (m), expected a dimensionless number (1)"),
-    "derived": (granosc.LawSpec(name="derived_wrong", summary="A nu, derives A as a stiffness", parameters=(P_REF,),
-                                pressure=lambda A: A * nu, derived=lambda A: {"k": A * d**2},
-                                derived_units={"k": "N/m"}),
-                "derived k A*d**2 has the dimension of a force (N), expected a stiffness (N/m)"),
+    "temperature": (
+        granosc.LawSpec(name="t_times_nu", summary="T0 nu (wrong)", parameters=(A,), pressure=lambda a: a * T0 * nu),
+        "pressure T0*a*nu has the dimension of a granular temperature (m^2/s^2), expected a pressure (Pa)",
+    ),
+    "stiffness": (
+        granosc.LawSpec(name="k_times_nu", summary="K nu (wrong: N/m)", parameters=(STIFF,), pressure=lambda K: K * nu),
+        "has the dimension of a stiffness (N/m), expected a pressure (Pa)",
+    ),
+    "sum": (
+        granosc.LawSpec(
+            name="hidden_unit",
+            summary="A nu + 5 (a number added to Pa)",
+            parameters=(P_REF,),
+            pressure=lambda A: A * nu + 5,
+        ),
+        "pressure: adds 5 (a dimensionless number (1)) and A*nu (a pressure (Pa))",
+    ),
+    "exp": (
+        granosc.LawSpec(
+            name="exp_of_pa",
+            summary="A exp(A) (exp of a pressure)",
+            parameters=(P_REF,),
+            pressure=lambda A: A * sp.exp(A * nu),
+        ),
+        "exp(A*nu) takes a pure number, but A*nu has the dimension of a pressure (Pa)",
+    ),
+    "edge": (
+        granosc.LawSpec(
+            name="edge_in_m",
+            summary="A nu past d (edge is a length)",
+            parameters=(P_REF,),
+            pressure=lambda A: A * nu,
+            domain=lambda A: granosc.Domain(lower=d),
+        ),
+        "domain lower edge d has the dimension of a length (m), expected a dimensionless number (1)",
+    ),
+    "derived": (
+        granosc.LawSpec(
+            name="derived_wrong",
+            summary="A nu, derives A as a stiffness",
+            parameters=(P_REF,),
+            pressure=lambda A: A * nu,
+            derived=lambda A: {"k": A * d**2},
+            derived_units={"k": "N/m"},
+        ),
+        "derived k A*d**2 has the dimension of a force (N), expected a stiffness (N/m)",
+    ),
 }
 
 
@@ -100,11 +128,22 @@ def test_a_dimensionally_wrong_law_is_skipped_with_a_warning_otherwise(which):
 def test_a_right_law_with_every_kind_of_term_registers():
     def pressure(A, K):
         # Pa from: A, K/d, rho_s T0, p0 (nu/nu0)^(3/2), a dimensionless log and exp, a Piecewise and Abs
-        return (A * sp.exp(-nu / nu0) + K / d * (nu - nu0) + rho_s * T0 * sp.log(1 + nu) * nu**sp.Rational(3, 2)
-                + p0 * (nu / nu0) ** 1.5 + sp.Abs(A * (nu - 0.6))
-                + sp.Piecewise((A, nu > 0.6), (0, True)))
-    spec = granosc.LawSpec(name="all_terms", summary="every kind of term", parameters=(P_REF, STIFF),
-                           pressure=pressure, domain=lambda A, K: granosc.Domain(lower=H0 / H0 * 0.5))
+        return (
+            A * sp.exp(-nu / nu0)
+            + K / d * (nu - nu0)
+            + rho_s * T0 * sp.log(1 + nu) * nu ** sp.Rational(3, 2)
+            + p0 * (nu / nu0) ** 1.5
+            + sp.Abs(A * (nu - 0.6))
+            + sp.Piecewise((A, nu > 0.6), (0, True))
+        )
+
+    spec = granosc.LawSpec(
+        name="all_terms",
+        summary="every kind of term",
+        parameters=(P_REF, STIFF),
+        pressure=pressure,
+        domain=lambda A, K: granosc.Domain(lower=H0 / H0 * 0.5),
+    )
     reg = Registry(entry_points=False, strict=True, disabled=())
     reg.load()
     info = reg.add_plugin(_plugin(spec), "all_terms", distribution="right-dist")
@@ -133,8 +172,11 @@ def test_dimension_errors_name_the_symbol_or_the_exponent():
     assert dimension_of(nu**k, {nu: "1", k: "1"}) == DIMENSIONLESS  # a pure number to any power
 
 
-@given(st.sampled_from(sorted(SI_DIMENSIONS)), st.sampled_from(sorted(SI_DIMENSIONS)),
-       st.fractions(min_value=-3, max_value=3, max_denominator=6))
+@given(
+    st.sampled_from(sorted(SI_DIMENSIONS)),
+    st.sampled_from(sorted(SI_DIMENSIONS)),
+    st.fractions(min_value=-3, max_value=3, max_denominator=6),
+)
 def test_products_and_powers_of_units(u, v, k):
     a, b = sp.Symbol("a", positive=True), sp.Symbol("b", positive=True)
     units = {a: u, b: v}

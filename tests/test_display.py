@@ -111,35 +111,41 @@ def fig6():
 # -- numbers and units ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("x, tex", [
-    (260127.0, "260127"),
-    (1298592.2840787214, "1.29859 \\cdot 10^{6}"),
-    (-3.4e-2, "-0.034"),
-    (1e-5, "10^{-5}"),
-    (-1e-5, "-10^{-5}"),
-    (complex(0, 54.7794), "54.7794\\,i"),
-    (complex(0, -54.7794), "-54.7794\\,i"),
-    (complex(1.5, -2.0), "1.5 - 2\\,i"),
-    (complex(3.0, 0.0), "3"),
-    (float("inf"), "\\infty"),
-    (float("-inf"), "-\\infty"),
-    (float("nan"), "\\mathrm{NaN}"),
-])
+@pytest.mark.parametrize(
+    "x, tex",
+    [
+        (260127.0, "260127"),
+        (1298592.2840787214, "1.29859 \\cdot 10^{6}"),
+        (-3.4e-2, "-0.034"),
+        (1e-5, "10^{-5}"),
+        (-1e-5, "-10^{-5}"),
+        (complex(0, 54.7794), "54.7794\\,i"),
+        (complex(0, -54.7794), "-54.7794\\,i"),
+        (complex(1.5, -2.0), "1.5 - 2\\,i"),
+        (complex(3.0, 0.0), "3"),
+        (float("inf"), "\\infty"),
+        (float("-inf"), "-\\infty"),
+        (float("nan"), "\\mathrm{NaN}"),
+    ],
+)
 def test_number_latex(x, tex):
     assert display.number_latex(x) == tex
 
 
-@pytest.mark.parametrize("unit, tex", [
-    ("1/s^2", "\\mathrm{s^{-2}}"),
-    ("1/s", "\\mathrm{s^{-1}}"),
-    ("m^2/s^2", "\\mathrm{m^{2}\\,s^{-2}}"),
-    ("N/m", "\\mathrm{N\\,m^{-1}}"),
-    ("rad/s", "\\mathrm{rad\\,s^{-1}}"),
-    ("kg/m^3", "\\mathrm{kg\\,m^{-3}}"),
-    ("Pa", "\\mathrm{Pa}"),
-    ("Hz", "\\mathrm{Hz}"),
-    ("1", ""),
-])
+@pytest.mark.parametrize(
+    "unit, tex",
+    [
+        ("1/s^2", "\\mathrm{s^{-2}}"),
+        ("1/s", "\\mathrm{s^{-1}}"),
+        ("m^2/s^2", "\\mathrm{m^{2}\\,s^{-2}}"),
+        ("N/m", "\\mathrm{N\\,m^{-1}}"),
+        ("rad/s", "\\mathrm{rad\\,s^{-1}}"),
+        ("kg/m^3", "\\mathrm{kg\\,m^{-3}}"),
+        ("Pa", "\\mathrm{Pa}"),
+        ("Hz", "\\mathrm{Hz}"),
+        ("1", ""),
+    ],
+)
 def test_unit_latex(unit, tex):
     assert display.unit_latex(unit) == tex
 
@@ -158,8 +164,9 @@ def test_quantity_with_its_unit():
     assert display.quantity_latex("f", sp.Float(8.71842), "Hz") == "f = 8.71842\\ \\mathrm{Hz}"
     # an expression: the unit in brackets after it, never read as a factor
     x = sp.Symbol("C1", positive=True) * symbols.T0 / symbols.H0**2
-    assert display.quantity_latex("\\omega^2", x, "1/s^2") == \
-        "\\omega^2 = " + sp.latex(x) + " \\quad [\\mathrm{s^{-2}}]"
+    assert (
+        display.quantity_latex("\\omega^2", x, "1/s^2") == "\\omega^2 = " + sp.latex(x) + " \\quad [\\mathrm{s^{-2}}]"
+    )
 
 
 # -- forms and wrapping ----------------------------------------------------------------------
@@ -221,9 +228,14 @@ def test_a_long_expression_is_broken_at_its_sums(symbolic_steady_state):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(st.integers(-9, 9).filter(bool), st.lists(st.sampled_from("abcdef"), min_size=1,
-                                                                       max_size=4)), min_size=1, max_size=25),
-       st.integers(display.MIN_WIDTH, 80))
+@given(
+    st.lists(
+        st.tuples(st.integers(-9, 9).filter(bool), st.lists(st.sampled_from("abcdef"), min_size=1, max_size=4)),
+        min_size=1,
+        max_size=25,
+    ),
+    st.integers(display.MIN_WIDTH, 80),
+)
 def test_wrapping_keeps_every_term_and_the_width(terms, width):
     syms = {c: sp.Symbol(c, positive=True) for c in "abcdef"}
     expr = sp.Add(*[k * sp.Mul(*[syms[c] for c in cs]) for k, cs in terms])
@@ -243,7 +255,9 @@ def test_wrapping_keeps_every_term_and_the_width(terms, width):
 def _quadratic_chain(lower=None, upper=None, outside="zero"):
     A = granosc.Parameter("A", "Pa", "stiffness", lower=0.0)
     return granosc.LawSpec(
-        name="chain", summary="A (nu - 0.65)^2 past 0.65 (test only)", parameters=(A,),
+        name="chain",
+        summary="A (nu - 0.65)^2 past 0.65 (test only)",
+        parameters=(A,),
         pressure=lambda A: A * (symbols.nu - sp.Float(0.65)) ** 2,
         domain=lambda A: granosc.Domain(lower=lower, upper=upper, outside=outside),
     ).make(A=1000)
@@ -252,8 +266,10 @@ def _quadratic_chain(lower=None, upper=None, outside="zero"):
 def test_law_latex_shows_its_domain():
     # the example: p = 1000 (nu - 0.65)^2 for nu >= 0.65
     law = _quadratic_chain(lower=0.65)
-    assert law.latex() == ("p_{\\mathrm{chain}} = 1000 \\left(\\nu - 0.65\\right)^{2} "
-                           "\\quad \\text{for } \\nu \\ge 0.65,\\ 0 \\text{ otherwise}")
+    assert law.latex() == (
+        "p_{\\mathrm{chain}} = 1000 \\left(\\nu - 0.65\\right)^{2} "
+        "\\quad \\text{for } \\nu \\ge 0.65,\\ 0 \\text{ otherwise}"
+    )
     assert law._repr_latex_() == "$" + law.latex() + "$"
     both = _quadratic_chain(lower=0.5, upper=0.7, outside="undefined").latex()
     assert both.endswith("\\quad \\text{for } 0.5 \\le \\nu < 0.7\\text{ (undefined outside)}")
@@ -371,12 +387,32 @@ def test_numeric_html_and_text(fig6):
     table = parse_table(page)
     assert table.caption == "3 equilibria, numeric" and "holds for" not in table.head
     eig = table.head.index("eigenvalues ($\\mathrm{s^{-1}}$)")
-    assert [r[eig] for r in table.rows] == [math_cell("\\pm 54.7794\\,i"), math_cell("\\pm 44.6164"), math_cell("\\pm 1139.56\\,i")]
-    assert [r[4] for r in table.rows] == [math_cell("3000.79"), math_cell("-1990.62"), math_cell("1.29859 \\cdot 10^{6}")]
+    assert [r[eig] for r in table.rows] == [
+        math_cell("\\pm 54.7794\\,i"),
+        math_cell("\\pm 44.6164"),
+        math_cell("\\pm 1139.56\\,i"),
+    ]
+    assert [r[4] for r in table.rows] == [
+        math_cell("3000.79"),
+        math_cell("-1990.62"),
+        math_cell("1.29859 \\cdot 10^{6}"),
+    ]
     assert table.rows[1][-1] == math_cell("\\text{\u2013}")  # a saddle has no frequency
     # the text table of the CLI is unchanged
-    assert str(fig6).splitlines()[0].split() == ["nu", "nu1", "kind", "branch", "eigenvalues", "(1/s)", "omega",
-                                                  "(rad/s)", "f", "(Hz)", "f", "(sqrt(g/d))"]
+    assert str(fig6).splitlines()[0].split() == [
+        "nu",
+        "nu1",
+        "kind",
+        "branch",
+        "eigenvalues",
+        "(1/s)",
+        "omega",
+        "(rad/s)",
+        "f",
+        "(Hz)",
+        "f",
+        "(sqrt(g/d))",
+    ]
     assert "0.600935  +9.350e-04  centre  cubic+linear_contact  +1140i, -1140i" in str(fig6)
 
 
@@ -386,13 +422,19 @@ def test_boundary_equilibrium_shows_both_sides(fig6_cubic, layer):
     analysis = granosc.Model(fig6_cubic + chain, layer).equilibria()
     row = parse_table(analysis._repr_html_()).rows[1]
     assert row[2] == "boundary (linear_contact lower edge)"
-    assert re.fullmatch(r"\$\\displaystyle \\text\{below \} \\pm 44\.616\d;\\ \\text\{above \} \\pm 1139\.\d+\\,i\$", row[5]), row[5]
+    assert re.fullmatch(
+        r"\$\\displaystyle \\text\{below \} \\pm 44\.616\d;\\ \\text\{above \} \\pm 1139\.\d+\\,i\$", row[5]
+    ), row[5]
 
 
 def test_no_equilibrium():
     k = granosc.Parameter("k", "Pa", "scale", lower=0.0)
-    slope = granosc.LawSpec(name="rising_test", summary="p = k (nu + 1) (test only)", parameters=(k,),
-                            pressure=lambda k: k * (symbols.nu + 1))
+    slope = granosc.LawSpec(
+        name="rising_test",
+        summary="p = k (nu + 1) (test only)",
+        parameters=(k,),
+        pressure=lambda k: k * (symbols.nu + 1),
+    )
     analysis = granosc.EquilibriumAnalysis(equilibria=())
     assert analysis._repr_html_() == "<p>no equilibrium in the physical range</p>"
     assert str(analysis) == "no equilibrium in the physical range"
@@ -428,7 +470,10 @@ def test_orbit_and_trajectory_show_their_quantities_with_units():
     assert "[" not in page and max(len(line) for line in page.splitlines()) <= HTML_LINE_LIMIT  # no arrays
     rows = dict(parse_table(page).rows)
     assert rows["$T_{\\mathrm{exact}}$"] == "$" + display.number_latex(orbit.period) + "\\ \\mathrm{s}$"
-    assert rows["$\\text{edge crossings}$"] == f"linear_contact lower edge: {trajectory.crossings['linear_contact lower edge']}"
+    assert (
+        rows["$\\text{edge crossings}$"]
+        == f"linear_contact lower edge: {trajectory.crossings['linear_contact lower edge']}"
+    )
     text = pretty(trajectory)
     assert text.startswith("Trajectory(DOP853, ") and f"period {trajectory.period:.10g} s" in text
     assert "\n" not in text and "array" not in text
@@ -437,8 +482,16 @@ def test_orbit_and_trajectory_show_their_quantities_with_units():
 def test_an_unbounded_orbit_shows_dashes_without_units():
     from granosc.analysis.orbits import Orbit
 
-    orbit = Orbit(kind="unbounded", energy=1.0, nu_min=None, nu_max=0.7, amplitude=None, period=float("nan"),
-                  frequency_hz=float("nan"), frequency_reduced=None)
+    orbit = Orbit(
+        kind="unbounded",
+        energy=1.0,
+        nu_min=None,
+        nu_max=0.7,
+        amplitude=None,
+        period=float("nan"),
+        frequency_hz=float("nan"),
+        frequency_reduced=None,
+    )
     rows = dict(parse_table(orbit._repr_html_()).rows)
     assert rows["$\\nu_{\\min}$"] == "$\\text{\u2013}$" and rows["$T$"] == "$\\mathrm{NaN}\\ \\mathrm{s}$"
 

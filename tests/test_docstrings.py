@@ -29,8 +29,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The modules a plugin author reads (the API reference of the plugin
 #: ecosystem); every name in their ``__all__`` is checked.
-AUTHOR_MODULES = ("granosc.testing", "granosc.scaffold", "granosc.plugin.hookspecs", "granosc.plugin.registry",
-                  "granosc.symbols", "granosc.kinds")
+AUTHOR_MODULES = (
+    "granosc.testing",
+    "granosc.scaffold",
+    "granosc.plugin.hookspecs",
+    "granosc.plugin.registry",
+    "granosc.symbols",
+    "granosc.kinds",
+)
 
 #: The modules of the framework's API reference, each with the names checked
 #: (``None``: every name in its ``__all__``).  Of the oscillator only ``solve``
@@ -83,8 +89,9 @@ _SECTION = re.compile(r"^(\w[\w ]*)\n-+\n", re.M)
 def sections(doc: str) -> dict[str, str]:
     """A numpy-style docstring's sections by title (``"Parameters"``, ...)."""
     heads = list(_SECTION.finditer(doc))
-    return {m.group(1): doc[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(doc)]
-            for i, m in enumerate(heads)}
+    return {
+        m.group(1): doc[m.end() : heads[i + 1].start() if i + 1 < len(heads) else len(doc)] for i, m in enumerate(heads)
+    }
 
 
 def documented_names(section: str) -> set[str]:
@@ -138,8 +145,9 @@ def attribute_docstrings(source: str) -> dict[str, str]:
     body = ast.parse(source).body
     out = {}
     for node, after in itertools.pairwise(body):
-        targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(
-            node, ast.AnnAssign) else []
+        targets = (
+            node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        )
         if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str):
             for t in targets:
                 if isinstance(t, ast.Name):
@@ -155,8 +163,11 @@ def defining_source(module: ModuleType, name: str) -> str:
     for node in ast.parse(source).body:
         if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name for a in node.names):
             base = module.__name__ if module.__name__ == module.__package__ else module.__package__
-            origin = importlib.import_module("." * node.level + (node.module or ""), base) if node.level \
+            origin = (
+                importlib.import_module("." * node.level + (node.module or ""), base)
+                if node.level
                 else importlib.import_module(node.module)
+            )
             original = next(a.name for a in node.names if (a.asname or a.name) == name)
             return defining_source(origin, original) if original == name else source
     if "__getattr__" in vars(module):  # a name the package loads on first use: where a submodule assigns it
@@ -243,9 +254,13 @@ def examples(module_name: str, names: tuple[str, ...] | None) -> list[tuple[str,
     return out
 
 
-@pytest.mark.parametrize("module_name", [
-    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason="docstrings under way")) if m in PENDING else m
-    for m in CHECKED])
+@pytest.mark.parametrize(
+    "module_name",
+    [
+        pytest.param(m, marks=pytest.mark.xfail(strict=True, reason="docstrings under way")) if m in PENDING else m
+        for m in CHECKED
+    ],
+)
 def test_every_public_name_is_documented(module_name):
     module = importlib.import_module(module_name)
     assert module_problems(module, names=CHECKED[module_name]) == []
@@ -289,7 +304,9 @@ def test_the_examples_run():
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout[-8000:] + out.stderr[-2000:]
-    attempted = {line.split()[0]: int(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("granosc")}
+    attempted = {
+        line.split()[0]: int(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("granosc")
+    }
     assert all(attempted[m] > 0 for m in CHECKED if m not in PENDING), attempted
 
 
@@ -332,7 +349,8 @@ def test_a_removed_attribute_docstring_is_caught():
     start = source.index('EDGE_MATCH_TOL = 1e-12\n"""') + len("EDGE_MATCH_TOL = 1e-12\n")
     end = source.index('"""', start + 3) + 3
     assert module_problems(granosc.testing, source[:start] + source[end:]) == [
-        "granosc.testing.EDGE_MATCH_TOL: no attribute docstring after its assignment"]
+        "granosc.testing.EDGE_MATCH_TOL: no attribute docstring after its assignment"
+    ]
 
 
 def test_properties_classmethods_modules_and_reexports_are_checked(monkeypatch):
@@ -365,10 +383,13 @@ def test_properties_classmethods_modules_and_reexports_are_checked(monkeypatch):
     module.__all__ = ["Thing", "textwrap"]
     module.Thing, module.textwrap = Thing, textwrap
     assert module_problems(module, source="") == [
-        "fake.Thing.size: no docstring", "fake.Thing.make: no Parameters section for n",
-        "fake.textwrap: no Examples section"]
+        "fake.Thing.size: no docstring",
+        "fake.Thing.make: no Parameters section for n",
+        "fake.textwrap: no Examples section",
+    ]
     # a constant re-exported by granosc is looked up where it is assigned
     import granosc
+
     assert "\nLAYER_PARAMETERS: dict" in defining_source(granosc, "LAYER_PARAMETERS")
     assert "\nhookimpl = " in defining_source(granosc, "hookimpl")
 

@@ -37,8 +37,15 @@ def vdw():
 
 
 def exact_layer(nu0=sp.Rational(3, 5)):
-    return granosc.Layer(d=sp.Rational(4, 10000), rho_s=2500, g=sp.Rational(981, 100), phi=sp.Rational(3, 10),
-                         H0=sp.Rational(16, 1000), nu0=nu0, T0=sp.Rational(1, 50000))
+    return granosc.Layer(
+        d=sp.Rational(4, 10000),
+        rho_s=2500,
+        g=sp.Rational(981, 100),
+        phi=sp.Rational(3, 10),
+        H0=sp.Rational(16, 1000),
+        nu0=nu0,
+        T0=sp.Rational(1, 50000),
+    )
 
 
 def floats_in(expr) -> set:
@@ -48,15 +55,18 @@ def floats_in(expr) -> set:
 # -- values -----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("given_, expected", [
-    (sp.Rational(6, 5), sp.Rational(6, 5)),
-    (Fraction(6, 5), sp.Rational(6, 5)),
-    ("6/5", sp.Rational(6, 5)),
-    (" 6 / 5 ", sp.Rational(6, 5)),
-    (2, sp.Integer(2)),
-    ("2", sp.Integer(2)),
-    (sp.Integer(2), sp.Integer(2)),
-])
+@pytest.mark.parametrize(
+    "given_, expected",
+    [
+        (sp.Rational(6, 5), sp.Rational(6, 5)),
+        (Fraction(6, 5), sp.Rational(6, 5)),
+        ("6/5", sp.Rational(6, 5)),
+        (" 6 / 5 ", sp.Rational(6, 5)),
+        (2, sp.Integer(2)),
+        ("2", sp.Integer(2)),
+        (sp.Integer(2), sp.Integer(2)),
+    ],
+)
 def test_integers_and_rationals_stay_exact(given_, expected):
     value = VDW.make(a=1, b=given_).values["b"]
     assert isinstance(value, sp.Rational) and value == expected
@@ -82,21 +92,33 @@ def test_the_domain_edge_of_an_exact_law_is_exact():
         granosc.Domain(lower="abc")
 
 
-@pytest.mark.parametrize("text, unit, expected", [
-    ("6/5", "1", Fraction(6, 5)), ("-7/2", "1", Fraction(-7, 2)), ("3", "1", 3), ("1/2 Pa", "Pa", Fraction(1, 2)),
-    ("3 Pa", "Pa", 3), ("1.2", "1", 1.2), ("3 kPa", "Pa", 3000.0), ("2.5 Pa", "Pa", 2.5),
-])
+@pytest.mark.parametrize(
+    "text, unit, expected",
+    [
+        ("6/5", "1", Fraction(6, 5)),
+        ("-7/2", "1", Fraction(-7, 2)),
+        ("3", "1", 3),
+        ("1/2 Pa", "Pa", Fraction(1, 2)),
+        ("3 Pa", "Pa", 3),
+        ("1.2", "1", 1.2),
+        ("3 kPa", "Pa", 3000.0),
+        ("2.5 Pa", "Pa", 2.5),
+    ],
+)
 def test_parse_number_is_exact_where_the_text_is(text, unit, expected):
     got = parse_number(text, unit, name="x")
     assert got == expected and type(got) is type(expected)
 
 
-@pytest.mark.parametrize("text, unit, message", [
-    ("1/0", "1", "x = '1/0': a ratio with denominator zero"),
-    ("1/2 kPa", "Pa", "x = '1/2 kPa': a ratio is read in the SI unit of x only, as '1/2 Pa'"),
-    ("1/2", "Pa", "x = '1/2': a ratio is read in the SI unit of x only, as '1/2 Pa'"),
-    ("6/5 Pa", "1", "a ratio is read in the SI unit of x only, as '6/5'"),
-])
+@pytest.mark.parametrize(
+    "text, unit, message",
+    [
+        ("1/0", "1", "x = '1/0': a ratio with denominator zero"),
+        ("1/2 kPa", "Pa", "x = '1/2 kPa': a ratio is read in the SI unit of x only, as '1/2 Pa'"),
+        ("1/2", "Pa", "x = '1/2': a ratio is read in the SI unit of x only, as '1/2 Pa'"),
+        ("6/5 Pa", "1", "a ratio is read in the SI unit of x only, as '6/5'"),
+    ],
+)
 def test_bad_ratios_are_one_clear_error(text, unit, message):
     with pytest.raises(granosc.ParameterError) as exc:
         parse_number(text, unit, name="x")

@@ -54,8 +54,9 @@ def test_fig6_adopted_reading(experiments):
     # physics.md: about 22 -> 27.5 Hz, amplitude a few 1e-4
     assert freqs[0] == pytest.approx(22.08, abs=0.05) and freqs[2] == pytest.approx(27.51, abs=0.05)
     assert all(1e-4 < a < 1e-3 for a in amps)
-    verdicts = {cl.statement.split(" gives ")[-1] if " gives " in cl.statement else cl.statement: cl.passed
-                for cl in res.claims}
+    verdicts = {
+        cl.statement.split(" gives ")[-1] if " gives " in cl.statement else cl.statement: cl.passed for cl in res.claims
+    }
     assert verdicts["a higher oscillation frequency."] is True
     assert verdicts["a smaller oscillation amplitude."] is True
     assert [cl.passed for cl in res.claims if "DEM" in cl.statement] == [None]
@@ -94,7 +95,10 @@ def test_literal_scenario_numbers_follow_their_rule():
     a, b, c = (float(cubic.values[k]) for k in ("nu_a", "nu_b", "nu_c"))
     s1, s2 = a + b + c, a * b + b * c + a * c
     nu_max = (2 * s1 - math.sqrt(4 * s1**2 - 12 * s2)) / 6
-    for name, nu_star in (("fig6_literal", nu_max + 0.05 * (b - nu_max)), ("fig6_literal_near", b - 0.05 * (b - nu_max))):
+    for name, nu_star in (
+        ("fig6_literal", nu_max + 0.05 * (b - nu_max)),
+        ("fig6_literal_near", b - 0.05 * (b - nu_max)),
+    ):
         mf = granosc.scenario_model(name)
         chain = mf.model.laws[1]
         assert float(chain.values["nu_star"]) == pytest.approx(nu_star, abs=1e-11)
@@ -139,20 +143,27 @@ def test_solve_command(run_cli, tmp_path):
 
 
 SOLVE_BAD = {
-    "no initial": (FIG6_TOML + '\n[solve]\nperiods = 3\n', "needs an [initial] table"),
-    "no solve": (FIG6_TOML + '\n[initial]\nnu = 0.6007\n', "needs an [solve] table"),
-    "both starts": (FIG6_TOML + '\n[initial]\nnu = 0.6007\nnu1 = 0.0\n[solve]\nperiods = 3\n', "not both"),
-    "no start": (FIG6_TOML + '\n[initial]\nrate = 0.0\n[solve]\nperiods = 3\n', "give the starting volume fraction"),
-    "bad method": (FIG6_TOML + '\n[initial]\nnu = 0.6007\n[solve]\nperiods = 3\nmethod = "Euler"\n', "method = 'Euler'"),
+    "no initial": (FIG6_TOML + "\n[solve]\nperiods = 3\n", "needs an [initial] table"),
+    "no solve": (FIG6_TOML + "\n[initial]\nnu = 0.6007\n", "needs an [solve] table"),
+    "both starts": (FIG6_TOML + "\n[initial]\nnu = 0.6007\nnu1 = 0.0\n[solve]\nperiods = 3\n", "not both"),
+    "no start": (FIG6_TOML + "\n[initial]\nrate = 0.0\n[solve]\nperiods = 3\n", "give the starting volume fraction"),
+    "bad method": (
+        FIG6_TOML + '\n[initial]\nnu = 0.6007\n[solve]\nperiods = 3\nmethod = "Euler"\n',
+        "method = 'Euler'",
+    ),
     "both lengths": (FIG6_TOML + '\n[initial]\nnu = 0.6007\n[solve]\nperiods = 3\nduration = "1 s"\n', "not both"),
-    "no length": (FIG6_TOML + '\n[initial]\nnu = 0.6007\n[solve]\nrtol = 1e-9\n', "duration or periods"),
-    "bad rtol": (FIG6_TOML + '\n[initial]\nnu = 0.6007\n[solve]\nperiods = 3\nrtol = 5\n', "rtol = 5"),
+    "no length": (FIG6_TOML + "\n[initial]\nnu = 0.6007\n[solve]\nrtol = 1e-9\n", "duration or periods"),
+    "bad rtol": (FIG6_TOML + "\n[initial]\nnu = 0.6007\n[solve]\nperiods = 3\nrtol = 5\n", "rtol = 5"),
     "rate in wrong unit": (FIG6_TOML + '\n[initial]\nnu = 0.6007\nrate = "1 mm"\n[solve]\nperiods = 3\n', "rate"),
-    "start outside": (FIG6_TOML + '\n[initial]\nnu1 = -0.7\n[solve]\nperiods = 3\n', "outside the physical range"),
-    "periods of escaping orbit": (FIG6_TOML + '\n[initial]\nnu = 0.566\nrate = "1000 1/s"\n[solve]\nperiods = 3\n',
-                                  "bounded periodic orbit"),
-    "escape within duration": (FIG6_TOML + '\n[initial]\nnu = 0.566\nrate = "1000 1/s"\n[solve]\nduration = "1 s"\n',
-                               "left the physical range"),
+    "start outside": (FIG6_TOML + "\n[initial]\nnu1 = -0.7\n[solve]\nperiods = 3\n", "outside the physical range"),
+    "periods of escaping orbit": (
+        FIG6_TOML + '\n[initial]\nnu = 0.566\nrate = "1000 1/s"\n[solve]\nperiods = 3\n',
+        "bounded periodic orbit",
+    ),
+    "escape within duration": (
+        FIG6_TOML + '\n[initial]\nnu = 0.566\nrate = "1000 1/s"\n[solve]\nduration = "1 s"\n',
+        "left the physical range",
+    ),
 }
 
 
@@ -168,14 +179,29 @@ def test_solve_rejects_bad_tables(case, run_cli, write_model):
 
 
 EXPERIMENT_BAD = {
-    "unknown vary": ('[experiment]\nfigure = "x"\nvary = "chain.K"\nvalues = [1.0]\nperturbations = [0.001]\n', "vary = 'chain.K'"),
-    "unknown parameter": ('[experiment]\nfigure = "x"\nvary = "linear_contact.Q"\nvalues = [1.0]\nperturbations = [0.001]\n', "Q"),
+    "unknown vary": (
+        '[experiment]\nfigure = "x"\nvary = "chain.K"\nvalues = [1.0]\nperturbations = [0.001]\n',
+        "vary = 'chain.K'",
+    ),
+    "unknown parameter": (
+        '[experiment]\nfigure = "x"\nvary = "linear_contact.Q"\nvalues = [1.0]\nperturbations = [0.001]\n',
+        "Q",
+    ),
     "empty values": ('[experiment]\nfigure = "x"\nvary = "nu0"\nvalues = []\nperturbations = [0.001]\n', "non-empty"),
-    "value out of range": ('[experiment]\nfigure = "x"\nvary = "nu0"\nvalues = [1.5]\nperturbations = [0.001]\n', "nu0 = 1.5"),
-    "bad figure name": ('[experiment]\nfigure = "../x"\nvary = "nu0"\nvalues = [0.6]\nperturbations = [0.001]\n', "identifier"),
+    "value out of range": (
+        '[experiment]\nfigure = "x"\nvary = "nu0"\nvalues = [1.5]\nperturbations = [0.001]\n',
+        "nu0 = 1.5",
+    ),
+    "bad figure name": (
+        '[experiment]\nfigure = "../x"\nvary = "nu0"\nvalues = [0.6]\nperturbations = [0.001]\n',
+        "identifier",
+    ),
     "no starts": ('[experiment]\nfigure = "x"\nvary = "nu0"\nvalues = [0.6]\n', "perturbations"),
     "unknown key": ('[experiment]\nfigure = "x"\nvary = "nu0"\nvalues = [0.6]\nfoo = 1\n', "unknown key 'foo'"),
-    "unit of K": ('[experiment]\nfigure = "x"\nvary = "linear_contact.K"\nvalues = ["3 mm"]\nperturbations = [0.001]\n', "stiffness"),
+    "unit of K": (
+        '[experiment]\nfigure = "x"\nvary = "linear_contact.K"\nvalues = ["3 mm"]\nperturbations = [0.001]\n',
+        "stiffness",
+    ),
 }
 
 
@@ -198,7 +224,7 @@ def test_extends_merges_and_guards(registry):
     with pytest.raises(granosc.ConfigError, match="unknown scenario 'fig7'"):
         loads('[model]\nextends = "fig7"\n', source="x.toml")
     with pytest.raises(granosc.ConfigError, match="expected a scenario name"):
-        loads('[model]\nextends = 3\n', source="x.toml")
+        loads("[model]\nextends = 3\n", source="x.toml")
 
 
 def test_extends_cycle_is_an_error():
@@ -221,8 +247,10 @@ def test_extends_cycle_is_an_error():
 
 
 def test_extends_swaps_alternatives_and_removes_laws():
-    text = ('[model]\nextends = "fig6"\n\n[initial]\nnu1 = 0.0005\n\n[solve]\nperiods = 3\n\n'
-            '[[laws]]\nlaw = "linear_contact"\nremove = true\n')
+    text = (
+        '[model]\nextends = "fig6"\n\n[initial]\nnu1 = 0.0005\n\n[solve]\nperiods = 3\n\n'
+        '[[laws]]\nlaw = "linear_contact"\nremove = true\n'
+    )
     mf = loads(text, source="ext.toml")
     assert mf.initial.nu is None and mf.initial.nu1 == 0.0005
     assert mf.solve.periods == 3 and mf.solve.duration is None

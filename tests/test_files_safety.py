@@ -36,11 +36,22 @@ def temps(directory: Path) -> list[str]:
 # -- slugs and the resolved-path check ------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("/elsewhere/x", "elsewhere_x"), ("../../x", "x"), ("fig6", "fig6"), ("fig 6\n", "fig_6"),
-    ("a\nb", "a_b"), ("", "model"), ("..", "model"), (".hidden", "hidden"), ("C:\\x\\y", "C_x_y"),
-    ("Young–Alder ν", "Young_Alder"), ("Carnahan-Stärling", "Carnahan-Starling"),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("/elsewhere/x", "elsewhere_x"),
+        ("../../x", "x"),
+        ("fig6", "fig6"),
+        ("fig 6\n", "fig_6"),
+        ("a\nb", "a_b"),
+        ("", "model"),
+        ("..", "model"),
+        (".hidden", "hidden"),
+        ("C:\\x\\y", "C_x_y"),
+        ("Young–Alder ν", "Young_Alder"),
+        ("Carnahan-Stärling", "Carnahan-Starling"),
+    ],
+)
 def test_slug_examples(text, expected):
     assert slug(text) == expected
 
@@ -107,10 +118,13 @@ def test_a_hard_link_to_the_model_file_is_the_model_file(run_cli, fig6_file):
     assert path.read_bytes() == before
 
 
-@pytest.mark.parametrize("command, extra", [
-    ("bifurcation", ["--param", "nu0", "--range", "0.59:0.61:5"]),
-    ("sweep", ["--param", "K", "--range", "1e5 mg/d:1e6 mg/d:3", "--workers", "1"]),
-])
+@pytest.mark.parametrize(
+    "command, extra",
+    [
+        ("bifurcation", ["--param", "nu0", "--range", "0.59:0.61:5"]),
+        ("sweep", ["--param", "K", "--range", "1e5 mg/d:1e6 mg/d:3", "--workers", "1"]),
+    ],
+)
 def test_bifurcation_and_sweep_never_write_over_the_model_file(run_cli, fig6_file, command, extra):
     path, before = fig6_file
     status, _, err = run_cli(command, str(path), *extra, "--csv", str(path))
@@ -135,9 +149,14 @@ def test_csv_and_plot_on_one_file_are_refused_before_solving(run_cli, fig6_file,
     assert not target.exists()
 
 
-@pytest.mark.parametrize("target, fragment", [
-    ("/dev/null", "not a regular file"), ("/dev/stdout", "not a regular file"), (".", "is a directory"),
-])
+@pytest.mark.parametrize(
+    "target, fragment",
+    [
+        ("/dev/null", "not a regular file"),
+        ("/dev/stdout", "not a regular file"),
+        (".", "is a directory"),
+    ],
+)
 def test_a_stream_or_a_directory_is_no_output_file(run_cli, fig6_file, target, fragment):
     path, _ = fig6_file
     status, _, err = run_cli("solve", str(path), "--csv", target)
@@ -186,8 +205,12 @@ def test_reproduce_with_force_writes_and_removes_stale_figures_only_its_own(run_
     names = sorted(p.name for p in tmp_path.iterdir())
     # fig6.png was granosc's and is not made now: removed; the user's notes are left alone
     assert names == sorted([MANIFEST, "eos_fig4.png", "fig4.png", "notes.txt", "summary.json", "summary.md"])
-    assert json.loads((tmp_path / MANIFEST).read_text())["files"] == ["eos_fig4.png", "fig4.png", "summary.json",
-                                                                     "summary.md"]
+    assert json.loads((tmp_path / MANIFEST).read_text())["files"] == [
+        "eos_fig4.png",
+        "fig4.png",
+        "summary.json",
+        "summary.md",
+    ]
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert [e["figure"] for e in summary["experiments"]] == ["fig4"]
     assert "wrote " in out and "fig6" not in out
@@ -211,8 +234,9 @@ def test_an_output_directory_granosc_wrote_is_reused_without_force(tmp_path):
 def test_run_accumulates_figures_of_several_models(run_cli, write_model, tmp_path):
     out = tmp_path / "figs"
     for name in ("one", "two"):
-        status, _, err = run_cli("run", write_model(NAMED.format(name=f'"{name}"'), name=f"{name}.toml"),
-                                 "--out", str(out))
+        status, _, err = run_cli(
+            "run", write_model(NAMED.format(name=f'"{name}"'), name=f"{name}.toml"), "--out", str(out)
+        )
         assert status == 0, err
     assert json.loads((out / MANIFEST).read_text())["files"] == ["one.png", "two.png"]
 

@@ -114,8 +114,10 @@ def test_a_2d_sweep_as_a_dataframe_keeps_failed_and_unbounded_points_in_place(gr
 
 
 def test_an_unknown_count_is_missing_in_pandas_and_minus_one_in_xarray():
-    points = [SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4, 0.6007, 0.60096, equilibria=3),
-              SweepPoint({"nu0": 0.61}, "failed", NAN, NAN, NAN, NAN, NAN, error="left the range")]
+    points = [
+        SweepPoint({"nu0": 0.6}, "periodic", 26.08, 0.0383, 1.3e-4, 0.6007, 0.60096, equilibria=3),
+        SweepPoint({"nu0": 0.61}, "failed", NAN, NAN, NAN, NAN, NAN, error="left the range"),
+    ]
     result = SweepResult.of_points(("nu0",), points, "exact", {"nu": 0.6007, "nu1": None, "rate": 0.0})
     frame = result.to_pandas()
     assert frame["equilibria"].iloc[0] == 3 and frame["equilibria"].isna().tolist() == [False, True]
@@ -134,8 +136,10 @@ def test_a_1d_sweep_as_a_dataset(line):
     assert_same(ds[K].values, line.column(K))
     for key in RESULT_COLUMNS:
         assert_same(ds[key].values, line.column(key))
-    assert ds[K].attrs == {"units": "N/m", "long_name": granosc.scenario_model("fig6").model.quantity(K)
-                           .parameter.description}
+    assert ds[K].attrs == {
+        "units": "N/m",
+        "long_name": granosc.scenario_model("fig6").model.quantity(K).parameter.description,
+    }
     assert ds["frequency_hz"].attrs == {"units": "Hz", "long_name": column("frequency_hz").description}
     assert "units" not in ds["kind"].attrs and ds["kind"].attrs["long_name"] == column("kind").description
     assert ds.attrs["method"] == "exact" and ds.attrs["start_nu"] == 0.6007 and "start_nu1" not in ds.attrs
@@ -166,8 +170,11 @@ def test_points_that_are_no_grid_have_one_dimension():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.lists(st.floats(-1e6, 1e6, allow_nan=False), min_size=1, max_size=4, unique=True),
-                min_size=1, max_size=3))
+@given(
+    st.lists(
+        st.lists(st.floats(-1e6, 1e6, allow_nan=False), min_size=1, max_size=4, unique=True), min_size=1, max_size=3
+    )
+)
 def test_the_axes_of_any_grid_are_found_again(axes):
     axes = [np.array(a) for a in axes]
     names = tuple(f"q{i}" for i in range(len(axes)))
@@ -259,7 +266,7 @@ def test_a_bifurcation_diagram_as_a_dataframe_is_its_csv(diagram, tmp_path):
     assert isinstance(frame["kind"].dtype, pd.CategoricalDtype)
     assert frame.attrs["units"] == {"nu0": "1", "nu": "1", "dp1_dnu_Pa": "Pa"}
     # the equilibria of the second value, in order of nu
-    assert_same(frame.xs(diagram.values[1], level="nu0")["nu"].to_numpy(), diagram.nu[1][:diagram.count()[1]])
+    assert_same(frame.xs(diagram.values[1], level="nu0")["nu"].to_numpy(), diagram.nu[1][: diagram.count()[1]])
 
 
 def test_a_bifurcation_diagrams_folds_as_a_dataframe(diagram):
@@ -324,11 +331,12 @@ def test_a_trajectorys_steps_as_a_dataframe(run, fig6):
 
 
 @pytest.mark.parametrize("package", ["pandas", "xarray"])
-def test_a_missing_package_is_one_error_naming_it_and_its_install(monkeypatch, package, line, diagram, run,
-                                                                  tmp_path):
+def test_a_missing_package_is_one_error_naming_it_and_its_install(monkeypatch, package, line, diagram, run, tmp_path):
     monkeypatch.setitem(sys.modules, package, None)  # import pandas/xarray now raises ModuleNotFoundError
-    calls = {"pandas": [line.to_pandas, diagram.to_pandas, run.to_pandas],
-             "xarray": [line.to_xarray, diagram.to_xarray]}[package]
+    calls = {
+        "pandas": [line.to_pandas, diagram.to_pandas, run.to_pandas],
+        "xarray": [line.to_xarray, diagram.to_xarray],
+    }[package]
     for call in calls:
         with pytest.raises(GranoscError) as caught:
             call()
@@ -342,14 +350,19 @@ def test_a_package_that_fails_to_import_is_named_with_why(monkeypatch, line):
         raise ImportError("libstdc++ too old")
 
     monkeypatch.setattr(frames.importlib, "import_module", broken)
-    with pytest.raises(GranoscError, match=r"SweepResult.to_pandas\(\) needs pandas, which fails to import "
-                                           r"\(libstdc\+\+ too old\): pip install 'granosc\[pandas\]'"):
+    with pytest.raises(
+        GranoscError,
+        match=r"SweepResult.to_pandas\(\) needs pandas, which fails to import "
+        r"\(libstdc\+\+ too old\): pip install 'granosc\[pandas\]'",
+    ):
         line.to_pandas()
 
 
 def test_pandas_and_xarray_are_imported_only_when_asked():
-    code = ("import sys, granosc, granosc.analysis.sweep, granosc.analysis.bifurcation, "
-            "granosc.analysis.trajectory, granosc.analysis.frames, granosc.analysis.columns; "
-            "print([m for m in ('pandas', 'xarray') if m in sys.modules])")
+    code = (
+        "import sys, granosc, granosc.analysis.sweep, granosc.analysis.bifurcation, "
+        "granosc.analysis.trajectory, granosc.analysis.frames, granosc.analysis.columns; "
+        "print([m for m in ('pandas', 'xarray') if m in sys.modules])"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

@@ -39,8 +39,7 @@ BASE: dict = {
 #: Keys a mutation may replace: every key of the tables above but the step
 #: limit (a fuzzed limit would make a run of a million steps), plus keys the
 #: grammar does not have.
-KEYS = [(table, key) for table, keys in BASE.items() if isinstance(keys, dict) for key in keys
-        if key != "max_steps"]
+KEYS = [(table, key) for table, keys in BASE.items() if isinstance(keys, dict) for key in keys if key != "max_steps"]
 LAW_KEYS = sorted({key for law in BASE["laws"] for key in law})
 UNITS = ["", "mm", "d", "mg/d", "Pa", "deg", "s", "1/s", "kg/m^3", "m/s^2", "sqrt(g/d)", "furlong", "%", "°"]
 
@@ -49,14 +48,19 @@ numbers = st.one_of(
     st.integers(min_value=-(10**400), max_value=10**400),
     st.sampled_from([0, -1, 1, 0.5, 1e-320, 1e300, -0.0, 10**100, 2**63]),
 )
-unit_strings = st.builds(lambda x, u: f"{x!r} {u}".strip(), st.floats(allow_nan=True, allow_infinity=True),
-                         st.sampled_from(UNITS))
-texts = st.one_of(st.text(max_size=40), st.sampled_from(["", " ", "6/5", "1/0", "nu0", "cubic.K", "\x00", "x" * 5000,
-                                                         "1e4 mg/d:1e7 mg/d:3", "\ufeff0.6"]))
+unit_strings = st.builds(
+    lambda x, u: f"{x!r} {u}".strip(), st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(UNITS)
+)
+texts = st.one_of(
+    st.text(max_size=40),
+    st.sampled_from(["", " ", "6/5", "1/0", "nu0", "cubic.K", "\x00", "x" * 5000, "1e4 mg/d:1e7 mg/d:3", "\ufeff0.6"]),
+)
 scalars = st.one_of(numbers, unit_strings, texts, st.booleans())
-values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=4),
-                                                        st.dictionaries(st.text(max_size=8), inner, max_size=3)),
-                      max_leaves=8)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=8), inner, max_size=3)),
+    max_leaves=8,
+)
 
 
 def toml_value(value) -> str:
@@ -106,8 +110,9 @@ def documents(draw) -> dict:
         law = doc["laws"][draw(st.integers(0, len(doc["laws"]) - 1))]
         law[draw(st.sampled_from(LAW_KEYS + ["C1", "s_a", "label", "subtract_steady", "nu_0"]))] = draw(values)
     if draw(st.integers(0, 9)) == 0:
-        doc[draw(st.sampled_from(["flow", "grains", "solve", "initial"]))][draw(st.text(min_size=1, max_size=8))] = \
+        doc[draw(st.sampled_from(["flow", "grains", "solve", "initial"]))][draw(st.text(min_size=1, max_size=8))] = (
             draw(values)
+        )
     if draw(st.integers(0, 9)) == 0:
         doc[draw(st.sampled_from(["laws", "flow", "extras", "experiment", "contraction", "booming"]))] = draw(values)
     return doc
@@ -135,8 +140,13 @@ def test_a_fuzzed_model_file_keeps_the_contract(tmp_path_factory, capsys, doc, c
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(text=st.one_of(st.text(max_size=200), st.binary(max_size=200).map(lambda b: b.decode("latin-1")),
-                      st.builds(lambda doc, cut: toml(doc)[:cut], documents(), st.integers(0, 400))))
+@given(
+    text=st.one_of(
+        st.text(max_size=200),
+        st.binary(max_size=200).map(lambda b: b.decode("latin-1")),
+        st.builds(lambda doc, cut: toml(doc)[:cut], documents(), st.integers(0, 400)),
+    )
+)
 def test_fuzzed_text_keeps_the_contract(tmp_path_factory, capsys, text):
     path = tmp_path_factory.mktemp("fuzz") / "model.toml"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
@@ -163,8 +173,13 @@ def test_through_a_subprocess(tmp_path, case):
     path = tmp_path / "model.toml"
     path.write_text(SUBPROCESS_CASES[case], encoding="utf-8")
     before = path.read_bytes()
-    done = subprocess.run([sys.executable, "-m", "granosc", "analyze", str(path)], capture_output=True, text=True,
-                          env={**os.environ, "GRANOSC_DEBUG": ""}, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "granosc", "analyze", str(path)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "GRANOSC_DEBUG": ""},
+        timeout=300,
+    )
     check_contract(done.returncode, done.stdout, done.stderr)
     assert (done.returncode == 0) == (case in ("bom", "valid"))
     assert path.read_bytes() == before

@@ -15,8 +15,9 @@ def fig6():
     return granosc.scenario_model("fig6")
 
 
-@pytest.mark.parametrize("bounds", [dict(lower=1.0, upper=0.0), dict(lower=0.5, upper=0.5),
-                                    dict(lower=0.5, upper=0.5, lower_open=False)])
+@pytest.mark.parametrize(
+    "bounds", [dict(lower=1.0, upper=0.0), dict(lower=0.5, upper=0.5), dict(lower=0.5, upper=0.5, lower_open=False)]
+)
 def test_a_parameter_range_that_leaves_no_value_is_refused(bounds):
     with pytest.raises(granosc.ParameterError, match=r"parameter x: lower = .* upper = .* leave no value"):
         granosc.Parameter("x", "1", "a quantity", **bounds)
@@ -40,8 +41,9 @@ def test_with_parameter_of_a_parameter_the_law_does_not_have_is_an_error(fig6):
         fig6.model.with_parameter("cubic.K", 1.0)
 
 
-@pytest.mark.parametrize("value, strict", [("1", True), ("yes", True), ("ON", True), ("0", False), ("off", False),
-                                           ("", False)])
+@pytest.mark.parametrize(
+    "value, strict", [("1", True), ("yes", True), ("ON", True), ("0", False), ("off", False), ("", False)]
+)
 def test_strict_plugins_switch_reads_on_and_off(monkeypatch, value, strict):
     monkeypatch.setenv("GRANOSC_STRICT_PLUGINS", value)
     assert Registry(entry_points=False).strict is strict
@@ -60,13 +62,17 @@ def test_strict_plugins_switch_with_another_value_is_an_error(monkeypatch, run_c
     monkeypatch.setattr(reg, "_REGISTRY", None)
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--param", "K", "--range", "3:4:2"], "--param K: linear_contact.K is given more than once"),
-    (["--param", "linear_contact.K", "--range", "3:4:2"], "linear_contact.K is given more than once"),
-    (["--scheduler", ""], "--scheduler '': expected a scheduler address"),
-    (["--scheduler", "   "], "--scheduler '': expected a scheduler address"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--param", "K", "--range", "3:4:2"], "--param K: linear_contact.K is given more than once"),
+        (["--param", "linear_contact.K", "--range", "3:4:2"], "linear_contact.K is given more than once"),
+        (["--scheduler", ""], "--scheduler '': expected a scheduler address"),
+        (["--scheduler", "   "], "--scheduler '': expected a scheduler address"),
+    ],
+)
 def test_sweep_arguments_that_would_be_dropped_are_errors(run_cli, extra, message):
-    status, out, err = run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:2e4:2", "--unit", "mg/d",
-                               *extra)
+    status, out, err = run_cli(
+        "sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:2e4:2", "--unit", "mg/d", *extra
+    )
     assert status == 2 and out == "" and err.count("\n") == 1 and message in err.replace("'   '", "''")

@@ -67,8 +67,14 @@ def _sigint_default() -> None:
 
 
 def start(tmp_path: Path, *argv: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "granosc", *argv], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, preexec_fn=_sigint_default)
+    return subprocess.Popen(
+        [sys.executable, "-m", "granosc", *argv],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_sigint_default,
+    )
 
 
 @pytest.fixture(autouse=True)
@@ -207,8 +213,9 @@ def test_an_interrupted_sweep_cancels_its_pending_pieces():
 
     with executor:
         with pytest.raises(KeyboardInterrupt):
-            granosc.sweep(model, {"K": [400.0 + k for k in range(40)]}, nu1=5e-4, executor=executor, chunks=20,
-                          progress=progress)
+            granosc.sweep(
+                model, {"K": [400.0 + k for k in range(40)]}, nu1=5e-4, executor=executor, chunks=20, progress=progress
+            )
         executor.release.set()
     # the first piece ran; the second may have started (then it cannot be cancelled); the other 18 never ran
     assert not executor.futures[0].cancelled() and sum(f.cancelled() for f in executor.futures[1:]) >= 18
@@ -228,8 +235,10 @@ def test_workers_beyond_the_cap_are_one_line(capsys, model, n):
     with pytest.raises(SystemExit) as info:
         cli.main(["sweep", str(model), "--param", "K", "--range", "1e4 mg/d:1e5 mg/d:3", "--workers", n])
     assert info.value.code == 2
-    assert capsys.readouterr().err == (f"granosc: error: --workers {n}: expected 1 to {max_workers()} "
-                                       f"({WORKERS_PER_CORE} per core on {os.cpu_count() or 1} cores)\n")
+    assert capsys.readouterr().err == (
+        f"granosc: error: --workers {n}: expected 1 to {max_workers()} "
+        f"({WORKERS_PER_CORE} per core on {os.cpu_count() or 1} cores)\n"
+    )
 
 
 def test_no_temporary_file_is_left_by_an_interrupted_write(tmp_path):
@@ -248,8 +257,10 @@ def test_no_temporary_file_is_left_by_an_interrupted_write(tmp_path):
 # exit (status -2) once a KeyboardInterrupt has passed through a C-level PyRun_String, even though
 # the command caught it.
 
+
 def _signalled(then):
     """A stand-in for a command's function: Ctrl-C to this process, then ``then``."""
+
     def command(args):
         try:
             os.kill(os.getpid(), signal.SIGINT)
@@ -257,6 +268,7 @@ def _signalled(then):
         except KeyboardInterrupt:
             return then()
         raise AssertionError("SIGINT never arrived")
+
     return command
 
 
@@ -278,6 +290,7 @@ def test_what_a_ctrl_c_became_is_still_interrupted(capsys, monkeypatch, model, t
 def _in_a_weakref_callback(args):
     """A command whose Ctrl-C lands inside a weak-reference callback (as in
     importlib's module locks): Python only reports it and goes on."""
+
     class Thing:
         pass
 
@@ -326,7 +339,15 @@ def test_an_interrupt_through_pyrun_string_exits_130_not_by_sigint(tmp_path, mod
         "    run(b'import os, signal, time\\nos.kill(os.getpid(), signal.SIGINT)\\ntime.sleep(20)\\n', 257, {}, {})\n"
         "cli.cmd_analyze = command\n"
         f"sys.argv = ['granosc', 'analyze', {str(model)!r}]\n"
-        "cli.entry()\n", encoding="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "run"], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=HANG_GUARD * 3, preexec_fn=_sigint_default)
+        "cli.entry()\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "run"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=HANG_GUARD * 3,
+        preexec_fn=_sigint_default,
+    )
     assert (proc.returncode, proc.stderr, proc.stdout) == (130, "granosc: interrupted\n", "")

@@ -24,17 +24,27 @@ BOOM = '[booming]\nG = "44 GPa"\npsi = 0.08\ncontacts = 4\nband = ["70 Hz", "110
 def plugin(name, **hooks):
     mod = types.ModuleType(name)
     for hook, items in hooks.items():
+
         def impl(register, items=items):
             for item in items:
                 register(item)
+
         setattr(mod, hook, hookimpl(impl))
     return mod
 
 
 def other_stiffness(name="dem_stiffness"):
-    g, psi, k = (granosc.Parameter(n, u, n, lower=lo) for n, u, lo in (("G", "Pa", 0.0), ("psi", "1", -1.0), ("k", "1", 0.0)))
-    return granosc.Relation(name=name, quantity="K", unit="N/m", summary="a stiffness", parameters=(g, psi, k),
-                            formula=lambda G, psi, k: G * 1e-6 * k)
+    g, psi, k = (
+        granosc.Parameter(n, u, n, lower=lo) for n, u, lo in (("G", "Pa", 0.0), ("psi", "1", -1.0), ("k", "1", 0.0))
+    )
+    return granosc.Relation(
+        name=name,
+        quantity="K",
+        unit="N/m",
+        summary="a stiffness",
+        parameters=(g, psi, k),
+        formula=lambda G, psi, k: G * 1e-6 * k,
+    )
 
 
 # -- roles -------------------------------------------------------------------------------------------
@@ -55,15 +65,19 @@ def test_role_none_and_several(registry):
     with registered(plugin("second_stiffness", granosc_register_relations=[other_stiffness()])):
         with pytest.raises(granosc.UnknownNameError) as exc:
             roles.relation_for(registry, roles.CONTACT_STIFFNESS, choose="pick one")
-        assert str(exc.value) == ("several relations give a contact stiffness from the grain material (K in N/m from "
-                                  "G, psi, k): dem_stiffness, hertz_stiffness; pick one")
+        assert str(exc.value) == (
+            "several relations give a contact stiffness from the grain material (K in N/m from "
+            "G, psi, k): dem_stiffness, hertz_stiffness; pick one"
+        )
 
 
 def test_check_role_says_what_the_relation_gives(registry):
     with pytest.raises(granosc.UnknownNameError) as exc:
         roles.check_role(registry.relation("hertz_modulus"), roles.CONTACT_STIFFNESS)
-    assert str(exc.value) == ("relation 'hertz_modulus' gives M in N from G, psi, d; expected a contact stiffness "
-                              "from the grain material (K in N/m from G, psi, k)")
+    assert str(exc.value) == (
+        "relation 'hertz_modulus' gives M in N from G, psi, d; expected a contact stiffness "
+        "from the grain material (K in N/m from G, psi, k)"
+    )
 
 
 # -- [booming] stiffness -----------------------------------------------------------------------------
@@ -84,19 +98,27 @@ def test_booming_key_names_the_relation_and_changes_the_number():
         # two relations fit and the file names none: one clear error naming both and the key
         with pytest.raises(granosc.ConfigError) as exc:
             loads(FIG6 + BOOM, source="g.toml")
-        assert str(exc.value) == ('g.toml: [booming]: several relations give a contact stiffness from the grain '
-                                  'material (K in N/m from G, psi, k): dem_stiffness, hertz_stiffness; '
-                                  'name one with stiffness = "<relation>"')
+        assert str(exc.value) == (
+            "g.toml: [booming]: several relations give a contact stiffness from the grain "
+            "material (K in N/m from G, psi, k): dem_stiffness, hertz_stiffness; "
+            'name one with stiffness = "<relation>"'
+        )
         # the shipped scenario names its relation, so it still reads
         assert granosc.scenario_model("booming_quartz").booming.stiffness == "hertz_stiffness"
 
 
-@pytest.mark.parametrize("value, expected", [
-    ('"nope"', "g.toml: [booming]: stiffness: unknown relation 'nope'"),
-    ("3", "g.toml: [booming]: stiffness = 3: expected a relation name"),
-    ('"hertz_modulus"', "g.toml: [booming]: stiffness = 'hertz_modulus': relation 'hertz_modulus' gives M in N "
-                        "from G, psi, d; expected a contact stiffness from the grain material (K in N/m from G, psi, k)"),
-])
+@pytest.mark.parametrize(
+    "value, expected",
+    [
+        ('"nope"', "g.toml: [booming]: stiffness: unknown relation 'nope'"),
+        ("3", "g.toml: [booming]: stiffness = 3: expected a relation name"),
+        (
+            '"hertz_modulus"',
+            "g.toml: [booming]: stiffness = 'hertz_modulus': relation 'hertz_modulus' gives M in N "
+            "from G, psi, d; expected a contact stiffness from the grain material (K in N/m from G, psi, k)",
+        ),
+    ],
+)
 def test_bad_booming_stiffness(value, expected):
     with pytest.raises(granosc.ConfigError) as exc:
         loads(FIG6 + BOOM + f"stiffness = {value}\n", source="g.toml")
@@ -122,7 +144,10 @@ def test_booming_default_comes_from_the_scenario(registry):
     assert registry.default_scenario().name == "fig6"
     with pytest.raises(granosc.PluginError) as exc:
         registry.default_scenario("sweep")
-    assert str(exc.value) == "no plugin provides a default scenario for granosc sweep; give a model file or --scenario NAME"
+    assert (
+        str(exc.value)
+        == "no plugin provides a default scenario for granosc sweep; give a model file or --scenario NAME"
+    )
 
 
 def test_two_defaults_for_one_command_rejected():
@@ -133,7 +158,8 @@ def test_two_defaults_for_one_command_rejected():
         reg.add_plugin(plugin("mine", granosc_register_scenarios=[mine]), distribution="my-dist")
     assert str(exc.value).endswith(
         "scenario 'my_booming' of plugin 'mine' (my-dist) is marked the default of granosc booming, but scenario "
-        "'booming_quartz' of plugin 'scenarios' (granosc) is its default already")
+        "'booming_quartz' of plugin 'scenarios' (granosc) is its default already"
+    )
     assert reg.default_scenario("booming").name == "booming_quartz"
 
 
@@ -167,8 +193,10 @@ def test_booming_command_without_a_default_is_one_line(monkeypatch, capsys):
         reset_registry()
     err = capsys.readouterr().err
     assert status == 2
-    assert err == ("granosc: error: no plugin provides a default scenario for granosc booming; "
-                   "give a model file or --scenario NAME\n")
+    assert err == (
+        "granosc: error: no plugin provides a default scenario for granosc booming; "
+        "give a model file or --scenario NAME\n"
+    )
 
 
 # -- reproduce: figures in the order of their names ---------------------------------------------------
@@ -178,15 +206,23 @@ def test_figures_sort_by_name_with_numbers_as_numbers():
     from granosc.output.reproduce import figure_order
 
     names = ["fig6_literal", "fig10", "fig6", "fig4", "fig6_contracted", "fig6_literal_near", "fig6_literal_contracted"]
-    assert sorted(names, key=figure_order) == ["fig4", "fig6", "fig6_contracted", "fig6_literal",
-                                           "fig6_literal_contracted", "fig6_literal_near", "fig10"]
+    assert sorted(names, key=figure_order) == [
+        "fig4",
+        "fig6",
+        "fig6_contracted",
+        "fig6_literal",
+        "fig6_literal_contracted",
+        "fig6_literal_near",
+        "fig10",
+    ]
 
 
 def test_booming_without_a_p0_provider_says_so():
     from .conftest import FIG6_TOML
 
-    reg = Registry([m for m in DEFAULT_PLUGINS if not m.endswith(".kinetic")], entry_points=False, strict=True,
-                   disabled=())
+    reg = Registry(
+        [m for m in DEFAULT_PLUGINS if not m.endswith(".kinetic")], entry_points=False, strict=True, disabled=()
+    )
     text = FIG6_TOML.replace("nu0 = 0.600", 'nu0 = 0.600\nT0 = "4.9e-3 g d"') + "\n" + BOOM
     mf = loads(text, source="g.toml", registry=reg)
     assert "p0" not in mf.model.constants
@@ -198,8 +234,11 @@ def test_booming_without_a_p0_provider_says_so():
 def test_grains_without_a_mass_relation_say_so():
     from .conftest import FIG6_TOML
 
-    reg = Registry([m for m in DEFAULT_PLUGINS if not m.endswith(".hertz")], entry_points=False, strict=True,
-                   disabled=())
+    reg = Registry(
+        [m for m in DEFAULT_PLUGINS if not m.endswith(".hertz")], entry_points=False, strict=True, disabled=()
+    )
     with pytest.raises(granosc.ConfigError) as exc:
         loads(FIG6_TOML, source="g.toml", registry=reg)
-    assert str(exc.value) == "g.toml: [grains]: no registered relation gives the mass of one grain (m in kg from rho_s, d)"
+    assert (
+        str(exc.value) == "g.toml: [grains]: no registered relation gives the mass of one grain (m in kg from rho_s, d)"
+    )

@@ -50,7 +50,10 @@ def test_of_absent_missing_and_not_a_table():
 def test_unknown_key_lists_the_allowed_and_suggests():
     with pytest.raises(granosc.ConfigError) as exc:
         table(duration=1, period=2).allow("duration", "periods", "rtol")
-    assert message(exc) == "f.toml: [solve]: unknown key 'period' (did you mean 'periods'?); expected duration, periods, rtol"
+    assert (
+        message(exc)
+        == "f.toml: [solve]: unknown key 'period' (did you mean 'periods'?); expected duration, periods, rtol"
+    )
     with pytest.raises(granosc.ConfigError) as exc:
         table(zzz=1).allow("duration", "periods")
     assert message(exc) == "f.toml: [solve]: unknown key 'zzz'; expected duration, periods"
@@ -100,7 +103,9 @@ def test_quantity_parses_units_and_checks_the_range():
     assert message(exc) == "f.toml: [solve]: nu = 1.5 is out of range; expected 0 < nu < 1"
     with pytest.raises(granosc.ConfigError) as exc:
         table(H0="40 d").quantity("H0", LENGTH, None)
-    assert message(exc) == "f.toml: [solve]: H0 = '40 d': the reduced unit 'd' needs the grains (d, rho_s, g) to be known"
+    assert (
+        message(exc) == "f.toml: [solve]: H0 = '40 d': the reduced unit 'd' needs the grains (d, rho_s, g) to be known"
+    )
     with pytest.raises(granosc.ConfigError) as exc:
         table().at("[experiment] values").number(True, NU, None)
     assert message(exc).startswith("f.toml: [experiment] values: nu = True: expected a number")
@@ -130,17 +135,29 @@ def test_suggestion():
 # -- suggestions in whole files (each improved message of the split) ---------------------------------
 
 
-@pytest.mark.parametrize("replace, expected", [
-    (("[flow]", "[solver]\nx = 1\n\n[flow]"),
-     "f.toml: unknown table or key 'solver' at the top level (did you mean 'solve'?); expected tables [model], "
-     "[grains], [flow], [laws], [contraction], [initial], [solve], [experiment], [booming]"),
-    (("g = 9.81", "g = 9.81\nrho = 3"), "f.toml: [grains]: unknown key 'rho' (did you mean 'rho_s'?); expected d, rho_s, g"),
-    (("nu0 = 0.600", "nu0 = 0.600\nyoverH = 0.5"),
-     "f.toml: [flow]: unknown key 'yoverH' (did you mean 'y_over_H'?); "
-     "expected phi, H0, nu0, T0, p0, c_hat, e, y_over_H"),
-    (("[grains]", '[model]\nnme = "x"\n\n[grains]'),
-     "f.toml: [model]: unknown key 'nme' (did you mean 'name'?); expected name, description, extends"),
-])
+@pytest.mark.parametrize(
+    "replace, expected",
+    [
+        (
+            ("[flow]", "[solver]\nx = 1\n\n[flow]"),
+            "f.toml: unknown table or key 'solver' at the top level (did you mean 'solve'?); expected tables [model], "
+            "[grains], [flow], [laws], [contraction], [initial], [solve], [experiment], [booming]",
+        ),
+        (
+            ("g = 9.81", "g = 9.81\nrho = 3"),
+            "f.toml: [grains]: unknown key 'rho' (did you mean 'rho_s'?); expected d, rho_s, g",
+        ),
+        (
+            ("nu0 = 0.600", "nu0 = 0.600\nyoverH = 0.5"),
+            "f.toml: [flow]: unknown key 'yoverH' (did you mean 'y_over_H'?); "
+            "expected phi, H0, nu0, T0, p0, c_hat, e, y_over_H",
+        ),
+        (
+            ("[grains]", '[model]\nnme = "x"\n\n[grains]'),
+            "f.toml: [model]: unknown key 'nme' (did you mean 'name'?); expected name, description, extends",
+        ),
+    ],
+)
 def test_unknown_keys_in_files_suggest(replace, expected):
     with pytest.raises(granosc.ConfigError) as exc:
         loads(FIG6_TOML.replace(*replace), source="f.toml")
@@ -153,8 +170,10 @@ def test_unknown_keys_of_initial_and_solve_suggest():
     assert message(exc) == "f.toml: [initial]: unknown key 'nu2' (did you mean 'nu'?); expected nu, nu1, rate"
     with pytest.raises(granosc.ConfigError) as exc:
         loads(FIG6_TOML + "\n[solve]\nperiod = 2\n", source="f.toml")
-    assert message(exc) == ("f.toml: [solve]: unknown key 'period' (did you mean 'periods'?); "
-                            "expected duration, periods, rtol, atol, max_step, method, max_steps")
+    assert message(exc) == (
+        "f.toml: [solve]: unknown key 'period' (did you mean 'periods'?); "
+        "expected duration, periods, rtol, atol, max_step, method, max_steps"
+    )
 
 
 # -- extends -------------------------------------------------------------------------------------------
@@ -180,9 +199,18 @@ def test_parse_laws_entry_not_a_table(registry):
 # -- units ---------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("2e5 mg/d", True), ("0.5", True), ("-1.5e-3 s", True), (".5 Hz", True),
-    ("linear_contact.K", False), ("nu0", False), ("", False), ("mg/d 2", False),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("2e5 mg/d", True),
+        ("0.5", True),
+        ("-1.5e-3 s", True),
+        (".5 Hz", True),
+        ("linear_contact.K", False),
+        ("nu0", False),
+        ("", False),
+        ("mg/d 2", False),
+    ],
+)
 def test_is_quantity(text, expected):
     assert is_quantity(text) is expected

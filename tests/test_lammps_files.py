@@ -25,8 +25,10 @@ from granosc.dem import run as rn
 from granosc.errors import ConfigError
 
 SERIES_HEADER = "# Time-averaged data for fix series\n# TimeStep v_t v_zcm\n"
-SLABS_HEADER = ("# Chunk-averaged data for fix slabs and group flow\n# Timestep Number-of-chunks Total-count\n"
-                "# Chunk Coord1 Ncount density/number\n")
+SLABS_HEADER = (
+    "# Chunk-averaged data for fix slabs and group flow\n# Timestep Number-of-chunks Total-count\n"
+    "# Chunk Coord1 Ncount density/number\n"
+)
 
 
 def series_text(steps) -> str:
@@ -34,8 +36,9 @@ def series_text(steps) -> str:
 
 
 def slabs_text(steps) -> str:
-    return SLABS_HEADER + "".join(f"{s} 2 {s % 5}\n  1 0.5 {s % 3} {s * 0.01!r}\n  2 1.5 0 {s * 1e-3!r}\n"
-                                  for s in steps)
+    return SLABS_HEADER + "".join(
+        f"{s} 2 {s % 5}\n  1 0.5 {s % 3} {s * 0.01!r}\n  2 1.5 0 {s * 1e-3!r}\n" for s in steps
+    )
 
 
 def test_the_old_names_are_the_new_readers():
@@ -52,7 +55,7 @@ def test_stitcher_and_numeric_reader_keep_the_same_samples(tmp_path_factory, chu
     steps = range(0, 200, 10)
     text = (slabs_text if chunked else series_text)(steps)
     head = len(SLABS_HEADER if chunked else SERIES_HEADER)
-    text = text[:head + int(cut * (len(text) - head))]
+    text = text[: head + int(cut * (len(text) - head))]
     path = tmp_path_factory.mktemp("f") / "out.dat"
     path.write_text(text)
     blocks = lf.read_blocks(text, chunked=chunked)
@@ -76,13 +79,19 @@ def test_a_header_written_again_and_a_blank_line():
     assert blocks.steps == (0, 10) and blocks.dropped == 5
 
 
-@pytest.mark.parametrize("text, chunked, problem", [
-    (series_text([0]) + "1.5 0.1 0.2\n", False, (4, "'1.5': the step is not a whole number")),
-    (series_text([0]) + "# TimeStep v_t\n10 1.0\n", False, (4, "columns v_t; before, v_t v_zcm")),
-    (slabs_text([0]) + "20.0 2 1\n", True, (7, "'20.0 2 1': the step and the number of chunks are not whole "
-                                              "numbers")),
-    (slabs_text([0]) + "20 1 1\n  1 0.5 1\n", True, (8, "3 fields; expected 4")),
-])
+@pytest.mark.parametrize(
+    "text, chunked, problem",
+    [
+        (series_text([0]) + "1.5 0.1 0.2\n", False, (4, "'1.5': the step is not a whole number")),
+        (series_text([0]) + "# TimeStep v_t\n10 1.0\n", False, (4, "columns v_t; before, v_t v_zcm")),
+        (
+            slabs_text([0]) + "20.0 2 1\n",
+            True,
+            (7, "'20.0 2 1': the step and the number of chunks are not whole numbers"),
+        ),
+        (slabs_text([0]) + "20 1 1\n  1 0.5 1\n", True, (8, "3 fields; expected 4")),
+    ],
+)
 def test_split_says_where_the_format_stops(tmp_path, text, chunked, problem):
     s = lf.split(text, chunked=chunked)
     assert s.problem == problem

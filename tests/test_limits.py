@@ -30,11 +30,14 @@ def one_line(status, out, err):
 SWEEP = ("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4:2e4:2", "--unit", "mg/d")
 
 
-@pytest.mark.parametrize("address, message", [
-    ("not a url!!", "--scheduler 'not a url!!': expected a scheduler address such as tcp://host:8786"),
-    ("zzz://host", "--scheduler 'zzz://host': unknown address scheme 'zzz'; expected one of tcp, tls"),
-    ("host:99999999", "expected a scheduler address"),
-])
+@pytest.mark.parametrize(
+    "address, message",
+    [
+        ("not a url!!", "--scheduler 'not a url!!': expected a scheduler address such as tcp://host:8786"),
+        ("zzz://host", "--scheduler 'zzz://host': unknown address scheme 'zzz'; expected one of tcp, tls"),
+        ("host:99999999", "expected a scheduler address"),
+    ],
+)
 def test_a_scheduler_address_dask_cannot_read_is_one_line(run_cli, address, message):
     assert message in one_line(*run_cli(*SWEEP, "--scheduler", address))
 
@@ -44,13 +47,16 @@ def test_a_figure_with_an_unknown_extension_is_one_line(run_cli, write_model, fi
     assert "x.docx" in err and "docx" in err
 
 
-@pytest.mark.parametrize("table, key, old, new", [
-    ("solve", "periods", "periods = 2", f"periods = {BIG}"),
-    ("flow", "H0", 'H0 = "40 d"', f"H0 = {BIG}"),
-    ("flow", "nu0", "nu0 = 0.600", f"nu0 = {BIG}"),
-    ("grains", "d", 'd = "0.4 mm"', f"d = {BIG}"),
-    ("initial", "nu", "nu = 0.600700140441", f"nu = {BIG}"),
-])
+@pytest.mark.parametrize(
+    "table, key, old, new",
+    [
+        ("solve", "periods", "periods = 2", f"periods = {BIG}"),
+        ("flow", "H0", 'H0 = "40 d"', f"H0 = {BIG}"),
+        ("flow", "nu0", "nu0 = 0.600", f"nu0 = {BIG}"),
+        ("grains", "d", 'd = "0.4 mm"', f"d = {BIG}"),
+        ("initial", "nu", "nu = 0.600700140441", f"nu = {BIG}"),
+    ],
+)
 def test_a_400_digit_integer_anywhere_in_a_file_is_one_line(run_cli, write_model, fig6_text, table, key, old, new):
     assert old in fig6_text
     err = one_line(*run_cli("solve", write_model(fig6_text.replace(old, new, 1))))
@@ -79,14 +85,19 @@ def test_arrays_nested_as_deep_as_a_model_needs_are_read():
 
 # -- item 8: tidy stderr ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("extra, message", [
-    ("rtol = 1e-20", "rtol = 1e-20 is out of range; expected 2.22045e-14 <= rtol <= 0.1"),
-    ("rtol = 0.9", "rtol = 0.9 is out of range"),
-    ("atol = 1e-300", "atol = 1e-300 is out of range; expected 1e-30 <= atol <= 0.1"),
-    ("atol = 1e300", "atol = 1e+300 is out of range"),
-])
-def test_tolerances_the_integrators_would_override_or_fail_on_are_one_line(run_cli, write_model, fig6_text, extra,
-                                                                           message):
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        ("rtol = 1e-20", "rtol = 1e-20 is out of range; expected 2.22045e-14 <= rtol <= 0.1"),
+        ("rtol = 0.9", "rtol = 0.9 is out of range"),
+        ("atol = 1e-300", "atol = 1e-300 is out of range; expected 1e-30 <= atol <= 0.1"),
+        ("atol = 1e300", "atol = 1e+300 is out of range"),
+    ],
+)
+def test_tolerances_the_integrators_would_override_or_fail_on_are_one_line(
+    run_cli, write_model, fig6_text, extra, message
+):
     assert message in one_line(*run_cli("solve", write_model(fig6_text + extra + "\n")))
 
 
@@ -115,10 +126,17 @@ def test_a_huge_rate_is_one_line_not_an_overflow(run_cli, write_model, fig6_text
     assert "d nu/dt = 1e+200 1/s: expected |rate| <= 1e+100 1/s" in err
 
 
-@pytest.mark.parametrize("old, new", [("nu0 = 0.600", 'nu0 = "{big}"'), ("nu0 = 0.600", 'nu0 = "1 {big}"'),
-                                      ("nu0 = 0.600", "nu0 = 0.6\n{big} = 1"), ('law = "cubic"', 'law = "{big}"'),
-                                      ("periods = 2", 'periods = 2\nmethod = "{big}"'),
-                                      ("nu0 = 0.600", "nu0 = [{ones}]")])
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("nu0 = 0.600", 'nu0 = "{big}"'),
+        ("nu0 = 0.600", 'nu0 = "1 {big}"'),
+        ("nu0 = 0.600", "nu0 = 0.6\n{big} = 1"),
+        ('law = "cubic"', 'law = "{big}"'),
+        ("periods = 2", 'periods = 2\nmethod = "{big}"'),
+        ("nu0 = 0.600", "nu0 = [{ones}]"),
+    ],
+)
 def test_a_megabyte_value_is_not_echoed_in_full(run_cli, write_model, fig6_text, old, new):
     big = "x" * 10**6
     text = fig6_text.replace(old, new.format(big=big, ones=",".join(["1"] * 10**5)), 1)
@@ -127,8 +145,7 @@ def test_a_megabyte_value_is_not_echoed_in_full(run_cli, write_model, fig6_text,
 
 
 def test_a_long_range_value_is_clipped(run_cli):
-    err = one_line(*run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", f"{BIG}:2e4:2", "--unit",
-                            "mg/d"))
+    err = one_line(*run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", f"{BIG}:2e4:2", "--unit", "mg/d"))
     assert BIG not in err and "characters)" in err
 
 
@@ -159,9 +176,16 @@ def test_a_key_of_a_disabled_plugin_names_the_plugin(run_cli, write_model, fig6_
 
 # -- item 3: unbounded work, refused before it starts -------------------------------------------------
 
-@pytest.mark.parametrize("old, new", [("periods = 2", "periods = 1e9"), ("periods = 2", 'duration = "1e9 s"'),
-                                      ("periods = 2", "periods = 2\nmax_step = 1e-12"),
-                                      ("periods = 2", "periods = 1e6")])
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("periods = 2", "periods = 1e9"),
+        ("periods = 2", 'duration = "1e9 s"'),
+        ("periods = 2", "periods = 2\nmax_step = 1e-12"),
+        ("periods = 2", "periods = 1e6"),
+    ],
+)
 def test_a_run_of_too_many_steps_is_refused_naming_max_steps(run_cli, write_model, fig6_text, old, new):
     err = one_line(*run_cli("solve", write_model(fig6_text.replace(old, new))))
     assert "steps" in err and "more than max_steps = 1000000; raise the limit with max_steps = N in [solve]" in err
@@ -213,10 +237,12 @@ def test_too_many_samples_are_refused_naming_max_samples(run_cli, write_model, f
     from granosc.analysis import oscillator
 
     monkeypatch.setattr(oscillator, "MAX_SAMPLES", 10)
-    assert "more than max_samples = 10 " in one_line(*run_cli("solve", model, "--samples", "20", "--csv",
-                                                              str(tmp_path / "b.csv")))
-    status, _out, err = run_cli("solve", model, "--samples", "20", "--max-samples", "20", "--csv",
-                               str(tmp_path / "c.csv"))
+    assert "more than max_samples = 10 " in one_line(
+        *run_cli("solve", model, "--samples", "20", "--csv", str(tmp_path / "b.csv"))
+    )
+    status, _out, err = run_cli(
+        "solve", model, "--samples", "20", "--max-samples", "20", "--csv", str(tmp_path / "c.csv")
+    )
     assert status == 0 and err == "" and len((tmp_path / "c.csv").read_text().splitlines()) == 21
 
 
@@ -227,8 +253,21 @@ def test_a_range_of_too_many_points_is_refused_naming_max_points(run_cli, comman
 
 
 def test_a_grid_of_too_many_points_is_refused_before_it_is_built(run_cli):
-    err = one_line(*run_cli("sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:2e4 mg/d:100000",
-                            "--param", "nu0", "--range", "0.59:0.61:100000"))
+    err = one_line(
+        *run_cli(
+            "sweep",
+            "--scenario",
+            "fig6",
+            "--param",
+            "K",
+            "--range",
+            "1e4 mg/d:2e4 mg/d:100000",
+            "--param",
+            "nu0",
+            "--range",
+            "0.59:0.61:100000",
+        )
+    )
     assert "linear_contact.K (100000) x nu0 (100000): 1e+10 points, more than max_points = 1000000" in err
     fig6 = granosc.scenario_model("fig6")
     with pytest.raises(granosc.ParameterError, match=r"1e\+10 points, more than max_points = 1000000"):
@@ -260,6 +299,7 @@ def test_a_limit_option_out_of_range_is_one_line(capsys, option, value):
 
 # -- item 9: slow plugins ------------------------------------------------------------------------------
 
+
 def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(tmp_path, monkeypatch):
     import warnings
 
@@ -267,9 +307,12 @@ def test_a_plugin_slower_than_the_threshold_is_named_in_a_warning(tmp_path, monk
 
     _slow_distribution(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
-    with pytest.warns(PluginWarning, match=r"granosc plugin 'slow' from distribution slow-plugin took .* s to load "
-                                           r"\(more than 0 s\); every command that reads laws waits for it: "
-                                           r"GRANOSC_DISABLE_PLUGINS=slow turns it off"):
+    with pytest.warns(
+        PluginWarning,
+        match=r"granosc plugin 'slow' from distribution slow-plugin took .* s to load "
+        r"\(more than 0 s\); every command that reads laws waits for it: "
+        r"GRANOSC_DISABLE_PLUGINS=slow turns it off",
+    ):
         reg = Registry(builtins=(), slow_seconds=0.0).load()
     info = next(p for p in reg.plugins() if p.name == "slow")
     assert info.load_seconds > 0 and info.to_dict()["load_seconds"] == info.load_seconds
@@ -293,7 +336,9 @@ def _slow_distribution(tmp_path):
         "import granosc\n"
         "@granosc.hookimpl\n"
         "def granosc_register_laws(register):\n"
-        "    pass\n", encoding="utf-8")
+        "    pass\n",
+        encoding="utf-8",
+    )
     info = tmp_path / "slow_plugin-0.1.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: slow-plugin\nVersion: 0.1\n", encoding="utf-8")

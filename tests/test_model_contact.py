@@ -96,12 +96,18 @@ def test_boundary_equilibrium_at_kink(fig6_cubic, layer):
 def test_jump_at_an_edge_is_a_boundary_equilibrium(layer):
     # a law that switches on with a finite pressure: p1 jumps through zero at the edge
     spec = granosc.LawSpec(
-        name="step_test", summary="constant pressure past nu_s (test only)",
-        parameters=(granosc.Parameter("P", "Pa", "step", lower=0.0), granosc.Parameter("nu_s", "1", "edge", lower=0, upper=1)),
-        pressure=lambda P, nu_s: P + 0 * symbols.nu, domain=lambda P, nu_s: granosc.Domain(lower=nu_s),
+        name="step_test",
+        summary="constant pressure past nu_s (test only)",
+        parameters=(
+            granosc.Parameter("P", "Pa", "step", lower=0.0),
+            granosc.Parameter("nu_s", "1", "edge", lower=0, upper=1),
+        ),
+        pressure=lambda P, nu_s: P + 0 * symbols.nu,
+        domain=lambda P, nu_s: granosc.Domain(lower=nu_s),
     )
     slope = granosc.LawSpec(
-        name="slope_test", summary="linear (test only)",
+        name="slope_test",
+        summary="linear (test only)",
         parameters=(granosc.Parameter("k", "Pa", "slope", lower=0.0),),
         pressure=lambda k: -k * (symbols.nu - 0.7),
     )
@@ -272,4 +278,6 @@ def test_law_taken_as_written_is_not_subtracted(fig6_cubic, layer):
     # the potential still vanishes at nu0 and has p1/(rho_s H0^2) as its slope
     assert cw.potential(0.6) == pytest.approx(0.0, abs=1e-12)
     h = 1e-7
-    assert (cw.potential(0.605 + h) - cw.potential(0.605 - h)) / (2 * h) == pytest.approx(cw.p1(0.605) / cw.inertia, rel=1e-6)
+    assert (cw.potential(0.605 + h) - cw.potential(0.605 - h)) / (2 * h) == pytest.approx(
+        cw.p1(0.605) / cw.inertia, rel=1e-6
+    )

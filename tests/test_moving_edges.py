@@ -38,8 +38,10 @@ def _plugin():
 @pytest.fixture(scope="module")
 def vdw():
     with registered(_plugin(), "moving_edges"):
-        yield granosc.Model(granosc.law("vdw_moving", a=5.0, b=1.2),
-                            granosc.Layer(d=D, rho_s=RHO, g=G, phi=math.radians(17.5), H0=H0, nu0=0.6, T0=T0_VALUE))
+        yield granosc.Model(
+            granosc.law("vdw_moving", a=5.0, b=1.2),
+            granosc.Layer(d=D, rho_s=RHO, g=G, phi=math.radians(17.5), H0=H0, nu0=0.6, T0=T0_VALUE),
+        )
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +120,7 @@ def test_layouts_are_compiled_once_per_order_of_the_edges(fig6):
     for v in np.linspace(0.6005, 0.602, 30):
         pm.equilibria((float(v),))
     assert len(pm._layouts._cache) == 1  # nu_star stays between nu_b = 0.6 and 1
-    pm.equilibria((0.595,))              # below nu_b = nu0: the chain acts at the steady state
+    pm.equilibria((0.595,))  # below nu_b = nu0: the chain acts at the steady state
     assert len(pm._layouts._cache) == 1  # the order of the edges is the same: nu0 is not an edge
 
 
@@ -126,8 +128,10 @@ def test_a_moving_pole_of_an_undeclared_law_is_refused_naming_the_quantity():
     # the pole 1/b of a law with no declared domain cannot follow b: one line,
     # naming b and the way out, with no internal symbol in it
     with registered(plugin(vdw_spec("vdw_free"), module="test_plugin_moving_pole"), "moving_pole"):
-        model = granosc.Model(granosc.law("vdw_free", a=5.0, b=1.2),
-                              granosc.Layer(d=D, rho_s=RHO, g=G, phi=0.3, H0=H0, nu0=0.6, T0=T0_VALUE))
+        model = granosc.Model(
+            granosc.law("vdw_free", a=5.0, b=1.2),
+            granosc.Layer(d=D, rho_s=RHO, g=G, phi=0.3, H0=H0, nu0=0.6, T0=T0_VALUE),
+        )
         with pytest.raises(granosc.ParameterError) as exc:
             bifurcation(model, "b", np.linspace(1.0, 1.3, 5))
     msg = str(exc.value)
@@ -139,8 +143,9 @@ def test_a_moving_pole_of_an_undeclared_law_is_refused_naming_the_quantity():
 
 
 def test_conditional_branches_of_a_symbolic_chain_onset(fig6):
-    model = granosc.Model((fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)),
-                          fig6.layer)
+    model = granosc.Model(
+        (fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)), fig6.layer
+    )
     assert model.has_symbolic_edges and not fig6.has_symbolic_edges
     nu_star = model.symbol("linear_contact.nu_star")
     pieces = {b.name: b for b in model.conditional_branches}
@@ -168,8 +173,15 @@ def test_conditional_branches_of_an_undefined_outside_law(vdw):
 
 
 def exact_layer():
-    return granosc.Layer(d=sp.Rational(4, 10000), rho_s=2500, g=sp.Rational(981, 100), phi=sp.Rational(3, 10),
-                         H0=sp.Rational(16, 1000), nu0=sp.Rational(3, 5), T0=sp.Rational(1, 50000))
+    return granosc.Layer(
+        d=sp.Rational(4, 10000),
+        rho_s=2500,
+        g=sp.Rational(981, 100),
+        phi=sp.Rational(3, 10),
+        H0=sp.Rational(16, 1000),
+        nu0=sp.Rational(3, 5),
+        T0=sp.Rational(1, 50000),
+    )
 
 
 def test_symbolic_stability_with_the_edge_parameter_symbolic(vdw):
@@ -186,12 +198,16 @@ def test_symbolic_stability_with_the_edge_parameter_symbolic(vdw):
     assert sp.simplify(at_nu0.omega_squared - by_hand) == 0
     # its sign changes with b (a centre for 54 b^2 - 180 b + 125 < 0): not decided, but stated
     assert at_nu0.kind == "undetermined"
-    assert sp.solve(sp.numer(sp.together(at_nu0.omega_squared)), b) == [sp.Rational(5, 3) - sp.sqrt(6) * 5 / 18,
-                                                                         sp.Rational(5, 3) + sp.sqrt(6) * 5 / 18]
+    assert sp.solve(sp.numer(sp.together(at_nu0.omega_squared)), b) == [
+        sp.Rational(5, 3) - sp.sqrt(6) * 5 / 18,
+        sp.Rational(5, 3) + sp.sqrt(6) * 5 / 18,
+    ]
     # every root, put b in, is the numeric analysis' at that b where its condition holds
     for value in (sp.Rational(11, 10), sp.Rational(6, 5), sp.Rational(3, 2)):
-        want = [(float(e.nu), str(e.kind)) for e in
-                model.with_parameter("vdw_moving.b", value).equilibria(symbolic=False).equilibria]
+        want = [
+            (float(e.nu), str(e.kind))
+            for e in model.with_parameter("vdw_moving.b", value).equilibria(symbolic=False).equilibria
+        ]
         got = []
         for e in analysis.equilibria:
             r = complex(sp.N(e.nu.subs(b, value)))
@@ -204,8 +220,9 @@ def test_symbolic_stability_with_the_edge_parameter_symbolic(vdw):
 
 
 def test_symbolic_chain_onset_equilibria_hold_where_their_conditions_say(fig6):
-    model = granosc.Model((fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)),
-                          fig6.layer)
+    model = granosc.Model(
+        (fig6.laws[0], granosc.law("linear_contact", K=fig6.laws[1].values["K"], symbolic=True)), fig6.layer
+    )
     nu_star = model.symbol("linear_contact.nu_star")
     analysis = model.equilibria(symbolic=True, timeout=120)
     assert analysis.incomplete == ()

@@ -42,16 +42,25 @@ def _env(*paths: Path, **extra: str) -> dict[str, str]:
 def _pytest(tests: Path, cwd: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
     # cwd is not the distribution's folder, so its package is imported from
     # where the environment puts it (the installed copy), not from the source
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tests)],
-                          cwd=cwd, env=env, capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tests)],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
 
 
 @pytest.fixture(scope="module")
 def generated(tmp_path_factory):
     """The distribution written by the real command, in a fresh folder."""
     src = tmp_path_factory.mktemp("new-plugin") / NAME
-    out = subprocess.run([sys.executable, "-m", "granosc", "new-plugin", NAME, "--dir", str(src)],
-                         env=_env(), capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "new-plugin", NAME, "--dir", str(src)],
+        env=_env(),
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     return src, out.stdout
 
@@ -64,9 +73,23 @@ def installed(generated, tmp_path_factory):
     build = tmp_path_factory.mktemp("new-plugin-build") / "pkg"
     shutil.copytree(src, build)  # so no build/ or egg-info lands beside the sources
     target = tmp_path_factory.mktemp("new-plugin-site")
-    out = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-index", "--no-deps",
-                          "--no-build-isolation", "--target", str(target), str(build)],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-index",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(target),
+            str(build),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     return target
 
@@ -74,8 +97,7 @@ def installed(generated, tmp_path_factory):
 def test_writes_the_distribution_and_says_what_next(generated):
     src, stdout = generated
     files = sorted(str(p.relative_to(src)) for p in src.rglob("*") if p.is_file())
-    assert files == ["README.md", "granosc_scaffold_wall/__init__.py", "pyproject.toml",
-                     "tests/test_scaffold_wall.py"]
+    assert files == ["README.md", "granosc_scaffold_wall/__init__.py", "pyproject.toml", "tests/test_scaffold_wall.py"]
     assert f"distribution {NAME}, package {PACKAGE}, law {LAW}" in stdout
     assert f"cd {src} && pip install" in stdout
     pyproject = (src / "pyproject.toml").read_text()
@@ -94,14 +116,20 @@ def test_installed_distribution_passes_its_own_tests(installed, generated, tmp_p
 
 
 def test_installed_distribution_is_listed_with_its_name(installed, tmp_path):
-    out = subprocess.run([sys.executable, "-m", "granosc", "laws", "--json"], env=_env(installed), cwd=tmp_path,
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws", "--json"],
+        env=_env(installed),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     laws = {law["name"]: law for law in json.loads(out.stdout)["laws"]}
     assert laws[LAW]["distribution"] == NAME and laws[LAW]["plugin"] == LAW and laws[LAW]["version"] == "0.1.0"
     assert set(laws[LAW]["parameters"]) == {"A", "nu_star"}
-    text = subprocess.run([sys.executable, "-m", "granosc", "laws"], env=_env(installed), cwd=tmp_path,
-                          capture_output=True, text=True).stdout
+    text = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws"], env=_env(installed), cwd=tmp_path, capture_output=True, text=True
+    ).stdout
     assert f"from plugin {LAW} ({NAME} 0.1.0)" in text
 
 
@@ -133,33 +161,39 @@ def test_generated_law_in_process_is_the_quadratic_contact(tmp_path, monkeypatch
     sys.modules.pop(out.package, None)
 
 
-@pytest.mark.parametrize("name, package, law", [
-    ("granosc-wall", "granosc_wall", "wall"),
-    ("granosc-wall-plugin", "granosc_wall_plugin", "wall"),
-    ("Stiff.Contacts", "stiff_contacts", "stiff_contacts"),
-    ("granosc-plugin", "granosc_plugin", "plugin"),
-    ("granosc-3d", "granosc_3d", "granosc_3d"),  # what is left is no identifier
-    ("granosc-class", "granosc_class", "granosc_class"),  # or a keyword
-    ("w", "w", "w"),
-])
+@pytest.mark.parametrize(
+    "name, package, law",
+    [
+        ("granosc-wall", "granosc_wall", "wall"),
+        ("granosc-wall-plugin", "granosc_wall_plugin", "wall"),
+        ("Stiff.Contacts", "stiff_contacts", "stiff_contacts"),
+        ("granosc-plugin", "granosc_plugin", "plugin"),
+        ("granosc-3d", "granosc_3d", "granosc_3d"),  # what is left is no identifier
+        ("granosc-class", "granosc_class", "granosc_class"),  # or a keyword
+        ("w", "w", "w"),
+    ],
+)
 def test_names_follow_from_the_distribution_name(name, package, law):
     assert plugin_names(name) == (package, law)
 
 
-@pytest.mark.parametrize("name, message", [
-    ("-wall", "is not a distribution name"),
-    ("wall-", "is not a distribution name"),
-    ("my wall", "is not a distribution name"),
-    ("", "is not a distribution name"),
-    ("3d-wall", "is not a Python identifier"),
-    ("class", "is not a Python identifier"),
-    ("granosc", "granosc's own"),
-    ("Granosc.Plugins", "granosc's own"),
-    ("numpy", "would shadow the importable module numpy"),
-    ("cubic", "gives the law 'cubic', which plugin 'cubic' (granosc"),
-    ("granosc-linear-contact-plugin", "gives the law 'linear_contact', which plugin 'contact' (granosc"),
-    ("granosc-hertz", "gives the entry point 'hertz', the name of plugin 'hertz' (granosc"),
-])
+@pytest.mark.parametrize(
+    "name, message",
+    [
+        ("-wall", "is not a distribution name"),
+        ("wall-", "is not a distribution name"),
+        ("my wall", "is not a distribution name"),
+        ("", "is not a distribution name"),
+        ("3d-wall", "is not a Python identifier"),
+        ("class", "is not a Python identifier"),
+        ("granosc", "granosc's own"),
+        ("Granosc.Plugins", "granosc's own"),
+        ("numpy", "would shadow the importable module numpy"),
+        ("cubic", "gives the law 'cubic', which plugin 'cubic' (granosc"),
+        ("granosc-linear-contact-plugin", "gives the law 'linear_contact', which plugin 'contact' (granosc"),
+        ("granosc-hertz", "gives the entry point 'hertz', the name of plugin 'hertz' (granosc"),
+    ],
+)
 def test_bad_name_is_one_clear_error_and_writes_nothing(name, message, run_cli, tmp_path):
     target = tmp_path / "out"
     status, out, err = run_cli("new-plugin", "--dir", str(target), "--", name)  # "--": "-wall" is no option
@@ -208,10 +242,15 @@ def test_help(run_cli):
 def _wall_module(module_name: str, law_name: str) -> types.ModuleType:
     mod = types.ModuleType(module_name)
     mod.LAW = granosc.LawSpec(
-        name=law_name, summary="a quadratic wall past nu_w",
-        parameters=(granosc.Parameter("k_w", "Pa", "wall stiffness", default=1e5, lower=0.0),
-                    granosc.Parameter("nu_w", "1", "onset", default=0.62, lower=0.0, upper=1.0)),
-        pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2, domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w))
+        name=law_name,
+        summary="a quadratic wall past nu_w",
+        parameters=(
+            granosc.Parameter("k_w", "Pa", "wall stiffness", default=1e5, lower=0.0),
+            granosc.Parameter("nu_w", "1", "onset", default=0.62, lower=0.0, upper=1.0),
+        ),
+        pressure=lambda k_w, nu_w: k_w * (nu - nu_w) ** 2,
+        domain=lambda k_w, nu_w: granosc.Domain(lower=nu_w),
+    )
 
     @granosc.hookimpl
     def granosc_register_laws(register):
@@ -230,7 +269,8 @@ def installed_wall(tmp_path, monkeypatch):
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: helperwall\nVersion: 0.2\n")
     (info / "entry_points.txt").write_text("[granosc]\nhelperwall_mod = helperwall_mod\n")
-    (tmp_path / "helperwall_mod.py").write_text(textwrap.dedent("""
+    (tmp_path / "helperwall_mod.py").write_text(
+        textwrap.dedent("""
         import granosc
         from granosc.symbols import nu
 
@@ -245,7 +285,8 @@ def installed_wall(tmp_path, monkeypatch):
         @granosc.hookimpl
         def granosc_register_laws(register):
             register(LAW)
-    """))
+    """)
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.delenv("GRANOSC_DISABLE_PLUGINS", raising=False)
     import helperwall_mod
@@ -316,7 +357,8 @@ def test_plugin_fixture_in_a_test_module(tmp_path):
     """The one-line fixture: registered in every test, its PluginInfo as the
     value, gone afterwards; without a plugin, a fresh registry; with
     ``autouse=False``, only where asked for."""
-    (tmp_path / "fixture_wall_mod.py").write_text(textwrap.dedent("""
+    (tmp_path / "fixture_wall_mod.py").write_text(
+        textwrap.dedent("""
         import granosc
         from granosc.symbols import nu
 
@@ -331,8 +373,10 @@ def test_plugin_fixture_in_a_test_module(tmp_path):
         @granosc.hookimpl
         def granosc_register_laws(register):
             register(LAW)
-    """))
-    (tmp_path / "test_auto.py").write_text(textwrap.dedent("""
+    """)
+    )
+    (tmp_path / "test_auto.py").write_text(
+        textwrap.dedent("""
         import granosc
         import fixture_wall_mod
         from granosc.testing import plugin_fixture
@@ -344,8 +388,10 @@ def test_plugin_fixture_in_a_test_module(tmp_path):
 
         def test_registered_without_asking():
             assert granosc.law("fixture_wall").values["nu_w"] == 0.62
-    """))
-    (tmp_path / "test_manual.py").write_text(textwrap.dedent("""
+    """)
+    )
+    (tmp_path / "test_manual.py").write_text(
+        textwrap.dedent("""
         import granosc
         import fixture_wall_mod
         from granosc.testing import plugin_fixture
@@ -358,7 +404,8 @@ def test_plugin_fixture_in_a_test_module(tmp_path):
 
         def test_asked(wall):
             assert wall.name == "my_wall" and granosc.get_registry().origin("law", "fixture_wall").name == "my_wall"
-    """))
+    """)
+    )
     out = _pytest(tmp_path, tmp_path, _env(tmp_path))
     assert out.returncode == 0, out.stdout[-3000:]
     assert "4 passed" in out.stdout

@@ -39,13 +39,23 @@ def executed(tmp_path_factory):
     root = tmp_path_factory.mktemp("jupyter")
     spec = root / "data" / "kernels" / KERNEL
     spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(json.dumps({
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "granosc test (this Python)", "language": "python",
-    }))
-    env = {"JUPYTER_PATH": str(root / "data"), "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
-           "JUPYTER_CONFIG_DIR": str(root / "config"), "IPYTHONDIR": str(root / "ipython"),
-           "JUPYTER_PLATFORM_DIRS": "1", "MPLBACKEND": "Agg"}
+    (spec / "kernel.json").write_text(
+        json.dumps(
+            {
+                "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                "display_name": "granosc test (this Python)",
+                "language": "python",
+            }
+        )
+    )
+    env = {
+        "JUPYTER_PATH": str(root / "data"),
+        "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
+        "JUPYTER_CONFIG_DIR": str(root / "config"),
+        "IPYTHONDIR": str(root / "ipython"),
+        "JUPYTER_PLATFORM_DIRS": "1",
+        "MPLBACKEND": "Agg",
+    }
     with pytest.MonkeyPatch.context() as mp:
         for k, v in env.items():
             mp.setenv(k, v)
@@ -53,8 +63,14 @@ def executed(tmp_path_factory):
         # the kernel talks over Unix sockets in the runtime directory: nothing listens on the network
         (root / "runtime").mkdir()
         km = KernelManager(kernel_name=KERNEL, transport="ipc", ip=str(root / "runtime" / "k"))
-        client = NotebookClient(nb, km=km, kernel_name=KERNEL, timeout=CELL_TIMEOUT_S, allow_errors=False,
-                                resources={"metadata": {"path": str(root)}})
+        client = NotebookClient(
+            nb,
+            km=km,
+            kernel_name=KERNEL,
+            timeout=CELL_TIMEOUT_S,
+            allow_errors=False,
+            resources={"metadata": {"path": str(root)}},
+        )
         client.execute()
     by_tag = {}
     for cell in nb.cells:
@@ -119,8 +135,10 @@ def test_text_law_model_and_units(executed):
     assert _data(out["law"], "text/latex").startswith("$p_{\\mathrm{cubic}} = ")
     chain = _data(out["chain"], "text/latex")
     assert chain.endswith("\\quad \\text{for } \\nu \\ge 0.600934,\\ 0 \\text{ otherwise}$")
-    assert _data(out["equilibrium"], "text/latex") == \
-        "$\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}$"
+    assert (
+        _data(out["equilibrium"], "text/latex")
+        == "$\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}$"
+    )
     model = _data(out["model"], "text/latex")
     assert model.startswith("$\\begin{aligned}\np_1(\\nu) &=") and "0.600934" in model
     numeric = parse_table(_data(out["numeric-analysis"], "text/html"))

@@ -81,8 +81,11 @@ def layer(nu0: float = ROOTS[1]) -> granosc.Layer:
 @functools.cache
 def hertz(G_modulus: float, psi: float, nu_star: float):
     """The fig. 6 cubic with chains of the full Hertz law ``(nu - nu*)^(3/2)``."""
-    return granosc.Model(granosc.scenario_model("fig6").model.laws[0]
-                         + granosc.law("hertz_nonlinear", G=G_modulus, psi=psi, nu_star=nu_star), layer())
+    return granosc.Model(
+        granosc.scenario_model("fig6").model.laws[0]
+        + granosc.law("hertz_nonlinear", G=G_modulus, psi=psi, nu_star=nu_star),
+        layer(),
+    )
 
 
 @functools.cache
@@ -111,11 +114,13 @@ class Comparison:
 
     def describe(self) -> str:
         o, r = self.orbit, self.reference
-        return (f"period granosc {o.period!r} reference {mpmath.nstr(r.period, 20)} (relative {self.period:.3e}, "
-                f"quadrature_error claims {o.quadrature_error:.3e} s, off by {abs(o.period - float(r.period)):.3e} s); "
-                f"amplitude granosc {o.amplitude!r} reference {mpmath.nstr(r.amplitude, 20)} "
-                f"(relative {self.amplitude:.3e}); turning points granosc ({o.nu_min!r}, {o.nu_max!r}) reference "
-                f"({mpmath.nstr(r.nu_min, 20)}, {mpmath.nstr(r.nu_max, 20)})")
+        return (
+            f"period granosc {o.period!r} reference {mpmath.nstr(r.period, 20)} (relative {self.period:.3e}, "
+            f"quadrature_error claims {o.quadrature_error:.3e} s, off by {abs(o.period - float(r.period)):.3e} s); "
+            f"amplitude granosc {o.amplitude!r} reference {mpmath.nstr(r.amplitude, 20)} "
+            f"(relative {self.amplitude:.3e}); turning points granosc ({o.nu_min!r}, {o.nu_max!r}) reference "
+            f"({mpmath.nstr(r.nu_min, 20)}, {mpmath.nstr(r.nu_max, 20)})"
+        )
 
 
 def relative(x: float, ref) -> float:
@@ -152,8 +157,9 @@ def compare(path: str, model, nu: float, rate: float = 0.0) -> Comparison:
     o = scalar_orbit(path, model, nu, rate)
     r = reference(model, nu, rate)
     assert str(o.kind) == "periodic", f"granosc says {o.kind} for a bounded orbit: {o}"
-    return Comparison(orbit=o, reference=r, period=relative(o.period, r.period),
-                      amplitude=relative(o.amplitude, r.amplitude))
+    return Comparison(
+        orbit=o, reference=r, period=relative(o.period, r.period), amplitude=relative(o.amplitude, r.amplitude)
+    )
 
 
 #: Cases the scalar paths fail, by test name, with the discrepancy measured
@@ -231,15 +237,22 @@ def elliptic_period(model, ref: ReferenceOrbit) -> mpmath.mpf:
             m = (r2 - r1) * (r4 - r3) / ((r3 - r1) * (r4 - r2))
             return 4 * mpmath.ellipk(m) / mpmath.sqrt(2 * abs(quartic[0]) * (r3 - r1) * (r4 - r2))
         r1, r2 = real
-        (u, v), = [(mpmath.re(z), mpmath.im(z)) for z in roots if mpmath.im(z) >= tiny]
+        ((u, v),) = [(mpmath.re(z), mpmath.im(z)) for z in roots if mpmath.im(z) >= tiny]
         A, B = mpmath.sqrt((r2 - u) ** 2 + v**2), mpmath.sqrt((r1 - u) ** 2 + v**2)
         m = ((r2 - r1) ** 2 - (A - B) ** 2) / (4 * A * B)
         return 4 * mpmath.ellipk(m) / mpmath.sqrt(2 * abs(quartic[0]) * A * B)
 
 
-@pytest.mark.parametrize("nu0, start", [(0.605, 0.6), (0.605, 0.61), (0.58, 0.5),
-                                        (0.605, "1e-9 below the separatrix, left"),
-                                        (0.605, "1e-9 below the separatrix, right")])
+@pytest.mark.parametrize(
+    "nu0, start",
+    [
+        (0.605, 0.6),
+        (0.605, 0.61),
+        (0.58, 0.5),
+        (0.605, "1e-9 below the separatrix, left"),
+        (0.605, "1e-9 below the separatrix, right"),
+    ],
+)
 def test_reference_equals_the_elliptic_closed_form_of_a_quartic_potential(nu0, start):
     """fig. 4's cubic, also within 1e-9 of the separatrix, where granosc is checked below."""
     model = fig4(nu0)
@@ -251,8 +264,13 @@ def test_reference_equals_the_elliptic_closed_form_of_a_quartic_potential(nu0, s
 
 
 @settings(max_examples=5, deadline=None, derandomize=True)
-@given(nu_a=st.floats(0.45, 0.58), gap_ab=st.floats(0.01, 0.06), gap_bc=st.floats(0.01, 0.08),
-       log_c1=st.floats(6.0, 8.0), fraction=st.floats(-1.5, 0.95))
+@given(
+    nu_a=st.floats(0.45, 0.58),
+    gap_ab=st.floats(0.01, 0.06),
+    gap_bc=st.floats(0.01, 0.08),
+    log_c1=st.floats(6.0, 8.0),
+    fraction=st.floats(-1.5, 0.95),
+)
 def test_reference_equals_the_elliptic_closed_form_for_any_cubic(nu_a, gap_ab, gap_bc, log_c1, fraction):
     """A start at rest ``fraction`` of the way from the centre nu_a to the saddle
     (negative: beyond nu_a, up to orbits over the saddle)."""
@@ -374,8 +392,13 @@ def near_kink_case(k_mgd: float, offset: float, start_at: str) -> tuple[float, f
     return (turning if start_at == "near" else other_turning_point(model, turning)), turning
 
 
-NEAR_KINK = [pytest.param(k, s * off, at, id=f"K={k:g}-nu*{s * off:+g}-start {at}")
-             for k in (1e4, 2e5, 1e7) for off in KINK_OFFSETS for s in (-1, 1) for at in ("far", "near")]
+NEAR_KINK = [
+    pytest.param(k, s * off, at, id=f"K={k:g}-nu*{s * off:+g}-start {at}")
+    for k in (1e4, 2e5, 1e7)
+    for off in KINK_OFFSETS
+    for s in (-1, 1)
+    for at in ("far", "near")
+]
 # The centre sits (nu* - p1_cubic(nu*))/k past nu*: 3.0e-5 at 1e4 mg/d, 1.4e-6 at 2e5, 2.9e-8 at 1e7,
 # so below 1e7 mg/d a turning point that close above nu* is the lower one; at 1e9 mg/d (2.9e-10)
 # the upper turning point is 1e-9 past nu*.
@@ -448,8 +471,14 @@ def test_kinetic_theory_across_its_kink(path, start):
 
 @pytest.mark.parametrize("which", PATHS)
 @settings(max_examples=6, deadline=None, derandomize=True)
-@given(nu_a=st.floats(0.45, 0.58), gap_ab=st.floats(0.01, 0.06), gap_bc=st.floats(0.01, 0.08),
-       log_c1=st.floats(6.0, 8.0), well=st.sampled_from(["a", "c"]), fraction=st.floats(0.05, 0.9))
+@given(
+    nu_a=st.floats(0.45, 0.58),
+    gap_ab=st.floats(0.01, 0.06),
+    gap_bc=st.floats(0.01, 0.08),
+    log_c1=st.floats(6.0, 8.0),
+    well=st.sampled_from(["a", "c"]),
+    fraction=st.floats(0.05, 0.9),
+)
 def test_random_cubics(which, nu_a, gap_ab, gap_bc, log_c1, well, fraction):
     """Any cubic with its steady state on the middle root: a start at rest between a
     centre and the saddle, ``fraction`` of the way to the saddle."""
@@ -515,8 +544,9 @@ def test_near_the_separatrix_flagged_and_right_or_refused(path, case, gap, side)
         return
     assert str(o.kind) == "periodic"
     assert o.near_separatrix, f"not flagged: {o}"
-    c = Comparison(orbit=o, reference=ref, period=relative(o.period, ref.period),
-                   amplitude=relative(o.amplitude, ref.amplitude))
+    c = Comparison(
+        orbit=o, reference=ref, period=relative(o.period, ref.period), amplitude=relative(o.amplitude, ref.amplitude)
+    )
     assert abs(o.period - float(ref.period)) <= o.quadrature_error, c.describe()
     assert c.amplitude <= RTOL, c.describe()
 

@@ -26,8 +26,14 @@ def models(layer):
     cubic = granosc.law("cubic", nu_a=a, nu_b=b, nu_c=c, C1=C1)
     return {
         "cubic": (granosc.Model(cubic, layer), 0.5665),
-        "linear_contact": (granosc.Model(cubic + granosc.law("linear_contact", K=2e5 * MG_D, nu_star=NU_STAR), layer), START),
-        "hertz_nonlinear": (granosc.Model(cubic + granosc.law("hertz_nonlinear", G=1e8, psi=0.2, nu_star=NU_STAR), layer), START),
+        "linear_contact": (
+            granosc.Model(cubic + granosc.law("linear_contact", K=2e5 * MG_D, nu_star=NU_STAR), layer),
+            START,
+        ),
+        "hertz_nonlinear": (
+            granosc.Model(cubic + granosc.law("hertz_nonlinear", G=1e8, psi=0.2, nu_star=NU_STAR), layer),
+            START,
+        ),
     }
 
 
@@ -43,7 +49,7 @@ def test_energy_and_period_against_quadrature(which, layer):
     assert tr.nu_max == pytest.approx(tr.exact.nu_max, abs=1e-9)
     if which != "cubic":
         # the orbit crosses the chain edge twice per period
-        (name, count), = tr.crossings.items()
+        ((name, count),) = tr.crossings.items()
         assert name.endswith("lower edge") and count in (16, 17)
 
 
@@ -54,9 +60,11 @@ def test_energy_independently_of_recorded_potential(layer):
     a, b, c = ROOTS
     T0 = float(model.constant("T0"))
     k = RHO * T0 * C1 / (RHO * H0**2)
+
     # U(nu) = int_b^nu k (s - a)(s - b)(s - c) ds in u = nu - b (nu0 = b), well conditioned
     def F(u):
         return k * (u**4 / 4 + (2 * b - a - c) * u**3 / 3 + (b - a) * (b - c) * u**2 / 2)
+
     E = 0.5 * tr.rate**2 + F(tr.nu - b)
     assert np.max(np.abs(E - E[0])) / np.max(0.5 * tr.rate**2) < 1e-8
 
@@ -150,17 +158,20 @@ def test_separatrix_and_unbounded_orbits(layer):
         solve(model, nu=a, rate=-kick, duration=1.0)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(nu=0.6005), "duration"),
-    (dict(nu=0.6005, duration=1.0, periods=2), "not both"),
-    (dict(nu=1.2, duration=1.0), "outside the physical range"),
-    (dict(nu=0.6005, nu1=0.0, duration=1.0), "not both"),
-    (dict(nu=0.6005, duration=-1.0), "duration"),
-    (dict(nu=0.6005, duration=1.0, rtol=2.0), "rtol"),
-    (dict(nu=0.6005, duration=1.0, method="Euler"), "method"),
-    (dict(nu=0.6005, duration=1.0, max_step=0.0), "max_step"),
-    (dict(nu=0.6005, periods=-1), "periods"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(nu=0.6005), "duration"),
+        (dict(nu=0.6005, duration=1.0, periods=2), "not both"),
+        (dict(nu=1.2, duration=1.0), "outside the physical range"),
+        (dict(nu=0.6005, nu1=0.0, duration=1.0), "not both"),
+        (dict(nu=0.6005, duration=-1.0), "duration"),
+        (dict(nu=0.6005, duration=1.0, rtol=2.0), "rtol"),
+        (dict(nu=0.6005, duration=1.0, method="Euler"), "method"),
+        (dict(nu=0.6005, duration=1.0, max_step=0.0), "max_step"),
+        (dict(nu=0.6005, periods=-1), "periods"),
+    ],
+)
 def test_bad_solver_arguments(kwargs, message, layer):
     model, _ = models(layer)["linear_contact"]
     with pytest.raises(granosc.ParameterError, match=message):
@@ -213,8 +224,7 @@ def test_passing_just_over_a_saddle_is_flagged():
 
 
 @settings(max_examples=12, deadline=None)
-@given(gap1=st.floats(0.01, 0.08), gap2=st.floats(0.01, 0.08), c1=st.floats(1e6, 3e7),
-       frac=st.floats(0.05, 0.95))
+@given(gap1=st.floats(0.01, 0.08), gap2=st.floats(0.01, 0.08), c1=st.floats(1e6, 3e7), frac=st.floats(0.05, 0.95))
 def test_random_cubic_orbits_integration_equals_quadrature(gap1, gap2, c1, frac):
     # any orbit inside the well of nu_a, from near the bottom to near the separatrix
     a = 0.55

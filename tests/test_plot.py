@@ -120,8 +120,11 @@ def test_run_figure_without_a_model_draws_only_the_orbit(fig6_run):
 def test_plot_functions_write_the_figures(fig6_run, experiments, tmp_path):
     model, tr = fig6_run
     result = experiments("fig6")
-    for path in (plot_trajectory(tr, tmp_path / "run.png", model=model),
-                 plot_experiment(result, tmp_path / "fig6.png"), plot_eos(result, tmp_path / "eos.svg")):
+    for path in (
+        plot_trajectory(tr, tmp_path / "run.png", model=model),
+        plot_experiment(result, tmp_path / "fig6.png"),
+        plot_eos(result, tmp_path / "eos.svg"),
+    ):
         assert path.exists() and path.stat().st_size > 10_000
     assert (tmp_path / "eos.svg").read_text(encoding="utf-8").lstrip().startswith("<?xml")
 
@@ -192,16 +195,19 @@ def test_fig4_small_oscillation_gets_its_own_panel(experiments):
 # -- mathtext ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("label, tex", [
-    ("K = 2e4 mg/d", r"$K = 2\times10^{4}\,mg/d$"),
-    ("K = 1e6 mg/d", r"$K = 10^{6}\,mg/d$"),
-    ("nu0 = 0.58, nu1(0) = -0.001", r"$\nu_0 = 0.58$, $\nu_1(0) = {-}0.001$"),
-    ("phi = 17.5 deg", r"$\phi = 17.5\,\mathrm{deg}$"),
-    ("H0 = 40 d", r"$H_0 = 40\,d$"),  # reduced units are the grain's symbols, italic
-    ("f = 3 sqrt(g/d)", r"$f = 3\,\sqrt{g/d}$"),
-    ("d = 0.4 mm", r"$d = 0.4\,\mathrm{mm}$"),
-    ("a plain $ title", r"a plain \$ title"),
-])
+@pytest.mark.parametrize(
+    "label, tex",
+    [
+        ("K = 2e4 mg/d", r"$K = 2\times10^{4}\,mg/d$"),
+        ("K = 1e6 mg/d", r"$K = 10^{6}\,mg/d$"),
+        ("nu0 = 0.58, nu1(0) = -0.001", r"$\nu_0 = 0.58$, $\nu_1(0) = {-}0.001$"),
+        ("phi = 17.5 deg", r"$\phi = 17.5\,\mathrm{deg}$"),
+        ("H0 = 40 d", r"$H_0 = 40\,d$"),  # reduced units are the grain's symbols, italic
+        ("f = 3 sqrt(g/d)", r"$f = 3\,\sqrt{g/d}$"),
+        ("d = 0.4 mm", r"$d = 0.4\,\mathrm{mm}$"),
+        ("a plain $ title", r"a plain \$ title"),
+    ],
+)
 def test_tex_label(label, tex):
     assert tex_label(label) == tex
     fig = matplotlib.figure.Figure()
@@ -209,8 +215,10 @@ def test_tex_label(label, tex):
     fig.canvas.draw()  # mathtext that matplotlib parses
 
 
-@pytest.mark.parametrize("name, tex", [("nu_star", r"\nu^*"), ("rho_s", r"\rho_s"), ("linear_contact.K", "K"),
-                                       ("nu1(0)", r"\nu_1(0)"), ("T0", "T_0")])
+@pytest.mark.parametrize(
+    "name, tex",
+    [("nu_star", r"\nu^*"), ("rho_s", r"\rho_s"), ("linear_contact.K", "K"), ("nu1(0)", r"\nu_1(0)"), ("T0", "T_0")],
+)
 def test_tex_name(name, tex):
     assert tex_name(name) == tex
 
@@ -300,8 +308,14 @@ def test_tension_needs_a_steady_pressure(layer):
     assert w.lower == pytest.approx(tr.nu_min) and w.upper < 0.566 and w.pressure < 0
     assert math.isfinite(w.steady_pressure) and w.message.startswith("deep: from nu = 0.5300")
     # a layer given T0 but no inclination has no p0 to compare with: nothing is claimed
-    bare = granosc.Layer(d=layer.get("d"), rho_s=layer.get("rho_s"), g=layer.get("g"), H0=layer.get("H0"),
-                         nu0=0.600, T0=model.number("T0"))
+    bare = granosc.Layer(
+        d=layer.get("d"),
+        rho_s=layer.get("rho_s"),
+        g=layer.get("g"),
+        H0=layer.get("H0"),
+        nu0=0.600,
+        T0=model.number("T0"),
+    )
     model, tr = _well(bare, 0.53)
     assert model.number("p0") is None and range_warnings(model, tr) == ()
     # a shallow swing stays in compression
@@ -346,10 +360,12 @@ def test_bifurcation_and_sweep_axes_name_the_quantity_in_mathtext():
 def test_importing_granosc_s_figures_leaves_the_user_s_backend_alone(module):
     # a notebook's inline backend (here: svg, chosen before the import) must survive granosc's
     # figures, which used to force Agg at import and left a notebook's figures as '<Figure ...>' text
-    code = ("import matplotlib; matplotlib.use('svg'); import importlib; "
-            f"m = importlib.import_module('{module}'); "
-            "getattr(m, '_pyplot', lambda: None)(); import matplotlib.pyplot as plt; "
-            "fig, ax = plt.subplots(); print(matplotlib.get_backend())")
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import importlib; "
+        f"m = importlib.import_module('{module}'); "
+        "getattr(m, '_pyplot', lambda: None)(); import matplotlib.pyplot as plt; "
+        "fig, ax = plt.subplots(); print(matplotlib.get_backend())"
+    )
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
     assert done.returncode == 0, done.stderr
@@ -359,9 +375,11 @@ def test_importing_granosc_s_figures_leaves_the_user_s_backend_alone(module):
 def test_the_command_draws_with_agg_unless_told_otherwise(tmp_path):
     # the CLI writes files and opens no window, with no MPLBACKEND set and a display-less backend
     # chosen for it; an explicit MPLBACKEND is the user's
-    code = ("import sys, matplotlib; from granosc import cli; "
-            f"status = cli.main(['solve', '--scenario', 'fig6', '--plot', r'{tmp_path / 'f.png'}']); "
-            "print(status, matplotlib.get_backend())")
+    code = (
+        "import sys, matplotlib; from granosc import cli; "
+        f"status = cli.main(['solve', '--scenario', 'fig6', '--plot', r'{tmp_path / 'f.png'}']); "
+        "print(status, matplotlib.get_backend())"
+    )
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
     assert done.returncode == 0, done.stderr

@@ -57,8 +57,10 @@ def test_builtins_are_ordinary_plugins(registry):
 
 
 def test_no_discovery_at_import():
-    code = ("import granosc, granosc.plugin.registry as r, sys; "
-            "assert r._REGISTRY is None; assert 'granosc_plugins.cubic' not in sys.modules; print('lazy')")
+    code = (
+        "import granosc, granosc.plugin.registry as r, sys; "
+        "assert r._REGISTRY is None; assert 'granosc_plugins.cubic' not in sys.modules; print('lazy')"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "lazy"
 
@@ -80,8 +82,13 @@ _UNINSTALLED = textwrap.dedent("""
 
 @pytest.mark.parametrize("argv", [["run"], ["laws"], ["run", "--scenario", "fig6"]])
 def test_uninstalled_checkout_is_one_clear_error(argv, tmp_path):
-    out = subprocess.run([sys.executable, "-c", _UNINSTALLED, *argv], capture_output=True, text=True,
-                         cwd=tmp_path, env={**os.environ, "MPLBACKEND": "Agg"})
+    out = subprocess.run(
+        [sys.executable, "-c", _UNINSTALLED, *argv],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1, out.stderr
@@ -132,8 +139,11 @@ def _broken_modules():
 
     @hookimpl
     def granosc_register_laws(register):
-        register(granosc.LawSpec(name="stray_law", summary="uses an unknown symbol",
-                                 parameters=(), pressure=lambda: x * symbols.nu))
+        register(
+            granosc.LawSpec(
+                name="stray_law", summary="uses an unknown symbol", parameters=(), pressure=lambda: x * symbols.nu
+            )
+        )
 
     stray.granosc_register_laws = granosc_register_laws
 
@@ -149,16 +159,28 @@ def _broken_modules():
 
     @hookimpl
     def granosc_register_laws(register):
-        register(wall_plugin("half_ok").__dict__["granosc_register_laws"] and granosc.LawSpec(
-            name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.p0 * symbols.nu))
-        register(granosc.LawSpec(name="half_bad", summary="bad default", parameters=(
-            granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),), pressure=lambda q: symbols.p0 * (1 / (q - 0.5) + symbols.nu),
-            check=lambda owner, q: (_ for _ in ()).throw(granosc.ParameterError(f"{owner}: q must not be 0.5"))))
+        register(
+            wall_plugin("half_ok").__dict__["granosc_register_laws"]
+            and granosc.LawSpec(name="half_ok", summary="fine", parameters=(), pressure=lambda: symbols.p0 * symbols.nu)
+        )
+        register(
+            granosc.LawSpec(
+                name="half_bad",
+                summary="bad default",
+                parameters=(granosc.Parameter("q", "1", "q", default=0.5, lower=0.0, upper=1.0),),
+                pressure=lambda q: symbols.p0 * (1 / (q - 0.5) + symbols.nu),
+                check=lambda owner, q: (_ for _ in ()).throw(granosc.ParameterError(f"{owner}: q must not be 0.5")),
+            )
+        )
 
     partial.granosc_register_laws = granosc_register_laws
-    return {"raising": (raising, "boom"), "garbage": (garbage, "not a law"),
-            "stray": (stray, "x_unknown"), "misnamed": (misnamed, "granosc_register_lawz"),
-            "partial": (partial, "defaults are not valid")}
+    return {
+        "raising": (raising, "boom"),
+        "garbage": (garbage, "not a law"),
+        "stray": (stray, "x_unknown"),
+        "misnamed": (misnamed, "granosc_register_lawz"),
+        "partial": (partial, "defaults are not valid"),
+    }
 
 
 @pytest.mark.parametrize("which", ["raising", "garbage", "stray", "misnamed", "partial"])
@@ -201,8 +223,15 @@ def test_disable_plugins(monkeypatch):
 
 def test_two_providers_of_a_quantity_rejected(registry):
     mod = types.ModuleType("second_T0")
-    rel = granosc.Relation(name="other_temperature", quantity="T0", unit="m^2/s^2", summary="another T0",
-                           parameters=(granosc.LAYER_PARAMETERS["H0"],), formula=lambda H0: H0, provides=True)
+    rel = granosc.Relation(
+        name="other_temperature",
+        quantity="T0",
+        unit="m^2/s^2",
+        summary="another T0",
+        parameters=(granosc.LAYER_PARAMETERS["H0"],),
+        formula=lambda H0: H0,
+        provides=True,
+    )
 
     @hookimpl
     def granosc_register_relations(register):
@@ -233,26 +262,43 @@ def _plugin(name, relations=(), scenarios=()):
 
 
 def test_one_plugin_providing_a_quantity_twice_is_rejected_naming_both(registry):
-    rels = [granosc.Relation(name=f"pressure_{i}", quantity="p0", unit="Pa", summary="a p0",
-                             parameters=(granosc.LAYER_PARAMETERS["H0"],), formula=lambda H0: H0, provides=True)
-            for i in (1, 2)]
+    rels = [
+        granosc.Relation(
+            name=f"pressure_{i}",
+            quantity="p0",
+            unit="Pa",
+            summary="a p0",
+            parameters=(granosc.LAYER_PARAMETERS["H0"],),
+            formula=lambda H0: H0,
+            provides=True,
+        )
+        for i in (1, 2)
+    ]
     with registered(_plugin("no_p0_clash")):
         pass  # nothing claimed: loads
     reg = Registry(builtins=(), entry_points=False, strict=True)
-    with pytest.raises(granosc.PluginError, match=r"relation 'pressure_1' of plugin 'twice' \(\(in process\)\) provides "
-                                                  r"p0, which relation 'pressure_2' of plugin 'twice' provides already"):
+    with pytest.raises(
+        granosc.PluginError,
+        match=r"relation 'pressure_1' of plugin 'twice' \(\(in process\)\) provides "
+        r"p0, which relation 'pressure_2' of plugin 'twice' provides already",
+    ):
         reg.add_plugin(_plugin("twice", relations=rels), "twice")
 
 
 def test_second_default_scenario_is_rejected(registry):
     sc = granosc.Scenario(name="my_default", summary="x", text="[model]\n", default=True)
-    with pytest.raises(granosc.PluginError, match=r"scenario 'my_default' of plugin 'defaults' \(\(test\)\) is marked "
-                                                  r"default, but scenario 'fig6' is the default already"):
+    with pytest.raises(
+        granosc.PluginError,
+        match=r"scenario 'my_default' of plugin 'defaults' \(\(test\)\) is marked "
+        r"default, but scenario 'fig6' is the default already",
+    ):
         with registered(_plugin("defaults", scenarios=[sc]), "defaults"):
             pass
     two = [granosc.Scenario(name=f"d{i}", summary="x", text="[model]\n", default=True) for i in (1, 2)]
     reg = Registry(builtins=(), entry_points=False, strict=True)
-    with pytest.raises(granosc.PluginError, match=r"scenario 'd1' .* is marked default, but scenario 'd2' is the default"):
+    with pytest.raises(
+        granosc.PluginError, match=r"scenario 'd1' .* is marked default, but scenario 'd2' is the default"
+    ):
         reg.add_plugin(_plugin("two_defaults", scenarios=two), "two_defaults")
 
 
@@ -288,36 +334,69 @@ def installed_example(tmp_path_factory):
 
     src = build / "pkg"
     shutil.copytree(EXAMPLE, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                    "--target", str(target), str(src)], check=True, capture_output=True, text=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(target),
+            str(src),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     return target
 
 
 def test_example_distribution_installs_and_is_listed(installed_example):
-    out = subprocess.run([sys.executable, "-m", "granosc", "laws", "--json"], env=_env(installed_example),
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws", "--json"], env=_env(installed_example), capture_output=True, text=True
+    )
     assert out.returncode == 0, out.stderr
     laws = {law["name"]: law for law in json.loads(out.stdout)["laws"]}
     assert laws["power_contact"]["distribution"] == "granosc-example-plugin"
     assert laws["power_contact"]["plugin"] == "example"
-    plugins = subprocess.run([sys.executable, "-m", "granosc", "plugins"], env=_env(installed_example),
-                             capture_output=True, text=True)
+    plugins = subprocess.run(
+        [sys.executable, "-m", "granosc", "plugins"], env=_env(installed_example), capture_output=True, text=True
+    )
     assert "granosc-example-plugin 0.1.0" in plugins.stdout
 
 
 def test_example_scenario_runs(installed_example):
-    out = subprocess.run([sys.executable, "-m", "granosc", "run", "--scenario", "example_power_contact", "--json",
-                          "--out", str(installed_example / "figures")],
-                         env=_env(installed_example), capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "granosc",
+            "run",
+            "--scenario",
+            "example_power_contact",
+            "--json",
+            "--out",
+            str(installed_example / "figures"),
+        ],
+        env=_env(installed_example),
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert any("power_contact" in e["branch"] for e in data["equilibria"])
 
 
 def test_example_disabled_by_distribution_name(installed_example):
-    out = subprocess.run([sys.executable, "-m", "granosc", "laws", "--json"],
-                         env=_env(installed_example, GRANOSC_DISABLE_PLUGINS="granosc-example-plugin"),
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws", "--json"],
+        env=_env(installed_example, GRANOSC_DISABLE_PLUGINS="granosc-example-plugin"),
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0
     assert "power_contact" not in {law["name"] for law in json.loads(out.stdout)["laws"]}
 
@@ -334,8 +413,9 @@ def broken_distribution(tmp_path):
 
 
 def test_broken_entry_point_is_skipped_with_warning(broken_distribution):
-    out = subprocess.run([sys.executable, "-m", "granosc", "laws"], env=_env(broken_distribution),
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws"], env=_env(broken_distribution), capture_output=True, text=True
+    )
     assert out.returncode == 0
     assert "cubic" in out.stdout
     warning = [line for line in out.stderr.splitlines() if line.strip()]
@@ -345,8 +425,12 @@ def test_broken_entry_point_is_skipped_with_warning(broken_distribution):
 
 
 def test_broken_entry_point_fatal_in_strict_mode(broken_distribution):
-    out = subprocess.run([sys.executable, "-m", "granosc", "laws"],
-                         env=_env(broken_distribution, GRANOSC_STRICT_PLUGINS="1"), capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "granosc", "laws"],
+        env=_env(broken_distribution, GRANOSC_STRICT_PLUGINS="1"),
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2
     lines = [line for line in out.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("granosc: error:") and "brokenplug" in lines[0]
@@ -355,9 +439,12 @@ def test_broken_entry_point_fatal_in_strict_mode(broken_distribution):
 def test_reserved_parameter_names_rejected():
     for reserved in ("nu", "nu1", "T0", "d"):
         mod = types.ModuleType(f"reserved_{reserved}")
-        spec = granosc.LawSpec(name=f"weird_{reserved}", summary="shadows a state or layer symbol",
-                               parameters=(granosc.Parameter(reserved, "1", "oops", lower=0.0, upper=1.0),),
-                               pressure=lambda **kw: symbols.nu**2)
+        spec = granosc.LawSpec(
+            name=f"weird_{reserved}",
+            summary="shadows a state or layer symbol",
+            parameters=(granosc.Parameter(reserved, "1", "oops", lower=0.0, upper=1.0),),
+            pressure=lambda **kw: symbols.nu**2,
+        )
 
         @hookimpl
         def granosc_register_laws(register, spec=spec):
@@ -381,12 +468,21 @@ def test_strict_failure_does_not_leave_a_half_loaded_registry(broken_distributio
         except granosc.PluginError:
             print("raised again")
     """)
-    out = subprocess.run([sys.executable, "-c", code], env=_env(broken_distribution, GRANOSC_STRICT_PLUGINS="1"),
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        env=_env(broken_distribution, GRANOSC_STRICT_PLUGINS="1"),
+        capture_output=True,
+        text=True,
+    )
     assert out.stdout.split() == ["raised", "raised", "again"], out.stderr
 
 
 def test_example_plugin_own_tests_pass(installed_example):
-    out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(EXAMPLE / "tests")],
-                         env=_env(installed_example), capture_output=True, text=True, cwd=str(EXAMPLE))
+    out = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(EXAMPLE / "tests")],
+        env=_env(installed_example),
+        capture_output=True,
+        text=True,
+        cwd=str(EXAMPLE),
+    )
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]

@@ -29,8 +29,8 @@ def test_the_bar_counts_points_to_the_end(monkeypatch):
 def test_a_new_sweep_starts_a_new_bar(monkeypatch):
     stream = _Terminal()
     monkeypatch.setattr(sys, "stderr", stream)
-    terminal_progress(5, 10)   # a sweep interrupted half-way
-    terminal_progress(1, 4)    # the next one, of another size
+    terminal_progress(5, 10)  # a sweep interrupted half-way
+    terminal_progress(1, 4)  # the next one, of another size
     terminal_progress(4, 4)
     first, second, rest = stream.getvalue().split("\n")
     assert "5/10" in first and "1/4" in second and "4/4" in second and "/10" not in second and rest == ""

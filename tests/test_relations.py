@@ -18,8 +18,16 @@ def hand_J(e):
 
 
 def hand_T0(e, c_hat, phi, H, g):
-    return ((25 * math.pi**1.5 / 192) * c_hat / hand_J(e) ** 2) ** 3 * (1 + e) ** 5 / (1 - e) ** 3 \
-        * math.tan(phi) ** 9 * H * g * math.cos(phi) / 4
+    return (
+        ((25 * math.pi**1.5 / 192) * c_hat / hand_J(e) ** 2) ** 3
+        * (1 + e) ** 5
+        / (1 - e) ** 3
+        * math.tan(phi) ** 9
+        * H
+        * g
+        * math.cos(phi)
+        / 4
+    )
 
 
 def test_J_at_paper_restitution():
@@ -78,21 +86,26 @@ def test_hertz_modulus_and_stiffness_by_hand():
     K_hand = 9 * M_hand / D * (6 * delta0 / D) ** 0.5
     K = granosc.relation("hertz_stiffness").evaluate(G=Gm, psi=psi, d=D, p0=p0, k=k, nu0=nu0)
     assert K == pytest.approx(K_hand, rel=1e-12)
+
     # K is the tangent dP/d delta of the Hertz law P = M (6 delta/d)^(3/2) at delta0
     def P(delta):
         return M_hand * (6 * delta / D) ** 1.5
+
     h = delta0 * 1e-6
     assert (P(delta0 + h) - P(delta0 - h)) / (2 * h) == pytest.approx(K, rel=1e-8)
     # and the isotropic compression at delta0 carries p0: p0 = k nu0 M Delta0^(3/2)/(pi d^2)
     assert k * nu0 * M_hand * Delta0**1.5 / (math.pi * D**2) == pytest.approx(p0, rel=1e-12)
 
 
-@pytest.mark.parametrize("name, values, bad", [
-    ("restitution_function", {"e": 1.0}, "e"),
-    ("restitution_function", {"e": -0.1}, "e"),
-    ("jenkins_berzi_temperature", {"phi": 2.0, "H0": 0.016, "g": 9.81}, "phi"),
-    ("hertz_modulus", {"G": 3e10, "psi": 0.7, "d": 4e-4}, "psi"),
-])
+@pytest.mark.parametrize(
+    "name, values, bad",
+    [
+        ("restitution_function", {"e": 1.0}, "e"),
+        ("restitution_function", {"e": -0.1}, "e"),
+        ("jenkins_berzi_temperature", {"phi": 2.0, "H0": 0.016, "g": 9.81}, "phi"),
+        ("hertz_modulus", {"G": 3e10, "psi": 0.7, "d": 4e-4}, "psi"),
+    ],
+)
 def test_relation_inputs_are_range_checked(name, values, bad):
     with pytest.raises(granosc.ParameterError, match=bad):
         granosc.relation(name).evaluate(**values)

@@ -34,6 +34,7 @@ PACKAGE = Path(granosc.__file__).resolve().parent
 
 def cubic(r1, r2, r3, scale=1.0):
     """``scale (nu - r1)(nu - r2)(nu - r3)`` in product form, and its derivative."""
+
     def f(x):
         return scale * (x - r1) * (x - r2) * (x - r3)
 
@@ -47,8 +48,11 @@ def cubic(r1, r2, r3, scale=1.0):
 
 # Three roots at least 0.002 apart: at most two fall in one cell (the widest is
 # 0.26 % of the branch), which the turning-point split resolves.
-roots_strategy = st.lists(st.floats(0.02, 0.98), min_size=3, max_size=3).map(sorted).filter(
-    lambda r: r[1] - r[0] >= 2e-3 and r[2] - r[1] >= 2e-3)
+roots_strategy = (
+    st.lists(st.floats(0.02, 0.98), min_size=3, max_size=3)
+    .map(sorted)
+    .filter(lambda r: r[1] - r[0] >= 2e-3 and r[2] - r[1] >= 2e-3)
+)
 
 
 @settings(max_examples=200, deadline=None)
@@ -87,8 +91,9 @@ def test_a_touching_root_is_double():
     # ... and a crossing, however slight, two simple roots (here 3.7e-8 apart)
     found = bracket_roots(lambda x: f(x) + 1e-16, fp, 0.0, 1.0)
     assert [x.multiplicity for x in found] == [1, 1, 1]
-    assert [x.nu for x in found[:2]] == pytest.approx([0.4 - math.sqrt(1e-16 / 0.3), 0.4 + math.sqrt(1e-16 / 0.3)],
-                                                      abs=1e-12)
+    assert [x.nu for x in found[:2]] == pytest.approx(
+        [0.4 - math.sqrt(1e-16 / 0.3), 0.4 + math.sqrt(1e-16 / 0.3)], abs=1e-12
+    )
 
 
 def test_roots_a_rounding_apart_merge_into_one_double_root():
@@ -101,18 +106,20 @@ def test_roots_a_rounding_apart_merge_into_one_double_root():
 def test_exact_zero_at_a_sample():
     x = sample_points(0.0, 1.0)
     k = 217
-    found = bracket_roots(lambda z: 2.0 * (z - x[k]), lambda z: np.full_like(np.asarray(z, float), 2.0),
-                          0.0, 1.0)
+    found = bracket_roots(lambda z: 2.0 * (z - x[k]), lambda z: np.full_like(np.asarray(z, float), 2.0), 0.0, 1.0)
     assert found == (Root(nu=float(x[k]), multiplicity=1, slope=2.0),)
 
 
 def test_open_end_at_a_divergence():
     # 1/(1 - nu) - 3: infinite at the end, root at 2/3; a root nearer the end still found
     for target in (3.0, 1e9):
+
         def f(z, t=target):
             return 1.0 / (1.0 - z) - t
+
         def fp(z):
             return 1.0 / (1.0 - z) ** 2
+
         (root,) = bracket_roots(f, fp, 0.0, 1.0)
         assert root.nu == pytest.approx(1 - 1 / target, rel=1e-15, abs=1e-15) and root.slope > 0
     # the scales ignore the divergence
@@ -184,13 +191,13 @@ def test_free_values_are_the_last_arguments():
         # dp1/dK of the chain branch, compiled on first use, against a difference quotient
         b = free.branches[1]
         h = 1e-3 * k
-        assert b.derivative(0, 1)(0.62, k) == pytest.approx((b.p1(0.62, k + h) - b.p1(0.62, k - h)) / (2 * h),
-                                                             rel=1e-8)
+        assert b.derivative(0, 1)(0.62, k) == pytest.approx((b.p1(0.62, k + h) - b.p1(0.62, k - h)) / (2 * h), rel=1e-8)
 
 
 def test_lambdify_is_called_in_the_compile_layer_only():
-    callers = sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py")
-                     if "lambdify(" in p.read_text(encoding="utf-8"))
+    callers = sorted(
+        str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if "lambdify(" in p.read_text(encoding="utf-8")
+    )
     assert callers == ["numeric/compile.py"]
 
 
@@ -242,8 +249,10 @@ def test_a_root_just_past_an_edge_where_p1_is_not_zero_is_kept():
 
     with registered(plugin(vdw_spec("vdw_edge"), module="test_plugin_root_edge"), "root_edge"):
         laws = granosc.law("vdw_edge", a=5.0, b=0.9) + granosc.law("linear_contact", K=2e5, nu_star=0.6)
-        model = granosc.Model(laws, granosc.Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016,
-                                                  T0=1.92308e-5, nu0=0.55))
+        model = granosc.Model(
+            laws,
+            granosc.Layer(d=0.4e-3, rho_s=2500.0, g=9.81, phi=math.radians(17.5), H0=0.016, T0=1.92308e-5, nu0=0.55),
+        )
         analysis = model.equilibria(symbolic=False)
     chain = model.branches[-1]
     f = sp.lambdify(granosc.symbols.nu, chain.p1_exact, modules="mpmath")

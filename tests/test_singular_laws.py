@@ -45,15 +45,25 @@ P_REF = granosc.Parameter("A", "Pa", "pressure scale", lower=0.0)
 VDW = vdw_spec("vdw")
 VDW_CAPPED = vdw_spec("vdw_capped", capped=True)
 VDW_DECLARED = granosc.LawSpec(
-    name="vdw_declared", summary="van der Waals in volume fraction, declared nu < nu_top (test plugin)",
-    parameters=(A, B, NU_TOP), pressure=vdw_pressure,
-    domain=lambda a, b, nu_top: granosc.Domain(upper=nu_top, outside="undefined"))
+    name="vdw_declared",
+    summary="van der Waals in volume fraction, declared nu < nu_top (test plugin)",
+    parameters=(A, B, NU_TOP),
+    pressure=vdw_pressure,
+    domain=lambda a, b, nu_top: granosc.Domain(upper=nu_top, outside="undefined"),
+)
 
-SQRT_LAW = granosc.LawSpec(name="sqrt_law", summary="A sqrt(nu - c), no domain (test plugin)",
-                           parameters=(C, P_REF), pressure=lambda c, A: A * sp.sqrt(nu - c))
-LOG_LAW = granosc.LawSpec(name="log_law", summary="-A log(nu_m - nu), no domain (test plugin)",
-                          parameters=(NU_M, P_REF), pressure=lambda nu_m, A: -A * sp.log(nu_m - nu))
-
+SQRT_LAW = granosc.LawSpec(
+    name="sqrt_law",
+    summary="A sqrt(nu - c), no domain (test plugin)",
+    parameters=(C, P_REF),
+    pressure=lambda c, A: A * sp.sqrt(nu - c),
+)
+LOG_LAW = granosc.LawSpec(
+    name="log_law",
+    summary="-A log(nu_m - nu), no domain (test plugin)",
+    parameters=(NU_M, P_REF),
+    pressure=lambda nu_m, A: -A * sp.log(nu_m - nu),
+)
 
 
 @pytest.fixture
@@ -110,13 +120,16 @@ def test_nu0_on_the_upper_edge_is_outside():
         granosc.Model(granosc.law("kinetic_random"), layer(0.636))
 
 
-@pytest.mark.parametrize("law, values, nu0, words", [
-    ("vdw_capped", {"a": 5.0, "b": 1.2}, 0.9, ("vdw_capped", "1/b = 0.833333", "nu0 = 0.9")),
-    ("kinetic_random", {}, 0.65, ("kinetic_random", "nu_rcp = 0.636", "nu0 = 0.65")),
-])
+@pytest.mark.parametrize(
+    "law, values, nu0, words",
+    [
+        ("vdw_capped", {"a": 5.0, "b": 1.2}, 0.9, ("vdw_capped", "1/b = 0.833333", "nu0 = 0.9")),
+        ("kinetic_random", {}, 0.65, ("kinetic_random", "nu_rcp = 0.636", "nu0 = 0.65")),
+    ],
+)
 def test_nu0_past_edge_through_the_cli(vdw_laws, run_cli, write_model, law, values, nu0, words):
     if law == "kinetic_random":
-        text = VDW_FILE.replace('a = {a}\nb = {b}\n', "").format(T0=T0_VALUE, nu0=nu0, law=law)
+        text = VDW_FILE.replace("a = {a}\nb = {b}\n", "").format(T0=T0_VALUE, nu0=nu0, law=law)
     else:
         text = VDW_FILE.format(T0=T0_VALUE, nu0=nu0, law=law, **values)
     status, _out, err = run_cli("analyze", write_model(text))
@@ -126,10 +139,13 @@ def test_nu0_past_edge_through_the_cli(vdw_laws, run_cli, write_model, law, valu
     assert all(w in lines[0] for w in words), lines[0]
 
 
-@pytest.mark.parametrize("law, values, past", [
-    ("vdw_capped", {"a": 5.0, "b": 1.2}, [0.5, 0.9]),
-    ("kinetic_random", {}, [0.55, 0.65]),
-])
+@pytest.mark.parametrize(
+    "law, values, past",
+    [
+        ("vdw_capped", {"a": 5.0, "b": 1.2}, [0.5, 0.9]),
+        ("kinetic_random", {}, [0.55, 0.65]),
+    ],
+)
 def test_bifurcation_past_the_edge_refused_before_any_work(vdw_laws, law, values, past):
     model = granosc.Model(granosc.law(law, **values), layer(0.5))
     with pytest.raises(granosc.ParameterError, match=f"law {law} is undefined at nu0 = {past[-1]:g}"):
@@ -143,7 +159,7 @@ def test_bifurcation_past_the_edge_refused_before_any_work(vdw_laws, law, values
 #: case that crashed brentq with a ZeroDivisionError).
 NODE = next(float(x) for x in sample_points(0.0, 1.0) if x > 0.8 and 1 / (1 / float(x)) == float(x))
 B_VALUES = (1.1, 1.2, 1.25, 1.3, 1 / NODE)
-A_VALUE, NU0 = 5.0, 0.3   # two or three equilibria below the pole for every b above
+A_VALUE, NU0 = 5.0, 0.3  # two or three equilibria below the pole for every b above
 
 
 def reference_roots(a, b, nu0):
@@ -215,15 +231,17 @@ def test_nu0_past_the_pole_acts_on_the_piece_above(vdw_laws):
 
 
 def test_cli_analyze_with_a_pole(vdw_laws, run_cli, write_model):
-    status, out, err = run_cli("analyze", write_model(VDW_FILE.format(T0=T0_VALUE, nu0=NU0, law="vdw", a=A_VALUE,
-                                                                      b=1.2)))
+    status, out, err = run_cli(
+        "analyze", write_model(VDW_FILE.format(T0=T0_VALUE, nu0=NU0, law="vdw", a=A_VALUE, b=1.2))
+    )
     assert status == 0, err
-    table = out[out.index("equilibria:"):]
+    table = out[out.index("equilibria:") :]
     rows = [line.split() for line in table.splitlines()[3:] if line.strip()]
     assert len(rows) == 3 and all(float(r[0]) < 1 / 1.2 for r in rows)
     assert "a pole of its pressure (nu = 0.833333)" in out
-    status, out, err = run_cli("analyze", "--json", write_model(VDW_FILE.format(T0=T0_VALUE, nu0=NU0, law="vdw",
-                                                                                a=A_VALUE, b=1.2), "j.toml"))
+    status, out, err = run_cli(
+        "analyze", "--json", write_model(VDW_FILE.format(T0=T0_VALUE, nu0=NU0, law="vdw", a=A_VALUE, b=1.2), "j.toml")
+    )
     derived = json.loads(out)["model"]["laws"][0]["domain_from_singularities"]
     assert derived["upper"] == pytest.approx(1 / 1.2) and derived["singularities"][0]["kind"] == "pole"
 
@@ -232,11 +250,14 @@ def test_square_root_branch_point(vdw_laws):
     model = granosc.Model(granosc.law("sqrt_law", c=0.4, A=100.0), layer(0.6))
     rng = model.physical_range
     assert (rng.lower, rng.lower_open, rng.upper) == (0.4, False, 1.0)
-    edge, = model.edges
+    (edge,) = model.edges
     assert (edge.nu, edge.side, edge.singularity) == (0.4, "lower", SingularityKind.BRANCH_POINT)
     assert [float(e.nu) for e in model.equilibria().equilibria] == [pytest.approx(0.6, abs=1e-12)]
-    with pytest.raises(granosc.AnalysisError, match=r"law sqrt_law is not defined at nu0 = 0.3.*branch point at "
-                                                    r"nu = 0.4"):
+    with pytest.raises(
+        granosc.AnalysisError,
+        match=r"law sqrt_law is not defined at nu0 = 0.3.*branch point at "
+        r"nu = 0.4",
+    ):
         granosc.Model(granosc.law("sqrt_law", c=0.4, A=100.0), layer(0.3)).equilibria()
 
 
@@ -269,8 +290,11 @@ def test_declared_domain_ending_at_the_pole_is_accepted(vdw_laws):
 
 def test_symbolic_pole_is_refused_naming_the_law(vdw_laws):
     model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=sp.Symbol("b", positive=True)), layer(NU0))
-    with pytest.raises(granosc.AnalysisError, match="law vdw: cannot find where its pressure is singular or not "
-                                                    "real in 0 < nu < 1 with b symbolic; give b a number"):
+    with pytest.raises(
+        granosc.AnalysisError,
+        match="law vdw: cannot find where its pressure is singular or not "
+        "real in 0 < nu < 1 with b symbolic; give b a number",
+    ):
         _ = model.branches
     numeric = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
     with pytest.raises(granosc.ParameterError, match=r"cannot vary vdw.b: .*with b symbolic"):
@@ -289,8 +313,11 @@ def test_a_symbol_away_from_the_pole_is_fine(vdw_laws):
 
 def test_bifurcation_in_nu0_needs_the_side_declared(vdw_laws):
     model = granosc.Model(granosc.law("vdw", a=A_VALUE, b=1.2), layer(NU0))
-    with pytest.raises(granosc.ParameterError, match=r"pole at nu = 0.833333, and with nu0 symbolic .* declare a "
-                                                     r"domain that ends there"):
+    with pytest.raises(
+        granosc.ParameterError,
+        match=r"pole at nu = 0.833333, and with nu0 symbolic .* declare a "
+        r"domain that ends there",
+    ):
         bifurcation(model, "nu0", [0.25, 0.35])
     capped = granosc.Model(granosc.law("vdw_capped", a=A_VALUE, b=1.2), layer(NU0))
     diagram = bifurcation(capped, "nu0", [0.25, 0.3, 0.35])
@@ -332,8 +359,12 @@ def test_equilibria_below_the_pole_are_roots(vdw_laws, b, a, where):
 
 
 def test_a_law_real_nowhere_in_the_physical_range_is_one_clear_error():
-    spec = granosc.LawSpec(name="sqrt_past_two", summary="A sqrt(nu - 2): real nowhere in (0, 1) (test plugin)",
-                           parameters=(P_REF,), pressure=lambda A: A * sp.sqrt(nu - 2))
+    spec = granosc.LawSpec(
+        name="sqrt_past_two",
+        summary="A sqrt(nu - 2): real nowhere in (0, 1) (test plugin)",
+        parameters=(P_REF,),
+        pressure=lambda A: A * sp.sqrt(nu - 2),
+    )
     with registered(plugin(spec), "nowhere_real"):
         with pytest.raises(granosc.GranoscError) as exc:
             granosc.Model(granosc.law("sqrt_past_two", A=1.0), layer(0.6)).equilibria()

@@ -68,7 +68,8 @@ def test_fig6_grazing_orbit_finishes_and_counts_both_crossings():
 #: Dips below the edge, volume fraction (hertz_chain's exact orbit at a 1e-12 dip
 #: takes a second of adaptive quadrature: 1e-11 there).
 GRAZES = [(name, dip) for name in ("fig6", "hertz_nonlinear") for dip in (1e-12, 1e-10, 1e-8)] + [
-    ("hertz_chain", dip) for dip in (1e-11, 1e-9)]
+    ("hertz_chain", dip) for dip in (1e-11, 1e-9)
+]
 
 
 @pytest.mark.parametrize("name, dip", GRAZES)
@@ -118,8 +119,12 @@ def test_restarts_without_time_advancing_are_an_error(monkeypatch):
 #: Grazing runs in which scipy's brentq raised "f(a) and f(b) must have different
 #: signs" out of solve() (LSODA's dense output does not reproduce a step's
 #: ends exactly): model, dip below the edge, start at the top or in the dip, rtol.
-LSODA_GRAZES = [("fig6", 1e-10, "top", 1e-4), ("fig6", 1e-10, "dip", 1e-4), ("hertz_chain", 1e-10, "top", 1e-4),
-                ("hertz_nonlinear", 1e-9, "dip", 1e-6)]
+LSODA_GRAZES = [
+    ("fig6", 1e-10, "top", 1e-4),
+    ("fig6", 1e-10, "dip", 1e-4),
+    ("hertz_chain", 1e-10, "top", 1e-4),
+    ("hertz_nonlinear", 1e-9, "dip", 1e-6),
+]
 
 
 @pytest.mark.parametrize("name, dip, where, rtol", LSODA_GRAZES)
@@ -197,7 +202,9 @@ def test_fig6_0566_is_an_equilibrium():
 @pytest.mark.parametrize("nu", [0.566, 0.6])
 def test_solve_from_an_equilibrium_at_rest_is_a_parameter_error(nu):
     model = granosc.scenario_model("fig6").model
-    with pytest.raises(ParameterError, match=rf"start nu = {nu!r} with rate = 0.0 1/s is an equilibrium .*nothing oscillates"):
+    with pytest.raises(
+        ParameterError, match=rf"start nu = {nu!r} with rate = 0.0 1/s is an equilibrium .*nothing oscillates"
+    ):
         solve(model, nu=nu, duration=1.0)
     # with a rate it oscillates
     tr = solve(model, nu=nu, rate=1e-4, duration=0.1, rtol=1e-8)
@@ -216,8 +223,11 @@ RESOLVED_AMPLITUDE = 1e-7
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(scenario=st.sampled_from(["fig6", "fig4"]), where=st.floats(0.0, 1.0, exclude_min=True, exclude_max=True),
-       rate=st.one_of(st.just(0.0), st.floats(-1e-2, 1e-2)))
+@given(
+    scenario=st.sampled_from(["fig6", "fig4"]),
+    where=st.floats(0.0, 1.0, exclude_min=True, exclude_max=True),
+    rate=st.one_of(st.just(0.0), st.floats(-1e-2, 1e-2)),
+)
 def test_solve_and_orbit_return_or_raise_granosc_errors(scenario, where, rate):
     model = shipped(scenario)
     lo, hi = model.physical_range.lower, model.physical_range.upper
@@ -242,8 +252,12 @@ def test_solve_and_orbit_return_or_raise_granosc_errors(scenario, where, rate):
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(scenario=st.sampled_from(["fig6", "fig4"]), which=st.integers(0, 5), ulps=st.integers(-4, 4),
-       rate=st.sampled_from([0.0, 1e-12, -1e-9]))
+@given(
+    scenario=st.sampled_from(["fig6", "fig4"]),
+    which=st.integers(0, 5),
+    ulps=st.integers(-4, 4),
+    rate=st.sampled_from([0.0, 1e-12, -1e-9]),
+)
 def test_starts_at_or_beside_the_critical_points(scenario, which, ulps, rate):
     # the degenerate starts: on or a few roundings from an equilibrium or an edge
     model = shipped(scenario)

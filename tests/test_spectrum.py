@@ -43,13 +43,25 @@ SHRINK = 2.0
 STEP = 0.1
 
 
-def sine(n: int, f0: float = 0.4, amplitude: float = 0.3, noise: float = 1.0, seed: int = 0, tau: float = 20.0,
-         offset: float = 5.0, mean: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def sine(
+    n: int,
+    f0: float = 0.4,
+    amplitude: float = 0.3,
+    noise: float = 1.0,
+    seed: int = 0,
+    tau: float = 20.0,
+    offset: float = 5.0,
+    mean: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray]:
     """``mean + A sin(2 pi f0 t + phase) + offset exp(-t/tau) + white noise``, sampled every STEP."""
     rng = np.random.default_rng(seed)
     t = np.arange(n) * STEP
-    x = (mean + amplitude * np.sin(2 * np.pi * f0 * t + rng.uniform(0, 2 * np.pi)) + offset * np.exp(-t / tau)
-         + rng.normal(0, noise, n))
+    x = (
+        mean
+        + amplitude * np.sin(2 * np.pi * f0 * t + rng.uniform(0, 2 * np.pi))
+        + offset * np.exp(-t / tau)
+        + rng.normal(0, noise, n)
+    )
     return t, x
 
 
@@ -204,8 +216,7 @@ def test_band_amplitude_at_another_frequency():
 def test_white_noise_gives_no_significant_line_at_about_the_stated_rate():
     """40 series at 1 %: more than 3 alarms has probability 8e-4 if the level is right."""
     t = np.arange(4000) * STEP
-    alarms = [sp.analyse_series(t, np.random.default_rng(s).normal(0, 1, t.size), "n").significant
-              for s in range(40)]
+    alarms = [sp.analyse_series(t, np.random.default_rng(s).normal(0, 1, t.size), "n").significant for s in range(40)]
     assert sum(alarms) <= 3
     r = sp.analyse_series(t, np.random.default_rng(99).normal(0, 1, t.size), "n")
     assert r.verdict == sp.LineVerdict.NO_LINE and r.line.ratio < r.line.threshold and r.line.false_alarm > 0.01
@@ -266,12 +277,15 @@ def test_times_printed_with_few_digits_are_even():
     assert sp.sampling_step(t) == pytest.approx(0.0999416, rel=1e-4)
 
 
-@pytest.mark.parametrize("times, match", [
-    ([0.0, 0.1, 0.3, 0.4, 0.5], "sample 2 at 0.3 is 0.2 after sample 1, the usual step is 0.1"),
-    ([0.0, 0.1, 0.1, 0.2, 0.3], "sample 2 at 0.1 does not follow sample 1 at 0.1; expected increasing times"),
-    ([0.0, 0.1, float("nan"), 0.3], "sample 2 is nan; expected finite times"),
-    ([0.0], "1 sample(s); expected at least 2"),
-])
+@pytest.mark.parametrize(
+    "times, match",
+    [
+        ([0.0, 0.1, 0.3, 0.4, 0.5], "sample 2 at 0.3 is 0.2 after sample 1, the usual step is 0.1"),
+        ([0.0, 0.1, 0.1, 0.2, 0.3], "sample 2 at 0.1 does not follow sample 1 at 0.1; expected increasing times"),
+        ([0.0, 0.1, float("nan"), 0.3], "sample 2 is nan; expected finite times"),
+        ([0.0], "1 sample(s); expected at least 2"),
+    ],
+)
 def test_sampling_errors(times, match):
     with pytest.raises(AnalysisError, match=match.replace("(", r"\(").replace(")", r"\)")):
         sp.sampling_step(times, "t")
@@ -365,7 +379,9 @@ def test_comments_and_blank_lines_are_skipped(tmp_path):
 def test_separators(tmp_path, sep):
     t, x = sine(300, offset=0)
     path = tmp_path / "s.csv"
-    path.write_text(f"t{sep}x{sep}y\n" + "\n".join(f"{float(a)!r}{sep}{float(b)!r}{sep}1" for a, b in zip(t, x, strict=True)))
+    path.write_text(
+        f"t{sep}x{sep}y\n" + "\n".join(f"{float(a)!r}{sep}{float(b)!r}{sep}1" for a, b in zip(t, x, strict=True))
+    )
     s = sp.read_series_csv(path)
     assert s.names == ("x", "y") and s.signals["x"][5] == x[5]
 
@@ -380,31 +396,59 @@ def _rows(n: int = 200, step: float = 0.1) -> list[str]:
     return [f"{i * step!r},{math.sin(i)!r}" for i in range(n)]
 
 
-@pytest.mark.parametrize("make, extra, match", [
-    (lambda p: str(p / "missing.csv"), [], "missing.csv: no such file"),
-    (lambda p: _csv(p, ""), [], "no header row; expected a first row naming the columns"),
-    (lambda p: _csv(p, "t\n0\n1\n"), [], "only the time column 't'; expected one or more signal columns"),
-    (lambda p: _csv(p, "t,x,x\n0,1,2\n"), [], "column 'x' appears twice in the header"),
-    (lambda p: _csv(p, "t,,x\n0,1,2\n"), [], "the header has an empty column name"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "y"], "bad.csv: unknown column 'y'; known: t, x"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--time", "time"], "bad.csv: unknown time column 'time'; known: t, x"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "t"], "column 't' is the time column"),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,abc\n0.2,3\n"), [], ("line 3, column 'x': 'abc' is not a number; expected a "
-                                                          "finite number")),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,\n0.2,3\n"), [], "line 3, column 'x': an empty cell; expected a finite number"),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,nan\n0.2,3\n"), [], ("line 3, column 'x': 'nan'; expected a finite number "
-                                                          "(no NaN or infinity)")),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,inf\n"), [], "'inf'; expected a finite number"),
-    (lambda p: _csv(p, "t,x\n0,1\n0.1,2,3\n"), [], "line 3: 3 cells; expected 2 (one per column)"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows()[:50] + _rows()[51:])), [], ("column 't': uneven sampling: "
-                                                                              "sample 50 at 5.1")),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows(100))), [], f"100 samples; expected at least {sp.MIN_SAMPLES}"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--false-alarm", "1.5"], "false_alarm = 1.5 is out of range"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--false-alarm", "often"], "invalid float value"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "out.xyz"], "unknown figure format 'xyz'"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "{file}"], "is the input file"),
-    (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "{dir}"], "is a directory; expected a file name"),
-])
+@pytest.mark.parametrize(
+    "make, extra, match",
+    [
+        (lambda p: str(p / "missing.csv"), [], "missing.csv: no such file"),
+        (lambda p: _csv(p, ""), [], "no header row; expected a first row naming the columns"),
+        (lambda p: _csv(p, "t\n0\n1\n"), [], "only the time column 't'; expected one or more signal columns"),
+        (lambda p: _csv(p, "t,x,x\n0,1,2\n"), [], "column 'x' appears twice in the header"),
+        (lambda p: _csv(p, "t,,x\n0,1,2\n"), [], "the header has an empty column name"),
+        (
+            lambda p: _csv(p, "t,x\n" + "\n".join(_rows())),
+            ["--column", "y"],
+            "bad.csv: unknown column 'y'; known: t, x",
+        ),
+        (
+            lambda p: _csv(p, "t,x\n" + "\n".join(_rows())),
+            ["--time", "time"],
+            "bad.csv: unknown time column 'time'; known: t, x",
+        ),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--column", "t"], "column 't' is the time column"),
+        (
+            lambda p: _csv(p, "t,x\n0,1\n0.1,abc\n0.2,3\n"),
+            [],
+            ("line 3, column 'x': 'abc' is not a number; expected a finite number"),
+        ),
+        (
+            lambda p: _csv(p, "t,x\n0,1\n0.1,\n0.2,3\n"),
+            [],
+            "line 3, column 'x': an empty cell; expected a finite number",
+        ),
+        (
+            lambda p: _csv(p, "t,x\n0,1\n0.1,nan\n0.2,3\n"),
+            [],
+            ("line 3, column 'x': 'nan'; expected a finite number (no NaN or infinity)"),
+        ),
+        (lambda p: _csv(p, "t,x\n0,1\n0.1,inf\n"), [], "'inf'; expected a finite number"),
+        (lambda p: _csv(p, "t,x\n0,1\n0.1,2,3\n"), [], "line 3: 3 cells; expected 2 (one per column)"),
+        (
+            lambda p: _csv(p, "t,x\n" + "\n".join(_rows()[:50] + _rows()[51:])),
+            [],
+            ("column 't': uneven sampling: sample 50 at 5.1"),
+        ),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows(100))), [], f"100 samples; expected at least {sp.MIN_SAMPLES}"),
+        (
+            lambda p: _csv(p, "t,x\n" + "\n".join(_rows())),
+            ["--false-alarm", "1.5"],
+            "false_alarm = 1.5 is out of range",
+        ),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--false-alarm", "often"], "invalid float value"),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "out.xyz"], "unknown figure format 'xyz'"),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "{file}"], "is the input file"),
+        (lambda p: _csv(p, "t,x\n" + "\n".join(_rows())), ["--plot", "{dir}"], "is a directory; expected a file name"),
+    ],
+)
 def test_cli_bad_input_is_one_line_and_status_2(tmp_path, capsys, monkeypatch, make, extra, match):
     monkeypatch.chdir(tmp_path)
     path = make(tmp_path)
@@ -437,11 +481,18 @@ def test_the_spectrum_command_needs_nothing_of_the_dem_layer(series_csv, tmp_pat
     import subprocess
     import sys
 
-    code = ("import sys; from granosc import cli; "
-            f"status = cli.main(['spectrum', {str(series_csv)!r}, '--plot', {str(tmp_path / 'f.png')!r}]); "
-            "print(status, sorted(m for m in sys.modules if m.startswith('granosc.dem')))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**__import__("os").environ, "MPLBACKEND": "Agg"})
+    code = (
+        "import sys; from granosc import cli; "
+        f"status = cli.main(['spectrum', {str(series_csv)!r}, '--plot', {str(tmp_path / 'f.png')!r}]); "
+        "print(status, sorted(m for m in sys.modules if m.startswith('granosc.dem')))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**__import__("os").environ, "MPLBACKEND": "Agg"},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "0 []"
     assert (tmp_path / "f.png").stat().st_size > 0

@@ -114,8 +114,7 @@ _SLOW_LOAD = re.compile(r"granosc: warning: granosc plugin .* took \S+ s to load
 
 
 def reference(env: dict[str, str], *argv: str, cwd: Path) -> tuple[int, str, str]:
-    done = subprocess.run([sys.executable, "-c", _REFERENCE, *argv], env=env, cwd=cwd, capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-c", _REFERENCE, *argv], env=env, cwd=cwd, capture_output=True, text=True)
     return done.returncode, done.stdout, done.stderr
 
 
@@ -133,6 +132,7 @@ def cwd(tmp_path):
 
 
 # -- fixtures: distributions made by hand ---------------------------------------------------------
+
 
 def _distribution(site: Path, name: str, version: str, entry: str, files: dict[str, str]) -> Path:
     info = site / f"{name}-{version}.dist-info"
@@ -157,28 +157,53 @@ WALL = textwrap.dedent("""
 
 
 def wall_source(summary: str = "wall version one", param: str = "B") -> str:
-    return WALL.replace("SUMMARY", summary).replace('"PARAM"', repr(param)).replace("B * nu", f"{param} * nu") \
+    return (
+        WALL.replace("SUMMARY", summary)
+        .replace('"PARAM"', repr(param))
+        .replace("B * nu", f"{param} * nu")
         .replace("lambda B", f"lambda {param}")
+    )
 
 
 @pytest.fixture
 def wall_site(tmp_path):
     """An installed distribution ``tmpwall 1.0`` whose plugin (a package) registers the law ``tmp_wall``."""
-    return _distribution(tmp_path / "wall-site", "tmpwall", "1.0", "wall = tmpwall.laws",
-                         {"tmpwall/__init__.py": "", "tmpwall/laws.py": wall_source()})
+    return _distribution(
+        tmp_path / "wall-site",
+        "tmpwall",
+        "1.0",
+        "wall = tmpwall.laws",
+        {"tmpwall/__init__.py": "", "tmpwall/laws.py": wall_source()},
+    )
 
 
 @pytest.fixture
 def broken_site(tmp_path):
     """An installed distribution whose entry point fails to import."""
-    return _distribution(tmp_path / "broken-site", "brokenplug", "0.3", "broken = brokenplug_mod",
-                         {"brokenplug_mod.py": "raise ImportError('missing dependency frobnicate')\n"})
+    return _distribution(
+        tmp_path / "broken-site",
+        "brokenplug",
+        "0.3",
+        "broken = brokenplug_mod",
+        {"brokenplug_mod.py": "raise ImportError('missing dependency frobnicate')\n"},
+    )
 
 
 # -- --help and import granosc ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["laws", "--help"], ["run", "--help"],
-                                  ["sweep", "--help"], ["show", "--help"], ["bifurcation", "--help"]])
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--help"],
+        ["--version"],
+        ["laws", "--help"],
+        ["run", "--help"],
+        ["sweep", "--help"],
+        ["show", "--help"],
+        ["bifurcation", "--help"],
+    ],
+)
 def test_help_imports_no_numeric_library(tmp_path, cwd, argv):
     status, out, err, heavy = granosc_cli(_environment(tmp_path / "cache"), *argv, cwd=cwd)
     assert status == 0 and err == "" and ("usage: granosc" in out or out.startswith("granosc "))
@@ -219,10 +244,14 @@ def test_import_granosc_is_lazy_and_keeps_every_public_name():
 
 # -- granosc laws: the same bytes from the cache ---------------------------------------------------
 
+
 @pytest.mark.parametrize("case", ["shipped", "broken", "disabled"])
 def test_laws_prints_the_same_bytes_cold_and_warm(tmp_path, cwd, broken_site, case):
-    paths, extra = {"shipped": ((), {}), "broken": ((broken_site,), {}),
-                    "disabled": ((broken_site,), {"GRANOSC_DISABLE_PLUGINS": "contact,brokenplug"})}[case]
+    paths, extra = {
+        "shipped": ((), {}),
+        "broken": ((broken_site,), {}),
+        "disabled": ((broken_site,), {"GRANOSC_DISABLE_PLUGINS": "contact,brokenplug"}),
+    }[case]
     cache_dir = tmp_path / "cache"
     env = _environment(cache_dir, *paths, **extra)
     want = {argv: reference(env, *argv, cwd=cwd) for argv in (("laws",), ("laws", "--json"))}
@@ -280,6 +309,7 @@ def test_no_cache_switch_reads_and_writes_nothing(tmp_path, cwd):
 
 # -- a stale cache never gives a wrong listing ------------------------------------------------------
 
+
 def _law_line(out: str) -> str:
     lines = out.splitlines()
     return next((line + "\n" + lines[i + 1] for i, line in enumerate(lines) if "tmp_wall" in line), "")
@@ -302,8 +332,11 @@ def test_an_edited_plugin_is_listed_as_it_now_is(tmp_path, cwd, wall_site):
     assert "tmp_wall (A): wall version two" in _law_line(granosc_cli(env, "laws", cwd=cwd)[1])
     # a new module of the plugin's package that its module now imports
     (wall_site / "tmpwall" / "words.py").write_text('SUMMARY = "wall from another module"\n', encoding="utf-8")
-    module.write_text("from .words import SUMMARY\n" + wall_source("wall version two").replace(
-        'summary="wall version two"', "summary=SUMMARY"), encoding="utf-8")
+    module.write_text(
+        "from .words import SUMMARY\n"
+        + wall_source("wall version two").replace('summary="wall version two"', "summary=SUMMARY"),
+        encoding="utf-8",
+    )
     assert "wall from another module" in _law_line(granosc_cli(env, "laws", cwd=cwd)[1])
     words = wall_site / "tmpwall" / "words.py"
     stat = words.stat()
@@ -332,8 +365,13 @@ def test_a_distribution_installed_upgraded_or_removed_is_followed(tmp_path, cwd,
 
 
 def test_a_dependency_installed_heals_a_broken_plugin(tmp_path, cwd):
-    site = _distribution(tmp_path / "site", "needy", "1.0", "needy = needy_mod",
-                         {"needy_mod.py": "import needy_dependency\n" + wall_source()})
+    site = _distribution(
+        tmp_path / "site",
+        "needy",
+        "1.0",
+        "needy = needy_mod",
+        {"needy_mod.py": "import needy_dependency\n" + wall_source()},
+    )
     env = _environment(tmp_path / "cache", site)
     _status, out, err, _ = granosc_cli(env, "laws", cwd=cwd)
     assert "needy_dependency" in err and "tmp_wall" not in out
@@ -354,6 +392,7 @@ def test_a_plugin_that_cannot_be_found_without_importing_it_is_never_cached(tmp_
 
 
 # -- a broken cache is no error --------------------------------------------------------------------
+
 
 def test_a_corrupt_or_unwritable_cache_is_ignored(tmp_path, cwd):
     cache_dir = tmp_path / "cache"
@@ -395,6 +434,7 @@ def test_an_in_process_registry_is_listed_as_it_is(run_cli):
 
 # -- granosc.cache --------------------------------------------------------------------------------
 
+
 @pytest.fixture
 def store(tmp_path, monkeypatch):
     monkeypatch.setenv("GRANOSC_CACHE_DIR", str(tmp_path / "store"))
@@ -420,8 +460,9 @@ def test_cache_location_follows_the_environment(monkeypatch, tmp_path):
 def test_an_entry_is_plain_json_with_its_key_and_files(store, tmp_path):
     source = tmp_path / "law.py"
     source.write_text("x = 1\n")
-    assert cache.write("model", {"spec": [1, 2], "sympy": "1.14"}, {"code": "__import__('os')"},
-                       files=[(str(source), True)])
+    assert cache.write(
+        "model", {"spec": [1, 2], "sympy": "1.14"}, {"code": "__import__('os')"}, files=[(str(source), True)]
+    )
     [path] = list((store / "model").glob("*.json"))
     entry = json.loads(path.read_text())
     assert entry["format"] == cache.CACHE_FORMAT and entry["key"] == {"spec": [1, 2], "sympy": "1.14"}
@@ -482,9 +523,11 @@ def test_old_entries_are_pruned(store, monkeypatch):
     assert [cache.read("model", i) for i in range(6)] == [None, None, None, 3, 4, 5]
 
 
-_json = st.recursive(st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False, allow_infinity=False)
-                     | st.text(max_size=8), lambda inner: st.lists(inner, max_size=4)
-                     | st.dictionaries(st.text(max_size=6), inner, max_size=4), max_leaves=12)
+_json = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=4),
+    max_leaves=12,
+)
 
 
 @settings(max_examples=60, deadline=None)

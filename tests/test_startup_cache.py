@@ -87,6 +87,7 @@ def diffs(monkeypatch):
 
 # -- the cubic's calibrated slopes -------------------------------------------------------------------
 
+
 def test_a_slope_is_computed_once_then_read_back_exactly(store, diffs):
     first = cubic.calibrated_slope(random_branch(), 0.566)
     assert len(diffs) == 1 and len(entries(store, cubic.SLOPE_CACHE)) == 1
@@ -103,16 +104,20 @@ def test_a_symbolic_slope_round_trips(store, diffs):
     again = cubic.calibrated_slope(random_branch(e, nu_rcp), nu_a)
     assert len(diffs) == 1 and again == first and again.has(sp.Piecewise)
     assert float(again.subs({nu_a: 0.566, e: 0.6, nu_rcp: 0.636}) / (p0 / (rho_s * T0))) == pytest.approx(
-        FIG6_LOG_SLOPE, rel=DOCUMENTED_RTOL)
+        FIG6_LOG_SLOPE, rel=DOCUMENTED_RTOL
+    )
 
 
-@pytest.mark.parametrize("branch, at", [
-    (random_branch(), 0.570),              # another point
-    (random_branch(e=0.7), 0.566),         # another restitution
-    (random_branch(nu_rcp=0.64), 0.566),   # another random close packing
-    (random_branch(), sp.Rational(283, 500)),  # the same point, exact
-    (lambda x: x * young_alder_z(0.7405, x), 0.566),  # another branch law
-])
+@pytest.mark.parametrize(
+    "branch, at",
+    [
+        (random_branch(), 0.570),  # another point
+        (random_branch(e=0.7), 0.566),  # another restitution
+        (random_branch(nu_rcp=0.64), 0.566),  # another random close packing
+        (random_branch(), sp.Rational(283, 500)),  # the same point, exact
+        (lambda x: x * young_alder_z(0.7405, x), 0.566),  # another branch law
+    ],
+)
 def test_another_calibration_input_is_a_miss(store, diffs, branch, at, monkeypatch):
     cubic.calibrated_slope(random_branch(), 0.566)
     got = cubic.calibrated_slope(branch, at)
@@ -142,11 +147,14 @@ def test_a_slope_computed_after_its_source_changed_is_not_stored(store, diffs, t
     assert entries(store, cubic.SLOPE_CACHE) == []
 
 
-@pytest.mark.parametrize("content", [
-    "not json at all",
-    "{}",
-    json.dumps({"format": 1, "key": "another", "files": [], "value": [_text(["a", "Integer(1)"])]}),
-])
+@pytest.mark.parametrize(
+    "content",
+    [
+        "not json at all",
+        "{}",
+        json.dumps({"format": 1, "key": "another", "files": [], "value": [_text(["a", "Integer(1)"])]}),
+    ],
+)
 def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, content):
     want = cubic.calibrated_slope(random_branch(), 0.566)
     [path] = entries(store, cubic.SLOPE_CACHE)
@@ -155,16 +163,19 @@ def test_a_corrupt_slope_entry_is_computed_again_and_replaced(store, diffs, cont
     assert cubic.calibrated_slope(random_branch(), 0.566) == want and len(diffs) == 2  # repaired
 
 
-@pytest.mark.parametrize("value", [
-    [_text(["a", "__import__('pathlib').Path({marker!r}).touch()"])],
-    [_text(["a", "Symbol(__import__('pathlib').Path({marker!r}).touch())"])],
-    [_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "Integer(1)"])[:-2] + ',["eval",[0]]]]'],
-    [_text(["a", "sin('__import__(\"pathlib\").Path({marker!r}).touch()')"])],
-    ["__import__('pathlib').Path({marker!r}).touch()"],  # not the cache's text at all
-    [_text(["a", "Integer(1"])],
-    "Integer(1)",
-    42,
-])
+@pytest.mark.parametrize(
+    "value",
+    [
+        [_text(["a", "__import__('pathlib').Path({marker!r}).touch()"])],
+        [_text(["a", "Symbol(__import__('pathlib').Path({marker!r}).touch())"])],
+        [_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "Integer(1)"])[:-2] + ',["eval",[0]]]]'],
+        [_text(["a", "sin('__import__(\"pathlib\").Path({marker!r}).touch()')"])],
+        ["__import__('pathlib').Path({marker!r}).touch()"],  # not the cache's text at all
+        [_text(["a", "Integer(1"])],
+        "Integer(1)",
+        42,
+    ],
+)
 def test_a_hostile_slope_value_is_never_evaluated(store, diffs, tmp_path, value):
     marker = tmp_path / "evaluated"
     want = cubic.calibrated_slope(random_branch(), 0.566)
@@ -187,8 +198,7 @@ def test_no_cache_computes_every_time_and_writes_nothing(store, diffs, monkeypat
 def test_the_registered_cubic_gives_the_documented_c1_cold_and_warm(store, diffs):
     def c1():
         _clear_cubic()
-        law = granosc.law("cubic", construction="calibrated", nu_a=0.566, nu_b=0.600, nu_c=0.667, e=0.6,
-                          nu_rcp=0.636)
+        law = granosc.law("cubic", construction="calibrated", nu_a=0.566, nu_b=0.600, nu_c=0.667, e=0.6, nu_rcp=0.636)
         return law.derived["C1"]
 
     cold = c1()
@@ -196,8 +206,9 @@ def test_the_registered_cubic_gives_the_documented_c1_cold_and_warm(store, diffs
     warm = c1()
     assert len(diffs) == computed and warm == cold
     # C1 = s_a / ((nu_a - nu_b)(nu_a - nu_c)), s_a = 2335.24 x 17.1059 at fig. 6's steady level (the scenario's note)
-    assert float(warm / (p0 / (rho_s * T0))) == pytest.approx(FIG6_LOG_SLOPE / ((0.566 - 0.600) * (0.566 - 0.667)),
-                                                              rel=DOCUMENTED_RTOL)
+    assert float(warm / (p0 / (rho_s * T0))) == pytest.approx(
+        FIG6_LOG_SLOPE / ((0.566 - 0.600) * (0.566 - 0.667)), rel=DOCUMENTED_RTOL
+    )
 
 
 def _clear_cubic():
@@ -236,14 +247,18 @@ def plugin_module(tmp_path: Path, body: str, aged: bool = True):
     ``body`` defines LAW, registered by its hook."""
     name = f"granosc_test_startup_law_{next(_counter)}"
     path = tmp_path / f"{name}.py"
-    path.write_text(textwrap.dedent("""
+    path.write_text(
+        textwrap.dedent("""
         import granosc
         from granosc.symbols import T0, nu, rho_s
-    """) + textwrap.dedent(body) + textwrap.dedent("""
+    """)
+        + textwrap.dedent(body)
+        + textwrap.dedent("""
         @granosc.hookimpl
         def granosc_register_laws(register):
             register(LAW)
-    """))
+    """)
+    )
     if aged:
         os.utime(path, (time.time() - AGED_SECONDS,) * 2)
     spec = importlib.util.spec_from_file_location(name, path)
@@ -291,12 +306,15 @@ def test_a_law_that_passed_is_not_checked_again(store, tmp_path, checks):
     assert judges["sympy"] == sp.__version__ and judges["granosc"] == granosc.__version__
 
 
-@pytest.mark.parametrize("changed", [
-    WALL.replace("B * (nu - nu_w)", "B * (nu - nu_w)**2"),                         # the formula, same name
-    WALL.replace("lower=nu_w", "lower=nu_w / 2"),                                    # the domain
-    WALL.replace('"B", "Pa"', '"B", "kg/m^3"').replace("B * (nu", "B * T0 * (nu"),  # a unit (still a pressure)
-    WALL.replace("lower=0.0)", "lower=None)", 1),                                   # B's symbol: no longer positive
-])
+@pytest.mark.parametrize(
+    "changed",
+    [
+        WALL.replace("B * (nu - nu_w)", "B * (nu - nu_w)**2"),  # the formula, same name
+        WALL.replace("lower=nu_w", "lower=nu_w / 2"),  # the domain
+        WALL.replace('"B", "Pa"', '"B", "kg/m^3"').replace("B * (nu", "B * T0 * (nu"),  # a unit (still a pressure)
+        WALL.replace("lower=0.0)", "lower=None)", 1),  # B's symbol: no longer positive
+    ],
+)
 def test_a_changed_definition_of_the_same_law_is_checked_again(store, tmp_path, checks, changed):
     register(plugin_module(tmp_path, WALL)[0])
     register(plugin_module(tmp_path, changed)[0])
@@ -365,17 +383,23 @@ BROKEN = {
     "wrong dimension": (WALL.replace("B * (nu - nu_w)", "B * T0 * (nu - nu_w)"), "has the dimension of"),
     "stray symbol": (WALL.replace("B * (nu - nu_w)", "B * (nu - nu_w) * granosc.symbols.w"), "uses symbols"),
     "reserved name": (WALL.replace('"nu_w", "1"', '"H0", "1"').replace("nu_w", "H0"), "is reserved"),
-    "failing builder": (WALL.replace("lambda B, nu_w: B * (nu - nu_w)", "lambda B, nu_w: 1 / 0"),
-                        "failed to build: ZeroDivisionError"),
+    "failing builder": (
+        WALL.replace("lambda B, nu_w: B * (nu - nu_w)", "lambda B, nu_w: 1 / 0"),
+        "failed to build: ZeroDivisionError",
+    ),
     "not a domain": (WALL.replace("granosc.Domain(lower=nu_w)", "(nu_w, 1)"), "domain is tuple"),
-    "bad defaults": (WALL + """
+    "bad defaults": (
+        WALL
+        + """
 def check(owner, **values):
     raise granosc.ParameterError(f"{owner}: B too small")
 
 LAW = granosc.LawSpec(name="tmp_wall", summary="a wall", constructions=(granosc.Construction(
     name="default", parameters=LAW.parameters, pressure=LAW.constructions[0].pressure,
     domain=LAW.constructions[0].domain, check=check),))
-""", "its defaults are not valid: tmp_wall: B too small"),
+""",
+        "its defaults are not valid: tmp_wall: B too small",
+    ),
 }
 
 
@@ -386,8 +410,7 @@ def _error(module) -> str:
 
 
 @pytest.mark.parametrize("case", sorted(BROKEN))
-def test_a_broken_law_says_the_same_cold_warm_and_without_cache_and_is_never_stored(store, tmp_path, monkeypatch,
-                                                                                     case):
+def test_a_broken_law_says_the_same_cold_warm_and_without_cache_and_is_never_stored(store, tmp_path, monkeypatch, case):
     body, expected = BROKEN[case]
     module, _ = plugin_module(tmp_path, body)
     cold, warm = _error(module), _error(module)
@@ -398,7 +421,10 @@ def test_a_broken_law_says_the_same_cold_warm_and_without_cache_and_is_never_sto
 
 
 def test_defaults_are_made_even_when_the_checks_are_read_back(store, tmp_path):
-    module, _ = plugin_module(tmp_path, WALL + """
+    module, _ = plugin_module(
+        tmp_path,
+        WALL
+        + """
 FAIL = []
 
 def check(owner, **values):
@@ -408,7 +434,8 @@ def check(owner, **values):
 LAW = granosc.LawSpec(name="tmp_wall", summary="a wall", constructions=(granosc.Construction(
     name="default", parameters=LAW.parameters, pressure=LAW.constructions[0].pressure,
     domain=LAW.constructions[0].domain, check=check),))
-""")
+""",
+    )
     register(module)
     module.FAIL.append(True)  # the same definition; its check (not in the key) now refuses the defaults
     with pytest.raises(PluginError, match="its defaults are not valid: tmp_wall: refused by its check"):
@@ -417,11 +444,15 @@ LAW = granosc.LawSpec(name="tmp_wall", summary="a wall", constructions=(granosc.
 
 def test_the_first_error_in_construction_order_is_raised_as_before(store, tmp_path):
     # construction 'first' has the wrong dimension, 'second' fails to build: the first one's error, as before
-    module, _ = plugin_module(tmp_path, WALL + """
+    module, _ = plugin_module(
+        tmp_path,
+        WALL
+        + """
 LAW = granosc.LawSpec(name="tmp_wall", summary="a wall", constructions=(
     granosc.Construction(name="first", parameters=LAW.parameters, pressure=lambda B, nu_w: B * T0 * nu),
     granosc.Construction(name="second", parameters=LAW.parameters, pressure=lambda B, nu_w: 1 / 0)))
-""")
+""",
+    )
     assert "construction 'first': pressure B*T0*nu has the dimension of" in _error(module)
 
 
@@ -437,20 +468,28 @@ def test_the_shipped_laws_are_read_back_in_a_new_registry(store, checks):
 # -- sympy expressions as keys and values -------------------------------------------------------------
 
 _SYMBOLS = [sp.Symbol("x"), sp.Symbol("x", positive=True), sp.Symbol("y", real=True), sp.Symbol("nu_a", positive=True)]
-_leaves = st.sampled_from(_SYMBOLS) | st.integers(-5, 5).map(sp.Integer) \
-    | st.fractions(max_denominator=7).map(lambda f: sp.Rational(f.numerator, f.denominator)) \
-    | st.floats(-10, 10, allow_nan=False).map(sp.Float) \
-    | st.sampled_from([sp.pi, sp.E, sp.oo, -sp.oo, sp.Float("0.1", 30)]) \
-    | st.sampled_from(_SYMBOLS).map(lambda x: sp.exp(-x))  # exp of symbols only: exp(exp(Float)) evaluates for ever
+_leaves = (
+    st.sampled_from(_SYMBOLS)
+    | st.integers(-5, 5).map(sp.Integer)
+    | st.fractions(max_denominator=7).map(lambda f: sp.Rational(f.numerator, f.denominator))
+    | st.floats(-10, 10, allow_nan=False).map(sp.Float)
+    | st.sampled_from([sp.pi, sp.E, sp.oo, -sp.oo, sp.Float("0.1", 30)])
+    | st.sampled_from(_SYMBOLS).map(lambda x: sp.exp(-x))
+)  # exp of symbols only: exp(exp(Float)) evaluates for ever
 
 
 def _combine(children):
     two = st.tuples(children, children)
-    return (two.map(lambda ab: ab[0] + ab[1]) | two.map(lambda ab: ab[0] * ab[1])
-            | st.tuples(children, st.integers(-2, 2)).map(lambda ab: ab[0] ** ab[1])
-            | children.map(sp.Abs) | two.map(lambda ab: sp.Max(ab[0], ab[1]))
-            | st.tuples(children, children, st.sampled_from(_SYMBOLS)).map(
-                lambda abx: sp.Piecewise((abx[0], abx[2] < sp.Rational(1, 2)), (abx[1], True))))
+    return (
+        two.map(lambda ab: ab[0] + ab[1])
+        | two.map(lambda ab: ab[0] * ab[1])
+        | st.tuples(children, st.integers(-2, 2)).map(lambda ab: ab[0] ** ab[1])
+        | children.map(sp.Abs)
+        | two.map(lambda ab: sp.Max(ab[0], ab[1]))
+        | st.tuples(children, children, st.sampled_from(_SYMBOLS)).map(
+            lambda abx: sp.Piecewise((abx[0], abx[2] < sp.Rational(1, 2)), (abx[1], True))
+        )
+    )
 
 
 _expressions = st.recursive(_leaves, _combine, max_leaves=10)
@@ -477,9 +516,21 @@ def test_two_expressions_share_a_key_exactly_when_they_are_one_tree(a, b):
 
 def test_the_key_tells_apart_what_srepr_tells_apart():
     x, xp = sp.Symbol("x"), sp.Symbol("x", positive=True)
-    different = [x, xp, sp.Float(0.1), sp.Float("0.1", 30), sp.Rational(1, 10), x + 1, x + sp.Float(1.0), x * 2,
-                 2 * xp, sp.Piecewise((x, x < 1), (0, True)), sp.Piecewise((x, x <= 1), (0, True)),
-                 sp.Max(x, 1), sp.Min(x, 1)]
+    different = [
+        x,
+        xp,
+        sp.Float(0.1),
+        sp.Float("0.1", 30),
+        sp.Rational(1, 10),
+        x + 1,
+        x + sp.Float(1.0),
+        x * 2,
+        2 * xp,
+        sp.Piecewise((x, x < 1), (0, True)),
+        sp.Piecewise((x, x <= 1), (0, True)),
+        sp.Max(x, 1),
+        sp.Min(x, 1),
+    ]
     assert len({cache.expression_key(e) for e in different}) == len(different)
     assert cache.expression_key(0.5) == cache.expression_key(sp.Float(0.5))  # a number as sympy takes it
 
@@ -490,29 +541,32 @@ def test_what_has_no_exact_key_is_refused(expr):
         cache.expression_key(expr)
 
 
-@pytest.mark.parametrize("text, why", [
-    (_text(["a", "__import__('os').getcwd()"]), "a call of Attribute"),
-    (_text(["a", "eval('1')"]), "the call eval"),
-    (_text(["a", "Symbol"]), "the name Symbol"),
-    (_text(["a", "x + 1"]), "BinOp"),
-    (_text(["a", "Add(Symbol('x'), Integer(1))"]), "the call Add"),  # a composite is a node, never an atom
-    (_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "'x + 1'"]), "Constant"),  # a string where no atom is
-    (_text(["a", "Symbol('x')"], ["eval", [0]]), "the class eval"),
-    (_text(["a", "Symbol('x')"], ["Dummy", [0]]), "the class Dummy"),
-    (_text(["a", "Symbol('x')"], ["Function", [0]]), "the class Function"),
-    (_text(["a", "Symbol('x')"], ["exp", [1]]), "children are not earlier nodes"),
-    (_text(["a", "Symbol('x')"], ["exp", [-1]]), "children are not earlier nodes"),
-    (_text(["a", "Symbol('x')"], ["exp", [True]]), "children are not earlier nodes"),
-    (_text(["a", "Symbol('x', positive='yes')"]), "Constant"),
-    (_text(["a", "Float('1e5; import os', precision=53)"]), "Float("),
-    (_text(["a", "Float('1.5', dps=3)"]), "the keyword dps of Float"),
-    (_text(["a", "Integer('1')"]), "Constant"),
-    (_text(["a", "Integer(1"]), "SyntaxError"),
-    (_text(["a", 1]), "an atom is not text"),
-    (_text(), "expected ['granosc-expression-1', nodes]"),
-    (json.dumps(["another-format", [["a", "Integer(1)"]]]), "expected ['granosc-expression-1', nodes]"),
-    ("Integer(1)", "not JSON"),
-])
+@pytest.mark.parametrize(
+    "text, why",
+    [
+        (_text(["a", "__import__('os').getcwd()"]), "a call of Attribute"),
+        (_text(["a", "eval('1')"]), "the call eval"),
+        (_text(["a", "Symbol"]), "the name Symbol"),
+        (_text(["a", "x + 1"]), "BinOp"),
+        (_text(["a", "Add(Symbol('x'), Integer(1))"]), "the call Add"),  # a composite is a node, never an atom
+        (_text(["a", "Symbol('x')"], ["sin", [0]], ["a", "'x + 1'"]), "Constant"),  # a string where no atom is
+        (_text(["a", "Symbol('x')"], ["eval", [0]]), "the class eval"),
+        (_text(["a", "Symbol('x')"], ["Dummy", [0]]), "the class Dummy"),
+        (_text(["a", "Symbol('x')"], ["Function", [0]]), "the class Function"),
+        (_text(["a", "Symbol('x')"], ["exp", [1]]), "children are not earlier nodes"),
+        (_text(["a", "Symbol('x')"], ["exp", [-1]]), "children are not earlier nodes"),
+        (_text(["a", "Symbol('x')"], ["exp", [True]]), "children are not earlier nodes"),
+        (_text(["a", "Symbol('x', positive='yes')"]), "Constant"),
+        (_text(["a", "Float('1e5; import os', precision=53)"]), "Float("),
+        (_text(["a", "Float('1.5', dps=3)"]), "the keyword dps of Float"),
+        (_text(["a", "Integer('1')"]), "Constant"),
+        (_text(["a", "Integer(1"]), "SyntaxError"),
+        (_text(["a", 1]), "an atom is not text"),
+        (_text(), "expected ['granosc-expression-1', nodes]"),
+        (json.dumps(["another-format", [["a", "Integer(1)"]]]), "expected ['granosc-expression-1', nodes]"),
+        ("Integer(1)", "not JSON"),
+    ],
+)
 def test_text_that_is_not_the_caches_is_refused_unevaluated(text, why):
     with pytest.raises(ValueError, match=re.escape(why)):
         cache.expression_from_text(text)
@@ -538,9 +592,27 @@ _CLI = textwrap.dedent("""
 
 def sweep_process(env: dict[str, str], csv: Path, cwd: Path) -> bool:
     """A 200-point fig. 6 sweep over K in a fresh process; whether it imported scipy."""
-    done = subprocess.run([sys.executable, "-c", _CLI, "sweep", "--scenario", "fig6", "--param", "K", "--range",
-                           "1e4 mg/d:1e7 mg/d:200", "--log", "--csv", str(csv)], env=env, cwd=cwd,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            _CLI,
+            "sweep",
+            "--scenario",
+            "fig6",
+            "--param",
+            "K",
+            "--range",
+            "1e4 mg/d:1e7 mg/d:200",
+            "--log",
+            "--csv",
+            str(csv),
+        ],
+        env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr
     return done.stderr.rpartition("SCIPY ")[2].strip() == "True"
 

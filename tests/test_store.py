@@ -32,8 +32,8 @@ from granosc.analysis.store import CATEGORIES, MAX_CHUNK_POINTS, MAX_CHUNKS, Sto
 
 zarr = pytest.importorskip("zarr")
 
-K = np.geomspace(41.0, 4109.0, 7)            # N/m
-PHI = np.radians([17.5, 18.0])               # rad
+K = np.geomspace(41.0, 4109.0, 7)  # N/m
+PHI = np.radians([17.5, 18.0])  # rad
 START = dict(nu=0.6007)
 
 
@@ -54,7 +54,8 @@ def raw_arrays(path) -> dict[str, np.ndarray]:
     """Every array of a store as stored (codes, flags, tallies), by its path in the group."""
     group = zarr.open_group(store=str(path), mode="r")
     return {name: arr[...] for name, arr in group.arrays()} | {
-        f"{sub}/{name}": arr[...] for sub in ("axes", "chunks") for name, arr in group[sub].arrays()}
+        f"{sub}/{name}": arr[...] for sub in ("axes", "chunks") for name, arr in group[sub].arrays()
+    }
 
 
 def assert_same_store(a, b) -> None:
@@ -124,8 +125,9 @@ def test_the_model_is_built_once_per_worker_not_per_chunk(fig6, tmp_path, monkey
 
     monkeypatch.setattr(parametric_module, "ParametricModel", Counting)
     model = fig6.with_parameter("phi", math.radians(17.3))  # a model no other test has put in the cache
-    s = sweep_to_store(model, {"K": K}, **START, path=tmp_path / "s.zarr", chunk_points=1,
-                       executor=ThreadPoolExecutor(1))
+    s = sweep_to_store(
+        model, {"K": K}, **START, path=tmp_path / "s.zarr", chunk_points=1, executor=ThreadPoolExecutor(1)
+    )
     assert s.computed == 7 and len(built) == 1  # seven chunks, one model
 
 
@@ -141,19 +143,34 @@ BIG_SHAPE = (4000, 2500)
 
 def test_a_large_grid_on_a_local_cluster_equals_the_in_process_sweep(fig6, tmp_path):
     distributed = pytest.importorskip("distributed")
-    k_values = np.geomspace(20.5, 20546.0, BIG_SHAPE[0])       # N/m (1e4 to 1e7 mg/d)
+    k_values = np.geomspace(20.5, 20546.0, BIG_SHAPE[0])  # N/m (1e4 to 1e7 mg/d)
     phi_values = np.radians(np.linspace(16.0, 19.0, BIG_SHAPE[1]))
     params = {"K": k_values, "phi": phi_values}
     cpu = time.process_time()
     # in-process workers on tcp bound to 127.0.0.1: an inproc:// cluster still starts its HTTP
     # server (health and metrics routes) on every interface
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp://",
-                                  host="127.0.0.1", dashboard_address=None,
-                                  scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=2,
+            processes=False,
+            protocol="tcp://",
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        s = sweep_to_store(fig6, params, **START, path=tmp_path / "big.zarr", executor=client.get_executor(),
-                           max_points=math.prod(BIG_SHAPE), in_flight=4)
+        s = sweep_to_store(
+            fig6,
+            params,
+            **START,
+            path=tmp_path / "big.zarr",
+            executor=client.get_executor(),
+            max_points=math.prod(BIG_SHAPE),
+            in_flight=4,
+        )
     print(f"{math.prod(BIG_SHAPE):.3g} points on a LocalCluster: {time.process_time() - cpu:.1f} s of CPU")
     assert s.count == s.computed == math.prod(BIG_SHAPE)
     store = open_store(tmp_path / "big.zarr")
@@ -197,8 +214,15 @@ def test_an_interrupted_run_resumes_to_the_uninterrupted_arrays(fig6, tmp_path, 
     calls.clear()
     monkeypatch.setattr(sweep_module, "run_chunk", lambda *a, **k: calls.append(len(a[2])) or real(*a, **k))
     seen = []
-    resumed = sweep_to_store(fig6, params, **START, path=tmp_path / "s.zarr", chunk_points=3, executor=pool(),
-                             progress=lambda done, total: seen.append((done, total)))
+    resumed = sweep_to_store(
+        fig6,
+        params,
+        **START,
+        path=tmp_path / "s.zarr",
+        chunk_points=3,
+        executor=pool(),
+        progress=lambda done, total: seen.append((done, total)),
+    )
     assert calls == [3, 3, 2]  # only the three chunks not done: 8 of 14 points
     assert resumed.computed == 8 and resumed.count == 14
     assert seen == [(9, 14), (12, 14), (14, 14)]  # the points done so far, the earlier run's included
@@ -214,9 +238,9 @@ def test_a_chunk_whose_flag_was_not_written_is_computed_again(fig6, tmp_path, mo
     params = {"K": K, "phi": PHI}
     sweep_to_store(fig6, params, **START, path=tmp_path / "whole.zarr", chunk_points=3)
     shutil.copytree(tmp_path / "whole.zarr", tmp_path / "s.zarr")
-    (tmp_path / "s.zarr" / "chunks" / "done" / "c" / "2").unlink()   # chunk 2's flag: back to its fill, False
+    (tmp_path / "s.zarr" / "chunks" / "done" / "c" / "2").unlink()  # chunk 2's flag: back to its fill, False
     group = zarr.open_group(store=str(tmp_path / "s.zarr"), mode="r+")
-    group["frequency_hz"][6:9] = -1.0                                 # and its data half-written
+    group["frequency_hz"][6:9] = -1.0  # and its data half-written
     real = sweep_module.run_chunk
     calls = []
     monkeypatch.setattr(sweep_module, "run_chunk", lambda *a, **k: calls.append(a[2][:, 0].tolist()) or real(*a, **k))
@@ -269,23 +293,32 @@ def test_a_path_that_cannot_be_a_store_is_refused(fig6, tmp_path):
     zarr.open_group(store=str(tmp_path / "other.zarr"), mode="w", zarr_format=3).attrs["x"] = 1
     (tmp_path / "broken.zarr").mkdir()
     (tmp_path / "broken.zarr" / "zarr.json").write_text("{not json")
-    cases = [(tmp_path / "file" / "s.zarr", "cannot write a sweep store there: Not a directory"),
-             (tmp_path / "file", "exists and is not a folder"),
-             (tmp_path / "folder", "a folder of other files, not a sweep store"),
-             (tmp_path / "other.zarr", "a Zarr store, but not a granosc sweep store"),
-             (tmp_path / "broken.zarr", "not a readable sweep store")]
+    cases = [
+        (tmp_path / "file" / "s.zarr", "cannot write a sweep store there: Not a directory"),
+        (tmp_path / "file", "exists and is not a folder"),
+        (tmp_path / "folder", "a folder of other files, not a sweep store"),
+        (tmp_path / "other.zarr", "a Zarr store, but not a granosc sweep store"),
+        (tmp_path / "broken.zarr", "not a readable sweep store"),
+    ]
     for path, fragment in cases:
         with pytest.raises(granosc.ParameterError) as exc:
             sweep_to_store(fig6, {"K": K[:2]}, **START, path=path)
         assert str(exc.value).startswith(str(path)) and fragment in str(exc.value), str(exc.value)
     assert (tmp_path / "folder" / "notes.txt").read_text() == "mine"
-    (tmp_path / "empty").mkdir()                        # an empty folder takes a store
+    (tmp_path / "empty").mkdir()  # an empty folder takes a store
     assert sweep_to_store(fig6, {"K": K[:2]}, **START, path=tmp_path / "empty").count == 2
 
 
-@pytest.mark.parametrize("chunk_points, fragment", [
-    (0, "chunk_points"), (-3, "chunk_points"), (2.5, "chunk_points"), ("many", "chunk_points"),
-    (MAX_CHUNK_POINTS + 1, f"chunk_points = {MAX_CHUNK_POINTS + 1}: expected 1 to {MAX_CHUNK_POINTS}")])
+@pytest.mark.parametrize(
+    "chunk_points, fragment",
+    [
+        (0, "chunk_points"),
+        (-3, "chunk_points"),
+        (2.5, "chunk_points"),
+        ("many", "chunk_points"),
+        (MAX_CHUNK_POINTS + 1, f"chunk_points = {MAX_CHUNK_POINTS + 1}: expected 1 to {MAX_CHUNK_POINTS}"),
+    ],
+)
 def test_a_bad_chunk_size_is_refused(fig6, tmp_path, chunk_points, fragment):
     with pytest.raises(granosc.ParameterError, match=fragment):
         sweep_to_store(fig6, {"K": K}, **START, path=tmp_path / "s.zarr", chunk_points=chunk_points)
@@ -305,12 +338,14 @@ def test_too_many_chunks_and_too_many_points_are_refused_before_any_work(fig6, t
 
 def test_bad_starts_quantities_and_values_are_refused(fig6, tmp_path):
     path = tmp_path / "s.zarr"
-    for kwargs, fragment in ((dict(params={"K": K}), "not both"),
-                             (dict(params={"K": K}, nu=0.6, nu1=0.0), "not both"),
-                             (dict(params={}, nu=0.6), "non-empty mapping"),
-                             (dict(params={"K": [-1.0, 10.0]}, nu=0.6), "K"),
-                             (dict(params={"K": K, "linear_contact.K": K}, nu=0.6), "more than once"),
-                             (dict(params={"K": K}, nu=0.6, in_flight=0), "in_flight")):
+    for kwargs, fragment in (
+        (dict(params={"K": K}), "not both"),
+        (dict(params={"K": K}, nu=0.6, nu1=0.0), "not both"),
+        (dict(params={}, nu=0.6), "non-empty mapping"),
+        (dict(params={"K": [-1.0, 10.0]}, nu=0.6), "K"),
+        (dict(params={"K": K, "linear_contact.K": K}, nu=0.6), "more than once"),
+        (dict(params={"K": K}, nu=0.6, in_flight=0), "in_flight"),
+    ):
         with pytest.raises(granosc.ParameterError, match=fragment):
             sweep_to_store(fig6, kwargs.pop("params"), path=path, **kwargs)
     with pytest.raises(granosc.UnknownNameError):
@@ -331,8 +366,10 @@ def test_open_store_errors(fig6, tmp_path):
 
 def test_without_zarr_one_error_names_the_extra(fig6, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "zarr", None)  # import zarr raises ImportError
-    for call in (lambda: sweep_to_store(fig6, {"K": K}, **START, path=tmp_path / "s.zarr"),
-                 lambda: open_store(tmp_path / "s.zarr")):
+    for call in (
+        lambda: sweep_to_store(fig6, {"K": K}, **START, path=tmp_path / "s.zarr"),
+        lambda: open_store(tmp_path / "s.zarr"),
+    ):
         with pytest.raises(granosc.GranoscError, match=r"pip install 'granosc\[dask\]'"):
             call()
     assert not (tmp_path / "s.zarr").exists()
@@ -340,8 +377,20 @@ def test_without_zarr_one_error_names_the_extra(fig6, tmp_path, monkeypatch):
 
 # -- the command -----------------------------------------------------------------------------------
 
-GRID_ARGV = ["sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:1e6 mg/d:7", "--log",
-             "--param", "phi", "--range", "17.5 deg:18 deg:2"]
+GRID_ARGV = [
+    "sweep",
+    "--scenario",
+    "fig6",
+    "--param",
+    "K",
+    "--range",
+    "1e4 mg/d:1e6 mg/d:7",
+    "--log",
+    "--param",
+    "phi",
+    "--range",
+    "17.5 deg:18 deg:2",
+]
 
 
 def test_the_cli_writes_a_store_equal_to_its_csv_and_resumes(run_cli, tmp_path):
@@ -381,13 +430,22 @@ def test_a_store_another_sweep_is_writing_is_refused_and_then_resumed(fig6, tmp_
 
     path = tmp_path / "k.zarr"
     params = {"K": K, "phi": PHI}
-    holder = subprocess.Popen([sys.executable, "-c", (
-        "import fcntl, os, sys, time\n"
-        f"os.makedirs({str(path)!r}, exist_ok=True)\n"
-        f"fd = os.open({str(path)!r}, os.O_RDONLY)\n"
-        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
-        "print('locked', flush=True)\n"
-        "time.sleep(60)\n")], stdout=subprocess.PIPE, text=True)
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            (
+                "import fcntl, os, sys, time\n"
+                f"os.makedirs({str(path)!r}, exist_ok=True)\n"
+                f"fd = os.open({str(path)!r}, os.O_RDONLY)\n"
+                "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+                "print('locked', flush=True)\n"
+                "time.sleep(60)\n"
+            ),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
         with pytest.raises(granosc.ParameterError, match="another sweep is writing this store now"):
@@ -412,11 +470,15 @@ def test_the_cli_refuses_another_sweep_and_bad_combinations(run_cli, tmp_path):
     assert run_cli(*GRID_ARGV, "--zarr", str(store_path))[0] == 0
     (tmp_path / "notes.txt").write_text("x")
     eight = [("1e4 mg/d:1e6 mg/d:8" if a == "1e4 mg/d:1e6 mg/d:7" else a) for a in GRID_ARGV]
-    cases = [([*eight, "--zarr", str(store_path)], "holds another sweep (grid shape [7, 2] in the store, [8, 2]"),
-             ([*GRID_ARGV, "--zarr", str(tmp_path / "notes.txt")], "exists and is not a folder"),
-             ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--csv", str(tmp_path / "b.csv")],
-              "--csv cannot go with --zarr"),
-             ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--integrate"], "--integrate cannot go with --zarr")]
+    cases = [
+        ([*eight, "--zarr", str(store_path)], "holds another sweep (grid shape [7, 2] in the store, [8, 2]"),
+        ([*GRID_ARGV, "--zarr", str(tmp_path / "notes.txt")], "exists and is not a folder"),
+        (
+            [*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--csv", str(tmp_path / "b.csv")],
+            "--csv cannot go with --zarr",
+        ),
+        ([*GRID_ARGV, "--zarr", str(tmp_path / "b.zarr"), "--integrate"], "--integrate cannot go with --zarr"),
+    ]
     for argv, fragment in cases:
         status, _out, err = run_cli(*argv)
         assert status == 2 and err.count("\n") == 1 and err.startswith("granosc: error:") and fragment in err, err
@@ -440,13 +502,19 @@ def test_the_cli_on_a_local_cluster(run_cli, tmp_path, monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(distributed, "LocalCluster", recording)
-    status, out, err = run_cli(*GRID_ARGV, "--zarr", str(tmp_path / "k.zarr"), "--scheduler", "local",
-                               "--workers", "1")
+    status, out, err = run_cli(*GRID_ARGV, "--zarr", str(tmp_path / "k.zarr"), "--scheduler", "local", "--workers", "1")
     assert status == 0, err
     assert "14 computed now; orbits: periodic 14" in out
-    assert started == [dict(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
-                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                            silence_logs=started[0]["silence_logs"])]  # 127.0.0.1 only, no dashboard
+    assert started == [
+        dict(
+            n_workers=1,
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+            silence_logs=started[0]["silence_logs"],
+        )
+    ]  # 127.0.0.1 only, no dashboard
     store, mf = open_store(tmp_path / "k.zarr"), granosc.scenario_model("fig6")
     grid = {"K": store.column("linear_contact.K")[::2], "phi": store.column("phi")[:2]}
     reference = granosc.sweep(mf.model, grid, nu=mf.initial.nu, rate=mf.initial.rate, executor=ThreadPoolExecutor(1))

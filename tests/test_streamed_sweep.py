@@ -19,7 +19,7 @@ import granosc.analysis.sweep as sweep_module
 from granosc.analysis.sweep import StreamedSweep
 from granosc.io.atomic import TEMP_SUFFIX
 
-K = np.geomspace(41.0, 4109.0, 7)            # N/m
+K = np.geomspace(41.0, 4109.0, 7)  # N/m
 PHI = np.radians([17.5, 18.0])
 START = dict(nu=0.6007)
 
@@ -37,8 +37,14 @@ def small_pieces(monkeypatch):
 def test_the_streamed_csv_is_the_in_memory_one(fig6, tmp_path, small_pieces):
     whole = granosc.sweep(fig6, {"K": K, "phi": PHI}, **START, executor=ThreadPoolExecutor(1))
     whole.write_csv(tmp_path / "whole.csv")
-    streamed = granosc.sweep(fig6, {"K": K, "phi": PHI}, **START, executor=ThreadPoolExecutor(2),
-                             out=tmp_path / "streamed.csv", memory_points=5)
+    streamed = granosc.sweep(
+        fig6,
+        {"K": K, "phi": PHI},
+        **START,
+        executor=ThreadPoolExecutor(2),
+        out=tmp_path / "streamed.csv",
+        memory_points=5,
+    )
     assert isinstance(streamed, StreamedSweep)
     assert (tmp_path / "streamed.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
     assert streamed.count == 14 and streamed.kinds == {"periodic": 14}
@@ -100,8 +106,7 @@ def test_an_interrupted_streamed_sweep_leaves_no_file(fig6, tmp_path, small_piec
     monkeypatch.setattr(sweep_module, "run_chunk", interrupted)
     target = tmp_path / "s.csv"
     with pytest.raises(KeyboardInterrupt):
-        granosc.sweep(fig6, {"K": K, "phi": PHI}, **START, executor=ThreadPoolExecutor(1), out=target,
-                      memory_points=5)
+        granosc.sweep(fig6, {"K": K, "phi": PHI}, **START, executor=ThreadPoolExecutor(1), out=target, memory_points=5)
     assert list(tmp_path.iterdir()) == []  # neither the CSV nor its temporary file
     assert not any(p.name.endswith(TEMP_SUFFIX) for p in tmp_path.iterdir())
 
@@ -110,14 +115,31 @@ def test_the_cli_streams_a_grid_beyond_memory(tmp_path, capsys):
     from granosc import cli
 
     csv = tmp_path / "k.csv"
-    argv = ["sweep", "--scenario", "fig6", "--param", "K", "--range", "1e4 mg/d:1e6 mg/d:7", "--log",
-            "--memory-points", "5", "--workers", "1"]
+    argv = [
+        "sweep",
+        "--scenario",
+        "fig6",
+        "--param",
+        "K",
+        "--range",
+        "1e4 mg/d:1e6 mg/d:7",
+        "--log",
+        "--memory-points",
+        "5",
+        "--workers",
+        "1",
+    ]
     assert cli.main(argv + ["--csv", str(csv)]) == 0
     out = capsys.readouterr().out
     assert "7 points (exact), streamed; orbits: periodic 7" in out and f"wrote {csv}" in out
     assert len(csv.read_text().splitlines()) == 8
-    for extra, fragment in ((), "give --csv FILE"), (("--csv", str(tmp_path / "b.csv"), "--plot", str(tmp_path / "b.png")),
-                                                     "--plot: a grid of more than --memory-points 5"):
+    for extra, fragment in (
+        ((), "give --csv FILE"),
+        (
+            ("--csv", str(tmp_path / "b.csv"), "--plot", str(tmp_path / "b.png")),
+            "--plot: a grid of more than --memory-points 5",
+        ),
+    ):
         assert cli.main(argv + list(extra)) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and err.startswith("granosc: error:") and fragment in err

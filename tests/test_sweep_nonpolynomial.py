@@ -68,14 +68,20 @@ def test_a_small_sweep_of_such_a_model_runs_in_this_process(monkeypatch):
 
     monkeypatch.setattr(sweep_module, "process_pool", no_pool)
     told = []
-    swept = granosc.sweep(kinetic_model(), {"kinetic_random.e": [0.4, 0.8]}, nu=0.47,
-                          progress=lambda done, total: told.append((done, total)))
+    swept = granosc.sweep(
+        kinetic_model(),
+        {"kinetic_random.e": [0.4, 0.8]},
+        nu=0.47,
+        progress=lambda done, total: told.append((done, total)),
+    )
     assert list(swept.column("kind")) == ["periodic", "periodic"]
     assert told[-1] == (2, 2)  # the progress is told the end
 
 
-@pytest.mark.skipif(__import__("multiprocessing").get_start_method() != "fork", reason="workers inherit the model "
-                    "only when they are forked")
+@pytest.mark.skipif(
+    __import__("multiprocessing").get_start_method() != "fork",
+    reason="workers inherit the model only when they are forked",
+)
 def test_a_pool_s_workers_inherit_the_model_and_never_rebuild_it(monkeypatch):
     # more points than SCALAR_IN_PROCESS go to a pool; its forked workers find the parent's built
     # model: a worker that rebuilt it from its spec (sympy, 0.2-0.6 s each) fails here
@@ -98,6 +104,10 @@ def test_a_pool_s_workers_inherit_the_model_and_never_rebuild_it(monkeypatch):
     values = np.linspace(0.3, 0.9, 6)
     swept = granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47)
     assert list(swept.column("kind")) == ["periodic"] * len(values)
-    here = granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47,
-                         executor=__import__("concurrent.futures").futures.ThreadPoolExecutor(1))
+    here = granosc.sweep(
+        kinetic_model(),
+        {"kinetic_random.e": values},
+        nu=0.47,
+        executor=__import__("concurrent.futures").futures.ThreadPoolExecutor(1),
+    )
     assert np.array_equal(swept.column("frequency_hz"), here.column("frequency_hz"))

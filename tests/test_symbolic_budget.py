@@ -82,7 +82,7 @@ def vdw_registered():
 
 
 def _item4_laws():
-    vdw = granosc.law("vdw", b=B_VALUE, symbolic=True)        # a symbolic
+    vdw = granosc.law("vdw", b=B_VALUE, symbolic=True)  # a symbolic
     chain = granosc.law("linear_contact", nu_star=NU_STAR, symbolic=True)  # K symbolic
     return vdw, chain
 
@@ -141,18 +141,25 @@ def _substituted(analysis, values):
     return sorted(out)
 
 
-@pytest.mark.parametrize("a, K, nu0", [
-    (5.0, 1.0, 0.55),      # nu0 below the chains: a saddle at nu0, a centre on the chains
-    (8.0, 0.5, 0.4),
-    (5.0, 0.05, 0.3),
-    (0.5, 10.0, 0.2),      # weak attraction: nu0 a centre, nothing on the chains
-    (3.0, 1e4, 0.65),      # nu0 on the chains
-    (12.0, 2e5, 0.62),
-    (1.0, 1e3, 0.7),
-])
+@pytest.mark.parametrize(
+    "a, K, nu0",
+    [
+        (5.0, 1.0, 0.55),  # nu0 below the chains: a saddle at nu0, a centre on the chains
+        (8.0, 0.5, 0.4),
+        (5.0, 0.05, 0.3),
+        (0.5, 10.0, 0.2),  # weak attraction: nu0 a centre, nothing on the chains
+        (3.0, 1e4, 0.65),  # nu0 on the chains
+        (12.0, 2e5, 0.62),
+        (1.0, 1e3, 0.7),
+    ],
+)
 def test_item4_closed_forms_agree_with_numeric_analysis(item4, a, K, nu0):
-    values = {item4.vdw.values["a"]: a, item4.chain.values["K"]: K, symbols.nu0: nu0,
-              **{symbols.LAYER_SYMBOLS[k]: v for k, v in NUMERIC_LAYER.items()}}
+    values = {
+        item4.vdw.values["a"]: a,
+        item4.chain.values["K"]: K,
+        symbols.nu0: nu0,
+        **{symbols.LAYER_SYMBOLS[k]: v for k, v in NUMERIC_LAYER.items()},
+    }
     values = {k: sp.Rational(repr(v)) for k, v in values.items()}  # exact: the closed forms evaluated, not rounded
     symbolic = _substituted(item4.analysis, values)
     numeric = _numeric_model(a, K, nu0).equilibria(symbolic=False).equilibria
@@ -251,8 +258,11 @@ def test_out_of_time_while_finding_the_branches(vdw_registered, monkeypatch):
     monkeypatch.setattr(singularities, "continuous_domain", slow)
     vdw = granosc.law("vdw", b=0.85, symbolic=True)  # a b of its own: no cached singularities
     model = granosc.Model(vdw, granosc.Layer.symbolic())
-    with pytest.warns(SymbolicTimeoutWarning, match=r"branches of p1: not done .*0 equilibria derived, not solved: "
-                                                    r"the branches of p1 \(every equilibrium\)"):
+    with pytest.warns(
+        SymbolicTimeoutWarning,
+        match=r"branches of p1: not done .*0 equilibria derived, not solved: "
+        r"the branches of p1 \(every equilibrium\)",
+    ):
         result = analyse(model, symbolic=True, timeout=SMALL_TIMEOUT, progress=False)
     assert result.equilibria == () and result.incomplete == ("the branches of p1 (every equilibrium)",)
     assert result.model == {}  # describing the model needs the singularities that ran out of time
@@ -261,8 +271,9 @@ def test_out_of_time_while_finding_the_branches(vdw_registered, monkeypatch):
 def test_numeric_fallback_when_every_parameter_has_a_number(vdw_registered, monkeypatch):
     model = _numeric_model(5.0, 1.0, 0.55)
     _slow_roots(monkeypatch, lambda poly: True)
-    with pytest.warns(SymbolicTimeoutWarning, match="every parameter has a number, so the equilibria are the "
-                                                    "numeric analysis's"):
+    with pytest.warns(
+        SymbolicTimeoutWarning, match="every parameter has a number, so the equilibria are the numeric analysis's"
+    ):
         result = analyse(model, symbolic=True, timeout=SMALL_TIMEOUT, progress=False)
     assert result.mode == "numeric"
     assert result.equilibria == model.equilibria(symbolic=False).equilibria
@@ -308,8 +319,11 @@ def test_no_timeout_means_no_limit(vdw_registered):
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), "soon", [30]])
 def test_bad_timeout_is_one_clear_error(vdw_registered, bad):
     model, _ = _partly_symbolic_model()
-    with pytest.raises(granosc.ParameterError, match=r"symbolic_timeout = .*: expected a number of seconds > 0, "
-                                                     r"or None for no limit"):
+    with pytest.raises(
+        granosc.ParameterError,
+        match=r"symbolic_timeout = .*: expected a number of seconds > 0, "
+        r"or None for no limit",
+    ):
         analyse(model, symbolic=True, timeout=bad)
 
 
@@ -406,7 +420,7 @@ def test_progress_on_a_terminal_is_one_line_rewritten(monkeypatch):
     slow = Budget(None, task="symbolic equilibria")
     slow.start -= 2 * KEEP_LINE_AFTER  # as if it had taken that long
     slow.done()
-    assert stream.getvalue()[len(text):] == f"\rsymbolic equilibria [0, {2 * KEEP_LINE_AFTER:.1f} s]: done\n"
+    assert stream.getvalue()[len(text) :] == f"\rsymbolic equilibria [0, {2 * KEEP_LINE_AFTER:.1f} s]: done\n"
 
 
 def test_no_progress_where_stderr_is_not_a_terminal(monkeypatch):
@@ -482,8 +496,11 @@ def test_an_antiderivative_out_of_time_is_left_to_quadrature(monkeypatch):
         return real_integrate(*args, **kwargs)
 
     monkeypatch.setattr(sp, "integrate", integrate)
-    with pytest.warns(SymbolicTimeoutWarning, match=r"law vdw: no antiderivative found in time .*symbolic_timeout "
-                                                    r"= 0\.2 s.*integrates it numerically"):
+    with pytest.warns(
+        SymbolicTimeoutWarning,
+        match=r"law vdw: no antiderivative found in time .*symbolic_timeout "
+        r"= 0\.2 s.*integrates it numerically",
+    ):
         left = antiderivative(integrand, s, timeout=0.2, owner="law vdw")
     assert isinstance(left, sp.Integral)
     at = {s: sp.Rational(1, 10)}

@@ -46,22 +46,38 @@ def execute(nb: nbformat.NotebookNode, root: Path) -> nbformat.NotebookNode:
     the kernel's Unix sockets.  Raises ``CellExecutionError`` on any error."""
     spec = root / "data" / "kernels" / KERNEL
     spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(json.dumps({
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "granosc tutorial (this Python)", "language": "python",
-    }))
+    (spec / "kernel.json").write_text(
+        json.dumps(
+            {
+                "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                "display_name": "granosc tutorial (this Python)",
+                "language": "python",
+            }
+        )
+    )
     (root / "runtime").mkdir()
     # the inline backend, as in Jupyter, so that the figures come out as images
-    env = {"JUPYTER_PATH": str(root / "data"), "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
-           "JUPYTER_CONFIG_DIR": str(root / "config"), "IPYTHONDIR": str(root / "ipython"),
-           "JUPYTER_PLATFORM_DIRS": "1", "MPLBACKEND": "module://matplotlib_inline.backend_inline"}
+    env = {
+        "JUPYTER_PATH": str(root / "data"),
+        "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
+        "JUPYTER_CONFIG_DIR": str(root / "config"),
+        "IPYTHONDIR": str(root / "ipython"),
+        "JUPYTER_PLATFORM_DIRS": "1",
+        "MPLBACKEND": "module://matplotlib_inline.backend_inline",
+    }
     with pytest.MonkeyPatch.context() as mp:
         for k, v in env.items():
             mp.setenv(k, v)
         # the kernel talks over Unix sockets in the runtime directory: nothing listens on the network
         km = KernelManager(kernel_name=KERNEL, transport="ipc", ip=str(root / "runtime" / "k"))
-        client = NotebookClient(nb, km=km, kernel_name=KERNEL, timeout=CELL_TIMEOUT_S, allow_errors=False,
-                                resources={"metadata": {"path": str(TUTORIALS)}})
+        client = NotebookClient(
+            nb,
+            km=km,
+            kernel_name=KERNEL,
+            timeout=CELL_TIMEOUT_S,
+            allow_errors=False,
+            resources={"metadata": {"path": str(TUTORIALS)}},
+        )
         client.execute()
     return nb
 
@@ -92,8 +108,9 @@ def test_markdown_is_myst_friendly(path):
     assert {c.cell_type for c in nb.cells} <= {"markdown", "code"}
     first = nb.cells[0]
     assert first.cell_type == "markdown" and first.source.startswith("# ")
-    headings = [line for c in nb.cells if c.cell_type == "markdown" for line in c.source.splitlines()
-                if line.startswith("#")]
+    headings = [
+        line for c in nb.cells if c.cell_type == "markdown" for line in c.source.splitlines() if line.startswith("#")
+    ]
     assert sum(h.startswith("# ") for h in headings) == 1
     assert all(h.startswith(("# ", "## ", "### ")) for h in headings), headings
     for c in nb.cells:
@@ -102,8 +119,13 @@ def test_markdown_is_myst_friendly(path):
 
 
 def _outputs(nb, mime):
-    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-            if o.get("output_type") in ("execute_result", "display_data") and mime in o.get("data", {})]
+    return [
+        o
+        for c in nb.cells
+        if c.cell_type == "code"
+        for o in c.outputs
+        if o.get("output_type") in ("execute_result", "display_data") and mime in o.get("data", {})
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))

@@ -32,11 +32,19 @@ def vdw_pressure(a, b, **_):
 def vdw_spec(name: str, capped: bool = False) -> granosc.LawSpec:
     """The law called ``name``: with no domain, or (``capped``) undefined past ``1/b``."""
     if capped:
-        return granosc.LawSpec(name=name, summary="van der Waals in volume fraction, undefined past 1/b (test plugin)",
-                               parameters=(A, B), pressure=vdw_pressure,
-                               domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"))
-    return granosc.LawSpec(name=name, summary="van der Waals in volume fraction, no domain (test plugin)",
-                           parameters=(A, B), pressure=vdw_pressure)
+        return granosc.LawSpec(
+            name=name,
+            summary="van der Waals in volume fraction, undefined past 1/b (test plugin)",
+            parameters=(A, B),
+            pressure=vdw_pressure,
+            domain=lambda a, b: granosc.Domain(upper=1 / b, outside="undefined"),
+        )
+    return granosc.LawSpec(
+        name=name,
+        summary="van der Waals in volume fraction, no domain (test plugin)",
+        parameters=(A, B),
+        pressure=vdw_pressure,
+    )
 
 
 def plugin(*specs: granosc.LawSpec, module: str = "test_plugin_vdw") -> types.ModuleType:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import csv
 import gc
+import itertools
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -229,12 +230,16 @@ class Bifurcation:
         >>> d["name"], d["folds"], d["points"][0]["value"], len(d["points"][0]["equilibria"])
         ('linear_contact.K', [], 41.0, 3)
         """
-        return jsonable({
-            "name": self.name,
-            "folds": [f.to_dict() for f in self.folds],
-            "points": [{"value": v, "equilibria": [e.to_dict() for e in eqs]}
-                       for v, eqs in zip(self.values, self.equilibria)],
-        })
+        return jsonable(
+            {
+                "name": self.name,
+                "folds": [f.to_dict() for f in self.folds],
+                "points": [
+                    {"value": v, "equilibria": [e.to_dict() for e in eqs]}
+                    for v, eqs in zip(self.values, self.equilibria, strict=False)
+                ],
+            }
+        )
 
     def write_csv(self, path) -> None:
         """One row per equilibrium and value: ``<name>, nu, kind, dp1_dnu_Pa`` (SI).
@@ -256,7 +261,7 @@ class Bifurcation:
         with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.name, *(c.name for c in BIFURCATION_COLUMNS)])
-            for v, eqs in zip(self.values, self.equilibria):
+            for v, eqs in zip(self.values, self.equilibria, strict=False):
                 for e in eqs:
                     w.writerow([f"{v:.17g}", f"{e.nu:.17g}", e.kind, f"{e.slope:.17g}"])
 
@@ -361,8 +366,9 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     folds: list[Fold] = []
 
     def known(v_f, nu_f):
-        return any(abs(f.value - v_f) <= SAME_FOLD_TOL * (1 + abs(v_f)) and abs(f.nu - nu_f) <= SAME_FOLD_TOL
-                   for f in folds)
+        return any(
+            abs(f.value - v_f) <= SAME_FOLD_TOL * (1 + abs(v_f)) and abs(f.nu - nu_f) <= SAME_FOLD_TOL for f in folds
+        )
 
     def refine(nu_guess, v_guess, a, b) -> bool:
         """Newton from the guess; whether it reached a fold inside [a, b]."""
@@ -404,8 +410,7 @@ def bifurcation(model, name: str, values) -> Bifurcation:
         return True
 
     for i in _sign_changes(pm, bm, values, steady_slope):
-        v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL,
-                              rtol=BRENT_RTOL)
+        v_f = optimize.brentq(steady_slope, float(values[i]), float(values[i + 1]), xtol=BRENT_XTOL, rtol=BRENT_RTOL)
         folds.append(Fold(value=v_f, nu=pm.nu0((v_f,)), kind="exchange"))
     # equilibria counted with multiplicity: a value on a spinodal holds a double
     # root (degenerate) that is a centre and a saddle met; where the steady state
@@ -422,15 +427,16 @@ def bifurcation(model, name: str, values) -> Bifurcation:
         # the pair that vanishes: adjacent centre and saddle (a double root at the
         # value standing for either, or for both met), the one farthest from every
         # root on the other side
-        pairs = [(a, b) for a, b in zip(more, more[1:]) if _opposite(a.kind, b.kind)]
+        pairs = [(a, b) for a, b in itertools.pairwise(more) if _opposite(a.kind, b.kind)]
         pairs += [(e, e) for e in more if e.kind == EquilibriumKind.DEGENERATE]
         pairs.sort(key=lambda p: min(abs(p[0].nu - f.nu) for f in fewer) if fewer else 1.0, reverse=True)
         a_in, b_in = within or (va, vb)
         # from the value with the pair first; on a coarse grid Newton may reach
         # another solution of the fold equations (an exchange nearer in value),
         # so then from the middle of the interval and its other end, then the next pair
-        return any(refine(0.5 * (a.nu + b.nu), v, a_in, b_in)
-                   for a, b in pairs for v in (v_more, 0.5 * (va + vb), v_fewer))
+        return any(
+            refine(0.5 * (a.nu + b.nu), v, a_in, b_in) for a, b in pairs for v in (v_more, 0.5 * (va + vb), v_fewer)
+        )
 
     def seek(va, vb, ea, eb, depth=0, grid=None) -> None:
         """A fold between va and vb: Newton from the ends; where it reaches none
@@ -456,8 +462,7 @@ def bifurcation(model, name: str, values) -> Bifurcation:
     for i in np.nonzero(counts[:-1] != counts[1:])[0].tolist():
         seek(float(values[i]), float(values[i + 1]), eqs[i], eqs[i + 1])
     folds.sort(key=lambda f: f.value)
-    return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds),
-                       quantity=quantity)
+    return Bifurcation(name=name, values=tuple(values.tolist()), equilibria=eqs, folds=tuple(folds), quantity=quantity)
 
 
 def _equilibria(pm: ParametricModel, bm: BatchModel | None, values: np.ndarray) -> tuple[tuple, list[int]]:
@@ -526,8 +531,10 @@ def _rows(nu: np.ndarray, slope: np.ndarray) -> list:
     counts = np.sum(~np.isnan(nu), axis=1).tolist()
     with _collector_paused():
         kinds = np.where(slope > 0, EquilibriumKind.CENTRE, EquilibriumKind.SADDLE).tolist()
-        return [tuple(map(EquilibriumPoint, xs[:c], ks[:c], ss[:c]))
-                for xs, ks, ss, c in zip(nu.tolist(), kinds, slope.tolist(), counts)]
+        return [
+            tuple(map(EquilibriumPoint, xs[:c], ks[:c], ss[:c]))
+            for xs, ks, ss, c in zip(nu.tolist(), kinds, slope.tolist(), counts, strict=False)
+        ]
 
 
 def _sign_changes(pm: ParametricModel, bm: BatchModel | None, values: np.ndarray, steady_slope) -> list[int]:
@@ -581,10 +588,10 @@ def _opposite(a: EquilibriumKind, b: EquilibriumKind) -> bool:
     kinds = {a, b}
     return kinds == {EquilibriumKind.CENTRE, EquilibriumKind.SADDLE} or (
         EquilibriumKind.DEGENERATE in kinds
-        and kinds <= {EquilibriumKind.CENTRE, EquilibriumKind.SADDLE, EquilibriumKind.DEGENERATE})
+        and kinds <= {EquilibriumKind.CENTRE, EquilibriumKind.SADDLE, EquilibriumKind.DEGENERATE}
+    )
 
 
 def _inside(v, a, b) -> bool:
     lo, hi = sorted((float(a), float(b)))
     return lo - SAME_FOLD_TOL * (hi - lo) <= v <= hi + SAME_FOLD_TOL * (hi - lo)
-

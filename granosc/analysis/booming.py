@@ -187,11 +187,15 @@ def booming(model_file, registry=None) -> Booming:
         pressure = registry.provider("p0")
         if pressure is None:
             raise ParameterError("booming needs the steady pressure p0: give it in [flow] (no relation provides it)")
-        p0 = float(pressure.evaluate(**{p.name: float(model.constant(p.name)) for p in pressure.parameters
-                                        if p.name in LAYER_PARAMETERS}))
+        p0 = float(
+            pressure.evaluate(
+                **{p.name: float(model.constant(p.name)) for p in pressure.parameters if p.name in LAYER_PARAMETERS}
+            )
+        )
     if settings.stiffness is None:
-        stiffness = roles.relation_for(registry, roles.CONTACT_STIFFNESS,
-                                       choose="name one in BoomingSettings.stiffness")
+        stiffness = roles.relation_for(
+            registry, roles.CONTACT_STIFFNESS, choose="name one in BoomingSettings.stiffness"
+        )
     else:
         stiffness = roles.check_role(registry.relation(settings.stiffness), roles.CONTACT_STIFFNESS)
     # the material from [booming]; d, p0 and nu0 (and any other layer input) from the model
@@ -223,8 +227,10 @@ def booming(model_file, registry=None) -> Booming:
                 if (freq(math.exp(x1)) - target) * (f_hertz - target) <= 0:
                     break
             except ParameterError:
-                raise ParameterError(f"no stiffness gives {target:g} Hz: below {math.exp(x0) / mg_d:.3g} mg/d "
-                                     "the chains make no equilibrium") from None
+                raise ParameterError(
+                    f"no stiffness gives {target:g} Hz: below {math.exp(x0) / mg_d:.3g} mg/d "
+                    "the chains make no equilibrium"
+                ) from None
             x0 = x1
         else:
             raise ParameterError(f"no stiffness within 16 decades gives {target:g} Hz")
@@ -236,8 +242,16 @@ def booming(model_file, registry=None) -> Booming:
     K_target = needed(target)
     check = chain_frequency(model.with_parameter(name, K_target))  # fed back through the full analysis
     return Booming(
-        chain_law=law.label, p0=p0, hertz_stiffness=K, hertz_stiffness_mg_d=K / mg_d, chain_frequency_hz=f_hertz,
-        orbit_frequency_hz=f_orbit, band_hz=settings.band, needed_stiffness=(low, high),
-        needed_stiffness_mg_d=(low / mg_d, high / mg_d), target_hz=target, target_stiffness_mg_d=K_target / mg_d,
+        chain_law=law.label,
+        p0=p0,
+        hertz_stiffness=K,
+        hertz_stiffness_mg_d=K / mg_d,
+        chain_frequency_hz=f_hertz,
+        orbit_frequency_hz=f_orbit,
+        band_hz=settings.band,
+        needed_stiffness=(low, high),
+        needed_stiffness_mg_d=(low / mg_d, high / mg_d),
+        target_hz=target,
+        target_stiffness_mg_d=K_target / mg_d,
         target_check_hz=check,
     )

@@ -24,8 +24,16 @@ from dataclasses import dataclass
 
 from ..errors import unknown_name
 
-__all__ = ["Column", "SWEEP_COLUMNS", "BIFURCATION_COLUMNS", "FOLD_COLUMNS", "TRAJECTORY_COLUMNS",
-           "TRAJECTORY_BRANCH", "DTYPES", "column"]
+__all__ = [
+    "Column",
+    "SWEEP_COLUMNS",
+    "BIFURCATION_COLUMNS",
+    "FOLD_COLUMNS",
+    "TRAJECTORY_COLUMNS",
+    "TRAJECTORY_BRANCH",
+    "DTYPES",
+    "column",
+]
 
 #: The kinds of values a column holds.
 DTYPES = ("float64", "int64", "bool", "category", "str")
@@ -70,18 +78,26 @@ class Column:
 
 #: The result columns of a sweep, after the swept values, in the CSV header's order.
 SWEEP_COLUMNS: tuple[Column, ...] = (
-    Column("kind", "", "what the orbit does: periodic, separatrix (reaches a saddle), unbounded (leaves the "
-                       "physical range), equilibrium (starts at rest on one), or failed (not computed: see error)",
-           "category"),
-    Column("orbit", "", "the orbit's regime: centre orbit (about one centre), over the saddle (about both wells), "
-                        "near separatrix, separatrix, equilibrium, unbounded, or failed", "category"),
+    Column(
+        "kind",
+        "",
+        "what the orbit does: periodic, separatrix (reaches a saddle), unbounded (leaves the "
+        "physical range), equilibrium (starts at rest on one), or failed (not computed: see error)",
+        "category",
+    ),
+    Column(
+        "orbit",
+        "",
+        "the orbit's regime: centre orbit (about one centre), over the saddle (about both wells), "
+        "near separatrix, separatrix, equilibrium, unbounded, or failed",
+        "category",
+    ),
     Column("frequency_hz", "Hz", "frequency of the orbit, 1/period (NaN where it has none)"),
     Column("period_s", "s", "period of the orbit (NaN where it has none)"),
     Column("amplitude", "1", "half the range of the volume fraction nu over the orbit"),
     Column("nu_min", "1", "lowest volume fraction of the orbit (a turning point)"),
     Column("nu_max", "1", "highest volume fraction of the orbit (a turning point)"),
-    Column("near_separatrix", "", "a turning point close to a saddle: the period is sensitive to the start",
-           "bool"),
+    Column("near_separatrix", "", "a turning point close to a saddle: the period is sensitive to the start", "bool"),
     Column("equilibria", "1", "number of equilibria of the model at the point (-1 where unknown)", "int64"),
     Column("error", "", "why the point failed (empty where it did not)", "str"),
 )
@@ -97,8 +113,13 @@ Examples
 #: One row per equilibrium and value of a bifurcation diagram, after the value varied.
 BIFURCATION_COLUMNS: tuple[Column, ...] = (
     Column("nu", "1", "volume fraction of the equilibrium"),
-    Column("kind", "", "linear stability of the equilibrium: centre (dp1/dnu > 0), saddle (dp1/dnu < 0), "
-                       "degenerate (a double root: a fold) or boundary (on a law's domain edge)", "category"),
+    Column(
+        "kind",
+        "",
+        "linear stability of the equilibrium: centre (dp1/dnu > 0), saddle (dp1/dnu < 0), "
+        "degenerate (a double root: a fold) or boundary (on a law's domain edge)",
+        "category",
+    ),
     Column("dp1_dnu_Pa", "Pa", "slope dp1/dnu of the pressure perturbation p1 at the equilibrium"),
 )
 """The columns of a bifurcation diagram's rows (:meth:`granosc.analysis.bifurcation.Bifurcation.write_csv`),
@@ -114,8 +135,12 @@ Examples
 FOLD_COLUMNS: tuple[Column, ...] = (
     Column("fold_value", "", "value of the quantity varied at the fold (in its SI unit)"),
     Column("fold_nu", "1", "volume fraction of the fold"),
-    Column("fold_kind", "", "fold (a centre and a saddle meet and vanish) or exchange (two equilibria cross and "
-                            "swap stability)", "category"),
+    Column(
+        "fold_kind",
+        "",
+        "fold (a centre and a saddle meet and vanish) or exchange (two equilibria cross and swap stability)",
+        "category",
+    ),
 )
 """The folds of a bifurcation diagram as columns (``fold_value`` takes the unit of the quantity varied).
 
@@ -141,8 +166,7 @@ Examples
 """
 
 #: The branch each step of an integrated orbit was integrated on (steps only, not samples).
-TRAJECTORY_BRANCH = Column("branch", "1", "index of the branch the step was integrated on (-1 at the start)",
-                           "int64")
+TRAJECTORY_BRANCH = Column("branch", "1", "index of the branch the step was integrated on (-1 at the start)", "int64")
 """The column of a trajectory's steps that its samples do not have.
 
 Examples

@@ -46,8 +46,13 @@ from .results import DomainEdge, Equilibrium, EquilibriumAnalysis, EquilibriumKi
 __all__ = ["analyse", "classify"]
 
 
-def analyse(model, symbolic: bool | None = None, *, timeout: float | None = SYMBOLIC_TIMEOUT,
-            progress: Callable[[ProgressStep], None] | bool | None = None) -> EquilibriumAnalysis:
+def analyse(
+    model,
+    symbolic: bool | None = None,
+    *,
+    timeout: float | None = SYMBOLIC_TIMEOUT,
+    progress: Callable[[ProgressStep], None] | bool | None = None,
+) -> EquilibriumAnalysis:
     """All equilibria of ``model`` in its physical range; see :meth:`Model.equilibria`.
 
     Parameters
@@ -109,8 +114,7 @@ def _frequencies(model, omega: float) -> tuple[float, float | None]:
     return f, (f * math.sqrt(d / g) if d and g else None)
 
 
-def classify(model, nu: float, slope: float, branch: str, multiplicity: int = 1,
-             fold: bool = False) -> Equilibrium:
+def classify(model, nu: float, slope: float, branch: str, multiplicity: int = 1, fold: bool = False) -> Equilibrium:
     """The equilibrium at ``nu`` with ``dp1/dnu = slope`` (Pa), numerically.
 
     Parameters
@@ -148,17 +152,44 @@ def classify(model, nu: float, slope: float, branch: str, multiplicity: int = 1,
     w2 = slope / inertia
     nu1 = nu - float(model.nu0)
     if fold or multiplicity > 1:
-        return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.DEGENERATE, branch=branch, slope=slope,
-                           omega_squared=w2, eigenvalues=(0.0, 0.0), multiplicity=max(multiplicity, 2))
+        return Equilibrium(
+            nu=nu,
+            nu1=nu1,
+            kind=EquilibriumKind.DEGENERATE,
+            branch=branch,
+            slope=slope,
+            omega_squared=w2,
+            eigenvalues=(0.0, 0.0),
+            multiplicity=max(multiplicity, 2),
+        )
     if w2 > 0:
         omega = math.sqrt(w2)
         f, fr = _frequencies(model, omega)
-        return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.CENTRE, branch=branch, slope=slope,
-                           omega_squared=w2, eigenvalues=(complex(0, omega), complex(0, -omega)), omega=omega,
-                           frequency_hz=f, frequency_reduced=fr, multiplicity=multiplicity)
+        return Equilibrium(
+            nu=nu,
+            nu1=nu1,
+            kind=EquilibriumKind.CENTRE,
+            branch=branch,
+            slope=slope,
+            omega_squared=w2,
+            eigenvalues=(complex(0, omega), complex(0, -omega)),
+            omega=omega,
+            frequency_hz=f,
+            frequency_reduced=fr,
+            multiplicity=multiplicity,
+        )
     rate = math.sqrt(-w2)
-    return Equilibrium(nu=nu, nu1=nu1, kind=EquilibriumKind.SADDLE, branch=branch, slope=slope,
-                       omega_squared=w2, eigenvalues=(rate, -rate), growth_rate=rate, multiplicity=multiplicity)
+    return Equilibrium(
+        nu=nu,
+        nu1=nu1,
+        kind=EquilibriumKind.SADDLE,
+        branch=branch,
+        slope=slope,
+        omega_squared=w2,
+        eigenvalues=(rate, -rate),
+        growth_rate=rate,
+        multiplicity=multiplicity,
+    )
 
 
 def _eigs(w2: float) -> list:
@@ -176,8 +207,7 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
     # exact roots where a branch is a polynomial with numeric coefficients
     polynomials = [exact_poly(b.p1_exact if b.p1_exact is not None else b.p1) for b in branches]
     found_roots = model_roots(compiled(model), polynomials=polynomials, physical=(rng.lower, rng.upper))
-    found = [classify(model, r.nu, r.slope, branches[r.branch].name, r.multiplicity, r.fold)
-             for r in found_roots.roots]
+    found = [classify(model, r.nu, r.slope, branches[r.branch].name, r.multiplicity, r.fold) for r in found_roots.roots]
 
     edges = []
     edge_laws: dict[float, list[tuple[str, str]]] = {}
@@ -190,15 +220,22 @@ def _analyse_numeric(model) -> EquilibriumAnalysis:
             edges.append(DomainEdge(nu=e, law=label, side=side, p1_below=pb, p1_above=pa))
         if ev.is_root:
             names = ", ".join(f"{lab} {sd} edge" for lab, sd in edge_laws.get(e, []))
-            found.append(Equilibrium(
-                nu=e, nu1=e - float(model.nu0), kind=EquilibriumKind.BOUNDARY,
-                branch=f"{branches[ev.branch - 1].name} | {branches[ev.branch].name}",
-                slope=sa, omega_squared=sa / inertia, eigenvalues=(), edge=names,
-                one_sided={
-                    "below": {"slope": sb, "p1": pb, "eigenvalues": _eigs(sb / inertia)},
-                    "above": {"slope": sa, "p1": pa, "eigenvalues": _eigs(sa / inertia)},
-                },
-            ))
+            found.append(
+                Equilibrium(
+                    nu=e,
+                    nu1=e - float(model.nu0),
+                    kind=EquilibriumKind.BOUNDARY,
+                    branch=f"{branches[ev.branch - 1].name} | {branches[ev.branch].name}",
+                    slope=sa,
+                    omega_squared=sa / inertia,
+                    eigenvalues=(),
+                    edge=names,
+                    one_sided={
+                        "below": {"slope": sb, "p1": pb, "eigenvalues": _eigs(sb / inertia)},
+                        "above": {"slope": sa, "p1": pa, "eigenvalues": _eigs(sa / inertia)},
+                    },
+                )
+            )
     found.sort(key=lambda e: e.nu)
     return EquilibriumAnalysis(
         equilibria=tuple(found),
@@ -346,8 +383,9 @@ def _branch_roots(expr: sp.Expr, name: str) -> _Roots:
     return _Roots(dict.fromkeys(sp.solve(expr, nu, dict=False), 1), lambda r: dp.xreplace({nu: r}))
 
 
-def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, where: sp.Basic, last: float,
-                          several: bool, ordering) -> Equilibrium | None:
+def _symbolic_equilibrium(
+    model, r: sp.Expr, mult: int, found: _Roots, branch, where: sp.Basic, last: float, several: bool, ordering
+) -> Equilibrium | None:
     """The equilibrium at the root ``r`` of ``branch`` (in the case ``where``),
     or ``None`` when the root is not real or not on the branch."""
     lo, hi, name = branch.lower, branch.upper, branch.name
@@ -357,8 +395,11 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
     # where the root is an equilibrium, in nu (this root) and the parameters
     conditional = isinstance(branch, ConditionalBranch)
     nu = symbols.nu
-    holds = sp.And(branch.condition, where) if conditional \
-        else sp.And(sp.GreaterThan(nu, lo, evaluate=False), nu < hi, where)  # unevaluated: nu is positive
+    holds = (
+        sp.And(branch.condition, where)
+        if conditional
+        else sp.And(sp.GreaterThan(nu, lo, evaluate=False), nu < hi, where)
+    )  # unevaluated: nu is positive
     if not r.free_symbols:
         # a number, though perhaps written with I (Cardano's formula for three
         # real roots): its value decides, before any simplification is paid for
@@ -409,9 +450,19 @@ def _symbolic_equilibrium(model, r: sp.Expr, mult: int, found: _Roots, branch, w
     f = omega / (2 * sp.pi) if omega is not None else None
     fr = f * sp.sqrt(d / g) if f is not None and d is not None and g is not None else None
     return Equilibrium(
-        nu=r, nu1=_tidy(r - model.nu0), kind=kind, branch=name, slope=slope,
-        omega_squared=w2, eigenvalues=eig, omega=omega, frequency_hz=f, frequency_reduced=fr,
-        growth_rate=sp.sqrt(-w2) if kind == "saddle" else None, multiplicity=mult, condition=condition,
+        nu=r,
+        nu1=_tidy(r - model.nu0),
+        kind=kind,
+        branch=name,
+        slope=slope,
+        omega_squared=w2,
+        eigenvalues=eig,
+        omega=omega,
+        frequency_hz=f,
+        frequency_reduced=fr,
+        growth_rate=sp.sqrt(-w2) if kind == "saddle" else None,
+        multiplicity=mult,
+        condition=condition,
         holds=None if condition is None else holds,
     )
 
@@ -448,14 +499,15 @@ def _analyse_symbolic(model, budget: Budget) -> EquilibriumAnalysis:
                     if eq is not None:
                         found.append(eq)
         except BudgetExceeded as exc:
-            pending = [f"{step} (cut short)"] + [f"branch {b.name} (not reached)" for b in branches[k + 1:]]
+            pending = [f"{step} (cut short)"] + [f"branch {b.name} (not reached)" for b in branches[k + 1 :]]
             return _out_of_time(model, budget, exc, found, branches, pending)
     budget.done()
     return _symbolic_result(model, found, branches)
 
 
-def _symbolic_result(model, found: list[Equilibrium], branches, incomplete: tuple[str, ...] = (),
-                     described: bool = True) -> EquilibriumAnalysis:
+def _symbolic_result(
+    model, found: list[Equilibrium], branches, incomplete: tuple[str, ...] = (), described: bool = True
+) -> EquilibriumAnalysis:
     """The symbolic analysis; without ``described``, no model description
     (describing a model needs its terms, whose singularities may be the
     step that ran out of time)."""
@@ -469,8 +521,9 @@ def _symbolic_result(model, found: list[Equilibrium], branches, incomplete: tupl
     )
 
 
-def _out_of_time(model, budget: Budget, exc: BudgetExceeded, found: list[Equilibrium], branches,
-                 pending: list[str]) -> EquilibriumAnalysis:
+def _out_of_time(
+    model, budget: Budget, exc: BudgetExceeded, found: list[Equilibrium], branches, pending: list[str]
+) -> EquilibriumAnalysis:
     """What the user gets when the symbolic analysis runs out of time: the
     numeric analysis when every parameter has a number, else the equilibria
     derived so far with the steps not done; a warning says which."""
@@ -480,11 +533,17 @@ def _out_of_time(model, budget: Budget, exc: BudgetExceeded, found: list[Equilib
     # short may be the one that builds p1 (the laws' singularities), and
     # p1 would build it again, with no budget
     if all(model.substitute(law.pressure).free_symbols <= {symbols.nu} for law in model.laws):
-        warnings.warn(SymbolicTimeoutWarning(f"{head}; every parameter has a number, so the equilibria are "
-                                             "the numeric analysis's"), stacklevel=4)
+        warnings.warn(
+            SymbolicTimeoutWarning(
+                f"{head}; every parameter has a number, so the equilibria are the numeric analysis's"
+            ),
+            stacklevel=4,
+        )
         return _analyse_numeric(model)
-    message = (f"{head}; {len(found)} equilibria derived, not solved: {'; '.join(pending)}; give a larger "
-               "timeout (analyse(model, symbolic=True, timeout=...), None for no limit) or numbers for "
-               "some parameters")
+    message = (
+        f"{head}; {len(found)} equilibria derived, not solved: {'; '.join(pending)}; give a larger "
+        "timeout (analyse(model, symbolic=True, timeout=...), None for no limit) or numbers for "
+        "some parameters"
+    )
     warnings.warn(SymbolicTimeoutWarning(message), stacklevel=4)
     return _symbolic_result(model, found, branches, incomplete=tuple(pending), described=bool(branches))

@@ -160,17 +160,36 @@ class Curve:
         """
         tr, ob = self.trajectory, self.orbit
         out: dict[str, Any] = {
-            "label": self.label, "value": self.value, "nu0": float(self.model.nu0), "start_nu": self.start,
-            "start_nu1": self.nu1, "start_rate": self.rate,
-            "equilibria": [{"nu": nu, "kind": kind} for nu, kind in self.equilibria], "error": self.error,
+            "label": self.label,
+            "value": self.value,
+            "nu0": float(self.model.nu0),
+            "start_nu": self.start,
+            "start_nu1": self.nu1,
+            "start_rate": self.rate,
+            "equilibria": [{"nu": nu, "kind": kind} for nu, kind in self.equilibria],
+            "error": self.error,
         }
         if ob is not None:
-            out.update(orbit_kind=ob.kind, frequency_hz_exact=ob.frequency_hz, period_exact=ob.period,
-                       amplitude_exact=ob.amplitude, nu_min_exact=ob.nu_min, nu_max_exact=ob.nu_max)
+            out.update(
+                orbit_kind=ob.kind,
+                frequency_hz_exact=ob.frequency_hz,
+                period_exact=ob.period,
+                amplitude_exact=ob.amplitude,
+                nu_min_exact=ob.nu_min,
+                nu_max_exact=ob.nu_max,
+            )
         if tr is not None:
-            out.update(frequency_hz=tr.frequency_hz, frequency_reduced=tr.frequency_reduced, period=tr.period,
-                       amplitude=tr.amplitude, nu_min=tr.nu_min, nu_max=tr.nu_max, crossings=tr.crossings,
-                       energy_drift=tr.energy_drift, period_relative_difference=tr.period_relative_difference)
+            out.update(
+                frequency_hz=tr.frequency_hz,
+                frequency_reduced=tr.frequency_reduced,
+                period=tr.period,
+                amplitude=tr.amplitude,
+                nu_min=tr.nu_min,
+                nu_max=tr.nu_max,
+                crossings=tr.crossings,
+                energy_drift=tr.energy_drift,
+                period_relative_difference=tr.period_relative_difference,
+            )
         return jsonable(out)
 
 
@@ -223,9 +242,14 @@ class ExperimentResult:
         ['scenario', 'figure', 'title', 'vary', 'description', 'assumptions', 'curves', 'claims']
         """
         return {
-            "scenario": self.scenario, "figure": self.figure, "title": self.title, "vary": self.vary,
-            "description": self.description, "assumptions": list(self.assumptions),
-            "curves": [c.summary() for c in self.curves], "claims": [c.to_dict() for c in self.claims],
+            "scenario": self.scenario,
+            "figure": self.figure,
+            "title": self.title,
+            "vary": self.vary,
+            "description": self.description,
+            "assumptions": list(self.assumptions),
+            "curves": [c.summary() for c in self.curves],
+            "claims": [c.to_dict() for c in self.claims],
         }
 
 
@@ -237,8 +261,9 @@ def _label(vary: str, text: str, perturbation: float | None) -> str:
     return label
 
 
-def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]] | None = None, *,
-                   samples: int = 1500) -> ExperimentResult:
+def run_experiment(
+    model_file, claims: Callable[[ExperimentResult], list[Claim]] | None = None, *, samples: int = 1500
+) -> ExperimentResult:
     """Run every curve of ``model_file``'s ``[experiment]`` and check ``claims``.
 
     Parameters
@@ -272,8 +297,10 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
     (Claim(statement='the frequency rises with K', source='paper, section 3.2', passed=True, evidence='22.1 to 27.5 Hz'),)
     """  # noqa: E501 (doctest output is one line, as printed)
     if not hasattr(model_file, "experiment"):
-        raise ParameterError(f"run_experiment: model_file = {clip(repr(model_file))}: expected a ModelFile "
-                             "(granosc.load_model or granosc.scenario_model)")
+        raise ParameterError(
+            f"run_experiment: model_file = {clip(repr(model_file))}: expected a ModelFile "
+            "(granosc.load_model or granosc.scenario_model)"
+        )
     exp = model_file.experiment
     if exp is None:
         raise ParameterError(f"{model_file.source}: no [experiment] table")
@@ -295,17 +322,51 @@ def run_experiment(model_file, claims: Callable[[ExperimentResult], list[Claim]]
         for start, rate, pert in starts:
             label = _label(exp.vary, text, pert)
             try:
-                tr = solve(model, nu=start, rate=rate, duration=settings.duration, periods=settings.periods,
-                           rtol=settings.rtol or DEFAULT_RTOL, atol=settings.atol, method=settings.method or "DOP853",
-                           max_step=settings.max_step or math.inf, samples=samples)
-                curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
-                                    trajectory=tr, orbit=tr.exact))
+                tr = solve(
+                    model,
+                    nu=start,
+                    rate=rate,
+                    duration=settings.duration,
+                    periods=settings.periods,
+                    rtol=settings.rtol or DEFAULT_RTOL,
+                    atol=settings.atol,
+                    method=settings.method or "DOP853",
+                    max_step=settings.max_step or math.inf,
+                    samples=samples,
+                )
+                curves.append(
+                    Curve(
+                        label=label,
+                        value=value,
+                        start=start,
+                        rate=rate,
+                        model=model,
+                        equilibria=eqs,
+                        trajectory=tr,
+                        orbit=tr.exact,
+                    )
+                )
             except GranoscError as exc:
-                curves.append(Curve(label=label, value=value, start=start, rate=rate, model=model, equilibria=eqs,
-                                    orbit=None, error=str(exc)))
+                curves.append(
+                    Curve(
+                        label=label,
+                        value=value,
+                        start=start,
+                        rate=rate,
+                        model=model,
+                        equilibria=eqs,
+                        orbit=None,
+                        error=str(exc),
+                    )
+                )
     result = ExperimentResult(
-        scenario=model_file.name, figure=exp.figure, title=exp.title, vary=exp.vary,
-        description=model_file.description, curves=tuple(curves), assumptions=exp.assumptions,
+        scenario=model_file.name,
+        figure=exp.figure,
+        title=exp.title,
+        vary=exp.vary,
+        description=model_file.description,
+        curves=tuple(curves),
+        assumptions=exp.assumptions,
     )
     if claims is not None:
         result = dataclasses.replace(result, claims=tuple(claims(result)))

@@ -57,8 +57,20 @@ if TYPE_CHECKING:  # pandas ships no types (pandas-stubs is separate): its frame
     from .sweep import SweepResult
     from .trajectory import Trajectory
 
-__all__ = ["EXTRAS", "POINT_DIM", "EQUILIBRIUM_DIM", "FOLD_DIM", "require", "grid_of", "sweep_frame",
-           "sweep_dataset", "read_sweep_csv", "bifurcation_frame", "bifurcation_dataset", "trajectory_frame"]
+__all__ = [
+    "EXTRAS",
+    "POINT_DIM",
+    "EQUILIBRIUM_DIM",
+    "FOLD_DIM",
+    "require",
+    "grid_of",
+    "sweep_frame",
+    "sweep_dataset",
+    "read_sweep_csv",
+    "bifurcation_frame",
+    "bifurcation_dataset",
+    "trajectory_frame",
+]
 
 #: The optional packages of these faces, and the extra of granosc that installs each.
 EXTRAS: dict[str, str] = {"pandas": "pandas", "xarray": "xarray"}
@@ -229,8 +241,9 @@ def sweep_frame(result: SweepResult) -> Any:
     if len(result.names) == 1:
         index = pd.Index(np.array(c[result.names[0]], dtype=np.float64), name=result.names[0])
     else:
-        index = pd.MultiIndex.from_arrays([np.array(c[n], dtype=np.float64) for n in result.names],
-                                          names=list(result.names))
+        index = pd.MultiIndex.from_arrays(
+            [np.array(c[n], dtype=np.float64) for n in result.names], names=list(result.names)
+        )
     data = {}
     for col in SWEEP_COLUMNS:
         values = c[col.name]
@@ -244,11 +257,15 @@ def sweep_frame(result: SweepResult) -> Any:
             data[col.name] = np.array(values, dtype=bool if col.dtype == "bool" else np.float64)
     frame = pd.DataFrame(data, index=index)
     units = {n: a["units"] for n in result.names if "units" in (a := _quantity_attrs(n, result.quantities))}
-    descriptions = {n: a["long_name"] for n in result.names
-                    if "long_name" in (a := _quantity_attrs(n, result.quantities))}
-    frame.attrs = {"units": {**units, **{col.name: col.unit for col in SWEEP_COLUMNS if col.unit}},
-                   "descriptions": {**descriptions, **{col.name: col.description for col in SWEEP_COLUMNS}},
-                   "method": result.method, "start": dict(result.start)}
+    descriptions = {
+        n: a["long_name"] for n in result.names if "long_name" in (a := _quantity_attrs(n, result.quantities))
+    }
+    frame.attrs = {
+        "units": {**units, **{col.name: col.unit for col in SWEEP_COLUMNS if col.unit}},
+        "descriptions": {**descriptions, **{col.name: col.description for col in SWEEP_COLUMNS}},
+        "method": result.method,
+        "start": dict(result.start),
+    }
     return frame
 
 
@@ -278,17 +295,27 @@ def sweep_dataset(result: SweepResult) -> xr.Dataset:
     if axes is not None:
         dims: tuple[str, ...] = names
         shape = tuple(len(a) for a in axes)
-        coords = {n: (n, np.array(a, dtype=np.float64), _quantity_attrs(n, result.quantities))
-                  for n, a in zip(names, axes, strict=True)}
+        coords = {
+            n: (n, np.array(a, dtype=np.float64), _quantity_attrs(n, result.quantities))
+            for n, a in zip(names, axes, strict=True)
+        }
     else:
         dims, shape = (POINT_DIM,), (len(result),)
-        coords = {n: (POINT_DIM, np.array(c[n], dtype=np.float64), _quantity_attrs(n, result.quantities))
-                  for n in names}
+        coords = {
+            n: (POINT_DIM, np.array(c[n], dtype=np.float64), _quantity_attrs(n, result.quantities)) for n in names
+        }
     dtypes = {"float64": np.float64, "int64": np.int64, "bool": bool, "category": object, "str": object}
-    data = {col.name: (dims, np.array(c[col.name], dtype=dtypes[col.dtype]).reshape(shape), _attrs(col))
-            for col in SWEEP_COLUMNS}
-    attrs = {"title": "granosc sweep", "source": f"granosc {_version()}", "method": result.method,
-             "swept": ", ".join(names), **_start_attrs(result.start)}
+    data = {
+        col.name: (dims, np.array(c[col.name], dtype=dtypes[col.dtype]).reshape(shape), _attrs(col))
+        for col in SWEEP_COLUMNS
+    }
+    attrs = {
+        "title": "granosc sweep",
+        "source": f"granosc {_version()}",
+        "method": result.method,
+        "swept": ", ".join(names),
+        **_start_attrs(result.start),
+    }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -331,8 +358,13 @@ def read_sweep_csv(path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     # exactly: pandas 3's default, while pandas 2's default parser is off by an ulp at times (0.58 read
     # as 0.5799999999999998) and needs "round_trip" (which pandas 3 deprecates)
     exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
-    table = pd.read_csv(path, dtype={**floats, **texts, "equilibria": np.int64, "near_separatrix": bool},
-                        keep_default_na=False, na_values={n: ["nan"] for n in floats}, **exact)
+    table = pd.read_csv(
+        path,
+        dtype={**floats, **texts, "equilibria": np.int64, "near_separatrix": bool},
+        keep_default_na=False,
+        na_values={n: ["nan"] for n in floats},
+        **exact,
+    )
     out = {n: table[n].to_numpy(dtype=np.float64) for n in floats}
     for col in SWEEP_COLUMNS:
         if col.dtype in ("category", "str"):
@@ -369,11 +401,16 @@ def bifurcation_frame(diagram: Bifurcation, folds: bool = False) -> Any:
     if folds:
         table = FOLD_COLUMNS
         index = pd.RangeIndex(len(diagram.folds), name=FOLD_DIM)
-        frame = pd.DataFrame({
-            "fold_value": np.array([f.value for f in diagram.folds], dtype=np.float64),
-            "fold_nu": np.array([f.nu for f in diagram.folds], dtype=np.float64),
-            "fold_kind": _categorical(pd, np.array([f.kind for f in diagram.folds], dtype=object),
-                                      ("fold", "exchange"))}, index=index)
+        frame = pd.DataFrame(
+            {
+                "fold_value": np.array([f.value for f in diagram.folds], dtype=np.float64),
+                "fold_nu": np.array([f.nu for f in diagram.folds], dtype=np.float64),
+                "fold_kind": _categorical(
+                    pd, np.array([f.kind for f in diagram.folds], dtype=object), ("fold", "exchange")
+                ),
+            },
+            index=index,
+        )
         units = {"fold_value": quantity.get("units", ""), "fold_nu": "1"}
     else:
         table = BIFURCATION_COLUMNS
@@ -382,14 +419,22 @@ def bifurcation_frame(diagram: Bifurcation, folds: bool = False) -> Any:
         position = np.concatenate([np.arange(k) for k in counts]) if len(counts) else np.zeros(0, dtype=int)
         index = pd.MultiIndex.from_arrays([value, position], names=[diagram.name, EQUILIBRIUM_DIM])
         rows = [e for eqs in diagram.equilibria for e in eqs]
-        frame = pd.DataFrame({
-            "nu": np.array([e.nu for e in rows], dtype=np.float64),
-            "kind": _categorical(pd, np.array([str(e.kind) for e in rows], dtype=object), _equilibrium_kinds()),
-            "dp1_dnu_Pa": np.array([e.slope for e in rows], dtype=np.float64)}, index=index)
+        frame = pd.DataFrame(
+            {
+                "nu": np.array([e.nu for e in rows], dtype=np.float64),
+                "kind": _categorical(pd, np.array([str(e.kind) for e in rows], dtype=object), _equilibrium_kinds()),
+                "dp1_dnu_Pa": np.array([e.slope for e in rows], dtype=np.float64),
+            },
+            index=index,
+        )
         units = {diagram.name: quantity.get("units", ""), **{c.name: c.unit for c in table}}
-    frame.attrs = {"units": {k: v for k, v in units.items() if v},
-                   "descriptions": {**({diagram.name: quantity["long_name"]} if quantity and not folds else {}),
-                                    **{c.name: c.description for c in table}}}
+    frame.attrs = {
+        "units": {k: v for k, v in units.items() if v},
+        "descriptions": {
+            **({diagram.name: quantity["long_name"]} if quantity and not folds else {}),
+            **{c.name: c.description for c in table},
+        },
+    }
     return frame
 
 
@@ -430,16 +475,27 @@ def bifurcation_dataset(diagram: Bifurcation) -> xr.Dataset:
         nu.name: (grid, np.array(diagram.nu, dtype=np.float64), _attrs(nu)),
         kind.name: (grid, np.array(diagram.kind, dtype=object), _attrs(kind)),
         slope.name: (grid, np.array(diagram.slope, dtype=np.float64), _attrs(slope)),
-        "equilibria": ((name,), diagram.count().astype(np.int64),
-                       {"long_name": "number of equilibria at the value (NaN and '' past the last)"}),
-        fold_value.name: ((FOLD_DIM,), np.array([f.value for f in diagram.folds], dtype=np.float64),
-                          _attrs(fold_value, quantity.get("units", ""))),
+        "equilibria": (
+            (name,),
+            diagram.count().astype(np.int64),
+            {"long_name": "number of equilibria at the value (NaN and '' past the last)"},
+        ),
+        fold_value.name: (
+            (FOLD_DIM,),
+            np.array([f.value for f in diagram.folds], dtype=np.float64),
+            _attrs(fold_value, quantity.get("units", "")),
+        ),
         fold_nu.name: ((FOLD_DIM,), np.array([f.nu for f in diagram.folds], dtype=np.float64), _attrs(fold_nu)),
         fold_kind.name: ((FOLD_DIM,), np.array([f.kind for f in diagram.folds], dtype=object), _attrs(fold_kind)),
     }
-    coords = {name: (name, np.array(diagram.values, dtype=np.float64), quantity),
-              EQUILIBRIUM_DIM: (EQUILIBRIUM_DIM, np.arange(m, dtype=np.int64),
-                                {"long_name": "the equilibria at one value, in order of nu (0 the lowest)"})}
+    coords = {
+        name: (name, np.array(diagram.values, dtype=np.float64), quantity),
+        EQUILIBRIUM_DIM: (
+            EQUILIBRIUM_DIM,
+            np.arange(m, dtype=np.int64),
+            {"long_name": "the equilibria at one value, in order of nu (0 the lowest)"},
+        ),
+    }
     attrs = {"title": "granosc bifurcation diagram", "source": f"granosc {_version()}", "varied": name}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -476,17 +532,23 @@ def trajectory_frame(run: Trajectory, samples: bool | None = None) -> Any:
     if samples is None:
         samples = bool(len(run.sample_t))
     if samples and not len(run.sample_t):
-        raise ParameterError("samples = True: this run took no samples; solve it with samples=N, or take its steps "
-                             "(samples=False)")
+        raise ParameterError(
+            "samples = True: this run took no samples; solve it with samples=N, or take its steps (samples=False)"
+        )
     t, nu, rate = (run.sample_t, run.sample_nu, run.sample_rate) if samples else (run.t, run.nu, run.rate)
     time, *rest = TRAJECTORY_COLUMNS
     values = dict(zip((c.name for c in rest), (nu, nu - run.nu0, rate), strict=True))
     table = tuple(rest) if samples else (*rest, TRAJECTORY_BRANCH)
     if not samples:
         values[TRAJECTORY_BRANCH.name] = run.branch
-    frame = pd.DataFrame({c.name: np.array(values[c.name], dtype=np.int64 if c.dtype == "int64" else np.float64)
-                          for c in table}, index=pd.Index(np.array(t, dtype=np.float64), name=time.name))
-    frame.attrs = {"units": {c.name: c.unit for c in (time, *table)},
-                   "descriptions": {c.name: c.description for c in (time, *table)},
-                   "method": run.method, "nu0": float(run.nu0)}
+    frame = pd.DataFrame(
+        {c.name: np.array(values[c.name], dtype=np.int64 if c.dtype == "int64" else np.float64) for c in table},
+        index=pd.Index(np.array(t, dtype=np.float64), name=time.name),
+    )
+    frame.attrs = {
+        "units": {c.name: c.unit for c in (time, *table)},
+        "descriptions": {c.name: c.description for c in (time, *table)},
+        "method": run.method,
+        "nu0": float(run.nu0),
+    }
     return frame

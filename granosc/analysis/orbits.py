@@ -22,6 +22,7 @@ physical range without turning is unbounded.
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 from collections.abc import Callable
@@ -30,17 +31,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..display import html_quantities
-from ..kinds import Kind
 from ..errors import AnalysisError, ParameterError, clip, expect_real
+from ..kinds import Kind
 from ..model.model import Model
-from ..numeric.batch import Deferral, batch_orbits
-from ..numeric.batch_compile import batch_model
+
 # the tolerances the array engine and this scalar path share, defined once (numeric.batch)
-from ..numeric.batch import (AMPLITUDE_NOISE_LIMIT, FIXED_NODES_RTOL, HARMONIC_PREFILTER, LEVEL_RTOL,  # noqa: F401
-                             NEAR_SEPARATRIX, NOISE_ULPS, RANGE_MARGIN)
+from ..numeric.batch import (
+    AMPLITUDE_NOISE_LIMIT,
+    FIXED_NODES_RTOL,
+    HARMONIC_PREFILTER,
+    LEVEL_RTOL,
+    NEAR_SEPARATRIX,
+    NOISE_ULPS,
+    RANGE_MARGIN,
+    Deferral,
+    batch_orbits,
+)
+from ..numeric.batch_compile import batch_model
 from ..numeric.compile import compiled
-from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from ..numeric.quadrature import THETA_NODES, integral_from, peak_integral, smoothstep_integral, smoothstep_rule
+from ..numeric.roots import BRENT_RTOL, BRENT_XTOL
 from .results import jsonable
 
 __all__ = ["Orbit", "OrbitKind", "OrbitProblem", "orbit", "orbit_of", "engine_orbit", "energy_gap"]
@@ -166,16 +176,19 @@ class Orbit:
 
     def _repr_html_(self) -> str:
         """The orbit as a notebook shows it: its quantities with their units."""
-        return html_quantities(f"{self.kind} orbit", [
-            ("E", self.energy, "1/s^2"),
-            ("\\nu_{\\min}", self.nu_min, "1"),
-            ("\\nu_{\\max}", self.nu_max, "1"),
-            ("\\text{amplitude of } \\nu", self.amplitude, "1"),
-            ("T", self.period, "s"),
-            ("f", self.frequency_hz, "Hz"),
-            ("f/\\sqrt{g/d}", self.frequency_reduced, "1"),
-            ("\\text{quadrature error of } T", self.quadrature_error, "s"),
-        ])
+        return html_quantities(
+            f"{self.kind} orbit",
+            [
+                ("E", self.energy, "1/s^2"),
+                ("\\nu_{\\min}", self.nu_min, "1"),
+                ("\\nu_{\\max}", self.nu_max, "1"),
+                ("\\text{amplitude of } \\nu", self.amplitude, "1"),
+                ("T", self.period, "s"),
+                ("f", self.frequency_hz, "Hz"),
+                ("f/\\sqrt{g/d}", self.frequency_reduced, "1"),
+                ("\\text{quadrature error of } T", self.quadrature_error, "s"),
+            ],
+        )
 
 
 @dataclass(frozen=True)
@@ -240,11 +253,23 @@ class OrbitProblem:
         analysis = model.equilibria(symbolic=False)
         rng = model.physical_range
         crit = sorted({float(e.nu) for e in analysis.equilibria} | {float(e.nu) for e in analysis.edges})
-        saddles = [float(e.nu) for e in analysis.equilibria
-                   if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False)]
-        return cls(p1=cm.p1_field, potential=cm.potential, inertia=cm.inertia, lower=rng.lower, upper=rng.upper,
-                   critical=tuple(crit), saddles=tuple(saddles), edges=tuple(float(e.nu) for e in analysis.edges),
-                   d=model.number("d"), g=model.number("g"))
+        saddles = [
+            float(e.nu)
+            for e in analysis.equilibria
+            if e.kind in ("saddle", "degenerate") or (e.kind == "boundary" and e.stable is False)
+        ]
+        return cls(
+            p1=cm.p1_field,
+            potential=cm.potential,
+            inertia=cm.inertia,
+            lower=rng.lower,
+            upper=rng.upper,
+            critical=tuple(crit),
+            saddles=tuple(saddles),
+            edges=tuple(float(e.nu) for e in analysis.edges),
+            d=model.number("d"),
+            g=model.number("g"),
+        )
 
 
 def orbit(model, nu: float, rate: float = 0.0) -> Orbit:
@@ -341,21 +366,39 @@ def engine_orbit(bm, values, problem: OrbitProblem, nu: float, rate: float = 0.0
     E = 0.5 * rate**2 + _scalar(problem.potential)(nu)
     a, b = float(found.nu_min[0]), float(found.nu_max[0])
     if found.kind[0] == OrbitKind.UNBOUNDED:
-        return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a if math.isfinite(a) else None,
-                     nu_max=b if math.isfinite(b) else None, amplitude=None, period=math.nan,
-                     frequency_hz=math.nan, frequency_reduced=None)
+        return Orbit(
+            kind=OrbitKind.UNBOUNDED,
+            energy=E,
+            nu_min=a if math.isfinite(a) else None,
+            nu_max=b if math.isfinite(b) else None,
+            amplitude=None,
+            period=math.nan,
+            frequency_hz=math.nan,
+            frequency_reduced=None,
+        )
     period = float(found.period[0])
-    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=a, nu_max=b, amplitude=float(found.amplitude[0]),
-                 period=period, frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem),
-                 edges_inside=tuple(e for e in problem.edges if a < e < b),
-                 near_separatrix=bool(found.near_separatrix[0]), quadrature_error=float(found.quadrature_error[0]))
+    return Orbit(
+        kind=OrbitKind.PERIODIC,
+        energy=E,
+        nu_min=a,
+        nu_max=b,
+        amplitude=float(found.amplitude[0]),
+        period=period,
+        frequency_hz=1.0 / period,
+        frequency_reduced=_reduced(1.0 / period, problem),
+        edges_inside=tuple(e for e in problem.edges if a < e < b),
+        near_separatrix=bool(found.near_separatrix[0]),
+        quadrature_error=float(found.quadrature_error[0]),
+    )
 
 
 def unresolved_message(nu: float) -> str:
     """Why an orbit is refused that turns so close to a saddle that double
     precision cannot place it (:attr:`Deferral.UNRESOLVED`)."""
-    return (f"the orbit from nu = {nu!r} turns within rounding of a saddle (the separatrix energy): its period "
-            "and turning point are not resolved in double precision; start a little farther from the separatrix")
+    return (
+        f"the orbit from nu = {nu!r} turns within rounding of a saddle (the separatrix energy): its period "
+        "and turning point are not resolved in double precision; start a little farther from the separatrix"
+    )
 
 
 def _check_state(problem: OrbitProblem, nu: float, rate: float) -> None:
@@ -365,8 +408,10 @@ def _check_state(problem: OrbitProblem, nu: float, rate: float) -> None:
         # an infinite rate would give an infinite energy and a "periodic" orbit of infinite amplitude
         raise ParameterError(f"the state nu = {nu!r}, d nu/dt = {rate!r} 1/s: expected finite numbers")
     if abs(rate) > MAX_RATE:
-        raise ParameterError(f"the state d nu/dt = {rate:.6g} 1/s: expected |rate| <= {MAX_RATE:g} 1/s (its "
-                             f"energy rate^2/2 must fit in a float)")
+        raise ParameterError(
+            f"the state d nu/dt = {rate:.6g} 1/s: expected |rate| <= {MAX_RATE:g} 1/s (its "
+            f"energy rate^2/2 must fit in a float)"
+        )
     if not lo < nu < hi:
         raise AnalysisError(f"the state nu = {nu:g} is outside the physical range {lo:g} < nu < {hi:g}")
 
@@ -416,21 +461,45 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     level = _Level.through(problem, nu, rate)
     E = level.energy
     if _at_rest_on_equilibrium(problem, nu, rate):
-        return Orbit(kind=OrbitKind.EQUILIBRIUM, energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
-                     frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem))
+        return Orbit(
+            kind=OrbitKind.EQUILIBRIUM,
+            energy=E,
+            nu_min=nu,
+            nu_max=nu,
+            amplitude=0.0,
+            period=math.nan,
+            frequency_hz=0.0,
+            frequency_reduced=_reduced(0.0, problem),
+        )
     a = _turning_point(problem, level, nu, rate, -1)
     b = _turning_point(problem, level, nu, rate, +1)
     if a is None or b is None:
-        return Orbit(kind=OrbitKind.UNBOUNDED, energy=E, nu_min=a, nu_max=b, amplitude=None, period=math.nan,
-                     frequency_hz=math.nan, frequency_reduced=None)
+        return Orbit(
+            kind=OrbitKind.UNBOUNDED,
+            energy=E,
+            nu_min=a,
+            nu_max=b,
+            amplitude=None,
+            period=math.nan,
+            frequency_hz=math.nan,
+            frequency_reduced=None,
+        )
     small = _small_oscillation(problem, level, nu, rate, a, b)
     if small is not None:
         return small
     if b - a <= 2 * EQUILIBRIUM_TOL:
         # the turning points coincide: at rest at a minimum of U (on a kink, say) that the
         # test above did not recognise; an orbit of no size, not a period of zero
-        return Orbit(kind=OrbitKind.EQUILIBRIUM, energy=E, nu_min=nu, nu_max=nu, amplitude=0.0, period=math.nan,
-                     frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem))
+        return Orbit(
+            kind=OrbitKind.EQUILIBRIUM,
+            energy=E,
+            nu_min=nu,
+            nu_max=nu,
+            amplitude=0.0,
+            period=math.nan,
+            frequency_hz=0.0,
+            frequency_reduced=_reduced(0.0, problem),
+        )
     amplitude = 0.5 * (b - a)
     if _turns_on_saddle(problem, a, b):
         return _separatrix(problem, E, a, b, amplitude)
@@ -450,10 +519,19 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     amplitude = 0.5 * ((b - a) + (turns[1].offset - turns[0].offset))
     # the period's sensitivity to E - U near a saddle, passed over or just beyond a turning point
     err = max(2.0 * err, passage.noise * period, short.noise * period)
-    return Orbit(kind=OrbitKind.PERIODIC, energy=E, nu_min=turns[0].at + turns[0].offset,
-                 nu_max=turns[1].at + turns[1].offset, amplitude=amplitude, period=period,
-                 frequency_hz=1.0 / period, frequency_reduced=_reduced(1.0 / period, problem), edges_inside=edges,
-                 near_separatrix=near, quadrature_error=err)
+    return Orbit(
+        kind=OrbitKind.PERIODIC,
+        energy=E,
+        nu_min=turns[0].at + turns[0].offset,
+        nu_max=turns[1].at + turns[1].offset,
+        amplitude=amplitude,
+        period=period,
+        frequency_hz=1.0 / period,
+        frequency_reduced=_reduced(1.0 / period, problem),
+        edges_inside=edges,
+        near_separatrix=near,
+        quadrature_error=err,
+    )
 
 
 def _reduced(frequency: float, problem: OrbitProblem) -> float | None:
@@ -464,8 +542,17 @@ def _reduced(frequency: float, problem: OrbitProblem) -> float | None:
 
 def _separatrix(problem: OrbitProblem, energy: float, a: float, b: float, amplitude: float) -> Orbit:
     """The orbit between ``a`` and ``b`` that reaches a saddle: infinite period."""
-    return Orbit(kind=OrbitKind.SEPARATRIX, energy=energy, nu_min=a, nu_max=b, amplitude=amplitude, period=math.inf,
-                 frequency_hz=0.0, frequency_reduced=_reduced(0.0, problem), near_separatrix=True)
+    return Orbit(
+        kind=OrbitKind.SEPARATRIX,
+        energy=energy,
+        nu_min=a,
+        nu_max=b,
+        amplitude=amplitude,
+        period=math.inf,
+        frequency_hz=0.0,
+        frequency_reduced=_reduced(0.0, problem),
+        near_separatrix=True,
+    )
 
 
 @dataclass(frozen=True)
@@ -495,8 +582,9 @@ def _centres(problem: OrbitProblem) -> list[float]:
     return [c for c in problem.critical if c not in problem.saddles and c not in problem.edges]
 
 
-def _small_oscillation(problem: OrbitProblem, level: _Level, nu: float, rate: float, a: float,
-                       b: float) -> Orbit | None:
+def _small_oscillation(
+    problem: OrbitProblem, level: _Level, nu: float, rate: float, a: float, b: float
+) -> Orbit | None:
     """The orbit about a centre ``c`` between ``a`` and ``b``, in the harmonic limit, when
     it is too small for ``U = E`` to place its turning points; else ``None``.
 
@@ -526,10 +614,17 @@ def _small_oscillation(problem: OrbitProblem, level: _Level, nu: float, rate: fl
             continue
         amplitude = math.hypot(nu - centre, rate / omega)
         period = 2 * math.pi / omega
-        return Orbit(kind=OrbitKind.PERIODIC, energy=level.energy, nu_min=centre - amplitude,
-                     nu_max=centre + amplitude, amplitude=amplitude, period=period, frequency_hz=1.0 / period,
-                     frequency_reduced=_reduced(1.0 / period, problem),
-                     quadrature_error=period * (amplitude / scale) ** 2)
+        return Orbit(
+            kind=OrbitKind.PERIODIC,
+            energy=level.energy,
+            nu_min=centre - amplitude,
+            nu_max=centre + amplitude,
+            amplitude=amplitude,
+            period=period,
+            frequency_hz=1.0 / period,
+            frequency_reduced=_reduced(1.0 / period, problem),
+            quadrature_error=period * (amplitude / scale) ** 2,
+        )
     return None
 
 
@@ -597,11 +692,11 @@ def _solve_level(problem: OrbitProblem, level: _Level, nu: float, rate: float, l
     cancellation than the exact potential.)  Where rounding leaves the integral
     without a sign change on the bracket, the potential's.
     """
+
     def from_start(x: float) -> float:
         if x == nu:
             return -0.5 * rate**2
-        return -float(energy_gap(problem.p1, problem.inertia, nu, np.array([x - nu]), problem.edges)[0]) \
-            - 0.5 * rate**2
+        return -float(energy_gap(problem.p1, problem.inertia, nu, np.array([x - nu]), problem.edges)[0]) - 0.5 * rate**2
 
     f_left, f_right = from_start(left), from_start(right)
     if f_left == 0.0:
@@ -619,8 +714,9 @@ def _turns_on_saddle(problem: OrbitProblem, a: float, b: float) -> bool:
     return any(abs(a - s) <= SEPARATRIX_TOL or abs(b - s) <= SEPARATRIX_TOL for s in problem.saddles)
 
 
-def _short_of_saddles(problem: OrbitProblem, level: _Level, a: float, b: float, edges: tuple[float, ...],
-                      start: float | None = None) -> _SaddlePassage:
+def _short_of_saddles(
+    problem: OrbitProblem, level: _Level, a: float, b: float, edges: tuple[float, ...], start: float | None = None
+) -> _SaddlePassage:
     """How far below the saddle just beyond each turning point (the next critical
     point past it, where that is a saddle) the orbit's energy is.
 
@@ -776,14 +872,20 @@ class _TurningPoint:
         if at == nu and rate == 0.0:
             return cls(at)  # a start at rest is its own turning point, exactly
         step = np.array([at - nu])
-        gap = 0.5 * rate**2 + (float(energy_gap(problem.p1, problem.inertia, nu, step, problem.edges)[0])
-                               if at != nu else 0.0)
+        gap = 0.5 * rate**2 + (
+            float(energy_gap(problem.p1, problem.inertia, nu, step, problem.edges)[0]) if at != nu else 0.0
+        )
         # E - U(at) is the sum of p1 over the whole way from the start: it is known to a few ulps of
         # int |p1| (by a saddle, where p1 is small at the turning point, that noise over p1 is more
         # than the root finder's own error: there the correction would make the turning point worse)
         p1 = problem.p1
-        noise = TURN_GAP_ULPS * np.finfo(float).eps * abs(float(energy_gap(
-            lambda x: np.abs(p1(x)), problem.inertia, nu, step, problem.edges)[0])) if at != nu else 0.0
+        noise = (
+            TURN_GAP_ULPS
+            * np.finfo(float).eps
+            * abs(float(energy_gap(lambda x: np.abs(p1(x)), problem.inertia, nu, step, problem.edges)[0]))
+            if at != nu
+            else 0.0
+        )
         force = float(_scalar(p1)(at))
         if not (force != 0.0 and math.isfinite(gap) and abs(gap) > noise):
             return cls(at)
@@ -797,8 +899,9 @@ class _TurningPoint:
         """``E - U`` at ``distance`` (>= 0) from the true turning point, into the orbit
         (``side``: +1 from a lower turning point, -1 from an upper one), 1/s^2: the
         integral of ``p1`` from there, so it keeps its relative accuracy however close."""
-        return -integral_from(p1, self.at, side * np.asarray(distance, dtype=float), edges,
-                              offset=self.offset) / inertia
+        return (
+            -integral_from(p1, self.at, side * np.asarray(distance, dtype=float), edges, offset=self.offset) / inertia
+        )
 
 
 #: ``E - U`` at a turning point from the start is trusted (and the turning
@@ -856,7 +959,7 @@ def _half_period(p1, inertia, turns: tuple[_TurningPoint, _TurningPoint], edges,
         return smoothstep_integral(integrand, lower, upper, n)
 
     def gauss(n):
-        return sum(piece(lower, upper, n) for lower, upper in zip(breaks, breaks[1:]))
+        return sum(piece(lower, upper, n) for lower, upper in itertools.pairwise(breaks))
 
     coarse = gauss(THETA_NODES // 2)
     for nodes in THETA_RULES:
@@ -874,8 +977,15 @@ def _half_period(p1, inertia, turns: tuple[_TurningPoint, _TurningPoint], edges,
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", integrate.IntegrationWarning)  # its error estimate is reported
-        value, err = integrate.quad(lambda th: float(integrand(np.array([th]))[0]), 0.0, math.pi,
-                                    points=breaks[1:-1], limit=500, epsabs=0.0, epsrel=ADAPTIVE_RTOL)
+        value, err = integrate.quad(
+            lambda th: float(integrand(np.array([th]))[0]),
+            0.0,
+            math.pi,
+            points=breaks[1:-1],
+            limit=500,
+            epsabs=0.0,
+            epsrel=ADAPTIVE_RTOL,
+        )
     return value, err
 
 

@@ -92,10 +92,22 @@ SAMPLE_BYTES = 32
 Direction = Literal["up", "down"]
 
 
-def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: float = 0.0,
-          duration: float | None = None, periods: float | None = None, rtol: float = 1e-10,
-          atol: float | tuple | None = None, method: str = "DOP853", max_step: float = math.inf,
-          samples: int = 0, max_steps: int = MAX_STEPS, max_samples: int = MAX_SAMPLES) -> Trajectory:
+def solve(
+    model,
+    *,
+    nu: float | None = None,
+    nu1: float | None = None,
+    rate: float = 0.0,
+    duration: float | None = None,
+    periods: float | None = None,
+    rtol: float = 1e-10,
+    atol: float | tuple | None = None,
+    method: str = "DOP853",
+    max_step: float = math.inf,
+    samples: int = 0,
+    max_steps: int = MAX_STEPS,
+    max_samples: int = MAX_SAMPLES,
+) -> Trajectory:
     """Integrate ``model`` from ``nu`` (or ``nu0 + nu1``) with ``d nu/dt = rate`` (1/s).
 
     Parameters
@@ -147,15 +159,19 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     >>> run.method, round(float(run.frequency_hz), 4), round(run.exact.frequency_hz, 4)  # Hz
     ('DOP853', 26.0802, 26.0802)
     """
-    nu, nu1, duration, periods = (None if v is None else expect_real(k, v) for k, v in (
-        ("nu", nu), ("nu1", nu1), ("duration", duration), ("periods", periods)))
+    nu, nu1, duration, periods = (
+        None if v is None else expect_real(k, v)
+        for k, v in (("nu", nu), ("nu1", nu1), ("duration", duration), ("periods", periods))
+    )
     rate, rtol, max_step = expect_real("rate", rate), expect_real("rtol", rtol), expect_real("max_step", max_step)
     samples = expect_count("samples", samples)
     max_steps, max_samples = expect_count("max_steps", max_steps, 1), expect_count("max_samples", max_samples)
     if samples > max_samples:
-        raise ParameterError(f"samples = {samples}: more than max_samples = {max_samples} ({SAMPLE_BYTES} bytes "
-                             f"each, {_size(samples * SAMPLE_BYTES)} for these); raise the limit with "
-                             f"--max-samples N (granosc solve) or solve(max_samples=N)")
+        raise ParameterError(
+            f"samples = {samples}: more than max_samples = {max_samples} ({SAMPLE_BYTES} bytes "
+            f"each, {_size(samples * SAMPLE_BYTES)} for these); raise the limit with "
+            f"--max-samples N (granosc solve) or solve(max_samples=N)"
+        )
     if not isinstance(method, str):
         raise ParameterError(f"method = {clip(repr(method))}: expected an integrator name, one of {', '.join(METHODS)}")
     if not isinstance(model, Model):
@@ -167,8 +183,10 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
     if exact.kind == OrbitKind.EQUILIBRIUM:
         # nothing to integrate: the state stays put, and a run would only integrate the
         # rounding of p1 there (a "period" of noise)
-        raise ParameterError(f"the start nu = {start!r} with rate = {float(rate)!r} 1/s is an equilibrium of the "
-                             f"model (to within rounding): nothing oscillates; start off it or give a rate")
+        raise ParameterError(
+            f"the start nu = {start!r} with rate = {float(rate)!r} 1/s is an equilibrium of the "
+            f"model (to within rounding): nothing oscillates; start off it or give a rate"
+        )
     duration = _duration(exact, duration, periods)
     per_period = max(MIN_STEPS_PER_PERIOD, STEP_ESTIMATE_FACTOR * rtol ** (-1 / METHOD_ORDER[method]))
     _check_work(exact, duration, max_step, max_steps, per_period)
@@ -183,8 +201,19 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
         t, y, i = 0.0, np.array([start - cm.nu0, float(rate)]), _start_branch(cm, start, rate)
         first_step, stalled = None, 0
         while t < duration:
-            solver = _branch_solver(cm, i, solver_cls, method, t, y, duration,
-                                    rtol=rtol, atol=atol_arr, max_step=max_step, first_step=first_step)
+            solver = _branch_solver(
+                cm,
+                i,
+                solver_cls,
+                method,
+                t,
+                y,
+                duration,
+                rtol=rtol,
+                atol=atol_arr,
+                max_step=max_step,
+                first_step=first_step,
+            )
             span = _Span.of(cm, i, model.physical_range)
             crossing = _integrate_branch(solver, span, y, run, method)
             if crossing is None:
@@ -196,7 +225,8 @@ def solve(model, *, nu: float | None = None, nu1: float | None = None, rate: flo
                 raise AnalysisError(
                     f"the integration ({method}) stalled at t = {crossing.t:.17g} s, "
                     f"nu = {cm.nu0 + crossing.y[0]:.17g}: "
-                    f"{stalled} restarts across the edge without time advancing; try a smaller rtol or another method")
+                    f"{stalled} restarts across the edge without time advancing; try a smaller rtol or another method"
+                )
             i += 1 if crossing.direction == "up" else -1
             t, y = crossing.t, crossing.y
             first_step = min(solver.step_size, duration - t) if solver.step_size else None
@@ -253,12 +283,16 @@ def _check_work(exact: Orbit, duration: float, max_step: float, max_steps: int, 
     if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) and exact.period > 0:
         estimate = max(estimate, per_period * duration / exact.period)
     if estimate > max_steps:
-        why = (f"{duration / exact.period:.3g} periods of {exact.period:.4g} s"
-               if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) else f"{duration:.6g} s")
+        why = (
+            f"{duration / exact.period:.3g} periods of {exact.period:.4g} s"
+            if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period)
+            else f"{duration:.6g} s"
+        )
         raise ParameterError(
             f"integrating {why} needs at least about {estimate:.3g} steps ({_size(estimate * STEP_BYTES)} of record), "
             f"more than max_steps = {max_steps}; raise the limit with max_steps = N in [solve] "
-            f"(or solve(max_steps=N)), or integrate for less time")
+            f"(or solve(max_steps=N)), or integrate for less time"
+        )
 
 
 def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) -> np.ndarray:
@@ -269,8 +303,11 @@ def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) 
     amplitude, whichever is larger (both floored).
     """
     amp = exact.amplitude if exact.amplitude else max(abs(start - cm.nu0), AMPLITUDE_FLOOR)
-    omega = 2 * math.pi / exact.period if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period) else max(
-        math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, ANGULAR_FREQUENCY_FLOOR)
+    omega = (
+        2 * math.pi / exact.period
+        if exact.kind == OrbitKind.PERIODIC and math.isfinite(exact.period)
+        else max(math.sqrt(abs(cm.dp1(start)) / cm.inertia), abs(rate) / amp, ANGULAR_FREQUENCY_FLOOR)
+    )
     if atol is None:
         # never below the rounding of nu1 itself: an orbit of 1e-12 about a centre away from
         # nu0 would otherwise be integrated in its rounding noise, in 1e5 steps a period
@@ -278,14 +315,15 @@ def _tolerances(exact: Orbit, cm, start: float, rate: float, rtol: float, atol) 
         atol = (atol_nu1, atol_nu1 * omega)
     elif np.ndim(atol) == 0:
         # one number is the tolerance on nu1; the rate's is that times the frequency
-        atol = (check_tolerance("atol", expect_real("atol", atol), ATOL_MIN, ATOL_MAX),
-                float(atol) * omega)
+        atol = (check_tolerance("atol", expect_real("atol", atol), ATOL_MIN, ATOL_MAX), float(atol) * omega)
     else:
         pair = [expect_real("atol", a) for a in np.asarray(atol, dtype=object).reshape(-1)]
         if len(pair) != 2:
             raise ParameterError(f"atol = {clip(repr(atol))}: expected one number or a pair (nu1, w)")
-        atol = tuple(check_tolerance("atol", a, ATOL_MIN, ATOL_MAX * max(1.0, omega) if k else ATOL_MAX)
-                     for k, a in enumerate(pair))
+        atol = tuple(
+            check_tolerance("atol", a, ATOL_MIN, ATOL_MAX * max(1.0, omega) if k else ATOL_MAX)
+            for k, a in enumerate(pair)
+        )
     return np.broadcast_to(np.asarray(atol, dtype=float), (2,)).copy()
 
 
@@ -397,14 +435,22 @@ class _Recorder:
     rhs_evaluations: int = 0
 
     @classmethod
-    def begin(cls, cm, start: float, rate: float, duration: float, samples: int,
-              labels: dict[float, list[str]]) -> _Recorder:
+    def begin(
+        cls, cm, start: float, rate: float, duration: float, samples: int, labels: dict[float, list[str]]
+    ) -> _Recorder:
         """The record of a run from ``nu = start`` with ``d nu/dt = rate`` (1/s):
         the start itself, and a turning point there if it starts at rest."""
         sample_t = np.linspace(0.0, duration, samples) if samples else np.empty(0)
-        run = cls(nu0=cm.nu0, t=[0.0], nu=[start], rate=[float(rate)], branch=[-1], sample_t=sample_t,
-                  sample_y=np.full((2, len(sample_t)), np.nan),
-                  crossings={name: 0 for names in labels.values() for name in names})
+        run = cls(
+            nu0=cm.nu0,
+            t=[0.0],
+            nu=[start],
+            rate=[float(rate)],
+            branch=[-1],
+            sample_t=sample_t,
+            sample_y=np.full((2, len(sample_t)), np.nan),
+            crossings={name: 0 for names in labels.values() for name in names},
+        )
         if rate == 0.0:
             accel = -cm.p1(start) / cm.inertia
             if accel != 0:
@@ -450,9 +496,11 @@ def _integrate_branch(solver, span: _Span, y: np.ndarray, run: _Recorder, method
             raise AnalysisError(f"the integrator ({method}) failed at t = {solver.t:.6g} s: {message}")
         run.steps += 1
         if run.steps > run.max_steps:  # the estimate was low (steps shrank at an edge, a stiff stretch)
-            raise ParameterError(f"the integration took more than max_steps = {run.max_steps} steps by t = "
-                                 f"{solver.t:.6g} s; raise the limit with max_steps = N in [solve] (or "
-                                 f"solve(max_steps=N)), or integrate for less time")
+            raise ParameterError(
+                f"the integration took more than max_steps = {run.max_steps} steps by t = "
+                f"{solver.t:.6g} s; raise the limit with max_steps = N in [solve] (or "
+                f"solve(max_steps=N)), or integrate for less time"
+            )
         t_old, t_new, y_new = solver.t_old, solver.t, solver.y
         if not np.all(np.isfinite(y_new)):
             raise AnalysisError(f"the state turned non-finite at t = {t_new:.6g} s (nu near {run.nu[-1]:.6g})")
@@ -511,15 +559,25 @@ def _bracketed_root(f, a: float, b: float, what: str) -> float | None:
     except ValueError:
         if f(a) * f(b) > 0:
             return None
-        raise AnalysisError(f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s "
-                            f"on the step's dense output") from None
+        raise AnalysisError(
+            f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s on the step's dense output"
+        ) from None
     except RuntimeError as exc:
-        raise AnalysisError(f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s "
-                            f"on the step's dense output: {exc}") from exc
+        raise AnalysisError(
+            f"could not locate {what} between t = {a:.17g} s and t = {b:.17g} s on the step's dense output: {exc}"
+        ) from exc
 
 
-def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: float | None, x_far: float,
-                     direction: Direction, span: _Span) -> tuple[float, np.ndarray]:
+def _locate_crossing(
+    dense,
+    t_start: float,
+    t_old: float,
+    t_new: float,
+    t_turn: float | None,
+    x_far: float,
+    direction: Direction,
+    span: _Span,
+) -> tuple[float, np.ndarray]:
     """``(t, y)`` where the step first crossed the edge ``direction`` of ``span``
     (s; ``nu1`` set exactly on the edge), strictly after ``t_start``, the time
     the integration (re)started on this branch.
@@ -564,21 +622,24 @@ def _locate_crossing(dense, t_start: float, t_old: float, t_new: float, t_turn: 
     return t_c, y_c
 
 
-def _cross_edge(crossing: _Crossing, span: _Span, cm, physical_range, run: _Recorder,
-                labels: dict[float, list[str]]) -> None:
+def _cross_edge(
+    crossing: _Crossing, span: _Span, cm, physical_range, run: _Recorder, labels: dict[float, list[str]]
+) -> None:
     """Count ``crossing`` on its edge's labels; an error if it leaves the physical range."""
     up = crossing.direction == "up"
     if (up and span.last) or (not up and span.index == 0):
         lo, hi = physical_range.lower, physical_range.upper
         raise AnalysisError(
             f"the state left the physical range {lo:g} < nu < {hi:g} at t = {crossing.t:.6g} s "
-            f"(moving {crossing.direction} through nu = {cm.nu0 + crossing.y[0]:.6g})")
+            f"(moving {crossing.direction} through nu = {cm.nu0 + crossing.y[0]:.6g})"
+        )
     for name in labels.get(span.upper_edge if up else span.lower_edge, []):
         run.crossings[name] += 1
 
 
-def _summarise(model, cm, run: _Recorder, exact: Orbit, *, method: str, rtol: float, atol: np.ndarray,
-               duration: float) -> Trajectory:
+def _summarise(
+    model, cm, run: _Recorder, exact: Orbit, *, method: str, rtol: float, atol: np.ndarray, duration: float
+) -> Trajectory:
     """The :class:`Trajectory` of a finished run: its arrays, and period, amplitude
     and energy drift from them."""
     t_arr, nu_arr, rate_arr = np.array(run.t), np.array(run.nu), np.array(run.rate)
@@ -587,14 +648,32 @@ def _summarise(model, cm, run: _Recorder, exact: Orbit, *, method: str, rtol: fl
     d, g = model.number("d"), model.number("g")
     freq = 1.0 / period if math.isfinite(period) else math.nan
     return Trajectory(
-        t=t_arr, nu=nu_arr, rate=rate_arr, branch=np.array(run.branch), turning_t=tt, turning_nu=tn,
-        turning_kind=tk, period=period, frequency_hz=freq,
+        t=t_arr,
+        nu=nu_arr,
+        rate=rate_arr,
+        branch=np.array(run.branch),
+        turning_t=tt,
+        turning_nu=tn,
+        turning_kind=tk,
+        period=period,
+        frequency_hz=freq,
         frequency_reduced=freq * math.sqrt(d / g) if d and g else None,
-        amplitude=float(_amplitude(tn, tk)), nu_min=float(min(nu_arr.min(), tn.min(initial=np.inf))),
+        amplitude=float(_amplitude(tn, tk)),
+        nu_min=float(min(nu_arr.min(), tn.min(initial=np.inf))),
         nu_max=float(max(nu_arr.max(), tn.max(initial=-np.inf))),
-        crossings=run.crossings, energy_drift=_energy_drift(cm, nu_arr, rate_arr), method=method, rtol=rtol,
-        atol=tuple(atol), steps=run.steps, rhs_evaluations=run.rhs_evaluations, duration=duration, exact=exact,
-        nu0=run.nu0, sample_t=run.sample_t, sample_nu=run.nu0 + run.sample_y[0], sample_rate=run.sample_y[1],
+        crossings=run.crossings,
+        energy_drift=_energy_drift(cm, nu_arr, rate_arr),
+        method=method,
+        rtol=rtol,
+        atol=tuple(atol),
+        steps=run.steps,
+        rhs_evaluations=run.rhs_evaluations,
+        duration=duration,
+        exact=exact,
+        nu0=run.nu0,
+        sample_t=run.sample_t,
+        sample_nu=run.nu0 + run.sample_y[0],
+        sample_rate=run.sample_y[1],
     )
 
 

@@ -159,9 +159,11 @@ class ParametricModel:
 
     def __init__(self, model, names: Sequence[str]) -> None:
         if getattr(model, "contraction", None) is not None:
-            raise ParameterError("sweeps and bifurcation diagrams of a contracted model are not supported: the "
-                                 "contraction's origin is an equilibrium that moves with the swept values; "
-                                 "run an [experiment] instead")
+            raise ParameterError(
+                "sweeps and bifurcation diagrams of a contracted model are not supported: the "
+                "contraction's origin is an equilibrium that moves with the swept values; "
+                "run an [experiment] instead"
+            )
         self.base = model
         self.names = tuple(names)
         self.symbols = tuple(sp.Symbol(f"_lambda{i}", real=True) for i in range(len(self.names)))
@@ -374,11 +376,23 @@ class ParametricModel:
         """
         point = self.at(values)
         found = model_roots(point.compiled, values, physical=(point.lower, point.upper))
-        out = [EquilibriumPoint(nu=r.nu, slope=r.slope, kind=EquilibriumKind.DEGENERATE if r.fold
-                                else EquilibriumKind.CENTRE if r.slope > 0 else EquilibriumKind.SADDLE)
-               for r in found.roots]
-        out += [EquilibriumPoint(nu=e.nu, kind=EquilibriumKind.BOUNDARY, slope=e.slope_above)
-                for e in found.edges if e.is_root]
+        out = [
+            EquilibriumPoint(
+                nu=r.nu,
+                slope=r.slope,
+                kind=EquilibriumKind.DEGENERATE
+                if r.fold
+                else EquilibriumKind.CENTRE
+                if r.slope > 0
+                else EquilibriumKind.SADDLE,
+            )
+            for r in found.roots
+        ]
+        out += [
+            EquilibriumPoint(nu=e.nu, kind=EquilibriumKind.BOUNDARY, slope=e.slope_above)
+            for e in found.edges
+            if e.is_root
+        ]
         out.sort(key=lambda e: e.nu)
         return out
 
@@ -428,6 +442,7 @@ class ParametricModel:
         >>> round(nu, 6), round(value, 6)  # the cubic's upper spinodal, reached at nu0 = 0.551659
         (0.64067, 0.551659)
         """
+
         def branch(nu, lam):
             cm = self.at((lam, *others)).compiled  # an edge may move with lam
             return cm.branches[cm.index.of(nu)]
@@ -438,8 +453,12 @@ class ParametricModel:
 
         def jac(nu, lam):
             b, v = branch(nu, lam), (lam, *others)
-            return np.array([[float(b.dp1(nu, *v)), float(b.derivative(0, 1)(nu, *v))],
-                             [float(b.derivative(2)(nu, *v)), float(b.derivative(1, 1)(nu, *v))]])
+            return np.array(
+                [
+                    [float(b.dp1(nu, *v)), float(b.derivative(0, 1)(nu, *v))],
+                    [float(b.derivative(2)(nu, *v)), float(b.derivative(1, 1)(nu, *v))],
+                ]
+            )
 
         # Newton on both equations; stop when the step stops shrinking
         z = np.array([nu_guess, value_guess], dtype=float)
@@ -510,13 +529,23 @@ class ParametricModel:
         eqs = self.equilibria(values)
         point = self.at(values)
         crit = sorted({e.nu for e in eqs} | set(point.edges))
-        saddles = [e.nu for e in eqs if e.kind == EquilibriumKind.SADDLE
-                   or (e.kind == EquilibriumKind.BOUNDARY and e.slope < 0)]
+        saddles = [
+            e.nu
+            for e in eqs
+            if e.kind == EquilibriumKind.SADDLE or (e.kind == EquilibriumKind.BOUNDARY and e.slope < 0)
+        ]
         v = tuple(values)
         return OrbitProblem(
-            p1=lambda x, v=v: self.p1(x, v), potential=lambda x, v=v: self.potential(x, v),
-            inertia=self.inertia(v), lower=point.lower, upper=point.upper, critical=tuple(crit),
-            saddles=tuple(saddles), edges=point.edges, d=self.d, g=self.g,
+            p1=lambda x, v=v: self.p1(x, v),
+            potential=lambda x, v=v: self.potential(x, v),
+            inertia=self.inertia(v),
+            lower=point.lower,
+            upper=point.upper,
+            critical=tuple(crit),
+            saddles=tuple(saddles),
+            edges=point.edges,
+            d=self.d,
+            g=self.g,
         )
 
 
@@ -547,9 +576,9 @@ class _Layout:
     """The branches of one order of the edges: formulas compiled once, bounds as functions of the values."""
 
     labels: tuple[tuple[str, ...], ...]
-    functions: tuple[tuple, ...]           # (p1, dp1, expression) per branch
-    bounds: tuple                          # lower bound of each branch, then the last upper: f(*values)
-    range_bounds: tuple                    # physical lower, upper: f(*values)
+    functions: tuple[tuple, ...]  # (p1, dp1, expression) per branch
+    bounds: tuple  # lower bound of each branch, then the last upper: f(*values)
+    range_bounds: tuple  # physical lower, upper: f(*values)
 
 
 @dataclass
@@ -586,10 +615,17 @@ class _Layouts:
         lo, hi = (float(f(*values)) for f in layout.range_bounds)
         bounds = [float(f(*values)) for f in layout.bounds]
         pieces = zip(itertools.pairwise(bounds), layout.labels, layout.functions, strict=True)
-        branches = tuple(CompiledBranch(lower=a, upper=b, labels=labels, p1=p, dp1=dp, expression=expr, free=self.free)
-                         for (a, b), labels, (p, dp, expr) in pieces)
-        return _Point(CompiledModel(branches=branches, potential=self._potential, inertia_of=self._inertia,
-                                    nu0_of=self._nu0, free=self.free), lo, hi)
+        branches = tuple(
+            CompiledBranch(lower=a, upper=b, labels=labels, p1=p, dp1=dp, expression=expr, free=self.free)
+            for (a, b), labels, (p, dp, expr) in pieces
+        )
+        return _Point(
+            CompiledModel(
+                branches=branches, potential=self._potential, inertia_of=self._inertia, nu0_of=self._nu0, free=self.free
+            ),
+            lo,
+            hi,
+        )
 
     def _lay_out(self, values: tuple[float, ...]) -> _Layout:
         at = {sym: sp.Float(v) for sym, v in zip(self.free, values, strict=True)}
@@ -599,13 +635,23 @@ class _Layouts:
             branches = smooth_branches(self.terms, rng, edges, self.model.steady_pressure, self.model.nu0, {}, at)
         except GranoscError as exc:
             raise AnalysisError(f"at {_values_text(self.names, values)}: {exc}") from None
-        functions = tuple((compile_expression(b.p1_extended, free=self.free),
-                           compile_expression(sp.diff(b.p1_extended, symbols.nu), free=self.free),
-                           b.p1_extended) for b in branches)
-        bounds = tuple(_function_of(b.lower_expr, self.free) for b in branches) \
-            + (_function_of(branches[-1].upper_expr, self.free),)
-        return _Layout(labels=tuple(b.labels for b in branches), functions=functions, bounds=bounds,
-                       range_bounds=(_function_of(rng.lower_expr, self.free), _function_of(rng.upper_expr, self.free)))
+        functions = tuple(
+            (
+                compile_expression(b.p1_extended, free=self.free),
+                compile_expression(sp.diff(b.p1_extended, symbols.nu), free=self.free),
+                b.p1_extended,
+            )
+            for b in branches
+        )
+        bounds = tuple(_function_of(b.lower_expr, self.free) for b in branches) + (
+            _function_of(branches[-1].upper_expr, self.free),
+        )
+        return _Layout(
+            labels=tuple(b.labels for b in branches),
+            functions=functions,
+            bounds=bounds,
+            range_bounds=(_function_of(rng.lower_expr, self.free), _function_of(rng.upper_expr, self.free)),
+        )
 
 
 def _function_of(expr: sp.Expr, free: tuple[sp.Symbol, ...]):

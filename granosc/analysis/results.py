@@ -27,8 +27,17 @@ from ..display import (
 )
 from ..kinds import Kind
 
-__all__ = ["Equilibrium", "EquilibriumKind", "DomainEdge", "EquilibriumAnalysis", "EquilibriumDisplay", "UNITS",
-           "DISPLAY_STYLE", "TEXT_WIDTH", "jsonable"]
+__all__ = [
+    "Equilibrium",
+    "EquilibriumKind",
+    "DomainEdge",
+    "EquilibriumAnalysis",
+    "EquilibriumDisplay",
+    "UNITS",
+    "DISPLAY_STYLE",
+    "TEXT_WIDTH",
+    "jsonable",
+]
 
 
 class EquilibriumKind(Kind):
@@ -109,8 +118,14 @@ def _num(x: Any, fmt: str = ".6g") -> str:
 #: The SI unit of each quantity of an :class:`Equilibrium`, for every face
 #: that shows one with its unit.
 UNITS: dict[str, str] = {
-    "nu": "1", "nu1": "1", "slope": "Pa", "omega_squared": "1/s^2", "eigenvalues": "1/s",
-    "omega": "rad/s", "frequency_hz": "Hz", "growth_rate": "1/s",
+    "nu": "1",
+    "nu1": "1",
+    "slope": "Pa",
+    "omega_squared": "1/s^2",
+    "eigenvalues": "1/s",
+    "omega": "rad/s",
+    "frequency_hz": "Hz",
+    "growth_rate": "1/s",
 }
 """The SI unit of each quantity of an :class:`Equilibrium` (``"1"``: dimensionless).
 
@@ -309,15 +324,26 @@ class Equilibrium:
         >>> d["kind"], d["stable"], round(d["growth_rate"], 2)  # 1/s
         ('saddle', False, 44.62)
         """
-        return jsonable({
-            "nu": self.nu, "nu1": self.nu1, "kind": self.kind, "branch": self.branch,
-            "slope": self.slope, "omega_squared": self.omega_squared,
-            "eigenvalues": list(self.eigenvalues), "omega": self.omega,
-            "frequency_hz": self.frequency_hz, "frequency_reduced": self.frequency_reduced,
-            "growth_rate": self.growth_rate, "multiplicity": self.multiplicity,
-            "stable": self.stable, "edge": self.edge, "one_sided": self.one_sided,
-            "condition": self.condition,
-        })
+        return jsonable(
+            {
+                "nu": self.nu,
+                "nu1": self.nu1,
+                "kind": self.kind,
+                "branch": self.branch,
+                "slope": self.slope,
+                "omega_squared": self.omega_squared,
+                "eigenvalues": list(self.eigenvalues),
+                "omega": self.omega,
+                "frequency_hz": self.frequency_hz,
+                "frequency_reduced": self.frequency_reduced,
+                "growth_rate": self.growth_rate,
+                "multiplicity": self.multiplicity,
+                "stable": self.stable,
+                "edge": self.edge,
+                "one_sided": self.one_sided,
+                "condition": self.condition,
+            }
+        )
 
     def latex(self, form: Form | str = Form.FACTOR, width: int = WRAP_WIDTH) -> str:
         """``\\nu = 0.6\\ (\\text{saddle}),\\quad \\omega^2 = -1990.62\\ \\mathrm{s^{-2}}``:
@@ -403,8 +429,16 @@ class DomainEdge:
         >>> DomainEdge(0.6, "chains", "lower", -1.2, -1.2).to_dict()
         {'nu': 0.6, 'law': 'chains', 'side': 'lower', 'p1_below': -1.2, 'p1_above': -1.2, 'continuous': True}
         """
-        return jsonable({"nu": self.nu, "law": self.law, "side": self.side, "p1_below": self.p1_below,
-                         "p1_above": self.p1_above, "continuous": self.continuous})
+        return jsonable(
+            {
+                "nu": self.nu,
+                "law": self.law,
+                "side": self.side,
+                "p1_below": self.p1_below,
+                "p1_above": self.p1_above,
+                "continuous": self.continuous,
+            }
+        )
 
 
 @dataclass(frozen=True)
@@ -517,9 +551,11 @@ class EquilibriumAnalysis:
         symbolic = [e for e in self.equilibria if getattr(sp.sympify(e.nu), "free_symbols", set())]
         if symbolic:
             names = sorted({str(s) for e in symbolic for s in sp.sympify(e.nu).free_symbols})
-            raise AnalysisError(f"nearest({nu!r}) needs numeric equilibria: this analysis is {self.mode}, its "
-                                f"equilibria depend on {', '.join(names)}; give them values first "
-                                "(model.with_parameter(name, value).equilibria())")
+            raise AnalysisError(
+                f"nearest({nu!r}) needs numeric equilibria: this analysis is {self.mode}, its "
+                f"equilibria depend on {', '.join(names)}; give them values first "
+                "(model.with_parameter(name, value).equilibria())"
+            )
         return min(self.equilibria, key=lambda e: abs(float(e.nu) - nu))
 
     def to_dict(self) -> dict[str, Any]:
@@ -653,8 +689,9 @@ class EquilibriumDisplay:
 
     def _eigenvalues(self, e: Equilibrium) -> str:
         if e.kind == "boundary" and e.one_sided:
-            below, above = (_eigen_latex(e.one_sided[side]["eigenvalues"], self.form, self.width)
-                            for side in ("below", "above"))
+            below, above = (
+                _eigen_latex(e.one_sided[side]["eigenvalues"], self.form, self.width) for side in ("below", "above")
+            )
             return f"\\text{{below }} {below};\\ \\text{{above }} {above}"
         return _eigen_latex(e.eigenvalues, self.form, self.width)
 
@@ -711,15 +748,24 @@ class EquilibriumDisplay:
         cols = self.columns()
         # one cell to a line of the source, one line of an expression to a
         # line of the source: nothing is wider than the wrap width by much
-        lines = ["<table>", f"<caption>{html.escape(self._caption())}</caption>",
-                 "<thead><tr>", *(f"<th>{h}</th>" for h, _, _ in cols), "</tr></thead>", "<tbody>"]
+        lines = [
+            "<table>",
+            f"<caption>{html.escape(self._caption())}</caption>",
+            "<thead><tr>",
+            *(f"<th>{h}</th>" for h, _, _ in cols),
+            "</tr></thead>",
+            "<tbody>",
+        ]
         for e in eqs:
             lines.append("<tr>")
             for _, _, name in cols:
                 is_math, content = self._cell(e, name)
                 # display style: a fraction in a cell as large as in a formula of its own
-                lines.append('<td style="text-align:left">'
-                             + (html_math(DISPLAY_STYLE + content) if is_math else html.escape(content)) + "</td>")
+                lines.append(
+                    '<td style="text-align:left">'
+                    + (html_math(DISPLAY_STYLE + content) if is_math else html.escape(content))
+                    + "</td>"
+                )
             lines.append("</tr>")
         lines += ["</tbody>", "</table>"]
         return "\n".join(lines)
@@ -768,16 +814,31 @@ def _numeric_table(analysis: EquilibriumAnalysis) -> str:
     rows = []
     for e in analysis.equilibria:
         if e.kind == "boundary" and e.one_sided:
-            eig = "below " + ", ".join(_num(x, ".4g") for x in e.one_sided["below"]["eigenvalues"]) \
-                  + "; above " + ", ".join(_num(x, ".4g") for x in e.one_sided["above"]["eigenvalues"])
+            eig = (
+                "below "
+                + ", ".join(_num(x, ".4g") for x in e.one_sided["below"]["eigenvalues"])
+                + "; above "
+                + ", ".join(_num(x, ".4g") for x in e.one_sided["above"]["eigenvalues"])
+            )
         else:
             eig = ", ".join(_num(x, ".4g") for x in e.eigenvalues)
-        rows.append([_num(e.nu, ".6f"), _num(e.nu1, "+.3e"), e.kind + (f" ({e.edge})" if e.edge else ""),
-                     e.branch, eig, _num(e.omega, ".5g"), _num(e.frequency_hz, ".5g"),
-                     _num(e.frequency_reduced, ".4g")])
+        rows.append(
+            [
+                _num(e.nu, ".6f"),
+                _num(e.nu1, "+.3e"),
+                e.kind + (f" ({e.edge})" if e.edge else ""),
+                e.branch,
+                eig,
+                _num(e.omega, ".5g"),
+                _num(e.frequency_hz, ".5g"),
+                _num(e.frequency_reduced, ".4g"),
+            ]
+        )
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
+
     def line(cells):
         return "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
+
     return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 
@@ -789,15 +850,35 @@ def _symbolic_text(analysis: EquilibriumAnalysis, form: Form, unsolved: str = ""
 
     def field_line(name: str, value: str, unit: str = "") -> str:
         text = value + (f"  [{unit}]" if unit and unit != "1" else "")
-        return textwrap.fill(text, width=TEXT_WIDTH, initial_indent="  " + name.ljust(label),
-                             subsequent_indent=indent, break_long_words=False, break_on_hyphens=False)
+        return textwrap.fill(
+            text,
+            width=TEXT_WIDTH,
+            initial_indent="  " + name.ljust(label),
+            subsequent_indent=indent,
+            break_long_words=False,
+            break_on_hyphens=False,
+        )
 
     n = len(analysis.equilibria)
-    out = [textwrap.fill(f"{n} equilibri{'um' if n == 1 else 'a'}, symbolic, in {form} form{unsolved}",
-                         width=TEXT_WIDTH, break_long_words=False, break_on_hyphens=False)]
+    out = [
+        textwrap.fill(
+            f"{n} equilibri{'um' if n == 1 else 'a'}, symbolic, in {form} form{unsolved}",
+            width=TEXT_WIDTH,
+            break_long_words=False,
+            break_on_hyphens=False,
+        )
+    ]
     for e in analysis.equilibria:
-        out += ["", textwrap.fill("nu = " + _expr_text(e.nu, form), width=TEXT_WIDTH, subsequent_indent=indent,
-                                  break_long_words=False, break_on_hyphens=False)]
+        out += [
+            "",
+            textwrap.fill(
+                "nu = " + _expr_text(e.nu, form),
+                width=TEXT_WIDTH,
+                subsequent_indent=indent,
+                break_long_words=False,
+                break_on_hyphens=False,
+            ),
+        ]
         where = f"{e.kind}, branch {e.branch}" + (f", holds for {e.condition}" if e.condition else "")
         out.append(field_line("kind", where))
         out.append(field_line("nu1", _expr_text(e.nu1, form)))

@@ -267,8 +267,7 @@ class Transient:
         >>> sorted(Transient(0, 0.0, True).to_dict())
         ['end_index', 'end_time', 'method', 'settled']
         """
-        return {"end_index": self.end_index, "end_time": self.end_time, "settled": self.settled,
-                "method": self.method}
+        return {"end_index": self.end_index, "end_time": self.end_time, "settled": self.settled, "method": self.method}
 
 
 @dataclass(frozen=True)
@@ -317,9 +316,16 @@ class SpectralLine:
         >>> SpectralLine(0.4, 0.001, 0.01, 50.0, 9.0, 1e-9, 0.2, True).to_dict()["frequency"]
         0.4
         """
-        return {"frequency": self.frequency, "uncertainty": self.uncertainty, "width": self.width,
-                "ratio": self.ratio, "threshold": self.threshold, "false_alarm": self.false_alarm,
-                "amplitude": self.amplitude, "significant": self.significant}
+        return {
+            "frequency": self.frequency,
+            "uncertainty": self.uncertainty,
+            "width": self.width,
+            "ratio": self.ratio,
+            "threshold": self.threshold,
+            "false_alarm": self.false_alarm,
+            "amplitude": self.amplitude,
+            "significant": self.significant,
+        }
 
 
 @dataclass(frozen=True)
@@ -420,10 +426,15 @@ class SeriesSpectrum:
         if self.line is None:
             return head + "; constant: no spectrum"
         ln = self.line
-        verdict = (f"significant (false alarm {ln.false_alarm:.2g} < {self.false_alarm_level:g})" if self.significant
-                   else f"no significant line (false alarm {ln.false_alarm:.2g} >= {self.false_alarm_level:g})")
-        return (head + f"; line at {ln.frequency:.6g} +- {ln.uncertainty:.2g} (half width {ln.width:.2g}), "
-                f"{ln.ratio:.3g} x background (threshold {ln.threshold:.3g}): {verdict}; amplitude {ln.amplitude:.3g}")
+        verdict = (
+            f"significant (false alarm {ln.false_alarm:.2g} < {self.false_alarm_level:g})"
+            if self.significant
+            else f"no significant line (false alarm {ln.false_alarm:.2g} >= {self.false_alarm_level:g})"
+        )
+        return (
+            head + f"; line at {ln.frequency:.6g} +- {ln.uncertainty:.2g} (half width {ln.width:.2g}), "
+            f"{ln.ratio:.3g} x background (threshold {ln.threshold:.3g}): {verdict}; amplitude {ln.amplitude:.3g}"
+        )
 
     def to_dict(self, spectrum: bool = False) -> dict[str, Any]:
         """Plain data for JSON; with ``spectrum``, the spectrum's arrays too.
@@ -441,14 +452,29 @@ class SeriesSpectrum:
         >>> d["verdict"], d["transient"]["settled"]
         ('line', True)
         """
-        out = {"name": self.name, "samples": self.samples, "step": self.step, "transient": self.transient.to_dict(),
-               "analysed": self.analysed, "duration": self.duration, "mean": self.mean, "rms": self.rms,
-               "verdict": str(self.verdict), "line": self.line.to_dict() if self.line else None,
-               "false_alarm_level": self.false_alarm_level, "segments": self.segments, "dof": self.dof,
-               "resolution": self.resolution}
+        out = {
+            "name": self.name,
+            "samples": self.samples,
+            "step": self.step,
+            "transient": self.transient.to_dict(),
+            "analysed": self.analysed,
+            "duration": self.duration,
+            "mean": self.mean,
+            "rms": self.rms,
+            "verdict": str(self.verdict),
+            "line": self.line.to_dict() if self.line else None,
+            "false_alarm_level": self.false_alarm_level,
+            "segments": self.segments,
+            "dof": self.dof,
+            "resolution": self.resolution,
+        }
         if spectrum:
-            out.update(frequencies=self.frequencies.tolist(), power=self.power.tolist(),
-                       background=self.background.tolist(), segment_peaks=self.segment_peaks.tolist())
+            out.update(
+                frequencies=self.frequencies.tolist(),
+                power=self.power.tolist(),
+                background=self.background.tolist(),
+                segment_peaks=self.segment_peaks.tolist(),
+            )
         return out
 
 
@@ -489,8 +515,10 @@ def sampling_step(time, name: str = "time") -> float:
     gaps = np.diff(t)
     if not np.all(gaps > 0):
         i = int(np.flatnonzero(gaps <= 0)[0]) + 1
-        raise AnalysisError(f"{name}: sample {i} at {t[i]:.6g} does not follow sample {i - 1} at {t[i - 1]:.6g}; "
-                            "expected increasing times")
+        raise AnalysisError(
+            f"{name}: sample {i} at {t[i]:.6g} does not follow sample {i - 1} at {t[i - 1]:.6g}; "
+            "expected increasing times"
+        )
     n = t.size
     step = (t[-1] - t[0]) / (n - 1)
     # a gap of two steps (a missing sample) or of none (a repeated one) is named where it is; a slow drift of
@@ -498,15 +526,19 @@ def sampling_step(time, name: str = "time") -> float:
     wrong = np.flatnonzero(np.abs(gaps / float(np.median(gaps)) - 1) > 2 * EVEN_SAMPLING_TOLERANCE)
     if wrong.size:
         i = int(wrong[0]) + 1
-        raise AnalysisError(f"{name}: uneven sampling: sample {i} at {t[i]:.6g} is {gaps[i - 1]:.6g} after sample "
-                            f"{i - 1}, the usual step is {float(np.median(gaps)):.6g}; expected evenly spaced times "
-                            f"(within {EVEN_SAMPLING_TOLERANCE:g} of a step)")
+        raise AnalysisError(
+            f"{name}: uneven sampling: sample {i} at {t[i]:.6g} is {gaps[i - 1]:.6g} after sample "
+            f"{i - 1}, the usual step is {float(np.median(gaps)):.6g}; expected evenly spaced times "
+            f"(within {EVEN_SAMPLING_TOLERANCE:g} of a step)"
+        )
     off = (t - (t[0] + step * np.arange(n))) / step
     worst = int(np.argmax(np.abs(off)))
     if abs(off[worst]) > EVEN_SAMPLING_TOLERANCE:
-        raise AnalysisError(f"{name}: uneven sampling: sample {worst} at {t[worst]:.6g} is {abs(off[worst]):.2g} "
-                            f"steps off the even grid (step {step:.6g}); expected evenly spaced times "
-                            f"(within {EVEN_SAMPLING_TOLERANCE:g} of a step)")
+        raise AnalysisError(
+            f"{name}: uneven sampling: sample {worst} at {t[worst]:.6g} is {abs(off[worst]):.2g} "
+            f"steps off the even grid (step {step:.6g}); expected evenly spaced times "
+            f"(within {EVEN_SAMPLING_TOLERANCE:g} of a step)"
+        )
     return float(step) if n > 2 else float(gaps[0])
 
 
@@ -584,7 +616,7 @@ def _background(f: np.ndarray, power: np.ndarray, dof: float) -> tuple[np.ndarra
     # spectrum is not biased); no wider than the bins from BACKGROUND_FIRST_BIN and below Nyquist allow
     half = np.clip(np.rint(BACKGROUND_FRACTION * idx), BACKGROUND_MIN_BINS, BACKGROUND_MAX_BINS).astype(int)
     half = np.maximum(0, np.minimum(half, np.minimum(idx - BACKGROUND_FIRST_BIN, n - 1 - idx)))
-    out = np.array([np.median(power[i - h: i + h + 1]) for i, h in zip(idx, half, strict=True)])
+    out = np.array([np.median(power[i - h : i + h + 1]) for i, h in zip(idx, half, strict=True)])
     # the median of chi^2_nu / nu is below its mean 1: the median of noise is this fraction of its mean
     background = out / (chi2.ppf(0.5, dof) / dof)
     # the bins of a window, correlated by the Hann window's leakage, are worth fewer independent ones, and a
@@ -661,8 +693,15 @@ def band_amplitude(result: SeriesSpectrum, low: float, high: float) -> float:
     return float(math.sqrt(2.0 * excess.sum() * result.resolution))
 
 
-def analyse_series(time, values, name: str = "signal", *, false_alarm: float = FALSE_ALARM,
-                   transient: Transient | None = None, label: str | None = None) -> SeriesSpectrum:
+def analyse_series(
+    time,
+    values,
+    name: str = "signal",
+    *,
+    false_alarm: float = FALSE_ALARM,
+    transient: Transient | None = None,
+    label: str | None = None,
+) -> SeriesSpectrum:
     """The settling transient, the spectrum and the dominant line of one
     evenly sampled signal (the method is the module's notes).
 
@@ -711,17 +750,21 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     if t.size != x.size:
         raise ParameterError(f"{label}: {x.size} values for {t.size} times; expected one value per time")
     if t.size < MIN_SAMPLES:
-        raise AnalysisError(f"{label}: {t.size} samples; expected at least {MIN_SAMPLES} "
-                            f"({SEGMENTS} half-overlapping segments of {MIN_SEGMENT_SAMPLES})")
+        raise AnalysisError(
+            f"{label}: {t.size} samples; expected at least {MIN_SAMPLES} "
+            f"({SEGMENTS} half-overlapping segments of {MIN_SEGMENT_SAMPLES})"
+        )
     step = sampling_step(t, label)
     bad = np.flatnonzero(~np.isfinite(x))
     if bad.size:
         raise AnalysisError(f"{label}: sample {bad[0]} (t = {t[bad[0]]:.6g}) is {x[bad[0]]}; expected finite values")
     tr = settling_transient(x, t) if transient is None else transient
-    y = x[tr.end_index:]
+    y = x[tr.end_index :]
     if y.size < MIN_SAMPLES:
-        raise AnalysisError(f"{label}: {y.size} samples after the settling transient (which ends at t = "
-                            f"{tr.end_time:.6g}); expected at least {MIN_SAMPLES}")
+        raise AnalysisError(
+            f"{label}: {y.size} samples after the settling transient (which ends at t = "
+            f"{tr.end_time:.6g}); expected at least {MIN_SAMPLES}"
+        )
     mean, rms = float(y.mean()), float(y.std())
     length = 2 * y.size // (SEGMENTS + 1)
     shift = length // 2
@@ -729,15 +772,34 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     dof = _welch_dof(count, length, shift)
     df = 1.0 / (length * step)
     # the fields every spectrum of this series has, line or not
-    common: dict[str, Any] = {"name": name, "samples": t.size, "step": step, "transient": tr, "analysed": int(y.size),
-                              "duration": y.size * step, "mean": mean, "rms": rms, "false_alarm_level": alpha,
-                              "segments": count, "dof": dof, "resolution": df}
+    common: dict[str, Any] = {
+        "name": name,
+        "samples": t.size,
+        "step": step,
+        "transient": tr,
+        "analysed": int(y.size),
+        "duration": y.size * step,
+        "mean": mean,
+        "rms": rms,
+        "false_alarm_level": alpha,
+        "segments": count,
+        "dof": dof,
+        "resolution": df,
+    }
     empty = np.empty(0)
     if rms == 0.0 or rms <= 1e-14 * abs(mean):  # constant to rounding: no spectrum to speak of
-        return SeriesSpectrum(verdict=LineVerdict.CONSTANT, line=None, frequencies=empty, power=empty,
-                              background=empty, segment_peaks=empty, **common)
-    f, power = signal.welch(y, fs=1.0 / step, window="hann", nperseg=length, noverlap=length - shift,
-                            detrend="linear", scaling="density")
+        return SeriesSpectrum(
+            verdict=LineVerdict.CONSTANT,
+            line=None,
+            frequencies=empty,
+            power=empty,
+            background=empty,
+            segment_peaks=empty,
+            **common,
+        )
+    f, power = signal.welch(
+        y, fs=1.0 / step, window="hann", nperseg=length, noverlap=length - shift, detrend="linear", scaling="density"
+    )
     background, background_dof = _background(f, power, dof)
     ratio = power / background
     band = np.arange(LOW_BINS, f.size - 1)  # from LOW_BINS df, the Nyquist bin left out
@@ -756,8 +818,17 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     lo, hi = _line_bins(excess, k)
     amplitude = float(math.sqrt(2.0 * np.clip(excess[lo:hi], 0.0, None).sum() * df))
     # each segment's own peak near the candidate
-    fs_, _, seg = signal.spectrogram(y, fs=1.0 / step, window="hann", nperseg=length, noverlap=length - shift,
-                                     nfft=PAD * length, detrend="linear", scaling="density", mode="psd")
+    fs_, _, seg = signal.spectrogram(
+        y,
+        fs=1.0 / step,
+        window="hann",
+        nperseg=length,
+        noverlap=length - shift,
+        nfft=PAD * length,
+        detrend="linear",
+        scaling="density",
+        mode="psd",
+    )
     reach = max(SEARCH_BINS * df, SEARCH_WIDTHS * width)
     near = np.flatnonzero(np.abs(fs_ - f[k]) <= reach)
     fine = fs_[1] - fs_[0]
@@ -773,11 +844,25 @@ def analyse_series(time, values, name: str = "signal", *, false_alarm: float = F
     # peak's location may have
     independent = y.size / length
     uncertainty = float(math.hypot(peaks.std(ddof=1) / math.sqrt(independent), PEAK_BIAS * df))
-    line = SpectralLine(frequency=frequency, uncertainty=uncertainty, width=width, ratio=float(ratio[k]),
-                        threshold=threshold, false_alarm=observed, amplitude=amplitude,
-                        significant=bool(ratio[k] > threshold))
-    return SeriesSpectrum(verdict=LineVerdict.LINE if line.significant else LineVerdict.NO_LINE,
-                          line=line, frequencies=f, power=power, background=background, segment_peaks=peaks, **common)
+    line = SpectralLine(
+        frequency=frequency,
+        uncertainty=uncertainty,
+        width=width,
+        ratio=float(ratio[k]),
+        threshold=threshold,
+        false_alarm=observed,
+        amplitude=amplitude,
+        significant=bool(ratio[k] > threshold),
+    )
+    return SeriesSpectrum(
+        verdict=LineVerdict.LINE if line.significant else LineVerdict.NO_LINE,
+        line=line,
+        frequencies=f,
+        power=power,
+        background=background,
+        segment_peaks=peaks,
+        **common,
+    )
 
 
 # -- a CSV series ------------------------------------------------------------------------------------------
@@ -934,8 +1019,12 @@ def read_series_csv(path, time: str | None = None, columns=None) -> Series:
         for name, i in at.items():
             data[name][r] = _cell(row[i], f"{path}: line {number}, column {name!r}")
     sampling_step(data[time_name], f"{path}: column {time_name!r}")
-    return Series(source=str(path), time_name=time_name, time=data[time_name],
-                  signals={name: data[name] for name in dict.fromkeys(wanted)})
+    return Series(
+        source=str(path),
+        time_name=time_name,
+        time=data[time_name],
+        signals={name: data[name] for name in dict.fromkeys(wanted)},
+    )
 
 
 def spectrum(series: Series, *, false_alarm: float = FALSE_ALARM) -> list[SeriesSpectrum]:
@@ -956,6 +1045,13 @@ def spectrum(series: Series, *, false_alarm: float = FALSE_ALARM) -> list[Series
     >>> [round(r.line.frequency, 3) for r in spectrum(s)]
     [0.5, 1.5]
     """
-    return [analyse_series(series.time, values, name, false_alarm=false_alarm,
-                           label=f"{series.source}: column {name!r}" if series.source else name)
-            for name, values in series.signals.items()]
+    return [
+        analyse_series(
+            series.time,
+            values,
+            name,
+            false_alarm=false_alarm,
+            label=f"{series.source}: column {name!r}" if series.source else name,
+        )
+        for name, values in series.signals.items()
+    ]

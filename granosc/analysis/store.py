@@ -49,8 +49,19 @@ from .orbits import OrbitKind
 from .results import jsonable
 from .sweep import MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
 
-__all__ = ["StoredSweep", "SweepStore", "sweep_to_store", "open_store", "CHUNK_POINTS", "MAX_CHUNK_POINTS",
-           "MAX_CHUNKS", "IN_PROCESS_POINTS", "STORE_FORMAT", "CATEGORIES", "require_zarr"]
+__all__ = [
+    "StoredSweep",
+    "SweepStore",
+    "sweep_to_store",
+    "open_store",
+    "CHUNK_POINTS",
+    "MAX_CHUNK_POINTS",
+    "MAX_CHUNKS",
+    "IN_PROCESS_POINTS",
+    "STORE_FORMAT",
+    "CATEGORIES",
+    "require_zarr",
+]
 
 #: Points per chunk of a store by default: a float column's chunk is 2 MB
 #: (Zarr reads and writes best in chunks of a few MB), a task about two
@@ -144,8 +155,9 @@ def require_zarr():
         raise GranoscError("Zarr output needs zarr 3 or later: pip install 'granosc[dask]'") from None
     major = zarr.__version__.split(".")[0]
     if not major.isdigit() or int(major) < 3:
-        raise GranoscError(f"Zarr output needs zarr 3 or later, found zarr {zarr.__version__}: "
-                           "pip install 'granosc[dask]'")
+        raise GranoscError(
+            f"Zarr output needs zarr 3 or later, found zarr {zarr.__version__}: pip install 'granosc[dask]'"
+        )
     return zarr
 
 
@@ -199,9 +211,19 @@ class StoredSweep:
         >>> StoredSweep(("nu0",), "s.zarr", 3, 1, {"periodic": 3}, (20.0, 27.0), (3,), "exact").to_dict()["computed"]
         1
         """
-        return jsonable({"names": list(self.names), "method": self.method, "start": self.start, "path": self.path,
-                         "count": self.count, "computed": self.computed, "kinds": self.kinds,
-                         "frequency_range": list(self.frequency_range), "shape": list(self.shape)})
+        return jsonable(
+            {
+                "names": list(self.names),
+                "method": self.method,
+                "start": self.start,
+                "path": self.path,
+                "count": self.count,
+                "computed": self.computed,
+                "kinds": self.kinds,
+                "frequency_range": list(self.frequency_range),
+                "shape": list(self.shape),
+            }
+        )
 
 
 @dataclass(frozen=True)
@@ -338,8 +360,10 @@ class SweepStore:
         'periodic'
         """
         if not self.complete:
-            raise ParameterError(f"{self.path}: {int(self.done.sum())} of {len(self.done)} chunks done; "
-                                 "re-run the sweep to finish the store")
+            raise ParameterError(
+                f"{self.path}: {int(self.done.sum())} of {len(self.done)} chunks done; "
+                "re-run the sweep to finish the store"
+            )
         return SweepResult(names=self.names, columns=self.columns, method=self.method, start=dict(self.start))
 
 
@@ -351,24 +375,47 @@ def _axis_record(name: str, axis: np.ndarray) -> dict[str, Any]:
     import hashlib
 
     values = np.ascontiguousarray(axis, dtype="<f8")
-    return {"name": name, "count": len(values), "first": float(values[0]), "last": float(values[-1]),
-            "sha256": hashlib.sha256(values.tobytes()).hexdigest()}
+    return {
+        "name": name,
+        "count": len(values),
+        "first": float(values[0]),
+        "last": float(values[-1]),
+        "sha256": hashlib.sha256(values.tobytes()).hexdigest(),
+    }
 
 
 def _record(names, axes, spec_json: str, start: dict, chunk_points: int) -> dict[str, Any]:
     from ..cache import key_hash
     from ..plugin.registry import granosc_version
 
-    return {"format": STORE_FORMAT, "names": list(names), "shape": [len(a) for a in axes], "start": start,
-            "method": "exact", "spec_hash": key_hash(spec_json), "granosc_version": granosc_version(),
-            "chunk_points": chunk_points, "axes": [_axis_record(n, a) for n, a in zip(names, axes, strict=True)],
-            "result_columns": list(RESULT_COLUMNS), "categories": {k: list(v) for k, v in CATEGORIES.items()}}
+    return {
+        "format": STORE_FORMAT,
+        "names": list(names),
+        "shape": [len(a) for a in axes],
+        "start": start,
+        "method": "exact",
+        "spec_hash": key_hash(spec_json),
+        "granosc_version": granosc_version(),
+        "chunk_points": chunk_points,
+        "axes": [_axis_record(n, a) for n, a in zip(names, axes, strict=True)],
+        "result_columns": list(RESULT_COLUMNS),
+        "categories": {k: list(v) for k, v in CATEGORIES.items()},
+    }
 
 
 #: What each recorded field is called in a message when a re-run differs from the store.
-_FIELDS = {"format": "store format", "names": "swept quantities", "shape": "grid shape", "start": "start",
-           "method": "method", "spec_hash": "model (spec hash)", "granosc_version": "granosc version",
-           "chunk_points": "chunk_points", "result_columns": "result columns", "categories": "categories"}
+_FIELDS = {
+    "format": "store format",
+    "names": "swept quantities",
+    "shape": "grid shape",
+    "start": "start",
+    "method": "method",
+    "spec_hash": "model (spec hash)",
+    "granosc_version": "granosc version",
+    "chunk_points": "chunk_points",
+    "result_columns": "result columns",
+    "categories": "categories",
+}
 
 
 def _differences(stored: dict, wanted: dict) -> list[str]:
@@ -376,15 +423,18 @@ def _differences(stored: dict, wanted: dict) -> list[str]:
     out = []
     for key, what in _FIELDS.items():
         if stored.get(key) != wanted[key]:
-            out.append(f"{what} {clip(json.dumps(stored.get(key)))} in the store, "
-                       f"{clip(json.dumps(wanted[key]))} here")
+            out.append(f"{what} {clip(json.dumps(stored.get(key)))} in the store, {clip(json.dumps(wanted[key]))} here")
     if stored.get("names") == wanted["names"]:
         # strict=False: a damaged store may record fewer axes than its names; the axes it has are compared
         for old, new in zip(stored.get("axes") or [], wanted["axes"], strict=False):
             if old != new:
-                out.append(f"values of {new['name']}: {old.get('count')} from {old.get('first'):.17g} to "
-                           f"{old.get('last'):.17g} in the store, {new['count']} from {new['first']:.17g} to "
-                           f"{new['last']:.17g} here" if old.get("count") else f"values of {new['name']} differ")
+                out.append(
+                    f"values of {new['name']}: {old.get('count')} from {old.get('first'):.17g} to "
+                    f"{old.get('last'):.17g} in the store, {new['count']} from {new['first']:.17g} to "
+                    f"{new['last']:.17g} here"
+                    if old.get("count")
+                    else f"values of {new['name']} differ"
+                )
     return out
 
 
@@ -398,10 +448,20 @@ def _chunk_task(spec_json: str, names: tuple[str, ...], points: np.ndarray, star
     return sweep_module.run_chunk(spec_json, names, points, start)
 
 
-def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None,
-                   nu1: float | None = None, rate: float = 0.0, path, executor: Executor | None = None,
-                   chunk_points: int = CHUNK_POINTS, progress: Callable[[int, int], None] | None = None,
-                   max_points: int = MAX_POINTS, in_flight: int | None = None) -> StoredSweep:
+def sweep_to_store(
+    model,
+    params: Mapping[str, Sequence[float]],
+    *,
+    nu: float | None = None,
+    nu1: float | None = None,
+    rate: float = 0.0,
+    path,
+    executor: Executor | None = None,
+    chunk_points: int = CHUNK_POINTS,
+    progress: Callable[[int, int], None] | None = None,
+    max_points: int = MAX_POINTS,
+    in_flight: int | None = None,
+) -> StoredSweep:
     """The sweep of ``model`` over the grid of ``params`` into a Zarr store at ``path``,
     chunk by chunk, resumed where an earlier run of the same sweep stopped.
 
@@ -479,26 +539,57 @@ def sweep_to_store(model, params: Mapping[str, Sequence[float]], *, nu: float | 
     if in_flight is not None:
         in_flight = expect_count("in_flight", in_flight, 1)
     if getattr(model, "contraction", None) is not None:
-        raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
-                             "equilibrium that moves with the swept values; run an [experiment] instead")
-    names, axes = sweep_module.grid_axes(model, params, expect_count("max_points", max_points, 1),
-                                         caller="sweep_to_store")
+        raise ParameterError(
+            "sweeps of a contracted model are not supported: the contraction's origin is an "
+            "equilibrium that moves with the swept values; run an [experiment] instead"
+        )
+    names, axes = sweep_module.grid_axes(
+        model, params, expect_count("max_points", max_points, 1), caller="sweep_to_store"
+    )
     total = math.prod(len(a) for a in axes)
     n_chunks = -(-total // chunk_points)
     if n_chunks > MAX_CHUNKS:
-        raise ParameterError(f"chunk_points = {chunk_points}: {total} points make {n_chunks} chunks, more than "
-                             f"{MAX_CHUNKS} (a file per chunk and column); expected at least "
-                             f"{-(-total // MAX_CHUNKS)} points per chunk")
+        raise ParameterError(
+            f"chunk_points = {chunk_points}: {total} points make {n_chunks} chunks, more than "
+            f"{MAX_CHUNKS} (a file per chunk and column); expected at least "
+            f"{-(-total // MAX_CHUNKS)} points per chunk"
+        )
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     record = _record(names, axes, spec_json, start, chunk_points)
     with _writer_lock(Path(path)):
-        return _sweep_into(zarr, Path(path), record, axes, n_chunks, total, chunk_points, spec_json, names, start,
-                           executor, in_flight, progress)
+        return _sweep_into(
+            zarr,
+            Path(path),
+            record,
+            axes,
+            n_chunks,
+            total,
+            chunk_points,
+            spec_json,
+            names,
+            start,
+            executor,
+            in_flight,
+            progress,
+        )
 
 
-def _sweep_into(zarr, path: Path, record: dict, axes, n_chunks: int, total: int, chunk_points: int, spec_json: str,
-                names, start: dict, executor, in_flight, progress) -> StoredSweep:
+def _sweep_into(
+    zarr,
+    path: Path,
+    record: dict,
+    axes,
+    n_chunks: int,
+    total: int,
+    chunk_points: int,
+    spec_json: str,
+    names,
+    start: dict,
+    executor,
+    in_flight,
+    progress,
+) -> StoredSweep:
     """:func:`sweep_to_store`'s work, under the store's writer lock."""
     store = _Store.open_or_create(zarr, path, record, axes, n_chunks)
     todo = [k for k in range(n_chunks) if not store.done[k]]
@@ -554,8 +645,10 @@ def _writer_lock(path: Path):
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise ParameterError(f"{path}: another sweep is writing this store now; wait for it to end (a store "
-                                 "resumes where it stopped) or give another path") from None
+            raise ParameterError(
+                f"{path}: another sweep is writing this store now; wait for it to end (a store "
+                "resumes where it stopped) or give another path"
+            ) from None
         except OSError:  # a file system without locks: as without flock
             pass
         yield
@@ -618,25 +711,33 @@ class _Store:
             stored = _read_record(zarr, path)
             differs = _differences(stored, record)
             if differs:
-                raise ParameterError(f"{path}: holds another sweep ({'; '.join(differs)}); give a new path, or "
-                                     "remove the store to start again")
+                raise ParameterError(
+                    f"{path}: holds another sweep ({'; '.join(differs)}); give a new path, or "
+                    "remove the store to start again"
+                )
             return cls(zarr, zarr.open_group(store=str(path), mode="r+"), stored, n_chunks)
         if path.is_dir() and any(path.iterdir()):
-            raise ParameterError(f"{path}: a folder of other files, not a sweep store; give a new path or an "
-                                 "empty folder")
+            raise ParameterError(
+                f"{path}: a folder of other files, not a sweep store; give a new path or an empty folder"
+            )
         try:
             group = zarr.open_group(store=str(path), mode="w-", zarr_format=3)
             axis_group = group.create_group("axes")
             for rec, axis in zip(record["axes"], axes, strict=True):
-                arr = axis_group.create_array(rec["name"], shape=axis.shape, dtype="f8",
-                                              chunks=(min(len(axis), _AXIS_CHUNK),))
+                arr = axis_group.create_array(
+                    rec["name"], shape=axis.shape, dtype="f8", chunks=(min(len(axis), _AXIS_CHUNK),)
+                )
                 arr[:] = axis
             chunks = group.create_group("chunks")
             # a flag is one byte in its own file, written after its chunk: uncompressed
-            chunks.create_array("done", shape=(n_chunks,), chunks=(1,), dtype=bool, fill_value=False,
-                                compressors=None)
-            chunks.create_array("kinds", shape=(n_chunks, len(CATEGORIES["kind"])), chunks=(1, len(CATEGORIES["kind"])),
-                                dtype="i8", fill_value=0)
+            chunks.create_array("done", shape=(n_chunks,), chunks=(1,), dtype=bool, fill_value=False, compressors=None)
+            chunks.create_array(
+                "kinds",
+                shape=(n_chunks, len(CATEGORIES["kind"])),
+                chunks=(1, len(CATEGORIES["kind"])),
+                dtype="i8",
+                fill_value=0,
+            )
             for key in ("frequency_min", "frequency_max"):
                 chunks.create_array(key, shape=(n_chunks,), chunks=(1,), dtype="f8", fill_value=math.nan)
             group.attrs[_ATTRS] = record  # last: a folder without it is not taken for a store
@@ -649,8 +750,15 @@ class _Store:
         n, c = self.total, (min(self.total, self.chunk_points),)
         for key, col in cols.items():
             if key in CATEGORIES:
-                arr = self.group.create_array(key, shape=(n,), chunks=c, dtype="i1", fill_value=_NOT_COMPUTED,
-                                              attributes={"categories": list(CATEGORIES[key])}, overwrite=True)
+                arr = self.group.create_array(
+                    key,
+                    shape=(n,),
+                    chunks=c,
+                    dtype="i1",
+                    fill_value=_NOT_COMPUTED,
+                    attributes={"categories": list(CATEGORIES[key])},
+                    overwrite=True,
+                )
             elif col.dtype == object:
                 arr = self.group.create_array(key, shape=(n,), chunks=c, dtype=str, fill_value="", overwrite=True)
             elif col.dtype == bool:
@@ -658,8 +766,9 @@ class _Store:
             elif col.dtype.kind in "iu":
                 arr = self.group.create_array(key, shape=(n,), chunks=c, dtype="i8", fill_value=-1, overwrite=True)
             else:
-                arr = self.group.create_array(key, shape=(n,), chunks=c, dtype="f8", fill_value=math.nan,
-                                              overwrite=True)
+                arr = self.group.create_array(
+                    key, shape=(n,), chunks=c, dtype="f8", fill_value=math.nan, overwrite=True
+                )
             self.columns[key] = arr
         self.record = {**self.record, "columns": list(cols)}
         self.group.attrs[_ATTRS] = self.record
@@ -669,8 +778,9 @@ class _Store:
         if not self.columns:
             self._make_columns(cols)
         if list(cols) != list(self.columns):
-            raise AnalysisError(f"{self.group.store}: chunk {k} has the columns {', '.join(cols)}, the store "
-                                f"{', '.join(self.columns)}")
+            raise AnalysisError(
+                f"{self.group.store}: chunk {k} has the columns {', '.join(cols)}, the store {', '.join(self.columns)}"
+            )
         hi = lo + len(cols["kind"])
         for key, col in cols.items():
             self.columns[key][lo:hi] = _encode(key, col) if key in CATEGORIES else col
@@ -692,9 +802,17 @@ class _Store:
         kinds = {name: int(c) for name, c in sorted(zip(CATEGORIES["kind"], counts.tolist(), strict=True)) if c}
         lows, highs = np.asarray(self.fmin_array[:]), np.asarray(self.fmax_array[:])
         span = (float(np.nanmin(lows)), float(np.nanmax(highs))) if np.isfinite(lows).any() else (math.nan, math.nan)
-        return StoredSweep(names=tuple(names), path=path, count=total, computed=computed, kinds=kinds,
-                           frequency_range=span, shape=tuple(self.record["shape"]), method=self.record["method"],
-                           start=dict(self.record["start"]))
+        return StoredSweep(
+            names=tuple(names),
+            path=path,
+            count=total,
+            computed=computed,
+            kinds=kinds,
+            frequency_range=span,
+            shape=tuple(self.record["shape"]),
+            method=self.record["method"],
+            start=dict(self.record["start"]),
+        )
 
 
 def _encode(key: str, col: np.ndarray) -> np.ndarray:
@@ -716,11 +834,11 @@ def _read_record(zarr, path: Path) -> dict:
     except (OSError, ValueError, KeyError, TypeError) as exc:  # a damaged zarr.json, another kind of node
         raise ParameterError(f"{path}: not a readable sweep store: {clip(exc, 200)}") from None
     if not isinstance(record, dict):
-        raise ParameterError(f"{path}: a Zarr store, but not a granosc sweep store (no {_ATTRS!r} attributes); "
-                             "give a new path")
+        raise ParameterError(
+            f"{path}: a Zarr store, but not a granosc sweep store (no {_ATTRS!r} attributes); give a new path"
+        )
     if record.get("format") != STORE_FORMAT:
-        raise ParameterError(f"{path}: sweep store format {clip(repr(record.get('format')))}: expected "
-                             f"{STORE_FORMAT}")
+        raise ParameterError(f"{path}: sweep store format {clip(repr(record.get('format')))}: expected {STORE_FORMAT}")
     return record
 
 
@@ -766,9 +884,19 @@ def open_store(path, *, partial: bool = False) -> SweepStore:
     group = zarr.open_group(store=str(path), mode="r")
     done = np.asarray(group["chunks"]["done"][:], dtype=bool)
     if not partial and not done.all():
-        raise ParameterError(f"{path}: {int(done.sum())} of {len(done)} chunks done; re-run the sweep to finish "
-                             "the store (or open it with partial=True)")
+        raise ParameterError(
+            f"{path}: {int(done.sum())} of {len(done)} chunks done; re-run the sweep to finish "
+            "the store (or open it with partial=True)"
+        )
     arrays = {key: group[key] for key in record.get("columns", ())}
-    return SweepStore(path=str(path), names=tuple(record["names"]), shape=tuple(record["shape"]),
-                      method=record["method"], start=dict(record["start"]), chunk_points=record["chunk_points"],
-                      done=done, arrays=arrays, attributes=record)
+    return SweepStore(
+        path=str(path),
+        names=tuple(record["names"]),
+        shape=tuple(record["shape"]),
+        method=record["method"],
+        start=dict(record["start"]),
+        chunk_points=record["chunk_points"],
+        done=done,
+        arrays=arrays,
+        attributes=record,
+    )

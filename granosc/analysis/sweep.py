@@ -15,6 +15,7 @@ rebuilt model per point: slower, for checking.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import math
 import os
@@ -35,9 +36,26 @@ from ..io.csvrows import write_rows
 from .columns import SWEEP_COLUMNS
 from .results import jsonable
 
-__all__ = ["SweepPoint", "SweepResult", "StreamedSweep", "sweep", "parse_range", "process_pool", "max_workers",
-           "run_chunk", "analyse_points", "grid_axes", "grid_columns", "regime", "RESULT_COLUMNS", "REGIMES",
-           "WORKERS_PER_CORE", "MAX_POINTS", "MEMORY_POINTS", "STREAM_PIECE"]
+__all__ = [
+    "SweepPoint",
+    "SweepResult",
+    "StreamedSweep",
+    "sweep",
+    "parse_range",
+    "process_pool",
+    "max_workers",
+    "run_chunk",
+    "analyse_points",
+    "grid_axes",
+    "grid_columns",
+    "regime",
+    "RESULT_COLUMNS",
+    "REGIMES",
+    "WORKERS_PER_CORE",
+    "MAX_POINTS",
+    "MEMORY_POINTS",
+    "STREAM_PIECE",
+]
 
 METHODS = ("exact", "integrate")
 
@@ -100,9 +118,19 @@ class SweepPoint:
          'amplitude': 0.00013, 'nu_min': 0.6007, 'nu_max': 0.60096, 'near_separatrix': False, 'equilibria': 3,
          'error': ''}
         """
-        return {**self.values, "kind": self.kind, "orbit": self.orbit, "frequency_hz": self.frequency_hz,
-                "period_s": self.period, "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
-                "near_separatrix": self.near_separatrix, "equilibria": self.equilibria, "error": self.error}
+        return {
+            **self.values,
+            "kind": self.kind,
+            "orbit": self.orbit,
+            "frequency_hz": self.frequency_hz,
+            "period_s": self.period,
+            "amplitude": self.amplitude,
+            "nu_min": self.nu_min,
+            "nu_max": self.nu_max,
+            "near_separatrix": self.near_separatrix,
+            "equilibria": self.equilibria,
+            "error": self.error,
+        }
 
 
 #: The result columns of a sweep after the swept values, in the order of :meth:`SweepPoint.row`.
@@ -153,8 +181,7 @@ def regime(kind: str, near_separatrix: bool, nu_min: float | None, nu_max: float
             return "near separatrix"
         over = nu_min is not None and nu_max is not None and any(nu_min < s < nu_max for s in saddles)
         return "over the saddle" if over else "centre orbit"
-    return {"separatrix": "separatrix", "equilibrium": "equilibrium", "unbounded": "unbounded"}.get(str(kind),
-                                                                                                  "failed")
+    return {"separatrix": "separatrix", "equilibrium": "equilibrium", "unbounded": "unbounded"}.get(str(kind), "failed")
 
 
 @dataclass(frozen=True)
@@ -215,8 +242,9 @@ class SweepResult:
         (array([0.6]), array(['periodic'], dtype=object))
         """
         rows = [p.row() for p in points]
-        return cls(names=tuple(names), columns=_columns_of_rows(tuple(names), rows), method=method,
-                   start=dict(start or {}))
+        return cls(
+            names=tuple(names), columns=_columns_of_rows(tuple(names), rows), method=method, start=dict(start or {})
+        )
 
     def __len__(self) -> int:
         return len(self.columns["kind"])
@@ -251,7 +279,7 @@ class SweepResult:
         >>> result.grid
         ((0.6,),)
         """
-        return tuple(zip(*(self.columns[n].tolist() for n in self.names)))
+        return tuple(zip(*(self.columns[n].tolist() for n in self.names), strict=False))
 
     @cached_property
     def points(self) -> tuple[SweepPoint, ...]:
@@ -265,11 +293,24 @@ class SweepResult:
         >>> [p.kind for p in result.points]
         ['periodic']
         """
-        return tuple(SweepPoint(values=dict(zip(self.names, values)), kind=kind, frequency_hz=f, period=T,
-                                amplitude=amp, nu_min=lo, nu_max=hi, near_separatrix=near, error=err, orbit=orbit,
-                                equilibria=count)
-                     for values, kind, orbit, f, T, amp, lo, hi, near, count, err in zip(
-                         self.grid, *(self.columns[k].tolist() for k in RESULT_COLUMNS)))
+        return tuple(
+            SweepPoint(
+                values=dict(zip(self.names, values, strict=False)),
+                kind=kind,
+                frequency_hz=f,
+                period=T,
+                amplitude=amp,
+                nu_min=lo,
+                nu_max=hi,
+                near_separatrix=near,
+                error=err,
+                orbit=orbit,
+                equilibria=count,
+            )
+            for values, kind, orbit, f, T, amp, lo, hi, near, count, err in zip(
+                self.grid, *(self.columns[k].tolist() for k in RESULT_COLUMNS), strict=False
+            )
+        )
 
     def point(self, i: int) -> SweepPoint:
         """Point ``i`` (grid order) as a :class:`SweepPoint`.
@@ -287,11 +328,19 @@ class SweepResult:
         26.08
         """
         c = self.columns
-        return SweepPoint(values={n: float(c[n][i]) for n in self.names}, kind=str(c["kind"][i]),
-                          frequency_hz=float(c["frequency_hz"][i]), period=float(c["period_s"][i]),
-                          amplitude=float(c["amplitude"][i]), nu_min=float(c["nu_min"][i]),
-                          nu_max=float(c["nu_max"][i]), near_separatrix=bool(c["near_separatrix"][i]),
-                          error=str(c["error"][i]), orbit=str(c["orbit"][i]), equilibria=int(c["equilibria"][i]))
+        return SweepPoint(
+            values={n: float(c[n][i]) for n in self.names},
+            kind=str(c["kind"][i]),
+            frequency_hz=float(c["frequency_hz"][i]),
+            period=float(c["period_s"][i]),
+            amplitude=float(c["amplitude"][i]),
+            nu_min=float(c["nu_min"][i]),
+            nu_max=float(c["nu_max"][i]),
+            near_separatrix=bool(c["near_separatrix"][i]),
+            error=str(c["error"][i]),
+            orbit=str(c["orbit"][i]),
+            equilibria=int(c["equilibria"][i]),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The sweep as plain data for JSON: names, method, start, and each
@@ -305,8 +354,14 @@ class SweepResult:
         >>> result.to_dict()["points"][0]["frequency_hz"], result.to_dict()["points"][0]["error"]
         (None, 'left the range')
         """
-        return jsonable({"names": list(self.names), "method": self.method, "start": self.start,
-                         "points": [p.row() for p in self.points]})
+        return jsonable(
+            {
+                "names": list(self.names),
+                "method": self.method,
+                "start": self.start,
+                "points": [p.row() for p in self.points],
+            }
+        )
 
     def write_csv(self, path) -> None:
         """One row per point (:meth:`SweepPoint.row`, SI, floats to 17 digits).
@@ -326,7 +381,7 @@ class SweepResult:
         >>> header, row = path.read_text().splitlines()
         >>> header, row.split(",")[:3]
         ('nu0,kind,orbit,frequency_hz,period_s,amplitude,nu_min,nu_max,near_separatrix,equilibria,error', ['0.59999999999999998', 'periodic', ''])
-        """
+        """  # noqa: E501 (doctest output is one line, as printed)
         with atomic_open(path, newline="") as fh:  # complete or not at all
             fh.write(",".join((*self.names, *RESULT_COLUMNS)) + "\n")
             _write_rows(fh, self.names, self.columns)
@@ -392,8 +447,15 @@ def _columns_of_rows(names: tuple[str, ...], rows: list[dict]) -> dict[str, np.n
     """Rows (:meth:`SweepPoint.row`) as columns."""
     out: dict[str, np.ndarray] = {n: np.array([r[n] for r in rows], dtype=float) for n in names}
     for key in RESULT_COLUMNS:
-        dtype = object if key in ("kind", "orbit", "error") else bool if key == "near_separatrix" \
-            else np.int64 if key == "equilibria" else float
+        dtype = (
+            object
+            if key in ("kind", "orbit", "error")
+            else bool
+            if key == "near_separatrix"
+            else np.int64
+            if key == "equilibria"
+            else float
+        )
         out[key] = np.array([str(r[key]) if dtype is object else r[key] for r in rows], dtype=dtype)
     return out
 
@@ -457,8 +519,17 @@ class StreamedSweep:
         >>> s.to_dict()["frequency_range"], s.to_dict()["kinds"]
         ([None, None], {'failed': 2})
         """
-        return jsonable({"names": list(self.names), "method": self.method, "start": self.start, "path": self.path,
-                         "count": self.count, "kinds": self.kinds, "frequency_range": list(self.frequency_range)})
+        return jsonable(
+            {
+                "names": list(self.names),
+                "method": self.method,
+                "start": self.start,
+                "path": self.path,
+                "count": self.count,
+                "kinds": self.kinds,
+                "frequency_range": list(self.frequency_range),
+            }
+        )
 
     def result(self) -> SweepResult:
         """The whole sweep read back from its CSV file into memory, as a :class:`SweepResult`
@@ -481,8 +552,13 @@ class StreamedSweep:
         """
         from .frames import read_sweep_csv
 
-        return SweepResult(names=self.names, columns=read_sweep_csv(self.path, self.names), method=self.method,
-                           start=dict(self.start), quantities=dict(self.quantities))
+        return SweepResult(
+            names=self.names,
+            columns=read_sweep_csv(self.path, self.names),
+            method=self.method,
+            start=dict(self.start),
+            quantities=dict(self.quantities),
+        )
 
     def to_pandas(self):
         """The sweep read from its CSV file as :meth:`SweepResult.to_pandas` gives it.
@@ -563,13 +639,16 @@ Examples
 def _too_many(what: str, count: int, max_points: int) -> ParameterError:
     size = count * POINT_BYTES
     shown = f"{size / 1e9:.3g} GB" if size >= 1e9 else f"{size / 1e6:.3g} MB"
-    return ParameterError(f"{what}: {count:.6g} points, more than max_points = {max_points} (about {POINT_BYTES} "
-                          f"bytes each in memory: {shown}); raise the limit with --max-points N "
-                          f"(or max_points=N), or take fewer points")
+    return ParameterError(
+        f"{what}: {count:.6g} points, more than max_points = {max_points} (about {POINT_BYTES} "
+        f"bytes each in memory: {shown}); raise the limit with --max-points N "
+        f"(or max_points=N), or take fewer points"
+    )
 
 
-def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None,
-                max_points: int = MAX_POINTS) -> np.ndarray:
+def parse_range(
+    text: str, log: bool, unit: str | None = None, si_unit: str = "1", reduced=None, max_points: int = MAX_POINTS
+) -> np.ndarray:
     """``"start:stop:count"`` as an array (geometric with ``log``); ``start`` and
     ``stop`` may carry units (``"1e4 mg/d:1e7 mg/d:200"``), or take ``unit``;
     ``count`` at most ``max_points`` (:data:`MAX_POINTS`).
@@ -617,8 +696,9 @@ def parse_range(text: str, log: bool, unit: str | None = None, si_unit: str = "1
         raise ParameterError(f"--range {clip(repr(text))}: expected START:STOP:COUNT")
     count_text = parts[2].strip()
     if not count_text.isdigit() or len(count_text) > 18:  # 18 digits: an int64, far past any limit
-        raise ParameterError(f"--range {clip(repr(text))}: COUNT {clip(repr(parts[2]))} is not a whole number "
-                             f"of at most 18 digits")
+        raise ParameterError(
+            f"--range {clip(repr(text))}: COUNT {clip(repr(parts[2]))} is not a whole number of at most 18 digits"
+        )
     count = int(count_text)
     if count < 1:
         raise ParameterError(f"--range {clip(repr(text))}: COUNT must be at least 1")
@@ -672,8 +752,15 @@ def _parametric(spec_json: str, names: tuple[str, ...], model=None):
     return pm
 
 
-def run_chunk(spec_json: str, names: tuple[str, ...], points, start: dict, method: str = "exact",
-              periods: float = 20.0, rtol: float = 1e-10) -> dict[str, np.ndarray]:
+def run_chunk(
+    spec_json: str,
+    names: tuple[str, ...],
+    points,
+    start: dict,
+    method: str = "exact",
+    periods: float = 20.0,
+    rtol: float = 1e-10,
+) -> dict[str, np.ndarray]:
     """Analyse ``points`` of the model ``spec_json``: the unit of work of a pool or a cluster.
 
     Returns the columns of :class:`SweepResult` (plain arrays, so that any
@@ -747,9 +834,14 @@ def analyse_points(pm, names: tuple[str, ...], values: Sequence[np.ndarray], sta
     return cols
 
 
-def _engine_pass(pm, names, values: list[np.ndarray], start: dict,
-                 progress: Callable[[int, int], None] | None = None,
-                 threads: int = 1) -> tuple[dict[str, np.ndarray], np.ndarray]:
+def _engine_pass(
+    pm,
+    names,
+    values: list[np.ndarray],
+    start: dict,
+    progress: Callable[[int, int], None] | None = None,
+    threads: int = 1,
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """The columns of the points of ``values`` the array engine takes, computed in
     blocks of :data:`BLOCK` here (a chunk of 262144 points at once took 900 MB,
     180 MB so), on ``threads`` threads, and the indices of those it leaves to
@@ -775,14 +867,15 @@ def _engine_pass(pm, names, values: list[np.ndarray], start: dict,
     rest = []
     with contextlib.ExitStack() as stack:
         if threads > 1 and len(bounds) > 1:
-            pool = stack.enter_context(ThreadPoolExecutor(min(threads, len(bounds)), ENGINE_THREAD_NAME,
-                                                          initializer=_name_engine_thread))
+            pool = stack.enter_context(
+                ThreadPoolExecutor(min(threads, len(bounds)), ENGINE_THREAD_NAME, initializer=_name_engine_thread)
+            )
             # pending blocks are dropped on an error or a Ctrl-C; a running one ends with its block
             stack.callback(pool.shutdown, wait=True, cancel_futures=True)
             found = pool.map(block, bounds)
         else:
             found = map(block, bounds)
-        for (lo, hi), columns in zip(bounds, found):
+        for (lo, hi), columns in zip(bounds, found, strict=False):
             rest.append(_fill(cols, columns, np.arange(lo, hi)))
             if progress is not None:
                 progress(hi, n)
@@ -816,7 +909,7 @@ def _scalar_points(pm, values: list[np.ndarray], start: dict, cols: dict, index:
 
 
 def _empty_columns(names, values, n: int) -> dict[str, np.ndarray]:
-    cols: dict[str, np.ndarray] = {name: np.array(v, dtype=float) for name, v in zip(names, values)}
+    cols: dict[str, np.ndarray] = {name: np.array(v, dtype=float) for name, v in zip(names, values, strict=False)}
     for key in ("frequency_hz", "period_s", "amplitude", "nu_min", "nu_max"):
         cols[key] = np.full(n, math.nan)
     cols["kind"] = np.full(n, "failed", dtype=object)
@@ -847,8 +940,9 @@ def _scalar_point(pm, values: tuple[float, ...], start: dict, rate: float, cols:
     cols["near_separatrix"][i] = ob.near_separatrix
 
 
-def _integrated(spec_json: str, names: tuple[str, ...], points: np.ndarray, start: dict, periods: float,
-                rtol: float) -> dict[str, np.ndarray]:
+def _integrated(
+    spec_json: str, names: tuple[str, ...], points: np.ndarray, start: dict, periods: float, rtol: float
+) -> dict[str, np.ndarray]:
     """``method="integrate"``: each point's model rebuilt and its orbit integrated, as columns."""
     from ..model.model import Model
     from .oscillator import solve
@@ -881,11 +975,23 @@ def _concatenate(parts: list[dict[str, np.ndarray]], names) -> dict[str, np.ndar
     return {k: np.concatenate([p[k] for p in parts]) for k in keys}
 
 
-def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = None, nu1: float | None = None,
-          rate: float = 0.0, method: str = "exact", executor: Executor | None = None, chunks: int | None = None,
-          periods: float = 20.0, rtol: float = 1e-10,
-          progress: Callable[[int, int], None] | None = None, max_points: int = MAX_POINTS, out=None,
-          memory_points: int = MEMORY_POINTS) -> SweepResult | StreamedSweep:
+def sweep(
+    model,
+    params: Mapping[str, Sequence[float]],
+    *,
+    nu: float | None = None,
+    nu1: float | None = None,
+    rate: float = 0.0,
+    method: str = "exact",
+    executor: Executor | None = None,
+    chunks: int | None = None,
+    periods: float = 20.0,
+    rtol: float = 1e-10,
+    progress: Callable[[int, int], None] | None = None,
+    max_points: int = MAX_POINTS,
+    out=None,
+    memory_points: int = MEMORY_POINTS,
+) -> SweepResult | StreamedSweep:
     """Frequency, amplitude and orbit type of ``model`` over the grid of ``params``.
 
     Parameters
@@ -958,16 +1064,20 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
     if not params:
         raise ParameterError("a sweep needs at least one quantity to vary")
     if getattr(model, "contraction", None) is not None:
-        raise ParameterError("sweeps of a contracted model are not supported: the contraction's origin is an "
-                             "equilibrium that moves with the swept values; run an [experiment] instead")
+        raise ParameterError(
+            "sweeps of a contracted model are not supported: the contraction's origin is an "
+            "equilibrium that moves with the swept values; run an [experiment] instead"
+        )
     names, axes = grid_axes(model, params, expect_count("max_points", max_points, 1))
     quantities = {n: model.quantity(n) for n in names}  # their units and descriptions, for to_xarray()
     memory_points = expect_count("memory_points", memory_points, 1)
     total = math.prod(len(axis) for axis in axes)
     if total > memory_points and out is None:
-        raise ParameterError(f"a grid of {total} points is more than memory_points = {memory_points} kept in memory; "
-                             "give a CSV file to write the rows to as they come (--csv FILE, or out=FILE), or raise "
-                             "the limit with --memory-points N (or memory_points=N)")
+        raise ParameterError(
+            f"a grid of {total} points is more than memory_points = {memory_points} kept in memory; "
+            "give a CSV file to write the rows to as they come (--csv FILE, or out=FILE), or raise "
+            "the limit with --memory-points N (or memory_points=N)"
+        )
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
     if executor is None and method == "exact":
@@ -976,22 +1086,26 @@ def sweep(model, params: Mapping[str, Sequence[float]], *, nu: float | None = No
         pm = _parametric(spec_json, names, model)
         if pm.batch is not None or total <= SCALAR_IN_PROCESS:  # the array engine, or little work: here
             if total > memory_points:
-                return replace(_stream_in_process(pm, spec_json, axes, out, progress, names, start),
-                               quantities=quantities)
+                return replace(
+                    _stream_in_process(pm, spec_json, axes, out, progress, names, start), quantities=quantities
+                )
             columns = _in_process(pm, spec_json, grid_columns(axes, 0, total), progress, names, start)
-            return _finish(SweepResult(names=names, columns=columns, method=method, start=start,
-                                       quantities=quantities), out)
+            return _finish(
+                SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities), out
+            )
         if _forks():  # the scalar path's functions are made on first use: once here, not once per worker
             analyse_points(pm, names, [axis[:1] for axis in axes], start)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
-            return replace(_stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol),
-                           quantities=quantities)
+            return replace(
+                _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol),
+                quantities=quantities,
+            )
         grid = np.stack(grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
-        columns = _run_chunks(executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method,
-                              periods, rtol)
-    return _finish(SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities),
-                   out)
+        columns = _run_chunks(
+            executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method, periods, rtol
+        )
+    return _finish(SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities), out)
 
 
 def _finish(result: SweepResult, out) -> SweepResult:
@@ -1029,7 +1143,7 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
     [[1.0, 2.0, 2.0], [30.0, 10.0, 20.0]]
     """
     index = np.unravel_index(np.arange(lo, hi), tuple(len(a) for a in axes))
-    return [axis[i] for axis, i in zip(axes, index)]
+    return [axis[i] for axis, i in zip(axes, index, strict=False)]
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
@@ -1057,12 +1171,25 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
     from ..numeric.batch import batch_orbits
 
     n = len(block[0])
-    nu = np.full(n, float(start["nu"])) if start.get("nu") is not None \
+    nu = (
+        np.full(n, float(start["nu"]))
+        if start.get("nu") is not None
         else np.broadcast_to(np.asarray(bm.nu0_of(*block), dtype=float), (n,)) + float(start["nu1"])
+    )
     o = batch_orbits(bm, block, nu, rate)
-    return {"kind": o.kind, "frequency_hz": o.frequency_hz, "period_s": o.period, "amplitude": o.amplitude,
-            "nu_min": o.nu_min, "nu_max": o.nu_max, "equilibria": o.equilibria, "deferred": o.deferred,
-            "over_saddle": o.over_saddle, "near_separatrix": o.near_separatrix, "start": nu}
+    return {
+        "kind": o.kind,
+        "frequency_hz": o.frequency_hz,
+        "period_s": o.period,
+        "amplitude": o.amplitude,
+        "nu_min": o.nu_min,
+        "nu_max": o.nu_max,
+        "equilibria": o.equilibria,
+        "deferred": o.deferred,
+        "over_saddle": o.over_saddle,
+        "near_separatrix": o.near_separatrix,
+        "start": nu,
+    }
 
 
 def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.ndarray) -> np.ndarray:
@@ -1081,17 +1208,17 @@ def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.n
     at = index[done]
     cols["kind"][at] = found["kind"][done]
     near = found["near_separatrix"][done]
-    cols["orbit"][at] = np.where(found["kind"][done] == "periodic",
-                                 np.where(near, "near separatrix",
-                                          np.where(found["over_saddle"][done], "over the saddle", "centre orbit")),
-                                 found["kind"][done])
+    cols["orbit"][at] = np.where(
+        found["kind"][done] == "periodic",
+        np.where(near, "near separatrix", np.where(found["over_saddle"][done], "over the saddle", "centre orbit")),
+        found["kind"][done],
+    )
     for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix"):
         cols[key][at] = found[key][done]
     return index[~done & ~refused]
 
 
-def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress, names,
-                       start: dict) -> StreamedSweep:
+def _stream_in_process(pm, spec_json: str, axes: list[np.ndarray], out, progress, names, start: dict) -> StreamedSweep:
     """A grid beyond memory through the array engine here, piece by piece, each
     piece's rows written to ``out`` as it is done."""
     total = math.prod(len(a) for a in axes)
@@ -1124,7 +1251,7 @@ class _Tally:
     def add(self, cols: dict[str, np.ndarray]) -> None:
         self.count += len(cols["kind"])
         kinds, counts = np.unique(cols["kind"].astype(str), return_counts=True)
-        for k, c in zip(kinds.tolist(), counts.tolist()):
+        for k, c in zip(kinds.tolist(), counts.tolist(), strict=False):
             self.kinds[k] = self.kinds.get(k, 0) + c
         f = cols["frequency_hz"][np.isfinite(cols["frequency_hz"])]
         if len(f):
@@ -1132,12 +1259,20 @@ class _Tally:
 
     def summary(self, names, out, method: str, start: dict) -> StreamedSweep:
         span = (self.low, self.high) if self.low <= self.high else (math.nan, math.nan)
-        return StreamedSweep(names=names, path=str(out), count=self.count, kinds=dict(sorted(self.kinds.items())),
-                             frequency_range=span, method=method, start=start)
+        return StreamedSweep(
+            names=names,
+            path=str(out),
+            count=self.count,
+            kinds=dict(sorted(self.kinds.items())),
+            frequency_range=span,
+            method=method,
+            start=start,
+        )
 
 
-def grid_axes(model, params: Mapping[str, Sequence[float]], max_points: int = MAX_POINTS,
-              caller: str = "sweep") -> tuple[tuple[str, ...], list[np.ndarray]]:
+def grid_axes(
+    model, params: Mapping[str, Sequence[float]], max_points: int = MAX_POINTS, caller: str = "sweep"
+) -> tuple[tuple[str, ...], list[np.ndarray]]:
     """The resolved quantity names and their values (SI), whose cartesian
     product is the grid: its size checked against ``max_points`` before the
     product is built, and the extreme values on the concrete model, so that a
@@ -1170,27 +1305,39 @@ def grid_axes(model, params: Mapping[str, Sequence[float]], max_points: int = MA
     from .parametric import concrete, values_of
 
     if not isinstance(params, Mapping):
-        raise ParameterError(f"{caller}: params = {clip(repr(params))}: expected a mapping of quantity name to values "
-                             f"({{'K': [...]}}), got {type(params).__name__}")
+        raise ParameterError(
+            f"{caller}: params = {clip(repr(params))}: expected a mapping of quantity name to values "
+            f"({{'K': [...]}}), got {type(params).__name__}"
+        )
     if not params:
-        raise ParameterError(f"{caller}: params = {{}}: expected a non-empty mapping of quantity name to values "
-                             "({'K': [...]})")
+        raise ParameterError(
+            f"{caller}: params = {{}}: expected a non-empty mapping of quantity name to values ({{'K': [...]}})"
+        )
     names = tuple(model.quantity(n, role="quantity to vary").name for n in params)
     if len(set(names)) != len(names):
         raise ParameterError(f"{caller}: {', '.join(names)}: a quantity is given more than once")
-    axes = [values_of(n, vals) for n, vals in zip(names, params.values())]
+    axes = [values_of(n, vals) for n, vals in zip(names, params.values(), strict=False)]
     total = math.prod(len(axis) for axis in axes)
     if total > max_points:  # before the product is built: 1e5 x 1e5 points would not fit in memory
-        raise _too_many(" x ".join(f"{n} ({len(a)})" for n, a in zip(names, axes)), total, max_points)
-    for axis, name in zip(axes, names):
+        raise _too_many(" x ".join(f"{n} ({len(a)})" for n, a in zip(names, axes, strict=False)), total, max_points)
+    for axis, name in zip(axes, names, strict=False):
         for v in {float(axis.min()), float(axis.max())}:
             concrete(model, [name], [v])
     return names, axes
 
 
-def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[[int, int], None] | None,
-            spec_json: str, names: tuple[str, ...], start: dict, method: str, periods: float,
-            rtol: float) -> StreamedSweep:
+def _stream(
+    executor: Executor,
+    axes: list[np.ndarray],
+    out,
+    progress: Callable[[int, int], None] | None,
+    spec_json: str,
+    names: tuple[str, ...],
+    start: dict,
+    method: str,
+    periods: float,
+    rtol: float,
+) -> StreamedSweep:
     """The grid of ``axes`` in pieces of :data:`STREAM_PIECE` points, a few in
     flight at a time (two per worker), each piece's rows written to ``out``
     in grid order as soon as the pieces before it are: memory stays that of
@@ -1212,8 +1359,9 @@ def _stream(executor: Executor, axes: list[np.ndarray], out, progress: Callable[
         try:
             while written < n_pieces:
                 while submitted < n_pieces and len(futures) < in_flight:
-                    futures[executor.submit(run_chunk, spec_json, names, piece(submitted), start, method, periods,
-                                            rtol)] = submitted
+                    futures[
+                        executor.submit(run_chunk, spec_json, names, piece(submitted), start, method, periods, rtol)
+                    ] = submitted
                     submitted += 1
                 finished, _ = wait(futures, return_when=FIRST_COMPLETED)
                 for fut in finished:
@@ -1239,12 +1387,20 @@ def _chunks(grid: np.ndarray, executor: Executor, chunks: int | None) -> list[np
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     n_chunks = max(1, min(len(grid), chunks or 2 * workers))
     bounds = np.linspace(0, len(grid), n_chunks + 1).astype(int)
-    return [grid[a:b] for a, b in zip(bounds, bounds[1:]) if b > a]
+    return [grid[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 
-def _run_chunks(executor: Executor, pieces: list[np.ndarray], progress: Callable[[int, int], None] | None,
-                spec_json: str, names: tuple[str, ...], start: dict, method: str, periods: float,
-                rtol: float) -> dict[str, np.ndarray]:
+def _run_chunks(
+    executor: Executor,
+    pieces: list[np.ndarray],
+    progress: Callable[[int, int], None] | None,
+    spec_json: str,
+    names: tuple[str, ...],
+    start: dict,
+    method: str,
+    periods: float,
+    rtol: float,
+) -> dict[str, np.ndarray]:
     """Every piece through :func:`run_chunk` on ``executor``; the columns back in
     grid order, ``progress(done, total)`` told after each finished piece."""
     futures = {}
@@ -1353,11 +1509,13 @@ def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
     cap = max_workers()
     workers = (os.cpu_count() or 1) if workers is None else workers
     if not 1 <= workers <= cap:
-        raise ParameterError(f"workers = {workers}: expected 1 to {cap} ({WORKERS_PER_CORE} per core, "
-                             f"{os.cpu_count() or 1} cores)")
+        raise ParameterError(
+            f"workers = {workers}: expected 1 to {cap} ({WORKERS_PER_CORE} per core, {os.cpu_count() or 1} cores)"
+        )
     # under fork the workers' parent is this process, which _worker_start checks is still there
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
-                               initargs=(os.getpid() if _forks() else None,))
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_worker_start, initargs=(os.getpid() if _forks() else None,)
+    )
     _ENDED_ON_ERROR.add(pool)
     try:
         yield pool
@@ -1411,8 +1569,7 @@ class _SweepBar:
             # imported here: only a sweep that shows its progress needs tqdm
             from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no types
 
-            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="point", file=sys.stderr,
-                            dynamic_ncols=True)
+            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="point", file=sys.stderr, dynamic_ncols=True)
         else:
             self.bar.update(done - self.done)
         self.done = done

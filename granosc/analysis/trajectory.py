@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .orbits import Orbit
 from ..display import html_quantities
 from ..io.atomic import atomic_open
 from .columns import TRAJECTORY_COLUMNS
+from .orbits import Orbit
 from .results import jsonable
 
 __all__ = ["Trajectory"]
@@ -130,11 +130,20 @@ class Trajectory:
         ('DOP853', True, False, True)
         """
         out = {
-            "period": self.period, "frequency_hz": self.frequency_hz, "frequency_reduced": self.frequency_reduced,
-            "amplitude": self.amplitude, "nu_min": self.nu_min, "nu_max": self.nu_max,
-            "crossings": self.crossings, "energy_drift": self.energy_drift, "method": self.method,
-            "rtol": self.rtol, "atol": list(self.atol), "steps": self.steps,
-            "rhs_evaluations": self.rhs_evaluations, "duration": self.duration,
+            "period": self.period,
+            "frequency_hz": self.frequency_hz,
+            "frequency_reduced": self.frequency_reduced,
+            "amplitude": self.amplitude,
+            "nu_min": self.nu_min,
+            "nu_max": self.nu_max,
+            "crossings": self.crossings,
+            "energy_drift": self.energy_drift,
+            "method": self.method,
+            "rtol": self.rtol,
+            "atol": list(self.atol),
+            "steps": self.steps,
+            "rhs_evaluations": self.rhs_evaluations,
+            "duration": self.duration,
             "turning_points": len(self.turning_t),
             "exact": self.exact.to_dict() if self.exact is not None else None,
             "period_relative_difference": self.period_relative_difference,
@@ -162,8 +171,10 @@ class Trajectory:
 
     def _repr_pretty_(self, p, cycle: bool) -> None:
         # IPython's text/plain: one line, not the repr of every array
-        p.text(f"Trajectory({self.method}, {self.steps} steps: period {self.period:.10g} s, "
-               f"frequency {self.frequency_hz:.6g} Hz, amplitude {self.amplitude:.6g})")
+        p.text(
+            f"Trajectory({self.method}, {self.steps} steps: period {self.period:.10g} s, "
+            f"frequency {self.frequency_hz:.6g} Hz, amplitude {self.amplitude:.6g})"
+        )
 
     def write_csv(self, path) -> None:
         """Write ``t, nu, nu1, rate`` rows (the samples if any, else the steps).
@@ -194,7 +205,7 @@ class Trajectory:
         with atomic_open(path, newline="") as fh:  # complete or not at all
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([c.name for c in TRAJECTORY_COLUMNS])
-            for row in zip(t, nu, nu - nu0, rate):
+            for row in zip(t, nu, nu - nu0, rate, strict=False):
                 w.writerow([f"{x:.17g}" for x in row])
 
     def to_pandas(self, samples: bool | None = None):

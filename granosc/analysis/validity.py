@@ -83,8 +83,10 @@ class RangeWarning:
         who = f"{self.label}: " if self.label else ""
         if self.issue == RangeIssue.NO_ORBIT:
             return self.message
-        return (f"{who}p0 + p1 < 0 for nu from {self.lower:.4f} to {self.upper:.4f} "
-                f"(down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; p0 = {self.steady_pressure:.4g} Pa)")
+        return (
+            f"{who}p0 + p1 < 0 for nu from {self.lower:.4f} to {self.upper:.4f} "
+            f"(down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; p0 = {self.steady_pressure:.4g} Pa)"
+        )
 
     @property
     def message(self) -> str:
@@ -92,15 +94,27 @@ class RangeWarning:
         who = f"{self.label}: " if self.label else ""
         if self.issue == RangeIssue.NO_ORBIT:
             return f"{who}no orbit: {self.error}"
-        return (f"{who}from nu = {self.lower:.4f} to {self.upper:.4f} the orbit is where the laws give a "
-                f"tensile pressure, p0 + p1 < 0 (down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; "
-                f"p0 = {self.steady_pressure:.4g} Pa), which a cohesionless granular layer cannot bear: "
-                f"there the laws are used outside the range where they describe one")
+        return (
+            f"{who}from nu = {self.lower:.4f} to {self.upper:.4f} the orbit is where the laws give a "
+            f"tensile pressure, p0 + p1 < 0 (down to {self.pressure:.4g} Pa at nu = {self.lowest_at:.4f}; "
+            f"p0 = {self.steady_pressure:.4g} Pa), which a cohesionless granular layer cannot bear: "
+            f"there the laws are used outside the range where they describe one"
+        )
 
     def to_dict(self) -> dict:
-        return jsonable({"label": self.label, "issue": self.issue, "lower": self.lower, "upper": self.upper,
-                         "pressure": self.pressure, "steady_pressure": self.steady_pressure,
-                         "lowest_at": self.lowest_at, "error": self.error, "message": self.message})
+        return jsonable(
+            {
+                "label": self.label,
+                "issue": self.issue,
+                "lower": self.lower,
+                "upper": self.upper,
+                "pressure": self.pressure,
+                "steady_pressure": self.steady_pressure,
+                "lowest_at": self.lowest_at,
+                "error": self.error,
+                "message": self.message,
+            }
+        )
 
 
 def _steady_level(model) -> float | None:
@@ -175,8 +189,17 @@ def range_warnings(model, trajectory, label: str = "") -> tuple[RangeWarning, ..
         grid = np.linspace(a, b, TENSION_SAMPLES)
         pressure = p0 + cm.p1_array(grid)
         k = int(np.argmin(pressure))
-        out.append(RangeWarning(label=label, issue=RangeIssue.TENSION, lower=float(a), upper=float(b),
-                                pressure=float(pressure[k]), steady_pressure=p0, lowest_at=float(grid[k])))
+        out.append(
+            RangeWarning(
+                label=label,
+                issue=RangeIssue.TENSION,
+                lower=float(a),
+                upper=float(b),
+                pressure=float(pressure[k]),
+                steady_pressure=p0,
+                lowest_at=float(grid[k]),
+            )
+        )
     return tuple(out)
 
 

@@ -114,8 +114,12 @@ TREND_SIGNIFICANCE = 3.0
 #: A slab whose mean volume fraction is below this holds (almost) no grains: above the surface.
 EMPTY_SLAB = 0.05
 #: The series analysed for a line, by their column in ``series.dat`` (deck.py's SERIES_COLUMNS after the step).
-SIGNALS = {"z_com": ("v_zcm", "d"), "vx_mean": ("v_vx", "sqrt(g d)"), "ke_per_grain": ("v_ke", "m g d"),
-           "coordination": ("c_coord", "1")}
+SIGNALS = {
+    "z_com": ("v_zcm", "d"),
+    "vx_mean": ("v_vx", "sqrt(g d)"),
+    "ke_per_grain": ("v_ke", "m g d"),
+    "coordination": ("c_coord", "1"),
+}
 
 
 class FlowState(Kind):
@@ -206,11 +210,17 @@ class DemUnits:
 def _deck_units(directory: Path) -> DemUnits:
     def pick(meta):
         si, reduced, steps = meta["si"], meta["reduced"], meta["steps"]
-        return DemUnits(d=float(si["unit_of_length"]), time=float(si["unit_of_time"]),
-                        timestep=float(reduced["timestep"]), prep_end=int(steps["prep_end"]),
-                        total=int(steps["total"]), slab_width=float(meta["outputs"]["slabs"]["slab_width"]),
-                        angle=float(reduced["angle_deg"]), kn=float(reduced["kn"]),
-                        name=str(meta.get("model", {}).get("name", "")))
+        return DemUnits(
+            d=float(si["unit_of_length"]),
+            time=float(si["unit_of_time"]),
+            timestep=float(reduced["timestep"]),
+            prep_end=int(steps["prep_end"]),
+            total=int(steps["total"]),
+            slab_width=float(meta["outputs"]["slabs"]["slab_width"]),
+            angle=float(reduced["angle_deg"]),
+            kn=float(reduced["kn"]),
+            name=str(meta.get("model", {}).get("name", "")),
+        )
 
     return read_meta(directory, pick)
 
@@ -259,9 +269,18 @@ class FlowTrend:
         >>> FlowTrend(FlowState.STOPPING, 0.0, 1.0, 1.0, -1.0, 0.1, -1.0, False).to_dict()["change"]
         -1.0
         """
-        return {"state": str(self.state), "start": self.start, "duration": self.duration, "mean": self.mean,
-                "slope": self.slope, "slope_error": self.slope_error, "change": self.change,
-                "settled": self.settled, "tolerance": TREND_TOLERANCE, "significance": TREND_SIGNIFICANCE}
+        return {
+            "state": str(self.state),
+            "start": self.start,
+            "duration": self.duration,
+            "mean": self.mean,
+            "slope": self.slope,
+            "slope_error": self.slope_error,
+            "change": self.change,
+            "settled": self.settled,
+            "tolerance": TREND_TOLERANCE,
+            "significance": TREND_SIGNIFICANCE,
+        }
 
 
 def _integrated_autocorrelation(r: np.ndarray) -> float:
@@ -279,7 +298,7 @@ def _integrated_autocorrelation(r: np.ndarray) -> float:
 
 
 def _flow_trend(t: np.ndarray, v: np.ndarray, transient: Transient) -> FlowTrend:
-    tt, vv = t[transient.end_index:], v[transient.end_index:]
+    tt, vv = t[transient.end_index :], v[transient.end_index :]
     mean = float(vv.mean())
     centred = tt - tt.mean()
     slope = float(centred @ (vv - mean) / (centred @ centred))
@@ -295,8 +314,16 @@ def _flow_trend(t: np.ndarray, v: np.ndarray, transient: Transient) -> FlowTrend
         state = FlowState.STOPPING if change < 0 else FlowState.ACCELERATING
     else:
         state = FlowState.STEADY
-    return FlowTrend(state=state, start=float(tt[0]), duration=duration, mean=mean, slope=slope,
-                     slope_error=error, change=float(change), settled=transient.settled)
+    return FlowTrend(
+        state=state,
+        start=float(tt[0]),
+        duration=duration,
+        mean=mean,
+        slope=slope,
+        slope_error=error,
+        change=float(change),
+        settled=transient.settled,
+    )
 
 
 @dataclass(frozen=True)
@@ -340,10 +367,17 @@ class SlabResult:
         True
         """
         s = self.spectrum
-        return {"chunk": self.chunk, "z_low": self.z_low, "z_high": self.z_high, "mean": self.mean,
-                "rms": self.rms, "amplitude": self.amplitude, "verdict": str(s.verdict) if s else None,
-                "frequency": s.line.frequency if s and s.line else None,
-                "transient_end": s.transient.end_time if s else None}
+        return {
+            "chunk": self.chunk,
+            "z_low": self.z_low,
+            "z_high": self.z_high,
+            "mean": self.mean,
+            "rms": self.rms,
+            "amplitude": self.amplitude,
+            "verdict": str(s.verdict) if s else None,
+            "frequency": s.line.frequency if s and s.line else None,
+            "transient_end": s.transient.end_time if s else None,
+        }
 
 
 @dataclass(frozen=True)
@@ -417,9 +451,11 @@ class DemAnalysis:
     def _line_dict(self, s: SeriesSpectrum) -> dict[str, Any]:
         out = s.to_dict()
         if s.line is not None:
-            out["line"].update(frequency_hz=self.units.hz(s.line.frequency),
-                               uncertainty_hz=self.units.hz(s.line.uncertainty),
-                               width_hz=self.units.hz(s.line.width))
+            out["line"].update(
+                frequency_hz=self.units.hz(s.line.frequency),
+                uncertainty_hz=self.units.hz(s.line.uncertainty),
+                width_hz=self.units.hz(s.line.width),
+            )
         out["transient"]["end_time_s"] = s.transient.end_time * self.units.time
         return out
 
@@ -433,11 +469,24 @@ class DemAnalysis:
         """
         u = self.units
         return {
-            "directory": str(self.directory), "model": u.name, "angle_deg": u.angle, "kn": u.kn,
-            "units": {"d_m": u.d, "time_s": u.time, "velocity_m_s": u.velocity, "frequency": "sqrt(g/d)",
-                      "frequency_hz_per_unit": 1.0 / u.time},
-            "last_step": self.last_step, "total_steps": u.total, "finished": self.finished, "partial": self.partial,
-            "stage_start": self.stage_start, "time_analysed_to": float(self.time[-1]), "band": list(self.band),
+            "directory": str(self.directory),
+            "model": u.name,
+            "angle_deg": u.angle,
+            "kn": u.kn,
+            "units": {
+                "d_m": u.d,
+                "time_s": u.time,
+                "velocity_m_s": u.velocity,
+                "frequency": "sqrt(g/d)",
+                "frequency_hz_per_unit": 1.0 / u.time,
+            },
+            "last_step": self.last_step,
+            "total_steps": u.total,
+            "finished": self.finished,
+            "partial": self.partial,
+            "stage_start": self.stage_start,
+            "time_analysed_to": float(self.time[-1]),
+            "band": list(self.band),
             "false_alarm_level": self.false_alarm,
             "transient": {**self.transient.to_dict(), "own": self.own_transients} if self.transient else None,
             "flow": {**self.flow.to_dict(), "mean_si": self.flow.mean * u.velocity},
@@ -454,31 +503,50 @@ class DemAnalysis:
         True
         """
         u = self.units
-        out = [(f"deck: {self.directory} ({u.name}, {u.angle:g} deg, kn = {u.kn:g} m g/d); d = {u.d:g} m, "
-               f"sqrt(d/g) = {u.time:.4g} s, sqrt(g/d) = {1 / u.time:.4g} Hz"),
-               (f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
-               f"{'; a sample being written left out' if self.partial else ''}); target stage from t = "
-               f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)")]
+        out = [
+            (
+                f"deck: {self.directory} ({u.name}, {u.angle:g} deg, kn = {u.kn:g} m g/d); d = {u.d:g} m, "
+                f"sqrt(d/g) = {u.time:.4g} s, sqrt(g/d) = {1 / u.time:.4g} Hz"
+            ),
+            (
+                f"run: step {self.last_step} of {u.total} ({'finished' if self.finished else 'not finished'}"
+                f"{'; a sample being written left out' if self.partial else ''}); target stage from t = "
+                f"{self.stage_start:g} to {self.time[-1]:.6g} sqrt(d/g)"
+            ),
+        ]
         if self.transient is not None:
             tr = self.transient
-            out.append(f"settled: from t = {tr.end_time:.6g} sqrt(d/g) ({tr.method}"
-                       f"{'' if tr.settled else '; it never settled: its second half'}); own transients end at "
-                       + ", ".join(f"{name} {end:.5g}" for name, end in self.own_transients.items()))
+            out.append(
+                f"settled: from t = {tr.end_time:.6g} sqrt(d/g) ({tr.method}"
+                f"{'' if tr.settled else '; it never settled: its second half'}); own transients end at "
+                + ", ".join(f"{name} {end:.5g}" for name, end in self.own_transients.items())
+            )
         f = self.flow
-        out.append(f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
-                   f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
-                   f"g, {100 * f.change:+.3g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
-                   f"{TREND_SIGNIFICANCE:g} standard errors){'' if f.settled else '; the velocity never settled'}")
+        out.append(
+            f"flow: {f.state}: mean velocity {f.mean:.4g} sqrt(g d) ({f.mean * u.velocity:.4g} m/s) over "
+            f"t = {f.start:.5g} to {f.start + f.duration:.5g}; trend {f.slope:.3g} +- {f.slope_error:.2g} "
+            f"g, {100 * f.change:+.3g} % over the window (threshold {100 * TREND_TOLERANCE:g} % and "
+            f"{TREND_SIGNIFICANCE:g} standard errors){'' if f.settled else '; the velocity never settled'}"
+        )
         if f.state != FlowState.STEADY:
-            out.append(f"note: the flow is {f.state}: the lines below are those of a changing flow, not of a "
-                       "steady one")
-        labels = {"nu_band": f"nu({self.band[0]:g}-{self.band[1]:g} d)", "z_com": "z_com (d)",
-                  "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke (m g d)", "coordination": "coordination"}
+            out.append(
+                f"note: the flow is {f.state}: the lines below are those of a changing flow, not of a steady one"
+            )
+        labels = {
+            "nu_band": f"nu({self.band[0]:g}-{self.band[1]:g} d)",
+            "z_com": "z_com (d)",
+            "vx_mean": "vx (sqrt(g d))",
+            "ke_per_grain": "ke (m g d)",
+            "coordination": "coordination",
+        }
         for name, s in self.signals.items():
             out.append(f"{labels.get(name, name)}: " + self._line_text(s))
         band = self.signals["nu_band"]
-        at = (f"at the line of nu({self.band[0]:g}-{self.band[1]:g} d)" if band.significant else
-              f"at the candidate frequency of nu({self.band[0]:g}-{self.band[1]:g} d), which has no significant line")
+        at = (
+            f"at the line of nu({self.band[0]:g}-{self.band[1]:g} d)"
+            if band.significant
+            else f"at the candidate frequency of nu({self.band[0]:g}-{self.band[1]:g} d), which has no significant line"
+        )
         out.append(f"slabs (nu = pi/6 n; amplitude {at}):")
         out.append("   z (d)     mean nu   rms      amplitude  own line")
         for slab in self.slabs:
@@ -486,8 +554,10 @@ class DemAnalysis:
                 continue
             own = slab.spectrum
             mark = f"{own.line.frequency:.3g} sqrt(g/d)" if own.significant and own.line is not None else "none"
-            out.append(f"  {slab.z_low:4g}-{slab.z_high:<4g}  {slab.mean:.4f}    {slab.rms:.4f}   "
-                       f"{slab.amplitude:.2e}   {mark}")
+            out.append(
+                f"  {slab.z_low:4g}-{slab.z_high:<4g}  {slab.mean:.4f}    {slab.rms:.4f}   "
+                f"{slab.amplitude:.2e}   {mark}"
+            )
         return out
 
     def _line_text(self, s: SeriesSpectrum) -> str:
@@ -497,10 +567,12 @@ class DemAnalysis:
             return head + "; constant"
         ln = s.line
         verdict = "significant" if s.significant else "not significant"
-        return (head + f"; line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
-                f"{u.hz(ln.frequency):.4g} +- {u.hz(ln.uncertainty):.2g} Hz (half width {ln.width:.2g}), "
-                f"{ln.ratio:.3g} x background, {verdict} (threshold {ln.threshold:.3g} at false alarm "
-                f"{self.false_alarm:g}), amplitude {ln.amplitude:.3g}")
+        return (
+            head + f"; line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
+            f"{u.hz(ln.frequency):.4g} +- {u.hz(ln.uncertainty):.2g} Hz (half width {ln.width:.2g}), "
+            f"{ln.ratio:.3g} x background, {verdict} (threshold {ln.threshold:.3g} at false alarm "
+            f"{self.false_alarm:g}), amplitude {ln.amplitude:.3g}"
+        )
 
 
 def _aligned(series: AveTime, slabs: AveChunk) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -530,9 +602,13 @@ def _joined_time(base: AveTime, part: AveTime, start: int) -> AveTime:
     if part.names != base.names:
         raise ConfigError(f"{part.path}: columns {', '.join(part.names)}; {base.path} has {', '.join(base.names)}")
     keep = base.steps < start
-    return AveTime(path=base.path, names=base.names, steps=np.concatenate([base.steps[keep], part.steps]),
-                   values={n: np.concatenate([base.values[n][keep], part.values[n]]) for n in base.names},
-                   partial=part.partial)
+    return AveTime(
+        path=base.path,
+        names=base.names,
+        steps=np.concatenate([base.steps[keep], part.steps]),
+        values={n: np.concatenate([base.values[n][keep], part.values[n]]) for n in base.names},
+        partial=part.partial,
+    )
 
 
 def _joined_chunk(base: AveChunk, part: AveChunk, start: int) -> AveChunk:
@@ -541,8 +617,13 @@ def _joined_chunk(base: AveChunk, part: AveChunk, start: int) -> AveChunk:
         raise ConfigError(f"{part.path}: not the chunks and columns of {base.path}")
     keep = base.steps < start
     values = np.concatenate([base.values[keep], part.values]) if base.steps.size else part.values
-    return AveChunk(path=base.path, names=base.names, steps=np.concatenate([base.steps[keep], part.steps]),
-                    values=values, partial=part.partial)
+    return AveChunk(
+        path=base.path,
+        names=base.names,
+        steps=np.concatenate([base.steps[keep], part.steps]),
+        values=values,
+        partial=part.partial,
+    )
 
 
 def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[float, float] = PAPER_BAND) -> DemAnalysis:
@@ -577,8 +658,10 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     u = _deck_units(directory)
     for name in (SERIES_FILE, SLABS_FILE):
         if not (directory / name).is_file():
-            raise ConfigError(f"{directory}: no {name} yet; expected the outputs of a LAMMPS run of the deck "
-                              f"(run it: cd {directory} && lmp -in in.chute)")
+            raise ConfigError(
+                f"{directory}: no {name} yet; expected the outputs of a LAMMPS run of the deck "
+                f"(run it: cd {directory} && lmp -in in.chute)"
+            )
     ser = read_ave_time(directory / SERIES_FILE)
     slabs = read_ave_chunk(directory / SLABS_FILE)
     for start, series_part, slabs_part in _unstitched_parts(directory):
@@ -586,8 +669,10 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
         slabs = _joined_chunk(slabs, read_ave_chunk(slabs_part), start)
     for name, _unit in SIGNALS.values():
         if name not in ser.names:
-            raise ConfigError(f"{ser.path}: no column {name!r}; it has {', '.join(ser.names)} (not a series granosc "
-                              "dem deck asked for)")
+            raise ConfigError(
+                f"{ser.path}: no column {name!r}; it has {', '.join(ser.names)} (not a series granosc "
+                "dem deck asked for)"
+            )
     for name in ("Coord1", "density/number"):
         slabs.column(name)
     steps, ia, ib = _aligned(ser, slabs)
@@ -595,9 +680,11 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     stage = steps >= u.prep_end
     count = int(stage.sum())
     if count < MIN_SAMPLES:
-        raise AnalysisError(f"{directory}: {count} samples at the target inclination (from step {u.prep_end}, the "
-                            f"outputs reach step {int(steps[-1]) if steps.size else 0}); expected at least "
-                            f"{MIN_SAMPLES}: let the run go on")
+        raise AnalysisError(
+            f"{directory}: {count} samples at the target inclination (from step {u.prep_end}, the "
+            f"outputs reach step {int(steps[-1]) if steps.size else 0}); expected at least "
+            f"{MIN_SAMPLES}: let the run go on"
+        )
     coords = slabs.column("Coord1")[0]
     half = u.slab_width / 2
     lo, hi = float(band[0]), float(band[1])
@@ -606,8 +693,10 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     eps = 1e-9 * u.slab_width
     inside = np.flatnonzero((coords - half >= lo - eps) & (coords + half <= hi + eps))
     if inside.size == 0:
-        raise ParameterError(f"band = {lo:g}:{hi:g} d holds no whole slab (slabs of {u.slab_width:g} d from "
-                             f"{coords[0] - half:g} to {coords[-1] + half:g} d); expected a band holding one or more slabs")
+        raise ParameterError(
+            f"band = {lo:g}:{hi:g} d holds no whole slab (slabs of {u.slab_width:g} d from "
+            f"{coords[0] - half:g} to {coords[-1] + half:g} d); expected a band holding one or more slabs"
+        )
     nu = GRAIN_VOLUME * slabs.column("density/number")[ib]
     series = {key: ser.values[name][ia] for key, (name, _unit) in SIGNALS.items()}
     series["nu_band"] = nu[:, inside].mean(axis=1)
@@ -617,12 +706,17 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
     # would mix the states the flow passes through
     own = {name: settling_transient(series[name][stage], ts) for name in names}
     last = max(names, key=lambda name: own[name].end_index)
-    transient = Transient(own[last].end_index, own[last].end_time, all(tr.settled for tr in own.values()),
-                          f"MSER-5, the latest of the flow's series: {last}")
+    transient = Transient(
+        own[last].end_index,
+        own[last].end_time,
+        all(tr.settled for tr in own.values()),
+        f"MSER-5, the latest of the flow's series: {last}",
+    )
     signals: dict[str, SeriesSpectrum] = {}
     for name in names:
-        signals[name] = analyse_series(ts, series[name][stage], name, false_alarm=false_alarm,
-                                       transient=transient, label=f"{directory}: {name}")
+        signals[name] = analyse_series(
+            ts, series[name][stage], name, false_alarm=false_alarm, transient=transient, label=f"{directory}: {name}"
+        )
     flow = _flow_trend(ts, series["vx_mean"][stage], transient)
     ref = signals["nu_band"]
     reach = max(ref.line.width, 2 * ref.resolution) if ref.line else 0.0
@@ -631,17 +725,33 @@ def analyse_run(directory, *, false_alarm: float = FALSE_ALARM, band: tuple[floa
         values = nu[stage, c]
         mean = float(values.mean())
         if mean < EMPTY_SLAB:
-            slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), mean,
-                                           float(values.std()), 0.0, None))
+            slab_results.append(
+                SlabResult(
+                    c + 1, float(coords[c] - half), float(coords[c] + half), mean, float(values.std()), 0.0, None
+                )
+            )
             continue
         slab = analyse_series(ts, values, f"slab {c + 1}", false_alarm=false_alarm, transient=transient)
         amplitude = band_amplitude(slab, ref.line.frequency - reach, ref.line.frequency + reach) if ref.line else 0.0
-        slab_results.append(SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), slab.mean,
-                                       slab.rms, amplitude, slab))
-    return DemAnalysis(directory=directory, units=u, last_step=int(steps[-1]), partial=ser.partial or slabs.partial,
-                       stage_start=float(ts[0]), time=t, series=series, band=(lo, hi), signals=signals, flow=flow,
-                       slabs=slab_results, false_alarm=false_alarm, transient=transient,
-                       own_transients={name: own[name].end_time for name in names})
+        slab_results.append(
+            SlabResult(c + 1, float(coords[c] - half), float(coords[c] + half), slab.mean, slab.rms, amplitude, slab)
+        )
+    return DemAnalysis(
+        directory=directory,
+        units=u,
+        last_step=int(steps[-1]),
+        partial=ser.partial or slabs.partial,
+        stage_start=float(ts[0]),
+        time=t,
+        series=series,
+        band=(lo, hi),
+        signals=signals,
+        flow=flow,
+        slabs=slab_results,
+        false_alarm=false_alarm,
+        transient=transient,
+        own_transients={name: own[name].end_time for name in names},
+    )
 
 
 # -- figures ------------------------------------------------------------------------------------------------
@@ -669,8 +779,13 @@ def figure_series(result: DemAnalysis):
     """
     plt = _pyplot()
     names = ("nu_band", "z_com", "vx_mean", "ke_per_grain", "coordination")
-    labels = {"nu_band": f"nu, {result.band[0]:g}-{result.band[1]:g} d", "z_com": "z_com (d)",
-              "vx_mean": "vx (sqrt(g d))", "ke_per_grain": "ke per grain (m g d)", "coordination": "coordination"}
+    labels = {
+        "nu_band": f"nu, {result.band[0]:g}-{result.band[1]:g} d",
+        "z_com": "z_com (d)",
+        "vx_mean": "vx (sqrt(g d))",
+        "ke_per_grain": "ke per grain (m g d)",
+        "coordination": "coordination",
+    }
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.0 * len(names)), sharex=True)
     t = result.time
     for ax, name in zip(axes, names, strict=True):
@@ -680,9 +795,13 @@ def figure_series(result: DemAnalysis):
         ax.axvspan(result.stage_start, s.transient.end_time, color="C1", alpha=0.2, lw=0)
         ax.set_ylabel(labels[name], fontsize=8)
     f = result.flow
-    axes[2].plot([f.start, f.start + f.duration],
-                 [f.mean - f.slope * f.duration / 2, f.mean + f.slope * f.duration / 2], color="C3", lw=1,
-                 label=f"{f.state}: {100 * f.change:+.3g} % over the window")
+    axes[2].plot(
+        [f.start, f.start + f.duration],
+        [f.mean - f.slope * f.duration / 2, f.mean + f.slope * f.duration / 2],
+        color="C3",
+        lw=1,
+        label=f"{f.state}: {100 * f.change:+.3g} % over the window",
+    )
     axes[2].legend(fontsize=7)
     axes[-1].set_xlabel("t (sqrt(d/g)); grey: preparation, orange: settling transient")
     fig.suptitle(f"{result.units.name} at {result.units.angle:g} deg, kn = {result.units.kn:g} m g/d", fontsize=10)

@@ -79,20 +79,28 @@ def _line_text(run: ReferenceRun, a: DemAnalysis) -> str:
     band = f"nu({a.band[0]:g}-{a.band[1]:g} d)"
     z = a.signals["z_com"]
     # the claim is the band's (the paper's measure); the centre-of-mass height is said beside, as it may differ
-    z_text = (f"z_com line at {z.line.frequency:.4g} +- {z.line.uncertainty:.2g} sqrt(g/d), amplitude "
-              f"{z.line.amplitude:.3g} d" if z.significant and z.line else "z_com no significant line")
+    z_text = (
+        f"z_com line at {z.line.frequency:.4g} +- {z.line.uncertainty:.2g} sqrt(g/d), amplitude "
+        f"{z.line.amplitude:.3g} d"
+        if z.significant and z.line
+        else "z_com no significant line"
+    )
     flow = f"flow {a.flow.state} (mean velocity {a.flow.mean:.3g} sqrt(g d)); {z_text}"
     if s.line is None:
         return f"{run.label}: {band} constant, no line; {flow}"
     ln = s.line
     hz = a.units.hz
     if s.significant:
-        return (f"{run.label}: {band} line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
-                f"{hz(ln.frequency):.4g} +- {hz(ln.uncertainty):.2g} Hz, {ln.ratio:.3g} x background (threshold "
-                f"{ln.threshold:.3g} at false alarm {a.false_alarm:g}), amplitude {ln.amplitude:.3g}; {flow}")
-    return (f"{run.label}: {band} no significant line (its highest peak, at {ln.frequency:.4g} sqrt(g/d) = "
-            f"{hz(ln.frequency):.4g} Hz, is {ln.ratio:.3g} x background, below the threshold {ln.threshold:.3g} at "
-            f"false alarm {a.false_alarm:g}); {flow}")
+        return (
+            f"{run.label}: {band} line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
+            f"{hz(ln.frequency):.4g} +- {hz(ln.uncertainty):.2g} Hz, {ln.ratio:.3g} x background (threshold "
+            f"{ln.threshold:.3g} at false alarm {a.false_alarm:g}), amplitude {ln.amplitude:.3g}; {flow}"
+        )
+    return (
+        f"{run.label}: {band} no significant line (its highest peak, at {ln.frequency:.4g} sqrt(g/d) = "
+        f"{hz(ln.frequency):.4g} Hz, is {ln.ratio:.3g} x background, below the threshold {ln.threshold:.3g} at "
+        f"false alarm {a.false_alarm:g}); {flow}"
+    )
 
 
 @dataclass
@@ -150,8 +158,13 @@ class ReferenceClaims:
         return self._analyses[run.name]
 
     def _absent(self, statement: str, source: str) -> Claim:
-        return Claim(statement, source, None, f"not checkable: {self.absent}; regenerate it as docs/user-guide.md "
-                                              "section 6 says (granosc dem reference RUN --out DATASET)")
+        return Claim(
+            statement,
+            source,
+            None,
+            f"not checkable: {self.absent}; regenerate it as docs/user-guide.md "
+            "section 6 says (granosc dem reference RUN --out DATASET)",
+        )
 
     def oscillation(self) -> Claim:
         """The oscillation claim (module notes).
@@ -161,8 +174,10 @@ class ReferenceClaims:
         >>> ReferenceClaims("/nonexistent").oscillation().statement.startswith("The DEM chute flow")
         True
         """
-        statement = (f"The DEM chute flow of fig. 6's grains and depth oscillates at {OSCILLATING_ANGLE:g} deg and "
-                     f"not at {STEADY_ANGLE:g} deg.")
+        statement = (
+            f"The DEM chute flow of fig. 6's grains and depth oscillates at {OSCILLATING_ANGLE:g} deg and "
+            f"not at {STEADY_ANGLE:g} deg."
+        )
         source = f"paper, section 3.2 (the simulations of Richard et al.); DEM: {SOURCE}"
         if self.data_set is None or not self.data_set.runs:
             return self._absent(statement, source)
@@ -170,8 +185,10 @@ class ReferenceClaims:
         stiffnesses = sorted({r.kn for r in runs})
         parts, verdicts = [], []
         for kn in stiffnesses:
-            at = {angle: next((r for r in runs if r.kn == kn and abs(r.angle - angle) <= ANGLE_TOLERANCE), None)
-                  for angle in (OSCILLATING_ANGLE, STEADY_ANGLE)}
+            at = {
+                angle: next((r for r in runs if r.kn == kn and abs(r.angle - angle) <= ANGLE_TOLERANCE), None)
+                for angle in (OSCILLATING_ANGLE, STEADY_ANGLE)
+            }
             low, high = at[OSCILLATING_ANGLE], at[STEADY_ANGLE]
             if low is None or high is None:
                 missing = OSCILLATING_ANGLE if low is None else STEADY_ANGLE
@@ -183,8 +200,11 @@ class ReferenceClaims:
             parts.append(f"{_line_text(low, a)}; {_line_text(high, b)}")
         passed = None if not verdicts else all(verdicts)
         where = "shipped with granosc" if self.path == SHIPPED else str(self.path)
-        head = ("not checkable: no stiffness of the data set has runs at both angles"
-                if passed is None else f"{SOURCE} ({where})")
+        head = (
+            "not checkable: no stiffness of the data set has runs at both angles"
+            if passed is None
+            else f"{SOURCE} ({where})"
+        )
         return Claim(statement, source, passed, f"{head}: " + " | ".join(parts))
 
     def frequency(self, model_file, statement: str, source: str) -> Claim:
@@ -214,24 +234,34 @@ class ReferenceClaims:
             criterion = comparison.criterion
             reading = comparison.readings[0]
             line = comparison.line
-            dem = (f"DEM {run.label}: {line.frequency:.4g} +- {line.uncertainty:.2g} sqrt(g/d) = "
-                   f"{line.frequency_hz:.4g} +- {line.uncertainty_hz:.2g} Hz (amplitude {line.amplitude:.3g}, flow "
-                   f"{line.flow})")
+            dem = (
+                f"DEM {run.label}: {line.frequency:.4g} +- {line.uncertainty:.2g} sqrt(g/d) = "
+                f"{line.frequency_hz:.4g} +- {line.uncertainty_hz:.2g} Hz (amplitude {line.amplitude:.3g}, flow "
+                f"{line.flow})"
+            )
             if reading.error or reading.verdict == Agreement.NO_PREDICTION:
                 parts.append(f"{dem}; model {name}: no prediction: {reading.error or 'none of (a), (b)'}")
                 continue
             p = reading.prediction(reading.basis)
             assert p is not None  # a reading with a verdict has the prediction it was judged on
             kind = {"amplitude": "(b) the orbit of the DEM's amplitude", "start": "(a) the orbit from its start"}
-            others = "; ".join(f"{q.kind} {q.frequency:.4g} sqrt(g/d): {q.agreement}" for q in reading.predictions
-                               if q.frequency is not None and q.kind != reading.basis)
+            others = "; ".join(
+                f"{q.kind} {q.frequency:.4g} sqrt(g/d): {q.agreement}"
+                for q in reading.predictions
+                if q.frequency is not None and q.kind != reading.basis
+            )
             verdicts.append(reading.verdict == Agreement.AGREES)
-            parts.append(f"{dem}; model {name} at the deck's conditions, {kind[reading.basis]}: {p.frequency:.4g} "
-                         f"sqrt(g/d) = {p.frequency_hz:.4g} Hz (the others: {others or 'none'}); "
-                         f"f_model/f_DEM = {p.ratio:.3g}: {reading.verdict}")
+            parts.append(
+                f"{dem}; model {name} at the deck's conditions, {kind[reading.basis]}: {p.frequency:.4g} "
+                f"sqrt(g/d) = {p.frequency_hz:.4g} Hz (the others: {others or 'none'}); "
+                f"f_model/f_DEM = {p.ratio:.3g}: {reading.verdict}"
+            )
         if not verdicts:
-            why = ("no run of the data set has a significant line" if not criterion and
-                   all("nothing to compare" in p for p in parts) else "the model gives no prediction to compare")
+            why = (
+                "no run of the data set has a significant line"
+                if not criterion and all("nothing to compare" in p for p in parts)
+                else "the model gives no prediction to compare"
+            )
             return Claim(statement, source, None, f"not checkable: {why}: " + " | ".join(parts))
         return Claim(statement, source, all(verdicts), " | ".join(parts) + f"; criterion: {criterion}")
 
@@ -258,4 +288,3 @@ class ReferenceClaims:
             elif not any(c is u for u in undecided):
                 out.append(c)
         return tuple(out)
-

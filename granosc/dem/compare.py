@@ -148,8 +148,11 @@ def _agreement(f_model: float | None, f_dem: float | None, sigma: float | None) 
         return Agreement.NO_LINE
     if f_model is None or not math.isfinite(f_model):
         return Agreement.NO_PREDICTION
-    return (Agreement.AGREES if abs(f_model - f_dem) <= FREQUENCY_SIGMAS * sigma + MODEL_TOLERANCE * abs(f_model)
-            else Agreement.DISAGREES)
+    return (
+        Agreement.AGREES
+        if abs(f_model - f_dem) <= FREQUENCY_SIGMAS * sigma + MODEL_TOLERANCE * abs(f_model)
+        else Agreement.DISAGREES
+    )
 
 
 # -- the deck's conditions -----------------------------------------------------------------------------------
@@ -219,10 +222,21 @@ class DeckConditions:
         2.0
         """
         u = self.units
-        return {"directory": str(self.directory), "model": {"source": self.source, "name": self.name},
-                "d": self.d, "g": self.g, "m": self.m, "rho_s": self.rho_s, "H0": self.H0, "H0_d": self.H0 / self.d,
-                "K": self.K, "K_mg_d": self.K / u.stiffness, "kn_mg_d": self.kn, "restitution": self.restitution,
-                "angle_deg": self.angle}
+        return {
+            "directory": str(self.directory),
+            "model": {"source": self.source, "name": self.name},
+            "d": self.d,
+            "g": self.g,
+            "m": self.m,
+            "rho_s": self.rho_s,
+            "H0": self.H0,
+            "H0_d": self.H0 / self.d,
+            "K": self.K,
+            "K_mg_d": self.K / u.stiffness,
+            "kn_mg_d": self.kn,
+            "restitution": self.restitution,
+            "angle_deg": self.angle,
+        }
 
 
 def deck_conditions(directory) -> DeckConditions:
@@ -251,18 +265,30 @@ def deck_conditions(directory) -> DeckConditions:
 
     def pick(meta):
         si, reduced, model = meta["si"], meta["reduced"], meta.get("model", {})
-        return DeckConditions(directory=directory, source=str(model.get("source", "")),
-                              name=str(model.get("name", "")), d=float(si["d"]), g=float(si["g"]), m=float(si["m"]),
-                              rho_s=float(si["rho_s"]), H0=float(si["H0"]), K=float(si["K"]), kn=float(reduced["kn"]),
-                              restitution=float(reduced["restitution"]), angle=float(reduced["angle_deg"]))
+        return DeckConditions(
+            directory=directory,
+            source=str(model.get("source", "")),
+            name=str(model.get("name", "")),
+            d=float(si["d"]),
+            g=float(si["g"]),
+            m=float(si["m"]),
+            rho_s=float(si["rho_s"]),
+            H0=float(si["H0"]),
+            K=float(si["K"]),
+            kn=float(reduced["kn"]),
+            restitution=float(reduced["restitution"]),
+            angle=float(reduced["angle_deg"]),
+        )
 
     c = read_meta(directory, pick)
     kn = read_deck(directory).kn
     mapped = dem_normal_stiffness(c.K, c.units)
     if not math.isclose(mapped, kn, rel_tol=STIFFNESS_RTOL):
-        raise ConfigError(f"{directory}: deck.json's K = {c.K / c.units.stiffness:.9g} m g/d maps to kn = "
-                          f"{mapped:.9g} m g/d (K = 2 kn), in.chute has kn = {kn:.9g}; expected the deck as "
-                          "granosc dem deck wrote it")
+        raise ConfigError(
+            f"{directory}: deck.json's K = {c.K / c.units.stiffness:.9g} m g/d maps to kn = "
+            f"{mapped:.9g} m g/d (K = 2 kn), in.chute has kn = {kn:.9g}; expected the deck as "
+            "granosc dem deck wrote it"
+        )
     return c
 
 
@@ -304,8 +330,7 @@ def model_at_deck(model_file, conditions: DeckConditions):
     source = model_file.source
     changes: dict[str, tuple[float | None, float]] = {}
     layer: dict[str, float] = {}
-    for name, value in (("d", conditions.d), ("rho_s", conditions.rho_s), ("g", conditions.g),
-                        ("H0", conditions.H0)):
+    for name, value in (("d", conditions.d), ("rho_s", conditions.rho_s), ("g", conditions.g), ("H0", conditions.H0)):
         if _differs(model.number(name), value):
             layer[name] = value
             changes[name] = (model.number(name), value)
@@ -331,8 +356,10 @@ def model_at_deck(model_file, conditions: DeckConditions):
         try:
             k = model.quantity("K", role="contact stiffness")
         except GranoscError:
-            raise ParameterError(f"{source}: no law has a contact stiffness K; the deck {conditions.directory} was "
-                                 f"written with K = {conditions.K / conditions.units.stiffness:g} m g/d") from None
+            raise ParameterError(
+                f"{source}: no law has a contact stiffness K; the deck {conditions.directory} was "
+                f"written with K = {conditions.K / conditions.units.stiffness:g} m g/d"
+            ) from None
         if _differs(float(k.value(model)), conditions.K):
             changes[k.name] = (float(k.value(model)), conditions.K)
             model = model.with_parameter(k.name, conditions.K)
@@ -466,11 +493,22 @@ class DemLine:
         ...         "steady", True, 1.0).to_dict()["significant"]
         False
         """
-        return {"directory": str(self.directory), "band": list(self.band), "significant": self.significant,
-                "verdict": self.verdict, "frequency": self.frequency, "uncertainty": self.uncertainty,
-                "frequency_hz": self.frequency_hz, "uncertainty_hz": self.uncertainty_hz,
-                "amplitude": self.amplitude, "amplitude_uncertainty": self.amplitude_uncertainty, "mean": self.mean,
-                "flow": self.flow, "finished": self.finished, "time_analysed": self.time_analysed}
+        return {
+            "directory": str(self.directory),
+            "band": list(self.band),
+            "significant": self.significant,
+            "verdict": self.verdict,
+            "frequency": self.frequency,
+            "uncertainty": self.uncertainty,
+            "frequency_hz": self.frequency_hz,
+            "uncertainty_hz": self.uncertainty_hz,
+            "amplitude": self.amplitude,
+            "amplitude_uncertainty": self.amplitude_uncertainty,
+            "mean": self.mean,
+            "flow": self.flow,
+            "finished": self.finished,
+            "time_analysed": self.time_analysed,
+        }
 
 
 def dem_line(analysis: DemAnalysis) -> DemLine:
@@ -488,11 +526,21 @@ def dem_line(analysis: DemAnalysis) -> DemLine:
     """
     s = analysis.signals["nu_band"]
     ln = s.line
-    return DemLine(directory=analysis.directory, band=analysis.band, significant=s.significant,
-                   verdict=str(s.verdict), frequency=ln.frequency if ln else None,
-                   uncertainty=ln.uncertainty if ln else None, hz_per_unit=1.0 / analysis.units.time,
-                   amplitude=ln.amplitude if ln else None, amplitude_uncertainty=amplitude_uncertainty(s),
-                   mean=s.mean, flow=str(analysis.flow.state), finished=analysis.finished, time_analysed=s.duration)
+    return DemLine(
+        directory=analysis.directory,
+        band=analysis.band,
+        significant=s.significant,
+        verdict=str(s.verdict),
+        frequency=ln.frequency if ln else None,
+        uncertainty=ln.uncertainty if ln else None,
+        hz_per_unit=1.0 / analysis.units.time,
+        amplitude=ln.amplitude if ln else None,
+        amplitude_uncertainty=amplitude_uncertainty(s),
+        mean=s.mean,
+        flow=str(analysis.flow.state),
+        finished=analysis.finished,
+        time_analysed=s.duration,
+    )
 
 
 # -- the model side ------------------------------------------------------------------------------------------
@@ -549,19 +597,47 @@ class Prediction:
         >>> Prediction("start", None, None, None, None, None, None, Agreement.NO_PREDICTION, None, "x").to_dict()["kind"]
         'start'
         """  # noqa: E501 (doctest output is one line, as printed)
-        return {"kind": self.kind, "frequency_hz": self.frequency_hz, "frequency": self.frequency,
-                "amplitude": self.amplitude, "start": self.start, "nu_min": self.nu_min, "nu_max": self.nu_max,
-                "agreement": str(self.agreement), "ratio": self.ratio, "note": self.note}
+        return {
+            "kind": self.kind,
+            "frequency_hz": self.frequency_hz,
+            "frequency": self.frequency,
+            "amplitude": self.amplitude,
+            "start": self.start,
+            "nu_min": self.nu_min,
+            "nu_max": self.nu_max,
+            "agreement": str(self.agreement),
+            "ratio": self.ratio,
+            "note": self.note,
+        }
 
 
 def _none(kind: str, note: str, line: DemLine | None) -> Prediction:
-    return Prediction(kind, None, None, None, None, None, None,
-                      Agreement.NO_LINE if line is None or not line.significant else Agreement.NO_PREDICTION, None,
-                      note)
+    return Prediction(
+        kind,
+        None,
+        None,
+        None,
+        None,
+        None,
+        None,
+        Agreement.NO_LINE if line is None or not line.significant else Agreement.NO_PREDICTION,
+        None,
+        note,
+    )
 
 
-def _predicted(kind: str, f_hz: float, hz_per_unit: float, line: DemLine | None, *, amplitude=None, start=None,
-               nu_min=None, nu_max=None, note: str = "") -> Prediction:
+def _predicted(
+    kind: str,
+    f_hz: float,
+    hz_per_unit: float,
+    line: DemLine | None,
+    *,
+    amplitude=None,
+    start=None,
+    nu_min=None,
+    nu_max=None,
+    note: str = "",
+) -> Prediction:
     f = f_hz / hz_per_unit
     seen = line if line is not None and line.significant else None
     agreement = _agreement(f, seen.frequency if seen else None, seen.uncertainty if seen else None)
@@ -635,8 +711,13 @@ def amplitude_orbit(model, centre: float, amplitude: float, side: float = 1.0):
             o = at(x, s)
         except AnalysisError:  # within rounding of the separatrix: not resolved, taken as its edge
             return False
-        return (o.kind == OrbitKind.PERIODIC and o.nu_min is not None and o.nu_max is not None
-                and o.nu_min > lo and o.nu_max < hi)
+        return (
+            o.kind == OrbitKind.PERIODIC
+            and o.nu_min is not None
+            and o.nu_max is not None
+            and o.nu_min > lo
+            and o.nu_max < hi
+        )
 
     largest = 0.0
     for s in (1.0 if side >= 0 else -1.0, -1.0 if side >= 0 else 1.0):
@@ -661,8 +742,14 @@ def amplitude_orbit(model, centre: float, amplitude: float, side: float = 1.0):
         largest = max(largest, top)
         if top < amplitude or at(small, s).amplitude > amplitude:
             continue
-        x = brentq(lambda x, s=s: at(x, s).amplitude - amplitude, small, good, xtol=1e-300,
-                   rtol=max(AMPLITUDE_RTOL * amplitude / reach, 4 * np.finfo(float).eps), maxiter=200)
+        x = brentq(
+            lambda x, s=s: at(x, s).amplitude - amplitude,
+            small,
+            good,
+            xtol=1e-300,
+            rtol=max(AMPLITUDE_RTOL * amplitude / reach, 4 * np.finfo(float).eps),
+            maxiter=200,
+        )
         return at(x, s), centre + s * x, largest
     return None, None, largest
 
@@ -704,8 +791,18 @@ def predictions(model_file, model, line: DemLine | None, hz_per_unit: float) -> 
         if a.kind != OrbitKind.PERIODIC or a.nu_min is None or a.nu_max is None:
             out.append(_none("start", f"the orbit from nu = {nu:.6g} is {a.kind}", line))
         else:
-            out.append(_predicted("start", a.frequency_hz, hz_per_unit, line, amplitude=a.amplitude, start=nu,
-                                  nu_min=a.nu_min, nu_max=a.nu_max))
+            out.append(
+                _predicted(
+                    "start",
+                    a.frequency_hz,
+                    hz_per_unit,
+                    line,
+                    amplitude=a.amplitude,
+                    start=nu,
+                    nu_min=a.nu_min,
+                    nu_max=a.nu_max,
+                )
+            )
             a_range = (a.nu_min, a.nu_max)
     inside = [e for e in centres if a_range is not None and a_range[0] <= float(e.nu) <= a_range[1]]
     if inside:
@@ -729,13 +826,36 @@ def predictions(model_file, model, line: DemLine | None, hz_per_unit: float) -> 
             side = -1.0
         o, start, largest = amplitude_orbit(model, centre, line.amplitude, side)
         if o is None:
-            out.append(_none("amplitude", f"no orbit about the centre nu = {centre:.6g} has the DEM's amplitude "
-                             f"{line.amplitude:.3g}: the largest in its well has {largest:.3g}", line))
+            out.append(
+                _none(
+                    "amplitude",
+                    f"no orbit about the centre nu = {centre:.6g} has the DEM's amplitude "
+                    f"{line.amplitude:.3g}: the largest in its well has {largest:.3g}",
+                    line,
+                )
+            )
         else:
-            out.append(_predicted("amplitude", o.frequency_hz, hz_per_unit, line, amplitude=o.amplitude,
-                                  start=start, nu_min=o.nu_min, nu_max=o.nu_max))
-    out.append(_predicted("linear", float(centre_eq.frequency_hz), hz_per_unit, line,
-                          note=f"linear frequency at the centre nu = {centre:.6g}"))
+            out.append(
+                _predicted(
+                    "amplitude",
+                    o.frequency_hz,
+                    hz_per_unit,
+                    line,
+                    amplitude=o.amplitude,
+                    start=start,
+                    nu_min=o.nu_min,
+                    nu_max=o.nu_max,
+                )
+            )
+    out.append(
+        _predicted(
+            "linear",
+            float(centre_eq.frequency_hz),
+            hz_per_unit,
+            line,
+            note=f"linear frequency at the centre nu = {centre:.6g}",
+        )
+    )
     return centre, out
 
 
@@ -793,10 +913,16 @@ class ReadingComparison:
         >>> ReadingComparison("s", "x", {"phi": (17.5, 19.5)}, None, [], Agreement.AGREES, "start").to_dict()["changes"]
         {'phi': [17.5, 19.5]}
         """
-        return {"source": self.source, "name": self.name,
-                "changes": {k: [a, b] for k, (a, b) in self.changes.items()}, "centre": self.centre,
-                "predictions": [p.to_dict() for p in self.predictions], "verdict": str(self.verdict),
-                "basis": self.basis, "error": self.error}
+        return {
+            "source": self.source,
+            "name": self.name,
+            "changes": {k: [a, b] for k, (a, b) in self.changes.items()},
+            "centre": self.centre,
+            "predictions": [p.to_dict() for p in self.predictions],
+            "verdict": str(self.verdict),
+            "basis": self.basis,
+            "error": self.error,
+        }
 
 
 def _verdict(preds: list[Prediction], line: DemLine | None) -> tuple[Agreement, str]:
@@ -852,10 +978,12 @@ class DemComparison:
         >>> DemComparison.criterion.fget.__name__
         'criterion'
         """
-        return (f"|f_model - f_DEM| <= {FREQUENCY_SIGMAS:g} sigma_DEM + {MODEL_TOLERANCE:g} f_model "
-                f"({FREQUENCY_SIGMAS:g} sigma: the spectrum's 95 % interval; {100 * MODEL_TOLERANCE:g} %: a stated "
-                "tolerance of the model); a reading's verdict is that of its amplitude-matched orbit (b), else of "
-                "its start (a)")
+        return (
+            f"|f_model - f_DEM| <= {FREQUENCY_SIGMAS:g} sigma_DEM + {MODEL_TOLERANCE:g} f_model "
+            f"({FREQUENCY_SIGMAS:g} sigma: the spectrum's 95 % interval; {100 * MODEL_TOLERANCE:g} %: a stated "
+            "tolerance of the model); a reading's verdict is that of its amplitude-matched orbit (b), else of "
+            "its start (a)"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """For JSON (``granosc dem compare --json``).
@@ -868,9 +996,14 @@ class DemComparison:
         >>> sorted(DemComparison(c, ln).to_dict())
         ['conditions', 'criterion', 'dem', 'frequency_sigmas', 'model_tolerance', 'readings']
         """
-        return {"conditions": self.conditions.to_dict(), "dem": self.line.to_dict(), "criterion": self.criterion,
-                "frequency_sigmas": FREQUENCY_SIGMAS, "model_tolerance": MODEL_TOLERANCE,
-                "readings": [r.to_dict() for r in self.readings]}
+        return {
+            "conditions": self.conditions.to_dict(),
+            "dem": self.line.to_dict(),
+            "criterion": self.criterion,
+            "frequency_sigmas": FREQUENCY_SIGMAS,
+            "model_tolerance": MODEL_TOLERANCE,
+            "readings": [r.to_dict() for r in self.readings],
+        }
 
     def report(self) -> list[str]:
         """The lines ``granosc dem compare`` prints.
@@ -883,22 +1016,36 @@ class DemComparison:
         c, ln = self.conditions, self.line
         u = c.units
         hz = ln.hz_per_unit
-        out = [(f"deck: {c.directory} (from {c.source}): {c.angle:g} deg, K = {c.K / u.stiffness:.6g} m g/d (kn = "
-               f"{c.kn:.6g}, K = 2 kn), H0 = {c.H0 / c.d:g} d, d = {c.d:g} m, rho_s = {c.rho_s:g} kg/m^3, e = "
-               f"{c.restitution:g}; sqrt(g/d) = {hz:.4g} Hz")]
+        out = [
+            (
+                f"deck: {c.directory} (from {c.source}): {c.angle:g} deg, K = {c.K / u.stiffness:.6g} m g/d (kn = "
+                f"{c.kn:.6g}, K = 2 kn), H0 = {c.H0 / c.d:g} d, d = {c.d:g} m, rho_s = {c.rho_s:g} kg/m^3, e = "
+                f"{c.restitution:g}; sqrt(g/d) = {hz:.4g} Hz"
+            )
+        ]
         band = f"nu({ln.band[0]:g}-{ln.band[1]:g} d)"
-        state = f"flow {ln.flow}{'' if ln.finished else ', run not finished'}, {ln.time_analysed:.5g} sqrt(d/g) analysed"
+        state = (
+            f"flow {ln.flow}{'' if ln.finished else ', run not finished'}, {ln.time_analysed:.5g} sqrt(d/g) analysed"
+        )
         if ln.significant:
-            out.append(f"DEM: {band}: line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
-                       f"{ln.frequency_hz:.4g} +- {ln.uncertainty_hz:.2g} Hz, amplitude {ln.amplitude:.3g} "
-                       f"(+- {ln.amplitude_uncertainty:.2g}, estimated), mean nu {ln.mean:.4f}; {state}")
+            out.append(
+                f"DEM: {band}: line at {ln.frequency:.4g} +- {ln.uncertainty:.2g} sqrt(g/d) = "
+                f"{ln.frequency_hz:.4g} +- {ln.uncertainty_hz:.2g} Hz, amplitude {ln.amplitude:.3g} "
+                f"(+- {ln.amplitude_uncertainty:.2g}, estimated), mean nu {ln.mean:.4f}; {state}"
+            )
         else:
-            cand = (f"; its candidate at {ln.frequency:.4g} sqrt(g/d) = {ln.frequency_hz:.4g} Hz is not significant"
-                    if ln.frequency is not None else "")
+            cand = (
+                f"; its candidate at {ln.frequency:.4g} sqrt(g/d) = {ln.frequency_hz:.4g} Hz is not significant"
+                if ln.frequency is not None
+                else ""
+            )
             out.append(f"DEM: {band}: no significant line{cand}: nothing to compare the model with; {state}")
         out.append(f"agreement: {self.criterion}")
-        labels = {"start": "(a) from the model's start", "amplitude": "(b) at the DEM's amplitude",
-                  "linear": "(c) linear at the centre"}
+        labels = {
+            "start": "(a) from the model's start",
+            "amplitude": "(b) at the DEM's amplitude",
+            "linear": "(c) linear at the centre",
+        }
         for r in self.readings:
             head = f"{r.name} ({r.source})"
             if r.error:
@@ -957,8 +1104,9 @@ def fig6_readings(registry=None) -> list:
     return out
 
 
-def compare_run(directory, model_files=None, *, registry=None, false_alarm: float = FALSE_ALARM,
-                analysis: DemAnalysis | None = None) -> DemComparison:
+def compare_run(
+    directory, model_files=None, *, registry=None, false_alarm: float = FALSE_ALARM, analysis: DemAnalysis | None = None
+) -> DemComparison:
     """The DEM run in ``directory`` beside each model's predictions (module notes).
 
     Parameters
@@ -990,8 +1138,9 @@ def compare_run(directory, model_files=None, *, registry=None, false_alarm: floa
     result = analysis if analysis is not None else analyse_run(directory, false_alarm=false_alarm)
     line = dem_line(result)
     models = model_files if model_files is not None else fig6_readings(registry)
-    return DemComparison(conditions=conditions, line=line,
-                         readings=[_compare_reading(mf, conditions, line) for mf in models])
+    return DemComparison(
+        conditions=conditions, line=line, readings=[_compare_reading(mf, conditions, line) for mf in models]
+    )
 
 
 # -- the fit ---------------------------------------------------------------------------------------------------

@@ -167,15 +167,53 @@ from ..units import ReducedUnits, parse_quantity
 from .lammps_files import read_text
 
 __all__ = [
-    "LAMMPS_VERSION", "PAPER_STIFFNESS_PER_OVERLAP", "TANGENTIAL_STIFFNESS_RATIO", "TANGENTIAL_DAMPING_RATIO",
-    "FRICTION", "STEPS_PER_CONTACT", "PAIR_EFFECTIVE_MASS", "WALL_EFFECTIVE_MASS",
-    "PREP_ANGLE", "PREP_TIME", "RUN_TIME", "CROSS_SECTION", "BASE_AREA_FRACTION", "LOOSE_VOLUME_FRACTION",
-    "INITIAL_VELOCITY_SPREAD", "SAMPLE_INTERVAL", "RESTART_INTERVAL", "SLAB_WIDTH", "SLAB_HEADROOM",
-    "read_meta", "DEFAULT_SEED", "DECK_FILE", "DATA_FILE", "META_FILE", "SERIES_FILE", "SLABS_FILE", "RESTART_FILES",
-    "STAGE_RESTARTS", "RESTART_MARKER", "SEGMENT_LABEL", "segment_ends", "restart_file",
-    "ContactParameters", "ChuteSettings", "ChuteSetup", "Deck", "DeckReadback",
-    "dem_normal_stiffness", "normal_damping", "contact_duration", "restitution_of", "contact_parameters",
-    "bumpy_base", "loose_packing", "chute_setup", "write_deck", "read_deck",
+    "LAMMPS_VERSION",
+    "PAPER_STIFFNESS_PER_OVERLAP",
+    "TANGENTIAL_STIFFNESS_RATIO",
+    "TANGENTIAL_DAMPING_RATIO",
+    "FRICTION",
+    "STEPS_PER_CONTACT",
+    "PAIR_EFFECTIVE_MASS",
+    "WALL_EFFECTIVE_MASS",
+    "PREP_ANGLE",
+    "PREP_TIME",
+    "RUN_TIME",
+    "CROSS_SECTION",
+    "BASE_AREA_FRACTION",
+    "LOOSE_VOLUME_FRACTION",
+    "INITIAL_VELOCITY_SPREAD",
+    "SAMPLE_INTERVAL",
+    "RESTART_INTERVAL",
+    "SLAB_WIDTH",
+    "SLAB_HEADROOM",
+    "read_meta",
+    "DEFAULT_SEED",
+    "DECK_FILE",
+    "DATA_FILE",
+    "META_FILE",
+    "SERIES_FILE",
+    "SLABS_FILE",
+    "RESTART_FILES",
+    "STAGE_RESTARTS",
+    "RESTART_MARKER",
+    "SEGMENT_LABEL",
+    "segment_ends",
+    "restart_file",
+    "ContactParameters",
+    "ChuteSettings",
+    "ChuteSetup",
+    "Deck",
+    "DeckReadback",
+    "dem_normal_stiffness",
+    "normal_damping",
+    "contact_duration",
+    "restitution_of",
+    "contact_parameters",
+    "bumpy_base",
+    "loose_packing",
+    "chute_setup",
+    "write_deck",
+    "read_deck",
 ]
 
 #: The LAMMPS version the deck is written for and checked against (Debian's ``lammps`` package).
@@ -402,8 +440,10 @@ def contact_duration(kn: float, gamma_n: float, m_eff: float = PAIR_EFFECTIVE_MA
     kn, m_eff = _positive("kn", kn, "m g/d"), _positive("m_eff", m_eff, "m")
     rate2 = kn / m_eff - gamma_n**2 / 4.0
     if not rate2 > 0:
-        raise ParameterError(f"gamma_n = {gamma_n:g} sqrt(g/d) is out of range for kn = {kn:g} m g/d, "
-                             f"m_eff = {m_eff:g} m; expected gamma_n < {2 * math.sqrt(kn / m_eff):g} (critical)")
+        raise ParameterError(
+            f"gamma_n = {gamma_n:g} sqrt(g/d) is out of range for kn = {kn:g} m g/d, "
+            f"m_eff = {m_eff:g} m; expected gamma_n < {2 * math.sqrt(kn / m_eff):g} (critical)"
+        )
     return math.pi / math.sqrt(rate2)
 
 
@@ -516,9 +556,16 @@ def contact_parameters(kn: float, restitution: float, friction: float = FRICTION
         raise ParameterError(f"friction mu = {friction:g} is out of range; expected 0 <= mu < inf")
     gamma_n = normal_damping(kn, restitution)
     t_c = contact_duration(kn, gamma_n)
-    return ContactParameters(kn=float(kn), kt=TANGENTIAL_STIFFNESS_RATIO * kn, gamma_n=gamma_n,
-                             gamma_t=TANGENTIAL_DAMPING_RATIO * gamma_n, friction=friction,
-                             restitution=float(restitution), contact_time=t_c, timestep=t_c / STEPS_PER_CONTACT)
+    return ContactParameters(
+        kn=float(kn),
+        kt=TANGENTIAL_STIFFNESS_RATIO * kn,
+        gamma_n=gamma_n,
+        gamma_t=TANGENTIAL_DAMPING_RATIO * gamma_n,
+        friction=friction,
+        restitution=float(restitution),
+        contact_time=t_c,
+        timestep=t_c / STEPS_PER_CONTACT,
+    )
 
 
 # -- the run's settings and the set-up from a model ---------------------------------------------------------
@@ -582,23 +629,31 @@ class ChuteSettings:
             value = expect_real(name, value)
             if not 0 < value < 90:
                 raise ParameterError(f"{name} = {value:g} deg is out of range; expected 0 < {name} < 90 deg")
-        for name, unit in (("prep_time", "sqrt(d/g)"), ("run_time", "sqrt(d/g)"), ("sample_interval", "sqrt(d/g)"),
-                           ("restart_interval", "sqrt(d/g)")):
+        for name, unit in (
+            ("prep_time", "sqrt(d/g)"),
+            ("run_time", "sqrt(d/g)"),
+            ("sample_interval", "sqrt(d/g)"),
+            ("restart_interval", "sqrt(d/g)"),
+        ):
             _positive(name, getattr(self, name), unit)
         for name in ("length", "width"):
             value = _positive(name, getattr(self, name), "d")
             # below 2 d a grain meets its own periodic image across the box
             if not 2 <= value < MAX_CROSS_SECTION:
-                raise ParameterError(f"{name} = {value:g} d is out of range; "
-                                     f"expected 2 <= {name} < {MAX_CROSS_SECTION:g} d")
+                raise ParameterError(
+                    f"{name} = {value:g} d is out of range; expected 2 <= {name} < {MAX_CROSS_SECTION:g} d"
+                )
         if expect_count("seed", self.seed) >= 2**63:
             raise ParameterError(f"seed = {self.seed} is out of range; expected a whole number 0 <= seed < 2^63")
         if not 0 < self.base_area_fraction <= BASE_JAMMING_LIMIT:
-            raise ParameterError(f"base_area_fraction = {self.base_area_fraction:g} is out of range; expected "
-                                 f"0 < base_area_fraction <= {BASE_JAMMING_LIMIT} (random adsorption's jamming limit)")
+            raise ParameterError(
+                f"base_area_fraction = {self.base_area_fraction:g} is out of range; expected "
+                f"0 < base_area_fraction <= {BASE_JAMMING_LIMIT} (random adsorption's jamming limit)"
+            )
         if not 0 < self.loose_fraction <= 0.5:  # a lattice denser than 0.5 leaves no room to jitter
-            raise ParameterError(f"loose_fraction = {self.loose_fraction:g} is out of range; "
-                                 "expected 0 < loose_fraction <= 0.5")
+            raise ParameterError(
+                f"loose_fraction = {self.loose_fraction:g} is out of range; expected 0 < loose_fraction <= 0.5"
+            )
 
 
 @dataclass(frozen=True)
@@ -673,20 +728,43 @@ class ChuteSetup:
             "model": {"source": self.source, "name": self.name},
             "seed": self.settings.seed,
             "si": {
-                "d": u.d, "g": u.g, "m": u.m, "rho_s": self.rho_s, "H0": self.depth * u.d, "K": self.K,
-                "kn": c.kn * u.stiffness, "kt": c.kt * u.stiffness, "gamma_n": c.gamma_n / u.time,
-                "gamma_t": c.gamma_t / u.time, "timestep": c.timestep * u.time, "contact_time": c.contact_time * u.time,
-                "angle": math.radians(self.angle), "prep_angle": math.radians(self.settings.prep_angle),
-                "unit_of_length": u.d, "unit_of_time": u.time, "unit_of_stiffness": u.stiffness,
+                "d": u.d,
+                "g": u.g,
+                "m": u.m,
+                "rho_s": self.rho_s,
+                "H0": self.depth * u.d,
+                "K": self.K,
+                "kn": c.kn * u.stiffness,
+                "kt": c.kt * u.stiffness,
+                "gamma_n": c.gamma_n / u.time,
+                "gamma_t": c.gamma_t / u.time,
+                "timestep": c.timestep * u.time,
+                "contact_time": c.contact_time * u.time,
+                "angle": math.radians(self.angle),
+                "prep_angle": math.radians(self.settings.prep_angle),
+                "unit_of_length": u.d,
+                "unit_of_time": u.time,
+                "unit_of_stiffness": u.stiffness,
                 "unit_of_energy": u.m * u.g * u.d,
             },
             "reduced": {
-                "K": self.K / u.stiffness, **c.to_dict(), "depth": self.depth, "nu0": self.nu0,
-                "angle_deg": self.angle, "flow_grains": self.flow_grains,
+                "K": self.K / u.stiffness,
+                **c.to_dict(),
+                "depth": self.depth,
+                "nu0": self.nu0,
+                "angle_deg": self.angle,
+                "flow_grains": self.flow_grains,
                 **{k: v for k, v in asdict(self.settings).items() if k not in ("angle", "seed")},
             },
-            "units": {"length": "d", "time": "sqrt(d/g)", "stiffness": "m g/d", "damping": "sqrt(g/d)",
-                      "energy": "m g d", "velocity": "sqrt(g d)", "angles": "deg"},
+            "units": {
+                "length": "d",
+                "time": "sqrt(d/g)",
+                "stiffness": "m g/d",
+                "damping": "sqrt(g/d)",
+                "energy": "m g d",
+                "velocity": "sqrt(g d)",
+                "angles": "deg",
+            },
         }
 
 
@@ -702,8 +780,9 @@ def _model_restitution(model) -> float | None:
     return float(q.value(model))
 
 
-def chute_setup(model_file, settings: ChuteSettings | None = None, *, stiffness: Any = None,
-                restitution: float | None = None) -> ChuteSetup:
+def chute_setup(
+    model_file, settings: ChuteSettings | None = None, *, stiffness: Any = None, restitution: float | None = None
+) -> ChuteSetup:
     """The chute flow of a model file: its grains, depth, steady volume
     fraction, inclination, contact stiffness ``K`` and restitution ``e``.
 
@@ -746,14 +825,17 @@ def chute_setup(model_file, settings: ChuteSettings | None = None, *, stiffness:
     for name in ("d", "rho_s", "g", "H0", "nu0", "phi"):
         value = model.number(name)
         if value is None:
-            raise ParameterError(f"{source}: the layer quantity {name} is not given (or left symbolic); a deck needs it")
+            raise ParameterError(
+                f"{source}: the layer quantity {name} is not given (or left symbolic); a deck needs it"
+            )
         values[name] = value
     if stiffness is None:
         try:
             q = model.quantity("K", role="contact stiffness")
         except GranoscError:
-            raise ParameterError(f"{source}: no law has a contact stiffness K; give one (--stiffness '2e5 mg/d')") \
-                from None
+            raise ParameterError(
+                f"{source}: no law has a contact stiffness K; give one (--stiffness '2e5 mg/d')"
+            ) from None
         try:
             K = float(q.value(model))
         except TypeError:
@@ -766,9 +848,18 @@ def chute_setup(model_file, settings: ChuteSettings | None = None, *, stiffness:
     angle = settings.angle if settings.angle is not None else math.degrees(values["phi"])
     settings = replace(settings, angle=angle)
     contact = contact_parameters(dem_normal_stiffness(K, units), _restitution(e))
-    return ChuteSetup(source=source, name=model_file.name or source, units=units, rho_s=values["rho_s"], K=K,
-                      depth=values["H0"] / values["d"], nu0=values["nu0"], angle=angle, contact=contact,
-                      settings=settings)
+    return ChuteSetup(
+        source=source,
+        name=model_file.name or source,
+        units=units,
+        rho_s=values["rho_s"],
+        K=K,
+        depth=values["H0"] / values["d"],
+        nu0=values["nu0"],
+        angle=angle,
+        contact=contact,
+        settings=settings,
+    )
 
 
 # -- the grains: a bumpy base and a loose packing -----------------------------------------------------------
@@ -805,9 +896,11 @@ def bumpy_base(length: float, width: float, area_fraction: float, rng: np.random
     tries = 0
     while grid.placed < count:
         if tries > BASE_TRIES_PER_GRAIN * count:
-            raise ParameterError(f"base_area_fraction = {area_fraction:g}: random adsorption placed {grid.placed} of "
-                                 f"{count} base grains in {tries} tries on {length:g} d x {width:g} d; "
-                                 "expected a smaller fraction")
+            raise ParameterError(
+                f"base_area_fraction = {area_fraction:g}: random adsorption placed {grid.placed} of "
+                f"{count} base grains in {tries} tries on {length:g} d x {width:g} d; "
+                "expected a smaller fraction"
+            )
         candidates = rng.random((BASE_BATCH, 2)) * grid.box
         tries += BASE_BATCH
         # in the order drawn, each must clear those accepted before it (also those of this batch)
@@ -861,8 +954,9 @@ class _BaseGrid:
         self.placed += 1
 
 
-def loose_packing(count: int, length: float, width: float, bottom: float, fraction: float,
-                  rng: np.random.Generator) -> np.ndarray:
+def loose_packing(
+    count: int, length: float, width: float, bottom: float, fraction: float, rng: np.random.Generator
+) -> np.ndarray:
     """Centres ``(x, y, z)`` (d) of ``count`` grains of diameter 1 in a loose
     random packing above ``bottom``: a lattice of volume fraction ``fraction``
     that fits the periodic cross-section (looser where the cross-section fits
@@ -906,7 +1000,7 @@ def loose_packing(count: int, length: float, width: float, bottom: float, fracti
     full, rest = divmod(count, per_layer)
     chosen = sites[: full * per_layer]
     if rest:
-        top = sites[full * per_layer: (full + 1) * per_layer]
+        top = sites[full * per_layer : (full + 1) * per_layer]
         chosen = np.vstack([chosen, top[np.sort(rng.choice(per_layer, rest, replace=False))]])
     return chosen + rng.uniform(-jitter, jitter, size=chosen.shape)  # jitter broadcast per axis
 
@@ -915,8 +1009,8 @@ def loose_packing(count: int, length: float, width: float, bottom: float, fracti
 class _Layout:
     """The grains and the box of a deck (reduced units)."""
 
-    base: np.ndarray        # (n, 3)
-    flow: np.ndarray        # (N, 3)
+    base: np.ndarray  # (n, 3)
+    flow: np.ndarray  # (N, 3)
     velocities: np.ndarray  # (N, 3)
     box: tuple[float, float, float, float, float, float]
 
@@ -944,10 +1038,19 @@ def _g(x: float) -> str:
 def _data_text(setup: ChuteSetup, layout: _Layout) -> str:
     xlo, xhi, ylo, yhi, zlo, zhi = layout.box
     n_base, n_flow = len(layout.base), len(layout.flow)
-    lines = [f"LAMMPS data file: granosc dem deck, {setup.name}, seed {setup.settings.seed}", "",
-             f"{n_base + n_flow} atoms", "2 atom types", "",
-             f"{_g(xlo)} {_g(xhi)} xlo xhi", f"{_g(ylo)} {_g(yhi)} ylo yhi", f"{_g(zlo)} {_g(zhi)} zlo zhi", "",
-             "Atoms # sphere", ""]
+    lines = [
+        f"LAMMPS data file: granosc dem deck, {setup.name}, seed {setup.settings.seed}",
+        "",
+        f"{n_base + n_flow} atoms",
+        "2 atom types",
+        "",
+        f"{_g(xlo)} {_g(xhi)} xlo xhi",
+        f"{_g(ylo)} {_g(yhi)} ylo yhi",
+        f"{_g(zlo)} {_g(zhi)} zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
     density = _g(UNIT_DENSITY)
     # flowing grains first (ids 1..N), then the base
     for i, (x, y, z) in enumerate(layout.flow, start=1):
@@ -964,10 +1067,10 @@ def _data_text(setup: ChuteSetup, layout: _Layout) -> str:
 
 @dataclass(frozen=True)
 class _Steps:
-    prep: int            # the step the preparation ends at
-    total: int           # the step the run ends at
-    sample: int          # steps between samples
-    restart: int         # steps between restart files
+    prep: int  # the step the preparation ends at
+    total: int  # the step the run ends at
+    sample: int  # steps between samples
+    restart: int  # steps between restart files
 
 
 def _steps(setup: ChuteSetup) -> _Steps:
@@ -1040,7 +1143,8 @@ def _deck_text(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> str:
         lines.append(f'print           "{RESTART_MARKER} {restart_file(index)} {end}"')
         segments.append("\n".join(lines))
         start = end
-    return f"""\
+    return (
+        f"""\
 # granosc dem deck: chute flow of {setup.name} ({setup.source})
 # written by granosc {__version__} for LAMMPS {LAMMPS_VERSION} (GRANULAR package); run in this directory:
 #   granosc dem run .   (progress, resumable)   or   lmp -in {DECK_FILE}   or   mpirun -np 2 lmp -in {DECK_FILE}
@@ -1124,7 +1228,10 @@ if "${{resume_from}} > 0" then "jump SELF {SEGMENT_LABEL}${{resume_from}}"
 
 # segments of restart_every steps, each a run to an absolute step and a restart file (a resumed run rebuilds
 # its neighbour lists where the uninterrupted one does: at the start of each segment)
-""" + "\n\n".join(segments) + "\n"
+"""
+        + "\n\n".join(segments)
+        + "\n"
+    )
 
 
 def _meta(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> dict[str, Any]:
@@ -1134,31 +1241,47 @@ def _meta(setup: ChuteSetup, layout: _Layout, steps: _Steps) -> dict[str, Any]:
     meta["reduced"].update(base_grains=len(layout.base), box=list(layout.box))
     meta.update(
         granosc=__version__,
-        lammps={"version": LAMMPS_VERSION, "package": "GRANULAR", "pair_style": "gran/hooke/history",
-                "command": f"lmp -in {DECK_FILE}"},
-        steps={"prep_end": steps.prep, "total": steps.total, "sample_every": steps.sample,
-               "restart_every": steps.restart},
+        lammps={
+            "version": LAMMPS_VERSION,
+            "package": "GRANULAR",
+            "pair_style": "gran/hooke/history",
+            "command": f"lmp -in {DECK_FILE}",
+        },
+        steps={
+            "prep_end": steps.prep,
+            "total": steps.total,
+            "sample_every": steps.sample,
+            "restart_every": steps.restart,
+        },
         mapping={
             "stiffness": f"kn = K / ({PAPER_STIFFNESS_PER_OVERLAP:g} m g/d): the paper's K is per grain deflection "
-                         "(half the pair's overlap), twice the DEM overlap stiffness",
+            "(half the pair's overlap), twice the DEM overlap stiffness",
             "tangential_stiffness": "kt = 2/7 kn",
             "damping": "gamma_n = 2 L sqrt(kn/m_eff) / sqrt(pi^2 + L^2), L = -ln e, m_eff = m/2 (two free grains): "
-                       "e = exp(-gamma_n t_c/2), t_c = pi / sqrt(kn/m_eff - gamma_n^2/4), for LAMMPS's "
-                       "F_n = kn delta - m_eff gamma_n v_n",
+            "e = exp(-gamma_n t_c/2), t_c = pi / sqrt(kn/m_eff - gamma_n^2/4), for LAMMPS's "
+            "F_n = kn delta - m_eff gamma_n v_n",
             "tangential_damping": "gamma_t = gamma_n / 2",
             "friction": f"mu = {setup.contact.friction:g} (Silbert et al. 2001)",
             "timestep": f"dt = t_c / {STEPS_PER_CONTACT}",
             "volume_fraction": "nu = (pi/6) n, n the number density of a slab in slabs.dat (1/d^3)",
         },
-        outputs={"series": {"file": SERIES_FILE, "columns": ["step", *SERIES_COLUMNS]},
-                 "slabs": {"file": SLABS_FILE, "slab_width": SLAB_WIDTH, "columns": ["chunk", "coord", "count",
-                                                                                     "density_number", "vx"]},
-                 "restarts": list(RESTART_FILES), "stage_restarts": list(STAGE_RESTARTS)},
-        resume={"segment_ends": list(segment_ends(steps.prep, steps.total, steps.restart)),
-                "marker": f"{RESTART_MARKER} FILE STEP (printed once a segment's restart file is written)",
-                "command": f"lmp -in {DECK_FILE} -var resume_from STEP -var restart_file FILE "
-                           "-var series_file F1 -var slabs_file F2 (granosc dem run does it, and stitches F1, F2 "
-                           f"into {SERIES_FILE}, {SLABS_FILE} by step)"},
+        outputs={
+            "series": {"file": SERIES_FILE, "columns": ["step", *SERIES_COLUMNS]},
+            "slabs": {
+                "file": SLABS_FILE,
+                "slab_width": SLAB_WIDTH,
+                "columns": ["chunk", "coord", "count", "density_number", "vx"],
+            },
+            "restarts": list(RESTART_FILES),
+            "stage_restarts": list(STAGE_RESTARTS),
+        },
+        resume={
+            "segment_ends": list(segment_ends(steps.prep, steps.total, steps.restart)),
+            "marker": f"{RESTART_MARKER} FILE STEP (printed once a segment's restart file is written)",
+            "command": f"lmp -in {DECK_FILE} -var resume_from STEP -var restart_file FILE "
+            "-var series_file F1 -var slabs_file F2 (granosc dem run does it, and stitches F1, F2 "
+            f"into {SERIES_FILE}, {SLABS_FILE} by step)",
+        },
     )
     return meta
 
@@ -1210,10 +1333,17 @@ class Deck:
         >>> deck.to_dict()["total_steps"] > deck.to_dict()["prep_steps"]
         True
         """
-        return {"directory": str(self.directory), "files": [str(f) for f in self.files],
-                **self.setup.to_dict(), "base_grains": self.base_grains, "flow_grains": self.flow_grains,
-                "prep_steps": self.prep_steps, "total_steps": self.total_steps, "sample_every": self.sample_every,
-                "restart_every": self.restart_every}
+        return {
+            "directory": str(self.directory),
+            "files": [str(f) for f in self.files],
+            **self.setup.to_dict(),
+            "base_grains": self.base_grains,
+            "flow_grains": self.flow_grains,
+            "prep_steps": self.prep_steps,
+            "total_steps": self.total_steps,
+            "sample_every": self.sample_every,
+            "restart_every": self.restart_every,
+        }
 
 
 def write_deck(setup: ChuteSetup, out, *, force: bool = False, inputs=()) -> Deck:
@@ -1254,13 +1384,24 @@ def write_deck(setup: ChuteSetup, out, *, force: bool = False, inputs=()) -> Dec
     steps = _steps(setup)
     directory = OutputDir(out, force=force, inputs=inputs)
     files = []
-    for name, text in ((DECK_FILE, _deck_text(setup, layout, steps)), (DATA_FILE, _data_text(setup, layout)),
-                       (META_FILE, json.dumps(_meta(setup, layout, steps), indent=2, allow_nan=False) + "\n")):
+    for name, text in (
+        (DECK_FILE, _deck_text(setup, layout, steps)),
+        (DATA_FILE, _data_text(setup, layout)),
+        (META_FILE, json.dumps(_meta(setup, layout, steps), indent=2, allow_nan=False) + "\n"),
+    ):
         files.append(write_text(directory.file(name), text))
     directory.finish()
-    return Deck(directory=Path(out), files=tuple(files), setup=setup, base_grains=len(layout.base),
-                flow_grains=len(layout.flow), prep_steps=steps.prep, total_steps=steps.total,
-                sample_every=steps.sample, restart_every=steps.restart)
+    return Deck(
+        directory=Path(out),
+        files=tuple(files),
+        setup=setup,
+        base_grains=len(layout.base),
+        flow_grains=len(layout.flow),
+        prep_steps=steps.prep,
+        total_steps=steps.total,
+        sample_every=steps.sample,
+        restart_every=steps.restart,
+    )
 
 
 # -- reading a deck back ------------------------------------------------------------------------------------
@@ -1344,7 +1485,7 @@ def _angle(tokens: list[str], where: str) -> float:
     """The inclination (deg) of ``fix ID group gravity 1.0 vector gx gy gz``."""
     try:
         at = tokens.index("vector")
-        gx, _, gz = (float(t) for t in tokens[at + 1: at + 4])
+        gx, _, gz = (float(t) for t in tokens[at + 1 : at + 4])
     except (ValueError, IndexError):
         raise ConfigError(f"{where}: a gravity fix granosc did not write: {clip(' '.join(tokens))}") from None
     # the sine and cosine written carry the angle to about 1e-15; rounding at 1e-10 deg gives back the number given
@@ -1427,8 +1568,7 @@ def read_deck(path) -> DeckReadback:
             timestep = float(tokens[1])
         elif head == "read_data":
             data = path.parent / tokens[1]
-    needed = {"pair_style gran/hooke/history": pair, "fix wall/gran": floor, "timestep": timestep,
-              "read_data": data}
+    needed = {"pair_style gran/hooke/history": pair, "fix wall/gran": floor, "timestep": timestep, "read_data": data}
     missing = [name for name, value in needed.items() if value is None]
     if len(angles) != 2:
         missing.append("two gravity fixes (preparation, target)")
@@ -1443,18 +1583,34 @@ def read_deck(path) -> DeckReadback:
         damp = int(pair[5])
         floor_values = tuple(float(t) for t in floor)
         numbers = {k: float(v) for k, v in variables.items() if k in ("H0", "nu0")}
-        counts = {k: int(variables[k]) for k in ("seed", "prep_steps", "total_steps", "sample_every",
-                                                 "restart_every")}
+        counts = {k: int(variables[k]) for k in ("seed", "prep_steps", "total_steps", "sample_every", "restart_every")}
     except (ValueError, IndexError):
-        raise ConfigError(f"{path}: a number granosc did not write in its pair_style, wall/gran or variables") \
-            from None
+        raise ConfigError(f"{path}: a number granosc did not write in its pair_style, wall/gran or variables") from None
     box, base, flow = _data_file(data)
-    return DeckReadback(kn=kn, kt=kt, gamma_n=gamma_n, gamma_t=gamma_t, friction=mu, tangential_damping=damp == 1,
-                        floor=floor_values, timestep=timestep, prep_angle=angles[0], angle=angles[1],
-                        depth=numbers["H0"], nu0=numbers["nu0"], seed=counts["seed"], box=box, base=base,
-                        flow=flow, flow_grains=len(flow), prep_steps=counts["prep_steps"], total_steps=counts["total_steps"],
-                        sample_every=counts["sample_every"], restart_every=counts["restart_every"],
-                        resumable=_RESUME_BRANCH.search(text) is not None)
+    return DeckReadback(
+        kn=kn,
+        kt=kt,
+        gamma_n=gamma_n,
+        gamma_t=gamma_t,
+        friction=mu,
+        tangential_damping=damp == 1,
+        floor=floor_values,
+        timestep=timestep,
+        prep_angle=angles[0],
+        angle=angles[1],
+        depth=numbers["H0"],
+        nu0=numbers["nu0"],
+        seed=counts["seed"],
+        box=box,
+        base=base,
+        flow=flow,
+        flow_grains=len(flow),
+        prep_steps=counts["prep_steps"],
+        total_steps=counts["total_steps"],
+        sample_every=counts["sample_every"],
+        restart_every=counts["restart_every"],
+        resumable=_RESUME_BRANCH.search(text) is not None,
+    )
 
 
 #: The resume branch of a deck :func:`write_deck` writes (an older deck has none).
@@ -1492,8 +1648,10 @@ def read_meta(directory, pick):
     try:
         return pick(json.loads(text))
     except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem "
-                          "deck wrote") from None
+        raise ConfigError(
+            f"{path}: not JSON ({exc.msg}, line {exc.lineno}); expected the deck.json granosc dem deck wrote"
+        ) from None
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise ConfigError(f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote") \
-            from None
+        raise ConfigError(
+            f"{path}: no usable {clip(exc)} in it; expected the deck.json granosc dem deck wrote"
+        ) from None

@@ -99,8 +99,14 @@ def _free_quantity(model, name: str) -> _Free:
     if rule is not None and bare in numeric and (name.startswith(CONTRACTION_PREFIX) or not _resolves(model, name)):
         rel = model.registry.relation(rule.relation)
         p = next(p for p in rel.parameters if p.name == bare)
-        return _Free(CONTRACTION_PREFIX + bare, _inside(p.lower, p.lower_open, False),
-                     _inside(p.upper, p.upper_open, True), p.unit, float(inputs[bare]), contraction=True)
+        return _Free(
+            CONTRACTION_PREFIX + bare,
+            _inside(p.lower, p.lower_open, False),
+            _inside(p.upper, p.upper_open, True),
+            p.unit,
+            float(inputs[bare]),
+            contraction=True,
+        )
     try:
         q = model.quantity(name, role="quantity to fit")
     except GranoscError as exc:
@@ -108,15 +114,17 @@ def _free_quantity(model, name: str) -> _Free:
             derived = getattr(law, "derived", None) or {}
             if bare.split(".")[-1] in derived and (bare == bare.split(".")[-1] or bare.startswith(law.label + ".")):
                 given = ", ".join(p.name for p in law.construction.parameters)
-                raise ParameterError(f"--free {name}: {law.label}.{bare.split('.')[-1]} is derived by the "
-                                     f"{law.spec.name} law's {law.construction.name!r} construction from {given}, "
-                                     "not a parameter; free one of those (the cubic's nu_rcp sets the kinetic slope "
-                                     "its C1 is calibrated from), or state the law by a construction that has it"
-                                     ) from None
+                raise ParameterError(
+                    f"--free {name}: {law.label}.{bare.split('.')[-1]} is derived by the "
+                    f"{law.spec.name} law's {law.construction.name!r} construction from {given}, "
+                    "not a parameter; free one of those (the cubic's nu_rcp sets the kinetic slope "
+                    "its C1 is calibrated from), or state the law by a construction that has it"
+                ) from None
         if not isinstance(exc, UnknownNameError):
             raise
-        raise unknown_name("quantity to fit", name, [*_known(model), *(CONTRACTION_PREFIX + k for k in numeric)]) \
-            from None
+        raise unknown_name(
+            "quantity to fit", name, [*_known(model), *(CONTRACTION_PREFIX + k for k in numeric)]
+        ) from None
     value = q.value(model)
     try:
         value = float(value)
@@ -148,7 +156,7 @@ def _with_free(model, free: list[_Free], values) -> Any:
     rule_values = {}
     for f, v in zip(free, values, strict=True):
         if f.contraction:
-            rule_values[f.name[len(CONTRACTION_PREFIX):]] = float(v)
+            rule_values[f.name[len(CONTRACTION_PREFIX) :]] = float(v)
         else:
             model = model.with_parameter(f.name, float(v))
     if rule_values:
@@ -207,14 +215,21 @@ class FitParameter:
         >>> FitParameter("K", 1.0, None, 1.0, 0.0, math.inf, "N/m").to_dict()["upper"] is None
         True
         """
+
         def finite(x):
             return x if x is None or math.isfinite(x) else "inf"
 
-        return {"name": self.name, "value": self.value, "uncertainty": finite(self.uncertainty),
-                "measurement_uncertainty": finite(self.measurement_uncertainty), "initial": self.initial,
-                "lower": self.lower if math.isfinite(self.lower) else None,
-                "upper": self.upper if math.isfinite(self.upper) else None, "unit": self.unit,
-                "at_bound": self.at_bound}
+        return {
+            "name": self.name,
+            "value": self.value,
+            "uncertainty": finite(self.uncertainty),
+            "measurement_uncertainty": finite(self.measurement_uncertainty),
+            "initial": self.initial,
+            "lower": self.lower if math.isfinite(self.lower) else None,
+            "upper": self.upper if math.isfinite(self.upper) else None,
+            "unit": self.unit,
+            "at_bound": self.at_bound,
+        }
 
 
 @dataclass(frozen=True)
@@ -255,8 +270,14 @@ class FitResidual:
         >>> FitResidual("r", "amplitude", 1.0, 0.1, 1.0, 0.0).to_dict()["quantity"]
         'amplitude'
         """
-        return {"directory": self.directory, "quantity": self.quantity, "measured": self.measured,
-                "sigma": self.sigma, "model": self.model, "residual": self.residual}
+        return {
+            "directory": self.directory,
+            "quantity": self.quantity,
+            "measured": self.measured,
+            "sigma": self.sigma,
+            "model": self.model,
+            "residual": self.residual,
+        }
 
 
 @dataclass(frozen=True)
@@ -326,11 +347,21 @@ class FitResult:
         >>> FitResult("m", [], [], 0.0, 1, 1, True, 1, "ok", 3, "start", "x").to_dict()["converged"]
         True
         """
-        return {"source": self.source, "parameters": [p.to_dict() for p in self.parameters],
-                "residuals": [r.to_dict() for r in self.residuals], "chi_squared": self.chi_squared,
-                "data": self.data, "dof": self.dof, "exactly_determined": self.exactly_determined,
-                "converged": self.converged, "status": self.status, "message": self.message,
-                "evaluations": self.evaluations, "match": self.match, "sensitivities": self.sensitivities}
+        return {
+            "source": self.source,
+            "parameters": [p.to_dict() for p in self.parameters],
+            "residuals": [r.to_dict() for r in self.residuals],
+            "chi_squared": self.chi_squared,
+            "data": self.data,
+            "dof": self.dof,
+            "exactly_determined": self.exactly_determined,
+            "converged": self.converged,
+            "status": self.status,
+            "message": self.message,
+            "evaluations": self.evaluations,
+            "match": self.match,
+            "sensitivities": self.sensitivities,
+        }
 
     def report(self) -> list[str]:
         """The lines ``granosc fit`` prints.
@@ -340,28 +371,48 @@ class FitResult:
         >>> FitResult("m", [], [], 0.0, 1, 1, True, 1, "ok", 3, "start", "x").report()[0]
         'fit of m to 1 datum (prediction start), 0 parameters: converged after 3 evaluations (ok)'
         """
-        out = [(f"fit of {self.source} to {self.data} {'datum' if self.data == 1 else 'data'} (prediction "
-               f"{self.match}), {len(self.parameters)} parameter{'' if len(self.parameters) == 1 else 's'}: "
-               f"{'converged' if self.converged else 'did not converge'} after {self.evaluations} evaluations "
-               f"({self.message})")]
+        out = [
+            (
+                f"fit of {self.source} to {self.data} {'datum' if self.data == 1 else 'data'} (prediction "
+                f"{self.match}), {len(self.parameters)} parameter{'' if len(self.parameters) == 1 else 's'}: "
+                f"{'converged' if self.converged else 'did not converge'} after {self.evaluations} evaluations "
+                f"({self.message})"
+            )
+        ]
         for p in self.parameters:
-            unc = ("exactly determined: no uncertainty" if p.uncertainty is None
-                   else f"+- {p.uncertainty:.3g} (+- {p.measurement_uncertainty:.3g} from the data's sigmas alone)")
+            unc = (
+                "exactly determined: no uncertainty"
+                if p.uncertainty is None
+                else f"+- {p.uncertainty:.3g} (+- {p.measurement_uncertainty:.3g} from the data's sigmas alone)"
+            )
             if p.at_bound:
                 unc += ", at a bound of its range"
-            out.append(f"  {p.name} = {p.value:.6g} {unc} {p.unit if p.unit != '1' else ''}".rstrip()
-                       + f" (model's {p.initial:.6g}; range {p.lower:.6g} to {p.upper:.6g})")
-        out.append(f"residuals ((model - DEM) / sigma), chi^2 = {self.chi_squared:.4g} over {self.dof} degrees of "
-                   "freedom:")
+            out.append(
+                f"  {p.name} = {p.value:.6g} {unc} {p.unit if p.unit != '1' else ''}".rstrip()
+                + f" (model's {p.initial:.6g}; range {p.lower:.6g} to {p.upper:.6g})"
+            )
+        out.append(
+            f"residuals ((model - DEM) / sigma), chi^2 = {self.chi_squared:.4g} over {self.dof} degrees of freedom:"
+        )
         for r in self.residuals:
-            out.append(f"  {r.directory}: {r.quantity}: DEM {r.measured:.5g} +- {r.sigma:.2g}, model {r.model:.5g}, "
-                       f"residual {r.residual:+.3g}")
+            out.append(
+                f"  {r.directory}: {r.quantity}: DEM {r.measured:.5g} +- {r.sigma:.2g}, model {r.model:.5g}, "
+                f"residual {r.residual:+.3g}"
+            )
         out.append(f"sensitivities: {self.sensitivities}")
         return out
 
 
-def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: str = "start",
-             max_evaluations: int = MAX_EVALUATIONS, false_alarm: float = FALSE_ALARM) -> FitResult:
+def fit_runs(
+    directories,
+    model_file,
+    free,
+    *,
+    amplitudes: bool = True,
+    match: str = "start",
+    max_evaluations: int = MAX_EVALUATIONS,
+    false_alarm: float = FALSE_ALARM,
+) -> FitResult:
     """Least-squares calibration of the quantities ``free`` of ``model_file``'s
     model to the DEM runs in ``directories`` (module notes).
 
@@ -413,8 +464,10 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
         conditions = deck_conditions(directory)
         line = dem_line(analyse_run(directory, false_alarm=false_alarm))
         if not line.significant:
-            raise AnalysisError(f"{directory}: the DEM run has no significant line in nu({line.band[0]:g}-"
-                                f"{line.band[1]:g} d); a fit needs one in every run (let the run go on, or leave it out)")
+            raise AnalysisError(
+                f"{directory}: the DEM run has no significant line in nu({line.band[0]:g}-"
+                f"{line.band[1]:g} d); a fit needs one in every run (let the run go on, or leave it out)"
+            )
         model, _ = model_at_deck(model_file, conditions)
         runs.append((str(directory), conditions, line, model))
     if not runs:
@@ -466,8 +519,15 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
                 r.append((_model_amplitude(a) - measured) / sigma)
         return np.array(r)
 
-    solution = least_squares(residuals, x0, bounds=([f.lower for f in frees], [f.upper for f in frees]),
-                             jac="2-point", diff_step=FD_STEP, x_scale="jac", max_nfev=max_evaluations)
+    solution = least_squares(
+        residuals,
+        x0,
+        bounds=([f.lower for f in frees], [f.upper for f in frees]),
+        jac="2-point",
+        diff_step=FD_STEP,
+        x_scale="jac",
+        max_nfev=max_evaluations,
+    )
     r = solution.fun
     chi2 = float(r @ r)
     dof = data - len(frees)
@@ -481,9 +541,10 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
             uncertainties = [float(math.sqrt(v * chi2 / dof)) if v >= 0 else math.inf for v in inverse]
         except np.linalg.LinAlgError:
             uncertainties = unscaled = [math.inf] * len(frees)  # a quantity the data do not constrain
-    params = [FitParameter(f.name, float(v), u, f.initial, f.lower, f.upper, f.unit, m, bool(active))
-              for f, v, u, m, active in zip(frees, solution.x, uncertainties, unscaled, solution.active_mask,
-                                            strict=True)]
+    params = [
+        FitParameter(f.name, float(v), u, f.initial, f.lower, f.upper, f.unit, m, bool(active))
+        for f, v, u, m, active in zip(frees, solution.x, uncertainties, unscaled, solution.active_mask, strict=True)
+    ]
     side = model_side(solution.x)
     out_r = []
     for (f, a), (directory, _, line, _) in zip(side, runs, strict=True):
@@ -493,9 +554,19 @@ def fit_runs(directories, model_file, free, *, amplitudes: bool = True, match: s
             measured, sigma = _measured(line.amplitude, line.amplitude_uncertainty, line)
             a = _model_amplitude(a)
             out_r.append(FitResidual(directory, "amplitude", measured, sigma, a, (a - measured) / sigma))
-    return FitResult(source=model_file.source, parameters=params, residuals=out_r, chi_squared=chi2, data=data,
-                     dof=dof, converged=bool(solution.status > 0), status=int(solution.status),
-                     message=str(solution.message), evaluations=int(solution.nfev), match=match,
-                     sensitivities=f"finite differences of the model's exact orbit (2-point, relative step "
-                                   f"{FD_STEP:g}); the compiled model's own derivatives are not available for "
-                                   "law parameters")
+    return FitResult(
+        source=model_file.source,
+        parameters=params,
+        residuals=out_r,
+        chi_squared=chi2,
+        data=data,
+        dof=dof,
+        converged=bool(solution.status > 0),
+        status=int(solution.status),
+        message=str(solution.message),
+        evaluations=int(solution.nfev),
+        match=match,
+        sensitivities=f"finite differences of the model's exact orbit (2-point, relative step "
+        f"{FD_STEP:g}); the compiled model's own derivatives are not available for "
+        "law parameters",
+    )

@@ -259,12 +259,11 @@ def split(text: str, *, chunked: bool) -> Split:
                 problem = (i + 1, wrong)
                 break
             count = int(tokens[1])
-            rows = lines[i + 1: i + 1 + count]
+            rows = lines[i + 1 : i + 1 + count]
             if len(rows) < count:  # the run is writing this block
                 cut = True
                 break
-            wrong_row = next(((k, w) for k, row in enumerate(rows) if (w := _row_problem(row.split(), width))),
-                             None)
+            wrong_row = next(((k, w) for k, row in enumerate(rows) if (w := _row_problem(row.split(), width))), None)
             if wrong_row is not None:
                 problem = (i + 2 + wrong_row[0], wrong_row[1])
                 break
@@ -281,9 +280,16 @@ def split(text: str, *, chunked: bool) -> Split:
             block = (line,)
         samples.append(Sample(step=int(tokens[0]), line=i, lines=block))
         i += len(block)
-    return Split(header="".join(lines[:header_lines]), header_lines=header_lines,
-                 names=None if names is None else tuple(names), samples=tuple(samples), lines=total, cut=cut,
-                 problem=problem, unnamed=unnamed)
+    return Split(
+        header="".join(lines[:header_lines]),
+        header_lines=header_lines,
+        names=None if names is None else tuple(names),
+        samples=tuple(samples),
+        lines=total,
+        cut=cut,
+        problem=problem,
+        unnamed=unnamed,
+    )
 
 
 # -- the samples as written: for stitching --------------------------------------------------------------------
@@ -354,8 +360,9 @@ def read_blocks(text: str, *, chunked: bool) -> Blocks:
         if sample.line != at:  # after a blank or comment line: not in one stretch with the header
             break
         if steps and sample.step <= steps[-1]:
-            raise ConfigError(f"step {sample.step} after step {steps[-1]}: not one LAMMPS run's output (its steps "
-                              "rise)")
+            raise ConfigError(
+                f"step {sample.step} after step {steps[-1]}: not one LAMMPS run's output (its steps rise)"
+            )
         steps.append(sample.step)
         texts.append(sample.text)
         at += len(sample.lines)
@@ -458,8 +465,10 @@ def read_ave_time(path) -> AveTime:
     path = Path(path)
     whole = split(read_text(path), chunked=False)
     if whole.unnamed is not None:
-        raise ConfigError(f"{path}: line {whole.unnamed}: a row before the '# TimeStep ...' header; expected a "
-                          "LAMMPS fix ave/time file")
+        raise ConfigError(
+            f"{path}: line {whole.unnamed}: a row before the '# TimeStep ...' header; expected a "
+            "LAMMPS fix ave/time file"
+        )
     if whole.problem is not None:
         raise ConfigError(f"{path}: line {whole.problem[0]}: {whole.problem[1]}")
     if whole.names is None:
@@ -469,8 +478,13 @@ def read_ave_time(path) -> AveTime:
     data = np.array(rows, dtype=float).reshape(len(rows), len(names) + 1)
     keep = _last_per_step(data[:, 0])
     data = data[keep]
-    return AveTime(path=path, names=names, steps=data[:, 0].astype(np.int64),
-                   values={name: data[:, i + 1] for i, name in enumerate(names)}, partial=whole.cut)
+    return AveTime(
+        path=path,
+        names=names,
+        steps=data[:, 0].astype(np.int64),
+        values={name: data[:, i + 1] for i, name in enumerate(names)},
+        partial=whole.cut,
+    )
 
 
 @dataclass(frozen=True)
@@ -586,20 +600,25 @@ def read_ave_chunk(path) -> AveChunk:
         if chunks is None:
             chunks = count
         elif count != chunks:
-            raise ConfigError(f"{path}: line {sample.line + 1}: {count} chunks at step {sample.step}, {chunks} "
-                              "before; expected the same chunks at every step")
+            raise ConfigError(
+                f"{path}: line {sample.line + 1}: {count} chunks at step {sample.step}, {chunks} "
+                "before; expected the same chunks at every step"
+            )
         rows = sample.lines[1:]
         try:
             block = np.array(" ".join(rows).split(), dtype=float)
         except ValueError:
             for k, row in enumerate(rows):  # name the row that is wrong
                 _numbers(row.split(), path, sample.line + 2 + k, width)
-            raise ConfigError(f"{path}: line {sample.line + 2}: the rows of step {sample.step} are not numbers") \
-                from None
+            raise ConfigError(
+                f"{path}: line {sample.line + 2}: the rows of step {sample.step} are not numbers"
+            ) from None
         block = block.reshape(count, width)
         if not np.array_equal(block[:, 0], np.arange(1, count + 1)):
-            raise ConfigError(f"{path}: line {sample.line + 2}: the rows of step {sample.step} are not chunks 1 to "
-                              f"{count} in order; expected a LAMMPS fix ave/chunk file")
+            raise ConfigError(
+                f"{path}: line {sample.line + 2}: the rows of step {sample.step} are not chunks 1 to "
+                f"{count} in order; expected a LAMMPS fix ave/chunk file"
+            )
         steps.append(sample.step)
         blocks.append(block[:, 1:])
     if whole.problem is not None:

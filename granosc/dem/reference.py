@@ -312,8 +312,10 @@ def _json(path: Path, what: str) -> dict[str, Any]:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ConfigError(f"{path}: not {what} (its 'format' is not {FORMAT!r})")
     if data.get("version") != FORMAT_VERSION:
-        raise ConfigError(f"{path}: version {clip(repr(data.get('version')))} of the {FORMAT} format; this granosc "
-                          f"reads version {FORMAT_VERSION}")
+        raise ConfigError(
+            f"{path}: version {clip(repr(data.get('version')))} of the {FORMAT} format; this granosc "
+            f"reads version {FORMAT_VERSION}"
+        )
     return data
 
 
@@ -334,20 +336,31 @@ def _read_run(directory: Path, name: str) -> ReferenceRun:
     for file, record in files.items():
         path = directory / file
         if not path.is_file():
-            raise ConfigError(f"{path}: missing; the DEM reference data set is incomplete (regenerate the run: "
-                              f"{meta.get('commands', {}).get('reference', 'granosc dem reference RUN --out DATASET')})")
+            raise ConfigError(
+                f"{path}: missing; the DEM reference data set is incomplete (regenerate the run: "
+                f"{meta.get('commands', {}).get('reference', 'granosc dem reference RUN --out DATASET')})"
+            )
         try:
             size, digest = int(record["bytes"]), str(record["sha256"])
         except (KeyError, TypeError, ValueError):
             raise ConfigError(f"{directory / RUN_FILE}: files: {file}: no bytes and sha256") from None
         if path.stat().st_size != size or _sha256(path) != digest:
-            raise ConfigError(f"{path}: not the file {RUN_FILE} records ({size} bytes, sha256 {digest[:12]}...): the "
-                              "DEM reference data set is corrupt; regenerate the run with "
-                              f"{meta.get('commands', {}).get('reference', 'granosc dem reference RUN --out DATASET')}")
+            raise ConfigError(
+                f"{path}: not the file {RUN_FILE} records ({size} bytes, sha256 {digest[:12]}...): the "
+                "DEM reference data set is corrupt; regenerate the run with "
+                f"{meta.get('commands', {}).get('reference', 'granosc dem reference RUN --out DATASET')}"
+            )
     try:
-        return ReferenceRun(name=name, path=directory, angle=float(meta["angle_deg"]), kn=float(meta["kn"]),
-                            seed=int(meta["seed"]), lammps=dict(meta["lammps"]), commands=dict(meta["commands"]),
-                            meta=meta)
+        return ReferenceRun(
+            name=name,
+            path=directory,
+            angle=float(meta["angle_deg"]),
+            kn=float(meta["kn"]),
+            seed=int(meta["seed"]),
+            lammps=dict(meta["lammps"]),
+            commands=dict(meta["commands"]),
+            meta=meta,
+        )
     except (KeyError, TypeError, ValueError) as exc:
         raise ConfigError(f"{directory / RUN_FILE}: no usable {clip(exc)} in it") from None
 
@@ -375,8 +388,10 @@ def read_data_set(path=None) -> ReferenceDataSet:
     """  # noqa: E501 (doctest output is one line, as printed)
     root = Path(SHIPPED if path is None else path)
     if not (root / INDEX_FILE).is_file():
-        raise ConfigError(f"{root}: no DEM reference data set (no {INDEX_FILE}); write one with granosc dem reference "
-                          f"RUN --out {root}")
+        raise ConfigError(
+            f"{root}: no DEM reference data set (no {INDEX_FILE}); write one with granosc dem reference "
+            f"RUN --out {root}"
+        )
     index = _json(root / INDEX_FILE, "the index of a DEM reference data set (granosc dem reference)")
     names = index.get("runs")
     if not isinstance(names, list) or not all(isinstance(n, str) and NAME_PATTERN.match(n) for n in names):
@@ -385,8 +400,9 @@ def read_data_set(path=None) -> ReferenceDataSet:
     for name in names:
         directory = root / name
         if not directory.is_dir():
-            raise ConfigError(f"{directory}: listed in {INDEX_FILE} but missing; the DEM reference data set is "
-                              "incomplete")
+            raise ConfigError(
+                f"{directory}: listed in {INDEX_FILE} but missing; the DEM reference data set is incomplete"
+            )
         runs.append(_read_run(directory, name))
     return ReferenceDataSet(path=root, runs=tuple(runs))
 
@@ -417,8 +433,9 @@ def unpacked(run: ReferenceRun) -> Iterator[Path]:
                 with gzip.open(source, "rb") as fh, open(where / name, "wb") as out:
                     shutil.copyfileobj(fh, out)
             except (OSError, EOFError, zlib.error) as exc:
-                raise ConfigError(f"{source}: not a gzip file that decompresses ({clip(exc)}); the DEM reference "
-                                  "data set is corrupt") from None
+                raise ConfigError(
+                    f"{source}: not a gzip file that decompresses ({clip(exc)}); the DEM reference data set is corrupt"
+                ) from None
         yield where
 
 
@@ -456,8 +473,10 @@ def _series_text(path: Path) -> tuple[str, int]:
     series = read_ave_time(path)
     missing = [n for n in SERIES_COLUMNS if n not in series.names]
     if missing:
-        raise ConfigError(f"{path}: no column {', '.join(missing)}; it has {', '.join(series.names)} (not a series "
-                          "granosc dem deck asked for)")
+        raise ConfigError(
+            f"{path}: no column {', '.join(missing)}; it has {', '.join(series.names)} (not a series "
+            "granosc dem deck asked for)"
+        )
     columns = [series.values[n] for n in SERIES_COLUMNS]
     rows = [" ".join([str(int(step)), *(repr(float(c[i])) for c in columns)]) for i, step in enumerate(series.steps)]
     head = ["# Time-averaged data for fix series", "# TimeStep " + " ".join(SERIES_COLUMNS)]
@@ -474,8 +493,10 @@ def _kept_slabs(coords: np.ndarray, width: float, heights: Sequence[float], path
         z = float(z)
         inside = np.flatnonzero((coords - half <= z) & (z < coords + half))
         if not math.isfinite(z) or inside.size == 0:
-            raise ParameterError(f"slab height {z:g} d: no slab of {path} holds it (slabs from {coords[0] - half:g} to "
-                                 f"{coords[-1] + half:g} d); expected a height inside the layer")
+            raise ParameterError(
+                f"slab height {z:g} d: no slab of {path} holds it (slabs from {coords[0] - half:g} to "
+                f"{coords[-1] + half:g} d); expected a height inside the layer"
+            )
         keep.add(int(inside[0]))
     return sorted(keep)
 
@@ -490,20 +511,27 @@ def _slabs_text(path: Path, width: float, heights: Sequence[float]) -> tuple[str
     kept = _kept_slabs(coords, width, heights, path)
     columns = [slabs.column(n)[:, kept] for n in SLAB_COLUMNS]
     count = slabs.column("Ncount")[:, kept]
-    lines = ["# Chunk-averaged data for fix slabs and group flow", "# Timestep Number-of-chunks Total-count",
-             "# Chunk " + " ".join(SLAB_COLUMNS)]
+    lines = [
+        "# Chunk-averaged data for fix slabs and group flow",
+        "# Timestep Number-of-chunks Total-count",
+        "# Chunk " + " ".join(SLAB_COLUMNS),
+    ]
     for i, step in enumerate(slabs.steps):
         lines.append(f"{int(step)} {len(kept)} {float(count[i].sum())!r}")
         lines += [f"  {k + 1} " + " ".join(repr(float(c[i, k])) for c in columns) for k in range(len(kept))]
-    described = [{"chunk": int(c) + 1, "z_low": float(coords[c] - width / 2), "z_high": float(coords[c] + width / 2)}
-                 for c in kept]
+    described = [
+        {"chunk": int(c) + 1, "z_low": float(coords[c] - width / 2), "z_high": float(coords[c] + width / 2)}
+        for c in kept
+    ]
     return "\n".join(lines) + "\n", described, slabs.chunks
 
 
 def _lammps(run_dir: Path, meta: dict[str, Any]) -> dict[str, Any]:
     """What LAMMPS ran it: the banner of its log (and of run.json, when granosc dem run ran it)."""
-    out: dict[str, Any] = {"package": str(meta.get("lammps", {}).get("version", "")),
-                           "package_note": "the version the deck targets (Debian's lammps package)"}
+    out: dict[str, Any] = {
+        "package": str(meta.get("lammps", {}).get("version", "")),
+        "package_note": "the version the deck targets (Debian's lammps package)",
+    }
     log = run_dir / "log.lammps"
     if log.is_file():
         with open(log, encoding="utf-8", errors="replace") as fh:
@@ -529,12 +557,34 @@ def _deck_command(meta: dict[str, Any]) -> str:
     import shlex
 
     source = str(meta.get("model", {}).get("source", ""))
-    model = (["--scenario", source.split(" ", 1)[1]] if source.startswith("scenario ") else [source])
+    model = ["--scenario", source.split(" ", 1)[1]] if source.startswith("scenario ") else [source]
     r = meta["reduced"]
-    args = ["granosc", "dem", "deck", *model, "--angle", f"{r['angle_deg']:g}", "--stiffness", f"{_short(r['K'])} mg/d",
-            "--restitution", f"{r['restitution']:g}", "--prep-angle", f"{r['prep_angle']:g}", "--prep-time",
-            f"{r['prep_time']:g}", "--duration", f"{r['run_time']:g}", "--length", f"{r['length']:g}", "--width",
-            f"{r['width']:g}", "--seed", str(meta["seed"]), "--out", "DIR"]
+    args = [
+        "granosc",
+        "dem",
+        "deck",
+        *model,
+        "--angle",
+        f"{r['angle_deg']:g}",
+        "--stiffness",
+        f"{_short(r['K'])} mg/d",
+        "--restitution",
+        f"{r['restitution']:g}",
+        "--prep-angle",
+        f"{r['prep_angle']:g}",
+        "--prep-time",
+        f"{r['prep_time']:g}",
+        "--duration",
+        f"{r['run_time']:g}",
+        "--length",
+        f"{r['length']:g}",
+        "--width",
+        f"{r['width']:g}",
+        "--seed",
+        str(meta["seed"]),
+        "--out",
+        "DIR",
+    ]
     return shlex.join(args)
 
 
@@ -543,10 +593,16 @@ def _line_summary(analysis: DemAnalysis, name: str) -> dict[str, Any]:
 
     s = analysis.signals[name]
     ln = s.line
-    return {"significant": bool(s.significant), "verdict": str(s.verdict),
-            "frequency": ln.frequency if ln else None, "uncertainty": ln.uncertainty if ln else None,
-            "amplitude": ln.amplitude if ln else None, "amplitude_uncertainty": amplitude_uncertainty(s),
-            "samples": s.samples, "flow": str(analysis.flow.state)}
+    return {
+        "significant": bool(s.significant),
+        "verdict": str(s.verdict),
+        "frequency": ln.frequency if ln else None,
+        "uncertainty": ln.uncertainty if ln else None,
+        "amplitude": ln.amplitude if ln else None,
+        "amplitude_uncertainty": amplitude_uncertainty(s),
+        "samples": s.samples,
+        "flow": str(analysis.flow.state),
+    }
 
 
 def _check(full: DemAnalysis, thin: DemAnalysis) -> dict[str, Any]:
@@ -563,12 +619,17 @@ def _check(full: DemAnalysis, thin: DemAnalysis) -> dict[str, Any]:
             sigma = math.hypot(a["uncertainty"], b["uncertainty"])
             if abs(a["frequency"] - b["frequency"]) > THINNING_SIGMAS * sigma:
                 problems.append(f"frequency {a['frequency']:.6g} / {b['frequency']:.6g} +- {sigma:.2g}")
-            if name == "nu_band" and a["amplitude_uncertainty"] is not None and \
-                    abs(a["amplitude"] - b["amplitude"]) > THINNING_SIGMAS * a["amplitude_uncertainty"]:
+            if (
+                name == "nu_band"
+                and a["amplitude_uncertainty"] is not None
+                and abs(a["amplitude"] - b["amplitude"]) > THINNING_SIGMAS * a["amplitude_uncertainty"]
+            ):
                 problems.append(f"amplitude {a['amplitude']:.6g} / {b['amplitude']:.6g}")
         if problems:
-            raise AnalysisError(f"{full.directory}: the thinned run's {name} is not the full run's "
-                                f"({'; '.join(problems)}); nothing written")
+            raise AnalysisError(
+                f"{full.directory}: the thinned run's {name} is not the full run's "
+                f"({'; '.join(problems)}); nothing written"
+            )
         out[name] = {"full": a, "thinned": b}
     out["agree"] = True
     return out
@@ -589,8 +650,16 @@ def _size(directory: Path) -> int:
     return sum(p.stat().st_size for p in directory.iterdir() if p.is_file())
 
 
-def write_reference(run_dir, out, *, name: str | None = None, slab_heights: Sequence[float] = DEFAULT_SLAB_HEIGHTS,
-                    run_command: str | None = None, command: str | None = None, force: bool = False) -> ReferenceRun:
+def write_reference(
+    run_dir,
+    out,
+    *,
+    name: str | None = None,
+    slab_heights: Sequence[float] = DEFAULT_SLAB_HEIGHTS,
+    run_command: str | None = None,
+    command: str | None = None,
+    force: bool = False,
+) -> ReferenceRun:
     """Thin the finished run in ``run_dir`` into the data set ``out`` (module notes), and index it.
 
     Parameters
@@ -636,28 +705,35 @@ def write_reference(run_dir, out, *, name: str | None = None, slab_heights: Sequ
     out = Path(out)
     full = analyse_run(run_dir)  # every error of a directory that is not a run's, in analyse's words
     if not full.finished:
-        raise ConfigError(f"{run_dir}: the run is not finished (step {full.last_step} of {full.units.total}); a "
-                          "reference is made from a finished run (let it finish: granosc dem run, or wait for "
-                          "final.restart)")
+        raise ConfigError(
+            f"{run_dir}: the run is not finished (step {full.last_step} of {full.units.total}); a "
+            "reference is made from a finished run (let it finish: granosc dem run, or wait for "
+            "final.restart)"
+        )
     with contextlib.suppress(OSError):
         if out.resolve().is_relative_to(run_dir.resolve()):
             raise ParameterError(f"--out {out}: inside the run's directory {run_dir}; granosc never writes into it")
     meta = json.loads((run_dir / META_FILE).read_text(encoding="utf-8"))
     name = name or reference_name(full.units.name, full.units.kn, full.units.angle)
     if not NAME_PATTERN.match(name):
-        raise ParameterError(f"name = {clip(repr(name))}: expected letters, digits, '.', '_' or '-' (a directory "
-                             "name, at most 100 characters)")
+        raise ParameterError(
+            f"name = {clip(repr(name))}: expected letters, digits, '.', '_' or '-' (a directory "
+            "name, at most 100 characters)"
+        )
     index_path = out / INDEX_FILE
     names: list[str] = []
     if index_path.is_file():
         names = [r.name for r in read_data_set(out).runs]
     elif out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ParameterError(f"--out {out}: not a DEM reference data set (no {INDEX_FILE}) and not an empty "
-                             "directory; give a data set's directory or a new one")
+        raise ParameterError(
+            f"--out {out}: not a DEM reference data set (no {INDEX_FILE}) and not an empty "
+            "directory; give a data set's directory or a new one"
+        )
     target = out / name
     if (name in names or target.exists()) and not force:
-        raise ParameterError(f"{target}: the data set has a run {name!r} already; give --force to replace it, or "
-                             "another --name")
+        raise ParameterError(
+            f"{target}: the data set has a run {name!r} already; give --force to replace it, or another --name"
+        )
     series, samples = _series_text(run_dir / SERIES_FILE)
     slabs, kept, chunks = _slabs_text(run_dir / SLABS_FILE, full.units.slab_width, slab_heights)
     out.mkdir(parents=True, exist_ok=True)
@@ -671,8 +747,10 @@ def write_reference(run_dir, out, *, name: str | None = None, slab_heights: Sequ
         files = {p.name: {"bytes": p.stat().st_size, "sha256": _sha256(p)} for p in sorted(stage.iterdir())}
         size = _size(stage)
         if size > RUN_SIZE_LIMIT:
-            raise ParameterError(f"{run_dir}: thinned to {size} bytes, more than the {RUN_SIZE_LIMIT} a run of the "
-                                 f"data set may take; keep fewer slabs (now {len(kept)})")
+            raise ParameterError(
+                f"{run_dir}: thinned to {size} bytes, more than the {RUN_SIZE_LIMIT} a run of the "
+                f"data set may take; keep fewer slabs (now {len(kept)})"
+            )
         reduced = meta["reduced"]
         provisional = ReferenceRun(name, stage, full.units.angle, full.units.kn, int(meta["seed"]), {}, {}, {})
         with unpacked(provisional) as where:
@@ -680,33 +758,53 @@ def write_reference(run_dir, out, *, name: str | None = None, slab_heights: Sequ
         check = _check(full, thin)
         heights = ", ".join(f"{z:g}" for z in slab_heights)
         record = {
-            "format": FORMAT, "version": FORMAT_VERSION, "name": name,
-            "model": meta.get("model", {}), "angle_deg": full.units.angle, "kn": full.units.kn,
-            "K": float(reduced["K"]), "restitution": float(reduced["restitution"]), "depth": float(reduced["depth"]),
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "name": name,
+            "model": meta.get("model", {}),
+            "angle_deg": full.units.angle,
+            "kn": full.units.kn,
+            "K": float(reduced["K"]),
+            "restitution": float(reduced["restitution"]),
+            "depth": float(reduced["depth"]),
             "seed": int(meta["seed"]),
             # the deck's granosc, and the one that thinned and checked the run (the check's numbers are its analysis)
             "granosc": {"deck": meta.get("granosc"), "reference": __version__},
             "lammps": _lammps(run_dir, meta),
-            "commands": {"deck": _deck_command(meta),
-                         "deck_note": "regenerates the deck's set-up with this granosc; in.chute here is the one the "
-                                      "run used, as written then",
-                         "run": run_command or str(meta.get("lammps", {}).get("command", "lmp -in in.chute")),
-                         "reference": command or f"granosc dem reference {run_dir} --out {out} --name {name}"
-                                                 + (f" --slabs {heights}" if tuple(slab_heights) !=
-                                                    DEFAULT_SLAB_HEIGHTS else "")},
-            "source": {"directory": str(run_dir), "last_step": full.last_step, "total_steps": full.units.total,
-                       "samples": samples, "slabs": chunks},
-            "thinning": {"series_columns": list(SERIES_COLUMNS), "slab_columns": list(SLAB_COLUMNS),
-                         "slabs": kept, "slab_heights": list(map(float, slab_heights)), "band": list(PAPER_BAND),
-                         "samples": "all"},
+            "commands": {
+                "deck": _deck_command(meta),
+                "deck_note": "regenerates the deck's set-up with this granosc; in.chute here is the one the "
+                "run used, as written then",
+                "run": run_command or str(meta.get("lammps", {}).get("command", "lmp -in in.chute")),
+                "reference": command
+                or f"granosc dem reference {run_dir} --out {out} --name {name}"
+                + (f" --slabs {heights}" if tuple(slab_heights) != DEFAULT_SLAB_HEIGHTS else ""),
+            },
+            "source": {
+                "directory": str(run_dir),
+                "last_step": full.last_step,
+                "total_steps": full.units.total,
+                "samples": samples,
+                "slabs": chunks,
+            },
+            "thinning": {
+                "series_columns": list(SERIES_COLUMNS),
+                "slab_columns": list(SLAB_COLUMNS),
+                "slabs": kept,
+                "slab_heights": list(map(float, slab_heights)),
+                "band": list(PAPER_BAND),
+                "samples": "all",
+            },
             "files": files,
             "check": check,
         }
         write_text(stage / RUN_FILE, json.dumps(record, indent=1, allow_nan=False) + "\n")
         others = sum(_size(out / n) for n in names if n != name and (out / n).is_dir())
         if others + _size(stage) > DATA_SET_SIZE_LIMIT:
-            raise ParameterError(f"{out}: with {name} the data set would take {others + _size(stage)} bytes, more "
-                                 f"than its limit of {DATA_SET_SIZE_LIMIT}; thin the runs more")
+            raise ParameterError(
+                f"{out}: with {name} the data set would take {others + _size(stage)} bytes, more "
+                f"than its limit of {DATA_SET_SIZE_LIMIT}; thin the runs more"
+            )
         if target.exists():
             old = _new_directory(out, name + ".old")
             os.replace(target, old / name)

@@ -68,11 +68,30 @@ from .deck import DECK_FILE, META_FILE, RESTART_MARKER, SERIES_FILE, SLABS_FILE,
 from .lammps_files import Blocks, is_numbers, read_blocks  # read_blocks: the splitter stitch uses, re-exported
 
 __all__ = [
-    "LMP_ENV", "LMP_NAME", "MPIRUN", "STATE_FILE", "LOCK_FILE", "INSTALL_HINT", "TERMINAL_REFRESH",
-    "PLAIN_INTERVAL", "Lammps", "RunState", "RunStatus", "RunSummary", "ThermoStep", "RestartWritten",
-    "OutputParser", "ProgressReport", "find_lammps", "mpi_prefix", "Blocks", "read_blocks", "stitch",
+    "LMP_ENV",
+    "LMP_NAME",
+    "MPIRUN",
+    "STATE_FILE",
+    "LOCK_FILE",
+    "INSTALL_HINT",
+    "TERMINAL_REFRESH",
+    "PLAIN_INTERVAL",
+    "Lammps",
+    "RunState",
+    "RunStatus",
+    "RunSummary",
+    "ThermoStep",
+    "RestartWritten",
+    "OutputParser",
+    "ProgressReport",
+    "find_lammps",
+    "mpi_prefix",
+    "Blocks",
+    "read_blocks",
+    "stitch",
     "stitch_files",
-    "run_deck", "format_duration",
+    "run_deck",
+    "format_duration",
 ]
 
 #: The environment variable naming the LAMMPS executable (a path, or a name looked up on PATH).
@@ -82,8 +101,10 @@ LMP_NAME = "lmp"
 #: The MPI launcher for ``--np N > 1``.
 MPIRUN = "mpirun"
 #: Where LAMMPS comes from, said by the error when it is missing.
-INSTALL_HINT = ("install it with 'apt-get install lammps' (Debian/Ubuntu; it has the GRANULAR package) or "
-                f"'conda install -c conda-forge lammps', or set {LMP_ENV} to its executable")
+INSTALL_HINT = (
+    "install it with 'apt-get install lammps' (Debian/Ubuntu; it has the GRANULAR package) or "
+    f"'conda install -c conda-forge lammps', or set {LMP_ENV} to its executable"
+)
 #: The LAMMPS package the deck needs.
 PACKAGE = "GRANULAR"
 #: The run's state, in the deck's directory.
@@ -111,7 +132,7 @@ _FILES = {"series": (SERIES_FILE, False), "slabs": (SLABS_FILE, True)}  # kind -
 class RunStatus(Kind):
     """How :func:`run_deck` left a run."""
 
-    FINISHED = "finished"                  # this call ran it to its last step
+    FINISHED = "finished"  # this call ran it to its last step
     ALREADY_FINISHED = "already finished"  # it had been run to the end before: nothing was run
 
 
@@ -140,15 +161,23 @@ class Lammps:
 def _probe(executable: str) -> tuple[str, tuple[str, ...]]:
     """Version and packages from ``lmp -h``."""
     try:
-        done = subprocess.run([executable, "-h"], capture_output=True, text=True, timeout=PROBE_TIMEOUT,
-                              stdin=subprocess.DEVNULL, errors="replace")
+        done = subprocess.run(
+            [executable, "-h"],
+            capture_output=True,
+            text=True,
+            timeout=PROBE_TIMEOUT,
+            stdin=subprocess.DEVNULL,
+            errors="replace",
+        )
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise GranoscError(f"LAMMPS {executable!r} cannot be run ({exc}); {INSTALL_HINT}") from None
     text = done.stdout
     match = re.search(r"Simulator\s*-\s*(.+?)\s*$", text, re.M)
     if match is None:
-        raise GranoscError(f"{executable!r} does not answer '-h' as LAMMPS does (no 'Large-scale Atomic/Molecular "
-                           f"Massively Parallel Simulator - VERSION' line); {INSTALL_HINT}")
+        raise GranoscError(
+            f"{executable!r} does not answer '-h' as LAMMPS does (no 'Large-scale Atomic/Molecular "
+            f"Massively Parallel Simulator - VERSION' line); {INSTALL_HINT}"
+        )
     packages = text.split("Installed packages:", 1)[1] if "Installed packages:" in text else ""
     packages = packages.split("List of individual style", 1)[0]
     return match.group(1), tuple(packages.split())
@@ -174,8 +203,10 @@ def find_lammps(environ: Mapping[str, str] | None = None) -> Lammps:
     if named:
         executable = shutil.which(named, path=path)
         if executable is None:
-            raise GranoscError(f"{LMP_ENV}={clip(named, PATH_ECHO)}: no such executable (not a file that can be run, nor a "
-                               f"name on PATH); set it to LAMMPS's executable, or unset it to use '{LMP_NAME}' on PATH")
+            raise GranoscError(
+                f"{LMP_ENV}={clip(named, PATH_ECHO)}: no such executable (not a file that can be run, nor a "
+                f"name on PATH); set it to LAMMPS's executable, or unset it to use '{LMP_NAME}' on PATH"
+            )
     else:
         executable = shutil.which(LMP_NAME, path=path)
         if executable is None:
@@ -183,13 +214,16 @@ def find_lammps(environ: Mapping[str, str] | None = None) -> Lammps:
     executable = os.path.abspath(executable)  # LAMMPS runs in the deck's directory: a relative path would move
     version, packages = _probe(executable)
     if PACKAGE not in packages:
-        raise GranoscError(f"LAMMPS {executable} ({version}) has no {PACKAGE} package (installed: "
-                           f"{clip(' '.join(packages) or 'none listed')}); {INSTALL_HINT}")
+        raise GranoscError(
+            f"LAMMPS {executable} ({version}) has no {PACKAGE} package (installed: "
+            f"{clip(' '.join(packages) or 'none listed')}); {INSTALL_HINT}"
+        )
     return Lammps(executable=executable, version=version, packages=packages)
 
 
-def mpi_prefix(np: int, *, mpirun: str | None = None, root: bool | None = None,
-               environ: Mapping[str, str] | None = None) -> list[str]:
+def mpi_prefix(
+    np: int, *, mpirun: str | None = None, root: bool | None = None, environ: Mapping[str, str] | None = None
+) -> list[str]:
     """What goes before ``lmp`` to run it on ``np`` processes: nothing for
     one, else ``mpirun -np N``, with ``--allow-run-as-root`` only when running
     as root (Open MPI refuses root without it).
@@ -227,9 +261,11 @@ def mpi_prefix(np: int, *, mpirun: str | None = None, root: bool | None = None,
         environ = os.environ if environ is None else environ
         mpirun = shutil.which(MPIRUN, path=environ.get("PATH", os.defpath))
         if mpirun is None:
-            raise GranoscError(f"--np {np} needs '{MPIRUN}', not found on PATH; install MPI ('apt-get install "
-                               "openmpi-bin' on Debian/Ubuntu, 'conda install -c conda-forge openmpi'), or run with "
-                               "--np 1")
+            raise GranoscError(
+                f"--np {np} needs '{MPIRUN}', not found on PATH; install MPI ('apt-get install "
+                "openmpi-bin' on Debian/Ubuntu, 'conda install -c conda-forge openmpi'), or run with "
+                "--np 1"
+            )
         mpirun = os.path.abspath(mpirun)
     if root is None:
         root = os.geteuid() == 0
@@ -340,8 +376,15 @@ class ProgressReport:
         Seconds, monotonic (``time.monotonic``; a test gives its own).
     """
 
-    def __init__(self, total_steps: int, timestep: float, stream: IO[str], *, terminal: bool,
-                 clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        total_steps: int,
+        timestep: float,
+        stream: IO[str],
+        *,
+        terminal: bool,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         self.total, self.dt, self.stream, self.terminal, self.clock = total_steps, timestep, stream, terminal, clock
         self.interval = TERMINAL_REFRESH if terminal else PLAIN_INTERVAL
         self.first: tuple[int, float] | None = None
@@ -361,8 +404,10 @@ class ProgressReport:
         pct = 100.0 * step / self.total if self.total else 100.0
         speed = "measuring steps/s" if rate is None else f"{rate:.0f} steps/s"
         left = "" if rate is None else f", {format_duration((self.total - step) / rate)} left"
-        return (f"step {step} of {self.total} ({pct:.1f}%), t = {step * self.dt:.6g} of {self.total * self.dt:.6g} "
-                f"sqrt(d/g), {speed}{left}")
+        return (
+            f"step {step} of {self.total} ({pct:.1f}%), t = {step * self.dt:.6g} of {self.total * self.dt:.6g} "
+            f"sqrt(d/g), {speed}{left}"
+        )
 
     def update(self, step: int, *, restart: bool = False) -> str | None:
         """LAMMPS reached ``step``; returns the line shown, if one was."""
@@ -532,18 +577,37 @@ class RunState:
         except FileNotFoundError:
             return None
         except (OSError, ValueError) as exc:
-            raise ConfigError(f"{path}: not the state of a granosc dem run ({exc}); remove it to start over") \
-                from None
+            raise ConfigError(f"{path}: not the state of a granosc dem run ({exc}); remove it to start over") from None
         try:
-            state = cls(**{k: data[k] for k in ("deck_sha256", "total_steps")},
-                        **{k: data[k] for k in ("steps_done", "restart", "restart_stat", "finished", "np", "lammps", "command",
-                                                "parts", "history", "granosc") if k in data})
-            if not (isinstance(state.steps_done, int) and isinstance(state.total_steps, int)
-                    and isinstance(state.parts, list)):
+            state = cls(
+                **{k: data[k] for k in ("deck_sha256", "total_steps")},
+                **{
+                    k: data[k]
+                    for k in (
+                        "steps_done",
+                        "restart",
+                        "restart_stat",
+                        "finished",
+                        "np",
+                        "lammps",
+                        "command",
+                        "parts",
+                        "history",
+                        "granosc",
+                    )
+                    if k in data
+                },
+            )
+            if not (
+                isinstance(state.steps_done, int)
+                and isinstance(state.total_steps, int)
+                and isinstance(state.parts, list)
+            ):
                 raise TypeError("steps are not whole numbers")
         except (KeyError, TypeError) as exc:
-            raise ConfigError(f"{path}: not the state of a granosc dem run (missing or bad {exc}); remove it to "
-                              "start over") from None
+            raise ConfigError(
+                f"{path}: not the state of a granosc dem run (missing or bad {exc}); remove it to start over"
+            ) from None
         return state
 
     def save(self, path: Path) -> None:
@@ -606,8 +670,12 @@ class RunSummary:
 
     def to_dict(self) -> dict[str, Any]:
         """For JSON (``granosc dem run --json``)."""
-        return {**asdict(self), "status": str(self.status), "simulated_time": self.simulated_time,
-                "units": {"timestep": "sqrt(d/g)", "simulated_time": "sqrt(d/g)", "wall_seconds": "s"}}
+        return {
+            **asdict(self),
+            "status": str(self.status),
+            "simulated_time": self.simulated_time,
+            "units": {"timestep": "sqrt(d/g)", "simulated_time": "sqrt(d/g)", "wall_seconds": "s"},
+        }
 
 
 def _sha256(path: Path) -> str:
@@ -639,8 +707,10 @@ def _locked(directory: Path):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
-            raise GranoscError(f"{directory}: a granosc dem run is going on in it (pid {holder}); wait for it, "
-                               "or stop it (Ctrl-C) first") from None
+            raise GranoscError(
+                f"{directory}: a granosc dem run is going on in it (pid {holder}); wait for it, "
+                "or stop it (Ctrl-C) first"
+            ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         yield fd
@@ -737,10 +807,21 @@ def _stop(proc: subprocess.Popen, handle: Callable[[str], None]) -> None:
 
 
 def _finished_summary(directory: Path, state: RunState, timestep: float) -> RunSummary:
-    return RunSummary(directory=str(directory), status=RunStatus.ALREADY_FINISHED, steps_done=state.steps_done,
-                      total_steps=state.total_steps, timestep=timestep, resumed_from=None, steps_run=0,
-                      wall_seconds=0.0, steps_per_second=None, lammps=dict(state.lammps), command=list(state.command),
-                      np=state.np, samples=_samples(directory))
+    return RunSummary(
+        directory=str(directory),
+        status=RunStatus.ALREADY_FINISHED,
+        steps_done=state.steps_done,
+        total_steps=state.total_steps,
+        timestep=timestep,
+        resumed_from=None,
+        steps_run=0,
+        wall_seconds=0.0,
+        steps_per_second=None,
+        lammps=dict(state.lammps),
+        command=list(state.command),
+        np=state.np,
+        samples=_samples(directory),
+    )
 
 
 def _samples(directory: Path) -> dict[str, int]:
@@ -762,8 +843,15 @@ def _describe_exit(code: int) -> str:
     return f"stopped with status {code}"
 
 
-def run_deck(directory, np: int | None = None, *, stream: IO[str] | None = None, terminal: bool | None = None,
-             environ: Mapping[str, str] | None = None, clock: Callable[[], float] = time.monotonic) -> RunSummary:
+def run_deck(
+    directory,
+    np: int | None = None,
+    *,
+    stream: IO[str] | None = None,
+    terminal: bool | None = None,
+    environ: Mapping[str, str] | None = None,
+    clock: Callable[[], float] = time.monotonic,
+) -> RunSummary:
     """Run (or resume) the deck in ``directory`` with LAMMPS to its end.
 
     Parameters
@@ -805,27 +893,36 @@ def run_deck(directory, np: int | None = None, *, stream: IO[str] | None = None,
     if not directory.is_dir():
         raise ConfigError(f"{directory}: no such directory (expected a deck from granosc dem deck --out DIR)")
     if not (directory / DECK_FILE).is_file() or not (directory / META_FILE).is_file():
-        raise ConfigError(f"{directory}: not a granosc deck (no {DECK_FILE} and {META_FILE}; write one with "
-                          "granosc dem deck --out DIR)")
+        raise ConfigError(
+            f"{directory}: not a granosc deck (no {DECK_FILE} and {META_FILE}; write one with "
+            "granosc dem deck --out DIR)"
+        )
     deck = read_deck(directory)
     if not deck.resumable:
-        raise ConfigError(f"{directory / DECK_FILE}: written by an older granosc dem deck, without the resumable "
-                          "segments granosc dem run needs; write it again with granosc dem deck (in a new directory)")
+        raise ConfigError(
+            f"{directory / DECK_FILE}: written by an older granosc dem deck, without the resumable "
+            "segments granosc dem run needs; write it again with granosc dem deck (in a new directory)"
+        )
     state_path = directory / STATE_FILE
     with _locked(directory) as lock:
         state = RunState.load(state_path)
         if state is not None and state.finished:
             return _finished_summary(directory, state, deck.timestep)
         if state is None:
-            started_by_hand = [n for n in (LOG_FILE, SERIES_FILE, SLABS_FILE, "restart.a", "restart.b")
-                               if (directory / n).exists()]
+            started_by_hand = [
+                n for n in (LOG_FILE, SERIES_FILE, SLABS_FILE, "restart.a", "restart.b") if (directory / n).exists()
+            ]
             if started_by_hand:
-                raise ConfigError(f"{directory}: holds outputs of a LAMMPS run that granosc dem run did not start "
-                                  f"({', '.join(started_by_hand)}); run the deck in a new directory")
+                raise ConfigError(
+                    f"{directory}: holds outputs of a LAMMPS run that granosc dem run did not start "
+                    f"({', '.join(started_by_hand)}); run the deck in a new directory"
+                )
         sha = _sha256(directory / DECK_FILE)
         if state is not None and state.deck_sha256 != sha:
-            raise ConfigError(f"{directory / DECK_FILE}: changed since the run in {directory} started (another "
-                              "deck was written there); run it in a new directory")
+            raise ConfigError(
+                f"{directory / DECK_FILE}: changed since the run in {directory} started (another "
+                "deck was written there); run it in a new directory"
+            )
         if state is not None and state.restart and state.steps_done == deck.total_steps:
             # LAMMPS had written its last restart file when the granosc running it was killed: nothing to run
             _stitch_parts(directory, state)
@@ -839,13 +936,26 @@ def run_deck(directory, np: int | None = None, *, stream: IO[str] | None = None,
         if state is None:
             state = RunState(deck_sha256=sha, total_steps=deck.total_steps, np=np)
         elif np != state.np:
-            stream.write(f"dem run: warning: the run was started on {state.np} processes, goes on with {np}: "
-                         "the series will not be the uninterrupted run's bit for bit\n")
+            stream.write(
+                f"dem run: warning: the run was started on {state.np} processes, goes on with {np}: "
+                "the series will not be the uninterrupted run's bit for bit\n"
+            )
         return _run(directory, deck, state, lammps, prefix, np, lock, stream, terminal, environ, clock)
 
 
-def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[str], np: int, lock: int,
-         stream: IO[str], terminal: bool, environ: dict[str, str], clock) -> RunSummary:
+def _run(
+    directory: Path,
+    deck,
+    state: RunState,
+    lammps: Lammps,
+    prefix: list[str],
+    np: int,
+    lock: int,
+    stream: IO[str],
+    terminal: bool,
+    environ: dict[str, str],
+    clock,
+) -> RunSummary:
     state_path = directory / STATE_FILE
     # what an earlier granosc, killed before it could, left unstitched
     _stitch_parts(directory, state)
@@ -855,15 +965,31 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
         if start not in deck.segment_ends:
             raise ConfigError(f"{state_path}: steps_done = {start} is not where a segment of the deck ends")
         if not (directory / restart).is_file():
-            raise ConfigError(f"{directory / restart}: the restart file of step {start} is gone; the run "
-                              "cannot go on (start it again in a new directory)")
+            raise ConfigError(
+                f"{directory / restart}: the restart file of step {start} is gone; the run "
+                "cannot go on (start it again in a new directory)"
+            )
         if state.restart_stat and _stat(directory / restart) != state.restart_stat:
-            raise ConfigError(f"{directory / restart}: written again since {STATE_FILE} recorded it at step "
-                              f"{start} (size and time differ); the run cannot go on from it (start it again in a "
-                              "new directory)")
+            raise ConfigError(
+                f"{directory / restart}: written again since {STATE_FILE} recorded it at step "
+                f"{start} (size and time differ); the run cannot go on from it (start it again in a "
+                "new directory)"
+            )
         files = {"series": f"series.{start}.dat", "slabs": f"slabs.{start}.dat", "log": f"log.{start}.lammps"}
-        variables = ["-var", "resume_from", str(start), "-var", "restart_file", restart,
-                     "-var", "series_file", files["series"], "-var", "slabs_file", files["slabs"]]
+        variables = [
+            "-var",
+            "resume_from",
+            str(start),
+            "-var",
+            "restart_file",
+            restart,
+            "-var",
+            "series_file",
+            files["series"],
+            "-var",
+            "slabs_file",
+            files["slabs"],
+        ]
         state.parts = [p for p in state.parts if p.get("from") != start] + [{"from": start, **files}]
     else:
         files = {"log": LOG_FILE}
@@ -871,14 +997,22 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
     command = [*prefix, lammps.executable, "-in", DECK_FILE, "-log", files["log"], *variables]
     state.np, state.command, state.granosc = np, command, _version()
     state.lammps = {"executable": lammps.executable, "version": lammps.version}
-    entry = {"from": start, "reached": start, "started": _now(), "ended": None, "outcome": "running",
-             "command": command}
+    entry = {
+        "from": start,
+        "reached": start,
+        "started": _now(),
+        "ended": None,
+        "outcome": "running",
+        "command": command,
+    }
     state.history.append(entry)
     state.save(state_path)  # the part is named before LAMMPS writes it: a killed granosc leaves it findable
 
     where = f"going on from step {start} ({state.restart})" if start else "from the start"
-    stream.write(f"dem run: {directory}: {where} to step {deck.total_steps}, LAMMPS {lammps.version} "
-                 f"({lammps.executable}), {np} process{'es' if np > 1 else ''}\n")
+    stream.write(
+        f"dem run: {directory}: {where} to step {deck.total_steps}, LAMMPS {lammps.version} "
+        f"({lammps.executable}), {np} process{'es' if np > 1 else ''}\n"
+    )
     stream.flush()
     progress = ProgressReport(deck.total_steps, deck.timestep, stream, terminal=terminal, clock=clock)
     parser = OutputParser()
@@ -905,9 +1039,18 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
     try:
         with stop.catching():
             try:
-                proc = subprocess.Popen(command, cwd=directory, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                        stdin=subprocess.DEVNULL, text=True, errors="replace", bufsize=1,
-                                        pass_fds=(lock,), env=environ)
+                proc = subprocess.Popen(
+                    command,
+                    cwd=directory,
+                    stdout=subprocess.PIPE,
+                    stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL,
+                    text=True,
+                    errors="replace",
+                    bufsize=1,
+                    pass_fds=(lock,),
+                    env=environ,
+                )
             except OSError as exc:
                 outcome = f"could not be started ({exc.strerror or exc})"
                 raise _NotStarted from None
@@ -935,22 +1078,38 @@ def _run(directory: Path, deck, state: RunState, lammps: Lammps, prefix: list[st
             entry.update(reached=reached, ended=_now(), outcome=outcome)
             _stitch_parts(directory, state)
             state.save(state_path)
+
         _shielded(finish)
     if outcome == "interrupted":
-        stream.write(f"dem run: {directory}: stopped at step {reached}; 'granosc dem run {directory}' goes on "
-                     f"from step {state.steps_done}" + (f" ({state.restart})" if state.restart else "") + "\n")
+        stream.write(
+            f"dem run: {directory}: stopped at step {reached}; 'granosc dem run {directory}' goes on "
+            f"from step {state.steps_done}" + (f" ({state.restart})" if state.restart else "") + "\n"
+        )
         stream.flush()
         raise KeyboardInterrupt
     if outcome != "finished":
         log = directory / files["log"]
         why = f": {clip(parser.error)}" if parser.error else (f": {clip(parser.tail[-1])}" if parser.tail else "")
-        raise GranoscError(f"LAMMPS {outcome} at step {reached} of {deck.total_steps}{why} (log: {log}); "
-                           f"'granosc dem run {directory}' goes on from step {state.steps_done}")
+        raise GranoscError(
+            f"LAMMPS {outcome} at step {reached} of {deck.total_steps}{why} (log: {log}); "
+            f"'granosc dem run {directory}' goes on from step {state.steps_done}"
+        )
     ran = reached - start
-    return RunSummary(directory=str(directory), status=RunStatus.FINISHED, steps_done=state.steps_done,
-                      total_steps=deck.total_steps, timestep=deck.timestep, resumed_from=start or None,
-                      steps_run=ran, wall_seconds=wall, steps_per_second=ran / wall if wall > 0 else None,
-                      lammps=dict(state.lammps), command=command, np=np, samples=_samples(directory))
+    return RunSummary(
+        directory=str(directory),
+        status=RunStatus.FINISHED,
+        steps_done=state.steps_done,
+        total_steps=deck.total_steps,
+        timestep=deck.timestep,
+        resumed_from=start or None,
+        steps_run=ran,
+        wall_seconds=wall,
+        steps_per_second=ran / wall if wall > 0 else None,
+        lammps=dict(state.lammps),
+        command=command,
+        np=np,
+        samples=_samples(directory),
+    )
 
 
 def _stitch_parts(directory: Path, state: RunState) -> None:

@@ -48,8 +48,20 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["BLOCK_ROWS", "TIE_MARGIN", "RUN_SHARE", "TEXT_SCANS", "TEXT_WORDS", "PRECISION", "Digits",
-           "decimal_digits", "format_g17", "csv_text", "csv_rows", "write_rows"]
+__all__ = [
+    "BLOCK_ROWS",
+    "TIE_MARGIN",
+    "RUN_SHARE",
+    "TEXT_SCANS",
+    "TEXT_WORDS",
+    "PRECISION",
+    "Digits",
+    "decimal_digits",
+    "format_g17",
+    "csv_text",
+    "csv_rows",
+    "write_rows",
+]
 
 #: Rows formatted at once by :func:`write_rows`: about 3 MB of words for a
 #: sweep's rows (12 columns), small enough that numpy's temporaries stay in
@@ -62,7 +74,7 @@ BLOCK_ROWS = 8192
 #: roundings of the low word, a scale of at most 2**5), so 2**-30 (9.3e-10)
 #: leaves a factor of 3e4; about two values in a billion, and the exact ties
 #: of numbers below 1e-6, are written by Python.
-TIE_MARGIN = 2.0 ** -30
+TIE_MARGIN = 2.0**-30
 
 #: Significant digits of ``"%.17g"``.
 PRECISION = 17
@@ -75,13 +87,13 @@ _K_MIN, _K_MAX = PRECISION - 1 - _E_MAX, PRECISION - 1 - _E_MIN
 _X_MIN, _X_MAX = -1073, 1024
 # Veltkamp's splitting constant (2**27 + 1): a double as two halves of 26 bits, whose products are exact.
 _SPLIT = 134217729.0
-_TOP = 10 ** PRECISION
+_TOP = 10**PRECISION
 _LOW = 10 ** (PRECISION - 1)
 # Words of 8 bytes, bytes in file order: a float cell is 3 to 5 of them (lead, a body of 3, exponent).
 _U64 = np.dtype("<u8")
 _BODY = 3
 _POSITIONAL = range(-4, PRECISION)  # the exponents %g writes positionally
-_EXP_ROW = len(_POSITIONAL)         # the layout row of every exponential cell
+_EXP_ROW = len(_POSITIONAL)  # the layout row of every exponential cell
 _ROWS = (*_POSITIONAL, None)
 _SPECIALS = ("nan", "inf", "-inf", "0", "-0")
 #: A float column's block with at most this share of runs (rows unlike the row before: a swept
@@ -124,36 +136,36 @@ class Digits:
 class _Numbers:
     """The constants of :func:`decimal_digits` and of a body's digits, built once (about 20 ms)."""
 
-    threshold: np.ndarray        # by frexp's exponent x, from _X_MIN: the smallest double >= 10**(E + 1), E =
-                                 # floor(log10(2**(x - 1))): a number of the binade is at exponent E or E + 1
-    exponent: np.ndarray         # by 2 (x - _X_MIN) + (a >= threshold): the decimal exponent e
-    scaling: np.ndarray          # (5, same): 10**(16 - e) = (hi + lo) * 2**shift, hi in [1, 2] split in a top
-                                 # of 26 bits and the rest (Veltkamp); rows hi, top, hi - top, lo, and the
-                                 # scale 2**(x - 53 + shift) of a frexp mantissa times 2**53
-    quad: np.ndarray             # the four digits of 0..9999 as characters in bytes 0-3 of a word
-    quad_high: np.ndarray        # ... in bytes 4-7
-    digit: np.ndarray            # one digit's character in byte 0
-    kept: np.ndarray             # by group i (0..3) of four digits and its value: 4 i + its digits to its
-                                 # last non-zero one
+    threshold: np.ndarray  # by frexp's exponent x, from _X_MIN: the smallest double >= 10**(E + 1), E =
+    # floor(log10(2**(x - 1))): a number of the binade is at exponent E or E + 1
+    exponent: np.ndarray  # by 2 (x - _X_MIN) + (a >= threshold): the decimal exponent e
+    scaling: np.ndarray  # (5, same): 10**(16 - e) = (hi + lo) * 2**shift, hi in [1, 2] split in a top
+    # of 26 bits and the rest (Veltkamp); rows hi, top, hi - top, lo, and the
+    # scale 2**(x - 53 + shift) of a frexp mantissa times 2**53
+    quad: np.ndarray  # the four digits of 0..9999 as characters in bytes 0-3 of a word
+    quad_high: np.ndarray  # ... in bytes 4-7
+    digit: np.ndarray  # one digit's character in byte 0
+    kept: np.ndarray  # by group i (0..3) of four digits and its value: 4 i + its digits to its
+    # last non-zero one
 
 
 @dataclass(frozen=True)
 class _Cells:
     """The words of cells ending in one separator, built once per separator."""
 
-    layout: np.ndarray           # 9 words by layout row * 18 + digits kept: the body's 3 masks of digits, 3 of
-                                 # digits moved one byte for the point, 3 words with the point and separator
-    lead: np.ndarray             # by sign * 22 + layout row: the sign and the 0.000 of small numbers
-    exponent: np.ndarray         # e+XX and the separator, by e from _E_MIN
-    special: np.ndarray          # the cells of _SPECIALS, a word each
-    flag: np.ndarray             # False, True
-    integer: np.ndarray          # the cells of _INT_MIN .. _INT_END - 1
+    layout: np.ndarray  # 9 words by layout row * 18 + digits kept: the body's 3 masks of digits, 3 of
+    # digits moved one byte for the point, 3 words with the point and separator
+    lead: np.ndarray  # by sign * 22 + layout row: the sign and the 0.000 of small numbers
+    exponent: np.ndarray  # e+XX and the separator, by e from _E_MIN
+    special: np.ndarray  # the cells of _SPECIALS, a word each
+    flag: np.ndarray  # False, True
+    integer: np.ndarray  # the cells of _INT_MIN .. _INT_END - 1
 
 
 def _words(data: bytes, count: int, at: int = 0) -> np.ndarray:
     """``count`` words holding ``data`` from byte ``at``, the rest 0."""
     buf = np.zeros(8 * count, np.uint8)
-    buf[at:at + len(data)] = np.frombuffer(data, np.uint8)
+    buf[at : at + len(data)] = np.frombuffer(data, np.uint8)
     return buf.view(_U64)
 
 
@@ -170,7 +182,7 @@ def _byte_mask(lo: int, hi: int) -> np.ndarray:
 
 def _floor_log10_pow2(n: int) -> int:
     """floor(log10(2**n)), exactly."""
-    return len(str(2 ** n)) - 1 if n >= 0 else -len(str(2 ** -n))
+    return len(str(2**n)) - 1 if n >= 0 else -len(str(2**-n))
 
 
 def _least_double_at_least(value: Fraction) -> float:
@@ -193,8 +205,9 @@ def _numbers() -> _Numbers:
         power[k] = (hi, top, hi - top, float(scaled - Fraction(hi)), shift)
     binades = range(_X_MIN, _X_MAX + 1)
     low_exponent = [_floor_log10_pow2(x - 1) for x in binades]
-    threshold = np.array([_least_double_at_least(Fraction(10) ** (e + 1)) if e < _E_MAX else np.inf
-                          for e in low_exponent])
+    threshold = np.array(
+        [_least_double_at_least(Fraction(10) ** (e + 1)) if e < _E_MAX else np.inf for e in low_exponent]
+    )
     exponent = np.array([e + up for e in low_exponent for up in (0, 1)], np.int64)
     scaling = np.zeros((5, len(exponent)))
     for i, (x, e) in enumerate(zip(np.repeat(binades, 2).tolist(), exponent.tolist(), strict=True)):
@@ -208,9 +221,15 @@ def _numbers() -> _Numbers:
     digit = np.zeros((10, 8), np.uint8)
     digit[:, 0] = np.frombuffer(b"0123456789", np.uint8)
     length4 = np.array([len(f"{v:04d}".rstrip("0")) for v in range(10000)], np.int64)
-    return _Numbers(threshold=threshold, exponent=exponent, scaling=scaling, quad=quad.view(_U64).ravel(),
-                    quad_high=quad_high.view(_U64).ravel(), digit=digit.view(_U64).ravel(),
-                    kept=np.stack([4 * i + length4 for i in range(4)]))
+    return _Numbers(
+        threshold=threshold,
+        exponent=exponent,
+        scaling=scaling,
+        quad=quad.view(_U64).ravel(),
+        quad_high=quad_high.view(_U64).ravel(),
+        digit=digit.view(_U64).ravel(),
+        kept=np.stack([4 * i + length4 for i in range(4)]),
+    )
 
 
 def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
@@ -218,12 +237,12 @@ def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
     ``e`` (None: exponential, whose exponent word holds the separator): the masks
     of the digits in place, of the digits moved one byte on, and the point and
     separator."""
-    if e is None:     # d.ddde+XX
+    if e is None:  # d.ddde+XX
         point, width = (1, kept + 1) if kept > 1 else (None, kept)
-    elif e >= 0:      # ddd.ddd: the integer part always
+    elif e >= 0:  # ddd.ddd: the integer part always
         digits = max(kept, e + 1)
         point, width = (e + 1, digits + 1) if kept > e + 1 else (None, digits)
-    else:             # 0.000ddd: the 0.000 is the lead's
+    else:  # 0.000ddd: the 0.000 is the lead's
         point, width = None, kept
     words = np.zeros(3 * _BODY, _U64)
     fixed = np.zeros(8 * _BODY, np.uint8)
@@ -241,15 +260,27 @@ def _body_layout(e: int | None, kept: int, separator: bytes) -> np.ndarray:
 
 @cache
 def _cells(separator: bytes) -> _Cells:
-    layout = np.stack([_body_layout(e, k, separator) if k else np.zeros(3 * _BODY, _U64)
-                       for e in _ROWS for k in range(PRECISION + 1)]).T.copy()
-    lead = np.array([_word((sign + ("0." + "0" * (-e - 1) if e is not None and e < 0 else "")).encode())
-                     for sign in ("", "-") for e in _ROWS])
+    layout = np.stack(
+        [_body_layout(e, k, separator) if k else np.zeros(3 * _BODY, _U64) for e in _ROWS for k in range(PRECISION + 1)]
+    ).T.copy()
+    lead = np.array(
+        [
+            _word((sign + ("0." + "0" * (-e - 1) if e is not None and e < 0 else "")).encode())
+            for sign in ("", "-")
+            for e in _ROWS
+        ]
+    )
     exponent = np.array([_word(f"e{e:+03d}".encode() + separator) for e in range(_E_MIN, _E_MAX + 2)])
     special = np.array([_word(text.encode() + separator) for text in _SPECIALS])
     integer = np.array([_word(b"%d" % v + separator) for v in range(_INT_MIN, _INT_END)])
-    return _Cells(layout=layout, lead=lead, exponent=exponent, special=special,
-                  flag=np.array([_word(b"False" + separator), _word(b"True" + separator)]), integer=integer)
+    return _Cells(
+        layout=layout,
+        lead=lead,
+        exponent=exponent,
+        special=special,
+        flag=np.array([_word(b"False" + separator), _word(b"True" + separator)]),
+        integer=integer,
+    )
 
 
 def decimal_digits(values) -> Digits:
@@ -284,7 +315,7 @@ def _digits(x: np.ndarray) -> Digits:
     at = 2 * binade + (a >= t.threshold[binade])
     e = t.exponent[at]  # floor(log10(a)), exactly
     h, top, h_low, low, scale = t.scaling[:, at]
-    m = mantissa * 2.0 ** 53  # an integer in [2**52, 2**53): a = m * 2**(binary - 53)
+    m = mantissa * 2.0**53  # an integer in [2**52, 2**53): a = m * 2**(binary - 53)
     # m * (h + low): the product m * h exactly as p + err (Dekker), m * low to 53 bits
     p = m * h
     c = _SPLIT * m
@@ -292,7 +323,7 @@ def _digits(x: np.ndarray) -> Digits:
     m_low = m - m_top
     err = ((m_top * top - p) + m_top * h_low + m_low * top) + m_low * h_low
     err += m * low
-    p *= scale   # >= 1e16 > 2**53: an integer
+    p *= scale  # >= 1e16 > 2**53: an integer
     err *= scale
     nearest = np.rint(err)
     significand = p.astype(np.int64) + nearest.astype(np.int64)
@@ -334,14 +365,14 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
     cells = _cells(separator)
     digits = _digits(x)
     s, e, decided = digits.significand, digits.exponent, digits.decided
-    q = s // 10            # the first 16 digits
-    last = s - 10 * q      # the 17th
-    first8 = q // 10 ** 8
-    next8 = q - first8 * 10 ** 8
+    q = s // 10  # the first 16 digits
+    last = s - 10 * q  # the 17th
+    first8 = q // 10**8
+    next8 = q - first8 * 10**8
     groups = []
     for eight in (first8, next8):
-        high = eight // 10 ** 4
-        groups += [high, eight - high * 10 ** 4]
+        high = eight // 10**4
+        groups += [high, eight - high * 10**4]
     kept = t.kept[0][groups[0]]  # significant digits, to the last non-zero one
     for i in (1, 2, 3):
         kept = np.where(groups[i] != 0, t.kept[i][groups[i]], kept)
@@ -361,8 +392,9 @@ def _float_cells(values: np.ndarray, separator: bytes) -> np.ndarray:
     x2 = t.digit[last]
     eight, back = np.uint64(8), np.uint64(56)
     # each body word: its digits before the point, the point, and the digits after it moved one byte on
-    for j, (word, moved) in enumerate(((x0, x0 << eight), (x1, (x1 << eight) | (x0 >> back)),
-                                       (x2, (x2 << eight) | (x1 >> back)))):
+    for j, (word, moved) in enumerate(
+        ((x0, x0 << eight), (x1, (x1 << eight) | (x0 >> back)), (x2, (x2 << eight) | (x1 >> back)))
+    ):
         word &= lay[j]
         moved &= lay[_BODY + j]
         word |= moved
@@ -478,8 +510,9 @@ def _length(columns: Sequence[np.ndarray]) -> int:
     """The columns' common length."""
     lengths = {len(c) for c in columns}
     if len(lengths) > 1:
-        raise ParameterError(f"CSV columns of lengths {', '.join(map(str, sorted(lengths)))}: "
-                             "expected columns of one length")
+        raise ParameterError(
+            f"CSV columns of lengths {', '.join(map(str, sorted(lengths)))}: expected columns of one length"
+        )
     return lengths.pop() if lengths else 0
 
 

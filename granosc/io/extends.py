@@ -45,8 +45,10 @@ MAX_NESTING = 32
 
 
 def _too_deep(source: str) -> ConfigError:
-    return ConfigError(f"{source}: not a model file: arrays or tables nested more than {MAX_NESTING} deep "
-                       f"(a model file needs four: the document, [[laws]], a table, an array of values)")
+    return ConfigError(
+        f"{source}: not a model file: arrays or tables nested more than {MAX_NESTING} deep "
+        f"(a model file needs four: the document, [[laws]], a table, an array of values)"
+    )
 
 
 def nesting_depth(value: Any) -> int:
@@ -79,7 +81,7 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
         removes a law the base does not have.
     """
     if text.startswith(BOM):  # Windows editors write one; TOML has no place for it
-        text = text[len(BOM):]
+        text = text[len(BOM) :]
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -95,8 +97,9 @@ def parse(text: str, source: str, registry: Registry, chain: tuple[str, ...] = (
     if not isinstance(base_name, str):
         raise ConfigError(f"{source}: [model]: extends = {clip(repr(base_name))}: expected a scenario name")
     if base_name in chain:
-        raise ConfigError(f"{source}: [model]: extends = {clip(repr(base_name))} makes a cycle "
-                          f"({' -> '.join(chain + (base_name,))})")
+        raise ConfigError(
+            f"{source}: [model]: extends = {clip(repr(base_name))} makes a cycle ({' -> '.join(chain + (base_name,))})"
+        )
     try:
         base_scenario = registry.scenario(base_name)
     except GranoscError as exc:
@@ -140,8 +143,10 @@ def _merge_laws(base: list, entries: list, source: str, base_name: str) -> list[
         match = [e for e in laws if key_of(e) == key_of(entry)]
         if entry.get("remove") is True:
             if not match:
-                raise ConfigError(f"{source}: [[laws]] {key_of(entry)!r}: remove = true, but the base "
-                                  f"scenario {clip(repr(base_name))} has no such law")
+                raise ConfigError(
+                    f"{source}: [[laws]] {key_of(entry)!r}: remove = true, but the base "
+                    f"scenario {clip(repr(base_name))} has no such law"
+                )
             laws.remove(match[0])
         elif match:
             match[0].update(entry)

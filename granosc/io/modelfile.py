@@ -63,8 +63,16 @@ from .extends import parse
 from .settings import BoomingSettings, ExperimentSettings, InitialState, SolveSettings
 from .table import Table
 
-__all__ = ["ModelFile", "InitialState", "SolveSettings", "ExperimentSettings", "load", "loads", "load_scenario",
-           "BoomingSettings"]
+__all__ = [
+    "ModelFile",
+    "InitialState",
+    "SolveSettings",
+    "ExperimentSettings",
+    "load",
+    "loads",
+    "load_scenario",
+    "BoomingSettings",
+]
 
 
 @dataclass(frozen=True)
@@ -187,8 +195,9 @@ def load(path: str | Path, registry=None) -> ModelFile:
     granosc.errors.ConfigError: .../missing.toml: no such model file
     """
     if not isinstance(path, (str, PathLike)):
-        raise ConfigError(f"load: path = {clip(repr(path))}: expected a file name (a str or a Path), "
-                          f"got {type(path).__name__}")
+        raise ConfigError(
+            f"load: path = {clip(repr(path))}: expected a file name (a str or a Path), got {type(path).__name__}"
+        )
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -264,8 +273,9 @@ def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
     """
     if not isinstance(text, str):
         hint = " (decode it first: data.decode('utf-8'))" if isinstance(text, (bytes, bytearray)) else ""
-        raise ConfigError(f"loads: text = {clip(repr(text))}: expected the TOML text as a str{hint}, "
-                          f"got {type(text).__name__}")
+        raise ConfigError(
+            f"loads: text = {clip(repr(text))}: expected the TOML text as a str{hint}, got {type(text).__name__}"
+        )
     if not isinstance(source, str):
         raise ConfigError(f"loads: source = {clip(repr(source))}: expected a str naming the text in messages")
     registry = default_registry(registry)
@@ -294,6 +304,14 @@ def loads(text: str, source: str = "<string>", registry=None) -> ModelFile:
     experiment = readers.read_experiment(table("experiment"), units, model, table("initial"))
     booming = readers.read_booming(table("booming"), units, registry)
     return ModelFile(
-        model=model, source=source, name=meta.get("name", ""), description=meta.get("description", ""),
-        initial=initial, solve=solve, experiment=experiment, booming=booming, units=units, raw=data,
+        model=model,
+        source=source,
+        name=meta.get("name", ""),
+        description=meta.get("description", ""),
+        initial=initial,
+        solve=solve,
+        experiment=experiment,
+        booming=booming,
+        units=units,
+        raw=data,
     )

@@ -36,9 +36,27 @@ if TYPE_CHECKING:
     from ..plugin import Registry
 
 __all__ = [
-    "TABLES", "GRAIN_KEYS", "FLOW_LAYER_KEYS", "INITIAL", "SOLVE", "MODEL_KEYS", "EXPERIMENT_KEYS", "BOOMING_KEYS",
-    "check_top_level", "read_model", "read_grains", "grain_units", "read_flow", "read_laws", "read_contraction",
-    "read_initial", "read_solve", "read_experiment", "read_booming", "plugins_off", "MAX_STEPS_CEILING",
+    "TABLES",
+    "GRAIN_KEYS",
+    "FLOW_LAYER_KEYS",
+    "INITIAL",
+    "SOLVE",
+    "MODEL_KEYS",
+    "EXPERIMENT_KEYS",
+    "BOOMING_KEYS",
+    "check_top_level",
+    "read_model",
+    "read_grains",
+    "grain_units",
+    "read_flow",
+    "read_laws",
+    "read_contraction",
+    "read_initial",
+    "read_solve",
+    "read_experiment",
+    "read_booming",
+    "plugins_off",
+    "MAX_STEPS_CEILING",
 ]
 
 #: The tables of a model file, in the order the reference lists them.
@@ -57,10 +75,24 @@ INITIAL: dict[str, Parameter] = {
 SOLVE: dict[str, Parameter] = {
     "duration": Parameter("duration", "s", "time to integrate", lower=0.0),
     "periods": Parameter("periods", "1", "number of periods to integrate", lower=0.0),
-    "rtol": Parameter("rtol", "1", "relative tolerance of the integrator", lower=RTOL_MIN, upper=RTOL_MAX,
-                      lower_open=False, upper_open=False),
-    "atol": Parameter("atol", "1", "absolute tolerance of the integrator", lower=ATOL_MIN, upper=ATOL_MAX,
-                      lower_open=False, upper_open=False),
+    "rtol": Parameter(
+        "rtol",
+        "1",
+        "relative tolerance of the integrator",
+        lower=RTOL_MIN,
+        upper=RTOL_MAX,
+        lower_open=False,
+        upper_open=False,
+    ),
+    "atol": Parameter(
+        "atol",
+        "1",
+        "absolute tolerance of the integrator",
+        lower=ATOL_MIN,
+        upper=ATOL_MAX,
+        lower_open=False,
+        upper_open=False,
+    ),
     "max_step": Parameter("max_step", "s", "largest time step", lower=0.0),
 }
 #: The largest ``[solve] max_steps`` a file may ask for: a bound on the bound,
@@ -84,8 +116,10 @@ def check_top_level(top: Table) -> None:
     """Every key of the document names one of :data:`TABLES`."""
     for key in top:
         if key not in TABLES:
-            raise top.fail(f"unknown table or key {clip(repr(key))} at the top level{suggestion(key, TABLES)}; "
-                           f"expected tables {', '.join('[' + t + ']' for t in TABLES)}")
+            raise top.fail(
+                f"unknown table or key {clip(repr(key))} at the top level{suggestion(key, TABLES)}; "
+                f"expected tables {', '.join('[' + t + ']' for t in TABLES)}"
+            )
 
 
 def read_model(table: Table) -> dict[str, str]:
@@ -119,8 +153,10 @@ def plugins_off(registry: Registry) -> str:
         return ""
     why = {"disabled": "disabled by GRANOSC_DISABLE_PLUGINS", "skipped": "skipped (it failed to load)"}
     listed = ", ".join(f"{p.name} ({p.distribution}, {why.get(str(p.status), str(p.status))})" for p in off)
-    return (f"; not loaded: plugin{'s' if len(off) > 1 else ''} {listed}: the laws, relations and keys "
-            f"{'they' if len(off) > 1 else 'it'} would provide are unknown while off (see 'granosc plugins')")
+    return (
+        f"; not loaded: plugin{'s' if len(off) > 1 else ''} {listed}: the laws, relations and keys "
+        f"{'they' if len(off) > 1 else 'it'} would provide are unknown while off (see 'granosc plugins')"
+    )
 
 
 def _relation_parameters(registry: Registry) -> dict[str, Parameter]:
@@ -134,8 +170,9 @@ def _relation_parameters(registry: Registry) -> dict[str, Parameter]:
     return out
 
 
-def read_flow(table: Table, units: ReducedUnits,
-              registry: Registry) -> tuple[dict[str, float | Fraction], dict[str, float]]:
+def read_flow(
+    table: Table, units: ReducedUnits, registry: Registry
+) -> tuple[dict[str, float | Fraction], dict[str, float]]:
     """``[flow]``: ``(layer quantities, relation inputs)``, SI.
 
     ``H0`` and ``nu0`` are required; ``phi``, ``T0``, ``p0`` optional; the
@@ -167,8 +204,10 @@ def read_laws(top: Table, units: ReducedUnits, registry: Registry) -> list[Law]:
         raise top.fail("'laws' must be an array of tables, [[laws]], one per law")
     if not entries:
         raise top.fail("no [[laws]]: a model needs at least one law")
-    return [_read_law(Table(top.source, f"[[laws]] #{i}", entry), units, registry)
-            for i, entry in enumerate(entries, start=1)]
+    return [
+        _read_law(Table(top.source, f"[[laws]] #{i}", entry), units, registry)
+        for i, entry in enumerate(entries, start=1)
+    ]
 
 
 def _read_law(table: Table, units: ReducedUnits, registry: Registry) -> Law:
@@ -216,8 +255,9 @@ def read_contraction(table: Table, units: ReducedUnits, registry: Registry, mode
         if "scale" in table:
             extra = set(table) - {"scale", "about", "description"}
             if extra:
-                raise table.unknown(sorted(extra)[0], ("scale", "about", "description"),
-                                    "with scale: about, description")
+                raise table.unknown(
+                    sorted(extra)[0], ("scale", "about", "description"), "with scale: about, description"
+                )
             scale = table.quantity("scale", _SCALE, units)
             return contract(model, scale, about=about, description=description)
         return contract(model, rule=_contraction_rule(table, units, registry), about=about, description=description)
@@ -239,8 +279,9 @@ def _contraction_rule(table: Table, units: ReducedUnits, registry: Registry) -> 
     for p in rel.parameters:
         if p.name not in table:
             if p.default is None:
-                raise table.fail(f"rule {name} needs {p.name} ({p.description}, {p.unit}): "
-                                 f"a number or the name of a model quantity")
+                raise table.fail(
+                    f"rule {name} needs {p.name} ({p.description}, {p.unit}): a number or the name of a model quantity"
+                )
             continue
         value = table[p.name]
         # a model quantity ("nu0", "linear_contact.K") or a value ("2e5 mg/d")
@@ -272,8 +313,9 @@ def read_solve(table: Table, units: ReducedUnits) -> SolveSettings | None:
     for key, value in table.items(tuple(SOLVE) + ("method", "max_steps")):
         if key == "max_steps":
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_STEPS_CEILING:
-                raise table.fail(f"max_steps = {clip(repr(value))}: expected a whole number from 1 to "
-                                 f"{MAX_STEPS_CEILING:.0e}")
+                raise table.fail(
+                    f"max_steps = {clip(repr(value))}: expected a whole number from 1 to {MAX_STEPS_CEILING:.0e}"
+                )
             values[key] = value
         elif key == "method":
             try:
@@ -315,9 +357,15 @@ def read_experiment(table: Table, units: ReducedUnits, model: Model, initial: Ta
     assumptions = table.get("assumptions", [])
     if not isinstance(assumptions, list) or not all(isinstance(a, str) for a in assumptions):
         raise table.fail("assumptions must be an array of strings")
-    return ExperimentSettings(figure=figure, title=title, vary=vary, values=numbers,
-                              labels=tuple(str(v) for v in values), perturbations=starts,
-                              assumptions=tuple(assumptions))
+    return ExperimentSettings(
+        figure=figure,
+        title=title,
+        vary=vary,
+        values=numbers,
+        labels=tuple(str(v) for v in values),
+        perturbations=starts,
+        assumptions=tuple(assumptions),
+    )
 
 
 def _varied_parameter(table: Table, vary: str, model: Model) -> Parameter:
@@ -327,8 +375,10 @@ def _varied_parameter(table: Table, vary: str, model: Model) -> Parameter:
         except GranoscError as exc:
             raise table.fail(f"vary = {clip(repr(vary))}: {exc}") from None
     laws = [law.label for law in model.laws]
-    raise table.fail(f"vary = {clip(repr(vary))}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
-                     f"or <law label>.<parameter> with a label among {', '.join(laws)}")
+    raise table.fail(
+        f"vary = {clip(repr(vary))}: expected a layer quantity ({', '.join(LAYER_PARAMETERS)}) "
+        f"or <law label>.<parameter> with a label among {', '.join(laws)}"
+    )
 
 
 def read_booming(table: Table, units: ReducedUnits, registry: Registry) -> BoomingSettings | None:
@@ -363,7 +413,9 @@ def _stiffness_relation(table: Table, registry: Registry) -> Relation:
     name = table.get("stiffness")
     if name is None:
         try:
-            return roles.relation_for(registry, roles.CONTACT_STIFFNESS, choose='name one with stiffness = "<relation>"')
+            return roles.relation_for(
+                registry, roles.CONTACT_STIFFNESS, choose='name one with stiffness = "<relation>"'
+            )
         except GranoscError as exc:
             raise table.fail(str(exc)) from None
     if not isinstance(name, str):

@@ -102,8 +102,10 @@ def relation_for(registry: Registry, role: Role, choose: str = "") -> Relation:
 def check_role(rel: Relation, role: Role) -> Relation:
     """``rel`` if it fits ``role``; else :class:`UnknownNameError` saying what it gives instead."""
     if not role.fits(rel):
-        raise UnknownNameError(f"relation {rel.name!r} gives {rel.quantity} in {rel.unit} from "
-                               f"{', '.join(rel.parameter_names)}; expected {role.text()}")
+        raise UnknownNameError(
+            f"relation {rel.name!r} gives {rel.quantity} in {rel.unit} from "
+            f"{', '.join(rel.parameter_names)}; expected {role.text()}"
+        )
     return rel
 
 
@@ -124,5 +126,6 @@ def reduced_units(registry: Registry, *, d: float, g: float, rho_s: float) -> Re
             raise ParameterError(
                 f"d = {d:.6g} m, rho_s = {rho_s:.6g} kg/m^3, g = {g:.6g} m/s^2 give a grain mass m = {mass:.6g} kg "
                 f"and a reduced unit {unit} = {size:.6g} (SI) that a float cannot hold; expected grains of a "
-                f"physical size")
+                f"physical size"
+            )
     return units

@@ -46,8 +46,7 @@ class SolveSettings:
     max_steps: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: getattr(self, k) for k in ("duration", "periods", "rtol", "atol", "max_step", "method",
-                                              "max_steps")}
+        return {k: getattr(self, k) for k in ("duration", "periods", "rtol", "atol", "max_step", "method", "max_steps")}
 
 
 @dataclass(frozen=True)
@@ -83,9 +82,15 @@ class ExperimentSettings:
     assumptions: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        return {"figure": self.figure, "title": self.title, "vary": self.vary, "values": list(self.values),
-                "labels": list(self.labels), "perturbations": list(self.perturbations),
-                "assumptions": list(self.assumptions)}
+        return {
+            "figure": self.figure,
+            "title": self.title,
+            "vary": self.vary,
+            "values": list(self.values),
+            "labels": list(self.labels),
+            "perturbations": list(self.perturbations),
+            "assumptions": list(self.assumptions),
+        }
 
 
 @dataclass(frozen=True)
@@ -109,5 +114,10 @@ class BoomingSettings:
     stiffness: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"G": self.G, "psi": self.psi, "contacts": self.contacts, "band_hz": list(self.band),
-                "stiffness": self.stiffness}
+        return {
+            "G": self.G,
+            "psi": self.psi,
+            "contacts": self.contacts,
+            "band_hz": list(self.band),
+            "stiffness": self.stiffness,
+        }

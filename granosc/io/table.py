@@ -124,8 +124,9 @@ class Table:
             if key not in self.data:
                 raise self.fail(f"key {clip(repr(key))} is missing{(detail or {}).get(key, '')}")
 
-    def one_of(self, a: str, b: str, *, required: bool = True, both: str | None = None,
-               neither: str | None = None) -> str | None:
+    def one_of(
+        self, a: str, b: str, *, required: bool = True, both: str | None = None, neither: str | None = None
+    ) -> str | None:
         """Which of the alternative keys ``a``, ``b`` is given.
 
         Both given: ``both`` (default ``"give a or b, not both"``); neither
@@ -141,14 +142,15 @@ class Table:
     # -- values -----------------------------------------------------------------------
 
     @overload
-    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
-               exact: Literal[False] = False) -> float: ...
+    def number(
+        self, value: Any, parameter: Parameter, units: ReducedUnits | None, exact: Literal[False] = False
+    ) -> float: ...
     @overload
-    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
-               exact: bool) -> float | Fraction: ...
+    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None, exact: bool) -> float | Fraction: ...
 
-    def number(self, value: Any, parameter: Parameter, units: ReducedUnits | None,
-               exact: bool = False) -> float | Fraction:
+    def number(
+        self, value: Any, parameter: Parameter, units: ReducedUnits | None, exact: bool = False
+    ) -> float | Fraction:
         """``value`` (a number in SI or a string with a unit) as ``parameter``
         in SI, range-checked; reduced units (``"40 d"``) need ``units``.
         With ``exact``, an integer or a ratio (``"6/5"``) is returned as an
@@ -167,14 +169,15 @@ class Table:
         return number
 
     @overload
-    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
-                 exact: Literal[False] = False) -> float: ...
+    def quantity(
+        self, key: str, parameter: Parameter, units: ReducedUnits | None, exact: Literal[False] = False
+    ) -> float: ...
     @overload
-    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
-                 exact: bool) -> float | Fraction: ...
+    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None, exact: bool) -> float | Fraction: ...
 
-    def quantity(self, key: str, parameter: Parameter, units: ReducedUnits | None,
-                 exact: bool = False) -> float | Fraction:
+    def quantity(
+        self, key: str, parameter: Parameter, units: ReducedUnits | None, exact: bool = False
+    ) -> float | Fraction:
         """The value of ``key`` as ``parameter``, SI (see :meth:`number`)."""
         return self.number(self.data[key], parameter, units, exact)
 

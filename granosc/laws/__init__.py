@@ -20,5 +20,18 @@ from .quantities import LAYER_PARAMETERS
 from .relation import Relation
 from .scenario import Scenario
 
-__all__ = ["Builder", "Construction", "Domain", "LAYER_PARAMETERS", "Law", "LawSpec", "LawSum", "Outside", "Parameter",
-           "Relation", "Scenario", "Value", "as_value"]
+__all__ = [
+    "Builder",
+    "Construction",
+    "Domain",
+    "LAYER_PARAMETERS",
+    "Law",
+    "LawSpec",
+    "LawSum",
+    "Outside",
+    "Parameter",
+    "Relation",
+    "Scenario",
+    "Value",
+    "as_value",
+]

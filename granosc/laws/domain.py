@@ -153,8 +153,7 @@ class Domain:
             f = as_value(v)
             return f if f is not None else str(v)
 
-        return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside,
-                "text": self.text()}
+        return {"lower": conv(self.lower), "upper": conv(self.upper), "outside": self.outside, "text": self.text()}
 
 
 def _edge_value(v: Any, side: str) -> sp.Expr:
@@ -163,8 +162,10 @@ def _edge_value(v: Any, side: str) -> sp.Expr:
         if not math.isfinite(v):
             raise ParameterError(f"domain {side} edge = {v!r}: expected a finite volume fraction")
         return exact_number(v)
-    raise ParameterError(f"domain {side} edge = {clip(repr(v))}: expected a number or a sympy expression in the "
-                         f"parameters, got {type(v).__name__}")
+    raise ParameterError(
+        f"domain {side} edge = {clip(repr(v))}: expected a number or a sympy expression in the "
+        f"parameters, got {type(v).__name__}"
+    )
 
 
 def _short(x: sp.Expr) -> str:

@@ -319,13 +319,19 @@ class LawSpec:
             raise unknown_name(f"parameter of law {self.name!r}", stray[0], c0.parameter_names)
         ways = "; ".join(f"{c.name}({', '.join(c.parameter_names)})" for c in self.constructions)
         raise ParameterError(
-            f"law {self.name}: no construction takes all of {', '.join(sorted(given))}; "
-            f"constructions: {ways}"
+            f"law {self.name}: no construction takes all of {', '.join(sorted(given))}; constructions: {ways}"
         )
 
-    def make(self, construction: str | None = None, label: str | None = None, *,
-             symbolic: bool = False, owner: str | None = None, subtract_steady: bool = True,
-             **values: Any) -> Law:
+    def make(
+        self,
+        construction: str | None = None,
+        label: str | None = None,
+        *,
+        symbolic: bool = False,
+        owner: str | None = None,
+        subtract_steady: bool = True,
+        **values: Any,
+    ) -> Law:
         """An instance of this law with the given parameter values.
 
         Parameters left out take their defaults; with ``symbolic=True`` they
@@ -375,8 +381,10 @@ class LawSpec:
         granosc.errors.ParameterError: lin: parameter A is required (scale; 0 < A, Pa)
         """
         if label is not None and (not isinstance(label, str) or not label.isidentifier()):
-            raise ParameterError(f"law {self.name}: label = {clip(repr(label))}: expected an identifier (letters, "
-                                 "digits, _), since it names the law's quantities as <label>.<parameter>")
+            raise ParameterError(
+                f"law {self.name}: label = {clip(repr(label))}: expected an identifier (letters, "
+                "digits, _), since it names the law's quantities as <label>.<parameter>"
+            )
         c = self.construction(construction, values)
         if owner is None:
             owner = self.name if label is None else f"{label} ({self.name})"
@@ -391,12 +399,19 @@ class LawSpec:
             else:
                 raise ParameterError(
                     f"{owner}: parameter {p.name} is required ({p.description}; {p.range_text()}"
-                    + (f", {p.unit}" if p.unit != "1" else "") + ")"
+                    + (f", {p.unit}" if p.unit != "1" else "")
+                    + ")"
                 )
         if all(as_value(v) is not None for v in resolved.values()):
             c.check_values(owner, {k: float(v) for k, v in resolved.items()})
-        return Law(spec=self, construction=c, values=MappingProxyType(resolved), label=label or self.name,
-                   subtract_steady=bool(subtract_steady), label_given=label is not None)
+        return Law(
+            spec=self,
+            construction=c,
+            values=MappingProxyType(resolved),
+            label=label or self.name,
+            subtract_steady=bool(subtract_steady),
+            label_given=label is not None,
+        )
 
     def symbolic_pressure(self, construction: str | None = None) -> sp.Expr:
         """The pressure with every parameter as its symbol, Pa.
@@ -484,8 +499,9 @@ def _law_latex(label: str, pressure: sp.Expr, domain: Domain, width: int | None)
     """``p_{label} = pressure`` as its plugin writes it, with the domain as a
     condition and what the law does outside it (zero, or undefined)."""
     outside = ",\\ 0 \\text{ otherwise}" if domain.outside == "zero" else "\\text{ (undefined outside)}"
-    return conditional_latex(f"p_{{{_latex_name(label)}}}", pressure, condition_latex(domain.lower, domain.upper),
-                             outside, width=width)
+    return conditional_latex(
+        f"p_{{{_latex_name(label)}}}", pressure, condition_latex(domain.lower, domain.upper), outside, width=width
+    )
 
 
 def _symbolic_domain(c: Construction) -> Domain:
@@ -619,8 +635,10 @@ class Law:
             return dom
         o, s_ = self.axis_origin, self.axis_scale
         fix = {symbols.LAYER_SYMBOLS[k]: sp.Float(v) for k, v in self.frozen}
+
         def move(e):
             return None if e is None else o + s_ * (sp.sympify(e).xreplace(fix) - o)
+
         return Domain(lower=move(dom.lower), upper=move(dom.upper), outside=dom.outside)
 
     @functools.cached_property
@@ -724,8 +742,9 @@ class Law:
         """
         if not (scale > 0 and math.isfinite(scale)):
             raise ParameterError(f"{self.label}: contraction scale = {scale!r}: expected a finite scale > 0")
-        return replace(self, axis_scale=float(scale), axis_origin=float(origin),
-                       frozen=tuple(sorted((frozen or {}).items())))
+        return replace(
+            self, axis_scale=float(scale), axis_origin=float(origin), frozen=tuple(sorted((frozen or {}).items()))
+        )
 
     def __add__(self, other: Law | LawSum) -> LawSum:
         return LawSum((self,)) + other

@@ -80,20 +80,28 @@ class Parameter:
         for field_ in ("default", "lower", "upper"):
             value = getattr(self, field_)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, Fraction))):
-                raise ParameterError(f"parameter {self.name}: {field_} = {clip(repr(value))}: expected a number "
-                                     f"or None, got {type(value).__name__}")
+                raise ParameterError(
+                    f"parameter {self.name}: {field_} = {clip(repr(value))}: expected a number "
+                    f"or None, got {type(value).__name__}"
+                )
             if value is not None and field_ != "default" and not math.isfinite(value):
-                raise ParameterError(f"parameter {self.name}: {field_} = {value!r}: expected a finite bound, "
-                                     "or None for no bound")
+                raise ParameterError(
+                    f"parameter {self.name}: {field_} = {value!r}: expected a finite bound, or None for no bound"
+                )
         if self.unit not in QUANTITY_NAMES:
             raise ParameterError(
                 f"parameter {self.name}: unit {self.unit!r} is not one granosc knows; "
                 f"use one of {', '.join(QUANTITY_NAMES)}"
             )
-        if self.lower is not None and self.upper is not None and (
-                self.lower > self.upper or (self.lower == self.upper and (self.lower_open or self.upper_open))):
-            raise ParameterError(f"parameter {self.name}: lower = {self.lower!r} and upper = {self.upper!r} leave "
-                                 "no value; expected lower < upper (or equal bounds, both included)")
+        if (
+            self.lower is not None
+            and self.upper is not None
+            and (self.lower > self.upper or (self.lower == self.upper and (self.lower_open or self.upper_open)))
+        ):
+            raise ParameterError(
+                f"parameter {self.name}: lower = {self.lower!r} and upper = {self.upper!r} leave "
+                "no value; expected lower < upper (or equal bounds, both included)"
+            )
         if self.default is not None and not self.admits(self.default):
             raise ParameterError(
                 f"parameter {self.name}: default {self.default!r} is outside its own range {self.range_text()}"
@@ -243,9 +251,7 @@ class Parameter:
     def _check_range(self, number: float, where: str) -> None:
         if not self.admits(number):
             unit = f" ({self.unit})" if self.unit != "1" else ""
-            raise ParameterError(
-                f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}"
-            )
+            raise ParameterError(f"{where} = {_fmt(number)}{unit} is out of range; expected {self.range_text()}")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description: default (SI), unit, description, range.

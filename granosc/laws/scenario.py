@@ -58,9 +58,17 @@ class Scenario:
     default_for: tuple[str, ...] = ()
 
     @classmethod
-    def from_resource(cls, package: str, filename: str, summary: str, *, name: str | None = None,
-                      default: bool = False, claims: Callable[[Any], list] | None = None,
-                      default_for: tuple[str, ...] = ()) -> Scenario:
+    def from_resource(
+        cls,
+        package: str,
+        filename: str,
+        summary: str,
+        *,
+        name: str | None = None,
+        default: bool = False,
+        claims: Callable[[Any], list] | None = None,
+        default_for: tuple[str, ...] = (),
+    ) -> Scenario:
         """A scenario whose text is the package data file ``filename`` of ``package``.
 
         Parameters
@@ -83,8 +91,15 @@ class Scenario:
         ('fig6', 'granosc_plugins.scenarios/fig6.toml')
         """
         text = resources.files(package).joinpath(filename).read_text(encoding="utf-8")
-        return cls(name=name or filename.rsplit(".", 1)[0], summary=summary, text=text,
-                   default=default, source=f"{package}/{filename}", claims=claims, default_for=default_for)
+        return cls(
+            name=name or filename.rsplit(".", 1)[0],
+            summary=summary,
+            text=text,
+            default=default,
+            source=f"{package}/{filename}",
+            claims=claims,
+            default_for=default_for,
+        )
 
     def to_dict(self) -> dict[str, object]:
         """The scenario as plain data for JSON (its text left out).
@@ -94,5 +109,10 @@ class Scenario:
         >>> Scenario("tiny", "a test", "").to_dict()
         {'name': 'tiny', 'summary': 'a test', 'default': False, 'source': '', 'checks_claims': False}
         """
-        return {"name": self.name, "summary": self.summary, "default": self.default, "source": self.source,
-                "checks_claims": self.claims is not None}
+        return {
+            "name": self.name,
+            "summary": self.summary,
+            "default": self.default,
+            "source": self.source,
+            "checks_claims": self.claims is not None,
+        }

@@ -24,5 +24,17 @@ from .model import Model
 from .quantity import Quantity
 from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term
 
-__all__ = ["LAYER_PARAMETERS", "Branch", "Contraction", "ContractionRule", "EdgeSide", "Layer", "LawEdge", "Model",
-           "PhysicalRange", "Quantity", "Term", "contract"]
+__all__ = [
+    "LAYER_PARAMETERS",
+    "Branch",
+    "Contraction",
+    "ContractionRule",
+    "EdgeSide",
+    "Layer",
+    "LawEdge",
+    "Model",
+    "PhysicalRange",
+    "Quantity",
+    "Term",
+    "contract",
+]

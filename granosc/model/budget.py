@@ -52,8 +52,15 @@ from typing import Any
 
 from ..errors import ParameterError
 
-__all__ = ["SYMBOLIC_TIMEOUT", "REPEAT_ALARM", "Budget", "BudgetExceeded", "ProgressStep",
-           "SymbolicTimeoutWarning", "resolve_progress"]
+__all__ = [
+    "SYMBOLIC_TIMEOUT",
+    "REPEAT_ALARM",
+    "Budget",
+    "BudgetExceeded",
+    "ProgressStep",
+    "SymbolicTimeoutWarning",
+    "resolve_progress",
+]
 
 #: Default time budget of a symbolic computation, s.  Long enough for the
 #: symbolic analysis of every shipped law with every parameter symbolic (a
@@ -213,17 +220,25 @@ class Budget:
         When ``timeout`` is not a positive number of seconds.
     """
 
-    def __init__(self, timeout: float | None = SYMBOLIC_TIMEOUT, *, progress: Any = None,
-                 task: str = "symbolic computation", total: int | None = None) -> None:
+    def __init__(
+        self,
+        timeout: float | None = SYMBOLIC_TIMEOUT,
+        *,
+        progress: Any = None,
+        task: str = "symbolic computation",
+        total: int | None = None,
+    ) -> None:
         if timeout is not None:
             try:
                 timeout = float(timeout)
             except (TypeError, ValueError):
-                raise ParameterError(f"symbolic_timeout = {timeout!r}: expected a number of seconds > 0, "
-                                     "or None for no limit") from None
+                raise ParameterError(
+                    f"symbolic_timeout = {timeout!r}: expected a number of seconds > 0, or None for no limit"
+                ) from None
             if not timeout > 0 or timeout != timeout:
-                raise ParameterError(f"symbolic_timeout = {timeout!r}: expected a number of seconds > 0, "
-                                     "or None for no limit")
+                raise ParameterError(
+                    f"symbolic_timeout = {timeout!r}: expected a number of seconds > 0, or None for no limit"
+                )
         self.timeout = timeout
         self.task = task
         self.total = total
@@ -290,8 +305,8 @@ class _Step:
         self.name = name
         self.previous: Any = None
         self.owner = False  # whether this step armed the timer
-        self.live = False   # whether an alarm now interrupts the step
-        self.outer = ""     # the step this one is nested in
+        self.live = False  # whether an alarm now interrupts the step
+        self.outer = ""  # the step this one is nested in
 
     def _on_alarm(self, signum: int, frame: Any) -> None:
         b = self.budget

@@ -24,8 +24,9 @@ if TYPE_CHECKING:
 __all__ = ["antiderivative", "potential"]
 
 
-def antiderivative(integrand: sp.Expr, u: sp.Symbol, timeout: float | None = SYMBOLIC_TIMEOUT,
-                   owner: str = "") -> sp.Expr:
+def antiderivative(
+    integrand: sp.Expr, u: sp.Symbol, timeout: float | None = SYMBOLIC_TIMEOUT, owner: str = ""
+) -> sp.Expr:
     """``int_0^u integrand``, exactly where sympy can.
 
     Floats are made exact rationals first (sympy's integrator fails on
@@ -46,9 +47,13 @@ def antiderivative(integrand: sp.Expr, u: sp.Symbol, timeout: float | None = SYM
             with Budget(timeout, progress=False, task="antiderivative").step(f"integrate {owner or integrand}"):
                 G = sp.integrate(exact, u)
         except BudgetExceeded as exc:
-            warnings.warn(SymbolicTimeoutWarning(
-                f"{owner or integrand}: no antiderivative found in time ({exc}); the potential integrates it "
-                "numerically"), stacklevel=2)
+            warnings.warn(
+                SymbolicTimeoutWarning(
+                    f"{owner or integrand}: no antiderivative found in time ({exc}); the potential integrates it "
+                    "numerically"
+                ),
+                stacklevel=2,
+            )
             return sp.Integral(integrand, (u, 0, u))
         if G.has(sp.Integral):
             raise NotImplementedError

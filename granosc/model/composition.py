@@ -69,8 +69,10 @@ def _unique_labels(laws: tuple[Law, ...]) -> tuple[Law, ...]:
     for law in laws:
         if law.label_given:
             if law.label in given:
-                raise ParameterError(f"two laws are labelled {law.label!r} ({given[law.label].name} and {law.name}); "
-                                     "a label names one law (in <label>.<parameter>): give each its own")
+                raise ParameterError(
+                    f"two laws are labelled {law.label!r} ({given[law.label].name} and {law.name}); "
+                    "a label names one law (in <label>.<parameter>): give each its own"
+                )
             given[law.label] = law
     taken = set(given)
     count: dict[str, int] = {}
@@ -110,8 +112,10 @@ def _distinct_symbols(laws: tuple[Law, ...]) -> tuple[Law, ...]:
         units = {p.unit for _, p in shared}
         if len(units) > 1:
             which = ", ".join(f"{laws[i].label} ({laws[i].name}): {p.unit}" for i, p in shared)
-            raise ParameterError(f"parameter {sym} is declared shared by several laws with different units ({which}); "
-                                 "a shared parameter is one quantity and needs one unit")
+            raise ParameterError(
+                f"parameter {sym} is declared shared by several laws with different units ({which}); "
+                "a shared parameter is one quantity and needs one unit"
+            )
         if len(shared) == len(own):
             continue
         for i, p in own:  # the shared ones keep the one symbol

@@ -26,7 +26,10 @@ def _needed(laws: tuple[Law, ...]) -> set[str]:
             need |= {x.name for x in sp.sympify(e).free_symbols & layer_syms}
     return need
 
-def resolve_constants(laws: tuple[Law, ...], layer: Layer, registry: Registry) -> tuple[dict[str, Value], dict[str, str]]:
+
+def resolve_constants(
+    laws: tuple[Law, ...], layer: Layer, registry: Registry
+) -> tuple[dict[str, Value], dict[str, str]]:
     """The layer quantities the laws and the oscillator need, and where each came from.
 
     Each is taken as given in ``layer`` or computed by the relation of
@@ -57,9 +60,7 @@ def resolve_constants(laws: tuple[Law, ...], layer: Layer, registry: Registry) -
         rel = registry.provider(name) if name not in stack else None
         p = LAYER_PARAMETERS[name]
         if rel is None:
-            raise ParameterError(
-                f"the model needs {name} ({p.description}, {p.unit}) for {why}; give it"
-            )
+            raise ParameterError(f"the model needs {name} ({p.description}, {p.unit}) for {why}; give it")
         inputs: dict[str, Any] = {}
         for q in rel.parameters:
             if q.name in LAYER_PARAMETERS:
@@ -79,8 +80,9 @@ def resolve_constants(laws: tuple[Law, ...], layer: Layer, registry: Registry) -
     for name, value in layer.values.items():
         if name not in constants:
             constants[name], provenance[name] = value, "given"
-    known_options = {q.name for rel in registry.relations() if rel.provides
-                     for q in rel.parameters} - set(LAYER_PARAMETERS)
+    known_options = {q.name for rel in registry.relations() if rel.provides for q in rel.parameters} - set(
+        LAYER_PARAMETERS
+    )
     for key in options:
         if key not in known_options:
             raise unknown_name("layer or relation parameter", key, set(LAYER_PARAMETERS) | known_options)

@@ -88,8 +88,9 @@ class ContractionRule:
                 try:
                     args[name] = model.quantity(source).value(model)
                 except GranoscError:
-                    raise ParameterError(f"contraction rule {self.relation}: {name} = {source!r} names no "
-                                         f"quantity of the model") from None
+                    raise ParameterError(
+                        f"contraction rule {self.relation}: {name} = {source!r} names no quantity of the model"
+                    ) from None
             else:
                 args[name] = source
         return rel.evaluate(**args)
@@ -164,8 +165,14 @@ class Contraction:
         >>> contract(fig6, 0.5).contraction.reapply(stiffer).contraction.scale
         0.5
         """
-        return contract(base, None if self.rule else self.scale, rule=self.rule, about=self.about,
-                        roles=self.roles, description=self.description)
+        return contract(
+            base,
+            None if self.rule else self.scale,
+            rule=self.rule,
+            about=self.about,
+            roles=self.roles,
+            description=self.description,
+        )
 
     def map(self, nu: float) -> float:
         """Where a volume fraction of the uncontracted axis lands.
@@ -190,12 +197,18 @@ class Contraction:
         >>> Contraction(scale=0.5, origin=0.566, base=None).to_dict()
         {'scale': 0.5, 'origin': 0.566, 'roles': ['collisional', 'contact'], 'description': ''}
         """
-        return {"scale": self.scale, "origin": self.origin, "roles": list(self.roles),
-                "description": self.description}
+        return {"scale": self.scale, "origin": self.origin, "roles": list(self.roles), "description": self.description}
 
 
-def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] | None = None,
-             about: float | None = None, roles=ROLES, description: str = ""):
+def contract(
+    model,
+    scale: float | None = None,
+    *,
+    rule: Callable[[Any], float] | None = None,
+    about: float | None = None,
+    roles=ROLES,
+    description: str = "",
+):
     """``model`` with its volume-fraction axis contracted (see the module docs).
 
     Give ``scale`` (a number > 0) or ``rule`` (``rule(model) -> scale``).
@@ -266,7 +279,13 @@ def contract(model, scale: float | None = None, *, rule: Callable[[Any], float] 
             if sym in used and name in model.constants:
                 frozen[name] = float(model.constants[name])
     laws = [law.with_axis(s, origin, frozen) if law.spec.role in roles else law for law in model.laws]
-    contraction = Contraction(scale=s, origin=origin, base=model, rule=rule, about=about, roles=tuple(roles),
-                              description=description)
-    return Model(laws, model.layer.replace(nu0=origin + s * (float(model.nu0) - origin)),
-                 registry=model.registry, name=model.name, contraction=contraction)
+    contraction = Contraction(
+        scale=s, origin=origin, base=model, rule=rule, about=about, roles=tuple(roles), description=description
+    )
+    return Model(
+        laws,
+        model.layer.replace(nu0=origin + s * (float(model.nu0) - origin)),
+        registry=model.registry,
+        name=model.name,
+        contraction=contraction,
+    )

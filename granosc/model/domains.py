@@ -16,8 +16,15 @@ from ..errors import AnalysisError, ParameterError
 from ..laws import Law, Outside, Value, as_value
 from .terms import Branch, EdgeSide, LawEdge, PhysicalRange, Term, continued, exact_value
 
-__all__ = ["ConditionalBranch", "check_steady_state", "conditional_branches", "edge_name", "law_edges",
-           "physical_range", "smooth_branches"]
+__all__ = [
+    "ConditionalBranch",
+    "check_steady_state",
+    "conditional_branches",
+    "edge_name",
+    "law_edges",
+    "physical_range",
+    "smooth_branches",
+]
 
 #: Laws with a switching domain at most in :func:`conditional_branches`: it
 #: takes each law on or off, 2**n cases.
@@ -43,8 +50,7 @@ def law_edges(terms: Sequence[Term], at: At = None) -> tuple[LawEdge, ...]:
             v = t.edge_value(side, at)
             if v is None:
                 raise AnalysisError(
-                    f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis "
-                    f"needs it as a number"
+                    f"the {side} edge of law {t.law.label} is symbolic ({e}); branch analysis needs it as a number"
                 )
             found = t.singularity(side)
             out.append(LawEdge(v, t.law.label, side, None if found is None else found.kind, expr=sp.sympify(e)))
@@ -76,8 +82,15 @@ def physical_range(terms: Sequence[Term], at: At = None) -> PhysicalRange:
     return PhysicalRange(lo, hi, lo_open, hi_open, lower_expr=sp.sympify(lo_expr), upper_expr=sp.sympify(hi_expr))
 
 
-def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[LawEdge], steady: sp.Expr,
-                    nu0: Value, exact: dict[str, sp.Expr], at: At = None) -> tuple[Branch, ...]:
+def smooth_branches(
+    terms: Sequence[Term],
+    rng: PhysicalRange,
+    edges: Sequence[LawEdge],
+    steady: sp.Expr,
+    nu0: Value,
+    exact: dict[str, sp.Expr],
+    at: At = None,
+) -> tuple[Branch, ...]:
     """The smooth pieces of ``p1`` between the edges inside ``rng``.
 
     ``steady`` is ``P(nu0)`` (Pa); ``exact`` is each law's pressure built from
@@ -100,8 +113,13 @@ def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[L
     steady_exact = None
     if x0 is not None and at is None:
         n0 = exact_value(nu0)
-        steady_exact = sp.Add(*[exact[t.law.label].xreplace({symbols.nu: n0}) for t in terms
-                                if t.law.subtract_steady and (not t.switching or t.active_at(x0))])
+        steady_exact = sp.Add(
+            *[
+                exact[t.law.label].xreplace({symbols.nu: n0})
+                for t in terms
+                if t.law.subtract_steady and (not t.switching or t.active_at(x0))
+            ]
+        )
     out = []
     for a, b in itertools.pairwise(cuts):
         mid = 0.5 * (a + b)
@@ -111,10 +129,20 @@ def smooth_branches(terms: Sequence[Term], rng: PhysicalRange, edges: Sequence[L
         if steady_exact is not None and not piecewise:
             p1_exact = sp.Add(*[exact[t.law.label] for t in active]) - steady_exact
         extended = sp.Add(*[continued(t, mid, at) for t in active]) - steady
-        out.append(Branch(lower=a, upper=b, labels=tuple(t.law.label for t in active), p1=expr,
-                          lower_open=(a == lo and lo_open), upper_open=True, p1_exact=p1_exact,
-                          p1_extended=extended, lower_expr=bound[a] if at is not None else None,
-                          upper_expr=bound[b] if at is not None else None))
+        out.append(
+            Branch(
+                lower=a,
+                upper=b,
+                labels=tuple(t.law.label for t in active),
+                p1=expr,
+                lower_open=(a == lo and lo_open),
+                upper_open=True,
+                p1_exact=p1_exact,
+                p1_extended=extended,
+                lower_expr=bound[a] if at is not None else None,
+                upper_expr=bound[b] if at is not None else None,
+            )
+        )
     return tuple(out)
 
 
@@ -165,8 +193,10 @@ def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[Condit
     x = symbols.nu
     switching = [t for t in terms if t.switching]
     if len(switching) > MAX_SWITCHING_LAWS:
-        raise AnalysisError(f"{len(switching)} laws switch at symbolic edges; the symbolic analysis takes at most "
-                            f"{MAX_SWITCHING_LAWS} (give their edges numbers)")
+        raise AnalysisError(
+            f"{len(switching)} laws switch at symbolic edges; the symbolic analysis takes at most "
+            f"{MAX_SWITCHING_LAWS} (give their edges numbers)"
+        )
     # nu > 0 unevaluated: nu is a positive symbol, so sympy would drop it, and a
     # root in closed form put in later may still be negative
     defined = [sp.StrictGreaterThan(x, 0, evaluate=False), x < 1]
@@ -174,13 +204,20 @@ def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[Condit
     out = []
     for mask in itertools.product((True, False), repeat=len(switching)):
         on = {t.law.label for t, m in zip(switching, mask, strict=True) if m}
-        cond = sp.And(*defined, *[t.domain.condition(x) if t.law.label in on else sp.Not(t.domain.condition(x))
-                                  for t in switching])
+        cond = sp.And(
+            *defined,
+            *[t.domain.condition(x) if t.law.label in on else sp.Not(t.domain.condition(x)) for t in switching],
+        )
         if cond is sp.false:
             continue
         active = [t for t in terms if not t.switching or t.law.label in on]
-        out.append(ConditionalBranch(labels=tuple(t.law.label for t in active),
-                                     p1=sp.Add(*[t.pressure for t in active]) - steady, condition=cond))
+        out.append(
+            ConditionalBranch(
+                labels=tuple(t.law.label for t in active),
+                p1=sp.Add(*[t.pressure for t in active]) - steady,
+                condition=cond,
+            )
+        )
     return tuple(out)
 
 
@@ -206,7 +243,8 @@ def check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
                 want = f">= {v:.6g}" if side == "lower" else f"< {v:.6g}"
                 raise ParameterError(
                     f"law {law.label} is undefined at nu0 = {x0:.6g}: nu0 is {past} its {side} edge {where} "
-                    f"(domain {dom.text()}); choose nu0 {want}, or a law defined there")
+                    f"(domain {dom.text()}); choose nu0 {want}, or a law defined there"
+                )
 
 
 def edge_name(law: Law, side: str) -> str | None:

@@ -26,7 +26,6 @@ from ..laws import LAYER_PARAMETERS, Value, as_value
 __all__ = ["Layer", "LAYER_PARAMETERS"]
 
 
-
 class Layer:
     """Steady state and constants of the layer.
 
@@ -67,13 +66,25 @@ class Layer:
     granosc.errors.ParameterError: layer: nu0 = 1.2 is out of range; expected 0 < nu0 < 1
     """
 
-    def __init__(self, *positional: Any, d: Any = None, rho_s: Any = None, g: Any = None, phi: Any = None,
-                 H0: Any = None, nu0: Any = None, T0: Any = None, p0: Any = None,
-                 **relation_parameters: Any) -> None:
+    def __init__(
+        self,
+        *positional: Any,
+        d: Any = None,
+        rho_s: Any = None,
+        g: Any = None,
+        phi: Any = None,
+        H0: Any = None,
+        nu0: Any = None,
+        T0: Any = None,
+        p0: Any = None,
+        **relation_parameters: Any,
+    ) -> None:
         if positional:  # Layer(0.4e-3, ...) would otherwise be Python's TypeError, naming no quantity
-            raise ParameterError(f"Layer takes its quantities by name (Layer(d=..., rho_s=..., nu0=...)), got "
-                                 f"{len(positional)} positional value{'s' if len(positional) > 1 else ''}: "
-                                 f"{clip(repr(positional))}")
+            raise ParameterError(
+                f"Layer takes its quantities by name (Layer(d=..., rho_s=..., nu0=...)), got "
+                f"{len(positional)} positional value{'s' if len(positional) > 1 else ''}: "
+                f"{clip(repr(positional))}"
+            )
         for key in relation_parameters:
             if not isinstance(key, str) or not key.isidentifier():
                 raise ParameterError(f"Layer: {clip(repr(key))} is not a quantity name")
@@ -185,8 +196,10 @@ class Layer:
         >>> Layer(nu0=0.6).key() == Layer(nu0="0.6").key(), Layer(nu0=0.6).key() == Layer(nu0="3/5").key()
         (True, False)
         """
-        return (tuple(sorted((k, sp.srepr(v)) for k, v in self._values.items())),
-                tuple(sorted((k, repr(v)) for k, v in self._options.items())))
+        return (
+            tuple(sorted((k, sp.srepr(v)) for k, v in self._values.items())),
+            tuple(sorted((k, repr(v)) for k, v in self._options.items())),
+        )
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Layer) and self.key() == other.key()

@@ -66,8 +66,10 @@ def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> s
     for law in laws:
         dom = law.domain
         edges = [(side, as_value(substitute(e))) for side, e in dom.edges]
-        if any((side == "lower" and v is not None and x0 < v) or (side == "upper" and v is not None and x0 >= v)
-               for side, v in edges):
+        if any(
+            (side == "lower" and v is not None and x0 < v) or (side == "upper" and v is not None and x0 >= v)
+            for side, v in edges
+        ):
             continue  # not active at nu0 (an undefined-outside law there was refused already)
         value = substitute(law.pressure).xreplace({symbols.nu: nu0})
         if value.free_symbols:
@@ -77,10 +79,12 @@ def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> s
         except (TypeError, ValueError):  # zoo, nan: a singularity, reported where the terms are derived
             continue
         if abs(z.imag) > IMAGINARY_RTOL * max(abs(z), 1.0):
-            return (f"law {law.label} is complex at nu0 = {x0:.6g}: its pressure there is "
-                    f"{z.real:.6g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6g}i Pa; a pressure must be real "
-                    f"(a root of a negative number is complex in sympy: use sympy.real_root, or a domain where "
-                    f"it is real)")
+            return (
+                f"law {law.label} is complex at nu0 = {x0:.6g}: its pressure there is "
+                f"{z.real:.6g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6g}i Pa; a pressure must be real "
+                f"(a root of a negative number is complex in sympy: use sympy.real_root, or a domain where "
+                f"it is real)"
+            )
     return None
 
 
@@ -120,18 +124,28 @@ class Model:
     559260.733952213*(nu - 0.667)*(nu - 0.6)*(nu - 0.566)
     """
 
-    def __init__(self, laws: Law | LawSum | Iterable[Law], layer: Layer | None = None, *,
-                 registry: Registry | None = None, name: str = "", contraction: Contraction | None = None) -> None:
+    def __init__(
+        self,
+        laws: Law | LawSum | Iterable[Law],
+        layer: Layer | None = None,
+        *,
+        registry: Registry | None = None,
+        name: str = "",
+        contraction: Contraction | None = None,
+    ) -> None:
         if isinstance(laws, Law):
             laws = (laws,)
         if isinstance(laws, (str, bytes, dict)) or not isinstance(laws, Iterable):
-            raise ParameterError(f"Model: laws = {clip(repr(laws))}: expected a Law, a sum of laws (cubic + chains) "
-                                 f"or a list of laws, got {type(laws).__name__}")
+            raise ParameterError(
+                f"Model: laws = {clip(repr(laws))}: expected a Law, a sum of laws (cubic + chains) "
+                f"or a list of laws, got {type(laws).__name__}"
+            )
         laws = tuple(laws)
         if not isinstance(layer, Layer):
             hint = " (a dict of values: Layer(**values))" if isinstance(layer, Mapping) else ""
-            raise ParameterError(f"Model: layer = {clip(repr(layer))}: expected a Layer{hint}, "
-                                 f"got {type(layer).__name__}")
+            raise ParameterError(
+                f"Model: layer = {clip(repr(layer))}: expected a Layer{hint}, got {type(layer).__name__}"
+            )
         if not isinstance(name, str):
             raise ParameterError(f"Model: name = {clip(repr(name))}: expected a string")
         if not laws:
@@ -267,15 +281,20 @@ class Model:
             # (where the declared edges are checked against nu0): they need
             # sympy's set machinery, worth paying only when the model is
             # analysed, and the piece chosen holds nu0 by construction
-            out.append(with_singular_edges(Term(
-                law=law,
-                pressure=self.substitute(law.pressure),
-                domain=Domain(
-                    lower=None if dom.lower is None else self.substitute(dom.lower),
-                    upper=None if dom.upper is None else self.substitute(dom.upper),
-                    outside=dom.outside,
-                ),
-            ), self.nu0))
+            out.append(
+                with_singular_edges(
+                    Term(
+                        law=law,
+                        pressure=self.substitute(law.pressure),
+                        domain=Domain(
+                            lower=None if dom.lower is None else self.substitute(dom.lower),
+                            upper=None if dom.upper is None else self.substitute(dom.upper),
+                            outside=dom.outside,
+                        ),
+                    ),
+                    self.nu0,
+                )
+            )
         return tuple(out)
 
     @property
@@ -638,8 +657,9 @@ class Model:
         Model(cubic, nu0=0.600000000000000)
         """
         if self.contraction is not None:
-            raise ParameterError("a contracted model's laws are derived; change its base model "
-                                 "(model.contraction.base) instead")
+            raise ParameterError(
+                "a contracted model's laws are derived; change its base model (model.contraction.base) instead"
+            )
         return Model(laws, self.layer, registry=self._registry, name=self.name)
 
     def with_parameter(self, name: str, value: Any) -> Model:
@@ -667,8 +687,10 @@ class Model:
         821.840000000000
         """
         if not isinstance(name, str):
-            raise ParameterError(f"with_parameter: name = {clip(repr(name))}: expected a quantity name (a string "
-                                 f"such as 'nu0' or 'linear_contact.K')")
+            raise ParameterError(
+                f"with_parameter: name = {clip(repr(name))}: expected a quantity name (a string "
+                f"such as 'nu0' or 'linear_contact.K')"
+            )
         if self.contraction is not None:
             return self.contraction.reapply(self.contraction.base.with_parameter(name, value))
         q = self.quantity(name)
@@ -708,15 +730,19 @@ class Model:
         consts = {}
         for k, v in self.constants.items():
             f = as_value(v)
-            consts[k] = {"value": f if f is not None else str(v), "unit": LAYER_PARAMETERS[k].unit,
-                         "source": self.provenance.get(k, "given")}
+            consts[k] = {
+                "value": f if f is not None else str(v),
+                "unit": LAYER_PARAMETERS[k].unit,
+                "source": self.provenance.get(k, "given"),
+            }
         laws = []
         for law, t in zip(self.laws, self.terms, strict=True):  # the analyses that describe a model have its terms
             d = law.to_dict()
             if t.singular:  # only where granosc derived edges: other laws as before
                 d["domain_from_singularities"] = {
-                    **t.domain.to_dict(), "singularities": [{"side": side, "nu": x.nu, "kind": x.kind}
-                                                            for side, x in t.singular]}
+                    **t.domain.to_dict(),
+                    "singularities": [{"side": side, "nu": x.nu, "kind": x.kind} for side, x in t.singular],
+                }
             laws.append(d)
         return {"name": self.name, "laws": laws, "layer": consts}
 

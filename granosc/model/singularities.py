@@ -103,8 +103,11 @@ class ContinuousSet:
     @property
     def regular(self) -> bool:
         """Whether the pressure is regular on the whole open interval."""
-        return not self.singularities and len(self.pieces) == 1 and \
-            (self.pieces[0].lower, self.pieces[0].upper) == (self.lower, self.upper)
+        return (
+            not self.singularities
+            and len(self.pieces) == 1
+            and (self.pieces[0].lower, self.pieces[0].upper) == (self.lower, self.upper)
+        )
 
     def piece_at(self, x: float) -> RegularPiece | None:
         """The piece holding ``x``, or ``None`` where the pressure is singular or not real."""
@@ -139,14 +142,12 @@ def continuous_set(pieces: Sequence[tuple[float, float, sp.Expr]], lower: float,
         When sympy cannot decide (symbols other than ``nu`` in the
         ``nu``-dependence, or no domain known for a function).
     """
-    return _continuous_set(tuple((float(a), float(b), sp.sympify(e)) for a, b, e in pieces),
-                           float(lower), float(upper))
+    return _continuous_set(tuple((float(a), float(b), sp.sympify(e)) for a, b, e in pieces), float(lower), float(upper))
 
 
 @lru_cache(maxsize=1024)
 def _continuous_set(pieces: tuple[tuple[float, float, sp.Expr], ...], lower: float, upper: float) -> ContinuousSet:
-    sets = [_regular_set(expr, sp.Interval(sp.Float(a), sp.Float(b), a <= lower, b >= upper))
-            for a, b, expr in pieces]
+    sets = [_regular_set(expr, sp.Interval(sp.Float(a), sp.Float(b), a <= lower, b >= upper)) for a, b, expr in pieces]
     found = sp.Union(*sets).intersect(sp.Interval.open(sp.Float(lower), sp.Float(upper)))
     regular = tuple(_intervals(found))
     # a boundary strictly inside the interval is a singular point: a pole where
@@ -156,8 +157,10 @@ def _continuous_set(pieces: tuple[tuple[float, float, sp.Expr], ...], lower: flo
         for x in (p.lower, p.upper):
             if lower < x < upper:
                 bounds[x] = bounds.get(x, 0) + 1
-    found_points = tuple(Singularity(x, SingularityKind.POLE if n == 2 else SingularityKind.BRANCH_POINT)
-                         for x, n in sorted(bounds.items()))
+    found_points = tuple(
+        Singularity(x, SingularityKind.POLE if n == 2 else SingularityKind.BRANCH_POINT)
+        for x, n in sorted(bounds.items())
+    )
     return ContinuousSet(lower=lower, upper=upper, pieces=regular, singularities=found_points)
 
 

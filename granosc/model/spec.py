@@ -29,16 +29,27 @@ def to_spec(model: Model) -> dict[str, Any]:
             if f is None:
                 raise ParameterError(f"law {law.label}: {k} = {v} is symbolic; only numeric models have a spec")
             values[k] = f
-        laws.append({"law": law.name, "construction": law.construction.name, "label": law.label,
-                     "subtract_steady": law.subtract_steady, "values": values})
+        laws.append(
+            {
+                "law": law.name,
+                "construction": law.construction.name,
+                "label": law.label,
+                "subtract_steady": law.subtract_steady,
+                "values": values,
+            }
+        )
     layer = {}
     for k, v in model.layer.values.items():
         f = as_value(v)
         if f is None:
             raise ParameterError(f"layer: {k} = {v} is symbolic; only numeric models have a spec")
         layer[k] = f
-    return {"name": model.name, "laws": laws, "layer": layer,
-            "relation_parameters": dict(model.layer.relation_parameters)}
+    return {
+        "name": model.name,
+        "laws": laws,
+        "layer": layer,
+        "relation_parameters": dict(model.layer.relation_parameters),
+    }
 
 
 def parts_from_spec(data: dict[str, Any], registry: Registry) -> tuple[list[Law], Layer, str]:
@@ -55,10 +66,15 @@ def parts_from_spec(data: dict[str, Any], registry: Registry) -> tuple[list[Law]
     if missing:
         raise ParameterError(f"model spec: missing {', '.join(missing)}; expected the dict Model.to_spec() gives")
     try:
-        laws = [registry.law_spec(e["law"]).make(e["construction"], e["label"], subtract_steady=e["subtract_steady"],
-                                                   **e["values"]) for e in data["laws"]]
+        laws = [
+            registry.law_spec(e["law"]).make(
+                e["construction"], e["label"], subtract_steady=e["subtract_steady"], **e["values"]
+            )
+            for e in data["laws"]
+        ]
     except (KeyError, TypeError) as exc:
-        raise ParameterError(f"model spec: a law entry lacks {exc}; expected the entries Model.to_spec() gives") \
-            from None
+        raise ParameterError(
+            f"model spec: a law entry lacks {exc}; expected the entries Model.to_spec() gives"
+        ) from None
     layer = Layer(**data["layer"], **data["relation_parameters"])
     return laws, layer, data.get("name", "")

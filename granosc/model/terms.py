@@ -359,7 +359,7 @@ class Branch:
     upper: float
     labels: tuple[str, ...]
     p1: sp.Expr
-    lower_open: bool = False   # True where a law diverges at the edge
+    lower_open: bool = False  # True where a law diverges at the edge
     upper_open: bool = True
     #: ``p1`` rebuilt from the exact (rational) values of the floats given, so
     #: that root finding sees the numbers the user gave, not their products
@@ -399,8 +399,9 @@ def formula_kinks(pressure: sp.Expr, owner: str = "") -> tuple[float, ...]:
                 if not diff.has(symbols.nu):
                     continue
                 if diff.free_symbols - {symbols.nu}:
-                    raise AnalysisError(f"{owner}its formula switches where {rel} and that "
-                                        "depends on symbols; give them numbers")
+                    raise AnalysisError(
+                        f"{owner}its formula switches where {rel} and that depends on symbols; give them numbers"
+                    )
                 try:
                     roots = sp.solve(sp.Eq(diff, 0), symbols.nu)
                 except NotImplementedError:
@@ -503,15 +504,20 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
         raise AnalysisError(
             f"law {label}: cannot find where its pressure is singular or not real in 0 < nu < 1 {why}; "
             + (f"give {', '.join(symbolic)} a number, or " if symbolic else "")
-            + "declare a domain where it is defined (granosc.Domain)")
+            + "declare a domain where it is defined (granosc.Domain)"
+        )
     if found.regular:
         return t
     if declared:
-        where = f"has {', '.join(s.text() for s in found.singularities)}" if found.singularities \
+        where = (
+            f"has {', '.join(s.text() for s in found.singularities)}"
+            if found.singularities
             else "is nowhere finite and real"
+        )
         raise AnalysisError(
             f"law {label}: its pressure {where}, strictly inside its declared domain {t.domain.text()}; "
-            "declare a domain that ends there")
+            "declare a domain that ends there"
+        )
     points = ", ".join(s.text() for s in found.singularities)
     x0 = as_value(nu0)
     piece: RegularPiece | None
@@ -519,19 +525,22 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
         if len(found.pieces) != 1:
             raise AnalysisError(
                 f"law {label}: its pressure has {points}, and with nu0 symbolic the side it acts on is not "
-                f"known; give nu0 a number, or declare a domain that ends there")
+                f"known; give nu0 a number, or declare a domain that ends there"
+            )
         piece = found.pieces[0]
     else:
         piece = found.piece_at(x0)
         if piece is None and not found.pieces:
-            raise AnalysisError(f"law {label}: its pressure is nowhere finite and real in 0 < nu < 1; "
-                                "check its formula and parameters")
+            raise AnalysisError(
+                f"law {label}: its pressure is nowhere finite and real in 0 < nu < 1; check its formula and parameters"
+            )
         if piece is None:
             where = " or ".join(p.text() for p in found.pieces)
             has = f"has {points} and " if points else ""
             raise AnalysisError(
                 f"law {label} is not defined at nu0 = {x0:.6g}: its pressure {has}is finite and "
-                f"real only for {where}; choose nu0 there, or declare a domain that ends there")
+                f"real only for {where}; choose nu0 there, or declare a domain that ends there"
+            )
     by_nu = {s.nu: s for s in found.singularities}
     singular = []
     lower = upper = None
@@ -541,8 +550,13 @@ def with_singular_edges(t: Term, nu0: Value) -> Term:
     if piece.upper < hi:
         upper = sp.Float(piece.upper)
         singular.append(("upper", by_nu[piece.upper]))
-    return Term(law=t.law, pressure=t.pressure, domain=Domain(lower=lower, upper=upper, outside=Outside.UNDEFINED),
-                singular=tuple(singular), lower_open=piece.lower_open and lower is not None)
+    return Term(
+        law=t.law,
+        pressure=t.pressure,
+        domain=Domain(lower=lower, upper=upper, outside=Outside.UNDEFINED),
+        singular=tuple(singular),
+        lower_open=piece.lower_open and lower is not None,
+    )
 
 
 @lru_cache(maxsize=1024)
@@ -551,8 +565,9 @@ def continuous_set_of(pressure: sp.Expr, lo: float, hi: float) -> ContinuousSet 
     decided: once per pressure and interval, thresholds included."""
     try:
         cuts = [lo, *(k for k in formula_kinks(pressure) if lo < k < hi), hi]
-        return continuous_set([(a, b, formula_piece(pressure, 0.5 * (a + b))) for a, b in itertools.pairwise(cuts)],
-                              lo, hi)
+        return continuous_set(
+            [(a, b, formula_piece(pressure, 0.5 * (a + b))) for a, b in itertools.pairwise(cuts)], lo, hi
+        )
     except Undecidable as exc:
         return exc.reason
     except AnalysisError as exc:  # a threshold that cannot be found

@@ -49,14 +49,24 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .roots import EDGE_TOL, TOUCH_RTOL  # one set of root tolerances: the scalar root finder's
 
-__all__ = ["BatchModel", "PolynomialBranch", "BatchOrbits", "BatchEquilibria",
-           "batch_orbits", "batch_equilibria", "branch_roots",
-           "BATCH_NODES", "FIXED_NODES_RTOL", "Deferral"]
+__all__ = [
+    "BatchModel",
+    "PolynomialBranch",
+    "BatchOrbits",
+    "BatchEquilibria",
+    "batch_orbits",
+    "batch_equilibria",
+    "branch_roots",
+    "BATCH_NODES",
+    "FIXED_NODES_RTOL",
+    "Deferral",
+]
 
 #: Gauss-Legendre nodes per smooth piece of the period integral (in the
 #: variable ``w`` of the module's substitution); the error estimate is the
@@ -131,22 +141,32 @@ class Deferral:
     """Why a point was left to the scalar path (the codes of :attr:`BatchOrbits.deferred`)."""
 
     NONE = 0
-    OUTSIDE = 1            #: the start is outside the physical range
-    EDGE = 2               #: an equilibrium on or within EDGE_TOL of an interior edge
-    FOLD = 3               #: a touching root of a branch
-    AT_REST = 4            #: at rest on or next to a critical point
-    LEVEL = 5              #: a turning point on a critical point (U = E there)
-    SMALL = 6              #: small enough for the harmonic limit
-    SADDLE = 7             #: a turning point on or near a saddle
-    OVER_SADDLE = 8        #: a saddle passed over
-    QUADRATURE = 9         #: the fixed nodes disagree with half of them
-    NOT_CONVERGED = 10     #: Newton did not converge, or a value is not finite
-    UNRESOLVED = 11        #: so close to the separatrix that double precision cannot place the orbit: refused
+    OUTSIDE = 1  #: the start is outside the physical range
+    EDGE = 2  #: an equilibrium on or within EDGE_TOL of an interior edge
+    FOLD = 3  #: a touching root of a branch
+    AT_REST = 4  #: at rest on or next to a critical point
+    LEVEL = 5  #: a turning point on a critical point (U = E there)
+    SMALL = 6  #: small enough for the harmonic limit
+    SADDLE = 7  #: a turning point on or near a saddle
+    OVER_SADDLE = 8  #: a saddle passed over
+    QUADRATURE = 9  #: the fixed nodes disagree with half of them
+    NOT_CONVERGED = 10  #: Newton did not converge, or a value is not finite
+    UNRESOLVED = 11  #: so close to the separatrix that double precision cannot place the orbit: refused
 
-    TEXT = {0: "", 1: "outside the physical range", 2: "equilibrium on an edge", 3: "fold", 4: "at rest on an "
-            "equilibrium", 5: "turning point on a critical point", 6: "harmonic limit", 7: "turning point near a "
-            "saddle", 8: "passes over a saddle", 9: "fixed nodes not converged", 10: "not converged",
-            11: "too close to the separatrix to resolve in double precision"}
+    TEXT: ClassVar[dict[int, str]] = {
+        0: "",
+        1: "outside the physical range",
+        2: "equilibrium on an edge",
+        3: "fold",
+        4: "at rest on an equilibrium",
+        5: "turning point on a critical point",
+        6: "harmonic limit",
+        7: "turning point near a saddle",
+        8: "passes over a saddle",
+        9: "fixed nodes not converged",
+        10: "not converged",
+        11: "too close to the separatrix to resolve in double precision",
+    }
 
 
 @dataclass(frozen=True)
@@ -300,8 +320,12 @@ def derivative(coefficients: np.ndarray) -> np.ndarray:
     return coefficients[1:] * k if coefficients.shape[0] > 1 else np.zeros((1,) + coefficients.shape[1:])
 
 
-def solve_bracketed(fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]], left: np.ndarray,
-                    right: np.ndarray, guess: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def solve_bracketed(
+    fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+    left: np.ndarray,
+    right: np.ndarray,
+    guess: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """The root of ``fun`` between ``left`` and ``right`` per point, where it
     changes sign (or vanishes): Newton steps kept in the bracket, a bisection
     where a step leaves it.
@@ -345,8 +369,9 @@ def solve_bracketed(fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np
     return x, ok
 
 
-def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
-                 upper: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+def branch_roots(
+    coefficients: np.ndarray, lower: np.ndarray | float, upper: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
     """The real roots of ``p(y)`` (coefficients lowest first, per point) in ``lower < y < upper``.
 
     Returns ``(roots, touching)``: an array ``(n, degree)`` of the roots in
@@ -378,8 +403,11 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
         pair = np.where((c2 == 0)[:, None], np.stack([linear, np.full(n, np.nan)], axis=1), pair)
         pair = np.where(((disc < 0) & (c2 != 0))[:, None], np.nan, pair)
         # a double root: the discriminant at the rounding of its terms
-        touching |= (np.abs(disc) <= TOUCH_RTOL * np.maximum(c1 * c1, np.abs(4 * c2 * c0))) & (c2 != 0) & \
-            (np.abs(-c1 / (2 * np.where(c2 == 0, 1.0, c2)) - 0.5 * (lower + upper)) < 0.5 * (upper - lower))
+        touching |= (
+            (np.abs(disc) <= TOUCH_RTOL * np.maximum(c1 * c1, np.abs(4 * c2 * c0)))
+            & (c2 != 0)
+            & (np.abs(-c1 / (2 * np.where(c2 == 0, 1.0, c2)) - 0.5 * (lower + upper)) < 0.5 * (upper - lower))
+        )
         roots[:, :2] = np.where((pair > lower[:, None]) & (pair < upper[:, None]), pair, np.nan)
         roots.sort(axis=1)
         return roots, touching
@@ -405,7 +433,9 @@ def branch_roots(coefficients: np.ndarray, lower: np.ndarray | float,
         with np.errstate(divide="ignore", invalid="ignore"):
             chord = a[idx] - fa[idx] * (b[idx] - a[idx]) / (fb[idx] - fa[idx])
         chord = np.where((chord > a[idx]) & (chord < b[idx]), chord, 0.5 * (a[idx] + b[idx]))
-        y, ok = solve_bracketed(lambda y, k: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx], guess=chord)
+        y, ok = solve_bracketed(
+            lambda y, k, cs=cs, ds=ds: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx], guess=chord
+        )
         column = roots[idx]
         slot = np.sum(~np.isnan(column), axis=1)
         column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
@@ -534,8 +564,9 @@ class BatchOrbits:
             return np.where(np.isfinite(self.period), 1.0 / self.period, np.nan)
 
 
-def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, rate: float = 0.0,
-                 nodes: int = BATCH_NODES) -> BatchOrbits:
+def batch_orbits(
+    bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, rate: float = 0.0, nodes: int = BATCH_NODES
+) -> BatchOrbits:
     """The exact orbits through ``(nu, rate)`` at every point of ``values`` (see the module).
 
     Parameters
@@ -557,8 +588,9 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     deferred = np.zeros(n, dtype=np.int8)
     kind = np.full(n, "", dtype=object)
     nan = np.full(n, np.nan)
-    out = dict(nu_min=nan.copy(), nu_max=nan.copy(), amplitude=nan.copy(), period=nan.copy(),
-               quadrature_error=nan.copy())
+    out = dict(
+        nu_min=nan.copy(), nu_max=nan.copy(), amplitude=nan.copy(), period=nan.copy(), quadrature_error=nan.copy()
+    )
     kinetic = 0.5 * rate**2
     energy = np.full(n, kinetic)
 
@@ -592,11 +624,14 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     # int p1 from the start to every root and edge (Pa), once: the turning points, the harmonic
     # limit and the saddles' margins all read it
     clean = np.where(np.isnan(unsorted), x_start[:, None], unsorted)
-    phi_all = np.stack([bm.integral(coefficients, x_start, clean[:, i]) for i in range(clean.shape[1])], axis=1) \
-        if clean.shape[1] else np.zeros((n, 0))
+    phi_all = (
+        np.stack([bm.integral(coefficients, x_start, clean[:, i]) for i in range(clean.shape[1])], axis=1)
+        if clean.shape[1]
+        else np.zeros((n, 0))
+    )
     phi_crit = np.take_along_axis(phi_all, order, axis=1)
-    gap_roots = kinetic - phi_all[:, :roots.shape[1]] / inertia[:, None]  # E - U at each root, 1/s^2
-    gap_edges = kinetic - phi_all[:, roots.shape[1]:] / inertia[:, None]  # and at each edge
+    gap_roots = kinetic - phi_all[:, : roots.shape[1]] / inertia[:, None]  # E - U at each root, 1/s^2
+    gap_edges = kinetic - phi_all[:, roots.shape[1] :] / inertia[:, None]  # and at each edge
     scale = np.maximum(kinetic, np.max(np.abs(phi_crit), axis=1, initial=0.0) / inertia)
     tolerance = LEVEL_RTOL * np.maximum(scale, 1e-300)
     start_branch = bm.branch_of(x_start)
@@ -605,8 +640,20 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     # -- turning points on each side --------------------------------------------------------
     turns = {}
     for direction in (-1, +1):
-        turns[direction] = _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_crit, tolerance,
-                                           p1_start, direction, rate == 0.0, defer)
+        turns[direction] = _turning_points(
+            bm,
+            coefficients,
+            inertia,
+            x_start,
+            kinetic,
+            critical,
+            phi_crit,
+            tolerance,
+            p1_start,
+            direction,
+            rate == 0.0,
+            defer,
+        )
     (a_anchor, a_off, a_ok), (b_anchor, b_off, b_ok) = turns[-1], turns[+1]
     a, b = a_anchor + a_off, b_anchor + b_off
     live = deferred == 0
@@ -620,8 +667,9 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     # -- what the fixed rules leave to the scalar path --------------------------------------
     with np.errstate(invalid="ignore"):
         defer(periodic & (amplitude <= EQUILIBRIUM_TOL), Deferral.SMALL)
-        near = (np.abs(a[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None]) \
-            | (np.abs(b[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None])
+        near = (np.abs(a[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None]) | (
+            np.abs(b[:, None] - saddles) < NEAR_SEPARATRIX * amplitude[:, None]
+        )
         over = (saddles > a[:, None]) & (saddles < b[:, None])
         # a saddle passed over next to a turning point (one just outside is the mirror piece's)
         defer(periodic & np.any(near & over, axis=1), Deferral.SADDLE)
@@ -655,14 +703,13 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     # (UNRESOLVED) where either passes its limit
     near_flag = np.zeros(n, dtype=bool)
     period_noise = np.zeros(n)  # s
-    turn_noise = np.zeros(n)    # volume fraction
+    turn_noise = np.zeros(n)  # volume fraction
     behind = []
     for t, anchor_t, off_t, direction in ((a, a_anchor, a_off, -1.0), (b, b_anchor, b_off, +1.0)):
         with np.errstate(invalid="ignore"):
             ahead = np.where((critical - t[:, None]) * direction > 0, critical, np.nan)
         far = np.inf * direction
-        nearest = (np.min if direction > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1,
-                                                        initial=far)
+        nearest = (np.min if direction > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1, initial=far)
         at_saddle = saddles == nearest[:, None]
         is_saddle = np.any(at_saddle, axis=1) & periodic
         behind.append(np.where(is_saddle, direction * ((nearest - anchor_t) - off_t), np.inf))
@@ -677,8 +724,9 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
             dm_saddle, dm_turn = ulps * np.maximum(most, np.abs(kinetic + margin)), ulps * most
             with np.errstate(divide="ignore", invalid="ignore"):
                 omega_s = np.sqrt(np.abs(np.max(np.where(at_saddle, root_slopes, -np.inf), axis=1)) / inertia)
-                period_noise = np.where(solved, np.maximum(period_noise, 2.0 * dm_saddle / (omega_s * margin)),
-                                        period_noise)
+                period_noise = np.where(
+                    solved, np.maximum(period_noise, 2.0 * dm_saddle / (omega_s * margin)), period_noise
+                )
                 slope_t = np.abs(horner(bm.shifted(coefficients, anchor_t, bm.branch_of(t)), off_t)) / inertia
                 turn_noise = np.where(solved, np.maximum(turn_noise, dm_turn / slope_t), turn_noise)
     saddle_cuts = np.where(over, saddles, np.nan)
@@ -688,17 +736,28 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     for rule in (nodes, 2 * nodes, 4 * nodes):  # the orbits the fixed nodes do not settle: again with more
         if not len(todo):
             break
-        half, error, rounding, ok = _period(bm, [c[:, todo] for c in coefficients], inertia[todo],
-                                  (a_anchor[todo], a_off[todo]), (b_anchor[todo], b_off[todo]),
-                                  amplitude[todo], rule, saddle_cuts[todo], gap_edges[todo],
-                                  (behind[0][todo], behind[1][todo]), [m[:, todo] for m in magnitudes])
+        half, error, rounding, ok = _period(
+            bm,
+            [c[:, todo] for c in coefficients],
+            inertia[todo],
+            (a_anchor[todo], a_off[todo]),
+            (b_anchor[todo], b_off[todo]),
+            amplitude[todo],
+            rule,
+            saddle_cuts[todo],
+            gap_edges[todo],
+            (behind[0][todo], behind[1][todo]),
+            [m[:, todo] for m in magnitudes],
+        )
         period, err = 2.0 * half, 2.0 * error
         good = ok & np.isfinite(period) & (period > 0) & (err <= FIXED_NODES_RTOL * period)
         # what rounding does is added to the claim, not a reason to defer: no other path rounds less
         err = err + 2.0 * rounding + period_noise[todo]
         # the nodes have converged, but the orbit is not resolved in double precision: refused
-        unresolved = good & ((period_noise[todo] > PERIOD_NOISE_LIMIT * period)
-                             | (turn_noise[todo] > AMPLITUDE_NOISE_LIMIT * amplitude[todo]))
+        unresolved = good & (
+            (period_noise[todo] > PERIOD_NOISE_LIMIT * period)
+            | (turn_noise[todo] > AMPLITUDE_NOISE_LIMIT * amplitude[todo])
+        )
         defer(np.isin(np.arange(n), todo[unresolved]), Deferral.UNRESOLVED)
         good &= ~unresolved
         idx = todo[good]
@@ -712,20 +771,31 @@ def batch_orbits(bm: BatchModel, values: Sequence[np.ndarray], nu: np.ndarray, r
     for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
         out[key][deferred != 0] = np.nan
     count = np.sum(~np.isnan(roots), axis=1)
-    return BatchOrbits(kind=kind, energy_above_start=energy, deferred=deferred, equilibria=count,
-                       over_saddle=passes & (deferred == 0), near_separatrix=near_flag & (deferred == 0), **out)
+    return BatchOrbits(
+        kind=kind,
+        energy_above_start=energy,
+        deferred=deferred,
+        equilibria=count,
+        over_saddle=passes & (deferred == 0),
+        near_separatrix=near_flag & (deferred == 0),
+        **out,
+    )
 
 
-def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start,
-                    direction, at_rest, defer):
+def _turning_points(
+    bm, coefficients, inertia, x_start, kinetic, critical, phi_critical, tolerance, p1_start, direction, at_rest, defer
+):
     """The turning points on the side ``direction`` of the starts, as ``(anchor, offset, found)``:
     the turning point is ``anchor + offset``, ``anchor`` the critical point (or the start) below
     it on its way out; ``found`` is false where the motion reaches the end of the range.
     ``phi_critical`` is ``int p1`` from the start to each of ``critical`` (Pa)."""
     n = len(x_start)
     rows = np.arange(n)
-    end = bm.upper - RANGE_MARGIN * (bm.upper - bm.lower) if direction > 0 \
+    end = (
+        bm.upper - RANGE_MARGIN * (bm.upper - bm.lower)
+        if direction > 0
         else bm.lower + RANGE_MARGIN * (bm.upper - bm.lower)
+    )
     ahead = (critical - x_start[:, None]) * direction > 0
     order = np.argsort(np.where(ahead, (critical - x_start[:, None]) * direction, np.inf), axis=1)  # nearest first
     stops = np.take_along_axis(np.where(ahead, critical, end), order, axis=1)
@@ -736,8 +806,11 @@ def _turning_points(bm, coefficients, inertia, x_start, kinetic, critical, phi_c
     with np.errstate(invalid="ignore"):
         open_ = ~np.any(np.take_along_axis(ahead, order, axis=1) & (height >= -tolerance[:, None]), axis=1)
     if np.any(open_):
-        height_end[open_] = bm.integral([c[:, open_] for c in coefficients], x_start[open_],
-                                        np.full(int(np.sum(open_)), end)) / inertia[open_] - kinetic
+        height_end[open_] = (
+            bm.integral([c[:, open_] for c in coefficients], x_start[open_], np.full(int(np.sum(open_)), end))
+            / inertia[open_]
+            - kinetic
+        )
     height = np.concatenate([height, height_end[:, None]], axis=1)
     is_end = stops == end
     height = np.where(is_end, height_end[:, None], height)
@@ -820,8 +893,9 @@ def _powers(degree: int, nodes: int) -> np.ndarray:
     return out
 
 
-def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: float, w0: np.ndarray,
-              span: np.ndarray) -> np.ndarray:
+def _gap_in_u(
+    shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: float, w0: np.ndarray, span: np.ndarray
+) -> np.ndarray:
     """Coefficients (lowest first, one row per orbit) in ``u`` of
     ``E - U = -(1/I) (phi + sum_k b_k s^(k+1) / (k+1))``, ``s = sigma (w^2 - w0^2)``,
     ``w = w0 + span u``.
@@ -844,7 +918,7 @@ def _gap_in_u(shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: floa
     at_turning_point = not np.any(alpha)  # w0 = 0 on every row: s^m = sigma^m beta^m u^(2m) alone
     for m in range(1, degree + 1):
         scale = shifted[m - 1] * (sigma**m / m)
-        for j in ((m,) if at_turning_point else range(m + 1)):
+        for j in (m,) if at_turning_point else range(m + 1):
             out[:, m + j] += (math.comb(m, j) * scale) * a_pow[m - j] * b_pow[j]
     out *= -inv[:, None]
     return out
@@ -875,8 +949,11 @@ def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles
     best = np.full(n, np.inf)
     a, b = a_anchor + a_off, b_anchor + b_off
     with np.errstate(invalid="ignore"):
-        free = ~np.any((saddles > a[:, None]) & (saddles < b[:, None]), axis=1) if saddles.shape[1] \
+        free = (
+            ~np.any((saddles > a[:, None]) & (saddles < b[:, None]), axis=1)
+            if saddles.shape[1]
             else np.ones(n, dtype=bool)
+        )
     inv = 1.0 / inertia
     for j, e in enumerate(bm.edges):
         lo, hi = (e - a_anchor) - a_off, (b_anchor - e) + b_off  # as _cuts measures them
@@ -916,10 +993,13 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
         keep = np.any((at_saddle > 0) & (at_saddle < reach[:, None]), axis=0)
     at_saddle, saddles = at_saddle[:, keep], saddles[:, keep]  # only saddles some orbit passes in this half
     values = np.concatenate([np.zeros((n, 1)), kinks, at_saddle, reach[:, None]], axis=1)
-    where = np.concatenate([t[:, None], np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges))),
-                            saddles, end[:, None]], axis=1)
-    code = np.concatenate([np.zeros((n, 1 + kinks.shape[1])), np.ones((n, at_saddle.shape[1])),
-                           np.zeros((n, 1))], axis=1)
+    where = np.concatenate(
+        [t[:, None], np.broadcast_to(np.array(bm.edges, dtype=float), (n, len(bm.edges))), saddles, end[:, None]],
+        axis=1,
+    )
+    code = np.concatenate(
+        [np.zeros((n, 1 + kinks.shape[1])), np.ones((n, at_saddle.shape[1])), np.zeros((n, 1))], axis=1
+    )
     inside = (values > 0) & (values < reach[:, None])
     inside[:, 0] = inside[:, -1] = True
     values = np.where(inside, values, reach[:, None])  # absent ones: empty pieces at the end
@@ -937,8 +1017,9 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     return values, code == 1, where
 
 
-def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles, gap_edges, behind,
-            magnitudes):
+def _period(
+    bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes, saddles, gap_edges, behind, magnitudes
+):
     """Half the period (s) of each orbit, its quadrature's error estimate (the
     change from half the nodes), the bound on what the rounding of ``E - U``
     does to it (s), and whether every node was finite.
@@ -955,13 +1036,13 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
     scale of the terms of ``p1`` for the rounding bound the error estimate
     includes.
     """
-    nodes_u, weights, _ = _rules(nodes)
     n = len(amplitude)
     total = np.zeros((3, n))  # both rules' sums, and the bound on the rounding of E - U
     ok = np.ones(n, dtype=bool)
     halves = _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges)
-    for (anchor, off), sigma, (reach, end), saddle_behind in zip((lower_turn, upper_turn), (+1.0, -1.0), halves,
-                                                                 behind):
+    for (anchor, off), sigma, (reach, end), saddle_behind in zip(
+        (lower_turn, upper_turn), (+1.0, -1.0), halves, behind, strict=False
+    ):
         dist, is_saddle, start_x = _cuts(bm, anchor, off, sigma, reach, end, saddles)
         phi = np.zeros(n)  # int_t^{piece start} p1, Pa
         for i in range(dist.shape[1] - 1):
@@ -974,16 +1055,17 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
             x0 = start_x[idx, i]
             branch = bm.branch_of(x0 + sigma * 0.5 * length[idx])
             if i == 0:  # about the turning point exactly: to its anchor, then by its offset
-                shifted = taylor_shift(bm.shifted([c[:, idx] for c in coefficients], anchor[idx], branch),
-                                       off[idx])
+                shifted = taylor_shift(bm.shifted([c[:, idx] for c in coefficients], anchor[idx], branch), off[idx])
             else:
                 shifted = bm.shifted([c[:, idx] for c in coefficients], x0, branch)
             inv = 1.0 / inertia[idx]
             p = phi[idx]
             # the scale of p1's terms from the turning point to the piece's end (largest at an end)
             mags = [m[:, idx] for m in magnitudes]
-            scale = np.maximum(bm.term_scale(mags, anchor[idx] + off[idx], branch),
-                               bm.term_scale(mags, x0 + sigma * length[idx], branch))
+            scale = np.maximum(
+                bm.term_scale(mags, anchor[idx] + off[idx], branch),
+                bm.term_scale(mags, x0 + sigma * length[idx], branch),
+            )
             peak = is_saddle[idx, i] | is_saddle[idx, i + 1]
             plain = ~peak
             mirror = np.zeros(len(idx), dtype=bool)
@@ -991,19 +1073,30 @@ def _period(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, nodes,
                 close = plain & (saddle_behind[idx] < ANCHOR_RATIO * length)
                 if np.any(close):
                     r = np.nonzero(close)[0]
-                    sums, done = _mirror_piece(shifted[:, r], inv[r], sigma, length[idx[r]],
-                                               saddle_behind[idx[r]], nodes, scale[r])
+                    sums, done = _mirror_piece(
+                        shifted[:, r], inv[r], sigma, length[idx[r]], saddle_behind[idx[r]], nodes, scale[r]
+                    )
                     total[:, idx[r[done]]] += sums[:, done]
                     mirror[r[done]] = True
             plain &= ~mirror
             if np.any(plain):
                 r = np.nonzero(plain)[0]
-                total[:, idx[r]] += _turning_piece(shifted[:, r], p[r], inv[r], sigma, d0[idx[r]], d1[idx[r]],
-                                                   i, nodes, scale[r])
+                total[:, idx[r]] += _turning_piece(
+                    shifted[:, r], p[r], inv[r], sigma, d0[idx[r]], d1[idx[r]], i, nodes, scale[r]
+                )
             if np.any(peak):
                 r = np.nonzero(peak)[0]
-                total[:, idx[r]] += _peak_piece(shifted[:, r], p[r], inv[r], sigma, length[idx[r]],
-                                                is_saddle[idx[r], i], nodes, scale[r], d0[idx[r]])
+                total[:, idx[r]] += _peak_piece(
+                    shifted[:, r],
+                    p[r],
+                    inv[r],
+                    sigma,
+                    length[idx[r]],
+                    is_saddle[idx[r], i],
+                    nodes,
+                    scale[r],
+                    d0[idx[r]],
+                )
             phi[idx] = p + antiderivative(shifted, sigma * length[idx])
     half = total[0]
     error = np.abs(total[0] - total[1])
@@ -1033,9 +1126,11 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
         np.reciprocal(root, out=root)  # 1 / sqrt(E - U) at the nodes, in place
     # 2 w / sqrt(2 (E - U)) summed with the weights, w = w0 + span_w u: two weighted sums per rule
     weighted, moment = weights, weights * nodes_u
-    sums = [w0 * np.einsum("ij,j->i", root[:, part], weighted[part])
-            + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
-            for part in (slice(0, nodes), slice(nodes, None))]
+    sums = [
+        w0 * np.einsum("ij,j->i", root[:, part], weighted[part])
+        + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
+        for part in (slice(0, nodes), slice(nodes, None))
+    ]
     # the rounding of E - U at the main rule's nodes: int p1 from the turning point, of terms up to
     # ``scale`` (Pa) over the distance there; where E - U is small beside them (by a near-double root,
     # a flat stretch) the integrand is only that good, which the change from half the nodes does not see
@@ -1049,8 +1144,9 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     term *= r
     term *= r  # distance / (E - U)^(3/2): |d(1/sqrt(E - U))| per unit of rounding over the distance
     factor = (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * inv * scale
-    sums.append(factor * (w0 * np.einsum("ij,j->i", term, weighted[half])
-                          + span_w * np.einsum("ij,j->i", term, moment[half])))
+    sums.append(
+        factor * (w0 * np.einsum("ij,j->i", term, weighted[half]) + span_w * np.einsum("ij,j->i", term, moment[half]))
+    )
     return (math.sqrt(2.0) * span_w) * np.stack(sums)
 
 
@@ -1111,8 +1207,14 @@ def _rounding(f, bound, gap, nodes):
     scale factor."""
     weights = _rules(nodes)[1]
     main = slice(0, nodes)
-    return np.sum(np.abs(f[:, main]) * (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * bound[:, main]
-                  / np.abs(gap[:, main]) * weights[main], axis=1)
+    return np.sum(
+        np.abs(f[:, main])
+        * (0.5 * ROUNDING_ULPS * np.finfo(float).eps)
+        * bound[:, main]
+        / np.abs(gap[:, main])
+        * weights[main],
+        axis=1,
+    )
 
 
 def _peak_piece(shifted, p, inv, sigma, length, at_start, nodes, scale, d0):

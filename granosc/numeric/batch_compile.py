@@ -70,11 +70,17 @@ def compile_batch(model, free, centre: float | None = None, around: Sequence[flo
     allowed = {symbols.nu, *free}
     if any(e.free_symbols - allowed for e, _, _ in formulas) or (inertia.free_symbols | nu0.free_symbols) - allowed:
         return None  # a quantity left symbolic: no numbers (the scalar path says which)
-    material = {"granosc": granosc_version(), "sympy": sp.__version__, "range": [lower, upper], "centre": float(centre),
-                "around": None if around is None else [float(v) for v in around],
-                "free": [cache.expression_key(f) for f in free],
-                "branches": [[cache.expression_key(e), lo, hi] for e, lo, hi in formulas],
-                "inertia": cache.expression_key(inertia), "nu0": cache.expression_key(nu0)}
+    material = {
+        "granosc": granosc_version(),
+        "sympy": sp.__version__,
+        "range": [lower, upper],
+        "centre": float(centre),
+        "around": None if around is None else [float(v) for v in around],
+        "free": [cache.expression_key(f) for f in free],
+        "branches": [[cache.expression_key(e), lo, hi] for e, lo, hi in formulas],
+        "inertia": cache.expression_key(inertia),
+        "nu0": cache.expression_key(nu0),
+    }
     found = cache.read(CACHE_NAMESPACE, material)
     if found is not None:
         with contextlib.suppress(ValueError, TypeError, KeyError, IndexError, AttributeError):
@@ -90,8 +96,9 @@ def compile_batch(model, free, centre: float | None = None, around: Sequence[flo
 CACHE_NAMESPACE = "batch_model"
 
 
-def _compile(formulas, lower: float, upper: float, centre: float, inertia, nu0, free: tuple,
-             around: Sequence[float] | None) -> BatchModel:
+def _compile(
+    formulas, lower: float, upper: float, centre: float, inertia, nu0, free: tuple, around: Sequence[float] | None
+) -> BatchModel:
     """The compilation itself (see :func:`compile_batch`): each branch's Taylor
     coefficients as functions of the values, ``rho_s H0^2`` and ``nu0``."""
     import sympy as sp
@@ -102,33 +109,67 @@ def _compile(formulas, lower: float, upper: float, centre: float, inertia, nu0, 
     for expr, lo, hi in formulas:
         expr = expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
         c = min(max(centre, lo), hi if math.isfinite(hi) else lo)
-        coeffs = [_coefficient(expr, k, sp.Rational(c), free, around)
-                  for k in range(sp.degree(expr, symbols.nu) + 1)]
-        out.append(PolynomialBranch(lower=lo, upper=hi, centre=c, coefficients=tuple(coeffs),
-                                    constant=all(isinstance(f, _Constant) for f in coeffs)))
-    return BatchModel(branches=tuple(out), lower=lower, upper=upper,
-                      inertia_of=_Formula.of(inertia, free) if inertia.free_symbols else _constant(float(inertia)),
-                      nu0_of=_Formula.of(nu0, free) if nu0.free_symbols else _constant(float(nu0)))
+        coeffs = [_coefficient(expr, k, sp.Rational(c), free, around) for k in range(sp.degree(expr, symbols.nu) + 1)]
+        out.append(
+            PolynomialBranch(
+                lower=lo,
+                upper=hi,
+                centre=c,
+                coefficients=tuple(coeffs),
+                constant=all(isinstance(f, _Constant) for f in coeffs),
+            )
+        )
+    return BatchModel(
+        branches=tuple(out),
+        lower=lower,
+        upper=upper,
+        inertia_of=_Formula.of(inertia, free) if inertia.free_symbols else _constant(float(inertia)),
+        nu0_of=_Formula.of(nu0, free) if nu0.free_symbols else _constant(float(nu0)),
+    )
 
 
 def _to_data(bm: BatchModel) -> dict | None:
     """``bm`` as plain data for the cache (None where a part has no plain form)."""
     try:
-        return {"lower": bm.lower, "upper": bm.upper, "inertia": bm.inertia_of.to_data(), "nu0": bm.nu0_of.to_data(),
-                "branches": [{"lower": b.lower, "upper": b.upper, "centre": b.centre, "constant": b.constant,
-                              "coefficients": [c.to_data() for c in b.coefficients]} for b in bm.branches]}
+        return {
+            "lower": bm.lower,
+            "upper": bm.upper,
+            "inertia": bm.inertia_of.to_data(),
+            "nu0": bm.nu0_of.to_data(),
+            "branches": [
+                {
+                    "lower": b.lower,
+                    "upper": b.upper,
+                    "centre": b.centre,
+                    "constant": b.constant,
+                    "coefficients": [c.to_data() for c in b.coefficients],
+                }
+                for b in bm.branches
+            ],
+        }
     except (AttributeError, TypeError):
         return None
 
 
 def _from_data(data: dict, free: tuple) -> BatchModel:
     """The :class:`BatchModel` of :func:`_to_data`'s ``data``."""
-    branches = tuple(PolynomialBranch(lower=float(b["lower"]), upper=float(b["upper"]), centre=float(b["centre"]),
-                                      constant=bool(b["constant"]),
-                                      coefficients=tuple(_coefficient_of(c, free) for c in b["coefficients"]))
-                     for b in data["branches"])
-    return BatchModel(branches=branches, lower=float(data["lower"]), upper=float(data["upper"]),
-                      inertia_of=_coefficient_of(data["inertia"], free), nu0_of=_coefficient_of(data["nu0"], free))
+    branches = tuple(
+        PolynomialBranch(
+            lower=float(b["lower"]),
+            upper=float(b["upper"]),
+            centre=float(b["centre"]),
+            constant=bool(b["constant"]),
+            coefficients=tuple(_coefficient_of(c, free) for c in b["coefficients"]),
+        )
+        for b in data["branches"]
+    )
+    return BatchModel(
+        branches=branches,
+        lower=float(data["lower"]),
+        upper=float(data["upper"]),
+        inertia_of=_coefficient_of(data["inertia"], free),
+        nu0_of=_coefficient_of(data["nu0"], free),
+    )
 
 
 def _coefficient_of(data: dict, free: tuple):
@@ -137,8 +178,10 @@ def _coefficient_of(data: dict, free: tuple):
     if "constant" in data:
         return _constant(float(data["constant"]))
     if "terms" in data:
-        return ShiftedPolynomial(terms=tuple((float(c), tuple(int(e) for e in exps)) for c, exps in data["terms"]),
-                                 centre=tuple(float(v) for v in data["centre"]))
+        return ShiftedPolynomial(
+            terms=tuple((float(c), tuple(int(e) for e in exps)) for c, exps in data["terms"]),
+            centre=tuple(float(v) for v in data["centre"]),
+        )
     from .. import cache
 
     return _Formula.of(cache.expression_from_text(data["formula"]), free)
@@ -183,8 +226,8 @@ def _coefficient(expr, k: int, centre, free: tuple, around: Sequence[float] | No
         # a polynomial in the values: exactly, about their typical values (a law
         # written in monomials, C1 (nu^3 - 1.857 nu^2 + ...), at a free nu0)
         shifts = [sp.Dummy() for _ in free]
-        moved = sp.Poly(sp.expand(coeff.xreplace({f: d + sp.Rational(float(v))
-                                                   for f, d, v in zip(free, shifts, around)})), *shifts)
+        about = {f: d + sp.Rational(float(v)) for f, d, v in zip(free, shifts, around, strict=True)}
+        moved = sp.Poly(sp.expand(coeff.xreplace(about)), *shifts)
         terms = tuple((float(sp.N(c, 40)), tuple(int(e) for e in monom)) for monom, c in moved.terms())
         return ShiftedPolynomial(terms=terms, centre=tuple(float(v) for v in around))
     return _Formula.of(coeff, free)
@@ -209,13 +252,13 @@ class ShiftedPolynomial:
         return self._sum(values, absolute=False)
 
     def _sum(self, values, absolute: bool):
-        offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre)]
+        offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre, strict=False)]
         if absolute:
             offsets = [np.abs(d) for d in offsets]
         total = 0.0
         for c, exponents in self.terms:
             term = abs(c) if absolute else c
-            for d, e in zip(offsets, exponents):
+            for d, e in zip(offsets, exponents, strict=False):
                 if e:
                     term = term * d**e
             total = total + term

@@ -30,15 +30,25 @@ from .. import symbols
 from ..errors import AnalysisError
 from ..laws import as_value
 
-__all__ = ["compile_expression", "compile_layer", "compile_model", "compiled", "exact_poly", "about", "BranchIndex",
-           "CompiledBranch", "CompiledModel"]
+__all__ = [
+    "compile_expression",
+    "compile_layer",
+    "compile_model",
+    "compiled",
+    "exact_poly",
+    "about",
+    "BranchIndex",
+    "CompiledBranch",
+    "CompiledModel",
+]
 
 #: ``f(nu, *values)``: a number for a number, an array for an array.
 Function = Callable[..., np.ndarray | float]
 
 
-def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
-                       free: Sequence[sp.Symbol] = (), offsets: bool = False) -> Function:
+def compile_expression(
+    expr: sp.Expr, variable: sp.Symbol | None = symbols.nu, free: Sequence[sp.Symbol] = (), offsets: bool = False
+) -> Function:
     """A numpy function of ``(variable, *free)`` for ``expr`` (which may hold nothing else).
 
     With ``variable=None`` the function takes the free values only.  ``zoo``
@@ -55,13 +65,16 @@ def compile_expression(expr: sp.Expr, variable: sp.Symbol | None = symbols.nu,
     if stray:
         raise AnalysisError(
             "cannot compute numbers: the model still has symbolic parameters "
-            + ", ".join(sorted(map(str, stray))) + "; give them values"
+            + ", ".join(sorted(map(str, stray)))
+            + "; give them values"
         )
     if offsets and variable is not None and expr.has(variable):
         expr, found = _offset_form(expr, variable)
         if found:
-            return _with_offsets(sp.lambdify((variable, *(d for d, _ in found), *free), expr, modules="numpy",
-                                             cse=True), tuple(r for _, r in found))
+            return _with_offsets(
+                sp.lambdify((variable, *(d for d, _ in found), *free), expr, modules="numpy", cse=True),
+                tuple(r for _, r in found),
+            )
     f = sp.lambdify(args, expr, modules="numpy", cse=True)
     if variable is None or expr.has(variable):
         return f
@@ -85,7 +98,8 @@ def _offset_form(expr: sp.Expr, variable: sp.Symbol) -> tuple[sp.Expr, list[tupl
     with ``nu*`` given becomes ``(6 nu - 3.6054)^(3/2)``, whose double
     evaluation loses ``~1e-15 / (nu - nu*)`` of its relative accuracy (fig.
     6's cubic with quartz Hertz chains at ``nu* = 0.6009``: ``p1`` 5.6e-12
-    off 1e-5 past ``nu*``, 1.1e-9 off 1e-7 past it; 4e-16 with the offsets).  ``nu - r`` is exact near ``r`` (Sterbenz), and ``r`` is the
+    off 1e-5 past ``nu*``, 1.1e-9 off 1e-7 past it; 4e-16 with the offsets).
+    ``nu - r`` is exact near ``r`` (Sterbenz), and ``r`` is the
     edge itself where the law wrote one (``6 nu*`` is exact in the law's
     exact form, ``Branch.p1_exact``).  Returns the rewritten expression and
     the offsets ``(D, r)``.
@@ -113,6 +127,7 @@ def _with_offsets(f: Function, at: tuple[float, ...]) -> Function:
     """``f(x, x - r_1, ..., x - r_k, *values)`` as a function of ``(x, *values)`` (see
     :func:`_offset_form`); its ``about(base, y)`` takes ``x = base + y`` with the offsets
     ``(base - r_i) + y``, which keep the digits of a short ``y`` from an edge ``base``."""
+
     def function(x, *values):
         if np.ndim(x):
             x = np.asarray(x, dtype=float)
@@ -399,10 +414,12 @@ def compile_model(model, free: Sequence[sp.Symbol] = (), defer_potential: bool =
             if not free and b.p1_exact is not None:
                 # on the branch itself, the exact form: its numbers as given, the edges' offsets exact
                 p = _on_branch(compile_expression(b.p1_exact, offsets=True), p, b.lower, b.upper)
-                dp = _on_branch(compile_expression(sp.diff(b.p1_exact, symbols.nu), offsets=True), dp,
-                                b.lower, b.upper)
-        branches.append(CompiledBranch(lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp,
-                                       expression=b.p1_extended, free=free))
+                dp = _on_branch(compile_expression(sp.diff(b.p1_exact, symbols.nu), offsets=True), dp, b.lower, b.upper)
+        branches.append(
+            CompiledBranch(
+                lower=b.lower, upper=b.upper, labels=b.labels, p1=p, dp1=dp, expression=b.p1_extended, free=free
+            )
+        )
     potential, inertia, nu0 = compile_layer(model, free, defer_potential)
     return CompiledModel(branches=tuple(branches), potential=potential, inertia_of=inertia, nu0_of=nu0, free=free)
 
@@ -411,6 +428,7 @@ def _on_branch(exact: Function, extended: Function, lower: float, upper: float) 
     """``exact`` on ``lower <= nu <= upper`` and ``extended`` beyond (a
     numeric branch: the formula from the exact values, and its continuation
     past the ends that an integrator's stages may overshoot to)."""
+
     def function(x):
         if not np.ndim(x):
             return exact(x) if lower <= x <= upper else extended(x)
@@ -437,8 +455,9 @@ def _on_branch(exact: Function, extended: Function, lower: float, upper: float) 
     return function
 
 
-def compile_layer(model, free: Sequence[sp.Symbol] = (),
-                  defer_potential: bool = False) -> tuple[Function, Callable[..., float], Callable[..., float]]:
+def compile_layer(
+    model, free: Sequence[sp.Symbol] = (), defer_potential: bool = False
+) -> tuple[Function, Callable[..., float], Callable[..., float]]:
     """``U(nu, *values)`` (1/s^2), ``rho_s H0^2(*values)`` (kg/m) and
     ``nu0(*values)`` of ``model``: the parts of a :class:`CompiledModel` that
     do not depend on the branch layout (a parametric model whose edges move
@@ -446,8 +465,11 @@ def compile_layer(model, free: Sequence[sp.Symbol] = (),
     free = tuple(free)
     inertia = _scalar(model.inertia, free, "rho_s, H0 or nu0")
     nu0 = _scalar(model.nu0, free, "rho_s, H0 or nu0")
-    potential = _Deferred(lambda: compile_expression(model.potential, free=free)) if defer_potential \
+    potential = (
+        _Deferred(lambda: compile_expression(model.potential, free=free))
+        if defer_potential
         else compile_expression(model.potential, free=free)
+    )
     return potential, inertia, nu0
 
 

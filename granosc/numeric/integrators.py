@@ -12,8 +12,18 @@ from typing import Any
 
 from ..errors import ParameterError, clip
 
-__all__ = ["SOLVER_METHODS", "IMPLICIT_METHODS", "check_method", "integrator", "RTOL_MIN", "RTOL_MAX", "ATOL_MIN",
-           "ATOL_MAX", "check_tolerance", "METHOD_ORDER"]
+__all__ = [
+    "SOLVER_METHODS",
+    "IMPLICIT_METHODS",
+    "check_method",
+    "integrator",
+    "RTOL_MIN",
+    "RTOL_MAX",
+    "ATOL_MIN",
+    "ATOL_MAX",
+    "check_tolerance",
+    "METHOD_ORDER",
+]
 
 #: The order of accuracy of each method (BDF and LSODA vary theirs, up to
 #: 5), for estimates of the steps a run needs: ``rtol ** (-1 / order)`` a
@@ -55,6 +65,8 @@ def check_tolerance(name: str, value: float, lower: float, upper: float) -> floa
     """``value`` of the tolerance ``name`` if ``lower <= value <= upper``;
     else :class:`ParameterError` naming the range (:data:`RTOL_MIN`, ...)."""
     if not lower <= value <= upper:
-        raise ParameterError(f"{name} = {value!r}: expected {lower:.3g} <= {name} <= {upper:.3g} (the integrators "
-                             f"fail or override the tolerance outside it)")
+        raise ParameterError(
+            f"{name} = {value!r}: expected {lower:.3g} <= {name} <= {upper:.3g} (the integrators "
+            f"fail or override the tolerance outside it)"
+        )
     return value

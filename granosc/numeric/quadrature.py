@@ -18,8 +18,7 @@ from collections.abc import Callable, Iterable
 
 import numpy as np
 
-__all__ = ["GAUSS_NODES", "THETA_NODES", "smoothstep_rule", "smoothstep_integral", "integral_from",
-           "peak_integral"]
+__all__ = ["GAUSS_NODES", "THETA_NODES", "smoothstep_rule", "smoothstep_integral", "integral_from", "peak_integral"]
 
 #: Nodes per smooth piece when integrating p1 for ``E - U`` (:func:`integral_from`).
 GAUSS_NODES = 16
@@ -53,8 +52,14 @@ def smoothstep_integral(f: Callable[[np.ndarray], np.ndarray], lower: float, upp
     return (upper - lower) * float(np.dot(weights, f(lower + (upper - lower) * nodes)))
 
 
-def integral_from(f: Callable[[np.ndarray], np.ndarray], start: float, delta, breaks: Iterable[float],
-                  n: int = GAUSS_NODES, offset: float = 0.0) -> np.ndarray:
+def integral_from(
+    f: Callable[[np.ndarray], np.ndarray],
+    start: float,
+    delta,
+    breaks: Iterable[float],
+    n: int = GAUSS_NODES,
+    offset: float = 0.0,
+) -> np.ndarray:
     """``int_s^{s + delta} f(x) dx``, ``s = start + offset``, for each of an array ``delta``
     (all of one sign).
 
@@ -82,7 +87,7 @@ def integral_from(f: Callable[[np.ndarray], np.ndarray], start: float, delta, br
 
     # the integral from the start to each break (the first piece from the start's offset)
     cumulative, lead = [0.0], offset
-    for u, v in zip([start, *beyond], beyond):
+    for u, v in zip([start, *beyond], beyond, strict=False):
         width = (v - u) - lead
         cumulative.append(cumulative[-1] + width * float(np.dot(weights, values(u, lead + width * nodes))))
         lead = 0.0
@@ -97,8 +102,9 @@ def integral_from(f: Callable[[np.ndarray], np.ndarray], start: float, delta, br
     return np.array(cumulative)[k] + pieces
 
 
-def peak_integral(f: Callable[[np.ndarray], np.ndarray], peak: float, side: float, length: float, width: float,
-                  n: int) -> float:
+def peak_integral(
+    f: Callable[[np.ndarray], np.ndarray], peak: float, side: float, length: float, width: float, n: int
+) -> float:
     """``int f`` from ``peak`` over ``length`` on ``side`` (``+1`` or ``-1``) of it, for
     ``f`` peaked there like ``1/sqrt(width^2 + (x - peak)^2)``.
 

@@ -40,10 +40,30 @@ from ..errors import AnalysisError
 if TYPE_CHECKING:
     from .compile import CompiledModel
 
-__all__ = ["Root", "BranchRoot", "EdgeValues", "ModelRoots", "BranchSamples", "sample_points", "bracket_roots",
-           "newton_polish", "polynomial_roots", "model_roots",
-           "SAMPLES", "END_INSET", "SCALE_MARGIN", "BRENT_XTOL", "BRENT_RTOL", "TOUCH_RTOL", "MERGE_TOL",
-           "POLISH_STEPS", "ROOT_TOL", "EDGE_TOL", "EDGE_RTOL", "FOLD_RTOL"]
+__all__ = [
+    "Root",
+    "BranchRoot",
+    "EdgeValues",
+    "ModelRoots",
+    "BranchSamples",
+    "sample_points",
+    "bracket_roots",
+    "newton_polish",
+    "polynomial_roots",
+    "model_roots",
+    "SAMPLES",
+    "END_INSET",
+    "SCALE_MARGIN",
+    "BRENT_XTOL",
+    "BRENT_RTOL",
+    "TOUCH_RTOL",
+    "MERGE_TOL",
+    "POLISH_STEPS",
+    "ROOT_TOL",
+    "EDGE_TOL",
+    "EDGE_RTOL",
+    "FOLD_RTOL",
+]
 
 Function = Callable[..., np.ndarray | float]
 
@@ -131,8 +151,9 @@ def sample_points(lower: float, upper: float) -> np.ndarray:
 def _inner(lower: float, upper: float) -> slice:
     """The samples at least SCALE_MARGIN of the width from either end (a slice: they are sorted)."""
     x, margin = sample_points(lower, upper), SCALE_MARGIN * (upper - lower)
-    return slice(int(np.searchsorted(x, lower + margin, side="left")),
-                 int(np.searchsorted(x, upper - margin, side="right")))
+    return slice(
+        int(np.searchsorted(x, lower + margin, side="left")), int(np.searchsorted(x, upper - margin, side="right"))
+    )
 
 
 def _on(f: Function, x: np.ndarray, values: Sequence[float]) -> np.ndarray:
@@ -155,8 +176,7 @@ class BranchSamples:
     dp1: np.ndarray
 
     @classmethod
-    def of(cls, f: Function, fp: Function, lower: float, upper: float,
-           values: Sequence[float] = ()) -> BranchSamples:
+    def of(cls, f: Function, fp: Function, lower: float, upper: float, values: Sequence[float] = ()) -> BranchSamples:
         """Sample ``f = p1`` and ``fp = dp1/dnu``, functions of ``(nu, *values)``."""
         x = sample_points(float(lower), float(upper))
         return cls(lower=lower, upper=upper, x=x, p1=_on(f, x, values), dp1=_on(fp, x, values))
@@ -180,8 +200,15 @@ class BranchSamples:
         return self._scale(self.dp1, 1.0)
 
 
-def newton_polish(f: Function, fp: Function, x: float, values: Sequence[float] = (),
-                  lower: float = -math.inf, upper: float = math.inf, steps: int = POLISH_STEPS) -> float:
+def newton_polish(
+    f: Function,
+    fp: Function,
+    x: float,
+    values: Sequence[float] = (),
+    lower: float = -math.inf,
+    upper: float = math.inf,
+    steps: int = POLISH_STEPS,
+) -> float:
     """``x`` after up to ``steps`` Newton steps on ``f(nu, *values) = 0``, each kept
     only if it stays in ``[lower, upper]`` and lowers ``|f|`` (so a step never
     makes the root worse, nor jumps to another one outside the bounds)."""
@@ -200,8 +227,14 @@ def newton_polish(f: Function, fp: Function, x: float, values: Sequence[float] =
     return x
 
 
-def bracket_roots(f: Function, fp: Function, lower: float, upper: float, values: Sequence[float] = (),
-                  samples: BranchSamples | None = None) -> tuple[Root, ...]:
+def bracket_roots(
+    f: Function,
+    fp: Function,
+    lower: float,
+    upper: float,
+    values: Sequence[float] = (),
+    samples: BranchSamples | None = None,
+) -> tuple[Root, ...]:
     """The roots of a smooth branch ``f = p1`` (``fp = dp1/dnu``, functions of
     ``(nu, *values)``) in ``lower < nu < upper``, increasing.
 
@@ -260,8 +293,9 @@ def polynomial_roots(poly: sp.Poly, lower: float, upper: float) -> tuple[Root, .
         When ``poly`` is zero: every state of the branch is an equilibrium.
     """
     if poly.is_zero:
-        raise AnalysisError(f"p1 vanishes identically on {lower:g} <= nu < {upper:g}: "
-                            "every state there is an equilibrium")
+        raise AnalysisError(
+            f"p1 vanishes identically on {lower:g} <= nu < {upper:g}: every state there is an equilibrium"
+        )
     if poly.degree() < 1:
         return ()
     import mpmath  # on first use, as scipy in bracket_roots
@@ -322,8 +356,12 @@ class ModelRoots:
     edges: tuple[EdgeValues, ...]
 
 
-def model_roots(cm: CompiledModel, values: Sequence[float] = (), polynomials: Sequence[sp.Poly | None] | None = None,
-                physical: tuple[float, float] | None = None) -> ModelRoots:
+def model_roots(
+    cm: CompiledModel,
+    values: Sequence[float] = (),
+    polynomials: Sequence[sp.Poly | None] | None = None,
+    physical: tuple[float, float] | None = None,
+) -> ModelRoots:
     """The roots of ``p1`` of the compiled model ``cm`` at ``values`` (its free quantities).
 
     ``polynomials[i]``, where given, is branch ``i``'s ``p1`` as an exact
@@ -340,18 +378,29 @@ def model_roots(cm: CompiledModel, values: Sequence[float] = (), polynomials: Se
     for i in range(1, len(branches)):
         e, below, above = branches[i].lower, branches[i - 1], branches[i]
         pb, pa = float(below.p1(e, *values)), float(above.p1(e, *values))
-        edges.append(EdgeValues(nu=e, branch=i, p1_below=pb, p1_above=pa, slope_below=float(below.dp1(e, *values)),
-                                slope_above=float(above.dp1(e, *values)),
-                                is_root=abs(pb) <= zero or abs(pa) <= zero or pb * pa < 0))
+        edges.append(
+            EdgeValues(
+                nu=e,
+                branch=i,
+                p1_below=pb,
+                p1_above=pa,
+                slope_below=float(below.dp1(e, *values)),
+                slope_above=float(above.dp1(e, *values)),
+                is_root=abs(pb) <= zero or abs(pa) <= zero or pb * pa < 0,
+            )
+        )
     # a root within EDGE_TOL of an edge is the edge's (boundary) equilibrium only
     # where the edge is one; else it is kept: a stiff chain puts its centre a few
     # 1e-12 past its onset, where p1 at the onset itself is not zero
     at_root_edge = [ev.nu for ev in edges if ev.is_root]
     last = len(branches) - 1
     roots = []
-    for i, (b, s, poly) in enumerate(zip(branches, samples, polynomials)):
-        found = polynomial_roots(poly, b.lower, b.upper) if poly is not None \
+    for i, (b, s, poly) in enumerate(zip(branches, samples, polynomials, strict=False)):
+        found = (
+            polynomial_roots(poly, b.lower, b.upper)
+            if poly is not None
             else bracket_roots(b.p1, b.dp1, b.lower, b.upper, values, samples=s)
+        )
         for r in found:
             if not b.lower - ROOT_TOL <= r.nu < b.upper - ROOT_TOL and not (i == last and r.nu <= b.upper):
                 continue

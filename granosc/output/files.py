@@ -32,9 +32,21 @@ from pathlib import Path
 from ..errors import ParameterError
 from ..io.atomic import TEMP_SUFFIX, atomic_open, atomic_path, named_error, write_text
 
-__all__ = ["MANIFEST", "SLUG_MAX", "TEMP_SUFFIX", "slug", "inside", "same_file", "check_target", "atomic_path",
-           "atomic_open",
-           "write_text", "save_figure", "figure_formats", "OutputDir"]
+__all__ = [
+    "MANIFEST",
+    "SLUG_MAX",
+    "TEMP_SUFFIX",
+    "slug",
+    "inside",
+    "same_file",
+    "check_target",
+    "atomic_path",
+    "atomic_open",
+    "write_text",
+    "save_figure",
+    "figure_formats",
+    "OutputDir",
+]
 
 #: The file in an output directory that lists the files granosc wrote there.
 MANIFEST = ".granosc-manifest.json"
@@ -69,8 +81,9 @@ def inside(directory, name: str) -> Path:
     target = root / name
     parent = target.parent.resolve()
     if name in ("", ".", "..") or (parent != root and root not in parent.parents):
-        raise ParameterError(f"{name!r}: would be written outside the output directory {root}; "
-                             "expected a file name in it")
+        raise ParameterError(
+            f"{name!r}: would be written outside the output directory {root}; expected a file name in it"
+        )
     return parent / target.name
 
 
@@ -94,8 +107,9 @@ def _figure_format(path: Path) -> str:
     fmt = path.suffix[1:].lower() or "png"  # no extension: PNG, written to the very name given
     known = figure_formats()
     if fmt not in known:
-        raise ParameterError(f"{path}: unknown figure format {fmt!r}; expected an extension among "
-                             + ", ".join(sorted(known)))
+        raise ParameterError(
+            f"{path}: unknown figure format {fmt!r}; expected an extension among " + ", ".join(sorted(known))
+        )
     return fmt
 
 
@@ -111,8 +125,9 @@ def check_target(path, inputs: Iterable = (), figure: bool = False) -> Path:
     given = Path(path)
     for source in inputs:
         if same_file(given, source):
-            raise ParameterError(f"{path}: is the input file {source}; granosc never writes over an input, "
-                                 "choose another output name")
+            raise ParameterError(
+                f"{path}: is the input file {source}; granosc never writes over an input, choose another output name"
+            )
     target = given.resolve() if given.is_symlink() else given
     if target.is_dir():
         raise ParameterError(f"{path}: is a directory; expected a file name")
@@ -176,8 +191,10 @@ class OutputDir:
                     os.unlink(root / entry)
                 continue
             if not self.force:
-                raise ParameterError(f"{self.path}: {entry!r} is not a file granosc wrote here (not in {MANIFEST}); "
-                                     "choose another directory, or give --force to write into this one anyway")
+                raise ParameterError(
+                    f"{self.path}: {entry!r} is not a file granosc wrote here (not in {MANIFEST}); "
+                    "choose another directory, or give --force to write into this one anyway"
+                )
         self._root, self._before = root, before
 
     def _manifest(self, root: Path) -> set[str]:
@@ -194,8 +211,11 @@ class OutputDir:
             if self.force:
                 return set()
             raise ParameterError(f"{path}: not a granosc manifest ({exc}); remove it, or give --force") from None
-        return {n for n in names if isinstance(n, str) and n == Path(n).name and n not in ("", ".", "..")
-                and not n.startswith(".")}
+        return {
+            n
+            for n in names
+            if isinstance(n, str) and n == Path(n).name and n not in ("", ".", "..") and not n.startswith(".")
+        }
 
     def file(self, name: str) -> Path:
         """The path for the file ``name`` (a plain file name, see :func:`slug`) in
@@ -206,8 +226,10 @@ class OutputDir:
         shown = self.path / target.name  # as the user gave the directory
         for source in self.inputs:
             if same_file(target, source):
-                raise ParameterError(f"{shown}: is the input file {source}; granosc never writes over an input, "
-                                     "choose another output directory")
+                raise ParameterError(
+                    f"{shown}: is the input file {source}; granosc never writes over an input, "
+                    "choose another output directory"
+                )
         if target.name in self._written:  # two outputs of one run under one name: the first would be lost
             raise ParameterError(f"{shown}: two outputs of this run have the same file name {target.name!r}")
         self._written.append(target.name)
@@ -238,6 +260,14 @@ class OutputDir:
     def _write_manifest(self, names: set[str]) -> None:
         root = self._root
         assert root is not None  # written by finish(), after check() found the directory
-        write_text(root / MANIFEST, json.dumps(
-            {"about": "files granosc wrote in this directory: it replaces or removes these and no others",
-             "files": sorted(names)}, indent=2) + "\n")
+        write_text(
+            root / MANIFEST,
+            json.dumps(
+                {
+                    "about": "files granosc wrote in this directory: it replaces or removes these and no others",
+                    "files": sorted(names),
+                },
+                indent=2,
+            )
+            + "\n",
+        )

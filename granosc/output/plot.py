@@ -56,12 +56,32 @@ if TYPE_CHECKING:
 
     from ..analysis.spectrum import SeriesSpectrum
 
-__all__ = ["plot_trajectory", "plot_experiment", "plot_eos", "plot_bifurcation", "plot_sweep",
-           "figure_trajectory", "figure_experiment", "figure_eos", "figure_bifurcation", "figure_sweep",
-           "tex_label", "tex_name", "TINY_FRACTION", "NEAR_SPANS", "spectrum_panel", "figure_signals", "plot_signals"]
+__all__ = [
+    "plot_trajectory",
+    "plot_experiment",
+    "plot_eos",
+    "plot_bifurcation",
+    "plot_sweep",
+    "figure_trajectory",
+    "figure_experiment",
+    "figure_eos",
+    "figure_bifurcation",
+    "figure_sweep",
+    "tex_label",
+    "tex_name",
+    "TINY_FRACTION",
+    "NEAR_SPANS",
+    "spectrum_panel",
+    "figure_signals",
+    "plot_signals",
+]
 
-_MARKERS: dict[str, tuple[str, FillStyleType]] = {"centre": ("o", "full"), "saddle": ("o", "none"),
-                                                 "degenerate": ("s", "full"), "boundary": ("X", "full")}
+_MARKERS: dict[str, tuple[str, FillStyleType]] = {
+    "centre": ("o", "full"),
+    "saddle": ("o", "none"),
+    "degenerate": ("s", "full"),
+    "boundary": ("X", "full"),
+}
 
 #: An orbit whose range of ``nu`` is below this fraction of the range that all
 #: orbits of a figure cover together gets a panel of its own: drawn on the
@@ -90,8 +110,12 @@ Examples
 #: Margin around the data on a volume-fraction axis, as a fraction of its span.
 _PAD = 0.08
 _WARN_COLOUR = "darkred"
-_STATE = {"nu": r"volume fraction $\nu$", "rate": r"rate $\mathrm{d}\nu/\mathrm{d}t$ (1/s)",
-          "t": r"time $t$ (s)", "p1": r"pressure perturbation $p_1$ (Pa)"}
+_STATE = {
+    "nu": r"volume fraction $\nu$",
+    "rate": r"rate $\mathrm{d}\nu/\mathrm{d}t$ (1/s)",
+    "t": r"time $t$ (s)",
+    "p1": r"pressure perturbation $p_1$ (Pa)",
+}
 
 
 # -- names and labels in mathtext ------------------------------------------------------------
@@ -117,7 +141,7 @@ def tex_name(name: str) -> str:
         return name
     base, call = m.group(1), m.group(2) or ""
     star = base.endswith("_star")
-    tex = sp.latex(sp.Symbol(base[:-len("_star")] if star else base)) + ("^*" if star else "")
+    tex = sp.latex(sp.Symbol(base[: -len("_star")] if star else base)) + ("^*" if star else "")
     return re.sub(r"_\{(\w)\}", r"_\1", tex) + call
 
 
@@ -177,11 +201,19 @@ def _show_warnings(fig, warnings: Sequence[RangeWarning]) -> None:
         return
     head = "Warning: outside the range where the model describes a granular layer (shaded)"
     if any(w.issue == RangeIssue.TENSION for w in warnings):
-        head += (":\nthere the laws give a tensile pressure p0 + p1 < 0, which a cohesionless granular layer "
-                 "cannot bear")
+        head += ":\nthere the laws give a tensile pressure p0 + p1 < 0, which a cohesionless granular layer cannot bear"
     body = "\n".join(textwrap.fill("- " + w.brief, 140, subsequent_indent="    ") for w in warnings)
-    fig.text(0.08, -0.01, f"{head}\n{body}", ha="left", va="top", fontsize=8, color=_WARN_COLOUR,
-             gid="range warning", bbox=dict(boxstyle="round", facecolor="mistyrose", edgecolor=_WARN_COLOUR))
+    fig.text(
+        0.08,
+        -0.01,
+        f"{head}\n{body}",
+        ha="left",
+        va="top",
+        fontsize=8,
+        color=_WARN_COLOUR,
+        gid="range warning",
+        bbox=dict(boxstyle="round", facecolor="mistyrose", edgecolor=_WARN_COLOUR),
+    )
 
 
 def _shade_tension(ax, warnings: Sequence[RangeWarning], vertical: bool = True) -> None:
@@ -232,8 +264,15 @@ def _view(lo: float, hi: float, marks: Sequence[_Mark]) -> tuple[float, float, l
     return a - pad, b + pad, near, [m for m in marks if m not in near]
 
 
-def _draw_marks(ax, inside: Sequence[_Mark], outside: Sequence[_Mark], lo: float, hi: float,
-                vertical: bool = True, equilibria: bool = True) -> None:
+def _draw_marks(
+    ax,
+    inside: Sequence[_Mark],
+    outside: Sequence[_Mark],
+    lo: float,
+    hi: float,
+    vertical: bool = True,
+    equilibria: bool = True,
+) -> None:
     """Equilibria (on ``rate = 0``) and edges inside the view; the rest named at its edges."""
     seen = set()
     # a mark the curves share (nu_a, the uncontracted nu_star) is drawn once, in grey, not in the last curve's colour
@@ -252,19 +291,37 @@ def _draw_marks(ax, inside: Sequence[_Mark], outside: Sequence[_Mark], lo: float
             line(m.nu, color=colour, ls=":", lw=1.0, gid="edge")
         elif equilibria:
             marker, fill = _MARKERS.get(m.kind, ("d", "full"))
-            ax.plot([m.nu], [0.0], marker=marker, fillstyle=fill, color=colour, ms=7, mew=1.5, ls="none",
-                    zorder=5, gid=f"equilibrium {m.kind}")
+            ax.plot(
+                [m.nu],
+                [0.0],
+                marker=marker,
+                fillstyle=fill,
+                color=colour,
+                ms=7,
+                mew=1.5,
+                ls="none",
+                zorder=5,
+                gid=f"equilibrium {m.kind}",
+            )
     if not vertical:
         return
     for side, names in (("left", [m for m in outside if m.nu < lo]), ("right", [m for m in outside if m.nu > hi])):
-        texts = list(dict.fromkeys(m.text for m in sorted(names, key=lambda m: m.nu)
-                                   if m.kind != "edge" or equilibria))
+        texts = list(dict.fromkeys(m.text for m in sorted(names, key=lambda m: m.nu) if m.kind != "edge" or equilibria))
         if texts:
             texts = texts[:3] + (["..."] if len(texts) > 3 else [])
             text = "\n".join(f"\u2190 {t}" if side == "left" else f"{t} \u2192" for t in texts)
-            ax.text(0.01 if side == "left" else 0.99, 0.02, text, transform=ax.transAxes, ha=side, va="bottom",
-                    fontsize=7, color="0.25", gid="off-axis marks",
-                    bbox=dict(boxstyle="round,pad=0.2", facecolor="white", edgecolor="none", alpha=0.8))
+            ax.text(
+                0.01 if side == "left" else 0.99,
+                0.02,
+                text,
+                transform=ax.transAxes,
+                ha=side,
+                va="bottom",
+                fontsize=7,
+                color="0.25",
+                gid="off-axis marks",
+                bbox=dict(boxstyle="round,pad=0.2", facecolor="white", edgecolor="none", alpha=0.8),
+            )
 
 
 def _legend_handles(kinds: set[str], edges: set[str]) -> list[Line2D]:
@@ -272,8 +329,18 @@ def _legend_handles(kinds: set[str], edges: set[str]) -> list[Line2D]:
     for kind in ("centre", "saddle", "degenerate", "boundary"):
         if kind in kinds:
             marker, fill = _MARKERS[kind]
-            handles.append(Line2D([], [], marker=marker, fillstyle=fill, color="0.3", ls="none", ms=6,
-                                  label={"degenerate": "fold", "boundary": "equilibrium on an edge"}.get(kind, kind)))
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    marker=marker,
+                    fillstyle=fill,
+                    color="0.3",
+                    ls="none",
+                    ms=6,
+                    label={"degenerate": "fold", "boundary": "equilibrium on an edge"}.get(kind, kind),
+                )
+            )
     handles += [Line2D([], [], color="0.3", ls=":", lw=1.0, label=text) for text in sorted(edges)]
     return handles
 
@@ -456,8 +523,9 @@ def figure_experiment(result):
     values = sorted({c.value for c in result.curves})
     split = _split(groups)
     panels = groups if split else [[c for g in groups for c in g]]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 4.8 if not split else 2.3 * len(panels) + 0.8),
-                             sharex=True, squeeze=False)
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(9, 4.8 if not split else 2.3 * len(panels) + 0.8), sharex=True, squeeze=False
+    )
     warnings = experiment_warnings(result)
     for ax, panel in zip(axes[:, 0], panels, strict=True):
         if not panel:
@@ -467,13 +535,18 @@ def figure_experiment(result):
         for c in panel:
             k = values.index(c.value)
             t, nu, _ = _series(c.trajectory)
-            ax.plot(t, nu, _style(result.curves, c, k), color=colours[k % len(colours)], lw=1.3,
-                    label=f"{tex_label(c.label)}: {c.trajectory.frequency_hz:.3g} Hz")
+            ax.plot(
+                t,
+                nu,
+                _style(result.curves, c, k),
+                color=colours[k % len(colours)],
+                lw=1.3,
+                label=f"{tex_label(c.label)}: {c.trajectory.frequency_hz:.3g} Hz",
+            )
             if id(c.model) not in seen:
                 seen.add(id(c.model))
                 marks += [m for m in _marks(c.model, colours[k % len(colours)]) if m.kind == "edge"]
-        a, b, inside, _ = _view(min(c.trajectory.nu_min for c in panel), max(c.trajectory.nu_max for c in panel),
-                                marks)
+        a, b, inside, _ = _view(min(c.trajectory.nu_min for c in panel), max(c.trajectory.nu_max for c in panel), marks)
         ax.set_ylim(a, b)
         _draw_marks(ax, inside, [], a, b, vertical=False)
         _shade_tension(ax, [w for w in warnings if w.label in {c.label for c in panel}], vertical=False)
@@ -537,10 +610,16 @@ def _crossed_edge(c):
 
 def _eos_main(ax, result, models, colours, warnings) -> None:
     # the equilibria, the orbits and the starts (all a run that failed still has)
-    lo = min([nu for c in result.curves for nu, _ in c.equilibria] + [c.start for c in result.curves]
-             + [c.trajectory.nu_min for c in result.curves if c.trajectory is not None])
-    hi = max([nu for c in result.curves for nu, _ in c.equilibria] + [c.start for c in result.curves]
-             + [c.trajectory.nu_max for c in result.curves if c.trajectory is not None])
+    lo = min(
+        [nu for c in result.curves for nu, _ in c.equilibria]
+        + [c.start for c in result.curves]
+        + [c.trajectory.nu_min for c in result.curves if c.trajectory is not None]
+    )
+    hi = max(
+        [nu for c in result.curves for nu, _ in c.equilibria]
+        + [c.start for c in result.curves]
+        + [c.trajectory.nu_max for c in result.curves if c.trajectory is not None]
+    )
     pad = _PAD * (hi - lo) if hi > lo else 0.01
     grid = np.linspace(lo - pad, hi + pad, 1500)
     kinds, edges, marks = set(), set(), []
@@ -565,8 +644,14 @@ def _eos_main(ax, result, models, colours, warnings) -> None:
             ax.set_ylim(-span, span)
     tension = [w for w in warnings if w.issue == RangeIssue.TENSION]
     if tension:
-        ax.axhline(-tension[0].steady_pressure, color=_WARN_COLOUR, ls="--", lw=0.9, gid="tension level",
-                   label=r"$p_1 = -p_0$: tension below")
+        ax.axhline(
+            -tension[0].steady_pressure,
+            color=_WARN_COLOUR,
+            ls="--",
+            lw=0.9,
+            gid="tension level",
+            label=r"$p_1 = -p_0$: tension below",
+        )
     _shade_tension(ax, warnings)
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel(_STATE["nu"])
@@ -674,8 +759,9 @@ def figure_eos(result):
                 seen.add(id(c.model))
                 marks += _marks(c.model, colour)
         _phase_panel(ax, runs, marks, [w for w in warnings if w.label in {c.label for c in panel}])
-        ax.set_title(tex_label(panel[0].label.split(",")[0]) if split
-                     else "orbits in the phase plane (dots: starts)", fontsize=9)
+        ax.set_title(
+            tex_label(panel[0].label.split(",")[0]) if split else "orbits in the phase plane (dots: starts)", fontsize=9
+        )
         ax.set_gid("phase")
         if j:
             ax.set_ylabel("")
@@ -746,9 +832,11 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
     '$K$ (N/m)'
     """
     fig, ax = plt.subplots(figsize=(8, 5))
-    styles: dict[str, dict[str, Any]] = {"centre": dict(color="tab:blue", label="centre (stable)"),
-              "saddle": dict(color="tab:red", label="saddle (unstable)"),
-              "boundary": dict(color="k", marker="x", label="on a law edge")}
+    styles: dict[str, dict[str, Any]] = {
+        "centre": dict(color="tab:blue", label="centre (stable)"),
+        "saddle": dict(color="tab:red", label="saddle (unstable)"),
+        "boundary": dict(color="k", marker="x", label="on a law edge"),
+    }
     for kind, style in styles.items():
         xs = [v / scale for v, eqs in zip(result.values, result.equilibria, strict=True) for e in eqs if e.kind == kind]
         ys = [e.nu for eqs in result.equilibria for e in eqs if e.kind == kind]
@@ -756,8 +844,13 @@ def figure_bifurcation(result, unit: str = "1", scale: float = 1.0, log: bool = 
             ax.scatter(xs, ys, s=4 if kind != "boundary" else 20, **style)
     for f in result.folds:
         ax.plot([f.value / scale], [f.nu], marker="*", ms=13, color="gold", mec="k", ls="none")
-        ax.annotate(f"{f.kind} ({f.value / scale:.4g}, {f.nu:.4f})", (f.value / scale, f.nu), fontsize=7,
-                    xytext=(5, 5), textcoords="offset points")
+        ax.annotate(
+            f"{f.kind} ({f.value / scale:.4g}, {f.nu:.4f})",
+            (f.value / scale, f.nu),
+            fontsize=7,
+            xytext=(5, 5),
+            textcoords="offset points",
+        )
     if log:
         ax.set_xscale("log")
     ax.set_xlabel(_axis_label(result.name, unit))
@@ -793,8 +886,9 @@ def plot_bifurcation(result, path, unit: str = "1", scale: float = 1.0, log: boo
     return _save(figure_bifurcation(result, unit, scale, log), path)
 
 
-def figure_sweep(result, unit: str = "1", scale: float = 1.0, log: bool = False, second_unit: str = "SI",
-                 second_scale: float = 1.0):
+def figure_sweep(
+    result, unit: str = "1", scale: float = 1.0, log: bool = False, second_unit: str = "SI", second_scale: float = 1.0
+):
     """Frequency (Hz) and amplitude against the first swept quantity (one line
     per value of a second one, if any); for a full grid of two quantities with
     at least :data:`MAP_VALUES` values each, heat maps over the grid instead,
@@ -879,8 +973,7 @@ def _geometric(values: np.ndarray) -> bool:
     return bool(np.allclose(steps, steps[0], rtol=1e-6))
 
 
-def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: str = "SI",
-                      second_scale: float = 1.0):
+def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: str = "SI", second_scale: float = 1.0):
     """Heat maps of frequency and amplitude over a grid of two quantities, with
     the separatrix and fold curves (contours of the ``orbit`` and
     ``equilibria`` columns)."""
@@ -895,15 +988,20 @@ def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: s
     over = (np.asarray(result.column("orbit")) == "over the saddle").reshape(shape).T.astype(float)
     count = grid("equilibria")
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
-    for ax, key, label in ((axes[0], "frequency_hz", "frequency (Hz)"), (axes[1], "amplitude",
-                                                                       "amplitude (volume fraction)")):
+    for ax, key, label in (
+        (axes[0], "frequency_hz", "frequency (Hz)"),
+        (axes[1], "amplitude", "amplitude (volume fraction)"),
+    ):
         values = np.ma.masked_invalid(grid(key))
         ax.set_facecolor("0.85")  # points with no value: failed, unbounded, at rest
         finite = values.compressed()
         positive = finite[finite > 0]
         # a colour scale in decades where the values span more than a decade and a half
-        norm = matplotlib.colors.LogNorm(positive.min(), positive.max()) \
-            if len(positive) == len(finite) and len(positive) and positive.max() > 30 * positive.min() else None
+        norm = (
+            matplotlib.colors.LogNorm(positive.min(), positive.max())
+            if len(positive) == len(finite) and len(positive) and positive.max() > 30 * positive.min()
+            else None
+        )
         mesh = ax.pcolormesh(X, Y, values, shading="nearest", cmap="viridis", norm=norm)
         fig.colorbar(mesh, ax=ax, label=label)
         handles = []
@@ -913,8 +1011,9 @@ def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: s
         known = count >= 0
         if np.any(known) and len(np.unique(count[known])) > 1:
             levels = np.unique(count[known])[:-1] + 0.5
-            ax.contour(X, Y, np.where(known, count, np.nan), levels=levels, colors="tab:red", linestyles="--",
-                       linewidths=1.2)
+            ax.contour(
+                X, Y, np.where(known, count, np.nan), levels=levels, colors="tab:red", linestyles="--", linewidths=1.2
+            )
             handles.append(Line2D([], [], color="tab:red", ls="--", lw=1.2, label="fold"))
         if handles:
             ax.legend(handles=handles, fontsize=8, loc="best")
@@ -925,13 +1024,21 @@ def _figure_sweep_map(result, unit: str, scale: float, log: bool, second_unit: s
                 ax.set_yscale("log")
     axes[0].set_ylabel(_axis_label(second, second_unit))
     kinds = sorted(set(result.column("orbit")))
-    fig.suptitle(f"sweep ({result.method}), {len(result.column('kind'))} points; orbits: {', '.join(kinds)}",
-                 fontsize=10)
+    fig.suptitle(
+        f"sweep ({result.method}), {len(result.column('kind'))} points; orbits: {', '.join(kinds)}", fontsize=10
+    )
     return fig
 
 
-def plot_sweep(result, path, unit: str = "1", scale: float = 1.0, log: bool = False, second_unit: str = "SI",
-               second_scale: float = 1.0) -> Path:
+def plot_sweep(
+    result,
+    path,
+    unit: str = "1",
+    scale: float = 1.0,
+    log: bool = False,
+    second_unit: str = "SI",
+    second_scale: float = 1.0,
+) -> Path:
     """Write :func:`figure_sweep` to ``path``.
 
     Parameters
@@ -995,14 +1102,23 @@ def spectrum_panel(ax, s: SeriesSpectrum, label: str, hz_per_unit: float | None 
     ax.loglog(f, s.power[1:], lw=0.8, label="spectrum (Welch)")
     ax.loglog(f, s.background[1:], lw=0.8, color="0.4", label="background (running median)")
     if s.line is not None:
-        ax.loglog(f, s.background[1:] * s.line.threshold, lw=0.6, ls="--", color="0.4",
-                  label=f"threshold, false alarm {s.false_alarm_level:g}")
+        ax.loglog(
+            f,
+            s.background[1:] * s.line.threshold,
+            lw=0.6,
+            ls="--",
+            color="0.4",
+            label=f"threshold, false alarm {s.false_alarm_level:g}",
+        )
         ln = s.line
         colour = "C3" if s.significant else "0.6"
         ax.axvspan(ln.frequency - ln.uncertainty, ln.frequency + ln.uncertainty, color=colour, alpha=0.3)
-        ax.axvline(ln.frequency, color=colour, lw=0.8,
-                   label=f"{'line' if s.significant else 'no significant line'}: {ln.frequency:.4g} +- "
-                         f"{ln.uncertainty:.2g}")
+        ax.axvline(
+            ln.frequency,
+            color=colour,
+            lw=0.8,
+            label=f"{'line' if s.significant else 'no significant line'}: {ln.frequency:.4g} +- {ln.uncertainty:.2g}",
+        )
     ax.set_title(label, fontsize=9)
     ax.legend(fontsize=7)
     if hz_per_unit:

@@ -115,8 +115,9 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
             lines.append(f"    {k:<8} = {_value(v, unit, units)}   (derived)")
         term = terms[law.label]
         if term.singular:  # edges granosc derived from singularities (the law declares no domain)
-            found = "; ".join(f"{side} edge at a {x.kind} of its pressure (nu = {x.nu:.6g})"
-                              for side, x in term.singular)
+            found = "; ".join(
+                f"{side} edge at a {x.kind} of its pressure (nu = {x.nu:.6g})" for side, x in term.singular
+            )
             lines.append(f"    active  : {term.domain.text()}; no domain declared, {found}")
         else:
             lines.append(f"    active  : {law.domain.text()}")
@@ -126,11 +127,19 @@ def model_text(model: Model, title: str = "", description: str = "") -> str:
     if contraction is not None:
         rule = contraction.rule
         # a rule from a model file is a ContractionRule; one given in Python may be any function
-        how = (rule.text() if isinstance(rule, ContractionRule) else "a fixed scale" if rule is None
-               else f"the function {getattr(rule, '__qualname__', repr(rule))}")
-        lines += ["", f"contraction: nu -> {contraction.origin:.6g} + {contraction.scale:.6g} "
-                      f"(nu - {contraction.origin:.6g}) on the {' and '.join(contraction.roles)} laws, "
-                      f"scale from {how}"]
+        how = (
+            rule.text()
+            if isinstance(rule, ContractionRule)
+            else "a fixed scale"
+            if rule is None
+            else f"the function {getattr(rule, '__qualname__', repr(rule))}"
+        )
+        lines += [
+            "",
+            f"contraction: nu -> {contraction.origin:.6g} + {contraction.scale:.6g} "
+            f"(nu - {contraction.origin:.6g}) on the {' and '.join(contraction.roles)} laws, "
+            f"scale from {how}",
+        ]
         if contraction.description:
             lines.append(f"  {contraction.description}")
     lines += ["", "layer:"]
@@ -277,14 +286,18 @@ def trajectory_text(tr) -> str:
     """Integrated against exact orbit figures."""
     ex = tr.exact
     reduced = f" ({tr.frequency_reduced:.4g} sqrt(g/d))" if tr.frequency_reduced is not None else ""
-    lines = ["", f"orbit ({tr.method}, rtol {tr.rtol:g}, {tr.steps} steps, {tr.duration:.6g} s):",
-             f"  period      integrated {tr.period:.10g} s   exact {ex.period:.10g} s   "
-             f"relative difference {tr.period_relative_difference:+.2e}",
-             f"  frequency   {tr.frequency_hz:.6g} Hz{reduced}",
-             f"  amplitude   {tr.amplitude:.6g}   (exact {ex.amplitude:.6g})" if ex.amplitude is not None
-             else f"  amplitude   {tr.amplitude:.6g}",
-             f"  nu range    {tr.nu_min:.8f} to {tr.nu_max:.8f}",
-             f"  orbit kind  {ex.kind}" + ("  (near a separatrix)" if ex.near_separatrix else "")]
+    lines = [
+        "",
+        f"orbit ({tr.method}, rtol {tr.rtol:g}, {tr.steps} steps, {tr.duration:.6g} s):",
+        f"  period      integrated {tr.period:.10g} s   exact {ex.period:.10g} s   "
+        f"relative difference {tr.period_relative_difference:+.2e}",
+        f"  frequency   {tr.frequency_hz:.6g} Hz{reduced}",
+        f"  amplitude   {tr.amplitude:.6g}   (exact {ex.amplitude:.6g})"
+        if ex.amplitude is not None
+        else f"  amplitude   {tr.amplitude:.6g}",
+        f"  nu range    {tr.nu_min:.8f} to {tr.nu_max:.8f}",
+        f"  orbit kind  {ex.kind}" + ("  (near a separatrix)" if ex.near_separatrix else ""),
+    ]
     if tr.crossings:
         lines.append("  crossings   " + ", ".join(f"{k}: {v}" for k, v in tr.crossings.items()))
     lines.append(f"  energy drift {tr.energy_drift:.2e} (max |E - E0| / max kinetic energy)")

@@ -75,8 +75,7 @@ class Reproduction:
         >>> Reproduction(experiments=(), files=(Path("out/summary.md"),)).to_dict()
         {'experiments': [], 'files': ['out/summary.md']}
         """
-        return {"experiments": [experiment_summary(e) for e in self.experiments],
-                "files": [str(f) for f in self.files]}
+        return {"experiments": [experiment_summary(e) for e in self.experiments], "files": [str(f) for f in self.files]}
 
 
 def experiment_summary(result: ExperimentResult) -> dict:
@@ -156,20 +155,27 @@ def summary_markdown(experiments) -> str:
         lines += [f"## {exp.figure}: {exp.title}", "", f"Scenario `{exp.scenario}`. {exp.description}", ""]
         if exp.assumptions:
             lines += ["Assumptions where the paper is silent:", ""] + [f"- {a}" for a in exp.assumptions] + [""]
-        lines += ["| curve | f (Hz), integrated | f (Hz), exact | amplitude | ν range | chain crossings |",
-                  "|---|---|---|---|---|---|"]
+        lines += [
+            "| curve | f (Hz), integrated | f (Hz), exact | amplitude | ν range | chain crossings |",
+            "|---|---|---|---|---|---|",
+        ]
         for c in exp.curves:
             if c.trajectory is None:
                 lines.append(f"| {c.label} | failed: {c.error} | | | | |")
                 continue
             tr = c.trajectory
             crossings = ", ".join(f"{v}" for v in tr.crossings.values()) or "-"
-            lines.append(f"| {c.label} | {tr.frequency_hz:.5g} | {c.orbit.frequency_hz:.5g} | {tr.amplitude:.4g} | "
-                         f"{tr.nu_min:.5f} to {tr.nu_max:.5f} | {crossings} |")
+            lines.append(
+                f"| {c.label} | {tr.frequency_hz:.5g} | {c.orbit.frequency_hz:.5g} | {tr.amplitude:.4g} | "
+                f"{tr.nu_min:.5f} to {tr.nu_max:.5f} | {crossings} |"
+            )
         warnings = experiment_warnings(exp)
         if warnings:
-            lines += ["", "Warnings: orbits outside the range where the model describes a granular layer "
-                      "(the figures shade it):", ""]
+            lines += [
+                "",
+                "Warnings: orbits outside the range where the model describes a granular layer (the figures shade it):",
+                "",
+            ]
             lines += [f"- **WARNING**: {w.message}." for w in warnings]
         lines += ["", "Claims:", ""]
         for cl in exp.claims:
@@ -178,9 +184,14 @@ def summary_markdown(experiments) -> str:
     return "\n".join(lines)
 
 
-def reproduce(out_dir, scenarios: list[str] | None = None, registry=None, samples: int = 1500,
-              force: bool = False,
-              revise_claims: Callable[[ExperimentResult], Sequence[Claim] | None] | None = None) -> Reproduction:
+def reproduce(
+    out_dir,
+    scenarios: list[str] | None = None,
+    registry=None,
+    samples: int = 1500,
+    force: bool = False,
+    revise_claims: Callable[[ExperimentResult], Sequence[Claim] | None] | None = None,
+) -> Reproduction:
     """Run the experiments and write figures and summaries into ``out_dir``.
 
     ``out_dir`` is a :class:`~granosc.output.files.OutputDir`: one holding files

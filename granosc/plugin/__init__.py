@@ -29,5 +29,17 @@ from .registry import (
     reset_registry,
 )
 
-__all__ = ["DEFAULT_PLUGINS", "PROJECT", "GranoscSpec", "PluginInfo", "PluginStatus", "PluginWarning", "Registry",
-           "default_registry", "get_registry", "hookimpl", "hookspec", "reset_registry"]
+__all__ = [
+    "DEFAULT_PLUGINS",
+    "PROJECT",
+    "GranoscSpec",
+    "PluginInfo",
+    "PluginStatus",
+    "PluginWarning",
+    "Registry",
+    "default_registry",
+    "get_registry",
+    "hookimpl",
+    "hookspec",
+    "reset_registry",
+]

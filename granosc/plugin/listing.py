@@ -157,8 +157,13 @@ class ListedItem:
         >>> sorted(ListedItem("x", "an x", "p", "d", "1").to_dict())
         ['constructions', 'default', 'distribution', 'name', 'parameters', 'plugin', 'record', 'summary', 'version']
         """
-        return {**{f: getattr(self, f) for f in _TEXT_FIELDS}, "parameters": list(self.parameters),
-                "constructions": list(self.constructions), "default": self.default, "record": self.record}
+        return {
+            **{f: getattr(self, f) for f in _TEXT_FIELDS},
+            "parameters": list(self.parameters),
+            "constructions": list(self.constructions),
+            "default": self.default,
+            "record": self.record,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ListedItem:
@@ -188,13 +193,21 @@ class ListedItem:
         """
         text = [data[f] for f in _TEXT_FIELDS]
         name, summary, plugin, distribution, version = text
-        parameters, constructions, default, record = (data["parameters"], data["constructions"], data["default"],
-                                                      data["record"])
-        if not (all(isinstance(x, str) for x in [*text, *parameters, *constructions]) and isinstance(default, bool)
-                and (record is None or isinstance(record, dict))):
+        parameters, constructions, default, record = (
+            data["parameters"],
+            data["constructions"],
+            data["default"],
+            data["record"],
+        )
+        if not (
+            all(isinstance(x, str) for x in [*text, *parameters, *constructions])
+            and isinstance(default, bool)
+            and (record is None or isinstance(record, dict))
+        ):
             raise TypeError("not a listed item")
-        return cls(name, summary, plugin, distribution, version, tuple(parameters), tuple(constructions), default,
-                   record)
+        return cls(
+            name, summary, plugin, distribution, version, tuple(parameters), tuple(constructions), default, record
+        )
 
 
 @dataclass(frozen=True)
@@ -237,8 +250,11 @@ class Listing:
         >>> Listing({"law": [], "relation": [], "scenario": []}, ["a warning"]).to_dict()["warnings"]
         ['a warning']
         """
-        return {"items": {kind: [i.to_dict() for i in self.items[kind]] for kind in KINDS},
-                "warnings": list(self.warnings), "records": self.records}
+        return {
+            "items": {kind: [i.to_dict() for i in self.items[kind]] for kind in KINDS},
+            "warnings": list(self.warnings),
+            "records": self.records,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Listing:
@@ -269,7 +285,8 @@ class Listing:
         found, records = data["warnings"], data["records"]
         items = {kind: [ListedItem.from_dict(i) for i in data["items"][kind]] for kind in KINDS}
         if not (all(isinstance(w, str) for w in found) and isinstance(records, bool)) or (
-                records and any(i.record is None for kind in KINDS for i in items[kind])):
+            records and any(i.record is None for kind in KINDS for i in items[kind])
+        ):
             raise TypeError("not a listing")
         return cls(items, list(found), records)
 
@@ -306,12 +323,23 @@ def listing_of(registry: Registry, warnings: list[str] | None = None, records: b
     def listed(kind: str, item: Any, **text: Any) -> ListedItem:
         info = registry.origin(kind, item.name)
         origin = {"plugin": info.name, "distribution": info.distribution, "version": info.version}
-        return ListedItem(item.name, item.summary, info.name, info.distribution, info.version, **text,
-                          record={**item.to_dict(), **origin} if records else None)
+        return ListedItem(
+            item.name,
+            item.summary,
+            info.name,
+            info.distribution,
+            info.version,
+            **text,
+            record={**item.to_dict(), **origin} if records else None,
+        )
 
     items = {
-        "law": [listed("law", spec, parameters=tuple(p.name for p in spec.parameters),
-                       constructions=spec.construction_names) for spec in registry.laws()],
+        "law": [
+            listed(
+                "law", spec, parameters=tuple(p.name for p in spec.parameters), constructions=spec.construction_names
+            )
+            for spec in registry.laws()
+        ],
         "relation": [listed("relation", rel) for rel in registry.relations()],
         "scenario": [listed("scenario", sc, default=bool(sc.default)) for sc in registry.scenarios()],
     }

@@ -365,9 +365,15 @@ class Registry:
     (True, 'granosc')
     """
 
-    def __init__(self, builtins: Iterable[str] = DEFAULT_PLUGINS, *, entry_points: bool = True,
-                 strict: bool | None = None, disabled: Iterable[str] | None = None,
-                 slow_seconds: float = SLOW_PLUGIN_SECONDS) -> None:
+    def __init__(
+        self,
+        builtins: Iterable[str] = DEFAULT_PLUGINS,
+        *,
+        entry_points: bool = True,
+        strict: bool | None = None,
+        disabled: Iterable[str] | None = None,
+        slow_seconds: float = SLOW_PLUGIN_SECONDS,
+    ) -> None:
         self._builtins = tuple(builtins)
         #: A plugin that takes longer than this to import and register (s) gets a PluginWarning.
         self.slow_seconds = slow_seconds
@@ -436,12 +442,16 @@ class Registry:
         if any(m.startswith(SHIPPED_PACKAGE + ".") for m in self._builtins) and not _shipped_installed():
             # a source checkout on sys.path that was never installed: one clear
             # message instead of a warning per shipped plugin and "known: none" later
-            raise PluginError(f"the shipped laws and scenarios ({SHIPPED_PACKAGE}) are not installed: granosc is "
-                              f"imported from {_package_dir()}, a source checkout that was not installed; "
-                              "run 'pip install -e .' in it")
+            raise PluginError(
+                f"the shipped laws and scenarios ({SHIPPED_PACKAGE}) are not installed: granosc is "
+                f"imported from {_package_dir()}, a source checkout that was not installed; "
+                "run 'pip install -e .' in it"
+            )
         for module_name in self._builtins:
             short = module_name.rsplit(".", 1)[-1]
-            self._load_one(short, "granosc", version, module_name, functools.partial(importlib.import_module, module_name))
+            self._load_one(
+                short, "granosc", version, module_name, functools.partial(importlib.import_module, module_name)
+            )
         if self._entry_points:
             for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
                 dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
@@ -471,14 +481,18 @@ class Registry:
         if info.distribution != SHIPPED_DISTRIBUTION and info.load_seconds > self.slow_seconds:
             # (the shipped plugins' time is granosc's own start-up: the scenarios import the analysis layer)
             # every command that needs the registry waits for it: name it, and say how to go without it
-            warnings.warn(f"granosc plugin {info.name!r} from distribution {info.distribution} took "
-                          f"{info.load_seconds:.2g} s to load (more than {self.slow_seconds:g} s); every command "
-                          f"that reads laws waits for it: GRANOSC_DISABLE_PLUGINS={info.name} turns it off",
-                          PluginWarning, stacklevel=3)
+            warnings.warn(
+                f"granosc plugin {info.name!r} from distribution {info.distribution} took "
+                f"{info.load_seconds:.2g} s to load (more than {self.slow_seconds:g} s); every command "
+                f"that reads laws waits for it: GRANOSC_DISABLE_PLUGINS={info.name} turns it off",
+                PluginWarning,
+                stacklevel=3,
+            )
         return info
 
-    def add_plugin(self, obj: Any, name: str | None = None, *, distribution: str = "(in process)",
-                   version: str = "") -> PluginInfo:
+    def add_plugin(
+        self, obj: Any, name: str | None = None, *, distribution: str = "(in process)", version: str = ""
+    ) -> PluginInfo:
         """Register a plugin object directly, as the test helpers do.
 
         Parameters
@@ -526,8 +540,9 @@ class Registry:
         name = name or getattr(obj, "__name__", None) or type(obj).__name__
         if name in self._plugins:
             raise PluginError(f"plugin {name!r} is registered already (from {self._plugins[name].distribution})")
-        info = PluginInfo(name=name, distribution=distribution, version=version,
-                          module=getattr(obj, "__name__", type(obj).__name__))
+        info = PluginInfo(
+            name=name, distribution=distribution, version=version, module=getattr(obj, "__name__", type(obj).__name__)
+        )
         self._plugins[name] = info
         try:
             self._register_object(obj, info)
@@ -611,7 +626,9 @@ class Registry:
                 )
             name = item.name
             if not isinstance(name, str) or not name.isidentifier():
-                raise PluginError(f"plugin {info.name!r} ({info.distribution}): {kind} name {name!r} is not an identifier")
+                raise PluginError(
+                    f"plugin {info.name!r} ({info.distribution}): {kind} name {name!r} is not an identifier"
+                )
             if name in staged:
                 raise PluginError(f"plugin {info.name!r} ({info.distribution}) registered the {kind} {name!r} twice")
             if name in self._items[kind]:
@@ -635,31 +652,58 @@ class Registry:
         # Only one provider per layer quantity, one default scenario and one
         # default per command, or which one wins would depend on load order.
         plugin = f"plugin {info.name!r} ({info.distribution})"
-        self._claim_once("relation", staged["relation"], info,
-                         claims=lambda rel: (rel.quantity,) if rel.provides else (), holder=self._provider_of,
-                         message=lambda rel, quantity, rival, who: (
-                             f"relation {rel.name!r} of {plugin} provides {quantity}, which relation {rival.name!r} "
-                             f"of plugin {who.name!r} provides already"))
-        self._claim_once("scenario", staged["scenario"], info,
-                         claims=lambda sc: ("default",) if sc.default else (), holder=lambda _: self._default_scenario(),
-                         message=lambda sc, _, rival, who: (
-                             f"scenario {sc.name!r} of {plugin} is marked default, but scenario {rival.name!r} "
-                             "is the default already"))
+        self._claim_once(
+            "relation",
+            staged["relation"],
+            info,
+            claims=lambda rel: (rel.quantity,) if rel.provides else (),
+            holder=self._provider_of,
+            message=lambda rel, quantity, rival, who: (
+                f"relation {rel.name!r} of {plugin} provides {quantity}, which relation {rival.name!r} "
+                f"of plugin {who.name!r} provides already"
+            ),
+        )
+        self._claim_once(
+            "scenario",
+            staged["scenario"],
+            info,
+            claims=lambda sc: ("default",) if sc.default else (),
+            holder=lambda _: self._default_scenario(),
+            message=lambda sc, _, rival, who: (
+                f"scenario {sc.name!r} of {plugin} is marked default, but scenario {rival.name!r} "
+                "is the default already"
+            ),
+        )
         for sc in staged["scenario"].values():  # checked before any is compared: a str would match by substring
             commands = sc.default_for
             if not isinstance(commands, tuple) or not all(isinstance(c, str) and c.isidentifier() for c in commands):
-                raise PluginError(f"{plugin}: scenario {sc.name!r} has default_for = {commands!r}; expected a tuple "
-                                  "of command names, ('booming',)")
-        self._claim_once("scenario", staged["scenario"], info, claims=lambda sc: sc.default_for,
-                         holder=self._default_scenario,
-                         message=lambda sc, command, rival, who: (
-                             f"scenario {sc.name!r} of {plugin} is marked the default of granosc {command}, but "
-                             f"scenario {rival.name!r} of plugin {who.name!r} ({who.distribution}) is its default "
-                             "already"))
+                raise PluginError(
+                    f"{plugin}: scenario {sc.name!r} has default_for = {commands!r}; expected a tuple "
+                    "of command names, ('booming',)"
+                )
+        self._claim_once(
+            "scenario",
+            staged["scenario"],
+            info,
+            claims=lambda sc: sc.default_for,
+            holder=self._default_scenario,
+            message=lambda sc, command, rival, who: (
+                f"scenario {sc.name!r} of {plugin} is marked the default of granosc {command}, but "
+                f"scenario {rival.name!r} of plugin {who.name!r} ({who.distribution}) is its default "
+                "already"
+            ),
+        )
 
-    def _claim_once(self, kind: str, staged: dict[str, Any], info: PluginInfo, *,
-                    claims: Callable[[Any], Iterable[str]], holder: Callable[[str], Any],
-                    message: Callable[[Any, str, Any, PluginInfo], str]) -> None:
+    def _claim_once(
+        self,
+        kind: str,
+        staged: dict[str, Any],
+        info: PluginInfo,
+        *,
+        claims: Callable[[Any], Iterable[str]],
+        holder: Callable[[str], Any],
+        message: Callable[[Any, str, Any, PluginInfo], str],
+    ) -> None:
         """Raise :class:`PluginError` where a staged ``kind`` makes a claim (a
         quantity it provides, a default it is) that a registered item or
         another staged one holds already; ``message(item, claim, rival,
@@ -765,8 +809,15 @@ class Registry:
         """
         return self._get("scenario", name)
 
-    def law(self, name: str, construction: str | None = None, label: str | None = None, *,
-            symbolic: bool = False, **values: Any) -> Law:
+    def law(
+        self,
+        name: str,
+        construction: str | None = None,
+        label: str | None = None,
+        *,
+        symbolic: bool = False,
+        **values: Any,
+    ) -> Law:
         """An instance of the law ``name``; see :meth:`LawSpec.make`.
 
         Parameters
@@ -945,7 +996,7 @@ class Registry:
 
     def _default_scenario(self, command: str | None = None) -> Scenario | None:
         for sc in self._items["scenario"].values():
-            if (sc.default if command is None else command in sc.default_for):
+            if sc.default if command is None else command in sc.default_for:
                 return sc
         return None
 
@@ -980,8 +1031,9 @@ class Registry:
         if sc is None:
             if command is None:
                 raise PluginError("no plugin provides a default scenario; give a model file")
-            raise PluginError(f"no plugin provides a default scenario for granosc {command}; "
-                              "give a model file or --scenario NAME")
+            raise PluginError(
+                f"no plugin provides a default scenario for granosc {command}; give a model file or --scenario NAME"
+            )
         return sc
 
 

@@ -88,7 +88,9 @@ def _check_expression(expr: Any, what: str, allowed: set[sp.Symbol]) -> None:
 
 
 #: Names a law parameter must not take: they are the state and the layer.
-RESERVED = {symbols.nu.name, symbols.nu1.name, symbols.w.name, symbols.t.name, symbols.s.name} | set(symbols.LAYER_SYMBOLS)
+RESERVED = {symbols.nu.name, symbols.nu1.name, symbols.w.name, symbols.t.name, symbols.s.name} | set(
+    symbols.LAYER_SYMBOLS
+)
 
 
 def _build(c: Construction) -> tuple[Any, Any, Any] | Exception:
@@ -114,8 +116,10 @@ def _validate_law(spec: LawSpec, who: str) -> None:
         what = f"{who}: law {spec.name!r} construction {c.name!r}"
         clash = sorted(set(c.parameter_names) & RESERVED)
         if clash:
-            raise PluginError(f"{what}: parameter name {clash[0]!r} is reserved for the state or the layer "
-                              f"({', '.join(sorted(RESERVED))})")
+            raise PluginError(
+                f"{what}: parameter name {clash[0]!r} is reserved for the state or the layer "
+                f"({', '.join(sorted(RESERVED))})"
+            )
         for k, unit in dict(c.derived_units).items():
             if unit not in QUANTITY_NAMES:
                 raise PluginError(f"{what}: derived {k} has unit {unit!r}; use one of {', '.join(QUANTITY_NAMES)}")
@@ -194,14 +198,16 @@ def _law_key(spec: LawSpec, built: list) -> tuple[dict[str, Any], list[str]] | N
     constructions = []
     try:
         for c, (expr, dom, derived) in zip(spec.constructions, built, strict=True):
-            constructions.append({
-                "name": c.name,
-                "parameters": [[p.name, p.unit, key(p.symbol)] for p in c.parameters],
-                "derived_units": sorted([repr(k), repr(v)] for k, v in dict(c.derived_units).items()),
-                "pressure": key(expr),
-                "domain": [str(dom.outside), [[side, key(edge)] for side, edge in dom.edges]],
-                "derived": [[repr(k), key(v)] for k, v in dict(derived).items()],  # repr: 1 and '1' differ
-            })
+            constructions.append(
+                {
+                    "name": c.name,
+                    "parameters": [[p.name, p.unit, key(p.symbol)] for p in c.parameters],
+                    "derived_units": sorted([repr(k), repr(v)] for k, v in dict(c.derived_units).items()),
+                    "pressure": key(expr),
+                    "domain": [str(dom.outside), [[side, key(edge)] for side, edge in dom.edges]],
+                    "derived": [[repr(k), key(v)] for k, v in dict(derived).items()],  # repr: 1 and '1' differ
+                }
+            )
     except Exception:  # no exact key (a Dummy, a foreign class, derived values that are not a mapping): no cache
         return None
     material = {"format": VALIDATION_FORMAT, "judges": _judges(), "law": spec.name, "constructions": constructions}
@@ -227,8 +233,10 @@ def _dimension_error(c: Construction, pressure: sp.Expr, dom: Domain, derived: d
         except DimensionError as exc:
             return f"{exc}; parameter units: {given}"
         if found != unit_dimension(unit):
-            return (f"{what}: {name} {expr} has the dimension of {found.text()}, expected "
-                    f"{QUANTITY_NAMES[unit]} ({unit}); parameter units: {given}")
+            return (
+                f"{what}: {name} {expr} has the dimension of {found.text()}, expected "
+                f"{QUANTITY_NAMES[unit]} ({unit}); parameter units: {given}"
+            )
     return None
 
 
@@ -281,16 +289,19 @@ def _validate_relation(rel: Relation, who: str) -> None:
         raise PluginError(f"{what} failed to build: {type(exc).__name__}: {exc}") from None
     _check_expression(expr, what, allowed)
     if rel.provides and rel.quantity not in symbols.LAYER_SYMBOLS:
-        raise PluginError(f"{what} provides {rel.quantity!r}, which is not a layer quantity "
-                          f"({', '.join(symbols.LAYER_SYMBOLS)})")
+        raise PluginError(
+            f"{what} provides {rel.quantity!r}, which is not a layer quantity ({', '.join(symbols.LAYER_SYMBOLS)})"
+        )
 
 
 def _validate_scenario(sc: Scenario, who: str) -> None:
     if not isinstance(sc.text, str):
         raise PluginError(f"{who}: scenario {sc.name!r} text is not a string")
     if sc.claims is not None and not callable(sc.claims):
-        raise PluginError(f"{who}: scenario {sc.name!r} claims is {type(sc.claims).__name__}, expected a function "
-                          "of the experiment result")
+        raise PluginError(
+            f"{who}: scenario {sc.name!r} claims is {type(sc.claims).__name__}, expected a function "
+            "of the experiment result"
+        )
     try:
         tomllib.loads(sc.text)
     except tomllib.TOMLDecodeError as exc:

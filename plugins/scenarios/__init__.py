@@ -27,31 +27,46 @@ from . import claims
 
 SCENARIOS = (
     Scenario.from_resource(
-        __name__, "fig6.toml", default=True, claims=claims.fig6,
+        __name__,
+        "fig6.toml",
+        default=True,
+        claims=claims.fig6,
         summary="paper fig. 6: cubic 0.566/0.600/0.667 plus linear chains, K = 2e5 mg/d, adopted reading",
     ),
     Scenario.from_resource(
-        __name__, "fig6_literal.toml", claims=claims.fig6,
+        __name__,
+        "fig6_literal.toml",
+        claims=claims.fig6,
         summary="paper fig. 6, literal reading: chains from nu_max + 0.05 (nu_b - nu_max), eq. 11 as written",
     ),
     Scenario.from_resource(
-        __name__, "fig6_literal_near.toml", claims=claims.fig6,
+        __name__,
+        "fig6_literal_near.toml",
+        claims=claims.fig6,
         summary="paper fig. 6, literal reading: chains from nu_b - 0.05 (nu_b - nu_max), eq. 11 as written",
     ),
     Scenario.from_resource(
-        __name__, "fig6_contracted.toml", claims=claims.fig6,
+        __name__,
+        "fig6_contracted.toml",
+        claims=claims.fig6,
         summary="paper fig. 6, adopted reading, with the stated contraction s = (K/2e5 mg/d)^(-0.3)",
     ),
     Scenario.from_resource(
-        __name__, "fig6_literal_contracted.toml", claims=claims.fig6,
+        __name__,
+        "fig6_literal_contracted.toml",
+        claims=claims.fig6,
         summary="paper fig. 6, literal reading, with the stated contraction s = (K/2e5 mg/d)^(-0.3)",
     ),
     Scenario.from_resource(
-        __name__, "booming_quartz.toml", default_for=("booming",),
+        __name__,
+        "booming_quartz.toml",
+        default_for=("booming",),
         summary="the paper's conclusion: fig. 6 chains with the Hertz stiffness of bulk quartz, and the booming band",
     ),
     Scenario.from_resource(
-        __name__, "fig4.toml", claims=claims.fig4,
+        __name__,
+        "fig4.toml",
+        claims=claims.fig4,
         summary="paper fig. 4: one global cubic (local maximum 0.598), steady states 0.580, 0.605, 0.620, no chains",
     ),
 )

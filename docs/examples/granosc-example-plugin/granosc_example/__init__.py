@@ -28,8 +28,7 @@ from __future__ import annotations
 import granosc
 from granosc.symbols import nu
 
-__all__ = ["LAW", "SCENARIO_FILE", "power_contact_pressure", "granosc_register_laws",
-           "granosc_register_scenarios"]
+__all__ = ["LAW", "SCENARIO_FILE", "power_contact_pressure", "granosc_register_laws", "granosc_register_scenarios"]
 
 __version__ = "0.1.0"
 
@@ -37,19 +36,33 @@ __version__ = "0.1.0"
 SCENARIO_FILE = "example_power_contact.toml"
 
 REFERENCE_PRESSURE = granosc.Parameter(
-    "A", "Pa", "reference pressure scale of the chains (their pressure at nu = 1)", lower=0.0,
+    "A",
+    "Pa",
+    "reference pressure scale of the chains (their pressure at nu = 1)",
+    lower=0.0,
 )
 # Inclusive bounds: n = 1 (linear chains) and n = 3 are both meaningful
 # limits; past 3 the onset is so soft that the law stops describing contacts.
 EXPONENT = granosc.Parameter(
-    "n", "1", "exponent of the contact pressure in the compression past nu_star",
-    default=1.5, lower=1.0, upper=3.0, lower_open=False, upper_open=False,
+    "n",
+    "1",
+    "exponent of the contact pressure in the compression past nu_star",
+    default=1.5,
+    lower=1.0,
+    upper=3.0,
+    lower_open=False,
+    upper_open=False,
 )
 # The chain onset of the shipped chain laws: the same name, declared shared
 # as they declare it, so that symbolic models mixing them share one onset
 # symbol (a parameter not shared gets a symbol of its law's own).
 CHAIN_ONSET = granosc.Parameter(
-    "nu_star", "1", "volume fraction at which chains reach the base", lower=0.0, upper=1.0, shared=True,
+    "nu_star",
+    "1",
+    "volume fraction at which chains reach the base",
+    lower=0.0,
+    upper=1.0,
+    shared=True,
 )
 
 
@@ -84,7 +97,10 @@ def granosc_register_laws(register):
 def granosc_register_scenarios(register):
     # Read here, not at import, so a missing data file is reported as this
     # plugin's registration failure and the host keeps working.
-    register(granosc.Scenario.from_resource(
-        __name__, SCENARIO_FILE,
-        summary="paper fig. 6 set-up with power-law chains (n = 1.5) in place of the linear ones",
-    ))
+    register(
+        granosc.Scenario.from_resource(
+            __name__,
+            SCENARIO_FILE,
+            summary="paper fig. 6 set-up with power-law chains (n = 1.5) in place of the linear ones",
+        )
+    )

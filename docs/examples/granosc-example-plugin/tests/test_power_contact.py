@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import math
 
+import granosc_example
 import pytest
 import sympy as sp
 
 import granosc
-import granosc_example
 from granosc.symbols import nu
 from granosc.testing import TEST_LAYER, check_law, plugin_fixture, registered
 
@@ -101,8 +101,11 @@ def test_strict_registration_rejects_a_broken_law():
 
         @granosc.hookimpl
         def granosc_register_laws(self, register):
-            register(granosc.LawSpec(name="broken_contact", summary="uses a stray symbol",
-                                     pressure=lambda: sp.Symbol("chi") * nu))
+            register(
+                granosc.LawSpec(
+                    name="broken_contact", summary="uses a stray symbol", pressure=lambda: sp.Symbol("chi") * nu
+                )
+            )
 
     with pytest.raises(granosc.PluginError, match="neither nu, its parameters nor layer quantities: chi"):
         with registered(Broken(), "broken"):
