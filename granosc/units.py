@@ -381,13 +381,8 @@ class UnitReading:
         scale, si, angle, grain = data
         if not isinstance(scale, float) or len(si) != 3 or len(grain) != 3:
             raise ValueError("not a unit reading")
-        return cls(
-            text,
-            scale,
-            tuple(Fraction(e) for e in si),
-            Fraction(angle),  # type: ignore[arg-type]
-            tuple(Fraction(e) for e in grain),
-        )  # type: ignore[arg-type]
+        (m, kg, s), (d, mg, gd) = (Fraction(e) for e in si), (Fraction(e) for e in grain)
+        return cls(text, scale, (m, kg, s), Fraction(angle), (d, mg, gd))
 
 
 class UnitSyntaxError(ParameterError):

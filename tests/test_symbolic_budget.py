@@ -60,8 +60,10 @@ OMEGA2_RTOL = 1e-9
 #: An imaginary part below this (evaluated at 40 digits) is rounding of a
 #: real root written with I (Cardano's casus irreducibilis).
 IMAG_TOL = 1e-20
-#: The small budget of the tests that must run out of time, s.
-SMALL_TIMEOUT = 1.0
+#: The small budget of the tests that must run out of time, s: room for the quick steps
+#: they must finish (the vdW branch) under coverage's tracing on a loaded machine, where
+#: 1 s was not enough; the slowed step (SLOW_STEP) still runs far past it.
+SMALL_TIMEOUT = 4.0
 #: How long the deliberately slow step would run if nothing cut it short, s
 #: (bounded, so that a broken interruption fails the test instead of hanging it).
 SLOW_STEP = 60.0

@@ -957,13 +957,15 @@ def _integrated(
         except GranoscError as exc:
             cols["error"][i] = str(exc)
             continue
-        cols["kind"][i] = str(tr.exact.kind)
+        exact = tr.exact
+        assert exact is not None  # solve() always sets the exact orbit it is compared with
+        cols["kind"][i] = str(exact.kind)
         saddles = [float(e.nu) for e in model.equilibria(symbolic=False).equilibria if e.kind == "saddle"]
-        cols["orbit"][i] = regime(tr.exact.kind, tr.exact.near_separatrix, tr.exact.nu_min, tr.exact.nu_max, saddles)
+        cols["orbit"][i] = regime(exact.kind, exact.near_separatrix, exact.nu_min, exact.nu_max, saddles)
         cols["equilibria"][i] = len(model.equilibria(symbolic=False).equilibria)
         cols["frequency_hz"][i], cols["period_s"][i] = tr.frequency_hz, tr.period
         cols["amplitude"][i], cols["nu_min"][i], cols["nu_max"][i] = tr.amplitude, tr.nu_min, tr.nu_max
-        cols["near_separatrix"][i] = tr.exact.near_separatrix
+        cols["near_separatrix"][i] = exact.near_separatrix
     return cols
 
 

@@ -433,9 +433,11 @@ def branch_roots(
         with np.errstate(divide="ignore", invalid="ignore"):
             chord = a[idx] - fa[idx] * (b[idx] - a[idx]) / (fb[idx] - fa[idx])
         chord = np.where((chord > a[idx]) & (chord < b[idx]), chord, 0.5 * (a[idx] + b[idx]))
-        y, ok = solve_bracketed(
-            lambda y, k, cs=cs, ds=ds: (horner(cs[:, k], y), horner(ds[:, k], y)), a[idx], b[idx], guess=chord
-        )
+
+        def newton(y, k, cs=cs, ds=ds):  # this piece's polynomial and its slope at the points k
+            return horner(cs[:, k], y), horner(ds[:, k], y)
+
+        y, ok = solve_bracketed(newton, a[idx], b[idx], guess=chord)
         column = roots[idx]
         slot = np.sum(~np.isnan(column), axis=1)
         column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
@@ -552,11 +554,11 @@ class BatchOrbits:
     quadrature_error: np.ndarray
     deferred: np.ndarray
     #: the number of equilibria at each point (its roots of p1)
-    equilibria: np.ndarray = None
+    equilibria: np.ndarray
     #: periodic orbits that pass over a saddle (about both wells)
-    over_saddle: np.ndarray = None
+    over_saddle: np.ndarray
     #: periodic orbits turning short of a saddle by little (their error estimate says by how much)
-    near_separatrix: np.ndarray = None
+    near_separatrix: np.ndarray
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -705,14 +707,14 @@ def batch_orbits(
     period_noise = np.zeros(n)  # s
     turn_noise = np.zeros(n)  # volume fraction
     behind = []
-    for t, anchor_t, off_t, direction in ((a, a_anchor, a_off, -1.0), (b, b_anchor, b_off, +1.0)):
+    for t, anchor_t, off_t, side in ((a, a_anchor, a_off, -1.0), (b, b_anchor, b_off, +1.0)):
         with np.errstate(invalid="ignore"):
-            ahead = np.where((critical - t[:, None]) * direction > 0, critical, np.nan)
-        far = np.inf * direction
-        nearest = (np.min if direction > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1, initial=far)
+            ahead = np.where((critical - t[:, None]) * side > 0, critical, np.nan)
+        far = np.inf * side
+        nearest = (np.min if side > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1, initial=far)
         at_saddle = saddles == nearest[:, None]
         is_saddle = np.any(at_saddle, axis=1) & periodic
-        behind.append(np.where(is_saddle, direction * ((nearest - anchor_t) - off_t), np.inf))
+        behind.append(np.where(is_saddle, side * ((nearest - anchor_t) - off_t), np.inf))
         if np.any(is_saddle):
             margin = np.max(np.where(at_saddle, -gap_roots, -np.inf), axis=1)  # U(s) - E, 1/s^2
             near_flag |= is_saddle & (margin < NEAR_SEPARATRIX * most)

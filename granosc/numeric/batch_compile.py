@@ -14,6 +14,7 @@ import math
 import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -128,21 +129,27 @@ def _compile(
     )
 
 
+def _plain(coefficient: Any) -> dict:
+    """A coefficient's plain form: its ``to_data()`` (:class:`_Constant`,
+    :class:`ShiftedPolynomial`, :class:`_Formula`); AttributeError for a callable without one."""
+    return coefficient.to_data()
+
+
 def _to_data(bm: BatchModel) -> dict | None:
     """``bm`` as plain data for the cache (None where a part has no plain form)."""
     try:
         return {
             "lower": bm.lower,
             "upper": bm.upper,
-            "inertia": bm.inertia_of.to_data(),
-            "nu0": bm.nu0_of.to_data(),
+            "inertia": _plain(bm.inertia_of),
+            "nu0": _plain(bm.nu0_of),
             "branches": [
                 {
                     "lower": b.lower,
                     "upper": b.upper,
                     "centre": b.centre,
                     "constant": b.constant,
-                    "coefficients": [c.to_data() for c in b.coefficients],
+                    "coefficients": [_plain(c) for c in b.coefficients],
                 }
                 for b in bm.branches
             ],
@@ -255,9 +262,9 @@ class ShiftedPolynomial:
         offsets = [np.asarray(v, dtype=float) - c for v, c in zip(values, self.centre, strict=False)]
         if absolute:
             offsets = [np.abs(d) for d in offsets]
-        total = 0.0
+        total: np.ndarray | float = 0.0
         for c, exponents in self.terms:
-            term = abs(c) if absolute else c
+            term: np.ndarray | float = abs(c) if absolute else c
             for d, e in zip(offsets, exponents, strict=False):
                 if e:
                     term = term * d**e

@@ -46,6 +46,14 @@ __all__ = [
 Function = Callable[..., np.ndarray | float]
 
 
+def with_about(f: Function, at: Callable[..., np.ndarray | float]) -> Function:
+    """``f`` with its offset form ``f.about(base, y)`` (``f`` at ``base + y``, the
+    offset's digits kept) attached, as :func:`about` reads it."""
+    # a plain attribute of the function: the callers keep calling f as they always have
+    f.about = at  # type: ignore[attr-defined]  # functions take attributes; typing has no way to say so
+    return f
+
+
 def compile_expression(
     expr: sp.Expr, variable: sp.Symbol | None = symbols.nu, free: Sequence[sp.Symbol] = (), offsets: bool = False
 ) -> Function:
@@ -137,11 +145,10 @@ def _with_offsets(f: Function, at: tuple[float, ...]) -> Function:
         y = np.asarray(y, dtype=float)
         return f(base + y, *((base - r) + y for r in at))
 
-    function.about = about
-    return function
+    return with_about(function, about)
 
 
-def about(f: Function, base, y: np.ndarray) -> np.ndarray:
+def about(f: Function, base, y: np.ndarray) -> np.ndarray | float:
     """``f`` at the volume fractions ``base + y`` (``base`` a number or an array like ``y``),
     through ``f.about`` where ``f`` has one: then the digits of a short offset ``y`` from
     a ``base`` on an edge or a turning point are kept, not rounded into ``base + y`` near
@@ -191,8 +198,7 @@ def _taylor(poly: sp.Poly, center: float) -> tuple[Function, Function]:
                 acc = acc * u + c
             return acc
 
-        f.about = lambda base, y: np.polyval(cs, (base - c0) + np.asarray(y, dtype=float))
-        return f
+        return with_about(f, lambda base, y: np.polyval(cs, (base - c0) + np.asarray(y, dtype=float)))
 
     return horner(coeffs), horner(dcoeffs)
 
@@ -347,8 +353,7 @@ class CompiledModel:
         def p1(nu):
             return index.evaluate(functions, nu)
 
-        p1.about = lambda base, y: index.evaluate_about(functions, base, y)
-        return p1
+        return with_about(p1, lambda base, y: index.evaluate_about(functions, base, y))
 
     def rhs(self, t: float, y) -> np.ndarray:
         """``d/dt (nu1, w) = (w, -p1/(rho_s H0^2))`` at the state ``y = (nu1, w)``."""
@@ -451,8 +456,7 @@ def _on_branch(exact: Function, extended: Function, lower: float, upper: float) 
             out[inside] = about(exact, base[inside], y[inside])
         return out
 
-    function.about = at
-    return function
+    return with_about(function, at)
 
 
 def compile_layer(

@@ -51,7 +51,7 @@ def check_method(method: object) -> str:
     """``method`` if it names an integrator; else :class:`ParameterError` naming the choices."""
     if method not in SOLVER_METHODS:
         raise ParameterError(f"method = {clip(repr(method))}: expected one of {', '.join(SOLVER_METHODS)}")
-    return method  # type: ignore[return-value]
+    return method
 
 
 def integrator(method: str) -> Any:
