@@ -9,69 +9,27 @@ needed), and its outputs are read as a browser would get them: the symbolic
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 
 import nbformat
 import pytest
 import sympy as sp
-from jupyter_client import KernelManager
-from nbclient import NotebookClient
 
 import granosc
 from granosc import symbols
 
+from . import kernel
 from .test_display import HTML_LINE_LIMIT, is_math, math_cell, parse_table
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "docs" / "examples" / "notebooks" / "symbolic_stability.ipynb"
 KERNEL = "granosc-test-python"
-
-# Not a time limit on the test (it asserts no speed): a guard so that a kernel
-# that hangs fails the run instead of stalling CI.  The slowest cell, the
-# symbolic analysis about a symbolic steady state, takes a few seconds.
-CELL_TIMEOUT_S = 600
 
 
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
     """The notebook after execution, its outputs by cell tag."""
     root = tmp_path_factory.mktemp("jupyter")
-    spec = root / "data" / "kernels" / KERNEL
-    spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(
-        json.dumps(
-            {
-                "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-                "display_name": "granosc test (this Python)",
-                "language": "python",
-            }
-        )
-    )
-    env = {
-        "JUPYTER_PATH": str(root / "data"),
-        "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
-        "JUPYTER_CONFIG_DIR": str(root / "config"),
-        "IPYTHONDIR": str(root / "ipython"),
-        "JUPYTER_PLATFORM_DIRS": "1",
-        "MPLBACKEND": "Agg",
-    }
-    with pytest.MonkeyPatch.context() as mp:
-        for k, v in env.items():
-            mp.setenv(k, v)
-        nb = nbformat.read(NOTEBOOK, as_version=4)
-        # the kernel talks over Unix sockets in the runtime directory: nothing listens on the network
-        (root / "runtime").mkdir()
-        km = KernelManager(kernel_name=KERNEL, transport="ipc", ip=str(root / "runtime" / "k"))
-        client = NotebookClient(
-            nb,
-            km=km,
-            kernel_name=KERNEL,
-            timeout=CELL_TIMEOUT_S,
-            allow_errors=False,
-            resources={"metadata": {"path": str(root)}},
-        )
-        client.execute()
+    nb = kernel.execute(nbformat.read(NOTEBOOK, as_version=4), root, cwd=root, kernel=KERNEL, backend="Agg")
     by_tag = {}
     for cell in nb.cells:
         for tag in cell.metadata.get("tags", []):

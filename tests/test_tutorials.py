@@ -12,16 +12,14 @@ that its check fails on a wrong reference value.
 
 from __future__ import annotations
 
-import json
 import re
-import sys
 from pathlib import Path
 
 import nbformat
 import pytest
-from jupyter_client import KernelManager
-from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
+
+from . import kernel
 
 TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("*.ipynb"))
@@ -30,56 +28,15 @@ REPRODUCTION = TUTORIALS / "01_reproducing_figs_4_and_6.ipynb"
 #: The cell of the reproduction tutorial that asserts the fig. 6 frequencies.
 FREQUENCY_TAG = "fig6-frequencies"
 
-# Not a time limit on the test (it asserts no speed): a guard so that a kernel
-# that hangs fails the run instead of stalling CI.  Each notebook takes a few
-# seconds in all.
-CELL_TIMEOUT_S = 600
-
 # What the documentation site's Markdown (MyST) cannot take or would misplace:
 # raw HTML tags in a Markdown cell.
 _HTML_TAG = re.compile(r"</?[A-Za-z][A-Za-z0-9]*(\s[^>]*)?/?>")
 
 
 def execute(nb: nbformat.NotebookNode, root: Path) -> nbformat.NotebookNode:
-    """Run ``nb`` in place in a fresh kernel of this Python; ``root`` (a new
-    directory) holds the kernelspec, the Jupyter and IPython directories and
-    the kernel's Unix sockets.  Raises ``CellExecutionError`` on any error."""
-    spec = root / "data" / "kernels" / KERNEL
-    spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(
-        json.dumps(
-            {
-                "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-                "display_name": "granosc tutorial (this Python)",
-                "language": "python",
-            }
-        )
-    )
-    (root / "runtime").mkdir()
-    # the inline backend, as in Jupyter, so that the figures come out as images
-    env = {
-        "JUPYTER_PATH": str(root / "data"),
-        "JUPYTER_RUNTIME_DIR": str(root / "runtime"),
-        "JUPYTER_CONFIG_DIR": str(root / "config"),
-        "IPYTHONDIR": str(root / "ipython"),
-        "JUPYTER_PLATFORM_DIRS": "1",
-        "MPLBACKEND": "module://matplotlib_inline.backend_inline",
-    }
-    with pytest.MonkeyPatch.context() as mp:
-        for k, v in env.items():
-            mp.setenv(k, v)
-        # the kernel talks over Unix sockets in the runtime directory: nothing listens on the network
-        km = KernelManager(kernel_name=KERNEL, transport="ipc", ip=str(root / "runtime" / "k"))
-        client = NotebookClient(
-            nb,
-            km=km,
-            kernel_name=KERNEL,
-            timeout=CELL_TIMEOUT_S,
-            allow_errors=False,
-            resources={"metadata": {"path": str(TUTORIALS)}},
-        )
-        client.execute()
-    return nb
+    """Run ``nb`` in place in a fresh kernel of this Python (:func:`tests.kernel.execute`), in
+    the tutorials' folder as the documentation build runs it; ``root`` a new directory."""
+    return kernel.execute(nb, root, cwd=TUTORIALS, kernel=KERNEL)
 
 
 def _ids(paths):
