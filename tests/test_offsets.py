@@ -118,3 +118,30 @@ def test_a_hertz_orbit_by_its_stiff_end_is_exact():
     assert relative(o.period, r.period) <= 1e-12
     assert relative(o.amplitude, r.amplitude) <= 1e-12
     assert math.isclose(o.nu_max, float(r.nu_max), rel_tol=0, abs_tol=2.3e-16)
+
+
+def test_the_offset_form_compiles_to_the_same_bits_whatever_the_hash_seed():
+    # the offsets were found in the order of a set of sympy Adds: the compiled code's order of
+    # summation, so its last bits, changed with PYTHONHASHSEED (the example plugin's integrated orbit
+    # moved by 4e-10 from run to run)
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, sympy as sp\n"
+        "from granosc import symbols\n"
+        "from granosc.numeric.compile import compile_expression\n"
+        "nu = symbols.nu\n"
+        "e = sp.Float('2.5e4') * (nu - sp.Float('0.6009335')) ** sp.Rational(3, 2) / (1 - sp.Float('0.6009335'))"
+        " + sp.Float('1.2e3') * (2 * nu - sp.Float('1.2')) ** 2 * (3 * nu - sp.Float('1.7')) "
+        "+ sp.Float('7.7') * (5 * nu - sp.Float('3.1')) ** 3\n"
+        "f = compile_expression(sp.diff(e, nu), offsets=True)\n"
+        "x = np.linspace(0.6009336, 0.6021, 9)\n"
+        "print(' '.join(float(v).hex() for v in f(x)))\n"
+    )
+    outputs = set()
+    for seed in ("1", "2", "3", "4", "5", "6"):
+        env = {**__import__("os").environ, "PYTHONHASHSEED": seed}
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+        outputs.add(done.stdout)
+    assert len(outputs) == 1, outputs

@@ -114,7 +114,10 @@ def _offset_form(expr: sp.Expr, variable: sp.Symbol) -> tuple[sp.Expr, list[tupl
     """
     replacements: dict[sp.Expr, sp.Expr] = {}
     offsets: list[tuple[sp.Dummy, float]] = []
-    for node in expr.atoms(sp.Add):
+    # in sympy's canonical order, not the set's: the offsets' order (and the Dummies' creation
+    # order, by which sympy orders the terms that hold them) decides the compiled code's order of
+    # summation, and so its last bits; in set order they changed with PYTHONHASHSEED
+    for node in sorted(expr.atoms(sp.Add), key=sp.default_sort_key):
         a = node.diff(variable)
         if not (a.is_Number and a != 0):
             continue
