@@ -570,7 +570,9 @@ def _unit_registry() -> Any:
         if _registry is None:
             import pint
 
-            registry: Any = pint.UnitRegistry()
+            # exact factors (fractions), rounded once to a double: in floats pint's own products
+            # made g/cm^3 999.9999999999999 kg/m^3, 1 ulp from the 1000 the unit is
+            registry: Any = pint.UnitRegistry(non_int_type=Fraction)
             for name in _GRAIN_UNITS.values():
                 registry.define(f"{name} = [{name}]")
             _registry = registry
@@ -604,6 +606,13 @@ def _to_disk() -> None:
     cache.write("units", _CACHE_MATERIAL, {t: r.to_json() for t, r in newest}, files=_pint_files())
 
 
+def _unit_text(units: Any) -> str:
+    """pint's units by their symbols, ``kg * m ** -3`` (its own formatter cannot format
+    the exact exponents of a registry of fractions)."""
+    symbol = units._REGISTRY.get_symbol
+    return " * ".join(symbol(u) if e == 1 else f"{symbol(u)} ** {e}" for u, e in dict(units._units).items()) or "1"
+
+
 def _exponent(value: float) -> Fraction:
     return Fraction(value).limit_denominator(_EXPONENT_DENOMINATOR)
 
@@ -634,7 +643,7 @@ def _read_with_pint(text: str) -> UnitReading:
         elif key in _GRAIN_UNITS.values():
             grain[list(_GRAIN_UNITS.values()).index(key)] = _exponent(e)
         else:
-            what = f"{key} ({base.units:~P})"
+            what = f"{key} ({_unit_text(base.units)})"
             raise UnitSyntaxError(f"it measures {what}, which no granosc quantity is", measures=what)
     if not math.isfinite(scale) or scale == 0:
         raise UnitSyntaxError(f"one of it is {scale!r} in SI")

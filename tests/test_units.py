@@ -222,8 +222,8 @@ def test_pint_is_imported_only_for_a_unit_never_read_before(tmp_path):
         "print(parse_quantity('2.5 g/cm^3', 'kg/m^3', name='x'), 'pint' in sys.modules)"
     )
     first, second = _python(parse, env), _python(parse, env)
-    assert first == "2499.9999999999995 True"  # pint's own product of gram and centimetre
-    assert second == "2499.9999999999995 False"  # the same, read back: no pint
+    assert first == "2500.0 True"  # exactly (pint's factors as fractions, rounded once)
+    assert second == "2500.0 False"  # the same, read back: no pint
     (entry,) = (tmp_path / "cache" / "units").glob("*.json")
     entry.write_text("{not json")  # a corrupt cache is a miss, never an error
     assert _python(parse, env) == first

@@ -4,8 +4,7 @@ The table below was written by the hand-made parser that ``granosc/units.py``
 held before it was replaced by pint (issue 12, item 4): every unit name of its
 table, with several numbers, and every value string with a unit that the tests,
 scenarios and guides used, each with the SI value that parser gave (``repr`` of
-the float).  The pint reading must give each to within :data:`ULPS` units in
-the last place.
+the float).  The pint reading gives each exactly (:data:`ULPS` is 0).
 """
 
 from __future__ import annotations
@@ -17,10 +16,10 @@ import pytest
 from granosc.units import ReducedUnits, parse_number
 
 #: The most an old SI value and the new one may differ, in units in the last
-#: place: pint builds a prefixed unit's factor by its own products (``g/cm^3``
-#: is ``1e-3 / 1e-2**3``), which may round differently from the old table's
-#: one literal factor (``1e3``).
-ULPS = 1
+#: place: none.  pint's factors are kept as fractions and rounded once (in floats
+#: its own products made ``g/cm^3`` ``1e-3 / 1e-2**3 = 999.9999999999999``, 1 ulp
+#: off the old table's ``1e3``).
+ULPS = 0
 
 #: The grains the old values were computed with: fig. 6's (0.4 mm, 2500 kg/m^3,
 #: 9.81 m/s^2), and round ones.
