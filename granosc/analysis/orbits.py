@@ -461,16 +461,7 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     level = _Level.through(problem, nu, rate)
     E = level.energy
     if _at_rest_on_equilibrium(problem, nu, rate):
-        return Orbit(
-            kind=OrbitKind.EQUILIBRIUM,
-            energy=E,
-            nu_min=nu,
-            nu_max=nu,
-            amplitude=0.0,
-            period=math.nan,
-            frequency_hz=0.0,
-            frequency_reduced=_reduced(0.0, problem),
-        )
+        return _at_rest(problem, E, nu)
     a = _turning_point(problem, level, nu, rate, -1)
     b = _turning_point(problem, level, nu, rate, +1)
     if a is None or b is None:
@@ -490,16 +481,7 @@ def orbit_of(problem: OrbitProblem, nu: float, rate: float = 0.0) -> Orbit:
     if b - a <= 2 * EQUILIBRIUM_TOL:
         # the turning points coincide: at rest at a minimum of U (on a kink, say) that the
         # test above did not recognise; an orbit of no size, not a period of zero
-        return Orbit(
-            kind=OrbitKind.EQUILIBRIUM,
-            energy=E,
-            nu_min=nu,
-            nu_max=nu,
-            amplitude=0.0,
-            period=math.nan,
-            frequency_hz=0.0,
-            frequency_reduced=_reduced(0.0, problem),
-        )
+        return _at_rest(problem, E, nu)
     amplitude = 0.5 * (b - a)
     if _turns_on_saddle(problem, a, b):
         return _separatrix(problem, E, a, b, amplitude)
@@ -626,6 +608,20 @@ def _small_oscillation(
             quadrature_error=period * (amplitude / scale) ** 2,
         )
     return None
+
+
+def _at_rest(problem, energy: float, nu: float) -> Orbit:
+    """The orbit of a layer at rest at ``nu`` (an equilibrium): no size, no period, zero frequency."""
+    return Orbit(
+        kind=OrbitKind.EQUILIBRIUM,
+        energy=energy,
+        nu_min=nu,
+        nu_max=nu,
+        amplitude=0.0,
+        period=math.nan,
+        frequency_hz=0.0,
+        frequency_reduced=_reduced(0.0, problem),
+    )
 
 
 def _at_rest_on_equilibrium(problem: OrbitProblem, nu: float, rate: float) -> bool:
