@@ -876,7 +876,7 @@ def _engine_pass(
         else:
             found = map(block, bounds)
         for (lo, hi), columns in zip(bounds, found, strict=False):
-            rest.append(_fill(cols, columns, np.arange(lo, hi)))
+            rest.append(_fill(cols, columns, lo, hi))
             if progress is not None:
                 progress(hi, n)
     return cols, np.concatenate(rest)
@@ -1202,29 +1202,44 @@ def _engine_columns(bm, block: list[np.ndarray], start: dict, rate: float) -> di
     }
 
 
-def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], index: np.ndarray) -> np.ndarray:
-    """The engine's results for the points ``index`` into ``cols``; returns the deferred ones' indices
-    (a point the engine refuses, too close to the separatrix, is failed with the reason)."""
+#: The ``orbit`` label of a periodic orbit, by :func:`_fill`'s code (0 about a centre,
+#: 1 near the separatrix, 2 over the saddle).
+_PERIODIC_LABELS = np.array(["centre orbit", "near separatrix", "over the saddle"], dtype=object)
+
+
+def _fill(cols: dict[str, np.ndarray], found: dict[str, np.ndarray], lo: int, hi: int) -> np.ndarray:
+    """The engine's results for the points ``lo:hi`` into ``cols``; returns the deferred ones' indices
+    (a point the engine refuses, too close to the separatrix, is failed with the reason).
+
+    Where the engine took the whole block (the usual case) its columns are copied as slices,
+    and the ``orbit`` labels are taken from :data:`_PERIODIC_LABELS` by code: ``np.where``
+    over object arrays and fancy indexing cost 5 ms per block of 16384, a third of what
+    the main thread did while the engine's threads computed."""
     from ..numeric.batch import Deferral
     from .orbits import unresolved_message
 
+    index = np.arange(lo, hi)
     refused = found["deferred"] == Deferral.UNRESOLVED
     if np.any(refused):
-        at = index[refused]
-        cols["kind"][at] = cols["orbit"][at] = "failed"
-        starts = found["start"][refused] if "start" in found else np.full(len(at), np.nan)
-        cols["error"][at] = [unresolved_message(float(s)) for s in starts.tolist()]
+        failed = index[refused]
+        cols["kind"][failed] = cols["orbit"][failed] = "failed"
+        starts = found["start"][refused] if "start" in found else np.full(len(failed), np.nan)
+        cols["error"][failed] = [unresolved_message(float(s)) for s in starts.tolist()]
     done = found["deferred"] == 0
-    at = index[done]
-    cols["kind"][at] = found["kind"][done]
-    near = found["near_separatrix"][done]
-    cols["orbit"][at] = np.where(
-        found["kind"][done] == "periodic",
-        np.where(near, "near separatrix", np.where(found["over_saddle"][done], "over the saddle", "centre orbit")),
-        found["kind"][done],
-    )
+    every = bool(np.all(done))
+    at: slice | np.ndarray = slice(lo, hi) if every else index[done]
+
+    def taken(key: str) -> np.ndarray:
+        return found[key] if every else found[key][done]
+
+    kind = taken("kind")
+    orbit = kind.copy()
+    periodic = kind == "periodic"
+    code = np.where(taken("near_separatrix"), 1, np.where(taken("over_saddle"), 2, 0))
+    orbit[periodic] = _PERIODIC_LABELS[code[periodic]]
+    cols["kind"][at], cols["orbit"][at] = kind, orbit
     for key in ("equilibria", "frequency_hz", "period_s", "amplitude", "nu_min", "nu_max", "near_separatrix"):
-        cols[key][at] = found[key][done]
+        cols[key][at] = taken(key)
     return index[~done & ~refused]
 
 

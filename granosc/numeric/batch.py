@@ -1122,8 +1122,11 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     # E - U = -(1/I) (phi + int_{x0}^{x} p1) as a polynomial in the node variable u
     # (w = w0 + span_w u), evaluated at both rules' nodes at once
     coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
+    powers = _powers(coeffs.shape[1] - 1, nodes)
+    if i == 0:  # from the turning point (w0 = 0): E - U is even in u, half the terms are zeros
+        coeffs, powers = coeffs[:, 0::2], powers[0::2]
     # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
-    root = np.einsum("ij,jk->ik", coeffs, _powers(coeffs.shape[1] - 1, nodes))
+    root = np.einsum("ij,jk->ik", coeffs, powers)
     with np.errstate(invalid="ignore", divide="ignore"):
         np.sqrt(root, out=root)
         np.reciprocal(root, out=root)  # 1 / sqrt(E - U) at the nodes, in place
