@@ -40,7 +40,7 @@ from ..dimensions import DimensionError, dimension_of, unit_dimension
 from ..errors import GranoscError, PluginError
 from ..laws import LAYER_PARAMETERS, Construction, Domain, LawSpec, Relation, Scenario
 from ..units import QUANTITY_NAMES
-from .registry import granosc_version
+from .environment import granosc_version
 
 __all__ = ["RESERVED", "VALIDATORS", "VALIDATION_CACHE", "VALIDATION_FORMAT", "dimension_errors"]
 
