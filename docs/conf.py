@@ -187,7 +187,12 @@ class GranoscAll(SphinxDirective):
             elif inspect.isclass(obj):
                 # an enum's members are its values, documented or not
                 undoc = ["   :undoc-members:"] if hasattr(obj, "__members__") else []
-                body += [f".. autoclass:: {full}", *undoc, ""]
+                # a class made of granosc parts (Model and its mixins, granosc.model.lookup, ...):
+                # their members are the class's own to a user
+                bases = obj.__mro__[1:-1]  # neither the class itself nor object
+                made_of_parts = bool(bases) and all(c.__module__.startswith("granosc") for c in bases)
+                inherited = ["   :inherited-members:"] if made_of_parts else []
+                body += [f".. autoclass:: {full}", *undoc, *inherited, ""]
             elif inspect.isfunction(obj):
                 body += [f".. autofunction:: {full}", ""]
             else:

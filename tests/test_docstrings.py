@@ -186,14 +186,24 @@ def unwrapped(obj: Any) -> Any:
     return inspect.unwrap(obj) if callable(obj) and not inspect.isclass(obj) else obj
 
 
+def parts(cls: type) -> list[type]:
+    """``cls`` and the granosc classes it is built from, in the order of its
+    MRO (``Model`` and its mixins, ``Lookup``, ``Formulas``, ...): their
+    members are ``cls``'s own to a user, and documented as such."""
+    return [c for c in cls.__mro__ if c is cls or c.__module__.split(".")[0] == "granosc"]
+
+
 def members(cls: type) -> list[tuple[str, Any]]:
-    """The public methods and properties of ``cls`` defined on it, each as
-    the function whose docstring documents it (classmethods, staticmethods,
-    properties and cached properties unwrapped)."""
+    """The public methods and properties of ``cls`` defined on it or on the
+    granosc classes it is built from (:func:`parts`), each as the function
+    whose docstring documents it (classmethods, staticmethods, properties and
+    cached properties unwrapped)."""
     out = []
-    for attr, member in vars(cls).items():
-        if attr.startswith("_"):
+    seen: set[str] = set()
+    for attr, member in (item for part in parts(cls) for item in vars(part).items()):
+        if attr.startswith("_") or attr in seen:
             continue
+        seen.add(attr)
         if isinstance(member, (classmethod, staticmethod)):
             member = member.__func__
         elif isinstance(member, property):
@@ -247,6 +257,7 @@ def examples(module_name: str, names: tuple[str, ...] | None) -> list[tuple[str,
             out.append((qual, obj.__doc__ or "", home))
             if inspect.isclass(obj) and not issubclass(obj, enum.Enum):
                 out += [(f"{qual}.{attr}", target.__doc__ or "", home) for attr, target in members(obj)]
+                out += [(f"{qual}({part.__name__})", part.__doc__ or "", part.__module__) for part in parts(obj)[1:]]
         elif inspect.ismodule(obj):
             out.append((qual, obj.__doc__ or "", obj.__name__))
         else:

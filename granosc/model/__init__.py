@@ -2,7 +2,9 @@
 
 Owns :class:`Layer` and :data:`LAYER_PARAMETERS` (the grains and the steady
 flow), :class:`Model` (the sum of laws, ``p1``, the exact potential, the
-first-order system and its Jacobian), the pieces a model is cut into
+first-order system and its Jacobian; one class made of the parts
+:mod:`.lookup`, :mod:`.formulas`, :mod:`.pieces` and :mod:`.variations`),
+the pieces a model is cut into
 (:mod:`.terms`: laws with the layer put in; :mod:`.domains`: their edges and
 kinks, the physical range, the steady state checked against it, the smooth
 branches; :mod:`.singularities`: poles and branch points of laws written
