@@ -54,6 +54,7 @@ from typing import ClassVar
 import numpy as np
 
 from .roots import EDGE_TOL, TOUCH_RTOL  # one set of root tolerances: the scalar root finder's
+from .rows import row_any, row_count, row_first, row_max, row_min
 
 __all__ = [
     "BatchModel",
@@ -81,6 +82,8 @@ BATCH_NODES = 24
 FIXED_NODES_RTOL = 1e-11
 #: Newton steps at most (bracketed: a step leaving the bracket is a bisection).
 NEWTON_STEPS = 100
+#: :func:`solve_bracketed` evaluates every point while more than this fraction of them iterate.
+FULL_WIDTH = 0.5
 #: Newton has converged when its step is below this many ulps of the offset.
 NEWTON_ULPS = 4
 #: Where a piece of the period integral begins this close to a turning point
@@ -339,15 +342,20 @@ def solve_bracketed(
     n = lo.shape[0]
     x = 0.5 * (lo + hi) if guess is None else np.array(guess, dtype=float)
     ok = np.zeros(n, dtype=bool)
-    active = np.arange(n)
-    f_lo, _ = fun(lo, active)
+    # while most points iterate, all are evaluated (``fun`` gets a slice: its arrays as views) and
+    # the converged ones kept as they were; once fewer than FULL_WIDTH of them are left, only those
+    # (indices): gathering every array at every step cost more than the steps spared
+    every = slice(None)
+    active: slice | np.ndarray = every
+    live = np.ones(n, dtype=bool)
+    f_lo, _ = fun(lo, every)
     sign_lo = np.sign(f_lo)
     eps = NEWTON_ULPS * np.finfo(float).eps
     for _ in range(NEWTON_STEPS):
-        xa, la, ha = x[active], lo[active], hi[active]
+        xa, la, ha, sa = x[active], lo[active], hi[active], sign_lo[active]
         f, df = fun(xa, active)
         zero = f == 0
-        same = np.sign(f) == sign_lo[active]
+        same = np.sign(f) == sa
         la, ha = np.where(same, xa, la), np.where(same, ha, xa)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = xa - f / df
@@ -360,11 +368,20 @@ def solve_bracketed(
         new = np.where(inside, newton, 0.5 * (la + ha))
         tiny = eps * np.maximum(np.abs(new), np.abs(xa))
         converged = zero | small | (np.abs(new - xa) <= tiny) | (b - a <= tiny)
-        x[active] = np.where(zero | (small & ~inside), xa, new)
-        lo[active], hi[active] = la, ha
-        ok[active[converged]] = True
-        active = active[~converged]
-        if not len(active):
+        step = np.where(zero | (small & ~inside), xa, new)
+        if active is every:
+            x[:], lo[:], hi[:] = np.where(live, step, x), np.where(live, la, lo), np.where(live, ha, hi)
+            ok |= live & converged
+            live &= ~converged
+            left_over = int(np.count_nonzero(live))
+            if left_over < FULL_WIDTH * n:
+                active = np.nonzero(live)[0]
+        else:
+            x[active], lo[active], hi[active] = step, la, ha
+            ok[active[converged]] = True
+            active = active[~converged]
+            left_over = len(active)
+        if not left_over:
             break
     return x, ok
 
@@ -417,9 +434,9 @@ def branch_roots(
     ends = np.where(np.isnan(ends), upper[:, None], ends)  # absent critical points: empty pieces at the top
     values = horner(coefficients, ends)
     finite = np.abs(np.where(np.isfinite(values), values, 0.0))
-    scale = np.max(finite, axis=1)
+    scale = row_max(finite)
     at_critical = np.abs(values[:, 1:-1]) <= TOUCH_RTOL * scale[:, None]
-    touching |= np.any(at_critical & ~np.isnan(critical), axis=1)
+    touching |= row_any(at_critical & ~np.isnan(critical))
     count = 0
     for i in range(ends.shape[1] - 1):
         a, b = ends[:, i], ends[:, i + 1]
@@ -439,7 +456,7 @@ def branch_roots(
 
         y, ok = solve_bracketed(newton, a[idx], b[idx], guess=chord)
         column = roots[idx]
-        slot = np.sum(~np.isnan(column), axis=1)
+        slot = row_count(~np.isnan(column))
         column[np.arange(len(idx)), np.minimum(slot, degree - 1)] = np.where(ok, y, np.nan)
         roots[idx] = column
         touching[idx] |= ~ok
@@ -516,9 +533,9 @@ def _equilibria(bm: BatchModel, coefficients: list[np.ndarray], n: int) -> Batch
         defer(touching, Deferral.FOLD)
         x = roots + b.centre
         if 0 < j:
-            defer(np.any(np.abs(x - b.lower) <= EDGE_TOL, axis=1), Deferral.EDGE)
+            defer(row_any(np.abs(x - b.lower) <= EDGE_TOL), Deferral.EDGE)
         if j < len(bm.branches) - 1:
-            defer(np.any(np.abs(x - b.upper) <= EDGE_TOL, axis=1), Deferral.EDGE)
+            defer(row_any(np.abs(x - b.upper) <= EDGE_TOL), Deferral.EDGE)
         ds = derivative(coefficients[j])
         crit.append(x)
         slopes.append(horner(ds, np.where(np.isnan(roots), 0.0, roots)))
@@ -531,7 +548,7 @@ def _equilibria(bm: BatchModel, coefficients: list[np.ndarray], n: int) -> Batch
     order = np.argsort(nu, axis=1)  # NaN last
     nu, slope = np.take_along_axis(nu, order, axis=1), np.take_along_axis(slope, order, axis=1)
     slope[np.isnan(nu)] = np.nan
-    width = int(np.max(np.sum(~np.isnan(nu), axis=1), initial=0))  # no column of NaN only
+    width = int(np.max(row_count(~np.isnan(nu)), initial=0))  # no column of NaN only
     return BatchEquilibria(nu=nu[:, :width], slope=slope[:, :width], deferred=deferred)
 
 
@@ -619,7 +636,7 @@ def batch_orbits(
     order = np.argsort(unsorted, axis=1)  # NaN last
     critical = np.take_along_axis(unsorted, order, axis=1)
     if rate == 0.0:
-        defer(np.any(np.abs(critical - nu[:, None]) <= EQUILIBRIUM_TOL, axis=1), Deferral.AT_REST)
+        defer(row_any(np.abs(critical - nu[:, None]) <= EQUILIBRIUM_TOL), Deferral.AT_REST)
 
     # -- U relative to the start at the critical points: the level's resolution -----------
     start_ok = deferred == 0
@@ -635,7 +652,7 @@ def batch_orbits(
     phi_crit = np.take_along_axis(phi_all, order, axis=1)
     gap_roots = kinetic - phi_all[:, : roots.shape[1]] / inertia[:, None]  # E - U at each root, 1/s^2
     gap_edges = kinetic - phi_all[:, roots.shape[1] :] / inertia[:, None]  # and at each edge
-    scale = np.maximum(kinetic, np.max(np.abs(phi_crit), axis=1, initial=0.0) / inertia)
+    scale = np.maximum(kinetic, row_max(np.abs(phi_crit), initial=0.0) / inertia)
     tolerance = LEVEL_RTOL * np.maximum(scale, 1e-300)
     start_branch = bm.branch_of(x_start)
     p1_start = horner(bm.shifted(coefficients, x_start, start_branch), np.zeros(n))
@@ -675,11 +692,11 @@ def batch_orbits(
         )
         over = (saddles > a[:, None]) & (saddles < b[:, None])
         # a saddle passed over next to a turning point (one just outside is the mirror piece's)
-        defer(periodic & np.any(near & over, axis=1), Deferral.SADDLE)
+        defer(periodic & row_any(near & over), Deferral.SADDLE)
         inside_centre = (centres >= a[:, None]) & (centres <= b[:, None])
-    passes = periodic & np.any(over, axis=1)
+    passes = periodic & row_any(over)
     excess = np.where(inside_centre, gap_roots, 0.0)  # E - U at the centres inside each orbit (1/s^2)
-    most = np.max(excess, axis=1, initial=0.0)  # the orbit's largest kinetic energy: at a centre
+    most = row_max(excess, initial=0.0)  # the orbit's largest kinetic energy: at a centre
     if np.any(inside_centre):
         cx = np.where(inside_centre, centres, x_start[:, None])
         # the scalar path takes the harmonic limit while E - U(c) <= sqrt(tol) omega s, s the
@@ -688,15 +705,15 @@ def batch_orbits(
         others = np.concatenate([critical, np.full((n, 1), bm.lower), np.full((n, 1), bm.upper)], axis=1)
         gaps = np.abs(others[:, None, :] - cx[:, :, None])
         gaps = np.where((gaps > 0) & np.isfinite(gaps), gaps, np.inf)
-        reach = np.min(gaps, axis=2)
+        reach = row_min(gaps)
         limit = HARMONIC_ROOM * np.sqrt(tolerance)[:, None] * omega * reach
         small = inside_centre & (excess <= np.minimum(limit, (tolerance * HARMONIC_PREFILTER)[:, None]))
-        defer(periodic & np.any(small, axis=1), Deferral.SMALL)
+        defer(periodic & row_any(small), Deferral.SMALL)
     if np.any(passes):
         # a saddle passed over with little kinetic energy left is near the separatrix: the scalar
         # path's (its flag and its noise estimate); the largest kinetic energy is at a centre
         close = over & (gap_roots < SADDLE_ROOM * NEAR_SEPARATRIX * most[:, None])
-        defer(passes & np.any(close, axis=1), Deferral.OVER_SADDLE)
+        defer(passes & row_any(close), Deferral.OVER_SADDLE)
     # turning just short of a saddle, the turning point is only as good as E - U is where U is flat:
     # E - U is known to dm (a few ulps of the well's depth), so the orbit is that of a margin
     # U(s) - E known to dm; the period inherits dT = 2 dm / (omega_s margin) (the time spent by
@@ -712,12 +729,12 @@ def batch_orbits(
         with np.errstate(invalid="ignore"):
             ahead = np.where((critical - t[:, None]) * side > 0, critical, np.nan)
         far = np.inf * side
-        nearest = (np.min if side > 0 else np.max)(np.where(np.isnan(ahead), far, ahead), axis=1, initial=far)
+        nearest = (row_min if side > 0 else row_max)(np.where(np.isnan(ahead), far, ahead), initial=far)
         at_saddle = saddles == nearest[:, None]
-        is_saddle = np.any(at_saddle, axis=1) & periodic
+        is_saddle = row_any(at_saddle) & periodic
         behind.append(np.where(is_saddle, side * ((nearest - anchor_t) - off_t), np.inf))
         if np.any(is_saddle):
-            margin = np.max(np.where(at_saddle, -gap_roots, -np.inf), axis=1)  # U(s) - E, 1/s^2
+            margin = row_max(np.where(at_saddle, -gap_roots, -np.inf))  # U(s) - E, 1/s^2
             near_flag |= is_saddle & (margin < NEAR_SEPARATRIX * most)
             # a start at rest is its own turning point, exactly: no noise from solving for it
             solved = is_saddle & ~((off_t == 0) & (t == x_start) & (rate == 0.0))
@@ -726,7 +743,7 @@ def batch_orbits(
             ulps = NOISE_ULPS * np.finfo(float).eps
             dm_saddle, dm_turn = ulps * np.maximum(most, np.abs(kinetic + margin)), ulps * most
             with np.errstate(divide="ignore", invalid="ignore"):
-                omega_s = np.sqrt(np.abs(np.max(np.where(at_saddle, root_slopes, -np.inf), axis=1)) / inertia)
+                omega_s = np.sqrt(np.abs(row_max(np.where(at_saddle, root_slopes, -np.inf))) / inertia)
                 period_noise = np.where(
                     solved, np.maximum(period_noise, 2.0 * dm_saddle / (omega_s * margin)), period_noise
                 )
@@ -773,7 +790,7 @@ def batch_orbits(
     kind[deferred != 0] = ""
     for key in ("nu_min", "nu_max", "amplitude", "period", "quadrature_error"):
         out[key][deferred != 0] = np.nan
-    count = np.sum(~np.isnan(roots), axis=1)
+    count = row_count(~np.isnan(roots))
     return BatchOrbits(
         kind=kind,
         energy_above_start=energy,
@@ -807,7 +824,7 @@ def _turning_points(
     # U - E at the end of the range, where no critical point ahead stops the motion (only there is it read)
     height_end = np.full(n, -np.inf)
     with np.errstate(invalid="ignore"):
-        open_ = ~np.any(np.take_along_axis(ahead, order, axis=1) & (height >= -tolerance[:, None]), axis=1)
+        open_ = ~row_any(np.take_along_axis(ahead, order, axis=1) & (height >= -tolerance[:, None]))
     if np.any(open_):
         height_end[open_] = (
             bm.integral([c[:, open_] for c in coefficients], x_start[open_], np.full(int(np.sum(open_)), end))
@@ -820,8 +837,8 @@ def _turning_points(
     level = (np.abs(height) <= tolerance[:, None]) & ~is_end
     above = height > tolerance[:, None]
     hit = above | level
-    first = np.argmax(hit, axis=1)
-    found = np.any(hit, axis=1)
+    first = row_first(hit)
+    found = row_any(hit)
     defer(found & level[rows, first], Deferral.LEVEL)
     far = stops[rows, first]
     near = np.where(first > 0, stops[rows, np.maximum(first - 1, 0)], x_start)
@@ -952,11 +969,7 @@ def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles
     best = np.full(n, np.inf)
     a, b = a_anchor + a_off, b_anchor + b_off
     with np.errstate(invalid="ignore"):
-        free = (
-            ~np.any((saddles > a[:, None]) & (saddles < b[:, None]), axis=1)
-            if saddles.shape[1]
-            else np.ones(n, dtype=bool)
-        )
+        free = ~row_any((saddles > a[:, None]) & (saddles < b[:, None]))  # True on rows of no saddle
     inv = 1.0 / inertia
     for j, e in enumerate(bm.edges):
         lo, hi = (e - a_anchor) - a_off, (b_anchor - e) + b_off  # as _cuts measures them
@@ -1132,11 +1145,12 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
         np.reciprocal(root, out=root)  # 1 / sqrt(E - U) at the nodes, in place
     # 2 w / sqrt(2 (E - U)) summed with the weights, w = w0 + span_w u: two weighted sums per rule
     weighted, moment = weights, weights * nodes_u
-    sums = [
-        w0 * np.einsum("ij,j->i", root[:, part], weighted[part])
-        + span_w * np.einsum("ij,j->i", root[:, part], moment[part])
-        for part in (slice(0, nodes), slice(nodes, None))
-    ]
+
+    def summed(values, part):  # sum_nodes values (w0 + span_w u) weights: the w0 term is 0 from a turning point
+        out = span_w * np.einsum("ij,j->i", values, moment[part])
+        return w0 * np.einsum("ij,j->i", values, weighted[part]) + out if i > 0 else out
+
+    sums = [summed(root[:, part], part) for part in (slice(0, nodes), slice(nodes, None))]
     # the rounding of E - U at the main rule's nodes: int p1 from the turning point, of terms up to
     # ``scale`` (Pa) over the distance there; where E - U is small beside them (by a near-double root,
     # a flat stretch) the integrand is only that good, which the change from half the nodes does not see
@@ -1150,9 +1164,7 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     term *= r
     term *= r  # distance / (E - U)^(3/2): |d(1/sqrt(E - U))| per unit of rounding over the distance
     factor = (0.5 * ROUNDING_ULPS * np.finfo(float).eps) * inv * scale
-    sums.append(
-        factor * (w0 * np.einsum("ij,j->i", term, weighted[half]) + span_w * np.einsum("ij,j->i", term, moment[half]))
-    )
+    sums.append(factor * summed(term, half))
     return (math.sqrt(2.0) * span_w) * np.stack(sums)
 
 
