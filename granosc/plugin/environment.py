@@ -12,12 +12,14 @@ re-exported by :mod:`granosc.plugin.registry`.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from importlib import metadata
 
 from ..cache import env_switch
 from ..errors import PluginError
+from .hookspecs import PROJECT
 
-__all__ = ["disabled_from_env", "granosc_version", "strict_from_env"]
+__all__ = ["PluginEntryPoint", "disabled_from_env", "granosc_version", "plugin_entry_points", "strict_from_env"]
 
 
 def strict_from_env() -> bool:
@@ -87,3 +89,52 @@ def granosc_version() -> str:
         return metadata.version("granosc")
     except metadata.PackageNotFoundError:
         return "unknown"
+
+
+@dataclass(frozen=True)
+class PluginEntryPoint:
+    """An installed entry point of the group ``granosc`` and the distribution that declares it.
+
+    Parameters
+    ----------
+    entry_point : importlib.metadata.EntryPoint
+        Its name is the plugin's; its value names the object holding the hooks.
+    distribution : str
+        The declaring distribution's name (``"unknown"`` for an entry point without one).
+    version : str
+        That distribution's version (``"unknown"`` likewise).
+
+    Examples
+    --------
+    >>> from granosc.plugin.environment import plugin_entry_points
+    >>> all(found.entry_point.group == "granosc" for found in plugin_entry_points())
+    True
+    """
+
+    entry_point: metadata.EntryPoint
+    distribution: str
+    version: str
+
+
+def plugin_entry_points() -> list[PluginEntryPoint]:
+    """The entry points of the group ``granosc``, in the order the registry
+    loads them (by name): read by the registry, which loads them, and by the
+    key of the ``granosc laws`` listing, which must see the same ones.
+
+    Returns
+    -------
+    list of PluginEntryPoint
+
+    Examples
+    --------
+    >>> from granosc.plugin.environment import plugin_entry_points
+    >>> names = [found.entry_point.name for found in plugin_entry_points()]
+    >>> names == sorted(names)
+    True
+    """
+    out = []
+    for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
+        dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
+        ver = ep.dist.version if ep.dist is not None else "unknown"
+        out.append(PluginEntryPoint(ep, dist, ver))
+    return out

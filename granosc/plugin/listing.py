@@ -54,11 +54,10 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
-from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 from .. import cache
-from .hookspecs import PROJECT
+from .environment import plugin_entry_points
 from .registry import (
     DEFAULT_PLUGINS,
     KINDS,
@@ -380,10 +379,9 @@ def _entry_points() -> tuple[list[list[str]], list[str | None]]:
     value that names none: the registry skips that plugin, with a warning)."""
     out: list[list[str]] = []
     modules: list[str | None] = []
-    for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
-        dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
-        version = ep.dist.version if ep.dist is not None else "unknown"
-        out.append([ep.name, ep.value, dist, version])
+    for found in plugin_entry_points():
+        ep = found.entry_point
+        out.append([ep.name, ep.value, found.distribution, found.version])
         try:
             modules.append(ep.module)
         except AttributeError:  # a malformed value: importlib's pattern does not match it

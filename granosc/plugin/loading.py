@@ -16,13 +16,12 @@ import os
 import time
 import warnings
 from collections.abc import Callable
-from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 import pluggy
 
 from ..errors import PluginError, unknown_name
-from .environment import granosc_version
+from .environment import granosc_version, plugin_entry_points
 from .hookspecs import PROJECT, GranoscSpec
 from .registration import Registration
 from .status import KINDS, PluginInfo, PluginStatus, PluginWarning
@@ -180,10 +179,9 @@ class PluginLoading(Registration):
                 functools.partial(importlib.import_module, module_name),
             )
         if self._entry_points:
-            for ep in sorted(metadata.entry_points(group=PROJECT), key=lambda e: e.name):
-                dist = ep.dist.metadata["Name"] if ep.dist is not None else "unknown"
-                ver = ep.dist.version if ep.dist is not None else "unknown"
-                self._load_one(ep.name, dist, ver, ep.value, ep.load)
+            for found in plugin_entry_points():
+                ep = found.entry_point
+                self._load_one(ep.name, found.distribution, found.version, ep.value, ep.load)
 
     def _load_one(self, name: str, dist: str, version: str, module: str, loader: Callable[[], Any]) -> PluginInfo:
         info = PluginInfo(name=name, distribution=dist, version=version, module=module)
