@@ -4,7 +4,9 @@ Owns the pluggy project ``granosc`` (:data:`hookimpl`, the hook specs in
 :mod:`.hookspecs`), the :class:`Registry` that loads the shipped plugins
 (``granosc_plugins``) and third-party ones (entry-point group ``granosc``)
 in isolation, records who registered what and answers the rest of granosc's
-questions about laws, relations and scenarios (:mod:`.registry`), the
+questions about laws, relations and scenarios (:mod:`.registry`; its parts
+in :mod:`.loading`, :mod:`.registration`, :mod:`.scenario_lookup`,
+:mod:`.catalogue`, :mod:`.status` and :mod:`.environment`), the
 checks run on everything a plugin registers (:mod:`.validation`), and what
 ``granosc laws`` lists, kept in the on-disk cache so that listing imports no
 plugin while none changed (:mod:`.listing`).  No other part of granosc calls

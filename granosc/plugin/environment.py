@@ -1,12 +1,14 @@
 """What the process's environment says about plugins: the switches
 ``GRANOSC_STRICT_PLUGINS`` and ``GRANOSC_DISABLE_PLUGINS`` (the defaults of
 :class:`~granosc.plugin.registry.Registry`'s ``strict`` and ``disabled``) and
-granosc's installed version.
+granosc's installed version, and the installed entry points of the group
+``granosc`` (:func:`plugin_entry_points`).
 
 Kept apart from the registry so that the modules which key a cache on
 granosc's version (:mod:`.validation`, the array engine, the sweep stores)
-and the listing's key read them without the registry's loading code; all are
-re-exported by :mod:`granosc.plugin.registry`.
+and the listing's key read them without the registry's loading code (the
+registry and the listing's key see the same entry points); the switches and
+the version are re-exported by :mod:`granosc.plugin.registry`.
 """
 
 from __future__ import annotations
