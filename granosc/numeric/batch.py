@@ -944,6 +944,25 @@ def _gap_in_u(
     return out
 
 
+def _gap_in_u_squared(
+    shifted: np.ndarray, phi: np.ndarray, inv: np.ndarray, sigma: float, span: np.ndarray
+) -> np.ndarray:
+    """:func:`_gap_in_u` where ``w0 = 0`` (a piece from its turning point): the
+    coefficients of ``u^(2m)``, ``m = 0 .. D + 1`` (the odd ones are zero), the
+    same digits as those of :func:`_gap_in_u` (``s^m = sigma^m span^(2m) u^(2m)``)."""
+    degree = shifted.shape[0]
+    n = shifted.shape[1]
+    beta = span * span
+    out = np.empty((n, degree + 1))
+    out[:, 0] = phi
+    power = np.ones(n)
+    for m in range(1, degree + 1):
+        power = power * beta
+        out[:, m] = (shifted[m - 1] * (sigma**m / m)) * power
+    out *= -inv[:, None]
+    return out
+
+
 def _split(bm, coefficients, inertia, lower_turn, upper_turn, amplitude, saddles, gap_edges):
     """Where each orbit is cut into its two halves: as distances from the lower
     and the upper turning point, and as a volume fraction.
@@ -1021,8 +1040,9 @@ def _cuts(bm, anchor, off, sigma, reach, end, saddles):
     values = np.where(inside, values, reach[:, None])  # absent ones: empty pieces at the end
     code = np.where(inside, code, 0.0)
     where = np.where(inside, where, end[:, None])
-    order = np.argsort(values, axis=1, kind="stable")
-    values, code, where = (np.take_along_axis(v, order, axis=1) for v in (values, code, where))
+    if kinks.shape[1] + at_saddle.shape[1] > 1:  # else each row, 0 <= cut <= reach, is in order already
+        order = np.argsort(values, axis=1, kind="stable")
+        values, code, where = (np.take_along_axis(v, order, axis=1) for v in (values, code, where))
     if at_saddle.shape[1]:
         before = np.where(code[:, 1:] == 1, 0.5 * (values[:, :-1] + values[:, 1:]), reach[:, None])
         values = np.concatenate([values, before], axis=1)
@@ -1134,10 +1154,12 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     span_w = w1 - w0
     # E - U = -(1/I) (phi + int_{x0}^{x} p1) as a polynomial in the node variable u
     # (w = w0 + span_w u), evaluated at both rules' nodes at once
-    coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
-    powers = _powers(coeffs.shape[1] - 1, nodes)
-    if i == 0:  # from the turning point (w0 = 0): E - U is even in u, half the terms are zeros
-        coeffs, powers = coeffs[:, 0::2], powers[0::2]
+    if i == 0:  # from the turning point (w0 = 0): E - U is even in u, its terms in u^2 alone
+        coeffs = _gap_in_u_squared(shifted, p, inv, sigma, span_w)
+        powers = _powers(2 * (coeffs.shape[1] - 1), nodes)[0::2]
+    else:
+        coeffs = _gap_in_u(shifted, p, inv, sigma, w0, span_w)
+        powers = _powers(coeffs.shape[1] - 1, nodes)
     # einsum's own loops, not a BLAS product: the same digits whatever the number of orbits
     root = np.einsum("ij,jk->ik", coeffs, powers)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -1157,8 +1179,11 @@ def _turning_piece(shifted, p, inv, sigma, d0, d1, i, nodes, scale):
     # (on the half rule's nodes: a bound needs no more)
     half = slice(nodes, None)
     # the distance from the turning point, eps + w^2, as a quadratic in u at those nodes
-    quadratic = np.stack([eps + w0 * w0, 2.0 * w0 * span_w, span_w * span_w], axis=1)
-    term = np.einsum("ij,jk->ik", quadratic, _powers(2, nodes)[:, half])
+    if i > 0:
+        quadratic = np.stack([eps + w0 * w0, 2.0 * w0 * span_w, span_w * span_w], axis=1)
+        term = np.einsum("ij,jk->ik", quadratic, _powers(2, nodes)[:, half])
+    else:  # eps = w0 = 0: the quadratic's one term (the same digits as the sum with its zeros)
+        term = (span_w * span_w)[:, None] * _powers(2, nodes)[2, half]
     r = root[:, half]
     term *= r
     term *= r
