@@ -17,14 +17,15 @@ plugins by entry-point or distribution name.
 The rest of granosc never calls ``pm.hook`` itself: it asks the registry.
 
 :class:`Registry` is the one class users see.  It is made of parts, one
-module each, every part building on the one below: :mod:`.catalogue` (the
+module each, each built on the one before it here: :mod:`.catalogue` (the
 registered items and who gave them; laws and relations by name),
 :mod:`.scenario_lookup` (scenarios, the default ones), :mod:`.registration`
 (a plugin's hook results checked, kept whole or the plugin skipped; strict
 mode) and :mod:`.loading` (the shipped plugins and the entry points, disabled
 ones, timing).  What a plugin is and became of lives in :mod:`.status`, the
 environment's switches and granosc's version in :mod:`.environment`; this
-module re-exports all of them and holds the process-wide registry.
+module re-exports every name it held before the split, and holds the
+process-wide registry.
 """
 
 from __future__ import annotations
