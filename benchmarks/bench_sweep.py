@@ -115,18 +115,22 @@ def timed(work) -> tuple[Timing, object]:
 
 def estimate(measured: dict[int, Timing], n: int) -> float:
     """Wall time at ``n`` points from the sizes measured: a fixed cost plus a cost per point through the two
-    largest, or proportional to the largest when there is one (or the fit says a negative cost per point)."""
+    largest (or, where noise makes that cost negative, through the smallest and the largest); the largest's
+    time where every fit says no cost per point (a whole process dominated by its start-up); proportional
+    to the largest when there is only one.  (Scaling the largest in proportion whatever the fit said made a
+    1000-point CLI run of 0.9 s, nearly all start-up, an "estimated 875 s" at 1e6 points, and skipped it.)"""
     sizes = sorted(k for k, v in measured.items() if not v.estimated)
     if not sizes:
         return 0.0
     n2 = sizes[-1]
     t2 = measured[n2].wall
-    if len(sizes) >= 2:
-        n1 = sizes[-2]
+    if len(sizes) == 1:
+        return t2 * n / n2
+    for n1 in (sizes[-2], sizes[0]):
         per_point = (t2 - measured[n1].wall) / (n2 - n1)
         if per_point > 0:
             return t2 + per_point * (n - n2)
-    return t2 * n / n2
+    return t2
 
 
 def worst_gap(freq: np.ndarray, ref: np.ndarray) -> str:

@@ -324,7 +324,7 @@ def derivative(coefficients: np.ndarray) -> np.ndarray:
 
 
 def solve_bracketed(
-    fun: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+    fun: Callable[[np.ndarray, np.ndarray | slice], tuple[np.ndarray, np.ndarray]],
     left: np.ndarray,
     right: np.ndarray,
     guess: np.ndarray | None = None,
@@ -334,8 +334,8 @@ def solve_bracketed(
     where a step leaves it.
 
     ``fun(x, idx)`` returns the value and derivative at ``x`` for the points
-    ``idx`` (indices into the arrays given here): only the points still
-    iterating are evaluated.  Returns the roots and whether each converged
+    ``idx`` (indices into the arrays given here, or a slice of all of them):
+    only the points still iterating are evaluated, once most have converged.  Returns the roots and whether each converged
     (:data:`NEWTON_ULPS` of the root, or a bracket that small).
     """
     lo, hi = np.array(left, dtype=float), np.array(right, dtype=float)
@@ -377,10 +377,11 @@ def solve_bracketed(
             if left_over < FULL_WIDTH * n:
                 active = np.nonzero(live)[0]
         else:
+            assert isinstance(active, np.ndarray)
             x[active], lo[active], hi[active] = step, la, ha
             ok[active[converged]] = True
-            active = active[~converged]
-            left_over = len(active)
+            remaining = active[~converged]
+            active, left_over = remaining, len(remaining)
         if not left_over:
             break
     return x, ok
