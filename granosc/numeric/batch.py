@@ -335,8 +335,9 @@ def solve_bracketed(
 
     ``fun(x, idx)`` returns the value and derivative at ``x`` for the points
     ``idx`` (indices into the arrays given here, or a slice of all of them):
-    only the points still iterating are evaluated, once most have converged.  Returns the roots and whether each converged
-    (:data:`NEWTON_ULPS` of the root, or a bracket that small).
+    only the points still iterating are evaluated, once most have converged.
+    Returns the roots and whether each converged (:data:`NEWTON_ULPS` of the
+    root, or a bracket that small).
     """
     lo, hi = np.array(left, dtype=float), np.array(right, dtype=float)
     n = lo.shape[0]
