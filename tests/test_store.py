@@ -21,6 +21,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -520,3 +521,53 @@ def test_the_cli_on_a_local_cluster(run_cli, tmp_path, monkeypatch):
     reference = granosc.sweep(mf.model, grid, nu=mf.initial.nu, rate=mf.initial.rate, executor=ThreadPoolExecutor(1))
     for key, col in reference.columns.items():
         assert same(store.column(key), col), key
+
+
+def test_a_store_read_back_keeps_the_swept_quantities_units_and_ranges(fig6, tmp_path):
+    """Units, descriptions and ranges of law parameters and layer quantities survive the store
+    (to_xarray() of a store read back, without the model, labels its axes as the sweep's did)."""
+    path = tmp_path / "q.zarr"
+    sweep_to_store(fig6, {"K": K[:3], "phi": PHI}, **START, path=path)
+    store = open_store(path)
+    wanted = {n: fig6.quantity(n) for n in ("linear_contact.K", "phi")}
+    assert store.quantities == wanted  # the Parameter's every field
+    result = store.to_result()
+    assert result.quantities == wanted
+    xr = pytest.importorskip("xarray")
+    stored, computed = result.to_xarray(), granosc.sweep(fig6, {"K": K[:3], "phi": PHI}, **START).to_xarray()
+    assert isinstance(stored, xr.Dataset)
+    for name in ("linear_contact.K", "phi"):
+        assert stored[name].attrs == computed[name].attrs
+        assert stored[name].attrs["units"] == wanted[name].parameter.unit
+
+
+def test_a_store_without_recorded_quantities_reads_back_without_them(fig6, tmp_path):
+    """A store written before quantities were recorded (or with a damaged record) still opens;
+    its quantities are simply not known."""
+    path = tmp_path / "old.zarr"
+    sweep_to_store(fig6, {"K": K[:2]}, **START, path=path)
+    group = zarr.open_group(store=str(path), mode="r+")
+    record = dict(group.attrs["granosc_sweep"])
+    record.pop("quantities")
+    group.attrs["granosc_sweep"] = record
+    assert open_store(path).quantities == {} and open_store(path).to_result().quantities == {}
+    record["quantities"] = [{"name": "linear_contact.K"}]  # no parameter: damaged
+    group.attrs["granosc_sweep"] = record
+    assert open_store(path).quantities == {}
+    # and the sweep resumes on it as the same sweep (quantities are not compared)
+    sweep_to_store(fig6, {"K": K[:2]}, **START, path=path)
+
+
+@pytest.mark.parametrize("default", [Fraction(3, 2), 1.5, None])
+def test_a_quantity_s_default_is_recorded_as_json_and_read_back_exactly(default):
+    """JSON has no fraction: a parameter whose default is an exact fraction (a plugin may
+    declare one) is kept as its text, and read back the same, of the same type."""
+    import json
+
+    from granosc.analysis.store import _quantity_of, _quantity_record
+    from granosc.laws.parameter import Parameter
+    from granosc.model.quantity import Quantity
+
+    q = Quantity("wall.k", Parameter("k", "N/m", "wall stiffness", default=default, lower=0.0, shared=True), "wall")
+    back = _quantity_of(json.loads(json.dumps(_quantity_record(q), allow_nan=False)))
+    assert back == q and type(back.parameter.default) is type(default)

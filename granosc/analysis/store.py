@@ -14,7 +14,8 @@ a store back, column by column.
 Layout of a store (a directory)::
 
     zarr.json                    group; attributes["granosc_sweep"]: what was swept (names, shape,
-                                 start, method, model spec hash, granosc version, chunk_points, axes)
+                                 start, method, model spec hash, granosc version, chunk_points, axes,
+                                 and the swept quantities' units, descriptions and ranges)
     axes/<name>                  each swept quantity's values, SI
     <name>, frequency_hz, ...    one 1-D array per column of SweepResult, chunked along the grid index
                                  (grid order: the last name fastest), chunk_points per chunk; float64
@@ -364,7 +365,24 @@ class SweepStore:
                 f"{self.path}: {int(self.done.sum())} of {len(self.done)} chunks done; "
                 "re-run the sweep to finish the store"
             )
-        return SweepResult(names=self.names, columns=self.columns, method=self.method, start=dict(self.start))
+        return SweepResult(
+            names=self.names,
+            columns=self.columns,
+            method=self.method,
+            start=dict(self.start),
+            quantities=self.quantities,
+        )
+
+    @property
+    def quantities(self) -> dict:
+        """The swept quantities (:class:`granosc.model.Quantity`: SI unit, description and range)
+        by full name, as the store recorded them (empty for a store written before they were)."""
+        found = {}
+        for data in self.attributes.get("quantities") or ():
+            with contextlib.suppress(KeyError, TypeError, ValueError):  # a damaged record: not known
+                q = _quantity_of(data)
+                found[q.name] = q
+        return found
 
 
 # -- what the store records of a sweep --------------------------------------------------------
@@ -384,11 +402,44 @@ def _axis_record(name: str, axis: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _record(names, axes, spec_json: str, start: dict, chunk_points: int) -> dict[str, Any]:
+def _quantity_record(quantity) -> dict[str, Any]:
+    """What a store keeps of a swept quantity (:class:`granosc.model.Quantity`): its
+    name, law and every field of its parameter (unit, description, default, range;
+    an exact fraction as its text, ``"3/2"``, which JSON cannot hold as a number;
+    a parameter's numbers are finite)."""
+    import dataclasses
+    from fractions import Fraction
+
+    fields = {f.name: getattr(quantity.parameter, f.name) for f in dataclasses.fields(quantity.parameter)}
+    return {
+        "name": quantity.name,
+        "law": quantity.law,
+        "parameter": {k: str(v) if isinstance(v, Fraction) else v for k, v in fields.items()},
+    }
+
+
+def _quantity_of(data: dict):
+    """The :class:`granosc.model.Quantity` :func:`_quantity_record` wrote."""
+    from fractions import Fraction
+
+    from ..laws.parameter import Parameter
+    from ..model.quantity import Quantity
+
+    fields = dict(data["parameter"])
+    for key in ("default", "lower", "upper"):
+        if isinstance(fields.get(key), str):
+            fields[key] = Fraction(fields[key])
+    return Quantity(name=data["name"], parameter=Parameter(**fields), law=data["law"])
+
+
+def _record(names, axes, spec_json: str, start: dict, chunk_points: int, quantities=None) -> dict[str, Any]:
     from ..cache import key_hash
     from ..plugin.registry import granosc_version
 
     return {
+        # the swept quantities' units and descriptions, for to_result().to_xarray() read back without the
+        # model (not compared on a resume: a store written before they were recorded is still the same sweep)
+        "quantities": [_quantity_record(q) for q in (quantities or {}).values()],
         "format": STORE_FORMAT,
         "names": list(names),
         "shape": [len(a) for a in axes],
@@ -556,7 +607,7 @@ def sweep_to_store(
         )
     spec_json = json.dumps(model.to_spec())
     start = {"nu": nu, "nu1": nu1, "rate": rate}
-    record = _record(names, axes, spec_json, start, chunk_points)
+    record = _record(names, axes, spec_json, start, chunk_points, {n: model.quantity(n) for n in names})
     with _writer_lock(Path(path)):
         return _sweep_into(
             zarr,
