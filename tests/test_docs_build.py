@@ -3,9 +3,17 @@
 The build is the README's command, ``sphinx-build -W -b html docs OUT``,
 into a temporary directory (never ``docs/_build``): the guides, the hook
 reference, the API reference of every public name, the gallery and every
-tutorial notebook, executed.  A second, small site (this conf.py with a
-throwaway index and notebooks) shows that a notebook that raises, and a
-warning, each fail the build, so a green build means something.
+tutorial notebook, executed.  The build is the one execution of the tutorials
+in a test run: what it executed (myst-nb writes it beside the site, in
+``jupyter_execute/``) is checked with ``tests/test_tutorials.py``'s
+assertions.  A second, small site (this conf.py with a throwaway index and
+notebooks) shows that a notebook that raises, and a warning, each fail the
+build, so a green build means something.
+
+Each build's kernels keep their IPython and Jupyter state (history database,
+connection files, configuration) in the build's own temporary directory, not
+in the user's ``~/.ipython`` and ``~/.local/share/jupyter``: builds that run at
+the same time (``pytest -n``) share no file.
 """
 
 from __future__ import annotations
@@ -26,6 +34,8 @@ import granosc
 import granosc.testing
 from granosc.plugin.hookspecs import GranoscSpec
 
+from . import test_tutorials as tutorials
+
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 GUIDES = ("user-guide", "plugin-guide", "physics-notes", "reproduction", "architecture")
 #: The gallery draws figs. 4 and 6 (time series and pressure laws), a bifurcation diagram and a sweep.
@@ -33,8 +43,15 @@ GALLERY_FIGURES = 6
 
 
 def sphinx_build(source: Path, out: Path, **env: str) -> subprocess.CompletedProcess:
-    """``sphinx-build -W -b html SOURCE OUT`` in a fresh process (its doctree cache beside OUT),
-    with ``env`` added to this process's environment."""
+    """``sphinx-build -W -b html SOURCE OUT`` in a fresh process (its doctree cache and its
+    kernels' IPython and Jupyter directories beside OUT), with ``env`` added to this process's
+    environment."""
+    kernels = {
+        "IPYTHONDIR": str(out.parent / "ipython"),
+        "JUPYTER_RUNTIME_DIR": str(out.parent / "jupyter-runtime"),
+        "JUPYTER_CONFIG_DIR": str(out.parent / "jupyter-config"),
+        "JUPYTER_PLATFORM_DIRS": "1",
+    }
     return subprocess.run(
         [
             sys.executable,
@@ -52,7 +69,7 @@ def sphinx_build(source: Path, out: Path, **env: str) -> subprocess.CompletedPro
         capture_output=True,
         text=True,
         check=False,
-        env={**os.environ, **env},
+        env={**os.environ, **kernels, **env},
     )
 
 
@@ -133,6 +150,14 @@ def test_every_tutorial_is_built_and_executed(site):
         if any(c.cell_type == "code" and c.source.strip() for c in nb.cells):
             assert "cell_output" in built.read_text(encoding="utf-8"), f"{notebook.name} was not executed"
         assert f'href="tutorials/{notebook.stem}.html"' in page(site, "index"), notebook.name
+
+
+@pytest.mark.parametrize("path", tutorials.NOTEBOOKS, ids=[p.stem for p in tutorials.NOTEBOOKS])
+def test_every_tutorial_runs_as_a_reader_sees_it(site, path):
+    # the notebook as the build executed it (myst-nb's copy beside the site): its outputs, not the HTML
+    executed = site.parent / "jupyter_execute" / "tutorials" / path.name
+    assert executed.is_file(), f"{path.name} was not executed by the build"
+    tutorials.assert_executed_as_a_reader_sees_it(nbformat.read(executed, as_version=4), path)
 
 
 def test_docs_build_directory_is_git_ignored():

@@ -1,13 +1,21 @@
 """The tutorial notebooks of ``docs/tutorials/``, executed as a reader runs them.
 
-Every notebook there runs under nbclient in a kernel of this test's own Python
-(a kernelspec written to a temporary directory, as ``tests/test_notebook.py``
-does, so that neither the user's Jupyter set-up nor the network is needed),
-with its folder as the working directory, as the documentation build runs it.
-Any error in any cell fails the test.  The notebooks are stored without
-outputs, and their Markdown is what the documentation site (MyST) renders.
-The reproduction tutorial asserts the fig. 6 frequencies itself; a test shows
-that its check fails on a wrong reference value.
+Every notebook there is executed once per test run, by the documentation
+build (``tests/test_docs_build.py``, the README's ``sphinx-build``: myst-nb
+runs each in a kernel of this test's own Python, with ipykernel's inline
+backend, its folder as the working directory, and stops at any error); what
+the build executed is checked here (:func:`assert_executed_as_a_reader_sees_it`,
+called by ``test_docs_build.test_every_tutorial_runs_as_a_reader_sees_it``):
+no error, every code cell run in order, figures as images, mathematics as
+LaTeX/MathJax.  Running the notebooks a second time, under nbclient here,
+would check the same cells in the same kernel and cost about 45 s.  The
+notebooks are stored without outputs, and their Markdown is what the
+documentation site (MyST) renders.  The reproduction tutorial asserts the
+fig. 6 frequencies itself; a test shows that its check fails on a wrong
+reference value (that one runs the notebook here, with the value changed, in a
+kernel of this Python (:func:`tests.kernel.execute`: a kernelspec written to
+a temporary directory, so that neither the user's Jupyter set-up nor the
+network is needed)).
 """
 
 from __future__ import annotations
@@ -85,9 +93,9 @@ def _outputs(nb, mime):
     ]
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_executes_without_error(path, tmp_path):
-    nb = execute(nbformat.read(path, as_version=4), tmp_path)
+def assert_executed_as_a_reader_sees_it(nb: nbformat.NotebookNode, path: Path) -> None:
+    """``nb``, the tutorial ``path`` after its execution, ran without error and shows its
+    results as a reader should see them."""
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
     assert not errors
     # every code cell ran, in order
@@ -101,6 +109,23 @@ def test_executes_without_error(path, tmp_path):
         for o in _outputs(nb, "text/html") + _outputs(nb, "text/latex"):
             page = o["data"].get("text/html", "") + o["data"].get("text/latex", "")
             assert "**" not in page, "Python syntax in a rendered result"
+
+
+def test_a_notebook_not_executed_or_failed_is_caught():
+    # the check can fail: a notebook as stored (never run), and one whose cell raised
+    stored = nbformat.read(REPRODUCTION, as_version=4)
+    with pytest.raises(AssertionError):
+        assert_executed_as_a_reader_sees_it(stored, REPRODUCTION)
+    failed = nbformat.read(REPRODUCTION, as_version=4)
+    code = [c for c in failed.cells if c.cell_type == "code"]
+    for i, c in enumerate(code, start=1):
+        c.execution_count = i
+        c.outputs = [nbformat.v4.new_output("display_data", data={"image/png": "iVBORw0KGgo="})]
+    code[-1].outputs.append(nbformat.v4.new_output("error", ename="AssertionError", evalue="", traceback=[]))
+    with pytest.raises(AssertionError):
+        assert_executed_as_a_reader_sees_it(failed, REPRODUCTION)
+    code[-1].outputs.pop()
+    assert_executed_as_a_reader_sees_it(failed, REPRODUCTION)  # the same, without its error, passes
 
 
 def test_the_reproduction_tutorial_asserts_the_fig6_frequencies(tmp_path):
