@@ -140,8 +140,10 @@ def test_a_huge_rate_is_one_line_not_an_overflow(run_cli, write_model, fig6_text
 def test_a_megabyte_value_is_not_echoed_in_full(run_cli, write_model, fig6_text, old, new):
     big = "x" * 10**6
     text = fig6_text.replace(old, new.format(big=big, ones=",".join(["1"] * 10**5)), 1)
-    err = one_line(*run_cli("solve", write_model(text)))
-    assert len(err) < 400 and "characters)" in err
+    path = write_model(text)
+    err = one_line(*run_cli("solve", path))
+    # counted without the file's name, as long as the temporary directory makes it (pytest -n adds popen-gwN/)
+    assert len(err.replace(path, "FILE")) < 400 and "characters)" in err
 
 
 def test_a_long_range_value_is_clipped(run_cli):

@@ -109,7 +109,8 @@ def test_sweep_same_on_every_executor(fig6, k_values):
     default = sweep(fig6.model, {"K": k_values}, **kwargs)
     threads = sweep(fig6.model, {"K": k_values}, executor=ThreadPoolExecutor(3), **kwargs)
     distributed = pytest.importorskip("distributed")
-    # the scheduler's HTTP server too on 127.0.0.1 (dashboard_address=None alone leaves it on 0.0.0.0:8787)
+    # the scheduler's and the worker's HTTP servers too on 127.0.0.1 (dashboard_address=None alone leaves
+    # the scheduler's on 0.0.0.0:8787, the worker's on 0.0.0.0 at a free port)
     with (
         distributed.LocalCluster(
             n_workers=1,
@@ -117,6 +118,7 @@ def test_sweep_same_on_every_executor(fig6, k_values):
             processes=False,
             dashboard_address=None,
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+            worker_dashboard_address="127.0.0.1:0",
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
@@ -130,13 +132,14 @@ def test_cli_sweep_on_a_dask_scheduler_matches_the_process_pool(run_cli):
     argv = ["sweep", "--scenario", "fig6", "--param", "K", "--range", "2e4:2e6:4", "--unit", "mg/d", "--log", "--json"]
     status, out, _ = run_cli(*argv, "--workers", "1")
     assert status == 0
-    # in-process cluster: its address is inproc://, nothing listens on the network
+    # in-process cluster: its address is inproc://; its HTTP servers on 127.0.0.1 only (as above)
     with distributed.LocalCluster(
         n_workers=1,
         threads_per_worker=2,
         processes=False,
         dashboard_address=None,
         scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        worker_dashboard_address="127.0.0.1:0",
     ) as cluster:
         status, out_dask, err = run_cli(*argv, "--scheduler", cluster.scheduler_address)
     assert status == 0, err
