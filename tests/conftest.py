@@ -19,6 +19,25 @@ ROOTS = (0.566, 0.600, 0.667)
 C1 = 1.16326e7
 
 
+#: Fixtures of these scopes are made once per module (or class): under ``pytest -n`` the tests of a
+#: module that use one run on one worker, so that it is made once, not once on every worker that got
+#: one of them (the documentation site, the samples' processes, an installed distribution: tens of
+#: seconds each).  A session fixture is made once per worker whatever the split.
+_SHARED_SCOPES = ("module", "class", "package")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under ``pytest -n`` (pyproject.toml's ``--dist loadgroup``): every test that uses a
+    module-scoped fixture in its module's xdist group.  Without -n the mark is inert."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)  # doctest items have none
+        if info is None:
+            continue
+        shared = any(defs and defs[-1].scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values())
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def granosc_cache_dir(tmp_path_factory):
     """granosc's on-disk cache (granosc.cache) in a temporary directory for the
