@@ -152,12 +152,15 @@ def test_a_point_does_not_depend_on_its_block(fig6, pm_K, mg_d):
     assert np.array_equal(part.period, whole.period[11:200])
 
 
-def test_the_engine_threads_change_no_digit(fig6, pm_K, mg_d, monkeypatch):
-    """An in-process sweep over several blocks on one thread and on two: the same
-    bits (each block is computed alone), and both equal to the engine on one block."""
+@pytest.mark.parametrize("pool_blocks", [4, 10**9], ids=["processes", "threads"])
+def test_the_engine_workers_change_no_digit(fig6, pm_K, mg_d, monkeypatch, pool_blocks):
+    """An in-process sweep over several blocks on one core and on two (forked workers
+    where processes fork, else threads; and threads alone): the same bits (each block
+    is computed alone), and both equal to the engine on one block."""
     from granosc.analysis import sweep as sweeping
 
     monkeypatch.setattr(sweeping, "BLOCK", 64)
+    monkeypatch.setattr(sweeping, "POOL_BLOCKS", pool_blocks)
     K = np.geomspace(1e4, 1e7, 300) * mg_d
     runs = []
     for threads in (1, 2):
@@ -165,9 +168,52 @@ def test_the_engine_threads_change_no_digit(fig6, pm_K, mg_d, monkeypatch):
         assert sweeping.engine_threads() == min(threads, len(os.sched_getaffinity(0)))
         runs.append(sweeping.sweep(fig6.model, {"K": K}, nu=fig6.initial.nu).columns)
     whole = batch_orbits(pm_K.batch, [K], np.full(len(K), fig6.initial.nu))
-    for key in ("period_s", "amplitude", "nu_min", "nu_max"):
+    for key in ("period_s", "amplitude", "nu_min", "nu_max", "equilibria", "near_separatrix"):
         assert np.array_equal(runs[0][key], runs[1][key])
+    for key in ("kind", "orbit", "error"):
+        assert runs[0][key].tolist() == runs[1][key].tolist()
     assert np.array_equal(runs[0]["period_s"], whole.period) and np.array_equal(runs[0]["nu_max"], whole.nu_max)
+
+
+@pytest.mark.skipif(
+    __import__("multiprocessing").get_start_method() != "fork" or len(os.sched_getaffinity(0)) < 2,
+    reason="the engine's blocks go to processes only where they fork, on two cores or more",
+)
+def test_the_engine_s_workers_inherit_the_model_and_never_rebuild_or_recompile_it(fig6, mg_d, monkeypatch):
+    """A worker that rebuilt the model from its spec, or compiled it for the engine again
+    (sympy: 0.2-0.6 s each), fails here: they find the parent's, built and warm."""
+    from granosc.analysis import sweep as sweeping
+    from granosc.model.model import Model
+    from granosc.numeric import batch_compile
+
+    parent = os.getpid()
+    build, compile_ = Model.from_spec.__func__, batch_compile.compile_batch
+
+    def from_spec(cls, spec):
+        assert os.getpid() == parent, "a worker rebuilt the model from its spec"
+        return build(cls, spec)
+
+    def compile_batch(*args, **kwargs):
+        assert os.getpid() == parent, "a worker compiled the model again"
+        return compile_(*args, **kwargs)
+
+    monkeypatch.setattr(Model, "from_spec", classmethod(from_spec))
+    monkeypatch.setattr(batch_compile, "compile_batch", compile_batch)
+    monkeypatch.setattr(sweeping, "_WORKER_CACHE", {})
+    monkeypatch.setattr(sweeping, "BLOCK", 64)
+    monkeypatch.setattr(sweeping, "ENGINE_THREADS", 2)
+    seen = []
+    pool = sweeping.process_pool
+
+    def counted(workers=None, **kwargs):
+        seen.append(workers)
+        return pool(workers, **kwargs)
+
+    monkeypatch.setattr(sweeping, "process_pool", counted)
+    K = np.geomspace(1e4, 1e7, 64 * sweeping.POOL_BLOCKS) * mg_d
+    swept = sweeping.sweep(fig6.model, {"K": K}, nu=fig6.initial.nu)
+    assert seen == [2]  # the engine's blocks went to two processes
+    assert set(swept.column("kind")) == {"periodic"}
 
 
 def test_near_the_separatrix_right_to_the_last_digit_or_left_alone(fig6, mg_d):

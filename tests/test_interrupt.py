@@ -137,13 +137,18 @@ def test_sigint_during_sweep_cancels_ends_workers_and_leaves_no_csv(tmp_path, mo
 
 
 def test_sigint_during_an_in_process_sweep_leaves_no_csv(tmp_path, model):
-    """By default the array engine runs the sweep in this process (no pool):
-    a million points, interrupted while they are computed."""
+    """By default the array engine runs the sweep on this process's cores (forked
+    workers, or threads where processes do not fork): a million points,
+    interrupted while they are computed; the workers end with the command."""
     long = ["--param", "K", "--range", "1e4 mg/d:1e7 mg/d:1000000", "--log"]
     proc = start(tmp_path, "sweep", str(model), *long, "--csv", "grid.csv")
-    wait_for(lambda: ENGINE_THREAD_NAME in thread_names(proc.pid), "the engine's threads")  # computing
+    wait_for(
+        lambda: children(proc.pid) or ENGINE_THREAD_NAME in thread_names(proc.pid), "the engine's workers"
+    )  # computing
+    pool = children(proc.pid)
     status, out, err = interrupt(proc)
     assert status == 130 and err == "granosc: interrupted\n" and out == ""
+    assert not [pid for pid in pool if alive(pid)]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]
 
 

@@ -841,22 +841,27 @@ def _engine_pass(
     start: dict,
     progress: Callable[[int, int], None] | None = None,
     threads: int = 1,
+    spec_json: str | None = None,
 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """The columns of the points of ``values`` the array engine takes, computed in
     blocks of :data:`BLOCK` here (a chunk of 262144 points at once took 900 MB,
-    180 MB so), on ``threads`` threads, and the indices of those it leaves to
-    the scalar path (every point of a model it cannot compile).
+    180 MB so), on ``threads`` cores, and the indices of those it leaves to the
+    scalar path (every point of a model it cannot compile).
 
-    Threads, not processes: numpy releases the GIL inside its operations on a
-    block, so two threads take fig. 6's K sweep 1.5x faster on two cores, and
-    no block's arrays are pickled (a forked pool was slower).  Each block is
-    computed alone, so the results do not depend on the number of threads.
+    On more than one core, and with :data:`POOL_BLOCKS` blocks or more, the
+    blocks go to a forked process pool (:func:`process_pool`) where processes
+    fork (``spec_json`` given: the workers find the model built and warm in
+    :func:`_parametric`'s cache, inherited, and rebuild nothing); else, or
+    for fewer blocks, to threads.  Processes, because two threads took the
+    fig. 6 K sweep only 1.4x faster on two cores (the GIL is held between
+    numpy's thousands of calls per block), two processes 1.9x (the blocks'
+    columns, 1.3 MB each, pickled back, cost little).  Each block is
+    computed alone, so the results do not depend on the number of workers.
     """
     n = len(values[0]) if values else 0
-    cols = _empty_columns(names, values, n)
     bm = pm.batch
     if bm is None or not n:
-        return cols, np.arange(n)
+        return _empty_columns(names, values, n), np.arange(n)
     rate = float(start.get("rate", 0.0))
     bounds = [(lo, min(n, lo + BLOCK)) for lo in range(0, n, BLOCK)]
 
@@ -865,8 +870,23 @@ def _engine_pass(
         return _engine_columns(bm, [v[lo:hi] for v in values], start, rate)
 
     rest = []
+    found: Iterator[dict]
     with contextlib.ExitStack() as stack:
-        if threads > 1 and len(bounds) > 1:
+        if threads > 1 and len(bounds) >= POOL_BLOCKS and spec_json is not None and _forks():
+            # the values reach the workers by the fork (a task is its block's bounds): a block's
+            # arguments pickled (130 kB each, twice a pipe's buffer) could leave the pool's feeder
+            # thread stuck on a pipe no worker reads after a Ctrl-C, and the command hung
+            token = object()
+            _ENGINE_WORK[id(token)] = (values, start)
+            stack.callback(_ENGINE_WORK.pop, id(token), None)
+            # a block's columns (1.3 MB) are written back through a pipe: on a Ctrl-C the running
+            # blocks (~60 ms) finish, since a worker ended mid-write left the pool's reader hanging
+            processes = stack.enter_context(process_pool(min(threads, len(bounds)), finish_running=True))
+            # futures of our own, not pool.map's: on a Ctrl-C map cancels its pending ones, which
+            # races the pool's manager thread as process_pool ends the workers (InvalidStateError)
+            pending = [processes.submit(_engine_block, spec_json, tuple(names), id(token), lo, hi) for lo, hi in bounds]
+            found = (future.result() for future in pending)
+        elif threads > 1 and len(bounds) > 1:
             pool = stack.enter_context(
                 ThreadPoolExecutor(min(threads, len(bounds)), ENGINE_THREAD_NAME, initializer=_name_engine_thread)
             )
@@ -875,11 +895,28 @@ def _engine_pass(
             found = pool.map(block, bounds)
         else:
             found = map(block, bounds)
+        # made after the workers forked: pages the parent writes are its own, not copied from a shared one
+        cols = _empty_columns(names, values, n)
         for (lo, hi), columns in zip(bounds, found, strict=False):
             rest.append(_fill(cols, columns, lo, hi))
             if progress is not None:
                 progress(hi, n)
     return cols, np.concatenate(rest)
+
+
+def _engine_block(spec_json: str, names: tuple[str, ...], work: int, lo: int, hi: int) -> dict:
+    """The points ``lo:hi`` of the array engine's pass ``work`` in a pool worker
+    (:func:`_engine_pass`): the values are those :data:`_ENGINE_WORK` held when
+    the worker was forked, the model the one :func:`_parametric` keeps, both
+    inherited from the parent."""
+    values, start = _ENGINE_WORK[work]
+    bm = _parametric(spec_json, names).batch
+    return _engine_columns(bm, [v[lo:hi] for v in values], start, float(start.get("rate", 0.0)))
+
+
+#: The values and start of each engine pass on a process pool, by its token, while it runs
+#: (:func:`_engine_pass`): the pool's forked workers inherit them.
+_ENGINE_WORK: dict[int, tuple[list[np.ndarray], dict]] = {}
 
 
 def _name_engine_thread() -> None:
@@ -892,8 +929,8 @@ def _name_engine_thread() -> None:
 
 
 def engine_threads() -> int:
-    """Threads of the in-process array engine: the cores this process may run on,
-    at most :data:`ENGINE_THREADS`."""
+    """Workers (processes or threads) of the in-process array engine: the cores this
+    process may run on, at most :data:`ENGINE_THREADS`."""
     try:
         cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
@@ -1130,8 +1167,12 @@ BLOCK = 16384
 #: Points left to the scalar path at most in this process; more go to a process
 #: pool on every core (each about a millisecond).
 SCALAR_IN_PROCESS = 500
-#: Threads of the in-process array engine at most (:func:`engine_threads`).
+#: Cores of the in-process array engine at most (:func:`engine_threads`): processes where
+#: they fork, else threads (:func:`_engine_pass`).
 ENGINE_THREADS = 8
+#: Blocks of :data:`BLOCK` points at least for the array engine to take a process pool
+#: (starting one costs some 20-50 ms, a block 50-70 ms of one core).
+POOL_BLOCKS = 4
 #: Their name (also the operating system's, on Linux: at most 15 bytes).
 ENGINE_THREAD_NAME = "granosc-engine"
 
@@ -1157,12 +1198,11 @@ def grid_columns(axes: list[np.ndarray], lo: int, hi: int) -> list[np.ndarray]:
 
 
 def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, start) -> dict[str, np.ndarray]:
-    """The points of ``values`` through the array engine, here, on a thread per
-    core (:func:`_engine_pass`; a forked pool of both cores was slower, 7.7 s
-    against 6.4 s for 1e6 points: the blocks' results are pickled back and forth).  The points it defers go to
-    the scalar path, on a process pool when there are more than
+    """The points of ``values`` through the array engine on every core
+    (:func:`_engine_pass`: forked workers, or threads).  The points it defers
+    go to the scalar path, on a process pool when there are more than
     :data:`SCALAR_IN_PROCESS` of them."""
-    cols, rest = _engine_pass(pm, names, values, start, progress, threads=engine_threads())
+    cols, rest = _engine_pass(pm, names, values, start, progress, threads=engine_threads(), spec_json=spec_json)
     if len(rest) > SCALAR_IN_PROCESS:
         grid = np.stack([v[rest] for v in values], axis=1)
         with process_pool() as pool:
@@ -1501,19 +1541,24 @@ def _worker_start(parent: int | None) -> None:
 
 
 @contextlib.contextmanager
-def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
+def process_pool(workers: int | None = None, *, finish_running: bool = False) -> Iterator[ProcessPoolExecutor]:
     """A process pool of ``workers`` processes (default: one per core) for a sweep.
 
     ``workers`` beyond :func:`max_workers` is a :class:`ParameterError`.  The
     processes ignore SIGINT and die with their parent (:func:`_worker_start`).
     On leaving normally the pool is shut down after its work; on an exception
     (an interrupt included) pending work is cancelled and the processes are
-    ended at once, so that Ctrl-C does not wait for the running pieces.
+    ended at once, so that Ctrl-C does not wait for the running pieces; with
+    ``finish_running`` the running pieces are let finish instead (for pieces
+    of a fraction of a second whose results are large: a worker ended while
+    it wrote one leaves the pool's reader waiting forever on the rest of it).
 
     Parameters
     ----------
     workers : int, optional
         Processes, 1 to :func:`max_workers` (default: one per core).
+    finish_running : bool
+        On an exception, wait for the pieces running (not the pending ones).
 
     Raises
     ------
@@ -1541,11 +1586,15 @@ def process_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
     pool = ProcessPoolExecutor(
         max_workers=workers, initializer=_worker_start, initargs=(os.getpid() if _forks() else None,)
     )
-    _ENDED_ON_ERROR.add(pool)
+    if not finish_running:
+        _ENDED_ON_ERROR.add(pool)
     try:
         yield pool
     except BaseException:
-        _end_pool(pool)
+        if finish_running:
+            pool.shutdown(wait=True, cancel_futures=True)
+        else:
+            _end_pool(pool)
         raise
     pool.shutdown()
 
