@@ -433,3 +433,29 @@ def test_an_unbounded_orbit_keeps_its_place_and_its_one_turning_point(mg_d):
     orbits = batch_orbits(pm.batch, [K], np.full(3, start))
     assert orbits.deferred[1] == 0 and orbits.kind[1] == "unbounded"
     assert str(orbit_of(pm.orbit_problem((float(K[1]),)), start).kind) == "unbounded"
+
+
+_DAEMON_WORK: dict = {}
+
+
+def _sweep_in_a_daemon(_) -> list:
+    from granosc.analysis import sweep as sweeping
+
+    model, K, nu = _DAEMON_WORK["sweep"]  # inherited by the fork (a model does not pickle)
+    sweeping.BLOCK = 64  # several blocks: a pool of its own would be tried
+    return sweeping.sweep(model, {"K": K}, nu=nu).column("period_s").tolist()
+
+
+@pytest.mark.skipif(
+    __import__("multiprocessing").get_start_method() != "fork", reason="the engine forks workers only where it may"
+)
+def test_a_sweep_inside_a_daemonic_worker_takes_threads_not_processes(fig6, mg_d):
+    """A daemonic process (a multiprocessing pool's worker) may not start processes:
+    a sweep there runs the engine on threads, with the same digits."""
+    import multiprocessing
+
+    K = np.geomspace(1e4, 1e7, 300) * mg_d
+    _DAEMON_WORK["sweep"] = (fig6.model, K, fig6.initial.nu)
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        inside = pool.map(_sweep_in_a_daemon, [0])[0]
+    assert inside == granosc.sweep(fig6.model, {"K": K}, nu=fig6.initial.nu).column("period_s").tolist()

@@ -872,7 +872,7 @@ def _engine_pass(
     rest = []
     found: Iterator[dict]
     with contextlib.ExitStack() as stack:
-        if threads > 1 and len(bounds) >= POOL_BLOCKS and spec_json is not None and _forks():
+        if threads > 1 and len(bounds) >= POOL_BLOCKS and spec_json is not None and _forks() and not _daemonic():
             # the values reach the workers by the fork (a task is its block's bounds): a block's
             # arguments pickled (130 kB each, twice a pipe's buffer) could leave the pool's feeder
             # thread stuck on a pipe no worker reads after a Ctrl-C, and the command hung
@@ -1603,6 +1603,14 @@ def _forks() -> bool:
     import multiprocessing
 
     return multiprocessing.get_start_method() == "fork"
+
+
+def _daemonic() -> bool:
+    """Whether this process is a daemonic one (a multiprocessing pool's worker, a
+    Dask nanny's), which may not start processes of its own."""
+    import multiprocessing
+
+    return bool(multiprocessing.current_process().daemon)
 
 
 def _end_pool(pool: ProcessPoolExecutor) -> None:
