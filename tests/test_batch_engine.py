@@ -443,6 +443,7 @@ def _sweep_in_a_daemon(_) -> list:
 
     model, K, nu = _DAEMON_WORK["sweep"]  # inherited by the fork (a model does not pickle)
     sweeping.BLOCK = 64  # several blocks: a pool of its own would be tried
+    sweeping.SCALAR_IN_PROCESS = 2  # and for the points the engine defers
     return sweeping.sweep(model, {"K": K}, nu=nu).column("period_s").tolist()
 
 
@@ -455,6 +456,7 @@ def test_a_sweep_inside_a_daemonic_worker_takes_threads_not_processes(fig6, mg_d
     import multiprocessing
 
     K = np.geomspace(1e4, 1e7, 300) * mg_d
+    K[::50] = 1e-6  # chains too soft for the fixed nodes: the engine defers these to the scalar path
     _DAEMON_WORK["sweep"] = (fig6.model, K, fig6.initial.nu)
     with multiprocessing.get_context("fork").Pool(1) as pool:
         inside = pool.map(_sweep_in_a_daemon, [0])[0]

@@ -111,3 +111,31 @@ def test_a_pool_s_workers_inherit_the_model_and_never_rebuild_it(monkeypatch):
         executor=__import__("concurrent.futures").futures.ThreadPoolExecutor(1),
     )
     assert np.array_equal(swept.column("frequency_hz"), here.column("frequency_hz"))
+
+
+_DAEMON_WORK: dict = {}
+
+
+def _kinetic_sweep_in_a_daemon(_) -> list:
+    from granosc.analysis import sweep as sweep_module
+
+    sweep_module.SCALAR_IN_PROCESS = 2  # more points than that: a pool, where a pool may be started
+    model, values = _DAEMON_WORK["sweep"]
+    return granosc.sweep(model, {"kinetic_random.e": values}, nu=0.47).column("frequency_hz").tolist()
+
+
+@pytest.mark.skipif(
+    __import__("multiprocessing").get_start_method() != "fork", reason="the model reaches the daemon by the fork"
+)
+def test_a_model_the_engine_cannot_take_is_swept_in_a_daemonic_process_without_a_pool():
+    """A daemonic process (a multiprocessing pool's worker) may not start processes: the scalar
+    path's points are computed there, one by one, with the same digits."""
+    import multiprocessing
+
+    values = np.linspace(0.3, 0.9, 4)
+    _DAEMON_WORK["sweep"] = (kinetic_model(), values)
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        inside = pool.map(_kinetic_sweep_in_a_daemon, [0])[0]
+    assert (
+        inside == granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47).column("frequency_hz").tolist()
+    )

@@ -1131,7 +1131,8 @@ def sweep(
         # built through the workers' own cache: a pool forked below inherits it, built and warm, and
         # rebuilds nothing with sympy (0.2-0.6 s per worker, more than a small sweep's whole work)
         pm = _parametric(spec_json, names, model)
-        if pm.batch is not None or total <= SCALAR_IN_PROCESS:  # the array engine, or little work: here
+        # the array engine, or little work, or a daemonic process (which may not start a pool): here
+        if pm.batch is not None or total <= SCALAR_IN_PROCESS or _daemonic():
             if total > memory_points:
                 return replace(
                     _stream_in_process(pm, spec_json, axes, out, progress, names, start), quantities=quantities
@@ -1203,7 +1204,7 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
     go to the scalar path, on a process pool when there are more than
     :data:`SCALAR_IN_PROCESS` of them."""
     cols, rest = _engine_pass(pm, names, values, start, progress, threads=engine_threads(), spec_json=spec_json)
-    if len(rest) > SCALAR_IN_PROCESS:
+    if len(rest) > SCALAR_IN_PROCESS and not _daemonic():
         grid = np.stack([v[rest] for v in values], axis=1)
         with process_pool() as pool:
             found = _run_chunks(pool, _chunks(grid, pool, None), None, spec_json, names, start, "exact", 20.0, 1e-10)
