@@ -819,7 +819,13 @@ def _turning_points(
         else bm.lower + RANGE_MARGIN * (bm.upper - bm.lower)
     )
     ahead = (critical - x_start[:, None]) * direction > 0
-    order = np.argsort(np.where(ahead, (critical - x_start[:, None]) * direction, np.inf), axis=1)  # nearest first
+    # nearest first: ``critical`` is in increasing order (NaN last), so the points ahead are, going
+    # up, those from the first past the start on, and going down, those before it, read backwards;
+    # a rotation of each row puts them first (the rest after them, where their order is not read)
+    m = critical.shape[1]
+    below = row_count(~ahead & ~np.isnan(critical)) if direction > 0 else row_count(ahead)
+    columns = np.arange(m)[None, :]
+    order = (columns + below[:, None]) % m if direction > 0 else (below[:, None] - 1 - columns) % m
     stops = np.take_along_axis(np.where(ahead, critical, end), order, axis=1)
     height = np.take_along_axis(phi_critical, order, axis=1) / inertia[:, None] - kinetic  # U - E at each stop
     stops = np.concatenate([stops, np.full((n, 1), end)], axis=1)
