@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import functools
 import math
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
@@ -467,6 +468,11 @@ def branch_roots(
     return roots, touching
 
 
+#: The roots of each branch that does not depend on the values, by model and branch
+#: (:func:`_equilibria`; ~1.4 ms of numpy's calls on one point, once per block before).
+_CONSTANT_ROOTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 @dataclass(frozen=True)
 class BatchEquilibria:
     """The equilibria (roots of ``p1``) at ``n`` points, as arrays.
@@ -527,8 +533,14 @@ def _equilibria(bm: BatchModel, coefficients: list[np.ndarray], n: int) -> Batch
     for j, b in enumerate(bm.branches):
         lo = bm.lower if j == 0 else b.lower
         hi = bm.upper if j == len(bm.branches) - 1 else b.upper
-        if b.constant:  # the same roots at every point
-            one, touch = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
+        if b.constant:  # the same roots at every point, and in every block: found once per model
+            try:
+                known = _CONSTANT_ROOTS.setdefault(bm, {})
+            except TypeError:  # a model with an unhashable part: no cache
+                known = {}
+            if j not in known:
+                known[j] = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
+            one, touch = known[j]
             roots, touching = np.repeat(one, n, axis=0), np.repeat(touch, n)
         else:
             roots, touching = branch_roots(coefficients[j], lo - b.centre, hi - b.centre)
