@@ -777,3 +777,80 @@ def test_lammps_run_interrupted_and_resumed_equals_the_uninterrupted_run(
     for name in ("series.dat", "slabs.dat"):
         assert (cut / name).read_bytes() == (whole / name).read_bytes(), name
     assert len((cut / "series.dat").read_text().splitlines()) == 2 + 20000 // 20 + 1
+
+
+FAKE_MPI_ENV = f"""\
+#!{sys.executable}
+# A stand-in for mpirun that records the Open MPI settings it is given, then runs what follows -np N.
+import json, os, sys
+args = sys.argv[1:]
+with open(os.environ["FAKE_MPIRUN_LOG"], "w") as fh:
+    json.dump({{k: v for k, v in os.environ.items() if k.startswith("OMPI_MCA_")}}, fh)
+at = args.index("-np")
+os.execv(args[at + 2], args[at + 2:])
+"""
+
+
+@pytest.mark.parametrize("np_", [1, 2])
+def test_lammps_runs_with_open_mpi_kept_off_the_network(deck, fake_bin, tmp_path, monkeypatch, np_):
+    """Open MPI's daemon and LAMMPS listened on 0.0.0.0 (measured): the run gives LAMMPS
+    shared-memory transport, the loopback, and for one process no daemon; a user's own
+    setting is kept."""
+    import json
+
+    log = tmp_path / "env.json"
+    monkeypatch.setenv("FAKE_MPIRUN_LOG", str(log))
+    monkeypatch.setenv("OMPI_MCA_btl_tcp_if_include", "eth7")  # the user's: kept
+    seen = {}
+    real_popen = rn.subprocess.Popen
+
+    def popen(command, *args, env=None, **kwargs):
+        seen.update({k: v for k, v in (env or {}).items() if k.startswith("OMPI_MCA_")})
+        return real_popen(command, *args, env=env, **kwargs)
+
+    monkeypatch.setattr(rn.subprocess, "Popen", popen)
+    if np_ > 1:
+        executable(fake_bin / "mpirun", FAKE_MPI_ENV)
+    assert status(["dem", "run", str(deck), "--np", str(np_)]) == 0
+    assert seen["OMPI_MCA_btl"] == "self,vader" and seen["OMPI_MCA_oob_tcp_if_include"] == "lo"
+    assert seen["OMPI_MCA_btl_tcp_if_include"] == "eth7"
+    assert seen.get("OMPI_MCA_ess_singleton_isolated") == ("1" if np_ == 1 else None)
+    if np_ > 1:
+        assert json.loads(log.read_text()) == seen  # what mpirun itself was given
+
+
+@needs_lammps
+def test_a_real_one_process_lammps_run_listens_on_no_port(tmp_path):
+    """The real ``lmp`` of this machine, run as granosc runs it: no socket of its own,
+    and no Open MPI daemon (which listened on every interface)."""
+    import subprocess
+    import time
+
+    spin = tmp_path / "spin.in"
+    spin.write_text("variable a loop 2000000\nlabel l\nnext a\njump SELF l\n")
+    proc = subprocess.Popen(
+        [LMP, "-in", str(spin), "-log", "none", "-screen", "none"],
+        env=rn.local_mpi(dict(os.environ), 1),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        time.sleep(1.0)
+        assert proc.poll() is None
+        kids = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
+        assert kids == []  # no orted
+        inodes = {
+            os.readlink(f"/proc/{proc.pid}/fd/{fd}")
+            for fd in os.listdir(f"/proc/{proc.pid}/fd")
+            if os.readlink(f"/proc/{proc.pid}/fd/{fd}").startswith("socket:")
+        }
+        listening = [
+            line
+            for table in ("/proc/net/tcp", "/proc/net/tcp6")
+            for line in Path(table).read_text().splitlines()[1:]
+            if line.split()[3] == "0A" and f"socket:[{line.split()[9]}]" in inodes
+        ]
+        assert listening == []
+    finally:
+        proc.kill()
+        proc.wait()

@@ -68,6 +68,9 @@ from .deck import DECK_FILE, META_FILE, RESTART_MARKER, SERIES_FILE, SLABS_FILE,
 from .lammps_files import Blocks, is_numbers, read_blocks  # read_blocks: the splitter stitch uses, re-exported
 
 __all__ = [
+    "LOCAL_MPI",
+    "SINGLETON_MPI",
+    "local_mpi",
     "LMP_ENV",
     "LMP_NAME",
     "MPIRUN",
@@ -181,6 +184,43 @@ def _probe(executable: str) -> tuple[str, tuple[str, ...]]:
     packages = text.split("Installed packages:", 1)[1] if "Installed packages:" in text else ""
     packages = packages.split("List of individual style", 1)[0]
     return match.group(1), tuple(packages.split())
+
+
+#: Open MPI's settings for a run on this machine alone (:func:`local_mpi`): ranks talk through
+#: shared memory, not TCP; a single process starts no daemon; what mpirun's daemon advertises
+#: is the loopback.
+LOCAL_MPI = {
+    "OMPI_MCA_btl": "self,vader",
+    "OMPI_MCA_oob_tcp_if_include": "lo",
+    "OMPI_MCA_btl_tcp_if_include": "lo",
+}
+#: And for one process (``np = 1``): no ``orted`` daemon, which listens on every interface.
+SINGLETON_MPI = {"OMPI_MCA_ess_singleton_isolated": "1"}
+
+
+def local_mpi(environ: Mapping[str, str], np: int) -> dict[str, str]:
+    """The environment LAMMPS runs with: ``environ`` and, where it does not set them,
+    Open MPI's settings for one machine (:data:`LOCAL_MPI`, and :data:`SINGLETON_MPI`
+    for one process).
+
+    Debian's ``lmp`` is an MPI program: run alone it starts Open MPI's ``orted``
+    daemon, and it and LAMMPS listened on ``0.0.0.0`` (TCP ports 1024 and up,
+    measured with ``ss -ltnp``). With these settings a one-process run listens
+    on nothing; under ``mpirun`` the ranks listen on nothing, and ``mpirun``'s own
+    out-of-band listener (which Open MPI 4 binds to every interface whatever
+    ``oob_tcp_if_include`` says) advertises the loopback only.  A setting the
+    environment already has is kept (a cluster's own MPI configuration).
+
+    Examples
+    --------
+    >>> env = local_mpi({"OMPI_MCA_btl": "self,tcp"}, 1)
+    >>> env["OMPI_MCA_btl"], env["OMPI_MCA_ess_singleton_isolated"]
+    ('self,tcp', '1')
+    >>> "OMPI_MCA_ess_singleton_isolated" in local_mpi({}, 2)
+    False
+    """
+    wanted = {**LOCAL_MPI, **(SINGLETON_MPI if np == 1 else {})}
+    return {**wanted, **environ}
 
 
 def find_lammps(environ: Mapping[str, str] | None = None) -> Lammps:
@@ -940,7 +980,7 @@ def run_deck(
                 f"dem run: warning: the run was started on {state.np} processes, goes on with {np}: "
                 "the series will not be the uninterrupted run's bit for bit\n"
             )
-        return _run(directory, deck, state, lammps, prefix, np, lock, stream, terminal, environ, clock)
+        return _run(directory, deck, state, lammps, prefix, np, lock, stream, terminal, local_mpi(environ, np), clock)
 
 
 def _run(
