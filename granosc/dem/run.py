@@ -171,6 +171,7 @@ def _probe(executable: str) -> tuple[str, tuple[str, ...]]:
             timeout=PROBE_TIMEOUT,
             stdin=subprocess.DEVNULL,
             errors="replace",
+            env=local_mpi(os.environ, 1),  # 'lmp -h' starts MPI too: no daemon, no listening socket
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise GranoscError(f"LAMMPS {executable!r} cannot be run ({exc}); {INSTALL_HINT}") from None
