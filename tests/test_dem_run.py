@@ -805,7 +805,8 @@ def test_lammps_runs_with_open_mpi_kept_off_the_network(deck, fake_bin, tmp_path
     real_popen = rn.subprocess.Popen
 
     def popen(command, *args, env=None, **kwargs):
-        seen.update({k: v for k, v in (env or {}).items() if k.startswith("OMPI_MCA_")})
+        if "-in" in command:  # the run itself (not the 'lmp -h' probe, which is one process)
+            seen.update({k: v for k, v in (env or {}).items() if k.startswith("OMPI_MCA_")})
         return real_popen(command, *args, env=env, **kwargs)
 
     monkeypatch.setattr(rn.subprocess, "Popen", popen)
