@@ -50,8 +50,11 @@ def granosc_cache_dir(tmp_path_factory):
         yield path
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def registry():
+    """The process's registry as it is for this test: a test that resets it (``reset_registry``,
+    ``granosc.testing.registered``) leaves a new one, which a registry kept for the session
+    would not be (``test_io_roles`` then failed, after some plugin tests, on the old one)."""
     return granosc.get_registry()
 
 
