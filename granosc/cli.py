@@ -357,7 +357,7 @@ def _sweep_executor(args):
         finally:
             client.close()
     elif args.workers:
-        from .analysis.sweep import process_pool
+        from .analysis.pool import process_pool
 
         # on an interrupt the pool cancels what is pending and ends its workers at once
         with process_pool(args.workers) as executor:
@@ -1413,7 +1413,7 @@ def _main(argv: Sequence[str] | None) -> int:
     if args.command in ("analyze", "solve", "bifurcation", "sweep") and not args.model and not args.scenario:
         parser.exit(2, f"granosc: error: {args.command} needs a MODEL.toml (or --scenario NAME)\n")
     if args.command == "sweep" and args.workers is not None:
-        from .analysis.sweep import WORKERS_PER_CORE, max_workers
+        from .analysis.pool import WORKERS_PER_CORE, max_workers
 
         if not 1 <= args.workers <= max_workers():
             parser.exit(

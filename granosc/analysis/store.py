@@ -47,8 +47,9 @@ import numpy as np
 from ..errors import AnalysisError, GranoscError, ParameterError, clip, expect_count, expect_real
 from . import sweep as sweep_module
 from .orbits import OrbitKind
+from .pool import process_pool
 from .results import jsonable
-from .sweep import MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns, process_pool
+from .sweep import MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns
 
 __all__ = [
     "StoredSweep",
@@ -728,7 +729,7 @@ def _run(executor: Executor, todo: list[int], in_flight: int, task_args, written
                 if len(futures) >= in_flight:
                     break
     except BaseException:  # an interrupt or a failed chunk: what is pending is not worth running
-        # A process pool is left alone: granosc's (sweep.process_pool) ends its workers and fails
+        # A process pool is left alone: granosc's (pool.process_pool) ends its workers and fails
         # their pieces itself, and a cancel racing that fails in the pool's thread (CPython 3.11);
         # at most in_flight chunks are pending in any case.
         if not isinstance(executor, ProcessPoolExecutor):

@@ -19,11 +19,9 @@ import itertools
 import json
 import math
 import os
-import signal
 import sys
-import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, ThreadPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
@@ -34,6 +32,15 @@ from ..errors import GranoscError, ParameterError, clip, expect_count, expect_re
 from ..io.atomic import atomic_open
 from ..io.csvrows import write_rows
 from .columns import SWEEP_COLUMNS
+from .pool import (  # re-exported: the sweep's pool, as before the pool had its own module
+    ENDED_ON_ERROR,
+    PR_SET_NAME,
+    WORKERS_PER_CORE,
+    daemonic,
+    forks,
+    max_workers,
+    process_pool,
+)
 from .results import jsonable
 
 __all__ = [
@@ -872,7 +879,7 @@ def _engine_pass(
     rest = []
     found: Iterator[dict]
     with contextlib.ExitStack() as stack:
-        if threads > 1 and len(bounds) >= POOL_BLOCKS and spec_json is not None and _forks() and not _daemonic():
+        if threads > 1 and len(bounds) >= POOL_BLOCKS and spec_json is not None and forks() and not daemonic():
             # the values reach the workers by the fork (a task is its block's bounds): a block's
             # arguments pickled (130 kB each, twice a pipe's buffer) could leave the pool's feeder
             # thread stuck on a pipe no worker reads after a Ctrl-C, and the command hung
@@ -925,7 +932,7 @@ def _name_engine_thread() -> None:
         import ctypes
 
         with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_NAME, ENGINE_THREAD_NAME.encode(), 0, 0, 0)
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_NAME, ENGINE_THREAD_NAME.encode(), 0, 0, 0)
 
 
 def engine_threads() -> int:
@@ -1132,7 +1139,7 @@ def sweep(
         # rebuilds nothing with sympy (0.2-0.6 s per worker, more than a small sweep's whole work)
         pm = _parametric(spec_json, names, model)
         # the array engine, or little work, or a daemonic process (which may not start a pool): here
-        if pm.batch is not None or total <= SCALAR_IN_PROCESS or _daemonic():
+        if pm.batch is not None or total <= SCALAR_IN_PROCESS or daemonic():
             if total > memory_points:
                 return replace(
                     _stream_in_process(pm, spec_json, axes, out, progress, names, start), quantities=quantities
@@ -1141,7 +1148,7 @@ def sweep(
             return _finish(
                 SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities), out
             )
-        if _forks():  # the scalar path's functions are made on first use: once here, not once per worker
+        if forks():  # the scalar path's functions are made on first use: once here, not once per worker
             analyse_points(pm, names, [axis[:1] for axis in axes], start)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
         if total > memory_points:
@@ -1204,7 +1211,7 @@ def _in_process(pm, spec_json: str, values: list[np.ndarray], progress, names, s
     go to the scalar path, on a process pool when there are more than
     :data:`SCALAR_IN_PROCESS` of them."""
     cols, rest = _engine_pass(pm, names, values, start, progress, threads=engine_threads(), spec_json=spec_json)
-    if len(rest) > SCALAR_IN_PROCESS and not _daemonic():
+    if len(rest) > SCALAR_IN_PROCESS and not daemonic():
         grid = np.stack([v[rest] for v in values], axis=1)
         with process_pool() as pool:
             found = _run_chunks(pool, _chunks(grid, pool, None), None, spec_json, names, start, "exact", 20.0, 1e-10)
@@ -1440,7 +1447,7 @@ def _stream(
                     if progress is not None:
                         progress(tally.count, total)
         except BaseException:  # as _run_chunks: nothing pending is worth running
-            if executor not in _ENDED_ON_ERROR:
+            if executor not in ENDED_ON_ERROR:
                 for fut in futures:
                     fut.cancel()
             raise
@@ -1482,158 +1489,11 @@ def _run_chunks(
             if progress is not None:
                 progress(done, total)
     except BaseException:  # an interrupt or a failed piece: nothing pending is worth running
-        if executor not in _ENDED_ON_ERROR:  # such a pool fails its pending pieces itself as it ends
+        if executor not in ENDED_ON_ERROR:  # such a pool fails its pending pieces itself as it ends
             for fut in futures:
                 fut.cancel()
         raise
     return _concatenate([results[k] for k in range(len(pieces))], names)
-
-
-# -- the process pool -----------------------------------------------------------------------
-
-#: At most this many pool processes per core (:func:`max_workers`): more only
-#: add memory and forks (with the fork start method a pool starts all of them
-#: at once), never speed, for work that is all CPU.
-WORKERS_PER_CORE = 4
-"""Pool processes per core at most (:func:`max_workers`).
-
-Examples
---------
->>> max_workers() == WORKERS_PER_CORE * (os.cpu_count() or 1)
-True
-"""
-#: prctl(2) options: the signal a process gets when its parent dies; the calling thread's name (Linux).
-_PR_SET_PDEATHSIG = 1
-_PR_SET_NAME = 15
-#: Seconds to wait for a terminated worker to be gone (SIGTERM ends one at once:
-#: the workers set no handler for it).
-_JOIN_TIMEOUT = 1.0
-#: The pools of :func:`process_pool`, which end their workers on an exception and
-#: so fail their pending pieces; cancelling those first would race the pool's own
-#: manager thread (CPython 3.11 raises InvalidStateError there, printed at exit).
-_ENDED_ON_ERROR: weakref.WeakSet = weakref.WeakSet()
-
-
-def max_workers() -> int:
-    """The most processes :func:`process_pool` starts: :data:`WORKERS_PER_CORE` per core.
-
-    Examples
-    --------
-    >>> import os
-    >>> max_workers() // (os.cpu_count() or 1)
-    4
-    """
-    return WORKERS_PER_CORE * (os.cpu_count() or 1)
-
-
-def _worker_start(parent: int | None) -> None:
-    """Initializer of a pool process: it ignores SIGINT (Ctrl-C reaches the
-    whole process group; the parent alone handles it, by ending the pool) and,
-    on Linux, is killed when its parent dies, however the parent dies
-    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere a killed parent's workers
-    finish their current piece and then find the pool gone)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
-        if parent is not None and os.getppid() != parent:  # it died before the prctl: no signal will come
-            os._exit(1)
-
-
-@contextlib.contextmanager
-def process_pool(workers: int | None = None, *, finish_running: bool = False) -> Iterator[ProcessPoolExecutor]:
-    """A process pool of ``workers`` processes (default: one per core) for a sweep.
-
-    ``workers`` beyond :func:`max_workers` is a :class:`ParameterError`.  The
-    processes ignore SIGINT and die with their parent (:func:`_worker_start`).
-    On leaving normally the pool is shut down after its work; on an exception
-    (an interrupt included) pending work is cancelled and the processes are
-    ended at once, so that Ctrl-C does not wait for the running pieces; with
-    ``finish_running`` the running pieces are let finish instead (for pieces
-    of a fraction of a second whose results are large: a worker ended while
-    it wrote one leaves the pool's reader waiting forever on the rest of it).
-
-    Parameters
-    ----------
-    workers : int, optional
-        Processes, 1 to :func:`max_workers` (default: one per core).
-    finish_running : bool
-        On an exception, wait for the pieces running (not the pending ones).
-
-    Raises
-    ------
-    ParameterError
-        ``workers`` out of that range.
-
-    Examples
-    --------
-    >>> with process_pool(1) as pool:
-    ...     pool.submit(abs, -2).result()
-    2
-    >>> with process_pool(0) as pool:
-    ...     pass
-    Traceback (most recent call last):
-    ...
-    granosc.errors.ParameterError: workers = 0: expected 1 to ...
-    """
-    cap = max_workers()
-    workers = (os.cpu_count() or 1) if workers is None else workers
-    if not 1 <= workers <= cap:
-        raise ParameterError(
-            f"workers = {workers}: expected 1 to {cap} ({WORKERS_PER_CORE} per core, {os.cpu_count() or 1} cores)"
-        )
-    # under fork the workers' parent is this process, which _worker_start checks is still there
-    pool = ProcessPoolExecutor(
-        max_workers=workers, initializer=_worker_start, initargs=(os.getpid() if _forks() else None,)
-    )
-    if not finish_running:
-        _ENDED_ON_ERROR.add(pool)
-    try:
-        yield pool
-    except BaseException:
-        if finish_running:
-            pool.shutdown(wait=True, cancel_futures=True)
-        else:
-            _end_pool(pool)
-        raise
-    pool.shutdown()
-
-
-def _forks() -> bool:
-    import multiprocessing
-
-    return multiprocessing.get_start_method() == "fork"
-
-
-def _daemonic() -> bool:
-    """Whether this process is a daemonic one (a multiprocessing pool's worker, a
-    Dask nanny's), which may not start processes of its own."""
-    import multiprocessing
-
-    return bool(multiprocessing.current_process().daemon)
-
-
-def _end_pool(pool: ProcessPoolExecutor) -> None:
-    """End ``pool``'s processes now, then shut it down, its queued work cancelled.
-
-    The workers go first (SIGTERM; they set no handler), so that the shutdown,
-    which waits for the pool's manager thread, does not wait for their pieces;
-    waiting for that thread keeps it from closing its pipes while the
-    interpreter's exit hook still writes to them (a traceback at exit).
-    ``terminate_workers()`` (Python 3.14) would shut down without waiting, so
-    the process table is read directly: the only handle on the workers before
-    it.  The queue of pieces is not flushed: its feeder thread may be stuck
-    writing a piece no worker will read, and would hold up the exit."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pieces = getattr(pool, "_call_queue", None)
-    if pieces is not None:
-        pieces.cancel_join_thread()
-    for p in processes:
-        p.terminate()
-    for p in processes:
-        p.join(timeout=_JOIN_TIMEOUT)
-    pool.shutdown(wait=True, cancel_futures=True)
 
 
 class _SweepBar:
