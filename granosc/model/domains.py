@@ -22,6 +22,7 @@ __all__ = [
     "conditional_branches",
     "edge_name",
     "law_edges",
+    "outside_edge",
     "physical_range",
     "smooth_branches",
 ]
@@ -221,6 +222,19 @@ def conditional_branches(terms: Sequence[Term], steady: sp.Expr) -> tuple[Condit
     return tuple(out)
 
 
+def outside_edge(side: str, edge: float | None, nu: float) -> bool:
+    """Whether the volume fraction ``nu`` lies outside a law's ``side`` edge at ``edge``:
+    below a lower edge, at or past an upper one (a domain holds ``lower <= nu < upper``);
+    False for an edge not known as a number.
+
+    Examples
+    --------
+    >>> outside_edge("lower", 0.6, 0.599), outside_edge("upper", 0.6, 0.6), outside_edge("upper", None, 0.9)
+    (True, True, False)
+    """
+    return edge is not None and (nu < edge if side == "lower" else nu >= edge)
+
+
 def check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
     """Raise :class:`ParameterError` when ``nu0`` lies outside the domain of a
     law that is undefined there (``outside = "undefined"``): the steady state
@@ -236,7 +250,7 @@ def check_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> None:
             v = as_value(substitute(edge))
             if v is None:
                 continue
-            if (side == "lower" and x0 < v) or (side == "upper" and x0 >= v):
+            if outside_edge(side, v, x0):
                 name = edge_name(law, side)
                 where = f"{name} = {v:.6g}" if name else f"{v:.6g}"
                 past = "below" if side == "lower" else "at or past"

@@ -41,7 +41,7 @@ from ..errors import ParameterError, clip
 from ..laws import Law, LawSum, Value, as_value
 from .composition import compose_laws
 from .constants import resolve_constants
-from .domains import check_steady_state
+from .domains import check_steady_state, outside_edge
 from .layer import Layer
 from .pieces import Pieces
 from .variations import Variations
@@ -70,11 +70,7 @@ def _complex_at_steady_state(laws: tuple[Law, ...], nu0: Value, substitute) -> s
         return None
     for law in laws:
         dom = law.domain
-        edges = [(side, as_value(substitute(e))) for side, e in dom.edges]
-        if any(
-            (side == "lower" and v is not None and x0 < v) or (side == "upper" and v is not None and x0 >= v)
-            for side, v in edges
-        ):
+        if any(outside_edge(side, as_value(substitute(e)), x0) for side, e in dom.edges):
             continue  # not active at nu0 (an undefined-outside law there was refused already)
         value = substitute(law.pressure).xreplace({symbols.nu: nu0})
         if value.free_symbols:
