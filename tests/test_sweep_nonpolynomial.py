@@ -139,3 +139,34 @@ def test_a_model_the_engine_cannot_take_is_swept_in_a_daemonic_process_without_a
     assert (
         inside == granosc.sweep(kinetic_model(), {"kinetic_random.e": values}, nu=0.47).column("frequency_hz").tolist()
     )
+
+
+@pytest.mark.skipif(
+    __import__("multiprocessing").get_start_method() != "fork",
+    reason="the warm-up point is computed where workers fork",
+)
+def test_the_point_that_warms_the_model_up_is_not_computed_again(monkeypatch, tmp_path):
+    """Before its workers fork, the sweep computes the grid's first point (the scalar path's
+    functions are made on first use): that point is the result's, not computed a second time
+    by the pool. Every process appends the points it computes to one file."""
+    from granosc.analysis import sweep as sweep_module
+
+    log = tmp_path / "points.txt"
+    analyse = sweep_module.analyse_points
+
+    def logged(pm, names, values, start):
+        with open(log, "a") as fh:  # one line per point, from the parent and from every worker
+            fh.writelines(f"{float(v)!r}\n" for v in values[0])
+        return analyse(pm, names, values, start)
+
+    monkeypatch.setattr(sweep_module, "analyse_points", logged)
+    monkeypatch.setattr(sweep_module, "SCALAR_IN_PROCESS", 2)
+    seen = []
+    values = np.linspace(0.3, 0.9, 6)
+    swept = granosc.sweep(
+        kinetic_model(), {"kinetic_random.e": values}, nu=0.47, progress=lambda d, t: seen.append((d, t))
+    )
+    computed = sorted(float(line) for line in log.read_text().split())
+    assert computed == sorted(values.tolist())  # each point once
+    assert list(swept.column("kinetic_random.e")) == values.tolist() and set(swept.column("kind")) == {"periodic"}
+    assert seen[-1] == (6, 6)  # the progress counts the warm-up point too

@@ -614,18 +614,30 @@ def sweep(
             return _finish(
                 SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities), out
             )
-        if forks():  # the scalar path's functions are made on first use: once here, not once per worker
-            analyse_points(pm, names, [axis[:1] for axis in axes], start)
+    first = None  # the grid's first point, computed here to warm the model up before the workers fork
+    if executor is None and method == "exact" and forks():
+        # the scalar path's functions are made on first use: once here, not once per worker
+        first = analyse_points(pm, names, [axis[:1] for axis in axes], start)
     with process_pool() if executor is None else contextlib.nullcontext(executor) as executor:
-        if total > memory_points:
+        if total > memory_points:  # (the streamed grid computes its first point again: it writes in order)
             return replace(
                 _stream(executor, axes, out, progress, spec_json, names, start, method, periods, rtol),
                 quantities=quantities,
             )
         grid = np.stack(grid_columns(axes, 0, total), axis=1) if total else np.zeros((0, len(names)))
+        told = progress
+        if first is not None:  # that point is done: the pool takes the rest
+            grid = grid[1:]
+            if progress is not None:
+
+                def told(done: int, of: int) -> None:
+                    progress(done + 1, of + 1)
+
         columns = _run_chunks(
-            executor, _chunks(grid, executor, chunks), progress, spec_json, names, start, method, periods, rtol
+            executor, _chunks(grid, executor, chunks), told, spec_json, names, start, method, periods, rtol
         )
+        if first is not None:
+            columns = _concatenate([first, columns], names)
     return _finish(SweepResult(names=names, columns=columns, method=method, start=start, quantities=quantities), out)
 
 
