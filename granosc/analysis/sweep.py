@@ -349,15 +349,15 @@ def _engine_pass(
             # the values reach the workers by the fork (a task is its block's bounds): a block's
             # arguments pickled (130 kB each, twice a pipe's buffer) could leave the pool's feeder
             # thread stuck on a pipe no worker reads after a Ctrl-C, and the command hung
-            token = object()
-            _ENGINE_WORK[id(token)] = (values, start)
-            stack.callback(_ENGINE_WORK.pop, id(token), None)
+            work = next(_ENGINE_PASSES)
+            _ENGINE_WORK[work] = (values, start)
+            stack.callback(_ENGINE_WORK.pop, work, None)
             # a block's columns (1.3 MB) are written back through a pipe: on a Ctrl-C the running
             # blocks (~60 ms) finish, since a worker ended mid-write left the pool's reader hanging
             processes = stack.enter_context(process_pool(min(threads, len(bounds)), finish_running=True))
             # futures of our own, not pool.map's: on a Ctrl-C map cancels its pending ones, which
             # races the pool's manager thread as process_pool ends the workers (InvalidStateError)
-            pending = [processes.submit(_engine_block, spec_json, tuple(names), id(token), lo, hi) for lo, hi in bounds]
+            pending = [processes.submit(_engine_block, spec_json, tuple(names), work, lo, hi) for lo, hi in bounds]
             found = (future.result() for future in pending)
         elif threads > 1 and len(bounds) > 1:
             pool = stack.enter_context(
@@ -387,9 +387,11 @@ def _engine_block(spec_json: str, names: tuple[str, ...], work: int, lo: int, hi
     return _engine_columns(bm, [v[lo:hi] for v in values], start, float(start.get("rate", 0.0)))
 
 
-#: The values and start of each engine pass on a process pool, by its token, while it runs
+#: The values and start of each engine pass on a process pool, by its number, while it runs
 #: (:func:`_engine_pass`): the pool's forked workers inherit them.
 _ENGINE_WORK: dict[int, tuple[list[np.ndarray], dict]] = {}
+#: The numbers of those passes.
+_ENGINE_PASSES = itertools.count()
 
 
 def _name_engine_thread() -> None:

@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import functools
 import math
-import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
@@ -229,6 +228,14 @@ class BatchModel:
     upper: float
     inertia_of: Callable[..., np.ndarray | float]
     nu0_of: Callable[..., np.ndarray | float]
+
+    @functools.cached_property
+    def constant_roots(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """The roots (and touching flags) of each branch that does not depend on the values,
+        by branch index, as :func:`branch_roots` gives them for one point: filled by
+        :func:`_equilibria` on first use and kept with the model (they were found again in
+        every block, ~1.4 ms of numpy's calls on one point)."""
+        return {}
 
     @property
     def edges(self) -> tuple[float, ...]:
@@ -468,11 +475,6 @@ def branch_roots(
     return roots, touching
 
 
-#: The roots of each branch that does not depend on the values, by model and branch
-#: (:func:`_equilibria`; ~1.4 ms of numpy's calls on one point, once per block before).
-_CONSTANT_ROOTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 @dataclass(frozen=True)
 class BatchEquilibria:
     """The equilibria (roots of ``p1``) at ``n`` points, as arrays.
@@ -534,10 +536,7 @@ def _equilibria(bm: BatchModel, coefficients: list[np.ndarray], n: int) -> Batch
         lo = bm.lower if j == 0 else b.lower
         hi = bm.upper if j == len(bm.branches) - 1 else b.upper
         if b.constant:  # the same roots at every point, and in every block: found once per model
-            try:
-                known = _CONSTANT_ROOTS.setdefault(bm, {})
-            except TypeError:  # a model with an unhashable part: no cache
-                known = {}
+            known = bm.constant_roots
             if j not in known:
                 known[j] = branch_roots(coefficients[j][:, :1], lo - b.centre, hi - b.centre)
             one, touch = known[j]
