@@ -49,7 +49,8 @@ from . import sweep as sweep_module
 from .orbits import OrbitKind
 from .pool import process_pool
 from .results import jsonable
-from .sweep import MAX_POINTS, REGIMES, RESULT_COLUMNS, SweepResult, grid_columns
+from .sweep import MAX_POINTS, grid_columns
+from .sweep_result import REGIMES, RESULT_COLUMNS, SweepResult
 
 __all__ = [
     "StoredSweep",
